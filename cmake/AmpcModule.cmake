@@ -1,0 +1,47 @@
+# ampc_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# One library per top-level folder, exported as ampc::NAME, with its headers installed
+# under include/ampc/NAME.
+function(ampc_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target ampc_${name})
+  if(NOT ARG_SOURCES)
+    # A module with no compiled sources yet is header-only.
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE
+      $<BUILD_INTERFACE:${AMPC_BUILD_INCLUDE_DIR}>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_link_libraries(${target} INTERFACE ${ARG_PUBLIC_DEPS})
+    add_library(ampc::${name} ALIAS ${target})
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+    install(TARGETS ${target} EXPORT ampcTargets)
+    install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/"
+      DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ampc/${name} FILES_MATCHING PATTERN "*.h" PATTERN "*_internal.h" EXCLUDE)
+    return()
+  endif()
+  add_library(${target} ${ARG_SOURCES})
+  add_library(ampc::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES
+    EXPORT_NAME ${name}
+    OUTPUT_NAME ampc_${name}
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${AMPC_BUILD_INCLUDE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  ampc_target_warnings(${target})
+  install(TARGETS ${target} EXPORT ampcTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/"
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ampc/${name}
+    FILES_MATCHING PATTERN "*.h" PATTERN "*_internal.h" EXCLUDE)
+endfunction()
+
+function(ampc_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(AMPC_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()

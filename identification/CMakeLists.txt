@@ -1,0 +1,2 @@
+ampc_add_module(identification
+  PUBLIC_DEPS ampc::models ampc::core Eigen3::Eigen)

@@ -1,0 +1,2 @@
+ampc_add_module(models
+  PUBLIC_DEPS ampc::core Eigen3::Eigen)

@@ -1,0 +1,92 @@
+#pragma once
+
+/// @file
+/// The convex quadratic program every QP backend takes:
+/// @f[ \min_x \tfrac12 x^T P x + q^T x + r \quad \text{s.t.}\quad l \le A x \le u @f]
+/// Equalities are rows with l = u; bounds are rows of A (the identity rows of the
+/// Maros–Meszaros layout) or any other row; ±∞ (or |v| ≥ kQpInfinity) means no bound.
+
+#include <limits>
+#include <string>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+namespace ampc {
+
+/// Bounds at or beyond this magnitude are treated as infinite (the 1e20 of the
+/// Maros–Meszaros files and of OSQP).
+inline constexpr double kQpInfinity = 1e20;
+
+/// Column-major sparse matrix (CSC), the storage of the sparse backends.
+using SparseMatrixd = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+/// A matrix stored either dense or sparse (CSC). Backends ask for the form they work in.
+class QpMatrix {
+ public:
+  QpMatrix() = default;
+  QpMatrix(Eigen::MatrixXd dense);  // NOLINT(google-explicit-constructor): value type.
+  QpMatrix(SparseMatrixd sparse);   // NOLINT(google-explicit-constructor): value type.
+
+  bool is_dense() const { return is_dense_; }
+  Eigen::Index rows() const { return is_dense_ ? dense_.rows() : sparse_.rows(); }
+  Eigen::Index cols() const { return is_dense_ ? dense_.cols() : sparse_.cols(); }
+
+  /// The dense matrix; @pre is_dense().
+  const Eigen::MatrixXd& dense() const { return dense_; }
+  /// The sparse matrix (compressed); @pre !is_dense().
+  const SparseMatrixd& sparse() const { return sparse_; }
+
+  Eigen::MatrixXd ToDense() const;  ///< A dense copy, whatever the storage.
+  SparseMatrixd ToSparse() const;   ///< A compressed sparse copy (exact zeros dropped).
+
+  /// y += alpha · M x, for either storage.
+  void MultiplyAdd(const Eigen::VectorXd& x, double alpha, Eigen::VectorXd* y) const;
+  /// y += alpha · Mᵀ x, for either storage.
+  void TransposeMultiplyAdd(const Eigen::VectorXd& x, double alpha,
+                            Eigen::VectorXd* y) const;
+  bool AllFinite() const;  ///< No NaN or infinite entry.
+
+ private:
+  bool is_dense_ = true;
+  Eigen::MatrixXd dense_;
+  SparseMatrixd sparse_;
+};
+
+/// The QP data. P holds both triangles (it must be symmetric).
+struct QpProblem {
+  std::string name;   ///< Optional, for reports.
+  QpMatrix P;         ///< n × n, symmetric positive semidefinite.
+  Eigen::VectorXd q;  ///< n.
+  double r = 0.0;     ///< Objective constant.
+  QpMatrix A;         ///< m × n constraint matrix (m may be 0).
+  Eigen::VectorXd l;  ///< m lower bounds (−∞ allowed).
+  Eigen::VectorXd u;  ///< m upper bounds (+∞ allowed).
+
+  int n() const { return static_cast<int>(q.size()); }  ///< Number of variables.
+  int m() const { return static_cast<int>(l.size()); }  ///< Number of constraint rows.
+
+  /// ½xᵀPx + qᵀx + r.
+  double Objective(const Eigen::VectorXd& x) const;
+};
+
+/// The residuals by which a solution is judged (../shared/data/README.md), with y signed
+/// so that Px + q + Aᵀy = 0 at the optimum (y > 0 on active upper bounds, < 0 on lower).
+struct QpResiduals {
+  double primal = 0.0;  ///< ‖max(Ax − u, l − Ax, 0)‖∞.
+  double dual = 0.0;    ///< ‖Px + q + Aᵀy‖∞.
+  double duality_gap = 0.0;  ///< |xᵀPx + qᵀx + uᵀy₊ + lᵀy₋| (infinite bounds skipped).
+};
+
+/// Computes the residuals of (x, y) for `problem`.
+/// @throws std::invalid_argument when x or y have the wrong size.
+QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
+                               const Eigen::VectorXd& y);
+
+/// Checks the problem once, at the seam: sizes, NaN/Inf, l ≤ u, symmetry of P, and
+/// positive semidefiniteness of P (eigenvalues for n ≤ 2000, a shifted sparse LDLᵀ
+/// above).
+/// @return an empty string when valid, else the reason.
+std::string ValidateQpProblem(const QpProblem& problem);
+
+}  // namespace ampc

@@ -1,0 +1,164 @@
+#pragma once
+
+/// @file
+/// The QP backend seam: status, settings, result, the QpSolver life cycle
+/// (setup → update → warm start → solve) and the registry of backends.
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "ampc/solvers/qp_problem.h"
+
+namespace ampc {
+
+/// Outcome of a solve. Infeasibility is an answer, never an exception.
+enum class QpStatus {
+  kNotSolved,         ///< Solve not called yet.
+  kSolved,            ///< Converged to the requested tolerances.
+  kSolvedInaccurate,  ///< Converged only to relaxed tolerances.
+  kPrimalInfeasible,  ///< A certificate of primal infeasibility was found.
+  kDualInfeasible,    ///< A certificate of dual infeasibility (unbounded) was found.
+  kMaxIterations,     ///< Iteration limit reached.
+  kTimeLimit,         ///< Time limit reached.
+  kNumericalError,    ///< Factorization failed or iterates diverged.
+  kInvalidInput,      ///< Problem data rejected at the seam (see QpResult::message).
+  kUnsupported,       ///< This backend cannot take the problem (see message).
+};
+
+/// The snake_case name of a status, as in the qp-bench JSON ("solved", ...).
+std::string_view to_string(QpStatus status);
+
+/// Settings common to all backends. Defaults are deterministic.
+struct QpSettings {
+  double eps_abs = 1e-6;       ///< Absolute tolerance on primal and dual residuals, > 0.
+  double eps_rel = 0.0;        ///< Relative tolerance (scaled by problem data), ≥ 0.
+  int max_iterations = 10000;  ///< Iteration limit, ≥ 1 (backend's own iteration unit).
+  double time_limit_s = std::numeric_limits<double>::infinity();  ///< Wall time, s, > 0.
+  bool warm_start = true;  ///< Use the previous solution / warm start given.
+  bool verbose = false;    ///< Backend prints its progress.
+  /// Proximal regularization δ > 0 added to P where a backend needs P ≻ 0 (active_set);
+  /// see each backend's documentation.
+  double proximal = 1e-8;
+  bool polish = true;           ///< admm: polish the solution on the guessed active set.
+  double rho = 0.1;             ///< admm: initial step size ρ > 0.
+  bool adaptive_rho = true;     ///< admm: adapt ρ from the residual ratio.
+  double alpha = 1.6;           ///< admm: over-relaxation in (0, 2).
+  int scaling_iterations = 10;  ///< admm: Ruiz equilibration passes, ≥ 0.
+
+  /// @throws std::invalid_argument naming the first field out of range.
+  void Validate() const;
+
+  static QpSettings ForMpc();        ///< Small QPs solved every sample: warm, fast.
+  static QpSettings HighAccuracy();  ///< Tight tolerances for reference solutions.
+};
+
+/// What a solve produced. Residuals are always computed at the seam on the original
+/// (unscaled) problem.
+struct QpResult {
+  QpStatus status = QpStatus::kNotSolved;
+  std::string message;  ///< Reason for kInvalidInput / kUnsupported, else details.
+  Eigen::VectorXd x;    ///< n primal solution.
+  Eigen::VectorXd y;    ///< m constraint multipliers (sign: see QpResiduals).
+  double objective = std::numeric_limits<double>::quiet_NaN();  ///< Includes r.
+  double primal_residual = std::numeric_limits<double>::quiet_NaN();
+  double dual_residual = std::numeric_limits<double>::quiet_NaN();
+  double duality_gap = std::numeric_limits<double>::quiet_NaN();
+  int iterations = 0;
+  double setup_time_s = 0.0;  ///< Time in Setup (scaling, factorization), s.
+  double solve_time_s = 0.0;  ///< Time in the last Solve, s.
+};
+
+/// Whether a backend can take a problem, and if not, why.
+struct QpCapability {
+  bool ok = true;
+  std::string reason;
+};
+
+/// A QP backend. Public methods validate once and call the protected Do* methods, so
+/// backends never re-check sizes. Life cycle: Setup, then any number of
+/// Update*/WarmStart/Solve. After Setup the Solve path should not allocate.
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+
+  virtual std::string_view id() const = 0;  ///< The registry id ("active_set", ...).
+
+  /// Whether this backend can take `problem` (e.g. dense only up to some size).
+  QpCapability CanSolve(const QpProblem& problem) const;
+
+  /// Validates `problem` and `settings`, then sets the backend up (structure,
+  /// factorizations). Returns kNotSolved on success, or kInvalidInput / kUnsupported
+  /// with the reason in result().message.
+  /// @throws std::invalid_argument for invalid settings.
+  QpStatus Setup(const QpProblem& problem, const QpSettings& settings);
+
+  /// Replaces q, l and u (sizes must match the problem set up). Empty vectors are kept.
+  /// @throws std::invalid_argument on a size mismatch or before Setup.
+  void UpdateVectors(const Eigen::VectorXd& q, const Eigen::VectorXd& l,
+                     const Eigen::VectorXd& u);
+
+  /// Replaces P and A by matrices of the same sizes (and, for sparse storage, the same
+  /// sparsity pattern); an empty QpMatrix leaves that matrix unchanged.
+  /// @throws std::invalid_argument on a size or pattern mismatch or before Setup.
+  void UpdateMatrices(const QpMatrix& P, const QpMatrix& A);
+
+  /// Starts the next solve from (x, y); either may be empty.
+  /// @throws std::invalid_argument on a size mismatch.
+  void WarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y);
+
+  /// Solves the problem as set up and updated; the result stays owned by the solver.
+  const QpResult& Solve();
+
+  /// One-shot convenience: Setup then Solve.
+  QpResult Solve(const QpProblem& problem, const QpSettings& settings);
+
+  const QpResult& result() const { return result_; }
+  const QpProblem& problem() const { return problem_; }
+  const QpSettings& settings() const { return settings_; }
+
+ protected:
+  /// Backend capability; the default accepts every valid problem.
+  virtual QpCapability DoCanSolve(const QpProblem& problem) const;
+  /// Prepare for problem() and settings() (already validated).
+  virtual void DoSetup() = 0;
+  /// problem() has new q, l, u. The default does nothing.
+  virtual void DoUpdateVectors() {}
+  /// problem() has new P and/or A values. The default calls DoSetup().
+  virtual void DoUpdateMatrices() { DoSetup(); }
+  /// Warm start (x, y), sizes checked; either may be empty.
+  virtual void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) = 0;
+  /// Fill status, x, y, iterations (and message); the seam computes objective,
+  /// residuals and timing afterwards.
+  virtual void DoSolve(QpResult* result) = 0;
+
+  QpProblem& mutable_problem() { return problem_; }
+
+ private:
+  QpProblem problem_;
+  QpSettings settings_;
+  QpResult result_;
+  bool is_setup_ = false;
+  bool setup_ok_ = false;
+};
+
+/// One entry of the registry.
+struct QpSolverInfo {
+  std::string id;           ///< "active_set", "admm", "ipopt".
+  std::string description;  ///< One line.
+  bool available = false;   ///< Compiled into this build.
+};
+
+/// Every backend the toolkit knows, also those not compiled in (available = false).
+std::vector<QpSolverInfo> ListQpSolvers();
+
+/// Creates the backend `id`.
+/// @throws std::invalid_argument for an unknown id (listing the known ones), or when
+///         the backend is not available in this build.
+std::unique_ptr<QpSolver> MakeQpSolver(std::string_view id);
+
+}  // namespace ampc

@@ -1,0 +1,12 @@
+ampc_add_module(studies
+  SOURCES
+    cli.cc
+    commands.cc
+    cmd_solvers.cc
+  PUBLIC_DEPS ampc::identification ampc::models ampc::core ampc::solvers Eigen3::Eigen
+  PRIVATE_DEPS CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt)
+
+add_executable(ampc ampc_main.cc)
+target_link_libraries(ampc PRIVATE ampc::studies)
+ampc_target_warnings(ampc)
+install(TARGETS ampc EXPORT ampcTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,43 @@
+#include "ampc/studies/cli.h"
+
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "ampc/studies/commands_internal.h"
+#include "ampc/studies/input_error.h"
+#include "ampc/version.h"
+
+namespace ampc {
+
+int RunAmpc(int argc, char** argv) {
+  CLI::App app{"ampc: adaptive model predictive control research toolkit"};
+  app.set_version_flag("--version", std::string("ampc ") + AMPC_VERSION_STRING);
+  app.require_subcommand(1);
+  cli::Action action;
+  cli::RegisterCommands(app, &action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::cerr << "ampc: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ampc: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace ampc
