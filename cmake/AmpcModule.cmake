@@ -1,8 +1,12 @@
-# ampc_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# One library per top-level folder, exported as ampc::NAME, with its headers installed
-# under include/ampc/NAME.
+# ampc_add_module(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [EXCLUDE file.cc ...])
+# One library per top-level folder, exported as ampc::NAME, built from every .cc of the
+# folder (but EXCLUDE), with its headers installed under include/ampc/NAME.
 function(ampc_add_module name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE" ${ARGN})
+  file(GLOB ARG_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
+  foreach(x ${ARG_EXCLUDE})
+    list(REMOVE_ITEM ARG_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
+  endforeach()
   set(target ampc_${name})
   if(NOT ARG_SOURCES)
     # A module with no compiled sources yet is header-only.

@@ -1,32 +1,39 @@
 include(GoogleTest)
 
-# ampc_add_test_suite(NAME SOURCES ... DEPS ...): one GoogleTest program per module.
-function(ampc_add_test_suite name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+set(AMPC_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "The project's shared/ folder (paper, specs, benchmark data)")
+
+# ampc_add_test_suite(MODULE DEPS ...): one GoogleTest program per module, ampc_MODULE_tests,
+# from every tests/MODULE/*_test.cc.
+function(ampc_add_test_suite module)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  set(name ampc_${module}_tests)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc")
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    AMPC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    AMPC_SHARED_DIR="${AMPC_SHARED_DIR}")
   ampc_target_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
-ampc_add_test_suite(ampc_solvers_tests
-  SOURCES
-    solvers/qp_problem_test.cc
+ampc_add_test_suite(solvers
   DEPS ampc::solvers)
 
-ampc_add_test_suite(ampc_core_tests
-  SOURCES
-    core/state_space_test.cc
-    core/lpv_model_test.cc
-    core/linearize_test.cc
+ampc_add_test_suite(core
   DEPS ampc::core)
 
-ampc_add_test_suite(ampc_studies_tests
-  SOURCES
-    studies/cli_test.cc
+ampc_add_test_suite(models
+  DEPS ampc::models)
+
+ampc_add_test_suite(identification
+  DEPS ampc::identification)
+
+ampc_add_test_suite(studies
   DEPS ampc::studies)
 target_compile_definitions(ampc_studies_tests PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
 add_dependencies(ampc_studies_tests ampc)
