@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ampc/studies/commands_internal.h"
-#include "ampc/studies/input_error.h"
+#include "ampc/solvers/input_error.h"
 #include "ampc/version.h"
 
 namespace ampc {
