@@ -5,8 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "ampc/studies/commands_internal.h"
 #include "ampc/solvers/input_error.h"
+#include "ampc/studies/commands_internal.h"
 #include "ampc/version.h"
 
 namespace ampc {
