@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""Figures of an `ampc study` run, in the manner of the paper's Figures 8-25.
+
+Usage: plot_study.py STUDY_DIR
+
+Reads STUDY_DIR/metrics.json and STUDY_DIR/traces/NAME.csv and writes PNG files into
+STUDY_DIR/figures/: for each controller its position and theta_cog tracking (paper Figs.
+8, 11, 14, 17), a zoom on the payload step (Figs. 9, 12, 15, 18), its control signal
+(Figs. 10, 13, 16, 19) and, for MPC controllers, the optimal cost per step (Fig. 24);
+and comparisons of all controllers. Prints the written file names, one per line.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+LABELS = {
+    "pid_pid": "PID/PID",
+    "lqg_lqg": "LQG/LQG",
+    "fbl_lqg": "FBL/LQG",
+    "ampc_lqg": "AMPC/LQG",
+    "mpc_lqg": "MPC/LQG (fixed model)",
+}
+
+
+def read_trace(path):
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        cols = {name: [] for name in reader.fieldnames}
+        for row in reader:
+            for name in reader.fieldnames:
+                try:
+                    cols[name].append(float(row[name]))
+                except ValueError:
+                    cols[name].append(math.nan)
+    return cols
+
+
+def payload_step_time(trace):
+    p = trace.get("payload", [])
+    for i in range(1, len(p)):
+        if p[i] != p[i - 1]:
+            return trace["t"][i]
+    return None
+
+
+def save(fig, out_dir, name, written):
+    path = os.path.join(out_dir, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+
+def tracking_figure(name, tr, out_dir, written, window=None, suffix=""):
+    label = LABELS.get(name, name)
+    t = tr["t"]
+    idx = range(len(t))
+    if window is not None:
+        idx = [i for i in idx if window[0] <= t[i] <= window[1]]
+    ts = [t[i] for i in idx]
+    fig, ax = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    ax[0].plot(ts, [math.degrees(tr["theta_cog"][i]) for i in idx], label="θ_cog")
+    if "theta_ref" in tr:
+        ax[0].plot(ts, [math.degrees(tr["theta_ref"][i]) for i in idx], "--", label="θ_ref")
+    ax[0].set_ylabel("angle (deg)")
+    ax[0].legend(loc="upper right")
+    ax[0].grid(True, alpha=0.3)
+    ax[1].plot(ts, [tr["x"][i] for i in idx], label="x")
+    if "x_ref" in tr:
+        ax[1].plot(ts, [tr["x_ref"][i] for i in idx], "--", label="x_ref")
+    ax[1].set_ylabel("position (m)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].legend(loc="upper right")
+    ax[1].grid(True, alpha=0.3)
+    title = f"{label}: angular and positional tracking"
+    if window is not None:
+        title += f" ({window[0]:g}–{window[1]:g} s)"
+    ax[0].set_title(title)
+    save(fig, out_dir, f"{name}_tracking{suffix}.png", written)
+
+
+def control_figure(name, tr, out_dir, written):
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.plot(tr["t"], tr["u"], lw=0.8)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("wheel torque (N·m)")
+    ax.set_title(f"{LABELS.get(name, name)}: control signal")
+    ax.grid(True, alpha=0.3)
+    save(fig, out_dir, f"{name}_control.png", written)
+
+
+def cost_figure(name, tr, out_dir, written):
+    if "mpc_cost" not in tr:
+        return
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.semilogy(tr["t"], [max(c, 1e-12) for c in tr["mpc_cost"]], lw=0.8)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("optimal cost")
+    ax.set_title(f"{LABELS.get(name, name)}: MPC cost per step")
+    ax.grid(True, alpha=0.3)
+    save(fig, out_dir, f"{name}_cost.png", written)
+
+
+def comparison_figures(traces, out_dir, written):
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    first = next(iter(traces.values()))
+    ax[1].plot(first["t"], first["x_ref"], "k--", lw=1, label="x_ref")
+    for name, tr in traces.items():
+        ax[0].plot(tr["t"], [math.degrees(v) for v in tr["theta_cog"]], lw=0.8,
+                   label=LABELS.get(name, name))
+        ax[1].plot(tr["t"], tr["x"], lw=0.9, label=LABELS.get(name, name))
+    ax[0].set_ylabel("θ_cog (deg)")
+    ax[1].set_ylabel("x (m)")
+    ax[1].set_xlabel("time (s)")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="upper right", fontsize=8)
+    ax[0].set_title("All controllers")
+    save(fig, out_dir, "compare_tracking.png", written)
+
+    t_step = payload_step_time(first)
+    if t_step is not None:
+        fig, ax = plt.subplots(figsize=(9, 3.5))
+        for name, tr in traces.items():
+            idx = [i for i, t in enumerate(tr["t"]) if t_step - 2 <= t <= t_step + 20]
+            ax.plot([tr["t"][i] for i in idx], [math.degrees(tr["theta_cog"][i]) for i in idx],
+                    lw=0.9, label=LABELS.get(name, name))
+        ax.axvline(t_step, color="k", lw=0.8, ls=":")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("θ_cog (deg)")
+        ax.set_title(f"Payload step at {t_step:g} s")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        save(fig, out_dir, "compare_payload_step.png", written)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    study = sys.argv[1]
+    with open(os.path.join(study, "metrics.json")) as f:
+        metrics = json.load(f)
+    out_dir = os.path.join(study, "figures")
+    os.makedirs(out_dir, exist_ok=True)
+    traces = {}
+    for name in metrics["controllers"]:
+        path = os.path.join(study, "traces", name + ".csv")
+        if os.path.exists(path):
+            traces[name] = read_trace(path)
+    written = []
+    for name, tr in traces.items():
+        tracking_figure(name, tr, out_dir, written)
+        t_step = payload_step_time(tr)
+        if t_step is not None:
+            tracking_figure(name, tr, out_dir, written, (t_step - 5, t_step + 25), "_payload")
+        control_figure(name, tr, out_dir, written)
+        cost_figure(name, tr, out_dir, written)
+    if traces:
+        comparison_figures(traces, out_dir, written)
+    for path in written:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
