@@ -1,0 +1,186 @@
+#include "ampc/studies/closed_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+
+#include "ampc/core/metrics.h"
+
+namespace ampc {
+
+namespace {
+
+PayloadSchedule ToPayloadSchedule(const HeldSchedule& held) {
+  PayloadSchedule s;
+  s.initial = held.points.front().second;
+  for (std::size_t i = 1; i < held.points.size(); ++i) {
+    s.changes.push_back({held.points[i].first, held.points[i].second});
+  }
+  return s;
+}
+
+}  // namespace
+
+ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
+                               CascadeController& controller, IntegratorKind integrator) {
+  scenario.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  PlantParameters p = params;
+  p.torque_limit = scenario.torque_limit;
+  p.payload = scenario.payload.At(0.0);
+  SimulatorSettings settings;
+  settings.plant =
+      scenario.plant == "rigid" ? PlantFidelity::kRigid : PlantFidelity::kFull;
+  settings.integrator = integrator;
+  settings.ts = scenario.ts;
+  settings.noise.seed = scenario.noise.seed;
+  settings.noise.sigma_x = scenario.noise.sigma_x;
+  settings.noise.sigma_theta = scenario.noise.sigma_theta;
+  JointState initial;
+  const int nq = p.num_coordinates();
+  initial.q = Eigen::VectorXd::Zero(nq);
+  initial.qd = Eigen::VectorXd::Zero(nq);
+  for (int i = 0; i < std::min(4, nq - 1); ++i) {
+    initial.q(1 + i) = scenario.initial_deg[i] * std::numbers::pi / 180.0;
+  }
+  PlantSimulator sim(p, settings, initial, ToPayloadSchedule(scenario.payload));
+  controller.Reset();
+
+  ClosedLoopResult result;
+  const std::size_t n = scenario.samples();
+  result.rows.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * scenario.ts;
+    const PlantSample s = sim.Sample();
+    const PlantMeasurement m = sim.Measure();
+    CascadeMeasurement cm;
+    cm.t = t;
+    cm.x_ref = scenario.reference.At(t + 1e-9 * scenario.ts);
+    cm.x = m.x;
+    cm.theta = m.theta_cog;
+    cm.rho = p.link_masses.back() + s.payload;
+    ClosedLoopRow row;
+    row.controller = controller.Step(cm);
+    row.t = t;
+    row.x = s.joints.q(0);
+    row.x_dot = s.joints.qd(0);
+    for (int i = 0; i < std::min(4, nq - 1); ++i) {
+      row.q[i] = s.joints.q(1 + i);
+      row.qd[i] = s.joints.qd(1 + i);
+    }
+    row.theta_cog = s.theta_cog;
+    row.payload = s.payload;
+    row.u = sim.Saturate(row.controller.torque);
+    row.x_ref = cm.x_ref;
+    row.theta_ref = row.controller.theta_ref;
+    row.x_meas = m.x;
+    row.theta_meas = m.theta_cog;
+    result.rows.push_back(row);
+    if (sim.fallen()) break;
+    sim.Step(row.controller.torque);
+    if (sim.fallen()) break;
+  }
+  std::optional<double> fell_at;
+  if (sim.fallen()) fell_at = sim.fell_at();
+  result.metrics = ComputeRunMetrics(result.rows, scenario, sim.fallen(), fell_at);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
+                             const Scenario& scenario, bool fell,
+                             std::optional<double> fell_at) {
+  RunMetrics m;
+  m.fell = fell;
+  m.fell_at = fell_at;
+  m.samples = rows.size();
+  if (rows.empty()) return m;
+  const double ts = scenario.ts;
+  std::vector<double> ex, eth, u, x;
+  ex.reserve(rows.size());
+  eth.reserve(rows.size());
+  u.reserve(rows.size());
+  x.reserve(rows.size());
+  std::size_t saturated = 0;
+  std::vector<double> qp_times;
+  std::map<std::string, std::size_t> status_counts;
+  for (const ClosedLoopRow& r : rows) {
+    ex.push_back(r.x_ref - r.x);
+    eth.push_back(r.theta_ref - r.theta_cog);
+    u.push_back(r.u);
+    x.push_back(r.x);
+    m.peak_theta = std::max(m.peak_theta, std::abs(r.theta_cog));
+    m.peak_u = std::max(m.peak_u, std::abs(r.u));
+    if (std::abs(r.u) >= scenario.torque_limit * (1.0 - 1e-12)) ++saturated;
+    if (r.controller.has_qp) {
+      ++m.qp_steps;
+      qp_times.push_back(r.controller.qp_time_us);
+      ++status_counts[std::string(to_string(r.controller.qp_status))];
+      if (r.controller.fallback) ++m.fallbacks;
+    }
+  }
+  const ErrorMetrics mx = ComputeErrorMetrics(ex, ts);
+  const ErrorMetrics mt = ComputeErrorMetrics(eth, ts);
+  m.iae_x = mx.iae;
+  m.ise_x = mx.ise;
+  m.mae_x = mx.mae;
+  m.iae_theta = mt.iae;
+  m.ise_theta = mt.ise;
+  m.mae_theta = mt.mae;
+  m.isci = ComputeIsci(u, ts);
+  m.saturation_fraction =
+      static_cast<double>(saturated) / static_cast<double>(rows.size());
+
+  // Settling time of each position step, over the window until the next breakpoint.
+  const auto& ref = scenario.reference.points;
+  for (std::size_t i = 1; i < ref.size(); ++i) {
+    if (ref[i].second == ref[i - 1].second) continue;
+    const auto begin = static_cast<std::size_t>(std::llround(ref[i].first / ts));
+    std::size_t end = rows.size();
+    if (i + 1 < ref.size()) {
+      end = std::min(end, static_cast<std::size_t>(std::llround(ref[i + 1].first / ts)));
+    }
+    if (begin >= rows.size() || end <= begin) {
+      m.settling_s.push_back(std::nullopt);
+      continue;
+    }
+    m.settling_s.push_back(
+        SettlingTime(x, ts, begin, end, ref[i - 1].second, ref[i].second));
+  }
+  // Recovery after the first payload change: both loops back within their bands.
+  const auto& pay = scenario.payload.points;
+  if (pay.size() > 1) {
+    const auto begin = static_cast<std::size_t>(std::llround(pay[1].first / ts));
+    if (begin < rows.size()) {
+      std::size_t end = rows.size();
+      // Stop at the next reference breakpoint after the payload step, if any.
+      for (const auto& [tr, xr] : ref) {
+        const auto idx = static_cast<std::size_t>(std::llround(tr / ts));
+        if (idx > begin) {
+          end = std::min(end, idx);
+          break;
+        }
+      }
+      std::vector<double> worst(rows.size(), 0.0);
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        worst[k] = std::max(std::abs(ex[k]) / 0.02,
+                            std::abs(eth[k]) / (std::numbers::pi / 180.0));
+      }
+      m.payload_recovery_s = RecoveryTime(worst, ts, begin, end, 1.0);
+    }
+  }
+  if (!qp_times.empty()) {
+    m.qp_time_median_us = Quantile(qp_times, 0.5);
+    m.qp_time_p99_us = Quantile(qp_times, 0.99);
+    m.qp_time_max_us = *std::max_element(qp_times.begin(), qp_times.end());
+  }
+  for (const auto& [status, count] : status_counts)
+    m.qp_status_counts.emplace_back(status, count);
+  return m;
+}
+
+}  // namespace ampc
