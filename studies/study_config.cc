@@ -101,6 +101,54 @@ void ParsePidCascade(const YAML::Node& node, const std::string& file,
   }
 }
 
+// A scalar, or a list of numbers (per state).
+Eigen::VectorXd Vector(const YAML::Node& node, const std::string& file,
+                       const std::string& field) {
+  if (!node.IsSequence()) return Eigen::VectorXd::Constant(1, Number(node, file, field));
+  if (node.size() == 0)
+    throw InputError(file, field, "expected a number or a list of numbers");
+  Eigen::VectorXd v(node.size());
+  for (std::size_t i = 0; i < node.size(); ++i) v(i) = Number(node[i], file, field);
+  return v;
+}
+
+void ParseLqgLoop(const YAML::Node& node, const std::string& file,
+                  const std::string& section, LqgLoopSettings* s) {
+  yaml::RejectUnknownKeys(node, {"q", "qi", "r", "qn", "rn"}, file, section);
+  if (node["q"]) s->q = Vector(node["q"], file, section + ".q");
+  if (node["qi"]) s->qi = Number(node["qi"], file, section + ".qi");
+  if (node["r"]) s->r = Number(node["r"], file, section + ".r");
+  if (node["qn"]) s->qn = Vector(node["qn"], file, section + ".qn");
+  if (node["rn"]) s->rn = Number(node["rn"], file, section + ".rn");
+  try {
+    s->Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(file, section, e.what());
+  }
+}
+
+void ParseLqgStudy(const YAML::Node& node, const std::string& file, LqgStudySettings* s) {
+  yaml::RejectUnknownKeys(node, {"inner", "outer", "theta_ref_limit"}, file, "lqg_lqg");
+  if (node["inner"]) ParseLqgLoop(node["inner"], file, "lqg_lqg.inner", &s->inner);
+  if (node["outer"]) ParseLqgLoop(node["outer"], file, "lqg_lqg.outer", &s->outer);
+  if (node["theta_ref_limit"]) {
+    s->theta_ref_limit = Number(node["theta_ref_limit"], file, "lqg_lqg.theta_ref_limit");
+  }
+}
+
+void ParseFblStudy(const YAML::Node& node, const std::string& file, FblStudySettings* s) {
+  yaml::RejectUnknownKeys(node, {"k", "alpha", "qn", "rn", "outer", "theta_ref_limit"},
+                          file, "fbl_lqg");
+  if (node["k"]) s->k = Number(node["k"], file, "fbl_lqg.k");
+  if (node["alpha"]) s->alpha = Number(node["alpha"], file, "fbl_lqg.alpha");
+  if (node["qn"]) s->qn = Vector(node["qn"], file, "fbl_lqg.qn");
+  if (node["rn"]) s->rn = Number(node["rn"], file, "fbl_lqg.rn");
+  if (node["outer"]) ParseLqgLoop(node["outer"], file, "fbl_lqg.outer", &s->outer);
+  if (node["theta_ref_limit"]) {
+    s->theta_ref_limit = Number(node["theta_ref_limit"], file, "fbl_lqg.theta_ref_limit");
+  }
+}
+
 const std::vector<std::string>& KnownControllers() {
   static const std::vector<std::string> known = {"pid_pid", "lqg_lqg", "fbl_lqg",
                                                  "ampc_lqg", "mpc_lqg"};
@@ -141,6 +189,8 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
     }
   }
   if (root["pid_pid"]) ParsePidCascade(root["pid_pid"], file, &config.pid_pid);
+  if (root["lqg_lqg"]) ParseLqgStudy(root["lqg_lqg"], file, &config.lqg_lqg);
+  if (root["fbl_lqg"]) ParseFblStudy(root["fbl_lqg"], file, &config.fbl_lqg);
   config.pid_pid.ts = config.scenario.ts;
   config.pid_pid.torque_limit = config.scenario.torque_limit;
   try {
@@ -152,6 +202,33 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
 }
 
 }  // namespace
+
+LqgStudySettings PaperLqgSettings() {
+  LqgStudySettings s;
+  s.inner.q = Eigen::VectorXd::Constant(1, 0.01);
+  s.inner.qi = 0.8;
+  s.inner.r = 1e-5;
+  s.inner.qn = Eigen::VectorXd::Constant(1, 1.0);
+  s.inner.rn = 1.0;
+  s.outer.q = Eigen::VectorXd::Constant(1, 0.1);
+  s.outer.qi = 0.8;
+  s.outer.r = 0.1;
+  s.outer.qn = Eigen::VectorXd::Constant(1, 0.1);
+  s.outer.rn = 1.0;
+  return s;
+}
+
+FblStudySettings PaperFblSettings() {
+  FblStudySettings s;
+  s.k = 10.0;
+  s.alpha = 0.1;
+  s.outer.q = Eigen::VectorXd::Constant(1, 0.01);
+  s.outer.qi = 0.6;
+  s.outer.r = 0.01;
+  s.outer.qn = Eigen::VectorXd::Constant(1, 0.1);
+  s.outer.rn = 1.0;
+  return s;
+}
 
 StudyConfig ParseStudyConfig(const std::string& yaml_text, const std::string& origin) {
   YAML::Node root;

@@ -9,10 +9,36 @@
 #include <string>
 #include <vector>
 
+#include "ampc/core/fbl_cascade.h"
+#include "ampc/core/lqg_loop.h"
 #include "ampc/core/pid_cascade.h"
 #include "ampc/studies/scenario.h"
 
 namespace ampc {
+
+/// Section `lqg_lqg`: the weights of both loops (paper Table 3). The design models are
+/// made by the study from the plant (see paper_study.h).
+struct LqgStudySettings {
+  LqgLoopSettings inner;          ///< θ loop: q per (θ, θ̇), qi, r, qn per state, rn.
+  LqgLoopSettings outer;          ///< x loop: q per (x, ẋ), qi, r, qn per state, rn.
+  double theta_ref_limit = 0.35;  ///< |θ_ref| bound, rad.
+};
+
+/// Section `fbl_lqg`: FBL gains (paper Table 5), its Kalman filter, and the LQG
+/// position loop (paper Table 6).
+struct FblStudySettings {
+  double k = 10.0;                                         ///< Error stiffness, 1/s².
+  double alpha = 0.1;                                      ///< Error damping, 1/s.
+  Eigen::VectorXd qn = Eigen::VectorXd::Constant(1, 1.0);  ///< Filter process noise.
+  double rn = 1.0;                                         ///< Filter measurement noise.
+  LqgLoopSettings outer;                                   ///< Position loop.
+  double theta_ref_limit = 0.35;                           ///< |θ_ref| bound, rad.
+};
+
+/// Default weights of the LQG loops: the paper's Table 3 values.
+LqgStudySettings PaperLqgSettings();
+/// Default FBL/LQG settings: the paper's Tables 5 and 6.
+FblStudySettings PaperFblSettings();
 
 /// Everything `ampc study` needs to know.
 struct StudyConfig {
@@ -21,6 +47,8 @@ struct StudyConfig {
   /// mpc_lqg).
   std::vector<std::string> controllers = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg"};
   PidCascadeSettings pid_pid = PidCascadeSettings::Paper();  ///< Section `pid_pid`.
+  LqgStudySettings lqg_lqg = PaperLqgSettings();             ///< Section `lqg_lqg`.
+  FblStudySettings fbl_lqg = PaperFblSettings();             ///< Section `fbl_lqg`.
   std::string source;  ///< The file it was read from ("" for the built-in defaults).
 };
 
