@@ -22,7 +22,10 @@ Eigen::MatrixXd ObservabilityMatrix(const Eigen::MatrixXd& A, const Eigen::Matri
 
 /// True when (A, B) is controllable by the PBH test: for every eigenvalue λ of A the
 /// smallest singular value of @f$ [A - \lambda I\ \ B] @f$ exceeds
-/// tol · max(1, ‖[A B]‖₂). (The PBH form avoids the ill-conditioned powers of A.)
+/// tol · ‖[A B̂]‖_F, where B̂ is B scaled to ‖B̂‖_F = ‖A‖_F (or 1 if A = 0), so the test
+/// does not depend on the units of the inputs (a zero B counts as uncontrollable). The
+/// PBH form avoids the ill-conditioned powers of A; eigenvalues of defective A are
+/// computed to about √ε, so a nearly defective uncontrollable mode may be missed.
 /// @param A nx × nx. @param B nx × nu. @param tol relative tolerance, > 0.
 /// @throws std::invalid_argument on size mismatch.
 bool IsControllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
@@ -34,7 +37,8 @@ bool IsControllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 bool IsObservable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, double tol = 1e-9);
 
 /// True when every mode of A that is not asymptotically stable (|λ| ≥ 1 − 1e-9 discrete,
-/// Re λ ≥ −1e-9 continuous) passes the PBH controllability test with tolerance 1e-9.
+/// Re λ ≥ −1e-9 (1 + |λ|) continuous) passes the PBH controllability test with tolerance
+/// 1e-9.
 /// @param A nx × nx. @param B nx × nu. @param discrete unit circle (true) or imaginary
 /// axis.
 /// @throws std::invalid_argument on size mismatch.

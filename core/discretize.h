@@ -17,9 +17,12 @@ namespace ampc {
 /// @throws std::invalid_argument when sys is discrete or ts ≤ 0.
 StateSpace DiscretizeZoh(const StateSpace& sys, double ts);
 
-/// Bilinear (Tustin) discretization with Octave c2d 'tustin' conventions: with
+/// Bilinear (Tustin) discretization with Octave c2d 'tustin' conventions (SLICOT AB04MD
+/// with α = 1, β = 2/T_s, which splits the scaling between B and C): with
 /// @f$ F = (I - A T_s/2)^{-1} @f$,
-/// @f[ A_d = F (I + A T_s/2),\ B_d = F B T_s,\ C_d = C F,\ D_d = D + C F B T_s/2. @f]
+/// @f[ A_d = F (I + A T_s/2),\quad B_d = \sqrt{T_s}\, F B,\quad C_d = \sqrt{T_s}\, C F,
+///     \quad D_d = D + C F B\, T_s/2. @f]
+/// (Same transfer function as the textbook form B_d = T_s F B, C_d = C F.)
 /// @param sys a continuous model (sys.ts == 0). @param ts sample time in s, > 0.
 /// @throws std::invalid_argument when sys is discrete, ts ≤ 0, or I − A ts/2 is singular
 /// (A has an eigenvalue at 2/ts).
