@@ -117,9 +117,11 @@ ModelVector<T> RigidBodyDerivative(const RigidBody& body, const ModelVector<T>& 
   const T psi = x(1) + body.offset;
   const T s = sin(psi);
   const T c = cos(psi);
-  const T a11 = T(p.effective_base_mass() + m);
+  // Constants stay double: AutoDiff scalars without derivatives must not meet derivative
+  // expressions of another size in one expression.
+  const double a11 = p.effective_base_mass() + m;
   const T a12 = m * l * c;
-  const T a22 = T(body.inertia_cog + m * l * l);
+  const double a22 = body.inertia_cog + m * l * l;
   const T b1 = u / p.wheel_radius - p.friction_x * x(2) + m * l * s * x(3) * x(3);
   const T b2 = m * p.gravity * l * s - joint_friction * x(3);
   const T det = a11 * a22 - a12 * a12;

@@ -4,6 +4,8 @@ namespace ampc::cli {
 
 void RegisterCommands(CLI::App& app, Action* action) {
   RegisterSolversCommand(app, action);
+  RegisterSimulateCommand(app, action);
+  RegisterLinearizeCommand(app, action);
 }
 
 }  // namespace ampc::cli

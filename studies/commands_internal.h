@@ -21,5 +21,7 @@ namespace ampc::cli {
 
 // One registration function per subcommand (defined in cmd_NAME.cc).
 void RegisterSolversCommand(CLI::App& app, Action* action);
+void RegisterSimulateCommand(CLI::App& app, Action* action);
+void RegisterLinearizeCommand(CLI::App& app, Action* action);
 
 }  // namespace ampc::cli

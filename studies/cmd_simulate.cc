@@ -1,0 +1,249 @@
+// `ampc simulate`: one open-loop run of a plant fidelity, written as the trace CSV.
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ampc/models/plant_parameters.h"
+#include "ampc/models/plant_simulator.h"
+#include "ampc/solvers/input_error.h"
+#include "ampc/studies/commands_internal.h"
+#include "ampc/studies/output_file.h"
+#include "ampc/studies/trace_csv.h"
+
+namespace ampc::cli {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct SimulateOptions {
+  std::string plant;
+  std::string controller = "none";
+  double torque = 0.0;
+  std::string torque_file;
+  double duration = 10.0;
+  double payload = 0.0;
+  std::string initial;
+  std::string integrator = "rk4";
+  double dt = 1e-3;
+  double ts = 0.01;
+  double rtol = 1e-9;
+  std::string params_file;
+  std::string out;
+  bool quiet = false;
+};
+
+std::vector<double> SplitNumbers(const std::string& text, const std::string& field) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x)) {
+      throw InputError("", field, "'" + item + "' is not a number");
+    }
+    v.push_back(x);
+  }
+  return v;
+}
+
+// A (t, u) table held between its rows: u(t) = u_i of the last t_i ≤ t (0 before).
+struct TorqueTable {
+  std::vector<double> t;
+  std::vector<double> u;
+  double At(double time) const {
+    double value = 0.0;
+    for (size_t i = 0; i < t.size() && t[i] <= time + 1e-12; ++i) value = u[i];
+    return value;
+  }
+};
+
+TorqueTable ReadTorqueTable(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the file");
+  std::string line;
+  if (!std::getline(in, line))
+    throw InputError(path, "", "is empty (expected a t,u header)");
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string h;
+    while (std::getline(ss, h, ',')) {
+      while (!h.empty() && (h.back() == '\r' || h.back() == ' ')) h.pop_back();
+      while (!h.empty() && h.front() == ' ') h.erase(0, 1);
+      header.push_back(h);
+    }
+  }
+  int ct = -1, cu = -1;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "t") ct = static_cast<int>(i);
+    if (header[i] == "u") cu = static_cast<int>(i);
+  }
+  if (ct < 0 || cu < 0) throw InputError(path, "header", "must name the columns t and u");
+  TorqueTable table;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line == "\r") continue;
+    const std::string field = "line " + std::to_string(row);
+    std::vector<double> values;
+    try {
+      values = SplitNumbers(line.back() == '\r' ? line.substr(0, line.size() - 1) : line,
+                            field);
+    } catch (const InputError& e) {
+      throw InputError(path, field, e.problem());
+    }
+    if (values.size() != header.size()) {
+      throw InputError(path, field,
+                       "has " + std::to_string(values.size()) + " values, the header " +
+                           std::to_string(header.size()));
+    }
+    if (!table.t.empty() && !(values[ct] > table.t.back())) {
+      throw InputError(path, field, "t must be strictly increasing");
+    }
+    table.t.push_back(values[ct]);
+    table.u.push_back(values[cu]);
+  }
+  if (table.t.empty()) throw InputError(path, "", "has no rows");
+  return table;
+}
+
+int RunSimulate(const SimulateOptions& o) {
+  if (o.controller != "none") {
+    throw InputError("", "--controller",
+                     "'" + o.controller +
+                         "' is not yet available in this build (only 'none', open loop)");
+  }
+  PlantParameters params =
+      o.params_file.empty() ? PlantParameters{} : LoadPlantParameters(o.params_file);
+  if (!(std::isfinite(o.payload) && o.payload >= 0.0)) {
+    throw InputError("", "--payload", "must be >= 0 kg");
+  }
+  if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
+  if (!(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= o.ts * (1 + 1e-12))) {
+    throw InputError("", "--dt", "must be in (0, ts = " + std::to_string(o.ts) + "]");
+  }
+  if (!(std::isfinite(o.rtol) && o.rtol > 0.0))
+    throw InputError("", "--rtol", "must be > 0");
+  const double samples = o.duration / o.ts;
+  const long n = std::lround(samples);
+  if (!(std::isfinite(o.duration) && o.duration > 0.0) || n < 1 ||
+      std::abs(samples - static_cast<double>(n)) > 1e-6) {
+    throw InputError(
+        "", "--duration",
+        "must be a positive multiple of the sample time " + std::to_string(o.ts) + " s");
+  }
+  // Initial state: θ₀ and the arm angles; the arm is held (servo set points, or the
+  // locked posture of rigid and pendulum) where it starts.
+  JointState initial;
+  initial.q = Eigen::VectorXd::Zero(params.num_coordinates());
+  initial.qd = Eigen::VectorXd::Zero(params.num_coordinates());
+  initial.q(1) = -10.0 * kDeg;
+  for (int i = 1; i < params.num_links(); ++i)
+    initial.q(1 + i) = params.arm_setpoint[i - 1];
+  if (!o.initial.empty()) {
+    const std::vector<double> deg = SplitNumbers(o.initial, "--initial");
+    if (static_cast<int>(deg.size()) != params.num_links()) {
+      throw InputError("", "--initial",
+                       "expects " + std::to_string(params.num_links()) +
+                           " comma-separated angles in degrees, got " +
+                           std::to_string(deg.size()));
+    }
+    for (int i = 0; i < params.num_links(); ++i) initial.q(1 + i) = deg[i] * kDeg;
+    for (int i = 1; i < params.num_links(); ++i)
+      params.arm_setpoint[i - 1] = deg[i] * kDeg;
+  }
+  TorqueTable table;
+  if (!o.torque_file.empty()) {
+    table = ReadTorqueTable(o.torque_file);
+  } else {
+    if (!std::isfinite(o.torque)) throw InputError("", "--torque", "must be finite");
+    table.t = {0.0};
+    table.u = {o.torque};
+  }
+  SimulatorSettings settings;
+  settings.plant = ParsePlantFidelity(o.plant);
+  settings.integrator = ParseIntegratorKind(o.integrator);
+  settings.ts = o.ts;
+  settings.dt = o.dt;
+  settings.dopri.rel_tol = o.rtol;
+  settings.dopri.abs_tol = o.rtol * 1e-3;
+  PlantSimulator sim(params, settings, initial, PayloadSchedule{o.payload, {}});
+
+  Trace trace;
+  trace.num_links = params.num_links();
+  trace.rows.reserve(static_cast<size_t>(n) + 1);
+  for (long k = 0;; ++k) {
+    const PlantSample s = sim.Sample();
+    const double u = sim.Saturate(table.At(s.t));
+    trace.rows.push_back(
+        TraceRow{s.t, s.joints.q, s.joints.qd, s.theta_cog, s.payload, u, {}});
+    if (k == n || sim.fallen()) break;
+    sim.Step(u);
+  }
+  WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
+  if (!o.quiet) {
+    if (sim.fallen()) {
+      std::cerr << "simulate: the robot fell (|theta_cog| > 60 deg) at t = "
+                << sim.fell_at() << " s; trace ends there\n";
+    }
+    std::cerr << "simulate: wrote " << trace.rows.size() << " rows to " << o.out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSimulateCommand(CLI::App& app, Action* action) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate",
+      "One run of a plant fidelity, written as the trace CSV (open loop with "
+      "--controller none)");
+  sub->add_option("--plant", o->plant, "Plant fidelity")
+      ->required()
+      ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
+  sub->add_option("--controller", o->controller,
+                  "Controller closing the loop at Ts, or none (open loop); only none is "
+                  "available in this build")
+      ->capture_default_str();
+  auto* torque =
+      sub->add_option("--torque", o->torque,
+                      "Constant wheel torque tau_w, N*m (saturated at the limit)")
+          ->capture_default_str();
+  auto* torque_file = sub->add_option(
+      "--torque-file", o->torque_file,
+      "CSV with columns t,u: the wheel torque held from each t on (0 before)");
+  torque->excludes(torque_file);
+  sub->add_option("--duration", o->duration, "Simulated time, s (a multiple of --ts)")
+      ->capture_default_str();
+  sub->add_option("--payload", o->payload, "Payload at the gripper, kg (constant)")
+      ->capture_default_str();
+  sub->add_option("--initial", o->initial,
+                  "Initial joint angles theta0,theta1,theta2,theta3 in degrees (default: "
+                  "theta0 = -10, the arm at its set points); the arm is held at the "
+                  "initial angles (servo set points / locked posture)");
+  sub->add_option("--integrator", o->integrator,
+                  "Plant integrator: rk4 (fixed step --dt) or "
+                  "rk45 (adaptive Dormand-Prince, steps <= --dt)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rk4", "rk45"}));
+  sub->add_option("--dt", o->dt, "RK4 step (rk45: largest step), s")
+      ->capture_default_str();
+  sub->add_option("--ts", o->ts,
+                  "Control sample time (ZOH period, one trace row each), s")
+      ->capture_default_str();
+  sub->add_option("--rtol", o->rtol, "Relative tolerance of rk45 (absolute: rtol/1000)")
+      ->capture_default_str();
+  sub->add_option("--params", o->params_file,
+                  "Plant parameters YAML (defaults: plant.md)");
+  sub->add_option("--out", o->out, "Trace CSV to write")->required();
+  sub->add_flag("--quiet", o->quiet, "No messages on standard error");
+  sub->callback([o, action] { *action = [o] { return RunSimulate(*o); }; });
+}
+
+}  // namespace ampc::cli
