@@ -1,1 +1,3 @@
-ampc_add_module(models PUBLIC_DEPS ampc::core Eigen3::Eigen PRIVATE_DEPS yaml - cpp)
+ampc_add_module(models
+  PUBLIC_DEPS ampc::core Eigen3::Eigen
+  PRIVATE_DEPS yaml-cpp)

@@ -101,3 +101,23 @@ TEST(PlantParametersTest, LoadsAFileAndReportsAMissingOne) {
 
 }  // namespace
 }  // namespace ampc
+
+namespace ampc {
+namespace {
+
+TEST(PlantParametersTest, ShippedFileEqualsTheDefaults) {
+  const PlantParameters a = LoadPlantParameters(std::string(AMPC_TEST_DATA_DIR) +
+                                                "/../models/default_plant.yaml");
+  const PlantParameters b;
+  EXPECT_EQ(a.base_mass, b.base_mass);
+  EXPECT_EQ(a.wheel_inertia, b.wheel_inertia);
+  EXPECT_EQ(a.torque_limit, b.torque_limit);
+  EXPECT_EQ(a.link_masses, b.link_masses);
+  EXPECT_EQ(a.link_lengths, b.link_lengths);
+  EXPECT_EQ(a.servo_kp, b.servo_kp);
+  EXPECT_EQ(a.servo_kd, b.servo_kd);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a.arm_setpoint[i], b.arm_setpoint[i], 1e-16);
+}
+
+}  // namespace
+}  // namespace ampc
