@@ -6,6 +6,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterSolversCommand(app, action);
   RegisterSimulateCommand(app, action);
   RegisterLinearizeCommand(app, action);
+  RegisterStudyCommand(app, action);
 }
 
 }  // namespace ampc::cli

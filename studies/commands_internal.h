@@ -23,5 +23,6 @@ namespace ampc::cli {
 void RegisterSolversCommand(CLI::App& app, Action* action);
 void RegisterSimulateCommand(CLI::App& app, Action* action);
 void RegisterLinearizeCommand(CLI::App& app, Action* action);
+void RegisterStudyCommand(CLI::App& app, Action* action);
 
 }  // namespace ampc::cli

@@ -203,30 +203,38 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
 
 }  // namespace
 
+// The paper's Table 3 weights were tuned on another model in unstated units; on this
+// plant they give an inner loop slower than the outer one and the robot falls within 5 s
+// (the Kalman covariances carry over). The defaults below keep the paper's input weight
+// and covariances and scale the state weights so that the inner loop is fast (poles near
+// −530, −10, −1.8 rad/s) and the outer loop slow (−0.28 ± 0.17j, −0.93 rad/s);
+// studies/paper_study.yaml states both sets.
 LqgStudySettings PaperLqgSettings() {
   LqgStudySettings s;
-  s.inner.q = Eigen::VectorXd::Constant(1, 0.01);
-  s.inner.qi = 0.8;
+  s.inner.q = Eigen::Vector2d(1000.0, 10.0);
+  s.inner.qi = 3000.0;
   s.inner.r = 1e-5;
-  s.inner.qn = Eigen::VectorXd::Constant(1, 1.0);
+  s.inner.qn = Eigen::Vector2d(1.0, 1.0);
   s.inner.rn = 1.0;
-  s.outer.q = Eigen::VectorXd::Constant(1, 0.1);
-  s.outer.qi = 0.8;
-  s.outer.r = 0.1;
-  s.outer.qn = Eigen::VectorXd::Constant(1, 0.1);
+  s.outer.q = Eigen::Vector2d(0.1, 1.0);
+  s.outer.qi = 0.01;
+  s.outer.r = 100.0;
+  s.outer.qn = Eigen::Vector2d(0.1, 0.1);
   s.outer.rn = 1.0;
   return s;
 }
 
+// The paper's Table 5 gains (k = 10, α = 0.1: damping ratio 0.016) make the full plant
+// fall at t ≈ 6 s; the defaults use a critically damped error at 10 rad/s (k = 100,
+// α = 20), a Kalman filter with the sensor's variance, and the LQG position loop of
+// lqg_lqg.
 FblStudySettings PaperFblSettings() {
   FblStudySettings s;
-  s.k = 10.0;
-  s.alpha = 0.1;
-  s.outer.q = Eigen::VectorXd::Constant(1, 0.01);
-  s.outer.qi = 0.6;
-  s.outer.r = 0.01;
-  s.outer.qn = Eigen::VectorXd::Constant(1, 0.1);
-  s.outer.rn = 1.0;
+  s.k = 100.0;
+  s.alpha = 20.0;
+  s.qn = Eigen::Vector2d(1.0, 100.0);
+  s.rn = 1e-6;
+  s.outer = PaperLqgSettings().outer;
   return s;
 }
 

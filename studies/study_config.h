@@ -35,9 +35,11 @@ struct FblStudySettings {
   double theta_ref_limit = 0.35;                           ///< |θ_ref| bound, rad.
 };
 
-/// Default weights of the LQG loops: the paper's Table 3 values.
+/// Default weights of the LQG loops: the paper's Table 3 input weight and covariances,
+/// state weights rescaled for this plant (see studies/paper_study.yaml for why).
 LqgStudySettings PaperLqgSettings();
-/// Default FBL/LQG settings: the paper's Tables 5 and 6.
+/// Default FBL/LQG settings: FBL gains changed from the paper's Table 5 (which fall on
+/// this plant), position loop as lqg_lqg (see studies/paper_study.yaml).
 FblStudySettings PaperFblSettings();
 
 /// Everything `ampc study` needs to know.

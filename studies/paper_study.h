@@ -1,0 +1,50 @@
+#pragma once
+
+/// @file
+/// `ampc study paper`: every configured cascade on the scenario, against the plant of
+/// spec/plant.md, with the outputs of spec/interfaces.md (metrics.json, traces/NAME.csv,
+/// report.md and its figures).
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ampc/core/cascade.h"
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/report.h"
+#include "ampc/studies/study_config.h"
+
+namespace ampc {
+
+/// The design models every cascade is built on: the virtual inverted pendulum of the
+/// plant at its arm posture and nominal payload (spec/plant.md, fidelity 3).
+struct DesignModels {
+  CartPendulumParameters pendulum;  ///< M_e, m_cog, l_cog, R, g.
+  StateSpace inner;                 ///< Lean model (θ, θ̇), τ → θ, continuous.
+  StateSpace outer;  ///< Position model (x, ẋ), θ_ref → x: ẍ = g θ_ref.
+};
+
+/// The design models for `params` (its payload is the nominal one).
+DesignModels MakeDesignModels(const PlantParameters& params);
+
+/// Builds the cascade `name` from its configuration section.
+/// @throws std::invalid_argument for an unknown name or a design that fails.
+std::unique_ptr<CascadeController> MakeStudyController(const std::string& name,
+                                                       const StudyConfig& config,
+                                                       const PlantParameters& params);
+
+/// Options of RunStudy.
+struct StudyOptions {
+  std::filesystem::path out_dir;  ///< Where metrics.json, traces/, report.md go.
+  bool figures = true;            ///< Render the figures (python3 + matplotlib).
+  bool progress = false;          ///< One line per controller on standard error.
+};
+
+/// Runs every configured controller and writes the outputs, each file atomically.
+/// @return the runs, in the configured order.
+/// @throws std::runtime_error when an output cannot be written.
+std::vector<StudyRun> RunStudy(const StudyConfig& config, const StudyOptions& options);
+
+}  // namespace ampc
