@@ -1,6 +1,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/solvers/active_set_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -17,7 +18,7 @@ struct Entry {
 // with a null factory, so that it answers "not available" instead of vanishing.
 const Entry kBackends[] = {
     {"active_set", "dense dual active-set method (Goldfarb-Idnani), warm-startable",
-     nullptr},
+     MakeActiveSetSolver},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
      nullptr},
     {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},

@@ -1,0 +1,565 @@
+#include "ampc/solvers/active_set_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+
+namespace ampc {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Dependence test on the new normal: ‖(Jᵀn)₂‖ ≤ kDependence · ‖Jᵀn‖.
+constexpr double kDependence = 1e-12;
+// Fraction of eps_abs below which a row is not treated as violated.
+constexpr double kFeasibilityFraction = 0.1;
+// Relative tolerance of the unboundedness certificate.
+constexpr double kUnboundedTol = 1e-6;
+// Refinements (recompute x, u from the factors) per inner solve.
+constexpr int kMaxRefinements = 3;
+// Outer iterations without a 10 % decrease of the dual residual before giving up.
+constexpr int kStallIterations = 20;
+
+double Now() {
+  return std::chrono::duration<double>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Givens rotation (c, s) with [c s; −s c] [a; b] = [h; 0].
+void Givens(double a, double b, double* c, double* s, double* h) {
+  if (b == 0.0) {
+    *c = 1.0;
+    *s = 0.0;
+    *h = a;
+    return;
+  }
+  const double r = std::hypot(a, b);
+  *c = a / r;
+  *s = b / r;
+  *h = r;
+}
+
+// Columns (x, y) ← (c x + s y, −s x + c y).
+void RotateColumns(double c, double s, double* x, double* y, Eigen::Index n) {
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double t1 = x[k];
+    const double t2 = y[k];
+    x[k] = c * t1 + s * t2;
+    y[k] = -s * t1 + c * t2;
+  }
+}
+
+}  // namespace
+
+QpCapability ActiveSetSolver::DoCanSolve(const QpProblem& problem) const {
+  if (problem.n() > kMaxVariables || problem.m() > kMaxConstraints) {
+    std::ostringstream s;
+    s << "active_set is a dense method: n = " << problem.n() << " (max " << kMaxVariables
+      << "), m = " << problem.m() << " (max " << kMaxConstraints << ")";
+    return {false, s.str()};
+  }
+  return {};
+}
+
+void ActiveSetSolver::DoSetup() {
+  const QpProblem& p = problem();
+  n_ = p.n();
+  m_ = p.m();
+  if (m_ > 0) {
+    A_ = RowMatrix(p.A.ToSparse());
+  } else {
+    A_ = RowMatrix(0, n_);
+  }
+  A_.makeCompressed();
+  P_ = p.P.ToSparse();
+  row_norm_.resize(m_);
+  row_norm1_.resize(m_);
+  for (int i = 0; i < m_; ++i) {
+    double s2 = 0.0;
+    double s1 = 0.0;
+    for (RowMatrix::InnerIterator it(A_, i); it; ++it) {
+      s2 += it.value() * it.value();
+      s1 += std::abs(it.value());
+    }
+    row_norm_(i) = std::sqrt(s2);
+    row_norm1_(i) = s1;
+  }
+  row_kind_.resize(m_);
+  ClassifyRows();
+  p_max_ = 0.0;
+  for (int k = 0; k < P_.nonZeros(); ++k)
+    p_max_ = std::max(p_max_, std::abs(P_.valuePtr()[k]));
+  delta_ = settings().proximal * std::max(1.0, p_max_);
+  feasibility_tol_ = kFeasibilityFraction * settings().eps_abs;
+
+  J_.resize(n_, n_);
+  R_.setZero(n_, n_);
+  active_row_.setConstant(n_, -1);
+  active_sign_.setZero(n_);
+  active_eq_.setZero(n_);
+  u_.setZero(n_);
+  position_.setConstant(m_, -1);
+  x_.setZero(n_);
+  center_.setZero(n_);
+  a_.setZero(n_);
+  d_.setZero(n_);
+  z_.setZero(n_);
+  r_.setZero(n_);
+  w_.setZero(n_);
+  v_.setZero(n_);
+  ax_.setZero(m_);
+  px_.setZero(n_);
+  grad_.setZero(n_);
+  y_.setZero(m_);
+  x_prev_.setZero(n_);
+  direction_.setZero(n_);
+  ad_.setZero(m_);
+  warm_rows_.clear();
+  warm_signs_.clear();
+  warm_rows_.reserve(m_);
+  warm_signs_.reserve(m_);
+
+  Factorize();
+  q_ = 0;
+  factors_valid_ = false;
+  have_center_ = false;
+  pending_working_set_ = true;  // Cold start: the equalities.
+}
+
+void ActiveSetSolver::Factorize() {
+  Eigen::MatrixXd G = P_;
+  G.diagonal().array() += delta_;
+  Eigen::LLT<Eigen::MatrixXd> llt(G);
+  factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+  if (!factors_ok_) return;
+  // J0 = L⁻ᵀ, upper triangular: solve Lᵀ J0 = I.
+  J0_.setIdentity(n_, n_);
+  llt.matrixU().solveInPlace(J0_);
+  factors_ok_ = J0_.allFinite();
+}
+
+void ActiveSetSolver::ClassifyRows() {
+  const QpProblem& p = problem();
+  for (int i = 0; i < m_; ++i) {
+    const bool has_l = p.l(i) > -kQpInfinity;
+    const bool has_u = p.u(i) < kQpInfinity;
+    if (!has_l && !has_u) {
+      row_kind_(i) = 0;
+    } else if (has_l && has_u && p.l(i) == p.u(i)) {
+      row_kind_(i) = 2;
+    } else {
+      row_kind_(i) = 1;
+    }
+  }
+}
+
+void ActiveSetSolver::ResetFactors() {
+  J_ = J0_;
+  for (int j = 0; j < q_; ++j) position_(active_row_(j)) = -1;
+  q_ = 0;
+  factors_valid_ = true;
+}
+
+double ActiveSetSolver::Bound(int row, int sign) const {
+  return sign > 0 ? problem().l(row) : -problem().u(row);
+}
+
+void ActiveSetSolver::ComputeNormalProduct(int row, int sign) {
+  d_.setZero();
+  for (RowMatrix::InnerIterator it(A_, row); it; ++it) {
+    d_.noalias() += (sign * it.value()) * J_.row(it.index()).transpose();
+  }
+}
+
+bool ActiveSetSolver::AddToFactors(int row, int sign, bool equality) {
+  // d = Jᵀn has been computed; rotate d(q+1..n−1) into d(q).
+  const double norm_d = d_.norm();
+  const double norm_d2 = d_.tail(n_ - q_).norm();
+  if (!(norm_d2 > kDependence * norm_d)) return false;
+  for (int j = n_ - 1; j > q_; --j) {
+    double c, s, h;
+    Givens(d_(j - 1), d_(j), &c, &s, &h);
+    if (s == 0.0) continue;
+    d_(j - 1) = h;
+    d_(j) = 0.0;
+    RotateColumns(c, s, J_.col(j - 1).data(), J_.col(j).data(), n_);
+  }
+  R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
+  active_row_(q_) = row;
+  active_sign_(q_) = sign;
+  active_eq_(q_) = equality ? 1 : 0;
+  u_(q_) = 0.0;
+  position_(row) = q_;
+  ++q_;
+  return true;
+}
+
+void ActiveSetSolver::DropFromFactors(int k) {
+  position_(active_row_(k)) = -1;
+  for (int j = k; j < q_ - 1; ++j) {
+    R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
+    active_row_(j) = active_row_(j + 1);
+    active_sign_(j) = active_sign_(j + 1);
+    active_eq_(j) = active_eq_(j + 1);
+    u_(j) = u_(j + 1);
+    position_(active_row_(j)) = j;
+  }
+  for (int j = k; j < q_ - 1; ++j) {
+    double c, s, h;
+    Givens(R_(j, j), R_(j + 1, j), &c, &s, &h);
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    if (s == 0.0) continue;
+    for (int col = j + 1; col < q_ - 1; ++col) {
+      const double t1 = R_(j, col);
+      const double t2 = R_(j + 1, col);
+      R_(j, col) = c * t1 + s * t2;
+      R_(j + 1, col) = -s * t1 + c * t2;
+    }
+    RotateColumns(c, s, J_.col(j).data(), J_.col(j + 1).data(), n_);
+  }
+  --q_;
+  R_.col(q_).setZero();
+}
+
+void ActiveSetSolver::ComputeEqpSolution() {
+  // x = −J₂J₂ᵀa + J₁R⁻ᵀb, u = R⁻¹(R⁻ᵀb + J₁ᵀa).
+  w_.noalias() = J_.transpose() * a_;
+  for (int j = 0; j < q_; ++j) v_(j) = Bound(active_row_(j), active_sign_(j));
+  if (q_ > 0) {
+    R_.topLeftCorner(q_, q_).transpose().triangularView<Eigen::Lower>().solveInPlace(
+        v_.head(q_));
+    u_.head(q_) = v_.head(q_) + w_.head(q_);
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(u_.head(q_));
+    w_.head(q_) = v_.head(q_);
+  }
+  w_.tail(n_ - q_) = -w_.tail(n_ - q_);
+  x_.noalias() = J_ * w_;
+}
+
+bool ActiveSetSolver::DropNegativeMultipliers() {
+  bool dropped = false;
+  while (q_ > 0) {
+    const double scale = std::max(1.0, u_.head(q_).cwiseAbs().maxCoeff());
+    int worst = -1;
+    double most = -1e-12 * scale;
+    for (int j = 0; j < q_; ++j) {
+      if (!active_eq_(j) && u_(j) < most) {
+        most = u_(j);
+        worst = j;
+      }
+    }
+    if (worst < 0) break;
+    DropFromFactors(worst);
+    ComputeEqpSolution();
+    ++iterations_;
+    dropped = true;
+  }
+  return dropped;
+}
+
+void ActiveSetSolver::RebuildWorkingSet(const std::vector<int>& rows,
+                                        const std::vector<int>& signs) {
+  ResetFactors();
+  for (int i = 0; i < m_ && q_ < n_; ++i) {
+    if (row_kind_(i) != 2) continue;
+    ComputeNormalProduct(i, 1);
+    AddToFactors(i, 1, true);
+  }
+  for (size_t k = 0; k < rows.size() && q_ < n_; ++k) {
+    const int i = rows[k];
+    if (row_kind_(i) != 1 || position_(i) >= 0) continue;
+    if (!std::isfinite(Bound(i, signs[k])) || std::abs(Bound(i, signs[k])) >= kQpInfinity)
+      continue;
+    ComputeNormalProduct(i, signs[k]);
+    AddToFactors(i, signs[k], false);
+  }
+}
+
+bool ActiveSetSolver::OutOfTime() const { return Now() > deadline_; }
+
+ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
+  const QpProblem& p = problem();
+  ComputeEqpSolution();
+  DropNegativeMultipliers();
+  int refinements = 0;
+  bool just_refined = false;
+  while (true) {
+    if (iterations_ >= settings().max_iterations) return InnerStatus::kMaxIterations;
+    if (OutOfTime()) return InnerStatus::kTimeLimit;
+    // Step 1: the most violated row (per unit row norm).
+    ax_.noalias() = A_ * x_;
+    int pick = -1;
+    int pick_sign = 0;
+    double best = 0.0;
+    for (int i = 0; i < m_; ++i) {
+      if (row_kind_(i) == 0 || position_(i) >= 0) continue;
+      const double below = p.l(i) > -kQpInfinity ? p.l(i) - ax_(i) : -kInf;
+      const double above = p.u(i) < kQpInfinity ? ax_(i) - p.u(i) : -kInf;
+      const double viol = std::max(below, above);
+      if (!(viol > feasibility_tol_)) continue;
+      if (row_norm_(i) == 0.0) return InnerStatus::kInfeasible;
+      const double score = viol / row_norm_(i);
+      if (score > best) {
+        best = score;
+        pick = i;
+        pick_sign = below >= above ? 1 : -1;
+      }
+    }
+    if (pick < 0) {
+      if (just_refined || refinements >= kMaxRefinements) return InnerStatus::kOptimal;
+      ++refinements;
+      just_refined = true;
+      ComputeEqpSolution();
+      DropNegativeMultipliers();
+      continue;
+    }
+    just_refined = false;
+    const bool equality = row_kind_(pick) == 2;
+    const double b = Bound(pick, pick_sign);
+    double u_plus = 0.0;
+    // Step 2: move towards satisfying row `pick`, dropping blocking constraints.
+    while (true) {
+      ++iterations_;
+      if (iterations_ > settings().max_iterations) return InnerStatus::kMaxIterations;
+      ComputeNormalProduct(pick, pick_sign);
+      const double norm_d = d_.norm();
+      const double norm_d2 = d_.tail(n_ - q_).norm();
+      const bool dependent = !(norm_d2 > kDependence * norm_d);
+      if (q_ > 0) {
+        r_.head(q_) = d_.head(q_);
+        R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+      }
+      double t1 = kInf;
+      int drop = -1;
+      if (q_ > 0) {
+        const double r_tol = 1e-12 * r_.head(q_).cwiseAbs().maxCoeff();
+        for (int j = 0; j < q_; ++j) {
+          if (active_eq_(j) || !(r_(j) > r_tol)) continue;
+          const double ratio = std::max(0.0, u_(j)) / r_(j);
+          if (ratio < t1) {
+            t1 = ratio;
+            drop = j;
+          }
+        }
+      }
+      double slack = 0.0;  // nᵀx − b < 0.
+      for (RowMatrix::InnerIterator it(A_, pick); it; ++it)
+        slack += it.value() * x_(it.index());
+      slack = pick_sign * slack - b;
+      double t2 = kInf;
+      if (!dependent) t2 = std::max(0.0, -slack) / (norm_d2 * norm_d2);
+      if (t1 == kInf && t2 == kInf) return InnerStatus::kInfeasible;
+      const double t = std::min(t1, t2);
+      if (!dependent) {
+        z_.noalias() = J_.rightCols(n_ - q_) * d_.tail(n_ - q_);
+        x_.noalias() += t * z_;
+      }
+      if (q_ > 0) u_.head(q_).noalias() -= t * r_.head(q_);
+      u_plus += t;
+      if (t2 <= t1) {
+        AddToFactors(pick, pick_sign, equality);
+        u_(q_ - 1) = u_plus;
+        break;
+      }
+      DropFromFactors(drop);
+      if (OutOfTime()) return InnerStatus::kTimeLimit;
+    }
+  }
+}
+
+void ActiveSetSolver::MultipliersToY(Eigen::VectorXd* y) const {
+  y->setZero();
+  for (int j = 0; j < q_; ++j) (*y)(active_row_(j)) = -active_sign_(j) * u_(j);
+}
+
+void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double* dual) {
+  const QpProblem& p = problem();
+  ax_.noalias() = A_ * x_;
+  double worst = 0.0;
+  for (int i = 0; i < m_; ++i) {
+    if (p.u(i) < kQpInfinity) worst = std::max(worst, ax_(i) - p.u(i));
+    if (p.l(i) > -kQpInfinity) worst = std::max(worst, p.l(i) - ax_(i));
+  }
+  *primal = worst;
+  grad_.noalias() = P_ * x_;
+  grad_ += p.q;
+  grad_.noalias() += A_.transpose() * y;
+  *dual = n_ > 0 ? grad_.lpNorm<Eigen::Infinity>() : 0.0;
+}
+
+bool ActiveSetSolver::UnboundedDirection() {
+  const QpProblem& p = problem();
+  direction_ = x_ - center_;
+  const double norm = direction_.lpNorm<Eigen::Infinity>();
+  if (!(norm > 0.0) || !std::isfinite(norm)) return false;
+  direction_ /= norm;
+  const double q_scale = std::max(1.0, p.q.lpNorm<Eigen::Infinity>());
+  if (!(p.q.dot(direction_) < -kUnboundedTol * q_scale)) return false;
+  px_.noalias() = P_ * direction_;
+  if (px_.lpNorm<Eigen::Infinity>() > kUnboundedTol * std::max(1.0, p_max_)) return false;
+  ad_.noalias() = A_ * direction_;
+  for (int i = 0; i < m_; ++i) {
+    const double tol = kUnboundedTol * std::max(1.0, row_norm1_(i));
+    if (p.u(i) < kQpInfinity && ad_(i) > tol) return false;
+    if (p.l(i) > -kQpInfinity && ad_(i) < -tol) return false;
+  }
+  return true;
+}
+
+void ActiveSetSolver::DoUpdateVectors() { ClassifyRows(); }
+
+void ActiveSetSolver::DoUpdateMatrices() {
+  // Keep the working set and the centre; the factors must be rebuilt.
+  std::vector<int> rows;
+  std::vector<int> signs;
+  for (int j = 0; j < q_; ++j) {
+    rows.push_back(active_row_(j));
+    signs.push_back(active_sign_(j));
+  }
+  const Eigen::VectorXd center = center_;
+  const bool had_center = have_center_;
+  DoSetup();
+  warm_rows_ = rows;
+  warm_signs_ = signs;
+  if (had_center) {
+    center_ = center;
+    have_center_ = true;
+  }
+}
+
+void ActiveSetSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  if (x.size() > 0) {
+    center_ = x;
+    have_center_ = true;
+  }
+  if (y.size() > 0) {
+    warm_rows_.clear();
+    warm_signs_.clear();
+    for (int i = 0; i < m_; ++i) {
+      if (y(i) > 0.0 && problem().u(i) < kQpInfinity) {
+        warm_rows_.push_back(i);
+        warm_signs_.push_back(-1);
+      } else if (y(i) < 0.0 && problem().l(i) > -kQpInfinity) {
+        warm_rows_.push_back(i);
+        warm_signs_.push_back(1);
+      }
+    }
+    pending_working_set_ = true;
+  }
+}
+
+void ActiveSetSolver::DoSolve(QpResult* result) {
+  deadline_ = Now() + settings().time_limit_s;
+  iterations_ = 0;
+  outer_iterations_ = 0;
+  result->x.setZero(n_);
+  result->y.setZero(m_);
+  if (!factors_ok_) {
+    result->status = QpStatus::kNumericalError;
+    result->message = "Cholesky factorization of P + delta*I failed";
+    return;
+  }
+  if (!settings().warm_start) {
+    warm_rows_.clear();
+    warm_signs_.clear();
+    pending_working_set_ = true;
+    have_center_ = false;
+  }
+  if (pending_working_set_ || !factors_valid_) {
+    RebuildWorkingSet(warm_rows_, warm_signs_);
+    pending_working_set_ = false;
+  } else {
+    // Keep the factors; drop rows whose active bound is gone, refresh equality flags.
+    for (int j = q_ - 1; j >= 0; --j) {
+      const int i = active_row_(j);
+      const double bnd = Bound(i, active_sign_(j));
+      if (row_kind_(i) == 0 || std::abs(bnd) >= kQpInfinity) {
+        DropFromFactors(j);
+      } else {
+        active_eq_(j) = row_kind_(i) == 2 ? 1 : 0;
+      }
+    }
+  }
+  if (!have_center_) center_.setZero();
+
+  QpStatus status = QpStatus::kMaxIterations;
+  double best_dual = kInf;
+  int since_best = 0;
+  int unbounded_hits = 0;
+  double primal = kInf;
+  double dual = kInf;
+  while (true) {
+    a_ = problem().q - delta_ * center_;
+    const InnerStatus inner = SolveInner();
+    ++outer_iterations_;
+    if (inner == InnerStatus::kInfeasible) {
+      status = QpStatus::kPrimalInfeasible;
+      break;
+    }
+    if (inner == InnerStatus::kMaxIterations) {
+      status = QpStatus::kMaxIterations;
+      break;
+    }
+    if (inner == InnerStatus::kTimeLimit) {
+      status = QpStatus::kTimeLimit;
+      break;
+    }
+    MultipliersToY(&y_);
+    Residuals(y_, &primal, &dual);
+    if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
+      status = QpStatus::kSolved;
+      break;
+    }
+    if (UnboundedDirection()) {
+      if (++unbounded_hits >= 2) {
+        status = QpStatus::kDualInfeasible;
+        break;
+      }
+    } else {
+      unbounded_hits = 0;
+    }
+    if (dual < 0.9 * best_dual) {
+      best_dual = dual;
+      since_best = 0;
+    } else if (++since_best >= kStallIterations) {
+      status = QpStatus::kNumericalError;
+      result->message = "proximal iterations stalled";
+      break;
+    }
+    if (outer_iterations_ >= kMaxProximalIterations) {
+      status = QpStatus::kMaxIterations;
+      result->message = "proximal iteration limit";
+      break;
+    }
+    if (OutOfTime()) {
+      status = QpStatus::kTimeLimit;
+      break;
+    }
+    center_ = x_;
+  }
+  MultipliersToY(&y_);
+  result->status = status;
+  result->x = x_;
+  result->y = y_;
+  result->iterations = iterations_;
+  const bool finite = x_.allFinite();
+  if (status == QpStatus::kDualInfeasible || !finite) {
+    have_center_ = false;
+    if (!finite) ResetFactors();
+  } else {
+    center_ = x_;
+    have_center_ = true;
+  }
+}
+
+std::unique_ptr<QpSolver> MakeActiveSetSolver() {
+  return std::make_unique<ActiveSetSolver>();
+}
+
+}  // namespace ampc

@@ -1,0 +1,175 @@
+#pragma once
+
+/// @file
+/// The "active_set" QP backend: a dense dual active-set method (Goldfarb & Idnani,
+/// Math. Programming 27, 1983) on a Cholesky factor of the Hessian, wrapped in a
+/// proximal-point outer loop so that positive semidefinite (singular) P is accepted.
+///
+/// Problem: @f$ \min \tfrac12 x^T P x + q^T x + r @f$ s.t. @f$ l \le A x \le u @f$.
+/// Each row is a two-sided constraint, active at most at one side; rows with l = u are
+/// equalities (always kept once in the working set); rows with both bounds infinite are
+/// ignored.
+///
+/// Proximal outer loop: with @f$ G = P + \delta I @f$ factored once as
+/// @f$ G = L L^T @f$, each outer iteration k solves
+/// @f[ x_{k+1} = \arg\min_{l \le Ax \le u} \tfrac12 x^T P x + q^T x
+///     + \tfrac{\delta}{2}\lVert x - x_k \rVert^2 @f]
+/// by Goldfarb–Idnani, warm-started from the working set of iteration k (only the
+/// linear term q − δ x_k changes, so J and R stay valid). The multipliers y of the
+/// inner problem satisfy @f$ P x + q + A^T y = -\delta (x_{k+1} - x_k) @f$, so the
+/// outer loop stops as soon as the seam's residuals of the original problem,
+/// ‖max(Ax − u, l − Ax, 0)‖∞ and ‖Px + q + Aᵀy‖∞, are both ≤ eps_abs. The proximal
+/// point iteration converges to a solution of the original QP whenever one exists
+/// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
+/// δ = settings().proximal · max(1, max_ij |P_ij|).
+///
+/// Inner method: J = L⁻ᵀ Q with L⁻¹N = Q [R; 0] for the working-set normals N; adding
+/// and dropping a constraint update J and R by Givens rotations. Most violated
+/// constraint first, violation measured per unit row norm ‖a_i‖₂.
+///
+/// Tolerances (all documented, none user-tunable beyond QpSettings):
+/// - a row counts as violated when its absolute violation exceeds 0.1 · eps_abs;
+/// - a new normal is linearly dependent on the working set when the part of Jᵀn
+///   outside the working set has norm ≤ 1e-12 · ‖Jᵀn‖ (then only a dual step is
+///   taken, and if no multiplier can decrease the problem is primal infeasible);
+/// - at the end of every inner solve x and the multipliers are recomputed from the
+///   factors (one step of refinement) and the search resumes if that moved the point.
+///
+/// Status:
+/// - kPrimalInfeasible: a violated constraint can be neither added (it is dependent on
+///   the working set) nor made room for (no multiplier can be decreased): the dual of
+///   the inner problem is unbounded, hence the original is infeasible.
+/// - kDualInfeasible: the proximal steps d = x_{k+1} − x_k certify unboundedness:
+///   with d̂ = d/‖d‖∞, ‖P d̂‖∞ ≤ 1e-6·max(1,‖P‖max), qᵀd̂ ≤ −1e-6·max(1,‖q‖∞), and
+///   (A d̂)_i ≤ 1e-6·‖a_i‖₁ on rows with finite u, ≥ −1e-6·‖a_i‖₁ on rows with finite l.
+/// - kMaxIterations: settings().max_iterations working-set changes (adds and drops,
+///   summed over the outer loop), or 200 proximal iterations.
+/// - kTimeLimit: settings().time_limit_s elapsed (checked every working-set change).
+/// - kNumericalError: the Cholesky factorization of P + δI failed, or the outer loop
+///   stalled with residuals above eps_abs.
+///
+/// Warm start: when settings().warm_start, the working set (and, if P and A did not
+/// change, the factors J and R) of the last Solve are kept and the next Solve starts
+/// from them, with the last x as proximal centre; WarmStart(x, y) instead takes x as
+/// the proximal centre and derives the working set from the sign pattern of y (y_i > 0:
+/// upper bound active, y_i < 0: lower bound active). Multipliers that are negative for
+/// the new data are dropped before the dual iterations start.
+///
+/// Capability: dense factors of size n × n; problems with n > 5000 or m > 20000 are
+/// refused (kUnsupported). After Setup, Solve does not allocate.
+
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+#include "ampc/solvers/qp_solver.h"
+
+namespace ampc {
+
+/// The Goldfarb–Idnani dual active-set backend with a proximal outer loop (see file
+/// comment for the algorithm, tolerances and statuses).
+class ActiveSetSolver final : public QpSolver {
+ public:
+  static constexpr int kMaxVariables = 5000;          ///< Largest n accepted.
+  static constexpr int kMaxConstraints = 20000;       ///< Largest m accepted.
+  static constexpr int kMaxProximalIterations = 200;  ///< Outer-loop limit.
+
+  std::string_view id() const override { return "active_set"; }
+
+  /// The proximal weight δ used by the last Setup (δ ≥ settings().proximal).
+  double proximal_weight() const { return delta_; }
+  /// Number of proximal (outer) iterations of the last Solve.
+  int proximal_iterations() const { return outer_iterations_; }
+
+ protected:
+  QpCapability DoCanSolve(const QpProblem& problem) const override;
+  void DoSetup() override;
+  void DoUpdateVectors() override;
+  void DoUpdateMatrices() override;
+  void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
+  void DoSolve(QpResult* result) override;
+
+ private:
+  using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+  enum class InnerStatus { kOptimal, kInfeasible, kMaxIterations, kTimeLimit };
+
+  void Factorize();
+  void ResetFactors();
+  void ClassifyRows();
+  bool AddToFactors(int row, int sign, bool equality);
+  void DropFromFactors(int position);
+  void ComputeNormalProduct(int row, int sign);
+  void ComputeEqpSolution();
+  bool DropNegativeMultipliers();
+  void RebuildWorkingSet(const std::vector<int>& rows, const std::vector<int>& signs);
+  InnerStatus SolveInner();
+  double Bound(int row, int sign) const;
+  void MultipliersToY(Eigen::VectorXd* y) const;
+  void Residuals(const Eigen::VectorXd& y, double* primal, double* dual);
+  bool UnboundedDirection();
+  bool OutOfTime() const;
+
+  // Problem data in the backend's own form.
+  int n_ = 0;
+  int m_ = 0;
+  RowMatrix A_;                // m × n, row access for the normals.
+  SparseMatrixd P_;            // n × n, for P x.
+  Eigen::VectorXd row_norm_;   // ‖a_i‖₂.
+  Eigen::VectorXd row_norm1_;  // ‖a_i‖₁.
+  Eigen::VectorXi row_kind_;   // 0 ignored, 1 inequality, 2 equality.
+  double delta_ = 0.0;
+  double p_max_ = 0.0;
+  double feasibility_tol_ = 0.0;
+
+  // Factors: J0 = L⁻ᵀ, J = L⁻ᵀ Q, R (q × q upper triangular in the top-left corner).
+  Eigen::MatrixXd J0_;
+  Eigen::MatrixXd J_;
+  Eigen::MatrixXd R_;
+  bool factors_ok_ = false;
+  bool factors_valid_ = false;  // J, R match the working set below.
+
+  // Working set: positions 0..q_-1.
+  int q_ = 0;
+  Eigen::VectorXi active_row_;
+  Eigen::VectorXi active_sign_;  // +1: n = a_i, b = l_i; −1: n = −a_i, b = −u_i.
+  Eigen::VectorXi active_eq_;    // 1 for equalities (never dropped).
+  Eigen::VectorXd u_;            // Multipliers of the working set (GI sign, ≥ 0 ineq).
+  Eigen::VectorXi position_;     // m: position in the working set or −1.
+
+  // Iterates and workspaces (sized in DoSetup).
+  Eigen::VectorXd x_;
+  Eigen::VectorXd center_;
+  Eigen::VectorXd a_;  // Linear term q − δ x_k.
+  Eigen::VectorXd d_;
+  Eigen::VectorXd z_;
+  Eigen::VectorXd r_;
+  Eigen::VectorXd w_;
+  Eigen::VectorXd v_;
+  Eigen::VectorXd ax_;
+  Eigen::VectorXd px_;
+  Eigen::VectorXd grad_;
+  Eigen::VectorXd y_;
+  Eigen::VectorXd x_prev_;
+  Eigen::VectorXd direction_;
+  Eigen::VectorXd ad_;
+  std::vector<int> warm_rows_;
+  std::vector<int> warm_signs_;
+
+  // Warm-start state.
+  bool have_center_ = false;
+  bool pending_working_set_ = false;
+
+  // Per-solve counters.
+  int iterations_ = 0;
+  int outer_iterations_ = 0;
+  double deadline_ = 0.0;  // steady_clock seconds.
+};
+
+/// Creates the "active_set" backend (registry factory).
+std::unique_ptr<QpSolver> MakeActiveSetSolver();
+
+}  // namespace ampc
