@@ -1,6 +1,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/solvers/admm_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -19,7 +20,7 @@ const Entry kBackends[] = {
     {"active_set", "dense dual active-set method (Goldfarb-Idnani), warm-startable",
      nullptr},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
-     nullptr},
+     MakeAdmmSolver},
     {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},
 };
 
