@@ -2,6 +2,7 @@
 #include <stdexcept>
 
 #include "ampc/solvers/active_set_solver.h"
+#include "ampc/solvers/admm_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -20,7 +21,7 @@ const Entry kBackends[] = {
     {"active_set", "dense dual active-set method (Goldfarb-Idnani), warm-startable",
      MakeActiveSetSolver},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
-     nullptr},
+     MakeAdmmSolver},
     {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},
 };
 
