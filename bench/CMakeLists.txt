@@ -12,3 +12,5 @@ ampc_add_benchmark(bench_active_set SOURCES active_set_bench.cc
   DEPS ampc::solvers PkgConfig::MATIO nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_active_set PRIVATE
   AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+ampc_add_benchmark(bench_mpc SOURCES mpc_bench.cc DEPS ampc::core)
