@@ -1,6 +1,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/solvers/active_set_solver.h"
+#include "ampc/solvers/admm_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -17,9 +19,9 @@ struct Entry {
 // with a null factory, so that it answers "not available" instead of vanishing.
 const Entry kBackends[] = {
     {"active_set", "dense dual active-set method (Goldfarb-Idnani), warm-startable",
-     nullptr},
+     MakeActiveSetSolver},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
-     nullptr},
+     MakeAdmmSolver},
     {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},
 };
 
