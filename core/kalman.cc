@@ -120,7 +120,8 @@ void SteadyStateKalmanFilter::Reset(const Eigen::VectorXd& x0) {
 const Eigen::VectorXd& SteadyStateKalmanFilter::Correct(
     const Eigen::VectorXd& y, const Eigen::VectorXd& u_feedthrough) {
   ExpectVector(y, model_.ny(), "y", "SteadyStateKalmanFilter::Correct");
-  innovation_.noalias() = y - model_.C * x_predicted_;
+  innovation_ = y;
+  innovation_.noalias() -= model_.C * x_predicted_;
   if (u_feedthrough.size() != 0) {
     ExpectVector(u_feedthrough, model_.nu(), "u_feedthrough",
                  "SteadyStateKalmanFilter::Correct");

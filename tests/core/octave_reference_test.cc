@@ -1,8 +1,8 @@
 // Compares the linear-systems numerics with GNU Octave's control package.
-// Provenance: fixtures/linear_systems.json, written by fixtures/make_fixtures.m (Octave
-// 8, control 3.4; numbers printed with %.17g). Tolerance: relative Frobenius error ≤ 1e-8
-// for Riccati solutions, gains and covariances, ≤ 1e-12 for c2d; Riccati relative
-// residuals (as defined in riccati.h) ≤ 1e-9.
+// Provenance: fixtures/linear_systems.json, written by fixtures/make_fixtures.m (GNU
+// Octave 7.3.0, control 3.4.0; numbers printed with %.17g). Tolerance: relative Frobenius
+// error ≤ 1e-8 for Riccati solutions, gains and covariances, ≤ 1e-12 for c2d; Riccati
+// relative residuals (as defined in riccati.h) ≤ 1e-9.
 
 #include <algorithm>
 #include <complex>
