@@ -262,6 +262,7 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   LpvFile f;
   f.parameter = rd.String(rd.Required(root, "parameter", "parameter"), "parameter");
   f.ts = rd.Double(rd.Required(root, "ts", "ts"), "ts");
+  if (!(std::isfinite(f.ts) && f.ts > 0.0)) rd.Fail("ts", "must be > 0");
   if (root["source"]) f.source = rd.String(root["source"], "source");
   f.states = rd.Strings(root["states"], "states");
   f.inputs = rd.Strings(root["inputs"], "inputs");
@@ -289,6 +290,14 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
     }
     f.points.push_back(std::move(p));
   }
+  try {
+    f.Validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const size_t colon = what.find(": ");
+    if (colon == std::string::npos) rd.Fail("", what);
+    rd.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
   if (const YAML::Node grid = root["grid"]) {
     const Eigen::VectorXd g = rd.Vector(grid, "grid");
     if (g.size() != static_cast<Eigen::Index>(f.points.size())) {
@@ -301,14 +310,6 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
                             std::to_string(i) + "].rho");
       }
     }
-  }
-  try {
-    f.Validate();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    const size_t colon = what.find(": ");
-    if (colon == std::string::npos) rd.Fail("", what);
-    rd.Fail(what.substr(0, colon), what.substr(colon + 2));
   }
   return f;
 }

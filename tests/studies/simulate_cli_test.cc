@@ -12,7 +12,7 @@
 namespace {
 
 // Runs the ampc executable through the shell; returns its exit status.
-int Run(const std::string& args, std::string* output = nullptr) {
+int RunAmpcCli(const std::string& args, std::string* output = nullptr) {
   const std::string cmd = std::string(AMPC_EXE) + " " + args + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) return -1;
@@ -49,11 +49,12 @@ constexpr const char* kHeader =
 TEST(SimulateCliTest, WritesTheTraceCsv) {
   const std::string out = Temp("sim_full.csv");
   std::string log;
-  ASSERT_EQ(Run("simulate --plant full --controller none --duration 0.5 --integrator "
-                "rk45 --out " +
-                    out,
-                &log),
-            0)
+  ASSERT_EQ(
+      RunAmpcCli("simulate --plant full --controller none --duration 0.5 --integrator "
+                 "rk45 --out " +
+                     out,
+                 &log),
+      0)
       << log;
   const std::vector<std::string> lines = Lines(out);
   ASSERT_EQ(lines.size(), 1u + 51u);  // Header, samples t = 0, 0.01, …, 0.5.
@@ -78,9 +79,10 @@ TEST(SimulateCliTest, RigidAndPendulumWriteLockedJointsAndTorque) {
     const std::string out = Temp(std::string("sim_") + plant + ".csv");
     std::string log;
     ASSERT_EQ(
-        Run(std::string("simulate --plant ") + plant + " --torque-file " + tf +
-                " --duration 0.1 --payload 0.2 --initial 0,5,5,5 --quiet --out " + out,
-            &log),
+        RunAmpcCli(std::string("simulate --plant ") + plant + " --torque-file " + tf +
+                       " --duration 0.1 --payload 0.2 --initial 0,5,5,5 --quiet --out " +
+                       out,
+                   &log),
         0)
         << log;
     const std::vector<std::string> lines = Lines(out);
@@ -97,7 +99,8 @@ TEST(SimulateCliTest, RigidAndPendulumWriteLockedJointsAndTorque) {
 TEST(SimulateCliTest, StopsWhenFallen) {
   const std::string out = Temp("sim_fall.csv");
   std::string log;
-  ASSERT_EQ(Run("simulate --plant pendulum --duration 5 --out " + out, &log), 0) << log;
+  ASSERT_EQ(RunAmpcCli("simulate --plant pendulum --duration 5 --out " + out, &log), 0)
+      << log;
   EXPECT_NE(log.find("fell"), std::string::npos) << log;
   const std::vector<std::string> lines = Lines(out);
   ASSERT_GT(lines.size(), 10u);
@@ -108,28 +111,32 @@ TEST(SimulateCliTest, StopsWhenFallen) {
 TEST(SimulateCliTest, BadInputExitsTwoNamingTheField) {
   const std::string out = Temp("bad.csv");
   std::string log;
-  EXPECT_EQ(Run("simulate --plant full --controller lqg_lqg --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --controller lqg_lqg --out " + out, &log),
+            2);
   EXPECT_NE(log.find("--controller"), std::string::npos) << log;
   EXPECT_NE(log.find("not yet available"), std::string::npos) << log;
-  EXPECT_EQ(Run("simulate --plant cart --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant cart --out " + out, &log), 2);
   EXPECT_NE(log.find("--plant"), std::string::npos) << log;
-  EXPECT_EQ(Run("simulate --plant full --duration -1 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --duration -1 --out " + out, &log), 2);
   EXPECT_NE(log.find("--duration"), std::string::npos) << log;
-  EXPECT_EQ(Run("simulate --plant full --initial 1,2,x,4 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --initial 1,2,x,4 --out " + out, &log), 2);
   EXPECT_NE(log.find("--initial"), std::string::npos) << log;
-  EXPECT_EQ(Run("simulate --plant full --initial 1,2 --out " + out, &log), 2);
-  EXPECT_EQ(Run("simulate --plant full --payload -0.1 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --initial 1,2 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --payload -0.1 --out " + out, &log), 2);
   EXPECT_NE(log.find("--payload"), std::string::npos) << log;
-  EXPECT_EQ(Run("simulate --plant full --dt 0.1 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --dt 0.1 --out " + out, &log), 2);
   EXPECT_NE(log.find("--dt"), std::string::npos) << log;
   EXPECT_EQ(
-      Run("simulate --plant full --torque 1 --torque-file x.csv --out " + out, &log), 2);
+      RunAmpcCli("simulate --plant full --torque 1 --torque-file x.csv --out " + out,
+                 &log),
+      2);
   const std::string params = Temp("bad_params.yaml");
   {
     std::ofstream f(params);
     f << "link_masses: [1.5, -0.7, 0.4, 0.2]\n";
   }
-  EXPECT_EQ(Run("simulate --plant full --params " + params + " --out " + out, &log), 2);
+  EXPECT_EQ(
+      RunAmpcCli("simulate --plant full --params " + params + " --out " + out, &log), 2);
   EXPECT_NE(log.find("link_masses[1]"), std::string::npos) << log;
   EXPECT_NE(log.find(params), std::string::npos) << log;
   const std::string tf = Temp("bad_torque.csv");
@@ -137,7 +144,8 @@ TEST(SimulateCliTest, BadInputExitsTwoNamingTheField) {
     std::ofstream f(tf);
     f << "t,u\n0,1\n0.5,oops\n";
   }
-  EXPECT_EQ(Run("simulate --plant full --torque-file " + tf + " --out " + out, &log), 2);
+  EXPECT_EQ(
+      RunAmpcCli("simulate --plant full --torque-file " + tf + " --out " + out, &log), 2);
   EXPECT_NE(log.find("line 3"), std::string::npos) << log;
   std::ifstream missing(out);
   EXPECT_FALSE(missing.good());  // Nothing was written by the failed runs.
@@ -146,7 +154,8 @@ TEST(SimulateCliTest, BadInputExitsTwoNamingTheField) {
 TEST(LinearizeCliTest, WritesTheLpvModelFile) {
   const std::string out = Temp("lpv_full.yaml");
   std::string log;
-  ASSERT_EQ(Run("linearize --plant full --rho 0.2,0.3,0.4 --out " + out, &log), 0) << log;
+  ASSERT_EQ(RunAmpcCli("linearize --plant full --rho 0.2,0.3,0.4 --out " + out, &log), 0)
+      << log;
   const ampc::LpvFile f = ampc::ReadLpvFile(out);
   ASSERT_EQ(f.points.size(), 3u);
   EXPECT_EQ(f.parameter, "rho");
@@ -155,9 +164,9 @@ TEST(LinearizeCliTest, WritesTheLpvModelFile) {
   EXPECT_EQ(f.points[0].continuous.nx(), 10);
   EXPECT_EQ(f.points[0].discrete.ny(), 2);
   EXPECT_EQ(f.states[1], "theta0");
-  EXPECT_EQ(Run("linearize --plant pendulum --rho 0.1 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("linearize --plant pendulum --rho 0.1 --out " + out, &log), 2);
   EXPECT_NE(log.find("--rho"), std::string::npos) << log;
-  EXPECT_EQ(Run("linearize --plant rigid --rho 0.4,0.2 --out " + out, &log), 2);
+  EXPECT_EQ(RunAmpcCli("linearize --plant rigid --rho 0.4,0.2 --out " + out, &log), 2);
 }
 
 }  // namespace
