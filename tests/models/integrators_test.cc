@@ -1,6 +1,7 @@
 #include "ampc/models/integrators.h"
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
@@ -121,6 +122,7 @@ TEST(IntegratorsTest, Rk4AndDopri5AgreeOnFullModelFreeFall) {
   integrator.Integrate(f, 0.0, 0.5, &b);
   EXPECT_GT(std::abs(b(1) - j.q(1)), 0.05);  // It fell noticeably.
   EXPECT_LT(std::abs(a(1) - b(1)), 1e-4);
+  RecordProperty("theta0_difference", ::testing::PrintToString(std::abs(a(1) - b(1))));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "ampc/models/robot_linearization.h"
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,9 @@ void CheckAgainstFiniteDifferences(PlantFidelity plant, double payload) {
       LinearizeFiniteDifference(ModelFunction<Model>{&p}, lin.x_op, lin.u_op);
   Linearization ad{lin.continuous.A, lin.continuous.B, fd.f0};
   EXPECT_LT(MaxJacobianDifference(ad, fd), 1e-6) << ToString(plant) << " " << payload;
+  ::testing::Test::RecordProperty(
+      std::string("fd_difference_") + ToString(plant),
+      ::testing::PrintToString(MaxJacobianDifference(ad, fd)));
   const Linearization fdy =
       LinearizeFiniteDifference(ModelOutput<Model>{&p}, lin.x_op, lin.u_op);
   EXPECT_LT((lin.continuous.C - fdy.A).cwiseAbs().maxCoeff(), 1e-6);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -51,7 +52,10 @@ TEST(RobotModelsTest, FullModelConservesEnergy) {
     const double e0 = FullModel::Energy(x, p);
     const Vec x1 = Simulate<FullModel>(p, x, 1.0);
     EXPECT_GT(std::abs(x1(1) - x(1)), 0.5);  // It really moved (fell).
-    EXPECT_LT(std::abs(FullModel::Energy(x1, p) - e0) / std::abs(e0), 1e-8);
+    const double drift = std::abs(FullModel::Energy(x1, p) - e0) / std::abs(e0);
+    EXPECT_LT(drift, 1e-8);
+    RecordProperty(payload > 0 ? "drift_payload" : "drift",
+                   ::testing::PrintToString(drift));
   }
 }
 
@@ -139,6 +143,8 @@ TEST(RobotModelsTest, StiffServosConvergeToTheRigidModel) {
         Simulate<FullModel>(p, FullModel::FromJoints(Initial(), p), 0.5, 1.0, s);
     const double error = std::abs(xf(1) - xr(1)) + std::abs(xf(0) - xr(0));
     EXPECT_LT(error, previous / 20.0) << "stiffness " << stiffness;
+    RecordProperty("error_x" + std::to_string(static_cast<int>(stiffness)),
+                   ::testing::PrintToString(error));
     previous = error;
   }
   EXPECT_LT(previous, 2e-4);
