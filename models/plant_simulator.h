@@ -5,7 +5,9 @@
 /// sample at a time under a zero-order-held wheel torque, saturated at ±τ_max, with
 /// integration steps split exactly at payload events, seeded sensor noise on x and
 /// θ_cog, and the "fallen" detection. A controller plugs in between samples: read
-/// Measure(), compute a torque, call Step(torque).
+/// Measure(), compute a torque, call Step(torque). Reference steps and new torques
+/// take effect at sample instants, which are always integration boundaries; payload
+/// changes may fall inside a sample and split it.
 
 #include <cstdint>
 #include <random>
