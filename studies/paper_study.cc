@@ -8,8 +8,10 @@
 
 #include "ampc/core/fbl_cascade.h"
 #include "ampc/core/lqg_cascade.h"
+#include "ampc/core/mpc_cascade.h"
 #include "ampc/core/pid_cascade.h"
 #include "ampc/models/cog.h"
+#include "ampc/models/robot_linearization.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/trace_csv.h"
 
@@ -110,6 +112,23 @@ DesignModels MakeDesignModels(const PlantParameters& params) {
   return d;
 }
 
+LpvModel MakeMpcPredictionModel(const PlantParameters& params,
+                                const std::vector<double>& rho_grid) {
+  const RobotLpvGrid grid = BuildLpvGrid(PlantFidelity::kPendulum, params, rho_grid);
+  std::vector<LpvPoint> points;
+  for (const LpvPoint& pt : grid.continuous.points()) {
+    const StateSpace& c = pt.model;
+    Eigen::MatrixXd b(c.nx(), 2);
+    b << c.B, c.B;  // the unmeasured disturbance enters like the torque
+    points.push_back(
+        {pt.rho,
+         MakeStateSpace(c.A, b, c.C.row(kThetaCogOutput), Eigen::MatrixXd::Zero(1, 2)),
+         pt.x_op,
+         {}});
+  }
+  return LpvModel(grid.continuous.parameter_name(), std::move(points));
+}
+
 std::unique_ptr<CascadeController> MakeStudyController(const std::string& name,
                                                        const StudyConfig& config,
                                                        const PlantParameters& params) {
@@ -143,6 +162,37 @@ std::unique_ptr<CascadeController> MakeStudyController(const std::string& name,
     s.torque_limit = torque_limit;
     s.ts = ts;
     return std::make_unique<FblCascade>(s);
+  }
+  if (name == "ampc_lqg" || name == "mpc_lqg") {
+    const MpcStudySettings& c = name == "ampc_lqg" ? config.ampc_lqg : config.mpc_lqg;
+    MpcCascadeSettings s;
+    s.name = name;
+    s.model = MakeMpcPredictionModel(
+        params, name == "ampc_lqg" ? c.rho_grid : std::vector<double>{params.rho()});
+    AdaptiveMpcSettings& m = s.mpc;
+    m = AdaptiveMpcSettings::PaperTable8();
+    m.mpc.prediction_horizon = c.prediction_horizon;
+    m.mpc.control_horizon = c.control_horizon;
+    m.mpc.output_weight = Eigen::MatrixXd::Constant(1, 1, c.output_weight);
+    m.mpc.input_weight = Eigen::MatrixXd::Constant(1, 1, c.input_weight);
+    m.mpc.input_rate_weight = Eigen::MatrixXd::Constant(1, 1, c.input_rate_weight);
+    m.mpc.y_min = Eigen::VectorXd::Constant(1, -c.theta_bound);
+    m.mpc.y_max = Eigen::VectorXd::Constant(1, c.theta_bound);
+    m.mpc.y_min_soft = {true};
+    m.mpc.y_max_soft = {true};
+    m.mpc.slack_weight = c.slack_weight;
+    m.disturbance_inputs = {1};
+    m.state_noise = Eigen::MatrixXd::Identity(4, 4) * c.state_noise;
+    m.disturbance_noise = Eigen::MatrixXd::Constant(1, 1, c.disturbance_noise);
+    m.measurement_noise = Eigen::MatrixXd::Constant(1, 1, c.measurement_noise);
+    m.solver.backend = c.backend;
+    m.solver.formulation =
+        c.formulation == "sparse" ? MpcFormulation::kSparse : MpcFormulation::kCondensed;
+    s.outer_model = design.outer;
+    s.outer = WithLimit(c.outer, c.theta_ref_limit);
+    s.torque_limit = torque_limit;
+    s.ts = ts;
+    return std::make_unique<MpcCascade>(s);
   }
   throw std::invalid_argument("controller '" + name + "' is not available");
 }

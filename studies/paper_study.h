@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ampc/core/cascade.h"
+#include "ampc/core/lpv_model.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/report.h"
@@ -28,6 +29,16 @@ struct DesignModels {
 
 /// The design models for `params` (its payload is the nominal one).
 DesignModels MakeDesignModels(const PlantParameters& params);
+
+/// Row of the robot linearization's output matrix that is θ_cog (rows: x, θ_cog).
+inline constexpr int kThetaCogOutput = 1;
+
+/// The MPC prediction model: the virtual pendulum linearized at upright for each ρ of
+/// `rho_grid` (continuous), with inputs [τ; d] (d an unmeasured input disturbance
+/// entering like τ) and the single output θ_cog (spec/paper-study.md, Adaptive MPC).
+/// @throws std::invalid_argument as BuildLpvGrid.
+LpvModel MakeMpcPredictionModel(const PlantParameters& params,
+                                const std::vector<double>& rho_grid);
 
 /// Builds the cascade `name` from its configuration section.
 /// @throws std::invalid_argument for an unknown name or a design that fails.

@@ -149,6 +149,56 @@ void ParseFblStudy(const YAML::Node& node, const std::string& file, FblStudySett
   }
 }
 
+void ParseMpcStudy(const YAML::Node& node, const std::string& file,
+                   const std::string& section, MpcStudySettings* s) {
+  yaml::RejectUnknownKeys(
+      node,
+      {"prediction_horizon", "control_horizon", "output_weight", "input_weight",
+       "input_rate_weight", "theta_bound", "slack_weight", "state_noise",
+       "disturbance_noise", "measurement_noise", "backend", "formulation", "rho_grid",
+       "outer", "theta_ref_limit"},
+      file, section);
+  const auto num = [&](const char* key, double* v) {
+    if (node[key]) *v = Number(node[key], file, section + "." + key);
+  };
+  const auto positive_int = [&](const char* key, int* v) {
+    if (!node[key]) return;
+    *v = yaml::As<int>(node[key], file, section + "." + key, "an integer");
+    if (*v < 1) throw InputError(file, section + "." + key, "must be >= 1");
+  };
+  positive_int("prediction_horizon", &s->prediction_horizon);
+  positive_int("control_horizon", &s->control_horizon);
+  if (s->control_horizon > s->prediction_horizon) {
+    throw InputError(file, section + ".control_horizon",
+                     "must not exceed prediction_horizon");
+  }
+  num("output_weight", &s->output_weight);
+  num("input_weight", &s->input_weight);
+  num("input_rate_weight", &s->input_rate_weight);
+  num("theta_bound", &s->theta_bound);
+  num("slack_weight", &s->slack_weight);
+  num("state_noise", &s->state_noise);
+  num("disturbance_noise", &s->disturbance_noise);
+  num("measurement_noise", &s->measurement_noise);
+  num("theta_ref_limit", &s->theta_ref_limit);
+  if (node["backend"]) {
+    s->backend = yaml::As<std::string>(node["backend"], file, section + ".backend",
+                                       "a QP backend id");
+  }
+  if (node["formulation"]) {
+    s->formulation = yaml::As<std::string>(
+        node["formulation"], file, section + ".formulation", "condensed or sparse");
+    if (s->formulation != "condensed" && s->formulation != "sparse") {
+      throw InputError(file, section + ".formulation", "expected condensed or sparse");
+    }
+  }
+  if (node["rho_grid"]) {
+    const Eigen::VectorXd g = Vector(node["rho_grid"], file, section + ".rho_grid");
+    s->rho_grid.assign(g.data(), g.data() + g.size());
+  }
+  if (node["outer"]) ParseLqgLoop(node["outer"], file, section + ".outer", &s->outer);
+}
+
 const std::vector<std::string>& KnownControllers() {
   static const std::vector<std::string> known = {"pid_pid", "lqg_lqg", "fbl_lqg",
                                                  "ampc_lqg", "mpc_lqg"};
@@ -191,6 +241,9 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   if (root["pid_pid"]) ParsePidCascade(root["pid_pid"], file, &config.pid_pid);
   if (root["lqg_lqg"]) ParseLqgStudy(root["lqg_lqg"], file, &config.lqg_lqg);
   if (root["fbl_lqg"]) ParseFblStudy(root["fbl_lqg"], file, &config.fbl_lqg);
+  if (root["ampc_lqg"])
+    ParseMpcStudy(root["ampc_lqg"], file, "ampc_lqg", &config.ampc_lqg);
+  if (root["mpc_lqg"]) ParseMpcStudy(root["mpc_lqg"], file, "mpc_lqg", &config.mpc_lqg);
   config.pid_pid.ts = config.scenario.ts;
   config.pid_pid.torque_limit = config.scenario.torque_limit;
   try {
@@ -234,6 +287,12 @@ FblStudySettings PaperFblSettings() {
   s.alpha = 20.0;
   s.qn = Eigen::Vector2d(1.0, 100.0);
   s.rn = 1e-6;
+  s.outer = PaperLqgSettings().outer;
+  return s;
+}
+
+MpcStudySettings PaperMpcSettings() {
+  MpcStudySettings s;
   s.outer = PaperLqgSettings().outer;
   return s;
 }

@@ -35,12 +35,36 @@ struct FblStudySettings {
   double theta_ref_limit = 0.35;                           ///< |θ_ref| bound, rad.
 };
 
+/// Sections `ampc_lqg` and `mpc_lqg`: the MPC inner loop (paper Table 8 and eq. 23–26)
+/// and the LQG position loop. mpc_lqg runs the same controller on the single local model
+/// at the nominal ρ, not adapted.
+struct MpcStudySettings {
+  int prediction_horizon = 10;      ///< p (Table 8).
+  int control_horizon = 2;          ///< m (Table 8).
+  double output_weight = 100.0;     ///< w^y on θ (rad).
+  double input_weight = 0.0;        ///< w^u on τ (N·m).
+  double input_rate_weight = 0.1;   ///< w^Δu on Δτ (N·m).
+  double theta_bound = 0.5;         ///< Soft bound |θ| ≤ theta_bound, rad (eq. 24).
+  double slack_weight = 1e5;        ///< ρ_ε.
+  double state_noise = 1e-4;        ///< TVKF: variance of the noise on each plant state.
+  double disturbance_noise = 1e-2;  ///< TVKF: variance of the disturbance increments.
+  double measurement_noise = 1e-6;  ///< TVKF: variance of the θ measurement, rad².
+  std::string backend = "active_set";              ///< QP backend (MakeQpSolver id).
+  std::string formulation = "condensed";           ///< condensed | sparse.
+  std::vector<double> rho_grid = {0.2, 0.3, 0.4};  ///< LPV grid, kg (ampc_lqg).
+  LqgLoopSettings outer;                           ///< Position loop.
+  double theta_ref_limit = 0.35;                   ///< |θ_ref| bound, rad.
+};
+
 /// Default weights of the LQG loops: the paper's Table 3 input weight and covariances,
 /// state weights rescaled for this plant (see studies/paper_study.yaml for why).
 LqgStudySettings PaperLqgSettings();
 /// Default FBL/LQG settings: FBL gains changed from the paper's Table 5 (which fall on
 /// this plant), position loop as lqg_lqg (see studies/paper_study.yaml).
 FblStudySettings PaperFblSettings();
+
+/// Default MPC settings: Table 8 horizons, weights chosen for this plant.
+MpcStudySettings PaperMpcSettings();
 
 /// Everything `ampc study` needs to know.
 struct StudyConfig {
@@ -51,6 +75,8 @@ struct StudyConfig {
   PidCascadeSettings pid_pid = PidCascadeSettings::Paper();  ///< Section `pid_pid`.
   LqgStudySettings lqg_lqg = PaperLqgSettings();             ///< Section `lqg_lqg`.
   FblStudySettings fbl_lqg = PaperFblSettings();             ///< Section `fbl_lqg`.
+  MpcStudySettings ampc_lqg = PaperMpcSettings();            ///< Section `ampc_lqg`.
+  MpcStudySettings mpc_lqg = PaperMpcSettings();             ///< Section `mpc_lqg`.
   std::string source;  ///< The file it was read from ("" for the built-in defaults).
 };
 
