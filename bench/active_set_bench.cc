@@ -58,6 +58,7 @@ int RunMarosMeszaros(const std::vector<std::string>& only) {
   settings.eps_abs = 1e-6;
   settings.time_limit_s = 10.0;
   settings.max_iterations = 1000000;
+  settings.verbose = std::getenv("AMPC_VERBOSE") != nullptr;
   int solved = 0;
   std::printf("%-10s %5s %5s %-18s %7s %9s %9s %9s %16s %16s %s\n", "name", "n", "m",
               "status", "iter", "time_s", "primal", "dual", "f", "f*", "ok");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -116,7 +117,8 @@ void ActiveSetSolver::DoSetup() {
   px_.setZero(n_);
   grad_.setZero(n_);
   y_.setZero(m_);
-  x_prev_.setZero(n_);
+  step_.setZero(n_);
+  step_prev_.setZero(n_);
   direction_.setZero(n_);
   ad_.setZero(m_);
   warm_rows_.clear();
@@ -132,10 +134,18 @@ void ActiveSetSolver::DoSetup() {
 }
 
 void ActiveSetSolver::Factorize() {
-  Eigen::MatrixXd G = P_;
-  G.diagonal().array() += delta_;
-  Eigen::LLT<Eigen::MatrixXd> llt(G);
-  factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+  // P passed the seam's semidefiniteness test (λmin ≥ −1e-8·scale), so P + δI can still
+  // be numerically indefinite for the smallest δ: retry with δ × 100, at most 3 times.
+  Eigen::MatrixXd G;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  factors_ok_ = false;
+  for (int attempt = 0; attempt < 4 && !factors_ok_; ++attempt) {
+    if (attempt > 0) delta_ *= 100.0;
+    G = P_;
+    G.diagonal().array() += delta_;
+    llt.compute(G);
+    factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+  }
   if (!factors_ok_) return;
   // J0 = L⁻ᵀ, upper triangular: solve Lᵀ J0 = I.
   J0_.setIdentity(n_, n_);
@@ -492,6 +502,7 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
   double best_dual = kInf;
   int since_best = 0;
   int unbounded_hits = 0;
+  double beta = 0.0;  // Extrapolation of the centre (see below).
   double primal = kInf;
   double dual = kInf;
   while (true) {
@@ -512,6 +523,12 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
     }
     MultipliersToY(&y_);
     Residuals(y_, &primal, &dual);
+    if (settings().verbose) {
+      std::printf(
+          "active_set: outer %3d  working set %5d  changes %7d  primal %.2e  "
+          "dual %.2e\n",
+          outer_iterations_, q_, iterations_, primal, dual);
+    }
     if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
       status = QpStatus::kSolved;
       break;
@@ -541,7 +558,18 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
       status = QpStatus::kTimeLimit;
       break;
     }
-    center_ = x_;
+    // Drift detection: on a face where P is flat the proximal steps repeat (x moves by
+    // the same vector each outer iteration); then the next centre is extrapolated
+    // along the step, with a factor doubling while the steps keep repeating.
+    step_ = x_ - center_;
+    const double step_norm = step_.norm();
+    if (outer_iterations_ > 1 && (step_ - step_prev_).norm() <= 0.1 * step_norm) {
+      beta = beta > 0.0 ? std::min(2.0 * beta, 1e12) : 1.0;
+    } else {
+      beta = 0.0;
+    }
+    step_prev_ = step_;
+    center_ = x_ + beta * step_;
   }
   MultipliersToY(&y_);
   result->status = status;

@@ -153,7 +153,8 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd px_;
   Eigen::VectorXd grad_;
   Eigen::VectorXd y_;
-  Eigen::VectorXd x_prev_;
+  Eigen::VectorXd step_;       // x_{k+1} − x_k (centre).
+  Eigen::VectorXd step_prev_;  // The step before.
   Eigen::VectorXd direction_;
   Eigen::VectorXd ad_;
   std::vector<int> warm_rows_;
