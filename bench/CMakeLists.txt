@@ -8,7 +8,7 @@ endfunction()
 
 ampc_add_benchmark(bench_core SOURCES core_bench.cc DEPS ampc::core)
 
-ampc_add_benchmark(bench_active_set SOURCES active_set_bench.cc
+ampc_add_benchmark(bench_active_set SOURCES active_set_bench.cc alloc_counter.cc
   DEPS ampc::solvers PkgConfig::MATIO nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_active_set PRIVATE
   AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -14,15 +14,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <new>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "alloc_counter_internal.h"
 #include "ampc/solvers/active_set_solver.h"
 #include "mat_qp_reader_internal.h"
 
@@ -84,41 +87,64 @@ int RunMarosMeszaros(const std::vector<std::string>& only) {
   return 0;
 }
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 int RunMpc(const std::vector<std::string>& only) {
   std::vector<std::string> names = only.empty() ? MpcNames() : only;
   ampc::QpSettings settings;
   settings.eps_abs = 1e-6;
   settings.time_limit_s = 10.0;
   int solved = 0;
-  std::vector<double> medians;
+  std::vector<double> totals, setups, solves, warms;
+  long max_alloc = 0;
+  std::printf("%-12s %4s %4s %-10s %5s %10s %10s %10s %10s %9s %9s %6s\n", "name", "n",
+              "m", "status", "iter", "total_us", "setup_us", "solve_us", "warm_us",
+              "primal", "dual", "allocs");
   for (const std::string& name : names) {
     ampc::QpProblem p =
         ampc::bench::ReadMatQp(DataDir() + "/mpc_qpbenchmark/" + name + ".mat", name);
-    std::vector<double> times;
+    std::vector<double> total, setup, solve, warm;
     ampc::QpResult res;
+    long allocs = 0;
     for (int rep = 0; rep < 21; ++rep) {
       auto solver = ampc::MakeActiveSetSolver();
       const auto t0 = std::chrono::steady_clock::now();
-      res = solver->Solve(p, settings);
-      times.push_back(Seconds(t0, std::chrono::steady_clock::now()));
+      solver->Setup(p, settings);
+      const long before = ampc::bench::AllocationCount();
+      res = solver->Solve();
+      allocs = ampc::bench::AllocationCount() - before;
+      total.push_back(Seconds(t0, std::chrono::steady_clock::now()));
+      setup.push_back(res.setup_time_s);
+      solve.push_back(res.solve_time_s);
+      // Warm re-solve of the same data (the MPC case of an unchanged active set).
+      warm.push_back(solver->Solve().solve_time_s);
     }
-    std::nth_element(times.begin(), times.begin() + 10, times.end());
-    const double med = times[10];
-    medians.push_back(med);
+    max_alloc = std::max(max_alloc, allocs);
     const bool ok = res.status == ampc::QpStatus::kSolved &&
                     res.primal_residual <= 1e-6 && res.dual_residual <= 1e-6;
     solved += ok ? 1 : 0;
-    std::printf("%-12s %4d %4d %-16s %6d %10.1f us %9.2e %9.2e %s %s\n", name.c_str(),
-                p.n(), p.m(), std::string(to_string(res.status)).c_str(), res.iterations,
-                med * 1e6, res.primal_residual, res.dual_residual, ok ? "yes" : "NO",
-                res.message.c_str());
+    totals.push_back(Median(total));
+    setups.push_back(Median(setup));
+    solves.push_back(Median(solve));
+    warms.push_back(Median(warm));
+    std::printf(
+        "%-12s %4d %4d %-10s %5d %10.1f %10.1f %10.1f %10.1f %9.2e %9.2e %6ld %s\n",
+        name.c_str(), p.n(), p.m(), std::string(to_string(res.status)).c_str(),
+        res.iterations, totals.back() * 1e6, setups.back() * 1e6, solves.back() * 1e6,
+        warms.back() * 1e6, res.primal_residual, res.dual_residual, allocs,
+        ok ? "" : "NOT SOLVED");
     std::fflush(stdout);
   }
-  std::sort(medians.begin(), medians.end());
-  const double median = medians.empty() ? NAN : medians[medians.size() / 2];
   std::printf(
-      "solved %d of %zu; median (over problems) of median cold Setup+Solve: %.1f us\n",
-      solved, names.size(), median * 1e6);
+      "solved %d of %zu; medians over problems of per-problem medians (21 runs): "
+      "Setup+Solve %.1f us, Setup %.1f us, cold Solve %.1f us, warm re-Solve %.1f us; "
+      "max heap allocations in one Solve after Setup: %ld\n",
+      solved, names.size(), Median(totals) * 1e6, Median(setups) * 1e6,
+      Median(solves) * 1e6, Median(warms) * 1e6, max_alloc);
   return 0;
 }
 

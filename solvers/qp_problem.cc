@@ -61,6 +61,12 @@ double QpProblem::Objective(const Eigen::VectorXd& x) const {
 
 QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
                                const Eigen::VectorXd& y) {
+  QpResidualWorkspace workspace;
+  return ComputeQpResiduals(problem, x, y, &workspace);
+}
+
+QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
+                               const Eigen::VectorXd& y, QpResidualWorkspace* workspace) {
   if (x.size() != problem.n() || y.size() != problem.m()) {
     std::ostringstream s;
     s << "ComputeQpResiduals: x has size " << x.size() << " (expected " << problem.n()
@@ -68,16 +74,20 @@ QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& 
     throw std::invalid_argument(s.str());
   }
   QpResiduals res;
-  Eigen::VectorXd ax = Eigen::VectorXd::Zero(problem.m());
+  Eigen::VectorXd& ax = workspace->ax;
+  Eigen::VectorXd& px = workspace->px;
+  Eigen::VectorXd& grad = workspace->grad;
+  ax.setZero(problem.m());
   problem.A.MultiplyAdd(x, 1.0, &ax);
   for (int i = 0; i < problem.m(); ++i) {
     const double over = problem.u(i) < kQpInfinity ? ax(i) - problem.u(i) : 0.0;
     const double under = problem.l(i) > -kQpInfinity ? problem.l(i) - ax(i) : 0.0;
     res.primal = std::max({res.primal, over, under});
   }
-  Eigen::VectorXd px = Eigen::VectorXd::Zero(problem.n());
+  px.setZero(problem.n());
   problem.P.MultiplyAdd(x, 1.0, &px);
-  Eigen::VectorXd grad = px + problem.q;
+  grad = px;
+  grad += problem.q;
   problem.A.TransposeMultiplyAdd(y, 1.0, &grad);
   res.dual = grad.size() > 0 ? grad.lpNorm<Eigen::Infinity>() : 0.0;
   // Dual objective support term: u·y⁺ + l·y⁻ over finite bounds.
@@ -132,7 +142,7 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
     }
     return {};
   }
-  const SparseMatrixd& s = p.sparse();
+  const SparseMatrixd s = p.ToSparse();  // Also for dense storage (p.sparse() is empty).
   double scale = 1.0;
   for (int k = 0; k < s.nonZeros(); ++k)
     scale = std::max(scale, std::abs(s.valuePtr()[k]));

@@ -83,6 +83,19 @@ struct QpResiduals {
 QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
                                const Eigen::VectorXd& y);
 
+/// Scratch vectors of ComputeQpResiduals, so that repeated calls on problems of the same
+/// size do not allocate; after a call px holds P x (n) and ax holds A x (m).
+struct QpResidualWorkspace {
+  Eigen::VectorXd ax;    ///< m.
+  Eigen::VectorXd px;    ///< n.
+  Eigen::VectorXd grad;  ///< n.
+};
+
+/// ComputeQpResiduals with caller-owned scratch vectors (resized when needed).
+/// @throws std::invalid_argument when x or y have the wrong size.
+QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
+                               const Eigen::VectorXd& y, QpResidualWorkspace* workspace);
+
 /// Checks the problem once, at the seam: sizes, NaN/Inf, l ≤ u, symmetry of P, and
 /// positive semidefiniteness of P (eigenvalues for n ≤ 2000, a shifted sparse LDLᵀ
 /// above).

@@ -90,6 +90,12 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   }
   DoSetup();
   setup_ok_ = true;
+  // Size what Solve writes, so that Solve after Setup does not allocate.
+  result_.x.setZero(problem_.n());
+  result_.y.setZero(problem_.m());
+  residual_workspace_.ax.setZero(problem_.m());
+  residual_workspace_.px.setZero(problem_.n());
+  residual_workspace_.grad.setZero(problem_.n());
   result_.setup_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result_.status;
@@ -180,8 +186,11 @@ const QpResult& QpSolver::Solve() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (result_.x.size() == problem_.n() && result_.y.size() == problem_.m() &&
       result_.x.allFinite() && result_.y.allFinite()) {
-    const QpResiduals res = ComputeQpResiduals(problem_, result_.x, result_.y);
-    result_.objective = problem_.Objective(result_.x);
+    const QpResiduals res =
+        ComputeQpResiduals(problem_, result_.x, result_.y, &residual_workspace_);
+    // ½xᵀPx + qᵀx + r with P x from the workspace (no allocation).
+    result_.objective = 0.5 * result_.x.dot(residual_workspace_.px) +
+                        problem_.q.dot(result_.x) + problem_.r;
     result_.primal_residual = res.primal;
     result_.dual_residual = res.dual;
     result_.duality_gap = res.duality_gap;

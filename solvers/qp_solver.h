@@ -142,6 +142,7 @@ class QpSolver {
   QpProblem problem_;
   QpSettings settings_;
   QpResult result_;
+  QpResidualWorkspace residual_workspace_;  // So that Solve does not allocate.
   bool is_setup_ = false;
   bool setup_ok_ = false;
 };
