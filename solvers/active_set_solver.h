@@ -21,7 +21,13 @@
 /// ‖max(Ax − u, l − Ax, 0)‖∞ and ‖Px + q + Aᵀy‖∞, are both ≤ eps_abs. The proximal
 /// point iteration converges to a solution of the original QP whenever one exists
 /// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
-/// δ = settings().proximal · max(1, max_ij |P_ij|).
+/// δ = settings().proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most three
+/// times) if the Cholesky factorization of P + δI fails (P only numerically PSD).
+/// Where P is flat along the optimal face the proximal steps repeat (x moves by the
+/// same vector each outer iteration, the dual residual stays constant); when two
+/// consecutive steps agree to 10 %, the next centre is extrapolated along the step,
+/// x_k + β (x_k − x_{k−1}), with β = 1, 2, 4, ... while they keep agreeing, and β = 0
+/// otherwise. This only moves the centre; the stopping test is unchanged.
 ///
 /// Inner method: J = L⁻ᵀ Q with L⁻¹N = Q [R; 0] for the working-set normals N; adding
 /// and dropping a constraint update J and R by Givens rotations. Most violated
@@ -42,11 +48,14 @@
 /// - kDualInfeasible: the proximal steps d = x_{k+1} − x_k certify unboundedness:
 ///   with d̂ = d/‖d‖∞, ‖P d̂‖∞ ≤ 1e-6·max(1,‖P‖max), qᵀd̂ ≤ −1e-6·max(1,‖q‖∞), and
 ///   (A d̂)_i ≤ 1e-6·‖a_i‖₁ on rows with finite u, ≥ −1e-6·‖a_i‖₁ on rows with finite l.
-/// - kMaxIterations: settings().max_iterations working-set changes (adds and drops,
-///   summed over the outer loop), or 200 proximal iterations.
+/// - kMaxIterations: settings().max_iterations working-set changes (adds and drops of
+///   the dual iterations, summed over the outer loop; QpResult::iterations counts them;
+///   the equalities put into the initial working set are not counted), or 200
+///   proximal iterations.
 /// - kTimeLimit: settings().time_limit_s elapsed (checked every working-set change).
 /// - kNumericalError: the Cholesky factorization of P + δI failed, or the outer loop
-///   stalled with residuals above eps_abs.
+///   stalled (20 outer iterations without a 10 % decrease of the dual residual) with
+///   residuals above eps_abs.
 ///
 /// Warm start: when settings().warm_start, the working set (and, if P and A did not
 /// change, the factors J and R) of the last Solve are kept and the next Solve starts

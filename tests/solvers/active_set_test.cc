@@ -378,5 +378,20 @@ TEST(ActiveSetTest, RowsWithoutBoundsAreIgnored) {
   EXPECT_EQ(r.y(0), 0.0);
 }
 
+// Seam regression: a dense P with n > 2000 takes the sparse LDLᵀ branch of the PSD test,
+// which used to read the (empty) sparse view of a dense matrix.
+TEST(ActiveSetTest, SeamChecksLargeDensePositiveSemidefiniteness) {
+  const int n = 2001;
+  Eigen::VectorXd diag = Eigen::VectorXd::Ones(n);
+  QpProblem p;
+  p.q = Eigen::VectorXd::Zero(n);
+  p.A = Eigen::MatrixXd(0, n);
+  p.P = Eigen::MatrixXd(diag.asDiagonal());
+  EXPECT_EQ(ValidateQpProblem(p), "");
+  diag(7) = -1.0;
+  p.P = Eigen::MatrixXd(diag.asDiagonal());
+  EXPECT_NE(ValidateQpProblem(p).find("not convex"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ampc
