@@ -354,6 +354,14 @@ TEST(ActiveSetTest, IterationLimitIsReported) {
   EXPECT_EQ(r.x.size(), 30);
 }
 
+TEST(ActiveSetTest, TimeLimitIsReported) {
+  const Manufactured mf = MakeManufactured(30, 60, 7);
+  QpSettings s = Tight();
+  s.time_limit_s = 1e-12;
+  const QpResult r = MakeActiveSetSolver()->Solve(mf.problem, s);
+  EXPECT_EQ(r.status, QpStatus::kTimeLimit);
+}
+
 TEST(ActiveSetTest, RefusesProblemsBeyondItsSize) {
   QpProblem big;
   big.q = Eigen::VectorXd::Zero(ActiveSetSolver::kMaxVariables + 1);
