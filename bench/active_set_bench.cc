@@ -99,7 +99,7 @@ int RunMpc(const std::vector<std::string>& only) {
   settings.eps_abs = 1e-6;
   settings.time_limit_s = 10.0;
   int solved = 0;
-  std::vector<double> totals, setups, solves, warms;
+  std::vector<double> totals, setups, solves, warms, validates;
   long max_alloc = 0;
   std::printf("%-12s %4s %4s %-10s %5s %10s %10s %10s %10s %9s %9s %6s\n", "name", "n",
               "m", "status", "iter", "total_us", "setup_us", "solve_us", "warm_us",
@@ -107,7 +107,7 @@ int RunMpc(const std::vector<std::string>& only) {
   for (const std::string& name : names) {
     ampc::QpProblem p =
         ampc::bench::ReadMatQp(DataDir() + "/mpc_qpbenchmark/" + name + ".mat", name);
-    std::vector<double> total, setup, solve, warm;
+    std::vector<double> total, setup, solve, warm, validate;
     ampc::QpResult res;
     long allocs = 0;
     for (int rep = 0; rep < 21; ++rep) {
@@ -122,6 +122,10 @@ int RunMpc(const std::vector<std::string>& only) {
       solve.push_back(res.solve_time_s);
       // Warm re-solve of the same data (the MPC case of an unchanged active set).
       warm.push_back(solver->Solve().solve_time_s);
+      // The seam's validation alone (part of Setup).
+      const auto v0 = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(ampc::ValidateQpProblem(p));
+      validate.push_back(Seconds(v0, std::chrono::steady_clock::now()));
     }
     max_alloc = std::max(max_alloc, allocs);
     const bool ok = res.status == ampc::QpStatus::kSolved &&
@@ -131,6 +135,7 @@ int RunMpc(const std::vector<std::string>& only) {
     setups.push_back(Median(setup));
     solves.push_back(Median(solve));
     warms.push_back(Median(warm));
+    validates.push_back(Median(validate));
     std::printf(
         "%-12s %4d %4d %-10s %5d %10.1f %10.1f %10.1f %10.1f %9.2e %9.2e %6ld %s\n",
         name.c_str(), p.n(), p.m(), std::string(to_string(res.status)).c_str(),
@@ -141,10 +146,11 @@ int RunMpc(const std::vector<std::string>& only) {
   }
   std::printf(
       "solved %d of %zu; medians over problems of per-problem medians (21 runs): "
-      "Setup+Solve %.1f us, Setup %.1f us, cold Solve %.1f us, warm re-Solve %.1f us; "
+      "Setup+Solve %.1f us, Setup %.1f us (of which seam validation %.1f us), cold Solve "
+      "%.1f us, warm re-Solve %.1f us; "
       "max heap allocations in one Solve after Setup: %ld\n",
       solved, names.size(), Median(totals) * 1e6, Median(setups) * 1e6,
-      Median(solves) * 1e6, Median(warms) * 1e6, max_alloc);
+      Median(validates) * 1e6, Median(solves) * 1e6, Median(warms) * 1e6, max_alloc);
   return 0;
 }
 
