@@ -58,7 +58,8 @@ int RunMarosMeszaros(const std::vector<std::string>& only) {
   std::vector<std::string> names = only;
   if (names.empty()) names = subsets["dense_subset"].get<std::vector<std::string>>();
   ampc::QpSettings settings;
-  settings.eps_abs = 1e-6;
+  // AMPC_EPS overrides the solver tolerance (the judging criterion stays at 1e-6).
+  settings.eps_abs = std::getenv("AMPC_EPS") ? std::atof(std::getenv("AMPC_EPS")) : 1e-6;
   settings.time_limit_s = 10.0;
   settings.max_iterations = 1000000;
   settings.verbose = std::getenv("AMPC_VERBOSE") != nullptr;

@@ -24,6 +24,8 @@ constexpr double kUnboundedTol = 1e-6;
 constexpr int kMaxRefinements = 3;
 // Outer iterations without a 10 % decrease of the dual residual before giving up.
 constexpr int kStallIterations = 20;
+// A stalled solve within this factor of eps_abs is kSolvedInaccurate.
+constexpr double kInaccurateFactor = 1e3;
 
 double Now() {
   return std::chrono::duration<double>(
@@ -105,6 +107,7 @@ void ActiveSetSolver::DoSetup() {
   active_eq_.setZero(n_);
   u_.setZero(n_);
   position_.setConstant(m_, -1);
+  set_aside_.setZero(m_);
   x_.setZero(n_);
   center_.setZero(n_);
   a_.setZero(n_);
@@ -297,7 +300,9 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
   const QpProblem& p = problem();
   ComputeEqpSolution();
   DropNegativeMultipliers();
+  set_aside_.setZero();
   int refinements = 0;
+  int infeasible_refinements = 0;
   bool just_refined = false;
   while (true) {
     if (iterations_ >= settings().max_iterations) return InnerStatus::kMaxIterations;
@@ -308,7 +313,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
     int pick_sign = 0;
     double best = 0.0;
     for (int i = 0; i < m_; ++i) {
-      if (row_kind_(i) == 0 || position_(i) >= 0) continue;
+      if (row_kind_(i) == 0 || position_(i) >= 0 || set_aside_(i)) continue;
       const double below = p.l(i) > -kQpInfinity ? p.l(i) - ax_(i) : -kInf;
       const double above = p.u(i) < kQpInfinity ? ax_(i) - p.u(i) : -kInf;
       const double viol = std::max(below, above);
@@ -364,7 +369,26 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
       slack = pick_sign * slack - b;
       double t2 = kInf;
       if (!dependent) t2 = std::max(0.0, -slack) / (norm_d2 * norm_d2);
-      if (t1 == kInf && t2 == kInf) return InnerStatus::kInfeasible;
+      if (t1 == kInf && t2 == kInf && infeasible_refinements < kMaxRefinements) {
+        // First recompute x and u from the factors: the violation may be drift of the
+        // updated iterate rather than a property of the working set.
+        ++infeasible_refinements;
+        ComputeEqpSolution();
+        DropNegativeMultipliers();
+        break;
+      }
+      if (t1 == kInf && t2 == kInf) {
+        // n_p = N r with no multiplier able to decrease: max n_pᵀx over the working set
+        // is the current value, so the problem is infeasible by -slack. A shortfall
+        // within eps_abs or within rounding of the row is no certificate: set the row
+        // aside for this inner solve (the residual test of the outer loop judges it).
+        const double noise =
+            1e-9 *
+            std::max({1.0, std::abs(b), row_norm1_(pick) * x_.lpNorm<Eigen::Infinity>()});
+        if (-slack > std::max(settings().eps_abs, noise)) return InnerStatus::kInfeasible;
+        set_aside_(pick) = 1;
+        break;
+      }
       const double t = std::min(t1, t2);
       if (!dependent) {
         z_.noalias() = J_.rightCols(n_ - q_) * d_.tail(n_ - q_);
@@ -545,7 +569,9 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
       best_dual = dual;
       since_best = 0;
     } else if (++since_best >= kStallIterations) {
-      status = QpStatus::kNumericalError;
+      const bool close = primal <= kInaccurateFactor * settings().eps_abs &&
+                         dual <= kInaccurateFactor * settings().eps_abs;
+      status = close ? QpStatus::kSolvedInaccurate : QpStatus::kNumericalError;
       result->message = "proximal iterations stalled";
       break;
     }

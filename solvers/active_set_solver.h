@@ -44,7 +44,12 @@
 /// Status:
 /// - kPrimalInfeasible: a violated constraint can be neither added (it is dependent on
 ///   the working set) nor made room for (no multiplier can be decreased): the dual of
-///   the inner problem is unbounded, hence the original is infeasible.
+///   the inner problem is unbounded, hence the original is infeasible, by the amount of
+///   the violation v. Only reported when v > max(eps_abs, 1e-9·max(1, |b|, ‖a‖₁‖x‖∞));
+///   a smaller v is rounding in a degenerate working set: that row is set aside for the
+///   rest of the inner solve and the outer loop's residual test judges the result.
+/// - kSolvedInaccurate: the outer loop stalled (20 outer iterations without a 10 %
+///   decrease of the dual residual) with both residuals ≤ 1000 · eps_abs.
 /// - kDualInfeasible: the proximal steps d = x_{k+1} − x_k certify unboundedness:
 ///   with d̂ = d/‖d‖∞, ‖P d̂‖∞ ≤ 1e-6·max(1,‖P‖max), qᵀd̂ ≤ −1e-6·max(1,‖q‖∞), and
 ///   (A d̂)_i ≤ 1e-6·‖a_i‖₁ on rows with finite u, ≥ −1e-6·‖a_i‖₁ on rows with finite l.
@@ -54,8 +59,7 @@
 ///   proximal iterations.
 /// - kTimeLimit: settings().time_limit_s elapsed (checked every working-set change).
 /// - kNumericalError: the Cholesky factorization of P + δI failed, or the outer loop
-///   stalled (20 outer iterations without a 10 % decrease of the dual residual) with
-///   residuals above eps_abs.
+///   stalled with a residual above 1000 · eps_abs.
 ///
 /// Warm start: when settings().warm_start, the working set (and, if P and A did not
 /// change, the factors J and R) of the last Solve are kept and the next Solve starts
@@ -148,6 +152,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXi active_eq_;    // 1 for equalities (never dropped).
   Eigen::VectorXd u_;            // Multipliers of the working set (GI sign, ≥ 0 ineq).
   Eigen::VectorXi position_;     // m: position in the working set or −1.
+  Eigen::VectorXi set_aside_;    // m: 1 for rows skipped in this inner solve.
 
   // Iterates and workspaces (sized in DoSetup).
   Eigen::VectorXd x_;
