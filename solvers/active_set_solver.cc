@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -23,6 +24,8 @@ constexpr double kUnboundedTol = 1e-6;
 constexpr int kMaxRefinements = 3;
 // Outer iterations without a 10 % decrease of the dual residual before giving up.
 constexpr int kStallIterations = 20;
+// A stalled solve within this factor of eps_abs is kSolvedInaccurate.
+constexpr double kInaccurateFactor = 1e3;
 
 double Now() {
   return std::chrono::duration<double>(
@@ -104,6 +107,7 @@ void ActiveSetSolver::DoSetup() {
   active_eq_.setZero(n_);
   u_.setZero(n_);
   position_.setConstant(m_, -1);
+  set_aside_.setZero(m_);
   x_.setZero(n_);
   center_.setZero(n_);
   a_.setZero(n_);
@@ -116,7 +120,8 @@ void ActiveSetSolver::DoSetup() {
   px_.setZero(n_);
   grad_.setZero(n_);
   y_.setZero(m_);
-  x_prev_.setZero(n_);
+  step_.setZero(n_);
+  step_prev_.setZero(n_);
   direction_.setZero(n_);
   ad_.setZero(m_);
   warm_rows_.clear();
@@ -132,10 +137,18 @@ void ActiveSetSolver::DoSetup() {
 }
 
 void ActiveSetSolver::Factorize() {
-  Eigen::MatrixXd G = P_;
-  G.diagonal().array() += delta_;
-  Eigen::LLT<Eigen::MatrixXd> llt(G);
-  factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+  // P passed the seam's semidefiniteness test (λmin ≥ −1e-8·scale), so P + δI can still
+  // be numerically indefinite for the smallest δ: retry with δ × 100, at most 3 times.
+  Eigen::MatrixXd G;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  factors_ok_ = false;
+  for (int attempt = 0; attempt < 4 && !factors_ok_; ++attempt) {
+    if (attempt > 0) delta_ *= 100.0;
+    G = P_;
+    G.diagonal().array() += delta_;
+    llt.compute(G);
+    factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+  }
   if (!factors_ok_) return;
   // J0 = L⁻ᵀ, upper triangular: solve Lᵀ J0 = I.
   J0_.setIdentity(n_, n_);
@@ -287,7 +300,9 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
   const QpProblem& p = problem();
   ComputeEqpSolution();
   DropNegativeMultipliers();
+  set_aside_.setZero();
   int refinements = 0;
+  int infeasible_refinements = 0;
   bool just_refined = false;
   while (true) {
     if (iterations_ >= settings().max_iterations) return InnerStatus::kMaxIterations;
@@ -298,7 +313,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
     int pick_sign = 0;
     double best = 0.0;
     for (int i = 0; i < m_; ++i) {
-      if (row_kind_(i) == 0 || position_(i) >= 0) continue;
+      if (row_kind_(i) == 0 || position_(i) >= 0 || set_aside_(i)) continue;
       const double below = p.l(i) > -kQpInfinity ? p.l(i) - ax_(i) : -kInf;
       const double above = p.u(i) < kQpInfinity ? ax_(i) - p.u(i) : -kInf;
       const double viol = std::max(below, above);
@@ -354,7 +369,26 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
       slack = pick_sign * slack - b;
       double t2 = kInf;
       if (!dependent) t2 = std::max(0.0, -slack) / (norm_d2 * norm_d2);
-      if (t1 == kInf && t2 == kInf) return InnerStatus::kInfeasible;
+      if (t1 == kInf && t2 == kInf && infeasible_refinements < kMaxRefinements) {
+        // First recompute x and u from the factors: the violation may be drift of the
+        // updated iterate rather than a property of the working set.
+        ++infeasible_refinements;
+        ComputeEqpSolution();
+        DropNegativeMultipliers();
+        break;
+      }
+      if (t1 == kInf && t2 == kInf) {
+        // n_p = N r with no multiplier able to decrease: max n_pᵀx over the working set
+        // is the current value, so the problem is infeasible by -slack. A shortfall
+        // within eps_abs or within rounding of the row is no certificate: set the row
+        // aside for this inner solve (the residual test of the outer loop judges it).
+        const double noise =
+            1e-9 *
+            std::max({1.0, std::abs(b), row_norm1_(pick) * x_.lpNorm<Eigen::Infinity>()});
+        if (-slack > std::max(settings().eps_abs, noise)) return InnerStatus::kInfeasible;
+        set_aside_(pick) = 1;
+        break;
+      }
       const double t = std::min(t1, t2);
       if (!dependent) {
         z_.noalias() = J_.rightCols(n_ - q_) * d_.tail(n_ - q_);
@@ -492,6 +526,7 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
   double best_dual = kInf;
   int since_best = 0;
   int unbounded_hits = 0;
+  double beta = 0.0;  // Extrapolation of the centre (see below).
   double primal = kInf;
   double dual = kInf;
   while (true) {
@@ -512,6 +547,12 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
     }
     MultipliersToY(&y_);
     Residuals(y_, &primal, &dual);
+    if (settings().verbose) {
+      std::printf(
+          "active_set: outer %3d  working set %5d  changes %7d  primal %.2e  "
+          "dual %.2e\n",
+          outer_iterations_, q_, iterations_, primal, dual);
+    }
     if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
       status = QpStatus::kSolved;
       break;
@@ -528,7 +569,9 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
       best_dual = dual;
       since_best = 0;
     } else if (++since_best >= kStallIterations) {
-      status = QpStatus::kNumericalError;
+      const bool close = primal <= kInaccurateFactor * settings().eps_abs &&
+                         dual <= kInaccurateFactor * settings().eps_abs;
+      status = close ? QpStatus::kSolvedInaccurate : QpStatus::kNumericalError;
       result->message = "proximal iterations stalled";
       break;
     }
@@ -541,7 +584,18 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
       status = QpStatus::kTimeLimit;
       break;
     }
-    center_ = x_;
+    // Drift detection: on a face where P is flat the proximal steps repeat (x moves by
+    // the same vector each outer iteration); then the next centre is extrapolated
+    // along the step, with a factor doubling while the steps keep repeating.
+    step_ = x_ - center_;
+    const double step_norm = step_.norm();
+    if (outer_iterations_ > 1 && (step_ - step_prev_).norm() <= 0.1 * step_norm) {
+      beta = beta > 0.0 ? std::min(2.0 * beta, 1e12) : 1.0;
+    } else {
+      beta = 0.0;
+    }
+    step_prev_ = step_;
+    center_ = x_ + beta * step_;
   }
   MultipliersToY(&y_);
   result->status = status;
