@@ -7,3 +7,11 @@ function(ampc_add_benchmark name)
 endfunction()
 
 ampc_add_benchmark(bench_core SOURCES core_bench.cc DEPS ampc::core)
+
+if(TARGET PkgConfig::MATIO AND TARGET nlohmann_json::nlohmann_json)
+  # The admm backend over the benchmark .mat files (one solve per problem, a summary).
+  add_executable(admm_suite admm_suite.cc)
+  target_link_libraries(admm_suite PRIVATE ampc::solvers PkgConfig::MATIO
+    nlohmann_json::nlohmann_json)
+  ampc_target_warnings(admm_suite)
+endif()

@@ -31,8 +31,9 @@ constexpr int kAdaptInterval = 25;             // ρ adaptation considered every
 constexpr double kAdaptTolerance = 5.0;        // Refactorize when ρ changes by 5×.
 constexpr double kPolishDelta = 1e-6;          // Regularization of the polish KKT.
 constexpr int kPolishRefinements = 8;          // Iterative refinement steps.
-constexpr int kPolishRounds = 3;               // Active-set corrections per polish.
-constexpr double kInaccurateFactor = 10.0;     // Relaxed tolerance for "inaccurate".
+constexpr int kPolishRounds = 4;               // Active-set corrections per polish.
+constexpr int kInfeasibleChecks = 4;        // Consecutive checks a certificate must hold.
+constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
 
 // The LDLᵀ factorization of a symmetric matrix given with both triangles (CSC), with
 // AMD ordering: symbolic once, numeric as often as needed, in preallocated storage.
@@ -728,6 +729,9 @@ void AdmmSolver::DoSolve(QpResult* result) {
   QpStatus status = QpStatus::kMaxIterations;
   const double alpha = s.alpha;
   double polish_threshold = 1e3;
+  int last_polish = 0;
+  int primal_infeasible_checks = 0;
+  int dual_infeasible_checks = 0;
   Workspace::Residuals r;
   bool have_residuals = false;
   int iter = 0;
@@ -766,11 +770,15 @@ void AdmmSolver::DoSolve(QpResult* result) {
       if (s.polish) w.Polish(s);  // Keeps the ADMM point unless polishing is better.
       break;
     }
-    if (w.PrimalInfeasible()) {
+    // A certificate must hold at several consecutive checks: early iterates can pass
+    // the tests for one step on feasible, bounded problems (QPCBOEI2, PRIMALC8).
+    primal_infeasible_checks = w.PrimalInfeasible() ? primal_infeasible_checks + 1 : 0;
+    dual_infeasible_checks = w.DualInfeasible() ? dual_infeasible_checks + 1 : 0;
+    if (primal_infeasible_checks >= kInfeasibleChecks) {
       status = QpStatus::kPrimalInfeasible;
       break;
     }
-    if (w.DualInfeasible()) {
+    if (dual_infeasible_checks >= kInfeasibleChecks) {
       status = QpStatus::kDualInfeasible;
       break;
     }
@@ -779,8 +787,12 @@ void AdmmSolver::DoSolve(QpResult* result) {
       break;
     }
     const double ratio = std::max(r.prim / r.eps_prim, r.dual / r.eps_dual);
-    if (s.polish && ratio < polish_threshold) {
+    // Polish when the residuals first come within 10³, 10², 10× the tolerance, and
+    // while ADMM stalls within 10³× at doubling iteration counts.
+    const bool stalled = ratio < 1e3 && iter >= 2 * last_polish;
+    if (s.polish && (ratio < polish_threshold || stalled)) {
       while (ratio < polish_threshold) polish_threshold /= 10.0;
+      last_polish = iter;
       if (w.Polish(s)) {
         status = QpStatus::kSolved;
         break;
