@@ -132,7 +132,8 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
     }
     return {};
   }
-  const SparseMatrixd& s = p.sparse();
+  // A dense P above 2000 has no sparse() storage: convert it.
+  const SparseMatrixd s = p.ToSparse();
   double scale = 1.0;
   for (int k = 0; k < s.nonZeros(); ++k)
     scale = std::max(scale, std::abs(s.valuePtr()[k]));

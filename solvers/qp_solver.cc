@@ -1,5 +1,6 @@
 #include "ampc/solvers/qp_solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -140,7 +141,14 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
       throw std::invalid_argument(std::string("QpSolver: ") + name +
                                   " changes storage (dense/sparse) in an update");
     }
-    if (!next.is_dense() && next.sparse().nonZeros() != now.sparse().nonZeros()) {
+    if (!next.is_dense() &&
+        (next.sparse().nonZeros() != now.sparse().nonZeros() ||
+         !std::equal(now.sparse().outerIndexPtr(),
+                     now.sparse().outerIndexPtr() + now.cols() + 1,
+                     next.sparse().outerIndexPtr()) ||
+         !std::equal(now.sparse().innerIndexPtr(),
+                     now.sparse().innerIndexPtr() + now.sparse().nonZeros(),
+                     next.sparse().innerIndexPtr()))) {
       throw std::invalid_argument(std::string("QpSolver: ") + name +
                                   " changes its sparsity pattern in an update");
     }
@@ -151,14 +159,26 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
   if (has_a) check("A", A, problem_.A);
   if (has_p) problem_.P = P;
   if (has_a) problem_.A = A;
+  const bool was_ok = setup_ok_;
+  setup_ok_ = false;
   if (std::string why = ValidateQpProblem(problem_); !why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);
-    setup_ok_ = false;
+    return;
+  }
+  if (QpCapability cap = DoCanSolve(problem_); !cap.ok) {
+    result_.status = QpStatus::kUnsupported;
+    result_.message = std::move(cap.reason);
     return;
   }
   setup_ok_ = true;
-  DoUpdateMatrices();
+  // A backend whose Setup was refused (or whose data were invalidated) never ran DoSetup
+  // on valid data: set it up instead of updating it.
+  if (was_ok) {
+    DoUpdateMatrices();
+  } else {
+    DoSetup();
+  }
 }
 
 void QpSolver::WarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {

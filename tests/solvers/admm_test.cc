@@ -416,6 +416,59 @@ TEST(AdmmTest, NoConstraints) {
   ExpectSolved(r, Tight(), p.Objective(x_star));
 }
 
+// Seam fixes found while writing this backend (solvers/qp_solver.cc, qp_problem.cc).
+TEST(AdmmTest, SeamRejectsAChangedSparsePatternWithTheSameCount) {
+  const Manufactured mf = MakeManufactured(6, 3, 6, 18, true);
+  AdmmSolver solver;
+  solver.Setup(mf.problem, Tight());
+  SparseMatrixd a2 = mf.problem.A.sparse();
+  // A with one entry moved to another row of the same column keeps nnz.
+  SparseMatrixd a_moved = a2;
+  int* inner = a_moved.innerIndexPtr();
+  const int* outer = a_moved.outerIndexPtr();
+  bool moved_one = false;
+  for (int j = 0; j < a_moved.cols() && !moved_one; ++j) {
+    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+      const bool gap_above = k == outer[j] ? inner[k] > 0 : inner[k] > inner[k - 1] + 1;
+      if (gap_above) {
+        --inner[k];
+        moved_one = true;
+        break;
+      }
+    }
+  }
+  ASSERT_TRUE(moved_one);
+  EXPECT_THROW(solver.UpdateMatrices(QpMatrix(), a_moved), std::invalid_argument);
+}
+
+TEST(AdmmTest, SeamValidatesALargeDenseP) {
+  // n > 2000 takes the sparse LDLᵀ branch of the convexity check, which read the empty
+  // sparse storage of a dense matrix.
+  QpProblem p;
+  const int n = 2001;
+  p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n));
+  p.q = Eigen::VectorXd::Ones(n);
+  p.A = Eigen::MatrixXd(0, n);
+  p.l = p.u = Eigen::VectorXd(0);
+  EXPECT_EQ(ValidateQpProblem(p), "");
+  Eigen::MatrixXd indefinite = Eigen::MatrixXd::Identity(n, n);
+  indefinite(5, 5) = -1.0;
+  p.P = indefinite;
+  EXPECT_NE(ValidateQpProblem(p).find("not convex"), std::string::npos);
+}
+
+TEST(AdmmTest, SeamSetsUpAfterARefusedSetupOnUpdateMatrices) {
+  Manufactured mf = MakeManufactured(5, 3, 5, 19, false);
+  QpProblem bad = mf.problem;
+  Eigen::MatrixXd asym = bad.P.dense();
+  asym(0, 1) += 1.0;
+  bad.P = asym;
+  AdmmSolver solver;
+  EXPECT_EQ(solver.Setup(bad, Tight()), QpStatus::kInvalidInput);
+  solver.UpdateMatrices(mf.problem.P, QpMatrix());
+  ExpectSolved(solver.Solve(), Tight(), mf.objective);
+}
+
 TEST(AdmmTest, SolveDoesNotAllocateAfterTheFirst) {
 #if AMPC_ADMM_COUNT_MALLOC
   const Manufactured mf = MakeManufactured(20, 15, 10, 17, true);
@@ -432,6 +485,12 @@ TEST(AdmmTest, SolveDoesNotAllocateAfterTheFirst) {
   g_count_malloc = false;
   EXPECT_EQ(result.status, QpStatus::kSolved);
   EXPECT_EQ(g_malloc_calls, 0);
+  // The counter does see allocations: a Setup allocates.
+  g_malloc_calls = 0;
+  g_count_malloc = true;
+  solver.Setup(mf.problem, QpSettings{});
+  g_count_malloc = false;
+  EXPECT_GT(g_malloc_calls, 0);
 #else
   GTEST_SKIP() << "malloc is owned by the sanitizer runtime";
 #endif
