@@ -15,3 +15,9 @@ if(TARGET PkgConfig::MATIO AND TARGET nlohmann_json::nlohmann_json)
     nlohmann_json::nlohmann_json)
   ampc_target_warnings(admm_suite)
 endif()
+
+if(TARGET PkgConfig::MATIO)
+  ampc_add_benchmark(bench_admm SOURCES admm_bench.cc DEPS ampc::solvers PkgConfig::MATIO)
+  target_compile_definitions(bench_admm PRIVATE
+    AMPC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endif()
