@@ -177,6 +177,7 @@ struct AdmmSolver::Workspace {
   bool ok = false;  // Setup succeeded numerically.
   std::string error;
   int factorizations = 0;
+  double factor_time_s = 0.0;  // Wall time of the last numeric factorization.
 
   // Unscaled matrices (the pattern and values of the problem) and the scaled copies.
   SparseMatrixd P0, A0, P, A;
@@ -396,7 +397,11 @@ void AdmmSolver::Workspace::FillPolishKkt() {
 
 bool AdmmSolver::Workspace::FactorAdmm() {
   ++factorizations;
-  return ldl.Numeric(&kx, &admm_factor);
+  const auto start = std::chrono::steady_clock::now();
+  const bool ok = ldl.Numeric(&kx, &admm_factor);
+  factor_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return ok;
 }
 
 AdmmSolver::Workspace::Residuals AdmmSolver::Workspace::ComputeResiduals(
@@ -767,7 +772,9 @@ void AdmmSolver::DoSolve(QpResult* result) {
     }
     if (r.prim <= r.eps_prim && r.dual <= r.eps_dual) {
       status = QpStatus::kSolved;
-      if (s.polish) w.Polish(s);  // Keeps the ADMM point unless polishing is better.
+      if (s.polish && (!timed || elapsed() + w.factor_time_s < s.time_limit_s)) {
+        w.Polish(s);  // Keeps the ADMM point unless polishing meets the tolerances.
+      }
       break;
     }
     // A certificate must hold at several consecutive checks: early iterates can pass
@@ -790,7 +797,10 @@ void AdmmSolver::DoSolve(QpResult* result) {
     // Polish when the residuals first come within 10³, 10², 10× the tolerance, and
     // while ADMM stalls within 10³× at doubling iteration counts.
     const bool stalled = ratio < 1e3 && iter >= 2 * last_polish;
-    if (s.polish && (ratio < polish_threshold || stalled)) {
+    // A factorization cannot be interrupted: none is started that would overrun the
+    // time limit.
+    const bool can_factor = !timed || elapsed() + w.factor_time_s < s.time_limit_s;
+    if (s.polish && can_factor && (ratio < polish_threshold || stalled)) {
       while (ratio < polish_threshold) polish_threshold /= 10.0;
       last_polish = iter;
       if (w.Polish(s)) {
@@ -799,7 +809,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
       }
     }
     if (last) break;
-    if (s.adaptive_rho && iter % kAdaptInterval == 0) {
+    if (s.adaptive_rho && can_factor && iter % kAdaptInterval == 0) {
       const double prim_rel = r.prim_scaled / (r.prim_norm_scaled + 1e-30);
       const double dual_rel = r.dual_scaled / (r.dual_norm_scaled + 1e-30);
       const double estimate =

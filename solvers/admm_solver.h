@@ -19,7 +19,10 @@
 /// QP on the guessed active set with iterative refinement, first when the residuals
 /// come within 10³, 10², 10 times the tolerance and again at convergence: a polished
 /// point is accepted only when it meets the tolerances with multipliers of the right
-/// sign. Solve does not allocate after the first solve of a Setup.
+/// sign. Certificates must hold at 4 consecutive checks. settings().time_limit_s bounds
+/// the Solve (not Setup): it is checked every iteration, and no refactorization (ρ
+/// update, polish) is started that the last factorization time says would overrun it.
+/// Solve does not allocate after the first solve of a Setup.
 ///
 /// Sparsity: the symbolic analysis is done once in Setup; UpdateVectors rescales q, l,
 /// u (a numeric refactorization only when a row changes between equality and
