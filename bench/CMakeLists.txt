@@ -16,3 +16,17 @@ target_compile_definitions(bench_active_set PRIVATE
 
 ampc_add_benchmark(bench_mpc SOURCES mpc_bench.cc DEPS ampc::core)
 ampc_add_benchmark(bench_riccati SOURCES riccati_bench.cc DEPS ampc::core)
+
+if(TARGET PkgConfig::MATIO AND TARGET nlohmann_json::nlohmann_json)
+  # The admm backend over the benchmark .mat files (one solve per problem, a summary).
+  add_executable(admm_suite admm_suite.cc)
+  target_link_libraries(admm_suite PRIVATE ampc::solvers PkgConfig::MATIO
+    nlohmann_json::nlohmann_json)
+  ampc_target_warnings(admm_suite)
+endif()
+
+if(TARGET PkgConfig::MATIO)
+  ampc_add_benchmark(bench_admm SOURCES admm_bench.cc DEPS ampc::solvers PkgConfig::MATIO)
+  target_compile_definitions(bench_admm PRIVATE
+    AMPC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endif()
