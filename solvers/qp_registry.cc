@@ -1,6 +1,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/solvers/ipopt_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -20,7 +21,7 @@ const Entry kBackends[] = {
      nullptr},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
      nullptr},
-    {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},
+    {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", &MakeIpoptSolver},
 };
 
 }  // namespace

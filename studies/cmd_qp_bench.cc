@@ -1,0 +1,52 @@
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ampc/studies/commands_internal.h"
+#include "ampc/studies/output_file.h"
+#include "ampc/studies/qp_bench.h"
+
+namespace ampc::cli {
+
+void RegisterQpBenchCommand(CLI::App& app, Action* action) {
+  CLI::App* sub = app.add_subcommand(
+      "qp-bench", "Run QP backends on every problem file of a folder and judge them");
+  auto options = std::make_shared<QpBenchOptions>();
+  auto out = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
+  sub->add_option("--suite", options->suite_dir, "Folder of .mat problems")->required();
+  sub->add_option("--solvers", options->solvers,
+                  "Backends to run, comma separated (default: every available one)")
+      ->delimiter(',');
+  sub->add_option("--tol", options->tolerance,
+                  "Tolerance eps of the solved criterion (residuals and objective)")
+      ->capture_default_str();
+  sub->add_option("--time-limit", options->time_limit_s,
+                  "Time limit per problem and solver, s")
+      ->capture_default_str();
+  sub->add_option("--problems", options->problems,
+                  "Only these problems (file stems), comma separated")
+      ->delimiter(',');
+  sub->add_option(
+      "--subset", options->subset,
+      "Only the problems of this key of DIR/subsets.json (e.g. dense_subset)");
+  sub->add_option("--out", *out, "The JSON result file")->required();
+  sub->add_flag("--quiet", *quiet, "No progress on standard error");
+  sub->callback([action, options, out, quiet] {
+    *action = [options, out, quiet] {
+      const bool show = !*quiet && isatty(STDERR_FILENO) != 0;
+      const QpBenchReport report = RunQpBench(*options, [show](const std::string& line) {
+        if (show) std::cerr << line << "\n";
+      });
+      WriteFileAtomically(*out,
+                          [&report](std::ostream& s) { WriteQpBenchJson(report, s); });
+      WriteQpBenchMarkdown(report, std::cout);
+      return 0;
+    };
+  });
+}
+
+}  // namespace ampc::cli

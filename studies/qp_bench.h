@@ -1,0 +1,100 @@
+#pragma once
+
+/// @file
+/// The QP benchmark runner behind `ampc qp-bench`: every backend on every problem file
+/// of a suite directory, each solution judged by the runner itself with the criterion
+/// of ../shared/data/README.md, summarised by success rate and shifted geometric mean.
+
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "ampc/solvers/qp_problem.h"
+#include "ampc/solvers/qp_solver.h"
+
+namespace ampc {
+
+/// What to run. Problems are the `*.mat` files of `suite_dir`, in sorted order.
+struct QpBenchOptions {
+  std::filesystem::path suite_dir;    ///< Folder of `.mat` problems.
+  std::vector<std::string> solvers;   ///< Backend ids; empty: every available one.
+  double tolerance = 1e-6;            ///< ε of the solved criterion, > 0.
+  double time_limit_s = 10.0;         ///< Per problem and solver, s, > 0.
+  std::vector<std::string> problems;  ///< Problem names (file stems); empty: all.
+  std::string subset;                 ///< A key of DIR/subsets.json, or empty.
+
+  /// @throws InputError naming the option out of range.
+  void Validate() const;
+};
+
+/// One solver on one problem.
+struct QpBenchRecord {
+  std::string problem;
+  std::string solver;
+  bool solved = false;  ///< Met the criterion (runner's check of x and y).
+  QpStatus status = QpStatus::kNotSolved;          ///< Reported status (see RunQpBench).
+  QpStatus backend_status = QpStatus::kNotSolved;  ///< What the backend said.
+  std::string message;  ///< The backend's message, or why the check failed.
+  double objective = std::numeric_limits<double>::quiet_NaN();          ///< Includes r.
+  double optimal_objective = std::numeric_limits<double>::quiet_NaN();  ///< f*, or NaN.
+  double primal_residual = std::numeric_limits<double>::quiet_NaN();
+  double dual_residual = std::numeric_limits<double>::quiet_NaN();
+  double duality_gap = std::numeric_limits<double>::quiet_NaN();
+  int iterations = 0;
+  double time_s = 0.0;  ///< Setup (incl. the seam's validation) plus solve, s.
+};
+
+/// Per solver totals.
+struct QpBenchSummary {
+  int solved = 0;
+  int total = 0;
+  double success_rate = 0.0;       ///< solved / total (0 when total = 0).
+  double shifted_geomean_s = 0.0;  ///< Shift 10 s; failures counted at the time limit.
+};
+
+/// A whole run.
+struct QpBenchReport {
+  double tolerance = 0.0;
+  double time_limit_s = 0.0;
+  std::vector<std::string> solvers;               ///< In the order run.
+  std::vector<QpBenchRecord> results;             ///< Problem-major, sorted by problem.
+  std::map<std::string, QpBenchSummary> summary;  ///< By solver id.
+};
+
+/// The judgement of one solution: primal and dual residuals ≤ ε, and
+/// |f − f*| ≤ ε·max(1, |f*|) where f* is known (not NaN), else duality gap ≤ ε.
+/// @return an empty string when solved, else the first failed test.
+std::string CheckQpBenchCriterion(const QpProblem& problem, const QpResult& result,
+                                  double tolerance, double optimal_objective);
+
+/// @f[ \Big(\prod_i (t_i + s)\Big)^{1/N} - s @f] of `times` (s), 0 for none.
+double ShiftedGeometricMean(const std::vector<double>& times, double shift);
+
+/// The problem files the options select, sorted by name.
+/// @throws InputError for a missing folder, an unknown problem or subset, or a bad
+///         subsets.json.
+std::vector<std::filesystem::path> SelectQpBenchProblems(const QpBenchOptions& options);
+
+/// f* by problem name from DIR/optimal_objectives.json; empty when there is none.
+/// @throws InputError when the file exists but is malformed.
+std::map<std::string, double> ReadOptimalObjectives(const std::filesystem::path& dir);
+
+/// Runs every solver on every selected problem. A result's status is "solved" when the
+/// runner's criterion holds (whatever the backend said), "solved_inaccurate" when the
+/// backend claimed success but the check failed, else the backend's status.
+/// `progress` (may be empty) is called after each run with a one-line note.
+/// @throws InputError for bad options, an unknown or unavailable solver, or a bad file.
+QpBenchReport RunQpBench(const QpBenchOptions& options,
+                         const std::function<void(const std::string&)>& progress = {});
+
+/// The qp-bench JSON of /work/shared/spec/interfaces.md (NaN written as null).
+void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out);
+
+/// A Markdown table: per solver, solved/total, success rate and shifted geomean.
+void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out);
+
+}  // namespace ampc
