@@ -330,8 +330,16 @@ class IpoptQpSolver final : public QpSolver {
                           result->status == QpStatus::kDualInfeasible ||
                           result->status == QpStatus::kTimeLimit;
     if (!answered && used < s.max_iterations && elapsed < s.time_limit_s) {
+      const QpResult first = *result;
       Run(/*mehrotra=*/false, s.max_iterations - used, s.time_limit_s - elapsed, warm, x0,
           y0, result);
+      // An acceptable Mehrotra point beats a failed fallback.
+      if (first.status == QpStatus::kSolvedInaccurate &&
+          result->status != QpStatus::kSolved) {
+        const int fallback_iterations = result->iterations;
+        *result = first;
+        result->iterations = fallback_iterations;
+      }
       result->iterations += used;
     }
     if (s.warm_start && result->x.size() == n && result->x.allFinite() &&

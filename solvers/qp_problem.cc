@@ -132,7 +132,9 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
     }
     return {};
   }
-  const SparseMatrixd& s = p.sparse();
+  // Above the eigenvalue limit a dense P is checked through its sparse copy.
+  const SparseMatrixd converted = p.is_dense() ? p.ToSparse() : SparseMatrixd();
+  const SparseMatrixd& s = p.is_dense() ? converted : p.sparse();
   double scale = 1.0;
   for (int k = 0; k < s.nonZeros(); ++k)
     scale = std::max(scale, std::abs(s.valuePtr()[k]));

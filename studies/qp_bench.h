@@ -91,7 +91,8 @@ std::map<std::string, double> ReadOptimalObjectives(const std::filesystem::path&
 QpBenchReport RunQpBench(const QpBenchOptions& options,
                          const std::function<void(const std::string&)>& progress = {});
 
-/// The qp-bench JSON of /work/shared/spec/interfaces.md (NaN written as null).
+/// The qp-bench JSON of the spec (shared/spec/interfaces.md), keys in its order, with
+/// extra keys backend_status, optimal_objective, message and solvers; NaN as null.
 void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out);
 
 /// A Markdown table: per solver, solved/total, success rate and shifted geomean.

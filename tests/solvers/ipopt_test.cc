@@ -111,6 +111,25 @@ TEST(IpoptSolverTest, UpdatesChangeTheSolution) {
   EXPECT_NEAR(r.objective, 2.0 * 0.25 - 1.0, 1e-9);
 }
 
+TEST(IpoptSolverTest, LargeDenseProblemPassesTheSeam) {
+  // n > 2000 takes the seam's sparse convexity check, also for dense storage (this
+  // used to read the empty sparse member). Diagonal P: x = −q ./ diag(P).
+  const int n = 2001;
+  QpProblem p;
+  Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(n, 1.0, 3.0);
+  p.P = Eigen::MatrixXd(d.asDiagonal());
+  p.q = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  p.A = Eigen::MatrixXd(0, n);
+  p.l.resize(0);
+  p.u.resize(0);
+  QpSettings s;
+  s.eps_abs = 1e-9;
+  const QpResult r = MakeIpoptSolver()->Solve(p, s);
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  const Eigen::VectorXd x = -p.q.cwiseQuotient(d);
+  EXPECT_LE((r.x - x).lpNorm<Eigen::Infinity>(), 1e-8);
+}
+
 TEST(IpoptSolverTest, InvalidInputIsRejectedAtTheSeam) {
   QpProblem p = HandProblem();
   p.l(1) = 2.0;  // l > u at row 1.
