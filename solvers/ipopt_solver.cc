@@ -326,9 +326,10 @@ class IpoptQpSolver final : public QpSolver {
     int used = result->iterations;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const bool answered = result->status == QpStatus::kSolved ||
-                          result->status == QpStatus::kDualInfeasible ||
-                          result->status == QpStatus::kTimeLimit;
+    // Mehrotra's "diverging iterates" is not trusted (it diverges on some feasible
+    // MPC problems): the monotone method confirms or refutes unboundedness.
+    const bool answered =
+        result->status == QpStatus::kSolved || result->status == QpStatus::kTimeLimit;
     if (!answered && used < s.max_iterations && elapsed < s.time_limit_s) {
       const QpResult first = *result;
       Run(/*mehrotra=*/false, s.max_iterations - used, s.time_limit_s - elapsed, warm, x0,
@@ -351,7 +352,8 @@ class IpoptQpSolver final : public QpSolver {
 
  private:
   // Mehrotra iterations before the monotone fallback.
-  static constexpr int kMehrotraIterations = 200;
+  // (On the Maros-Meszaros dense subset it converges in at most 59 where it does.)
+  static constexpr int kMehrotraIterations = 75;
 
   // One Ipopt run; fills status, message, x, y, iterations of *result.
   void Run(bool mehrotra, int max_iterations, double time_limit_s, bool warm,
@@ -376,7 +378,8 @@ class IpoptQpSolver final : public QpSolver {
     o.SetNumericValue("tol", s.eps_abs);
     o.SetNumericValue("constr_viol_tol", s.eps_abs);
     o.SetNumericValue("dual_inf_tol", s.eps_abs);
-    o.SetNumericValue("compl_inf_tol", s.eps_abs);
+    // The duality gap sums the complementarity products: ask more of each.
+    o.SetNumericValue("compl_inf_tol", 0.01 * s.eps_abs);
     o.SetIntegerValue("max_iter", max_iterations);
     // Solutions are judged on the original bounds: no relaxation of l ≤ Ax ≤ u.
     o.SetNumericValue("bound_relax_factor", 0.0);
