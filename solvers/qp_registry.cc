@@ -3,6 +3,7 @@
 
 #include "ampc/solvers/active_set_solver.h"
 #include "ampc/solvers/admm_solver.h"
+#include "ampc/solvers/ipopt_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -22,7 +23,7 @@ const Entry kBackends[] = {
      MakeActiveSetSolver},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
      MakeAdmmSolver},
-    {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", nullptr},
+    {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", &MakeIpoptSolver},
 };
 
 }  // namespace

@@ -7,6 +7,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterSimulateCommand(app, action);
   RegisterLinearizeCommand(app, action);
   RegisterStudyCommand(app, action);
+  RegisterQpBenchCommand(app, action);
 }
 
 }  // namespace ampc::cli

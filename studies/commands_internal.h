@@ -24,5 +24,6 @@ void RegisterSolversCommand(CLI::App& app, Action* action);
 void RegisterSimulateCommand(CLI::App& app, Action* action);
 void RegisterLinearizeCommand(CLI::App& app, Action* action);
 void RegisterStudyCommand(CLI::App& app, Action* action);
+void RegisterQpBenchCommand(CLI::App& app, Action* action);
 
 }  // namespace ampc::cli

@@ -1,0 +1,143 @@
+#include "ampc/studies/paper_study.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/study_config.h"
+
+namespace ampc {
+namespace {
+
+const std::vector<std::string> kAll = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg",
+                                       "mpc_lqg"};
+
+// The must-show of the study: no fall, every position step tracked and settled, and a
+// recovery after the payload step. PID/PID is held to a weaker standard on tracking:
+// with the paper's gains it does not settle within 2 % on the full plant (a finding the
+// report states), so for it only balance and boundedness are asserted.
+void ExpectBalancesAndTracks(const std::string& name, const Scenario& scenario) {
+  SCOPED_TRACE(name + " on " + scenario.plant);
+  StudyConfig config;
+  config.scenario = scenario;
+  const PlantParameters params;
+  auto controller = MakeStudyController(name, config, params);
+  const ClosedLoopResult r = RunClosedLoop(params, scenario, *controller);
+  const RunMetrics& m = r.metrics;
+  EXPECT_FALSE(m.fell) << "fell at " << m.fell_at.value_or(-1.0);
+  EXPECT_EQ(m.samples, scenario.samples());
+  EXPECT_LT(m.peak_theta, 0.35);
+  if (name == "pid_pid") return;
+  for (std::size_t i = 0; i < m.settling_s.size(); ++i) {
+    EXPECT_TRUE(m.settling_s[i].has_value()) << "position step " << i << " not settled";
+  }
+  EXPECT_TRUE(m.payload_recovery_s.has_value());
+  // Tracking at the end of the run: back at the reference.
+  const ClosedLoopRow& last = r.rows.back();
+  EXPECT_NEAR(last.x, last.x_ref, 0.02);
+}
+
+TEST(PaperStudyTest, EveryCascadeBalancesTheFullPlantThroughThePaperScenario) {
+  for (const std::string& name : kAll) ExpectBalancesAndTracks(name, PaperScenario());
+}
+
+TEST(PaperStudyTest, EveryCascadeBalancesTheRigidPlant) {
+  Scenario s = PaperScenario();
+  s.plant = "rigid";
+  for (const std::string& name : kAll) ExpectBalancesAndTracks(name, s);
+}
+
+TEST(PaperStudyTest, EveryCascadeHandlesAnotherScenario) {
+  // Backwards first, a longer trip, a heavier payload picked up while driving and put
+  // down again, another noise seed.
+  Scenario s;
+  s.duration = 150.0;
+  s.reference.points = {{0, 0}, {5, -0.5}, {45, 1.5}, {100, 0}};
+  s.payload.points = {{0, 0}, {60, 0.15}, {90, 0.05}};
+  s.noise.seed = 42;
+  s.initial_deg = {-5.0, 10.0, 10.0, 10.0};
+  for (const std::string& name : kAll) ExpectBalancesAndTracks(name, s);
+}
+
+// The torque sequence of ampc_lqg on the first 30 s of the paper scenario.
+std::vector<double> AmpcTorques(const std::string& backend,
+                                const std::string& formulation) {
+  StudyConfig config;
+  config.scenario.duration = 30.0;
+  config.scenario.reference.points = {{0, 0}, {10, 1}};
+  config.ampc_lqg.backend = backend;
+  config.ampc_lqg.formulation = formulation;
+  const PlantParameters params;
+  auto controller = MakeStudyController("ampc_lqg", config, params);
+  const ClosedLoopResult r = RunClosedLoop(params, config.scenario, *controller);
+  std::vector<double> u;
+  for (const ClosedLoopRow& row : r.rows) u.push_back(row.u);
+  return u;
+}
+
+double MaxDifference(const std::vector<double>& a, const std::vector<double>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    d = std::max(d, std::abs(a[i] - b[i]));
+  }
+  return d;
+}
+
+TEST(PaperStudyTest, AmpcMovesAgreeAcrossFormulationsAndBackends) {
+  const std::vector<double> reference = AmpcTorques("active_set", "condensed");
+  EXPECT_LE(MaxDifference(reference, AmpcTorques("active_set", "sparse")), 1e-6);
+  EXPECT_LE(MaxDifference(reference, AmpcTorques("admm", "condensed")), 1e-6);
+}
+
+std::string ReadFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
+  StudyConfig config;
+  config.scenario.duration = 20.0;
+  config.scenario.payload.points = {{0, 0}, {12, 0.2}};
+  config.controllers = {"lqg_lqg", "ampc_lqg"};
+  const auto dir = std::filesystem::temp_directory_path() / "ampc_paper_study_test";
+  std::filesystem::remove_all(dir);
+  StudyOptions options;
+  options.figures = false;
+  options.out_dir = dir / "a";
+  RunStudy(config, options);
+  options.out_dir = dir / "b";
+  RunStudy(config, options);
+  const std::string a = ReadFile(dir / "a" / "metrics.json");
+  EXPECT_GT(a.size(), 100u);
+  EXPECT_EQ(a, ReadFile(dir / "b" / "metrics.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "a" / "traces" / "ampc_lqg.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "a" / "report.md"));
+  // Another seed gives other numbers.
+  config.scenario.noise.seed = 2;
+  options.out_dir = dir / "c";
+  RunStudy(config, options);
+  EXPECT_NE(a, ReadFile(dir / "c" / "metrics.json"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PaperStudyTest, MpcPredictionModelHasThePaperShape) {
+  const LpvModel lpv = MakeMpcPredictionModel(PlantParameters{}, {0.2, 0.3, 0.4});
+  EXPECT_EQ(lpv.nx(), 4);
+  EXPECT_EQ(lpv.nu(), 2);
+  EXPECT_EQ(lpv.ny(), 1);
+  EXPECT_EQ(lpv.grid(), (std::vector<double>{0.2, 0.3, 0.4}));
+  const StateSpace m = lpv.At(0.3);
+  // Output θ_cog is the second state of (x, θ, ẋ, θ̇).
+  EXPECT_DOUBLE_EQ(m.C(0, 1), 1.0);
+  EXPECT_EQ(m.B.col(0), m.B.col(1));
+}
+
+}  // namespace
+}  // namespace ampc
