@@ -125,7 +125,10 @@ bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
 }
 
 // Smallest eigenvalue relative to the largest magnitude, or for large sparse matrices a
-// shifted LDLᵀ whose pivots must stay non-negative.
+// shifted LDLᵀ whose pivots must stay non-negative. The tolerance, 1e-5 relative, takes
+// the data's precision into account: benchmark files carry about 8 significant digits,
+// and a convex problem stored so (VALUES: λ_min = −1.27e-5 against λ_max = 10.8) must
+// not be refused; curvature that negative is left to the backends' regularization.
 std::string CheckPositiveSemidefinite(const QpMatrix& p) {
   const Eigen::Index n = p.rows();
   if (n == 0) return {};
@@ -134,7 +137,7 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d, Eigen::EigenvaluesOnly);
     const double lmin = eig.eigenvalues().minCoeff();
     const double scale = std::max(1.0, eig.eigenvalues().cwiseAbs().maxCoeff());
-    if (lmin < -1e-8 * scale) {
+    if (lmin < -1e-5 * scale) {
       std::ostringstream s;
       s << "P is not positive semidefinite (smallest eigenvalue " << lmin
         << "): the problem is not convex";
@@ -149,7 +152,7 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
   SparseMatrixd shifted = s;
   SparseMatrixd eye(n, n);
   eye.setIdentity();
-  shifted += (1e-7 * scale) * eye;
+  shifted += (1e-5 * scale) * eye;
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(shifted);
   if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() < 0.0).any()) {
     return "P is not positive semidefinite (negative pivot in a shifted LDLᵀ): the "

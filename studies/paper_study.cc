@@ -186,6 +186,7 @@ std::unique_ptr<CascadeController> MakeStudyController(const std::string& name,
     m.disturbance_noise = Eigen::MatrixXd::Constant(1, 1, c.disturbance_noise);
     m.measurement_noise = Eigen::MatrixXd::Constant(1, 1, c.measurement_noise);
     m.solver.backend = c.backend;
+    m.solver.qp.eps_abs = c.qp_tolerance;
     m.solver.formulation =
         c.formulation == "sparse" ? MpcFormulation::kSparse : MpcFormulation::kCondensed;
     s.outer_model = design.outer;

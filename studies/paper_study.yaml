@@ -76,6 +76,7 @@ ampc_lqg:
   measurement_noise: 1.0e-6
   backend: active_set          # any QP backend id (ampc solvers)
   formulation: condensed       # condensed | sparse
+  qp_tolerance: 1.0e-9         # absolute QP tolerance (moves agree across backends to 1e-6 N·m)
   rho_grid: [0.2, 0.3, 0.4]
   outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
   theta_ref_limit: 0.35
@@ -95,5 +96,6 @@ mpc_lqg:
   measurement_noise: 1.0e-6
   backend: active_set
   formulation: condensed
+  qp_tolerance: 1.0e-9
   outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
   theta_ref_limit: 0.35

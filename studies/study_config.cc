@@ -181,6 +181,9 @@ void ParseMpcStudy(const YAML::Node& node, const std::string& file,
   num("disturbance_noise", &s->disturbance_noise);
   num("measurement_noise", &s->measurement_noise);
   num("theta_ref_limit", &s->theta_ref_limit);
+  num("qp_tolerance", &s->qp_tolerance);
+  if (!(s->qp_tolerance > 0.0))
+    throw InputError(file, section + ".qp_tolerance", "must be > 0");
   if (node["backend"]) {
     s->backend = yaml::As<std::string>(node["backend"], file, section + ".backend",
                                        "a QP backend id");

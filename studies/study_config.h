@@ -49,8 +49,11 @@ struct MpcStudySettings {
   double state_noise = 1e-4;        ///< TVKF: variance of the noise on each plant state.
   double disturbance_noise = 1e-2;  ///< TVKF: variance of the disturbance increments.
   double measurement_noise = 1e-6;  ///< TVKF: variance of the θ measurement, rad².
-  std::string backend = "active_set";              ///< QP backend (MakeQpSolver id).
-  std::string formulation = "condensed";           ///< condensed | sparse.
+  std::string backend = "active_set";     ///< QP backend (MakeQpSolver id).
+  std::string formulation = "condensed";  ///< condensed | sparse.
+  /// Absolute tolerance of each QP, > 0. Tight, so that the moves do not depend on the
+  /// backend or formulation beyond 1e-6 N·m.
+  double qp_tolerance = 1e-9;
   std::vector<double> rho_grid = {0.2, 0.3, 0.4};  ///< LPV grid, kg (ampc_lqg).
   LqgLoopSettings outer;                           ///< Position loop.
   double theta_ref_limit = 0.35;                   ///< |θ_ref| bound, rad.
