@@ -1,3 +1,3 @@
 ampc_add_module(identification
   PUBLIC_DEPS ampc::models ampc::core Eigen3::Eigen
-  PRIVATE_DEPS Ceres::ceres)
+  PRIVATE_DEPS Ceres::ceres yaml-cpp)

@@ -4,6 +4,7 @@ namespace ampc::cli {
 
 void RegisterCommands(CLI::App& app, Action* action) {
   RegisterSolversCommand(app, action);
+  RegisterIdentifyCommand(app, action);
 }
 
 }  // namespace ampc::cli

@@ -21,5 +21,6 @@ namespace ampc::cli {
 
 // One registration function per subcommand (defined in cmd_NAME.cc).
 void RegisterSolversCommand(CLI::App& app, Action* action);
+void RegisterIdentifyCommand(CLI::App& app, Action* action);
 
 }  // namespace ampc::cli
