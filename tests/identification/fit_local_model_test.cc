@@ -169,7 +169,6 @@ TEST(FitLocalModelTest, UnstablePlantInClosedLoopIsIdentifiedByThePredictor) {
   EXPECT_LT(fit_oe.outputs[0].fit_percent, 0.0);  // worse than the mean
   EXPECT_GT(f.fit_percent, 90.0);
   EXPECT_GT((MarkovParameters(fit_oe.model, 50) - h).norm(), 0.2 * h.norm());
-              (MarkovParameters(fit_oe.model, 50) - h).norm() / h.norm());
 }
 
 TEST(FitLocalModelTest, SeveralOutputsStackBlockDiagonally) {
