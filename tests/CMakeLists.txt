@@ -31,10 +31,10 @@ ampc_add_test_suite(models
   DEPS ampc::models)
 
 ampc_add_test_suite(identification
-  DEPS ampc::identification)
+  DEPS ampc::identification yaml-cpp)
 
 ampc_add_test_suite(studies
-  DEPS ampc::studies)
+  DEPS ampc::studies yaml-cpp)
 target_compile_definitions(ampc_studies_tests PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
 add_dependencies(ampc_studies_tests ampc)
 
