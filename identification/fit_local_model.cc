@@ -63,6 +63,24 @@ class PredictionError {
 
 double ScaleOf(double rms) { return rms > 0.0 && std::isfinite(rms) ? rms : 1.0; }
 
+// True when the Jacobian at the solution has full column rank: σ_min/σ_max ≥ 1e-7,
+// the test ceres::Covariance applies to JᵀJ (reciprocal condition ≥ 1e-14). Checked
+// first so that a rank-deficient problem (e.g. K unidentifiable on noise-free data) is
+// reported as data, not logged as an error by Ceres.
+bool FullRank(ceres::Problem* problem) {
+  ceres::CRSMatrix crs;
+  if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr,
+                         &crs)) {
+    return false;
+  }
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) J(r, crs.cols[i]) = crs.values[i];
+  }
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(J).singularValues();
+  return sv.size() > 0 && sv(0) > 0.0 && sv(sv.size() - 1) >= 1e-7 * sv(0);
+}
+
 // Fits one output's MISO model; u and y are in scaled units (divided by su, sy).
 OutputFit FitOneOutput(const std::vector<Eigen::MatrixXd>& us,
                        const std::vector<Eigen::VectorXd>& ys, const FitSettings& s) {
@@ -144,7 +162,7 @@ OutputFit FitOneOutput(const std::vector<Eigen::MatrixXd>& us,
   fit.termination = ceres::TerminationTypeToString(summary.termination_type);
   fit.converged = summary.termination_type == ceres::CONVERGENCE;
 
-  if (s.compute_covariance && summary.IsSolutionUsable()) {
+  if (s.compute_covariance && summary.IsSolutionUsable() && FullRank(&problem)) {
     ceres::Covariance::Options copt;
     copt.algorithm_type = ceres::DENSE_SVD;
     copt.num_threads = 1;
