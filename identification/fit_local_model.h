@@ -37,7 +37,7 @@ namespace ampc {
 /// Which prediction error is minimized.
 enum class PredictorForm {
   kInnovation,   ///< One-step prediction error with estimated K (ARMAX); the default.
-  kArx,          ///< Equation error, K = −a fixed (the linear least-squares ARX fit).
+  kArx,          ///< ARX predictor, K = −a tied (equation error, finite memory).
   kOutputError,  ///< Simulation error, K = 0 (only for stable models / short records).
 };
 
@@ -72,19 +72,22 @@ struct OutputFit {
   /// @f$ \hat\sigma^2 (J^T J)^{-1} @f$, @f$ \hat\sigma^2 = \|e\|^2/(N-p) @f$, with p
   /// the number of estimated parameters; empty when not available.
   Eigen::VectorXd a_std;
-  Eigen::MatrixXd b_std;              ///< n × nu, or empty.
-  Eigen::VectorXd k_std;              ///< n, or empty (also when K is not estimated).
-  bool covariance_available = false;  ///< False when J is rank deficient or not asked.
-  std::vector<Eigen::VectorXd> x0;    ///< Estimated initial state, one per segment.
-  double residual_rms = 0.0;          ///< RMS of the prediction errors e_k.
+  Eigen::MatrixXd b_std;  ///< n × nu, or empty.
+  Eigen::VectorXd k_std;  ///< n, or empty (also when K is not estimated).
+  /// False when not asked for or when the Jacobian is rank deficient
+  /// (σ_min/σ_max < 1e-7): e.g. an over-parameterized model, or K on noise-free data
+  /// (then e ≡ 0 and K has no effect on the cost).
+  bool covariance_available = false;
+  std::vector<Eigen::VectorXd> x0;  ///< Estimated initial state, one per segment.
+  double residual_rms = 0.0;        ///< RMS of the prediction errors e_k.
   /// Normalized fit of the one-step prediction, as MATLAB's compare(data, sys, 1):
   /// @f$ 100 (1 - \|y - \hat y\| / \|y - \bar y\|) @f$ in %.
   double fit_percent = 0.0;
   double initial_cost = 0.0;  ///< ½‖e‖² at the ARX initial guess.
   double final_cost = 0.0;    ///< ½‖e‖² at the solution.
-  int iterations = 0;         ///< Ceres iterations (0 for kArx).
+  int iterations = 0;         ///< Ceres iterations (successful + unsuccessful steps).
   std::string termination;    ///< Ceres termination type ("CONVERGENCE", …).
-  bool converged = false;     ///< Ceres reported convergence (always true for kArx).
+  bool converged = false;     ///< Ceres reported convergence.
 };
 
 /// A fitted local model.
@@ -105,8 +108,9 @@ struct LocalModelFit {
 LocalModelFit FitLocalModel(const std::vector<IoSegment>& segments, double ts,
                             const FitSettings& settings = {});
 
-/// The observer-canonical realization (A, B, C = e₁ᵀ, D = 0, K) of one output's
-/// coefficients (a: n, b: n × nu, k: n), as used by FitLocalModel.
+/// The observer-canonical realization (A = [−a | [I; 0]], B = b, C = e₁ᵀ, D = 0) of one
+/// output's coefficients (a: n, b: n × nu), as used by FitLocalModel.
+/// @throws std::invalid_argument when n < 1 or b does not have n rows.
 StateSpace ObserverCanonicalModel(const Eigen::VectorXd& a, const Eigen::MatrixXd& b,
                                   double ts);
 
