@@ -7,3 +7,4 @@ function(ampc_add_benchmark name)
 endfunction()
 
 ampc_add_benchmark(bench_core SOURCES core_bench.cc DEPS ampc::core)
+ampc_add_benchmark(bench_identification SOURCES identification_bench.cc DEPS ampc::identification)
