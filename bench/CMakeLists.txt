@@ -30,3 +30,4 @@ if(TARGET PkgConfig::MATIO)
   target_compile_definitions(bench_admm PRIVATE
     AMPC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endif()
+ampc_add_benchmark(bench_identification SOURCES identification_bench.cc DEPS ampc::identification)

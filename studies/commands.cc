@@ -8,6 +8,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterLinearizeCommand(app, action);
   RegisterStudyCommand(app, action);
   RegisterQpBenchCommand(app, action);
+  RegisterIdentifyCommand(app, action);
 }
 
 }  // namespace ampc::cli

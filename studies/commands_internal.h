@@ -25,5 +25,6 @@ void RegisterSimulateCommand(CLI::App& app, Action* action);
 void RegisterLinearizeCommand(CLI::App& app, Action* action);
 void RegisterStudyCommand(CLI::App& app, Action* action);
 void RegisterQpBenchCommand(CLI::App& app, Action* action);
+void RegisterIdentifyCommand(CLI::App& app, Action* action);
 
 }  // namespace ampc::cli
