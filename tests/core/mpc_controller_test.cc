@@ -53,15 +53,6 @@ StateSpace PendulumCart(double m_p) {
   return MakeStateSpace(A, B, C);
 }
 
-// The two-mass system with ρ = m1 ∈ {0.5, 1.0, 1.5} kg (an LPV model that a short
-// output-feedback MPC can stabilize; the pendulum on a cart with the cart position as
-// the only output is not stabilized by these horizons without a terminal cost).
-LpvModel TwoMassLpv() {
-  std::vector<LpvPoint> points;
-  for (double rho : {0.5, 1.0, 1.5}) points.push_back({rho, TwoMass(1.0, rho), {}, {}});
-  return LpvModel("m1", std::move(points));
-}
-
 LpvModel PendulumLpv() {
   std::vector<LpvPoint> points;
   for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, PendulumCart(rho), {}, {}});
@@ -87,6 +78,15 @@ StateSpace TwoMass(double gain = 1.0, double m1 = 1.0) {
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
   C(0, 1) = 1.0;
   return MakeStateSpace(A, B, C);
+}
+
+// The two-mass system with ρ = m1 ∈ {0.5, 1.0, 1.5} kg (an LPV model that a short
+// output-feedback MPC can stabilize; the pendulum on a cart with the cart position as
+// the only output is not stabilized by these horizons without a terminal cost).
+LpvModel TwoMassLpv() {
+  std::vector<LpvPoint> points;
+  for (double rho : {0.5, 1.0, 1.5}) points.push_back({rho, TwoMass(1.0, rho), {}, {}});
+  return LpvModel("m1", std::move(points));
 }
 
 // ---------------------------------------------------------------------------------
