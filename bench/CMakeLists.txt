@@ -14,3 +14,4 @@ target_compile_definitions(bench_active_set PRIVATE
   AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 ampc_add_benchmark(bench_mpc SOURCES mpc_bench.cc DEPS ampc::core)
+ampc_add_benchmark(bench_riccati SOURCES riccati_bench.cc DEPS ampc::core)
