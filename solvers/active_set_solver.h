@@ -21,7 +21,13 @@
 /// ‖max(Ax − u, l − Ax, 0)‖∞ and ‖Px + q + Aᵀy‖∞, are both ≤ eps_abs. The proximal
 /// point iteration converges to a solution of the original QP whenever one exists
 /// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
-/// δ = settings().proximal · max(1, max_ij |P_ij|).
+/// δ = settings().proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most three
+/// times) if the Cholesky factorization of P + δI fails (P only numerically PSD).
+/// Where P is flat along the optimal face the proximal steps repeat (x moves by the
+/// same vector each outer iteration, the dual residual stays constant); when two
+/// consecutive steps agree to 10 %, the next centre is extrapolated along the step,
+/// x_k + β (x_k − x_{k−1}), with β = 1, 2, 4, ... while they keep agreeing, and β = 0
+/// otherwise. This only moves the centre; the stopping test is unchanged.
 ///
 /// Inner method: J = L⁻ᵀ Q with L⁻¹N = Q [R; 0] for the working-set normals N; adding
 /// and dropping a constraint update J and R by Givens rotations. Most violated
@@ -38,15 +44,22 @@
 /// Status:
 /// - kPrimalInfeasible: a violated constraint can be neither added (it is dependent on
 ///   the working set) nor made room for (no multiplier can be decreased): the dual of
-///   the inner problem is unbounded, hence the original is infeasible.
+///   the inner problem is unbounded, hence the original is infeasible, by the amount of
+///   the violation v. Only reported when v > max(eps_abs, 1e-9·max(1, |b|, ‖a‖₁‖x‖∞));
+///   a smaller v is rounding in a degenerate working set: that row is set aside for the
+///   rest of the inner solve and the outer loop's residual test judges the result.
+/// - kSolvedInaccurate: the outer loop stalled (20 outer iterations without a 10 %
+///   decrease of the dual residual) with both residuals ≤ 1000 · eps_abs.
 /// - kDualInfeasible: the proximal steps d = x_{k+1} − x_k certify unboundedness:
 ///   with d̂ = d/‖d‖∞, ‖P d̂‖∞ ≤ 1e-6·max(1,‖P‖max), qᵀd̂ ≤ −1e-6·max(1,‖q‖∞), and
 ///   (A d̂)_i ≤ 1e-6·‖a_i‖₁ on rows with finite u, ≥ −1e-6·‖a_i‖₁ on rows with finite l.
-/// - kMaxIterations: settings().max_iterations working-set changes (adds and drops,
-///   summed over the outer loop), or 200 proximal iterations.
+/// - kMaxIterations: settings().max_iterations working-set changes (adds and drops of
+///   the dual iterations, summed over the outer loop; QpResult::iterations counts them;
+///   the equalities put into the initial working set are not counted), or 200
+///   proximal iterations.
 /// - kTimeLimit: settings().time_limit_s elapsed (checked every working-set change).
 /// - kNumericalError: the Cholesky factorization of P + δI failed, or the outer loop
-///   stalled with residuals above eps_abs.
+///   stalled with a residual above 1000 · eps_abs.
 ///
 /// Warm start: when settings().warm_start, the working set (and, if P and A did not
 /// change, the factors J and R) of the last Solve are kept and the next Solve starts
@@ -139,6 +152,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXi active_eq_;    // 1 for equalities (never dropped).
   Eigen::VectorXd u_;            // Multipliers of the working set (GI sign, ≥ 0 ineq).
   Eigen::VectorXi position_;     // m: position in the working set or −1.
+  Eigen::VectorXi set_aside_;    // m: 1 for rows skipped in this inner solve.
 
   // Iterates and workspaces (sized in DoSetup).
   Eigen::VectorXd x_;
@@ -153,7 +167,8 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd px_;
   Eigen::VectorXd grad_;
   Eigen::VectorXd y_;
-  Eigen::VectorXd x_prev_;
+  Eigen::VectorXd step_;       // x_{k+1} − x_k (centre).
+  Eigen::VectorXd step_prev_;  // The step before.
   Eigen::VectorXd direction_;
   Eigen::VectorXd ad_;
   std::vector<int> warm_rows_;
