@@ -16,7 +16,7 @@
 
 #include <Eigen/Dense>
 
-#include "ampc/core/mpc_internal.h"
+#include "ampc/core/mpc_layout.h"
 #include "ampc/core/mpc_problem.h"
 #include "ampc/solvers/qp_problem.h"
 

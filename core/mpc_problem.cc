@@ -9,7 +9,7 @@
 #include <string>
 
 #include "ampc/core/mpc_condensed.h"
-#include "ampc/core/mpc_internal.h"
+#include "ampc/core/mpc_layout.h"
 #include "ampc/core/mpc_sparse.h"
 
 namespace ampc {

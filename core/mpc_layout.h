@@ -1,7 +1,8 @@
 #pragma once
 
-// Private to core: the layout shared by the two MPC builders (blocks, constraint rows,
-// slacks) and small helpers. Not installed.
+// The layout shared by the two MPC builders (blocks, constraint rows, slacks) and small
+// helpers, in namespace mpc_internal: an implementation detail of the builders, installed
+// only because their classes hold it. Not an API to program against.
 
 #include <array>
 #include <vector>
