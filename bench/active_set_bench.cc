@@ -27,7 +27,7 @@
 
 #include "alloc_counter_internal.h"
 #include "ampc/solvers/active_set_solver.h"
-#include "mat_qp_reader_internal.h"
+#include "ampc/solvers/qp_mat_file.h"
 
 namespace {
 
@@ -67,7 +67,7 @@ int RunMarosMeszaros(const std::vector<std::string>& only) {
   std::printf("%-10s %5s %5s %-18s %7s %9s %9s %9s %16s %16s %s\n", "name", "n", "m",
               "status", "iter", "time_s", "primal", "dual", "f", "f*", "ok");
   for (const std::string& name : names) {
-    ampc::QpProblem p = ampc::bench::ReadMatQp(dir + "/" + name + ".mat", name);
+    ampc::QpProblem p = ampc::ReadQpMatFile(dir + "/" + name + ".mat");
     auto solver = ampc::MakeActiveSetSolver();
     const auto t0 = std::chrono::steady_clock::now();
     const ampc::QpResult res = solver->Solve(p, settings);
@@ -107,7 +107,7 @@ int RunMpc(const std::vector<std::string>& only) {
               "primal", "dual", "allocs");
   for (const std::string& name : names) {
     ampc::QpProblem p =
-        ampc::bench::ReadMatQp(DataDir() + "/mpc_qpbenchmark/" + name + ".mat", name);
+        ampc::ReadQpMatFile(DataDir() + "/mpc_qpbenchmark/" + name + ".mat");
     std::vector<double> total, setup, solve, warm, validate;
     ampc::QpResult res;
     long allocs = 0;
@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
   static std::vector<ampc::QpProblem> problems;
   for (const std::string& name : MpcNames()) {
     problems.push_back(
-        ampc::bench::ReadMatQp(DataDir() + "/mpc_qpbenchmark/" + name + ".mat", name));
+        ampc::ReadQpMatFile(DataDir() + "/mpc_qpbenchmark/" + name + ".mat"));
   }
   for (const ampc::QpProblem& p : problems) {
     benchmark::RegisterBenchmark(("BM_ColdSolve/" + p.name).c_str(), BM_ColdSolve, p)

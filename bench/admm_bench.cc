@@ -5,16 +5,16 @@
 
 #include <string>
 
-#include "admm_mat_reader_internal.h"
 #include "ampc/solvers/admm_solver.h"
+#include "ampc/solvers/qp_mat_file.h"
 
 namespace {
 
 const char* const kProblems[] = {"LIPMWALK0", "WHLIPBAL0", "QUADCMPC3"};
 
 ampc::QpProblem Load(int index) {
-  return ampc::bench::ReadMatQp(std::string(AMPC_SHARED_DIR) + "/data/mpc_qpbenchmark/" +
-                                kProblems[index] + ".mat");
+  return ampc::ReadQpMatFile(std::string(AMPC_SHARED_DIR) + "/data/mpc_qpbenchmark/" +
+                             kProblems[index] + ".mat");
 }
 
 void BM_AdmmColdSetupAndSolve(benchmark::State& state) {

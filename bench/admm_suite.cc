@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "admm_mat_reader_internal.h"
 #include "ampc/solvers/admm_solver.h"
+#include "ampc/solvers/qp_mat_file.h"
 
 int main(int argc, char** argv) {
   if (argc < 4) {
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   for (const std::string& name : names) {
     ampc::QpProblem p;
     try {
-      p = ampc::bench::ReadMatQp((dir / (name + ".mat")).string());
+      p = ampc::ReadQpMatFile((dir / (name + ".mat")).string());
     } catch (const std::exception& e) {
       std::printf("%-10s read error: %s\n", name.c_str(), e.what());
       failures.push_back(name + "(read)");

@@ -13,6 +13,7 @@
 #include "ampc/solvers/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/output_file.h"
+#include "ampc/studies/paper_study.h"
 #include "ampc/studies/trace_csv.h"
 
 namespace ampc::cli {
@@ -34,6 +35,8 @@ struct SimulateOptions {
   double rtol = 1e-9;
   std::string params_file;
   std::string out;
+  std::string config;
+  bool payload_given = false;
   bool quiet = false;
 };
 
@@ -113,12 +116,63 @@ TorqueTable ReadTorqueTable(const std::string& path) {
   return table;
 }
 
-int RunSimulate(const SimulateOptions& o) {
-  if (o.controller != "none") {
-    throw InputError("", "--controller",
-                     "'" + o.controller +
-                         "' is not yet available in this build (only 'none', open loop)");
+// Closed loop: the cascade `o.controller` of the study configuration (the paper
+// defaults, or --config) on the scenario's reference and noise, with the duration,
+// plant, payload, initial posture and integrator of the command line.
+int RunClosedLoopSimulate(const SimulateOptions& o) {
+  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  bool known = false;
+  for (const char* c : {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"}) {
+    known = known || o.controller == c;
   }
+  if (!known) {
+    throw InputError("", "--controller",
+                     "unknown controller '" + o.controller +
+                         "' (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg or none)");
+  }
+  if (o.plant == "pendulum") {
+    throw InputError("", "--plant",
+                     "closed loop runs on the full or rigid plant (the pendulum is the "
+                     "design model)");
+  }
+  if (!o.params_file.empty()) {
+    throw InputError("", "--params", "is only available with --controller none");
+  }
+  Scenario& s = config.scenario;
+  s.plant = o.plant;
+  s.duration = o.duration;
+  s.ts = o.ts;
+  if (o.payload_given) s.payload.points = {{0.0, o.payload}};
+  if (!o.initial.empty()) {
+    const std::vector<double> deg = SplitNumbers(o.initial, "--initial");
+    if (deg.size() != 4) {
+      throw InputError("", "--initial", "expects 4 comma-separated angles in degrees");
+    }
+    for (int i = 0; i < 4; ++i) s.initial_deg[i] = deg[i];
+  }
+  try {
+    s.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", "--duration/--ts/--payload", e.what());
+  }
+  const PlantParameters params;
+  auto controller = MakeStudyController(o.controller, config, params);
+  const ClosedLoopResult run =
+      RunClosedLoop(params, s, *controller, ParseIntegratorKind(o.integrator));
+  const Trace trace = ClosedLoopTrace(run);
+  WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
+  if (!o.quiet) {
+    if (run.metrics.fell) {
+      std::cerr << "simulate: the robot fell at t = " << run.metrics.fell_at.value_or(0.0)
+                << " s; trace ends there\n";
+    }
+    std::cerr << "simulate: wrote " << trace.rows.size() << " rows to " << o.out << "\n";
+  }
+  return 0;
+}
+
+int RunSimulate(const SimulateOptions& o) {
+  if (o.controller != "none") return RunClosedLoopSimulate(o);
   PlantParameters params =
       o.params_file.empty() ? PlantParameters{} : LoadPlantParameters(o.params_file);
   if (!(std::isfinite(o.payload) && o.payload >= 0.0)) {
@@ -209,8 +263,9 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
       ->required()
       ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
   sub->add_option("--controller", o->controller,
-                  "Controller closing the loop at Ts, or none (open loop); only none is "
-                  "available in this build")
+                  "Cascade closing the loop at Ts (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, "
+                  "mpc_lqg; configured as in --config, reference and noise of its "
+                  "scenario), or none (open loop under --torque/--torque-file)")
       ->capture_default_str();
   auto* torque =
       sub->add_option("--torque", o->torque,
@@ -222,8 +277,14 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   torque->excludes(torque_file);
   sub->add_option("--duration", o->duration, "Simulated time, s (a multiple of --ts)")
       ->capture_default_str();
-  sub->add_option("--payload", o->payload, "Payload at the gripper, kg (constant)")
+  sub->add_option("--payload", o->payload,
+                  "Payload at the gripper, kg (constant; closed loop: overrides the "
+                  "scenario's schedule)")
       ->capture_default_str();
+  sub->add_option(
+         "--config", o->config,
+         "Study configuration (YAML) for the closed loop's controller and scenario")
+      ->check(CLI::ExistingFile);
   sub->add_option("--initial", o->initial,
                   "Initial joint angles theta0,theta1,theta2,theta3 in degrees (default: "
                   "theta0 = -10, the arm at its set points); the arm is held at the "
@@ -244,7 +305,10 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
                   "Plant parameters YAML (defaults: plant.md)");
   sub->add_option("--out", o->out, "Trace CSV to write")->required();
   sub->add_flag("--quiet", o->quiet, "No messages on standard error");
-  sub->callback([o, action] { *action = [o] { return RunSimulate(*o); }; });
+  sub->callback([o, sub, action] {
+    o->payload_given = sub->count("--payload") > 0;
+    *action = [o] { return RunSimulate(*o); };
+  });
 }
 
 }  // namespace ampc::cli

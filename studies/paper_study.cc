@@ -24,7 +24,11 @@ LqgLoopSettings WithLimit(LqgLoopSettings s, double limit) {
   return s;
 }
 
-Trace ToTrace(const ClosedLoopResult& run, bool with_qp) {
+}  // namespace
+
+Trace ClosedLoopTrace(const ClosedLoopResult& run) {
+  bool with_qp = false;
+  for (const ClosedLoopRow& r : run.rows) with_qp = with_qp || r.controller.has_qp;
   Trace trace;
   trace.num_links = 4;
   trace.extra_columns = {"x_ref", "theta_ref", "x_meas", "theta_meas"};
@@ -62,6 +66,8 @@ Trace ToTrace(const ClosedLoopResult& run, bool with_qp) {
   }
   return trace;
 }
+
+namespace {
 
 // Finds a python3 with matplotlib: $AMPC_PYTHON, then Debian's /usr/bin/python3.
 std::string PythonCommand() {
@@ -205,9 +211,7 @@ std::vector<StudyRun> RunStudy(const StudyConfig& config, const StudyOptions& op
     std::unique_ptr<CascadeController> controller =
         MakeStudyController(name, config, params);
     const ClosedLoopResult result = RunClosedLoop(params, config.scenario, *controller);
-    bool with_qp = false;
-    for (const ClosedLoopRow& r : result.rows) with_qp = with_qp || r.controller.has_qp;
-    const Trace trace = ToTrace(result, with_qp);
+    const Trace trace = ClosedLoopTrace(result);
     WriteFileAtomically(options.out_dir / "traces" / (name + ".csv"),
                         [&](std::ostream& out) { WriteTraceCsv(out, trace); });
     runs.push_back({name, result.metrics, result.wall_time_s});

@@ -16,6 +16,7 @@
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/report.h"
 #include "ampc/studies/study_config.h"
+#include "ampc/studies/trace_csv.h"
 
 namespace ampc {
 
@@ -45,6 +46,11 @@ LpvModel MakeMpcPredictionModel(const PlantParameters& params,
 std::unique_ptr<CascadeController> MakeStudyController(const std::string& name,
                                                        const StudyConfig& config,
                                                        const PlantParameters& params);
+
+/// The trace CSV of a closed-loop run: the columns of spec/interfaces.md, then x_ref,
+/// theta_ref, x_meas, theta_meas and, when the controller solved QPs, qp_status (the
+/// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback.
+Trace ClosedLoopTrace(const ClosedLoopResult& run);
 
 /// Options of RunStudy.
 struct StudyOptions {

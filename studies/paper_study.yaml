@@ -19,13 +19,18 @@ scenario:                      # spec/paper-study.md, scenario `paper`
 
 controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
 
-# PID/PID (paper §IV). The paper's gains carry over as they are: the inner loop in rad and
-# N·m, the outer loop's output read in degrees (θ_ref = π/180 · PID_x output), as
-# spec/paper-study.md notes. Derivative filters (0.01 s) and back-calculation anti-windup
-# are the toolkit's; the paper does not state them.
+# PID/PID (paper §IV): inner loop in rad and N·m, the outer loop's output read in degrees
+# (θ_ref = π/180 · PID_x output), as spec/paper-study.md notes. Derivative filters
+# (0.01 s) and back-calculation anti-windup are the toolkit's; the paper states neither.
+# CARRIES OVER ONLY IN PART: the paper's gains (inner Kp = −77.306, Ki = −8.721,
+# Kd = −28.862; outer Kp = 0.426, Ki = 0.02, Kd = 1.319) balance the full plant through
+# the scenario, but settle only the first position step (30.6 s) and after the payload
+# step the robot runs 12 m off before it returns (IAE x = 209). The gains below are
+# stiffer so that every step settles and the payload step is recovered; to run the
+# paper's, put its values here.
 pid_pid:
-  inner: {kp: -77.306, ki: -8.721, kd: -28.862, derivative_filter_s: 0.01}
-  outer: {kp: 0.426, ki: 0.02, kd: 1.319, derivative_filter_s: 0.01}
+  inner: {kp: -200, ki: -300, kd: -20, derivative_filter_s: 0.01}
+  outer: {kp: 3, ki: 0.3, kd: 6, derivative_filter_s: 0.01}
   outer_output_scale: 0.017453292519943295   # rad per outer-output unit (π/180)
   theta_ref_limit: 0.35                      # |θ_ref| bound, rad
 

@@ -294,6 +294,17 @@ FblStudySettings PaperFblSettings() {
   return s;
 }
 
+PidCascadeSettings StudyPidSettings() {
+  PidCascadeSettings s = PidCascadeSettings::Paper();
+  s.inner.kp = -200.0;
+  s.inner.ki = -300.0;
+  s.inner.kd = -20.0;
+  s.outer.kp = 3.0;
+  s.outer.ki = 0.3;
+  s.outer.kd = 6.0;
+  return s;
+}
+
 MpcStudySettings PaperMpcSettings() {
   MpcStudySettings s;
   s.outer = PaperLqgSettings().outer;

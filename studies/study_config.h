@@ -66,6 +66,12 @@ LqgStudySettings PaperLqgSettings();
 /// this plant), position loop as lqg_lqg (see studies/paper_study.yaml).
 FblStudySettings PaperFblSettings();
 
+/// Default PID/PID settings: the paper's gains (PidCascadeSettings::Paper) balance the
+/// full plant but do not settle the position steps within 2 % nor recover from the
+/// payload step (the robot runs 12 m off after it); these stiffer gains do (see
+/// studies/paper_study.yaml).
+PidCascadeSettings StudyPidSettings();
+
 /// Default MPC settings: Table 8 horizons, weights chosen for this plant.
 MpcStudySettings PaperMpcSettings();
 
@@ -75,11 +81,11 @@ struct StudyConfig {
   /// Controllers to run, in order (spec names: pid_pid, lqg_lqg, fbl_lqg, ampc_lqg,
   /// mpc_lqg).
   std::vector<std::string> controllers = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg"};
-  PidCascadeSettings pid_pid = PidCascadeSettings::Paper();  ///< Section `pid_pid`.
-  LqgStudySettings lqg_lqg = PaperLqgSettings();             ///< Section `lqg_lqg`.
-  FblStudySettings fbl_lqg = PaperFblSettings();             ///< Section `fbl_lqg`.
-  MpcStudySettings ampc_lqg = PaperMpcSettings();            ///< Section `ampc_lqg`.
-  MpcStudySettings mpc_lqg = PaperMpcSettings();             ///< Section `mpc_lqg`.
+  PidCascadeSettings pid_pid = StudyPidSettings();  ///< Section `pid_pid`.
+  LqgStudySettings lqg_lqg = PaperLqgSettings();    ///< Section `lqg_lqg`.
+  FblStudySettings fbl_lqg = PaperFblSettings();    ///< Section `fbl_lqg`.
+  MpcStudySettings ampc_lqg = PaperMpcSettings();   ///< Section `ampc_lqg`.
+  MpcStudySettings mpc_lqg = PaperMpcSettings();    ///< Section `mpc_lqg`.
   std::string source;  ///< The file it was read from ("" for the built-in defaults).
 };
 

@@ -16,10 +16,8 @@ namespace {
 const std::vector<std::string> kAll = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg",
                                        "mpc_lqg"};
 
-// The must-show of the study: no fall, every position step tracked and settled, and a
-// recovery after the payload step. PID/PID is held to a weaker standard on tracking:
-// with the paper's gains it does not settle within 2 % on the full plant (a finding the
-// report states), so for it only balance and boundedness are asserted.
+// The must-show of the study: no fall, every position step tracked and settled (2 %),
+// and a recovery after the payload step.
 void ExpectBalancesAndTracks(const std::string& name, const Scenario& scenario) {
   SCOPED_TRACE(name + " on " + scenario.plant);
   StudyConfig config;
@@ -31,7 +29,6 @@ void ExpectBalancesAndTracks(const std::string& name, const Scenario& scenario) 
   EXPECT_FALSE(m.fell) << "fell at " << m.fell_at.value_or(-1.0);
   EXPECT_EQ(m.samples, scenario.samples());
   EXPECT_LT(m.peak_theta, 0.35);
-  if (name == "pid_pid") return;
   for (std::size_t i = 0; i < m.settling_s.size(); ++i) {
     EXPECT_TRUE(m.settling_s[i].has_value()) << "position step " << i << " not settled";
   }

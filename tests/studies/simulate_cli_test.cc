@@ -108,13 +108,33 @@ TEST(SimulateCliTest, StopsWhenFallen) {
   EXPECT_GT(std::abs(Fields(lines.back())[11]), M_PI / 3);
 }
 
+TEST(SimulateCliTest, ClosedLoopWritesTheClosedLoopColumns) {
+  const std::string out = Temp("closed.csv");
+  std::string log;
+  ASSERT_EQ(RunAmpcCli("simulate --plant full --controller ampc_lqg --duration 2 --quiet "
+                       "--out " +
+                           out,
+                       &log),
+            0)
+      << log;
+  const std::vector<std::string> lines = Lines(out);
+  ASSERT_EQ(lines.size(), 201u);  // header + 200 samples
+  EXPECT_NE(lines[0].find(",u,x_ref,theta_ref,x_meas,theta_meas,qp_status"),
+            std::string::npos)
+      << lines[0];
+  // Still balancing after 2 s: |θ_cog| small.
+  EXPECT_LT(std::abs(Fields(lines.back())[11]), 0.2);
+}
+
 TEST(SimulateCliTest, BadInputExitsTwoNamingTheField) {
   const std::string out = Temp("bad.csv");
   std::string log;
-  EXPECT_EQ(RunAmpcCli("simulate --plant full --controller lqg_lqg --out " + out, &log),
-            2);
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --controller lqr --out " + out, &log), 2);
   EXPECT_NE(log.find("--controller"), std::string::npos) << log;
-  EXPECT_NE(log.find("not yet available"), std::string::npos) << log;
+  EXPECT_NE(log.find("unknown controller"), std::string::npos) << log;
+  EXPECT_EQ(
+      RunAmpcCli("simulate --plant pendulum --controller lqg_lqg --out " + out, &log), 2);
+  EXPECT_NE(log.find("--plant"), std::string::npos) << log;
   EXPECT_EQ(RunAmpcCli("simulate --plant cart --out " + out, &log), 2);
   EXPECT_NE(log.find("--plant"), std::string::npos) << log;
   EXPECT_EQ(RunAmpcCli("simulate --plant full --duration -1 --out " + out, &log), 2);

@@ -17,7 +17,8 @@ TEST(StudyConfigTest, EmptyFileGivesThePaperScenario) {
   EXPECT_DOUBLE_EQ(c.scenario.reference.At(199.0), 0.0);
   EXPECT_DOUBLE_EQ(c.scenario.payload.At(100.0), 0.2);
   EXPECT_EQ(c.controllers.size(), 4u);
-  EXPECT_DOUBLE_EQ(c.pid_pid.inner.kp, -77.306);
+  EXPECT_DOUBLE_EQ(c.pid_pid.inner.kp, StudyPidSettings().inner.kp);
+  EXPECT_DOUBLE_EQ(PidCascadeSettings::Paper().inner.kp, -77.306);
 }
 
 TEST(StudyConfigTest, OverridesApply) {
@@ -39,7 +40,7 @@ pid_pid:
   EXPECT_DOUBLE_EQ(c.scenario.noise.sigma_theta, 1e-3);
   EXPECT_EQ(c.controllers, std::vector<std::string>{"pid_pid"});
   EXPECT_DOUBLE_EQ(c.pid_pid.outer.kp, 0.5);
-  EXPECT_DOUBLE_EQ(c.pid_pid.outer.kd, 1.319);
+  EXPECT_DOUBLE_EQ(c.pid_pid.outer.kd, StudyPidSettings().outer.kd);
 }
 
 void ExpectInputError(const std::string& text, const std::string& field) {
