@@ -156,7 +156,7 @@ void ParseMpcStudy(const YAML::Node& node, const std::string& file,
       {"prediction_horizon", "control_horizon", "output_weight", "input_weight",
        "input_rate_weight", "theta_bound", "slack_weight", "state_noise",
        "disturbance_noise", "measurement_noise", "backend", "formulation", "rho_grid",
-       "outer", "theta_ref_limit"},
+       "outer", "theta_ref_limit", "qp_tolerance"},
       file, section);
   const auto num = [&](const char* key, double* v) {
     if (node[key]) *v = Number(node[key], file, section + "." + key);
@@ -182,8 +182,9 @@ void ParseMpcStudy(const YAML::Node& node, const std::string& file,
   num("measurement_noise", &s->measurement_noise);
   num("theta_ref_limit", &s->theta_ref_limit);
   num("qp_tolerance", &s->qp_tolerance);
-  if (!(s->qp_tolerance > 0.0))
+  if (!(s->qp_tolerance > 0.0)) {
     throw InputError(file, section + ".qp_tolerance", "must be > 0");
+  }
   if (node["backend"]) {
     s->backend = yaml::As<std::string>(node["backend"], file, section + ".backend",
                                        "a QP backend id");

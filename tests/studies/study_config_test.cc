@@ -68,3 +68,45 @@ TEST(StudyConfigTest, BadInputNamesFileAndField) {
 
 }  // namespace
 }  // namespace ampc
+
+namespace ampc {
+namespace {
+
+// The shipped configuration of the paper study documents the built-in defaults: loading
+// it changes nothing.
+TEST(StudyConfigTest, ShippedPaperConfigEqualsTheDefaults) {
+  const StudyConfig file =
+      LoadStudyConfig(AMPC_SOURCE_DIR_FOR_TESTS "/studies/paper_study.yaml");
+  const StudyConfig defaults;
+  EXPECT_EQ(file.controllers, (std::vector<std::string>{"pid_pid", "lqg_lqg", "fbl_lqg",
+                                                        "ampc_lqg", "mpc_lqg"}));
+  EXPECT_DOUBLE_EQ(file.scenario.duration, defaults.scenario.duration);
+  EXPECT_DOUBLE_EQ(file.pid_pid.inner.kp, defaults.pid_pid.inner.kp);
+  EXPECT_DOUBLE_EQ(file.pid_pid.inner.ki, defaults.pid_pid.inner.ki);
+  EXPECT_DOUBLE_EQ(file.pid_pid.inner.kd, defaults.pid_pid.inner.kd);
+  EXPECT_DOUBLE_EQ(file.pid_pid.outer.kp, defaults.pid_pid.outer.kp);
+  EXPECT_DOUBLE_EQ(file.pid_pid.outer.ki, defaults.pid_pid.outer.ki);
+  EXPECT_DOUBLE_EQ(file.pid_pid.outer.kd, defaults.pid_pid.outer.kd);
+  for (const auto* loops : {&file.lqg_lqg}) {
+    EXPECT_EQ(loops->inner.q, defaults.lqg_lqg.inner.q);
+    EXPECT_DOUBLE_EQ(loops->inner.qi, defaults.lqg_lqg.inner.qi);
+    EXPECT_DOUBLE_EQ(loops->inner.r, defaults.lqg_lqg.inner.r);
+    EXPECT_EQ(loops->outer.q, defaults.lqg_lqg.outer.q);
+    EXPECT_DOUBLE_EQ(loops->outer.qi, defaults.lqg_lqg.outer.qi);
+    EXPECT_DOUBLE_EQ(loops->outer.r, defaults.lqg_lqg.outer.r);
+  }
+  EXPECT_DOUBLE_EQ(file.fbl_lqg.k, defaults.fbl_lqg.k);
+  EXPECT_DOUBLE_EQ(file.fbl_lqg.alpha, defaults.fbl_lqg.alpha);
+  EXPECT_EQ(file.fbl_lqg.qn, defaults.fbl_lqg.qn);
+  EXPECT_DOUBLE_EQ(file.fbl_lqg.rn, defaults.fbl_lqg.rn);
+  for (const auto* m : {&file.ampc_lqg, &file.mpc_lqg}) {
+    EXPECT_DOUBLE_EQ(m->output_weight, defaults.ampc_lqg.output_weight);
+    EXPECT_DOUBLE_EQ(m->input_rate_weight, defaults.ampc_lqg.input_rate_weight);
+    EXPECT_DOUBLE_EQ(m->qp_tolerance, defaults.ampc_lqg.qp_tolerance);
+    EXPECT_EQ(m->backend, defaults.ampc_lqg.backend);
+    EXPECT_EQ(m->outer.q, defaults.ampc_lqg.outer.q);
+  }
+}
+
+}  // namespace
+}  // namespace ampc
