@@ -1,0 +1,30 @@
+// Wall and CPU time of one closed-loop run of each cascade over the full 200 s `paper`
+// scenario on the full plant (RK4 at 1 ms): the five together are the study's run time.
+#include <benchmark/benchmark.h>
+
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/paper_study.h"
+#include "ampc/studies/study_config.h"
+
+namespace {
+
+void BM_PaperScenarioRun(benchmark::State& state, const char* name) {
+  const ampc::StudyConfig config;
+  const ampc::PlantParameters params;
+  auto controller = ampc::MakeStudyController(name, config, params);
+  for (auto _ : state) {
+    const ampc::ClosedLoopResult r =
+        ampc::RunClosedLoop(params, config.scenario, *controller);
+    benchmark::DoNotOptimize(r.metrics.iae_x);
+  }
+  state.counters["simulated_s"] = config.scenario.duration;
+}
+
+BENCHMARK_CAPTURE(BM_PaperScenarioRun, pid_pid, "pid_pid")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioRun, lqg_lqg, "lqg_lqg")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioRun, fbl_lqg, "fbl_lqg")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioRun, ampc_lqg, "ampc_lqg")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperScenarioRun, mpc_lqg, "mpc_lqg")->Unit(benchmark::kMillisecond);
+
+}  // namespace
