@@ -4,20 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "run_ampc.h"
+
 namespace {
 
-// Runs the ampc executable through the shell; returns its exit status.
-int RunAmpcExe(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(AMPC_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  if (output != nullptr) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using ampc::testing::RunAmpcExe;
 
 TEST(CliTest, HelpAndVersionExitZero) {
   std::string out;

@@ -7,23 +7,15 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
 #include <yaml-cpp/yaml.h>
+#include "run_ampc.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunAmpc(const std::string& args, std::string* output) {
-  const std::string cmd = std::string(AMPC_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+constexpr auto RunAmpc = ampc::testing::RunAmpcExe;
 
 // Writes a trace-like log: y_k = 1.8 y_{k-1} − 0.85 y_{k-2} + 0.5 u_{k-1} + 0.3 u_{k-2}
 // for 2 s with payload 0, then (a heavier model) 2 s with payload 0.2 kg.

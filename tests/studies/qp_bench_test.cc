@@ -12,7 +12,9 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
+#include "run_ampc.h"
 
 #include "ampc/solvers/input_error.h"
 
@@ -23,17 +25,7 @@ const std::filesystem::path kData = std::filesystem::path(AMPC_SHARED_DIR) / "da
 const std::filesystem::path kMaros = kData / "maros_meszaros";
 const std::filesystem::path kMpc = kData / "mpc_qpbenchmark";
 
-int RunAmpcExe(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(AMPC_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  if (output != nullptr) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using ampc::testing::RunAmpcExe;
 
 // min ½x² s.t. x ≥ 1: x = 1, y = −1 (lower bound active), f = ½.
 QpProblem Tiny() {

@@ -7,22 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include "run_ampc.h"
+
 #include "ampc/core/lpv_file.h"
 
 namespace {
 
-// Runs the ampc executable through the shell; returns its exit status.
-int RunAmpcCli(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(AMPC_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  if (output != nullptr) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+constexpr auto RunAmpcCli = ampc::testing::RunAmpcExe;
 
 std::vector<std::string> Lines(const std::string& path) {
   std::ifstream in(path);
