@@ -14,6 +14,8 @@ option(AMPC_BUILD_TESTS "Build the unit tests" ON)
 option(AMPC_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(AMPC_WERROR "Treat compiler warnings as errors" OFF)
 option(AMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AMPC_UNITY_BUILD "Compile each library and test program in batches of sources (faster full builds)" ON)
+set(AMPC_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per batch when AMPC_UNITY_BUILD is ON")
 option(AMPC_TEST_DOWNSTREAM "Add a test that installs ampc and builds tests/downstream against it" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

@@ -1,8 +1,10 @@
-# ampc_add_module(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [EXCLUDE file.cc ...])
+# ampc_add_module(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [EXCLUDE file.cc ...]
+#                 [NO_UNITY file.cc ...])
 # One library per top-level folder, exported as ampc::NAME, built from every .cc of the
-# folder (but EXCLUDE), with its headers installed under include/ampc/NAME.
+# folder (but EXCLUDE), with its headers installed under include/ampc/NAME. NO_UNITY
+# files are compiled on their own in a unity build (file-local names that would clash).
 function(ampc_add_module name)
-  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE;NO_UNITY" ${ARGN})
   file(GLOB ARG_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
   foreach(x ${ARG_EXCLUDE})
     list(REMOVE_ITEM ARG_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
@@ -34,6 +36,11 @@ function(ampc_add_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   ampc_target_warnings(${target})
+  ampc_target_unity(${target})
+  foreach(x ${ARG_NO_UNITY})
+    set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/${x}" PROPERTIES
+      SKIP_UNITY_BUILD_INCLUSION ON)
+  endforeach()
   install(TARGETS ${target} EXPORT ampcTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -47,5 +54,15 @@ function(ampc_target_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   if(AMPC_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# Batches a target's sources into a few translation units: the Eigen, Ceres and GoogleTest
+# templates they share are then parsed and instantiated once per batch, not once per file.
+function(ampc_target_unity target)
+  if(AMPC_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES
+      UNITY_BUILD ON
+      UNITY_BUILD_BATCH_SIZE ${AMPC_UNITY_BATCH_SIZE})
   endif()
 endfunction()

@@ -1,3 +1,4 @@
 ampc_add_module(core
+  NO_UNITY mpc_sparse.cc
   PUBLIC_DEPS ampc::solvers Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)

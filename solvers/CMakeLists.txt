@@ -1,4 +1,5 @@
 ampc_add_module(solvers
+  NO_UNITY admm_solver.cc
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS
     SuiteSparse::ldl SuiteSparse::amd SuiteSparse::cholmod SuiteSparse::suitesparseconfig

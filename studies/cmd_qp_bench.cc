@@ -1,5 +1,3 @@
-#include <unistd.h>
-
 #include <iostream>
 #include <memory>
 #include <string>
@@ -34,10 +32,10 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
       "--subset", options->subset,
       "Only the problems of this key of DIR/subsets.json (e.g. dense_subset)");
   sub->add_option("--out", *out, "The JSON result file")->required();
-  sub->add_flag("--quiet", *quiet, "No progress on standard error");
+  sub->add_flag("--quiet", *quiet, "No progress line per run on standard error");
   sub->callback([action, options, out, quiet] {
     *action = [options, out, quiet] {
-      const bool show = !*quiet && isatty(STDERR_FILENO) != 0;
+      const bool show = !*quiet;
       const QpBenchReport report = RunQpBench(*options, [show](const std::string& line) {
         if (show) std::cerr << line << "\n";
       });

@@ -1,6 +1,7 @@
 #include "ampc/studies/qp_bench.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <fstream>
@@ -76,6 +77,24 @@ std::string CheckQpBenchCriterion(const QpProblem& problem, const QpResult& resu
     return s.str();
   }
   return {};
+}
+
+std::vector<QpBenchDisagreement> FindQpBenchDisagreements(
+    const std::vector<QpBenchRecord>& records, double tolerance) {
+  std::vector<QpBenchDisagreement> found;
+  for (size_t a = 0; a < records.size(); ++a) {
+    for (size_t b = a + 1; b < records.size(); ++b) {
+      const QpBenchRecord& ra = records[a];
+      const QpBenchRecord& rb = records[b];
+      if (!ra.solved || !rb.solved) continue;
+      const double scale =
+          std::max({1.0, std::abs(ra.objective), std::abs(rb.objective)});
+      if (std::abs(ra.objective - rb.objective) > tolerance * scale) {
+        found.push_back({ra.problem, ra.solver, rb.solver, ra.objective, rb.objective});
+      }
+    }
+  }
+  return found;
 }
 
 double ShiftedGeometricMean(const std::vector<double>& times, double shift) {
@@ -201,6 +220,7 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
   for (const std::filesystem::path& file : files) {
     const QpProblem problem = ReadQpMatFile(file);
     const auto f_star = optimal.find(problem.name);
+    const size_t first_record = report.results.size();
     for (const std::string& id : report.solvers) {
       QpBenchRecord rec;
       rec.problem = problem.name;
@@ -211,6 +231,9 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       settings.time_limit_s = options.time_limit_s;
       settings.warm_start = false;
       QpResult result;
+      // The runner's own clock, around set-up (with the seam's validation) and solve:
+      // a backend's deadline may cover its solve only, the limit covers both.
+      const auto start = std::chrono::steady_clock::now();
       try {
         std::unique_ptr<QpSolver> solver = MakeQpSolver(id);
         result = solver->Solve(problem, settings);
@@ -221,7 +244,8 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       }
       rec.backend_status = result.status;
       rec.iterations = result.iterations;
-      rec.time_s = result.setup_time_s + result.solve_time_s;
+      rec.time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       rec.objective = result.objective;
       rec.primal_residual = result.primal_residual;
       rec.dual_residual = result.dual_residual;
@@ -229,8 +253,14 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       rec.message = result.message;
       const std::string why = CheckQpBenchCriterion(problem, result, options.tolerance,
                                                     rec.optimal_objective);
-      rec.solved = why.empty();
-      if (rec.solved) {
+      const bool over_time = rec.time_s > options.time_limit_s;
+      rec.solved = why.empty() && !over_time;
+      if (over_time) {
+        rec.status = QpStatus::kTimeLimit;
+        rec.message =
+            "set-up and solve took " + Num(rec.time_s) + " s, over the limit" +
+            (result.message.empty() ? "" : " (backend: " + result.message + ")");
+      } else if (rec.solved) {
         rec.status = QpStatus::kSolved;
       } else if (result.status == QpStatus::kSolved) {
         rec.status = QpStatus::kSolvedInaccurate;
@@ -253,6 +283,18 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
         progress(s.str());
       }
       report.results.push_back(std::move(rec));
+    }
+    const std::vector<QpBenchRecord> this_problem(report.results.begin() + first_record,
+                                                  report.results.end());
+    for (QpBenchDisagreement& d :
+         FindQpBenchDisagreements(this_problem, options.tolerance)) {
+      if (progress) {
+        std::ostringstream s;
+        s << std::setprecision(10) << "DISAGREE " << d.problem << ": " << d.solver_a
+          << " " << d.objective_a << " vs " << d.solver_b << " " << d.objective_b;
+        progress(s.str());
+      }
+      report.disagreements.push_back(std::move(d));
     }
   }
   for (const std::string& id : report.solvers) {
@@ -300,6 +342,15 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
                    {"shifted_geomean_s", s.shifted_geomean_s}};
   }
   j["summary"] = std::move(summary);
+  nlohmann::ordered_json disagreements = nlohmann::ordered_json::array();
+  for (const QpBenchDisagreement& d : report.disagreements) {
+    disagreements.push_back({{"problem", d.problem},
+                             {"solver_a", d.solver_a},
+                             {"objective_a", number(d.objective_a)},
+                             {"solver_b", d.solver_b},
+                             {"objective_b", number(d.objective_b)}});
+  }
+  j["disagreements"] = std::move(disagreements);
   out << j.dump(1) << "\n";
 }
 
@@ -315,6 +366,16 @@ void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out) {
   }
   out << "\ntolerance " << report.tolerance << ", time limit " << report.time_limit_s
       << " s per problem; shift 10 s, failures counted at the time limit\n";
+  if (report.solvers.size() > 1) {
+    out << "\n"
+        << report.disagreements.size()
+        << " problem(s) where two backends both solved with different objectives"
+        << (report.disagreements.empty() ? "" : ":") << "\n";
+    for (const QpBenchDisagreement& d : report.disagreements) {
+      out << "- " << d.problem << ": " << d.solver_a << " " << std::setprecision(10)
+          << d.objective_a << " vs " << d.solver_b << " " << d.objective_b << "\n";
+    }
+  }
 }
 
 }  // namespace ampc

@@ -45,7 +45,9 @@ struct QpBenchRecord {
   double dual_residual = std::numeric_limits<double>::quiet_NaN();
   double duality_gap = std::numeric_limits<double>::quiet_NaN();
   int iterations = 0;
-  double time_s = 0.0;  ///< Setup (incl. the seam's validation) plus solve, s.
+  /// Wall time of set-up (incl. the seam's validation) and solve, s, on the runner's
+  /// clock; over the time limit the run counts as `time_limit` whatever it returned.
+  double time_s = 0.0;
 };
 
 /// Per solver totals.
@@ -56,14 +58,30 @@ struct QpBenchSummary {
   double shifted_geomean_s = 0.0;  ///< Shift 10 s; failures counted at the time limit.
 };
 
+/// Two backends that both solved a problem (by the runner's criterion) with objectives
+/// further apart than ε·max(1, |f_a|, |f_b|): one of them is wrong, a bug to chase.
+struct QpBenchDisagreement {
+  std::string problem;
+  std::string solver_a;
+  std::string solver_b;
+  double objective_a = 0.0;
+  double objective_b = 0.0;
+};
+
 /// A whole run.
 struct QpBenchReport {
   double tolerance = 0.0;
   double time_limit_s = 0.0;
-  std::vector<std::string> solvers;               ///< In the order run.
-  std::vector<QpBenchRecord> results;             ///< Problem-major, sorted by problem.
-  std::map<std::string, QpBenchSummary> summary;  ///< By solver id.
+  std::vector<std::string> solvers;                ///< In the order run.
+  std::vector<QpBenchRecord> results;              ///< Problem-major, sorted by problem.
+  std::map<std::string, QpBenchSummary> summary;   ///< By solver id.
+  std::vector<QpBenchDisagreement> disagreements;  ///< Problem-major, in solver order.
 };
+
+/// The pairs of `records` (one problem, one record per solver) that were both solved
+/// and whose objectives differ by more than tolerance·max(1, |f_a|, |f_b|).
+std::vector<QpBenchDisagreement> FindQpBenchDisagreements(
+    const std::vector<QpBenchRecord>& records, double tolerance);
 
 /// The judgement of one solution: primal and dual residuals ≤ ε, and
 /// |f − f*| ≤ ε·max(1, |f*|) where f* is known (not NaN), else duality gap ≤ ε.
@@ -92,7 +110,8 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
                          const std::function<void(const std::string&)>& progress = {});
 
 /// The qp-bench JSON of the spec (shared/spec/interfaces.md), keys in its order, with
-/// extra keys backend_status, optimal_objective, message and solvers; NaN as null.
+/// extra keys backend_status, optimal_objective, message, solvers and disagreements;
+/// NaN as null.
 void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out);
 
 /// A Markdown table: per solver, solved/total, success rate and shifted geomean.

@@ -18,6 +18,7 @@ function(ampc_add_test_suite module)
     AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     AMPC_SHARED_DIR="${AMPC_SHARED_DIR}")
   ampc_target_warnings(${name})
+  ampc_target_unity(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 

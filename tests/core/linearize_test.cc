@@ -8,7 +8,7 @@ namespace ampc {
 namespace {
 
 // A damped pendulum on a cart-like input: nonlinear in x and u.
-struct Pendulum {
+struct DampedPendulum {
   template <typename T>
   Eigen::Matrix<T, Eigen::Dynamic, 1> operator()(
       const Eigen::Matrix<T, Eigen::Dynamic, 1>& x,
@@ -26,7 +26,7 @@ TEST(LinearizeTest, AutoDiffMatchesAnalyticJacobian) {
   Eigen::VectorXd x(2), u(1);
   x << 0.3, -0.7;
   u << 1.5;
-  const Linearization lin = Linearize(Pendulum{}, x, u);
+  const Linearization lin = Linearize(DampedPendulum{}, x, u);
   Eigen::MatrixXd a(2, 2), b(2, 1);
   a << 0.0, 1.0, 9.81 * std::cos(0.3) - std::sin(0.3) * 1.5 * 1.5, -0.3;
   b << 0.0, 2.0 * std::cos(0.3) * 1.5;
@@ -39,8 +39,8 @@ TEST(LinearizeTest, FiniteDifferenceCrossCheckAgrees) {
   Eigen::VectorXd x(2), u(1);
   x << -1.1, 2.0;
   u << 0.4;
-  const Linearization ad = Linearize(Pendulum{}, x, u);
-  const Linearization fd = LinearizeFiniteDifference(Pendulum{}, x, u);
+  const Linearization ad = Linearize(DampedPendulum{}, x, u);
+  const Linearization fd = LinearizeFiniteDifference(DampedPendulum{}, x, u);
   EXPECT_LT(MaxJacobianDifference(ad, fd), 1e-8);
   // The check can fail: a perturbed Jacobian is told apart.
   Linearization wrong = fd;

@@ -5,12 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "model_test_util.h"
+
 #include "ampc/core/linearize.h"
 
 namespace ampc {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 // The spec's initial state θ₀ = −10°, θ₁₋₃ = 10° (plant.md).
 const std::vector<double> kInitial{-10 * kDeg, 10 * kDeg, 10 * kDeg, 10 * kDeg};

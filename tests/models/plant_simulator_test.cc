@@ -5,10 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include "model_test_util.h"
+
 namespace ampc {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 using Vec = ModelVector<double>;
 
 JointState Initial(double theta0_deg = -10.0) {

@@ -6,16 +6,17 @@
 
 #include <gtest/gtest.h>
 
+#include "model_test_util.h"
+
 #include "ampc/models/integrators.h"
 
 namespace ampc {
 namespace {
 
 using Vec = ModelVector<double>;
-constexpr double kDeg = M_PI / 180.0;
 
 // The spec's initial state in full coordinates.
-JointState Initial() {
+JointState InitialJoints() {
   JointState j;
   j.q = Eigen::VectorXd::Zero(5);
   j.qd = Eigen::VectorXd::Zero(5);
@@ -46,7 +47,7 @@ TEST(RobotModelsTest, FullModelConservesEnergy) {
   for (double payload : {0.0, 0.2}) {
     PlantParameters p = Conservative();
     p.payload = payload;
-    Vec x = FullModel::FromJoints(Initial(), p);
+    Vec x = FullModel::FromJoints(InitialJoints(), p);
     x(6) = 0.3;  // Some initial motion on θ₀ and an arm joint as well.
     x(8) = -1.0;
     const double e0 = FullModel::Energy(x, p);
@@ -62,7 +63,7 @@ TEST(RobotModelsTest, FullModelConservesEnergy) {
 TEST(RobotModelsTest, FullModelConservesEnergyWithUndampedServoSprings) {
   PlantParameters p = Conservative();
   p.servo_kp = {140, 30, 2};
-  Vec x = FullModel::FromJoints(Initial(), p);
+  Vec x = FullModel::FromJoints(InitialJoints(), p);
   const double e0 = FullModel::Energy(x, p);
   const Vec x1 = Simulate<FullModel>(p, x, 1.0);
   EXPECT_LT(std::abs(FullModel::Energy(x1, p) - e0) / std::abs(e0), 1e-8);
@@ -72,7 +73,7 @@ TEST(RobotModelsTest, FrictionAndDampingDissipate) {
   PlantParameters p;
   p.friction_x = 2.0;
   p.friction_theta0 = 0.5;
-  Vec x = FullModel::FromJoints(Initial(), p);
+  Vec x = FullModel::FromJoints(InitialJoints(), p);
   x(5) = 1.0;
   const double e0 = FullModel::Energy(x, p);
   const Vec x1 = Simulate<FullModel>(p, x, 0.3);
@@ -81,13 +82,13 @@ TEST(RobotModelsTest, FrictionAndDampingDissipate) {
 
 TEST(RobotModelsTest, RigidAndPendulumConserveEnergy) {
   const PlantParameters p = Conservative();
-  Vec x = RigidModel::FromJoints(Initial(), p);
+  Vec x = RigidModel::FromJoints(InitialJoints(), p);
   x(2) = 0.2;
   const double e0 = RigidModel::Energy(x, p);
   EXPECT_LT(std::abs(RigidModel::Energy(Simulate<RigidModel>(p, x, 1.0), p) - e0) /
                 std::abs(e0),
             1e-8);
-  Vec y = PendulumModel::FromJoints(Initial(), p);
+  Vec y = PendulumModel::FromJoints(InitialJoints(), p);
   const double e1 = PendulumModel::Energy(y, p);
   EXPECT_LT(std::abs(PendulumModel::Energy(Simulate<PendulumModel>(p, y, 1.0), p) - e1) /
                 std::abs(e1),
@@ -127,8 +128,8 @@ TEST(RobotModelsTest, RigidModelIsTheFullModelWithTheArmLocked) {
 // converges to the rigid model.
 TEST(RobotModelsTest, StiffServosConvergeToTheRigidModel) {
   const PlantParameters rigid_p;
-  const Vec xr =
-      Simulate<RigidModel>(rigid_p, RigidModel::FromJoints(Initial(), rigid_p), 0.5, 1.0);
+  const Vec xr = Simulate<RigidModel>(
+      rigid_p, RigidModel::FromJoints(InitialJoints(), rigid_p), 0.5, 1.0);
   double previous = 1.0;
   for (double stiffness : {1e2, 1e4}) {
     PlantParameters p;
@@ -140,7 +141,7 @@ TEST(RobotModelsTest, StiffServosConvergeToTheRigidModel) {
     s.rel_tol = 1e-10;
     s.abs_tol = 1e-12;
     const Vec xf =
-        Simulate<FullModel>(p, FullModel::FromJoints(Initial(), p), 0.5, 1.0, s);
+        Simulate<FullModel>(p, FullModel::FromJoints(InitialJoints(), p), 0.5, 1.0, s);
     const double error = std::abs(xf(1) - xr(1)) + std::abs(xf(0) - xr(0));
     EXPECT_LT(error, previous / 20.0) << "stiffness " << stiffness;
     RecordProperty("error_x" + std::to_string(static_cast<int>(stiffness)),
@@ -192,7 +193,7 @@ TEST(RobotModelsTest, LockedBodyHasTheSpecInertia) {
 
 TEST(RobotModelsTest, JointConversionsRoundTrip) {
   const PlantParameters p;
-  const JointState j = Initial();
+  const JointState j = InitialJoints();
   EXPECT_EQ(FullModel::ToJoints(FullModel::FromJoints(j, p), p).q, j.q);
   const JointState r = RigidModel::ToJoints(RigidModel::FromJoints(j, p), p);
   EXPECT_LT((r.q - j.q).cwiseAbs().maxCoeff(), 1e-15);

@@ -8,7 +8,7 @@
 namespace ampc {
 namespace {
 
-using Vec = ChainVector<double>;
+using ChainVec = ChainVector<double>;
 using Mat = ChainMatrix<double>;
 
 // An independent reference: the Lagrangian from the point kinematics of plant.md,
@@ -17,7 +17,7 @@ using Mat = ChainMatrix<double>;
 struct Reference {
   PlantParameters p;
 
-  double Kinetic(const Vec& q, const Vec& qd) const {
+  double Kinetic(const ChainVec& q, const ChainVec& qd) const {
     const int n = p.num_links();
     double t = 0.5 * p.effective_base_mass() * qd(0) * qd(0);
     double phi = 0.0, phid = 0.0, jvx = qd(0), jvz = 0.0;  // Joint velocity.
@@ -37,7 +37,7 @@ struct Reference {
     return t + 0.5 * p.payload * (jvx * jvx + jvz * jvz);
   }
 
-  double Potential(const Vec& q) const {
+  double Potential(const ChainVec& q) const {
     double v = 0.0, phi = 0.0, z = p.wheel_radius;
     for (int i = 0; i < p.num_links(); ++i) {
       phi += q(1 + i);
@@ -48,12 +48,12 @@ struct Reference {
   }
 
   // M_ij by polarization of the quadratic form T(q, ·).
-  Mat Mass(const Vec& q) const {
+  Mat Mass(const ChainVec& q) const {
     const int nq = p.num_coordinates();
     Mat m(nq, nq);
     for (int i = 0; i < nq; ++i) {
       for (int j = 0; j < nq; ++j) {
-        Vec ei = Vec::Zero(nq), ej = Vec::Zero(nq);
+        ChainVec ei = ChainVec::Zero(nq), ej = ChainVec::Zero(nq);
         ei(i) = 1.0;
         ej(j) = 1.0;
         m(i, j) = Kinetic(q, ei + ej) - Kinetic(q, ei) - Kinetic(q, ej);
@@ -64,12 +64,12 @@ struct Reference {
 
   // h_i = Σ_jk ∂M_ij/∂q_k q̇_k q̇_j − ½ q̇ᵀ ∂M/∂q_i q̇ + ∂V/∂q_i, derivatives by central
   // differences.
-  Vec Bias(const Vec& q, const Vec& qd) const {
+  ChainVec Bias(const ChainVec& q, const ChainVec& qd) const {
     const int nq = p.num_coordinates();
     const double e = 1e-6;
-    Vec h = Vec::Zero(nq);
+    ChainVec h = ChainVec::Zero(nq);
     for (int k = 0; k < nq; ++k) {
-      Vec qp = q, qm = q;
+      ChainVec qp = q, qm = q;
       qp(k) += e;
       qm(k) -= e;
       const Mat dM = (Mass(qp) - Mass(qm)) / (2 * e);
@@ -89,13 +89,13 @@ TEST_P(SerialChainTest, MassMatrixAndBiasMatchTheLagrangian) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ang(-1.5, 1.5), rate(-3.0, 3.0);
   for (int trial = 0; trial < 5; ++trial) {
-    Vec q(5), qd(5);
+    ChainVec q(5), qd(5);
     for (int i = 0; i < 5; ++i) {
       q(i) = ang(rng);
       qd(i) = rate(rng);
     }
     Mat M;
-    Vec h;
+    ChainVec h;
     ComputeChainDynamics<double>(c, q, qd, &M, &h);
     EXPECT_LT((M - ref.Mass(q)).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((M - M.transpose()).cwiseAbs().maxCoeff(), 1e-15);
@@ -115,8 +115,8 @@ TEST(SerialChainSolveTest, SolvesSymmetricPositiveDefiniteSystems) {
   // Manufactured: pick y, compute b = M y, solve back.
   Mat A = Mat::Random(6, 6);
   const Mat M = A * A.transpose() + Mat::Identity(6, 6);
-  const Vec y = Vec::Random(6);
-  const Vec b = M * y;
+  const ChainVec y = ChainVec::Random(6);
+  const ChainVec b = M * y;
   EXPECT_LT((SolveSymmetricPositiveDefinite<double>(M, b) - y).cwiseAbs().maxCoeff(),
             1e-12);
 }

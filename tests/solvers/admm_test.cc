@@ -34,7 +34,7 @@ class ExposedAdmm : public AdmmSolver {
   using AdmmSolver::DoSolve;
 };
 
-QpSettings Tight() {
+QpSettings AdmmTight() {
   QpSettings s;
   s.eps_abs = 1e-7;
   s.eps_rel = 0.0;
@@ -47,14 +47,14 @@ QpSettings Tight() {
 // equality, or inactive (y = 0, strictly inside), and q = −P x* − Aᵀ y* makes the KKT
 // conditions hold exactly. The last n rows are the identity (bounds), as in
 // Maros–Meszaros. `rank` < n gives a singular P.
-struct Manufactured {
+struct AdmmManufactured {
   QpProblem problem;
   Eigen::VectorXd x, y;
   double objective = 0.0;
 };
 
-Manufactured MakeManufactured(int n, int m_general, int rank, unsigned seed,
-                              bool sparse) {
+AdmmManufactured MakeAdmmManufactured(int n, int m_general, int rank, unsigned seed,
+                                      bool sparse) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   std::uniform_int_distribution<int> kind(0, 3);
@@ -68,7 +68,7 @@ Manufactured MakeManufactured(int n, int m_general, int rank, unsigned seed,
     for (int j = 0; j < n; ++j)
       if (uni(gen) > 0.0 || j == i % n) A(i, j) = uni(gen);
   A.bottomRows(n).setIdentity();
-  Manufactured out;
+  AdmmManufactured out;
   out.x.resize(n);
   for (int j = 0; j < n; ++j) out.x(j) = uni(gen);
   out.y = Eigen::VectorXd::Zero(m);
@@ -133,8 +133,8 @@ TEST(AdmmTest, EqualityConstrainedLeastNorm) {
   p.A = Eigen::MatrixXd(Eigen::RowVector2d(1.0, 1.0));
   p.l = p.u = Eigen::VectorXd::Ones(1);
   AdmmSolver solver;
-  const QpResult r = solver.Solve(p, Tight());
-  ExpectSolved(r, Tight(), 0.25);
+  const QpResult r = solver.Solve(p, AdmmTight());
+  ExpectSolved(r, AdmmTight(), 0.25);
   EXPECT_NEAR(r.x(0), 0.5, 1e-7);
   EXPECT_NEAR(r.x(1), 0.5, 1e-7);
   EXPECT_NEAR(r.y(0), -0.5, 1e-7);
@@ -151,9 +151,9 @@ TEST(AdmmTest, BoxProjection) {
   p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(4, 4));
   p.l = Eigen::VectorXd::Zero(4);
   p.u = Eigen::VectorXd::Ones(4);
-  const QpResult r = AdmmSolver().Solve(p, Tight());
+  const QpResult r = AdmmSolver().Solve(p, AdmmTight());
   const Eigen::Vector4d x_star(0.0, 0.3, 1.0, 1.0);
-  ExpectSolved(r, Tight(), 0.5 * (x_star - a).squaredNorm());
+  ExpectSolved(r, AdmmTight(), 0.5 * (x_star - a).squaredNorm());
   EXPECT_LT((r.x - x_star).lpNorm<Eigen::Infinity>(), 1e-7);
   EXPECT_LT((r.y - (a - x_star)).lpNorm<Eigen::Infinity>(), 1e-6);
 }
@@ -169,8 +169,8 @@ TEST(AdmmTest, LinearProgramVertex) {
   p.A = QpMatrix(SparseMatrixd(A.sparseView()));
   p.l = Eigen::Vector4d(-kQpInfinity, -kQpInfinity, 0.0, 0.0);
   p.u = Eigen::Vector4d(4.0, 6.0, kQpInfinity, kQpInfinity);
-  const QpResult r = AdmmSolver().Solve(p, Tight());
-  ExpectSolved(r, Tight(), -14.0 / 5.0);
+  const QpResult r = AdmmSolver().Solve(p, AdmmTight());
+  ExpectSolved(r, AdmmTight(), -14.0 / 5.0);
   EXPECT_NEAR(r.x(0), 1.6, 1e-6);
   EXPECT_NEAR(r.x(1), 1.2, 1e-6);
   EXPECT_NEAR(r.y(0), 0.4, 1e-6);
@@ -187,9 +187,10 @@ class AdmmManufacturedTest : public ::testing::TestWithParam<ManufacturedCase> {
 
 TEST_P(AdmmManufacturedTest, MeetsToleranceAndObjective) {
   const ManufacturedCase c = GetParam();
-  const Manufactured mf = MakeManufactured(c.n, c.m_general, c.rank, c.seed, c.sparse);
+  const AdmmManufactured mf =
+      MakeAdmmManufactured(c.n, c.m_general, c.rank, c.seed, c.sparse);
   ASSERT_EQ(ValidateQpProblem(mf.problem), "");
-  const QpSettings s = Tight();
+  const QpSettings s = AdmmTight();
   AdmmSolver solver;
   const QpResult r = solver.Solve(mf.problem, s);
   ExpectSolved(r, s, mf.objective);
@@ -209,10 +210,10 @@ INSTANTIATE_TEST_SUITE_P(
                       ManufacturedCase{40, 30, 20, 6, false}));
 
 TEST(AdmmTest, DenseAndSparseStorageAgree) {
-  const Manufactured dense = MakeManufactured(10, 6, 10, 7, false);
-  const Manufactured sparse = MakeManufactured(10, 6, 10, 7, true);
-  const QpResult rd = AdmmSolver().Solve(dense.problem, Tight());
-  const QpResult rs = AdmmSolver().Solve(sparse.problem, Tight());
+  const AdmmManufactured dense = MakeAdmmManufactured(10, 6, 10, 7, false);
+  const AdmmManufactured sparse = MakeAdmmManufactured(10, 6, 10, 7, true);
+  const QpResult rd = AdmmSolver().Solve(dense.problem, AdmmTight());
+  const QpResult rs = AdmmSolver().Solve(sparse.problem, AdmmTight());
   ASSERT_EQ(rd.status, QpStatus::kSolved);
   ASSERT_EQ(rs.status, QpStatus::kSolved);
   EXPECT_LT((rd.x - rs.x).lpNorm<Eigen::Infinity>(), 1e-6);
@@ -232,7 +233,7 @@ TEST(AdmmTest, DegenerateConstraints) {
   p.A = A;
   p.l = (Eigen::VectorXd(5) << 1.0, 1.0, 0.5, 1.5, -kQpInfinity).finished();
   p.u = (Eigen::VectorXd(5) << 1.0, 1.0, 0.5, 1.5, 0.5).finished();
-  const QpSettings s = Tight();
+  const QpSettings s = AdmmTight();
   const QpResult r = AdmmSolver().Solve(p, s);
   ExpectSolved(r, s, 0.375);
   EXPECT_LT((r.x - Eigen::Vector3d::Constant(0.5)).lpNorm<Eigen::Infinity>(), 1e-6);
@@ -268,7 +269,7 @@ TEST(AdmmTest, DualInfeasible) {
 }
 
 TEST(AdmmTest, WarmStartedResolveTakesFewerIterations) {
-  const Manufactured mf = MakeManufactured(30, 20, 30, 11, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(30, 20, 30, 11, true);
   QpSettings s;
   s.eps_abs = 1e-6;
   s.polish = false;  // Count ADMM iterations alone.
@@ -302,7 +303,7 @@ TEST(AdmmTest, WarmStartedResolveTakesFewerIterations) {
 }
 
 TEST(AdmmTest, ResidualsWithinToleranceWithoutPolish) {
-  const Manufactured mf = MakeManufactured(20, 15, 10, 12, false);
+  const AdmmManufactured mf = MakeAdmmManufactured(20, 15, 10, 12, false);
   for (double eps : {1e-3, 1e-5, 1e-7}) {
     QpSettings s;
     s.eps_abs = eps;
@@ -316,9 +317,9 @@ TEST(AdmmTest, ResidualsWithinToleranceWithoutPolish) {
 }
 
 TEST(AdmmTest, UpdateMatricesSamePatternRefactorsNumerically) {
-  const Manufactured mf = MakeManufactured(15, 10, 15, 13, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(15, 10, 15, 13, true);
   AdmmSolver solver;
-  const QpSettings s = Tight();
+  const QpSettings s = AdmmTight();
   solver.Setup(mf.problem, s);
   ASSERT_EQ(solver.Solve().status, QpStatus::kSolved);
   // Same pattern, new values: P ← 2P, A ← A with its values scaled per entry.
@@ -335,7 +336,7 @@ TEST(AdmmTest, UpdateMatricesSamePatternRefactorsNumerically) {
   ExpectSolved(r, s, ref.objective);
 
   // Dense storage whose new nonzeros leave the first pattern: a new Setup, same answer.
-  Manufactured md = MakeManufactured(6, 3, 6, 14, false);
+  AdmmManufactured md = MakeAdmmManufactured(6, 3, 6, 14, false);
   AdmmSolver dense;
   dense.Setup(md.problem, s);
   ASSERT_EQ(dense.Solve().status, QpStatus::kSolved);
@@ -352,7 +353,7 @@ TEST(AdmmTest, UpdateMatricesSamePatternRefactorsNumerically) {
 }
 
 TEST(AdmmTest, IterationAndTimeLimits) {
-  const Manufactured mf = MakeManufactured(30, 20, 10, 15, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(30, 20, 10, 15, true);
   QpSettings s;
   s.max_iterations = 3;
   s.polish = false;
@@ -367,7 +368,7 @@ TEST(AdmmTest, IterationAndTimeLimits) {
 
 TEST(AdmmTest, RelaxedToleranceIsInaccurate) {
   // Stop just short of convergence: the residuals meet 10× but not 1× the tolerance.
-  const Manufactured mf = MakeManufactured(20, 15, 20, 16, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(20, 15, 20, 16, true);
   QpSettings s;
   s.eps_abs = 1e-5;
   s.polish = false;
@@ -411,16 +412,16 @@ TEST(AdmmTest, NoConstraints) {
   p.q = Eigen::Vector2d(1.0, -1.0);
   p.A = Eigen::MatrixXd(0, 2);
   p.l = p.u = Eigen::VectorXd(0);
-  const QpResult r = AdmmSolver().Solve(p, Tight());
+  const QpResult r = AdmmSolver().Solve(p, AdmmTight());
   const Eigen::Vector2d x_star = -P.inverse() * p.q;
-  ExpectSolved(r, Tight(), p.Objective(x_star));
+  ExpectSolved(r, AdmmTight(), p.Objective(x_star));
 }
 
 // Seam fixes found while writing this backend (solvers/qp_solver.cc, qp_problem.cc).
 TEST(AdmmTest, SeamRejectsAChangedSparsePatternWithTheSameCount) {
-  const Manufactured mf = MakeManufactured(6, 3, 6, 18, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(6, 3, 6, 18, true);
   AdmmSolver solver;
-  solver.Setup(mf.problem, Tight());
+  solver.Setup(mf.problem, AdmmTight());
   SparseMatrixd a2 = mf.problem.A.sparse();
   // A with one entry moved to another row of the same column keeps nnz.
   SparseMatrixd a_moved = a2;
@@ -458,20 +459,20 @@ TEST(AdmmTest, SeamValidatesALargeDenseP) {
 }
 
 TEST(AdmmTest, SeamSetsUpAfterARefusedSetupOnUpdateMatrices) {
-  Manufactured mf = MakeManufactured(5, 3, 5, 19, false);
+  AdmmManufactured mf = MakeAdmmManufactured(5, 3, 5, 19, false);
   QpProblem bad = mf.problem;
   Eigen::MatrixXd asym = bad.P.dense();
   asym(0, 1) += 1.0;
   bad.P = asym;
   AdmmSolver solver;
-  EXPECT_EQ(solver.Setup(bad, Tight()), QpStatus::kInvalidInput);
+  EXPECT_EQ(solver.Setup(bad, AdmmTight()), QpStatus::kInvalidInput);
   solver.UpdateMatrices(mf.problem.P, QpMatrix());
-  ExpectSolved(solver.Solve(), Tight(), mf.objective);
+  ExpectSolved(solver.Solve(), AdmmTight(), mf.objective);
 }
 
 TEST(AdmmTest, SolveDoesNotAllocateAfterTheFirst) {
 #if AMPC_ADMM_COUNT_MALLOC
-  const Manufactured mf = MakeManufactured(20, 15, 10, 17, true);
+  const AdmmManufactured mf = MakeAdmmManufactured(20, 15, 10, 17, true);
   ExposedAdmm solver;
   solver.Setup(mf.problem, QpSettings{});
   QpResult result;

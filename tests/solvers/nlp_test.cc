@@ -12,7 +12,7 @@
 namespace ampc {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoBound = std::numeric_limits<double>::infinity();
 
 // Rosenbrock's function f = 100(x₂ − x₁²)² + (1 − x₁)², minimum 0 at (1, 1), from the
 // classic start (−1.2, 1).
@@ -23,8 +23,8 @@ class Rosenbrock : public NlpProblem {
   int num_constraints() const override { return 0; }
   void Bounds(Eigen::Ref<Eigen::VectorXd> xl, Eigen::Ref<Eigen::VectorXd> xu,
               Eigen::Ref<Eigen::VectorXd>, Eigen::Ref<Eigen::VectorXd>) const override {
-    xl.setConstant(-kInf);
-    xu.setConstant(kInf);
+    xl.setConstant(-kNoBound);
+    xu.setConstant(kNoBound);
   }
   Eigen::VectorXd InitialGuess() const override { return Eigen::Vector2d(-1.2, 1.0); }
   double Objective(const Eigen::Ref<const Eigen::VectorXd>& x) const override {
@@ -133,10 +133,10 @@ class InfeasibleNlp : public NlpProblem {
   void Bounds(Eigen::Ref<Eigen::VectorXd> xl, Eigen::Ref<Eigen::VectorXd> xu,
               Eigen::Ref<Eigen::VectorXd> gl,
               Eigen::Ref<Eigen::VectorXd> gu) const override {
-    xl.setConstant(-kInf);
-    xu.setConstant(kInf);
-    gl << -kInf, 3.0;
-    gu << 1.0, kInf;
+    xl.setConstant(-kNoBound);
+    xu.setConstant(kNoBound);
+    gl << -kNoBound, 3.0;
+    gu << 1.0, kNoBound;
   }
   Eigen::VectorXd InitialGuess() const override { return Eigen::Vector2d(0.1, 0.2); }
   double Objective(const Eigen::Ref<const Eigen::VectorXd>& x) const override {

@@ -191,6 +191,66 @@ TEST(QpBenchTest, JsonAndMarkdownCarryTheResults) {
   EXPECT_NE(md.str().find("| ipopt | 1 | 1 | 100.0 % |"), std::string::npos) << md.str();
 }
 
+TEST(QpBenchTest, DisagreementsAreSolvedPairsWithDifferentObjectives) {
+  const auto record = [](const char* solver, bool solved, double f) {
+    QpBenchRecord r;
+    r.problem = "P";
+    r.solver = solver;
+    r.solved = solved;
+    r.objective = f;
+    return r;
+  };
+  // Within ε·max(1, |f|): no disagreement, also for large objectives.
+  EXPECT_TRUE(FindQpBenchDisagreements(
+                  {record("a", true, 1e6), record("b", true, 1e6 + 0.5)}, 1e-6)
+                  .empty());
+  // An unsolved record is never compared.
+  EXPECT_TRUE(
+      FindQpBenchDisagreements({record("a", true, 1.0), record("b", false, 2.0)}, 1e-6)
+          .empty());
+  const std::vector<QpBenchDisagreement> d = FindQpBenchDisagreements(
+      {record("a", true, 1.0), record("b", true, 1.0 + 1e-3), record("c", true, 1.0)},
+      1e-6);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].solver_a, "a");
+  EXPECT_EQ(d[0].solver_b, "b");
+  EXPECT_EQ(d[0].objective_b, 1.0 + 1e-3);
+  EXPECT_EQ(d[1].solver_a, "b");
+  EXPECT_EQ(d[1].solver_b, "c");
+}
+
+// Two backends on the same small problems agree, and the run says so.
+TEST(QpBenchTest, BackendsAgreeOnSmallProblems) {
+  QpBenchOptions o;
+  o.suite_dir = kMaros;
+  o.solvers = {"active_set", "ipopt"};
+  o.problems = {"HS21", "HS35"};
+  const QpBenchReport report = RunQpBench(o);
+  EXPECT_EQ(report.summary.at("active_set").solved, 2);
+  EXPECT_EQ(report.summary.at("ipopt").solved, 2);
+  EXPECT_TRUE(report.disagreements.empty());
+  std::stringstream json;
+  WriteQpBenchJson(report, json);
+  EXPECT_TRUE(nlohmann::json::parse(json.str()).at("disagreements").empty());
+}
+
+// A run counts against the limit with its set-up: a backend that answers after the limit
+// (its own deadline may cover the solve only) is not solved.
+TEST(QpBenchTest, RunOverTheTimeLimitIsNotSolved) {
+  QpBenchOptions o;
+  o.suite_dir = kMaros;
+  o.solvers = {"active_set"};
+  o.problems = {"HS21"};
+  o.time_limit_s = 1e-12;
+  const QpBenchReport report = RunQpBench(o);
+  ASSERT_EQ(report.results.size(), 1u);
+  const QpBenchRecord& r = report.results[0];
+  EXPECT_GT(r.time_s, o.time_limit_s);
+  EXPECT_FALSE(r.solved);
+  EXPECT_EQ(r.status, QpStatus::kTimeLimit) << r.message;
+  EXPECT_EQ(report.summary.at("active_set").solved, 0);
+}
+
 TEST(QpBenchTest, UnknownSolverIsAnInputError) {
   QpBenchOptions o;
   o.suite_dir = kMaros;
