@@ -1,6 +1,5 @@
 #include "ampc/core/mpc_condensed.h"
 
-#include <array>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -115,12 +114,7 @@ void CondensedMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& da
       var_shift_[b * nu + j] = b + 1 < nb ? (b + 1) * nu + j : -1;
   }
   for (int s = 0; s < ns; ++s) var_shift_[nd_ + s] = nd_ + L.slack_shift[s];
-  std::vector<std::array<int, 4>> keys;
-  for (const auto& row : L.u_rows) keys.push_back({0, row.block, row.channel, 0});
-  for (const auto& row : L.du_rows) keys.push_back({1, row.block, row.channel, 0});
-  for (const auto& row : L.y_rows) keys.push_back({2, row.stage, row.output, row.upper});
-  row_shift_ = mpc_internal::ShiftMap(keys);
-  for (int s = 0; s < ns; ++s) row_shift_.push_back(row_s_ + L.slack_shift[s]);
+  row_shift_ = mpc_internal::RowShiftMap(L, {}, row_s_);
 
   is_setup_ = true;
   UpdateModelParts();
@@ -128,22 +122,14 @@ void CondensedMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& da
 }
 
 void CondensedMpcBuilder::CheckSizes(const MpcStepData& data) const {
-  if (!is_setup_) throw std::invalid_argument("CondensedMpcBuilder: Update before Setup");
-  data.Validate(problem_);
-  if (data.models.size() != models_.size()) {
-    throw std::invalid_argument(
-        "CondensedMpcBuilder: " + std::to_string(data.models.size()) +
-        " stage models, set up with " + std::to_string(models_.size()));
-  }
+  mpc_internal::CheckStepData("CondensedMpcBuilder", is_setup_, problem_, data,
+                              models_.size());
 }
 
 bool CondensedMpcBuilder::Update(const MpcStepData& data) {
   CheckSizes(data);
-  const bool changed = !mpc_internal::SameModels(models_, data);
-  if (changed) {
-    mpc_internal::CopyModels(data, &models_);
-    UpdateModelParts();
-  }
+  const bool changed = mpc_internal::RefreshModels(data, &models_);
+  if (changed) UpdateModelParts();
   u_prev_ = data.u_prev;
   UpdateVectorParts(data);
   return changed;

@@ -85,10 +85,26 @@ int SparseSlot(const SparseMatrixd& m, int row, int col);
 /// key's own index when there is none (the last stage repeated).
 std::vector<int> ShiftMap(const std::vector<std::array<int, 4>>& keys);
 
+/// The warm-start shift of a builder's constraint rows: its own rows, given by `keys`
+/// (group 0), then the bound rows of `layout` (u, Δu, y), then the ns slack rows from
+/// `slack_row` on; each maps to its row one stage later (ShiftMap).
+std::vector<int> RowShiftMap(const MpcLayout& layout,
+                             std::vector<std::array<int, 4>> keys, int slack_row);
+
 /// Whether the stage models of `data` equal `models` (same count, same values).
 bool SameModels(const std::vector<MpcStageModel>& models, const MpcStepData& data);
 
 /// Copies the models of `data` into `models` (sizes already equal: no allocation).
 void CopyModels(const MpcStepData& data, std::vector<MpcStageModel>* models);
+
+/// A builder's check of one step's data: set up, valid for `problem`, and as many stage
+/// models as at set-up.
+/// @throws std::invalid_argument starting with `builder` (the class name).
+void CheckStepData(const char* builder, bool is_setup, const MpcProblem& problem,
+                   const MpcStepData& data, std::size_t setup_models);
+
+/// Copies the models of `data` into `models` when they differ.
+/// @return whether they differed (the model-dependent parts must be rebuilt).
+bool RefreshModels(const MpcStepData& data, std::vector<MpcStageModel>* models);
 
 }  // namespace ampc::mpc_internal

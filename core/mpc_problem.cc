@@ -311,6 +311,18 @@ std::vector<int> ShiftMap(const std::vector<std::array<int, 4>>& keys) {
   return shift;
 }
 
+std::vector<int> RowShiftMap(const MpcLayout& layout,
+                             std::vector<std::array<int, 4>> keys, int slack_row) {
+  for (const auto& row : layout.u_rows) keys.push_back({1, row.block, row.channel, 0});
+  for (const auto& row : layout.du_rows) keys.push_back({2, row.block, row.channel, 0});
+  for (const auto& row : layout.y_rows) {
+    keys.push_back({3, row.stage, row.output, row.upper});
+  }
+  std::vector<int> shift = ShiftMap(keys);
+  for (int s = 0; s < layout.ns; ++s) shift.push_back(slack_row + layout.slack_shift[s]);
+  return shift;
+}
+
 bool SameModels(const std::vector<MpcStageModel>& models, const MpcStepData& data) {
   if (models.size() != data.models.size()) return false;
   for (std::size_t i = 0; i < models.size(); ++i) {
@@ -327,6 +339,24 @@ void CopyModels(const MpcStepData& data, std::vector<MpcStageModel>* models) {
     (*models)[i].C = data.models[i].C;
     (*models)[i].Dv = data.models[i].Dv;
   }
+}
+
+void CheckStepData(const char* builder, bool is_setup, const MpcProblem& problem,
+                   const MpcStepData& data, std::size_t setup_models) {
+  if (!is_setup)
+    throw std::invalid_argument(std::string(builder) + ": Update before Setup");
+  data.Validate(problem);
+  if (data.models.size() != setup_models) {
+    throw std::invalid_argument(
+        std::string(builder) + ": " + std::to_string(data.models.size()) +
+        " stage models, set up with " + std::to_string(setup_models));
+  }
+}
+
+bool RefreshModels(const MpcStepData& data, std::vector<MpcStageModel>* models) {
+  if (SameModels(*models, data)) return false;
+  CopyModels(data, models);
+  return true;
 }
 
 }  // namespace mpc_internal

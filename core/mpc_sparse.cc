@@ -188,11 +188,7 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
   for (int i = 0; i < p; ++i) {
     for (int r = 0; r < nx; ++r) keys.push_back({0, i, r, 0});
   }
-  for (const auto& row : L.u_rows) keys.push_back({1, row.block, row.channel, 0});
-  for (const auto& row : L.du_rows) keys.push_back({2, row.block, row.channel, 0});
-  for (const auto& row : L.y_rows) keys.push_back({3, row.stage, row.output, row.upper});
-  row_shift_ = mpc_internal::ShiftMap(keys);
-  for (int s = 0; s < ns; ++s) row_shift_.push_back(row_s_ + L.slack_shift[s]);
+  row_shift_ = mpc_internal::RowShiftMap(L, std::move(keys), row_s_);
 
   is_setup_ = true;
   UpdateModelParts();
@@ -200,22 +196,14 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
 }
 
 void SparseMpcBuilder::CheckSizes(const MpcStepData& data) const {
-  if (!is_setup_) throw std::invalid_argument("SparseMpcBuilder: Update before Setup");
-  data.Validate(problem_);
-  if (data.models.size() != models_.size()) {
-    throw std::invalid_argument(
-        "SparseMpcBuilder: " + std::to_string(data.models.size()) +
-        " stage models, set up with " + std::to_string(models_.size()));
-  }
+  mpc_internal::CheckStepData("SparseMpcBuilder", is_setup_, problem_, data,
+                              models_.size());
 }
 
 bool SparseMpcBuilder::Update(const MpcStepData& data) {
   CheckSizes(data);
-  const bool changed = !mpc_internal::SameModels(models_, data);
-  if (changed) {
-    mpc_internal::CopyModels(data, &models_);
-    UpdateModelParts();
-  }
+  const bool changed = mpc_internal::RefreshModels(data, &models_);
+  if (changed) UpdateModelParts();
   u_prev_ = data.u_prev;
   v_ = data.v;
   UpdateVectorParts(data);

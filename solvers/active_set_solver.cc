@@ -137,7 +137,7 @@ void ActiveSetSolver::DoSetup() {
 }
 
 void ActiveSetSolver::Factorize() {
-  // P passed the seam's semidefiniteness test (λmin ≥ −1e-8·scale), so P + δI can still
+  // P passed the seam's semidefiniteness test (λmin > −1e-5·‖P‖∞), so P + δI can still
   // be numerically indefinite for the smallest δ: retry with δ × 100, at most 3 times.
   Eigen::MatrixXd G;
   Eigen::LLT<Eigen::MatrixXd> llt;

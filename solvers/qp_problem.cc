@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 
@@ -124,43 +125,59 @@ bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
   return diff <= 1e-10 * scale;
 }
 
-// Smallest eigenvalue relative to the largest magnitude, or for large sparse matrices a
-// shifted LDLᵀ whose pivots must stay non-negative. The tolerance, 1e-5 relative, takes
-// the data's precision into account: benchmark files carry about 8 significant digits,
-// and a convex problem stored so (VALUES: λ_min = −1.27e-5 against λ_max = 10.8) must
-// not be refused; curvature that negative is left to the backends' regularization.
+// Convex means here: P + δI has a Cholesky factorization, δ = 1e-5·max(1, ‖P‖∞), i.e.
+// λ_min(P) > −δ up to rounding, since the largest absolute row sum ‖P‖∞ bounds |λ|_max.
+// The tolerance takes the data's precision into account: benchmark files carry about 8
+// significant digits, and a convex problem stored so (VALUES: λ_min = −1.27e-5 against
+// λ_max = 10.8) must not be refused; curvature that negative is left to the backends'
+// regularization. A factorization costs n³/3 dense (LLT) or a sparse LDLᵀ with AMD
+// ordering for sparse storage or large n, far less than eigenvalues: set-up and every
+// UpdateMatrices pay it. Only a refusal computes the smallest eigenvalue (n ≤ 2000).
 std::string CheckPositiveSemidefinite(const QpMatrix& p) {
   const Eigen::Index n = p.rows();
   if (n == 0) return {};
-  if (n <= 2000) {
-    const Eigen::MatrixXd d = p.ToDense();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d, Eigen::EigenvaluesOnly);
-    const double lmin = eig.eigenvalues().minCoeff();
-    const double scale = std::max(1.0, eig.eigenvalues().cwiseAbs().maxCoeff());
-    if (lmin < -1e-5 * scale) {
-      std::ostringstream s;
-      s << "P is not positive semidefinite (smallest eigenvalue " << lmin
-        << "): the problem is not convex";
-      return s.str();
-    }
-    return {};
-  }
-  // Above the eigenvalue limit a dense P is checked through its sparse copy.
-  const SparseMatrixd converted = p.is_dense() ? p.ToSparse() : SparseMatrixd();
+  constexpr Eigen::Index kDenseLimit = 2000;
+  const bool dense = p.is_dense() && n <= kDenseLimit;
+  const SparseMatrixd converted = p.is_dense() && !dense ? p.ToSparse() : SparseMatrixd();
   const SparseMatrixd& s = p.is_dense() ? converted : p.sparse();
-  double scale = 1.0;
-  for (int k = 0; k < s.nonZeros(); ++k)
-    scale = std::max(scale, std::abs(s.valuePtr()[k]));
-  SparseMatrixd shifted = s;
-  SparseMatrixd eye(n, n);
-  eye.setIdentity();
-  shifted += (1e-5 * scale) * eye;
-  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(shifted);
-  if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() < 0.0).any()) {
-    return "P is not positive semidefinite (negative pivot in a shifted LDLᵀ): the "
-           "problem is not convex";
+  double norm_inf = 0.0;
+  if (dense) {
+    norm_inf = p.dense().cwiseAbs().rowwise().sum().maxCoeff();
+  } else {
+    Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(n);
+    for (int k = 0; k < s.outerSize(); ++k) {
+      for (SparseMatrixd::InnerIterator it(s, k); it; ++it) {
+        row_sum(it.row()) += std::abs(it.value());
+      }
+    }
+    norm_inf = row_sum.maxCoeff();
   }
-  return {};
+  const double delta = 1e-5 * std::max(1.0, norm_inf);
+  bool factorized = false;
+  if (dense) {
+    Eigen::MatrixXd shifted = p.dense();
+    shifted.diagonal().array() += delta;
+    const Eigen::LLT<Eigen::MatrixXd> llt(shifted);
+    factorized = llt.info() == Eigen::Success;
+  } else {
+    SparseMatrixd eye(n, n);
+    eye.setIdentity();
+    const SparseMatrixd shifted = s + delta * eye;
+    const Eigen::SimplicialLDLT<SparseMatrixd> ldlt(shifted);
+    factorized = ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0.0).all();
+  }
+  if (factorized) return {};
+  std::ostringstream why;
+  why << "P is not positive semidefinite (";
+  if (n <= kDenseLimit) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(p.ToDense(),
+                                                             Eigen::EigenvaluesOnly);
+    why << "smallest eigenvalue " << eig.eigenvalues().minCoeff();
+  } else {
+    why << "no Cholesky factor of P + " << delta << " I";
+  }
+  why << "): the problem is not convex";
+  return why.str();
 }
 
 }  // namespace

@@ -97,8 +97,8 @@ QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& 
                                const Eigen::VectorXd& y, QpResidualWorkspace* workspace);
 
 /// Checks the problem once, at the seam: sizes, NaN/Inf, l ≤ u, symmetry of P, and
-/// positive semidefiniteness of P (eigenvalues for n ≤ 2000, a shifted sparse LDLᵀ
-/// above).
+/// positive semidefiniteness of P: P + δI must have a Cholesky factor, δ = 1e-5·max(1,
+/// ‖P‖∞) (dense LLT for dense storage up to n = 2000, else a sparse LDLᵀ).
 /// @return an empty string when valid, else the reason.
 std::string ValidateQpProblem(const QpProblem& problem);
 
