@@ -18,6 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDependence = 1e-12;
 // Fraction of eps_abs below which a row is not treated as violated.
 constexpr double kFeasibilityFraction = 0.1;
+constexpr int kGapIterations =
+    10;  // Proximal steps spent on the gap once residuals hold.
 // Relative tolerance of the unboundedness certificate.
 constexpr double kUnboundedTol = 1e-6;
 // Refinements (recompute x, u from the factors) per inner solve.
@@ -412,7 +414,8 @@ void ActiveSetSolver::MultipliersToY(Eigen::VectorXd* y) const {
   for (int j = 0; j < q_; ++j) (*y)(active_row_(j)) = -active_sign_(j) * u_(j);
 }
 
-void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double* dual) {
+void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double* dual,
+                                double* gap) {
   const QpProblem& p = problem();
   ax_.noalias() = A_ * x_;
   double worst = 0.0;
@@ -425,6 +428,13 @@ void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double
   grad_ += p.q;
   grad_.noalias() += A_.transpose() * y;
   *dual = n_ > 0 ? grad_.lpNorm<Eigen::Infinity>() : 0.0;
+  // The seam's duality gap |xᵀPx + qᵀx + support(y)|, with xᵀPx + qᵀx = xᵀ∇ − (Ax)ᵀy.
+  double support = 0.0;
+  for (int i = 0; i < m_; ++i) {
+    if (y(i) > 0.0 && p.u(i) < kQpInfinity) support += p.u(i) * y(i);
+    if (y(i) < 0.0 && p.l(i) > -kQpInfinity) support += p.l(i) * y(i);
+  }
+  *gap = std::abs(x_.dot(grad_) - ax_.dot(y) + support);
 }
 
 bool ActiveSetSolver::UnboundedDirection() {
@@ -529,6 +539,9 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
   double beta = 0.0;  // Extrapolation of the centre (see below).
   double primal = kInf;
   double dual = kInf;
+  double gap = kInf;
+  double last_gap = kInf;
+  int gap_iterations = 0;
   while (true) {
     a_ = problem().q - delta_ * center_;
     const InnerStatus inner = SolveInner();
@@ -546,16 +559,24 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
       break;
     }
     MultipliersToY(&y_);
-    Residuals(y_, &primal, &dual);
+    Residuals(y_, &primal, &dual, &gap);
     if (settings().verbose) {
       std::printf(
           "active_set: outer %3d  working set %5d  changes %7d  primal %.2e  "
-          "dual %.2e\n",
-          outer_iterations_, q_, iterations_, primal, dual);
+          "dual %.2e  gap %.2e\n",
+          outer_iterations_, q_, iterations_, primal, dual, gap);
     }
     if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
-      status = QpStatus::kSolved;
-      break;
+      // The residuals are met. The gap, xᵀ(dual residual) on the working set, can still
+      // exceed eps_abs when ‖x‖ is large: further proximal steps shrink it while they
+      // halve it, at most kGapIterations times (rounding bounds it on large objectives).
+      if (gap <= settings().eps_abs || gap > 0.5 * last_gap ||
+          gap_iterations >= kGapIterations) {
+        status = QpStatus::kSolved;
+        break;
+      }
+      last_gap = gap;
+      ++gap_iterations;
     }
     if (UnboundedDirection()) {
       if (++unbounded_hits >= 2) {

@@ -18,7 +18,10 @@
 /// linear term q − δ x_k changes, so J and R stay valid). The multipliers y of the
 /// inner problem satisfy @f$ P x + q + A^T y = -\delta (x_{k+1} - x_k) @f$, so the
 /// outer loop stops as soon as the seam's residuals of the original problem,
-/// ‖max(Ax − u, l − Ax, 0)‖∞ and ‖Px + q + Aᵀy‖∞, are both ≤ eps_abs. The proximal
+/// ‖max(Ax − u, l − Ax, 0)‖∞ and ‖Px + q + Aᵀy‖∞, are both ≤ eps_abs, and the duality
+/// gap |xᵀPx + qᵀx + support(y)| is ≤ eps_abs too or no longer halves from one outer
+/// iteration to the next (at most 10 such extra iterations: on the working set the gap
+/// is xᵀ times the dual residual, so a large ‖x‖ needs a smaller residual). The proximal
 /// point iteration converges to a solution of the original QP whenever one exists
 /// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
 /// δ = settings().proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most three
@@ -122,7 +125,7 @@ class ActiveSetSolver final : public QpSolver {
   InnerStatus SolveInner();
   double Bound(int row, int sign) const;
   void MultipliersToY(Eigen::VectorXd* y) const;
-  void Residuals(const Eigen::VectorXd& y, double* primal, double* dual);
+  void Residuals(const Eigen::VectorXd& y, double* primal, double* dual, double* gap);
   bool UnboundedDirection();
   bool OutOfTime() const;
 

@@ -79,6 +79,7 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   result_ = QpResult{};
   is_setup_ = true;
   setup_ok_ = false;
+  vectors_invalid_ = false;
   if (std::string why = ValidateQpProblem(problem_); !why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);
@@ -123,14 +124,18 @@ void QpSolver::UpdateVectors(const Eigen::VectorXd& q, const Eigen::VectorXd& l,
   if (q.size() > 0) problem_.q = q;
   if (l.size() > 0) problem_.l = l;
   if (u.size() > 0) problem_.u = u;
-  if (!setup_ok_) return;
+  // Refused at Setup or UpdateMatrices: only new matrices can make the problem valid.
+  if (!setup_ok_ && !vectors_invalid_) return;
   if (!problem_.q.allFinite() || (problem_.l.array() > problem_.u.array()).any() ||
       problem_.l.hasNaN() || problem_.u.hasNaN()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = "updated vectors have NaN/Inf entries or l > u";
     setup_ok_ = false;
+    vectors_invalid_ = true;
     return;
   }
+  setup_ok_ = true;
+  vectors_invalid_ = false;
   DoUpdateVectors();
 }
 
@@ -165,8 +170,10 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
   if (has_a) check("A", A, problem_.A);
   if (has_p) problem_.P = P;
   if (has_a) problem_.A = A;
+  // After invalid vectors the backend never saw the current ones: set it up afresh.
   const bool was_ok = setup_ok_;
   setup_ok_ = false;
+  vectors_invalid_ = false;
   if (std::string why = ValidateQpProblem(problem_); !why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);

@@ -98,6 +98,8 @@ class QpSolver {
   QpStatus Setup(const QpProblem& problem, const QpSettings& settings);
 
   /// Replaces q, l and u (sizes must match the problem set up). Empty vectors are kept.
+  /// Vectors with NaN/Inf in q, NaN in l or u, or l > u make the next Solve return
+  /// kInvalidInput; a later valid update makes the solver usable again.
   /// @throws std::invalid_argument on a size mismatch or before Setup.
   void UpdateVectors(const Eigen::VectorXd& q, const Eigen::VectorXd& l,
                      const Eigen::VectorXd& u);
@@ -145,6 +147,7 @@ class QpSolver {
   QpResidualWorkspace residual_workspace_;  // So that Solve does not allocate.
   bool is_setup_ = false;
   bool setup_ok_ = false;
+  bool vectors_invalid_ = false;  // Set up on valid data, then given invalid vectors.
 };
 
 /// One entry of the registry.

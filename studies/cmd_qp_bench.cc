@@ -25,6 +25,10 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
   sub->add_option("--time-limit", options->time_limit_s,
                   "Time limit per problem and solver, s")
       ->capture_default_str();
+  sub->add_option("--max-iterations", options->max_iterations,
+                  "Iteration limit per run (in each backend's own unit; raise it to let "
+                  "the time limit decide)")
+      ->capture_default_str();
   sub->add_option("--problems", options->problems,
                   "Only these problems (file stems), comma separated")
       ->delimiter(',');

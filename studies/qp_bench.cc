@@ -51,6 +51,10 @@ void QpBenchOptions::Validate() const {
   if (!(time_limit_s > 0.0)) {
     throw InputError("--time-limit", "", "must be > 0, got " + Num(time_limit_s));
   }
+  if (max_iterations < 1) {
+    throw InputError("--max-iterations", "",
+                     "must be ≥ 1, got " + std::to_string(max_iterations));
+  }
 }
 
 std::string CheckQpBenchCriterion(const QpProblem& problem, const QpResult& result,
@@ -229,6 +233,7 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       QpSettings settings;
       settings.eps_abs = options.tolerance;
       settings.time_limit_s = options.time_limit_s;
+      settings.max_iterations = options.max_iterations;
       settings.warm_start = false;
       QpResult result;
       // The runner's own clock, around set-up (with the seam's validation) and solve:

@@ -20,10 +20,12 @@ namespace ampc {
 
 /// What to run. Problems are the `*.mat` files of `suite_dir`, in sorted order.
 struct QpBenchOptions {
-  std::filesystem::path suite_dir;    ///< Folder of `.mat` problems.
-  std::vector<std::string> solvers;   ///< Backend ids; empty: every available one.
-  double tolerance = 1e-6;            ///< ε of the solved criterion, > 0.
-  double time_limit_s = 10.0;         ///< Per problem and solver, s, > 0.
+  std::filesystem::path suite_dir;   ///< Folder of `.mat` problems.
+  std::vector<std::string> solvers;  ///< Backend ids; empty: every available one.
+  double tolerance = 1e-6;           ///< ε of the solved criterion, > 0.
+  double time_limit_s = 10.0;        ///< Per problem and solver, s, > 0.
+  /// QpSettings::max_iterations for every backend (each counts in its own unit), ≥ 1.
+  int max_iterations = QpSettings{}.max_iterations;
   std::vector<std::string> problems;  ///< Problem names (file stems); empty: all.
   std::string subset;                 ///< A key of DIR/subsets.json, or empty.
 

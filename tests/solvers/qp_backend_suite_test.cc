@@ -190,6 +190,28 @@ TEST_P(QpBackendSuite, ExplicitWarmStartFromTheOptimum) {
   EXPECT_LT(w.iterations, c.iterations);
 }
 
+// Invalid vectors (l > u) are refused at the next Solve; valid ones make the solver
+// usable again, also when new matrices follow them.
+TEST_P(QpBackendSuite, ValidUpdateAfterAnInvalidOneSolvesAgain) {
+  testing::RandomQpOptions o;
+  o.seed = 81;
+  const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
+  ASSERT_GT(mqp.problem.m(), 0);
+  for (bool through_matrices : {false, true}) {
+    SCOPED_TRACE(through_matrices ? "then UpdateMatrices" : "UpdateVectors only");
+    std::unique_ptr<QpSolver> solver = Make();
+    ASSERT_EQ(solver->Setup(mqp.problem, Settings()), QpStatus::kNotSolved);
+    ASSERT_EQ(solver->Solve().status, QpStatus::kSolved);
+    Eigen::VectorXd bad_l = mqp.problem.l;
+    bad_l(0) = mqp.problem.u(0) + 1.0;
+    solver->UpdateVectors(Eigen::VectorXd(), bad_l, Eigen::VectorXd());
+    EXPECT_EQ(solver->Solve().status, QpStatus::kInvalidInput);
+    solver->UpdateVectors(Eigen::VectorXd(), mqp.problem.l, Eigen::VectorXd());
+    if (through_matrices) solver->UpdateMatrices(mqp.problem.P, mqp.problem.A);
+    ExpectOptimal(mqp, solver->Solve());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackends, QpBackendSuite,
                          ::testing::Values(BackendCase{"active_set", 1e-9, 1e-8},
                                            BackendCase{"admm", 1e-6, 1e-6},

@@ -251,6 +251,22 @@ TEST(QpBenchTest, RunOverTheTimeLimitIsNotSolved) {
   EXPECT_EQ(report.summary.at("active_set").solved, 0);
 }
 
+// The iteration limit reaches the backends: one ADMM iteration cannot solve HS21 at 1e-6.
+TEST(QpBenchTest, IterationLimitIsPassedOn) {
+  QpBenchOptions o;
+  o.suite_dir = kMaros;
+  o.solvers = {"admm"};
+  o.problems = {"HS21"};
+  o.max_iterations = 1;
+  const QpBenchReport report = RunQpBench(o);
+  ASSERT_EQ(report.results.size(), 1u);
+  EXPECT_EQ(report.results[0].status, QpStatus::kMaxIterations)
+      << report.results[0].message;
+  EXPECT_LE(report.results[0].iterations, 1);
+  o.max_iterations = 0;
+  EXPECT_THROW(RunQpBench(o), InputError);
+}
+
 TEST(QpBenchTest, UnknownSolverIsAnInputError) {
   QpBenchOptions o;
   o.suite_dir = kMaros;
