@@ -24,8 +24,8 @@ constexpr double kEqualityRhoFactor = 1e3;     // ρ multiplier on equality rows
 constexpr double kEqualityTolerance = 1e-4;    // Scaled u − l below which a row is "=".
 constexpr double kMinScaling = 1e-4;           // Ruiz: norms below this are left alone.
 constexpr double kMaxScaling = 1e4;            // Ruiz: norms clamped to this.
-constexpr double kEpsPrimalInfeasible = 1e-4;  // OSQP eps_prim_inf.
-constexpr double kEpsDualInfeasible = 1e-4;    // OSQP eps_dual_inf.
+constexpr double kEpsPrimalInfeasible = 1e-6;  // OSQP: 1e-4 (see the header).
+constexpr double kEpsDualInfeasible = 1e-6;    // OSQP: 1e-4 (see the header).
 constexpr int kCheckInterval = 5;              // Termination check every 5 iterations.
 constexpr int kAdaptInterval = 25;             // ρ adaptation considered every 25.
 constexpr double kAdaptTolerance = 5.0;        // Refactorize when ρ changes by 5×.
