@@ -18,8 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDependence = 1e-12;
 // Fraction of eps_abs below which a row is not treated as violated.
 constexpr double kFeasibilityFraction = 0.1;
-constexpr int kGapIterations =
-    10;  // Proximal steps spent on the gap once residuals hold.
+// Proximal steps spent on the duality gap once the residuals hold.
+constexpr int kGapIterations = 10;
 // Relative tolerance of the unboundedness certificate.
 constexpr double kUnboundedTol = 1e-6;
 // Refinements (recompute x, u from the factors) per inner solve.
@@ -567,43 +567,45 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
           outer_iterations_, q_, iterations_, primal, dual, gap);
     }
     if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
-      // The residuals are met. The gap, xᵀ(dual residual) on the working set, can still
-      // exceed eps_abs when ‖x‖ is large: further proximal steps shrink it while they
-      // halve it, at most kGapIterations times (rounding bounds it on large objectives).
+      // The residuals are met, so (x, y) is a solution whatever ends the loop now. The
+      // gap, xᵀ(dual residual) on the working set, can still exceed eps_abs when ‖x‖ is
+      // large: further proximal steps shrink it while they halve it, at most
+      // kGapIterations times (rounding bounds it on large objectives).
       if (gap <= settings().eps_abs || gap > 0.5 * last_gap ||
-          gap_iterations >= kGapIterations) {
+          gap_iterations >= kGapIterations || OutOfTime()) {
         status = QpStatus::kSolved;
         break;
       }
       last_gap = gap;
       ++gap_iterations;
-    }
-    if (UnboundedDirection()) {
-      if (++unbounded_hits >= 2) {
-        status = QpStatus::kDualInfeasible;
+    } else {
+      if (UnboundedDirection()) {
+        if (++unbounded_hits >= 2) {
+          status = QpStatus::kDualInfeasible;
+          break;
+        }
+      } else {
+        unbounded_hits = 0;
+      }
+      if (dual < 0.9 * best_dual) {
+        best_dual = dual;
+        since_best = 0;
+      } else if (++since_best >= kStallIterations) {
+        const bool close = primal <= kInaccurateFactor * settings().eps_abs &&
+                           dual <= kInaccurateFactor * settings().eps_abs;
+        status = close ? QpStatus::kSolvedInaccurate : QpStatus::kNumericalError;
+        result->message = "proximal iterations stalled";
         break;
       }
-    } else {
-      unbounded_hits = 0;
-    }
-    if (dual < 0.9 * best_dual) {
-      best_dual = dual;
-      since_best = 0;
-    } else if (++since_best >= kStallIterations) {
-      const bool close = primal <= kInaccurateFactor * settings().eps_abs &&
-                         dual <= kInaccurateFactor * settings().eps_abs;
-      status = close ? QpStatus::kSolvedInaccurate : QpStatus::kNumericalError;
-      result->message = "proximal iterations stalled";
-      break;
-    }
-    if (outer_iterations_ >= kMaxProximalIterations) {
-      status = QpStatus::kMaxIterations;
-      result->message = "proximal iteration limit";
-      break;
-    }
-    if (OutOfTime()) {
-      status = QpStatus::kTimeLimit;
-      break;
+      if (outer_iterations_ >= kMaxProximalIterations) {
+        status = QpStatus::kMaxIterations;
+        result->message = "proximal iteration limit";
+        break;
+      }
+      if (OutOfTime()) {
+        status = QpStatus::kTimeLimit;
+        break;
+      }
     }
     // Drift detection: on a face where P is flat the proximal steps repeat (x moves by
     // the same vector each outer iteration); then the next centre is extrapolated
