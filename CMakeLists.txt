@@ -35,7 +35,7 @@ endif()
 # links makes that spelling work without moving the sources.
 set(AMPC_BUILD_INCLUDE_DIR "${CMAKE_CURRENT_BINARY_DIR}/include")
 file(MAKE_DIRECTORY "${AMPC_BUILD_INCLUDE_DIR}/ampc")
-foreach(module solvers core models identification studies)
+foreach(module common solvers core models identification studies)
   if(NOT EXISTS "${AMPC_BUILD_INCLUDE_DIR}/ampc/${module}")
     file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/${module}"
          "${AMPC_BUILD_INCLUDE_DIR}/ampc/${module}" SYMBOLIC)
@@ -44,6 +44,7 @@ endforeach()
 configure_file(cmake/version.h.in "${AMPC_BUILD_INCLUDE_DIR}/ampc/version.h" @ONLY)
 install(FILES "${AMPC_BUILD_INCLUDE_DIR}/ampc/version.h" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ampc)
 
+add_subdirectory(common)
 add_subdirectory(solvers)
 add_subdirectory(core)
 add_subdirectory(models)

@@ -12,7 +12,7 @@ ampc_add_benchmark(bench_models SOURCES models_bench.cc DEPS ampc::models)
 ampc_add_benchmark(bench_active_set SOURCES active_set_bench.cc alloc_counter.cc
   DEPS ampc::solvers PkgConfig::MATIO nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_active_set PRIVATE
-  AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 ampc_add_benchmark(bench_mpc SOURCES mpc_bench.cc DEPS ampc::core)
 ampc_add_benchmark(bench_riccati SOURCES riccati_bench.cc DEPS ampc::core)
@@ -28,7 +28,7 @@ endif()
 if(TARGET PkgConfig::MATIO)
   ampc_add_benchmark(bench_admm SOURCES admm_bench.cc DEPS ampc::solvers PkgConfig::MATIO)
   target_compile_definitions(bench_admm PRIVATE
-    AMPC_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    AMPC_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endif()
 ampc_add_benchmark(bench_identification SOURCES identification_bench.cc DEPS ampc::identification)
 ampc_add_benchmark(bench_study SOURCES study_bench.cc DEPS ampc::studies)

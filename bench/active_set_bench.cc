@@ -1,5 +1,5 @@
 // Measurement harness of the "active_set" QP backend on the benchmark data
-// (../shared/data/README.md).
+// (data/README.md).
 //
 //   bench_active_set --mm  [NAME...]  Maros–Meszaros dense_subset, eps 1e-6, 10 s each,
 //                                     judged by the README criterion; one line each.

@@ -1,4 +1,4 @@
-// Timings of the admm backend on MPC QPs of ../shared/data/mpc_qpbenchmark: a cold
+// Timings of the admm backend on MPC QPs of data/mpc_qpbenchmark: a cold
 // Setup + Solve, and the MPC hot path (UpdateVectors + warm-started Solve).
 
 #include <benchmark/benchmark.h>
@@ -13,7 +13,7 @@ namespace {
 const char* const kProblems[] = {"LIPMWALK0", "WHLIPBAL0", "QUADCMPC3"};
 
 ampc::QpProblem Load(int index) {
-  return ampc::ReadQpMatFile(std::string(AMPC_SHARED_DIR) + "/data/mpc_qpbenchmark/" +
+  return ampc::ReadQpMatFile(std::string(AMPC_BENCH_DATA_DIR) + "/mpc_qpbenchmark/" +
                              kProblems[index] + ".mat");
 }
 

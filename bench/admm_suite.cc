@@ -1,5 +1,5 @@
 // Runs the admm backend over a directory of benchmark .mat files and judges each
-// solution by the criterion of ../shared/data/README.md. Not a Google Benchmark: one
+// solution by the criterion of data/README.md. Not a Google Benchmark: one
 // solve per problem, with a time limit, printing one line per problem and a summary.
 //
 //   admm_suite DATA_DIR SET EPS [TIME_LIMIT_S]

@@ -1,6 +1,6 @@
 #include <benchmark/benchmark.h>
 
-#include "ampc/core/lpv_model.h"
+#include "ampc/core/systems/lpv_model.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ampc/core/discretize.h"
+#include "ampc/core/systems/discretize.h"
 #include "ampc/identification/fit_local_model.h"
 
 namespace {

@@ -18,10 +18,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/lpv_model.h"
-#include "ampc/core/mpc_controller.h"
-#include "ampc/core/state_space.h"
+#include "ampc/core/mpc/mpc_controller.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/core/systems/state_space.h"
 
 namespace ampc {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/riccati.h"
+#include "ampc/core/design/riccati.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace {
 

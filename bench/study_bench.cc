@@ -3,18 +3,17 @@
 #include <benchmark/benchmark.h>
 
 #include "ampc/studies/closed_loop.h"
-#include "ampc/studies/paper_study.h"
 #include "ampc/studies/study_config.h"
+#include "ampc/studies/study_engine.h"
 
 namespace {
 
 void BM_PaperScenarioRun(benchmark::State& state, const char* name) {
   const ampc::StudyConfig config;
-  const ampc::PlantParameters params;
-  auto controller = ampc::MakeStudyController(name, config, params);
+  const ampc::ControllerSettings controller = config.Settings(name);
   for (auto _ : state) {
     const ampc::ClosedLoopResult r =
-        ampc::RunClosedLoop(params, config.scenario, *controller);
+        ampc::RunController(controller, config.scenario, config.plant);
     benchmark::DoNotOptimize(r.metrics.iae_x);
   }
   state.counters["simulated_s"] = config.scenario.duration;

@@ -1,11 +1,11 @@
 # ampc_add_module(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [EXCLUDE file.cc ...]
 #                 [NO_UNITY file.cc ...])
 # One library per top-level folder, exported as ampc::NAME, built from every .cc of the
-# folder (but EXCLUDE), with its headers installed under include/ampc/NAME. NO_UNITY
+# folder and its sub-folders (but EXCLUDE, paths relative to the folder), with its headers installed under include/ampc/NAME. NO_UNITY
 # files are compiled on their own in a unity build (file-local names that would clash).
 function(ampc_add_module name)
   cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE;NO_UNITY" ${ARGN})
-  file(GLOB ARG_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
+  file(GLOB_RECURSE ARG_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
   foreach(x ${ARG_EXCLUDE})
     list(REMOVE_ITEM ARG_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
   endforeach()

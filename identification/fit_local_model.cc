@@ -8,7 +8,7 @@
 #include <ceres/ceres.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "ampc/core/discretize.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

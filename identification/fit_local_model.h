@@ -30,7 +30,7 @@
 
 #include <Eigen/Dense>
 
-#include "ampc/core/state_space.h"
+#include "ampc/core/systems/state_space.h"
 
 namespace ampc {
 

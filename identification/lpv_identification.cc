@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 
 namespace ampc {
 namespace {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "ampc/core/lpv_model.h"
+#include "ampc/core/systems/lpv_model.h"
 #include "ampc/identification/fit_local_model.h"
 #include "ampc/identification/log_data.h"
 

@@ -8,7 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 
 namespace ampc {
 namespace {
@@ -131,6 +132,48 @@ PlantParameters ParsePlantParameters(const std::string& yaml_text,
     throw InputError(source, what.substr(0, colon), what.substr(colon + 2));
   }
   return p;
+}
+
+namespace {
+
+// The degrees whose reading (× π/180, as the parser does) gives back exactly `rad`, where
+// one within a few ulps of rad·180/π does (else the nearest).
+double DegreesThatReadBack(double rad) {
+  const double guess = rad * (180.0 / kPi);
+  double d = guess;
+  for (int step = 0; step < 8 && d * (kPi / 180.0) != rad; ++step) {
+    d = std::nextafter(d, d * (kPi / 180.0) < rad ? HUGE_VAL : -HUGE_VAL);
+  }
+  return d * (kPi / 180.0) == rad ? d : guess;
+}
+
+}  // namespace
+
+std::string PlantParametersYaml(const PlantParameters& p) {
+  std::string s;
+  const auto scalar = [&s](const char* key, double v) {
+    s += std::string(key) + ": " + NumberText(v) + "\n";
+  };
+  const auto list = [&s](const char* key, const std::vector<double>& v) {
+    s += std::string(key) + ": " + NumberListText(v) + "\n";
+  };
+  scalar("base_mass", p.base_mass);
+  scalar("wheel_inertia", p.wheel_inertia);
+  scalar("wheel_radius", p.wheel_radius);
+  scalar("track_width", p.track_width);
+  scalar("gravity", p.gravity);
+  scalar("friction_x", p.friction_x);
+  scalar("friction_theta0", p.friction_theta0);
+  scalar("torque_limit", p.torque_limit);
+  scalar("payload", p.payload);
+  list("link_masses", p.link_masses);
+  list("link_lengths", p.link_lengths);
+  list("servo_kp", p.servo_kp);
+  list("servo_kd", p.servo_kd);
+  std::vector<double> deg;
+  for (double rad : p.arm_setpoint) deg.push_back(DegreesThatReadBack(rad));
+  list("arm_setpoint_deg", deg);
+  return s;
 }
 
 PlantParameters LoadPlantParameters(const std::string& path) {

@@ -50,6 +50,8 @@ struct PlantParameters {
   /// Checks every field (finite, signs, list sizes, 1 ≤ n ≤ kMaxLinks).
   /// @throws std::invalid_argument whose message starts with the bad field's name.
   void Validate() const;
+
+  bool operator==(const PlantParameters&) const = default;
 };
 
 /// Reads parameters from a YAML file; every key is optional (the default stays) and an
@@ -59,6 +61,10 @@ struct PlantParameters {
 /// @throws InputError(path, field, problem) when the file cannot be read or parsed, a
 ///         value has the wrong type, or the result fails Validate().
 PlantParameters LoadPlantParameters(const std::string& path);
+
+/// The YAML of `p` in the keys LoadPlantParameters reads (every key, one per line),
+/// numbers in their shortest round-trip form.
+std::string PlantParametersYaml(const PlantParameters& p);
 
 /// Parses the same YAML from a string; `source` names it in errors.
 /// @throws InputError(source, field, problem) as LoadPlantParameters.

@@ -28,33 +28,6 @@ IntegratorKind ParseIntegratorKind(const std::string& name) {
   throw std::invalid_argument("unknown integrator '" + name + "' (expected rk4 or rk45)");
 }
 
-double PayloadSchedule::At(double t) const {
-  double m = initial;
-  for (const PayloadChange& c : changes) {
-    if (c.t <= t) m = c.mass;
-  }
-  return m;
-}
-
-void PayloadSchedule::Validate() const {
-  if (!(std::isfinite(initial) && initial >= 0.0)) {
-    throw std::invalid_argument("payload.initial: must be finite and >= 0");
-  }
-  for (size_t i = 0; i < changes.size(); ++i) {
-    const std::string f = "payload[" + std::to_string(i) + "]";
-    if (!(std::isfinite(changes[i].mass) && changes[i].mass >= 0.0)) {
-      throw std::invalid_argument(f + ".mass: must be finite and >= 0");
-    }
-    if (!std::isfinite(changes[i].t))
-      throw std::invalid_argument(f + ".t: must be finite");
-    if (i > 0 && !(changes[i].t > changes[i - 1].t)) {
-      throw std::invalid_argument(f + ".t: times must be strictly increasing");
-    }
-  }
-}
-
-PayloadSchedule PayloadSchedule::Paper() { return PayloadSchedule{0.0, {{100.0, 0.2}}}; }
-
 void SensorNoise::Validate() const {
   if (!(std::isfinite(sigma_x) && sigma_x >= 0.0)) {
     throw std::invalid_argument("sigma_x: must be finite and >= 0");
@@ -76,14 +49,17 @@ void SimulatorSettings::Validate() const {
 
 PlantSimulator::PlantSimulator(const PlantParameters& params,
                                const SimulatorSettings& settings,
-                               const JointState& initial, const PayloadSchedule& schedule)
+                               const JointState& initial, const HeldSchedule& payload)
     : params_(params),
       settings_(settings),
-      schedule_(schedule),
+      schedule_(payload),
       dopri_((settings.Validate(), DopriFor(settings))),
       noise_stream_(settings.noise.seed),
       fell_at_(std::numeric_limits<double>::quiet_NaN()) {
-  schedule_.Validate();
+  schedule_.Validate("payload");
+  for (const auto& [t, kg] : schedule_.points) {
+    if (kg < 0.0) throw std::invalid_argument("payload: a mass is negative");
+  }
   params_.payload = schedule_.At(0.0);
   params_.Validate();
   switch (settings_.plant) {
@@ -131,8 +107,9 @@ void PlantSimulator::Step(double torque_command) {
   // Split at every payload change inside (t, t_end].
   while (t < t_end) {
     double next = t_end;
-    for (const PayloadChange& c : schedule_.changes) {
-      if (c.t > t && c.t < next) next = c.t;
+    for (std::size_t i = 1; i < schedule_.points.size(); ++i) {
+      const double tc = schedule_.points[i].first;
+      if (tc > t && tc < next) next = tc;
     }
     switch (settings_.plant) {
       case PlantFidelity::kFull:

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/held_schedule.h"
 #include "ampc/models/integrators.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/robot_models.h"
@@ -32,27 +33,6 @@ const char* ToString(IntegratorKind kind);
 /// Parses "rk4" or "rk45". @throws std::invalid_argument for any other name.
 IntegratorKind ParseIntegratorKind(const std::string& name);
 
-/// One step of a payload schedule: from time t on, the payload is `mass`.
-struct PayloadChange {
-  double t = 0.0;     ///< Time of the change, s.
-  double mass = 0.0;  ///< New payload, kg, ≥ 0.
-};
-
-/// A piecewise-constant payload m_p(t): `initial` until the first change, then the mass
-/// of the last change with t_i ≤ t (held). The paper's: 0 kg, 0.2 kg from t = 100 s.
-struct PayloadSchedule {
-  double initial = 0.0;                ///< Payload before the first change, kg, ≥ 0.
-  std::vector<PayloadChange> changes;  ///< Strictly increasing in t.
-
-  /// m_p(t), kg.
-  double At(double t) const;
-  /// @throws std::invalid_argument naming the bad entry (negative or non-finite mass,
-  ///         times not strictly increasing).
-  void Validate() const;
-  /// The paper's schedule (plant.md): 0 kg stepping to 0.2 kg at t = 100 s.
-  static PayloadSchedule Paper();
-};
-
 /// Additive white Gaussian sensor noise from one seeded stream. Each Measure() draws two
 /// 64-bit words a, b (in that order) from std::mt19937_64(seed) and applies Box–Muller:
 /// u₁ = ((a ≫ 11) + 1)·2⁻⁵³ ∈ (0, 1], u₂ = (b ≫ 11)·2⁻⁵³, r = √(−2 ln u₁),
@@ -64,6 +44,8 @@ struct SensorNoise {
   double sigma_theta = 1e-3;  ///< σ_θ, rad, ≥ 0.
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
+
+  bool operator==(const SensorNoise&) const = default;
 };
 
 /// How the plant is simulated.
@@ -101,11 +83,13 @@ class PlantSimulator {
  public:
   /// @param params validated plant parameters (their `payload` is replaced by the
   ///        schedule's).
+  /// @param payload the payload m_p(t), kg, held between its points (each ≥ 0).
   /// @param initial initial state in full coordinates (size 1 + n each); rigid takes
   ///        x, θ₀ and their rates, pendulum the θ_cog of these joint angles.
   /// @throws std::invalid_argument when params, settings, schedule or sizes are invalid.
   PlantSimulator(const PlantParameters& params, const SimulatorSettings& settings,
-                 const JointState& initial, const PayloadSchedule& schedule = {});
+                 const JointState& initial,
+                 const HeldSchedule& payload = HeldSchedule::Constant(0.0));
 
   /// Advances from t to t + Ts under u = clamp(torque_command, ±τ_max) held, splitting
   /// the integration exactly at payload changes in (t, t + Ts]. Then checks the fall.
@@ -141,7 +125,7 @@ class PlantSimulator {
 
   PlantParameters params_;
   SimulatorSettings settings_;
-  PayloadSchedule schedule_;
+  HeldSchedule schedule_;  // payload m_p(t), kg
   ModelVector<double> x_;
   Dopri5Integrator<ModelVector<double>> dopri_;
   std::mt19937_64 noise_stream_;

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/linearize.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/core/systems/linearize.h"
 
 namespace ampc {
 namespace {

@@ -2,8 +2,8 @@
 
 /// @file
 /// Local linear models of each fidelity at the upright equilibrium (θ_cog = 0) by
-/// automatic differentiation (core/linearize.h), their ZOH discretization at Ts, and
-/// the LPV grid over ρ = m_{n−1} + m_p (core/lpv_model.h).
+/// automatic differentiation (core/systems/linearize.h), their ZOH discretization at Ts,
+/// and the LPV grid over ρ = m_{n−1} + m_p (core/systems/lpv_model.h).
 ///
 /// Every model has the input u = τ_w (N·m) and the outputs y = (x, θ_cog) (m, rad):
 /// what the sensors measure (plant.md, "Sensors"). D = 0. The states are the model's own
@@ -14,15 +14,15 @@
 
 #include <Eigen/Dense>
 
-#include "ampc/core/lpv_model.h"
-#include "ampc/core/state_space.h"
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/core/systems/state_space.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/robot_models.h"
 
 namespace ampc {
 
-/// A model's right-hand side f(x, u) in the form core/linearize.h takes (dynamic-size
-/// vectors of any scalar; u has one entry, τ_w).
+/// A model's right-hand side f(x, u) in the form core/systems/linearize.h takes
+/// (dynamic-size vectors of any scalar; u has one entry, τ_w).
 template <typename Model>
 struct ModelFunction {
   const PlantParameters* params;  ///< Parameters (payload included); not owned.

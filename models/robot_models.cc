@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "ampc/core/linearize.h"
+#include "ampc/core/systems/linearize.h"
 
 namespace ampc {
 namespace {

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Figures of an `ampc study` run, in the manner of the paper's Figures 8-25.
 
-Usage: plot_study.py STUDY_DIR
+Usage: plot_study.py STUDY_DIR [NAME=LABEL ...]
 
-Reads STUDY_DIR/metrics.json and STUDY_DIR/traces/NAME.csv and writes PNG files into
+NAME=LABEL pairs give the controllers' labels (the toolkit passes those of its controller
+table; a name without one is shown as it is). Reads STUDY_DIR/metrics.json and STUDY_DIR/traces/NAME.csv and writes PNG files into
 STUDY_DIR/figures/: for each controller its position and theta_cog tracking (paper Figs.
 8, 11, 14, 17), a zoom on the payload step (Figs. 9, 12, 15, 18), its control signal
 (Figs. 10, 13, 16, 19) and, for MPC controllers, the optimal cost per step (Fig. 24);
@@ -20,13 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-LABELS = {
-    "pid_pid": "PID/PID",
-    "lqg_lqg": "LQG/LQG",
-    "fbl_lqg": "FBL/LQG",
-    "ampc_lqg": "AMPC/LQG",
-    "mpc_lqg": "MPC/LQG (fixed model)",
-}
+LABELS = {}
 
 
 def read_trace(path):
@@ -142,10 +137,11 @@ def comparison_figures(traces, out_dir, written):
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) < 2 or any("=" not in a for a in sys.argv[2:]):
         print(__doc__, file=sys.stderr)
         return 2
     study = sys.argv[1]
+    LABELS.update(a.split("=", 1) for a in sys.argv[2:])
     with open(os.path.join(study, "metrics.json")) as f:
         metrics = json.load(f)
     out_dir = os.path.join(study, "figures")

@@ -1,6 +1,6 @@
 ampc_add_module(solvers
   NO_UNITY admm_solver.cc
-  PUBLIC_DEPS Eigen3::Eigen
+  PUBLIC_DEPS ampc::common Eigen3::Eigen
   PRIVATE_DEPS
     SuiteSparse::ldl SuiteSparse::amd SuiteSparse::cholmod SuiteSparse::suitesparseconfig
     PkgConfig::IPOPT PkgConfig::MATIO)

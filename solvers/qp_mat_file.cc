@@ -9,7 +9,7 @@
 
 #include <matio.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 
 namespace ampc {
 

@@ -2,7 +2,7 @@
 
 /// @file
 /// Reading a QP from a MATLAB v5/v7.3 `.mat` file in the layout of the Maros–Meszaros
-/// and MPC benchmark sets (../shared/data/README.md).
+/// and MPC benchmark sets (data/README.md).
 
 #include <filesystem>
 

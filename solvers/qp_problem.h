@@ -70,7 +70,7 @@ struct QpProblem {
   double Objective(const Eigen::VectorXd& x) const;
 };
 
-/// The residuals by which a solution is judged (../shared/data/README.md), with y signed
+/// The residuals by which a solution is judged (data/README.md), with y signed
 /// so that Px + q + Aᵀy = 0 at the optimum (y > 0 on active upper bounds, < 0 on lower).
 struct QpResiduals {
   double primal = 0.0;  ///< ‖max(Ax − u, l − Ax, 0)‖∞.

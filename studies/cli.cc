@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/version.h"
 

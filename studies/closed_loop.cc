@@ -7,70 +7,64 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "ampc/core/metrics.h"
+#include "ampc/core/loops/metrics.h"
 
 namespace ampc {
 
-namespace {
-
-PayloadSchedule ToPayloadSchedule(const HeldSchedule& held) {
-  PayloadSchedule s;
-  s.initial = held.points.front().second;
-  for (std::size_t i = 1; i < held.points.size(); ++i) {
-    s.changes.push_back({held.points[i].first, held.points[i].second});
-  }
-  return s;
-}
-
-}  // namespace
-
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
-                               CascadeController& controller, IntegratorKind integrator) {
+                               CascadeController& controller,
+                               const PlantIntegration& integration) {
   scenario.Validate();
   const auto start = std::chrono::steady_clock::now();
   PlantParameters p = params;
   p.torque_limit = scenario.torque_limit;
   p.payload = scenario.payload.At(0.0);
+  const int n_links = p.num_links();
+  if (static_cast<int>(scenario.initial_deg.size()) != n_links) {
+    throw std::invalid_argument("scenario.initial_deg: expected " +
+                                std::to_string(n_links) +
+                                " angles (one per link of the plant), got " +
+                                std::to_string(scenario.initial_deg.size()));
+  }
   SimulatorSettings settings;
   settings.plant =
       scenario.plant == "rigid" ? PlantFidelity::kRigid : PlantFidelity::kFull;
-  settings.integrator = integrator;
+  settings.integrator = integration.integrator;
   settings.ts = scenario.ts;
-  settings.noise.seed = scenario.noise.seed;
-  settings.noise.sigma_x = scenario.noise.sigma_x;
-  settings.noise.sigma_theta = scenario.noise.sigma_theta;
+  settings.dt = integration.dt;
+  settings.dopri.rel_tol = integration.rtol;
+  settings.dopri.abs_tol = integration.rtol * 1e-3;
+  settings.noise = scenario.noise;
   JointState initial;
-  const int nq = p.num_coordinates();
-  initial.q = Eigen::VectorXd::Zero(nq);
-  initial.qd = Eigen::VectorXd::Zero(nq);
-  for (int i = 0; i < std::min(4, nq - 1); ++i) {
-    initial.q(1 + i) = scenario.initial_deg[i] * std::numbers::pi / 180.0;
+  initial.q = Eigen::VectorXd::Zero(p.num_coordinates());
+  initial.qd = Eigen::VectorXd::Zero(p.num_coordinates());
+  for (int i = 0; i < n_links; ++i) {
+    initial.q(1 + i) =
+        scenario.initial_deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
   }
-  PlantSimulator sim(p, settings, initial, ToPayloadSchedule(scenario.payload));
+  PlantSimulator sim(p, settings, initial, scenario.payload);
   controller.Reset();
 
   ClosedLoopResult result;
+  result.num_links = n_links;
   const std::size_t n = scenario.samples();
   result.rows.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * scenario.ts;
     const PlantSample s = sim.Sample();
     const PlantMeasurement m = sim.Measure();
+    p.payload = s.payload;
     CascadeMeasurement cm;
     cm.t = t;
     cm.x_ref = scenario.reference.At(t + 1e-9 * scenario.ts);
     cm.x = m.x;
     cm.theta = m.theta_cog;
-    cm.rho = p.link_masses.back() + s.payload;
+    cm.rho = p.rho();
     ClosedLoopRow row;
     row.controller = controller.Step(cm);
     row.t = t;
-    row.x = s.joints.q(0);
-    row.x_dot = s.joints.qd(0);
-    for (int i = 0; i < std::min(4, nq - 1); ++i) {
-      row.q[i] = s.joints.q(1 + i);
-      row.qd[i] = s.joints.qd(1 + i);
-    }
+    row.q = s.joints.q;
+    row.qd = s.joints.qd;
     row.theta_cog = s.theta_cog;
     row.payload = s.payload;
     row.u = sim.Saturate(row.controller.torque);
@@ -78,9 +72,9 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     row.theta_ref = row.controller.theta_ref;
     row.x_meas = m.x;
     row.theta_meas = m.theta_cog;
-    result.rows.push_back(row);
+    result.rows.push_back(std::move(row));
     if (sim.fallen()) break;
-    sim.Step(row.controller.torque);
+    sim.Step(result.rows.back().controller.torque);
     if (sim.fallen()) break;
   }
   std::optional<double> fell_at;
@@ -109,10 +103,10 @@ RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
   std::vector<double> qp_times;
   std::map<std::string, std::size_t> status_counts;
   for (const ClosedLoopRow& r : rows) {
-    ex.push_back(r.x_ref - r.x);
+    ex.push_back(r.x_ref - r.x());
     eth.push_back(r.theta_ref - r.theta_cog);
     u.push_back(r.u);
-    x.push_back(r.x);
+    x.push_back(r.x());
     m.peak_theta = std::max(m.peak_theta, std::abs(r.theta_cog));
     m.peak_u = std::max(m.peak_u, std::abs(r.u));
     if (std::abs(r.u) >= scenario.torque_limit * (1.0 - 1e-12)) ++saturated;
@@ -121,6 +115,7 @@ RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
       qp_times.push_back(r.controller.qp_time_us);
       ++status_counts[std::string(to_string(r.controller.qp_status))];
       if (r.controller.fallback) ++m.fallbacks;
+      if (r.controller.rho_clamped) ++m.rho_clamped_samples;
     }
   }
   const ErrorMetrics mx = ComputeErrorMetrics(ex, ts);

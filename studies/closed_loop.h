@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "ampc/core/cascade.h"
+#include <Eigen/Core>
+
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
+#include "ampc/studies/controllers/cascade.h"
 #include "ampc/studies/scenario.h"
 
 namespace ampc {
@@ -20,10 +22,8 @@ namespace ampc {
 /// One control sample of a closed-loop run (the trace CSV row).
 struct ClosedLoopRow {
   double t = 0.0;            ///< s.
-  double q[4] = {};          ///< θ₀…θ₃, rad.
-  double x = 0.0;            ///< m.
-  double qd[4] = {};         ///< θ̇₀…θ̇₃, rad/s.
-  double x_dot = 0.0;        ///< m/s.
+  Eigen::VectorXd q;         ///< x (m) and the joint angles θ₀…θ_{n−1} (rad).
+  Eigen::VectorXd qd;        ///< Their rates.
   double theta_cog = 0.0;    ///< True θ_cog, rad.
   double payload = 0.0;      ///< kg.
   double u = 0.0;            ///< Applied (saturated) torque, N·m.
@@ -32,6 +32,8 @@ struct ClosedLoopRow {
   double x_meas = 0.0;       ///< m.
   double theta_meas = 0.0;   ///< rad.
   CascadeOutput controller;  ///< What the controller returned (QP diagnostics).
+
+  double x() const { return q(0); }  ///< Position, m.
 };
 
 /// Metrics of one run (spec/paper-study.md, Metrics), over the samples until the end or
@@ -55,24 +57,34 @@ struct RunMetrics {
   std::size_t qp_steps = 0;
   std::vector<std::pair<std::string, std::size_t>> qp_status_counts;
   std::size_t fallbacks = 0;
+  std::size_t rho_clamped_samples = 0;  ///< Samples scheduled on a ρ clamped to the grid.
   double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
 };
 
 /// Result of one closed-loop run.
 struct ClosedLoopResult {
+  int num_links = 0;  ///< Links of the plant (the rows' q holds x and n joint angles).
   std::vector<ClosedLoopRow> rows;
   RunMetrics metrics;
   double wall_time_s = 0.0;  ///< Wall time of the run.
 };
 
+/// How the plant is integrated.
+struct PlantIntegration {
+  IntegratorKind integrator = IntegratorKind::kRk4;  ///< rk4 (fixed step) or rk45.
+  double dt = 1e-3;    ///< RK4 step (rk45: largest step), s, in (0, ts].
+  double rtol = 1e-9;  ///< rk45 relative tolerance (absolute: rtol / 1000).
+};
+
 /// Runs `controller` on the plant of `scenario` from its initial state. The controller is
 /// Reset first. The run stops early (as data, not an error) when the robot falls.
-/// @param params plant parameters (payload taken from the scenario's schedule).
-/// @param integrator "rk4" (1 ms) or "rk45".
-/// @throws std::invalid_argument for an invalid scenario.
+/// @param params plant parameters (payload taken from the scenario's schedule, torque
+///        limit from the scenario).
+/// @throws std::invalid_argument for an invalid scenario, or initial angles that are
+///         not one per link of the plant.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
-                               IntegratorKind integrator = IntegratorKind::kRk4);
+                               const PlantIntegration& integration = {});
 
 /// The metrics of a run from its rows (also used on traces read back).
 RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,

@@ -3,10 +3,10 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/input_error.h"
 #include "ampc/identification/log_data.h"
 #include "ampc/identification/lpv_identification.h"
 #include "ampc/identification/lpv_yaml_internal.h"
-#include "ampc/solvers/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/output_file.h"
 
@@ -136,7 +136,7 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
                   "Shortest segment of constant rho that is fitted, samples")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub->add_option("--out", opts->out, "LPV model file to write (YAML)")->required();
+  AddOutOption(sub, &opts->out, "LPV model file to write (YAML)");
   sub->callback([opts, action] { *action = [opts] { return RunIdentify(*opts); }; });
 }
 

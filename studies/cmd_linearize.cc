@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "ampc/core/lpv_file.h"
+#include "ampc/common/input_error.h"
+#include "ampc/core/systems/lpv_file.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/robot_linearization.h"
-#include "ampc/solvers/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/output_file.h"
 
@@ -26,8 +26,7 @@ struct LinearizeOptions {
 };
 
 int RunLinearize(const LinearizeOptions& o) {
-  const PlantParameters params =
-      o.params_file.empty() ? PlantParameters{} : LoadPlantParameters(o.params_file);
+  const PlantParameters params = LoadParamsOption(o.params_file);
   if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
   const double m_last = params.link_masses.back();
   for (size_t i = 0; i < o.rho.size(); ++i) {
@@ -82,12 +81,10 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action) {
                   "Grid of rho = m3 + payload, kg, increasing (e.g. 0.2,0.3,0.4)")
       ->required()
       ->delimiter(',');
-  sub->add_option("--ts", o->ts, "Sample time of the discrete models, s")
-      ->capture_default_str();
-  sub->add_option("--params", o->params_file,
-                  "Plant parameters YAML (defaults: plant.md)");
-  sub->add_option("--out", o->out, "LPV model file (YAML) to write")->required();
-  sub->add_flag("--quiet", o->quiet, "No messages on standard error");
+  AddTsOption(sub, &o->ts, "Sample time of the discrete models, s");
+  AddParamsOption(sub, &o->params_file);
+  AddOutOption(sub, &o->out, "LPV model file (YAML) to write");
+  AddQuietFlag(sub, &o->quiet);
   sub->callback([o, action] { *action = [o] { return RunLinearize(*o); }; });
 }
 

@@ -35,8 +35,8 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
   sub->add_option(
       "--subset", options->subset,
       "Only the problems of this key of DIR/subsets.json (e.g. dense_subset)");
-  sub->add_option("--out", *out, "The JSON result file")->required();
-  sub->add_flag("--quiet", *quiet, "No progress line per run on standard error");
+  AddOutOption(sub, out.get(), "The JSON result file");
+  AddQuietFlag(sub, quiet.get());
   sub->callback([action, options, out, quiet] {
     *action = [options, out, quiet] {
       const bool show = !*quiet;

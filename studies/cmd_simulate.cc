@@ -8,12 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/input_error.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
-#include "ampc/solvers/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/output_file.h"
-#include "ampc/studies/paper_study.h"
+#include "ampc/studies/study_engine.h"
+#include "ampc/studies/study_output.h"
 #include "ampc/studies/trace_csv.h"
 
 namespace ampc::cli {
@@ -39,21 +40,6 @@ struct SimulateOptions {
   bool payload_given = false;
   bool quiet = false;
 };
-
-std::vector<double> SplitNumbers(const std::string& text, const std::string& field) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x)) {
-      throw InputError("", field, "'" + item + "' is not a number");
-    }
-    v.push_back(x);
-  }
-  return v;
-}
 
 // A (t, u) table held between its rows: u(t) = u_i of the last t_i ≤ t (0 before).
 struct TorqueTable {
@@ -116,65 +102,8 @@ TorqueTable ReadTorqueTable(const std::string& path) {
   return table;
 }
 
-// Closed loop: the cascade `o.controller` of the study configuration (the paper
-// defaults, or --config) on the scenario's reference and noise, with the duration,
-// plant, payload, initial posture and integrator of the command line.
-int RunClosedLoopSimulate(const SimulateOptions& o) {
-  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
-  bool known = false;
-  for (const char* c : {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"}) {
-    known = known || o.controller == c;
-  }
-  if (!known) {
-    throw InputError("", "--controller",
-                     "unknown controller '" + o.controller +
-                         "' (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg or none)");
-  }
-  if (o.plant == "pendulum") {
-    throw InputError("", "--plant",
-                     "closed loop runs on the full or rigid plant (the pendulum is the "
-                     "design model)");
-  }
-  if (!o.params_file.empty()) {
-    throw InputError("", "--params", "is only available with --controller none");
-  }
-  Scenario& s = config.scenario;
-  s.plant = o.plant;
-  s.duration = o.duration;
-  s.ts = o.ts;
-  if (o.payload_given) s.payload.points = {{0.0, o.payload}};
-  if (!o.initial.empty()) {
-    const std::vector<double> deg = SplitNumbers(o.initial, "--initial");
-    if (deg.size() != 4) {
-      throw InputError("", "--initial", "expects 4 comma-separated angles in degrees");
-    }
-    for (int i = 0; i < 4; ++i) s.initial_deg[i] = deg[i];
-  }
-  try {
-    s.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw InputError("", "--duration/--ts/--payload", e.what());
-  }
-  const PlantParameters params;
-  auto controller = MakeStudyController(o.controller, config, params);
-  const ClosedLoopResult run =
-      RunClosedLoop(params, s, *controller, ParseIntegratorKind(o.integrator));
-  const Trace trace = ClosedLoopTrace(run);
-  WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
-  if (!o.quiet) {
-    if (run.metrics.fell) {
-      std::cerr << "simulate: the robot fell at t = " << run.metrics.fell_at.value_or(0.0)
-                << " s; trace ends there\n";
-    }
-    std::cerr << "simulate: wrote " << trace.rows.size() << " rows to " << o.out << "\n";
-  }
-  return 0;
-}
-
-int RunSimulate(const SimulateOptions& o) {
-  if (o.controller != "none") return RunClosedLoopSimulate(o);
-  PlantParameters params =
-      o.params_file.empty() ? PlantParameters{} : LoadPlantParameters(o.params_file);
+// The checks of the timing options, shared by both kinds of run.
+void CheckTiming(const SimulateOptions& o) {
   if (!(std::isfinite(o.payload) && o.payload >= 0.0)) {
     throw InputError("", "--payload", "must be >= 0 kg");
   }
@@ -192,25 +121,92 @@ int RunSimulate(const SimulateOptions& o) {
         "", "--duration",
         "must be a positive multiple of the sample time " + std::to_string(o.ts) + " s");
   }
-  // Initial state: θ₀ and the arm angles; the arm is held (servo set points, or the
-  // locked posture of rigid and pendulum) where it starts.
+}
+
+// The plant of --params (else `fallback`) with --initial applied: the initial angles,
+// one per link, and the arm held where it starts (its set points). Returns the initial
+// angles in degrees (θ₀ = −10°, the arm at its set points, without --initial).
+std::vector<double> InitialPosture(const SimulateOptions& o, PlantParameters* params) {
+  std::vector<double> deg(static_cast<std::size_t>(params->num_links()));
+  deg[0] = -10.0;
+  for (std::size_t i = 1; i < deg.size(); ++i)
+    deg[i] = params->arm_setpoint[i - 1] / kDeg;
+  if (o.initial.empty()) return deg;
+  deg = SplitNumbers(o.initial, "--initial");
+  if (static_cast<int>(deg.size()) != params->num_links()) {
+    throw InputError("", "--initial",
+                     "expects " + std::to_string(params->num_links()) +
+                         " comma-separated angles in degrees, got " +
+                         std::to_string(deg.size()));
+  }
+  for (std::size_t i = 1; i < deg.size(); ++i)
+    params->arm_setpoint[i - 1] = deg[i] * kDeg;
+  return deg;
+}
+
+PlantIntegration Integration(const SimulateOptions& o) {
+  PlantIntegration i;
+  i.integrator = ParseIntegratorKind(o.integrator);
+  i.dt = o.dt;
+  i.rtol = o.rtol;
+  return i;
+}
+
+void Report(const SimulateOptions& o, bool fell, double fell_at, std::size_t rows) {
+  if (o.quiet) return;
+  if (fell) {
+    std::cerr << "simulate: the robot fell (|theta_cog| > 60 deg) at t = " << fell_at
+              << " s; trace ends there\n";
+  }
+  std::cerr << "simulate: wrote " << rows << " rows to " << o.out << "\n";
+}
+
+// Closed loop: the controller `o.controller` as the study configuration (the paper
+// defaults, or --config) sets it, run by the study engine on that configuration's
+// scenario (reference, payload schedule, noise) with the duration, plant fidelity,
+// payload, initial posture, integrator and plant parameters of the command line.
+int RunClosedLoopSimulate(const SimulateOptions& o) {
+  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  const ControllerSettings controller =
+      config.Settings(GetController(o.controller, "--controller")->name);
+  if (o.plant == "pendulum") {
+    throw InputError("", "--plant",
+                     "closed loop runs on the full or rigid plant (the pendulum is the "
+                     "design model)");
+  }
+  CheckTiming(o);
+  PlantParameters params =
+      o.params_file.empty() ? config.plant : LoadPlantParameters(o.params_file);
+  Scenario& s = config.scenario;
+  s.plant = o.plant;
+  s.duration = o.duration;
+  s.ts = o.ts;
+  if (o.payload_given) s.payload = HeldSchedule::Constant(o.payload);
+  if (!o.initial.empty() || !o.params_file.empty())
+    s.initial_deg = InitialPosture(o, &params);
+  try {
+    s.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError("", "--duration/--ts/--payload", e.what());
+  }
+  const ClosedLoopResult run = RunController(controller, s, params, Integration(o));
+  const Trace trace = ClosedLoopTrace(run);
+  WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
+  Report(o, run.metrics.fell, run.metrics.fell_at.value_or(0.0), trace.rows.size());
+  return 0;
+}
+
+int RunSimulate(const SimulateOptions& o) {
+  if (o.controller != "none") return RunClosedLoopSimulate(o);
+  PlantParameters params = LoadParamsOption(o.params_file);
+  CheckTiming(o);
+  const long n = std::lround(o.duration / o.ts);
+  const std::vector<double> deg = InitialPosture(o, &params);
   JointState initial;
   initial.q = Eigen::VectorXd::Zero(params.num_coordinates());
   initial.qd = Eigen::VectorXd::Zero(params.num_coordinates());
-  initial.q(1) = -10.0 * kDeg;
-  for (int i = 1; i < params.num_links(); ++i)
-    initial.q(1 + i) = params.arm_setpoint[i - 1];
-  if (!o.initial.empty()) {
-    const std::vector<double> deg = SplitNumbers(o.initial, "--initial");
-    if (static_cast<int>(deg.size()) != params.num_links()) {
-      throw InputError("", "--initial",
-                       "expects " + std::to_string(params.num_links()) +
-                           " comma-separated angles in degrees, got " +
-                           std::to_string(deg.size()));
-    }
-    for (int i = 0; i < params.num_links(); ++i) initial.q(1 + i) = deg[i] * kDeg;
-    for (int i = 1; i < params.num_links(); ++i)
-      params.arm_setpoint[i - 1] = deg[i] * kDeg;
+  for (int i = 0; i < params.num_links(); ++i) {
+    initial.q(1 + i) = deg[static_cast<std::size_t>(i)] * kDeg;
   }
   TorqueTable table;
   if (!o.torque_file.empty()) {
@@ -220,14 +216,15 @@ int RunSimulate(const SimulateOptions& o) {
     table.t = {0.0};
     table.u = {o.torque};
   }
+  const PlantIntegration integration = Integration(o);
   SimulatorSettings settings;
   settings.plant = ParsePlantFidelity(o.plant);
-  settings.integrator = ParseIntegratorKind(o.integrator);
+  settings.integrator = integration.integrator;
   settings.ts = o.ts;
-  settings.dt = o.dt;
-  settings.dopri.rel_tol = o.rtol;
-  settings.dopri.abs_tol = o.rtol * 1e-3;
-  PlantSimulator sim(params, settings, initial, PayloadSchedule{o.payload, {}});
+  settings.dt = integration.dt;
+  settings.dopri.rel_tol = integration.rtol;
+  settings.dopri.abs_tol = integration.rtol * 1e-3;
+  PlantSimulator sim(params, settings, initial, HeldSchedule::Constant(o.payload));
 
   Trace trace;
   trace.num_links = params.num_links();
@@ -241,13 +238,7 @@ int RunSimulate(const SimulateOptions& o) {
     sim.Step(u);
   }
   WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
-  if (!o.quiet) {
-    if (sim.fallen()) {
-      std::cerr << "simulate: the robot fell (|theta_cog| > 60 deg) at t = "
-                << sim.fell_at() << " s; trace ends there\n";
-    }
-    std::cerr << "simulate: wrote " << trace.rows.size() << " rows to " << o.out << "\n";
-  }
+  Report(o, sim.fallen(), sim.fell_at(), trace.rows.size());
   return 0;
 }
 
@@ -262,10 +253,13 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   sub->add_option("--plant", o->plant, "Plant fidelity")
       ->required()
       ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
-  sub->add_option("--controller", o->controller,
-                  "Cascade closing the loop at Ts (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, "
-                  "mpc_lqg; configured as in --config, reference and noise of its "
-                  "scenario), or none (open loop under --torque/--torque-file)")
+  std::string names;
+  for (const std::string& n : RegisteredControllers()) names += n + ", ";
+  sub->add_option(
+         "--controller", o->controller,
+         "Controller closing the loop at Ts (" + names +
+             "configured as in --config; reference, payload schedule and noise "
+             "of its scenario), or none (open loop under --torque/--torque-file)")
       ->capture_default_str();
   auto* torque =
       sub->add_option("--torque", o->torque,
@@ -281,10 +275,9 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
                   "Payload at the gripper, kg (constant; closed loop: overrides the "
                   "scenario's schedule)")
       ->capture_default_str();
-  sub->add_option(
-         "--config", o->config,
-         "Study configuration (YAML) for the closed loop's controller and scenario")
-      ->check(CLI::ExistingFile);
+  AddConfigOption(sub, &o->config,
+                  "Study configuration (YAML) for the closed loop's controller, scenario "
+                  "and plant");
   sub->add_option("--initial", o->initial,
                   "Initial joint angles theta0,theta1,theta2,theta3 in degrees (default: "
                   "theta0 = -10, the arm at its set points); the arm is held at the "
@@ -296,15 +289,12 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
       ->check(CLI::IsMember({"rk4", "rk45"}));
   sub->add_option("--dt", o->dt, "RK4 step (rk45: largest step), s")
       ->capture_default_str();
-  sub->add_option("--ts", o->ts,
-                  "Control sample time (ZOH period, one trace row each), s")
-      ->capture_default_str();
+  AddTsOption(sub, &o->ts, "Control sample time (ZOH period, one trace row each), s");
   sub->add_option("--rtol", o->rtol, "Relative tolerance of rk45 (absolute: rtol/1000)")
       ->capture_default_str();
-  sub->add_option("--params", o->params_file,
-                  "Plant parameters YAML (defaults: plant.md)");
-  sub->add_option("--out", o->out, "Trace CSV to write")->required();
-  sub->add_flag("--quiet", o->quiet, "No messages on standard error");
+  AddParamsOption(sub, &o->params_file);
+  AddOutOption(sub, &o->out, "Trace CSV to write");
+  AddQuietFlag(sub, &o->quiet);
   sub->callback([o, sub, action] {
     o->payload_given = sub->count("--payload") > 0;
     *action = [o] { return RunSimulate(*o); };

@@ -2,9 +2,11 @@
 
 #include <iostream>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 #include "ampc/studies/commands_internal.h"
-#include "ampc/studies/paper_study.h"
+#include "ampc/studies/output_file.h"
+#include "ampc/studies/study_engine.h"
+#include "ampc/studies/study_output.h"
 
 namespace ampc::cli {
 
@@ -23,17 +25,17 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     bool no_figures = false;
   };
   auto opts = std::make_shared<Options>();
-  paper
-      ->add_option("--config", opts->config,
-                   "Study configuration (YAML) over the paper defaults "
-                   "(see studies/paper_study.yaml)")
-      ->check(CLI::ExistingFile);
-  paper->add_option("--out", opts->out, "Output folder")->required();
+  AddConfigOption(paper, &opts->config,
+                  "Study configuration (YAML) over the paper defaults (see "
+                  "studies/paper_study.yaml)");
+  AddOutOption(paper, &opts->out,
+               "Output folder (new, or a previous study's: replaced when the run is "
+               "complete)");
   paper
       ->add_option("--controllers", opts->controllers,
                    "Run only these controllers (comma-separated), overriding the file")
       ->delimiter(',');
-  paper->add_flag("--quiet", opts->quiet, "No progress on standard error");
+  AddQuietFlag(paper, &opts->quiet);
   paper->add_flag("--no-figures", opts->no_figures, "Do not render the PNG figures");
   paper->callback([opts, action] {
     *action = [opts] {
@@ -47,11 +49,17 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         }
         config.controllers = ParseStudyConfig(list + "]", "--controllers").controllers;
       }
-      StudyOptions options;
+      OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
+      const bool progress = !opts->quiet && isatty(STDERR_FILENO);
+      const std::vector<StudyRun> runs = RunStudy(config, [progress](const StudyRun& r) {
+        if (!progress) return;
+        std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
+                  << " s" << (r.result.metrics.fell ? " (fell)" : "") << "\n";
+      });
+      StudyOutputOptions options;
       options.out_dir = opts->out;
       options.figures = !opts->no_figures;
-      options.progress = !opts->quiet && isatty(STDERR_FILENO);
-      const std::vector<StudyRun> runs = RunStudy(config, options);
+      WriteStudyOutputs(config, runs, options);
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
       return 0;
     };

@@ -1,5 +1,11 @@
 #include "ampc/studies/commands_internal.h"
 
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "ampc/common/input_error.h"
+
 namespace ampc::cli {
 
 void RegisterCommands(CLI::App& app, Action* action) {
@@ -9,6 +15,46 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterStudyCommand(app, action);
   RegisterQpBenchCommand(app, action);
   RegisterIdentifyCommand(app, action);
+}
+
+void AddOutOption(CLI::App* sub, std::string* out, const std::string& what) {
+  sub->add_option("--out", *out, what)->required();
+}
+
+void AddQuietFlag(CLI::App* sub, bool* quiet) {
+  sub->add_flag("--quiet", *quiet, "No progress or messages on standard error");
+}
+
+void AddParamsOption(CLI::App* sub, std::string* params_file) {
+  sub->add_option("--params", *params_file,
+                  "Plant parameters YAML (default: the toolkit's robot)");
+}
+
+void AddTsOption(CLI::App* sub, double* ts, const std::string& what) {
+  sub->add_option("--ts", *ts, what)->capture_default_str();
+}
+
+void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what) {
+  sub->add_option("--config", *config, what)->check(CLI::ExistingFile);
+}
+
+PlantParameters LoadParamsOption(const std::string& params_file) {
+  return params_file.empty() ? PlantParameters{} : LoadPlantParameters(params_file);
+}
+
+std::vector<double> SplitNumbers(const std::string& text, const std::string& field) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x)) {
+      throw InputError("", field, "'" + item + "' is not a number");
+    }
+    v.push_back(x);
+  }
+  return v;
 }
 
 }  // namespace ampc::cli

@@ -4,8 +4,12 @@
 // subcommand lives in its own cmd_NAME.cc and adds itself to the app here.
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "ampc/models/plant_parameters.h"
 
 namespace ampc::cli {
 
@@ -26,5 +30,24 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action);
 void RegisterStudyCommand(CLI::App& app, Action* action);
 void RegisterQpBenchCommand(CLI::App& app, Action* action);
 void RegisterIdentifyCommand(CLI::App& app, Action* action);
+
+// The options several subcommands share, declared once.
+
+/// `--out PATH` (required): `what` says what is written there.
+void AddOutOption(CLI::App* sub, std::string* out, const std::string& what);
+/// `--quiet`: no progress or messages on standard error.
+void AddQuietFlag(CLI::App* sub, bool* quiet);
+/// `--params FILE`: plant parameters YAML (defaults when not given).
+void AddParamsOption(CLI::App* sub, std::string* params_file);
+/// `--ts S`: a sample time; `what` says of what.
+void AddTsOption(CLI::App* sub, double* ts, const std::string& what);
+/// `--config FILE`: a study configuration over the paper defaults.
+void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what);
+
+/// The plant of `--params` (the defaults for "").
+PlantParameters LoadParamsOption(const std::string& params_file);
+
+/// Comma-separated finite numbers of the option `field`. @throws InputError.
+std::vector<double> SplitNumbers(const std::string& text, const std::string& field);
 
 }  // namespace ampc::cli

@@ -1,10 +1,13 @@
 #include "ampc/studies/output_file.h"
 
+#include <algorithm>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 
 #include <unistd.h>
+
+#include "ampc/common/input_error.h"
 
 namespace ampc {
 
@@ -28,6 +31,71 @@ void WriteFileAtomically(const std::filesystem::path& path,
     fs::remove(tmp, ignored);
     throw;
   }
+}
+
+void OutputFolder::Check(const std::filesystem::path& out,
+                         const std::vector<std::string>& names) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(out, ec);
+  if (!fs::exists(st)) {
+    const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    if (!fs::is_directory(parent, ec)) {
+      throw InputError(out.string(), "", "its parent folder does not exist");
+    }
+    if (::access(parent.c_str(), W_OK) != 0) {
+      throw InputError(out.string(), "", "its parent folder is not writable");
+    }
+    return;
+  }
+  if (!fs::is_directory(st))
+    throw InputError(out.string(), "", "exists and is not a folder");
+  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
+    const std::string name = e.path().filename().string();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw InputError(out.string(), "",
+                       "holds '" + name +
+                           "', which this command does not write: not replaced (choose "
+                           "an empty or new folder)");
+    }
+  }
+  if (ec) throw InputError(out.string(), "", "cannot be read (" + ec.message() + ")");
+  if (::access(out.c_str(), W_OK) != 0) {
+    throw InputError(out.string(), "", "is not writable");
+  }
+}
+
+OutputFolder::OutputFolder(std::filesystem::path out, std::vector<std::string> names)
+    : out_(std::move(out)), names_(std::move(names)) {
+  namespace fs = std::filesystem;
+  Check(out_, names_);
+  staging_ = out_;
+  staging_ += ".partial." + std::to_string(::getpid());
+  fs::remove_all(staging_);
+  fs::create_directories(staging_);
+}
+
+OutputFolder::~OutputFolder() {
+  if (published_) return;
+  std::error_code ignored;
+  std::filesystem::remove_all(staging_, ignored);
+}
+
+void OutputFolder::Publish() {
+  namespace fs = std::filesystem;
+  Check(out_, names_);  // nothing foreign appeared meanwhile
+  fs::path old = out_;
+  old += ".old." + std::to_string(::getpid());
+  const bool had_old = fs::exists(out_);
+  if (had_old) fs::rename(out_, old);
+  try {
+    fs::rename(staging_, out_);
+  } catch (...) {
+    if (had_old) fs::rename(old, out_);
+    throw;
+  }
+  published_ = true;
+  if (had_old) fs::remove_all(old);
 }
 
 }  // namespace ampc

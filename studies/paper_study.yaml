@@ -1,6 +1,8 @@
 # The configuration of the paper study (`ampc study paper --config studies/paper_study.yaml`).
-# Running without --config uses exactly these values (they are the built-in defaults), so
-# this file documents what the study runs and is the starting point for variations.
+# Running without --config uses exactly these values (they are the built-in defaults, and a
+# test compares the whole parsed file with them), so this file documents what the study runs
+# and is the starting point for variations. `ampc study paper` writes the whole
+# configuration it ran, every field of every section, to DIR/config.yaml.
 #
 # Units: SI throughout, angles in rad (scenario.initial_deg in degrees), torque in N·m.
 # Every controller is designed on the virtual inverted pendulum of the plant at its arm
@@ -83,6 +85,7 @@ ampc_lqg:
   formulation: condensed       # condensed | sparse
   qp_tolerance: 1.0e-9         # absolute QP tolerance (moves agree across backends to 1e-6 N·m)
   rho_grid: [0.2, 0.3, 0.4]
+  outside_grid: error          # a ρ outside rho_grid stops the run (clamp: nearest end point, counted)
   outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
   theta_ref_limit: 0.35
 

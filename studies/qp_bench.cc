@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 #include "ampc/solvers/qp_mat_file.h"
 
 namespace ampc {

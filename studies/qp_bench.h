@@ -3,7 +3,7 @@
 /// @file
 /// The QP benchmark runner behind `ampc qp-bench`: every backend on every problem file
 /// of a suite directory, each solution judged by the runner itself with the criterion
-/// of ../shared/data/README.md, summarised by success rate and shifted geometric mean.
+/// of data/README.md, summarised by success rate and shifted geometric mean.
 
 #include <filesystem>
 #include <functional>
@@ -111,9 +111,9 @@ std::map<std::string, double> ReadOptimalObjectives(const std::filesystem::path&
 QpBenchReport RunQpBench(const QpBenchOptions& options,
                          const std::function<void(const std::string&)>& progress = {});
 
-/// The qp-bench JSON of the spec (shared/spec/interfaces.md), keys in its order, with
-/// extra keys backend_status, optimal_objective, message, solvers and disagreements;
-/// NaN as null.
+/// The qp-bench JSON of the spec (the README's `ampc qp-bench` section), keys in its
+/// order, with extra keys backend_status, optimal_objective, message, solvers and
+/// disagreements; NaN as null.
 void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out);
 
 /// A Markdown table: per solver, solved/total, success rate and shifted geomean.

@@ -19,14 +19,13 @@ using Json = nlohmann::ordered_json;
 // The paper's Tables 2, 4, 7 and 9 (spec/paper-study.md, "The paper's figures").
 struct PaperColumn {
   const char* name;
-  const char* label;
   double iae_x, iae_theta, ise_x, ise_theta, mae_x, mae_theta, isci;
 };
 constexpr PaperColumn kPaper[] = {
-    {"pid_pid", "PID/PID", 70.5, 6.533, 64.73, 7.444, 0.01367, 0.0287, 8.137e5},
-    {"lqg_lqg", "LQG/LQG", 16.82, 6.228, 10.65, 3.351, 6.073e-4, 1.584e-4, 3.513e4},
-    {"fbl_lqg", "FBL/LQG", 21.6, 11.83, 12.18, 4.432, 9.495e-3, 2.436e-4, 1.053e4},
-    {"ampc_lqg", "AMPC/LQG", 12.83, 6.07, 7.252, 3.398, 5.635e-4, 0.07377, 1.232e5},
+    {"pid_pid", 70.5, 6.533, 64.73, 7.444, 0.01367, 0.0287, 8.137e5},
+    {"lqg_lqg", 16.82, 6.228, 10.65, 3.351, 6.073e-4, 1.584e-4, 3.513e4},
+    {"fbl_lqg", 21.6, 11.83, 12.18, 4.432, 9.495e-3, 2.436e-4, 1.053e4},
+    {"ampc_lqg", 12.83, 6.07, 7.252, 3.398, 5.635e-4, 0.07377, 1.232e5},
 };
 
 const PaperColumn* PaperFor(const std::string& name) {
@@ -36,11 +35,7 @@ const PaperColumn* PaperFor(const std::string& name) {
   return nullptr;
 }
 
-std::string Label(const std::string& name) {
-  if (const PaperColumn* c = PaperFor(name)) return c->label;
-  if (name == "mpc_lqg") return "MPC/LQG (fixed model)";
-  return name;
-}
+std::string Label(const std::string& name) { return ControllerLabel(name); }
 
 std::string Num(double v) {
   if (!std::isfinite(v)) return "—";
@@ -78,12 +73,12 @@ OrderingCheck CheckOrder(const std::vector<StudyRun>& runs,
   std::vector<std::pair<double, std::string>> values;
   for (const std::string& n : order) {
     const StudyRun* r = Find(runs, n);
-    if (r == nullptr || r->metrics.fell) {
+    if (r == nullptr || r->result.metrics.fell) {
       c.testable = false;
       c.observed = Label(n) + (r == nullptr ? " did not run" : " fell");
       return c;
     }
-    values.emplace_back(r->metrics.*metric, n);
+    values.emplace_back(r->result.metrics.*metric, n);
   }
   c.holds = true;
   for (std::size_t i = 1; i < values.size(); ++i) {
@@ -117,9 +112,9 @@ std::vector<OrderingCheck> CheckPaperOrderings(const std::vector<StudyRun>& runs
     for (const std::string& n : order) {
       const StudyRun* r = Find(runs, n);
       if (r == nullptr) continue;
-      const auto& t = r->metrics.payload_recovery_s;
+      const auto& t = r->result.metrics.payload_recovery_s;
       observed += (observed.empty() ? "" : "; ") + Label(n) + " " + Opt(t);
-      if (t && !r->metrics.fell) {
+      if (t && !r->result.metrics.fell) {
         times.emplace_back(*t, n);
         if (n == "ampc_lqg") ampc_ok = true;
       }
@@ -138,7 +133,7 @@ std::vector<OrderingCheck> CheckPaperOrderings(const std::vector<StudyRun>& runs
   {
     std::vector<std::pair<double, std::string>> isci;
     for (const std::string& n : order) {
-      if (const StudyRun* r = Find(runs, n)) isci.emplace_back(r->metrics.isci, n);
+      if (const StudyRun* r = Find(runs, n)) isci.emplace_back(r->result.metrics.isci, n);
     }
     std::sort(isci.begin(), isci.end());
     std::string observed;
@@ -172,7 +167,7 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
 
   Json controllers = Json::object();
   for (const StudyRun& r : runs) {
-    const RunMetrics& m = r.metrics;
+    const RunMetrics& m = r.result.metrics;
     Json c;
     c["iae_x"] = m.iae_x;
     c["ise_x"] = m.ise_x;
@@ -196,6 +191,7 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
       for (const auto& [status, n] : m.qp_status_counts) counts[status] = n;
       c["qp_status_counts"] = counts;
       c["qp_fallbacks"] = m.fallbacks;
+      c["rho_clamped_samples"] = m.rho_clamped_samples;
     }
     controllers[r.name] = c;
   }
@@ -209,11 +205,11 @@ std::string TimingJson(const std::vector<StudyRun>& runs) {
   Json root = Json::object();
   for (const StudyRun& r : runs) {
     Json c;
-    c["wall_time_s"] = r.wall_time_s;
-    if (r.metrics.qp_steps > 0) {
-      c["qp_time_median_us"] = r.metrics.qp_time_median_us;
-      c["qp_time_p99_us"] = r.metrics.qp_time_p99_us;
-      c["qp_time_max_us"] = r.metrics.qp_time_max_us;
+    c["wall_time_s"] = r.result.wall_time_s;
+    if (r.result.metrics.qp_steps > 0) {
+      c["qp_time_median_us"] = r.result.metrics.qp_time_median_us;
+      c["qp_time_p99_us"] = r.result.metrics.qp_time_p99_us;
+      c["qp_time_max_us"] = r.result.metrics.qp_time_max_us;
     }
     root[r.name] = c;
   }
@@ -267,7 +263,7 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
   for (const Row& row : rows) {
     md << "| " << row.label << " |";
     for (const StudyRun& r : runs) {
-      md << " " << Num(r.metrics.*row.ours);
+      md << " " << Num(r.result.metrics.*row.ours);
       if (const PaperColumn* p = PaperFor(r.name))
         md << " (paper " << Num(p->*row.paper) << ")";
       md << " |";
@@ -280,7 +276,7 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
         "(2 %) of the position steps | recovery after the payload step |\n";
   md << "|---|---|---|---|---|---|---|\n";
   for (const StudyRun& r : runs) {
-    const RunMetrics& m = r.metrics;
+    const RunMetrics& m = r.result.metrics;
     md << "| " << Label(r.name) << " | "
        << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : std::string("no"))
        << " | " << Num(m.peak_theta * 180.0 / std::numbers::pi) << " | " << Num(m.peak_u)
@@ -294,22 +290,23 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
         "until the next reference change.\n";
 
   bool any_qp = false;
-  for (const StudyRun& r : runs) any_qp = any_qp || r.metrics.qp_steps > 0;
+  for (const StudyRun& r : runs) any_qp = any_qp || r.result.metrics.qp_steps > 0;
   if (any_qp) {
     md << "\n## QP solves of the MPC controllers\n\n";
-    md << "| | steps | status counts | fallbacks | solve time median / p99 / max (µs) "
-          "|\n";
-    md << "|---|---|---|---|---|\n";
+    md << "| | steps | status counts | fallbacks | samples on a clamped ρ | solve time "
+          "median / p99 / max (µs) |\n";
+    md << "|---|---|---|---|---|---|\n";
     for (const StudyRun& r : runs) {
-      const RunMetrics& m = r.metrics;
+      const RunMetrics& m = r.result.metrics;
       if (m.qp_steps == 0) continue;
       md << "| " << Label(r.name) << " | " << m.qp_steps << " | ";
       for (std::size_t i = 0; i < m.qp_status_counts.size(); ++i) {
         md << (i ? ", " : "") << m.qp_status_counts[i].first << " "
            << m.qp_status_counts[i].second;
       }
-      md << " | " << m.fallbacks << " | " << Num(m.qp_time_median_us) << " / "
-         << Num(m.qp_time_p99_us) << " / " << Num(m.qp_time_max_us) << " |\n";
+      md << " | " << m.fallbacks << " | " << m.rho_clamped_samples << " | "
+         << Num(m.qp_time_median_us) << " / " << Num(m.qp_time_p99_us) << " / "
+         << Num(m.qp_time_max_us) << " |\n";
     }
     md << "\nSolve times are wall-clock on the machine that ran the study (also in "
           "timing.json; metrics.json holds only deterministic figures).\n";

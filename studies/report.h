@@ -12,15 +12,9 @@
 
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/scenario.h"
+#include "ampc/studies/study_engine.h"
 
 namespace ampc {
-
-/// One controller's run in a study.
-struct StudyRun {
-  std::string name;  ///< Controller name (pid_pid, ...).
-  RunMetrics metrics;
-  double wall_time_s = 0.0;  ///< Wall time of the run, s.
-};
 
 /// One of the paper's claims checked on the study's numbers.
 struct OrderingCheck {

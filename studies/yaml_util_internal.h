@@ -8,7 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 
 namespace ampc::yaml {
 

@@ -1,7 +1,5 @@
 include(GoogleTest)
 
-set(AMPC_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "The project's shared/ folder (paper, specs, benchmark data)")
 
 # ampc_add_test_suite(MODULE DEPS ...): one GoogleTest program per module, ampc_MODULE_tests,
 # from every tests/MODULE/*_test.cc.
@@ -16,7 +14,7 @@ function(ampc_add_test_suite module)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    AMPC_SHARED_DIR="${AMPC_SHARED_DIR}")
+    AMPC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   ampc_target_warnings(${name})
   ampc_target_unity(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)

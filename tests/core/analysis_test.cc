@@ -1,4 +1,4 @@
-#include "ampc/core/analysis.h"
+#include "ampc/core/systems/analysis.h"
 
 #include <algorithm>
 #include <complex>
@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
-#include "ampc/core/discretize.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

@@ -1,4 +1,4 @@
-#include "ampc/core/discretize.h"
+#include "ampc/core/systems/discretize.h"
 
 #include <cmath>
 

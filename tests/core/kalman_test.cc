@@ -1,4 +1,4 @@
-#include "ampc/core/kalman.h"
+#include "ampc/core/estimation/kalman.h"
 
 #include <cmath>
 #include <random>
@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/lqr.h"
+#include "ampc/core/design/lqr.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

@@ -1,4 +1,4 @@
-#include "ampc/core/linearize.h"
+#include "ampc/core/systems/linearize.h"
 
 #include <cmath>
 

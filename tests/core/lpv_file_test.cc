@@ -1,4 +1,4 @@
-#include "ampc/core/lpv_file.h"
+#include "ampc/core/systems/lpv_file.h"
 
 #include <fstream>
 #include <sstream>
@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/core/discretize.h"
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

@@ -1,4 +1,4 @@
-#include "ampc/core/lpv_model.h"
+#include "ampc/core/systems/lpv_model.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "ampc/core/lqr.h"
+#include "ampc/core/design/lqr.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/riccati.h"
+#include "ampc/core/design/riccati.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

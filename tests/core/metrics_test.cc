@@ -1,4 +1,4 @@
-#include "ampc/core/metrics.h"
+#include "ampc/core/loops/metrics.h"
 
 #include <cmath>
 

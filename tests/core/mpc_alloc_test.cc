@@ -11,9 +11,9 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/core/mpc_condensed.h"
-#include "ampc/core/mpc_problem.h"
-#include "ampc/core/mpc_sparse.h"
+#include "ampc/core/mpc/mpc_condensed.h"
+#include "ampc/core/mpc/mpc_problem.h"
+#include "ampc/core/mpc/mpc_sparse.h"
 #include "mpc_test_util.h"
 
 namespace {

@@ -10,9 +10,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "ampc/core/mpc_condensed.h"
-#include "ampc/core/mpc_problem.h"
-#include "ampc/core/mpc_sparse.h"
+#include "ampc/core/mpc/mpc_condensed.h"
+#include "ampc/core/mpc/mpc_problem.h"
+#include "ampc/core/mpc/mpc_sparse.h"
 #include "ampc/solvers/qp_solver.h"
 #include "mpc_test_util.h"
 

@@ -10,13 +10,13 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/kalman.h"
-#include "ampc/core/lpv_model.h"
-#include "ampc/core/lqr.h"
-#include "ampc/core/mpc_controller.h"
-#include "ampc/core/mpc_problem.h"
-#include "ampc/core/state_space.h"
+#include "ampc/core/design/lqr.h"
+#include "ampc/core/estimation/kalman.h"
+#include "ampc/core/mpc/mpc_controller.h"
+#include "ampc/core/mpc/mpc_problem.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/core/systems/state_space.h"
 #include "mpc_test_util.h"
 
 namespace ampc {

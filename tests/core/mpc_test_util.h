@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
 
-#include "ampc/core/mpc_problem.h"
+#include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/solvers/qp_problem.h"
 
 namespace ampc::testing {

@@ -13,10 +13,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "ampc/core/discretize.h"
-#include "ampc/core/kalman.h"
-#include "ampc/core/lqr.h"
-#include "ampc/core/riccati.h"
+#include "ampc/core/design/lqr.h"
+#include "ampc/core/design/riccati.h"
+#include "ampc/core/estimation/kalman.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {

@@ -1,4 +1,4 @@
-#include "ampc/core/pid.h"
+#include "ampc/core/loops/pid.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "ampc/core/riccati.h"
+#include "ampc/core/design/riccati.h"
 
 #include <cmath>
 #include <random>

@@ -1,4 +1,4 @@
-#include "ampc/core/state_space.h"
+#include "ampc/core/systems/state_space.h"
 
 #include <stdexcept>
 

@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(ampc REQUIRED)
-foreach(t core solvers models identification studies)
+foreach(t common core solvers models identification studies)
   if(NOT TARGET ampc::${t})
     message(FATAL_ERROR "find_package(ampc) did not give ampc::${t}")
   endif()

@@ -1,8 +1,8 @@
 // A downstream program: links the installed ampc and uses its core and solvers.
 #include <cstdio>
 
-#include <ampc/core/lpv_model.h>
-#include <ampc/core/state_space.h>
+#include <ampc/core/systems/lpv_model.h>
+#include <ampc/core/systems/state_space.h>
 #include <ampc/solvers/qp_solver.h>
 #include <ampc/version.h>
 

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/core/discretize.h"
+#include "ampc/core/systems/discretize.h"
 #include "sim_util.h"
 
 namespace ampc {

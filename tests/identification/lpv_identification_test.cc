@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "ampc/common/input_error.h"
 #include "ampc/identification/lpv_yaml_internal.h"
-#include "ampc/solvers/input_error.h"
 #include "sim_util.h"
 
 namespace ampc {

@@ -7,7 +7,7 @@
 
 #include "model_test_util.h"
 
-#include "ampc/core/linearize.h"
+#include "ampc/core/systems/linearize.h"
 
 namespace ampc {
 namespace {

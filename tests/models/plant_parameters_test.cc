@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 
 namespace ampc {
 namespace {

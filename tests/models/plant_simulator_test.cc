@@ -43,7 +43,7 @@ TEST(PlantSimulatorTest, AdvancesOneSampleUnderHeldSaturatedTorque) {
 TEST(PlantSimulatorTest, SplitsIntegrationExactlyAtPayloadEvents) {
   const PlantParameters p;
   SimulatorSettings s;
-  const PayloadSchedule schedule{0.0, {{0.0155, 0.2}}};
+  const HeldSchedule schedule{{{0.0, 0.0}, {0.0155, 0.2}}};
   PlantSimulator sim(p, s, Initial(), schedule);
   sim.Step(1.0);
   EXPECT_DOUBLE_EQ(sim.Sample().payload, 0.0);
@@ -61,8 +61,10 @@ TEST(PlantSimulatorTest, SplitsIntegrationExactlyAtPayloadEvents) {
   IntegrateRk4(f, 0.0155, 0.02, &x, 1e-3);
   EXPECT_LT((sim.state() - x).cwiseAbs().maxCoeff(), 1e-14);
   EXPECT_DOUBLE_EQ(schedule.At(0.0155), 0.2);
-  EXPECT_DOUBLE_EQ(PayloadSchedule::Paper().At(99.99), 0.0);
-  EXPECT_DOUBLE_EQ(PayloadSchedule::Paper().At(100.0), 0.2);
+  const HeldSchedule paper{{{0.0, 0.0}, {100.0, 0.2}}};
+  EXPECT_DOUBLE_EQ(paper.At(-1.0), 0.0);
+  EXPECT_DOUBLE_EQ(paper.At(99.99), 0.0);
+  EXPECT_DOUBLE_EQ(paper.At(100.0), 0.2);
 }
 
 TEST(PlantSimulatorTest, AdaptiveAndFixedStepSimulatorsAgree) {
@@ -71,9 +73,9 @@ TEST(PlantSimulatorTest, AdaptiveAndFixedStepSimulatorsAgree) {
   PlantSimulator rk4(p, s, Initial());
   s.integrator = IntegratorKind::kRk45;
   s.dopri = Dopri5Settings::Reference();
-  PlantSimulator rk45(p, s, Initial(), PayloadSchedule{0.0, {{0.205, 0.2}}});
+  PlantSimulator rk45(p, s, Initial(), HeldSchedule{{{0.0, 0.0}, {0.205, 0.2}}});
   PlantSimulator rk4e(p, SimulatorSettings{}, Initial(),
-                      PayloadSchedule{0.0, {{0.205, 0.2}}});
+                      HeldSchedule{{{0.0, 0.0}, {0.205, 0.2}}});
   for (int k = 0; k < 40; ++k) {
     rk45.Step(2.0);
     rk4e.Step(2.0);
@@ -162,7 +164,7 @@ TEST(PlantSimulatorTest, RejectsBadSettings) {
   s.noise.sigma_x = -1.0;
   EXPECT_THROW(PlantSimulator(PlantParameters{}, s, Initial()), std::invalid_argument);
   EXPECT_THROW(PlantSimulator(PlantParameters{}, SimulatorSettings{}, Initial(),
-                              PayloadSchedule{0.0, {{1.0, 0.1}, {0.5, 0.2}}}),
+                              HeldSchedule{{{0.0, 0.0}, {1.0, 0.1}, {0.5, 0.2}}}),
                std::invalid_argument);
   EXPECT_EQ(ParseIntegratorKind("rk45"), IntegratorKind::kRk45);
   EXPECT_THROW(ParseIntegratorKind("euler"), std::invalid_argument);

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/core/linearize.h"
+#include "ampc/core/systems/linearize.h"
 
 namespace ampc {
 namespace {

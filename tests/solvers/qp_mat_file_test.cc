@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 #include "ampc/solvers/qp_problem.h"
 
 namespace ampc {
@@ -16,7 +16,7 @@ namespace {
 
 const std::filesystem::path kFixtures =
     std::filesystem::path(AMPC_TEST_DATA_DIR) / "solvers" / "data" / "qp_mat";
-const std::filesystem::path kData = std::filesystem::path(AMPC_SHARED_DIR) / "data";
+const std::filesystem::path kData = std::filesystem::path(AMPC_DATA_DIR);
 
 // The fixture problem of make_fixtures.m.
 void ExpectFixtureProblem(const QpProblem& p) {

@@ -1,4 +1,4 @@
-#include "ampc/studies/paper_study.h"
+#include "ampc/studies/study_engine.h"
 
 #include <cmath>
 #include <filesystem>
@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "ampc/studies/closed_loop.h"
+#include "ampc/studies/controllers/cascade_design.h"
 #include "ampc/studies/study_config.h"
+#include "ampc/studies/study_output.h"
 
 namespace ampc {
 namespace {
@@ -20,11 +22,8 @@ const std::vector<std::string> kAll = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lq
 // and a recovery after the payload step.
 void ExpectBalancesAndTracks(const std::string& name, const Scenario& scenario) {
   SCOPED_TRACE(name + " on " + scenario.plant);
-  StudyConfig config;
-  config.scenario = scenario;
-  const PlantParameters params;
-  auto controller = MakeStudyController(name, config, params);
-  const ClosedLoopResult r = RunClosedLoop(params, scenario, *controller);
+  const ClosedLoopResult r =
+      RunController(DefaultSettings(name), scenario, PlantParameters{});
   const RunMetrics& m = r.metrics;
   EXPECT_FALSE(m.fell) << "fell at " << m.fell_at.value_or(-1.0);
   EXPECT_EQ(m.samples, scenario.samples());
@@ -35,7 +34,7 @@ void ExpectBalancesAndTracks(const std::string& name, const Scenario& scenario) 
   EXPECT_TRUE(m.payload_recovery_s.has_value());
   // Tracking at the end of the run: back at the reference.
   const ClosedLoopRow& last = r.rows.back();
-  EXPECT_NEAR(last.x, last.x_ref, 0.02);
+  EXPECT_NEAR(last.x(), last.x_ref, 0.02);
 }
 
 TEST(PaperStudyTest, EveryCascadeBalancesTheFullPlantThroughThePaperScenario) {
@@ -66,11 +65,10 @@ std::vector<double> AmpcTorques(const std::string& backend,
   StudyConfig config;
   config.scenario.duration = 30.0;
   config.scenario.reference.points = {{0, 0}, {10, 1}};
-  config.ampc_lqg.backend = backend;
-  config.ampc_lqg.formulation = formulation;
-  const PlantParameters params;
-  auto controller = MakeStudyController("ampc_lqg", config, params);
-  const ClosedLoopResult r = RunClosedLoop(params, config.scenario, *controller);
+  ControllerSettings ampc = DefaultSettings("ampc_lqg");
+  ampc.SetText("backend", backend);
+  ampc.SetText("formulation", formulation);
+  const ClosedLoopResult r = RunController(ampc, config.scenario, config.plant);
   std::vector<double> u;
   for (const ClosedLoopRow& row : r.rows) u.push_back(row.u);
   return u;
@@ -105,12 +103,13 @@ TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   config.controllers = {"lqg_lqg", "ampc_lqg"};
   const auto dir = std::filesystem::temp_directory_path() / "ampc_paper_study_test";
   std::filesystem::remove_all(dir);
-  StudyOptions options;
+  StudyOutputOptions options;
   options.figures = false;
   options.out_dir = dir / "a";
-  RunStudy(config, options);
+  std::filesystem::create_directories(dir);
+  WriteStudyOutputs(config, RunStudy(config), options);
   options.out_dir = dir / "b";
-  RunStudy(config, options);
+  WriteStudyOutputs(config, RunStudy(config), options);
   const std::string a = ReadFile(dir / "a" / "metrics.json");
   EXPECT_GT(a.size(), 100u);
   EXPECT_EQ(a, ReadFile(dir / "b" / "metrics.json"));
@@ -119,7 +118,7 @@ TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   // Another seed gives other numbers.
   config.scenario.noise.seed = 2;
   options.out_dir = dir / "c";
-  RunStudy(config, options);
+  WriteStudyOutputs(config, RunStudy(config), options);
   EXPECT_NE(a, ReadFile(dir / "c" / "metrics.json"));
   std::filesystem::remove_all(dir);
 }

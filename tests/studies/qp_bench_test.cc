@@ -16,12 +16,12 @@
 #include <nlohmann/json.hpp>
 #include "run_ampc.h"
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
 
 namespace ampc {
 namespace {
 
-const std::filesystem::path kData = std::filesystem::path(AMPC_SHARED_DIR) / "data";
+const std::filesystem::path kData = std::filesystem::path(AMPC_DATA_DIR);
 const std::filesystem::path kMaros = kData / "maros_meszaros";
 const std::filesystem::path kMpc = kData / "mpc_qpbenchmark";
 

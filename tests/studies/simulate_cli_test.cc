@@ -9,7 +9,7 @@
 
 #include "run_ampc.h"
 
-#include "ampc/core/lpv_file.h"
+#include "ampc/core/systems/lpv_file.h"
 
 namespace {
 

@@ -2,7 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/solvers/input_error.h"
+#include "ampc/common/input_error.h"
+#include "ampc/studies/controllers/pid_cascade.h"
 
 namespace ampc {
 namespace {
@@ -16,9 +17,11 @@ TEST(StudyConfigTest, EmptyFileGivesThePaperScenario) {
   EXPECT_DOUBLE_EQ(c.scenario.reference.At(130.0), 1.0);
   EXPECT_DOUBLE_EQ(c.scenario.reference.At(199.0), 0.0);
   EXPECT_DOUBLE_EQ(c.scenario.payload.At(100.0), 0.2);
-  EXPECT_EQ(c.controllers.size(), 4u);
-  EXPECT_DOUBLE_EQ(c.pid_pid.inner.kp, StudyPidSettings().inner.kp);
+  EXPECT_EQ(c.controllers, PaperControllers());
+  EXPECT_EQ(c.controllers.size(), 5u);  // mpc_lqg included: adaptive vs fixed model
+  EXPECT_DOUBLE_EQ(c.Settings("pid_pid").Number("inner.kp"), -200.0);
   EXPECT_DOUBLE_EQ(PidCascadeSettings::Paper().inner.kp, -77.306);
+  EXPECT_EQ(c.plant, PlantParameters{});
 }
 
 TEST(StudyConfigTest, OverridesApply) {
@@ -39,8 +42,9 @@ pid_pid:
   EXPECT_DOUBLE_EQ(c.scenario.noise.sigma_x, 0.0);
   EXPECT_DOUBLE_EQ(c.scenario.noise.sigma_theta, 1e-3);
   EXPECT_EQ(c.controllers, std::vector<std::string>{"pid_pid"});
-  EXPECT_DOUBLE_EQ(c.pid_pid.outer.kp, 0.5);
-  EXPECT_DOUBLE_EQ(c.pid_pid.outer.kd, StudyPidSettings().outer.kd);
+  EXPECT_DOUBLE_EQ(c.Settings("pid_pid").Number("outer.kp"), 0.5);
+  EXPECT_DOUBLE_EQ(c.Settings("pid_pid").Number("outer.kd"),
+                   DefaultSettings("pid_pid").Number("outer.kd"));
 }
 
 void ExpectInputError(const std::string& text, const std::string& field) {
@@ -62,8 +66,64 @@ TEST(StudyConfigTest, BadInputNamesFileAndField) {
   ExpectInputError("controllers: [pid_pid, nope]", "controllers[1]");
   ExpectInputError("controllers: [pid_pid, pid_pid]", "controllers");
   ExpectInputError("pid_pid: {inner: {kq: 1}}", "pid_pid.inner.kq");
+  ExpectInputError("pid_pid: {inner: 3}", "pid_pid.inner");
+  ExpectInputError("lqg_lqg: {inner: {q: [1, 2, 3]}}", "lqg_lqg.inner.q");
+  ExpectInputError("lqg_lqg: {inner: {r: 0}}", "lqg_lqg.inner.r");
+  ExpectInputError("pid_pid: {inner: {derivative_on_measurement: maybe}}",
+                   "pid_pid.inner.derivative_on_measurement");
+  ExpectInputError("ampc_lqg: {control_horizon: 20}", "ampc_lqg.control_horizon");
+  ExpectInputError("ampc_lqg: {prediction_horizon: 2.5}", "ampc_lqg.prediction_horizon");
+  ExpectInputError("ampc_lqg: {backend: simplex}", "ampc_lqg.backend");
+  ExpectInputError("ampc_lqg: {rho_grid: [0.3, 0.2]}", "ampc_lqg.rho_grid");
+  ExpectInputError("ampc_lqg: {outside_grid: extrapolate}", "ampc_lqg.outside_grid");
+  ExpectInputError("mpc_lqg: {rho_grid: [0.2]}", "mpc_lqg.rho_grid");
+  ExpectInputError("plant: {base_mas: 10}", "plant.base_mas");
+  ExpectInputError("plant: {link_masses: [1, 1]}", "plant.link_lengths");
+  ExpectInputError("plant: 3", "plant");
   ExpectInputError("scenario: [1, 2", "");
   EXPECT_THROW(LoadStudyConfig("/nonexistent/file.yaml"), InputError);
+}
+
+TEST(StudyConfigTest, ATypoIsAnsweredWithTheKeyItMeant) {
+  try {
+    ParseStudyConfig("pid_pid: {outer: {kd: 1, ki: 2, kpp: 3}}", "typo.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pid_pid.outer.kpp");
+    EXPECT_NE(std::string(e.what()).find("did you mean 'kp'?"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(StudyConfigTest, PlantParametersArePartOfTheConfiguration) {
+  // A three-link robot: the scenario needs three initial angles, one per link.
+  const std::string plant =
+      "plant: {link_masses: [1.5, 0.7, 0.3], link_lengths: [0.2, 0.2, 0.15], "
+      "servo_kp: [140, 30], servo_kd: [7, 1.5], arm_setpoint_deg: [10, 5]}\n";
+  ExpectInputError(plant, "scenario.initial_deg");
+  const StudyConfig c =
+      ParseStudyConfig(plant + "scenario: {initial_deg: [-8, 10, 5]}", "three.yaml");
+  EXPECT_EQ(c.plant.num_links(), 3);
+  EXPECT_DOUBLE_EQ(c.plant.rho(), 0.3);
+  EXPECT_EQ(c.scenario.initial_deg, (std::vector<double>{-8, 10, 5}));
+}
+
+TEST(StudyConfigTest, WrittenYamlReadsBackToTheSameConfiguration) {
+  StudyConfig c;
+  c.plant.base_mass = 17.25;
+  c.plant.arm_setpoint = {0.1, 0.2, 0.3};
+  c.scenario.noise.seed = 12345678901234ull;
+  c.scenario.payload.points = {{0, 0.05}, {30, 0.1}};
+  c.controllers = {"mpc_lqg", "pid_pid"};
+  ControllerSettings m = DefaultSettings("mpc_lqg");
+  m.SetNumber("output_weight", 0.1 + 0.2);  // not a short decimal
+  m.SetText("formulation", "sparse");
+  c.sections.insert_or_assign("mpc_lqg", m);
+  const StudyConfig back = ParseStudyConfig(StudyConfigYaml(c), "written.yaml");
+  EXPECT_TRUE(back == c) << StudyConfigYaml(c);
+  EXPECT_EQ(StudyConfigYaml(back), StudyConfigYaml(c));
+  EXPECT_EQ(back.Settings("mpc_lqg").Number("output_weight"), 0.1 + 0.2);
+  EXPECT_EQ(back.plant.arm_setpoint, c.plant.arm_setpoint);
 }
 
 }  // namespace
@@ -78,33 +138,13 @@ TEST(StudyConfigTest, ShippedPaperConfigEqualsTheDefaults) {
   const StudyConfig file =
       LoadStudyConfig(AMPC_SOURCE_DIR_FOR_TESTS "/studies/paper_study.yaml");
   const StudyConfig defaults;
-  EXPECT_EQ(file.controllers, (std::vector<std::string>{"pid_pid", "lqg_lqg", "fbl_lqg",
-                                                        "ampc_lqg", "mpc_lqg"}));
-  EXPECT_DOUBLE_EQ(file.scenario.duration, defaults.scenario.duration);
-  EXPECT_DOUBLE_EQ(file.pid_pid.inner.kp, defaults.pid_pid.inner.kp);
-  EXPECT_DOUBLE_EQ(file.pid_pid.inner.ki, defaults.pid_pid.inner.ki);
-  EXPECT_DOUBLE_EQ(file.pid_pid.inner.kd, defaults.pid_pid.inner.kd);
-  EXPECT_DOUBLE_EQ(file.pid_pid.outer.kp, defaults.pid_pid.outer.kp);
-  EXPECT_DOUBLE_EQ(file.pid_pid.outer.ki, defaults.pid_pid.outer.ki);
-  EXPECT_DOUBLE_EQ(file.pid_pid.outer.kd, defaults.pid_pid.outer.kd);
-  for (const auto* loops : {&file.lqg_lqg}) {
-    EXPECT_EQ(loops->inner.q, defaults.lqg_lqg.inner.q);
-    EXPECT_DOUBLE_EQ(loops->inner.qi, defaults.lqg_lqg.inner.qi);
-    EXPECT_DOUBLE_EQ(loops->inner.r, defaults.lqg_lqg.inner.r);
-    EXPECT_EQ(loops->outer.q, defaults.lqg_lqg.outer.q);
-    EXPECT_DOUBLE_EQ(loops->outer.qi, defaults.lqg_lqg.outer.qi);
-    EXPECT_DOUBLE_EQ(loops->outer.r, defaults.lqg_lqg.outer.r);
-  }
-  EXPECT_DOUBLE_EQ(file.fbl_lqg.k, defaults.fbl_lqg.k);
-  EXPECT_DOUBLE_EQ(file.fbl_lqg.alpha, defaults.fbl_lqg.alpha);
-  EXPECT_EQ(file.fbl_lqg.qn, defaults.fbl_lqg.qn);
-  EXPECT_DOUBLE_EQ(file.fbl_lqg.rn, defaults.fbl_lqg.rn);
-  for (const auto* m : {&file.ampc_lqg, &file.mpc_lqg}) {
-    EXPECT_DOUBLE_EQ(m->output_weight, defaults.ampc_lqg.output_weight);
-    EXPECT_DOUBLE_EQ(m->input_rate_weight, defaults.ampc_lqg.input_rate_weight);
-    EXPECT_DOUBLE_EQ(m->qp_tolerance, defaults.ampc_lqg.qp_tolerance);
-    EXPECT_EQ(m->backend, defaults.ampc_lqg.backend);
-    EXPECT_EQ(m->outer.q, defaults.ampc_lqg.outer.q);
+  EXPECT_EQ(file.controllers, PaperControllers());
+  // The whole parsed file: scenario, plant, the list and every section, field by field.
+  EXPECT_TRUE(file == defaults);
+  EXPECT_EQ(StudyConfigYaml(file), StudyConfigYaml(defaults));
+  // The file states every section it documents.
+  for (const std::string& name : PaperControllers()) {
+    EXPECT_EQ(file.sections.count(name), 1u) << name;
   }
 }
 

@@ -1,0 +1,325 @@
+#include "ampc/core/systems/lpv_file.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "ampc/common/input_error.h"
+
+namespace ampc {
+namespace {
+
+// The shortest decimal that reads back as exactly v.
+std::string Number(double v) {
+  char buf[40];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Row(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Number(v(i));
+  return s + "]";
+}
+
+std::string Matrix(const Eigen::MatrixXd& m) {
+  std::string s = "[";
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    s += (r ? ", " : "") + Row(m.row(r).transpose());
+  }
+  return s + "]";
+}
+
+std::string Names(const std::vector<std::string>& names) {
+  std::string s = "[";
+  for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + Quoted(names[i]);
+  return s + "]";
+}
+
+void WriteModel(std::ostream& out, const char* key, const StateSpace& m) {
+  out << "    " << key << ":\n"
+      << "      A: " << Matrix(m.A) << "\n"
+      << "      B: " << Matrix(m.B) << "\n"
+      << "      C: " << Matrix(m.C) << "\n"
+      << "      D: " << Matrix(m.D) << "\n";
+}
+
+// Reading, with the field path in every error.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& problem) const {
+    throw InputError(source_, field, problem);
+  }
+
+  YAML::Node Required(const YAML::Node& parent, const std::string& key,
+                      const std::string& field) const {
+    const YAML::Node n = parent[key];
+    if (!n) Fail(field, "missing");
+    return n;
+  }
+
+  double Double(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) Fail(field, "must be a number");
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(field, "must be a number");
+    }
+  }
+
+  std::string String(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) Fail(field, "must be a string");
+    return n.as<std::string>();
+  }
+
+  std::vector<std::string> Strings(const YAML::Node& n, const std::string& field) const {
+    if (!n) return {};
+    if (!n.IsSequence()) Fail(field, "must be a list of names");
+    std::vector<std::string> v;
+    for (size_t i = 0; i < n.size(); ++i) {
+      v.push_back(String(n[i], field + "[" + std::to_string(i) + "]"));
+    }
+    return v;
+  }
+
+  Eigen::VectorXd Vector(const YAML::Node& n, const std::string& field) const {
+    if (!n) return {};
+    if (!n.IsSequence()) Fail(field, "must be a list of numbers");
+    Eigen::VectorXd v(n.size());
+    for (size_t i = 0; i < n.size(); ++i) {
+      v(static_cast<Eigen::Index>(i)) =
+          Double(n[i], field + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+
+  Eigen::MatrixXd Matrix(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence()) Fail(field, "must be a list of rows");
+    const size_t rows = n.size();
+    size_t cols = 0;
+    for (size_t r = 0; r < rows; ++r) {
+      const std::string f = field + "[" + std::to_string(r) + "]";
+      if (!n[r].IsSequence()) Fail(f, "must be a row (a list of numbers)");
+      if (r == 0) cols = n[r].size();
+      if (n[r].size() != cols) {
+        Fail(f, "has " + std::to_string(n[r].size()) + " entries, row 0 has " +
+                    std::to_string(cols));
+      }
+    }
+    Eigen::MatrixXd m(rows, cols);
+    for (size_t r = 0; r < rows; ++r) {
+      for (size_t c = 0; c < cols; ++c) {
+        m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = Double(
+            n[r][c], field + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+      }
+    }
+    return m;
+  }
+
+  StateSpace Model(const YAML::Node& n, const std::string& field, double ts) const {
+    if (!n.IsMap()) Fail(field, "must be a map with A, B, C, D");
+    StateSpace m;
+    m.A = Matrix(Required(n, "A", field + ".A"), field + ".A");
+    m.B = Matrix(Required(n, "B", field + ".B"), field + ".B");
+    m.C = Matrix(Required(n, "C", field + ".C"), field + ".C");
+    m.D = Matrix(Required(n, "D", field + ".D"), field + ".D");
+    m.ts = ts;
+    // An empty matrix reads as 0 × 0: give it the size its neighbours imply.
+    if (m.B.size() == 0) m.B.resize(m.A.rows(), 0);
+    if (m.D.size() == 0) m.D.resize(m.C.rows(), m.B.cols());
+    try {
+      m.Validate();
+    } catch (const std::invalid_argument& e) {
+      Fail(field, e.what());
+    }
+    return m;
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+void LpvFile::Validate() const {
+  const auto fail = [](const std::string& field, const std::string& problem) {
+    throw std::invalid_argument(field + ": " + problem);
+  };
+  if (parameter.empty()) fail("parameter", "must not be empty");
+  if (!(std::isfinite(ts) && ts > 0.0)) fail("ts", "must be > 0");
+  if (points.empty()) fail("points", "must have at least one grid point");
+  const StateSpace& first = points.front().continuous;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const LpvFilePoint& p = points[i];
+    const std::string f = "points[" + std::to_string(i) + "]";
+    if (!std::isfinite(p.rho)) fail(f + ".rho", "must be finite");
+    if (i > 0 && !(p.rho > points[i - 1].rho))
+      fail(f + ".rho", "grid must be strictly increasing");
+    for (const auto* m : {&p.continuous, &p.discrete}) {
+      const std::string g = f + (m == &p.continuous ? ".continuous" : ".discrete");
+      try {
+        m->Validate();
+      } catch (const std::invalid_argument& e) {
+        fail(g, e.what());
+      }
+      if (m->nx() != first.nx() || m->nu() != first.nu() || m->ny() != first.ny()) {
+        fail(g, "sizes differ from points[0].continuous");
+      }
+    }
+    if (p.continuous.ts != 0.0) fail(f + ".continuous", "must be continuous (ts = 0)");
+    if (std::abs(p.discrete.ts - ts) > 1e-12 * ts)
+      fail(f + ".discrete", "ts differs from the file's ts");
+    if (p.x_op.size() != 0 && p.x_op.size() != first.nx())
+      fail(f + ".x_op", "must have nx entries");
+    if (p.u_op.size() != 0 && p.u_op.size() != first.nu())
+      fail(f + ".u_op", "must have nu entries");
+  }
+  if (!states.empty() && static_cast<int>(states.size()) != first.nx())
+    fail("states", "must have nx names");
+  if (!inputs.empty() && static_cast<int>(inputs.size()) != first.nu())
+    fail("inputs", "must have nu names");
+  if (!outputs.empty() && static_cast<int>(outputs.size()) != first.ny())
+    fail("outputs", "must have ny names");
+}
+
+LpvModel LpvFile::Discrete() const {
+  std::vector<LpvPoint> pts;
+  for (const LpvFilePoint& p : points) pts.push_back({p.rho, p.discrete, p.x_op, p.u_op});
+  return LpvModel(parameter, std::move(pts));
+}
+
+LpvModel LpvFile::Continuous() const {
+  std::vector<LpvPoint> pts;
+  for (const LpvFilePoint& p : points)
+    pts.push_back({p.rho, p.continuous, p.x_op, p.u_op});
+  return LpvModel(parameter, std::move(pts));
+}
+
+std::string LpvFileToYaml(const LpvFile& file) {
+  file.Validate();
+  std::ostringstream out;
+  out << "# LPV model file (ampc, interfaces.md): local linear models on a grid of "
+      << file.parameter << ".\n";
+  out << "format: ampc-lpv-model\nversion: 1\n";
+  out << "parameter: " << Quoted(file.parameter) << "\n";
+  std::string grid = "[";
+  for (size_t i = 0; i < file.points.size(); ++i)
+    grid += (i ? ", " : "") + Number(file.points[i].rho);
+  out << "grid: " << grid << "]\n";
+  out << "ts: " << Number(file.ts) << "\n";
+  if (!file.source.empty()) out << "source: " << Quoted(file.source) << "\n";
+  if (!file.states.empty()) out << "states: " << Names(file.states) << "\n";
+  if (!file.inputs.empty()) out << "inputs: " << Names(file.inputs) << "\n";
+  if (!file.outputs.empty()) out << "outputs: " << Names(file.outputs) << "\n";
+  out << "points:\n";
+  for (const LpvFilePoint& p : file.points) {
+    out << "  - rho: " << Number(p.rho) << "\n";
+    out << "    x_op: " << Row(p.x_op) << "\n";
+    out << "    u_op: " << Row(p.u_op) << "\n";
+    WriteModel(out, "continuous", p.continuous);
+    WriteModel(out, "discrete", p.discrete);
+    if (!p.fit.empty()) {
+      out << "    fit:\n";
+      for (const auto& [name, value] : p.fit)
+        out << "      " << Quoted(name) << ": " << Number(value) << "\n";
+    }
+  }
+  return out.str();
+}
+
+void WriteLpvFile(std::ostream& out, const LpvFile& file) { out << LpvFileToYaml(file); }
+
+LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
+  const Reader rd(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    rd.Fail("", std::string("not valid YAML: ") + e.what());
+  }
+  if (!root.IsMap()) rd.Fail("", "must be a YAML map (an LPV model file)");
+  if (root["format"] && rd.String(root["format"], "format") != "ampc-lpv-model") {
+    rd.Fail("format", "must be ampc-lpv-model");
+  }
+  LpvFile f;
+  f.parameter = rd.String(rd.Required(root, "parameter", "parameter"), "parameter");
+  f.ts = rd.Double(rd.Required(root, "ts", "ts"), "ts");
+  if (!(std::isfinite(f.ts) && f.ts > 0.0)) rd.Fail("ts", "must be > 0");
+  if (root["source"]) f.source = rd.String(root["source"], "source");
+  f.states = rd.Strings(root["states"], "states");
+  f.inputs = rd.Strings(root["inputs"], "inputs");
+  f.outputs = rd.Strings(root["outputs"], "outputs");
+  const YAML::Node points = rd.Required(root, "points", "points");
+  if (!points.IsSequence()) rd.Fail("points", "must be a list of grid points");
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::string field = "points[" + std::to_string(i) + "]";
+    const YAML::Node n = points[i];
+    if (!n.IsMap()) rd.Fail(field, "must be a map");
+    LpvFilePoint p;
+    p.rho = rd.Double(rd.Required(n, "rho", field + ".rho"), field + ".rho");
+    p.x_op = rd.Vector(n["x_op"], field + ".x_op");
+    p.u_op = rd.Vector(n["u_op"], field + ".u_op");
+    p.continuous = rd.Model(rd.Required(n, "continuous", field + ".continuous"),
+                            field + ".continuous", 0.0);
+    p.discrete = rd.Model(rd.Required(n, "discrete", field + ".discrete"),
+                          field + ".discrete", f.ts);
+    if (const YAML::Node fit = n["fit"]) {
+      if (!fit.IsMap()) rd.Fail(field + ".fit", "must be a map of name: number");
+      for (const auto& kv : fit) {
+        const std::string name = kv.first.as<std::string>();
+        p.fit[name] = rd.Double(kv.second, field + ".fit." + name);
+      }
+    }
+    f.points.push_back(std::move(p));
+  }
+  try {
+    f.Validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const size_t colon = what.find(": ");
+    if (colon == std::string::npos) rd.Fail("", what);
+    rd.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
+  if (const YAML::Node grid = root["grid"]) {
+    const Eigen::VectorXd g = rd.Vector(grid, "grid");
+    if (g.size() != static_cast<Eigen::Index>(f.points.size())) {
+      rd.Fail("grid", "has " + std::to_string(g.size()) + " values but there are " +
+                          std::to_string(f.points.size()) + " points");
+    }
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+      if (g(i) != f.points[static_cast<size_t>(i)].rho) {
+        rd.Fail("grid", "value " + std::to_string(i) + " differs from points[" +
+                            std::to_string(i) + "].rho");
+      }
+    }
+  }
+  return f;
+}
+
+LpvFile ReadLpvFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseLpvFile(ss.str(), path);
+}
+
+}  // namespace ampc

@@ -1,0 +1,90 @@
+#pragma once
+
+/// @file
+/// The LPV model file of interfaces.md (written by `ampc linearize` and `ampc identify`,
+/// read by the controllers): YAML with the scheduling parameter's name and grid, the
+/// sample time, and per grid point the continuous and discrete matrices A, B, C, D (as
+/// lists of rows), the operating point and, where identified, fit figures.
+///
+///     format: ampc-lpv-model
+///     version: 1
+///     parameter: rho
+///     grid: [0.2, 0.3, 0.4]
+///     ts: 0.01
+///     source: "linearize --plant full"      # free text, optional
+///     states: [x, theta0, ...]               # optional names
+///     inputs: [tau_w]
+///     outputs: [x, theta_cog]
+///     points:
+///       - rho: 0.2
+///         x_op: [...]
+///         u_op: [...]
+///         continuous: {A: [[...], ...], B: [[...]], C: [[...]], D: [[...]]}
+///         discrete: {A: ..., B: ..., C: ..., D: ...}
+///         fit: {nrmse_x: 0.01}               # optional, any name → number
+///
+/// Numbers are written with 17 significant digits, so a file read back gives the same
+/// doubles.
+
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/core/systems/state_space.h"
+
+namespace ampc {
+
+/// One grid point of an LPV model file.
+struct LpvFilePoint {
+  double rho = 0.0;                   ///< Scheduling parameter value.
+  StateSpace continuous;              ///< Continuous-time model (ts = 0).
+  StateSpace discrete;                ///< The same discretized at the file's ts.
+  Eigen::VectorXd x_op;               ///< Operating-point state (nx, may be empty).
+  Eigen::VectorXd u_op;               ///< Operating-point input (nu, may be empty).
+  std::map<std::string, double> fit;  ///< Fit figures by name (identified models).
+};
+
+/// The content of an LPV model file.
+struct LpvFile {
+  std::string parameter = "rho";     ///< Name of the scheduling parameter.
+  double ts = 0.01;                  ///< Sample time of the discrete models, s, > 0.
+  std::string source;                ///< Free-text provenance (may be empty).
+  std::vector<std::string> states;   ///< State names (empty or nx).
+  std::vector<std::string> inputs;   ///< Input names (empty or nu).
+  std::vector<std::string> outputs;  ///< Output names (empty or ny).
+  std::vector<LpvFilePoint> points;  ///< At least one, strictly increasing in rho.
+
+  /// The discrete models as an LpvModel.
+  LpvModel Discrete() const;
+  /// The continuous models as an LpvModel.
+  LpvModel Continuous() const;
+  /// Checks sizes (all points alike, names matching), the grid order, ts and the sample
+  /// times of the models. @throws std::invalid_argument naming the field.
+  void Validate() const;
+};
+
+/// Writes `file` as YAML to `out` (callers writing a file use
+/// studies/output_file.h's WriteFileAtomically around it).
+/// @throws std::invalid_argument when file.Validate() fails.
+void WriteLpvFile(std::ostream& out, const LpvFile& file);
+
+/// The YAML text WriteLpvFile writes (numbers in the shortest form that reads back
+/// exactly).
+/// @throws std::invalid_argument when file.Validate() fails.
+std::string LpvFileToYaml(const LpvFile& file);
+
+/// Reads an LPV model file.
+/// @throws InputError(path, field, problem) when it cannot be read, is not valid YAML,
+///         misses a field, has a value of the wrong type or fails Validate().
+LpvFile ReadLpvFile(const std::string& path);
+
+/// Parses the YAML text of an LPV model file; `source` names it in errors.
+/// @throws InputError(source, field, problem) as ReadLpvFile.
+LpvFile ParseLpvFile(const std::string& yaml_text,
+                     const std::string& source = "<string>");
+
+}  // namespace ampc

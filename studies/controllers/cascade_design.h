@@ -1,0 +1,55 @@
+#pragma once
+
+/// @file
+/// What the robot's cascades are designed on (the virtual inverted pendulum of the plant
+/// at its arm posture and nominal payload), and the configuration fields that several
+/// cascades share (an LQG loop's weights), with the conversions to their settings.
+
+#include <string>
+#include <vector>
+
+#include "ampc/core/loops/lqg_loop.h"
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/core/systems/state_space.h"
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/controllers/fbl_cascade.h"
+#include "ampc/studies/controllers/registry.h"
+
+namespace ampc {
+
+/// The design models every cascade is built on: the virtual inverted pendulum of the
+/// plant at its arm posture and nominal payload (the pendulum fidelity).
+struct DesignModels {
+  CartPendulumParameters pendulum;  ///< M_e, m_cog, l_cog, R, g.
+  StateSpace inner;                 ///< Lean model (θ, θ̇), τ → θ, continuous.
+  StateSpace outer;  ///< Position model (x, ẋ), θ_ref → x: ẍ = g θ_ref.
+};
+
+/// The design models for `params` (its payload is the nominal one).
+DesignModels MakeDesignModels(const PlantParameters& params);
+
+/// Row of the robot linearization's output matrix that is θ_cog (rows: x, θ_cog).
+inline constexpr int kThetaCogOutput = 1;
+
+/// The MPC prediction model: the virtual pendulum linearized at upright for each ρ of
+/// `rho_grid` (continuous), with inputs [τ; d] (d an unmeasured input disturbance
+/// entering like τ) and the single output θ_cog.
+/// @throws std::invalid_argument as BuildLpvGrid.
+LpvModel MakeMpcPredictionModel(const PlantParameters& params,
+                                const std::vector<double>& rho_grid);
+
+/// The fields of an LQG loop under `prefix` ("inner", "outer"): q (per state), qi, r,
+/// qn (per state), rn, with `defaults` and searched over three decades either side.
+void AddLqgLoopFields(const std::string& prefix, const LqgLoopSettings& defaults,
+                      std::vector<SettingSpec>* fields);
+
+/// The LQG loop settings under `prefix`, with output_limit `limit`.
+LqgLoopSettings LqgLoopFrom(const ControllerSettings& s, const std::string& prefix,
+                            double limit);
+
+/// Searched over `decades` decades either side of the default (of the smallest and
+/// largest entry of a list), on a log scale: the bounds of a weight or gain whose sign is
+/// fixed. For a default of 0: linear over [0, 1].
+SettingSpec SearchDecades(SettingSpec spec, double decades);
+
+}  // namespace ampc

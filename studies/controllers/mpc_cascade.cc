@@ -1,0 +1,193 @@
+#include "ampc/studies/controllers/mpc_cascade.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ampc/common/input_error.h"
+#include "ampc/studies/controllers/builtin_controllers_internal.h"
+#include "ampc/studies/controllers/cascade_design.h"
+
+#include <algorithm>
+
+namespace ampc {
+
+namespace {
+
+AdaptiveMpcSettings WithTorqueLimit(AdaptiveMpcSettings s, double limit, double ts) {
+  s.ts = ts;
+  s.mpc.u_min = Eigen::VectorXd::Constant(1, -limit);
+  s.mpc.u_max = Eigen::VectorXd::Constant(1, limit);
+  return s;
+}
+
+}  // namespace
+
+MpcCascade::MpcCascade(const MpcCascadeSettings& settings)
+    : name_(settings.name),
+      torque_limit_(settings.torque_limit),
+      fixed_rho_(settings.schedule
+                     ? std::optional<double>()
+                     : std::optional<double>(settings.model.points().front().rho)),
+      mpc_(std::make_unique<AdaptiveMpcController>(
+          settings.model,
+          WithTorqueLimit(settings.mpc, settings.torque_limit, settings.ts))),
+      outer_(settings.outer_model, settings.ts, settings.outer),
+      y_(Eigen::VectorXd::Zero(1)),
+      reference_(Eigen::MatrixXd::Zero(1, 1)) {}
+
+CascadeOutput MpcCascade::Step(const CascadeMeasurement& m) {
+  CascadeOutput out;
+  out.theta_ref = outer_.Step(m.x_ref, m.x);
+  y_(0) = m.theta;
+  reference_(0, 0) = out.theta_ref;
+  const MpcStepReport& report = mpc_->Step(y_, fixed_rho_.value_or(m.rho), reference_);
+  out.torque = std::clamp(report.u(0), -torque_limit_, torque_limit_);
+  out.has_qp = true;
+  out.qp_status = report.status;
+  out.qp_iterations = report.iterations;
+  out.qp_time_us = report.solve_time_s * 1e6;
+  out.cost = report.cost;
+  out.slack = report.slack;
+  out.fallback = report.fallback != MpcFallback::kNone;
+  out.rho_clamped = report.rho_clamped;
+  return out;
+}
+
+void MpcCascade::Reset() {
+  mpc_->Reset();
+  outer_.Reset();
+}
+
+namespace {
+
+// The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
+// MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100
+// balances it, w_y ≥ 1000 chatters on the sensor noise).
+ControllerDefinition MpcRow(bool adaptive) {
+  ControllerDefinition d;
+  auto& f = d.settings;
+  f.push_back(
+      IntegerSetting("prediction_horizon", 10, "p, samples").AtLeast(1).Search(2, 40));
+  f.push_back(
+      IntegerSetting("control_horizon", 2, "m, samples").AtLeast(1).Search(1, 10));
+  f.push_back(SearchDecades(
+      NumberSetting("output_weight", 100.0, "w^y on θ (rad)").NonNegative(), 3));
+  f.push_back(SearchDecades(
+      NumberSetting("input_weight", 0.0, "w^u on τ (N·m)").NonNegative(), 1));
+  f.push_back(SearchDecades(
+      NumberSetting("input_rate_weight", 0.1, "w^Δu on Δτ (N·m)").NonNegative(), 3));
+  f.push_back(
+      NumberSetting("theta_bound", 0.5, "soft output bound |θ| ≤ theta_bound, rad")
+          .Positive());
+  f.push_back(SearchDecades(
+      NumberSetting("slack_weight", 1e5, "ρ_ε, weight of the output slack").Positive(),
+      3));
+  f.push_back(
+      SearchDecades(NumberSetting("state_noise", 1e-4,
+                                  "TVKF: variance of the noise on each plant state")
+                        .Positive(),
+                    3));
+  f.push_back(SearchDecades(NumberSetting("disturbance_noise", 1e-2,
+                                          "TVKF: variance of the disturbance increments")
+                                .Positive(),
+                            3));
+  f.push_back(SearchDecades(NumberSetting("measurement_noise", 1e-6,
+                                          "TVKF: variance of the θ measurement, rad²")
+                                .Positive(),
+                            3));
+  std::vector<std::string> backends;
+  for (const QpSolverInfo& info : ListQpSolvers()) {
+    if (info.available) backends.push_back(info.id);
+  }
+  f.push_back(
+      TextSetting("backend", "active_set", backends, "QP backend (ampc solvers)"));
+  f.push_back(TextSetting("formulation", "condensed", {"condensed", "sparse"},
+                          "MPC formulation"));
+  f.push_back(
+      NumberSetting("qp_tolerance", 1e-9,
+                    "absolute QP tolerance (moves agree across backends to 1e-6 N·m)")
+          .Positive());
+  if (adaptive) {
+    f.push_back(NumbersSetting("rho_grid", {0.2, 0.3, 0.4}, "LPV grid of ρ, kg")
+                    .NonNegative()
+                    .AnyLength());
+    f.push_back(TextSetting("outside_grid", "error", {"error", "clamp"},
+                            "ρ outside the grid: stop with an error, or use the nearest "
+                            "end point's model (each such sample is counted)"));
+  }
+  AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &f);
+  f.push_back(NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
+  d.validate = [adaptive](const ControllerSettings& s) {
+    if (s.Integer("control_horizon") > s.Integer("prediction_horizon")) {
+      throw InputError("", "control_horizon", "must not exceed prediction_horizon");
+    }
+    if (!adaptive) return;
+    const std::vector<double>& g = s.Numbers("rho_grid");
+    for (std::size_t i = 1; i < g.size(); ++i) {
+      if (!(g[i] > g[i - 1])) throw InputError("", "rho_grid", "must be increasing");
+    }
+  };
+  d.build = [adaptive](const ControllerSettings& s, const ControllerContext& c) {
+    const DesignModels design = MakeDesignModels(c.plant);
+    MpcCascadeSettings m;
+    m.name = s.name();
+    m.model = MakeMpcPredictionModel(
+        c.plant, adaptive ? s.Numbers("rho_grid") : std::vector<double>{c.plant.rho()});
+    m.schedule = adaptive;
+    AdaptiveMpcSettings& a = m.mpc;
+    a = AdaptiveMpcSettings::PaperTable8();
+    a.mpc.prediction_horizon = s.Integer("prediction_horizon");
+    a.mpc.control_horizon = s.Integer("control_horizon");
+    a.mpc.output_weight = Eigen::MatrixXd::Constant(1, 1, s.Number("output_weight"));
+    a.mpc.input_weight = Eigen::MatrixXd::Constant(1, 1, s.Number("input_weight"));
+    a.mpc.input_rate_weight =
+        Eigen::MatrixXd::Constant(1, 1, s.Number("input_rate_weight"));
+    a.mpc.y_min = Eigen::VectorXd::Constant(1, -s.Number("theta_bound"));
+    a.mpc.y_max = Eigen::VectorXd::Constant(1, s.Number("theta_bound"));
+    a.mpc.y_min_soft = {true};
+    a.mpc.y_max_soft = {true};
+    a.mpc.slack_weight = s.Number("slack_weight");
+    a.disturbance_inputs = {1};
+    a.state_noise = Eigen::MatrixXd::Identity(4, 4) * s.Number("state_noise");
+    a.disturbance_noise = Eigen::MatrixXd::Constant(1, 1, s.Number("disturbance_noise"));
+    a.measurement_noise = Eigen::MatrixXd::Constant(1, 1, s.Number("measurement_noise"));
+    a.extrapolation = adaptive && s.Text("outside_grid") == "clamp"
+                          ? Extrapolation::kClamp
+                          : Extrapolation::kError;
+    a.solver.backend = s.Text("backend");
+    a.solver.qp.eps_abs = s.Number("qp_tolerance");
+    a.solver.formulation = s.Text("formulation") == "sparse" ? MpcFormulation::kSparse
+                                                             : MpcFormulation::kCondensed;
+    m.outer_model = design.outer;
+    m.outer = LqgLoopFrom(s, "outer", s.Number("theta_ref_limit"));
+    m.torque_limit = c.torque_limit;
+    m.ts = c.ts;
+    return std::unique_ptr<CascadeController>(std::make_unique<MpcCascade>(m));
+  };
+  return d;
+}
+
+}  // namespace
+
+// The row of ampc_lqg: the MPC on the LPV model of the pendulum over rho_grid,
+// interpolated at every sample with the measured ρ.
+ControllerDefinition AmpcLqgController() {
+  ControllerDefinition d = MpcRow(true);
+  d.name = "ampc_lqg";
+  d.label = "AMPC/LQG";
+  d.description = "adaptive MPC on the LPV lean model scheduled on ρ, LQG position loop";
+  return d;
+}
+
+// The row of mpc_lqg: the same MPC on the single local model at the design plant's
+// nominal ρ, not adapted (what adaptation buys).
+ControllerDefinition MpcLqgController() {
+  ControllerDefinition d = MpcRow(false);
+  d.name = "mpc_lqg";
+  d.label = "MPC/LQG (fixed model)";
+  d.description = "MPC on the lean model at the nominal ρ, LQG position loop";
+  return d;
+}
+
+}  // namespace ampc

@@ -1,0 +1,43 @@
+#pragma once
+
+/// @file
+/// studies/: the study engine and everything composed on it (the `ampc` commands, the
+/// outputs). The engine runs one controller on one scenario with given plant parameters
+/// and returns the trace and the metrics in memory: no files, no Python, no global
+/// state, safe to call from several threads at once. A study is the engine run for each
+/// configured controller; writing traces, the report and the figures are separate steps
+/// after it (study_output.h).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/scenario.h"
+#include "ampc/studies/study_config.h"
+
+namespace ampc {
+
+/// Builds `controller` for `plant` (its payload the nominal one) at the scenario's
+/// sample time and torque limit, and runs it on the scenario.
+/// @throws InputError for invalid settings; std::invalid_argument for a design that
+///         fails or a scenario that does not fit the plant; whatever the controller
+///         throws during the run (e.g. ρ outside its LPV grid).
+ClosedLoopResult RunController(const ControllerSettings& controller,
+                               const Scenario& scenario, const PlantParameters& plant,
+                               const PlantIntegration& integration = {});
+
+/// One controller's run in a study.
+struct StudyRun {
+  std::string name;  ///< Controller name (pid_pid, ...).
+  ClosedLoopResult result;
+};
+
+/// Runs every configured controller of `config` on its scenario and plant, in order.
+/// `on_done`, when given, is called after each run (progress).
+std::vector<StudyRun> RunStudy(const StudyConfig& config,
+                               const std::function<void(const StudyRun&)>& on_done = {});
+
+}  // namespace ampc

@@ -1,0 +1,121 @@
+#include "ampc/studies/study_output.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/output_file.h"
+#include "ampc/studies/report.h"
+
+namespace ampc {
+
+Trace ClosedLoopTrace(const ClosedLoopResult& run) {
+  bool with_qp = false;
+  for (const ClosedLoopRow& r : run.rows) with_qp = with_qp || r.controller.has_qp;
+  Trace trace;
+  trace.num_links = run.num_links;
+  trace.extra_columns = {"x_ref", "theta_ref", "x_meas", "theta_meas"};
+  if (with_qp) {
+    for (const char* c :
+         {"qp_status", "qp_iterations", "qp_time_us", "mpc_cost", "slack", "fallback"}) {
+      trace.extra_columns.emplace_back(c);
+    }
+  }
+  trace.rows.reserve(run.rows.size());
+  for (const ClosedLoopRow& r : run.rows) {
+    TraceRow row;
+    row.t = r.t;
+    row.q = r.q;
+    row.qd = r.qd;
+    row.theta_cog = r.theta_cog;
+    row.payload = r.payload;
+    row.u = r.u;
+    row.extra = {r.x_ref, r.theta_ref, r.x_meas, r.theta_meas};
+    if (with_qp) {
+      row.extra.push_back(static_cast<double>(r.controller.qp_status));
+      row.extra.push_back(r.controller.qp_iterations);
+      row.extra.push_back(r.controller.qp_time_us);
+      row.extra.push_back(r.controller.cost);
+      row.extra.push_back(r.controller.slack);
+      row.extra.push_back(r.controller.fallback ? 1.0 : 0.0);
+    }
+    trace.rows.push_back(std::move(row));
+  }
+  return trace;
+}
+
+std::vector<std::string> StudyOutputNames() {
+  return {"metrics.json", "timing.json", "config.yaml", "report.md", "traces", "figures"};
+}
+
+namespace {
+
+// A python3 with matplotlib: $AMPC_PYTHON, then Debian's /usr/bin/python3.
+std::string PythonCommand() {
+  if (const char* env = std::getenv("AMPC_PYTHON"); env != nullptr && *env != '\0')
+    return env;
+  return "/usr/bin/python3";
+}
+
+std::string ShellQuoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs scripts/plot_study.py on `dir` with each controller's label; returns the figure
+// files it wrote, relative to `dir`.
+std::vector<std::string> RenderFigures(const std::filesystem::path& dir,
+                                       const std::vector<StudyRun>& runs) {
+  const std::filesystem::path script =
+      std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / "plot_study.py";
+  std::string cmd = PythonCommand() + " " + ShellQuoted(script.string()) + " " +
+                    ShellQuoted(dir.string());
+  for (const StudyRun& r : runs)
+    cmd += " " + ShellQuoted(r.name + "=" + ControllerLabel(r.name));
+  cmd += " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    throw std::runtime_error("figure script failed (" + script.string() + "): " + out);
+  }
+  std::vector<std::string> figures;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty()) figures.push_back(std::filesystem::relative(line, dir).string());
+  }
+  return figures;
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  WriteFileAtomically(path, [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace
+
+void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
+                       const StudyOutputOptions& options) {
+  OutputFolder folder(options.out_dir, StudyOutputNames());
+  const std::filesystem::path& dir = folder.staging();
+  for (const StudyRun& r : runs) {
+    const Trace trace = ClosedLoopTrace(r.result);
+    WriteFileAtomically(dir / "traces" / (r.name + ".csv"),
+                        [&](std::ostream& out) { WriteTraceCsv(out, trace); });
+  }
+  WriteText(dir / "metrics.json", MetricsJson(config.scenario, runs));
+  WriteText(dir / "timing.json", TimingJson(runs));
+  WriteText(dir / "config.yaml", StudyConfigYaml(config));
+  std::vector<std::string> figures;
+  if (options.figures) figures = RenderFigures(dir, runs);
+  WriteText(dir / "report.md",
+            ReportMarkdown(config.scenario, config.source, runs, figures));
+  folder.Publish();
+}
+
+}  // namespace ampc

@@ -1,0 +1,40 @@
+#pragma once
+
+/// @file
+/// The outputs of a study, written after the engine has run: DIR/metrics.json,
+/// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
+/// figures/*.png and report.md. The folder is written whole or not at all.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/study_config.h"
+#include "ampc/studies/study_engine.h"
+#include "ampc/studies/trace_csv.h"
+
+namespace ampc {
+
+/// The trace CSV of a closed-loop run: the columns of the trace format, then x_ref,
+/// theta_ref, x_meas, theta_meas and, when the controller solved QPs, qp_status (the
+/// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback.
+Trace ClosedLoopTrace(const ClosedLoopResult& run);
+
+/// What a study folder holds (the names OutputFolder may replace).
+std::vector<std::string> StudyOutputNames();
+
+/// Options of WriteStudyOutputs.
+struct StudyOutputOptions {
+  std::filesystem::path out_dir;  ///< The study folder.
+  bool figures = true;            ///< Render the figures (python3 + matplotlib).
+};
+
+/// Writes every output of `runs` (as RunStudy returned them for `config`) into
+/// options.out_dir, replacing a previous study there only when all are written.
+/// @throws InputError when out_dir cannot be used; std::runtime_error when an output
+///         cannot be written or the figures fail.
+void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
+                       const StudyOutputOptions& options);
+
+}  // namespace ampc
