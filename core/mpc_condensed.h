@@ -12,8 +12,6 @@
 /// @f$. Rows of A: u bounds per block (cumulative sums of the moves), Δu bounds, output
 /// bounds (rows of S_u, ± the slack when soft), ε ≥ 0.
 
-#include <vector>
-
 #include <Eigen/Dense>
 
 #include "ampc/core/mpc_layout.h"
@@ -23,16 +21,10 @@
 namespace ampc {
 
 /// Builds and updates the condensed QP (dense P and A).
-class CondensedMpcBuilder final : public MpcQpBuilder {
+class CondensedMpcBuilder final : public mpc_internal::MpcBuilderBase {
  public:
-  MpcFormulation formulation() const override { return MpcFormulation::kCondensed; }
-  void Setup(const MpcProblem& problem, const MpcStepData& data) override;
-  bool Update(const MpcStepData& data) override;
-  const QpProblem& qp() const override { return qp_; }
-  void ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const override;
-  void ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
-                     Eigen::VectorXd* z_next, Eigen::VectorXd* y_next) const override;
-  int num_slacks() const override { return layout_.ns; }
+  CondensedMpcBuilder()
+      : MpcBuilderBase(MpcFormulation::kCondensed, "CondensedMpcBuilder") {}
 
   /// S_x of eq. 22 for the current models: (p·ny) × nx.
   const Eigen::MatrixXd& Sx() const { return sx_; }
@@ -44,26 +36,17 @@ class CondensedMpcBuilder final : public MpcQpBuilder {
   const Eigen::VectorXd& free_response() const { return y_free_; }
 
  private:
-  void CheckSizes(const MpcStepData& data) const;
-  void UpdateModelParts();
-  void UpdateVectorParts(const MpcStepData& data);
+  void Build() override;
+  void UpdateModelParts() override;
+  void UpdateVectorParts(const MpcStepData& data) override;
+  void ReadPlan(const Eigen::VectorXd& z, MpcPlan* plan) const override;
 
-  MpcProblem problem_;
-  mpc_internal::MpcLayout layout_;
-  QpProblem qp_;
-  bool is_setup_ = false;
   int nd_ = 0;  // m·nu moves
-  int row_u_ = 0, row_du_ = 0, row_y_ = 0, row_s_ = 0;
-  std::vector<MpcStageModel> models_;
-  Eigen::VectorXd u_prev_;
   Eigen::MatrixXd sx_, su1_, su_;
   Eigen::MatrixXd phi_, psi_, gam_, phi_next_, psi_next_, gam_next_;
   Eigen::VectorXd xv_, xv_next_, y_v_, y_free_, err_, wy2_;
-  Eigen::MatrixXd hc_;          // constant part of the Hessian (u and Δu weights)
-  Eigen::MatrixXd wsu_;         // W_y² S_u
-  std::vector<int> var_shift_;  // −1: zero
-  std::vector<int> row_shift_;
-  mutable Eigen::VectorXd pz_;
+  Eigen::MatrixXd hc_;   // constant part of the Hessian (u and Δu weights)
+  Eigen::MatrixXd wsu_;  // W_y² S_u
   mutable Eigen::VectorXd ystack_;
 };
 

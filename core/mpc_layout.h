@@ -1,10 +1,12 @@
 #pragma once
 
-// The layout shared by the two MPC builders (blocks, constraint rows, slacks) and small
-// helpers, in namespace mpc_internal: an implementation detail of the builders, installed
-// only because their classes hold it. Not an API to program against.
+// The layout shared by the two MPC builders (blocks, constraint rows, slacks), small
+// helpers and the builders' common base, in namespace mpc_internal: an implementation
+// detail of the builders, installed only because their classes derive from it. Not an
+// API to program against.
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -63,8 +65,11 @@ inline double Ref(const Eigen::MatrixXd& m, int channel, int stage) {
 }
 
 /// The model of stage i (one model broadcast to all stages).
+inline const MpcStageModel& StageModel(const std::vector<MpcStageModel>& models, int i) {
+  return models.size() == 1 ? models.front() : models[i];
+}
 inline const MpcStageModel& StageModel(const MpcStepData& data, int i) {
-  return data.models.size() == 1 ? data.models.front() : data.models[i];
+  return StageModel(data.models, i);
 }
 
 /// Mutable views of a QpMatrix owned by a builder. QpMatrix has only const accessors;
@@ -106,5 +111,139 @@ void CheckStepData(const char* builder, bool is_setup, const MpcProblem& problem
 /// Copies the models of `data` into `models` when they differ.
 /// @return whether they differed (the model-dependent parts must be rebuilt).
 bool RefreshModels(const MpcStepData& data, std::vector<MpcStageModel>* models);
+
+/// What the condensed and the sparse builder share: the problem and its layout, the QP,
+/// the stage models and u_{−1} of the last update, the constraint rows (the formulation's
+/// own rows, then the u, Δu and output bound rows, then ε ≥ 0), where the moves and the
+/// slacks sit in z, and the warm-start shift maps. Setup, Update, ExtractPlan and
+/// ShiftSolution are implemented here once; a formulation supplies the hooks below.
+class MpcBuilderBase : public MpcQpBuilder {
+ public:
+  MpcFormulation formulation() const final { return formulation_; }
+  void Setup(const MpcProblem& problem, const MpcStepData& data) final;
+  bool Update(const MpcStepData& data) final;
+  const QpProblem& qp() const final { return qp_; }
+  void ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const final;
+  void ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
+                     Eigen::VectorXd* z_next, Eigen::VectorXd* y_next) const final;
+  int num_slacks() const final { return layout_.ns; }
+
+ protected:
+  /// The builder of `formulation`; `name`, its class name, starts its error messages.
+  MpcBuilderBase(MpcFormulation formulation, const char* name)
+      : formulation_(formulation), name_(name) {}
+
+  /// Builds the QP of problem_ and layout_ (both set): the variable offsets (move_off_,
+  /// slack_off_), the rows (SetRowOffsets), qp_ (StartQp) and the shift maps
+  /// (SetShiftMaps), and sizes the formulation's own workspace.
+  virtual void Build() = 0;
+  /// Rewrites the model-dependent values of P and A from models_.
+  virtual void UpdateModelParts() = 0;
+  /// Rewrites q, r, l and u for `data` (models_ and u_prev_ already taken from it).
+  virtual void UpdateVectorParts(const MpcStepData& data) = 0;
+  /// Reads the inputs, moves and outputs of a plan from z (of the QP's size). The plan
+  /// is sized and its moves are zero; the slacks, the cost and max_slack are done after.
+  virtual void ReadPlan(const Eigen::VectorXd& z, MpcPlan* plan) const = 0;
+
+  /// Places the u, Δu and output bound rows from `first_bound_row` on, then the ns slack
+  /// rows.
+  /// @return the number of rows.
+  int SetRowOffsets(int first_bound_row);
+
+  /// Starts qp_ (named "mpc_" and the formulation) with P and A, zero vectors and the
+  /// slack rows 0 ≤ ε ≤ ∞.
+  void StartQp(QpMatrix P, QpMatrix A);
+
+  /// Calls put(row, column, value) for the slack entries of A: −1 (upper) or +1 (lower)
+  /// in the soft output rows, 1 in the rows ε ≥ 0.
+  template <typename Put>
+  void ForEachSlackEntry(Put put) const;
+
+  /// Sets the warm-start shift maps. Of the n variables, block b's move takes block
+  /// b + 1's (the last block its own when `repeat_last_move`, else zero), slack s takes
+  /// slack slack_shift[s], and any other variable is zero unless ShiftRuns sets it
+  /// afterwards. The rows shift as RowShiftMap, `keys` naming the formulation's own rows.
+  void SetShiftMaps(int n, bool repeat_last_move, std::vector<std::array<int, 4>> keys);
+
+  /// Shifts runs of `width` variables at `offsets` (in stage order): run k takes run
+  /// k + 1, the last run itself when `repeat_last`, else zero.
+  void ShiftRuns(const std::vector<int>& offsets, int width, bool repeat_last);
+
+  /// Writes l and u of the u and Δu bound rows: the layout's bounds minus u_offset(row)
+  /// and du_offset(row), the part of the bounded quantity the row does not hold (moved
+  /// to the right-hand side).
+  template <typename UOffset, typename DuOffset>
+  void SetInputBounds(UOffset u_offset, DuOffset du_offset);
+
+  /// Writes l and u of the output bound rows: y_max − offset(row) on upper rows,
+  /// y_min − offset(row) on lower ones, the other side infinite.
+  template <typename Offset>
+  void SetOutputBounds(Offset offset);
+
+  /// The model of stage i as of the last update.
+  const MpcStageModel& model(int i) const { return StageModel(models_, i); }
+
+  MpcProblem problem_;
+  MpcLayout layout_;
+  QpProblem qp_;
+  std::vector<MpcStageModel> models_;
+  Eigen::VectorXd u_prev_;
+  int row_u_ = 0, row_du_ = 0, row_y_ = 0, row_s_ = 0;  ///< First rows of each kind.
+  std::vector<int> move_off_;   ///< nb: offset of block b's move in z.
+  std::vector<int> slack_off_;  ///< ns: offset of slack s in z.
+
+ private:
+  MpcFormulation formulation_;
+  const char* name_;
+  bool is_setup_ = false;
+  std::vector<int> var_shift_;  // the variable to take the warm start from; −1: zero
+  std::vector<int> row_shift_;
+  mutable Eigen::VectorXd pz_;  // P z
+};
+
+template <typename Put>
+void MpcBuilderBase::ForEachSlackEntry(Put put) const {
+  for (std::size_t k = 0; k < layout_.y_rows.size(); ++k) {
+    const OutputBoundRow& row = layout_.y_rows[k];
+    if (row.slack >= 0) {
+      put(row_y_ + static_cast<int>(k), slack_off_[row.slack], row.upper ? -1.0 : 1.0);
+    }
+  }
+  for (int s = 0; s < layout_.ns; ++s) put(row_s_ + s, slack_off_[s], 1.0);
+}
+
+template <typename UOffset, typename DuOffset>
+void MpcBuilderBase::SetInputBounds(UOffset u_offset, DuOffset du_offset) {
+  const MpcLayout& L = layout_;
+  for (std::size_t k = 0; k < L.u_rows.size(); ++k) {
+    const int j = L.u_rows[k].channel;
+    const double offset = u_offset(L.u_rows[k]);
+    qp_.l(row_u_ + k) = L.u_lo(j) - offset;
+    qp_.u(row_u_ + k) = L.u_hi(j) - offset;
+  }
+  for (std::size_t k = 0; k < L.du_rows.size(); ++k) {
+    const int j = L.du_rows[k].channel;
+    const double offset = du_offset(L.du_rows[k]);
+    qp_.l(row_du_ + k) = L.du_lo(j) - offset;
+    qp_.u(row_du_ + k) = L.du_hi(j) - offset;
+  }
+}
+
+template <typename Offset>
+void MpcBuilderBase::SetOutputBounds(Offset offset) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const MpcLayout& L = layout_;
+  for (std::size_t k = 0; k < L.y_rows.size(); ++k) {
+    const OutputBoundRow& row = L.y_rows[k];
+    const double o = offset(row);
+    if (row.upper) {
+      qp_.l(row_y_ + k) = -kInf;
+      qp_.u(row_y_ + k) = L.y_hi(row.output) - o;
+    } else {
+      qp_.l(row_y_ + k) = L.y_lo(row.output) - o;
+      qp_.u(row_y_ + k) = kInf;
+    }
+  }
+}
 
 }  // namespace ampc::mpc_internal

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "ampc/core/mpc_condensed.h"
 #include "ampc/core/mpc_layout.h"
@@ -357,6 +358,114 @@ bool RefreshModels(const MpcStepData& data, std::vector<MpcStageModel>* models) 
   if (SameModels(*models, data)) return false;
   CopyModels(data, models);
   return true;
+}
+
+void MpcBuilderBase::Setup(const MpcProblem& problem, const MpcStepData& data) {
+  problem.Validate();
+  data.Validate(problem);
+  problem_ = problem;
+  layout_ = MakeLayout(problem);
+  models_ = data.models;
+  u_prev_ = data.u_prev;
+  Build();
+  is_setup_ = true;
+  UpdateModelParts();
+  UpdateVectorParts(data);
+}
+
+bool MpcBuilderBase::Update(const MpcStepData& data) {
+  CheckStepData(name_, is_setup_, problem_, data, models_.size());
+  const bool changed = RefreshModels(data, &models_);
+  if (changed) UpdateModelParts();
+  u_prev_ = data.u_prev;
+  UpdateVectorParts(data);
+  return changed;
+}
+
+void MpcBuilderBase::ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const {
+  const MpcLayout& L = layout_;
+  if (z.size() != qp_.n()) {
+    throw std::invalid_argument(std::string(name_) + "::ExtractPlan: z has size " +
+                                std::to_string(z.size()) + ", expected " +
+                                std::to_string(qp_.n()));
+  }
+  plan->u.resize(L.nu, L.p);
+  plan->du.resize(L.nu, L.p);
+  plan->y.resize(L.ny, L.p);
+  plan->slack.resize(L.ns);
+  plan->du.setZero();
+  ReadPlan(z, plan);
+  for (int s = 0; s < L.ns; ++s) plan->slack(s) = z(slack_off_[s]);
+  plan->max_slack = L.ns > 0 ? std::max(0.0, plan->slack.maxCoeff()) : 0.0;
+  if (qp_.P.is_dense()) {
+    pz_.noalias() = qp_.P.dense() * z;
+  } else {
+    pz_.noalias() = qp_.P.sparse() * z;
+  }
+  plan->cost = 0.5 * z.dot(pz_) + qp_.q.dot(z) + qp_.r;
+}
+
+void MpcBuilderBase::ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
+                                   Eigen::VectorXd* z_next,
+                                   Eigen::VectorXd* y_next) const {
+  if (z.size() == qp_.n()) {
+    z_next->resize(z.size());
+    for (int k = 0; k < z.size(); ++k) {
+      (*z_next)(k) = var_shift_[k] >= 0 ? z(var_shift_[k]) : 0.0;
+    }
+  } else {
+    z_next->resize(0);
+  }
+  if (y.size() == qp_.m()) {
+    y_next->resize(y.size());
+    for (int k = 0; k < y.size(); ++k) (*y_next)(k) = y(row_shift_[k]);
+  } else {
+    y_next->resize(0);
+  }
+}
+
+int MpcBuilderBase::SetRowOffsets(int first_bound_row) {
+  row_u_ = first_bound_row;
+  row_du_ = row_u_ + static_cast<int>(layout_.u_rows.size());
+  row_y_ = row_du_ + static_cast<int>(layout_.du_rows.size());
+  row_s_ = row_y_ + static_cast<int>(layout_.y_rows.size());
+  return row_s_ + layout_.ns;
+}
+
+void MpcBuilderBase::StartQp(QpMatrix P, QpMatrix A) {
+  qp_ = QpProblem{};
+  qp_.name = "mpc_" + std::string(to_string(formulation()));
+  qp_.q.setZero(A.cols());
+  qp_.l.setZero(A.rows());
+  qp_.u.setZero(A.rows());
+  pz_.setZero(A.cols());
+  qp_.P = std::move(P);
+  qp_.A = std::move(A);
+  for (int s = 0; s < layout_.ns; ++s) {
+    qp_.l(row_s_ + s) = 0.0;
+    qp_.u(row_s_ + s) = std::numeric_limits<double>::infinity();
+  }
+}
+
+void MpcBuilderBase::SetShiftMaps(int n, bool repeat_last_move,
+                                  std::vector<std::array<int, 4>> keys) {
+  var_shift_.assign(n, -1);
+  ShiftRuns(move_off_, layout_.nu, repeat_last_move);
+  for (int s = 0; s < layout_.ns; ++s) {
+    var_shift_[slack_off_[s]] = slack_off_[layout_.slack_shift[s]];
+  }
+  row_shift_ = RowShiftMap(layout_, std::move(keys), row_s_);
+}
+
+void MpcBuilderBase::ShiftRuns(const std::vector<int>& offsets, int width,
+                               bool repeat_last) {
+  const int runs = static_cast<int>(offsets.size());
+  for (int k = 0; k < runs; ++k) {
+    const int from = k + 1 < runs ? offsets[k + 1] : (repeat_last ? offsets[k] : -1);
+    for (int j = 0; j < width; ++j) {
+      var_shift_[offsets[k] + j] = from >= 0 ? from + j : -1;
+    }
+  }
 }
 
 }  // namespace mpc_internal

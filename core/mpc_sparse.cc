@@ -1,10 +1,8 @@
 #include "ampc/core/mpc_sparse.h"
 
 #include <array>
-#include <limits>
-#include <stdexcept>
-#include <string>
 #include <utility>
+#include <vector>
 
 namespace ampc {
 
@@ -17,44 +15,44 @@ using mpc_internal::Weight;
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 using Triplet = Eigen::Triplet<double, int>;
+
+// Shift keys (group 0, stage, state) of the dynamics rows, stage by stage.
+std::vector<std::array<int, 4>> DynamicsRowKeys(int p, int nx) {
+  std::vector<std::array<int, 4>> keys;
+  for (int i = 0; i < p; ++i) {
+    for (int r = 0; r < nx; ++r) keys.push_back({0, i, r, 0});
+  }
+  return keys;
+}
 
 }  // namespace
 
-void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data) {
-  problem.Validate();
-  data.Validate(problem);
-  problem_ = problem;
-  layout_ = mpc_internal::MakeLayout(problem);
+void SparseMpcBuilder::Build() {
   const mpc_internal::MpcLayout& L = layout_;
   const int p = L.p, nx = L.nx, nu = L.nu, ny = L.ny, nb = L.nb, ns = L.ns;
 
   // Variable layout, stage by stage.
-  u_off_.assign(nb, 0);
+  move_off_.assign(nb, 0);
   x_off_.assign(p, 0);
-  s_off_.assign(ns, 0);
+  slack_off_.assign(ns, 0);
   int n = 0;
   for (int i = 0; i < p; ++i) {
     const int b = L.block_of_stage[i];
     if (L.block_start[b] == i) {
-      u_off_[b] = n;
+      move_off_[b] = n;
       n += nu;
     }
     x_off_[i] = n;
     n += nx;
     for (int s = 0; s < ns; ++s) {
-      if (L.slack_stage[s] == i) s_off_[s] = n++;
+      if (L.slack_stage[s] == i) slack_off_[s] = n++;
     }
   }
   for (int s = 0; s < ns; ++s) {
-    if (L.slack_stage[s] < 0) s_off_[s] = n++;
+    if (L.slack_stage[s] < 0) slack_off_[s] = n++;
   }
-  row_u_ = p * nx;
-  row_du_ = row_u_ + static_cast<int>(L.u_rows.size());
-  row_y_ = row_du_ + static_cast<int>(L.du_rows.size());
-  row_s_ = row_y_ + static_cast<int>(L.y_rows.size());
-  const int m = row_s_ + ns;
+  const int m = SetRowOffsets(p * nx);
 
   // Pattern of A (values filled by UpdateModelParts).
   std::vector<Triplet> ta;
@@ -65,26 +63,25 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
         for (int c = 0; c < nx; ++c) ta.emplace_back(i * nx + r, x_off_[i - 1] + c, 0.0);
       }
       for (int c = 0; c < nu; ++c) {
-        ta.emplace_back(i * nx + r, u_off_[L.block_of_stage[i]] + c, 0.0);
+        ta.emplace_back(i * nx + r, move_off_[L.block_of_stage[i]] + c, 0.0);
       }
     }
   }
   for (std::size_t k = 0; k < L.u_rows.size(); ++k) {
-    ta.emplace_back(row_u_ + k, u_off_[L.u_rows[k].block] + L.u_rows[k].channel, 1.0);
+    ta.emplace_back(row_u_ + k, move_off_[L.u_rows[k].block] + L.u_rows[k].channel, 1.0);
   }
   for (std::size_t k = 0; k < L.du_rows.size(); ++k) {
     const int b = L.du_rows[k].block, j = L.du_rows[k].channel;
-    ta.emplace_back(row_du_ + k, u_off_[b] + j, 1.0);
-    if (b > 0) ta.emplace_back(row_du_ + k, u_off_[b - 1] + j, -1.0);
+    ta.emplace_back(row_du_ + k, move_off_[b] + j, 1.0);
+    if (b > 0) ta.emplace_back(row_du_ + k, move_off_[b - 1] + j, -1.0);
   }
   for (std::size_t k = 0; k < L.y_rows.size(); ++k) {
-    const mpc_internal::OutputBoundRow& row = L.y_rows[k];
-    for (int c = 0; c < nx; ++c) ta.emplace_back(row_y_ + k, x_off_[row.stage] + c, 0.0);
-    if (row.slack >= 0) {
-      ta.emplace_back(row_y_ + k, s_off_[row.slack], row.upper ? -1.0 : 1.0);
+    for (int c = 0; c < nx; ++c) {
+      ta.emplace_back(row_y_ + k, x_off_[L.y_rows[k].stage] + c, 0.0);
     }
   }
-  for (int s = 0; s < ns; ++s) ta.emplace_back(row_s_ + s, s_off_[s], 1.0);
+  ForEachSlackEntry(
+      [&ta](int row, int col, double value) { ta.emplace_back(row, col, value); });
   SparseMatrixd A(m, n);
   A.setFromTriplets(ta.begin(), ta.end());
   A.makeCompressed();
@@ -101,23 +98,23 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
       double h = 0.0;
       for (int i = 0; i < p; ++i) {
         if (L.block_of_stage[i] == b) {
-          const double w = Weight(problem.input_weight, j, i);
+          const double w = Weight(problem_.input_weight, j, i);
           h += w * w;
         }
       }
-      const double wd = Weight(problem.input_rate_weight, j, L.block_start[b]);
+      const double wd = Weight(problem_.input_rate_weight, j, L.block_start[b]);
       h += wd * wd;
       if (b + 1 < nb) {
-        const double wn = Weight(problem.input_rate_weight, j, L.block_start[b + 1]);
+        const double wn = Weight(problem_.input_rate_weight, j, L.block_start[b + 1]);
         h += wn * wn;
-        tp.emplace_back(u_off_[b] + j, u_off_[b + 1] + j, -2.0 * wn * wn);
-        tp.emplace_back(u_off_[b + 1] + j, u_off_[b] + j, -2.0 * wn * wn);
+        tp.emplace_back(move_off_[b] + j, move_off_[b + 1] + j, -2.0 * wn * wn);
+        tp.emplace_back(move_off_[b + 1] + j, move_off_[b] + j, -2.0 * wn * wn);
       }
-      tp.emplace_back(u_off_[b] + j, u_off_[b] + j, 2.0 * h);
+      tp.emplace_back(move_off_[b] + j, move_off_[b] + j, 2.0 * h);
     }
   }
   for (int s = 0; s < ns; ++s) {
-    tp.emplace_back(s_off_[s], s_off_[s], 2.0 * problem.slack_weight);
+    tp.emplace_back(slack_off_[s], slack_off_[s], 2.0 * problem_.slack_weight);
   }
   SparseMatrixd P(n, n);
   P.setFromTriplets(tp.begin(), tp.end());
@@ -139,7 +136,7 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
     for (int c = 0; c < nu; ++c) {
       for (int r = 0; r < nx; ++r) {
         slot_b_[(static_cast<std::size_t>(i) * nu + c) * nx + r] =
-            SparseSlot(A, i * nx + r, u_off_[L.block_of_stage[i]] + c);
+            SparseSlot(A, i * nx + r, move_off_[L.block_of_stage[i]] + c);
       }
     }
   }
@@ -150,64 +147,16 @@ void SparseMpcBuilder::Setup(const MpcProblem& problem, const MpcStepData& data)
     }
   }
 
-  qp_ = QpProblem{};
-  qp_.name = "mpc_sparse";
-  qp_.P = QpMatrix(std::move(P));
-  qp_.A = QpMatrix(std::move(A));
-  qp_.q.setZero(n);
-  qp_.l.setZero(m);
-  qp_.u.setZero(m);
-  for (int s = 0; s < ns; ++s) {
-    qp_.l(row_s_ + s) = 0.0;
-    qp_.u(row_s_ + s) = kInf;
-  }
-  models_ = data.models;
-  u_prev_ = data.u_prev;
-  v_ = data.v;
+  StartQp(std::move(P), std::move(A));
   wc_.setZero(ny, nx);
   ctwc_.setZero(nx, nx);
   w2_.setZero(ny);
   tmp_y_.setZero(ny);
   tmp_x_.setZero(nx);
-  pz_.setZero(n);
 
-  // Warm-start shift maps: u_b ← u_{b+1}, x_{i+1} ← x_{i+2}, the last repeated.
-  var_shift_.resize(n);
-  for (int b = 0; b < nb; ++b) {
-    for (int j = 0; j < nu; ++j) {
-      var_shift_[u_off_[b] + j] = b + 1 < nb ? u_off_[b + 1] + j : u_off_[b] + j;
-    }
-  }
-  for (int i = 0; i < p; ++i) {
-    for (int r = 0; r < nx; ++r) {
-      var_shift_[x_off_[i] + r] = i + 1 < p ? x_off_[i + 1] + r : x_off_[i] + r;
-    }
-  }
-  for (int s = 0; s < ns; ++s) var_shift_[s_off_[s]] = s_off_[L.slack_shift[s]];
-  std::vector<std::array<int, 4>> keys;
-  for (int i = 0; i < p; ++i) {
-    for (int r = 0; r < nx; ++r) keys.push_back({0, i, r, 0});
-  }
-  row_shift_ = mpc_internal::RowShiftMap(L, std::move(keys), row_s_);
-
-  is_setup_ = true;
-  UpdateModelParts();
-  UpdateVectorParts(data);
-}
-
-void SparseMpcBuilder::CheckSizes(const MpcStepData& data) const {
-  mpc_internal::CheckStepData("SparseMpcBuilder", is_setup_, problem_, data,
-                              models_.size());
-}
-
-bool SparseMpcBuilder::Update(const MpcStepData& data) {
-  CheckSizes(data);
-  const bool changed = mpc_internal::RefreshModels(data, &models_);
-  if (changed) UpdateModelParts();
-  u_prev_ = data.u_prev;
-  v_ = data.v;
-  UpdateVectorParts(data);
-  return changed;
+  // Warm start: u_b ← u_{b+1}, x_{i+1} ← x_{i+2}, the last repeated.
+  SetShiftMaps(n, /*repeat_last_move=*/true, DynamicsRowKeys(p, nx));
+  ShiftRuns(x_off_, nx, /*repeat_last=*/true);
 }
 
 void SparseMpcBuilder::UpdateModelParts() {
@@ -216,7 +165,7 @@ void SparseMpcBuilder::UpdateModelParts() {
   double* a = MutableSparse(qp_.A).valuePtr();
   double* pv = MutableSparse(qp_.P).valuePtr();
   for (int i = 0; i < p; ++i) {
-    const MpcStageModel& md = models_.size() == 1 ? models_.front() : models_[i];
+    const MpcStageModel& md = model(i);
     for (int c = 0; c < nx; ++c) {
       for (int r = 0; r < nx; ++r) {
         const std::size_t k = (static_cast<std::size_t>(i) * nx + c) * nx + r;
@@ -242,7 +191,7 @@ void SparseMpcBuilder::UpdateModelParts() {
   }
   for (std::size_t k = 0; k < L.y_rows.size(); ++k) {
     const int i = L.y_rows[k].stage;
-    const MpcStageModel& md = models_.size() == 1 ? models_.front() : models_[i];
+    const MpcStageModel& md = model(i);
     for (int c = 0; c < nx; ++c) a[slot_c_[k * nx + c]] = md.C(L.y_rows[k].output, c);
   }
 }
@@ -250,6 +199,7 @@ void SparseMpcBuilder::UpdateModelParts() {
 void SparseMpcBuilder::UpdateVectorParts(const MpcStepData& data) {
   const mpc_internal::MpcLayout& L = layout_;
   const int p = L.p, nx = L.nx, nu = L.nu, ny = L.ny;
+  v_ = data.v;  // for ExtractPlan
   qp_.q.setZero();
   double r = 0.0;
   // Dynamics right-hand sides.
@@ -277,94 +227,49 @@ void SparseMpcBuilder::UpdateVectorParts(const MpcStepData& data) {
     for (int j = 0; j < nu; ++j) {
       const double w = Weight(problem_.input_weight, j, i);
       const double ur = Ref(data.u_ref, j, i);
-      qp_.q(u_off_[b] + j) -= 2.0 * w * w * ur;
+      qp_.q(move_off_[b] + j) -= 2.0 * w * w * ur;
       r += w * w * ur * ur;
     }
   }
   // Δu cost of the first move: ‖W_Δu (u_0 − u_{−1})‖².
   for (int j = 0; j < nu; ++j) {
     const double w = Weight(problem_.input_rate_weight, j, 0);
-    qp_.q(u_off_[0] + j) -= 2.0 * w * w * data.u_prev(j);
+    qp_.q(move_off_[0] + j) -= 2.0 * w * w * data.u_prev(j);
     r += w * w * data.u_prev(j) * data.u_prev(j);
   }
-  for (int s = 0; s < L.ns; ++s) qp_.q(s_off_[s]) = problem_.slack_linear_weight;
+  for (int s = 0; s < L.ns; ++s) qp_.q(slack_off_[s]) = problem_.slack_linear_weight;
   qp_.r = r;
-  for (std::size_t k = 0; k < L.u_rows.size(); ++k) {
-    const int j = L.u_rows[k].channel;
-    qp_.l(row_u_ + k) = L.u_lo(j);
-    qp_.u(row_u_ + k) = L.u_hi(j);
-  }
-  for (std::size_t k = 0; k < L.du_rows.size(); ++k) {
-    const int j = L.du_rows[k].channel;
-    const double shift = L.du_rows[k].block == 0 ? data.u_prev(j) : 0.0;
-    qp_.l(row_du_ + k) = L.du_lo(j) + shift;
-    qp_.u(row_du_ + k) = L.du_hi(j) + shift;
-  }
-  for (std::size_t k = 0; k < L.y_rows.size(); ++k) {
-    const mpc_internal::OutputBoundRow& row = L.y_rows[k];
-    double offset = 0.0;
-    if (L.nv > 0) {
-      offset = StageModel(data, row.stage)
-                   .Dv.row(row.output)
-                   .dot(StageColumn(data.v, row.stage + 1));
-    }
-    if (row.upper) {
-      qp_.l(row_y_ + k) = -kInf;
-      qp_.u(row_y_ + k) = L.y_hi(row.output) - offset;
-    } else {
-      qp_.l(row_y_ + k) = L.y_lo(row.output) - offset;
-      qp_.u(row_y_ + k) = kInf;
-    }
-  }
+  // The u rows hold u_b, the Δu rows u_b − u_{b−1}: for b = 0 that is Δu_0 + u_{−1}
+  // (offset −u_{−1}).
+  SetInputBounds([](const mpc_internal::InputBoundRow&) { return 0.0; },
+                 [&data](const mpc_internal::InputBoundRow& row) {
+                   return -(row.block == 0 ? data.u_prev(row.channel) : 0.0);
+                 });
+  // The output rows hold C_i x_{i+1} (± ε): y minus D_v v.
+  SetOutputBounds([&](const mpc_internal::OutputBoundRow& row) {
+    if (L.nv == 0) return 0.0;
+    return StageModel(data, row.stage)
+        .Dv.row(row.output)
+        .dot(StageColumn(data.v, row.stage + 1));
+  });
 }
 
-void SparseMpcBuilder::ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const {
+void SparseMpcBuilder::ReadPlan(const Eigen::VectorXd& z, MpcPlan* plan) const {
   const mpc_internal::MpcLayout& L = layout_;
-  const int p = L.p, nx = L.nx, nu = L.nu, ny = L.ny;
-  if (z.size() != qp_.n()) {
-    throw std::invalid_argument("SparseMpcBuilder::ExtractPlan: z has size " +
-                                std::to_string(z.size()) + ", expected " +
-                                std::to_string(qp_.n()));
-  }
-  plan->u.resize(nu, p);
-  plan->du.resize(nu, p);
-  plan->y.resize(ny, p);
-  plan->slack.resize(L.ns);
-  plan->du.setZero();
+  const int p = L.p, nx = L.nx, nu = L.nu;
   for (int i = 0; i < p; ++i) {
     const int b = L.block_of_stage[i];
-    plan->u.col(i) = z.segment(u_off_[b], nu);
+    plan->u.col(i) = z.segment(move_off_[b], nu);
     if (L.block_start[b] == i) {
       if (b == 0) {
         plan->du.col(i) = plan->u.col(i) - u_prev_;
       } else {
-        plan->du.col(i) = plan->u.col(i) - z.segment(u_off_[b - 1], nu);
+        plan->du.col(i) = plan->u.col(i) - z.segment(move_off_[b - 1], nu);
       }
     }
-    const MpcStageModel& md = models_.size() == 1 ? models_.front() : models_[i];
+    const MpcStageModel& md = model(i);
     plan->y.col(i).noalias() = md.C * z.segment(x_off_[i], nx);
     if (L.nv > 0) plan->y.col(i).noalias() += md.Dv * StageColumn(v_, i + 1);
-  }
-  for (int s = 0; s < L.ns; ++s) plan->slack(s) = z(s_off_[s]);
-  plan->max_slack = L.ns > 0 ? std::max(0.0, plan->slack.maxCoeff()) : 0.0;
-  pz_.noalias() = qp_.P.sparse() * z;
-  plan->cost = 0.5 * z.dot(pz_) + qp_.q.dot(z) + qp_.r;
-}
-
-void SparseMpcBuilder::ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
-                                     Eigen::VectorXd* z_next,
-                                     Eigen::VectorXd* y_next) const {
-  if (z.size() == qp_.n()) {
-    z_next->resize(z.size());
-    for (int k = 0; k < z.size(); ++k) (*z_next)(k) = z(var_shift_[k]);
-  } else {
-    z_next->resize(0);
-  }
-  if (y.size() == qp_.m()) {
-    y_next->resize(y.size());
-    for (int k = 0; k < y.size(); ++k) (*y_next)(k) = y(row_shift_[k]);
-  } else {
-    y_next->resize(0);
   }
 }
 

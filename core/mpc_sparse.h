@@ -24,36 +24,23 @@
 namespace ampc {
 
 /// Builds and updates the sparse QP (CSC P and A of fixed pattern).
-class SparseMpcBuilder final : public MpcQpBuilder {
+class SparseMpcBuilder final : public mpc_internal::MpcBuilderBase {
  public:
-  MpcFormulation formulation() const override { return MpcFormulation::kSparse; }
-  void Setup(const MpcProblem& problem, const MpcStepData& data) override;
-  bool Update(const MpcStepData& data) override;
-  const QpProblem& qp() const override { return qp_; }
-  void ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const override;
-  void ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
-                     Eigen::VectorXd* z_next, Eigen::VectorXd* y_next) const override;
-  int num_slacks() const override { return layout_.ns; }
+  SparseMpcBuilder() : MpcBuilderBase(MpcFormulation::kSparse, "SparseMpcBuilder") {}
 
   /// Offset of x_{i+1} (i = 0 … p−1) in z.
   int state_offset(int i) const { return x_off_[i]; }
   /// Offset of the move of block b in z.
-  int input_offset(int b) const { return u_off_[b]; }
+  int input_offset(int b) const { return move_off_[b]; }
 
  private:
-  void CheckSizes(const MpcStepData& data) const;
-  void UpdateModelParts();
-  void UpdateVectorParts(const MpcStepData& data);
+  void Build() override;
+  void UpdateModelParts() override;
+  void UpdateVectorParts(const MpcStepData& data) override;
+  void ReadPlan(const Eigen::VectorXd& z, MpcPlan* plan) const override;
 
-  MpcProblem problem_;
-  mpc_internal::MpcLayout layout_;
-  QpProblem qp_;
-  bool is_setup_ = false;
-  std::vector<int> u_off_, x_off_, s_off_;
-  int row_u_ = 0, row_du_ = 0, row_y_ = 0, row_s_ = 0;
-  std::vector<MpcStageModel> models_;
-  Eigen::VectorXd u_prev_;
-  Eigen::MatrixXd v_;
+  std::vector<int> x_off_;
+  Eigen::MatrixXd v_;  // the measured disturbances of the last update
   // Positions in the value arrays: per stage, column-major blocks.
   std::vector<int> slot_a_;  // p·nx·nx (stage 0 unused)
   std::vector<int> slot_b_;  // p·nx·nu
@@ -61,9 +48,6 @@ class SparseMpcBuilder final : public MpcQpBuilder {
   std::vector<int> slot_p_;  // p·nx·nx
   Eigen::MatrixXd wc_, ctwc_;
   Eigen::VectorXd w2_, tmp_y_, tmp_x_;
-  std::vector<int> var_shift_;
-  std::vector<int> row_shift_;
-  mutable Eigen::VectorXd pz_;
 };
 
 }  // namespace ampc
