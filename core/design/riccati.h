@@ -1,6 +1,8 @@
 #pragma once
 
 /// @file
+/// core/design/: Riccati equations (DARE, CARE) and the LQR designs built on them.
+///
 /// Algebraic Riccati equations (discrete DARE and continuous CARE) with cross term.
 
 #include <Eigen/Dense>

@@ -1,6 +1,8 @@
 #pragma once
 
 /// @file
+/// core/estimation/: Kalman gains and recursive Kalman filters.
+///
 /// Kalman gains (steady-state, discrete and continuous) and recursive Kalman filters:
 /// steady-state and time-varying (paper eq. 26).
 

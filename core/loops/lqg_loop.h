@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// core/loops/: single control loops (PID, LQG with integral action) and the closed-loop
+/// performance figures they are judged by.
+///
 /// One loop of an LQG cascade (paper §V, eq. 5–7): a steady-state Kalman filter on a
 /// single-input single-output design model, LQR state feedback, and integral action on
 /// the tracking error (LQI, eq. 6), all at one sample time.

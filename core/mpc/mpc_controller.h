@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// core/mpc/: the linear MPC problem, its condensed and sparse QP builders, and the MPC
+/// controllers on the QP seam.
+///
 /// MPC controllers on the QP seam: MpcSolver (one MPC problem solved every sample
 /// through a registry backend, warm-started, with a fallback on failure) and
 /// AdaptiveMpcController (paper §VII, Table 8: an LPV model frozen at the current ρ

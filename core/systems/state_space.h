@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// core/systems/: linear state-space models, their discretization and structural
+/// analysis, linearization, LPV models and the LPV model file.
+///
 /// Linear state-space models, continuous or discrete.
 
 #include <string>

@@ -123,6 +123,33 @@ TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   std::filesystem::remove_all(dir);
 }
 
+// ρ leaves the LPV grid [0.2, 0.3] when the 0.2 kg payload is picked up (ρ = 0.4 kg).
+TEST(PaperStudyTest, ScheduleOutsideTheGridIsAnErrorUnlessClampingIsAsked) {
+  Scenario s = PaperScenario();
+  s.duration = 4.0;
+  s.reference.points = {{0, 0}};
+  s.payload.points = {{0, 0}, {2, 0.2}};
+  ControllerSettings ampc = DefaultSettings("ampc_lqg");
+  ampc.SetNumbers("rho_grid", {0.2, 0.3});
+  EXPECT_EQ(ampc.Text("outside_grid"), "error");
+  try {
+    RunController(ampc, s, PlantParameters{});
+    FAIL() << "expected the run to stop at the payload step";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the grid"), std::string::npos);
+  }
+  ampc.SetText("outside_grid", "clamp");
+  const ClosedLoopResult r = RunController(ampc, s, PlantParameters{});
+  EXPECT_FALSE(r.metrics.fell);
+  EXPECT_EQ(r.metrics.rho_clamped_samples, 200u);  // every sample from t = 2 s on
+  EXPECT_FALSE(r.rows[199].controller.rho_clamped);
+  EXPECT_TRUE(r.rows[200].controller.rho_clamped);
+  // The fixed-model MPC is not scheduled: nothing to clamp.
+  EXPECT_EQ(RunController(DefaultSettings("mpc_lqg"), s, PlantParameters{})
+                .metrics.rho_clamped_samples,
+            0u);
+}
+
 TEST(PaperStudyTest, MpcPredictionModelHasThePaperShape) {
   const LpvModel lpv = MakeMpcPredictionModel(PlantParameters{}, {0.2, 0.3, 0.4});
   EXPECT_EQ(lpv.nx(), 4);

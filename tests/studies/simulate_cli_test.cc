@@ -117,6 +117,33 @@ TEST(SimulateCliTest, ClosedLoopWritesTheClosedLoopColumns) {
   EXPECT_LT(std::abs(Fields(lines.back())[11]), 0.2);
 }
 
+// The closed loop takes the plant of --params (here three links) and the arm set points
+// of --initial, as the open loop does.
+TEST(SimulateCliTest, ClosedLoopRunsOnTheParamsPlant) {
+  const std::string params = Temp("three_links.yaml");
+  {
+    std::ofstream f(params);
+    f << "link_masses: [1.5, 0.7, 0.3]\nlink_lengths: [0.2, 0.2, 0.15]\n"
+         "servo_kp: [140, 30]\nservo_kd: [7, 1.5]\narm_setpoint_deg: [10, 5]\n";
+  }
+  const std::string out = Temp("three_links.csv");
+  std::string log;
+  ASSERT_EQ(RunAmpcCli("simulate --plant full --controller lqg_lqg --duration 2 --quiet "
+                       "--params " +
+                           params + " --initial -5,10,5 --integrator rk45 --out " + out,
+                       &log),
+            0)
+      << log;
+  const std::vector<std::string> lines = Lines(out);
+  ASSERT_EQ(lines.size(), 201u);
+  EXPECT_EQ(lines[0].rfind("t,x,theta0,theta1,theta2,x_dot,", 0), 0u) << lines[0];
+  EXPECT_EQ(RunAmpcCli("simulate --plant full --controller lqg_lqg --params " + params +
+                           " --initial -5,10,5,5 --out " + out,
+                       &log),
+            2);
+  EXPECT_NE(log.find("--initial"), std::string::npos) << log;
+}
+
 TEST(SimulateCliTest, BadInputExitsTwoNamingTheField) {
   const std::string out = Temp("bad.csv");
   std::string log;
