@@ -41,6 +41,8 @@ ampc_require(MATIO_FOUND "libmatio" libmatio-dev)
 
 find_package(NLopt QUIET)
 ampc_require(NLopt_FOUND "NLopt" libnlopt-cxx-dev)
+find_package(TBB QUIET)
+ampc_require(TBB_FOUND "oneTBB" libtbb-dev)
 find_package(Ceres QUIET)
 ampc_require(Ceres_FOUND "Ceres Solver" libceres-dev)
 find_package(yaml-cpp QUIET)

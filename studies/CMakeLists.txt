@@ -2,7 +2,7 @@ ampc_add_module(studies
   NO_UNITY report.cc
   EXCLUDE ampc_main.cc
   PUBLIC_DEPS ampc::identification ampc::models ampc::core ampc::solvers Eigen3::Eigen
-  PRIVATE_DEPS CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt)
+  PRIVATE_DEPS CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt TBB::tbb)
 
 add_executable(ampc ampc_main.cc)
 target_link_libraries(ampc PRIVATE ampc::studies)

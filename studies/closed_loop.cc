@@ -130,15 +130,37 @@ RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
   m.saturation_fraction =
       static_cast<double>(saturated) / static_cast<double>(rows.size());
 
-  // Settling time of each position step, over the window until the next breakpoint.
+  // Every event (a reference or payload change) as a sample index, sorted.
+  std::vector<std::size_t> events;
+  const auto index_of = [ts](double t) {
+    return static_cast<std::size_t>(std::llround(t / ts));
+  };
   const auto& ref = scenario.reference.points;
+  const auto& pay = scenario.payload.points;
+  for (std::size_t i = 1; i < ref.size(); ++i) {
+    if (ref[i].second != ref[i - 1].second) events.push_back(index_of(ref[i].first));
+  }
+  for (std::size_t i = 1; i < pay.size(); ++i) {
+    if (pay[i].second != pay[i - 1].second) events.push_back(index_of(pay[i].first));
+  }
+  std::sort(events.begin(), events.end());
+  const auto next_event = [&](std::size_t after) {
+    for (std::size_t e : events) {
+      if (e > after) return std::min(e, rows.size());
+    }
+    return rows.size();
+  };
+  for (std::size_t k = events.empty() ? rows.size() : events.front(); k < rows.size();
+       ++k) {
+    m.peak_theta_after_start =
+        std::max(m.peak_theta_after_start, std::abs(rows[k].theta_cog));
+  }
+
+  // Settling time of each position step, over the window until the next event.
   for (std::size_t i = 1; i < ref.size(); ++i) {
     if (ref[i].second == ref[i - 1].second) continue;
-    const auto begin = static_cast<std::size_t>(std::llround(ref[i].first / ts));
-    std::size_t end = rows.size();
-    if (i + 1 < ref.size()) {
-      end = std::min(end, static_cast<std::size_t>(std::llround(ref[i + 1].first / ts)));
-    }
+    const std::size_t begin = index_of(ref[i].first);
+    const std::size_t end = next_event(begin);
     if (begin >= rows.size() || end <= begin) {
       m.settling_s.push_back(std::nullopt);
       continue;
@@ -146,28 +168,30 @@ RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
     m.settling_s.push_back(
         SettlingTime(x, ts, begin, end, ref[i - 1].second, ref[i].second));
   }
-  // Recovery after the first payload change: both loops back within their bands.
-  const auto& pay = scenario.payload.points;
-  if (pay.size() > 1) {
-    const auto begin = static_cast<std::size_t>(std::llround(pay[1].first / ts));
-    if (begin < rows.size()) {
-      std::size_t end = rows.size();
-      // Stop at the next reference breakpoint after the payload step, if any.
-      for (const auto& [tr, xr] : ref) {
-        const auto idx = static_cast<std::size_t>(std::llround(tr / ts));
-        if (idx > begin) {
-          end = std::min(end, idx);
-          break;
-        }
-      }
-      std::vector<double> worst(rows.size(), 0.0);
-      for (std::size_t k = 0; k < rows.size(); ++k) {
-        worst[k] = std::max(std::abs(ex[k]) / 0.02,
-                            std::abs(eth[k]) / (std::numbers::pi / 180.0));
-      }
-      m.payload_recovery_s = RecoveryTime(worst, ts, begin, end, 1.0);
+  // The response to each payload change, over a fixed window cut at the next event.
+  for (std::size_t i = 1; i < pay.size(); ++i) {
+    if (pay[i].second == pay[i - 1].second) continue;
+    const std::size_t begin = index_of(pay[i].first);
+    if (begin >= rows.size()) break;
+    const std::size_t end =
+        std::min(next_event(begin), begin + index_of(kPayloadWindowS));
+    PayloadResponse p;
+    p.t = pay[i].first;
+    p.window_s = static_cast<double>(end - begin) * ts;
+    std::vector<double> worst(rows.size(), 0.0);
+    for (std::size_t k = begin; k < end; ++k) {
+      p.peak_excursion_x = std::max(p.peak_excursion_x, std::abs(ex[k]));
+      p.iae_x += std::abs(ex[k]) * ts;
+      p.iae_theta += std::abs(eth[k]) * ts;
+      worst[k] =
+          std::max(std::abs(ex[k]) / 0.02, std::abs(eth[k]) / (std::numbers::pi / 180.0));
     }
+    p.recovery_s = RecoveryTime(worst, ts, begin, end, 1.0);
+    m.payload_peak_x = std::max(m.payload_peak_x, p.peak_excursion_x);
+    m.payload_iae_x += p.iae_x;
+    m.payload.push_back(p);
   }
+  if (!m.payload.empty()) m.payload_recovery_s = m.payload.front().recovery_s;
   if (!qp_times.empty()) {
     m.qp_time_median_us = Quantile(qp_times, 0.5);
     m.qp_time_p99_us = Quantile(qp_times, 0.99);

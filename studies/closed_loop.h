@@ -36,21 +36,45 @@ struct ClosedLoopRow {
   double x() const { return q(0); }  ///< Position, m.
 };
 
-/// Metrics of one run (spec/paper-study.md, Metrics), over the samples until the end or
-/// the fall.
+/// The response to one payload change at t: over the window from t to t + kPayloadWindowS
+/// or the next event (reference or payload change), whichever comes first.
+struct PayloadResponse {
+  double t = 0.0;               ///< Time of the change, s.
+  double window_s = 0.0;        ///< Length of the window scored, s.
+  double peak_excursion_x = 0;  ///< max |x_ref − x| in the window, m.
+  double iae_x = 0.0;           ///< Σ |x_ref − x| Ts over the window, m·s.
+  double iae_theta = 0.0;       ///< Σ |θ_ref − θ_cog| Ts over the window, rad·s.
+  /// Secondary: time until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold to the window's end (a
+  /// threshold figure: a run just inside the bands "recovers" at once).
+  std::optional<double> recovery_s;
+};
+
+/// Length of the window after a payload change that its response is scored over, s.
+inline constexpr double kPayloadWindowS = 20.0;
+
+/// Metrics of one run, over the samples until the end or the fall. Definitions, and
+/// where they depart from the paper's, are stated in the report.
 struct RunMetrics {
   double iae_x = 0, ise_x = 0, mae_x = 0;              ///< On e_x = x_ref − x.
   double iae_theta = 0, ise_theta = 0, mae_theta = 0;  ///< On e_θ = θ_ref − θ_cog.
   double isci = 0;                                     ///< Σ u² Ts.
   bool fell = false;                                   ///< |θ_cog| passed the limit.
   std::optional<double> fell_at;                       ///< s.
-  double peak_theta = 0;                               ///< max |θ_cog|, rad.
-  double peak_u = 0;                                   ///< max |u|, N·m.
+  double peak_theta =
+      0;  ///< max |θ_cog| over the whole run (the initial tilt included), rad.
+  /// max |θ_cog| after the initial transient: from the first event (reference or
+  /// payload change) on, rad (0 when there is none).
+  double peak_theta_after_start = 0;
+  double peak_u = 0;               ///< max |u|, N·m.
   double saturation_fraction = 0;  ///< Share of samples with |u| at the limit.
-  /// 2 % settling time of each position step (in order), empty if not settled.
+  /// 2 % settling time of each position step (in order), over the window until the next
+  /// event of any kind (reference or payload change); empty if not settled in it.
   std::vector<std::optional<double>> settling_s;
-  /// Time after the payload step until |e_x| stays within 2 cm and |θ_cog − θ_ref|
-  /// within 1°; empty if never (or no payload step).
+  /// The response to each payload change, in order.
+  std::vector<PayloadResponse> payload;
+  /// Over all payload changes: the largest excursion, m, and the summed IAE_x, m·s.
+  double payload_peak_x = 0, payload_iae_x = 0;
+  /// Recovery after the first payload change (secondary; see PayloadResponse).
   std::optional<double> payload_recovery_s;
   std::size_t samples = 0;  ///< Samples evaluated.
   // MPC controllers only (qp_steps = 0 otherwise).

@@ -98,10 +98,10 @@ int RunIdentify(const IdentifyOptions& o) {
 }  // namespace
 
 void RegisterIdentifyCommand(CLI::App& app, Action* action) {
-  auto opts = std::make_shared<IdentifyOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "identify",
-      "Fit local linear models to a logged experiment and assemble the LPV model");
+  const auto [sub, opts] = AddCommand(
+      app, action, "identify",
+      "Fit local linear models to a logged experiment and assemble the LPV model",
+      &RunIdentify);
   sub->add_option("--log", opts->log, "Log CSV (a trace from `ampc simulate` is valid)")
       ->required();
   sub->add_option(
@@ -137,7 +137,6 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   AddOutOption(sub, &opts->out, "LPV model file to write (YAML)");
-  sub->callback([opts, action] { *action = [opts] { return RunIdentify(*opts); }; });
 }
 
 }  // namespace ampc::cli

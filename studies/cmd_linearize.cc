@@ -59,24 +59,20 @@ int RunLinearize(const LinearizeOptions& o) {
     file.points.push_back(std::move(p));
   }
   WriteFileAtomically(o.out, [&file](std::ostream& out) { WriteLpvFile(out, file); });
-  if (!o.quiet) {
-    std::cerr << "linearize: wrote " << file.points.size() << " local models to " << o.out
-              << "\n";
-  }
+  Note(o.quiet, "linearize: wrote " + std::to_string(file.points.size()) +
+                    " local models to " + o.out);
   return 0;
 }
 
 }  // namespace
 
 void RegisterLinearizeCommand(CLI::App& app, Action* action) {
-  auto o = std::make_shared<LinearizeOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "linearize",
-      "Local linear models at upright for each rho (continuous and discretized "
-      "at Ts), written as the LPV model file");
-  sub->add_option("--plant", o->plant, "Plant fidelity")
-      ->required()
-      ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
+  const auto [sub, o] =
+      AddCommand(app, action, "linearize",
+                 "Local linear models at upright for each rho (continuous "
+                 "and discretized at Ts), written as the LPV model file",
+                 &RunLinearize);
+  AddPlantOption(sub, &o->plant);
   sub->add_option("--rho", o->rho,
                   "Grid of rho = m3 + payload, kg, increasing (e.g. 0.2,0.3,0.4)")
       ->required()
@@ -85,7 +81,6 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action) {
   AddParamsOption(sub, &o->params_file);
   AddOutOption(sub, &o->out, "LPV model file (YAML) to write");
   AddQuietFlag(sub, &o->quiet);
-  sub->callback([o, action] { *action = [o] { return RunLinearize(*o); }; });
 }
 
 }  // namespace ampc::cli

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,7 +29,7 @@ struct SimulateOptions {
   double torque = 0.0;
   std::string torque_file;
   double duration = 10.0;
-  double payload = 0.0;
+  std::optional<double> payload;  // kg; closed loop: replaces the scenario's schedule
   std::string initial;
   std::string integrator = "rk4";
   double dt = 1e-3;
@@ -37,7 +38,6 @@ struct SimulateOptions {
   std::string params_file;
   std::string out;
   std::string config;
-  bool payload_given = false;
   bool quiet = false;
 };
 
@@ -104,7 +104,7 @@ TorqueTable ReadTorqueTable(const std::string& path) {
 
 // The checks of the timing options, shared by both kinds of run.
 void CheckTiming(const SimulateOptions& o) {
-  if (!(std::isfinite(o.payload) && o.payload >= 0.0)) {
+  if (o.payload && !(std::isfinite(*o.payload) && *o.payload >= 0.0)) {
     throw InputError("", "--payload", "must be >= 0 kg");
   }
   if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
@@ -153,12 +153,13 @@ PlantIntegration Integration(const SimulateOptions& o) {
 }
 
 void Report(const SimulateOptions& o, bool fell, double fell_at, std::size_t rows) {
-  if (o.quiet) return;
   if (fell) {
-    std::cerr << "simulate: the robot fell (|theta_cog| > 60 deg) at t = " << fell_at
-              << " s; trace ends there\n";
+    std::ostringstream s;
+    s << "simulate: the robot fell (|theta_cog| > 60 deg) at t = " << fell_at
+      << " s; trace ends there";
+    Note(o.quiet, s.str());
   }
-  std::cerr << "simulate: wrote " << rows << " rows to " << o.out << "\n";
+  Note(o.quiet, "simulate: wrote " + std::to_string(rows) + " rows to " + o.out);
 }
 
 // Closed loop: the controller `o.controller` as the study configuration (the paper
@@ -181,7 +182,7 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
   s.plant = o.plant;
   s.duration = o.duration;
   s.ts = o.ts;
-  if (o.payload_given) s.payload = HeldSchedule::Constant(o.payload);
+  if (o.payload) s.payload = HeldSchedule::Constant(*o.payload);
   if (!o.initial.empty() || !o.params_file.empty())
     s.initial_deg = InitialPosture(o, &params);
   try {
@@ -224,7 +225,8 @@ int RunSimulate(const SimulateOptions& o) {
   settings.dt = integration.dt;
   settings.dopri.rel_tol = integration.rtol;
   settings.dopri.abs_tol = integration.rtol * 1e-3;
-  PlantSimulator sim(params, settings, initial, HeldSchedule::Constant(o.payload));
+  PlantSimulator sim(params, settings, initial,
+                     HeldSchedule::Constant(o.payload.value_or(0.0)));
 
   Trace trace;
   trace.num_links = params.num_links();
@@ -245,14 +247,12 @@ int RunSimulate(const SimulateOptions& o) {
 }  // namespace
 
 void RegisterSimulateCommand(CLI::App& app, Action* action) {
-  auto o = std::make_shared<SimulateOptions>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate",
-      "One run of a plant fidelity, written as the trace CSV (open loop with "
-      "--controller none)");
-  sub->add_option("--plant", o->plant, "Plant fidelity")
-      ->required()
-      ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
+  const auto [sub, o] =
+      AddCommand(app, action, "simulate",
+                 "One run of a plant fidelity, written as the trace CSV "
+                 "(open loop with --controller none)",
+                 &RunSimulate);
+  AddPlantOption(sub, &o->plant);
   std::string names;
   for (const std::string& n : RegisteredControllers()) names += n + ", ";
   sub->add_option(
@@ -272,9 +272,8 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   sub->add_option("--duration", o->duration, "Simulated time, s (a multiple of --ts)")
       ->capture_default_str();
   sub->add_option("--payload", o->payload,
-                  "Payload at the gripper, kg (constant; closed loop: overrides the "
-                  "scenario's schedule)")
-      ->capture_default_str();
+                  "Payload at the gripper, kg, constant (open loop: default 0; closed "
+                  "loop: replaces the scenario's schedule)");
   AddConfigOption(sub, &o->config,
                   "Study configuration (YAML) for the closed loop's controller, scenario "
                   "and plant");
@@ -295,10 +294,6 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   AddParamsOption(sub, &o->params_file);
   AddOutOption(sub, &o->out, "Trace CSV to write");
   AddQuietFlag(sub, &o->quiet);
-  sub->callback([o, sub, action] {
-    o->payload_given = sub->count("--payload") > 0;
-    *action = [o] { return RunSimulate(*o); };
-  });
 }
 
 }  // namespace ampc::cli

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 #include "ampc/common/input_error.h"
@@ -15,6 +16,13 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterStudyCommand(app, action);
   RegisterQpBenchCommand(app, action);
   RegisterIdentifyCommand(app, action);
+  RegisterAutotuneCommand(app, action);
+}
+
+void AddPlantOption(CLI::App* sub, std::string* plant) {
+  sub->add_option("--plant", *plant, "Plant fidelity")
+      ->required()
+      ->check(CLI::IsMember({"full", "rigid", "pendulum"}));
 }
 
 void AddOutOption(CLI::App* sub, std::string* out, const std::string& what) {
@@ -36,6 +44,10 @@ void AddTsOption(CLI::App* sub, double* ts, const std::string& what) {
 
 void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what) {
   sub->add_option("--config", *config, what)->check(CLI::ExistingFile);
+}
+
+void Note(bool quiet, const std::string& message) {
+  if (!quiet) std::cerr << message << "\n";
 }
 
 PlantParameters LoadParamsOption(const std::string& params_file) {

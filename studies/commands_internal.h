@@ -4,7 +4,9 @@
 // subcommand lives in its own cmd_NAME.cc and adds itself to the app here.
 
 #include <functional>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -30,9 +32,26 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action);
 void RegisterStudyCommand(CLI::App& app, Action* action);
 void RegisterQpBenchCommand(CLI::App& app, Action* action);
 void RegisterIdentifyCommand(CLI::App& app, Action* action);
+void RegisterAutotuneCommand(CLI::App& app, Action* action);
+
+/// Adds the subcommand `name` whose options live in an Options object (returned, for
+/// the caller to declare them on) and whose action is run(options).
+template <typename Options>
+std::pair<CLI::App*, std::shared_ptr<Options>> AddCommand(CLI::App& app, Action* action,
+                                                          const std::string& name,
+                                                          const std::string& description,
+                                                          int (*run)(const Options&)) {
+  auto options = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(name, description);
+  sub->callback(
+      [options, action, run] { *action = [options, run] { return run(*options); }; });
+  return {sub, options};
+}
 
 // The options several subcommands share, declared once.
 
+/// `--plant full|rigid|pendulum` (required): the plant fidelity.
+void AddPlantOption(CLI::App* sub, std::string* plant);
 /// `--out PATH` (required): `what` says what is written there.
 void AddOutOption(CLI::App* sub, std::string* out, const std::string& what);
 /// `--quiet`: no progress or messages on standard error.
@@ -43,6 +62,9 @@ void AddParamsOption(CLI::App* sub, std::string* params_file);
 void AddTsOption(CLI::App* sub, double* ts, const std::string& what);
 /// `--config FILE`: a study configuration over the paper defaults.
 void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what);
+
+/// `message` and a newline on standard error, unless `quiet`.
+void Note(bool quiet, const std::string& message);
 
 /// The plant of `--params` (the defaults for "").
 PlantParameters LoadParamsOption(const std::string& params_file);

@@ -33,6 +33,19 @@ void WriteFileAtomically(const std::filesystem::path& path,
   }
 }
 
+void CheckOutputFile(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a folder");
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError(path.string(), "", "its parent folder does not exist");
+  }
+  if (::access(parent.c_str(), W_OK) != 0) {
+    throw InputError(path.string(), "", "its parent folder is not writable");
+  }
+}
+
 void OutputFolder::Check(const std::filesystem::path& out,
                          const std::vector<std::string>& names) {
   namespace fs = std::filesystem;
@@ -68,6 +81,8 @@ void OutputFolder::Check(const std::filesystem::path& out,
 OutputFolder::OutputFolder(std::filesystem::path out, std::vector<std::string> names)
     : out_(std::move(out)), names_(std::move(names)) {
   namespace fs = std::filesystem;
+  out_ = fs::absolute(out_).lexically_normal();
+  if (out_.filename().empty()) out_ = out_.parent_path();  // "dir/" is "dir"
   Check(out_, names_);
   staging_ = out_;
   staging_ += ".partial." + std::to_string(::getpid());

@@ -21,6 +21,10 @@ namespace ampc {
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write);
 
+/// Checks that `path` can be written as a file: not a folder, its parent folder exists
+/// and is writable. @throws InputError naming the path.
+void CheckOutputFile(const std::filesystem::path& path);
+
 /// A result folder written whole or not at all: its files go to a staging folder beside
 /// `out` (`out.partial.PID`), which replaces `out` only when complete, so a new run never
 /// mixes with an old one and a failed run leaves the old one in place. A folder that

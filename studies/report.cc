@@ -53,99 +53,244 @@ std::string Opt(const std::optional<double>& v, const char* unit = " s") {
   return v ? Num(*v) + unit : std::string("not reached");
 }
 
-const StudyRun* Find(const std::vector<StudyRun>& runs, const std::string& name) {
-  for (const StudyRun& r : runs) {
-    if (r.name == name) return &r;
+Json OptJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+// Student t quantile t_{0.975, df} for df = 1 … 30; the normal 1.96 beyond.
+double TQuantile975(std::size_t df) {
+  static constexpr double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306,
+                                  2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
+                                  2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+                                  2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
+  if (df == 0) return 0.0;
+  return df <= 30 ? kT[df - 1] : 1.96;
+}
+
+enum class Order { kLess, kGreater, kTie, kNotComparable };
+
+struct Comparison {
+  Order order = Order::kNotComparable;
+  std::string text;
+};
+
+const ControllerSamples* FindSamples(const std::vector<ControllerSamples>& all,
+                                     const std::string& name) {
+  for (const ControllerSamples& s : all) {
+    if (s.name == name) return &s;
   }
   return nullptr;
 }
 
-Json OptJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+std::vector<double> Values(const ControllerSamples& s, double RunMetrics::*metric) {
+  std::vector<double> v;
+  for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
+  return v;
+}
 
-// Checks that `metric` orders the named controllers strictly increasing.
-OrderingCheck CheckOrder(const std::vector<StudyRun>& runs,
-                         const std::vector<std::string>& order, const char* metric_name,
-                         double RunMetrics::*metric) {
-  OrderingCheck c;
-  std::string claim;
-  for (const std::string& n : order) claim += (claim.empty() ? "" : " < ") + Label(n);
-  c.claim = std::string("position ") + metric_name + ": " + claim;
-  std::vector<std::pair<double, std::string>> values;
-  for (const std::string& n : order) {
-    const StudyRun* r = Find(runs, n);
-    if (r == nullptr || r->result.metrics.fell) {
-      c.testable = false;
-      c.observed = Label(n) + (r == nullptr ? " did not run" : " fell");
-      return c;
-    }
-    values.emplace_back(r->result.metrics.*metric, n);
+bool AnyFell(const ControllerSamples& s) {
+  for (const RunMetrics& m : s.runs) {
+    if (m.fell) return true;
   }
-  c.holds = true;
-  for (std::size_t i = 1; i < values.size(); ++i) {
-    c.holds = c.holds && values[i - 1].first < values[i].first;
+  return false;
+}
+
+// Is `a` below `b` on `metric` (lower is better)? A tie within kTieTolerance (one run) or
+// a paired-difference confidence interval that holds 0 (seeds).
+Comparison Compare(const std::vector<ControllerSamples>& all, const std::string& a,
+                   const std::string& b, double RunMetrics::*metric) {
+  Comparison c;
+  const ControllerSamples* sa = FindSamples(all, a);
+  const ControllerSamples* sb = FindSamples(all, b);
+  if (sa == nullptr || sb == nullptr) {
+    c.text = Label(sa == nullptr ? a : b) + " did not run";
+    return c;
   }
-  std::vector<std::pair<double, std::string>> sorted = values;
-  std::sort(sorted.begin(), sorted.end());
+  if (AnyFell(*sa) || AnyFell(*sb)) {
+    c.text = Label(AnyFell(*sa) ? a : b) + " fell";
+    return c;
+  }
+  const std::vector<double> va = Values(*sa, metric), vb = Values(*sb, metric);
+  if (va.size() != vb.size() || va.empty()) {
+    c.text = "unequal numbers of runs";
+    return c;
+  }
+  std::vector<double> d(va.size());
+  for (std::size_t i = 0; i < va.size(); ++i) d[i] = va[i] - vb[i];
+  const SampleStats st = ComputeStats(d);
+  bool tie;
+  if (va.size() == 1) {
+    tie = std::abs(d[0]) <= kTieTolerance * std::max(std::abs(va[0]), std::abs(vb[0]));
+  } else {
+    tie = st.ci_low <= 0.0 && 0.0 <= st.ci_high;
+  }
+  c.order = tie ? Order::kTie : (st.mean < 0.0 ? Order::kLess : Order::kGreater);
+  c.text = Label(a) + (tie ? " ≈ " : (st.mean < 0.0 ? " < " : " > ")) + Label(b);
+  if (va.size() > 1) {
+    c.text += " (paired difference " + Num(st.mean) + ", 95 % CI [" + Num(st.ci_low) +
+              ", " + Num(st.ci_high) + "])";
+  }
+  return c;
+}
+
+// A claim made of comparisons "first < second", each of which must hold.
+ClaimCheck Claim(const std::vector<ControllerSamples>& all, std::string claim,
+                 const std::vector<std::pair<std::string, std::string>>& pairs,
+                 double RunMetrics::*metric) {
+  ClaimCheck c;
+  c.claim = std::move(claim);
+  bool any_na = false, any_greater = false, any_tie = false;
   std::string observed;
-  for (const auto& [v, n] : sorted) {
-    observed += (observed.empty() ? "" : " < ") + Label(n) + " (" + Num(v) + ")";
+  for (const auto& [a, b] : pairs) {
+    const Comparison cmp = Compare(all, a, b, metric);
+    any_na = any_na || cmp.order == Order::kNotComparable;
+    any_greater = any_greater || cmp.order == Order::kGreater;
+    any_tie = any_tie || cmp.order == Order::kTie;
+    observed += (observed.empty() ? "" : "; ") + cmp.text;
   }
-  c.observed = observed;
+  // The values, in the order of the controllers the claim names.
+  std::vector<std::string> names;
+  for (const auto& [a, b] : pairs) {
+    for (const std::string& n : {a, b}) {
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+    }
+  }
+  std::string values;
+  for (const std::string& n : names) {
+    if (const ControllerSamples* s = FindSamples(all, n)) {
+      const SampleStats st = ComputeStats(Values(*s, metric));
+      values += (values.empty() ? "" : ", ") + Label(n) + " " + Num(st.mean);
+      if (st.n > 1) values += " ± " + Num(st.ci_high - st.mean);
+    }
+  }
+  c.observed = observed + (values.empty() ? "" : " — " + values);
+  c.verdict = any_na        ? Verdict::kNotComparable
+              : any_greater ? Verdict::kFails
+              : any_tie     ? Verdict::kTie
+                            : Verdict::kHolds;
   return c;
 }
 
 }  // namespace
 
-std::vector<OrderingCheck> CheckPaperOrderings(const std::vector<StudyRun>& runs) {
-  const std::vector<std::string> order = {"ampc_lqg", "lqg_lqg", "fbl_lqg", "pid_pid"};
-  std::vector<OrderingCheck> checks;
-  checks.push_back(CheckOrder(runs, order, "IAE", &RunMetrics::iae_x));
-  checks.push_back(CheckOrder(runs, order, "ISE", &RunMetrics::ise_x));
+SampleStats ComputeStats(const std::vector<double>& v) {
+  SampleStats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.std = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+  const double half = v.size() > 1 ? TQuantile975(v.size() - 1) * s.std /
+                                         std::sqrt(static_cast<double>(v.size()))
+                                   : 0.0;
+  s.ci_low = s.mean - half;
+  s.ci_high = s.mean + half;
+  return s;
+}
 
-  OrderingCheck recovery;
-  recovery.claim =
-      "AMPC/LQG recovers from the payload step best (shortest recovery time)";
-  {
-    std::vector<std::pair<double, std::string>> times;
-    bool ampc_ok = false;
-    std::string observed;
-    for (const std::string& n : order) {
-      const StudyRun* r = Find(runs, n);
-      if (r == nullptr) continue;
-      const auto& t = r->result.metrics.payload_recovery_s;
-      observed += (observed.empty() ? "" : "; ") + Label(n) + " " + Opt(t);
-      if (t && !r->result.metrics.fell) {
-        times.emplace_back(*t, n);
-        if (n == "ampc_lqg") ampc_ok = true;
-      }
-    }
-    recovery.observed = observed;
-    recovery.testable = Find(runs, "ampc_lqg") != nullptr && times.size() >= 2;
-    if (recovery.testable) {
-      std::sort(times.begin(), times.end());
-      recovery.holds = ampc_ok && times.front().second == "ampc_lqg";
-    }
+const char* ToString(Verdict v) {
+  switch (v) {
+    case Verdict::kHolds:
+      return "holds";
+    case Verdict::kFails:
+      return "fails";
+    case Verdict::kTie:
+      return "tie";
+    case Verdict::kNotComparable:
+      return "not comparable";
   }
-  checks.push_back(recovery);
+  return "?";
+}
 
-  OrderingCheck effort;
-  effort.claim = "PID/PID needs the most control effort (largest ISCI)";
-  {
-    std::vector<std::pair<double, std::string>> isci;
-    for (const std::string& n : order) {
-      if (const StudyRun* r = Find(runs, n)) isci.emplace_back(r->result.metrics.isci, n);
-    }
-    std::sort(isci.begin(), isci.end());
-    std::string observed;
-    for (const auto& [v, n] : isci) {
-      observed += (observed.empty() ? "" : " < ") + Label(n) + " (" + Num(v) + ")";
-    }
-    effort.observed = observed;
-    effort.testable = Find(runs, "pid_pid") != nullptr && isci.size() >= 2;
-    effort.holds = effort.testable && isci.back().second == "pid_pid";
-  }
-  checks.push_back(effort);
+std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs) {
+  std::vector<ControllerSamples> s;
+  for (const StudyRun& r : runs) s.push_back({r.name, {r.result.metrics}});
+  return s;
+}
+
+std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& all) {
+  const std::string ampc = "ampc_lqg", lqg = "lqg_lqg", fbl = "fbl_lqg", pid = "pid_pid",
+                    mpc = "mpc_lqg";
+  std::vector<ClaimCheck> checks;
+  const std::vector<std::pair<std::string, std::string>> chain = {
+      {ampc, lqg}, {lqg, fbl}, {fbl, pid}};
+  checks.push_back(Claim(all, "position IAE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
+                         chain, &RunMetrics::iae_x));
+  checks.push_back(Claim(all, "position ISE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
+                         chain, &RunMetrics::ise_x));
+  std::vector<std::pair<std::string, std::string>> best = {
+      {ampc, lqg}, {ampc, fbl}, {ampc, pid}};
+  if (FindSamples(all, mpc) != nullptr) best.emplace_back(ampc, mpc);
+  checks.push_back(
+      Claim(all,
+            "AMPC/LQG responds to the payload changes best (lowest IAE_x over "
+            "their windows, against every other cascade run)",
+            best, &RunMetrics::payload_iae_x));
+  checks.push_back(
+      Claim(all,
+            "adaptation pays: AMPC/LQG below the fixed-model MPC/LQG in IAE_x "
+            "over the payload windows",
+            {{ampc, mpc}}, &RunMetrics::payload_iae_x));
+  std::vector<std::pair<std::string, std::string>> effort = {
+      {ampc, pid}, {lqg, pid}, {fbl, pid}};
+  if (FindSamples(all, mpc) != nullptr) effort.emplace_back(mpc, pid);
+  checks.push_back(Claim(all, "PID/PID needs the most control effort (largest ISCI)",
+                         effort, &RunMetrics::isci));
   return checks;
+}
+
+std::string MetricDefinitions() {
+  return "Definitions (where they depart from the paper's): the payload response is "
+         "scored for every payload change by the peak |e_x| and the IAE of e_x and e_θ "
+         "over a window of " +
+         Num(kPayloadWindowS) +
+         " s after it, cut at the next event (reference or payload change); the recovery "
+         "time (until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold to the window's end) is kept only "
+         "as a secondary figure, being a threshold that a run just inside the bands "
+         "passes "
+         "at once. A settling time is measured in the window from its reference step to "
+         "the next event of any kind. The peak |θ_cog| is given over the whole run (it "
+         "holds the initial tilt) and after the start (from the first event on). "
+         "Claims: two single-run values within " +
+         Num(kTieTolerance * 100.0) +
+         " % of each other tie; over seeds, a paired difference whose 95 % confidence "
+         "interval holds 0 is a tie; a claim about a controller that fell is not "
+         "comparable.\n";
+}
+
+std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks) {
+  std::string md = "| claim | verdict | measured |\n|---|---|---|\n";
+  for (const ClaimCheck& c : checks) {
+    md += "| " + c.claim + " | **" + ToString(c.verdict) + "** | " + c.observed + " |\n";
+  }
+  return md;
+}
+
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
+  std::ostringstream md;
+  const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
+  md << "\n## Over " << n << " noise seeds\n\n";
+  md << "Mean ± half-width of the 95 % confidence interval (Student t); falls "
+        "counted.\n\n";
+  md << "| | falls | IAE x | ISE x | IAE θ_cog | ISCI | payload IAE_x | payload peak e_x "
+        "|\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const ControllerSamples& s : seeds) {
+    std::size_t falls = 0;
+    for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
+    md << "| " << Label(s.name) << " | " << falls << " |";
+    for (double RunMetrics::*metric :
+         {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
+          &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
+      std::vector<double> v;
+      for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
+      const SampleStats st = ComputeStats(v);
+      md << " " << Num(st.mean) << " ± " << Num(st.ci_high - st.mean) << " |";
+    }
+    md << "\n";
+  }
+  return md.str();
 }
 
 std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
@@ -179,12 +324,25 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
     c["fell"] = m.fell;
     c["fell_at"] = OptJson(m.fell_at);
     c["peak_theta"] = m.peak_theta;
+    c["peak_theta_after_start"] = m.peak_theta_after_start;
     c["peak_u"] = m.peak_u;
     c["saturation_fraction"] = m.saturation_fraction;
     Json settling = Json::array();
     for (const auto& t : m.settling_s) settling.push_back(OptJson(t));
     c["settling_time_s"] = settling;
     c["payload_recovery_s"] = OptJson(m.payload_recovery_s);
+    Json payload = Json::array();
+    for (const PayloadResponse& p : m.payload) {
+      payload.push_back({{"t", p.t},
+                         {"window_s", p.window_s},
+                         {"peak_excursion_x", p.peak_excursion_x},
+                         {"iae_x", p.iae_x},
+                         {"iae_theta", p.iae_theta},
+                         {"recovery_s", OptJson(p.recovery_s)}});
+    }
+    c["payload_response"] = payload;
+    c["payload_peak_x"] = m.payload_peak_x;
+    c["payload_iae_x"] = m.payload_iae_x;
     c["samples"] = m.samples;
     if (m.qp_steps > 0) {
       Json counts = Json::object();
@@ -198,6 +356,58 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
   Json root;
   root["scenario"] = scenario;
   root["controllers"] = controllers;
+  return root.dump(2) + "\n";
+}
+
+std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
+                           const std::vector<ControllerSamples>& samples) {
+  struct Metric {
+    const char* key;
+    double RunMetrics::*member;
+  };
+  const Metric metrics[] = {
+      {"iae_x", &RunMetrics::iae_x},
+      {"ise_x", &RunMetrics::ise_x},
+      {"mae_x", &RunMetrics::mae_x},
+      {"iae_theta", &RunMetrics::iae_theta},
+      {"ise_theta", &RunMetrics::ise_theta},
+      {"mae_theta", &RunMetrics::mae_theta},
+      {"isci", &RunMetrics::isci},
+      {"payload_iae_x", &RunMetrics::payload_iae_x},
+      {"payload_peak_x", &RunMetrics::payload_peak_x},
+      {"peak_theta_after_start", &RunMetrics::peak_theta_after_start}};
+  const auto stats_json = [](const SampleStats& s) {
+    return Json{
+        {"n", s.n}, {"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_low, s.ci_high}}};
+  };
+  Json controllers = Json::object();
+  for (const ControllerSamples& s : samples) {
+    Json c;
+    std::size_t falls = 0;
+    for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
+    c["falls"] = falls;
+    for (const Metric& m : metrics)
+      c[m.key] = stats_json(ComputeStats(Values(s, m.member)));
+    controllers[s.name] = c;
+  }
+  Json paired = Json::object();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    for (std::size_t j = i + 1; j < samples.size(); ++j) {
+      Json p;
+      for (const Metric& m : {metrics[0], metrics[6], metrics[7]}) {
+        const std::vector<double> a = Values(samples[i], m.member);
+        const std::vector<double> b = Values(samples[j], m.member);
+        std::vector<double> d(a.size());
+        for (std::size_t k = 0; k < a.size(); ++k) d[k] = a[k] - b[k];
+        p[m.key] = stats_json(ComputeStats(d));
+      }
+      paired[samples[i].name + " - " + samples[j].name] = p;
+    }
+  }
+  Json root;
+  root["seeds"] = seeds;
+  root["controllers"] = controllers;
+  root["paired_differences"] = paired;
   return root.dump(2) + "\n";
 }
 
@@ -218,7 +428,8 @@ std::string TimingJson(const std::vector<StudyRun>& runs) {
 
 std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
-                           const std::vector<std::string>& figures) {
+                           const std::vector<std::string>& figures,
+                           const std::vector<ControllerSamples>* seeds) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
   md << "Scenario: " << Num(s.duration) << " s at Ts = " << Num(s.ts)
@@ -271,23 +482,29 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     md << "\n";
   }
   md << "\n## Other figures of each run\n\n";
-  md << "| | fell | peak \\|θ_cog\\| (deg) | peak \\|u\\| (N·m) | in saturation | "
-        "settling "
-        "(2 %) of the position steps | recovery after the payload step |\n";
+  md << "| | fell | peak \\|θ_cog\\| (deg): all / after the start | peak \\|u\\| (N·m) | "
+        "in saturation | settling (2 %) of the position steps | payload changes: peak "
+        "\\|e_x\\| (m) / IAE_x (m·s) / recovery |\n";
   md << "|---|---|---|---|---|---|---|\n";
   for (const StudyRun& r : runs) {
     const RunMetrics& m = r.result.metrics;
     md << "| " << Label(r.name) << " | "
        << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : std::string("no"))
-       << " | " << Num(m.peak_theta * 180.0 / std::numbers::pi) << " | " << Num(m.peak_u)
-       << " | " << Num(100.0 * m.saturation_fraction) << " % | ";
+       << " | " << Num(m.peak_theta * 180.0 / std::numbers::pi) << " / "
+       << Num(m.peak_theta_after_start * 180.0 / std::numbers::pi) << " | "
+       << Num(m.peak_u) << " | " << Num(100.0 * m.saturation_fraction) << " % | ";
     for (std::size_t i = 0; i < m.settling_s.size(); ++i) {
       md << (i ? ", " : "") << Opt(m.settling_s[i]);
     }
-    md << " | " << Opt(m.payload_recovery_s) << " |\n";
+    md << " | ";
+    for (std::size_t i = 0; i < m.payload.size(); ++i) {
+      const PayloadResponse& p = m.payload[i];
+      md << (i ? "; " : "") << "at " << Num(p.t) << " s: " << Num(p.peak_excursion_x)
+         << " / " << Num(p.iae_x) << " / " << Opt(p.recovery_s);
+    }
+    md << " |\n";
   }
-  md << "\nRecovery: time after the payload step until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold "
-        "until the next reference change.\n";
+  md << "\n" << MetricDefinitions() << "\n";
 
   bool any_qp = false;
   for (const StudyRun& r : runs) any_qp = any_qp || r.result.metrics.qp_steps > 0;
@@ -312,15 +529,11 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
           "timing.json; metrics.json holds only deterministic figures).\n";
   }
 
+  if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
   md << "\n## The paper's claims on this plant\n\n";
-  md << "| claim | holds here? | measured |\n|---|---|---|\n";
-  for (const OrderingCheck& c : CheckPaperOrderings(runs)) {
-    md << "| " << c.claim << " | "
-       << (!c.testable ? "not testable" : (c.holds ? "**yes**" : "**no**")) << " | "
-       << c.observed << " |\n";
-  }
+  md << ClaimsMarkdown(CheckPaperClaims(seeds != nullptr ? *seeds : SamplesOf(runs)));
   md << "\nThese are the toolkit's own measurements with the configured gains; a claim "
-        "marked **no** does not hold on this plant with these settings.\n";
+        "that **fails** does not hold on this plant with these settings.\n";
 
   if (!figures.empty()) {
     md << "\n## Figures\n\n";

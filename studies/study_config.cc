@@ -65,6 +65,59 @@ void ParseScenario(const YAML::Node& node, const std::string& file, Scenario* s)
   }
 }
 
+void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings* t) {
+  yaml::RejectUnknownKeys(node,
+                          {"plant", "budget", "global", "local", "global_share", "seeds",
+                           "robust", "w_theta", "w_u", "fall_penalty", "seed"},
+                          file, "tuning");
+  const auto word = [&](const char* key, std::string* v,
+                        const std::vector<std::string>& choices) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = yaml::As<std::string>(node[key], file, field, "a word");
+    if (std::find(choices.begin(), choices.end(), *v) == choices.end()) {
+      std::string list;
+      for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+      throw InputError(file, field, "'" + *v + "' is not one of " + list);
+    }
+  };
+  const auto number = [&](const char* key, double* v, double min) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = Number(node[key], file, field);
+    if (!(*v >= min)) throw InputError(file, field, "must be >= " + NumberText(min));
+  };
+  word("plant", &t->plant, {"full", "rigid"});
+  word("global", &t->global, {"direct_l", "crs2", "esch", "isres", "none"});
+  word("local", &t->local, {"bobyqa", "sbplx", "neldermead", "none"});
+  word("robust", &t->robust, {"mean", "worst"});
+  if (node["budget"]) {
+    t->budget = yaml::As<int>(node["budget"], file, "tuning.budget", "an integer");
+    if (t->budget < 2) throw InputError(file, "tuning.budget", "must be >= 2");
+  }
+  number("global_share", &t->global_share, 0.0);
+  if (t->global_share > 1.0)
+    throw InputError(file, "tuning.global_share", "must be <= 1");
+  number("w_theta", &t->w_theta, 0.0);
+  number("w_u", &t->w_u, 0.0);
+  number("fall_penalty", &t->fall_penalty, 0.0);
+  if (node["seed"]) {
+    t->seed = yaml::As<std::uint64_t>(node["seed"], file, "tuning.seed",
+                                      "a non-negative integer");
+  }
+  if (node["seeds"]) {
+    const YAML::Node& s = node["seeds"];
+    if (!s.IsSequence() || s.size() == 0) {
+      throw InputError(file, "tuning.seeds", "expected a non-empty list of noise seeds");
+    }
+    t->seeds.clear();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      t->seeds.push_back(
+          yaml::As<std::uint64_t>(s[i], file, "tuning.seeds", "non-negative integers"));
+    }
+  }
+}
+
 // --- Controller sections, read and written by their fields' key paths ---------------
 
 const SettingSpec* FindSpec(const ControllerSettings& s, const std::string& key) {
@@ -191,7 +244,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   StudyConfig config;
   config.source = file;
   if (root.IsNull()) return config;
-  std::vector<std::string> top = {"scenario", "plant", "controllers"};
+  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning"};
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
@@ -203,6 +256,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
       throw InputError(file, "plant." + e.field(), e.problem());
     }
   }
+  if (root["tuning"]) ParseTuning(root["tuning"], file, &config.tuning);
   if (root["controllers"]) {
     const YAML::Node& list = root["controllers"];
     if (!list.IsSequence() || list.size() == 0) {
@@ -256,7 +310,7 @@ ControllerSettings StudyConfig::Settings(const std::string& name) const {
 
 bool StudyConfig::operator==(const StudyConfig& other) const {
   if (!(scenario == other.scenario && plant == other.plant &&
-        controllers == other.controllers)) {
+        controllers == other.controllers && tuning == other.tuning)) {
     return false;
   }
   std::vector<std::string> names = controllers;
@@ -297,6 +351,23 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "plant:\n";
   std::istringstream plant(PlantParametersYaml(c.plant));
   for (std::string line; std::getline(plant, line);) out += "  " + line + "\n";
+  const TuningSettings& t = c.tuning;
+  out += "tuning:\n";
+  out += "  plant: " + t.plant + "\n";
+  out += "  budget: " + std::to_string(t.budget) + "\n";
+  out += "  global: " + t.global + "\n";
+  out += "  local: " + t.local + "\n";
+  out += "  global_share: " + NumberText(t.global_share) + "\n";
+  out += "  seeds: [";
+  for (std::size_t i = 0; i < t.seeds.size(); ++i) {
+    out += (i ? ", " : "") + std::to_string(t.seeds[i]);
+  }
+  out += "]\n";
+  out += "  robust: " + t.robust + "\n";
+  out += "  w_theta: " + NumberText(t.w_theta) + "\n";
+  out += "  w_u: " + NumberText(t.w_u) + "\n";
+  out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
+  out += "  seed: " + std::to_string(t.seed) + "\n";
   out += "controllers: [";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) {
     out += (i ? ", " : "") + c.controllers[i];

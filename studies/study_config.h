@@ -6,6 +6,7 @@
 /// `paper` scenario, the default plant and the built-in controllers' defaults are the
 /// defaults; a file overrides any part of them.
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -21,6 +22,24 @@ namespace ampc {
 /// and the fixed-model MPC (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg).
 std::vector<std::string> PaperControllers();
 
+/// Section `tuning`: how `ampc autotune` and `ampc study fair` search (the same for every
+/// controller, so that the comparison is fair).
+struct TuningSettings {
+  std::string plant = "rigid";      ///< Fidelity the candidates run on (full or rigid).
+  int budget = 500;                 ///< Evaluations per controller, ≥ 2.
+  std::string global = "direct_l";  ///< direct_l, crs2, esch, isres or none.
+  std::string local = "bobyqa";     ///< bobyqa, sbplx, neldermead or none.
+  double global_share = 0.5;        ///< Share of the budget for the global stage.
+  std::vector<std::uint64_t> seeds = {1};  ///< Noise seeds each candidate runs with.
+  std::string robust = "mean";             ///< Cost over the seeds: mean or worst.
+  double w_theta = 10.0;                   ///< Weight of IAE_θ (m per rad).
+  double w_u = 0.01;                       ///< Weight of ISCI (m·s per N²·m²·s).
+  double fall_penalty = 1000.0;            ///< Penalty of a fall (×(2 − t_fall/T)).
+  std::uint64_t seed = 1;                  ///< Seed of the stochastic global algorithms.
+
+  bool operator==(const TuningSettings&) const = default;
+};
+
 /// Everything a study needs to know.
 struct StudyConfig {
   Scenario scenario = PaperScenario();
@@ -31,7 +50,8 @@ struct StudyConfig {
   std::vector<std::string> controllers = PaperControllers();  ///< Run in this order.
   /// Controller sections that differ from (or were read over) the defaults, by name.
   std::map<std::string, ControllerSettings> sections;
-  std::string source;  ///< The file it was read from ("" for the built-in defaults).
+  TuningSettings tuning;  ///< Section `tuning`.
+  std::string source;     ///< The file it was read from ("" for the built-in defaults).
 
   /// The section of `name`: the one read, else the controller's defaults.
   /// @throws InputError for a controller that is not registered.

@@ -1,5 +1,10 @@
 #include "ampc/studies/study_engine.h"
 
+#include <algorithm>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 namespace ampc {
 
 ClosedLoopResult RunController(const ControllerSettings& controller,
@@ -11,6 +16,34 @@ ClosedLoopResult RunController(const ControllerSettings& controller,
   context.torque_limit = scenario.torque_limit;
   const std::unique_ptr<CascadeController> c = controller.Build(context);
   return RunClosedLoop(plant, scenario, *c, integration);
+}
+
+std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
+                                                 const std::vector<std::uint64_t>& seeds,
+                                                 int threads) {
+  const std::size_t nc = config.controllers.size(), ns = seeds.size();
+  std::vector<ControllerSamples> out(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    out[c].name = config.controllers[c];
+    out[c].runs.resize(ns);
+  }
+  tbb::task_arena arena(std::max(1, threads));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, nc * ns, [&](std::size_t job) {
+      const std::size_t c = job / ns, s = job % ns;
+      Scenario scenario = config.scenario;
+      scenario.noise.seed = seeds[s];
+      RunMetrics& m = out[c].runs[s];
+      try {
+        m = RunController(config.Settings(out[c].name), scenario, config.plant).metrics;
+      } catch (const std::exception&) {
+        m = RunMetrics{};
+        m.fell = true;
+        m.fell_at = 0.0;
+      }
+    });
+  });
+  return out;
 }
 
 std::vector<StudyRun> RunStudy(const StudyConfig& config,

@@ -8,6 +8,7 @@
 /// configured controller; writing traces, the report and the figures are separate steps
 /// after it (study_output.h).
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -34,6 +35,20 @@ struct StudyRun {
   std::string name;  ///< Controller name (pid_pid, ...).
   ClosedLoopResult result;
 };
+
+/// The runs of one controller: one per noise seed (one run without seeds), the seeds in
+/// the same order for every controller so that differences pair up.
+struct ControllerSamples {
+  std::string name;
+  std::vector<RunMetrics> runs;
+};
+
+/// Runs every configured controller of `config` once per noise seed (replacing the
+/// scenario's), the (controller, seed) runs in parallel on up to `threads` threads; the
+/// result does not depend on their number. A run that throws counts as a fall at t = 0.
+std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
+                                                 const std::vector<std::uint64_t>& seeds,
+                                                 int threads = 1);
 
 /// Runs every configured controller of `config` on its scenario and plant, in order.
 /// `on_done`, when given, is called after each run (progress).

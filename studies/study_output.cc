@@ -47,7 +47,8 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json", "timing.json", "config.yaml", "report.md", "traces", "figures"};
+  return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
+          "report.md",    "traces",      "figures"};
 }
 
 namespace {
@@ -59,10 +60,17 @@ std::string PythonCommand() {
   return "/usr/bin/python3";
 }
 
-std::string ShellQuoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+// `s` as one word of a shell command line (appended to `cmd`, after a space).
+void AppendShellWord(const std::string& s, std::string* cmd) {
+  cmd->append(" '");
+  for (char c : s) {
+    if (c == '\'') {
+      cmd->append("'\\''");
+    } else {
+      cmd->push_back(c);
+    }
+  }
+  cmd->push_back('\'');
 }
 
 // Runs scripts/plot_study.py on `dir` with each controller's label; returns the figure
@@ -71,11 +79,12 @@ std::vector<std::string> RenderFigures(const std::filesystem::path& dir,
                                        const std::vector<StudyRun>& runs) {
   const std::filesystem::path script =
       std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / "plot_study.py";
-  std::string cmd = PythonCommand() + " " + ShellQuoted(script.string()) + " " +
-                    ShellQuoted(dir.string());
+  std::string cmd = PythonCommand();
+  AppendShellWord(script.string(), &cmd);
+  AppendShellWord(dir.string(), &cmd);
   for (const StudyRun& r : runs)
-    cmd += " " + ShellQuoted(r.name + "=" + ControllerLabel(r.name));
-  cmd += " 2>&1";
+    AppendShellWord(r.name + "=" + ControllerLabel(r.name), &cmd);
+  cmd.append(" 2>&1");
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) throw std::runtime_error("cannot run " + cmd);
   std::string out;
@@ -113,8 +122,13 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   WriteText(dir / "config.yaml", StudyConfigYaml(config));
   std::vector<std::string> figures;
   if (options.figures) figures = RenderFigures(dir, runs);
+  const bool with_seeds = !options.seed_runs.empty();
+  if (with_seeds) {
+    WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
+  }
   WriteText(dir / "report.md",
-            ReportMarkdown(config.scenario, config.source, runs, figures));
+            ReportMarkdown(config.scenario, config.source, runs, figures,
+                           with_seeds ? &options.seed_runs : nullptr));
   folder.Publish();
 }
 

@@ -28,6 +28,10 @@ std::vector<std::string> StudyOutputNames();
 struct StudyOutputOptions {
   std::filesystem::path out_dir;  ///< The study folder.
   bool figures = true;            ///< Render the figures (python3 + matplotlib).
+  /// Runs over noise seeds (RunStudyOverSeeds) and their seeds: statistics.json, and the
+  /// report's statistics and claims judged on them. Empty: a single-run study.
+  std::vector<ControllerSamples> seed_runs;
+  std::vector<std::uint64_t> seeds;
 };
 
 /// Writes every output of `runs` (as RunStudy returned them for `config`) into

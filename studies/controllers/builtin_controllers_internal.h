@@ -2,6 +2,7 @@
 
 // The rows of the built-in controllers, each defined beside its cascade (not installed).
 
+#include "ampc/core/loops/lqg_loop.h"
 #include "ampc/studies/controllers/registry.h"
 
 namespace ampc {

@@ -15,12 +15,13 @@ namespace ampc {
 /// @f[ (M_e + m)\ddot x + m l \cos\theta\,\ddot\theta - m l \sin\theta\,\dot\theta^2 =
 ///     \tau / R,\quad m l \cos\theta\,\ddot x + m l^2 \ddot\theta - m g l \sin\theta = 0
 ///     @f]
+/// No defaults: the values come from the plant (MakeDesignModels in cascade_design.h).
 struct CartPendulumParameters {
-  double cart_mass = 19.0;     ///< M_e = M + J_w / R², kg, > 0.
-  double mass = 2.8;           ///< m, kg, > 0.
-  double length = 0.24431;     ///< l, m, > 0.
-  double wheel_radius = 0.15;  ///< R, m, > 0.
-  double gravity = 9.81;       ///< g, m/s², > 0.
+  double cart_mass = 0.0;     ///< M_e = M + J_w / R², kg, > 0.
+  double mass = 0.0;          ///< m, kg, > 0.
+  double length = 0.0;        ///< l, m, > 0.
+  double wheel_radius = 0.0;  ///< R, m, > 0.
+  double gravity = 0.0;       ///< g, m/s², > 0.
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
