@@ -31,11 +31,13 @@ double FailedCost(const TuningSettings& t) { return 3.0 * t.fall_penalty; }
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
                     int threads) {
   const TuningSettings& t = config.tuning;
-  std::vector<double> costs(t.seeds.size(), FailedCost(t));
+  const std::size_t np = std::max<std::size_t>(1, t.payloads.size());
+  std::vector<double> costs(t.seeds.size() * np, FailedCost(t));
   const auto run = [&](std::size_t i) {
     Scenario s = config.scenario;
     s.plant = t.plant;
-    s.noise.seed = t.seeds[i];
+    s.noise.seed = t.seeds[i / np];
+    if (!t.payloads.empty()) s.payload = t.payloads[i % np];
     try {
       const ClosedLoopResult r = RunController(controller, s, config.plant);
       costs[i] = ScenarioCost(r.metrics, s.duration, t);

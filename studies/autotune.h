@@ -29,9 +29,9 @@ double ScenarioCost(const RunMetrics& metrics, double duration, const TuningSett
 double FailedCost(const TuningSettings& t);
 
 /// The cost of `controller` under `config`'s tuning settings: the scenario on
-/// tuning.plant for each of tuning.seeds (noise seed), combined by tuning.robust (mean or
-/// worst). The seeds run in parallel on up to `threads` threads; the value does not
-/// depend on their number.
+/// tuning.plant for each of tuning.seeds (noise seed) × tuning.payloads (schedule),
+/// combined by tuning.robust (mean or worst). The runs go in parallel on up to `threads`
+/// threads; the value does not depend on their number.
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
                     int threads = 1);
 

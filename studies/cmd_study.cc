@@ -2,12 +2,15 @@
 
 #include <cstdint>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "ampc/common/input_error.h"
 #include "ampc/studies/commands_internal.h"
+#include "ampc/studies/fair_study.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/study_engine.h"
 #include "ampc/studies/study_output.h"
@@ -108,6 +111,62 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
       }
       WriteStudyOutputs(config, runs, options);
+      std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+      return 0;
+    };
+  });
+
+  CLI::App* fair = study->add_subcommand(
+      "fair",
+      "Every configured cascade autotuned with the same budget, cost and seeds, then "
+      "hand-tuned and tuned sets compared on the tuning scenario and a held-out one");
+  struct FairCli {
+    std::string config;
+    std::string out;
+    std::optional<int> budget;
+    std::string seeds = "1..5";
+    std::string held_out_seeds = "101..105";
+    int threads = 1;
+    bool resume = false;
+    bool quiet = false;
+  };
+  auto f = std::make_shared<FairCli>();
+  AddConfigOption(fair, &f->config,
+                  "Study configuration: scenario, plant, hand-tuned sections, tuning:");
+  fair->add_option("--budget", f->budget,
+                   "Evaluations per cascade (overrides tuning.budget; default 500)");
+  fair->add_option("--seeds", f->seeds,
+                   "Noise seeds of the evaluation on the tuning scenario")
+      ->capture_default_str();
+  fair->add_option("--held-out-seeds", f->held_out_seeds,
+                   "Noise seeds of the evaluation on the held-out scenario")
+      ->capture_default_str();
+  fair->add_option("--threads", f->threads,
+                   "Cascades tuned and runs evaluated in parallel (the result does not "
+                   "depend on it)")
+      ->capture_default_str();
+  fair->add_flag("--resume", f->resume,
+                 "Continue an interrupted run in DIR from its evaluation logs");
+  AddOutOption(fair, &f->out,
+               "Output folder (new or empty; with --resume, the interrupted run's)");
+  AddQuietFlag(fair, &f->quiet);
+  fair->callback([f, action] {
+    *action = [f] {
+      StudyConfig config = f->config.empty() ? StudyConfig{} : LoadStudyConfig(f->config);
+      if (f->budget) {
+        if (*f->budget < 2) throw InputError("", "--budget", "must be >= 2");
+        config.tuning.budget = *f->budget;
+      }
+      if (f->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      FairStudyOptions options;
+      options.out_dir = f->out;
+      options.seeds = ParseSeeds(f->seeds, "--seeds");
+      options.held_out_seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+      options.threads = f->threads;
+      options.resume = f->resume;
+      const bool quiet = f->quiet;
+      options.progress = [quiet](const std::string& line) { Note(quiet, line); };
+      RunFairStudy(config, options);
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
       return 0;
     };

@@ -19,7 +19,43 @@ scenario:                      # spec/paper-study.md, scenario `paper`
   noise: {seed: 1, sigma_x: 1.0e-4, sigma_theta: 1.0e-3}
   torque_limit: 15             # N·m
 
+# Metrics (metrics.json; the report states them too): IAE = Σ|e|·Ts, ISE = Σe²·Ts,
+# MAE = mean |e| for e_x = x_ref − x (m) and e_θ = θ_ref − θ_cog (rad); ISCI = Σu²·Ts.
+# Departures from the paper's study: every payload change is scored by the peak |e_x| and
+# the IAE of e_x and e_θ over 20 s after it, cut at the next event (reference or payload
+# change) — payload_response, payload_iae_x, payload_peak_x; the recovery time (|e_x| ≤
+# 2 cm and |e_θ| ≤ 1° to the window's end) is only a secondary figure, a threshold that a
+# run just inside the bands passes at once. A settling time is measured from its step to
+# the next event of any kind. peak_theta includes the initial tilt; peak_theta_after_start
+# is from the first event on. Claims: single runs within 0.1 % tie; over seeds
+# (`--seeds`) a paired difference whose 95 % CI holds 0 is a tie; a claim about a
+# controller that fell is not comparable.
+
 controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
+
+# How `ampc autotune` and `ampc study fair` search: the same for every cascade. The search
+# space is each controller's registered parameters (every field below that has search
+# bounds: gains and weights over decades around the hand-tuned value, on a log scale;
+# horizons as integers), in unit coordinates. The cost of a candidate is
+#   J = IAE_x + w_theta·IAE_θ + w_u·ISCI
+# over the scenario on `plant`, plus fall_penalty·(2 − t_fall/T) if it falls (a slope
+# for the optimizer: the earlier, the worse), or 3·fall_penalty if its design fails;
+# `robust` combines the noise `seeds`. A global stage (direct_l, crs2, esch, isres or
+# none) takes global_share of the budget from the hand-tuned point's box, then a local
+# derivative-free polish (bobyqa, sbplx, neldermead or none) from the best point so far.
+tuning:
+  plant: rigid                 # tuned on the rigid plant (faster); evaluated on the full one
+  budget: 500                  # evaluations per controller
+  global: direct_l             # deterministic: no random numbers
+  local: bobyqa
+  global_share: 0.5
+  seeds: [1]
+  payloads: []                 # payload schedules to tune over too ([] : the scenario's)
+  robust: mean                 # mean | worst over seeds × payloads
+  w_theta: 10                  # m per rad
+  w_u: 0.01                    # per N²·m²·s
+  fall_penalty: 1000
+  seed: 1                      # for the stochastic global algorithms (crs2, esch, isres)
 
 # PID/PID (paper §IV): inner loop in rad and N·m, the outer loop's output read in degrees
 # (θ_ref = π/180 · PID_x output), as spec/paper-study.md notes. Derivative filters

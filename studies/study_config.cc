@@ -66,10 +66,11 @@ void ParseScenario(const YAML::Node& node, const std::string& file, Scenario* s)
 }
 
 void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings* t) {
-  yaml::RejectUnknownKeys(node,
-                          {"plant", "budget", "global", "local", "global_share", "seeds",
-                           "robust", "w_theta", "w_u", "fall_penalty", "seed"},
-                          file, "tuning");
+  yaml::RejectUnknownKeys(
+      node,
+      {"plant", "budget", "global", "local", "global_share", "seeds", "payloads",
+       "robust", "w_theta", "w_u", "fall_penalty", "seed"},
+      file, "tuning");
   const auto word = [&](const char* key, std::string* v,
                         const std::vector<std::string>& choices) {
     if (!node[key]) return;
@@ -104,6 +105,26 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
   if (node["seed"]) {
     t->seed = yaml::As<std::uint64_t>(node["seed"], file, "tuning.seed",
                                       "a non-negative integer");
+  }
+  if (node["payloads"]) {
+    const YAML::Node& p = node["payloads"];
+    if (!p.IsSequence()) {
+      throw InputError(file, "tuning.payloads", "expected a list of payload schedules");
+    }
+    t->payloads.clear();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::string field = "tuning.payloads[" + std::to_string(i) + "]";
+      HeldSchedule h{yaml::Pairs(p[i], file, field)};
+      try {
+        h.Validate(field);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(file, field, e.what());
+      }
+      for (const auto& [time, kg] : h.points) {
+        if (kg < 0.0) throw InputError(file, field, "a mass is negative");
+      }
+      t->payloads.push_back(h);
+    }
   }
   if (node["seeds"]) {
     const YAML::Node& s = node["seeds"];
@@ -362,6 +383,10 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   for (std::size_t i = 0; i < t.seeds.size(); ++i) {
     out += (i ? ", " : "") + std::to_string(t.seeds[i]);
   }
+  out += "]\n";
+  out += "  payloads: [";
+  for (std::size_t i = 0; i < t.payloads.size(); ++i)
+    out += (i ? ", " : "") + pairs(t.payloads[i]);
   out += "]\n";
   out += "  robust: " + t.robust + "\n";
   out += "  w_theta: " + NumberText(t.w_theta) + "\n";

@@ -31,11 +31,13 @@ struct TuningSettings {
   std::string local = "bobyqa";     ///< bobyqa, sbplx, neldermead or none.
   double global_share = 0.5;        ///< Share of the budget for the global stage.
   std::vector<std::uint64_t> seeds = {1};  ///< Noise seeds each candidate runs with.
-  std::string robust = "mean";             ///< Cost over the seeds: mean or worst.
-  double w_theta = 10.0;                   ///< Weight of IAE_θ (m per rad).
-  double w_u = 0.01;                       ///< Weight of ISCI (m·s per N²·m²·s).
-  double fall_penalty = 1000.0;            ///< Penalty of a fall (×(2 − t_fall/T)).
-  std::uint64_t seed = 1;                  ///< Seed of the stochastic global algorithms.
+  /// Payload schedules each candidate runs with (empty: the scenario's alone).
+  std::vector<HeldSchedule> payloads;
+  std::string robust = "mean";   ///< Cost over seeds × payloads: mean or worst.
+  double w_theta = 10.0;         ///< Weight of IAE_θ (m per rad).
+  double w_u = 0.01;             ///< Weight of ISCI (m·s per N²·m²·s).
+  double fall_penalty = 1000.0;  ///< Penalty of a fall (×(2 − t_fall/T)).
+  std::uint64_t seed = 1;        ///< Seed of the stochastic global algorithms.
 
   bool operator==(const TuningSettings&) const = default;
 };

@@ -68,9 +68,8 @@ ControllerDefinition MpcRow(bool adaptive) {
   ControllerDefinition d;
   auto& f = d.settings;
   f.push_back(
-      IntegerSetting("prediction_horizon", 10, "p, samples").AtLeast(1).Search(2, 40));
-  f.push_back(
-      IntegerSetting("control_horizon", 2, "m, samples").AtLeast(1).Search(1, 10));
+      IntegerSetting("prediction_horizon", 10, "p, samples").AtLeast(1).Search(4, 20));
+  f.push_back(IntegerSetting("control_horizon", 2, "m, samples").AtLeast(1).Search(1, 5));
   f.push_back(SearchDecades(
       NumberSetting("output_weight", 100.0, "w^y on θ (rad)").NonNegative(), 3));
   f.push_back(SearchDecades(

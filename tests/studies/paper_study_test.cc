@@ -48,12 +48,12 @@ TEST(PaperStudyTest, EveryCascadeBalancesTheRigidPlant) {
 }
 
 TEST(PaperStudyTest, EveryCascadeHandlesAnotherScenario) {
-  // Backwards first, a longer trip, a heavier payload picked up while driving and put
-  // down again, another noise seed.
+  // Backwards first, a longer trip, a heavier payload picked up and put down again before
+  // the last step (each settling window ends at the next event), another noise seed.
   Scenario s;
   s.duration = 150.0;
   s.reference.points = {{0, 0}, {5, -0.5}, {45, 1.5}, {100, 0}};
-  s.payload.points = {{0, 0}, {60, 0.15}, {90, 0.05}};
+  s.payload.points = {{0, 0}, {80, 0.15}, {90, 0.05}};  // after the 1.5 m trip settles
   s.noise.seed = 42;
   s.initial_deg = {-5.0, 10.0, 10.0, 10.0};
   for (const std::string& name : kAll) ExpectBalancesAndTracks(name, s);
