@@ -75,10 +75,13 @@ int RunAutotune(const AutotuneCliOptions& o) {
   const AutotuneResult r = Autotune(config, options);
   WriteFileAtomically(o.out,
                       [&](std::ostream& out) { out << TunedConfigYaml(config, r); });
-  std::cout << o.controller << ": hand-tuned cost " << NumberText(r.hand_cost)
-            << ", tuned " << NumberText(r.tuned_cost) << " after " << r.evaluations
-            << " evaluations (" << r.reused << " from the log); wrote " << o.out
-            << " (evaluations in " << options.log.string() << ")\n";
+  std::cout
+      << o.controller << ": hand-tuned cost " << NumberText(r.hand_cost) << ", tuned "
+      << NumberText(r.tuned_cost) << " after " << r.evaluations << " evaluations ("
+      << r.reused
+      << " of them repeated points, answered from the log or an earlier evaluation); "
+         "wrote "
+      << o.out << " (evaluations in " << options.log.string() << ")\n";
   return 0;
 }
 
