@@ -49,9 +49,11 @@ Json ClaimsJson(const std::vector<ClaimCheck>& checks) {
   return a;
 }
 
+// Rounded to 3 decimals, for tables.
+std::string Short(double v) { return NumberText(std::round(v * 1000.0) / 1000.0); }
+
 std::string Mean(const SampleStats& s) {
-  return NumberText(std::round(s.mean * 1000.0) / 1000.0) + " ± " +
-         NumberText(std::round((s.ci_high - s.mean) * 1000.0) / 1000.0);
+  return Short(s.mean) + " ± " + Short(s.ci_high - s.mean);
 }
 
 std::string ReportOf(const StudyConfig& config, const FairStudyOptions& o,
