@@ -81,8 +81,8 @@ std::string ReportOf(const StudyConfig& config, const FairStudyOptions& o,
         "held "
         "out: hand | tuned |\n|---|---|---|---|---|---|\n";
   for (const FairCascade& c : r.cascades) {
-    md << "| " << ControllerLabel(c.name) << " | " << NumberText(c.tuning.hand_cost)
-       << " → " << NumberText(c.tuning.tuned_cost) << " | " << Mean(c.hand_cost) << " | "
+    md << "| " << ControllerLabel(c.name) << " | " << Short(c.tuning.hand_cost) << " → "
+       << Short(c.tuning.tuned_cost) << " | " << Mean(c.hand_cost) << " | "
        << Mean(c.tuned_cost) << " | " << Mean(c.hand_held_out) << " | "
        << Mean(c.tuned_held_out) << " |\n";
   }
