@@ -60,3 +60,14 @@ if(AMPC_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
   ampc_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
 endif()
+
+# MPI is optional: with it, `ampc sweep` (and autotune) distribute their runs over MPI
+# ranks; without it they run on threads and say that --mpi is unavailable.
+option(AMPC_WITH_MPI "Build the MPI job distribution when MPI is found" ON)
+if(AMPC_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "MPI not found (Debian: libopenmpi-dev openmpi-bin): sweeps run on threads only")
+  endif()
+endif()

@@ -17,6 +17,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterQpBenchCommand(app, action);
   RegisterIdentifyCommand(app, action);
   RegisterAutotuneCommand(app, action);
+  RegisterSweepCommand(app, action);
 }
 
 void AddPlantOption(CLI::App* sub, std::string* plant) {

@@ -33,6 +33,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action);
 void RegisterQpBenchCommand(CLI::App& app, Action* action);
 void RegisterIdentifyCommand(CLI::App& app, Action* action);
 void RegisterAutotuneCommand(CLI::App& app, Action* action);
+void RegisterSweepCommand(CLI::App& app, Action* action);
 
 /// Adds the subcommand `name` whose options live in an Options object (returned, for
 /// the caller to declare them on) and whose action is run(options).

@@ -10,12 +10,19 @@ namespace ampc {
 ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& plant,
                                const PlantIntegration& integration) {
+  return RunController(controller, scenario, plant, plant, integration);
+}
+
+ClosedLoopResult RunController(const ControllerSettings& controller,
+                               const Scenario& scenario, const PlantParameters& design,
+                               const PlantParameters& simulated,
+                               const PlantIntegration& integration) {
   ControllerContext context;
-  context.plant = plant;
+  context.plant = design;
   context.ts = scenario.ts;
   context.torque_limit = scenario.torque_limit;
   const std::unique_ptr<CascadeController> c = controller.Build(context);
-  return RunClosedLoop(plant, scenario, *c, integration);
+  return RunClosedLoop(simulated, scenario, *c, integration);
 }
 
 std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,

@@ -30,6 +30,14 @@ ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& plant,
                                const PlantIntegration& integration = {});
 
+/// The same with a model mismatch: `controller` designed for `design` (its payload the
+/// nominal one), the scenario run on `simulated` (e.g. a Monte Carlo draw of the plant's
+/// parameters). With design == simulated it is the call above.
+ClosedLoopResult RunController(const ControllerSettings& controller,
+                               const Scenario& scenario, const PlantParameters& design,
+                               const PlantParameters& simulated,
+                               const PlantIntegration& integration = {});
+
 /// One controller's run in a study.
 struct StudyRun {
   std::string name;  ///< Controller name (pid_pid, ...).

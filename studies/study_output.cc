@@ -77,27 +77,11 @@ void AppendShellWord(const std::string& s, std::string* cmd) {
 // files it wrote, relative to `dir`.
 std::vector<std::string> RenderFigures(const std::filesystem::path& dir,
                                        const std::vector<StudyRun>& runs) {
-  const std::filesystem::path script =
-      std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / "plot_study.py";
-  std::string cmd = PythonCommand();
-  AppendShellWord(script.string(), &cmd);
-  AppendShellWord(dir.string(), &cmd);
-  for (const StudyRun& r : runs)
-    AppendShellWord(r.name + "=" + ControllerLabel(r.name), &cmd);
-  cmd.append(" 2>&1");
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot run " + cmd);
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    throw std::runtime_error("figure script failed (" + script.string() + "): " + out);
-  }
+  std::vector<std::string> args = {dir.string()};
+  for (const StudyRun& r : runs) args.push_back(r.name + "=" + ControllerLabel(r.name));
   std::vector<std::string> figures;
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    if (!line.empty()) figures.push_back(std::filesystem::relative(line, dir).string());
+  for (const std::string& line : RunFigureScript("plot_study.py", args)) {
+    figures.push_back(std::filesystem::relative(line, dir).string());
   }
   return figures;
 }
@@ -107,6 +91,31 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 }
 
 }  // namespace
+
+std::vector<std::string> RunFigureScript(const std::string& script,
+                                         const std::vector<std::string>& args) {
+  const std::filesystem::path path =
+      std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / script;
+  std::string cmd = PythonCommand();
+  AppendShellWord(path.string(), &cmd);
+  for (const std::string& a : args) AppendShellWord(a, &cmd);
+  cmd.append(" 2>&1");
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    throw std::runtime_error("figure script failed (" + path.string() + "): " + out);
+  }
+  std::vector<std::string> lines;
+  std::istringstream text(out);
+  for (std::string line; std::getline(text, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
 
 void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
                        const StudyOutputOptions& options) {

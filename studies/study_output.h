@@ -34,6 +34,12 @@ struct StudyOutputOptions {
   std::vector<std::uint64_t> seeds;
 };
 
+/// Runs the figure script scripts/SCRIPT of the toolkit with python3 ($AMPC_PYTHON, else
+/// /usr/bin/python3) on `args`; returns the lines it printed (the files it wrote).
+/// @throws std::runtime_error when it cannot run or fails (with its output).
+std::vector<std::string> RunFigureScript(const std::string& script,
+                                         const std::vector<std::string>& args);
+
 /// Writes every output of `runs` (as RunStudy returned them for `config`) into
 /// options.out_dir, replacing a previous study there only when all are written.
 /// @throws InputError when out_dir cannot be used; std::runtime_error when an output

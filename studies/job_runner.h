@@ -1,0 +1,63 @@
+#pragma once
+
+/// @file
+/// Independent jobs (a sweep's runs, an autotuning candidate's scenarios) computed on
+/// threads, or on MPI ranks each with its threads. A job's result is text (a CSV row, a
+/// cost in round-trip form), so it travels between processes unchanged and the outputs
+/// built from the results are the same bytes whatever the thread or rank count.
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ampc {
+
+/// Computes jobs where it was made to: one process with a pool of threads, or every rank
+/// of an MPI job (static round-robin over the ranks, each rank's share on its threads,
+/// the results gathered on rank 0, the root, and handed back to every rank).
+class JobRunner {
+ public:
+  virtual ~JobRunner() = default;
+
+  /// Computes run(i) for every i of `jobs` and returns the results in the order of
+  /// `jobs`, on every process. `on_result`, when given, is called on the root only,
+  /// one call at a time, as each result arrives (in no fixed order): for checkpoints.
+  /// `run` is called from several threads at once and should not throw; if it does, the
+  /// exception propagates (threads) or the MPI job is aborted.
+  virtual std::vector<std::string> Run(
+      const std::vector<std::size_t>& jobs,
+      const std::function<std::string(std::size_t)>& run,
+      const std::function<void(std::size_t, const std::string&)>& on_result = {}) = 0;
+
+  /// `text` of the root, on every process.
+  virtual std::string Broadcast(const std::string& text) = 0;
+
+  /// Whether this process writes the outputs (rank 0; always for threads).
+  virtual bool root() const = 0;
+  /// Processes taking part (1 for threads).
+  virtual int processes() const = 0;
+  /// Threads per process.
+  virtual int threads() const = 0;
+
+  /// Ends the job on every process with `status` (MPI_Abort); exits for threads.
+  [[noreturn]] virtual void Abort(int status) = 0;
+};
+
+/// Jobs on up to `threads` threads of this process.
+std::unique_ptr<JobRunner> MakeThreadRunner(int threads);
+
+/// Whether this build can run on MPI ranks.
+bool MpiAvailable();
+
+/// Whether this process was started by an MPI launcher (mpirun, srun) among more than
+/// one process.
+bool LaunchedByMpi();
+
+/// Jobs over the ranks of MPI_COMM_WORLD, `threads` threads each. Initializes MPI (one
+/// runner per process; MPI is finalized when it is destroyed).
+/// @throws InputError("--mpi", …) when this build has no MPI.
+std::unique_ptr<JobRunner> MakeMpiRunner(int threads);
+
+}  // namespace ampc
