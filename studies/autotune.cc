@@ -6,11 +6,10 @@
 #include <exception>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 #include <nlopt.hpp>
 
 #include "ampc/common/input_error.h"
@@ -30,25 +29,35 @@ double FailedCost(const TuningSettings& t) { return 3.0 * t.fall_penalty; }
 
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
                     int threads) {
+  const std::unique_ptr<JobRunner> runner = MakeThreadRunner(threads);
+  return TuningCostOf(config, controller, *runner);
+}
+
+double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
+                    JobRunner& runner) {
   const TuningSettings& t = config.tuning;
   const std::size_t np = std::max<std::size_t>(1, t.payloads.size());
-  std::vector<double> costs(t.seeds.size() * np, FailedCost(t));
-  const auto run = [&](std::size_t i) {
+  std::vector<std::size_t> jobs(t.seeds.size() * np);
+  for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i] = i;
+  // Each run's cost as round-trip text: the same double on every process.
+  const std::vector<std::string> texts = runner.Run(jobs, [&](std::size_t i) {
     Scenario s = config.scenario;
     s.plant = t.plant;
     s.noise.seed = t.seeds[i / np];
     if (!t.payloads.empty()) s.payload = t.payloads[i % np];
+    double cost = FailedCost(t);
     try {
-      const ClosedLoopResult r = RunController(controller, s, config.plant);
-      costs[i] = ScenarioCost(r.metrics, s.duration, t);
+      const ClosedLoopResult r =
+          RunController(controller, s, config.plant, config.integration);
+      cost = ScenarioCost(r.metrics, s.duration, t);
     } catch (const std::exception&) {
-      costs[i] = FailedCost(t);  // a design or run that fails scores as failed
+      cost = FailedCost(t);  // a design or run that fails scores as failed
     }
-  };
-  tbb::task_arena arena(std::max(1, threads));
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, costs.size(), [&](std::size_t i) { run(i); });
+    return NumberText(cost);
   });
+  std::vector<double> costs;
+  for (const std::string& text : texts)
+    costs.push_back(std::strtod(text.c_str(), nullptr));
   if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
   double sum = 0.0;
   for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
@@ -84,11 +93,13 @@ std::string Key(const std::vector<double>& u) {
 class Evaluator {
  public:
   Evaluator(const StudyConfig& config, const ControllerSettings& start,
-            const ParameterSpace& space, const AutotuneOptions& options)
+            const ParameterSpace& space, const AutotuneOptions& options,
+            JobRunner& runner)
       : config_(config),
         start_(start),
         space_(space),
         options_(options),
+        runner_(runner),
         t0_(std::chrono::steady_clock::now()) {}
 
   // The log's first lines: what run it belongs to.
@@ -107,11 +118,17 @@ class Evaluator {
   void OpenLog() {
     const std::string header = Header();
     std::string kept = header;
-    if (options_.resume && std::filesystem::exists(options_.log)) {
+    // The root reads the log; every process replays it, so that all hold the same
+    // cache and make the same search.
+    std::string text;
+    if (runner_.root() && options_.resume && std::filesystem::exists(options_.log)) {
       std::ifstream in(options_.log, std::ios::binary);
       std::stringstream all;
       all << in.rdbuf();
-      const std::string text = all.str();
+      text = all.str();
+    }
+    text = runner_.Broadcast(text);
+    if (!text.empty()) {
       if (text.compare(0, header.size(), header) != 0) {
         throw InputError(options_.log.string(), "",
                          "is the log of another tuning run (controller, parameters or "
@@ -140,6 +157,7 @@ class Evaluator {
       }
     }
     // The log as kept, then appended to.
+    if (!runner_.root()) return;  // the root alone writes
     WriteFileAtomically(options_.log, [&](std::ostream& out) { out << kept; });
     log_.open(options_.log, std::ios::app | std::ios::binary);
     if (!log_) throw std::runtime_error("cannot append to " + options_.log.string());
@@ -157,15 +175,17 @@ class Evaluator {
         s.SetParameters(space_names(),
                         space_.FromUnit(Eigen::Map<const Eigen::VectorXd>(
                             u.data(), static_cast<Eigen::Index>(u.size()))));
-        cost = TuningCostOf(config_, s, options_.threads);
+        cost = TuningCostOf(config_, s, runner_);
       } catch (const InputError&) {
         cost = FailedCost(config_.tuning);  // e.g. control_horizon > prediction_horizon
       }
       cache_.emplace(key, cost);
-      log_ << evaluations_ + 1 << "," << NumberText(cost);
-      for (double x : u) log_ << "," << NumberText(x);
-      log_ << "\n" << std::flush;
-      if (!log_) throw std::runtime_error("cannot write " + options_.log.string());
+      if (runner_.root()) {
+        log_ << evaluations_ + 1 << "," << NumberText(cost);
+        for (double x : u) log_ << "," << NumberText(x);
+        log_ << "\n" << std::flush;
+        if (!log_) throw std::runtime_error("cannot write " + options_.log.string());
+      }
     }
     ++evaluations_;
     if (evaluations_ == 1 || cost < best_cost_) {
@@ -200,6 +220,7 @@ class Evaluator {
   const ControllerSettings& start_;
   const ParameterSpace& space_;
   const AutotuneOptions& options_;
+  JobRunner& runner_;
   std::chrono::steady_clock::time_point t0_;
   std::map<std::string, double> cache_;
   std::ofstream log_;
@@ -260,7 +281,13 @@ AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& option
                      "'" + options.controller + "' has nothing to tune");
   }
   const TuningSettings& t = config.tuning;
-  Evaluator evaluator(config, hand, space, options);
+  std::unique_ptr<JobRunner> own;
+  JobRunner* runner = options.runner;
+  if (runner == nullptr) {
+    own = MakeThreadRunner(options.threads);
+    runner = own.get();
+  }
+  Evaluator evaluator(config, hand, space, options, *runner);
   evaluator.OpenLog();
 
   // The hand-tuned point first (clamped into the search box), then the global stage,

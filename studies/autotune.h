@@ -15,6 +15,7 @@
 
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/job_runner.h"
 #include "ampc/studies/study_config.h"
 
 namespace ampc {
@@ -35,6 +36,11 @@ double FailedCost(const TuningSettings& t);
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
                     int threads = 1);
 
+/// The same with the runs on `runner` (threads, or MPI ranks: collective, every process
+/// gets the cost).
+double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
+                    JobRunner& runner);
+
 /// Progress of a tuning run.
 struct AutotuneProgress {
   int evaluations = 0;   ///< Done (including those read back from the log).
@@ -45,8 +51,11 @@ struct AutotuneProgress {
 
 /// Options of Autotune.
 struct AutotuneOptions {
-  std::string controller;     ///< Registered name.
-  int threads = 1;            ///< Threads for the evaluations, ≥ 1.
+  std::string controller;  ///< Registered name.
+  int threads = 1;         ///< Threads for the evaluations, ≥ 1.
+  /// Where each candidate's runs go (e.g. MPI ranks: every process calls Autotune, the
+  /// root alone writes the log); null: `threads` threads of this process.
+  JobRunner* runner = nullptr;
   std::filesystem::path log;  ///< Evaluation log (CSV), appended as it goes.
   bool resume = false;        ///< Reuse the evaluations of an existing log.
   std::function<void(const AutotuneProgress&)> progress;  ///< After each evaluation.

@@ -98,6 +98,8 @@ struct PlantIntegration {
   IntegratorKind integrator = IntegratorKind::kRk4;  ///< rk4 (fixed step) or rk45.
   double dt = 1e-3;    ///< RK4 step (rk45: largest step), s, in (0, ts].
   double rtol = 1e-9;  ///< rk45 relative tolerance (absolute: rtol / 1000).
+
+  bool operator==(const PlantIntegration&) const = default;
 };
 
 /// Runs `controller` on the plant of `scenario` from its initial state. The controller is

@@ -29,6 +29,7 @@ struct AutotuneCliOptions {
   std::string log;
   std::string out;
   bool quiet = false;
+  bool mpi = false;
 };
 
 std::string Duration(double s) {
@@ -51,7 +52,18 @@ void ShowProgress(const std::string& name, const AutotuneProgress& p) {
   if (p.evaluations >= p.budget) std::fputc('\n', stderr);
 }
 
+int RunAutotuneOn(const AutotuneCliOptions& o);
+
 int RunAutotune(const AutotuneCliOptions& o) {
+  try {
+    return RunAutotuneOn(o);
+  } catch (const InputError&) {
+    if (LauncherRank() != 0) return 2;  // rank 0 says it
+    throw;
+  }
+}
+
+int RunAutotuneOn(const AutotuneCliOptions& o) {
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
   if (o.budget) {
     if (*o.budget < 2) throw InputError("", "--budget", "must be >= 2");
@@ -67,6 +79,12 @@ int RunAutotune(const AutotuneCliOptions& o) {
   options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
   CheckOutputFile(options.log);
   options.resume = o.resume;
+  const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
+  options.runner = runner.get();
+  if (!runner->root()) {  // a helper rank: the same search, no files, no words
+    Autotune(config, options);
+    return 0;
+  }
   if (!o.quiet && isatty(STDERR_FILENO)) {
     options.progress = [name = o.controller](const AutotuneProgress& p) {
       ShowProgress(name, p);
@@ -114,6 +132,7 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action) {
   sub->add_option("--log", o->log, "Evaluation log (CSV; default OUT.evaluations.csv)");
   AddOutOption(sub, &o->out, "The tuned study configuration (YAML, loads with --config)");
   AddQuietFlag(sub, &o->quiet);
+  AddMpiFlag(sub, &o->mpi);
 }
 
 }  // namespace ampc::cli

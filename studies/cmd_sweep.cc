@@ -29,28 +29,11 @@ struct SweepCliOptions {
   bool quiet = false;
 };
 
-// This process's rank as the MPI launcher announced it (0 when not launched by one), so
-// that an error found before MPI starts is printed once, not once per rank.
-int LauncherRank() {
-  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK"}) {
-    if (const char* v = std::getenv(name); v != nullptr) return std::atoi(v);
-  }
-  return 0;
-}
-
 int RunSweepCommand(const SweepCliOptions& o) {
   try {
     if (o.threads < 1) throw InputError("", "--threads", "must be >= 1");
     const SweepSpec spec = LoadSweepSpec(o.config);
-    if (o.mpi && !MpiAvailable()) MakeMpiRunner(o.threads);  // throws: says why
-    const bool mpi = o.mpi || LaunchedByMpi();
-    if (mpi && !MpiAvailable()) {
-      throw InputError("", "mpirun",
-                       "this ampc was built without MPI, so its ranks would each run the "
-                       "whole sweep; rebuild with libopenmpi-dev, or use --threads");
-    }
-    std::unique_ptr<JobRunner> runner =
-        mpi ? MakeMpiRunner(o.threads) : MakeThreadRunner(o.threads);
+    const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
     const bool talk = runner->root() && !o.quiet;
     if (talk) {
       std::cerr << "sweep: " << spec.runs() << " runs (" << spec.jobs() << " jobs × "
@@ -111,8 +94,7 @@ void RegisterSweepCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_flag("--resume", opts->resume,
                 "Continue the interrupted sweep in OUT.partial (its finished rows kept)");
-  sub->add_flag("--mpi", opts->mpi,
-                "Distribute the runs over the MPI ranks (implied under mpirun/srun)");
+  AddMpiFlag(sub, &opts->mpi);
   sub->add_flag("--no-figures", opts->no_figures, "Do not render the PNG figures");
   AddQuietFlag(sub, &opts->quiet);
 }

@@ -47,6 +47,28 @@ void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what
   sub->add_option("--config", *config, what)->check(CLI::ExistingFile);
 }
 
+void AddMpiFlag(CLI::App* sub, bool* mpi) {
+  sub->add_flag("--mpi", *mpi,
+                "Distribute the runs over the MPI ranks (implied under mpirun or srun)");
+}
+
+std::unique_ptr<JobRunner> MakeRunner(bool mpi, int threads) {
+  if (mpi && !MpiAvailable()) return MakeMpiRunner(threads);  // throws: says why
+  if (LaunchedByMpi() && !MpiAvailable()) {
+    throw InputError("", "mpirun",
+                     "this ampc was built without MPI, so each rank would do all the "
+                     "work; rebuild with libopenmpi-dev, or use --threads");
+  }
+  return mpi || LaunchedByMpi() ? MakeMpiRunner(threads) : MakeThreadRunner(threads);
+}
+
+int LauncherRank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK"}) {
+    if (const char* v = std::getenv(name); v != nullptr) return std::atoi(v);
+  }
+  return 0;
+}
+
 void Note(bool quiet, const std::string& message) {
   if (!quiet) std::cerr << message << "\n";
 }

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ampc/models/plant_parameters.h"
+#include "ampc/studies/job_runner.h"
 
 namespace ampc::cli {
 
@@ -63,6 +64,18 @@ void AddParamsOption(CLI::App* sub, std::string* params_file);
 void AddTsOption(CLI::App* sub, double* ts, const std::string& what);
 /// `--config FILE`: a study configuration over the paper defaults.
 void AddConfigOption(CLI::App* sub, std::string* config, const std::string& what);
+
+/// `--mpi`: distribute the runs over the MPI ranks.
+void AddMpiFlag(CLI::App* sub, bool* mpi);
+
+/// Where the runs go: MPI ranks (with `--mpi`, or when started by an MPI launcher), else
+/// `threads` threads of this process. @throws InputError when MPI is asked for and this
+/// build has none.
+std::unique_ptr<JobRunner> MakeRunner(bool mpi, int threads);
+
+/// This process's rank as an MPI launcher announced it (0 when not started by one), so
+/// that an error found before MPI starts is printed once, not once per rank.
+int LauncherRank();
 
 /// `message` and a newline on standard error, unless `quiet`.
 void Note(bool quiet, const std::string& message);

@@ -139,6 +139,29 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
   }
 }
 
+void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
+                     PlantIntegration* i) {
+  yaml::RejectUnknownKeys(node, {"integrator", "dt", "rtol"}, file, "simulation");
+  if (node["integrator"]) {
+    const std::string name = yaml::As<std::string>(
+        node["integrator"], file, "simulation.integrator", "rk4 or rk45");
+    try {
+      i->integrator = ParseIntegratorKind(name);
+    } catch (const std::invalid_argument&) {
+      throw InputError(file, "simulation.integrator",
+                       "'" + name + "' is not rk4 or rk45");
+    }
+  }
+  if (node["dt"]) i->dt = Number(node["dt"], file, "simulation.dt");
+  if (!(i->dt > 0.0 && i->dt <= ts * (1.0 + 1e-12))) {
+    throw InputError(file, "simulation.dt", "must be in (0, scenario.ts]");
+  }
+  if (node["rtol"]) i->rtol = Number(node["rtol"], file, "simulation.rtol");
+  if (!(i->rtol > 0.0 && i->rtol < 1.0)) {
+    throw InputError(file, "simulation.rtol", "must be in (0, 1)");
+  }
+}
+
 // --- Controller sections, read and written by their fields' key paths ---------------
 
 const SettingSpec* FindSpec(const ControllerSettings& s, const std::string& key) {
@@ -265,7 +288,8 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   StudyConfig config;
   config.source = file;
   if (root.IsNull()) return config;
-  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning"};
+  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning",
+                                  "simulation"};
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
@@ -278,6 +302,9 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
     }
   }
   if (root["tuning"]) ParseTuning(root["tuning"], file, &config.tuning);
+  if (root["simulation"]) {
+    ParseSimulation(root["simulation"], file, config.scenario.ts, &config.integration);
+  }
   if (root["controllers"]) {
     const YAML::Node& list = root["controllers"];
     if (!list.IsSequence() || list.size() == 0) {
@@ -331,7 +358,8 @@ ControllerSettings StudyConfig::Settings(const std::string& name) const {
 
 bool StudyConfig::operator==(const StudyConfig& other) const {
   if (!(scenario == other.scenario && plant == other.plant &&
-        controllers == other.controllers && tuning == other.tuning)) {
+        controllers == other.controllers && tuning == other.tuning &&
+        integration == other.integration)) {
     return false;
   }
   std::vector<std::string> names = controllers;
@@ -393,6 +421,10 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  w_u: " + NumberText(t.w_u) + "\n";
   out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
   out += "  seed: " + std::to_string(t.seed) + "\n";
+  out += "simulation:\n";
+  out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
+  out += "  dt: " + NumberText(c.integration.dt) + "\n";
+  out += "  rtol: " + NumberText(c.integration.rtol) + "\n";
   out += "controllers: [";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) {
     out += (i ? ", " : "") + c.controllers[i];

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ampc/models/plant_parameters.h"
+#include "ampc/studies/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/scenario.h"
 
@@ -53,7 +54,11 @@ struct StudyConfig {
   /// Controller sections that differ from (or were read over) the defaults, by name.
   std::map<std::string, ControllerSettings> sections;
   TuningSettings tuning;  ///< Section `tuning`.
-  std::string source;     ///< The file it was read from ("" for the built-in defaults).
+  /// Section `simulation`: how the plant is integrated (integrator rk4 | rk45, dt, rtol).
+  /// RK4 at 1 ms suits the nominal robot; a much stiffer arm (e.g. shorter links) needs a
+  /// smaller step, or rk45.
+  PlantIntegration integration;
+  std::string source;  ///< The file it was read from ("" for the built-in defaults).
 
   /// The section of `name`: the one read, else the controller's defaults.
   /// @throws InputError for a controller that is not registered.

@@ -42,7 +42,9 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
       scenario.noise.seed = seeds[s];
       RunMetrics& m = out[c].runs[s];
       try {
-        m = RunController(config.Settings(out[c].name), scenario, config.plant).metrics;
+        m = RunController(config.Settings(out[c].name), scenario, config.plant,
+                          config.integration)
+                .metrics;
       } catch (const std::exception&) {
         m = RunMetrics{};
         m.fell = true;
@@ -58,8 +60,8 @@ std::vector<StudyRun> RunStudy(const StudyConfig& config,
   std::vector<StudyRun> runs;
   runs.reserve(config.controllers.size());
   for (const std::string& name : config.controllers) {
-    runs.push_back(
-        {name, RunController(config.Settings(name), config.scenario, config.plant)});
+    runs.push_back({name, RunController(config.Settings(name), config.scenario,
+                                        config.plant, config.integration)});
     if (on_done) on_done(runs.back());
   }
   return runs;

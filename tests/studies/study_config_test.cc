@@ -134,6 +134,30 @@ namespace {
 
 // The shipped configuration of the paper study documents the built-in defaults: loading
 // it changes nothing.
+// Section `simulation`: the plant's integration, checked, written and read back.
+TEST(StudyConfigTest, SimulationSectionSetsTheIntegration) {
+  EXPECT_EQ(ParseStudyConfig("", "e.yaml").integration, PlantIntegration{});
+  const StudyConfig c = ParseStudyConfig(
+      "simulation: {integrator: rk45, dt: 0.005, rtol: 1.0e-7}\n", "s.yaml");
+  EXPECT_EQ(c.integration.integrator, IntegratorKind::kRk45);
+  EXPECT_DOUBLE_EQ(c.integration.dt, 0.005);
+  EXPECT_DOUBLE_EQ(c.integration.rtol, 1e-7);
+  EXPECT_EQ(ParseStudyConfig(StudyConfigYaml(c), "back.yaml"), c);
+  EXPECT_FALSE(ParseStudyConfig(StudyConfigYaml(c), "back.yaml") ==
+               ParseStudyConfig("", "e.yaml"));
+  for (const char* bad : {"simulation: {integrator: euler}\n", "simulation: {dt: 0.02}\n",
+                          "simulation: {dt: -1}\n", "simulation: {rtol: 0}\n",
+                          "simulation: {dtt: 0.001}\n"}) {
+    try {
+      ParseStudyConfig(bad, "s.yaml");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "s.yaml");
+      EXPECT_EQ(e.field().rfind("simulation", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(StudyConfigTest, ShippedPaperConfigEqualsTheDefaults) {
   const StudyConfig file =
       LoadStudyConfig(AMPC_SOURCE_DIR_FOR_TESTS "/studies/paper_study.yaml");

@@ -259,6 +259,29 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
   ASSERT_EQ(pclose(pipe), 0) << out;
   EXPECT_EQ(Slurp(a / "results.csv"), Slurp(m / "results.csv"));
   EXPECT_EQ(Slurp(a / "summary.json"), Slurp(m / "summary.json"));
+
+  // The autotuner on the same machinery: its candidates' runs over 2 ranks give the
+  // search, the log and the tuned file of 2 threads.
+  const fs::path tune = Scratch("tune.yaml");
+  std::ofstream(tune) << "scenario: {duration: 3, reference: [[0, 0], [1, 0.5]]}\n"
+                         "tuning: {budget: 10, seeds: [1, 2, 3]}\n";
+  const fs::path ta = Scratch("tuned_threads.yaml"), tm = Scratch("tuned_mpi.yaml");
+  for (const fs::path& p : {ta, tm}) {
+    fs::remove(p);
+    fs::remove(p.string() + ".evaluations.csv");
+  }
+  const std::string targs =
+      "autotune --controller lqg_lqg --quiet --config " + tune.string();
+  ASSERT_EQ(ampc::testing::RunAmpcExe(targs + " --threads 2 --out " + ta.string(), &out),
+            0)
+      << out;
+  const std::string tmpi = "mpirun --allow-run-as-root --oversubscribe -n 2 " +
+                           std::string(AMPC_EXE) + " " + targs + " --out " + tm.string() +
+                           " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(tmpi.c_str()), 0);
+  EXPECT_EQ(Slurp(ta), Slurp(tm));
+  EXPECT_EQ(Slurp(ta.string() + ".evaluations.csv"),
+            Slurp(tm.string() + ".evaluations.csv"));
 }
 
 }  // namespace
