@@ -588,7 +588,7 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
     try {
       const ClosedLoopResult r =
           RunController(job.config.Settings(name), job.config.scenario, job.config.plant,
-                        job.simulated);
+                        job.simulated, job.config.integration);
       metrics = MetricFields(r.metrics);
     } catch (const std::exception& e) {
       error = e.what();

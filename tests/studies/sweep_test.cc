@@ -116,6 +116,18 @@ TEST(SweepSpecTest, WrittenSweepReadsBackToTheSame) {
   EXPECT_EQ(back.runs(), spec.runs());
 }
 
+// Every section of the configuration is an axis, the plant's integration included.
+TEST(SweepTest, TheIntegrationIsAnAxisToo) {
+  const SweepSpec spec = ParseSweepSpec(
+      "base: {scenario: {duration: 1, plant: rigid}}\n"
+      "controllers: [lqg_lqg]\n"
+      "grid: {simulation.dt: [0.001, 0.0025]}\n",
+      "dt.yaml");
+  EXPECT_EQ(MakeSweepJob(spec, 1).config.integration.dt, 0.0025);
+  const std::string a = ampc::SweepRow(spec, 0), b = ampc::SweepRow(spec, 1);
+  EXPECT_NE(a.substr(a.find("lqg_lqg")), b.substr(b.find("lqg_lqg")));
+}
+
 // Falls and failures are rows of data; the summary counts them.
 TEST(SweepTest, FallsAndFailuresAreRows) {
   const SweepSpec spec = ParseSweepSpec(
