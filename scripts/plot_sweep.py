@@ -27,11 +27,20 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 
+def save(fig, figdir, fname):
+    """Writes `fig` as figdir/fname and closes it; the path."""
+    fig.tight_layout()
+    path = os.path.join(figdir, fname)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def label_of(labels, name):
     return labels.get(name, name)
 
 
-def cell_grid(summary, key):
+def cell_grid(summary):
     """The summary's cells as a 2-D list [i][j] (first axis rows, second columns)."""
     a, b = summary["grid"]
     na, nb = len(a["values"]), len(b["values"])
@@ -51,7 +60,7 @@ def value_of(tally, what):
 def two_axis_maps(summary, labels, figdir):
     written = []
     a, b = summary["grid"]
-    cells = cell_grid(summary, None)
+    cells = cell_grid(summary)
     names = summary["controllers"]
     for what, title, fname in (("fall_rate", "share of runs that fell", "fall_map.png"),
                                ("iae_x", "mean IAE_x of completed runs (m·s)",
@@ -89,11 +98,7 @@ def two_axis_maps(summary, labels, figdir):
         for idx in range(n, rows * cols):
             axes[idx // cols][idx % cols].axis("off")
         fig.suptitle(title)
-        fig.tight_layout()
-        path = os.path.join(figdir, fname)
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save(fig, figdir, fname))
     return written
 
 
@@ -114,11 +119,7 @@ def one_axis_lines(summary, labels, figdir):
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = os.path.join(figdir, fname)
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save(fig, figdir, fname))
     return written
 
 
@@ -145,11 +146,7 @@ def distributions(sweep_dir, summary, labels, figdir):
         ax.set_title(title)
         ax.grid(True, axis="y", alpha=0.3)
     fig.suptitle(f"{summary['draws']} Monte Carlo draws per cell: runs that completed")
-    fig.tight_layout()
-    path = os.path.join(figdir, "distributions.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return [save(fig, figdir, "distributions.png")]
 
 
 def main(argv):

@@ -441,14 +441,7 @@ std::string StudyConfigYaml(const StudyConfig& c) {
 }
 
 StudyConfig ParseStudyConfig(const std::string& yaml_text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(origin, "",
-                     "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " +
-                         e.msg + ")");
-  }
+  const YAML::Node root = yaml::LoadText(yaml_text, origin);
   return FromNode(root, origin);
 }
 

@@ -460,14 +460,7 @@ std::size_t SweepSpec::draws() const {
 
 SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin,
                          const std::filesystem::path& folder) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(origin, "",
-                     "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " +
-                         e.msg + ")");
-  }
+  const YAML::Node root = yaml::LoadText(yaml_text, origin);
   if (!root.IsMap())
     throw InputError(origin, "",
                      "expected a mapping (base, controllers, grid, monte_carlo)");

@@ -6,15 +6,31 @@
 
 namespace ampc::yaml {
 
+namespace {
+
+InputError NotYaml(const std::string& origin, const YAML::ParserException& e) {
+  return InputError(origin, "",
+                    "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " +
+                        e.msg + ")");
+}
+
+}  // namespace
+
 YAML::Node LoadFile(const std::string& path) {
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
     throw InputError(path, "", "cannot be read");
   } catch (const YAML::ParserException& e) {
-    throw InputError(path, "",
-                     "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " +
-                         e.msg + ")");
+    throw NotYaml(path, e);
+  }
+}
+
+YAML::Node LoadText(const std::string& text, const std::string& origin) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw NotYaml(origin, e);
   }
 }
 

@@ -15,6 +15,9 @@ namespace ampc::yaml {
 /// Loads a YAML file; InputError when it cannot be read or parsed.
 YAML::Node LoadFile(const std::string& path);
 
+/// Parses YAML text; InputError naming `origin` when it is not valid YAML.
+YAML::Node LoadText(const std::string& text, const std::string& origin);
+
 /// Reads node as T; InputError(file, field, "expected ...") when it is not convertible.
 template <typename T>
 T As(const YAML::Node& node, const std::string& file, const std::string& field,
