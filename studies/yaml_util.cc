@@ -9,9 +9,9 @@ namespace ampc::yaml {
 namespace {
 
 InputError NotYaml(const std::string& origin, const YAML::ParserException& e) {
-  return InputError(origin, "",
-                    "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " +
-                        e.msg + ")");
+  return InputError(
+      origin, "",
+      "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
 }
 
 }  // namespace
