@@ -141,7 +141,7 @@ def distributions(sweep_dir, summary, labels, figdir):
         ax.boxplot(data, showfliers=True)
         ax.set_xticks(range(1, len(names) + 1))
         ax.set_xticklabels(
-            [f"{label_of(labels, n)}\nfell {summary['overall'][n]['fall_rate'] or 0:.0%}"
+            [f"{label_of(labels, n).replace(' (', chr(10) + '(')}\nfell {summary['overall'][n]['fall_rate'] or 0:.0%}"
              for n in names], fontsize=7)
         ax.set_title(title)
         ax.grid(True, axis="y", alpha=0.3)
