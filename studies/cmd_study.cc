@@ -81,7 +81,8 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
                     "statistics.json, and statistics and claims over them in the report");
   paper
       ->add_option("--threads", opts->threads,
-                   "Threads for the runs over seeds (the result does not depend on it)")
+                   "Threads for the controllers' runs and the runs over seeds (the "
+                   "result does not depend on it)")
       ->capture_default_str();
   paper->callback([opts, action] {
     *action = [opts] {
@@ -97,11 +98,15 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       }
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
-      const std::vector<StudyRun> runs = RunStudy(config, [progress](const StudyRun& r) {
-        if (!progress) return;
-        std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
-                  << " s" << (r.result.metrics.fell ? " (fell)" : "") << "\n";
-      });
+      if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      const std::vector<StudyRun> runs = RunStudy(
+          config,
+          [progress](const StudyRun& r) {
+            if (!progress) return;
+            std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
+                      << " s" << (r.result.metrics.fell ? " (fell)" : "") << "\n";
+          },
+          opts->threads);
       StudyOutputOptions options;
       options.out_dir = opts->out;
       options.figures = !opts->no_figures;

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 
+#include <mutex>
+
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 namespace ampc {
@@ -56,14 +60,27 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
 }
 
 std::vector<StudyRun> RunStudy(const StudyConfig& config,
-                               const std::function<void(const StudyRun&)>& on_done) {
-  std::vector<StudyRun> runs;
-  runs.reserve(config.controllers.size());
-  for (const std::string& name : config.controllers) {
-    runs.push_back({name, RunController(config.Settings(name), config.scenario,
-                                        config.plant, config.integration)});
-    if (on_done) on_done(runs.back());
-  }
+                               const std::function<void(const StudyRun&)>& on_done,
+                               int threads) {
+  std::vector<StudyRun> runs(config.controllers.size());
+  std::mutex mutex;
+  tbb::task_arena arena(std::max(1, threads));
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, runs.size(), 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const std::string& name = config.controllers[i];
+            runs[i] = {name, RunController(config.Settings(name), config.scenario,
+                                           config.plant, config.integration)};
+            if (on_done) {
+              const std::lock_guard<std::mutex> lock(mutex);
+              on_done(runs[i]);
+            }
+          }
+        },
+        tbb::simple_partitioner());
+  });
   return runs;
 }
 

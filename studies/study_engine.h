@@ -58,9 +58,12 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  int threads = 1);
 
-/// Runs every configured controller of `config` on its scenario and plant, in order.
-/// `on_done`, when given, is called after each run (progress).
+/// Runs every configured controller of `config` on its scenario and plant, the runs in
+/// parallel on up to `threads` threads; the result is in the configured order and does
+/// not depend on the thread count (a run's wall time aside). `on_done`, when given, is
+/// called after each run, one call at a time, in the order they finish (progress).
 std::vector<StudyRun> RunStudy(const StudyConfig& config,
-                               const std::function<void(const StudyRun&)>& on_done = {});
+                               const std::function<void(const StudyRun&)>& on_done = {},
+                               int threads = 1);
 
 }  // namespace ampc

@@ -108,8 +108,8 @@ TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   options.out_dir = dir / "a";
   std::filesystem::create_directories(dir);
   WriteStudyOutputs(config, RunStudy(config), options);
-  options.out_dir = dir / "b";
-  WriteStudyOutputs(config, RunStudy(config), options);
+  options.out_dir = dir / "b";  // the controllers in parallel: the same bytes
+  WriteStudyOutputs(config, RunStudy(config, {}, 2), options);
   const std::string a = ReadFile(dir / "a" / "metrics.json");
   EXPECT_GT(a.size(), 100u);
   EXPECT_EQ(a, ReadFile(dir / "b" / "metrics.json"));
