@@ -33,6 +33,15 @@ scenario:                      # spec/paper-study.md, scenario `paper`
 
 controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
 
+# How the plant is integrated between control samples (zero-order hold): rk4 at the fixed
+# step dt, or rk45 (adaptive Dormand–Prince, steps <= dt, relative tolerance rtol). RK4 at
+# 1 ms is accurate for this robot but near its stability limit: an arm with 10 % shorter
+# links needs dt = 0.5 ms (examples/sweeps/monte_carlo.yaml).
+simulation:
+  integrator: rk4
+  dt: 0.001
+  rtol: 1.0e-9
+
 # How `ampc autotune` and `ampc study fair` search: the same for every cascade. The search
 # space is each controller's registered parameters (every field below that has search
 # bounds: gains and weights over decades around the hand-tuned value, on a log scale;
