@@ -6,7 +6,13 @@
 //   bench_active_set --mpc [NAME...]  the 62 mpc_qpbenchmark problems, residuals only;
 //                                     median over 21 cold Setup+Solve of each problem.
 //   bench_active_set [benchmark flags]  Google Benchmark: cold Setup+Solve and
-//                                     warm re-Solve on every mpc_qpbenchmark problem.
+//                                     warm re-Solve on every mpc_qpbenchmark problem;
+//                                     BM_Setup and BM_SetupSolve (a fresh solver each
+//                                     time, as qp-bench runs it) on LIPMWALK0 (n = 16),
+//                                     WHLIPBAL0 (n = 50) and QUADCMPC3 (n = 384), with
+//                                     10 repetitions: mean, median, stddev reported.
+//
+//     bench_active_set --benchmark_filter='BM_Setup'   set-up alone, set-up + solve
 
 #include <benchmark/benchmark.h>
 
@@ -21,6 +27,7 @@
 #include <map>
 #include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -123,9 +130,9 @@ int RunMpc(const std::vector<std::string>& only) {
       solve.push_back(res.solve_time_s);
       // Warm re-solve of the same data (the MPC case of an unchanged active set).
       warm.push_back(solver->Solve().solve_time_s);
-      // The seam's validation alone (part of Setup).
+      // The seam's validation alone (part of Setup: ValidateQpData, O(nnz)).
       const auto v0 = std::chrono::steady_clock::now();
-      benchmark::DoNotOptimize(ampc::ValidateQpProblem(p));
+      benchmark::DoNotOptimize(ampc::ValidateQpData(p));
       validate.push_back(Seconds(v0, std::chrono::steady_clock::now()));
     }
     max_alloc = std::max(max_alloc, allocs);
@@ -160,6 +167,32 @@ void BM_ColdSolve(benchmark::State& state, const ampc::QpProblem& p) {
   for (auto _ : state) {
     auto solver = ampc::MakeActiveSetSolver();
     const ampc::QpResult res = solver->Solve(p, settings);
+    benchmark::DoNotOptimize(res.objective);
+    if (res.status != ampc::QpStatus::kSolved) state.SkipWithError("not solved");
+  }
+}
+
+// Cold set-up alone: a fresh solver (as qp-bench makes one per run), the seam's
+// validation, the backend's structure and factorization.
+void BM_Setup(benchmark::State& state, const ampc::QpProblem& p) {
+  ampc::QpSettings settings;
+  settings.warm_start = false;
+  for (auto _ : state) {
+    auto solver = ampc::MakeActiveSetSolver();
+    const ampc::QpStatus status = solver->Setup(p, settings);
+    benchmark::DoNotOptimize(status);
+    if (status != ampc::QpStatus::kNotSolved) state.SkipWithError("set-up refused");
+  }
+}
+
+// Cold set-up + solve, what qp-bench times (settings as qp-bench: no warm start).
+void BM_SetupSolve(benchmark::State& state, const ampc::QpProblem& p) {
+  ampc::QpSettings settings;
+  settings.warm_start = false;
+  for (auto _ : state) {
+    auto solver = ampc::MakeActiveSetSolver();
+    solver->Setup(p, settings);
+    const ampc::QpResult& res = solver->Solve();
     benchmark::DoNotOptimize(res.objective);
     if (res.status != ampc::QpStatus::kSolved) state.SkipWithError("not solved");
   }
@@ -202,6 +235,18 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_WarmResolve/" + p.name).c_str(), BM_WarmResolve, p)
         ->Unit(benchmark::kMicrosecond);
+  }
+  for (const ampc::QpProblem& p : problems) {
+    if (p.name != "LIPMWALK0" && p.name != "WHLIPBAL0" && p.name != "QUADCMPC3") continue;
+    using Fn = void (*)(benchmark::State&, const ampc::QpProblem&);
+    for (const auto& [label, fn] :
+         {std::pair<std::string, Fn>{"BM_Setup/", BM_Setup},
+          std::pair<std::string, Fn>{"BM_SetupSolve/", BM_SetupSolve}}) {
+      benchmark::RegisterBenchmark((label + p.name).c_str(), fn, p)
+          ->Unit(benchmark::kMicrosecond)
+          ->Repetitions(10)
+          ->ReportAggregatesOnly(true);
+    }
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -7,8 +7,6 @@
 #include <limits>
 #include <sstream>
 
-#include <Eigen/Cholesky>
-
 namespace ampc {
 
 namespace {
@@ -28,6 +26,8 @@ constexpr int kMaxRefinements = 3;
 constexpr int kStallIterations = 20;
 // A stalled solve within this factor of eps_abs is kSolvedInaccurate.
 constexpr double kInaccurateFactor = 1e3;
+constexpr const char* kInverseFactorFailed =
+    "the inverse Cholesky factor of P + delta*I overflows";
 
 double Now() {
   return std::chrono::duration<double>(
@@ -59,6 +59,74 @@ void RotateColumns(double c, double s, double* x, double* y, Eigen::Index n) {
   }
 }
 
+// Lower Cholesky factor of the symmetric positive definite *g (lower triangle read),
+// in place, left-looking: column j is updated by one matrix-vector product with the
+// columns already factored (n³/3 flops in Eigen's vectorized gemv kernels); the strict
+// upper triangle is not touched. False on a pivot that is not > 0 or not finite.
+bool CholeskyInPlace(Eigen::MatrixXd* g) {
+  const Eigen::Index n = g->rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index r = n - j;
+    if (j > 0) {
+      g->col(j).tail(r).noalias() -= g->block(j, 0, r, j) * g->row(j).head(j).transpose();
+    }
+    const double pivot = (*g)(j, j);
+    if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+    const double ljj = std::sqrt(pivot);
+    (*g)(j, j) = ljj;
+    if (r > 1) g->col(j).tail(r - 1) /= ljj;
+  }
+  return true;
+}
+
+// max |P_ij| for either storage.
+double MaxAbs(const QpMatrix& m) {
+  if (m.is_dense()) return m.dense().size() > 0 ? m.dense().cwiseAbs().maxCoeff() : 0.0;
+  double v = 0.0;
+  for (int k = 0; k < m.sparse().nonZeros(); ++k)
+    v = std::max(v, std::abs(m.sparse().valuePtr()[k]));
+  return v;
+}
+
+// The m × n matrix `a` as compressed row-major storage, in one pass over its entries
+// (dense: exact zeros dropped; no intermediate CSC copy).
+void ToRowMajor(const QpMatrix& a, int m, int n,
+                Eigen::SparseMatrix<double, Eigen::RowMajor, int>* out) {
+  if (m == 0) {
+    out->resize(0, n);
+    out->makeCompressed();
+    return;
+  }
+  if (!a.is_dense()) {
+    *out = a.sparse();
+    out->makeCompressed();
+    return;
+  }
+  const Eigen::MatrixXd& d = a.dense();
+  out->resize(m, n);
+  out->makeCompressed();
+  int* outer = out->outerIndexPtr();  // m + 1, zeroed by resize.
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) outer[i + 1] += d(i, j) != 0.0 ? 1 : 0;
+  }
+  for (int i = 0; i < m; ++i) outer[i + 1] += outer[i];
+  out->resizeNonZeros(outer[m]);
+  int* inner = out->innerIndexPtr();
+  double* value = out->valuePtr();
+  // Fill row by row (columns ascending), with outer[i] as the cursor of row i, then
+  // shift the offsets back.
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < m; ++i) {
+      const double v = d(i, j);
+      if (v == 0.0) continue;
+      inner[outer[i]] = j;
+      value[outer[i]++] = v;
+    }
+  }
+  for (int i = m; i > 0; --i) outer[i] = outer[i - 1];
+  outer[0] = 0;
+}
+
 }  // namespace
 
 QpCapability ActiveSetSolver::DoCanSolve(const QpProblem& problem) const {
@@ -75,13 +143,7 @@ void ActiveSetSolver::DoSetup() {
   const QpProblem& p = problem();
   n_ = p.n();
   m_ = p.m();
-  if (m_ > 0) {
-    A_ = RowMatrix(p.A.ToSparse());
-  } else {
-    A_ = RowMatrix(0, n_);
-  }
-  A_.makeCompressed();
-  P_ = p.P.ToSparse();
+  ToRowMajor(p.A, m_, n_, &A_);
   row_norm_.resize(m_);
   row_norm1_.resize(m_);
   for (int i = 0; i < m_; ++i) {
@@ -96,13 +158,12 @@ void ActiveSetSolver::DoSetup() {
   }
   row_kind_.resize(m_);
   ClassifyRows();
-  p_max_ = 0.0;
-  for (int k = 0; k < P_.nonZeros(); ++k)
-    p_max_ = std::max(p_max_, std::abs(P_.valuePtr()[k]));
+  p_max_ = MaxAbs(p.P);
   delta_ = settings().proximal * std::max(1.0, p_max_);
   feasibility_tol_ = kFeasibilityFraction * settings().eps_abs;
 
   J_.resize(n_, n_);
+  J0_.resize(n_, n_);
   R_.setZero(n_, n_);
   active_row_.setConstant(n_, -1);
   active_sign_.setZero(n_);
@@ -138,24 +199,99 @@ void ActiveSetSolver::DoSetup() {
   pending_working_set_ = true;  // Cold start: the equalities.
 }
 
+bool ActiveSetSolver::FactorShifted(double delta, Eigen::MatrixXd* g) {
+  const QpMatrix& P = problem().P;
+  if (P.is_dense()) {
+    g->triangularView<Eigen::Lower>() = P.dense();
+  } else {
+    // Both triangles (the strict upper one stays P's: MultiplyP reads it there).
+    g->setZero();
+    const SparseMatrixd& s = P.sparse();
+    for (int j = 0; j < s.outerSize(); ++j) {
+      for (int k = s.outerIndexPtr()[j]; k < s.outerIndexPtr()[j + 1]; ++k) {
+        (*g)(s.innerIndexPtr()[k], j) = s.valuePtr()[k];
+      }
+    }
+    if (g == &G_) p_diag_ = G_.diagonal();
+  }
+  g->diagonal().array() += delta;
+  return CholeskyInPlace(g);
+}
+
+void ActiveSetSolver::MultiplyP(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
+  const QpMatrix& P = problem().P;
+  if (P.is_dense()) {
+    y->noalias() = P.dense() * x;
+  } else if (p_in_g_) {
+    // P = D + U + Uᵀ with U in the strict upper triangle of G_ (dense kernels).
+    *y = p_diag_.cwiseProduct(x);
+    y->noalias() += G_.triangularView<Eigen::StrictlyUpper>() * x;
+    y->noalias() += G_.triangularView<Eigen::StrictlyUpper>().transpose() * x;
+  } else {
+    y->noalias() = P.sparse() * x;
+  }
+}
+
 void ActiveSetSolver::Factorize() {
-  // P passed the seam's semidefiniteness test (λmin > −1e-5·‖P‖∞), so P + δI can still
-  // be numerically indefinite for the smallest δ: retry with δ × 100, at most 3 times.
-  Eigen::MatrixXd G;
-  Eigen::LLT<Eigen::MatrixXd> llt;
+  // P + δI with δ = proximal·max(1, max|P_ij|), retried with δ × 100 (at most 3 times)
+  // when P is only numerically semidefinite. The factorization is also the convexity
+  // test of the seam's definition (ConvexityShift): when P + δI has no factor for some
+  // δ ≥ δc, then neither has P + δc I, and P is refused as not positive semidefinite.
+  const double shift = ConvexityShift(problem().P);
   factors_ok_ = false;
+  G_.resize(n_, n_);
+  p_diag_.resize(n_);
+  // A sparse P at least 1/8 full is multiplied as dense from its copy in G_.
+  p_in_g_ = !problem().P.is_dense() &&
+            8.0 * static_cast<double>(problem().P.sparse().nonZeros()) >=
+                static_cast<double>(n_) * n_;
   for (int attempt = 0; attempt < 4 && !factors_ok_; ++attempt) {
     if (attempt > 0) delta_ *= 100.0;
-    G = P_;
-    G.diagonal().array() += delta_;
-    llt.compute(G);
-    factors_ok_ = llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+    factors_ok_ = FactorShifted(delta_, &G_);
+    if (!factors_ok_ && delta_ >= shift) {
+      RejectProblem(NotConvexMessage(problem().P));
+      return;
+    }
   }
-  if (!factors_ok_) return;
-  // J0 = L⁻ᵀ, upper triangular: solve Lᵀ J0 = I.
-  J0_.setIdentity(n_, n_);
-  llt.matrixU().solveInPlace(J0_);
-  factors_ok_ = J0_.allFinite();
+  // A factor found only for δ > δc (after failures, or for a large settings().proximal),
+  // or none at all: decide convexity by P + δc I itself (rare: a second factorization).
+  if (n_ > 0 && (!factors_ok_ || delta_ > shift)) {
+    Eigen::MatrixXd check(n_, n_);
+    if (!FactorShifted(shift, &check)) {
+      RejectProblem(NotConvexMessage(problem().P));
+      return;
+    }
+  }
+  // J0 = L⁻ᵀ is formed when the first constraint enters the working set (FormJ): a
+  // solve whose unconstrained minimiser is feasible never needs it.
+  j0_formed_ = false;
+  j_pending_ = true;
+}
+
+bool ActiveSetSolver::FormJ() {
+  if (!j0_formed_) {
+    // X = L⁻¹ by forward substitution on the columns of I, as axpys along the columns
+    // of L (n³/3 flops, contiguous and vectorized); J0 = Xᵀ, upper triangular.
+    J_.setZero();
+    for (int j = 0; j < n_; ++j) {
+      auto x = J_.col(j);
+      x(j) = 1.0;
+      for (int k = j; k < n_; ++k) {
+        x(k) /= G_(k, k);
+        if (k + 1 < n_) x.tail(n_ - k - 1).noalias() -= x(k) * G_.col(k).tail(n_ - k - 1);
+      }
+    }
+    J0_.noalias() = J_.transpose();
+    j0_formed_ = true;
+    j0_finite_ = J0_.allFinite();
+    j_pending_ = true;
+  }
+  if (!j0_finite_) return false;
+  if (j_pending_) {
+    J_ = J0_;
+    j_pending_ = false;
+  }
+  return true;
 }
 
 void ActiveSetSolver::ClassifyRows() {
@@ -174,7 +310,7 @@ void ActiveSetSolver::ClassifyRows() {
 }
 
 void ActiveSetSolver::ResetFactors() {
-  J_ = J0_;
+  j_pending_ = true;  // J = J0, formed when first needed (FormJ).
   for (int j = 0; j < q_; ++j) position_(active_row_(j)) = -1;
   q_ = 0;
   factors_valid_ = true;
@@ -184,11 +320,13 @@ double ActiveSetSolver::Bound(int row, int sign) const {
   return sign > 0 ? problem().l(row) : -problem().u(row);
 }
 
-void ActiveSetSolver::ComputeNormalProduct(int row, int sign) {
+bool ActiveSetSolver::ComputeNormalProduct(int row, int sign) {
+  if (j_pending_ && !FormJ()) return false;
   d_.setZero();
   for (RowMatrix::InnerIterator it(A_, row); it; ++it) {
     d_.noalias() += (sign * it.value()) * J_.row(it.index()).transpose();
   }
+  return true;
 }
 
 bool ActiveSetSolver::AddToFactors(int row, int sign, bool equality) {
@@ -243,6 +381,13 @@ void ActiveSetSolver::DropFromFactors(int k) {
 }
 
 void ActiveSetSolver::ComputeEqpSolution() {
+  if (q_ == 0 && j_pending_) {
+    // Empty working set, J not formed: x = −G⁻¹a = −L⁻ᵀL⁻¹a by two triangular solves.
+    x_ = -a_;
+    G_.triangularView<Eigen::Lower>().solveInPlace(x_);
+    G_.triangularView<Eigen::Lower>().transpose().solveInPlace(x_);
+    return;
+  }
   // x = −J₂J₂ᵀa + J₁R⁻ᵀb, u = R⁻¹(R⁻ᵀb + J₁ᵀa).
   w_.noalias() = J_.transpose() * a_;
   for (int j = 0; j < q_; ++j) v_(j) = Bound(active_row_(j), active_sign_(j));
@@ -278,12 +423,12 @@ bool ActiveSetSolver::DropNegativeMultipliers() {
   return dropped;
 }
 
-void ActiveSetSolver::RebuildWorkingSet(const std::vector<int>& rows,
+bool ActiveSetSolver::RebuildWorkingSet(const std::vector<int>& rows,
                                         const std::vector<int>& signs) {
   ResetFactors();
   for (int i = 0; i < m_ && q_ < n_; ++i) {
     if (row_kind_(i) != 2) continue;
-    ComputeNormalProduct(i, 1);
+    if (!ComputeNormalProduct(i, 1)) return false;
     AddToFactors(i, 1, true);
   }
   for (size_t k = 0; k < rows.size() && q_ < n_; ++k) {
@@ -291,9 +436,10 @@ void ActiveSetSolver::RebuildWorkingSet(const std::vector<int>& rows,
     if (row_kind_(i) != 1 || position_(i) >= 0) continue;
     if (!std::isfinite(Bound(i, signs[k])) || std::abs(Bound(i, signs[k])) >= kQpInfinity)
       continue;
-    ComputeNormalProduct(i, signs[k]);
+    if (!ComputeNormalProduct(i, signs[k])) return false;
     AddToFactors(i, signs[k], false);
   }
+  return true;
 }
 
 bool ActiveSetSolver::OutOfTime() const { return Now() > deadline_; }
@@ -305,7 +451,8 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
   set_aside_.setZero();
   int refinements = 0;
   int infeasible_refinements = 0;
-  bool just_refined = false;
+  // x and u were just computed from the factors: a refinement would repeat them.
+  bool just_refined = true;
   while (true) {
     if (iterations_ >= settings().max_iterations) return InnerStatus::kMaxIterations;
     if (OutOfTime()) return InnerStatus::kTimeLimit;
@@ -344,7 +491,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
     while (true) {
       ++iterations_;
       if (iterations_ > settings().max_iterations) return InnerStatus::kMaxIterations;
-      ComputeNormalProduct(pick, pick_sign);
+      if (!ComputeNormalProduct(pick, pick_sign)) return InnerStatus::kNumericalError;
       const double norm_d = d_.norm();
       const double norm_d2 = d_.tail(n_ - q_).norm();
       const bool dependent = !(norm_d2 > kDependence * norm_d);
@@ -424,7 +571,7 @@ void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double
     if (p.l(i) > -kQpInfinity) worst = std::max(worst, p.l(i) - ax_(i));
   }
   *primal = worst;
-  grad_.noalias() = P_ * x_;
+  MultiplyP(x_, &grad_);
   grad_ += p.q;
   grad_.noalias() += A_.transpose() * y;
   *dual = n_ > 0 ? grad_.lpNorm<Eigen::Infinity>() : 0.0;
@@ -445,7 +592,7 @@ bool ActiveSetSolver::UnboundedDirection() {
   direction_ /= norm;
   const double q_scale = std::max(1.0, p.q.lpNorm<Eigen::Infinity>());
   if (!(p.q.dot(direction_) < -kUnboundedTol * q_scale)) return false;
-  px_.noalias() = P_ * direction_;
+  MultiplyP(direction_, &px_);
   if (px_.lpNorm<Eigen::Infinity>() > kUnboundedTol * std::max(1.0, p_max_)) return false;
   ad_.noalias() = A_ * direction_;
   for (int i = 0; i < m_; ++i) {
@@ -516,8 +663,12 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
     have_center_ = false;
   }
   if (pending_working_set_ || !factors_valid_) {
-    RebuildWorkingSet(warm_rows_, warm_signs_);
     pending_working_set_ = false;
+    if (!RebuildWorkingSet(warm_rows_, warm_signs_)) {
+      result->status = QpStatus::kNumericalError;
+      result->message = kInverseFactorFailed;
+      return;
+    }
   } else {
     // Keep the factors; drop rows whose active bound is gone, refresh equality flags.
     for (int j = q_ - 1; j >= 0; --j) {
@@ -556,6 +707,11 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
     }
     if (inner == InnerStatus::kTimeLimit) {
       status = QpStatus::kTimeLimit;
+      break;
+    }
+    if (inner == InnerStatus::kNumericalError) {
+      status = QpStatus::kNumericalError;
+      result->message = kInverseFactorFailed;
       break;
     }
     MultipliersToY(&y_);

@@ -25,7 +25,11 @@
 /// point iteration converges to a solution of the original QP whenever one exists
 /// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
 /// δ = settings().proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most three
-/// times) if the Cholesky factorization of P + δI fails (P only numerically PSD).
+/// times) if the Cholesky factorization of P + δI fails (P only numerically PSD). That
+/// factorization is also the convexity test (the seam does not repeat it): when it fails
+/// for a δ ≥ δc = ConvexityShift(P) = 1e-5·max(1, ‖P‖∞), P is not positive semidefinite
+/// and Setup returns kInvalidInput with NotConvexMessage (when it only succeeds beyond
+/// δc, P + δc I is factored once more to decide).
 /// Where P is flat along the optimal face the proximal steps repeat (x moves by the
 /// same vector each outer iteration, the dual residual stays constant); when two
 /// consecutive steps agree to 10 %, the next centre is extrapolated along the step,
@@ -61,8 +65,9 @@
 ///   the equalities put into the initial working set are not counted), or 200
 ///   proximal iterations.
 /// - kTimeLimit: settings().time_limit_s elapsed (checked every working-set change).
-/// - kNumericalError: the Cholesky factorization of P + δI failed, or the outer loop
-///   stalled with a residual above 1000 · eps_abs.
+/// - kInvalidInput (at Setup / UpdateMatrices): P is not positive semidefinite (above).
+/// - kNumericalError: the Cholesky factorization of P + δI failed for every δ although
+///   P + δc I has one, or the outer loop stalled with a residual above 1000 · eps_abs.
 ///
 /// Warm start: when settings().warm_start, the working set (and, if P and A did not
 /// change, the factors J and R) of the last Solve are kept and the next Solve starts
@@ -70,6 +75,11 @@
 /// the proximal centre and derives the working set from the sign pattern of y (y_i > 0:
 /// upper bound active, y_i < 0: lower bound active). Multipliers that are negative for
 /// the new data are dropped before the dual iterations start.
+///
+/// Set-up: A in compressed row storage (one pass over the data), P used in the storage
+/// given (no copy), G = P + δI factored in place (LLT), J0 = L⁻ᵀ by column-wise
+/// triangular solves on the leading blocks (n³/3 flops). The first Solve starts from the
+/// unconstrained minimiser −G⁻¹q = −J0 J0ᵀ q without re-factoring.
 ///
 /// Capability: dense factors of size n × n; problems with n > 5000 or m > 20000 are
 /// refused (kUnsupported). After Setup, Solve does not allocate.
@@ -111,17 +121,34 @@ class ActiveSetSolver final : public QpSolver {
  private:
   using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-  enum class InnerStatus { kOptimal, kInfeasible, kMaxIterations, kTimeLimit };
+  enum class InnerStatus {
+    kOptimal,
+    kInfeasible,
+    kMaxIterations,
+    kTimeLimit,
+    kNumericalError
+  };
 
   void Factorize();
+  // Lower triangle of *g ← Cholesky factor of P + delta·I (n × n, sized by the caller;
+  // for sparse P its strict upper triangle ← P's); false when P + delta·I is not
+  // numerically positive definite.
+  bool FactorShifted(double delta, Eigen::MatrixXd* g);
+  // y = P x (n), for either storage, without allocation.
+  void MultiplyP(const Eigen::VectorXd& x, Eigen::VectorXd* y) const;
   void ResetFactors();
   void ClassifyRows();
   bool AddToFactors(int row, int sign, bool equality);
   void DropFromFactors(int position);
-  void ComputeNormalProduct(int row, int sign);
+  // d = Jᵀ(sign·a_row), forming J first if needed; false when J0 is not finite.
+  bool ComputeNormalProduct(int row, int sign);
+  // Forms J0 = L⁻ᵀ if not yet done and sets J = J0 if a reset is pending; false when
+  // J0 is not finite.
+  bool FormJ();
   void ComputeEqpSolution();
   bool DropNegativeMultipliers();
-  void RebuildWorkingSet(const std::vector<int>& rows, const std::vector<int>& signs);
+  // False when J could not be formed (kNumericalError).
+  bool RebuildWorkingSet(const std::vector<int>& rows, const std::vector<int>& signs);
   InnerStatus SolveInner();
   double Bound(int row, int sign) const;
   void MultipliersToY(Eigen::VectorXd* y) const;
@@ -133,7 +160,6 @@ class ActiveSetSolver final : public QpSolver {
   int n_ = 0;
   int m_ = 0;
   RowMatrix A_;                // m × n, row access for the normals.
-  SparseMatrixd P_;            // n × n, for P x.
   Eigen::VectorXd row_norm_;   // ‖a_i‖₂.
   Eigen::VectorXd row_norm1_;  // ‖a_i‖₁.
   Eigen::VectorXi row_kind_;   // 0 ignored, 1 inequality, 2 equality.
@@ -141,12 +167,19 @@ class ActiveSetSolver final : public QpSolver {
   double p_max_ = 0.0;
   double feasibility_tol_ = 0.0;
 
-  // Factors: J0 = L⁻ᵀ, J = L⁻ᵀ Q, R (q × q upper triangular in the top-left corner).
+  // Factors: G = L Lᵀ (L in the lower triangle of G_), J0 = L⁻ᵀ, J = L⁻ᵀ Q, R (q × q
+  // upper triangular in the top-left corner).
+  Eigen::MatrixXd G_;
+  Eigen::VectorXd p_diag_;  // diag(P) for MultiplyP when p_in_g_.
+  bool p_in_g_ = false;     // Sparse P multiplied from G_'s strict upper triangle.
   Eigen::MatrixXd J0_;
   Eigen::MatrixXd J_;
   Eigen::MatrixXd R_;
   bool factors_ok_ = false;
   bool factors_valid_ = false;  // J, R match the working set below.
+  bool j0_formed_ = false;      // J0_ holds L⁻ᵀ of the current factor.
+  bool j0_finite_ = false;      // ... and it is finite.
+  bool j_pending_ = true;       // J_ must be reset to J0 before use (q_ = 0 then).
 
   // Working set: positions 0..q_-1.
   int q_ = 0;

@@ -217,6 +217,7 @@ struct AdmmSolver::Workspace {
   void FillAdmmKkt();
   void FillPolishKkt();
   bool FactorAdmm();
+  bool PositiveSemidefinite(double shift);
 
   struct Residuals {
     double prim = 0, dual = 0, eps_prim = 0, eps_dual = 0;
@@ -393,6 +394,21 @@ void AdmmSolver::Workspace::FillPolishKkt() {
   }
   for (int i = 0; i < m; ++i)
     kx_polish[diag[n + i]] = active[i] != 0 ? -kPolishDelta : -1.0;
+}
+
+// The convexity test of the seam's definition (ConvexityShift) on the KKT pattern, its
+// symbolic analysis and the polish factor's storage: the block-diagonal values
+// [P + shift·I, 0; 0, −I] (unscaled P) factor with n positive pivots iff P + shift·I ≻ 0
+// (Sylvester's law of inertia).
+bool AdmmSolver::Workspace::PositiveSemidefinite(double shift) {
+  std::fill(kx_polish.begin(), kx_polish.end(), 0.0);
+  for (int k = 0; k < P0.nonZeros(); ++k) kx_polish[p_map[k]] += P0.valuePtr()[k];
+  for (int j = 0; j < n; ++j) kx_polish[diag[j]] += shift;
+  for (int i = 0; i < m; ++i) kx_polish[diag[n + i]] = -1.0;
+  if (!ldl.Numeric(&kx_polish, &polish_factor)) return false;
+  int positive = 0;
+  for (int k = 0; k < n + m; ++k) positive += polish_factor.d[k] > 0.0 ? 1 : 0;
+  return positive == n;
 }
 
 bool AdmmSolver::Workspace::FactorAdmm() {
@@ -616,6 +632,10 @@ void AdmmSolver::DoSetup() {
   }
   w.ldl.Allocate(&w.admm_factor);
   w.ldl.Allocate(&w.polish_factor);
+  if (!w.PositiveSemidefinite(ConvexityShift(p.P))) {
+    RejectProblem(NotConvexMessage(p.P));
+    return;
+  }
   const int n = w.n;
   const int m = w.m;
   for (Eigen::VectorXd* v : {&w.x, &w.x_prev, &w.px, &w.aty, &w.dx, &w.tmp_n, &w.x_pol})
@@ -668,6 +688,11 @@ void AdmmSolver::DoUpdateMatrices() {
     w_->ws_y = wy;
     w_->ws_z = wz;
     w_->has_previous = prev && wx.size() == w_->n;
+    return;
+  }
+  if (!w.PositiveSemidefinite(ConvexityShift(p.P))) {
+    w.ok = false;
+    RejectProblem(NotConvexMessage(p.P));
     return;
   }
   w.q = p.q;

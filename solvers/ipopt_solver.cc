@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <coin/IpIpoptApplication.hpp>
@@ -277,6 +278,13 @@ class IpoptQpSolver final : public QpSolver {
 
  protected:
   void DoSetup() override {
+    // Ipopt's inertia-corrected factorization would find only a local minimum of a
+    // non-convex QP and not say so: the explicit test (a shifted Cholesky factor of P,
+    // far cheaper than Ipopt's own set-up) refuses such P here.
+    if (std::string why = CheckPositiveSemidefinite(problem().P); !why.empty()) {
+      RejectProblem(std::move(why));
+      return;
+    }
     data_.problem = &problem();
     data_.P = problem().P.ToSparse();
     data_.A =

@@ -48,10 +48,8 @@ void QpMatrix::TransposeMultiplyAdd(const Eigen::VectorXd& x, double alpha,
 
 bool QpMatrix::AllFinite() const {
   if (is_dense_) return dense_.allFinite();
-  for (int k = 0; k < sparse_.nonZeros(); ++k) {
-    if (!std::isfinite(sparse_.valuePtr()[k])) return false;
-  }
-  return true;
+  return Eigen::Map<const Eigen::VectorXd>(sparse_.valuePtr(), sparse_.nonZeros())
+      .allFinite();
 }
 
 double QpProblem::Objective(const Eigen::VectorXd& x) const {
@@ -103,56 +101,126 @@ QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& 
 
 namespace {
 
+constexpr Eigen::Index kDenseConvexityLimit = 2000;
+
+// max |P_ij − P_ji| and max(1, max |P_ij|), without temporaries. Sparse storage: each
+// entry's mirror is read directly in a full column, else found by binary search.
 bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
   double scale = 1.0;
   double diff = 0.0;
   if (p.is_dense()) {
     const Eigen::MatrixXd& d = p.dense();
-    scale = std::max(1.0, d.cwiseAbs().maxCoeff());
-    diff = (d - d.transpose()).cwiseAbs().maxCoeff();
+    const Eigen::Index n = d.rows();
+    if (n > 0) scale = std::max(scale, d.cwiseAbs().maxCoeff());
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double* col = d.col(j).data();
+      for (Eigen::Index i = j + 1; i < n; ++i) {
+        diff = std::max(diff, std::abs(col[i] - d(j, i)));
+      }
+    }
   } else {
     const SparseMatrixd& s = p.sparse();
-    SparseMatrixd t = s.transpose();
-    SparseMatrixd delta = s - t;
-    for (int k = 0; k < s.nonZeros(); ++k) {
-      scale = std::max(scale, std::abs(s.valuePtr()[k]));
+    const int* outer = s.outerIndexPtr();
+    const int* inner = s.innerIndexPtr();
+    const double* val = s.valuePtr();
+    const int n = static_cast<int>(s.rows());
+    if (s.nonZeros() > 0) {
+      scale = std::max(
+          scale,
+          Eigen::Map<const Eigen::VectorXd>(val, s.nonZeros()).cwiseAbs().maxCoeff());
     }
-    for (int k = 0; k < delta.nonZeros(); ++k) {
-      diff = std::max(diff, std::abs(delta.valuePtr()[k]));
+    // Each stored entry below the diagonal is compared with its mirror (read directly
+    // in a full column, else found by binary search); the entries above the diagonal
+    // whose mirror is stored are as many as those found, so only when some are left
+    // over are they looked for (O(nnz log n) in all, no allocation).
+    const auto find = [&](int col, int row) {
+      const int* first = inner + outer[col];
+      const int* last = inner + outer[col + 1];
+      if (last - first == n) return first + row;  // A full column.
+      return std::lower_bound(first, last, row);
+    };
+    long mirrored = 0;
+    long upper = 0;
+    for (int j = 0; j < s.outerSize(); ++j) {
+      const int* below = find(j, j + 1);  // First entry with row > j.
+      const int* end = inner + outer[j + 1];
+      upper += std::lower_bound(inner + outer[j], below, j) - (inner + outer[j]);
+      for (const int* at_k = below; at_k != end; ++at_k) {
+        const int i = *at_k;
+        const double v = val[at_k - inner];
+        // The mirror (j, i) lives in column i at row j; absent means 0.
+        const int* last = inner + outer[i + 1];
+        const int* at = find(i, j);
+        if (at != last && *at == j) {
+          ++mirrored;
+          diff = std::max(diff, std::abs(v - val[at - inner]));
+        } else {
+          diff = std::max(diff, std::abs(v));
+        }
+      }
+    }
+    if (mirrored != upper) {
+      // Entries (i, j) with i < j whose mirror (j, i) is absent.
+      for (int j = 0; j < s.outerSize(); ++j) {
+        for (int k = outer[j]; k < outer[j + 1]; ++k) {
+          const int i = inner[k];
+          if (i >= j) break;
+          const int* last = inner + outer[i + 1];
+          const int* at = find(i, j);
+          if (at == last || *at != j) diff = std::max(diff, std::abs(val[k]));
+        }
+      }
     }
   }
   *asymmetry = diff;
   return diff <= 1e-10 * scale;
 }
 
-// Convex means here: P + δI has a Cholesky factorization, δ = 1e-5·max(1, ‖P‖∞), i.e.
-// λ_min(P) > −δ up to rounding, since the largest absolute row sum ‖P‖∞ bounds |λ|_max.
-// The tolerance takes the data's precision into account: benchmark files carry about 8
-// significant digits, and a convex problem stored so (VALUES: λ_min = −1.27e-5 against
-// λ_max = 10.8) must not be refused; curvature that negative is left to the backends'
-// regularization. A factorization costs n³/3 dense (LLT) or a sparse LDLᵀ with AMD
-// ordering for sparse storage or large n, far less than eigenvalues: set-up and every
-// UpdateMatrices pay it. Only a refusal computes the smallest eigenvalue (n ≤ 2000).
+}  // namespace
+
+double ConvexityShift(const QpMatrix& p) {
+  const Eigen::Index n = p.rows();
+  if (n == 0) return 0.0;
+  double norm_inf = 0.0;
+  if (p.is_dense()) {
+    norm_inf = p.dense().cwiseAbs().rowwise().sum().maxCoeff();
+  } else {
+    // Both triangles are stored and P is symmetric: row sums are column sums.
+    const SparseMatrixd& s = p.sparse();
+    for (int j = 0; j < s.outerSize(); ++j) {
+      double sum = 0.0;
+      for (int k = s.outerIndexPtr()[j]; k < s.outerIndexPtr()[j + 1]; ++k) {
+        sum += std::abs(s.valuePtr()[k]);
+      }
+      norm_inf = std::max(norm_inf, sum);
+    }
+  }
+  return 1e-5 * std::max(1.0, norm_inf);
+}
+
+std::string NotConvexMessage(const QpMatrix& p) {
+  const Eigen::Index n = p.rows();
+  std::ostringstream why;
+  why << "P is not positive semidefinite (";
+  if (n <= kDenseConvexityLimit) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(p.ToDense(),
+                                                             Eigen::EigenvaluesOnly);
+    why << "smallest eigenvalue " << eig.eigenvalues().minCoeff();
+  } else {
+    why << "no Cholesky factor of P + " << ConvexityShift(p) << " I";
+  }
+  why << "): the problem is not convex";
+  return why.str();
+}
+
+// A factorization costs n³/3 dense (LLT) or a sparse LDLᵀ with AMD ordering for sparse
+// storage or large n, far less than eigenvalues; only a refusal computes the smallest
+// eigenvalue (n ≤ 2000).
 std::string CheckPositiveSemidefinite(const QpMatrix& p) {
   const Eigen::Index n = p.rows();
   if (n == 0) return {};
-  constexpr Eigen::Index kDenseLimit = 2000;
-  const bool dense = p.is_dense() && n <= kDenseLimit;
-  const SparseMatrixd converted = p.is_dense() && !dense ? p.ToSparse() : SparseMatrixd();
-  const SparseMatrixd& s = p.is_dense() ? converted : p.sparse();
-  double norm_inf = 0.0;
-  if (dense) {
-    norm_inf = p.dense().cwiseAbs().rowwise().sum().maxCoeff();
-  } else {
-    Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(n);
-    for (int k = 0; k < s.outerSize(); ++k) {
-      for (SparseMatrixd::InnerIterator it(s, k); it; ++it) {
-        row_sum(it.row()) += std::abs(it.value());
-      }
-    }
-    norm_inf = row_sum.maxCoeff();
-  }
-  const double delta = 1e-5 * std::max(1.0, norm_inf);
+  const bool dense = p.is_dense() && n <= kDenseConvexityLimit;
+  const double delta = ConvexityShift(p);
   bool factorized = false;
   if (dense) {
     Eigen::MatrixXd shifted = p.dense();
@@ -160,47 +228,38 @@ std::string CheckPositiveSemidefinite(const QpMatrix& p) {
     const Eigen::LLT<Eigen::MatrixXd> llt(shifted);
     factorized = llt.info() == Eigen::Success;
   } else {
+    const SparseMatrixd converted = p.is_dense() ? p.ToSparse() : SparseMatrixd();
+    const SparseMatrixd& s = p.is_dense() ? converted : p.sparse();
     SparseMatrixd eye(n, n);
     eye.setIdentity();
     const SparseMatrixd shifted = s + delta * eye;
     const Eigen::SimplicialLDLT<SparseMatrixd> ldlt(shifted);
     factorized = ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0.0).all();
   }
-  if (factorized) return {};
-  std::ostringstream why;
-  why << "P is not positive semidefinite (";
-  if (n <= kDenseLimit) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(p.ToDense(),
-                                                             Eigen::EigenvaluesOnly);
-    why << "smallest eigenvalue " << eig.eigenvalues().minCoeff();
-  } else {
-    why << "no Cholesky factor of P + " << delta << " I";
-  }
-  why << "): the problem is not convex";
-  return why.str();
+  return factorized ? std::string() : NotConvexMessage(p);
 }
 
-}  // namespace
-
-std::string ValidateQpProblem(const QpProblem& problem) {
-  std::ostringstream s;
+std::string ValidateQpData(const QpProblem& problem) {
+  // The message is formatted only on failure.
+  const auto say = [](const auto&... parts) {
+    std::ostringstream s;
+    (s << ... << parts);
+    return s.str();
+  };
   const Eigen::Index n = problem.q.size();
   const Eigen::Index m = problem.l.size();
   if (problem.P.rows() != n || problem.P.cols() != n) {
-    s << "P is " << problem.P.rows() << "×" << problem.P.cols() << ", expected " << n
-      << "×" << n;
-    return s.str();
+    return say("P is ", problem.P.rows(), "×", problem.P.cols(), ", expected ", n, "×",
+               n);
   }
   if (problem.A.cols() != n || problem.A.rows() != m) {
     if (!(m == 0 && problem.A.rows() == 0)) {
-      s << "A is " << problem.A.rows() << "×" << problem.A.cols() << ", expected " << m
-        << "×" << n;
-      return s.str();
+      return say("A is ", problem.A.rows(), "×", problem.A.cols(), ", expected ", m, "×",
+                 n);
     }
   }
   if (problem.u.size() != m) {
-    s << "u has size " << problem.u.size() << ", expected " << m << " (the size of l)";
-    return s.str();
+    return say("u has size ", problem.u.size(), ", expected ", m, " (the size of l)");
   }
   if (!problem.P.AllFinite()) return "P has a NaN or infinite entry";
   if (!problem.A.AllFinite()) return "A has a NaN or infinite entry";
@@ -208,19 +267,21 @@ std::string ValidateQpProblem(const QpProblem& problem) {
   if (!std::isfinite(problem.r)) return "r is NaN or infinite";
   for (Eigen::Index i = 0; i < m; ++i) {
     if (std::isnan(problem.l(i)) || std::isnan(problem.u(i))) {
-      s << "bound " << i << " is NaN";
-      return s.str();
+      return say("bound ", i, " is NaN");
     }
     if (problem.l(i) > problem.u(i)) {
-      s << "l > u at row " << i << " (" << problem.l(i) << " > " << problem.u(i) << ")";
-      return s.str();
+      return say("l > u at row ", i, " (", problem.l(i), " > ", problem.u(i), ")");
     }
   }
   double asymmetry = 0.0;
   if (!IsSymmetric(problem.P, &asymmetry)) {
-    s << "P is not symmetric (max |P - Pᵀ| = " << asymmetry << ")";
-    return s.str();
+    return say("P is not symmetric (max |P - Pᵀ| = ", asymmetry, ")");
   }
+  return {};
+}
+
+std::string ValidateQpProblem(const QpProblem& problem) {
+  if (std::string why = ValidateQpData(problem); !why.empty()) return why;
   return CheckPositiveSemidefinite(problem.P);
 }
 

@@ -96,9 +96,32 @@ struct QpResidualWorkspace {
 QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& x,
                                const Eigen::VectorXd& y, QpResidualWorkspace* workspace);
 
-/// Checks the problem once, at the seam: sizes, NaN/Inf, l ≤ u, symmetry of P, and
-/// positive semidefiniteness of P: P + δI must have a Cholesky factor, δ = 1e-5·max(1,
-/// ‖P‖∞) (dense LLT for dense storage up to n = 2000, else a sparse LDLᵀ).
+/// The seam's check of the data, O(nnz) and without allocation: sizes, NaN/Inf in P, A,
+/// q and r, NaN bounds, l ≤ u, and symmetry of P (|P_ij − P_ji| ≤ 1e-10·max(1, max|P|)).
+/// Convexity is not tested here: each backend detects a P that is not positive
+/// semidefinite in its own factorization (see QpSettings::check_convexity).
+/// @return an empty string when valid, else the reason.
+std::string ValidateQpData(const QpProblem& problem);
+
+/// The shift δ = 1e-5·max(1, ‖P‖∞) of the convexity test: P counts as positive
+/// semidefinite when P + δI has a Cholesky factor, i.e. λ_min(P) > −δ up to rounding
+/// (‖P‖∞, the largest absolute row sum, bounds |λ|_max). The tolerance takes the data's
+/// precision into account: benchmark files carry about 8 significant digits, and a
+/// convex problem stored so (VALUES: λ_min = −1.27e-5 against λ_max = 10.8) must not be
+/// refused. n × n P; 0 for n = 0.
+double ConvexityShift(const QpMatrix& P);
+
+/// The explicit convexity test: P + ConvexityShift(P)·I must have a Cholesky factor
+/// (dense LLT for dense storage up to n = 2000, else a sparse LDLᵀ with AMD ordering).
+/// @return an empty string when P passes, else NotConvexMessage(P).
+std::string CheckPositiveSemidefinite(const QpMatrix& P);
+
+/// "P is not positive semidefinite (smallest eigenvalue …): the problem is not convex",
+/// the message of every refusal of a non-convex P (the eigenvalue for n ≤ 2000, else
+/// the shift that failed). Costs an eigenvalue decomposition: only for refusals.
+std::string NotConvexMessage(const QpMatrix& P);
+
+/// The full check, for diagnosis: ValidateQpData, then CheckPositiveSemidefinite.
 /// @return an empty string when valid, else the reason.
 std::string ValidateQpProblem(const QpProblem& problem);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace ampc {
 
@@ -71,6 +72,21 @@ QpCapability QpSolver::CanSolve(const QpProblem& problem) const {
   return DoCanSolve(problem);
 }
 
+void QpSolver::RejectProblem(std::string reason) {
+  rejected_ = true;
+  rejection_ = std::move(reason);
+}
+
+bool QpSolver::TakeRejection() {
+  if (!rejected_) return false;
+  rejected_ = false;
+  setup_ok_ = false;
+  result_.status = QpStatus::kInvalidInput;
+  result_.message = std::move(rejection_);
+  rejection_.clear();
+  return true;
+}
+
 QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   settings.Validate();
   const auto start = std::chrono::steady_clock::now();
@@ -80,7 +96,10 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   is_setup_ = true;
   setup_ok_ = false;
   vectors_invalid_ = false;
-  if (std::string why = ValidateQpProblem(problem_); !why.empty()) {
+  std::string why = ValidateQpData(problem_);
+  if (why.empty() && settings_.check_convexity)
+    why = CheckPositiveSemidefinite(problem_.P);
+  if (!why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);
     return result_.status;
@@ -90,7 +109,9 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
     result_.message = std::move(cap.reason);
     return result_.status;
   }
+  rejected_ = false;
   DoSetup();
+  if (TakeRejection()) return result_.status;
   setup_ok_ = true;
   // Size what Solve writes, so that Solve after Setup does not allocate.
   result_.x.setZero(problem_.n());
@@ -174,7 +195,10 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
   const bool was_ok = setup_ok_;
   setup_ok_ = false;
   vectors_invalid_ = false;
-  if (std::string why = ValidateQpProblem(problem_); !why.empty()) {
+  std::string why = ValidateQpData(problem_);
+  if (why.empty() && settings_.check_convexity)
+    why = CheckPositiveSemidefinite(problem_.P);
+  if (!why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);
     return;
@@ -184,14 +208,16 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
     result_.message = std::move(cap.reason);
     return;
   }
-  setup_ok_ = true;
   // A backend whose Setup was refused (or whose data were invalidated) never ran DoSetup
   // on valid data: set it up instead of updating it.
+  rejected_ = false;
   if (was_ok) {
     DoUpdateMatrices();
   } else {
     DoSetup();
   }
+  if (TakeRejection()) return;
+  setup_ok_ = true;
 }
 
 void QpSolver::WarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {

@@ -49,6 +49,10 @@ struct QpSettings {
   bool adaptive_rho = true;     ///< admm: adapt ρ from the residual ratio.
   double alpha = 1.6;           ///< admm: over-relaxation in (0, 2).
   int scaling_iterations = 10;  ///< admm: Ruiz equilibration passes, ≥ 0.
+  /// Also test P ⪰ 0 at the seam, by CheckPositiveSemidefinite, before the backend's
+  /// set-up (diagnosis). Off by default: every backend detects a P that is not positive
+  /// semidefinite in its own factorization and refuses it (kInvalidInput) anyway.
+  bool check_convexity = false;
 
   /// @throws std::invalid_argument naming the first field out of range.
   void Validate() const;
@@ -91,9 +95,11 @@ class QpSolver {
   /// Whether this backend can take `problem` (e.g. dense only up to some size).
   QpCapability CanSolve(const QpProblem& problem) const;
 
-  /// Validates `problem` and `settings`, then sets the backend up (structure,
-  /// factorizations). Returns kNotSolved on success, or kInvalidInput / kUnsupported
-  /// with the reason in result().message.
+  /// Validates `problem` (ValidateQpData: O(nnz)) and `settings`, then sets the backend
+  /// up (structure, factorizations). Returns kNotSolved on success, or kInvalidInput /
+  /// kUnsupported with the reason in result().message; a P that is not positive
+  /// semidefinite is refused with kInvalidInput by the backend's factorization (with
+  /// NotConvexMessage), or by the seam when settings.check_convexity.
   /// @throws std::invalid_argument for invalid settings.
   QpStatus Setup(const QpProblem& problem, const QpSettings& settings);
 
@@ -105,7 +111,9 @@ class QpSolver {
                      const Eigen::VectorXd& u);
 
   /// Replaces P and A by matrices of the same sizes (and, for sparse storage, the same
-  /// sparsity pattern); an empty QpMatrix leaves that matrix unchanged.
+  /// sparsity pattern); an empty QpMatrix leaves that matrix unchanged. The values are
+  /// checked as in Setup (O(nnz)); the next Solve returns kInvalidInput when they are
+  /// refused (also a P the backend's factorization finds not positive semidefinite).
   /// @throws std::invalid_argument on a size or pattern mismatch or before Setup.
   void UpdateMatrices(const QpMatrix& P, const QpMatrix& A);
 
@@ -140,7 +148,15 @@ class QpSolver {
 
   QpProblem& mutable_problem() { return problem_; }
 
+  /// Called from DoSetup or DoUpdateMatrices: the data are refused (kInvalidInput with
+  /// `reason`, e.g. NotConvexMessage when the backend's factorization shows that P is
+  /// not positive semidefinite); Solve returns that until a valid update.
+  void RejectProblem(std::string reason);
+
  private:
+  // After DoSetup / DoUpdateMatrices: a RejectProblem becomes the kInvalidInput result.
+  bool TakeRejection();
+
   QpProblem problem_;
   QpSettings settings_;
   QpResult result_;
@@ -148,6 +164,8 @@ class QpSolver {
   bool is_setup_ = false;
   bool setup_ok_ = false;
   bool vectors_invalid_ = false;  // Set up on valid data, then given invalid vectors.
+  bool rejected_ = false;         // The backend called RejectProblem.
+  std::string rejection_;
 };
 
 /// One entry of the registry.

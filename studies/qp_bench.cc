@@ -108,6 +108,18 @@ double ShiftedGeometricMean(const std::vector<double>& times, double shift) {
   return std::exp(sum / static_cast<double>(times.size())) - shift;
 }
 
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid),
+                   values.end());
+  const double upper = values[mid];
+  if (values.size() % 2 == 1) return upper;
+  const double lower = *std::max_element(
+      values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
+  return 0.5 * (lower + upper);
+}
+
 std::map<std::string, double> ReadOptimalObjectives(const std::filesystem::path& dir) {
   std::map<std::string, double> f;
   const std::filesystem::path path = dir / "optimal_objectives.json";
@@ -218,6 +230,7 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
   const std::vector<std::filesystem::path> files = SelectQpBenchProblems(options);
   const std::map<std::string, double> optimal = ReadOptimalObjectives(options.suite_dir);
   std::map<std::string, std::vector<double>> times;
+  std::map<std::string, std::vector<double>> wall, setup, solve;  // For the medians.
   const size_t runs = files.size() * report.solvers.size();
   size_t done = 0;
 
@@ -251,6 +264,8 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       rec.iterations = result.iterations;
       rec.time_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      rec.setup_time_s = result.setup_time_s;
+      rec.solve_time_s = result.solve_time_s;
       rec.objective = result.objective;
       rec.primal_residual = result.primal_residual;
       rec.dual_residual = result.dual_residual;
@@ -277,6 +292,9 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
         }
       }
       times[id].push_back(rec.solved ? rec.time_s : options.time_limit_s);
+      wall[id].push_back(rec.time_s);
+      setup[id].push_back(rec.setup_time_s);
+      solve[id].push_back(rec.solve_time_s);
       QpBenchSummary& sum = report.summary[id];
       ++sum.total;
       if (rec.solved) ++sum.solved;
@@ -308,6 +326,9 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
         sum.total > 0 ? static_cast<double>(sum.solved) / static_cast<double>(sum.total)
                       : 0.0;
     sum.shifted_geomean_s = ShiftedGeometricMean(times[id], 10.0);
+    sum.median_time_s = Median(wall[id]);
+    sum.median_setup_time_s = Median(setup[id]);
+    sum.median_solve_time_s = Median(solve[id]);
   }
   return report;
 }
@@ -335,6 +356,8 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
     e["duality_gap"] = number(r.duality_gap);
     e["iterations"] = r.iterations;
     e["time_s"] = r.time_s;
+    e["setup_time_s"] = r.setup_time_s;
+    e["solve_time_s"] = r.solve_time_s;
     if (!r.message.empty()) e["message"] = r.message;
     results.push_back(std::move(e));
   }
@@ -344,7 +367,10 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
     summary[id] = {{"solved", s.solved},
                    {"total", s.total},
                    {"success_rate", s.success_rate},
-                   {"shifted_geomean_s", s.shifted_geomean_s}};
+                   {"shifted_geomean_s", s.shifted_geomean_s},
+                   {"median_time_s", s.median_time_s},
+                   {"median_setup_time_s", s.median_setup_time_s},
+                   {"median_solve_time_s", s.median_solve_time_s}};
   }
   j["summary"] = std::move(summary);
   nlohmann::ordered_json disagreements = nlohmann::ordered_json::array();
@@ -360,17 +386,22 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
 }
 
 void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out) {
-  out << "| solver | solved | total | success rate | shifted geomean (s) |\n"
-      << "|---|---:|---:|---:|---:|\n";
+  out << "| solver | solved | total | success rate | shifted geomean (s) | median "
+         "set-up + solve (µs) | median set-up (µs) | median solve (µs) |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& id : report.solvers) {
     const QpBenchSummary& s = report.summary.at(id);
     std::ostringstream rate;
     rate << std::fixed << std::setprecision(1) << 100.0 * s.success_rate << " %";
     out << "| " << id << " | " << s.solved << " | " << s.total << " | " << rate.str()
-        << " | " << std::setprecision(4) << s.shifted_geomean_s << " |\n";
+        << " | " << std::setprecision(4) << s.shifted_geomean_s << " | " << std::fixed
+        << std::setprecision(1) << 1e6 * s.median_time_s << " | "
+        << 1e6 * s.median_setup_time_s << " | " << 1e6 * s.median_solve_time_s << " |\n"
+        << std::defaultfloat;
   }
   out << "\ntolerance " << report.tolerance << ", time limit " << report.time_limit_s
-      << " s per problem; shift 10 s, failures counted at the time limit\n";
+      << " s per problem; shift 10 s, failures counted at the time limit; medians over "
+         "every run, set-up and solve as the backend reports them\n";
   if (report.solvers.size() > 1) {
     out << "\n"
         << report.disagreements.size()

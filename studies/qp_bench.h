@@ -50,6 +50,11 @@ struct QpBenchRecord {
   /// Wall time of set-up (incl. the seam's validation) and solve, s, on the runner's
   /// clock; over the time limit the run counts as `time_limit` whatever it returned.
   double time_s = 0.0;
+  /// The backend's Setup (the seam's validation, the backend's structure and
+  /// factorizations), s, as QpResult::setup_time_s reports it; part of time_s.
+  double setup_time_s = 0.0;
+  /// The backend's Solve, s (QpResult::solve_time_s); part of time_s.
+  double solve_time_s = 0.0;
 };
 
 /// Per solver totals.
@@ -58,6 +63,11 @@ struct QpBenchSummary {
   int total = 0;
   double success_rate = 0.0;       ///< solved / total (0 when total = 0).
   double shifted_geomean_s = 0.0;  ///< Shift 10 s; failures counted at the time limit.
+  /// Medians over all runs of the solver (solved or not), s: set-up + solve on the
+  /// runner's clock (time_s), and the backend's set-up and solve alone.
+  double median_time_s = 0.0;
+  double median_setup_time_s = 0.0;  ///< See median_time_s.
+  double median_solve_time_s = 0.0;  ///< See median_time_s.
 };
 
 /// Two backends that both solved a problem (by the runner's criterion) with objectives
@@ -94,6 +104,10 @@ std::string CheckQpBenchCriterion(const QpProblem& problem, const QpResult& resu
 /// @f[ \Big(\prod_i (t_i + s)\Big)^{1/N} - s @f] of `times` (s), 0 for none.
 double ShiftedGeometricMean(const std::vector<double>& times, double shift);
 
+/// The median of `values` (the mean of the two middle ones for an even count), 0 for
+/// none.
+double Median(std::vector<double> values);
+
 /// The problem files the options select, sorted by name.
 /// @throws InputError for a missing folder, an unknown problem or subset, or a bad
 ///         subsets.json.
@@ -116,7 +130,8 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
 /// disagreements; NaN as null.
 void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out);
 
-/// A Markdown table: per solver, solved/total, success rate and shifted geomean.
+/// A Markdown table: per solver, solved/total, success rate, shifted geomean and the
+/// medians of set-up + solve, set-up and solve (µs).
 void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out);
 
 }  // namespace ampc

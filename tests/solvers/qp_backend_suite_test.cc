@@ -124,6 +124,59 @@ TEST_P(QpBackendSuite, UnconstrainedProblem) {
   EXPECT_LE((r.x - x).lpNorm<Eigen::Infinity>(), 100 * GetParam().kkt_limit);
 }
 
+// A P that is not positive semidefinite is refused by the backend's own factorization
+// (the seam tests only sizes, finiteness, bounds and symmetry), at Setup and through
+// UpdateMatrices; bounds on every variable (rows of A) do not hide it. A singular P
+// and one whose smallest eigenvalue is rounding (−1e-9) are accepted.
+TEST_P(QpBackendSuite, NonConvexHessianIsRefused) {
+  Eigen::MatrixXd indefinite(3, 3);
+  indefinite << 2, 0, 1, 0, 1, 0, 1, 0, -1;  // Eigenvalues ≈ 2.30, 1, −1.30.
+  Eigen::MatrixXd convex(3, 3);
+  convex << 2, 0, 1, 0, 1, 0, 1, 0, 1;
+  QpProblem p;
+  p.q = Eigen::Vector3d(1, -1, 0.5);
+  p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(3, 3));
+  p.l = Eigen::Vector3d::Constant(-1.0);
+  p.u = Eigen::Vector3d::Constant(1.0);
+  for (bool dense : {true, false}) {
+    SCOPED_TRACE(dense ? "dense" : "sparse");
+    p.P = dense ? QpMatrix(indefinite) : QpMatrix(SparseMatrixd(indefinite.sparseView()));
+    std::unique_ptr<QpSolver> solver = Make();
+    EXPECT_EQ(solver->Setup(p, Settings()), QpStatus::kInvalidInput);
+    EXPECT_NE(solver->result().message.find("P is not positive semidefinite"),
+              std::string::npos)
+        << solver->result().message;
+    EXPECT_EQ(solver->Solve().status, QpStatus::kInvalidInput);
+    // A convex P makes it usable; an indefinite one again refuses it.
+    solver->UpdateMatrices(
+        dense ? QpMatrix(convex) : QpMatrix(SparseMatrixd(convex.sparseView())),
+        QpMatrix());
+    EXPECT_EQ(solver->Solve().status, QpStatus::kSolved) << solver->result().message;
+    solver->UpdateMatrices(p.P, QpMatrix());
+    EXPECT_EQ(solver->Solve().status, QpStatus::kInvalidInput);
+    EXPECT_NE(solver->result().message.find("not convex"), std::string::npos);
+  }
+  // Within the tolerance of ConvexityShift: accepted and solved.
+  Eigen::MatrixXd nearly = convex;
+  nearly(1, 1) = -1e-9;
+  p.P = nearly;
+  EXPECT_EQ(Make()->Solve(p, Settings()).status, QpStatus::kSolved);
+}
+
+// The seam's opt-in check refuses before the backend is set up.
+TEST_P(QpBackendSuite, OptInSeamConvexityCheck) {
+  QpProblem p;
+  p.P = Eigen::MatrixXd(Eigen::Vector2d(1.0, -1.0).asDiagonal());
+  p.q = Eigen::Vector2d(1, 1);
+  p.A = Eigen::MatrixXd(0, 2);
+  QpSettings s = Settings();
+  s.check_convexity = true;
+  std::unique_ptr<QpSolver> solver = Make();
+  EXPECT_EQ(solver->Setup(p, s), QpStatus::kInvalidInput);
+  EXPECT_NE(solver->result().message.find("smallest eigenvalue -1"), std::string::npos)
+      << solver->result().message;
+}
+
 TEST_P(QpBackendSuite, InfeasibleProblemsAreReported) {
   for (bool dense : {true, false}) {
     SCOPED_TRACE(dense ? "dense" : "sparse");

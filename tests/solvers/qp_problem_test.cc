@@ -69,6 +69,38 @@ TEST(QpProblemTest, SparseIndefiniteLargeMatrixIsRejected) {
   EXPECT_EQ(ValidateQpProblem(p), "");
 }
 
+// The seam's O(nnz) check leaves convexity to the backends; ValidateQpProblem (the
+// full check, for diagnosis) still tests it.
+TEST(QpProblemTest, DataCheckLeavesConvexityToTheBackends) {
+  QpProblem p = SmallProblem();
+  Eigen::MatrixXd indefinite(2, 2);
+  indefinite << 1.0, 0.0, 0.0, -1.0;
+  p.P = indefinite;
+  EXPECT_EQ(ValidateQpData(p), "");
+  EXPECT_NE(ValidateQpProblem(p).find("P is not positive semidefinite"),
+            std::string::npos);
+  EXPECT_NE(CheckPositiveSemidefinite(p.P).find("smallest eigenvalue -1"),
+            std::string::npos);
+  EXPECT_DOUBLE_EQ(ConvexityShift(p.P), 1e-5);
+  p.P = Eigen::MatrixXd(Eigen::Vector2d(3e5, 1.0).asDiagonal());
+  EXPECT_DOUBLE_EQ(ConvexityShift(p.P), 3.0);
+}
+
+// Sparse symmetry, also for an entry whose mirror is not stored at all.
+TEST(QpProblemTest, SparseSymmetryCheckFindsAnUnmirroredEntry) {
+  QpProblem p = SmallProblem();
+  Eigen::MatrixXd sym(2, 2);
+  sym << 4.0, 1.0, 1.0, 2.0;
+  p.P = SparseMatrixd(sym.sparseView());
+  EXPECT_EQ(ValidateQpData(p), "");
+  for (int upper : {0, 1}) {
+    Eigen::MatrixXd one_sided = sym;
+    (upper ? one_sided(0, 1) : one_sided(1, 0)) = 0.0;
+    p.P = SparseMatrixd(one_sided.sparseView());
+    EXPECT_NE(ValidateQpData(p).find("max |P - Pᵀ| = 1"), std::string::npos) << upper;
+  }
+}
+
 TEST(QpProblemTest, ResidualsOfAKnownSolution) {
   // minimize ½xᵀPx + qᵀx s.t. x1 + x2 = 1, 0 ≤ x ≤ 0.7: solution x = (0.3, 0.7).
   const QpProblem p = SmallProblem();
