@@ -26,6 +26,10 @@ constexpr int kMaxRefinements = 3;
 constexpr int kStallIterations = 20;
 // A stalled solve within this factor of eps_abs is kSolvedInaccurate.
 constexpr double kInaccurateFactor = 1e3;
+// Unconstrained minimisers computed from L (two triangular solves, n² flops each)
+// before J0 = L⁻ᵀ is formed (n³/3 flops) for the faster products with J: a set-up whose
+// first solve needs no constraint and few proximal steps never forms J0.
+constexpr int kLazySolves = 4;
 constexpr const char* kInverseFactorFailed =
     "the inverse Cholesky factor of P + delta*I overflows";
 
@@ -81,11 +85,9 @@ bool CholeskyInPlace(Eigen::MatrixXd* g) {
 
 // max |P_ij| for either storage.
 double MaxAbs(const QpMatrix& m) {
-  if (m.is_dense()) return m.dense().size() > 0 ? m.dense().cwiseAbs().maxCoeff() : 0.0;
-  double v = 0.0;
-  for (int k = 0; k < m.sparse().nonZeros(); ++k)
-    v = std::max(v, std::abs(m.sparse().valuePtr()[k]));
-  return v;
+  const double* v = m.is_dense() ? m.dense().data() : m.sparse().valuePtr();
+  const Eigen::Index size = m.is_dense() ? m.dense().size() : m.sparse().nonZeros();
+  return size > 0 ? Eigen::Map<const Eigen::ArrayXd>(v, size).abs().maxCoeff() : 0.0;
 }
 
 // The m × n matrix `a` as compressed row-major storage, in one pass over its entries
@@ -147,14 +149,11 @@ void ActiveSetSolver::DoSetup() {
   row_norm_.resize(m_);
   row_norm1_.resize(m_);
   for (int i = 0; i < m_; ++i) {
-    double s2 = 0.0;
-    double s1 = 0.0;
-    for (RowMatrix::InnerIterator it(A_, i); it; ++it) {
-      s2 += it.value() * it.value();
-      s1 += std::abs(it.value());
-    }
-    row_norm_(i) = std::sqrt(s2);
-    row_norm1_(i) = s1;
+    const int start = A_.outerIndexPtr()[i];
+    const Eigen::Map<const Eigen::ArrayXd> row(A_.valuePtr() + start,
+                                               A_.outerIndexPtr()[i + 1] - start);
+    row_norm_(i) = std::sqrt(row.square().sum());
+    row_norm1_(i) = row.abs().sum();
   }
   row_kind_.resize(m_);
   ClassifyRows();
@@ -204,11 +203,18 @@ bool ActiveSetSolver::FactorShifted(double delta, Eigen::MatrixXd* g) {
   if (P.is_dense()) {
     g->triangularView<Eigen::Lower>() = P.dense();
   } else {
-    // Both triangles (the strict upper one stays P's: MultiplyP reads it there).
-    g->setZero();
+    // Both triangles (the strict upper one stays P's: MultiplyP reads it there); a
+    // full column is copied as such.
     const SparseMatrixd& s = P.sparse();
+    const int* outer = s.outerIndexPtr();
     for (int j = 0; j < s.outerSize(); ++j) {
-      for (int k = s.outerIndexPtr()[j]; k < s.outerIndexPtr()[j + 1]; ++k) {
+      const int count = outer[j + 1] - outer[j];
+      if (count == n_) {
+        g->col(j) = Eigen::Map<const Eigen::VectorXd>(s.valuePtr() + outer[j], n_);
+        continue;
+      }
+      g->col(j).setZero();
+      for (int k = outer[j]; k < outer[j + 1]; ++k) {
         (*g)(s.innerIndexPtr()[k], j) = s.valuePtr()[k];
       }
     }
@@ -266,6 +272,7 @@ void ActiveSetSolver::Factorize() {
   // solve whose unconstrained minimiser is feasible never needs it.
   j0_formed_ = false;
   j_pending_ = true;
+  lazy_solves_ = 0;
 }
 
 bool ActiveSetSolver::FormJ() {
@@ -381,14 +388,19 @@ void ActiveSetSolver::DropFromFactors(int k) {
 }
 
 void ActiveSetSolver::ComputeEqpSolution() {
-  if (q_ == 0 && j_pending_) {
+  if (q_ == 0 && j_pending_ && lazy_solves_ < kLazySolves) {
     // Empty working set, J not formed: x = −G⁻¹a = −L⁻ᵀL⁻¹a by two triangular solves.
+    ++lazy_solves_;
     x_ = -a_;
     G_.triangularView<Eigen::Lower>().solveInPlace(x_);
     G_.triangularView<Eigen::Lower>().transpose().solveInPlace(x_);
     return;
   }
   // x = −J₂J₂ᵀa + J₁R⁻ᵀb, u = R⁻¹(R⁻ᵀb + J₁ᵀa).
+  if (j_pending_ && !FormJ()) {
+    x_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   w_.noalias() = J_.transpose() * a_;
   for (int j = 0; j < q_; ++j) v_(j) = Bound(active_row_(j), active_sign_(j));
   if (q_ > 0) {
@@ -454,6 +466,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
   // x and u were just computed from the factors: a refinement would repeat them.
   bool just_refined = true;
   while (true) {
+    if (j0_formed_ && !j0_finite_) return InnerStatus::kNumericalError;
     if (iterations_ >= settings().max_iterations) return InnerStatus::kMaxIterations;
     if (OutOfTime()) return InnerStatus::kTimeLimit;
     // Step 1: the most violated row (per unit row norm).

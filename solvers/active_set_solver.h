@@ -180,6 +180,7 @@ class ActiveSetSolver final : public QpSolver {
   bool j0_formed_ = false;      // J0_ holds L⁻ᵀ of the current factor.
   bool j0_finite_ = false;      // ... and it is finite.
   bool j_pending_ = true;       // J_ must be reset to J0 before use (q_ = 0 then).
+  int lazy_solves_ = 0;         // Solves by L alone since the factorization.
 
   // Working set: positions 0..q_-1.
   int q_ = 0;

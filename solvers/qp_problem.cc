@@ -46,10 +46,19 @@ void QpMatrix::TransposeMultiplyAdd(const Eigen::VectorXd& x, double alpha,
   }
 }
 
+namespace {
+
+// No NaN or infinite value among v[0..n): Σ 0·v_k is NaN exactly then (a vectorized
+// reduction, without the per-entry branch of a comparison).
+bool AllFiniteValues(const double* v, Eigen::Index n) {
+  return n == 0 || (Eigen::Map<const Eigen::ArrayXd>(v, n) * 0.0).sum() == 0.0;
+}
+
+}  // namespace
+
 bool QpMatrix::AllFinite() const {
-  if (is_dense_) return dense_.allFinite();
-  return Eigen::Map<const Eigen::VectorXd>(sparse_.valuePtr(), sparse_.nonZeros())
-      .allFinite();
+  if (is_dense_) return AllFiniteValues(dense_.data(), dense_.size());
+  return AllFiniteValues(sparse_.valuePtr(), sparse_.nonZeros());
 }
 
 double QpProblem::Objective(const Eigen::VectorXd& x) const {
@@ -108,16 +117,25 @@ constexpr Eigen::Index kDenseConvexityLimit = 2000;
 bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
   double scale = 1.0;
   double diff = 0.0;
-  if (p.is_dense()) {
-    const Eigen::MatrixXd& d = p.dense();
-    const Eigen::Index n = d.rows();
-    if (n > 0) scale = std::max(scale, d.cwiseAbs().maxCoeff());
+  // Every entry stored (dense storage, or a sparse matrix with a full pattern): compare
+  // the columns below the diagonal with the rows right of it.
+  const auto dense_diff = [](const double* d, Eigen::Index n) {
+    double worst = 0.0;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double* col = d.col(j).data();
       for (Eigen::Index i = j + 1; i < n; ++i) {
-        diff = std::max(diff, std::abs(col[i] - d(j, i)));
+        worst = std::max(worst, std::abs(d[j * n + i] - d[i * n + j]));
       }
     }
+    return worst;
+  };
+  const Eigen::Index n_all = p.rows();
+  if (p.is_dense() || p.sparse().nonZeros() == n_all * n_all) {
+    const double* d = p.is_dense() ? p.dense().data() : p.sparse().valuePtr();
+    if (n_all > 0) {
+      scale = std::max(
+          scale, Eigen::Map<const Eigen::ArrayXd>(d, n_all * n_all).abs().maxCoeff());
+    }
+    diff = dense_diff(d, n_all);
   } else {
     const SparseMatrixd& s = p.sparse();
     const int* outer = s.outerIndexPtr();
@@ -187,11 +205,12 @@ double ConvexityShift(const QpMatrix& p) {
   } else {
     // Both triangles are stored and P is symmetric: row sums are column sums.
     const SparseMatrixd& s = p.sparse();
+    const int* outer = s.outerIndexPtr();
     for (int j = 0; j < s.outerSize(); ++j) {
-      double sum = 0.0;
-      for (int k = s.outerIndexPtr()[j]; k < s.outerIndexPtr()[j + 1]; ++k) {
-        sum += std::abs(s.valuePtr()[k]);
-      }
+      const double sum = Eigen::Map<const Eigen::ArrayXd>(s.valuePtr() + outer[j],
+                                                          outer[j + 1] - outer[j])
+                             .abs()
+                             .sum();
       norm_inf = std::max(norm_inf, sum);
     }
   }

@@ -90,6 +90,12 @@ bool QpSolver::TakeRejection() {
 QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   settings.Validate();
   const auto start = std::chrono::steady_clock::now();
+  // Every return, also a refusal, reports the time spent.
+  const auto done = [this, start] {
+    result_.setup_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result_.status;
+  };
   problem_ = problem;
   settings_ = settings;
   result_ = QpResult{};
@@ -102,16 +108,16 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   if (!why.empty()) {
     result_.status = QpStatus::kInvalidInput;
     result_.message = std::move(why);
-    return result_.status;
+    return done();
   }
   if (QpCapability cap = DoCanSolve(problem_); !cap.ok) {
     result_.status = QpStatus::kUnsupported;
     result_.message = std::move(cap.reason);
-    return result_.status;
+    return done();
   }
   rejected_ = false;
   DoSetup();
-  if (TakeRejection()) return result_.status;
+  if (TakeRejection()) return done();
   setup_ok_ = true;
   // Size what Solve writes, so that Solve after Setup does not allocate.
   result_.x.setZero(problem_.n());
@@ -119,9 +125,7 @@ QpStatus QpSolver::Setup(const QpProblem& problem, const QpSettings& settings) {
   residual_workspace_.ax.setZero(problem_.m());
   residual_workspace_.px.setZero(problem_.n());
   residual_workspace_.grad.setZero(problem_.n());
-  result_.setup_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return result_.status;
+  return done();
 }
 
 namespace {

@@ -52,6 +52,13 @@ TEST(QpBenchTest, ShiftedGeometricMean) {
   EXPECT_NEAR(ShiftedGeometricMean({10.0, 0.0}, 10.0), std::sqrt(200.0) - 10.0, 1e-12);
 }
 
+TEST(QpBenchTest, MedianOfOddEvenAndEmpty) {
+  EXPECT_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_EQ(Median({5.0}), 5.0);
+  EXPECT_EQ(Median({}), 0.0);
+}
+
 TEST(QpBenchTest, CriterionChecksResidualsObjectiveAndGap) {
   const QpProblem p = Tiny();
   const double nan = std::nan("");
@@ -176,16 +183,28 @@ TEST(QpBenchTest, JsonAndMarkdownCarryTheResults) {
   EXPECT_EQ(j.at("tolerance").get<double>(), 1e-6);
   EXPECT_EQ(j.at("time_limit_s").get<double>(), 10.0);
   const nlohmann::json& r = j.at("results").at(0);
-  for (const char* key : {"problem", "solver", "status", "objective", "primal_residual",
-                          "dual_residual", "duality_gap", "iterations", "time_s"}) {
+  for (const char* key :
+       {"problem", "solver", "status", "objective", "primal_residual", "dual_residual",
+        "duality_gap", "iterations", "time_s", "setup_time_s", "solve_time_s"}) {
     EXPECT_TRUE(r.contains(key)) << key;
   }
+  // Set-up and solve are parts of the runner's wall time around both.
+  EXPECT_GT(r.at("setup_time_s").get<double>(), 0.0);
+  EXPECT_GT(r.at("solve_time_s").get<double>(), 0.0);
+  EXPECT_LE(r.at("setup_time_s").get<double>() + r.at("solve_time_s").get<double>(),
+            r.at("time_s").get<double>());
   EXPECT_EQ(r.at("status"), "solved");
   const nlohmann::json& s = j.at("summary").at("ipopt");
   EXPECT_EQ(s.at("solved"), 1);
   EXPECT_EQ(s.at("total"), 1);
   EXPECT_EQ(s.at("success_rate").get<double>(), 1.0);
   EXPECT_TRUE(s.at("shifted_geomean_s").is_number());
+  // One run: the medians are its times.
+  EXPECT_EQ(s.at("median_time_s").get<double>(), r.at("time_s").get<double>());
+  EXPECT_EQ(s.at("median_setup_time_s").get<double>(),
+            r.at("setup_time_s").get<double>());
+  EXPECT_EQ(s.at("median_solve_time_s").get<double>(),
+            r.at("solve_time_s").get<double>());
   std::stringstream md;
   WriteQpBenchMarkdown(report, md);
   EXPECT_NE(md.str().find("| ipopt | 1 | 1 | 100.0 % |"), std::string::npos) << md.str();
