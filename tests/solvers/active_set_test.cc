@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -343,6 +344,36 @@ TEST(ActiveSetTest, SparseInputGivesTheSameAnswer) {
   const QpResult r = MakeActiveSetSolver()->Solve(sparse, Tight());
   ExpectKkt(sparse, r, 1e-8);
   EXPECT_LE((r.x - mf.x).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
+// The backend multiplies a sparse P in three ways (dense copy in the factor's spare
+// triangle for a full or a banded pattern at least 1/8 full, sparse product below):
+// each must give the answer of dense storage. Banded P = BBᵀ + I with B of bandwidth
+// `half` (1: a diagonal P, the sparse product; 5: nine diagonals; n: full).
+TEST(ActiveSetTest, SparsePatternsOfPGiveTheDenseAnswer) {
+  const int n = 40;
+  for (int half : {1, 5, n}) {
+    SCOPED_TRACE(half);
+    Manufactured mf = MakeManufactured(n, 30, 13);
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = std::max(0, j - half / 2); i <= std::min(n - 1, j + half / 2); ++i) {
+        B(i, j) = 1.0 + 0.1 * ((i * 7 + j * 3) % 5);
+      }
+    }
+    const Eigen::MatrixXd P = B * B.transpose() + Eigen::MatrixXd::Identity(n, n);
+    QpProblem dense = mf.problem;
+    dense.P = P;
+    dense.q = -(P * mf.x) - mf.problem.A.dense().transpose() * mf.y;
+    QpProblem sparse = dense;
+    sparse.P = SparseMatrixd(P.sparseView());
+    const QpResult rd = MakeActiveSetSolver()->Solve(dense, Tight());
+    const QpResult rs = MakeActiveSetSolver()->Solve(sparse, Tight());
+    ExpectKkt(dense, rd, 1e-8);
+    ExpectKkt(sparse, rs, 1e-8);
+    EXPECT_LE((rd.x - mf.x).lpNorm<Eigen::Infinity>(), 1e-7);
+    EXPECT_LE((rs.x - mf.x).lpNorm<Eigen::Infinity>(), 1e-7);
+  }
 }
 
 TEST(ActiveSetTest, IterationLimitIsReported) {
