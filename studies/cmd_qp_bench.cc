@@ -29,6 +29,10 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
                   "Iteration limit per run (in each backend's own unit; raise it to let "
                   "the time limit decide)")
       ->capture_default_str();
+  sub->add_option("--repeat", options->repeat,
+                  "Runs of each problem and solver (fresh set-up each time); times are "
+                  "the medians over them")
+      ->capture_default_str();
   sub->add_option("--problems", options->problems,
                   "Only these problems (file stems), comma separated")
       ->delimiter(',');

@@ -51,6 +51,9 @@ void QpBenchOptions::Validate() const {
   if (!(time_limit_s > 0.0)) {
     throw InputError("--time-limit", "", "must be > 0, got " + Num(time_limit_s));
   }
+  if (repeat < 1) {
+    throw InputError("--repeat", "", "must be ≥ 1, got " + std::to_string(repeat));
+  }
   if (max_iterations < 1) {
     throw InputError("--max-iterations", "",
                      "must be ≥ 1, got " + std::to_string(max_iterations));
@@ -250,22 +253,32 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       settings.warm_start = false;
       QpResult result;
       // The runner's own clock, around set-up (with the seam's validation) and solve:
-      // a backend's deadline may cover its solve only, the limit covers both.
-      const auto start = std::chrono::steady_clock::now();
-      try {
-        std::unique_ptr<QpSolver> solver = MakeQpSolver(id);
-        result = solver->Solve(problem, settings);
-      } catch (const std::exception& e) {
-        result = QpResult{};
-        result.status = QpStatus::kNumericalError;
-        result.message = std::string("exception: ") + e.what();
+      // a backend's deadline may cover its solve only, the limit covers both. With
+      // --repeat, a fresh solver each run, until the runs together pass the limit.
+      std::vector<double> run_wall, run_setup, run_solve;
+      double spent = 0.0;
+      for (int run = 0; run < options.repeat && spent <= options.time_limit_s; ++run) {
+        const auto start = std::chrono::steady_clock::now();
+        try {
+          std::unique_ptr<QpSolver> solver = MakeQpSolver(id);
+          result = solver->Solve(problem, settings);
+        } catch (const std::exception& e) {
+          result = QpResult{};
+          result.status = QpStatus::kNumericalError;
+          result.message = std::string("exception: ") + e.what();
+        }
+        run_wall.push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                .count());
+        run_setup.push_back(result.setup_time_s);
+        run_solve.push_back(result.solve_time_s);
+        spent += run_wall.back();
       }
       rec.backend_status = result.status;
       rec.iterations = result.iterations;
-      rec.time_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      rec.setup_time_s = result.setup_time_s;
-      rec.solve_time_s = result.solve_time_s;
+      rec.time_s = Median(run_wall);
+      rec.setup_time_s = Median(run_setup);
+      rec.solve_time_s = Median(run_solve);
       rec.objective = result.objective;
       rec.primal_residual = result.primal_residual;
       rec.dual_residual = result.dual_residual;

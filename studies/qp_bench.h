@@ -26,6 +26,10 @@ struct QpBenchOptions {
   double time_limit_s = 10.0;        ///< Per problem and solver, s, > 0.
   /// QpSettings::max_iterations for every backend (each counts in its own unit), ≥ 1.
   int max_iterations = QpSettings{}.max_iterations;
+  /// Runs of each problem and solver, ≥ 1: a fresh solver (cold set-up + solve) each
+  /// time, stopping early once the runs together pass time_limit_s; the times reported
+  /// are the medians over the runs, the solution judged is the last run's.
+  int repeat = 1;
   std::vector<std::string> problems;  ///< Problem names (file stems); empty: all.
   std::string subset;                 ///< A key of DIR/subsets.json, or empty.
 
@@ -48,7 +52,8 @@ struct QpBenchRecord {
   double duality_gap = std::numeric_limits<double>::quiet_NaN();
   int iterations = 0;
   /// Wall time of set-up (incl. the seam's validation) and solve, s, on the runner's
-  /// clock; over the time limit the run counts as `time_limit` whatever it returned.
+  /// clock (the median over QpBenchOptions::repeat runs); over the time limit the run
+  /// counts as `time_limit` whatever it returned.
   double time_s = 0.0;
   /// The backend's Setup (the seam's validation, the backend's structure and
   /// factorizations), s, as QpResult::setup_time_s reports it; part of time_s.

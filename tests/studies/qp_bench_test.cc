@@ -286,6 +286,26 @@ TEST(QpBenchTest, IterationLimitIsPassedOn) {
   EXPECT_THROW(RunQpBench(o), InputError);
 }
 
+// Repeated runs judge the same solution; a repeat below 1 is an input error.
+TEST(QpBenchTest, RepeatedRunsGiveTheSameResult) {
+  QpBenchOptions o;
+  o.suite_dir = kMaros;
+  o.solvers = {"active_set"};
+  o.problems = {"HS21", "HS35"};
+  const QpBenchReport once = RunQpBench(o);
+  o.repeat = 5;
+  const QpBenchReport five = RunQpBench(o);
+  ASSERT_EQ(once.results.size(), 2u);
+  ASSERT_EQ(five.results.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(five.results[k].solved) << five.results[k].message;
+    EXPECT_EQ(five.results[k].objective, once.results[k].objective);
+    EXPECT_EQ(five.results[k].iterations, once.results[k].iterations);
+  }
+  o.repeat = 0;
+  EXPECT_THROW(RunQpBench(o), InputError);
+}
+
 TEST(QpBenchTest, UnknownSolverIsAnInputError) {
   QpBenchOptions o;
   o.suite_dir = kMaros;
