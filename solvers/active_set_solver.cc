@@ -163,7 +163,7 @@ void ActiveSetSolver::DoSetup() {
 
   J_.resize(n_, n_);
   J0_.resize(n_, n_);
-  R_.setZero(n_, n_);
+  R_.resize(n_, n_);  // Zeroed with the first J0 (FormJ): unused before.
   active_row_.setConstant(n_, -1);
   active_sign_.setZero(n_);
   active_eq_.setZero(n_);
@@ -171,6 +171,7 @@ void ActiveSetSolver::DoSetup() {
   position_.setConstant(m_, -1);
   set_aside_.setZero(m_);
   x_.setZero(n_);
+  ax_fresh_ = false;
   center_.setZero(n_);
   a_.setZero(n_);
   d_.setZero(n_);
@@ -289,6 +290,7 @@ bool ActiveSetSolver::FormJ() {
       }
     }
     J0_.noalias() = J_.transpose();
+    R_.setZero();
     j0_formed_ = true;
     j0_finite_ = J0_.allFinite();
     j_pending_ = true;
@@ -388,6 +390,7 @@ void ActiveSetSolver::DropFromFactors(int k) {
 }
 
 void ActiveSetSolver::ComputeEqpSolution() {
+  ax_fresh_ = false;
   if (q_ == 0 && j_pending_ && lazy_solves_ < kLazySolves) {
     // Empty working set, J not formed: x = −G⁻¹a = −L⁻ᵀL⁻¹a by two triangular solves.
     ++lazy_solves_;
@@ -471,6 +474,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
     if (OutOfTime()) return InnerStatus::kTimeLimit;
     // Step 1: the most violated row (per unit row norm).
     ax_.noalias() = A_ * x_;
+    ax_fresh_ = true;
     int pick = -1;
     int pick_sign = 0;
     double best = 0.0;
@@ -555,6 +559,7 @@ ActiveSetSolver::InnerStatus ActiveSetSolver::SolveInner() {
       if (!dependent) {
         z_.noalias() = J_.rightCols(n_ - q_) * d_.tail(n_ - q_);
         x_.noalias() += t * z_;
+        ax_fresh_ = false;
       }
       if (q_ > 0) u_.head(q_).noalias() -= t * r_.head(q_);
       u_plus += t;
@@ -577,7 +582,7 @@ void ActiveSetSolver::MultipliersToY(Eigen::VectorXd* y) const {
 void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double* dual,
                                 double* gap) {
   const QpProblem& p = problem();
-  ax_.noalias() = A_ * x_;
+  if (!ax_fresh_) ax_.noalias() = A_ * x_;  // Else the last scan's A x is current.
   double worst = 0.0;
   for (int i = 0; i < m_; ++i) {
     if (p.u(i) < kQpInfinity) worst = std::max(worst, ax_(i) - p.u(i));
@@ -586,15 +591,22 @@ void ActiveSetSolver::Residuals(const Eigen::VectorXd& y, double* primal, double
   *primal = worst;
   MultiplyP(x_, &grad_);
   grad_ += p.q;
-  grad_.noalias() += A_.transpose() * y;
+  // y (MultipliersToY) is zero off the working set: Aᵀy, (Ax)ᵀy and the support term
+  // are sums over its rows.
+  double ax_y = 0.0;
+  double support = 0.0;
+  for (int j = 0; j < q_; ++j) {
+    const int i = active_row_(j);
+    const double yi = y(i);
+    for (RowMatrix::InnerIterator it(A_, i); it; ++it)
+      grad_(it.index()) += yi * it.value();
+    ax_y += ax_(i) * yi;
+    if (yi > 0.0 && p.u(i) < kQpInfinity) support += p.u(i) * yi;
+    if (yi < 0.0 && p.l(i) > -kQpInfinity) support += p.l(i) * yi;
+  }
   *dual = n_ > 0 ? grad_.lpNorm<Eigen::Infinity>() : 0.0;
   // The seam's duality gap |xᵀPx + qᵀx + support(y)|, with xᵀPx + qᵀx = xᵀ∇ − (Ax)ᵀy.
-  double support = 0.0;
-  for (int i = 0; i < m_; ++i) {
-    if (y(i) > 0.0 && p.u(i) < kQpInfinity) support += p.u(i) * y(i);
-    if (y(i) < 0.0 && p.l(i) > -kQpInfinity) support += p.l(i) * y(i);
-  }
-  *gap = std::abs(x_.dot(grad_) - ax_.dot(y) + support);
+  *gap = std::abs(x_.dot(grad_) - ax_y + support);
 }
 
 bool ActiveSetSolver::UnboundedDirection() {

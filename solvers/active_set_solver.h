@@ -201,6 +201,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd w_;
   Eigen::VectorXd v_;
   Eigen::VectorXd ax_;
+  bool ax_fresh_ = false;  // ax_ = A x_ for the current x_.
   Eigen::VectorXd px_;
   Eigen::VectorXd grad_;
   Eigen::VectorXd y_;
