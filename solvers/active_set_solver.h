@@ -77,9 +77,14 @@
 /// the new data are dropped before the dual iterations start.
 ///
 /// Set-up: A in compressed row storage (one pass over the data), P used in the storage
-/// given (no copy), G = P + δI factored in place (LLT), J0 = L⁻ᵀ by column-wise
-/// triangular solves on the leading blocks (n³/3 flops). The first Solve starts from the
-/// unconstrained minimiser −G⁻¹q = −J0 J0ᵀ q without re-factoring.
+/// given (a sparse P at least 1/8 full is multiplied as dense from the strict upper
+/// triangle of G's storage), G = P + δI factored in place (left-looking Cholesky,
+/// n³/3 flops in vectorized matrix-vector products). The first Solve starts from the
+/// unconstrained minimiser −G⁻¹q by two triangular solves with L, without re-factoring;
+/// J0 = L⁻ᵀ (another n³/3 flops, forward substitution by column axpys) is formed only
+/// when a constraint enters the working set or after 4 such solves, so that a problem
+/// whose unconstrained minimiser is feasible never pays for it. Residuals inside the
+/// solve sum Aᵀy over the working set only.
 ///
 /// Capability: dense factors of size n × n; problems with n > 5000 or m > 20000 are
 /// refused (kUnsupported). After Setup, Solve does not allocate.

@@ -97,7 +97,9 @@ QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& 
                                const Eigen::VectorXd& y, QpResidualWorkspace* workspace);
 
 /// The seam's check of the data, O(nnz) and without allocation: sizes, NaN/Inf in P, A,
-/// q and r, NaN bounds, l ≤ u, and symmetry of P (|P_ij − P_ji| ≤ 1e-10·max(1, max|P|)).
+/// q and r, NaN bounds, l ≤ u, and symmetry of P (|P_ij − P_ji| ≤ 1e-10·max(1, max|P|);
+/// for sparse P the mirror of an entry is read directly in a full column, else found by
+/// binary search, O(nnz log n)).
 /// Convexity is not tested here: each backend detects a P that is not positive
 /// semidefinite in its own factorization (see QpSettings::check_convexity).
 /// @return an empty string when valid, else the reason.
