@@ -52,6 +52,13 @@ TEST(QpBenchTest, ShiftedGeometricMean) {
   EXPECT_NEAR(ShiftedGeometricMean({10.0, 0.0}, 10.0), std::sqrt(200.0) - 10.0, 1e-12);
 }
 
+TEST(QpBenchTest, MedianOfOddEvenAndEmpty) {
+  EXPECT_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_EQ(Median({5.0}), 5.0);
+  EXPECT_EQ(Median({}), 0.0);
+}
+
 TEST(QpBenchTest, CriterionChecksResidualsObjectiveAndGap) {
   const QpProblem p = Tiny();
   const double nan = std::nan("");
@@ -176,16 +183,28 @@ TEST(QpBenchTest, JsonAndMarkdownCarryTheResults) {
   EXPECT_EQ(j.at("tolerance").get<double>(), 1e-6);
   EXPECT_EQ(j.at("time_limit_s").get<double>(), 10.0);
   const nlohmann::json& r = j.at("results").at(0);
-  for (const char* key : {"problem", "solver", "status", "objective", "primal_residual",
-                          "dual_residual", "duality_gap", "iterations", "time_s"}) {
+  for (const char* key :
+       {"problem", "solver", "status", "objective", "primal_residual", "dual_residual",
+        "duality_gap", "iterations", "time_s", "setup_time_s", "solve_time_s"}) {
     EXPECT_TRUE(r.contains(key)) << key;
   }
+  // Set-up and solve are parts of the runner's wall time around both.
+  EXPECT_GT(r.at("setup_time_s").get<double>(), 0.0);
+  EXPECT_GT(r.at("solve_time_s").get<double>(), 0.0);
+  EXPECT_LE(r.at("setup_time_s").get<double>() + r.at("solve_time_s").get<double>(),
+            r.at("time_s").get<double>());
   EXPECT_EQ(r.at("status"), "solved");
   const nlohmann::json& s = j.at("summary").at("ipopt");
   EXPECT_EQ(s.at("solved"), 1);
   EXPECT_EQ(s.at("total"), 1);
   EXPECT_EQ(s.at("success_rate").get<double>(), 1.0);
   EXPECT_TRUE(s.at("shifted_geomean_s").is_number());
+  // One run: the medians are its times.
+  EXPECT_EQ(s.at("median_time_s").get<double>(), r.at("time_s").get<double>());
+  EXPECT_EQ(s.at("median_setup_time_s").get<double>(),
+            r.at("setup_time_s").get<double>());
+  EXPECT_EQ(s.at("median_solve_time_s").get<double>(),
+            r.at("solve_time_s").get<double>());
   std::stringstream md;
   WriteQpBenchMarkdown(report, md);
   EXPECT_NE(md.str().find("| ipopt | 1 | 1 | 100.0 % |"), std::string::npos) << md.str();
@@ -264,6 +283,26 @@ TEST(QpBenchTest, IterationLimitIsPassedOn) {
       << report.results[0].message;
   EXPECT_LE(report.results[0].iterations, 1);
   o.max_iterations = 0;
+  EXPECT_THROW(RunQpBench(o), InputError);
+}
+
+// Repeated runs judge the same solution; a repeat below 1 is an input error.
+TEST(QpBenchTest, RepeatedRunsGiveTheSameResult) {
+  QpBenchOptions o;
+  o.suite_dir = kMaros;
+  o.solvers = {"active_set"};
+  o.problems = {"HS21", "HS35"};
+  const QpBenchReport once = RunQpBench(o);
+  o.repeat = 5;
+  const QpBenchReport five = RunQpBench(o);
+  ASSERT_EQ(once.results.size(), 2u);
+  ASSERT_EQ(five.results.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(five.results[k].solved) << five.results[k].message;
+    EXPECT_EQ(five.results[k].objective, once.results[k].objective);
+    EXPECT_EQ(five.results[k].iterations, once.results[k].iterations);
+  }
+  o.repeat = 0;
   EXPECT_THROW(RunQpBench(o), InputError);
 }
 
