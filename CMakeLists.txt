@@ -16,6 +16,7 @@ option(AMPC_WERROR "Treat compiler warnings as errors" OFF)
 option(AMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AMPC_UNITY_BUILD "Compile each library and test program in batches of sources (faster full builds)" ON)
 set(AMPC_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per batch when AMPC_UNITY_BUILD is ON")
+option(AMPC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; the libraries get coverage instrumentation)" OFF)
 option(AMPC_TEST_DOWNSTREAM "Add a test that installs ampc and builds tests/downstream against it" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -29,6 +30,13 @@ set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 if(AMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(AMPC_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AMPC_BUILD_FUZZERS needs clang (libFuzzer); use the fuzz preset")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Public headers are included as <ampc/MODULE/file.h>; in the build tree this folder of
@@ -57,6 +65,9 @@ if(AMPC_BUILD_TESTS)
 endif()
 if(AMPC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(AMPC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # --- The CMake package: find_package(ampc) gives ampc::core, ampc::solvers, ... ---

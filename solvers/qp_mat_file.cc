@@ -1,5 +1,6 @@
 #include "ampc/solvers/qp_mat_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -39,15 +40,30 @@ class Reader {
     if (!std::filesystem::is_regular_file(path, ec)) {
       throw InputError(file_, "", "no such file");
     }
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    // What the header of one array may claim: no more elements than the file could
+    // hold once decompressed (zlib expands at most ~1032:1), and at most 2^28 (2 GiB of
+    // doubles), so a hostile size is refused before anything is allocated for it.
+    max_elements_ =
+        std::min<std::uintmax_t>(std::uintmax_t{1} << 28, (ec ? 0 : bytes) * 1100 + 1024);
     mat_.reset(Mat_Open(file_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) throw InputError(file_, "", "not a readable MATLAB .mat file");
   }
 
-  // The variable `name`, or nullptr when absent.
+  // The variable `name`, or nullptr when absent. Its header is read and checked
+  // first (rank, class, the sizes it claims), then its data.
   VarPtr Read(const char* name, bool required) const {
+    VarPtr info(Mat_VarReadInfo(mat_.get(), name));
+    if (!info) {
+      if (required) throw InputError(file_, name, "missing field");
+      return nullptr;
+    }
+    CheckHeader(*info, name);
+    info.reset();
     VarPtr var(Mat_VarRead(mat_.get(), name));
-    if (!var && required) throw InputError(file_, name, "missing field");
-    if (var) Check(*var, name);
+    if (!var) throw InputError(file_, name, "cannot be read (corrupt or truncated data)");
+    CheckHeader(*var, name);
+    Check(*var, name);
     return var;
   }
 
@@ -91,8 +107,8 @@ class Reader {
       m.makeCompressed();
       return m;
     }
-    const std::vector<double> values = Convert(var.data, DataTypeOfClass(var, name),
-                                               static_cast<size_t>(rows * cols), name);
+    const std::vector<double> values =
+        ConvertDense(var, static_cast<size_t>(rows * cols), name);
     const Eigen::Map<const Eigen::MatrixXd> dense(values.data(), rows, cols);
     SparseMatrixd m = dense.sparseView(0.0, 0.0);
     m.makeCompressed();
@@ -112,8 +128,7 @@ class Reader {
       const SparseMatrixd m = Matrix(var, name);
       return Eigen::VectorXd(Eigen::MatrixXd(m).reshaped());
     }
-    const std::vector<double> values =
-        Convert(var.data, DataTypeOfClass(var, name), rows * cols, name);
+    const std::vector<double> values = ConvertDense(var, rows * cols, name);
     return Eigen::Map<const Eigen::VectorXd>(values.data(),
                                              static_cast<Eigen::Index>(values.size()));
   }
@@ -131,11 +146,45 @@ class Reader {
   const std::string& file() const { return file_; }
 
  private:
-  void Check(const matvar_t& var, const char* name) const {
-    if (var.rank != 2) {
+  // What a header claims, before its data is read: a 2-D array whose sizes fit the
+  // index type and, dense, hold no more elements than max_elements_.
+  void CheckHeader(const matvar_t& var, const char* name) const {
+    if (var.rank != 2 || var.dims == nullptr) {
       throw InputError(file_, name,
                        "expected a 2-D array, found rank " + std::to_string(var.rank));
     }
+    constexpr std::uintmax_t kMaxDim = 0x7fffffff;  // Eigen's sparse index is an int
+    const std::uintmax_t rows = var.dims[0], cols = var.dims[1];
+    if (rows > kMaxDim || cols > kMaxDim) {
+      throw InputError(file_, name,
+                       "claims " + std::to_string(rows) + "×" + std::to_string(cols) +
+                           ", more than 2^31 − 1 rows or columns");
+    }
+    // A sparse matrix stores a pointer per column; a sparse vector is made dense
+    // (Vector), so its length is bounded as well.
+    const bool vector = rows <= 1 || cols <= 1;
+    const bool sparse = var.class_type == MAT_C_SPARSE;
+    if ((!sparse || vector ? rows * cols : cols) > max_elements_) {
+      throw InputError(file_, name,
+                       "claims " + std::to_string(rows) + "×" + std::to_string(cols) +
+                           " elements, more than the file can hold (" +
+                           std::to_string(max_elements_) + ")");
+    }
+  }
+
+  // The dense data of `var` (count elements of its class), checked against what matio
+  // allocated.
+  std::vector<double> ConvertDense(const matvar_t& var, size_t count,
+                                   const char* name) const {
+    const matio_types type = DataTypeOfClass(var, name);
+    const size_t size = Mat_SizeOf(type);
+    if (size == 0 || var.nbytes / size < count) {
+      throw InputError(file_, name, "holds less data than its size claims");
+    }
+    return Convert(var.data, type, count, name);
+  }
+
+  void Check(const matvar_t& var, const char* name) const {
     if (var.isComplex) throw InputError(file_, name, "complex values are not supported");
     switch (var.class_type) {
       case MAT_C_SPARSE:
@@ -240,6 +289,7 @@ class Reader {
   }
 
   std::string file_;
+  std::uintmax_t max_elements_ = 0;
   MatPtr mat_;
 };
 

@@ -15,6 +15,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/study_engine.h"
 
@@ -29,10 +30,11 @@ double ScenarioCost(const RunMetrics& m, double duration, const TuningSettings& 
 double FailedCost(const TuningSettings& t) { return 3.0 * t.fall_penalty; }
 
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
-                    int threads) {
+                    int threads, std::string* failure) {
   const TuningSettings& t = config.tuning;
   const std::size_t np = std::max<std::size_t>(1, t.payloads.size());
   std::vector<double> costs(t.seeds.size() * np, FailedCost(t));
+  std::vector<std::string> why(costs.size());
   const auto run = [&](std::size_t i) {
     Scenario s = config.scenario;
     s.plant = t.plant;
@@ -40,15 +42,29 @@ double TuningCostOf(const StudyConfig& config, const ControllerSettings& control
     if (!t.payloads.empty()) s.payload = t.payloads[i % np];
     try {
       const ClosedLoopResult r = RunController(controller, s, config.plant);
-      costs[i] = ScenarioCost(r.metrics, s.duration, t);
-    } catch (const std::exception&) {
+      // A diverged simulation scores as failed, never as its truncated metrics.
+      costs[i] =
+          r.metrics.diverged ? FailedCost(t) : ScenarioCost(r.metrics, s.duration, t);
+      if (r.metrics.diverged)
+        why[i] = "the simulation diverged at " + r.metrics.divergence;
+    } catch (const std::exception& e) {
       costs[i] = FailedCost(t);  // a design or run that fails scores as failed
+      why[i] = e.what();
     }
   };
   tbb::task_arena arena(std::max(1, threads));
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, costs.size(), [&](std::size_t i) { run(i); });
   });
+  if (failure != nullptr) {
+    failure->clear();
+    for (const std::string& w : why) {
+      if (!w.empty()) {
+        *failure = w;
+        break;
+      }
+    }
+  }
   if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
   double sum = 0.0;
   for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
@@ -152,15 +168,22 @@ class Evaluator {
       cost = it->second;
       ++reused_;
     } else {
+      // Stop before an evaluation, never inside one: the log holds whole ones only.
+      ThrowIfInterrupted(ResumeHint());
       ControllerSettings s = start_;
+      std::string failure;
       try {
         s.SetParameters(space_names(),
                         space_.FromUnit(Eigen::Map<const Eigen::VectorXd>(
                             u.data(), static_cast<Eigen::Index>(u.size()))));
-        cost = TuningCostOf(config_, s, options_.threads);
-      } catch (const InputError&) {
+        cost = TuningCostOf(config_, s, options_.threads, &failure);
+      } catch (const Interrupted& e) {  // inside a run: say how to continue
+        throw Interrupted(e.signal(), ResumeHint());
+      } catch (const InputError& e) {
         cost = FailedCost(config_.tuning);  // e.g. control_horizon > prediction_horizon
+        failure = e.what();
       }
+      if (!failure.empty() && options_.failed) options_.failed(evaluations_ + 1, failure);
       cache_.emplace(key, cost);
       log_ << evaluations_ + 1 << "," << NumberText(cost);
       for (double x : u) log_ << "," << NumberText(x);
@@ -182,6 +205,12 @@ class Evaluator {
       options_.progress(p);
     }
     return cost;
+  }
+
+  // How to continue after an interrupt.
+  std::string ResumeHint() const {
+    return std::to_string(evaluations_) + " evaluations kept in " +
+           options_.log.string() + "; continue with the same command and --resume";
   }
 
   std::vector<std::string> space_names() const {

@@ -31,9 +31,12 @@ double FailedCost(const TuningSettings& t);
 /// The cost of `controller` under `config`'s tuning settings: the scenario on
 /// tuning.plant for each of tuning.seeds (noise seed) × tuning.payloads (schedule),
 /// combined by tuning.robust (mean or worst). The runs go in parallel on up to `threads`
-/// threads; the value does not depend on their number.
+/// threads; the value does not depend on their number. A run whose design fails
+/// (DesignError) or whose simulation diverges costs FailedCost; `failure`, when given,
+/// receives the first such reason in seed order ("" when none).
+/// @throws Interrupted on SIGINT/SIGTERM.
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
-                    int threads = 1);
+                    int threads = 1, std::string* failure = nullptr);
 
 /// Progress of a tuning run.
 struct AutotuneProgress {
@@ -50,6 +53,9 @@ struct AutotuneOptions {
   std::filesystem::path log;  ///< Evaluation log (CSV), appended as it goes.
   bool resume = false;        ///< Reuse the evaluations of an existing log.
   std::function<void(const AutotuneProgress&)> progress;  ///< After each evaluation.
+  /// A candidate scored as failed: its evaluation number and why (design failure with
+  /// the reason and parameters, or divergence with the step and state).
+  std::function<void(int, const std::string&)> failed;
 };
 
 /// Result of Autotune.

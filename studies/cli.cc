@@ -7,6 +7,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/studies/commands_internal.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/version.h"
 
 namespace ampc {
@@ -29,8 +30,14 @@ int RunAmpc(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
+  InterruptHandler on_signal;  // SIGINT/SIGTERM stop the work in order (interrupt.h)
   try {
     return action ? action() : 2;
+  } catch (const Interrupted& e) {
+    std::cerr << "ampc: interrupted by " << e.signal_name()
+              << "; temporary files removed, no output replaced"
+              << (e.resume().empty() ? "" : "; " + e.resume()) << "\n";
+    return e.exit_status();
   } catch (const InputError& e) {
     std::cerr << "ampc: " << e.what() << "\n";
     return 2;

@@ -7,9 +7,26 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "ampc/common/number_text.h"
 #include "ampc/core/loops/metrics.h"
+#include "ampc/studies/interrupt.h"
 
 namespace ampc {
+namespace {
+
+std::string VectorText(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + NumberText(v(i));
+  return s + "]";
+}
+
+// What RunMetrics::divergence says of step k from the state `s`.
+std::string Divergence(std::size_t k, const PlantSample& s, const std::string& why) {
+  return "step " + std::to_string(k) + " (t = " + NumberText(s.t) + " s): " + why +
+         "; state q = " + VectorText(s.joints.q) + ", q_dot = " + VectorText(s.joints.qd);
+}
+
+}  // namespace
 
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
@@ -49,7 +66,10 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
   result.num_links = n_links;
   const std::size_t n = scenario.samples();
   result.rows.reserve(n);
+  std::string divergence;
+  std::optional<double> diverged_at;
   for (std::size_t k = 0; k < n; ++k) {
+    ThrowIfInterrupted();
     const double t = static_cast<double>(k) * scenario.ts;
     const PlantSample s = sim.Sample();
     const PlantMeasurement m = sim.Measure();
@@ -72,14 +92,31 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     row.theta_ref = row.controller.theta_ref;
     row.x_meas = m.x;
     row.theta_meas = m.theta_cog;
+    const double torque = row.controller.torque;
+    if (!std::isfinite(torque)) {
+      // Not logged: the row would carry the NaN into every metric.
+      divergence =
+          Divergence(k, s, "the controller returned torque " + NumberText(torque));
+      diverged_at = t;
+      break;
+    }
     result.rows.push_back(std::move(row));
     if (sim.fallen()) break;
-    sim.Step(result.rows.back().controller.torque);
+    try {
+      sim.Step(torque);
+    } catch (const std::runtime_error& e) {  // the integrator met a non-finite state
+      divergence = Divergence(k, s, e.what());
+      diverged_at = t;
+      break;
+    }
     if (sim.fallen()) break;
   }
   std::optional<double> fell_at;
   if (sim.fallen()) fell_at = sim.fell_at();
   result.metrics = ComputeRunMetrics(result.rows, scenario, sim.fallen(), fell_at);
+  result.metrics.diverged = diverged_at.has_value();
+  result.metrics.diverged_at = diverged_at;
+  result.metrics.divergence = divergence;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -60,6 +60,12 @@ struct RunMetrics {
   double isci = 0;                                     ///< Σ u² Ts.
   bool fell = false;                                   ///< |θ_cog| passed the limit.
   std::optional<double> fell_at;                       ///< s.
+  /// The run stopped on numerical trouble: a non-finite torque from the controller, or
+  /// a plant state the integrator could not advance (NaN/Inf). The metrics cover the
+  /// samples before it; `divergence` says at which step, why, and the last state.
+  bool diverged = false;
+  std::optional<double> diverged_at;  ///< s (the sample whose step failed).
+  std::string divergence;  ///< "step K (t = T s): WHY; state q = […], q̇ = […]".
   double peak_theta =
       0;  ///< max |θ_cog| over the whole run (the initial tilt included), rad.
   /// max |θ_cog| after the initial transient: from the first event (reference or
@@ -101,11 +107,12 @@ struct PlantIntegration {
 };
 
 /// Runs `controller` on the plant of `scenario` from its initial state. The controller is
-/// Reset first. The run stops early (as data, not an error) when the robot falls.
+/// Reset first. The run stops early (as data, not an error) when the robot falls or the
+/// simulation diverges (RunMetrics::diverged). Polls ThrowIfInterrupted every sample.
 /// @param params plant parameters (payload taken from the scenario's schedule, torque
 ///        limit from the scenario).
 /// @throws std::invalid_argument for an invalid scenario, or initial angles that are
-///         not one per link of the plant.
+///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
                                const PlantIntegration& integration = {});

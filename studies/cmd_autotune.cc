@@ -67,6 +67,13 @@ int RunAutotune(const AutotuneCliOptions& o) {
   options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
   CheckOutputFile(options.log);
   options.resume = o.resume;
+  if (!o.quiet) {
+    options.failed = [progress = !o.quiet && isatty(STDERR_FILENO)](
+                         int evaluation, const std::string& why) {
+      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
+                << " scored as failed: " << why << "\n";
+    };
+  }
   if (!o.quiet && isatty(STDERR_FILENO)) {
     options.progress = [name = o.controller](const AutotuneProgress& p) {
       ShowProgress(name, p);

@@ -61,6 +61,7 @@ void PrintReport(std::ostream& os, const LpvIdentificationResult& r, const LogDa
 }
 
 int RunIdentify(const IdentifyOptions& o) {
+  CheckOutputFile(o.out);
   LogColumns columns;
   columns.inputs = o.inputs;
   columns.outputs = o.outputs;

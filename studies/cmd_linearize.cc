@@ -26,6 +26,7 @@ struct LinearizeOptions {
 };
 
 int RunLinearize(const LinearizeOptions& o) {
+  CheckOutputFile(o.out);
   const PlantParameters params = LoadParamsOption(o.params_file);
   if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
   const double m_last = params.link_masses.back();

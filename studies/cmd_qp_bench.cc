@@ -39,6 +39,7 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
   AddQuietFlag(sub, quiet.get());
   sub->callback([action, options, out, quiet] {
     *action = [options, out, quiet] {
+      CheckOutputFile(*out);  // before the benchmark runs
       const bool show = !*quiet;
       const QpBenchReport report = RunQpBench(*options, [show](const std::string& line) {
         if (show) std::cerr << line << "\n";

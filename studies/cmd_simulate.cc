@@ -167,6 +167,7 @@ void Report(const SimulateOptions& o, bool fell, double fell_at, std::size_t row
 // scenario (reference, payload schedule, noise) with the duration, plant fidelity,
 // payload, initial posture, integrator and plant parameters of the command line.
 int RunClosedLoopSimulate(const SimulateOptions& o) {
+  CheckOutputFile(o.out);
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
   const ControllerSettings controller =
       config.Settings(GetController(o.controller, "--controller")->name);
@@ -199,6 +200,7 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
 
 int RunSimulate(const SimulateOptions& o) {
   if (o.controller != "none") return RunClosedLoopSimulate(o);
+  CheckOutputFile(o.out);
   PlantParameters params = LoadParamsOption(o.params_file);
   CheckTiming(o);
   const long n = std::lround(o.duration / o.ts);

@@ -11,6 +11,7 @@
 #include "ampc/common/input_error.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/fair_study.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/study_engine.h"
 #include "ampc/studies/study_output.h"
@@ -97,20 +98,28 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       }
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
-      const std::vector<StudyRun> runs = RunStudy(config, [progress](const StudyRun& r) {
-        if (!progress) return;
-        std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
-                  << " s" << (r.result.metrics.fell ? " (fell)" : "") << "\n";
-      });
       StudyOutputOptions options;
       options.out_dir = opts->out;
       options.figures = !opts->no_figures;
       if (!opts->seeds.empty()) {
         if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
         options.seeds = ParseSeeds(opts->seeds, "--seeds");
-        options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
       }
-      WriteStudyOutputs(config, runs, options);
+      try {
+        const std::vector<StudyRun> runs =
+            RunStudy(config, [progress](const StudyRun& r) {
+              if (!progress) return;
+              std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
+                        << " s" << (r.result.metrics.fell ? " (fell)" : "")
+                        << (r.result.metrics.diverged ? " (diverged)" : "") << "\n";
+            });
+        if (!options.seeds.empty()) {
+          options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
+        }
+        WriteStudyOutputs(config, runs, options);
+      } catch (const Interrupted& e) {
+        throw Interrupted(e.signal(), opts->out + " left as it was; rerun the command");
+      }
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
       return 0;
     };

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "ampc/common/input_error.h"
@@ -15,6 +16,11 @@ void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write) {
   namespace fs = std::filesystem;
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    // Caught here too, not only by CheckOutputFile: the rename would fail after the work.
+    throw InputError(path.string(), "", "is a folder");
+  }
   fs::path tmp = path;
   tmp += ".tmp." + std::to_string(::getpid());
   try {
@@ -33,22 +39,42 @@ void WriteFileAtomically(const std::filesystem::path& path,
   }
 }
 
+namespace {
+
+// Whether a file can be made in `dir`: a probe is created and removed at once (access()
+// says yes to root on a read-only file system such as /sys).
+bool CanCreateIn(const std::filesystem::path& dir) {
+  std::filesystem::path probe = dir / ".ampc-probe.";
+  probe += std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return false;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
+}
+
+}  // namespace
+
 void CheckOutputFile(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (path.empty()) throw InputError("--out", "", "is empty");
   if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a folder");
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(parent, ec)) {
     throw InputError(path.string(), "", "its parent folder does not exist");
   }
-  if (::access(parent.c_str(), W_OK) != 0) {
+  if (!CanCreateIn(parent)) {
     throw InputError(path.string(), "", "its parent folder is not writable");
   }
 }
 
-void OutputFolder::Check(const std::filesystem::path& out,
+void OutputFolder::Check(const std::filesystem::path& out_given,
                          const std::vector<std::string>& names) {
   namespace fs = std::filesystem;
+  if (out_given.empty()) throw InputError("--out", "", "is empty");
+  fs::path out = out_given;
+  if (out.filename().empty()) out = out.parent_path();  // "dir/" is "dir"
   std::error_code ec;
   const fs::file_status st = fs::status(out, ec);
   if (!fs::exists(st)) {
@@ -56,7 +82,7 @@ void OutputFolder::Check(const std::filesystem::path& out,
     if (!fs::is_directory(parent, ec)) {
       throw InputError(out.string(), "", "its parent folder does not exist");
     }
-    if (::access(parent.c_str(), W_OK) != 0) {
+    if (!CanCreateIn(parent)) {
       throw InputError(out.string(), "", "its parent folder is not writable");
     }
     return;
@@ -73,8 +99,10 @@ void OutputFolder::Check(const std::filesystem::path& out,
     }
   }
   if (ec) throw InputError(out.string(), "", "cannot be read (" + ec.message() + ")");
-  if (::access(out.c_str(), W_OK) != 0) {
-    throw InputError(out.string(), "", "is not writable");
+  // Replacing `out` takes a new entry beside it.
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (::access(out.c_str(), W_OK) != 0 || !CanCreateIn(parent)) {
+    throw InputError(out.string(), "", "is not writable (or its parent folder is not)");
   }
 }
 

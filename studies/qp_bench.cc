@@ -13,6 +13,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/solvers/qp_mat_file.h"
+#include "ampc/studies/interrupt.h"
 
 namespace ampc {
 
@@ -221,11 +222,18 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
   const size_t runs = files.size() * report.solvers.size();
   size_t done = 0;
 
+  const auto stop_if_asked = [&] {
+    ThrowIfInterrupted(std::to_string(done) + " of " + std::to_string(runs) +
+                       " runs were done (not written); rerun the command, with "
+                       "--problems for part of the suite");
+  };
   for (const std::filesystem::path& file : files) {
+    stop_if_asked();
     const QpProblem problem = ReadQpMatFile(file);
     const auto f_star = optimal.find(problem.name);
     const size_t first_record = report.results.size();
     for (const std::string& id : report.solvers) {
+      stop_if_asked();
       QpBenchRecord rec;
       rec.problem = problem.name;
       rec.solver = id;

@@ -323,6 +323,9 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
     c["isci"] = m.isci;
     c["fell"] = m.fell;
     c["fell_at"] = OptJson(m.fell_at);
+    c["diverged"] = m.diverged;
+    c["diverged_at"] = OptJson(m.diverged_at);
+    if (m.diverged) c["divergence"] = m.divergence;
     c["peak_theta"] = m.peak_theta;
     c["peak_theta_after_start"] = m.peak_theta_after_start;
     c["peak_u"] = m.peak_u;
@@ -503,6 +506,12 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
          << " / " << Num(p.iae_x) << " / " << Opt(p.recovery_s);
     }
     md << " |\n";
+  }
+  for (const StudyRun& r : runs) {
+    const RunMetrics& m = r.result.metrics;
+    if (!m.diverged) continue;
+    md << "\n**" << Label(r.name) << ": the simulation diverged** and stopped at "
+       << m.divergence << ". Its metrics cover the samples before.\n";
   }
   md << "\n" << MetricDefinitions() << "\n";
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/report.h"
 
@@ -91,6 +92,7 @@ std::vector<std::string> RenderFigures(const std::filesystem::path& dir,
   char buf[4096];
   while (std::size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   const int status = pclose(pipe);
+  ThrowIfInterrupted();  // the signal reached the script too: not a script failure
   if (status != 0) {
     throw std::runtime_error("figure script failed (" + script.string() + "): " + out);
   }
@@ -129,6 +131,7 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   WriteText(dir / "report.md",
             ReportMarkdown(config.scenario, config.source, runs, figures,
                            with_seeds ? &options.seed_runs : nullptr));
+  ThrowIfInterrupted();  // an interrupted run replaces nothing
   folder.Publish();
 }
 

@@ -51,3 +51,9 @@ if(AMPC_TEST_DOWNSTREAM)
   set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 900 LABELS install)
 endif()
 target_compile_definitions(ampc_studies_tests PRIVATE AMPC_SOURCE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}")
+
+# Every bad input of scripts/bad-inputs (each file kind, each subcommand, unwritable
+# outputs): exit 2, one line on standard error, nothing left behind.
+add_test(NAME bad_inputs
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/bad-inputs $<TARGET_FILE:ampc>)
+set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600 LABELS cli)

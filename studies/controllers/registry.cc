@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
 
 namespace ampc {
@@ -446,7 +447,25 @@ void ControllerSettings::Validate() const {
 std::unique_ptr<CascadeController> ControllerSettings::Build(
     const ControllerContext& context) const {
   Validate();
-  return definition_->build(*this, context);
+  try {
+    return definition_->build(*this, context);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw DesignError(definition_->name, e.what(), ParametersText());
+  }
+}
+
+std::string ControllerSettings::ParametersText() const {
+  const ParameterSpace space = definition_->parameter_space();
+  if (space.size() == 0) return "none tunable";
+  const Eigen::VectorXd v = Parameters();
+  std::string s;
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    s += (i ? ", " : "") + space.parameters()[i].name + " = " +
+         NumberText(v(static_cast<Eigen::Index>(i)));
+  }
+  return s;
 }
 
 bool ControllerSettings::operator==(const ControllerSettings& other) const {

@@ -20,11 +20,34 @@
 
 #include <Eigen/Core>
 
+#include "ampc/common/input_error.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/controllers/cascade.h"
 #include "ampc/studies/controllers/parameter_space.h"
 
 namespace ampc {
+
+/// A cascade whose design failed for the settings it was given (a Riccati equation
+/// without a stabilizing solution, a Kalman design that does not converge, ...): bad
+/// input of a study (exit 2), a failed candidate of a tuning run. what() reads
+/// "controller NAME: design failed: REASON (parameters: p = v, ...)".
+class DesignError : public InputError {
+ public:
+  /// @param controller the registered name; @param reason what the design said;
+  /// @param parameters the tunable parameters as "name = value, ...".
+  DesignError(const std::string& controller, const std::string& reason,
+              const std::string& parameters)
+      : InputError("", "controller " + controller,
+                   "design failed: " + reason + " (parameters: " + parameters + ")"),
+        reason_(reason),
+        parameters_(parameters) {}
+  const std::string& reason() const { return reason_; }          ///< What failed.
+  const std::string& parameters() const { return parameters_; }  ///< With what.
+
+ private:
+  std::string reason_;
+  std::string parameters_;
+};
 
 /// What a field of a controller section holds.
 enum class SettingKind {
@@ -134,7 +157,8 @@ class ControllerSettings {
   /// The definition's checks across fields. @throws InputError("", key, problem).
   void Validate() const;
 
-  /// The controller. @throws std::invalid_argument as the definition's factory.
+  /// The controller. @throws InputError for settings that fail Validate, DesignError
+  /// when the definition's factory fails (any std::exception of the design).
   std::unique_ptr<CascadeController> Build(const ControllerContext& context) const;
 
   /// The fields in definition order (the value of field i is
@@ -142,6 +166,9 @@ class ControllerSettings {
   const SettingSpec& Spec(std::string_view key) const;
 
   bool operator==(const ControllerSettings& other) const;
+
+  /// The tunable parameters as "name = value, ..." (for messages).
+  std::string ParametersText() const;
 
  private:
   struct Value {

@@ -1,0 +1,145 @@
+# The configuration of the paper study (`ampc study paper --config studies/paper_study.yaml`).
+# Running without --config uses exactly these values (they are the built-in defaults, and a
+# test compares the whole parsed file with them), so this file documents what the study runs
+# and is the starting point for variations. `ampc study paper` writes the whole
+# configuration it ran, every field of every section, to DIR/config.yaml.
+#
+# Units: SI throughout, angles in rad (scenario.initial_deg in degrees), torque in N·m.
+# Every controller is designed on the virtual inverted pendulum of the plant at its arm
+# posture and nominal payload (m_cog = 2.8 kg, l_cog = 0.24431 m, M_e = 19 kg) and runs
+# against the full 5-DOF plant. It sees only the noisy x and θ_cog (and ρ for ampc_lqg).
+
+scenario:                      # spec/paper-study.md, scenario `paper`
+  duration: 200                # s
+  ts: 0.01                     # control sample time, s
+  plant: full                  # full | rigid
+  initial_deg: [-10, 10, 10, 10]
+  reference: [[0, 0], [10, 1], [50, 0], [120, 1], [160, 0]]   # [t s, x_ref m], held
+  payload: [[0, 0], [100, 0.2]]                               # [t s, kg], held
+  noise: {seed: 1, sigma_x: 1.0e-4, sigma_theta: 1.0e-3}
+  torque_limit: 15             # N·m
+
+# Metrics (metrics.json; the report states them too): IAE = Σ|e|·Ts, ISE = Σe²·Ts,
+# MAE = mean |e| for e_x = x_ref − x (m) and e_θ = θ_ref − θ_cog (rad); ISCI = Σu²·Ts.
+# Departures from the paper's study: every payload change is scored by the peak |e_x| and
+# the IAE of e_x and e_θ over 20 s after it, cut at the next event (reference or payload
+# change) — payload_response, payload_iae_x, payload_peak_x; the recovery time (|e_x| ≤
+# 2 cm and |e_θ| ≤ 1° to the window's end) is only a secondary figure, a threshold that a
+# run just inside the bands passes at once. A settling time is measured from its step to
+# the next event of any kind. peak_theta includes the initial tilt; peak_theta_after_start
+# is from the first event on. Claims: single runs within 0.1 % tie; over seeds
+# (`--seeds`) a paired difference whose 95 % CI holds 0 is a tie; a claim about a
+# controller that fell is not comparable.
+
+controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
+
+# How `ampc autotune` and `ampc study fair` search: the same for every cascade. The search
+# space is each controller's registered parameters (every field below that has search
+# bounds: gains and weights over decades around the hand-tuned value, on a log scale;
+# horizons as integers), in unit coordinates. The cost of a candidate is
+#   J = IAE_x + w_theta·IAE_θ + w_u·ISCI
+# over the scenario on `plant`, plus fall_penalty·(2 − t_fall/T) if it falls (a slope
+# for the optimizer: the earlier, the worse), or 3·fall_penalty if its design fails;
+# `robust` combines the noise `seeds`. A global stage (direct_l, crs2, esch, isres or
+# none) takes global_share of the budget from the hand-tuned point's box, then a local
+# derivative-free polish (bobyqa, sbplx, neldermead or none) from the best point so far.
+tuning:
+  plant: rigid                 # tuned on the rigid plant (faster); evaluated on the full one
+  budget: 500                  # evaluations per controller
+  global: direct_l             # deterministic: no random numbers
+  local: bobyqa
+  global_share: 0.5
+  seeds: [1]
+  payloads: []                 # payload schedules to tune over too ([] : the scenario's)
+  robust: mean                 # mean | worst over seeds × payloads
+  w_theta: 10                  # m per rad
+  w_u: 0.01                    # per N²·m²·s
+  fall_penalty: 1000
+  seed: 1                      # for the stochastic global algorithms (crs2, esch, isres)
+
+# PID/PID (paper §IV): inner loop in rad and N·m, the outer loop's output read in degrees
+# (θ_ref = π/180 · PID_x output), as spec/paper-study.md notes. Derivative filters
+# (0.01 s) and back-calculation anti-windup are the toolkit's; the paper states neither.
+# CARRIES OVER ONLY IN PART: the paper's gains (inner Kp = −77.306, Ki = −8.721,
+# Kd = −28.862; outer Kp = 0.426, Ki = 0.02, Kd = 1.319) balance the full plant through
+# the scenario, but settle only the first position step (30.6 s) and after the payload
+# step the robot runs 12 m off before it returns (IAE x = 209). The gains below are
+# stiffer so that every step settles and the payload step is recovered; to run the
+# paper's, put its values here.
+pid_pid:
+  inner: {kp: -200, ki: -300, kd: -20, derivative_filter_s: 0.01}
+  outer: {kp: 3, ki: 0.3, kd: 6, derivative_filter_s: 0.01}
+  outer_output_scale: 0.017453292519943295   # rad per outer-output unit (π/180)
+  theta_ref_limit: 0.35                      # |θ_ref| bound, rad
+
+# LQG/LQG (paper §V, Table 3). Inner: LQI on the lean model (θ, θ̇) with the integral of
+# θ_ref − θ; outer: LQI on ẍ = g θ_ref with the integral of x_ref − x; each with a
+# steady-state Kalman filter (G = I). DOES NOT CARRY OVER: the paper's state weights
+# (inner Q = 0.01, Qi = 0.8; outer Q = 0.1, Qi = 0.8, R = 0.1) give on this plant an
+# inner loop (slowest pole −0.3 rad/s) slower than the outer one, and the robot falls at
+# t = 4.5 s. Kept from the paper: the inner R = 1e-5 and the covariances Qn, Rn. Changed:
+# the state weights, so that the inner poles are about −530, −10, −1.8 rad/s and the
+# outer ones −0.28 ± 0.17j, −0.93 rad/s (a slow outer loop around a fast inner one).
+lqg_lqg:
+  inner: {q: [1000, 10], qi: 3000, r: 1.0e-5, qn: [1, 1], rn: 1}
+  outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
+  theta_ref_limit: 0.35
+
+# FBL/LQG (paper §VI, Tables 5–6). The linearizing law is derived from the pendulum of
+# spec/plant.md (the paper's eq. 11 has the wrong sign of u, see plant.md). DOES NOT
+# CARRY OVER: k = 10, α = 0.1 (error damping ratio 0.016) fall at t ≈ 6 s on this plant;
+# used instead: a critically damped error at 10 rad/s (k = 100, α = 20). θ̇ comes from a
+# Kalman filter on the linear lean model with the sensor's variance rn = σ_θ². The
+# position loop is that of lqg_lqg (the paper's Table 6 weights give the same fall).
+fbl_lqg:
+  k: 100
+  alpha: 20
+  qn: [1, 100]
+  rn: 1.0e-6
+  outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
+  theta_ref_limit: 0.35
+
+# AMPC/LQG (paper §VII, Table 8): p = 10, m = 2, 4 states, inputs [τ, d] with d an
+# unmeasured input disturbance (integrated white noise, offset-free), 1 output θ_cog; the
+# LPV model of the pendulum at ρ ∈ {0.2, 0.3, 0.4} kg interpolated at every sample with
+# the measured ρ; a time-varying Kalman filter (eq. 26) on the current local model. The
+# paper gives no weights: w_y, w_Δu and the covariances are the toolkit's (MATLAB's
+# defaults w_y = 1, w_Δu = 0.1 in rad and N·m let the robot fall at t ≈ 1 s; w_y = 100
+# balances it; w_y ≥ 1000 chatters on the sensor noise, ISCI × 20).
+ampc_lqg:
+  prediction_horizon: 10
+  control_horizon: 2
+  output_weight: 100
+  input_weight: 0.0
+  input_rate_weight: 0.1
+  theta_bound: 0.5             # soft output bound |θ| ≤ 0.5 rad (eq. 24) with one slack per stage
+  slack_weight: 1.0e+5         # ρ_ε
+  state_noise: 1.0e-4
+  disturbance_noise: 1.0e-2
+  measurement_noise: 1.0e-6
+  backend: active_set          # any QP backend id (ampc solvers)
+  formulation: condensed       # condensed | sparse
+  qp_tolerance: 1.0e-9         # absolute QP tolerance (moves agree across backends to 1e-6 N·m)
+  rho_grid: [0.2, 0.3, 0.4]
+  outside_grid: error          # a ρ outside rho_grid stops the run (clamp: nearest end point, counted)
+  outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
+  theta_ref_limit: 0.35
+
+# MPC/LQG: the same controller on the single local model at the nominal ρ = 0.2 kg,
+# not adapted (what adaptation buys).
+mpc_lqg:
+  prediction_horizon: 10
+  control_horizon: 2
+  output_weight: 100
+  input_weight: 0.0
+  input_rate_weight: 0.1
+  theta_bound: 0.5
+  slack_weight: 1.0e+5
+  state_noise: 1.0e-4
+  disturbance_noise: 1.0e-2
+  measurement_noise: 1.0e-6
+  backend: active_set
+  formulation: condensed
+  qp_tolerance: 1.0e-9
+  outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
+  theta_ref_limit: 0.35
