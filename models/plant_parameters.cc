@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ampc/common/closest_name.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 
@@ -106,8 +107,16 @@ PlantParameters ParsePlantParameters(const std::string& yaml_text,
       "friction_x",   "friction_theta0", "torque_limit", "payload",         "link_masses",
       "link_lengths", "servo_kp",        "servo_kd",     "arm_setpoint_deg"};
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) {
+      throw InputError(source, "", "a key is a list or a mapping, not a parameter name");
+    }
     const std::string key = kv.first.as<std::string>();
-    if (!known.count(key)) throw InputError(source, key, "unknown parameter");
+    if (!known.count(key)) {
+      const std::string closest = ClosestName(key, known);
+      throw InputError(source, key,
+                       "unknown parameter" +
+                           (closest.empty() ? "" : " (did you mean '" + closest + "'?)"));
+    }
   }
   scalar("base_mass", &p.base_mass);
   scalar("wheel_inertia", &p.wheel_inertia);

@@ -46,6 +46,7 @@ class Reader {
     // doubles), so a hostile size is refused before anything is allocated for it.
     max_elements_ =
         std::min<std::uintmax_t>(std::uintmax_t{1} << 28, (ec ? 0 : bytes) * 1100 + 1024);
+    if (!ec && bytes == 0) throw InputError(file_, "", "is empty");
     mat_.reset(Mat_Open(file_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) throw InputError(file_, "", "not a readable MATLAB .mat file");
   }
@@ -55,8 +56,13 @@ class Reader {
   VarPtr Read(const char* name, bool required) const {
     VarPtr info(Mat_VarReadInfo(mat_.get(), name));
     if (!info) {
-      if (required) throw InputError(file_, name, "missing field");
-      return nullptr;
+      if (!required) return nullptr;
+      Mat_Rewind(mat_.get());
+      const VarPtr any(Mat_VarReadNextInfo(mat_.get()));
+      throw InputError(file_, name,
+                       any ? "missing field"
+                           : "missing field: the file holds no readable variable "
+                             "(truncated, or not a QP file)");
     }
     CheckHeader(*info, name);
     info.reset();

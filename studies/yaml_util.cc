@@ -2,6 +2,7 @@
 #include <cmath>
 #include <vector>
 
+#include "ampc/common/closest_name.h"
 #include "ampc/studies/yaml_util_internal.h"
 
 namespace ampc::yaml {
@@ -40,44 +41,20 @@ std::vector<std::pair<double, double>> Pairs(const YAML::Node& node,
   return out;
 }
 
-namespace {
-
-// Levenshtein distance, for suggesting the key a typo meant.
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
-
 void RejectUnknownKeys(const YAML::Node& map, const std::vector<std::string>& known,
                        const std::string& file, const std::string& section) {
   if (!map.IsMap()) throw InputError(file, section, "expected a mapping");
   for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) {
+      throw InputError(file, section, "a key is a list or a mapping, not a name");
+    }
     const std::string key = kv.first.as<std::string>();
     bool found = false;
     for (const std::string& k : known) found = found || k == key;
     if (!found) {
-      std::string list, closest;
-      std::size_t best = key.size() / 3 + 2;  // a suggestion only for a near miss
-      for (const std::string& k : known) {
-        list += (list.empty() ? "" : ", ") + k;
-        const std::size_t d = EditDistance(key, k);
-        if (d < best) {
-          best = d;
-          closest = k;
-        }
-      }
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      const std::string closest = ClosestName(key, known);
       throw InputError(file, section.empty() ? key : section + "." + key,
                        "unknown key" +
                            (closest.empty() ? "" : " (did you mean '" + closest + "'?)") +

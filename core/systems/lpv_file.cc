@@ -284,6 +284,8 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
     if (const YAML::Node fit = n["fit"]) {
       if (!fit.IsMap()) rd.Fail(field + ".fit", "must be a map of name: number");
       for (const auto& kv : fit) {
+        if (!kv.first.IsScalar())
+          rd.Fail(field + ".fit", "must be a map of name: number");
         const std::string name = kv.first.as<std::string>();
         p.fit[name] = rd.Double(kv.second, field + ".fit." + name);
       }

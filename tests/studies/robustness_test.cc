@@ -20,6 +20,10 @@
 #include <gtest/gtest.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/core/systems/lpv_file.h"
+#include "ampc/identification/log_data.h"
+#include "ampc/models/plant_parameters.h"
+#include "ampc/solvers/qp_mat_file.h"
 #include "ampc/studies/autotune.h"
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
@@ -300,6 +304,41 @@ TEST(RobustnessTest, AnInterruptedTuningKeepsItsLogAndSaysHowToResume) {
   EXPECT_EQ(text.back(), '\n');  // whole evaluations only
   EXPECT_GE(std::count(text.begin(), text.end(), '\n'), 5);
   EXPECT_EQ(CountNamed(root, ".tmp."), 0);
+}
+
+// Every input that once crashed a fuzz target (fuzz/regressions/TARGET/) is answered
+// now as the command answers bad input: a result or an InputError, nothing else.
+TEST(RobustnessTest, InputsTheFuzzersFoundAreAnsweredAsBadInput) {
+  const fs::path root = fs::path(AMPC_SOURCE_DIR_FOR_TESTS) / "fuzz" / "regressions";
+  int inputs = 0;
+  for (const fs::directory_entry& target : fs::directory_iterator(root)) {
+    const std::string name = target.path().filename().string();
+    for (const fs::directory_entry& input : fs::directory_iterator(target.path())) {
+      SCOPED_TRACE(input.path().string());
+      ++inputs;
+      const std::string text = Slurp(input.path());
+      try {
+        if (name == "study_config") {
+          ParseStudyConfig(text, input.path().string());
+        } else if (name == "plant_parameters") {
+          ParsePlantParameters(text, input.path().string());
+        } else if (name == "lpv_file") {
+          ParseLpvFile(text, input.path().string());
+        } else if (name == "log_csv") {
+          std::istringstream in(text);
+          ParseLogCsv(in, input.path().string());
+        } else if (name == "qp_mat") {
+          ReadQpMatFile(input.path());
+        } else {
+          ADD_FAILURE() << "no reader for fuzz/regressions/" << name;
+        }
+      } catch (const InputError&) {
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "not an InputError: " << e.what();
+      }
+    }
+  }
+  EXPECT_GE(inputs, 1);
 }
 
 }  // namespace
