@@ -2,6 +2,7 @@
 // data, design failures are named, output paths are checked before the work, and an
 // interrupted command keeps what is complete and replaces nothing.
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -187,7 +188,7 @@ TEST(RobustnessTest, TheCommandAnswersAnOutputFolderAsOutWithOneLine) {
                        &out),
             2)
       << out;
-  EXPECT_EQ(out, (dir / "r.json").string() + ": is a folder\n");
+  EXPECT_EQ(out, "ampc: " + (dir / "r.json").string() + ": is a folder\n");
   EXPECT_EQ(RunAmpcExe("simulate --plant rigid --controller none --duration 0.1 --out " +
                            (dir / "no" / "s.csv").string(),
                        &out),
@@ -242,11 +243,13 @@ TEST(RobustnessTest, AnInterruptedStudyLeavesThePreviousOutputInPlace) {
   fs::create_directories(root);
   const fs::path study = root / "study";
   std::string out;
-  ASSERT_EQ(RunAmpcExe("study paper --no-figures --quiet --controllers pid_pid --config "
-                       "/dev/null --out " +
-                           study.string(),
-                       &out),
-            0)
+  const fs::path config = root / "short.yaml";
+  std::ofstream(config) << "scenario: {duration: 10}\n";
+  ASSERT_EQ(
+      RunAmpcExe("study paper --no-figures --quiet --controllers pid_pid --config " +
+                     config.string() + " --out " + study.string(),
+                 &out),
+      0)
       << out;
   // A complete previous study; the next run is long (the paper's 200 s, three
   // controllers) and stopped a second and a half in.
