@@ -38,6 +38,8 @@ pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
 ampc_require(IPOPT_FOUND "Ipopt" coinor-libipopt-dev)
 pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio)
 ampc_require(MATIO_FOUND "libmatio" libmatio-dev)
+find_package(ZLIB QUIET)  # the .mat reader inflates compressed headers to check them
+ampc_require(ZLIB_FOUND "zlib" zlib1g-dev)
 
 find_package(NLopt QUIET)
 ampc_require(NLopt_FOUND "NLopt" libnlopt-cxx-dev)

@@ -3,4 +3,4 @@ ampc_add_module(solvers
   PUBLIC_DEPS ampc::common Eigen3::Eigen
   PRIVATE_DEPS
     SuiteSparse::ldl SuiteSparse::amd SuiteSparse::cholmod SuiteSparse::suitesparseconfig
-    PkgConfig::IPOPT PkgConfig::MATIO)
+    PkgConfig::IPOPT PkgConfig::MATIO ZLIB::ZLIB)

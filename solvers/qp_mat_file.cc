@@ -3,18 +3,178 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <matio.h>
+#include <zlib.h>
 
 #include "ampc/common/input_error.h"
 
 namespace ampc {
 
 namespace {
+
+// --- What a MATLAB v5 file claims, checked before matio reads it ---------------------
+//
+// matio trusts the sizes in a file's tags: a variable name, a dimension list or a
+// sparse index array that claims a gigabyte is allocated before the read finds the file
+// shorter (found by fuzz/qp_mat_fuzzer). So every tag of every top-level variable is
+// checked against the bytes that hold it first, compressed variables inflated (with a
+// bound) to check theirs. Cells, structs and objects, which matio reads recursively and
+// a QP file never holds, are refused. v7.3 files (HDF5) are left to matio.
+
+constexpr std::uint32_t kMiMatrix = 14;
+constexpr std::uint32_t kMiCompressed = 15;
+
+class Mat5Check {
+ public:
+  Mat5Check(const std::string& file, bool swap) : file_(file), swap_(swap) {}
+
+  // The top-level elements of `data` (the file after its 128-byte header).
+  void TopLevel(const std::uint8_t* data, std::size_t size) const {
+    std::size_t p = 0;
+    while (p + 8 <= size) {
+      const std::uint32_t type = U32(data + p), nbytes = U32(data + p + 4);
+      if ((type >> 16) != 0) {  // a small element: 8 bytes in all
+        p += 8;
+        continue;
+      }
+      if (nbytes > size - p - 8) {
+        Fail("a variable at byte " + std::to_string(128 + p) + " claims " +
+             std::to_string(nbytes) + " bytes, more than the file holds (truncated?)");
+      }
+      if (type == kMiMatrix) Matrix(data + p + 8, nbytes);
+      if (type == kMiCompressed) Compressed(data + p + 8, nbytes);
+      p += 8 + nbytes;
+      if (type != kMiCompressed) p += (8 - nbytes % 8) % 8;
+    }
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& problem) const {
+    throw InputError(file_, "", problem);
+  }
+
+  std::uint32_t U32(const std::uint8_t* b) const {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) {
+      v |= static_cast<std::uint32_t>(b[swap_ ? 3 - i : i]) << (8 * i);
+    }
+    return v;
+  }
+
+  // The subelements of a miMATRIX element (flags, dims, name, data...): each tag within
+  // the element; the class one a QP file can hold.
+  void Matrix(const std::uint8_t* data, std::size_t size) const {
+    std::size_t p = 0;
+    int index = 0;
+    while (p + 8 <= size) {
+      const std::uint32_t type = U32(data + p);
+      std::uint32_t nbytes = U32(data + p + 4);
+      std::size_t step = 0;
+      if ((type >> 16) != 0) {
+        nbytes = type >> 16;
+        step = 8;
+        if (nbytes > 4)
+          Fail("corrupt variable (a small element of " + std::to_string(nbytes) +
+               " bytes)");
+      } else {
+        if (nbytes > size - p - 8) {
+          Fail("corrupt variable: a part claims " + std::to_string(nbytes) +
+               " bytes, more than the variable holds (" + std::to_string(size - p - 8) +
+               ")");
+        }
+        step = 8 + nbytes + (8 - nbytes % 8) % 8;
+      }
+      if (index == 0) {  // array flags: the class in the low byte of the first word
+        if ((type >> 16) != 0 || nbytes < 8) Fail("corrupt variable (array flags)");
+        const std::uint32_t cls = U32(data + p + 8) & 0xff;
+        // mxCELL, mxSTRUCT, mxOBJECT, mxFUNCTION, mxOPAQUE: read recursively by matio.
+        if (cls == 1 || cls == 2 || cls == 3 || cls >= 16) {
+          Fail("holds a cell, struct or object array (MATLAB class " +
+               std::to_string(cls) + "), which a QP file does not");
+        }
+      }
+      ++index;
+      p += step;
+    }
+  }
+
+  // A miCOMPRESSED element: inflated, at most 1100 bytes per compressed byte (zlib
+  // expands at most ~1032:1) and 256 MiB, then checked as an uncompressed one.
+  void Compressed(const std::uint8_t* data, std::size_t size) const {
+    const std::size_t cap =
+        std::min<std::size_t>(std::size_t{256} << 20, size * 1100 + 4096);
+    std::vector<std::uint8_t> out(std::min<std::size_t>(cap, std::size_t{1} << 16));
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) Fail("cannot inflate a compressed variable");
+    z.next_in = const_cast<Bytef*>(data);
+    z.avail_in = static_cast<uInt>(size);
+    int status = Z_OK;
+    std::size_t have = 0;
+    while (status == Z_OK) {
+      if (have == out.size()) {
+        if (out.size() >= cap) {
+          inflateEnd(&z);
+          Fail("a compressed variable inflates to more than " + std::to_string(cap) +
+               " bytes");
+        }
+        out.resize(std::min(cap, out.size() * 2));
+      }
+      z.next_out = out.data() + have;
+      z.avail_out = static_cast<uInt>(out.size() - have);
+      status = inflate(&z, Z_NO_FLUSH);
+      have = out.size() - z.avail_out;
+      if (status == Z_BUF_ERROR && z.avail_in == 0) break;  // truncated stream
+      if (status == Z_BUF_ERROR) status = Z_OK;             // more room needed
+    }
+    inflateEnd(&z);
+    if (status != Z_STREAM_END && status != Z_BUF_ERROR) {
+      Fail("a compressed variable is corrupt (zlib: " + std::to_string(status) + ")");
+    }
+    if (have < 8) return;  // matio finds nothing in it either
+    const std::uint32_t type = U32(out.data()), nbytes = U32(out.data() + 4);
+    if (type != kMiMatrix) return;
+    if (nbytes > have - 8) {
+      Fail("a compressed variable claims " + std::to_string(nbytes) +
+           " bytes, more than it inflates to (" + std::to_string(have - 8) + ")");
+    }
+    Matrix(out.data() + 8, nbytes);
+  }
+
+  const std::string& file_;
+  bool swap_;
+};
+
+// Checks the tags of a v5 file before matio reads it (Mat5Check).
+void CheckMatStructure(const std::string& file, std::uintmax_t bytes) {
+  // Only v5 and v7.3 files (a 128-byte header ending in the endian mark): matio's v4
+  // reader, its fallback for anything else, trusts sizes it reads from the first bytes
+  // (fuzz/regressions/qp_mat/not_v5_matio_v4_dims.mat: seconds of memset).
+  constexpr const char* kNotMat =
+      "not a readable MATLAB .mat file (no v5 or v7.3 header)";
+  if (bytes < 128) throw InputError(file, "", kNotMat);
+  if (bytes > (std::uintmax_t{1} << 30)) {
+    throw InputError(file, "", "is larger than 1 GiB: not a QP problem file");
+  }
+  std::vector<std::uint8_t> data(static_cast<std::size_t>(bytes));
+  std::ifstream in(file, std::ios::binary);
+  if (!in.read(reinterpret_cast<char*>(data.data()),
+               static_cast<std::streamsize>(bytes))) {
+    throw InputError(file, "", "cannot be read");
+  }
+  const bool little = data[126] == 'I' && data[127] == 'M';
+  const bool big = data[126] == 'M' && data[127] == 'I';
+  if (!little && !big) throw InputError(file, "", kNotMat);
+  const unsigned version =
+      little ? data[124] | (data[125] << 8) : (data[124] << 8) | data[125];
+  if (version == 0x0200) return;  // v7.3, HDF5
+  Mat5Check(file, big).TopLevel(data.data() + 128, data.size() - 128);
+}
 
 // matio reports corrupt files through its logger; the reader reports them itself.
 void QuietMatioLog(int /*level*/, char* /*message*/) {}
@@ -47,6 +207,7 @@ class Reader {
     max_elements_ =
         std::min<std::uintmax_t>(std::uintmax_t{1} << 28, (ec ? 0 : bytes) * 1100 + 1024);
     if (!ec && bytes == 0) throw InputError(file_, "", "is empty");
+    if (!ec) CheckMatStructure(file_, bytes);
     mat_.reset(Mat_Open(file_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) throw InputError(file_, "", "not a readable MATLAB .mat file");
   }

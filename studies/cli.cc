@@ -2,6 +2,7 @@
 
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -11,6 +12,27 @@
 #include "ampc/version.h"
 
 namespace ampc {
+namespace {
+
+// `text` on one line: control characters (a newline a parser quoted from the input,
+// say) as \xNN.
+std::string OneLine(const std::string& text) {
+  std::string s;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static const char* const kHex = "0123456789abcdef";
+      s += "\\x";
+      s += kHex[u >> 4];
+      s += kHex[u & 15];
+    } else {
+      s += c;
+    }
+  }
+  return s;
+}
+
+}  // namespace
 
 int RunAmpc(int argc, char** argv) {
   CLI::App app{"ampc: adaptive model predictive control research toolkit"};
@@ -39,10 +61,10 @@ int RunAmpc(int argc, char** argv) {
               << (e.resume().empty() ? "" : "; " + e.resume()) << "\n";
     return e.exit_status();
   } catch (const InputError& e) {
-    std::cerr << "ampc: " << e.what() << "\n";
+    std::cerr << "ampc: " << OneLine(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "ampc: error: " << e.what() << "\n";
+    std::cerr << "ampc: error: " << OneLine(e.what()) << "\n";
     return 1;
   }
 }
