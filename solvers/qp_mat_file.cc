@@ -38,19 +38,15 @@ class Mat5Check {
   void TopLevel(const std::uint8_t* data, std::size_t size) const {
     std::size_t p = 0;
     while (p + 8 <= size) {
+      // matio reads a top-level tag as (type, size) always, never as a small element.
       const std::uint32_t type = U32(data + p), nbytes = U32(data + p + 4);
-      if ((type >> 16) != 0) {  // a small element: 8 bytes in all
-        p += 8;
-        continue;
-      }
       if (nbytes > size - p - 8) {
         Fail("a variable at byte " + std::to_string(128 + p) + " claims " +
              std::to_string(nbytes) + " bytes, more than the file holds (truncated?)");
       }
       if (type == kMiMatrix) Matrix(data + p + 8, nbytes);
       if (type == kMiCompressed) Compressed(data + p + 8, nbytes);
-      p += 8 + nbytes;
-      if (type != kMiCompressed) p += (8 - nbytes % 8) % 8;
+      p += 8 + std::size_t{nbytes};
     }
   }
 
@@ -90,8 +86,17 @@ class Mat5Check {
         }
         step = 8 + nbytes + (8 - nbytes % 8) % 8;
       }
-      if (index == 0) {  // array flags: the class in the low byte of the first word
-        if ((type >> 16) != 0 || nbytes < 8) Fail("corrupt variable (array flags)");
+      // The layout every writer uses (and matio assumes): array flags (miUINT32, 8
+      // bytes), dimensions (miINT32, 4 bytes each, at least 2), name (miINT8).
+      const bool small = (type >> 16) != 0;
+      if (index == 0 && (small || type != 6 || nbytes != 8)) {
+        Fail("corrupt variable (array flags)");
+      }
+      if (index == 1 && (small || type != 5 || nbytes % 4 != 0 || nbytes < 8)) {
+        Fail("corrupt variable (dimensions)");
+      }
+      if (index == 2 && (type & 0xffff) != 1) Fail("corrupt variable (name)");
+      if (index == 0) {  // the class in the low byte of the first word
         const std::uint32_t cls = U32(data + p + 8) & 0xff;
         // mxCELL, mxSTRUCT, mxOBJECT, mxFUNCTION, mxOPAQUE: read recursively by matio.
         if (cls == 1 || cls == 2 || cls == 3 || cls >= 16) {
@@ -102,6 +107,7 @@ class Mat5Check {
       ++index;
       p += step;
     }
+    if (index < 3) Fail("corrupt variable (flags, dimensions or name missing)");
   }
 
   // A miCOMPRESSED element: inflated, at most 1100 bytes per compressed byte (zlib
