@@ -68,6 +68,7 @@ class Mat5Check {
   void Matrix(const std::uint8_t* data, std::size_t size) const {
     std::size_t p = 0;
     int index = 0;
+    bool sparse = false, complex = false;
     while (p + 8 <= size) {
       const std::uint32_t type = U32(data + p);
       std::uint32_t nbytes = U32(data + p + 4);
@@ -96,8 +97,16 @@ class Mat5Check {
         Fail("corrupt variable (dimensions)");
       }
       if (index == 2 && (type & 0xffff) != 1) Fail("corrupt variable (name)");
+      // A sparse array then holds its row indices and column pointers (miINT32 or
+      // miUINT32): matio reads past the variable for ones it lacks.
+      if (sparse && (index == 3 || index == 4) && (small || (type != 5 && type != 6))) {
+        Fail("corrupt sparse variable (row indices or column pointers)");
+      }
       if (index == 0) {  // the class in the low byte of the first word
-        const std::uint32_t cls = U32(data + p + 8) & 0xff;
+        const std::uint32_t flags = U32(data + p + 8);
+        const std::uint32_t cls = flags & 0xff;
+        sparse = cls == 5;
+        complex = (flags & 0x0800) != 0;
         // mxCELL, mxSTRUCT, mxOBJECT, mxFUNCTION, mxOPAQUE: read recursively by matio.
         if (cls == 1 || cls == 2 || cls == 3 || cls >= 16) {
           Fail("holds a cell, struct or object array (MATLAB class " +
@@ -107,7 +116,12 @@ class Mat5Check {
       ++index;
       p += step;
     }
-    if (index < 3) Fail("corrupt variable (flags, dimensions or name missing)");
+    // Flags, dimensions, name, [ir, jc,] real part [, imaginary part].
+    const int expected = 4 + (sparse ? 2 : 0) + (complex ? 1 : 0);
+    if (index < expected) {
+      Fail("corrupt variable: " + std::to_string(index) + " parts, expected " +
+           std::to_string(expected));
+    }
   }
 
   // A miCOMPRESSED element: inflated, at most 1100 bytes per compressed byte (zlib
