@@ -351,7 +351,10 @@ class Reader {
     // (Vector), so its length is bounded as well.
     const bool vector = rows <= 1 || cols <= 1;
     const bool sparse = var.class_type == MAT_C_SPARSE;
-    if ((!sparse || vector ? rows * cols : cols) > max_elements_) {
+    // Each dimension is bounded too: a 0 × 2^31 dense array holds nothing but becomes a
+    // sparse matrix of 2^31 columns (empty_by_huge_dense.mat: a 14 s loop).
+    if ((!sparse || vector ? rows * cols : cols) > max_elements_ ||
+        (!sparse && std::max(rows, cols) > max_elements_)) {
       throw InputError(file_, name,
                        "claims " + std::to_string(rows) + "×" + std::to_string(cols) +
                            " elements, more than the file can hold (" +
