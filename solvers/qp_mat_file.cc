@@ -1,19 +1,200 @@
 #include "ampc/solvers/qp_mat_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <matio.h>
+#include <zlib.h>
 
 #include "ampc/common/input_error.h"
 
 namespace ampc {
 
 namespace {
+
+// --- What a MATLAB v5 file claims, checked before matio reads it ---------------------
+//
+// matio trusts the sizes in a file's tags: a variable name, a dimension list or a
+// sparse index array that claims a gigabyte is allocated before the read finds the file
+// shorter (found by fuzz/qp_mat_fuzzer). So every tag of every top-level variable is
+// checked against the bytes that hold it first, compressed variables inflated (with a
+// bound) to check theirs. Cells, structs and objects, which matio reads recursively and
+// a QP file never holds, are refused. v7.3 files (HDF5) are left to matio.
+
+constexpr std::uint32_t kMiMatrix = 14;
+constexpr std::uint32_t kMiCompressed = 15;
+
+class Mat5Check {
+ public:
+  Mat5Check(const std::string& file, bool swap) : file_(file), swap_(swap) {}
+
+  // The top-level elements of `data` (the file after its 128-byte header).
+  void TopLevel(const std::uint8_t* data, std::size_t size) const {
+    std::size_t p = 0;
+    while (p + 8 <= size) {
+      // matio reads a top-level tag as (type, size) always, never as a small element.
+      const std::uint32_t type = U32(data + p), nbytes = U32(data + p + 4);
+      if (nbytes > size - p - 8) {
+        Fail("a variable at byte " + std::to_string(128 + p) + " claims " +
+             std::to_string(nbytes) + " bytes, more than the file holds (truncated?)");
+      }
+      if (type == kMiMatrix) Matrix(data + p + 8, nbytes);
+      if (type == kMiCompressed) Compressed(data + p + 8, nbytes);
+      p += 8 + std::size_t{nbytes};
+    }
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& problem) const {
+    throw InputError(file_, "", problem);
+  }
+
+  std::uint32_t U32(const std::uint8_t* b) const {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) {
+      v |= static_cast<std::uint32_t>(b[swap_ ? 3 - i : i]) << (8 * i);
+    }
+    return v;
+  }
+
+  // The subelements of a miMATRIX element (flags, dims, name, data...): each tag within
+  // the element; the class one a QP file can hold.
+  void Matrix(const std::uint8_t* data, std::size_t size) const {
+    std::size_t p = 0;
+    int index = 0;
+    bool sparse = false, complex = false;
+    while (p + 8 <= size) {
+      const std::uint32_t type = U32(data + p);
+      std::uint32_t nbytes = U32(data + p + 4);
+      std::size_t step = 0;
+      if ((type >> 16) != 0) {
+        nbytes = type >> 16;
+        step = 8;
+        if (nbytes > 4)
+          Fail("corrupt variable (a small element of " + std::to_string(nbytes) +
+               " bytes)");
+      } else {
+        if (nbytes > size - p - 8) {
+          Fail("corrupt variable: a part claims " + std::to_string(nbytes) +
+               " bytes, more than the variable holds (" + std::to_string(size - p - 8) +
+               ")");
+        }
+        step = 8 + nbytes + (8 - nbytes % 8) % 8;
+      }
+      // The layout every writer uses (and matio assumes): array flags (miUINT32, 8
+      // bytes), dimensions (miINT32, 4 bytes each, at least 2), name (miINT8).
+      const bool small = (type >> 16) != 0;
+      if (index == 0 && (small || type != 6 || nbytes != 8)) {
+        Fail("corrupt variable (array flags)");
+      }
+      if (index == 1 && (small || type != 5 || nbytes % 4 != 0 || nbytes < 8)) {
+        Fail("corrupt variable (dimensions)");
+      }
+      if (index == 2 && (type & 0xffff) != 1) Fail("corrupt variable (name)");
+      // A sparse array then holds its row indices and column pointers (miINT32 or
+      // miUINT32): matio reads past the variable for ones it lacks.
+      if (sparse && (index == 3 || index == 4) && (small || (type != 5 && type != 6))) {
+        Fail("corrupt sparse variable (row indices or column pointers)");
+      }
+      if (index == 0) {  // the class in the low byte of the first word
+        const std::uint32_t flags = U32(data + p + 8);
+        const std::uint32_t cls = flags & 0xff;
+        sparse = cls == 5;
+        complex = (flags & 0x0800) != 0;
+        // mxCELL, mxSTRUCT, mxOBJECT, mxFUNCTION, mxOPAQUE: read recursively by matio.
+        if (cls == 1 || cls == 2 || cls == 3 || cls >= 16) {
+          Fail("holds a cell, struct or object array (MATLAB class " +
+               std::to_string(cls) + "), which a QP file does not");
+        }
+      }
+      ++index;
+      p += step;
+    }
+    // Flags, dimensions, name, [ir, jc,] real part [, imaginary part].
+    const int expected = 4 + (sparse ? 2 : 0) + (complex ? 1 : 0);
+    if (index < expected) {
+      Fail("corrupt variable: " + std::to_string(index) + " parts, expected " +
+           std::to_string(expected));
+    }
+  }
+
+  // A miCOMPRESSED element: inflated, at most 1100 bytes per compressed byte (zlib
+  // expands at most ~1032:1) and 256 MiB, then checked as an uncompressed one.
+  void Compressed(const std::uint8_t* data, std::size_t size) const {
+    const std::size_t cap =
+        std::min<std::size_t>(std::size_t{256} << 20, size * 1100 + 4096);
+    std::vector<std::uint8_t> out(std::min<std::size_t>(cap, std::size_t{1} << 16));
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) Fail("cannot inflate a compressed variable");
+    z.next_in = const_cast<Bytef*>(data);
+    z.avail_in = static_cast<uInt>(size);
+    int status = Z_OK;
+    std::size_t have = 0;
+    while (status == Z_OK) {
+      if (have == out.size()) {
+        if (out.size() >= cap) {
+          inflateEnd(&z);
+          Fail("a compressed variable inflates to more than " + std::to_string(cap) +
+               " bytes");
+        }
+        out.resize(std::min(cap, out.size() * 2));
+      }
+      z.next_out = out.data() + have;
+      z.avail_out = static_cast<uInt>(out.size() - have);
+      status = inflate(&z, Z_NO_FLUSH);
+      have = out.size() - z.avail_out;
+      if (status == Z_BUF_ERROR && z.avail_in == 0) break;  // truncated stream
+      if (status == Z_BUF_ERROR) status = Z_OK;             // more room needed
+    }
+    inflateEnd(&z);
+    if (status != Z_STREAM_END && status != Z_BUF_ERROR) {
+      Fail("a compressed variable is corrupt (zlib: " + std::to_string(status) + ")");
+    }
+    if (have < 8) return;  // matio finds nothing in it either
+    const std::uint32_t type = U32(out.data()), nbytes = U32(out.data() + 4);
+    if (type != kMiMatrix) return;
+    if (nbytes > have - 8) {
+      Fail("a compressed variable claims " + std::to_string(nbytes) +
+           " bytes, more than it inflates to (" + std::to_string(have - 8) + ")");
+    }
+    Matrix(out.data() + 8, nbytes);
+  }
+
+  const std::string& file_;
+  bool swap_;
+};
+
+// Checks the tags of a v5 file before matio reads it (Mat5Check).
+void CheckMatStructure(const std::string& file, std::uintmax_t bytes) {
+  // Only v5 and v7.3 files (a 128-byte header ending in the endian mark): matio's v4
+  // reader, its fallback for anything else, trusts sizes it reads from the first bytes
+  // (fuzz/regressions/qp_mat/not_v5_matio_v4_dims.mat: seconds of memset).
+  constexpr const char* kNotMat =
+      "not a readable MATLAB .mat file (no v5 or v7.3 header)";
+  if (bytes < 128) throw InputError(file, "", kNotMat);
+  if (bytes > (std::uintmax_t{1} << 30)) {
+    throw InputError(file, "", "is larger than 1 GiB: not a QP problem file");
+  }
+  std::vector<std::uint8_t> data(static_cast<std::size_t>(bytes));
+  std::ifstream in(file, std::ios::binary);
+  if (!in.read(reinterpret_cast<char*>(data.data()),
+               static_cast<std::streamsize>(bytes))) {
+    throw InputError(file, "", "cannot be read");
+  }
+  const bool little = data[126] == 'I' && data[127] == 'M';
+  const bool big = data[126] == 'M' && data[127] == 'I';
+  if (!little && !big) throw InputError(file, "", kNotMat);
+  const unsigned version =
+      little ? data[124] | (data[125] << 8) : (data[124] << 8) | data[125];
+  if (version == 0x0200) return;  // v7.3, HDF5
+  Mat5Check(file, big).TopLevel(data.data() + 128, data.size() - 128);
+}
 
 // matio reports corrupt files through its logger; the reader reports them itself.
 void QuietMatioLog(int /*level*/, char* /*message*/) {}
@@ -39,15 +220,37 @@ class Reader {
     if (!std::filesystem::is_regular_file(path, ec)) {
       throw InputError(file_, "", "no such file");
     }
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    // What the header of one array may claim: no more elements than the file could
+    // hold once decompressed (zlib expands at most ~1032:1), and at most 2^28 (2 GiB of
+    // doubles), so a hostile size is refused before anything is allocated for it.
+    max_elements_ =
+        std::min<std::uintmax_t>(std::uintmax_t{1} << 28, (ec ? 0 : bytes) * 1100 + 1024);
+    if (!ec && bytes == 0) throw InputError(file_, "", "is empty");
+    if (!ec) CheckMatStructure(file_, bytes);
     mat_.reset(Mat_Open(file_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) throw InputError(file_, "", "not a readable MATLAB .mat file");
   }
 
-  // The variable `name`, or nullptr when absent.
+  // The variable `name`, or nullptr when absent. Its header is read and checked
+  // first (rank, class, the sizes it claims), then its data.
   VarPtr Read(const char* name, bool required) const {
+    VarPtr info(Mat_VarReadInfo(mat_.get(), name));
+    if (!info) {
+      if (!required) return nullptr;
+      Mat_Rewind(mat_.get());
+      const VarPtr any(Mat_VarReadNextInfo(mat_.get()));
+      throw InputError(file_, name,
+                       any ? "missing field"
+                           : "missing field: the file holds no readable variable "
+                             "(truncated, or not a QP file)");
+    }
+    CheckHeader(*info, name);
+    info.reset();
     VarPtr var(Mat_VarRead(mat_.get(), name));
-    if (!var && required) throw InputError(file_, name, "missing field");
-    if (var) Check(*var, name);
+    if (!var) throw InputError(file_, name, "cannot be read (corrupt or truncated data)");
+    CheckHeader(*var, name);
+    Check(*var, name);
     return var;
   }
 
@@ -91,8 +294,8 @@ class Reader {
       m.makeCompressed();
       return m;
     }
-    const std::vector<double> values = Convert(var.data, DataTypeOfClass(var, name),
-                                               static_cast<size_t>(rows * cols), name);
+    const std::vector<double> values =
+        ConvertDense(var, static_cast<size_t>(rows * cols), name);
     const Eigen::Map<const Eigen::MatrixXd> dense(values.data(), rows, cols);
     SparseMatrixd m = dense.sparseView(0.0, 0.0);
     m.makeCompressed();
@@ -112,8 +315,7 @@ class Reader {
       const SparseMatrixd m = Matrix(var, name);
       return Eigen::VectorXd(Eigen::MatrixXd(m).reshaped());
     }
-    const std::vector<double> values =
-        Convert(var.data, DataTypeOfClass(var, name), rows * cols, name);
+    const std::vector<double> values = ConvertDense(var, rows * cols, name);
     return Eigen::Map<const Eigen::VectorXd>(values.data(),
                                              static_cast<Eigen::Index>(values.size()));
   }
@@ -131,11 +333,48 @@ class Reader {
   const std::string& file() const { return file_; }
 
  private:
-  void Check(const matvar_t& var, const char* name) const {
-    if (var.rank != 2) {
+  // What a header claims, before its data is read: a 2-D array whose sizes fit the
+  // index type and, dense, hold no more elements than max_elements_.
+  void CheckHeader(const matvar_t& var, const char* name) const {
+    if (var.rank != 2 || var.dims == nullptr) {
       throw InputError(file_, name,
                        "expected a 2-D array, found rank " + std::to_string(var.rank));
     }
+    constexpr std::uintmax_t kMaxDim = 0x7fffffff;  // Eigen's sparse index is an int
+    const std::uintmax_t rows = var.dims[0], cols = var.dims[1];
+    if (rows > kMaxDim || cols > kMaxDim) {
+      throw InputError(file_, name,
+                       "claims " + std::to_string(rows) + "×" + std::to_string(cols) +
+                           ", more than 2^31 − 1 rows or columns");
+    }
+    // A sparse matrix stores a pointer per column; a sparse vector is made dense
+    // (Vector), so its length is bounded as well.
+    const bool vector = rows <= 1 || cols <= 1;
+    const bool sparse = var.class_type == MAT_C_SPARSE;
+    // Each dimension is bounded too: a 0 × 2^31 dense array holds nothing but becomes a
+    // sparse matrix of 2^31 columns (empty_by_huge_dense.mat: a 14 s loop).
+    if ((!sparse || vector ? rows * cols : cols) > max_elements_ ||
+        (!sparse && std::max(rows, cols) > max_elements_)) {
+      throw InputError(file_, name,
+                       "claims " + std::to_string(rows) + "×" + std::to_string(cols) +
+                           " elements, more than the file can hold (" +
+                           std::to_string(max_elements_) + ")");
+    }
+  }
+
+  // The dense data of `var` (count elements of its class), checked against what matio
+  // allocated.
+  std::vector<double> ConvertDense(const matvar_t& var, size_t count,
+                                   const char* name) const {
+    const matio_types type = DataTypeOfClass(var, name);
+    const size_t size = Mat_SizeOf(type);
+    if (size == 0 || var.nbytes / size < count) {
+      throw InputError(file_, name, "holds less data than its size claims");
+    }
+    return Convert(var.data, type, count, name);
+  }
+
+  void Check(const matvar_t& var, const char* name) const {
     if (var.isComplex) throw InputError(file_, name, "complex values are not supported");
     switch (var.class_type) {
       case MAT_C_SPARSE:
@@ -240,6 +479,7 @@ class Reader {
   }
 
   std::string file_;
+  std::uintmax_t max_elements_ = 0;
   MatPtr mat_;
 };
 

@@ -14,6 +14,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/study_engine.h"
 
@@ -28,36 +29,45 @@ double ScenarioCost(const RunMetrics& m, double duration, const TuningSettings& 
 double FailedCost(const TuningSettings& t) { return 3.0 * t.fall_penalty; }
 
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
-                    int threads) {
+                    int threads, std::string* failure) {
   const std::unique_ptr<JobRunner> runner = MakeThreadRunner(threads);
-  return TuningCostOf(config, controller, *runner);
+  return TuningCostOf(config, controller, *runner, failure);
 }
 
 double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
-                    JobRunner& runner) {
+                    JobRunner& runner, std::string* failure) {
   const TuningSettings& t = config.tuning;
   const std::size_t np = std::max<std::size_t>(1, t.payloads.size());
   std::vector<std::size_t> jobs(t.seeds.size() * np);
   for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i] = i;
-  // Each run's cost as round-trip text: the same double on every process.
+  // Each run's cost as round-trip text (the same double on every process), then a line
+  // with why it failed ("" when it did not).
   const std::vector<std::string> texts = runner.Run(jobs, [&](std::size_t i) {
     Scenario s = config.scenario;
     s.plant = t.plant;
     s.noise.seed = t.seeds[i / np];
     if (!t.payloads.empty()) s.payload = t.payloads[i % np];
     double cost = FailedCost(t);
+    std::string why;
     try {
       const ClosedLoopResult r =
           RunController(controller, s, config.plant, config.integration);
-      cost = ScenarioCost(r.metrics, s.duration, t);
-    } catch (const std::exception&) {
+      // A diverged simulation scores as failed, never as its truncated metrics.
+      cost = r.metrics.diverged ? FailedCost(t) : ScenarioCost(r.metrics, s.duration, t);
+      if (r.metrics.diverged) why = "the simulation diverged at " + r.metrics.divergence;
+    } catch (const std::exception& e) {
       cost = FailedCost(t);  // a design or run that fails scores as failed
+      why = e.what();
     }
-    return NumberText(cost);
+    return NumberText(cost) + "\n" + why;
   });
   std::vector<double> costs;
-  for (const std::string& text : texts)
-    costs.push_back(std::strtod(text.c_str(), nullptr));
+  if (failure != nullptr) failure->clear();
+  for (const std::string& text : texts) {
+    const std::size_t nl = text.find('\n');
+    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
+    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
+  }
   if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
   double sum = 0.0;
   for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
@@ -170,15 +180,22 @@ class Evaluator {
       cost = it->second;
       ++reused_;
     } else {
+      // Stop before an evaluation, never inside one: the log holds whole ones only.
+      ThrowIfInterrupted(ResumeHint());
       ControllerSettings s = start_;
+      std::string failure;
       try {
         s.SetParameters(space_names(),
                         space_.FromUnit(Eigen::Map<const Eigen::VectorXd>(
                             u.data(), static_cast<Eigen::Index>(u.size()))));
-        cost = TuningCostOf(config_, s, runner_);
-      } catch (const InputError&) {
+        cost = TuningCostOf(config_, s, runner_, &failure);
+      } catch (const Interrupted& e) {  // inside a run: say how to continue
+        throw Interrupted(e.signal(), ResumeHint());
+      } catch (const InputError& e) {
         cost = FailedCost(config_.tuning);  // e.g. control_horizon > prediction_horizon
+        failure = e.what();
       }
+      if (!failure.empty() && options_.failed) options_.failed(evaluations_ + 1, failure);
       cache_.emplace(key, cost);
       if (runner_.root()) {
         log_ << evaluations_ + 1 << "," << NumberText(cost);
@@ -202,6 +219,12 @@ class Evaluator {
       options_.progress(p);
     }
     return cost;
+  }
+
+  // How to continue after an interrupt.
+  std::string ResumeHint() const {
+    return std::to_string(evaluations_) + " evaluations kept in " +
+           options_.log.string() + "; continue with the same command and --resume";
   }
 
   std::vector<std::string> space_names() const {

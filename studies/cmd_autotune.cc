@@ -85,6 +85,13 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
     Autotune(config, options);
     return 0;
   }
+  if (!o.quiet) {
+    options.failed = [progress = !o.quiet && isatty(STDERR_FILENO)](
+                         int evaluation, const std::string& why) {
+      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
+                << " scored as failed: " << why << "\n";
+    };
+  }
   if (!o.quiet && isatty(STDERR_FILENO)) {
     options.progress = [name = o.controller](const AutotuneProgress& p) {
       ShowProgress(name, p);

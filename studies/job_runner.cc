@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/studies/interrupt.h"
 
 #ifndef AMPC_HAVE_MPI
 #define AMPC_HAVE_MPI 0
@@ -234,6 +235,12 @@ class MpiRunner final : public JobRunner {
   [[noreturn]] void Fail(const std::exception_ptr& e) {
     try {
       std::rethrow_exception(e);
+    } catch (const Interrupted& x) {  // every rank got the signal: end them all alike
+      if (rank_ == 0) {
+        std::cerr << "ampc: interrupted by " << x.signal_name()
+                  << ": what was finished is kept (a sweep: rerun with --resume)\n";
+      }
+      Abort(x.exit_status());
     } catch (const std::exception& x) {
       std::cerr << "ampc: error: rank " << rank_ << ": " << x.what() << "\n";
     } catch (...) {

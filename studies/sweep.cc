@@ -15,6 +15,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/report.h"
 #include "ampc/studies/study_engine.h"
@@ -768,15 +769,28 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
     if (!log)
       throw std::runtime_error("cannot append to " + (partial / "results.csv").string());
   }
-  const std::vector<std::string> rows = runner.Run(
-      pending, [&](std::size_t run) { return SweepRow(spec, run); },
-      [&](std::size_t, const std::string& row) {
-        log << row << "\n" << std::flush;
-        if (!log)
-          throw std::runtime_error("cannot write " + (partial / "results.csv").string());
-        ++finished;
-        if (options.progress) options.progress(finished, spec.runs());
-      });
+  // A signal stops the runs under way (they are not rows); the finished ones stay.
+  const auto interrupted = [&](const Interrupted& e) {
+    return Interrupted(e.signal(), partial.string() + " keeps the " +
+                                       std::to_string(finished) +
+                                       " finished rows; add --resume to continue");
+  };
+  std::vector<std::string> rows;
+  try {
+    ThrowIfInterrupted();
+    rows = runner.Run(
+        pending, [&](std::size_t run) { return SweepRow(spec, run); },
+        [&](std::size_t, const std::string& row) {
+          log << row << "\n" << std::flush;
+          if (!log)
+            throw std::runtime_error("cannot write " +
+                                     (partial / "results.csv").string());
+          ++finished;
+          if (options.progress) options.progress(finished, spec.runs());
+        });
+  } catch (const Interrupted& e) {
+    throw interrupted(e);
+  }
 
   SweepOutcome outcome;
   outcome.runs = spec.runs();

@@ -124,7 +124,7 @@ struct SweepOutcome {
 /// runner's processes (every one calls it; the root writes).
 /// @throws InputError when OUT exists, an interrupted sweep is in the way (or missing,
 ///         with resume), or it belongs to another sweep; std::runtime_error when a file
-///         cannot be written.
+///         cannot be written; Interrupted on SIGINT/SIGTERM (the finished rows kept).
 SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
                       const SweepOptions& options);
 
