@@ -584,6 +584,7 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
           RunController(job.config.Settings(name), job.config.scenario, job.config.plant,
                         job.simulated, job.config.integration);
       metrics = MetricFields(r.metrics);
+      if (r.metrics.diverged) error = "the simulation diverged: " + r.metrics.divergence;
     } catch (const std::exception& e) {
       error = e.what();
     }
@@ -735,7 +736,9 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
               "an interrupted sweep is here: --resume continues it (or remove "
               "it)");
         }
-        std::filesystem::create_directory(partial);
+        std::error_code ec;
+        std::filesystem::create_directory(partial, ec);
+        if (ec) throw InputError(p, "", "cannot be created (" + ec.message() + ")");
         WriteFileAtomically(partial / "sweep.yaml",
                             [&](std::ostream& s) { s << spec_yaml; });
         WriteFileAtomically(partial / "results.csv",

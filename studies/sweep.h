@@ -93,7 +93,9 @@ std::vector<std::string> SweepColumns(const SweepSpec& spec);
 
 /// Runs row `run` (job run / controllers, controller run % controllers) and returns its
 /// CSV line (no newline). A run that throws is a row with its message in `error` and
-/// the metrics empty; a fall is a row with `fell` true.
+/// the metrics empty; a fall is a row with `fell` true; a simulation that diverged (NaN
+/// or Inf in the state) keeps the metrics up to it, with the step and state in `error`
+/// (a failure in the summary).
 std::string SweepRow(const SweepSpec& spec, std::size_t run);
 
 /// summary.json from every row of results.csv (in row order): per controller, overall
