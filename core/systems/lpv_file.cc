@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {
@@ -166,31 +167,49 @@ void LpvFile::Validate() const {
   if (parameter.empty()) fail("parameter", "must not be empty");
   if (!(std::isfinite(ts) && ts > 0.0)) fail("ts", "must be > 0");
   if (points.empty()) fail("points", "must have at least one grid point");
-  const StateSpace& first = points.front().continuous;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::string f = "points[" + std::to_string(i) + "]";
+    if (!points[i].continuous && !points[i].discrete) {
+      fail(f, "has neither a continuous nor a discrete model");
+    }
+  }
+  const StateSpace& first = points.front().any();
+  const std::string first_name =
+      std::string("points[0].") + (points.front().discrete ? "discrete" : "continuous");
   for (size_t i = 0; i < points.size(); ++i) {
     const LpvFilePoint& p = points[i];
     const std::string f = "points[" + std::to_string(i) + "]";
     if (!std::isfinite(p.rho)) fail(f + ".rho", "must be finite");
     if (i > 0 && !(p.rho > points[i - 1].rho))
       fail(f + ".rho", "grid must be strictly increasing");
-    for (const auto* m : {&p.continuous, &p.discrete}) {
+    for (const std::optional<StateSpace>* m : {&p.continuous, &p.discrete}) {
+      if (!*m) continue;
       const std::string g = f + (m == &p.continuous ? ".continuous" : ".discrete");
       try {
-        m->Validate();
+        (*m)->Validate();
       } catch (const std::invalid_argument& e) {
         fail(g, e.what());
       }
-      if (m->nx() != first.nx() || m->nu() != first.nu() || m->ny() != first.ny()) {
-        fail(g, "sizes differ from points[0].continuous");
+      if ((*m)->nx() != first.nx() || (*m)->nu() != first.nu() ||
+          (*m)->ny() != first.ny()) {
+        fail(g, "sizes differ from " + first_name);
       }
     }
-    if (p.continuous.ts != 0.0) fail(f + ".continuous", "must be continuous (ts = 0)");
-    if (std::abs(p.discrete.ts - ts) > 1e-12 * ts)
+    if (p.continuous && p.continuous->ts != 0.0)
+      fail(f + ".continuous", "must be continuous (ts = 0)");
+    if (p.discrete && std::abs(p.discrete->ts - ts) > 1e-12 * ts)
       fail(f + ".discrete", "ts differs from the file's ts");
     if (p.x_op.size() != 0 && p.x_op.size() != first.nx())
       fail(f + ".x_op", "must have nx entries");
     if (p.u_op.size() != 0 && p.u_op.size() != first.nu())
       fail(f + ".u_op", "must have nu entries");
+    if (p.innovation_gain.size() != 0 && (p.innovation_gain.rows() != first.nx() ||
+                                          p.innovation_gain.cols() != first.ny()))
+      fail(f + ".innovation_gain", "must be nx × ny");
+    for (const auto& [name, value] : p.fit) {
+      if (name.empty()) fail(f + ".fit", "a figure has an empty name");
+      if (std::isnan(value)) fail(f + ".fit." + name, "must be a number (not NaN)");
+    }
   }
   if (!states.empty() && static_cast<int>(states.size()) != first.nx())
     fail("states", "must have nx names");
@@ -200,16 +219,39 @@ void LpvFile::Validate() const {
     fail("outputs", "must have ny names");
 }
 
+bool LpvFile::HasContinuous() const {
+  if (points.empty()) return false;
+  for (const LpvFilePoint& p : points)
+    if (!p.continuous) return false;
+  return true;
+}
+
+bool LpvFile::HasDiscrete() const {
+  if (points.empty()) return false;
+  for (const LpvFilePoint& p : points)
+    if (!p.discrete) return false;
+  return true;
+}
+
 LpvModel LpvFile::Discrete() const {
   std::vector<LpvPoint> pts;
-  for (const LpvFilePoint& p : points) pts.push_back({p.rho, p.discrete, p.x_op, p.u_op});
+  for (const LpvFilePoint& p : points) {
+    pts.push_back({p.rho, p.discrete ? *p.discrete : DiscretizeZoh(*p.continuous, ts),
+                   p.x_op, p.u_op});
+  }
   return LpvModel(parameter, std::move(pts));
 }
 
 LpvModel LpvFile::Continuous() const {
   std::vector<LpvPoint> pts;
-  for (const LpvFilePoint& p : points)
-    pts.push_back({p.rho, p.continuous, p.x_op, p.u_op});
+  for (size_t i = 0; i < points.size(); ++i) {
+    const LpvFilePoint& p = points[i];
+    if (!p.continuous) {
+      throw std::invalid_argument("points[" + std::to_string(i) +
+                                  "]: has no continuous model");
+    }
+    pts.push_back({p.rho, *p.continuous, p.x_op, p.u_op});
+  }
   return LpvModel(parameter, std::move(pts));
 }
 
@@ -218,7 +260,7 @@ std::string LpvFileToYaml(const LpvFile& file) {
   std::ostringstream out;
   out << "# LPV model file (ampc, interfaces.md): local linear models on a grid of "
       << file.parameter << ".\n";
-  out << "format: ampc-lpv-model\nversion: 1\n";
+  out << "format: ampc-lpv-model\nversion: " << kLpvFileVersion << "\n";
   out << "parameter: " << Quoted(file.parameter) << "\n";
   std::string grid = "[";
   for (size_t i = 0; i < file.points.size(); ++i)
@@ -234,8 +276,11 @@ std::string LpvFileToYaml(const LpvFile& file) {
     out << "  - rho: " << Number(p.rho) << "\n";
     out << "    x_op: " << Row(p.x_op) << "\n";
     out << "    u_op: " << Row(p.u_op) << "\n";
-    WriteModel(out, "continuous", p.continuous);
-    WriteModel(out, "discrete", p.discrete);
+    if (p.continuous) WriteModel(out, "continuous", *p.continuous);
+    if (p.discrete) WriteModel(out, "discrete", *p.discrete);
+    if (p.innovation_gain.size() != 0)
+      out << "    innovation_gain: " << Matrix(p.innovation_gain) << "\n";
+    if (!p.note.empty()) out << "    note: " << Quoted(p.note) << "\n";
     if (!p.fit.empty()) {
       out << "    fit:\n";
       for (const auto& [name, value] : p.fit)
@@ -246,6 +291,91 @@ std::string LpvFileToYaml(const LpvFile& file) {
 }
 
 void WriteLpvFile(std::ostream& out, const LpvFile& file) { out << LpvFileToYaml(file); }
+
+namespace {
+
+// Validate() as an InputError of `rd`'s file.
+void ValidateRead(const Reader& rd, const LpvFile& f) {
+  try {
+    f.Validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const size_t colon = what.find(": ");
+    if (colon == std::string::npos) rd.Fail("", what);
+    rd.Fail(what.substr(0, colon), what.substr(colon + 2));
+  }
+}
+
+// The file `ampc identify` wrote before the common format: `scheduling: {name, unit,
+// column, grid}`, `ts`, `inputs`, `outputs`, `structure`, and per point `discrete`,
+// `continuous` (a model or null), `operating_point: {x, u}` and a nested `fit`.
+LpvFile ParseLegacyIdentifyFile(const YAML::Node& root, const Reader& rd) {
+  LpvFile f;
+  const YAML::Node sched = root["scheduling"];
+  if (!sched.IsMap()) rd.Fail("scheduling", "must be a map (an old identify file)");
+  f.parameter =
+      rd.String(rd.Required(sched, "name", "scheduling.name"), "scheduling.name");
+  f.ts = rd.Double(rd.Required(root, "ts", "ts"), "ts");
+  if (!(std::isfinite(f.ts) && f.ts > 0.0)) rd.Fail("ts", "must be > 0");
+  f.source = "ampc identify (file of the format before version 2)";
+  if (root["log"]) f.source += " from " + rd.String(root["log"], "log");
+  if (const YAML::Node st = root["structure"]; st && st.IsMap()) {
+    if (st["kind"]) f.source += ", " + rd.String(st["kind"], "structure.kind");
+    if (st["order"]) f.source += " order " + rd.String(st["order"], "structure.order");
+  }
+  f.inputs = rd.Strings(root["inputs"], "inputs");
+  f.outputs = rd.Strings(root["outputs"], "outputs");
+  const YAML::Node points = rd.Required(root, "points", "points");
+  if (!points.IsSequence()) rd.Fail("points", "must be a list of grid points");
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::string field = "points[" + std::to_string(i) + "]";
+    const YAML::Node n = points[i];
+    if (!n.IsMap()) rd.Fail(field, "must be a map");
+    LpvFilePoint p;
+    p.rho = rd.Double(rd.Required(n, "rho", field + ".rho"), field + ".rho");
+    p.discrete = rd.Model(rd.Required(n, "discrete", field + ".discrete"),
+                          field + ".discrete", f.ts);
+    if (const YAML::Node c = n["continuous"]; c && !c.IsNull()) {
+      p.continuous = rd.Model(c, field + ".continuous", 0.0);
+    } else if (n["continuous_unavailable"]) {
+      p.note = "no continuous model: " +
+               rd.String(n["continuous_unavailable"], field + ".continuous_unavailable");
+    }
+    if (const YAML::Node op = n["operating_point"]; op && op.IsMap()) {
+      p.x_op = rd.Vector(op["x"], field + ".operating_point.x");
+      p.u_op = rd.Vector(op["u"], field + ".operating_point.u");
+    }
+    if (const YAML::Node fit = n["fit"]; fit && fit.IsMap()) {
+      const std::string ff = field + ".fit";
+      if (fit["identified"] && !fit["identified"].as<bool>(false)) {
+        p.note += std::string(p.note.empty() ? "" : "; ") +
+                  "interpolated linearly in rho between identified points";
+      }
+      for (const char* key : {"segments", "samples", "parameters"}) {
+        if (fit[key]) p.fit[key] = rd.Double(fit[key], ff + "." + key);
+      }
+      if (fit["K"]) p.innovation_gain = rd.Matrix(fit["K"], ff + ".K");
+      if (const YAML::Node outs = fit["outputs"]; outs && outs.IsSequence()) {
+        for (size_t o = 0; o < outs.size(); ++o) {
+          const std::string fo = ff + ".outputs[" + std::to_string(o) + "]";
+          const std::string name = outs[o]["name"]
+                                       ? rd.String(outs[o]["name"], fo + ".name")
+                                       : "y" + std::to_string(o);
+          for (const char* key : {"fit_percent", "residual_rms"}) {
+            if (outs[o][key]) {
+              p.fit[name + "." + key] = rd.Double(outs[o][key], fo + "." + key);
+            }
+          }
+        }
+      }
+    }
+    f.points.push_back(std::move(p));
+  }
+  ValidateRead(rd, f);
+  return f;
+}
+
+}  // namespace
 
 LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   const Reader rd(source);
@@ -258,6 +388,21 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   if (!root.IsMap()) rd.Fail("", "must be a YAML map (an LPV model file)");
   if (root["format"] && rd.String(root["format"], "format") != "ampc-lpv-model") {
     rd.Fail("format", "must be ampc-lpv-model");
+  }
+  if (!root["format"] && !root["parameter"] && root["scheduling"]) {
+    return ParseLegacyIdentifyFile(root, rd);
+  }
+  int version = 1;
+  if (root["version"]) {
+    const double v = rd.Double(root["version"], "version");
+    if (!(v == 1.0 || v == 2.0)) {
+      rd.Fail("version", "this toolkit reads versions 1 and " +
+                             std::to_string(kLpvFileVersion) +
+                             " of the format, the file "
+                             "is version " +
+                             rd.String(root["version"], "version"));
+    }
+    version = static_cast<int>(v);
   }
   LpvFile f;
   f.parameter = rd.String(rd.Required(root, "parameter", "parameter"), "parameter");
@@ -277,10 +422,18 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
     p.rho = rd.Double(rd.Required(n, "rho", field + ".rho"), field + ".rho");
     p.x_op = rd.Vector(n["x_op"], field + ".x_op");
     p.u_op = rd.Vector(n["u_op"], field + ".u_op");
-    p.continuous = rd.Model(rd.Required(n, "continuous", field + ".continuous"),
-                            field + ".continuous", 0.0);
-    p.discrete = rd.Model(rd.Required(n, "discrete", field + ".discrete"),
-                          field + ".discrete", f.ts);
+    if (version == 1 || n["continuous"]) {
+      p.continuous = rd.Model(rd.Required(n, "continuous", field + ".continuous"),
+                              field + ".continuous", 0.0);
+    }
+    if (version == 1 || n["discrete"]) {
+      p.discrete = rd.Model(rd.Required(n, "discrete", field + ".discrete"),
+                            field + ".discrete", f.ts);
+    }
+    if (n["innovation_gain"]) {
+      p.innovation_gain = rd.Matrix(n["innovation_gain"], field + ".innovation_gain");
+    }
+    if (n["note"]) p.note = rd.String(n["note"], field + ".note");
     if (const YAML::Node fit = n["fit"]) {
       if (!fit.IsMap()) rd.Fail(field + ".fit", "must be a map of name: number");
       for (const auto& kv : fit) {
@@ -290,14 +443,7 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
     }
     f.points.push_back(std::move(p));
   }
-  try {
-    f.Validate();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    const size_t colon = what.find(": ");
-    if (colon == std::string::npos) rd.Fail("", what);
-    rd.Fail(what.substr(0, colon), what.substr(colon + 2));
-  }
+  ValidateRead(rd, f);
   if (const YAML::Node grid = root["grid"]) {
     const Eigen::VectorXd g = rd.Vector(grid, "grid");
     if (g.size() != static_cast<Eigen::Index>(f.points.size())) {

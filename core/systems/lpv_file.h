@@ -4,10 +4,12 @@
 /// The LPV model file of interfaces.md (written by `ampc linearize` and `ampc identify`,
 /// read by the controllers): YAML with the scheduling parameter's name and grid, the
 /// sample time, and per grid point the continuous and discrete matrices A, B, C, D (as
-/// lists of rows), the operating point and, where identified, fit figures.
+/// lists of rows), the operating point and, where identified, fit figures. A point holds
+/// the continuous model, the discrete one, or both (an identified model is discrete, its
+/// continuous form exists only where the matrix logarithm does).
 ///
 ///     format: ampc-lpv-model
-///     version: 1
+///     version: 2                             # 1 reads too (both models required)
 ///     parameter: rho
 ///     grid: [0.2, 0.3, 0.4]
 ///     ts: 0.01
@@ -20,13 +22,19 @@
 ///         x_op: [...]
 ///         u_op: [...]
 ///         continuous: {A: [[...], ...], B: [[...]], C: [[...]], D: [[...]]}
-///         discrete: {A: ..., B: ..., C: ..., D: ...}
+///         discrete: {A: ..., B: ..., C: ..., D: ...}   # either or both
+///         innovation_gain: [[...]]           # optional, nx × ny (identified models)
+///         note: "..."                        # optional free text
 ///         fit: {nrmse_x: 0.01}               # optional, any name → number
 ///
-/// Numbers are written with 17 significant digits, so a file read back gives the same
-/// doubles.
+/// Numbers are written with the shortest decimal that reads back as the same double.
+///
+/// The files `ampc identify` wrote before this format (a `scheduling:` map instead of
+/// `parameter:`, `operating_point: {x, u}`, nested fit records) are read too: their
+/// models, operating points, innovation gains and per-output fit figures are kept.
 
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -38,14 +46,22 @@
 
 namespace ampc {
 
+/// The version of the format WriteLpvFile writes (version 1 files read too).
+inline constexpr int kLpvFileVersion = 2;
+
 /// One grid point of an LPV model file.
 struct LpvFilePoint {
-  double rho = 0.0;                   ///< Scheduling parameter value.
-  StateSpace continuous;              ///< Continuous-time model (ts = 0).
-  StateSpace discrete;                ///< The same discretized at the file's ts.
-  Eigen::VectorXd x_op;               ///< Operating-point state (nx, may be empty).
-  Eigen::VectorXd u_op;               ///< Operating-point input (nu, may be empty).
-  std::map<std::string, double> fit;  ///< Fit figures by name (identified models).
+  double rho = 0.0;                      ///< Scheduling parameter value.
+  std::optional<StateSpace> continuous;  ///< Continuous-time model (ts = 0), if any.
+  std::optional<StateSpace> discrete;    ///< Discrete model at the file's ts, if any.
+  Eigen::VectorXd x_op;                  ///< Operating-point state (nx, may be empty).
+  Eigen::VectorXd u_op;                  ///< Operating-point input (nu, may be empty).
+  Eigen::MatrixXd innovation_gain;       ///< nx × ny predictor gain K, or empty.
+  std::string note;                      ///< Free text (e.g. "interpolated"), or empty.
+  std::map<std::string, double> fit;     ///< Fit figures by name (identified models).
+
+  /// The model that is present (the discrete one when both are): for sizes.
+  const StateSpace& any() const { return discrete ? *discrete : *continuous; }
 };
 
 /// The content of an LPV model file.
@@ -58,12 +74,23 @@ struct LpvFile {
   std::vector<std::string> outputs;  ///< Output names (empty or ny).
   std::vector<LpvFilePoint> points;  ///< At least one, strictly increasing in rho.
 
-  /// The discrete models as an LpvModel.
+  /// The discrete models as an LpvModel; a point with only a continuous model is
+  /// discretized at ts (zero-order hold).
   LpvModel Discrete() const;
   /// The continuous models as an LpvModel.
+  /// @throws std::invalid_argument naming the first point without a continuous model.
   LpvModel Continuous() const;
-  /// Checks sizes (all points alike, names matching), the grid order, ts and the sample
-  /// times of the models. @throws std::invalid_argument naming the field.
+  /// True when every point has a continuous model.
+  bool HasContinuous() const;
+  /// True when every point has a discrete model.
+  bool HasDiscrete() const;
+  /// nx, nu, ny of the models (all points alike once Validate passed); 0 when empty.
+  int nx() const { return points.empty() ? 0 : points.front().any().nx(); }
+  int nu() const { return points.empty() ? 0 : points.front().any().nu(); }
+  int ny() const { return points.empty() ? 0 : points.front().any().ny(); }
+  /// Checks sizes (all points alike, names matching), the grid order, ts, the sample
+  /// times of the models, and that every point has at least one model.
+  /// @throws std::invalid_argument reading "FIELD: PROBLEM".
   void Validate() const;
 };
 

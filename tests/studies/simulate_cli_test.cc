@@ -199,8 +199,8 @@ TEST(LinearizeCliTest, WritesTheLpvModelFile) {
   EXPECT_EQ(f.parameter, "rho");
   EXPECT_EQ(f.ts, 0.01);
   EXPECT_EQ(f.points[1].rho, 0.3);
-  EXPECT_EQ(f.points[0].continuous.nx(), 10);
-  EXPECT_EQ(f.points[0].discrete.ny(), 2);
+  EXPECT_EQ(f.points[0].continuous->nx(), 10);
+  EXPECT_EQ(f.points[0].discrete->ny(), 2);
   EXPECT_EQ(f.states[1], "theta0");
   EXPECT_EQ(RunAmpcCli("linearize --plant pendulum --rho 0.1 --out " + out, &log), 2);
   EXPECT_NE(log.find("--rho"), std::string::npos) << log;
