@@ -1,6 +1,7 @@
 #include "ampc/studies/study_config.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -196,10 +197,19 @@ void SetFromYaml(const YAML::Node& v, const SettingSpec& spec, const std::string
     case SettingKind::kFlag:
       s->SetFlag(spec.key, yaml::As<bool>(v, file, field, "true or false"));
       break;
-    case SettingKind::kText:
+    case SettingKind::kText: {
       if (!v.IsScalar()) throw InputError(file, field, "expected a word");
-      s->SetText(spec.key, v.as<std::string>());
+      std::string text = v.as<std::string>();
+      if (spec.is_path && !text.empty() && std::filesystem::path(text).is_relative()) {
+        // From the configuration file's folder (a text origin has none: as given).
+        const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+        if (!folder.empty() || std::filesystem::is_regular_file(file)) {
+          text = std::filesystem::absolute(folder / text).lexically_normal().string();
+        }
+      }
+      s->SetText(spec.key, text);
       break;
+    }
     case SettingKind::kNumbers: {
       std::vector<double> list;
       if (v.IsSequence()) {

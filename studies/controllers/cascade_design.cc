@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+
+#include "ampc/common/input_error.h"
+#include "ampc/core/systems/lpv_file.h"
 
 #include "ampc/models/cog.h"
 #include "ampc/models/robot_linearization.h"
@@ -40,6 +44,89 @@ LpvModel MakeMpcPredictionModel(const PlantParameters& params,
          {}});
   }
   return LpvModel(grid.continuous.parameter_name(), std::move(points));
+}
+
+namespace {
+
+std::string Seconds(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v << " s";
+  return s.str();
+}
+
+}  // namespace
+
+LpvModel MpcPredictionModelFromFile(const std::string& path, double ts) {
+  const LpvFile file = ReadLpvFile(path);
+  if (file.parameter != "rho") {
+    throw InputError(path, "parameter",
+                     "the controller schedules on rho (m3 + payload, kg); the file's "
+                     "parameter is '" +
+                         file.parameter + "'");
+  }
+  if (file.nu() != 1) {
+    throw InputError(path, "inputs",
+                     "the models have " + std::to_string(file.nu()) +
+                         " inputs; the controller's model has one, the wheel torque");
+  }
+  if (!file.inputs.empty() && file.inputs[0] != "tau_w" && file.inputs[0] != "u") {
+    throw InputError(path, "inputs",
+                     "the input is '" + file.inputs[0] +
+                         "'; the controller's is the wheel torque (tau_w or u)");
+  }
+  int row = -1;
+  for (int i = 0; i < static_cast<int>(file.outputs.size()); ++i) {
+    const std::string& name = file.outputs[static_cast<size_t>(i)];
+    if (name == "theta_cog" || name == "theta_meas") row = i;
+  }
+  if (row < 0 && file.outputs.empty() && file.ny() == 1) row = 0;
+  if (row < 0) {
+    throw InputError(path, "outputs",
+                     "no output named theta_cog (or theta_meas) among " +
+                         std::to_string(file.ny()) +
+                         " (the MPC predicts the lean angle θ_cog)");
+  }
+  const bool same_ts = std::abs(file.ts - ts) <= 1e-9 * ts;
+  if (!(same_ts && file.HasDiscrete()) && !file.HasContinuous()) {
+    throw InputError(path, "ts",
+                     "the models are discrete at " + Seconds(file.ts) +
+                         " and not all have a continuous form; the controller runs at " +
+                         Seconds(ts));
+  }
+  const bool discrete = same_ts && file.HasDiscrete();
+  std::vector<LpvPoint> points;
+  for (size_t i = 0; i < file.points.size(); ++i) {
+    const LpvFilePoint& p = file.points[i];
+    const StateSpace& m = discrete ? *p.discrete : *p.continuous;
+    if (m.D(row, 0) != 0.0) {
+      throw InputError(
+          path,
+          "points[" + std::to_string(i) + (discrete ? "].discrete.D" : "].continuous.D"),
+          "the torque feeds through to theta_cog; the MPC needs D = 0");
+    }
+    Eigen::MatrixXd b(m.nx(), 2);
+    b << m.B, m.B;  // the unmeasured disturbance enters like the torque
+    points.push_back(
+        {p.rho,
+         MakeStateSpace(m.A, b, m.C.row(row), Eigen::MatrixXd::Zero(1, 2), m.ts),
+         p.x_op,
+         {}});
+  }
+  return LpvModel("rho", std::move(points));
+}
+
+LpvModel FixedPointOf(const LpvModel& model, double rho, const std::string& path) {
+  const std::vector<double> g = model.grid();
+  if (g.size() > 1 && (rho < g.front() || rho > g.back())) {
+    std::ostringstream m;
+    m << "the nominal rho " << rho << " kg of the design plant is outside the grid ["
+      << g.front() << ", " << g.back() << "] kg";
+    throw InputError(path, "grid", m.str());
+  }
+  const LpvPoint& nearest = model.points().front();
+  return LpvModel(model.parameter_name(),
+                  {{rho, model.At(rho, Extrapolation::kClamp), nearest.x_op, {}}});
 }
 
 SettingSpec SearchDecades(SettingSpec spec, double decades) {

@@ -38,6 +38,22 @@ inline constexpr int kThetaCogOutput = 1;
 LpvModel MakeMpcPredictionModel(const PlantParameters& params,
                                 const std::vector<double>& rho_grid);
 
+/// The MPC prediction model read from the LPV model file at `path` (from `ampc
+/// linearize` or `ampc identify`), in the form of MakeMpcPredictionModel: inputs [τ; d],
+/// the single output θ_cog, on the file's grid. The file's discrete models are used
+/// when its ts is the controller's `ts`; else its continuous models (discretized by the
+/// controller). Checks against the controller: the scheduling parameter is `rho`, one
+/// input (the wheel torque: named tau_w or u, or unnamed), an output named theta_cog or
+/// theta_meas (its measurement, as identified from a log), or the only unnamed output;
+/// no feedthrough; a usable sample time.
+/// @throws InputError(path, field, problem) naming the field that does not fit.
+LpvModel MpcPredictionModelFromFile(const std::string& path, double ts);
+
+/// The local model of `model` at the nominal `rho` as a one-point LPV model (the fixed
+/// MPC); a one-point `model` is that point whatever ρ.
+/// @throws InputError(path, "grid", …) when ρ is outside the grid of several points.
+LpvModel FixedPointOf(const LpvModel& model, double rho, const std::string& path);
+
 /// The fields of an LQG loop under `prefix` ("inner", "outer"): q (per state), qi, r,
 /// qn (per state), rn, with `defaults` and searched over three decades either side.
 void AddLqgLoopFields(const std::string& prefix, const LqgLoopSettings& defaults,

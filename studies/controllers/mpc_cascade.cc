@@ -107,6 +107,13 @@ ControllerDefinition MpcRow(bool adaptive) {
       NumberSetting("qp_tolerance", 1e-9,
                     "absolute QP tolerance (moves agree across backends to 1e-6 N·m)")
           .Positive());
+  f.push_back(TextSetting("lpv_file", "", {},
+                          "LPV model file (ampc linearize or ampc identify) the MPC "
+                          "predicts with, instead of the analytic pendulum (a relative "
+                          "path is taken from the configuration file's folder; rho_grid "
+                          "is then the file's)")
+                  .MayBeEmpty()
+                  .FilePath());
   if (adaptive) {
     f.push_back(NumbersSetting("rho_grid", {0.2, 0.3, 0.4}, "LPV grid of ρ, kg")
                     .NonNegative()
@@ -131,9 +138,17 @@ ControllerDefinition MpcRow(bool adaptive) {
     const DesignModels design = MakeDesignModels(c.plant);
     MpcCascadeSettings m;
     m.name = s.name();
-    m.model = MakeMpcPredictionModel(
-        c.plant, adaptive ? s.Numbers("rho_grid") : std::vector<double>{c.plant.rho()});
-    m.schedule = adaptive;
+    const std::string& path = s.Text("lpv_file");
+    if (path.empty()) {
+      m.model = MakeMpcPredictionModel(
+          c.plant, adaptive ? s.Numbers("rho_grid") : std::vector<double>{c.plant.rho()});
+    } else {
+      m.model = MpcPredictionModelFromFile(path, c.ts);
+      if (!adaptive) m.model = FixedPointOf(m.model, c.plant.rho(), path);
+    }
+    // A one-point model (e.g. identified from a log whose payload never changed) is
+    // not scheduled: it is used whatever ρ.
+    m.schedule = adaptive && m.model.points().size() > 1;
     AdaptiveMpcSettings& a = m.mpc;
     a = AdaptiveMpcSettings::PaperTable8();
     a.mpc.prediction_horizon = s.Integer("prediction_horizon");
@@ -148,7 +163,8 @@ ControllerDefinition MpcRow(bool adaptive) {
     a.mpc.y_max_soft = {true};
     a.mpc.slack_weight = s.Number("slack_weight");
     a.disturbance_inputs = {1};
-    a.state_noise = Eigen::MatrixXd::Identity(4, 4) * s.Number("state_noise");
+    a.state_noise =
+        Eigen::MatrixXd::Identity(m.model.nx(), m.model.nx()) * s.Number("state_noise");
     a.disturbance_noise = Eigen::MatrixXd::Constant(1, 1, s.Number("disturbance_noise"));
     a.measurement_noise = Eigen::MatrixXd::Constant(1, 1, s.Number("measurement_noise"));
     a.extrapolation = adaptive && s.Text("outside_grid") == "clamp"

@@ -164,6 +164,16 @@ SettingSpec& SettingSpec::AnyLength() {
   return *this;
 }
 
+SettingSpec& SettingSpec::MayBeEmpty() {
+  may_be_empty = true;
+  return *this;
+}
+
+SettingSpec& SettingSpec::FilePath() {
+  is_path = true;
+  return *this;
+}
+
 SettingSpec NumberSetting(std::string key, double value, std::string doc) {
   SettingSpec s;
   s.key = std::move(key);
@@ -346,8 +356,10 @@ void ControllerSettings::SetFlag(std::string_view key, bool value) {
 void ControllerSettings::SetText(std::string_view key, const std::string& value) {
   const std::size_t i = Index(key, SettingKind::kText);
   const SettingSpec& f = definition_->settings[i];
-  if (value.empty()) throw InputError("", std::string(key), "must not be empty");
-  if (!f.choices.empty() &&
+  if (value.empty() && !f.may_be_empty) {
+    throw InputError("", std::string(key), "must not be empty");
+  }
+  if (!value.empty() && !f.choices.empty() &&
       std::find(f.choices.begin(), f.choices.end(), value) == f.choices.end()) {
     std::string list;
     for (const std::string& c : f.choices) list += (list.empty() ? "" : ", ") + c;

@@ -51,7 +51,11 @@ struct SettingSpec {
   double max = std::numeric_limits<double>::infinity();   ///< Numbers: highest valid.
   bool min_exclusive = false;                             ///< min itself is invalid.
   std::vector<std::string> choices;  ///< kText: the valid words (empty: any word).
-  bool fixed_length = true;  ///< kNumbers: exactly as many entries as the default.
+  bool fixed_length = true;   ///< kNumbers: exactly as many entries as the default.
+  bool may_be_empty = false;  ///< kText: the empty word is valid (an unset option).
+  /// kText: a file path; a relative one in a configuration file is taken from that
+  /// file's folder (made absolute when read).
+  bool is_path = false;
   /// Numbers (each entry of a list): tuned within these bounds (none: not tuned).
   std::optional<Parameter> search;
 
@@ -60,7 +64,9 @@ struct SettingSpec {
   SettingSpec& Positive();     ///< Valid when > 0.
   SettingSpec& NonNegative();  ///< Valid when ≥ 0.
   SettingSpec& AtLeast(double lowest);
-  SettingSpec& AnyLength();  ///< kNumbers: any non-empty length.
+  SettingSpec& AnyLength();   ///< kNumbers: any non-empty length.
+  SettingSpec& MayBeEmpty();  ///< kText: "" is valid (the option is unset).
+  SettingSpec& FilePath();    ///< kText: a file path (see is_path).
 };
 
 SettingSpec NumberSetting(std::string key, double value, std::string doc);
