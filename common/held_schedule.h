@@ -5,7 +5,9 @@
 /// the one piecewise-constant schedule type (this file), used for payloads, references
 /// and any other signal held between breakpoints.
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -24,12 +26,12 @@ struct HeldSchedule {
 
   /// The value at time t.
   double At(double t) const {
-    double value = points.empty() ? 0.0 : points.front().second;
-    for (const auto& [ti, vi] : points) {
-      if (t < ti) break;
-      value = vi;
-    }
-    return value;
+    if (points.empty()) return 0.0;
+    // The last point with t_i ≤ t (binary search: excitation schedules are long).
+    const auto after = std::upper_bound(
+        points.begin(), points.end(), t,
+        [](double time, const std::pair<double, double>& p) { return time < p.first; });
+    return after == points.begin() ? points.front().second : std::prev(after)->second;
   }
 
   /// @throws std::invalid_argument naming `what` when empty, not finite or not

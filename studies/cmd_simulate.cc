@@ -1,6 +1,7 @@
 // `ampc simulate`: one open-loop run of a plant fidelity, written as the trace CSV.
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
 #include "ampc/studies/commands_internal.h"
+#include "ampc/studies/excitation.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/study_engine.h"
 #include "ampc/studies/study_output.h"
@@ -39,7 +41,41 @@ struct SimulateOptions {
   std::string out;
   std::string config;
   bool quiet = false;
+  // Excitation of a closed-loop identification experiment.
+  std::string excitation = "none";
+  std::string excite = "torque";
+  double amplitude = 2.0;
+  double reference_amplitude = 0.1;
+  std::vector<double> band = {0.05, 5.0};
+  std::uint64_t seed = 1;
+  std::vector<double> payload_steps;
 };
+
+// The excitation settings of the command line for the torque (amplitude) or the
+// reference (reference_amplitude, seed + 1).
+ExcitationSettings ExcitationOf(const SimulateOptions& o, bool reference) {
+  ExcitationSettings e;
+  try {
+    e.kind = ParseExcitationKind(o.excitation);
+  } catch (const std::invalid_argument& err) {
+    throw InputError("", "--excitation", err.what());
+  }
+  e.amplitude = reference ? o.reference_amplitude : o.amplitude;
+  if (o.band.size() != 2) throw InputError("", "--band", "expects F_LOW,F_HIGH in Hz");
+  e.f_low = o.band[0];
+  e.f_high = o.band[1];
+  e.seed = reference ? o.seed + 1 : o.seed;
+  try {
+    e.Validate(o.ts);
+  } catch (const std::invalid_argument& err) {
+    const std::string what = err.what();
+    const std::string field = what.rfind("amplitude", 0) == 0
+                                  ? (reference ? "--reference-amplitude" : "--amplitude")
+                                  : "--band";
+    throw InputError("", field, what.substr(what.find(": ") + 2));
+  }
+  return e;
+}
 
 // A (t, u) table held between its rows: u(t) = u_i of the last t_i ≤ t (0 before).
 struct TorqueTable {
@@ -183,14 +219,39 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
   s.duration = o.duration;
   s.ts = o.ts;
   if (o.payload) s.payload = HeldSchedule::Constant(*o.payload);
+  if (!o.payload_steps.empty()) {
+    try {
+      s.payload = PayloadSteps(o.payload_steps, o.duration);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "--payload-steps", e.what());
+    }
+  }
   if (!o.initial.empty() || !o.params_file.empty())
     s.initial_deg = InitialPosture(o, &params);
+  const int n = static_cast<int>(std::lround(o.duration / o.ts)) + 1;
+  const bool excited = o.excitation != "none";
+  const bool on_torque = excited && (o.excite == "torque" || o.excite == "both");
+  const bool on_reference = excited && (o.excite == "reference" || o.excite == "both");
+  if (on_reference) {
+    s.reference = AddToSchedule(s.reference,
+                                ExcitationSignal(ExcitationOf(o, true), n, o.ts), o.ts);
+  }
   try {
     s.Validate();
   } catch (const std::invalid_argument& e) {
     throw InputError("", "--duration/--ts/--payload", e.what());
   }
-  const ClosedLoopResult run = RunController(controller, s, params, Integration(o));
+  ControllerContext context;
+  context.plant = params;
+  context.ts = s.ts;
+  context.torque_limit = s.torque_limit;
+  std::unique_ptr<CascadeController> c = controller.Build(context);
+  if (on_torque) {
+    c = WithTorqueExcitation(std::move(c),
+                             ExcitationSignal(ExcitationOf(o, false), n, o.ts), o.ts,
+                             s.torque_limit);
+  }
+  const ClosedLoopResult run = RunClosedLoop(params, s, *c, Integration(o));
   const Trace trace = ClosedLoopTrace(run);
   WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
   Report(o, run.metrics.fell, run.metrics.fell_at.value_or(0.0), trace.rows.size());
@@ -199,6 +260,14 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
 
 int RunSimulate(const SimulateOptions& o) {
   if (o.controller != "none") return RunClosedLoopSimulate(o);
+  if (o.excitation != "none") {
+    throw InputError("", "--excitation",
+                     "needs a closed loop (--controller NAME): the plant is unstable, "
+                     "identification data come from a stabilised loop");
+  }
+  if (!o.payload_steps.empty()) {
+    throw InputError("", "--payload-steps", "is for closed-loop runs (--controller)");
+  }
   PlantParameters params = LoadParamsOption(o.params_file);
   CheckTiming(o);
   const long n = std::lround(o.duration / o.ts);
@@ -274,6 +343,33 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   sub->add_option("--payload", o->payload,
                   "Payload at the gripper, kg, constant (open loop: default 0; closed "
                   "loop: replaces the scenario's schedule)");
+  auto* steps = sub->add_option("--payload-steps", o->payload_steps,
+                                "Closed loop: the payload stepped through these values "
+                                "(kg), each held for an equal part of the duration")
+                    ->delimiter(',');
+  steps->excludes("--payload");
+  sub->add_option("--excitation", o->excitation,
+                  "Closed loop: identification excitation added to the torque and/or "
+                  "the position reference: none, prbs or multisine")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "prbs", "multisine"}));
+  sub->add_option("--excite", o->excite,
+                  "Where the excitation enters: torque, "
+                  "reference or both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"torque", "reference", "both"}));
+  sub->add_option("--amplitude", o->amplitude, "Excitation peak on the torque, N*m")
+      ->capture_default_str();
+  sub->add_option("--reference-amplitude", o->reference_amplitude,
+                  "Excitation peak on the position reference, m")
+      ->capture_default_str();
+  sub->add_option("--band", o->band, "Excitation band F_LOW,F_HIGH, Hz")
+      ->capture_default_str()
+      ->delimiter(',');
+  sub->add_option("--seed", o->seed,
+                  "Seed of the excitation (the reference's is seed + 1); the sensor "
+                  "noise's is the scenario's")
+      ->capture_default_str();
   AddConfigOption(sub, &o->config,
                   "Study configuration (YAML) for the closed loop's controller, scenario "
                   "and plant");
