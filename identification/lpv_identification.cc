@@ -42,6 +42,69 @@ std::vector<ScheduleSegment> SplitBySchedule(const Eigen::VectorXd& rho,
   return out;
 }
 
+std::vector<ScheduleGroup> GroupBySchedule(std::vector<ScheduleSegment>* segments,
+                                           double tolerance, int min_samples) {
+  std::vector<ScheduleGroup> groups;
+  for (int s = 0; s < static_cast<int>(segments->size()); ++s) {
+    ScheduleSegment& seg = (*segments)[static_cast<std::size_t>(s)];
+    seg.used = seg.samples() >= min_samples;
+    if (!seg.used) continue;
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const ScheduleGroup& g) {
+      return std::abs(g.rho - seg.rho) <= tolerance;
+    });
+    if (it == groups.end()) {
+      groups.push_back({seg.rho, {s}});
+    } else {
+      it->segments.push_back(s);
+    }
+  }
+  std::sort(groups.begin(), groups.end(),
+            [](const ScheduleGroup& x, const ScheduleGroup& y) { return x.rho < y.rho; });
+  return groups;
+}
+
+LogSplit HoldOut(const LogData& log, double fraction, double tolerance, int min_samples,
+                 int min_held_out) {
+  if (!(fraction >= 0.0 && fraction <= 0.9)) {
+    throw std::invalid_argument("HoldOut: fraction must be in [0, 0.9], got " +
+                                Num(fraction));
+  }
+  LogSplit split;
+  std::vector<int> keep;  // sample indices of the fitted part
+  for (const ScheduleSegment& seg : SplitBySchedule(log.rho, tolerance)) {
+    int head = seg.samples();
+    const int split_at = static_cast<int>(std::lround((1.0 - fraction) * seg.samples()));
+    if (fraction > 0.0 && seg.samples() >= min_samples &&
+        seg.samples() - split_at >= std::max(1, min_held_out) &&
+        split_at >= min_samples) {
+      head = split_at;
+      const int tail = seg.samples() - head;
+      split.held_out.push_back({seg.rho,
+                                {log.u.middleRows(seg.begin + head, tail),
+                                 log.y.middleRows(seg.begin + head, tail)}});
+    }
+    for (int k = seg.begin; k < seg.begin + head; ++k) keep.push_back(k);
+  }
+  LogData& f = split.fit;
+  f.file = log.file;
+  f.ts = log.ts;
+  f.input_names = log.input_names;
+  f.output_names = log.output_names;
+  f.schedule_name = log.schedule_name;
+  const int n = static_cast<int>(keep.size());
+  f.t.resize(n);
+  f.u.resize(n, log.u.cols());
+  f.y.resize(n, log.y.cols());
+  f.rho.resize(n);
+  for (int i = 0; i < n; ++i) {
+    f.t(i) = log.t(keep[static_cast<std::size_t>(i)]);
+    f.u.row(i) = log.u.row(keep[static_cast<std::size_t>(i)]);
+    f.y.row(i) = log.y.row(keep[static_cast<std::size_t>(i)]);
+    f.rho(i) = log.rho(keep[static_cast<std::size_t>(i)]);
+  }
+  return split;
+}
+
 void LpvIdentificationSettings::Validate() const {
   fit.Validate();
   if (!(rho_tolerance >= 0.0) || !std::isfinite(rho_tolerance)) {
@@ -68,36 +131,17 @@ LpvIdentificationResult IdentifyLpvModel(const LogData& log,
   result.fit_settings = settings.fit;
   result.segments = SplitBySchedule(log.rho, settings.rho_tolerance);
 
-  // Group the long-enough segments by ρ value.
-  struct Group {
-    double rho;
-    std::vector<int> segments;
-  };
-  std::vector<Group> groups;
-  for (int s = 0; s < static_cast<int>(result.segments.size()); ++s) {
-    ScheduleSegment& seg = result.segments[s];
-    if (seg.samples() < settings.min_segment_samples) continue;
-    seg.used = true;
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
-      return std::abs(g.rho - seg.rho) <= settings.rho_tolerance;
-    });
-    if (it == groups.end()) {
-      groups.push_back({seg.rho, {s}});
-    } else {
-      it->segments.push_back(s);
-    }
-  }
+  const std::vector<ScheduleGroup> groups = GroupBySchedule(
+      &result.segments, settings.rho_tolerance, settings.min_segment_samples);
   if (groups.empty()) {
     throw InputError(log.file, log.schedule_name,
                      "no segment of constant scheduling value has at least " +
                          std::to_string(settings.min_segment_samples) + " samples");
   }
-  std::sort(groups.begin(), groups.end(),
-            [](const Group& x, const Group& y) { return x.rho < y.rho; });
 
   std::vector<IdentifiedPoint> identified;
   std::vector<LpvPoint> lpv_points;
-  for (const Group& g : groups) {
+  for (const ScheduleGroup& g : groups) {
     std::vector<IoSegment> data;
     for (int s : g.segments) {
       const ScheduleSegment& seg = result.segments[s];
@@ -151,6 +195,46 @@ LpvIdentificationResult IdentifyLpvModel(const LogData& log,
   }
   result.model = LpvModel("rho", std::move(lpv_points));
   return result;
+}
+
+LpvFile IdentifiedLpvFile(const LpvIdentificationResult& result, const LogData& log) {
+  LpvFile file;
+  file.parameter = result.model.parameter_name();
+  file.ts = result.model.ts();
+  file.source = "ampc identify --model blackbox: ARMAX of order " +
+                std::to_string(result.fit_settings.order) +
+                " per output in observer canonical form, " +
+                to_string(result.fit_settings.form) + " predictor, from " + log.file;
+  file.inputs = log.input_names;
+  file.outputs = log.output_names;
+  for (const IdentifiedPoint& p : result.points) {
+    LpvFilePoint q;
+    q.rho = p.rho;
+    q.discrete = p.discrete;
+    if (p.continuous.ok) q.continuous = p.continuous.model;
+    q.x_op = Eigen::VectorXd::Zero(p.discrete.nx());
+    q.u_op = Eigen::VectorXd::Zero(p.discrete.nu());
+    if (p.fit) {
+      const LocalModelFit& f = *p.fit;
+      q.innovation_gain = f.K;
+      q.fit["samples"] = f.samples;
+      q.fit["segments"] = p.segments;
+      q.fit["parameters"] = f.parameters;
+      for (std::size_t o = 0; o < f.outputs.size(); ++o) {
+        const std::string& name = log.output_names.at(o);
+        q.fit[name + ".fit_percent"] = f.outputs[o].fit_percent;
+        q.fit[name + ".residual_rms"] = f.outputs[o].residual_rms;
+      }
+    } else {
+      q.note = "interpolated linearly in rho between identified points";
+    }
+    if (!p.continuous.ok) {
+      q.note +=
+          (q.note.empty() ? "" : "; ") + ("no continuous model: " + p.continuous.reason);
+    }
+    file.points.push_back(std::move(q));
+  }
+  return file;
 }
 
 }  // namespace ampc

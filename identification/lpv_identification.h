@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "ampc/core/systems/lpv_file.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/identification/fit_local_model.h"
 #include "ampc/identification/log_data.h"
@@ -35,6 +36,36 @@ struct ScheduleSegment {
 /// @throws std::invalid_argument when tolerance < 0 or ρ is empty.
 std::vector<ScheduleSegment> SplitBySchedule(const Eigen::VectorXd& rho,
                                              double tolerance);
+
+/// The segments of one scheduling value.
+struct ScheduleGroup {
+  double rho = 0.0;           ///< ρ of the group (its first segment's).
+  std::vector<int> segments;  ///< Indices into the segment list.
+};
+
+/// Marks the segments with at least `min_samples` samples as used and groups them by ρ
+/// (values within `tolerance` are one), sorted by ρ.
+std::vector<ScheduleGroup> GroupBySchedule(std::vector<ScheduleSegment>* segments,
+                                           double tolerance, int min_samples);
+
+/// Held-out data of one ρ for validation.
+struct HeldOutSegment {
+  double rho = 0.0;  ///< Scheduling value.
+  IoSegment data;    ///< The last part of a segment of the log.
+};
+
+/// A log split into the part that is fitted and the held-out part.
+struct LogSplit {
+  LogData fit;                           ///< The log without the held-out samples.
+  std::vector<HeldOutSegment> held_out;  ///< One per segment long enough to fit.
+};
+
+/// Holds out the last `fraction` of every segment of constant ρ with at least
+/// `min_samples` samples whose held-out part would have at least `min_held_out` samples
+/// (other segments stay whole in the fitted part); fraction 0 holds out nothing.
+/// @throws std::invalid_argument when fraction is outside [0, 0.9].
+LogSplit HoldOut(const LogData& log, double fraction, double tolerance, int min_samples,
+                 int min_held_out = 1);
 
 /// Options of IdentifyLpvModel.
 struct LpvIdentificationSettings {
@@ -74,5 +105,13 @@ struct LpvIdentificationResult {
 /// @throws std::invalid_argument when the settings are invalid.
 LpvIdentificationResult IdentifyLpvModel(const LogData& log,
                                          const LpvIdentificationSettings& settings = {});
+
+/// The LPV model file (core/systems/lpv_file.h) of an identification: per grid point
+/// the discrete model, its continuous model where it exists, the innovation gain K, a
+/// zero operating point (the log's deviations are the model's variables) and the fit
+/// figures ("samples", "segments", "parameters", and per output column NAME
+/// "NAME.fit_percent", "NAME.residual_rms"); interpolated points say so in their note.
+/// Input and output names are the log's columns.
+LpvFile IdentifiedLpvFile(const LpvIdentificationResult& result, const LogData& log);
 
 }  // namespace ampc

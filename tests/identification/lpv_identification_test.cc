@@ -8,7 +8,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
-#include "ampc/identification/lpv_yaml_internal.h"
 #include "sim_util.h"
 
 namespace ampc {
@@ -126,29 +125,29 @@ TEST(LpvIdentificationTest, ShortSegmentsAreSkippedAndNoneLeftIsAnError) {
   EXPECT_THROW(IdentifyLpvModel(log, s), std::invalid_argument);
 }
 
-TEST(LpvYamlTest, WritesMatricesAsListsOfRowsWithTheFitFigures) {
+TEST(IdentifiedLpvFileTest, IsTheCommonLpvFileWithTheFitFigures) {
   const LogData log =
       TwoSegmentLog(Plant(-1.8, 0.85, 0.5, 0.3), Plant(-1.7, 0.80, 0.4, 0.2), 300, 300);
   LpvIdentificationSettings s;
   s.rho_grid = {0.2, 0.3, 0.4};
   const LpvIdentificationResult r = IdentifyLpvModel(log, s);
-  std::ostringstream out;
-  internal::WriteIdentifiedLpvYaml(out, r, log);
-  const YAML::Node doc = YAML::Load(out.str());
-  EXPECT_EQ(doc["scheduling"]["name"].as<std::string>(), "rho");
-  EXPECT_EQ(doc["scheduling"]["grid"].size(), 3u);
-  EXPECT_DOUBLE_EQ(doc["ts"].as<double>(), 0.01);
-  const YAML::Node p0 = doc["points"][0];
-  EXPECT_DOUBLE_EQ(p0["rho"].as<double>(), 0.2);
-  const YAML::Node A = p0["discrete"]["A"];
-  ASSERT_EQ(A.size(), 2u);
-  ASSERT_EQ(A[0].size(), 2u);
-  EXPECT_DOUBLE_EQ(A[1][0].as<double>(), r.points[0].discrete.A(1, 0));  // exact digits
-  EXPECT_EQ(p0["continuous"]["A"].size(), 2u);
-  EXPECT_TRUE(p0["fit"]["identified"].as<bool>());
-  EXPECT_GT(p0["fit"]["outputs"][0]["fit_percent"].as<double>(), 99.9);
-  EXPECT_EQ(p0["fit"]["outputs"][0]["name"].as<std::string>(), "theta_cog");
-  EXPECT_FALSE(doc["points"][1]["fit"]["identified"].as<bool>());
+  const std::string text = LpvFileToYaml(IdentifiedLpvFile(r, log));
+  const LpvFile f = ParseLpvFile(text, "identified.yaml");
+  EXPECT_EQ(f.parameter, "rho");
+  EXPECT_EQ(f.ts, log.ts);
+  ASSERT_EQ(f.points.size(), 3u);
+  EXPECT_EQ(f.outputs, std::vector<std::string>{"theta_cog"});
+  const LpvFilePoint& p0 = f.points[0];
+  EXPECT_DOUBLE_EQ(p0.rho, 0.2);
+  ASSERT_TRUE(p0.discrete.has_value());
+  EXPECT_EQ(p0.discrete->A, r.points[0].discrete.A);  // exact digits
+  EXPECT_EQ(p0.innovation_gain, r.points[0].fit->K);
+  ASSERT_TRUE(p0.continuous.has_value());
+  EXPECT_GT(p0.fit.at("theta_cog.fit_percent"), 99.9);
+  EXPECT_EQ(p0.fit.at("samples"), 300.0);
+  EXPECT_TRUE(f.points[1].fit.empty());
+  EXPECT_NE(f.points[1].note.find("interpolated"), std::string::npos);
+  EXPECT_EQ(f.Discrete().At(0.3).A, r.model.At(0.3).A);
 }
 
 }  // namespace

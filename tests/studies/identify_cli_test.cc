@@ -3,8 +3,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -89,6 +92,124 @@ TEST(IdentifyCliTest, BadLogExitsTwoNamingFileAndColumn) {
             2)
       << out;
   EXPECT_NE(out.find("outside"), std::string::npos) << out;
+}
+
+// Copies `from` to `to` with a line-by-line edit (row 0 is the header).
+void EditLog(const fs::path& from, const fs::path& to,
+             const std::function<std::string(int, const std::string&)>& edit) {
+  std::ifstream in(from);
+  std::ofstream out(to);
+  std::string line;
+  for (int row = 0; std::getline(in, line); ++row) out << edit(row, line) << "\n";
+}
+
+// The cell of column `col` replaced on data row `row`.
+std::string ReplaceCell(const std::string& line, int col, const std::string& value) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+  cells[static_cast<std::size_t>(col)] = value;
+  std::string out;
+  for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+  return out;
+}
+
+TEST(IdentifyCliTest, BadLogsExitTwoWithTheReasonAndWriteNothing) {
+  const fs::path dir = fs::path(testing::TempDir()) / "ampc_identify_bad";
+  fs::create_directories(dir);
+  WriteLog(dir / "log.csv");
+  const std::string never = (dir / "never.yaml").string();
+  fs::remove(never);
+  const auto run = [&](const fs::path& log, const std::string& extra, std::string* out) {
+    return RunAmpc("identify --log " + log.string() + " " + extra + " --out " + never,
+                   out);
+  };
+  std::string out;
+  // Non-uniform time.
+  EditLog(dir / "log.csv", dir / "time.csv", [](int row, const std::string& l) {
+    return row == 50 ? ReplaceCell(l, 0, "0.495") : l;
+  });
+  EXPECT_EQ(run(dir / "time.csv", "", &out), 2) << out;
+  EXPECT_NE(out.find("non-uniform"), std::string::npos) << out;
+  // NaN in a used column.
+  EditLog(dir / "log.csv", dir / "nan.csv", [](int row, const std::string& l) {
+    return row == 30 ? ReplaceCell(l, 4, "nan") : l;
+  });
+  EXPECT_EQ(run(dir / "nan.csv", "", &out), 2) << out;
+  EXPECT_NE(out.find("u: 'nan' is not a finite number at row 30"), std::string::npos)
+      << out;
+  // A segment too short to fit.
+  EXPECT_EQ(run(dir / "log.csv", "--min-segment 500", &out), 2) << out;
+  EXPECT_NE(out.find("at least 500 samples"), std::string::npos) << out;
+  // An excitation too weak: the input never moves.
+  EditLog(dir / "log.csv", dir / "flat.csv", [](int row, const std::string& l) {
+    return row == 0 ? l : ReplaceCell(l, 4, "0.5");
+  });
+  EXPECT_EQ(run(dir / "flat.csv", "", &out), 2) << out;
+  EXPECT_NE(out.find("too weak"), std::string::npos) << out;
+  // The grey box needs two outputs.
+  EXPECT_EQ(run(dir / "log.csv", "--model greybox --output theta_cog", &out), 2) << out;
+  EXPECT_NE(out.find("two"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(never));
+}
+
+TEST(IdentifyCliTest, ALogWithOnePayloadGivesAOnePointModelSaidPlainly) {
+  const fs::path dir = fs::path(testing::TempDir()) / "ampc_identify_one";
+  fs::create_directories(dir);
+  WriteLog(dir / "log.csv");
+  EditLog(dir / "log.csv", dir / "one.csv", [](int row, const std::string& l) {
+    return row == 0 ? l : ReplaceCell(l, 3, "0");
+  });
+  std::string out;
+  ASSERT_EQ(RunAmpc("identify --log " + (dir / "one.csv").string() + " --out " +
+                        (dir / "one.yaml").string(),
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("one-point model"), std::string::npos) << out;
+  EXPECT_EQ(YAML::LoadFile((dir / "one.yaml").string())["points"].size(), 1u);
+}
+
+// The rigid plant in a stabilised loop with a PRBS torque, the payload stepped through
+// 0, 0.1, 0.2 kg with sensor noise; both identifications, validated on held-out data.
+TEST(IdentifyCliTest, GreyAndBlackBoxFromAnExcitedClosedLoopLog) {
+  const fs::path dir = fs::path(testing::TempDir()) / "ampc_identify_rigid";
+  fs::create_directories(dir);
+  const std::string log = (dir / "log.csv").string();
+  std::string out;
+  ASSERT_EQ(RunAmpc("simulate --plant rigid --controller lqg_lqg --duration 90 "
+                    "--payload-steps 0,0.1,0.2 --excitation prbs --amplitude 2 --quiet "
+                    "--out " +
+                        log,
+                    &out),
+            0)
+      << out;
+  const std::string grey = (dir / "grey.yaml").string();
+  ASSERT_EQ(RunAmpc("identify --log " + log +
+                        " --model greybox --output x_meas,theta_meas --out " + grey,
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("equivalent_length"), std::string::npos) << out;
+  EXPECT_NE(out.find("Validation on held-out data"), std::string::npos) << out;
+  const YAML::Node g = YAML::LoadFile(grey);
+  ASSERT_EQ(g["points"].size(), 3u);
+  // plant.md at ρ = 0.2 kg: (I_cog + m l²)/(m l) = 0.390 m; m l/(M_e + m) =
+  // 2.8 · 0.24431 / 21.8 = 0.03138 m.
+  const YAML::Node f0 = g["points"][0]["fit"];
+  EXPECT_NEAR(f0["equivalent_length"].as<double>(), 0.3902, 0.05 * 0.3902);
+  EXPECT_NEAR(f0["coupling"].as<double>(), 0.03138, 0.05 * 0.03138);
+  EXPECT_GT(f0["theta_meas.validation.one_step_fit"].as<double>(), 50.0);
+  EXPECT_TRUE(g["points"][0]["continuous"]);
+  const std::string black = (dir / "black.yaml").string();
+  ASSERT_EQ(RunAmpc("identify --log " + log +
+                        " --output theta_meas --order-scan 3 --out " + black,
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("Order selection"), std::string::npos) << out;
+  EXPECT_TRUE(
+      YAML::LoadFile(black)["points"][2]["fit"]["theta_meas.validation.k_step_fit"]);
 }
 
 }  // namespace
