@@ -51,6 +51,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
   CLI::App* study =
       app.add_subcommand("study", "Run a study of the cascades on a scenario");
   study->require_subcommand(1);
+  AddIdentifiedStudyCommand(study, action);
   CLI::App* paper = study->add_subcommand(
       "paper",
       "The paper's comparison: every configured cascade on the `paper` scenario");

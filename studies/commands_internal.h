@@ -22,6 +22,12 @@ using Action = std::function<int()>;
 /// Adds every subcommand to `app`; `*action` is set to the one the user chose.
 void RegisterCommands(CLI::App& app, Action* action);
 
+/// Runs one `ampc` command line in this process (args without the program name), as a
+/// composed command's step: the same code path as the user's command.
+/// @throws InputError for a usage error; whatever the command throws; and
+///         std::runtime_error when it returns a non-zero status.
+void RunCommandLine(const std::vector<std::string>& args);
+
 }  // namespace ampc::cli
 
 namespace ampc::cli {
@@ -35,6 +41,8 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action);
 void RegisterIdentifyCommand(CLI::App& app, Action* action);
 void RegisterAutotuneCommand(CLI::App& app, Action* action);
 void RegisterSweepCommand(CLI::App& app, Action* action);
+/// `study identified` (cmd_study_identified.cc), added under `study`.
+void AddIdentifiedStudyCommand(CLI::App* study, Action* action);
 
 /// Adds the subcommand `name` whose options live in an Options object (returned, for
 /// the caller to declare them on) and whose action is run(options).
