@@ -42,6 +42,7 @@ struct IdentifiedStudyOptions {
   int order = 2;
   std::string out;
   bool quiet = false;
+  bool no_figures = false;
 };
 
 std::string Num(double v, int precision = 6) {
@@ -89,7 +90,13 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     throw InputError("", "--duration", "must be > 0 s");
   }
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
-  const fs::path dir = o.out;
+  // Written whole or not at all: a staging folder replaces OUT when every file is there
+  // (a new run never mixes with an old one; a failed one leaves it as it was).
+  OutputFolder folder(o.out, {"experiment.csv", "lpv_analytic.yaml", "lpv_rigid.yaml",
+                              "lpv_full.yaml", "lpv_greybox.yaml", "lpv_blackbox.yaml",
+                              "validation_greybox.csv", "validation_blackbox.csv",
+                              "traces", "figures", "metrics.json", "report.md"});
+  const fs::path dir = folder.staging();
   fs::create_directories(dir / "traces");
   const auto step = [&](const std::string& what) {
     Note(o.quiet, "study identified: " + what);
@@ -145,11 +152,13 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
                   "--quiet"});
   step("grey-box identification");
   RunCommandLine({"identify", "--log", log, "--model", "greybox", "--output",
-                  "x_meas,theta_meas", "--out", grey});
+                  "x_meas,theta_meas", "--validation-csv",
+                  (dir / "validation_greybox.csv").string(), "--out", grey});
   step("black-box identification");
   RunCommandLine({"identify", "--log", log, "--model", "blackbox", "--output",
                   "theta_meas", "--order", std::to_string(o.order), "--order-scan", "4",
-                  "--out", black});
+                  "--validation-csv", (dir / "validation_blackbox.csv").string(), "--out",
+                  black});
 
   // 3. The AMPC on the paper scenario with each model.
   struct Variant {
@@ -247,10 +256,21 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
       << Num(m.isci, 5) << " | "
       << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : "no") << " |\n";
   }
-  r << "\nTraces: `traces/NAME.csv`; metrics: `metrics.json`.\n";
+  if (!o.no_figures) {  // measured against predicted on the held-out data
+    step("figures");
+    r << "\n## Held-out data: measured against predicted\n\n";
+    for (const std::string& f :
+         RunFigureScript("plot_validation.py", {dir.string(), "greybox", "blackbox"})) {
+      const std::string name = fs::relative(f, dir).string();
+      r << "![" << name << "](" << name << ")\n\n";
+    }
+  }
+  r << "\nTraces: `traces/NAME.csv`; metrics: `metrics.json`; held-out predictions: "
+       "`validation_greybox.csv`, `validation_blackbox.csv`.\n";
   WriteFileAtomically((dir / "report.md").string(),
                       [&r](std::ostream& out) { out << r.str(); });
-  std::cout << r.str() << "report: " << (dir / "report.md").string() << "\n";
+  folder.Publish();
+  std::cout << r.str() << "report: " << (fs::path(o.out) / "report.md").string() << "\n";
   return 0;
 }
 
@@ -290,6 +310,8 @@ void AddIdentifiedStudyCommand(CLI::App* study, Action* action) {
       ->check(CLI::Range(1, 10));
   AddOutOption(sub, &o->out, "Output folder");
   AddQuietFlag(sub, &o->quiet);
+  sub->add_flag("--no-figures", o->no_figures,
+                "Do not render the held-out validation figures");
 }
 
 }  // namespace ampc::cli

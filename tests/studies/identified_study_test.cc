@@ -34,7 +34,9 @@ TEST(IdentifiedStudyTest, IdentifiesBothModelsAndRunsTheAmpcOnEach) {
       << log;
   for (const char* f :
        {"experiment.csv", "lpv_analytic.yaml", "lpv_rigid.yaml", "lpv_greybox.yaml",
-        "lpv_blackbox.yaml", "metrics.json", "report.md", "traces/ampc_greybox.csv"}) {
+        "lpv_blackbox.yaml", "metrics.json", "report.md", "traces/ampc_greybox.csv",
+        "validation_greybox.csv", "figures/validation_greybox.png",
+        "figures/validation_blackbox.png"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const ampc::LpvFile grey = ampc::ReadLpvFile((out / "lpv_greybox.yaml").string());
@@ -51,6 +53,16 @@ TEST(IdentifiedStudyTest, IdentifiesBothModelsAndRunsTheAmpcOnEach) {
                          std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Unstable pole"), std::string::npos);
   EXPECT_NE(text.find("grey box (identified)"), std::string::npos);
+  EXPECT_NE(text.find("](figures/validation_blackbox.png)"), std::string::npos);
+  // A folder holding something else is refused before any work, and left alone.
+  const fs::path other = dir / "other";
+  fs::create_directories(other);
+  std::ofstream(other / "notes.txt") << "mine\n";
+  EXPECT_EQ(ampc::testing::RunAmpcExe(
+                "study identified --quiet --duration 40 --out " + other.string(), &log),
+            2)
+      << log;
+  EXPECT_EQ(std::distance(fs::directory_iterator(other), fs::directory_iterator{}), 1);
 }
 
 }  // namespace

@@ -244,6 +244,26 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
       << out;
   EXPECT_EQ(Slurp(a.string() + "_long/results.csv"), Slurp(b / "results.csv"));
   EXPECT_EQ(Slurp(a.string() + "_long/summary.json"), Slurp(b / "summary.json"));
+  // SIGTERM part-way: exit 143, the finished rows kept, told how to continue; resumed,
+  // the same table again.
+  fs::remove_all(b);
+  const std::string term = "timeout --foreground --preserve-status -s TERM 1 " +
+                           std::string(AMPC_EXE) + " " + long_args +
+                           " --threads 1 --out " + b.string() + " 2>&1";
+  std::FILE* p = popen(term.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string said;
+  char chunk[4096];
+  while (std::size_t n = std::fread(chunk, 1, sizeof chunk, p)) said.append(chunk, n);
+  const int term_status = pclose(p);
+  ASSERT_TRUE(WIFEXITED(term_status)) << said;
+  EXPECT_EQ(WEXITSTATUS(term_status), 143) << said;
+  EXPECT_NE(said.find("--resume"), std::string::npos) << said;
+  ASSERT_TRUE(fs::exists(b.string() + ".partial/results.csv"));
+  ASSERT_EQ(ampc::testing::RunAmpcExe(long_args + " --resume --out " + b.string(), &out),
+            0)
+      << out;
+  EXPECT_EQ(Slurp(a.string() + "_long/results.csv"), Slurp(b / "results.csv"));
 
   const fs::path bad = Scratch("bad.yaml");
   std::ofstream(bad) << "grid: {scenario.torque_limti: [1]}\n";
