@@ -2,7 +2,9 @@
 // plant uncertainty with noise × the five cascades, 200 s each on the full plant) on 1
 // and 2 threads and on 2 MPI ranks of 1 thread each, the command timed whole (start-up,
 // writing the table and summary included; no figures). items_per_second is runs per
-// second; parallel efficiency = rate(2) / (2 · rate(1)) in the same run:
+// second; parallel efficiency = rate(2) / (2 · rate(1)) in the same run.
+// BM_SweepStartup times the same commands on a sweep of one 0.1 s run: the fixed cost
+// of starting (mpirun's launch and MPI_Init included), to tell it from the runs':
 //   build/release/bench/bench_sweep --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
@@ -19,6 +21,15 @@ constexpr int kRuns = 20;
 
 fs::path Folder() { return fs::temp_directory_path() / "ampc_bench_sweep"; }
 
+fs::path TinySweepFile() {
+  fs::create_directories(Folder());
+  const fs::path f = Folder() / "tiny.yaml";
+  std::ofstream(f) << "base: {scenario: {duration: 0.1, plant: rigid}}\n"
+                      "controllers: [pid_pid]\n"
+                      "grid: {scenario.ts: [0.01]}\n";
+  return f;
+}
+
 fs::path SweepFile() {
   fs::create_directories(Folder());
   const fs::path f = Folder() / "sweep.yaml";
@@ -31,10 +42,10 @@ fs::path SweepFile() {
 }
 
 // range(0): processes (MPI ranks when > 1, or one process), range(1): threads each.
-void BM_SweepCommand(benchmark::State& state) {
+void RunSweepCommand(benchmark::State& state, const fs::path& config, int runs) {
   const int ranks = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const fs::path config = SweepFile(), out = Folder() / "out";
+  const fs::path out = Folder() / "out";
   std::string cmd = std::string(AMPC_EXE) + " sweep --quiet --no-figures --config " +
                     config.string() + " --threads " + std::to_string(threads) +
                     " --out " + out.string();
@@ -51,10 +62,25 @@ void BM_SweepCommand(benchmark::State& state) {
       break;
     }
   }
-  state.SetItemsProcessed(state.iterations() * kRuns);
+  state.SetItemsProcessed(state.iterations() * runs);
   state.counters["processes"] = ranks;
   state.counters["threads"] = threads;
 }
+
+void BM_SweepCommand(benchmark::State& state) {
+  RunSweepCommand(state, SweepFile(), kRuns);
+}
+void BM_SweepStartup(benchmark::State& state) {
+  RunSweepCommand(state, TinySweepFile(), 1);
+}
+
+BENCHMARK(BM_SweepStartup)
+    ->ArgNames({"ranks", "threads"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Iterations(3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_SweepCommand)
     ->ArgNames({"ranks", "threads"})
     ->Args({1, 1})
