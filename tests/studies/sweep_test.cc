@@ -280,6 +280,11 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
     EXPECT_NE(out.find("without MPI"), std::string::npos) << out;
     GTEST_SKIP() << "this build has no MPI: the mpirun case is not run";
   }
+#if defined(__SANITIZE_ADDRESS__)
+  // OpenMPI's own allocations at exit (and its memory hooks) trip AddressSanitizer's
+  // leak check in the ranks: the MPI case runs in the release suite of CI instead.
+  GTEST_SKIP() << "mpirun under AddressSanitizer: run by the release suite";
+#endif
   const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe -n 2 " +
                              std::string(AMPC_EXE) + " " + args + " --out " + m.string() +
                              " 2>&1";
