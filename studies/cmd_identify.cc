@@ -13,6 +13,7 @@
 #include "ampc/identification/validation.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/commands_internal.h"
+#include "ampc/studies/interrupt.h"
 #include "ampc/studies/output_file.h"
 
 namespace ampc::cli {
@@ -33,6 +34,7 @@ struct IdentifyOptions {
   double validation_fraction = 0.3;
   int k_steps = 20;
   int order_scan = 0;
+  std::string order_scan_csv;
   bool no_friction = false;
   std::string params_file;
   std::string validation_csv;
@@ -236,15 +238,26 @@ void PrintGreyBoxReport(std::ostream& os, const GreyBoxLpvResult& r, const LogDa
         "are the equivalent length J/(m l) and the coupling m l/M_t)\n";
 }
 
-// Black-box orders 1..n on the same split: fit and held-out figures per order.
-void PrintOrderScan(std::ostream& os, const LogSplit& split,
-                    const LpvIdentificationSettings& base, int max_order, int k_steps) {
-  char line[256];
-  os << "Order selection (blackbox, held-out data; mean over identified points and "
-        "outputs):\n  order  params  fit one-step %  held-out one-step %  "
-        "held-out "
-     << k_steps << "-step %  whiteness (lags outside)\n";
+// One black-box order of the order scan: fit and held-out figures (means over the
+// identified points and outputs, held-out ones weighted by samples).
+struct OrderScanRow {
+  int order = 0;
+  int parameters = 0;              // per output
+  double fit = 0.0;                // one-step fit % on the fitted data
+  double residual = 0.0;           // RMS of the one-step residuals on the fitted data
+  double one_step = 0.0;           // held-out one-step fit %
+  double k_step = 0.0;             // held-out k-step fit %
+  double held_out_residual = 0.0;  // held-out one-step residual RMS
+  int lags_outside = 0;  // held-out residual autocorrelation lags outside the bound
+};
+
+// Black-box orders 1..n on the same split.
+std::vector<OrderScanRow> ScanOrders(const LogSplit& split,
+                                     const LpvIdentificationSettings& base, int max_order,
+                                     int k_steps) {
+  std::vector<OrderScanRow> rows;
   for (int n = 1; n <= max_order; ++n) {
+    ThrowIfInterrupted();
     LpvIdentificationSettings s = base;
     s.fit.order = n;
     s.rho_grid.clear();
@@ -253,34 +266,80 @@ void PrintOrderScan(std::ostream& os, const LogSplit& split,
     LpvFile f = IdentifiedLpvFile(r, split.fit);
     const std::vector<PointValidation> vals =
         Validate(&f, split, s.rho_tolerance, k_steps);
-    double fit = 0.0, one = 0.0, kst = 0.0;
-    int count = 0, vcount = 0, outside = 0, params = 0;
+    OrderScanRow row;
+    row.order = n;
+    int count = 0, vcount = 0;
     for (const IdentifiedPoint& p : r.points) {
       if (!p.fit) continue;
-      params = p.fit->parameters;
+      row.parameters = p.fit->parameters;
       for (const OutputFit& of : p.fit->outputs) {
-        fit += of.fit_percent;
+        row.fit += of.fit_percent;
+        row.residual += of.residual_rms;
         ++count;
       }
     }
     for (const PointValidation& v : vals) {
       for (int o = 0; o < f.ny(); ++o) {
-        one += Weighted(v, o, &OutputValidation::one_step_fit);
-        kst += Weighted(v, o, &OutputValidation::k_step_fit);
+        row.one_step += Weighted(v, o, &OutputValidation::one_step_fit);
+        row.k_step += Weighted(v, o, &OutputValidation::k_step_fit);
+        row.held_out_residual += Weighted(v, o, &OutputValidation::residual_rms);
         for (const ValidationResult& run : v.runs)
-          outside += run.outputs[static_cast<std::size_t>(o)].lags_outside;
+          row.lags_outside += run.outputs[static_cast<std::size_t>(o)].lags_outside;
         ++vcount;
       }
     }
-    std::snprintf(line, sizeof line, "  %5d  %6d  %14.3f  %19.3f  %16.3f  %d\n", n,
-                  params, count ? fit / count : 0.0, vcount ? one / vcount : 0.0,
-                  vcount ? kst / vcount : 0.0, outside);
+    if (count > 0) {
+      row.fit /= count;
+      row.residual /= count;
+    }
+    if (vcount > 0) {
+      row.one_step /= vcount;
+      row.k_step /= vcount;
+      row.held_out_residual /= vcount;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+void PrintOrderScan(std::ostream& os, const std::vector<OrderScanRow>& rows,
+                    int k_steps) {
+  char line[256];
+  os << "Order selection (blackbox, held-out data; mean over identified points and "
+        "outputs):\n  order  params  fit one-step %  held-out one-step %  "
+        "held-out "
+     << k_steps << "-step %  whiteness (lags outside)\n";
+  for (const OrderScanRow& r : rows) {
+    std::snprintf(line, sizeof line, "  %5d  %6d  %14.3f  %19.3f  %16.3f  %d\n", r.order,
+                  r.parameters, r.fit, r.one_step, r.k_step, r.lags_outside);
     os << line;
   }
 }
 
+// The order scan as CSV (for scripts/plot_order_scan.py).
+void WriteOrderScanCsv(const std::string& path, const std::vector<OrderScanRow>& rows,
+                       int k_steps) {
+  WriteFileAtomically(path, [&](std::ostream& os) {
+    os << "order,parameters,fit_percent,residual_rms,held_out_one_step_fit,"
+          "held_out_k_step_fit,held_out_residual_rms,lags_outside,k_steps\n";
+    os.precision(10);
+    for (const OrderScanRow& r : rows) {
+      os << r.order << ',' << r.parameters << ',' << r.fit << ',' << r.residual << ','
+         << r.one_step << ',' << r.k_step << ',' << r.held_out_residual << ','
+         << r.lags_outside << ',' << k_steps << '\n';
+    }
+  });
+}
+
 int RunIdentify(const IdentifyOptions& o) {
   CheckOutputFile(o.out);
+  if (!o.order_scan_csv.empty()) {
+    if (o.model != "blackbox" || o.order_scan < 1) {
+      throw InputError("", "--order-scan-csv",
+                       "needs --model blackbox and --order-scan N");
+    }
+    CheckOutputFile(o.order_scan_csv);
+  }
   const bool grey = o.model == "greybox";
   LogColumns columns;
   columns.inputs = o.inputs;
@@ -374,13 +433,16 @@ int RunIdentify(const IdentifyOptions& o) {
     report << "The scheduling value never changes in the log: this is a one-point model "
               "(a controller uses it at every rho, unscheduled).\n";
   }
+  std::vector<OrderScanRow> scan;
   if (!grey && o.order_scan > 0) {
-    PrintOrderScan(report, split, settings, o.order_scan, o.k_steps);
+    scan = ScanOrders(split, settings, o.order_scan, o.k_steps);
+    PrintOrderScan(report, scan, o.k_steps);
   }
   WriteFileAtomically(o.out, [&](std::ostream& os) { WriteLpvFile(os, file); });
   if (!o.validation_csv.empty()) {
     WriteValidationCsv(o.validation_csv, vals, file, split, settings.rho_tolerance);
   }
+  if (!o.order_scan_csv.empty()) WriteOrderScanCsv(o.order_scan_csv, scan, o.k_steps);
   std::cout << report.str();
   std::cout << "Wrote " << o.out << "\n";
   return 0;
@@ -410,6 +472,9 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
                   "blackbox: also fit orders 1..N and print their held-out fit and "
                   "residual whiteness (order selection)")
       ->check(CLI::Range(0, 10));
+  sub->add_option("--order-scan-csv", opts->order_scan_csv,
+                  "blackbox: also write the order scan (fit, residual RMS, held-out fit "
+                  "and whiteness per order) as CSV, for scripts/plot_order_scan.py");
   sub->add_flag("--no-friction", opts->no_friction,
                 "greybox: hold the wheel friction b_x at 0 instead of estimating it");
   sub->add_option("--validation-csv", opts->validation_csv,

@@ -157,22 +157,29 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   step("black-box identification");
   RunCommandLine({"identify", "--log", log, "--model", "blackbox", "--output",
                   "theta_meas", "--order", std::to_string(o.order), "--order-scan", "4",
+                  "--order-scan-csv", (dir / "order_scan.csv").string(),
                   "--validation-csv", (dir / "validation_blackbox.csv").string(), "--out",
                   black});
 
-  // 3. The AMPC on the paper scenario with each model.
+  // 3. The AMPC on the paper scenario with each model; the cascades designed on the
+  //    pendulum's physical parameters (LQG/LQG, FBL/LQG) on the analytic and on the
+  //    grey-box pendulum.
   struct Variant {
-    std::string name, label, file;
+    std::string name, controller, label, file;
   };
   const std::vector<Variant> variants = {
-      {"ampc_analytic", "analytic (pendulum, as designed)", ""},
-      {"ampc_greybox", "grey box (identified)", grey},
-      {"ampc_blackbox", "black box (identified)", black}};
+      {"ampc_analytic", "ampc_lqg", "analytic (pendulum, as designed)", ""},
+      {"ampc_greybox", "ampc_lqg", "grey box (identified)", grey},
+      {"ampc_blackbox", "ampc_lqg", "black box (identified)", black},
+      {"lqg_analytic", "lqg_lqg", "analytic (pendulum, as designed)", ""},
+      {"lqg_greybox", "lqg_lqg", "grey box (identified)", grey},
+      {"fbl_analytic", "fbl_lqg", "analytic (pendulum, as designed)", ""},
+      {"fbl_greybox", "fbl_lqg", "grey box (identified)", grey}};
   std::vector<StudyRun> runs;
   for (const Variant& v : variants) {
-    ControllerSettings s = config.Settings("ampc_lqg");
+    ControllerSettings s = config.Settings(v.controller);
     if (!v.file.empty()) s.SetText("lpv_file", v.file);
-    step("AMPC on the " + v.label + " model, paper scenario");
+    step(v.controller + " on the " + v.label + " model, paper scenario");
     runs.push_back(
         {v.name, RunController(s, config.scenario, config.plant, config.integration)});
     const Trace trace = ClosedLoopTrace(runs.back().result);
@@ -245,15 +252,20 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
       }
     }
   }
-  r << "\n## The AMPC cascade on the `paper` scenario (" << config.scenario.plant
-    << " plant)\n\n| prediction model | IAE_x (m·s) | IAE_x vs analytic | IAE_theta "
-       "(rad·s) | ISCI | fell |\n|---|---|---|---|---|---|\n";
-  const double base = runs.front().result.metrics.iae_x;
+  r << "\n## The cascades on the `paper` scenario (" << config.scenario.plant
+    << " plant)\n\nThe AMPC predicts with each LPV model; LQG/LQG and FBL/LQG design "
+       "their lean loop on the analytic pendulum or on the grey-box one (its identified "
+       "M_t, m l and J at the nominal payload; `lqg_lqg: {lpv_file: ...}`).\n\n"
+       "| cascade | model | IAE_x (m·s) | IAE_x vs analytic | IAE_theta "
+       "(rad·s) | ISCI | fell |\n|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RunMetrics& m = runs[i].result.metrics;
-    r << "| " << variants[i].label << " | " << Num(m.iae_x, 5) << " | "
-      << Num(100.0 * (m.iae_x / base - 1.0), 3) << " % | " << Num(m.iae_theta, 5) << " | "
-      << Num(m.isci, 5) << " | "
+    std::size_t b = 0;  // the first (analytic) run of the same cascade
+    while (variants[b].controller != variants[i].controller) ++b;
+    const double base = runs[b].result.metrics.iae_x;
+    r << "| " << ControllerLabel(variants[i].controller) << " | " << variants[i].label
+      << " | " << Num(m.iae_x, 5) << " | " << Num(100.0 * (m.iae_x / base - 1.0), 3)
+      << " % | " << Num(m.iae_theta, 5) << " | " << Num(m.isci, 5) << " | "
       << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : "no") << " |\n";
   }
   if (!o.no_figures) {  // measured against predicted on the held-out data
@@ -264,9 +276,17 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
       const std::string name = fs::relative(f, dir).string();
       r << "![" << name << "](" << name << ")\n\n";
     }
+    r << "## Black-box order selection\n\n";
+    for (const std::string& f : RunFigureScript(
+             "plot_order_scan.py", {(dir / "order_scan.csv").string(),
+                                    (dir / "figures" / "order_scan.png").string()})) {
+      const std::string name = fs::relative(f, dir).string();
+      r << "![" << name << "](" << name << ")\n\n";
+    }
   }
   r << "\nTraces: `traces/NAME.csv`; metrics: `metrics.json`; held-out predictions: "
-       "`validation_greybox.csv`, `validation_blackbox.csv`.\n";
+       "`validation_greybox.csv`, `validation_blackbox.csv`; black-box order scan: "
+       "`order_scan.csv`.\n";
   WriteFileAtomically((dir / "report.md").string(),
                       [&r](std::ostream& out) { out << r.str(); });
   folder.Publish();

@@ -29,6 +29,91 @@ DesignModels MakeDesignModels(const PlantParameters& params) {
   return d;
 }
 
+DesignModels MakeDesignModels(const PlantParameters& params,
+                              const std::string& lpv_file) {
+  DesignModels d = MakeDesignModels(params);
+  if (lpv_file.empty()) return d;
+  d.pendulum = GreyBoxPendulumFromFile(lpv_file, params.rho(), params);
+  d.inner = LinearLeanModel(d.pendulum);
+  return d;
+}
+
+CartPendulumParameters GreyBoxPendulumFromFile(const std::string& path, double rho,
+                                               const PlantParameters& params) {
+  const LpvFile file = ReadLpvFile(path);
+  if (file.parameter != "rho") {
+    throw InputError(path, "parameter",
+                     "the design schedules on rho (m3 + payload, kg); the file's "
+                     "parameter is '" +
+                         file.parameter + "'");
+  }
+  static const char* const kNames[] = {"total_mass", "mass_length", "inertia"};
+  struct Identified {
+    double rho;
+    Eigen::Vector3d q;  // M_t, m l, J
+  };
+  std::vector<Identified> points;
+  for (const LpvFilePoint& p : file.points) {
+    Identified id{p.rho, Eigen::Vector3d::Zero()};
+    bool all = true;
+    for (int i = 0; i < 3; ++i) {
+      const auto it = p.fit.find(kNames[i]);
+      all = all && it != p.fit.end();
+      if (it != p.fit.end()) id.q(i) = it->second;
+    }
+    if (all) points.push_back(id);
+  }
+  if (points.empty()) {
+    throw InputError(path, "points[].fit",
+                     "no grey-box parameters (total_mass, mass_length, inertia): this "
+                     "cascade is designed on the virtual pendulum's physical parameters; "
+                     "identify them with `ampc identify --model greybox` (the MPC "
+                     "cascades take any LPV model)");
+  }
+  Eigen::Vector3d q = points.front().q;
+  if (points.size() > 1) {
+    if (rho < points.front().rho || rho > points.back().rho) {
+      std::ostringstream m;
+      m << "the nominal rho " << rho << " kg of the design plant is outside the grid ["
+        << points.front().rho << ", " << points.back().rho
+        << "] kg of the identified points";
+      throw InputError(path, "grid", m.str());
+    }
+    std::size_t k = 1;
+    while (k + 1 < points.size() && points[k].rho < rho) ++k;
+    const Identified& a = points[k - 1];
+    const Identified& b = points[k];
+    const double w = (rho - a.rho) / (b.rho - a.rho);
+    q = (1.0 - w) * a.q + w * b.q;
+  }
+  CartPendulumParameters p;
+  p.wheel_radius = params.wheel_radius;
+  p.gravity = params.gravity;
+  if (q(1) > 0.0 && q(2) > 0.0) {
+    p.length = q(2) / q(1);
+    p.mass = q(1) / p.length;
+    p.cart_mass = q(0) - p.mass;
+  }
+  if (!(p.length > 0.0 && p.mass > 0.0 && p.cart_mass > 0.0) || !q.allFinite()) {
+    std::ostringstream m;
+    m << "the identified parameters at rho = " << rho << " kg (M_t = " << q(0)
+      << " kg, m l = " << q(1) << " kg*m, J = " << q(2)
+      << " kg*m^2) are not a pendulum on a cart (need m l > 0, J > 0, M_t > (m l)^2/J)";
+    throw InputError(path, "points[].fit", m.str());
+  }
+  return p;
+}
+
+SettingSpec GreyBoxFileSetting() {
+  return TextSetting("lpv_file", "", {},
+                     "grey-box LPV model file (ampc identify --model greybox) whose "
+                     "identified pendulum the lean loop is designed on at the nominal "
+                     "payload, instead of the analytic one (a relative path is taken "
+                     "from the configuration file's folder)")
+      .MayBeEmpty()
+      .FilePath();
+}
+
 LpvModel MakeMpcPredictionModel(const PlantParameters& params,
                                 const std::vector<double>& rho_grid) {
   const RobotLpvGrid grid = BuildLpvGrid(PlantFidelity::kPendulum, params, rho_grid);

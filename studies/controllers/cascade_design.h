@@ -28,6 +28,30 @@ struct DesignModels {
 /// The design models for `params` (its payload is the nominal one).
 DesignModels MakeDesignModels(const PlantParameters& params);
 
+/// The design models with the virtual pendulum identified in the grey-box LPV model file
+/// at `lpv_file` (GreyBoxPendulumFromFile at the nominal ρ of `params`) in place of the
+/// analytic one; MakeDesignModels(params) when `lpv_file` is empty.
+/// @throws InputError as GreyBoxPendulumFromFile.
+DesignModels MakeDesignModels(const PlantParameters& params, const std::string& lpv_file);
+
+/// The point-mass pendulum equivalent to the physical parameters identified in a
+/// grey-box LPV model file (`ampc identify --model greybox`: the fit figures total_mass
+/// M_t, mass_length m l and inertia J about the wheel axis of every identified point),
+/// interpolated linearly at `rho`: l = J/(m l) (the equivalent length), m = (m l)/l,
+/// M_e = M_t − m, so that M_t, m l and J are those identified. R and g are the plant's
+/// (`params`). The friction b_x a grey-box fit may estimate is not used (the design
+/// model has none).
+/// @throws InputError(path, field, problem) for a file without grey-box parameters (a
+///         black-box or linearized file), non-physical values, or `rho` outside the grid
+///         of several identified points.
+CartPendulumParameters GreyBoxPendulumFromFile(const std::string& path, double rho,
+                                               const PlantParameters& params);
+
+/// The `lpv_file` field of the cascades designed on the virtual pendulum's physical
+/// parameters (lqg_lqg, fbl_lqg): a grey-box LPV model file, or empty for the analytic
+/// pendulum.
+SettingSpec GreyBoxFileSetting();
+
 /// Row of the robot linearization's output matrix that is θ_cog (rows: x, θ_cog).
 inline constexpr int kThetaCogOutput = 1;
 

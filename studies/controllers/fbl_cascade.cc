@@ -135,8 +135,9 @@ ControllerDefinition FblLqgController() {
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &d.settings);
   d.settings.push_back(
       NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
+  d.settings.push_back(GreyBoxFileSetting());
   d.build = [](const ControllerSettings& s, const ControllerContext& c) {
-    const DesignModels design = MakeDesignModels(c.plant);
+    const DesignModels design = MakeDesignModels(c.plant, s.Text("lpv_file"));
     FblCascadeSettings f;
     f.pendulum = design.pendulum;
     f.k = s.Number("k");

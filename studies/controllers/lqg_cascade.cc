@@ -54,8 +54,9 @@ ControllerDefinition LqgLqgController() {
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &d.settings);
   d.settings.push_back(
       NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
+  d.settings.push_back(GreyBoxFileSetting());
   d.build = [](const ControllerSettings& s, const ControllerContext& c) {
-    const DesignModels design = MakeDesignModels(c.plant);
+    const DesignModels design = MakeDesignModels(c.plant, s.Text("lpv_file"));
     LqgCascadeSettings l;
     l.inner_model = design.inner;
     l.outer_model = design.outer;

@@ -12,6 +12,7 @@
 #include "ampc/common/input_error.h"
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/lpv_file.h"
+#include "ampc/studies/controllers/cascade_design.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/study_config.h"
 #include "ampc/studies/study_engine.h"
@@ -210,6 +211,69 @@ TEST(LpvFileControllerTest, StudyExitsWithStatusTwoNamingTheFile) {
       << log;
   EXPECT_NE(log.find(lpv), std::string::npos) << log;
   EXPECT_NE(log.find("parameter"), std::string::npos) << log;
+}
+
+// The pendulum file with the grey-box fit figures of the analytic pendulum at each ρ
+// (M_t = M_e + m, m l, J = m l²), as `ampc identify --model greybox` writes them.
+LpvFile AnalyticGreyBoxFile() {
+  LpvFile f = PendulumFile();
+  for (LpvFilePoint& p : f.points) {
+    PlantParameters plant;
+    plant.payload = p.rho - plant.link_masses.back();
+    const CartPendulumParameters c = MakeDesignModels(plant).pendulum;
+    p.fit["total_mass"] = c.cart_mass + c.mass;
+    p.fit["mass_length"] = c.mass * c.length;
+    p.fit["inertia"] = c.mass * c.length * c.length;
+  }
+  return f;
+}
+
+// lqg_lqg and fbl_lqg on a grey-box file are designed on its identified pendulum: on the
+// analytic pendulum's parameters, the analytic controllers.
+TEST(LpvFileControllerTest, LqgAndFblOnAGreyBoxFileAreDesignedOnItsPendulum) {
+  const std::string path = Write(AnalyticGreyBoxFile(), "greybox_analytic.yaml");
+  const ControllerContext context;
+  for (const char* name : {"lqg_lqg", "fbl_lqg"}) {
+    ControllerSettings analytic = DefaultSettings(name);
+    ControllerSettings on_file = analytic;
+    on_file.SetText("lpv_file", path);
+    const auto a = analytic.Build(context);
+    const auto b = on_file.Build(context);
+    EXPECT_LT(LargestTorqueDifference(*a, *b), 1e-9) << name;
+  }
+  // A different identified pendulum gives a different controller.
+  LpvFile heavier = AnalyticGreyBoxFile();
+  for (LpvFilePoint& p : heavier.points) p.fit["inertia"] *= 1.3;
+  ControllerSettings s = DefaultSettings("lqg_lqg");
+  s.SetText("lpv_file", Write(heavier, "greybox_heavier.yaml"));
+  const auto a = DefaultSettings("lqg_lqg").Build(context);
+  const auto b = s.Build(context);
+  EXPECT_GT(LargestTorqueDifference(*a, *b), 1e-3);
+  // The pendulum between two identified points is interpolated.
+  PlantParameters plant;
+  plant.payload = 0.05;  // ρ = 0.25 kg
+  const CartPendulumParameters mid = GreyBoxPendulumFromFile(path, plant.rho(), plant);
+  const LpvFile g = AnalyticGreyBoxFile();
+  EXPECT_NEAR(
+      mid.mass * mid.length,
+      0.5 * (g.points[0].fit.at("mass_length") + g.points[1].fit.at("mass_length")),
+      1e-12);
+}
+
+TEST(LpvFileControllerTest, LqgAndFblNeedTheGreyBoxParameters) {
+  for (const char* name : {"lqg_lqg", "fbl_lqg"}) {
+    // A linearized (or black-box) file has no physical parameters.
+    EXPECT_EQ(MismatchField(PendulumFile(), "no_greybox.yaml", name), "points[].fit")
+        << name;
+    LpvFile f = AnalyticGreyBoxFile();  // not a pendulum on a cart
+    for (LpvFilePoint& p : f.points) p.fit["total_mass"] = 0.01;
+    EXPECT_EQ(MismatchField(f, "greybox_bad.yaml", name), "points[].fit") << name;
+    f = AnalyticGreyBoxFile();  // the nominal ρ (0.2 kg) outside the identified grid
+    f.points.erase(f.points.begin());
+    EXPECT_EQ(MismatchField(f, "greybox_grid.yaml", name), "grid") << name;
+    f.points.resize(1);  // one identified point is used whatever ρ
+    EXPECT_EQ(MismatchField(f, "greybox_one.yaml", name), "<no error>") << name;
+  }
 }
 
 }  // namespace
