@@ -20,6 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+FLOOR = 0.0  # lowest fit % drawn to scale
+
 
 def main(argv):
     if len(argv) != 3:
@@ -37,6 +39,19 @@ def main(argv):
     left.plot(order, col["fit_percent"], "o-", label="fitted data, one-step")
     left.plot(order, col["held_out_one_step_fit"], "s-", label="held out, one-step")
     left.plot(order, col["held_out_k_step_fit"], "^-", label=f"held out, {k_steps}-step")
+    # A collapsed order (fit far below zero) would flatten the rest: the axis stops at
+    # FLOOR and such points are drawn on it with their value written beside.
+    fits = col["fit_percent"] + col["held_out_one_step_fit"] + col["held_out_k_step_fit"]
+    low = min(fits)
+    bottom = max(low, FLOOR) - 5.0
+    left.set_ylim(bottom, 102.0)
+    for i, key in enumerate(("fit_percent", "held_out_one_step_fit",
+                             "held_out_k_step_fit")):
+        for o, v in zip(order, col[key]):
+            if v < bottom:
+                left.annotate(f"{v:.0f} %", (o, bottom), textcoords="offset points",
+                              xytext=(-40, 6 + 10 * i), fontsize=7)
+                left.plot([o], [bottom], "v", color="k", markersize=5)
     left.set_xlabel("model order")
     left.set_ylabel("fit (NRMSE) %")
     left.set_xticks(order)
@@ -46,6 +61,7 @@ def main(argv):
     right.plot(order, col["held_out_residual_rms"], "s-", label="held out")
     right.set_xlabel("model order")
     right.set_ylabel("one-step residual RMS")
+    right.set_yscale("log")
     right.set_xticks(order)
     right.grid(True, alpha=0.3)
     lags = right.twinx()
