@@ -17,6 +17,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/core/systems/lpv_file.h"
+#include "ampc/models/cog.h"
 #include "ampc/studies/commands_internal.h"
 #include "ampc/studies/output_file.h"
 #include "ampc/studies/report.h"
@@ -221,8 +222,19 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
       << at(fg, fg.ts) << " | " << at(fb, fb.ts) << " |\n";
   }
   r << "\n## Grey-box identifiable combinations (95 % interval half-width)\n\n"
-    << "| rho (kg) | equivalent length J/(m l) (m) | coupling m l/M_t (m) | M_t (kg) | "
-       "m l (kg·m) | J (kg·m²) | b_x (N·s/m) |\n|---|---|---|---|---|---|---|\n";
+    << "The plant's values follow from its parameters (locked arm: J = I_cog + m_cog "
+       "l_cog², m l = m_cog l_cog, M_t = M_e + m_cog). The intervals are "
+       "`ceres::Covariance` of the physical parameters, conditional on the predictor "
+       "gain "
+       "and the initial states (held fixed), scaled by the residual variance: they "
+       "measure "
+       "what the sensor noise leaves uncertain, not the bias of a linear pendulum fitted "
+       "to closed-loop data of the nonlinear plant, so the plant's value can lie outside "
+       "them.\n\n"
+    << "| rho (kg) | equivalent length J/(m l) (m) | plant (estimate off by) | coupling "
+       "m l/M_t (m) | plant (off by) | M_t (kg) | m l (kg·m) | J (kg·m²) | b_x (N·s/m) "
+       "|\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
   for (const LpvFilePoint& p : fg.points) {
     const auto q = [&p](const std::string& k) {
       const auto v = p.fit.find(k), s = p.fit.find(k + ".std");
@@ -230,9 +242,21 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
       return Num(v->second, 5) +
              (s == p.fit.end() ? "" : " ± " + Num(1.96 * s->second, 2));
     };
-    r << "| " << Num(p.rho) << " | " << q("equivalent_length") << " | " << q("coupling")
-      << " | " << q("total_mass") << " | " << q("mass_length") << " | " << q("inertia")
-      << " | " << q("friction") << " |\n";
+    PlantParameters plant = config.plant;
+    plant.payload = p.rho - m_last;
+    const CenterOfGravity<double> cog = LockedArmCenterOfGravity(plant);
+    const double ml = cog.mass * cog.length;
+    const double length = (cog.inertia + ml * cog.length) / ml;
+    const double coupling = ml / (plant.effective_base_mass() + cog.mass);
+    const auto versus = [&p](const std::string& k, double truth) {
+      const auto v = p.fit.find(k);
+      if (v == p.fit.end()) return Num(truth, 5);
+      return Num(truth, 5) + " (" + Num(100.0 * (v->second / truth - 1.0), 2) + " %)";
+    };
+    r << "| " << Num(p.rho) << " | " << q("equivalent_length") << " | "
+      << versus("equivalent_length", length) << " | " << q("coupling") << " | "
+      << versus("coupling", coupling) << " | " << q("total_mass") << " | "
+      << q("mass_length") << " | " << q("inertia") << " | " << q("friction") << " |\n";
   }
   r << "\n## Validation on the held-out 30 % of each segment\n\n"
     << "| model | rho (kg) | output | one-step fit % | 20-step fit % | white residuals "
