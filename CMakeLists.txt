@@ -30,6 +30,15 @@ set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 if(AMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen picks its heap allocator by __SANITIZE_ADDRESS__: instrumented code pads and
+  # offsets each block (handmade_aligned_malloc), uninstrumented code takes malloc's
+  # pointer as it is. Debian's Ceres is a prebuilt static library linked into
+  # ampc_identification, and the linker keeps one copy of each Eigen template both
+  # instantiate: a block allocated by our (instrumented) copy was freed by Ceres's
+  # (BDCSVD in ceres::Covariance), which ASan reports as a free of a pointer malloc never
+  # returned. Both sides on malloc's pointer, as in every non-sanitized build; Eigen
+  # asserts (this preset keeps assertions) if malloc returned a block under 16-aligned.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 if(AMPC_BUILD_FUZZERS)

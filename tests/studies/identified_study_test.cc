@@ -16,12 +16,6 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(IdentifiedStudyTest, IdentifiesBothModelsAndRunsTheAmpcOnEach) {
-#if defined(__SANITIZE_ADDRESS__)
-  // Known open defect: under AddressSanitizer the command's identification step frees
-  // an Eigen BDCSVD buffer that ASan did not allocate (an alignment mismatch between
-  // translation units, under investigation); the release suite runs this test.
-  GTEST_SKIP() << "open defect under AddressSanitizer (Eigen BDCSVD free), see note";
-#endif
   const fs::path dir = fs::path(testing::TempDir()) / "ampc_identified_study";
   fs::remove_all(dir);
   fs::create_directories(dir);
