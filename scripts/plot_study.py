@@ -7,7 +7,8 @@ NAME=LABEL pairs give the controllers' labels (the toolkit passes those of its c
 table; a name without one is shown as it is). Reads STUDY_DIR/metrics.json and STUDY_DIR/traces/NAME.csv and writes PNG files into
 STUDY_DIR/figures/: for each controller its position and theta_cog tracking (paper Figs.
 8, 11, 14, 17), a zoom on the payload step (Figs. 9, 12, 15, 18), its control signal
-(Figs. 10, 13, 16, 19) and, for MPC controllers, the optimal cost per step (Fig. 24);
+(Figs. 10, 13, 16, 19), for MPC controllers the optimal cost per step (Fig. 24), for
+controllers that estimate the payload their estimate rho_hat(t) against the true rho;
 and comparisons of all controllers. Prints the written file names, one per line.
 """
 import csv
@@ -103,6 +104,22 @@ def cost_figure(name, tr, out_dir, written):
     save(fig, out_dir, f"{name}_cost.png", written)
 
 
+def rho_figure(name, tr, out_dir, written):
+    if "rho_hat" not in tr or "rho" not in tr:
+        return
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.plot(tr["t"], tr["rho"], "k--", lw=1, label="ρ (true)")
+    ax.plot(tr["t"], tr["rho_hat"], lw=0.9, label="ρ̂ (estimate)")
+    ax.fill_between(tr["t"], [0.9 * r for r in tr["rho"]], [1.1 * r for r in tr["rho"]],
+                    color="k", alpha=0.08, lw=0, label="±10 %")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("ρ (kg)")
+    ax.set_title(f"{LABELS.get(name, name)}: estimated payload parameter")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    save(fig, out_dir, f"{name}_rho_hat.png", written)
+
+
 def comparison_figures(traces, out_dir, written):
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     first = next(iter(traces.values()))
@@ -159,6 +176,7 @@ def main():
             tracking_figure(name, tr, out_dir, written, (t_step - 5, t_step + 25), "_payload")
         control_figure(name, tr, out_dir, written)
         cost_figure(name, tr, out_dir, written)
+        rho_figure(name, tr, out_dir, written)
     if traces:
         comparison_figures(traces, out_dir, written)
     for path in written:

@@ -87,6 +87,7 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     row.qd = s.joints.qd;
     row.theta_cog = s.theta_cog;
     row.payload = s.payload;
+    row.rho = cm.rho;
     row.u = sim.Saturate(row.controller.torque);
     row.x_ref = cm.x_ref;
     row.theta_ref = row.controller.theta_ref;
@@ -120,6 +121,41 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+std::vector<RhoEstimateWindow> RhoEstimateErrors(const std::vector<ClosedLoopRow>& rows,
+                                                 double settle_s) {
+  std::vector<RhoEstimateWindow> windows;
+  std::size_t begin = 0;
+  while (begin < rows.size()) {
+    std::size_t end = begin + 1;
+    while (end < rows.size() && rows[end].payload == rows[begin].payload) ++end;
+    RhoEstimateWindow w;
+    w.rho = rows[begin].rho;
+    w.from = rows[begin].t + settle_s;
+    std::size_t scored = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const ClosedLoopRow& r = rows[k];
+      if (std::isnan(r.controller.rho_hat)) return {};
+      const double e = std::abs(r.controller.rho_hat - r.rho) / r.rho;
+      if (e > 0.1) {
+        w.within_10_percent_from.reset();
+      } else if (!w.within_10_percent_from) {
+        w.within_10_percent_from = r.t;
+      }
+      if (r.t < w.from - 1e-9) continue;
+      w.max_relative_error = std::max(w.max_relative_error, e);
+      w.mean_relative_error += e;
+      w.to = r.t;
+      ++scored;
+    }
+    if (scored > 0) {
+      w.mean_relative_error /= static_cast<double>(scored);
+      windows.push_back(w);
+    }
+    begin = end;
+  }
+  return windows;
 }
 
 RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,

@@ -26,6 +26,7 @@ struct ClosedLoopRow {
   Eigen::VectorXd qd;        ///< Their rates.
   double theta_cog = 0.0;    ///< True θ_cog, rad.
   double payload = 0.0;      ///< kg.
+  double rho = 0.0;          ///< True ρ = m_{n−1} + payload, kg.
   double u = 0.0;            ///< Applied (saturated) torque, N·m.
   double x_ref = 0.0;        ///< m.
   double theta_ref = 0.0;    ///< rad.
@@ -118,6 +119,29 @@ struct PlantIntegration {
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
                                const PlantIntegration& integration = {});
+
+/// How well a controller's estimate of ρ (CascadeOutput::rho_hat) followed the truth
+/// over one stretch of constant payload, from `settle_s` after its start (the run's
+/// start or a payload change) to the next change or the end of the run.
+struct RhoEstimateWindow {
+  double from = 0.0;                 ///< Start of the scored stretch, s.
+  double to = 0.0;                   ///< Its end (the last sample scored), s.
+  double rho = 0.0;                  ///< True ρ over it, kg.
+  double max_relative_error = 0.0;   ///< max |ρ̂ − ρ| / ρ over it.
+  double mean_relative_error = 0.0;  ///< mean |ρ̂ − ρ| / ρ over it.
+  /// The earliest time from which |ρ̂ − ρ| / ρ ≤ 10 % holds to its end, s (none when
+  /// the last sample is off by more).
+  std::optional<double> within_10_percent_from;
+};
+
+/// Time after a payload change (or the start) from which an estimate of ρ is scored, s.
+inline constexpr double kRhoEstimateSettleS = 5.0;
+
+/// The windows of RhoEstimateWindow for `rows`: one per stretch of constant payload
+/// that has samples `settle_s` after its start; empty when the controller estimated
+/// nothing (rho_hat NaN).
+std::vector<RhoEstimateWindow> RhoEstimateErrors(const std::vector<ClosedLoopRow>& rows,
+                                                 double settle_s);
 
 /// The metrics of a run from its rows (also used on traces read back).
 RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,

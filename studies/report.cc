@@ -538,6 +538,34 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
           "timing.json; metrics.json holds only deterministic figures).\n";
   }
 
+  bool any_estimate = false;
+  for (const StudyRun& r : runs) {
+    if (!RhoEstimateErrors(r.result.rows, kRhoEstimateSettleS).empty()) {
+      any_estimate = true;
+    }
+  }
+  if (any_estimate) {
+    md << "\n## Estimated payload\n\n";
+    md << "Controllers that schedule on their own estimate ρ̂ of ρ (not the told value), "
+          "scored from "
+       << Num(kRhoEstimateSettleS)
+       << " s after the start and after each payload change to the next change: the "
+          "largest and the mean |ρ̂ − ρ| / ρ, and the time from which the error stays "
+          "within 10 % to the stretch's end.\n\n";
+    md << "| | stretch (s) | true ρ (kg) | max error | mean error | within 10 % from "
+          "(s) |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (const StudyRun& r : runs) {
+      for (const RhoEstimateWindow& w :
+           RhoEstimateErrors(r.result.rows, kRhoEstimateSettleS)) {
+        md << "| " << Label(r.name) << " | " << Num(w.from) << "–" << Num(w.to) << " | "
+           << Num(w.rho) << " | " << Num(100.0 * w.max_relative_error) << " % | "
+           << Num(100.0 * w.mean_relative_error) << " % | "
+           << Opt(w.within_10_percent_from, "") << " |\n";
+      }
+    }
+  }
+
   if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
   md << "\n## The paper's claims on this plant\n\n";
   md << ClaimsMarkdown(CheckPaperClaims(seeds != nullptr ? *seeds : SamplesOf(runs)));

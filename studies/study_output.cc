@@ -1,5 +1,6 @@
 #include "ampc/studies/study_output.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -14,7 +15,11 @@ namespace ampc {
 
 Trace ClosedLoopTrace(const ClosedLoopResult& run) {
   bool with_qp = false;
-  for (const ClosedLoopRow& r : run.rows) with_qp = with_qp || r.controller.has_qp;
+  bool with_rho_hat = false;
+  for (const ClosedLoopRow& r : run.rows) {
+    with_qp = with_qp || r.controller.has_qp;
+    with_rho_hat = with_rho_hat || !std::isnan(r.controller.rho_hat);
+  }
   Trace trace;
   trace.num_links = run.num_links;
   trace.extra_columns = {"x_ref", "theta_ref", "x_meas", "theta_meas"};
@@ -23,6 +28,10 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
          {"qp_status", "qp_iterations", "qp_time_us", "mpc_cost", "slack", "fallback"}) {
       trace.extra_columns.emplace_back(c);
     }
+  }
+  if (with_rho_hat) {
+    trace.extra_columns.emplace_back("rho");
+    trace.extra_columns.emplace_back("rho_hat");
   }
   trace.rows.reserve(run.rows.size());
   for (const ClosedLoopRow& r : run.rows) {
@@ -41,6 +50,10 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
       row.extra.push_back(r.controller.cost);
       row.extra.push_back(r.controller.slack);
       row.extra.push_back(r.controller.fallback ? 1.0 : 0.0);
+    }
+    if (with_rho_hat) {
+      row.extra.push_back(r.rho);
+      row.extra.push_back(r.controller.rho_hat);
     }
     trace.rows.push_back(std::move(row));
   }

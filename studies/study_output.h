@@ -18,7 +18,8 @@ namespace ampc {
 
 /// The trace CSV of a closed-loop run: the columns of the trace format, then x_ref,
 /// theta_ref, x_meas, theta_meas and, when the controller solved QPs, qp_status (the
-/// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback.
+/// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback, and,
+/// when the controller estimates ρ, rho (the true ρ) and rho_hat (its estimate), kg.
 Trace ClosedLoopTrace(const ClosedLoopResult& run);
 
 /// What a study folder holds (the names OutputFolder may replace).

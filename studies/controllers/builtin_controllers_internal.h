@@ -7,11 +7,12 @@
 
 namespace ampc {
 
-ControllerDefinition PidPidController();   // pid_cascade.cc
-ControllerDefinition LqgLqgController();   // lqg_cascade.cc
-ControllerDefinition FblLqgController();   // fbl_cascade.cc
-ControllerDefinition AmpcLqgController();  // mpc_cascade.cc
-ControllerDefinition MpcLqgController();   // mpc_cascade.cc
+ControllerDefinition PidPidController();      // pid_cascade.cc
+ControllerDefinition LqgLqgController();      // lqg_cascade.cc
+ControllerDefinition FblLqgController();      // fbl_cascade.cc
+ControllerDefinition AmpcLqgController();     // mpc_cascade.cc
+ControllerDefinition MpcLqgController();      // mpc_cascade.cc
+ControllerDefinition AmpcEstLqgController();  // mpc_cascade.cc
 
 /// The default weights of the LQG position loop the LQG-based cascades share
 /// (lqg_cascade.cc).

@@ -36,6 +36,8 @@ struct CascadeOutput {
   bool fallback = false;  ///< The QP failed and the fallback was used.
   /// The LPV model was scheduled on a ρ clamped to its grid.
   bool rho_clamped = false;
+  /// The controller's estimate of ρ, kg (NaN for one that uses the measured ρ or none).
+  double rho_hat = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A cascade controller running at a fixed sample time. An object with state

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/models/cog.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
 #include "ampc/studies/controllers/cascade_design.h"
 
@@ -32,6 +33,8 @@ MpcCascade::MpcCascade(const MpcCascadeSettings& settings)
       mpc_(std::make_unique<AdaptiveMpcController>(
           settings.model,
           WithTorqueLimit(settings.mpc, settings.torque_limit, settings.ts))),
+      estimator_(settings.estimator ? std::optional<PayloadEstimator>(*settings.estimator)
+                                    : std::nullopt),
       outer_(settings.outer_model, settings.ts, settings.outer),
       y_(Eigen::VectorXd::Zero(1)),
       reference_(Eigen::MatrixXd::Zero(1, 1)) {}
@@ -41,8 +44,14 @@ CascadeOutput MpcCascade::Step(const CascadeMeasurement& m) {
   out.theta_ref = outer_.Step(m.x_ref, m.x);
   y_(0) = m.theta;
   reference_(0, 0) = out.theta_ref;
-  const MpcStepReport& report = mpc_->Step(y_, fixed_rho_.value_or(m.rho), reference_);
+  double rho = fixed_rho_.value_or(m.rho);
+  if (estimator_) {
+    rho = estimator_->Update(m.x, m.theta, last_torque_);
+    out.rho_hat = rho;
+  }
+  const MpcStepReport& report = mpc_->Step(y_, rho, reference_);
   out.torque = std::clamp(report.u(0), -torque_limit_, torque_limit_);
+  last_torque_ = out.torque;
   out.has_qp = true;
   out.qp_status = report.status;
   out.qp_iterations = report.iterations;
@@ -57,6 +66,8 @@ CascadeOutput MpcCascade::Step(const CascadeMeasurement& m) {
 void MpcCascade::Reset() {
   mpc_->Reset();
   outer_.Reset();
+  if (estimator_) estimator_->Reset();
+  last_torque_ = 0.0;
 }
 
 namespace {
@@ -64,7 +75,30 @@ namespace {
 // The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
 // MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100
 // balances it, w_y ≥ 1000 chatters on the sensor noise).
-ControllerDefinition MpcRow(bool adaptive) {
+// The payload estimator of `plant` (its arm posture and masses) over [rho_lo, rho_hi],
+// starting at the plant's nominal ρ (clamped into that range).
+PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& plant,
+                                                      double rho_lo, double rho_hi,
+                                                      double ts) {
+  PayloadEstimatorSettings e;
+  e.ts = ts;
+  e.base_mass = plant.effective_base_mass();
+  e.wheel_radius = plant.wheel_radius;
+  constexpr int kTablePoints = 17;  // m·l(ρ) is near affine: 17 points are exact to 1e-6
+  for (int i = 0; i < kTablePoints; ++i) {
+    PlantParameters p = plant;
+    const double rho = rho_lo + (rho_hi - rho_lo) * i / (kTablePoints - 1);
+    p.payload = rho - p.link_masses.back();  // may be < 0 below m_{n-1}: arithmetic
+    const CenterOfGravity<double> cog = LockedArmCenterOfGravity(p);
+    e.rho.push_back(rho);
+    e.mass.push_back(cog.mass);
+    e.moment.push_back(cog.mass * cog.length);
+  }
+  e.initial_rho = std::clamp(plant.rho(), rho_lo, rho_hi);
+  return e;
+}
+
+ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
   ControllerDefinition d;
   auto& f = d.settings;
   f.push_back(
@@ -122,9 +156,35 @@ ControllerDefinition MpcRow(bool adaptive) {
                             "ρ outside the grid: stop with an error, or use the nearest "
                             "end point's model (each such sample is counted)"));
   }
+  if (estimate) {
+    f.push_back(SearchDecades(
+        NumberSetting("estimator.bandwidth", 0.5,
+                      "ρ estimator: ω of its low-pass ω²/(s+ω)², rad/s (< π/ts)")
+            .Positive(),
+        1));
+    f.push_back(SearchDecades(NumberSetting("estimator.memory", 10.0,
+                                            "ρ estimator: forgetting time constant, s")
+                                  .Positive(),
+                              1));
+    f.push_back(NumberSetting("estimator.prior_weight", 1e-3,
+                              "ρ estimator: weight of the prior ρ̂ = nominal ρ, "
+                              "(m/s²)²·samples")
+                    .Positive());
+    f.push_back(NumberSetting("estimator.sigma_x", 1e-4,
+                              "ρ estimator: standard deviation of the x measurement, m")
+                    .NonNegative());
+    f.push_back(
+        NumberSetting("estimator.sigma_theta", 1e-3,
+                      "ρ estimator: standard deviation of the θ_cog measurement, rad")
+            .NonNegative());
+    f.push_back(NumberSetting("estimator.jump_threshold", 0.01,
+                              "ρ estimator: a θ_cog sample this far off the line through "
+                              "the two before is a jump of the mass distribution, rad")
+                    .Positive());
+  }
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &f);
   f.push_back(NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
-  d.validate = [adaptive](const ControllerSettings& s) {
+  d.validate = [adaptive, estimate](const ControllerSettings& s) {
     if (s.Integer("control_horizon") > s.Integer("prediction_horizon")) {
       throw InputError("", "control_horizon", "must not exceed prediction_horizon");
     }
@@ -133,8 +193,13 @@ ControllerDefinition MpcRow(bool adaptive) {
     for (std::size_t i = 1; i < g.size(); ++i) {
       if (!(g[i] > g[i - 1])) throw InputError("", "rho_grid", "must be increasing");
     }
+    if (estimate && g.size() < 2 && s.Text("lpv_file").empty()) {
+      throw InputError("", "rho_grid",
+                       "needs at least two points: the estimate is kept within the grid");
+    }
   };
-  d.build = [adaptive](const ControllerSettings& s, const ControllerContext& c) {
+  d.build = [adaptive, estimate](const ControllerSettings& s,
+                                 const ControllerContext& c) {
     const DesignModels design = MakeDesignModels(c.plant);
     MpcCascadeSettings m;
     m.name = s.name();
@@ -178,6 +243,23 @@ ControllerDefinition MpcRow(bool adaptive) {
     m.outer = LqgLoopFrom(s, "outer", s.Number("theta_ref_limit"));
     m.torque_limit = c.torque_limit;
     m.ts = c.ts;
+    if (estimate) {
+      const std::vector<LpvPoint>& points = m.model.points();
+      if (points.size() < 2) {
+        throw InputError("", "lpv_file",
+                         "the estimated payload needs a model of at least two grid "
+                         "points (the estimate is kept within the grid)");
+      }
+      PayloadEstimatorSettings e = MakePayloadEstimatorSettings(
+          c.plant, points.front().rho, points.back().rho, c.ts);
+      e.bandwidth = s.Number("estimator.bandwidth");
+      e.memory = s.Number("estimator.memory");
+      e.prior_weight = s.Number("estimator.prior_weight");
+      e.sigma_x = s.Number("estimator.sigma_x");
+      e.sigma_theta = s.Number("estimator.sigma_theta");
+      e.jump_threshold = s.Number("estimator.jump_threshold");
+      m.estimator = e;
+    }
     return std::unique_ptr<CascadeController>(std::make_unique<MpcCascade>(m));
   };
   return d;
@@ -192,6 +274,18 @@ ControllerDefinition AmpcLqgController() {
   d.name = "ampc_lqg";
   d.label = "AMPC/LQG";
   d.description = "adaptive MPC on the LPV lean model scheduled on ρ, LQG position loop";
+  return d;
+}
+
+// The row of ampc_est_lqg: ampc_lqg scheduled on its own estimate of ρ (the payload
+// estimator of payload_estimator.h) instead of the told value.
+ControllerDefinition AmpcEstLqgController() {
+  ControllerDefinition d = MpcRow(true, true);
+  d.name = "ampc_est_lqg";
+  d.label = "AMPC/LQG (estimated ρ)";
+  d.description =
+      "adaptive MPC on the LPV lean model scheduled on an estimate of ρ from the "
+      "momentum balance (bias-compensated RLS), LQG position loop";
   return d;
 }
 

@@ -13,6 +13,7 @@
 #include "ampc/core/mpc/mpc_controller.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/studies/controllers/cascade.h"
+#include "ampc/studies/controllers/payload_estimator.h"
 
 namespace ampc {
 
@@ -24,6 +25,9 @@ struct MpcCascadeSettings {
   /// Schedule the model on the measured ρ (the adaptive MPC); false: a fixed model, the
   /// first grid point's, whatever ρ is.
   bool schedule = true;
+  /// Schedule on the estimate of this payload estimator instead of the measured ρ
+  /// (ampc_est_lqg); unset: the measured ρ.
+  std::optional<PayloadEstimatorSettings> estimator;
   AdaptiveMpcSettings mpc = AdaptiveMpcSettings::PaperTable8();  ///< Inner loop.
   StateSpace outer_model;      ///< θ_ref (rad) → x (m), continuous.
   LqgLoopSettings outer;       ///< Outer loop weights; output_limit bounds |θ_ref|.
@@ -42,12 +46,18 @@ class MpcCascade final : public CascadeController {
   void Reset() override;
 
   const AdaptiveMpcController& mpc() const { return *mpc_; }
+  /// The payload estimator, or null when the measured ρ is used.
+  const PayloadEstimator* estimator() const {
+    return estimator_ ? &*estimator_ : nullptr;
+  }
 
  private:
   std::string name_;
   double torque_limit_;
   std::optional<double> fixed_rho_;  // the model's ρ when not scheduled
   std::unique_ptr<AdaptiveMpcController> mpc_;
+  std::optional<PayloadEstimator> estimator_;
+  double last_torque_ = 0.0;  // the command held since the previous sample, N·m
   LqgLoop outer_;
   Eigen::VectorXd y_;
   Eigen::MatrixXd reference_;

@@ -17,8 +17,8 @@ namespace {
 
 // The built-in rows, in the order tables and figures list them.
 std::vector<ControllerDefinition> BuiltInControllers() {
-  return {PidPidController(), LqgLqgController(), FblLqgController(), AmpcLqgController(),
-          MpcLqgController()};
+  return {PidPidController(),  LqgLqgController(), FblLqgController(),
+          AmpcLqgController(), MpcLqgController(), AmpcEstLqgController()};
 }
 
 void CheckDefinition(const ControllerDefinition& d) {
