@@ -31,6 +31,8 @@ scenario:                      # spec/paper-study.md, scenario `paper`
 # (`--seeds`) a paired difference whose 95 % CI holds 0 is a tie; a claim about a
 # controller that fell is not comparable.
 
+# Also registered, not in the paper's list: ampc_est_lqg (ampc_lqg scheduled on its own
+# estimate of rho instead of the told value; `--controllers ...,ampc_est_lqg`).
 controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
 
 # How the plant is integrated between control samples (zero-order hold): rk4 at the fixed

@@ -14,6 +14,7 @@
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/controllers/mpc_cascade.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/report.h"
 #include "ampc/studies/study_config.h"
 #include "ampc/studies/study_engine.h"
 #include "ampc/studies/study_output.h"
@@ -190,6 +191,13 @@ TEST(AmpcEstLqgTest, EstimatesThePayloadOfThePaperScenarioAndTracksLikeTheToldAm
   EXPECT_EQ(trace.extra_columns[trace.extra_columns.size() - 2], "rho");
   EXPECT_EQ(trace.extra_columns.back(), "rho_hat");
   EXPECT_EQ(trace.rows.back().extra.back(), est.rows.back().controller.rho_hat);
+  // The report states the estimate's error beside the other runs (and the claims
+  // code takes the extra controller).
+  const std::string md =
+      ReportMarkdown(scenario, "", {{"ampc_lqg", told}, {"ampc_est_lqg", est}}, {});
+  EXPECT_NE(md.find("## Estimated payload"), std::string::npos);
+  EXPECT_NE(md.find("| AMPC/LQG (estimated ρ) | 105–200 | 0.4 |"), std::string::npos)
+      << md;
   // The told-ρ controller's trace has no such columns, and nothing to score.
   EXPECT_TRUE(RhoEstimateErrors(told.rows, kRhoEstimateSettleS).empty());
   EXPECT_NE(ClosedLoopTrace(told).extra_columns.back(), "rho_hat");
