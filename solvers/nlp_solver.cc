@@ -88,6 +88,16 @@ std::string ValidateNlpProblem(const NlpProblem& problem) {
 }
 
 NlpResult NlpSolver::Solve(const NlpProblem& problem, const NlpSettings& settings) {
+  return Run(problem, settings, nullptr);
+}
+
+NlpResult NlpSolver::Solve(const NlpProblem& problem, const NlpSettings& settings,
+                           const NlpWarmStart& warm) {
+  return Run(problem, settings, &warm);
+}
+
+NlpResult NlpSolver::Run(const NlpProblem& problem, const NlpSettings& settings,
+                         const NlpWarmStart* warm) {
   settings.Validate();
   NlpResult result;
   if (std::string why = ValidateNlpProblem(problem); !why.empty()) {
@@ -95,8 +105,26 @@ NlpResult NlpSolver::Solve(const NlpProblem& problem, const NlpSettings& setting
     result.message = std::move(why);
     return result;
   }
+  if (warm != nullptr) {
+    const Eigen::Index n = problem.num_variables(), m = problem.num_constraints();
+    const auto check = [&result](const Eigen::VectorXd& v, Eigen::Index size,
+                                 const char* name) {
+      if (v.size() != size) {
+        result.message = std::string("warm start: ") + name + " has size " +
+                         std::to_string(v.size()) + ", expected " + std::to_string(size);
+      } else if (!v.allFinite()) {
+        result.message = std::string("warm start: ") + name + " has a NaN or Inf entry";
+      }
+      return result.message.empty();
+    };
+    if (!check(warm->x, n, "x") || !check(warm->lambda, m, "lambda") ||
+        !check(warm->z, n, "z")) {
+      result.status = QpStatus::kInvalidInput;
+      return result;
+    }
+  }
   const auto start = std::chrono::steady_clock::now();
-  DoSolve(problem, settings, &result);
+  DoSolve(problem, settings, warm, &result);
   result.solve_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
@@ -111,8 +139,9 @@ using Ipopt::Number;
 class NlpTnlp : public Ipopt::TNLP {
  public:
   NlpTnlp(const NlpProblem& problem, bool use_hessian, double time_limit_s,
-          NlpResult* result)
+          const NlpWarmStart* warm, NlpResult* result)
       : p_(problem),
+        warm_(warm),
         use_hessian_(use_hessian),
         time_limit_s_(time_limit_s),
         start_(std::chrono::steady_clock::now()),
@@ -150,6 +179,16 @@ class NlpTnlp : public Ipopt::TNLP {
   bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L,
                           Number* z_U, Index m, bool init_lambda,
                           Number* lambda) override {
+    if (warm_ != nullptr) {
+      // z = z_U − z_L: each sign goes to its own bound's multiplier.
+      if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = warm_->x;
+      if (init_z) {
+        Eigen::Map<Eigen::VectorXd>(z_L, n) = (-warm_->z).cwiseMax(0.0);
+        Eigen::Map<Eigen::VectorXd>(z_U, n) = warm_->z.cwiseMax(0.0);
+      }
+      if (init_lambda && m > 0) Eigen::Map<Eigen::VectorXd>(lambda, m) = warm_->lambda;
+      return true;
+    }
     if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = p_.InitialGuess();
     if (init_z) {
       std::fill(z_L, z_L + n, 0.0);
@@ -249,6 +288,7 @@ class NlpTnlp : public Ipopt::TNLP {
 
  private:
   const NlpProblem& p_;
+  const NlpWarmStart* warm_;
   bool use_hessian_;
   double time_limit_s_;
   std::chrono::steady_clock::time_point start_;
@@ -264,31 +304,52 @@ class IpoptNlpSolver final : public NlpSolver {
 
  protected:
   void DoSolve(const NlpProblem& problem, const NlpSettings& settings,
-               NlpResult* result) override {
-    std::string error;
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app =
-        internal::MakeIpoptApplication(settings.verbose ? 5 : 0, &error);
-    if (Ipopt::IsNull(app)) {
-      result->status = QpStatus::kNumericalError;
-      result->message = error;
-      return;
+               const NlpWarmStart* warm, NlpResult* result) override {
+    const int print_level = settings.verbose ? 5 : 0;
+    if (Ipopt::IsNull(app_) || print_level != print_level_) {
+      std::string error;
+      app_ = internal::MakeIpoptApplication(print_level, &error);
+      print_level_ = print_level;
+      if (Ipopt::IsNull(app_)) {
+        result->status = QpStatus::kNumericalError;
+        result->message = error;
+        return;
+      }
     }
+    Ipopt::SmartPtr<Ipopt::IpoptApplication>& app = app_;
     const bool exact = problem.HasHessian() && !settings.quasi_newton;
     Ipopt::OptionsList& o = *app->Options();
     o.SetNumericValue("tol", settings.tolerance);
     o.SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
     o.SetIntegerValue("max_iter", settings.max_iterations);
     o.SetNumericValue("bound_relax_factor", 0.0);  // Feasible w.r.t. the given bounds.
-    if (std::isfinite(settings.time_limit_s)) {
-      o.SetNumericValue("max_cpu_time", settings.time_limit_s);
-    }
+    // The application persists: every option is set at every solve.
+    o.SetNumericValue("max_cpu_time",
+                      std::isfinite(settings.time_limit_s) ? settings.time_limit_s : 1e6);
     o.SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
+    if (warm != nullptr) {
+      o.SetStringValue("warm_start_init_point", "yes");
+      o.SetNumericValue("warm_start_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_bound_frac", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
+      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+      o.SetNumericValue("mu_init", 1e-4);
+    } else {
+      // Every option a warm start sets goes back to Ipopt's default.
+      o.SetStringValue("warm_start_init_point", "no");
+      o.SetNumericValue("mu_init", 0.1);
+    }
     Ipopt::SmartPtr<NlpTnlp> tnlp =
-        new NlpTnlp(problem, exact, settings.time_limit_s, result);
+        new NlpTnlp(problem, exact, settings.time_limit_s, warm, result);
     const Ipopt::ApplicationReturnStatus status =
         app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(tnlp)));
     result->status = internal::StatusFromIpopt(status, tnlp->time_up(), &result->message);
   }
+
+ private:
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;  // made once, reused by every solve
+  int print_level_ = -1;
 };
 
 }  // namespace

@@ -47,8 +47,17 @@ struct NlpResult {
   double solve_time_s = 0.0;  ///< Wall time of the solve, s.
 };
 
+/// A starting point for a warm-started solve: primal and dual, in NlpResult's sign
+/// conventions (e.g. a previous solution, shifted by one sample in MPC).
+struct NlpWarmStart {
+  Eigen::VectorXd x;       ///< n starting point.
+  Eigen::VectorXd lambda;  ///< m constraint multipliers (∇f + Jᵀλ + z = 0).
+  Eigen::VectorXd z;       ///< n bound multipliers z = z_U − z_L.
+};
+
 /// An NLP backend. The public Solve checks the problem's sizes and sparsity
-/// coordinates once, then calls the backend's DoSolve.
+/// coordinates once, then calls the backend's DoSolve. A backend object is persistent:
+/// solving again reuses what it set up (Ipopt: one IpoptApplication for all solves).
 class NlpSolver {
  public:
   virtual ~NlpSolver() = default;
@@ -61,11 +70,23 @@ class NlpSolver {
   /// @throws std::invalid_argument for invalid settings.
   NlpResult Solve(const NlpProblem& problem, const NlpSettings& settings);
 
+  /// The same from `warm` (primal and dual) instead of InitialGuess(); sizes that do
+  /// not fit the problem (x and z of n, lambda of m) or non-finite entries return
+  /// kInvalidInput naming the vector.
+  /// @throws std::invalid_argument for invalid settings.
+  NlpResult Solve(const NlpProblem& problem, const NlpSettings& settings,
+                  const NlpWarmStart& warm);
+
  protected:
-  /// Fill status, x, lambda, z, objective, iterations (and message); the problem and
-  /// settings are valid.
+  /// Fill status, x, lambda, z, objective, iterations (and message); the problem,
+  /// settings and the warm start (null: from InitialGuess(), zero multipliers) are
+  /// valid.
   virtual void DoSolve(const NlpProblem& problem, const NlpSettings& settings,
-                       NlpResult* result) = 0;
+                       const NlpWarmStart* warm, NlpResult* result) = 0;
+
+ private:
+  NlpResult Run(const NlpProblem& problem, const NlpSettings& settings,
+                const NlpWarmStart* warm);
 };
 
 /// Checks an NLP's sizes, bounds and sparsity coordinates.
@@ -73,7 +94,8 @@ class NlpSolver {
 std::string ValidateNlpProblem(const NlpProblem& problem);
 
 /// Creates the Ipopt NLP backend (exact Hessian where the problem has one, else
-/// L-BFGS; MUMPS).
+/// L-BFGS; MUMPS). Its IpoptApplication is made at the first solve and reused by every
+/// later one; a warm start sets Ipopt's warm_start_init_point with small bound pushes.
 std::unique_ptr<NlpSolver> MakeIpoptNlpSolver();
 
 }  // namespace ampc

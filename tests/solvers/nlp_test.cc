@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -218,6 +219,53 @@ TEST(NlpSolverTest, Hs071MatchesThePublishedOptimum) {
   const NlpResult q = MakeIpoptNlpSolver()->Solve(problem, s);
   ASSERT_EQ(q.status, QpStatus::kSolved) << q.message;
   EXPECT_NEAR(q.objective, 17.0140173, 1e-6);
+}
+
+// One solver object, solved again and again (its IpoptApplication reused): the same
+// answer every time; warm-started from the optimum (primal and dual) it converges in a
+// few iterations where the cold start needs many, to the same point.
+TEST(NlpSolverTest, APersistentSolverReSolvesAndWarmStarts) {
+  const Hs071 problem;
+  const NlpSettings s;
+  std::unique_ptr<NlpSolver> solver = MakeIpoptNlpSolver();
+  const NlpResult cold = solver->Solve(problem, s);
+  ASSERT_EQ(cold.status, QpStatus::kSolved) << cold.message;
+  const NlpResult again = solver->Solve(problem, s);
+  ASSERT_EQ(again.status, QpStatus::kSolved);
+  EXPECT_EQ(again.x, cold.x);
+  EXPECT_EQ(again.iterations, cold.iterations);
+
+  NlpWarmStart warm{cold.x, cold.lambda, cold.z};
+  const NlpResult hot = solver->Solve(problem, s, warm);
+  ASSERT_EQ(hot.status, QpStatus::kSolved) << hot.message;
+  EXPECT_LE((hot.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_NEAR(hot.objective, cold.objective, 1e-7);
+  EXPECT_LE(hot.iterations, 3);
+  EXPECT_GE(cold.iterations, 6);
+  // A perturbed warm start (as a shifted MPC plan is) still lands on the optimum.
+  warm.x += Eigen::Vector4d(0.01, -0.02, 0.01, 0.02);
+  const NlpResult near = solver->Solve(problem, s, warm);
+  ASSERT_EQ(near.status, QpStatus::kSolved) << near.message;
+  EXPECT_LE((near.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  // After warm solves, a cold solve is the cold solve again (options reset).
+  const NlpResult cold2 = solver->Solve(problem, s);
+  EXPECT_EQ(cold2.iterations, cold.iterations);
+  EXPECT_EQ(cold2.x, cold.x);
+}
+
+TEST(NlpSolverTest, AWarmStartOfTheWrongSizeIsInvalidInput) {
+  const Hs071 problem;
+  NlpWarmStart warm{Eigen::VectorXd::Ones(4), Eigen::VectorXd::Zero(3),
+                    Eigen::VectorXd::Zero(4)};
+  NlpResult r = MakeIpoptNlpSolver()->Solve(problem, NlpSettings(), warm);
+  EXPECT_EQ(r.status, QpStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("lambda has size 3, expected 2"), std::string::npos)
+      << r.message;
+  warm.lambda = Eigen::VectorXd::Zero(2);
+  warm.x(1) = std::numeric_limits<double>::quiet_NaN();
+  r = MakeIpoptNlpSolver()->Solve(problem, NlpSettings(), warm);
+  EXPECT_EQ(r.status, QpStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("x has a NaN"), std::string::npos) << r.message;
 }
 
 TEST(NlpSolverTest, InfeasibleProblemIsReported) {
