@@ -72,9 +72,6 @@ void MpcCascade::Reset() {
 
 namespace {
 
-// The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
-// MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100
-// balances it, w_y ≥ 1000 chatters on the sensor noise).
 // The payload estimator of `plant` (its arm posture and masses) over [rho_lo, rho_hi],
 // starting at the plant's nominal ρ (clamped into that range).
 PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& plant,
@@ -98,6 +95,9 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
   return e;
 }
 
+// The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
+// MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100
+// balances it, w_y ≥ 1000 chatters on the sensor noise).
 ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
   ControllerDefinition d;
   auto& f = d.settings;
