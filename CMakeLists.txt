@@ -17,6 +17,7 @@ option(AMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(AMPC_UNITY_BUILD "Compile each library and test program in batches of sources (faster full builds)" ON)
 set(AMPC_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per batch when AMPC_UNITY_BUILD is ON")
 option(AMPC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; the libraries get coverage instrumentation)" OFF)
+option(AMPC_BUILD_PYTHON "Build the Python module ampc when pybind11 and Python are found" ON)
 option(AMPC_TEST_DOWNSTREAM "Add a test that installs ampc and builds tests/downstream against it" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -62,7 +63,12 @@ add_subdirectory(studies)
 if(AMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(examples/cpp)
 endif()
+if(AMPC_BUILD_PYTHON)
+  add_subdirectory(python)  # after tests/: it adds the pytest suite to CTest
+endif()
+add_subdirectory(docs)  # the guide's examples and the Doxygen reference, as tests
 if(AMPC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -36,3 +36,5 @@ ampc_add_benchmark(bench_autotune SOURCES autotune_bench.cc DEPS ampc::studies T
 ampc_add_benchmark(bench_sweep SOURCES sweep_bench.cc)
 target_compile_definitions(bench_sweep PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
 add_dependencies(bench_sweep ampc)
+# The C++ side of the Python bindings' overhead (bench/mpc_loop.py is the Python side).
+ampc_add_benchmark(bench_mpc_loop SOURCES mpc_loop_bench.cc DEPS ampc::core)

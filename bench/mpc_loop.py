@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""The Python side of the binding-overhead comparison: the loop of
+bench/mpc_loop_bench.cc (1000 closed-loop samples of the adaptive MPC on the LPV
+two-mass plant, ρ moving every sample) through the `ampc` module, the plant update in
+numpy. Prints the median over --repeat runs of the 1000-sample loop, in ms, and the
+final output (the C++ benchmark's final_y counter: the same loop gives the same number).
+
+Run: PYTHONPATH=build/release/python /usr/bin/python3 bench/mpc_loop.py [--repeat 10]
+"""
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+
+import ampc
+
+
+def two_mass(m1):
+    m2, k, c = 0.5, 20.0, 0.5
+    A = np.zeros((4, 4))
+    A[0, 2] = A[1, 3] = 1.0
+    A[2, 0], A[2, 1], A[2, 2] = -2.0 * k / m1, k / m1, -c / m1
+    A[3, 0], A[3, 1], A[3, 3] = k / m2, -k / m2, -c / m2
+    B = np.zeros((4, 2))
+    B[2, 0] = B[2, 1] = 1.0 / m1
+    C = np.zeros((1, 4))
+    C[0, 1] = 1.0
+    return ampc.StateSpace(A, B, C)
+
+
+def setup():
+    model = ampc.LpvModel("rho", [ampc.LpvPoint(r, two_mass(r)) for r in (0.2, 0.3, 0.4)])
+    s = ampc.AdaptiveMpcSettings.paper_table8()
+    s.mpc.u_min = np.array([-15.0])
+    s.mpc.u_max = np.array([15.0])
+    s.measurement_noise = np.array([[1e-4]])
+    plant = ampc.discretize_zoh(model.at(0.3), s.ts)
+    return model, s, plant
+
+
+def loop(model, settings, plant):
+    mpc = ampc.AdaptiveMpcController(model, settings)
+    A, B, C = plant.A, plant.B, plant.C
+    x = np.zeros(4)
+    r = np.ones((1, 1))
+    w = np.array([0.0, 0.5])
+    start = time.perf_counter()
+    for k in range(1000):
+        t = 0.01 * k
+        rho = 0.3 + 0.1 * math.sin(0.5 * t)
+        r[0, 0] = 1.0 if math.fmod(t, 4.0) < 2.0 else -1.0
+        y = C @ x
+        w[0] = mpc.step(y, rho, r).u[0]
+        x = A @ x + B @ w
+    return time.perf_counter() - start, x[1]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=10)
+    args = parser.parse_args()
+    model, settings, plant = setup()
+    loop(model, settings, plant)  # warm-up
+    runs = [loop(model, settings, plant) for _ in range(args.repeat)]
+    times = [t for t, _ in runs]
+    print(f"python loop of 1000 MPC steps: median {1e3 * statistics.median(times):.3f} ms "
+          f"(min {1e3 * min(times):.3f}, max {1e3 * max(times):.3f}, {args.repeat} runs), "
+          f"final_y {runs[-1][1]:.12g}")
+
+
+if __name__ == "__main__":
+    main()

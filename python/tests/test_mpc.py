@@ -1,0 +1,84 @@
+"""The MPC problem and controllers from Python: the step loop, offset-free tracking,
+the plan, bad sizes."""
+
+import numpy as np
+import pytest
+
+import ampc
+
+
+def two_mass(m1):
+    # The synthetic LPV plant of bench/mpc_bench.cc: inputs [u, d], output the 2nd mass.
+    m2, k, c = 0.5, 20.0, 0.5
+    A = np.zeros((4, 4))
+    A[0, 2] = A[1, 3] = 1.0
+    A[2, 0], A[2, 1], A[2, 2] = -2.0 * k / m1, k / m1, -c / m1
+    A[3, 0], A[3, 1], A[3, 3] = k / m2, -k / m2, -c / m2
+    B = np.zeros((4, 2))
+    B[2, 0] = B[2, 1] = 1.0 / m1
+    C = np.zeros((1, 4))
+    C[0, 1] = 1.0
+    return ampc.StateSpace(A, B, C)
+
+
+def controller(backend="active_set"):
+    model = ampc.LpvModel("rho", [ampc.LpvPoint(r, two_mass(r)) for r in (0.2, 0.3, 0.4)])
+    s = ampc.AdaptiveMpcSettings.paper_table8()
+    s.solver.backend = backend
+    mpc = s.mpc
+    mpc.u_min, mpc.u_max = np.array([-15.0]), np.array([15.0])
+    s.mpc = mpc
+    s.measurement_noise = np.array([[1e-4]])
+    return model, ampc.AdaptiveMpcController(model, s)
+
+
+@pytest.mark.parametrize("backend", ampc.solvers())
+def test_adaptive_mpc_tracks_offset_free(backend):
+    model, mpc = controller(backend)
+    plant = ampc.discretize_zoh(model.at(0.3), 0.01)
+    x = np.zeros(4)
+    r = np.array([[1.0]])
+    for k in range(1500):
+        y = plant.C @ x
+        report = mpc.step(y, 0.3, r)
+        assert report.status in (ampc.QpStatus.solved, ampc.QpStatus.solved_inaccurate)
+        x = plant.A @ x + plant.B @ np.array([report.u[0], 0.5])  # with a disturbance
+    assert (plant.C @ x)[0] == pytest.approx(1.0, abs=2e-3)
+    assert mpc.state_estimate.shape == (5,)  # 4 plant states + 1 disturbance state
+
+
+def test_report_is_a_view_and_sizes_are_checked():
+    _, mpc = controller()
+    report = mpc.step(np.zeros(1), 0.3, np.array([[1.0]]))
+    assert report.u.shape == (1,) and report.iterations >= 0
+    with pytest.raises(ValueError):
+        mpc.step(np.zeros(3), 0.3, np.array([[1.0]]))
+    with pytest.raises(ValueError, match="0.9"):
+        mpc.step(np.zeros(1), 0.9, np.array([[1.0]]))  # ρ off the grid
+
+
+def test_mpc_solver_on_one_problem():
+    # A double integrator, one input bounded: the plan respects the bound.
+    p = ampc.MpcProblem()
+    p.nx, p.nu, p.ny = 2, 1, 1
+    p.prediction_horizon, p.control_horizon = 20, 5
+    p.output_weight = np.array([[1.0]])
+    p.input_rate_weight = np.array([[0.1]])
+    p.u_min, p.u_max = np.array([-0.5]), np.array([0.5])
+    solver = ampc.MpcSolver(p)
+    data = ampc.MpcStepData()
+    ts = 0.1
+    data.models = [ampc.MpcStageModel(np.array([[1.0, ts], [0.0, 1.0]]),
+                                      np.array([[0.5 * ts * ts], [ts]]),
+                                      np.array([[1.0, 0.0]]))]
+    data.x0 = np.zeros(2)
+    data.u_prev = np.zeros(1)
+    data.y_ref = np.array([[1.0]])
+    report = solver.solve(data)
+    assert report.status == ampc.QpStatus.solved
+    plan = solver.plan
+    assert plan.u.shape == (1, 20)
+    assert np.all(np.abs(plan.u) <= 0.5 + 1e-9)
+    assert report.u[0] == pytest.approx(0.5)
+    qp = solver.qp
+    assert qp.n > 0
