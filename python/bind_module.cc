@@ -1,6 +1,9 @@
 // The `ampc` Python module: the toolkit's libraries driven from Python (pybind11).
 // Eigen matrices cross as numpy arrays (read-only views of the C++ object where it
-// owns them); the toolkit's InputError (bad input) becomes ValueError with its message.
+// owns them); the toolkit's InputError (bad input), std::invalid_argument and
+// std::out_of_range become ValueError with their message.
+
+#include <stdexcept>
 
 #include <pybind11/pybind11.h>
 
@@ -18,6 +21,9 @@ PYBIND11_MODULE(_ampc, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ampc::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const std::out_of_range& e) {
+      // A value outside its domain (ρ off an LPV grid): bad input, not an index.
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
