@@ -74,8 +74,7 @@ void BindQp(py::module_& m) {
       .value("time_limit", QpStatus::kTimeLimit)
       .value("numerical_error", QpStatus::kNumericalError)
       .value("invalid_input", QpStatus::kInvalidInput)
-      .value("unsupported", QpStatus::kUnsupported)
-      .def("__str__", [](QpStatus s) { return std::string(to_string(s)); });
+      .value("unsupported", QpStatus::kUnsupported);
 
   py::class_<QpSettings>(m, "QpSettings", "Settings common to all QP backends.")
       .def(py::init<>())

@@ -73,7 +73,7 @@ int main() {
   ampc::Scenario scenario = ampc::PaperScenario();
   scenario.duration = 10.0;
   scenario.plant = "rigid";
-  scenario.initial_deg = {-5.0};
+  scenario.initial_deg = {-5.0, 10.0, 10.0, 10.0};
   scenario.reference.points = {{0.0, 0.0}};
   scenario.payload.points = {{0.0, 0.0}};
   const ampc::PlantParameters plant;

@@ -49,7 +49,7 @@ def main():
     for solver in ampc.solvers():
         r = ampc.solve_qp(problem, solver, settings)
         objectives[solver] = r.objective
-        print(f"{solver:<12}{str(r.status):<18}{r.objective:>16.8g}{r.primal_residual:>10.1e}"
+        print(f"{solver:<12}{r.status.name:<18}{r.objective:>16.8g}{r.primal_residual:>10.1e}"
               f"{r.dual_residual:>10.1e}{r.iterations:>7}{1e3 * r.setup_time_s:>10.3f}"
               f"{1e3 * r.solve_time_s:>10.3f}")
         if r.status != ampc.QpStatus.solved:

@@ -26,7 +26,7 @@ def main():
     rng = np.random.default_rng(1)
     scenario = ampc.Scenario.paper()
     scenario.plant = "rigid"
-    scenario.initial_deg = [0.0]
+    scenario.initial_deg = [0.0, 10.0, 10.0, 10.0]
     scenario.duration = duration
     scenario.reference = [(t, float(rng.choice([-0.2, 0.2]))) for t in np.arange(0, duration, 2.0)]
     scenario.payload = [(i * args.segment, m) for i, m in enumerate(payloads)]

@@ -18,20 +18,33 @@ def test_parameters_yaml_round_trip_and_errors():
         ampc.PlantParameters.from_yaml("no_such_key: 1\n", "plant.yaml")
 
 
-@pytest.mark.parametrize("plant,links", [("full", 4), ("rigid", 4), ("pendulum", 4)])
-def test_upright_with_zero_torque_stays(plant, links):
-    # Every link straight up: θ_cog = 0 on every fidelity, an equilibrium of the rigid
-    # and pendulum models (the full model's servos pull the arm to its set points).
-    trace = ampc.simulate(plant, duration=1.0, initial_deg=[0.0] * links)
+@pytest.mark.parametrize("plant", ["rigid", "pendulum"])
+def test_upright_with_zero_torque_stays(plant):
+    # The upright equilibrium (θ_cog = 0; for the rigid model θ₀ = −β, the arm locked at
+    # its set points) stays put under zero torque.
+    if plant == "rigid":
+        initial = [np.rad2deg(ampc.linearize(plant).x_op[1]), 10.0, 10.0, 10.0]
+    else:
+        initial = [0.0] * 4  # the pendulum takes θ_cog of these angles: 0
+    trace = ampc.simulate(plant, duration=1.0, initial_deg=initial)
     assert trace["t"].shape == (101,)
     assert set(["x", "theta0", "theta3", "x_dot", "theta_cog", "payload", "u"]) <= set(trace)
-    if plant != "full":
-        np.testing.assert_allclose(trace["theta_cog"], 0.0, atol=1e-12)
-        np.testing.assert_allclose(trace["x"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(trace["theta_cog"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(trace["x"], 0.0, atol=1e-12)
+
+
+def test_full_plant_servos_hold_the_arm_at_its_set_points():
+    # The rigid model's upright state (arm at its set points) is not the full model's
+    # equilibrium (the servos deflect under gravity), but the arm's joints stay near their
+    # set points while the base falls.
+    trace = ampc.simulate("full", duration=0.3, initial_deg=[-10.0, 10.0, 10.0, 10.0])
+    assert trace["t"].shape == (31,)
+    for joint in ["theta1", "theta2"]:
+        np.testing.assert_allclose(trace[joint], np.deg2rad(10.0), atol=np.deg2rad(3.0))
 
 
 def test_open_loop_falls_and_stops():
-    trace = ampc.simulate("rigid", duration=10.0, initial_deg=[5.0], torque=0.0)
+    trace = ampc.simulate("rigid", duration=10.0, initial_deg=[5.0, 10.0, 10.0, 10.0], torque=0.0)
     assert abs(trace["theta_cog"][-1]) > np.deg2rad(60.0)
     assert trace["t"][-1] < 10.0
 
@@ -47,7 +60,7 @@ def test_torque_table_and_bad_input():
 
 
 def test_simulator_step_loop():
-    sim = ampc.PlantSimulator("rigid", initial_deg=[-2.0], noise_seed=3)
+    sim = ampc.PlantSimulator("rigid", initial_deg=[-2.0, 10.0, 10.0, 10.0], noise_seed=3)
     t, x, theta = sim.measure()
     assert t == 0.0
     sim.step(1.0)

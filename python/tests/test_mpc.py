@@ -37,13 +37,18 @@ def test_adaptive_mpc_tracks_offset_free(backend):
     model, mpc = controller(backend)
     plant = ampc.discretize_zoh(model.at(0.3), 0.01)
     x = np.zeros(4)
-    r = np.array([[1.0]])
-    for k in range(1500):
-        y = plant.C @ x
-        report = mpc.step(y, 0.3, r)
-        assert report.status in (ampc.QpStatus.solved, ampc.QpStatus.solved_inaccurate)
-        x = plant.A @ x + plant.B @ np.array([report.u[0], 0.5])  # with a disturbance
-    assert (plant.C @ x)[0] == pytest.approx(1.0, abs=2e-3)
+    # Static gain 1/k = 0.05 m/N: y = 0.5 needs a force of 10 N, u = 9.5 N beside the
+    # unmeasured 0.5 N; y = 1 would need u = 19.5 N, beyond |u| ≤ 15.
+    for r, expected_y, expected_u in [(0.5, 0.5, 9.5), (1.0, 15.5 / 20.0, 15.0)]:
+        for k in range(1500):
+            y = plant.C @ x
+            report = mpc.step(y, 0.3, np.array([[r]]))
+            assert report.status in (ampc.QpStatus.solved, ampc.QpStatus.solved_inaccurate)
+            assert abs(report.u[0]) <= 15.0 + 1e-6
+            x = plant.A @ x + plant.B @ np.array([report.u[0], 0.5])  # with a disturbance
+        assert (plant.C @ x)[0] == pytest.approx(expected_y, abs=2e-3)
+        assert report.u[0] == pytest.approx(expected_u, abs=1e-2)
+        assert mpc.state_estimate[-1] == pytest.approx(0.5, abs=1e-3)  # the disturbance
     assert mpc.state_estimate.shape == (5,)  # 4 plant states + 1 disturbance state
 
 

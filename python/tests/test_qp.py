@@ -79,7 +79,7 @@ def test_bad_input_is_a_value_error_with_the_message():
     problem = ampc.QpProblem(np.eye(2), np.zeros(3))
     result = ampc.solve_qp(problem, "active_set")
     assert result.status == ampc.QpStatus.invalid_input
-    assert "q" in result.message
+    assert "P is 2×2, expected 3×3" in result.message
     s = ampc.QpSettings()
     s.eps_abs = -1.0
     with pytest.raises(ValueError, match="eps_abs"):
@@ -113,7 +113,7 @@ def test_qp_equals_the_cpp_result(ampc_cli, source_dir, tmp_path):
         for solver in solvers:
             c = cli[(name, solver)]
             r = ampc.solve_qp(problem, solver, settings)
-            assert str(r.status) == c["backend_status"], (name, solver)
+            assert r.status.name == c["backend_status"], (name, solver)
             assert r.iterations == c["iterations"], (name, solver)
             for key in ["objective", "primal_residual", "dual_residual", "duality_gap"]:
                 mine, theirs = getattr(r, key), c[key]

@@ -56,7 +56,7 @@ def test_run_controller_in_memory():
     scenario = ampc.Scenario.paper()
     scenario.duration = 5.0
     scenario.plant = "rigid"
-    scenario.initial_deg = [-5.0]
+    scenario.initial_deg = [-5.0, 10.0, 10.0, 10.0]
     plant = ampc.PlantParameters()
     run = ampc.run_controller("lqg_lqg", scenario, plant)
     m = run["metrics"]
@@ -98,7 +98,7 @@ def test_gil_is_released_during_a_run():
     scenario = ampc.Scenario.paper()
     scenario.duration = 20.0
     scenario.plant = "rigid"
-    scenario.initial_deg = [-5.0]
+    scenario.initial_deg = [-5.0, 10.0, 10.0, 10.0]
     started = threading.Event()
 
     def work():
@@ -119,7 +119,7 @@ def test_threads_give_the_same_metrics():
     scenario = ampc.Scenario.paper()
     scenario.duration = 10.0
     scenario.plant = "rigid"
-    scenario.initial_deg = [-5.0]
+    scenario.initial_deg = [-5.0, 10.0, 10.0, 10.0]
     names = ["pid_pid", "lqg_lqg", "ampc_lqg"]
     serial = {n: ampc.run_controller(n, scenario, trace=False)["metrics"] for n in names}
     parallel = {}
@@ -137,7 +137,7 @@ def test_threads_give_the_same_metrics():
 
 def test_tuning_cost_and_autotune(tmp_path):
     config = ampc.StudyConfig.parse("""
-scenario: {duration: 5, plant: rigid, initial_deg: [-5], reference: [[0, 0], [1, 0.2]],
+scenario: {duration: 5, plant: rigid, initial_deg: [-5, 10, 10, 10], reference: [[0, 0], [1, 0.2]],
            payload: [[0, 0]]}
 controllers: [pid_pid]
 tuning: {budget: 6, plant: rigid}
@@ -157,7 +157,7 @@ tuning: {budget: 6, plant: rigid}
 def test_sweep_in_memory_matches_the_command(ampc_cli, tmp_path):
     sweep = """
 base:
-  scenario: {duration: 3, plant: rigid, initial_deg: [-5], reference: [[0, 0]],
+  scenario: {duration: 3, plant: rigid, initial_deg: [-5, 10, 10, 10], reference: [[0, 0]],
              payload: [[0, 0]]}
 controllers: [pid_pid, lqg_lqg]
 grid:
