@@ -50,7 +50,7 @@ struct HeldSchedule {
     }
   }
 
-  bool operator==(const HeldSchedule&) const = default;
+  bool operator==(const HeldSchedule&) const = default;  ///< Same points.
 };
 
 }  // namespace ampc

@@ -23,9 +23,9 @@ class InputError : public std::runtime_error {
         field_(field),
         problem_(problem) {}
 
-  const std::string& file() const { return file_; }
-  const std::string& field() const { return field_; }
-  const std::string& problem() const { return problem_; }
+  const std::string& file() const { return file_; }        ///< The file or option.
+  const std::string& field() const { return field_; }      ///< The field, key or column.
+  const std::string& problem() const { return problem_; }  ///< What is wrong.
 
  private:
   static std::string Compose(const std::string& file, const std::string& field,

@@ -104,6 +104,7 @@ struct LocalModelFit {
 /// @param segments at least one; all with the same nu, ny; each with at least
 ///        2·order + 1 samples; total samples more than the number of parameters.
 /// @param ts sample time of the data, s (> 0), stored in the model.
+/// @param settings model order, predictor form and solver options.
 /// @throws std::invalid_argument on bad sizes, non-finite data or bad settings.
 LocalModelFit FitLocalModel(const std::vector<IoSegment>& segments, double ts,
                             const FitSettings& settings = {});

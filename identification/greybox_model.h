@@ -66,12 +66,12 @@ struct GreyBoxSettings {
 
 /// An identifiable combination with its standard deviation and 95 % interval.
 struct EstimatedQuantity {
-  std::string name;  ///< e.g. "equivalent_length".
-  std::string unit;  ///< e.g. "m".
-  double value = 0.0;
-  double std = 0.0;   ///< Standard deviation (NaN when the covariance is unavailable).
-  double low = 0.0;   ///< value − 1.96 std.
-  double high = 0.0;  ///< value + 1.96 std.
+  std::string name;    ///< e.g. "equivalent_length".
+  std::string unit;    ///< e.g. "m".
+  double value = 0.0;  ///< The estimate, in `unit`.
+  double std = 0.0;    ///< Standard deviation (NaN when the covariance is unavailable).
+  double low = 0.0;    ///< value − 1.96 std.
+  double high = 0.0;   ///< value + 1.96 std.
 };
 
 /// The result of FitGreyBoxModel.

@@ -91,9 +91,11 @@ struct Dopri5Stats {
 ///     (1-\sigma) r_5))). @f]
 template <typename Vector>
 struct Dopri5DenseStep {
-  double t0 = 0.0;            ///< Start of the step, s.
-  double h = 0.0;             ///< Length of the step, s.
+  double t0 = 0.0;  ///< Start of the step, s.
+  double h = 0.0;   ///< Length of the step, s.
+  ///@{
   Vector r1, r2, r3, r4, r5;  ///< Interpolation coefficients.
+  ///@}
 
   /// The interpolated state at t ∈ [t0, t0 + h].
   Vector Evaluate(double t) const {

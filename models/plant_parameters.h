@@ -51,7 +51,7 @@ struct PlantParameters {
   /// @throws std::invalid_argument whose message starts with the bad field's name.
   void Validate() const;
 
-  bool operator==(const PlantParameters&) const = default;
+  bool operator==(const PlantParameters&) const = default;  ///< Field by field.
 };
 
 /// Reads parameters from a YAML file; every key is optional (the default stays) and an

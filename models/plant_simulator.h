@@ -45,7 +45,7 @@ struct SensorNoise {
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 
-  bool operator==(const SensorNoise&) const = default;
+  bool operator==(const SensorNoise&) const = default;  ///< Field by field.
 };
 
 /// How the plant is simulated.
@@ -83,6 +83,7 @@ class PlantSimulator {
  public:
   /// @param params validated plant parameters (their `payload` is replaced by the
   ///        schedule's).
+  /// @param settings fidelity, integrator, Ts, noise.
   /// @param payload the payload m_p(t), kg, held between its points (each ≥ 0).
   /// @param initial initial state in full coordinates (size 1 + n each); rigid takes
   ///        x, θ₀ and their rates, pendulum the θ_cog of these joint angles.

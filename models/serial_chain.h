@@ -82,7 +82,9 @@ inline ChainConstants MakeChainConstants(const PlantParameters& p) {
 /// The mass matrix M(q) (size (1+n)², symmetric positive definite) and the bias
 /// h(q, q̇) = Coriolis, centrifugal and gravity terms (size 1+n) of
 /// @f[ M(q)\ddot q + h(q,\dot q) = Q. @f]
+/// @param c the chain's constants (ComputeChainConstants).
 /// @param q (x, θ₀, …, θ_{n−1}), m and rad; @param qd its rate.
+/// @param M receives M(q); @param h receives h(q, q̇).
 template <typename T>
 void ComputeChainDynamics(const ChainConstants& c, const ChainVector<T>& q,
                           const ChainVector<T>& qd, ChainMatrix<T>* M,

@@ -34,8 +34,9 @@ void BindCore(py::module_& m) {
       .def_property_readonly("is_discrete", &StateSpace::IsDiscrete)
       .def("validate", &StateSpace::Validate)
       .def("__repr__", [](const StateSpace& s) {
-        return "StateSpace(nx=" + std::to_string(s.nx()) + ", nu=" + std::to_string(s.nu()) +
-               ", ny=" + std::to_string(s.ny()) + ", ts=" + std::to_string(s.ts) + ")";
+        return "StateSpace(nx=" + std::to_string(s.nx()) +
+               ", nu=" + std::to_string(s.nu()) + ", ny=" + std::to_string(s.ny()) +
+               ", ts=" + std::to_string(s.ts) + ")";
       });
   m.def("discretize_zoh", &DiscretizeZoh, py::arg("sys"), py::arg("ts"));
   m.def("discretize_tustin", &DiscretizeTustin, py::arg("sys"), py::arg("ts"));
@@ -47,9 +48,8 @@ void BindCore(py::module_& m) {
   m.def(
       "lqr",
       [](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-         const Eigen::MatrixXd& R, bool discrete) {
-        return discrete ? Dlqr(A, B, Q, R) : Lqr(A, B, Q, R);
-      },
+         const Eigen::MatrixXd& R,
+         bool discrete) { return discrete ? Dlqr(A, B, Q, R) : Lqr(A, B, Q, R); },
       py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("discrete") = false,
       "LQR gain K (u = −Kx), Riccati solution S and closed-loop poles.");
 
@@ -121,8 +121,8 @@ void BindCore(py::module_& m) {
       .value("shifted_plan", MpcFallback::kShiftedPlan)
       .value("hold_input", MpcFallback::kHoldInput);
 
-  py::class_<MpcProblem>(m, "MpcProblem",
-                         "Horizons, weights and bounds of a linear MPC (paper eq. 18–25).")
+  py::class_<MpcProblem>(
+      m, "MpcProblem", "Horizons, weights and bounds of a linear MPC (paper eq. 18–25).")
       .def(py::init<>())
       .def_readwrite("nx", &MpcProblem::nx)
       .def_readwrite("nu", &MpcProblem::nu)
@@ -154,8 +154,10 @@ void BindCore(py::module_& m) {
              s.A = std::move(A);
              s.Bu = std::move(Bu);
              s.C = std::move(C);
-             s.Bv = Bv.is_none() ? Eigen::MatrixXd(s.A.rows(), 0) : Bv.cast<Eigen::MatrixXd>();
-             s.Dv = Dv.is_none() ? Eigen::MatrixXd(s.C.rows(), 0) : Dv.cast<Eigen::MatrixXd>();
+             s.Bv = Bv.is_none() ? Eigen::MatrixXd(s.A.rows(), 0)
+                                 : Bv.cast<Eigen::MatrixXd>();
+             s.Dv = Dv.is_none() ? Eigen::MatrixXd(s.C.rows(), 0)
+                                 : Dv.cast<Eigen::MatrixXd>();
              return s;
            }),
            py::arg("A"), py::arg("Bu"), py::arg("C"), py::arg("Bv") = py::none(),
@@ -214,8 +216,7 @@ void BindCore(py::module_& m) {
       .def("reset", &MpcSolver::Reset)
       .def_property_readonly("plan", &MpcSolver::plan,
                              py::return_value_policy::reference_internal)
-      .def_property_readonly("qp",
-                             [](const MpcSolver& s) { return s.builder().qp(); });
+      .def_property_readonly("qp", [](const MpcSolver& s) { return s.builder().qp(); });
 
   py::class_<AdaptiveMpcSettings>(m, "AdaptiveMpcSettings")
       .def(py::init<>())

@@ -37,7 +37,8 @@ HeldSchedule ToSchedule(const py::object& o) {
   return s;
 }
 
-JointState InitialState(const PlantParameters& p, const std::vector<double>& initial_deg) {
+JointState InitialState(const PlantParameters& p,
+                        const std::vector<double>& initial_deg) {
   const int n = p.num_links();
   JointState s{Eigen::VectorXd::Zero(1 + n), Eigen::VectorXd::Zero(1 + n)};
   if (initial_deg.empty()) return s;
@@ -61,8 +62,8 @@ py::dict SampleDict(const PlantSample& s) {
 
 // Open-loop run: torque constant or a (t, u) table held between samples. The columns of
 // the trace CSV as numpy arrays.
-py::dict Simulate(const std::string& plant, const PlantParameters& params, double duration,
-                  const py::object& torque, const py::object& payload,
+py::dict Simulate(const std::string& plant, const PlantParameters& params,
+                  double duration, const py::object& torque, const py::object& payload,
                   const std::vector<double>& initial_deg, double ts, double dt,
                   const std::string& integrator) {
   SimulatorSettings settings;
@@ -177,16 +178,17 @@ void BindModels(py::module_& m) {
            }),
            py::arg("plant") = "full", py::arg("params") = PlantParameters(),
            py::arg("initial_deg") = std::vector<double>(),
-           py::arg("payload") = py::float_(0.0), py::arg("ts") = 0.01, py::arg("dt") = 1e-3,
-           py::arg("integrator") = "rk4", py::arg("noise_seed") = 1,
+           py::arg("payload") = py::float_(0.0), py::arg("ts") = 0.01,
+           py::arg("dt") = 1e-3, py::arg("integrator") = "rk4", py::arg("noise_seed") = 1,
            py::arg("sigma_x") = 1e-4, py::arg("sigma_theta") = 1e-3)
       .def("step", &PlantSimulator::Step, py::arg("torque"), ReleaseGil())
-      .def("measure",
-           [](PlantSimulator& s) {
-             const PlantMeasurement r = s.Measure();
-             return py::make_tuple(r.t, r.x, r.theta_cog);
-           },
-           "(t, x, θ_cog) measured, with the sensor noise.")
+      .def(
+          "measure",
+          [](PlantSimulator& s) {
+            const PlantMeasurement r = s.Measure();
+            return py::make_tuple(r.t, r.x, r.theta_cog);
+          },
+          "(t, x, θ_cog) measured, with the sensor noise.")
       .def("sample", [](const PlantSimulator& s) { return SampleDict(s.Sample()); })
       .def("saturate", &PlantSimulator::Saturate)
       .def_property_readonly("time", &PlantSimulator::time)
@@ -195,8 +197,8 @@ void BindModels(py::module_& m) {
                              py::return_value_policy::reference_internal);
 
   py::class_<RobotLinearization>(m, "RobotLinearization")
-      .def_property_readonly("plant",
-                             [](const RobotLinearization& r) { return ToString(r.plant); })
+      .def_property_readonly(
+          "plant", [](const RobotLinearization& r) { return ToString(r.plant); })
       .def_readonly("payload", &RobotLinearization::payload)
       .def_readonly("rho", &RobotLinearization::rho)
       .def_readonly("x_op", &RobotLinearization::x_op)
@@ -208,8 +210,9 @@ void BindModels(py::module_& m) {
       [](const std::string& plant, const PlantParameters& params, double ts) {
         return LinearizeUpright(ParsePlantFidelity(plant), params, ts);
       },
-      py::arg("plant") = "full", py::arg("params") = PlantParameters(), py::arg("ts") = 0.01,
-      ReleaseGil(), "The local model at upright (continuous and ZOH at ts), by AD.");
+      py::arg("plant") = "full", py::arg("params") = PlantParameters(),
+      py::arg("ts") = 0.01, ReleaseGil(),
+      "The local model at upright (continuous and ZOH at ts), by AD.");
 
   py::class_<RobotLpvGrid>(m, "RobotLpvGrid")
       .def_readonly("points", &RobotLpvGrid::points)
@@ -218,9 +221,8 @@ void BindModels(py::module_& m) {
   m.def(
       "lpv_grid",
       [](const std::string& plant, const PlantParameters& params,
-         const std::vector<double>& rho, double ts) {
-        return BuildLpvGrid(ParsePlantFidelity(plant), params, rho, ts);
-      },
+         const std::vector<double>& rho,
+         double ts) { return BuildLpvGrid(ParsePlantFidelity(plant), params, rho, ts); },
       py::arg("plant") = "pendulum", py::arg("params") = PlantParameters(),
       py::arg("rho") = std::vector<double>{0.2, 0.3, 0.4}, py::arg("ts") = 0.01,
       ReleaseGil(), "Local models over ρ = m_last + m_p (kg): the LPV grid.");

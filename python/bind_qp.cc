@@ -114,21 +114,23 @@ void BindQp(py::module_& m) {
           [](QpProblem& p, const py::object& v) { p.A = ToQpMatrix(v); })
       .def_property_readonly("n", &QpProblem::n)
       .def_property_readonly("m", &QpProblem::m)
-      .def_property_readonly("is_sparse", [](const QpProblem& p) { return !p.P.is_dense(); })
+      .def_property_readonly("is_sparse",
+                             [](const QpProblem& p) { return !p.P.is_dense(); })
       .def("objective", &QpProblem::Objective, py::arg("x"))
       .def("validate", &ValidateQpProblem,
            "The reason the data are refused (sizes, NaN, l > u, asymmetry, P not "
            "positive semidefinite), or '' when valid.")
-      .def("residuals",
-           [](const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-             const QpResiduals r = ComputeQpResiduals(p, x, y);
-             py::dict d;
-             d["primal"] = r.primal;
-             d["dual"] = r.dual;
-             d["duality_gap"] = r.duality_gap;
-             return d;
-           },
-           py::arg("x"), py::arg("y"));
+      .def(
+          "residuals",
+          [](const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+            const QpResiduals r = ComputeQpResiduals(p, x, y);
+            py::dict d;
+            d["primal"] = r.primal;
+            d["dual"] = r.dual;
+            d["duality_gap"] = r.duality_gap;
+            return d;
+          },
+          py::arg("x"), py::arg("y"));
 
   py::class_<QpResult>(m, "QpResult", "What a solve produced (residuals from the seam).")
       .def_readonly("status", &QpResult::status)
@@ -157,8 +159,8 @@ void BindQp(py::module_& m) {
              const QpCapability c = s.CanSolve(p);
              return py::make_tuple(c.ok, c.reason);
            })
-      .def("setup", &QpSolver::Setup, py::arg("problem"), py::arg("settings") = QpSettings(),
-           ReleaseGil())
+      .def("setup", &QpSolver::Setup, py::arg("problem"),
+           py::arg("settings") = QpSettings(), ReleaseGil())
       .def("update_vectors", &QpSolver::UpdateVectors, py::arg("q"), py::arg("l"),
            py::arg("u"))
       .def(
@@ -170,12 +172,12 @@ void BindQp(py::module_& m) {
           },
           py::arg("P") = py::none(), py::arg("A") = py::none())
       .def("warm_start", &QpSolver::WarmStart, py::arg("x"), py::arg("y"))
-      .def(
-          "solve",
-          [](QpSolver& s) {
-            py::gil_scoped_release release;
-            return s.Solve();  // a copy: the solver's own result changes on the next solve
-          })
+      .def("solve",
+           [](QpSolver& s) {
+             py::gil_scoped_release release;
+             return s
+                 .Solve();  // a copy: the solver's own result changes on the next solve
+           })
       .def_property_readonly("result", &QpSolver::result,
                              py::return_value_policy::reference_internal);
 
@@ -209,17 +211,18 @@ void BindQp(py::module_& m) {
         "A new backend by registry id (ValueError for an unknown or unavailable one).");
   m.def(
       "solve_qp",
-      [](const QpProblem& problem, const std::string& solver, const QpSettings& settings) {
+      [](const QpProblem& problem, const std::string& solver,
+         const QpSettings& settings) {
         std::unique_ptr<QpSolver> s = MakeQpSolver(solver);
         py::gil_scoped_release release;
         return s->Solve(problem, settings);
       },
-      py::arg("problem"), py::arg("solver") = "active_set", py::arg("settings") = QpSettings(),
+      py::arg("problem"), py::arg("solver") = "active_set",
+      py::arg("settings") = QpSettings(),
       "Set-up and solve with one backend; returns the QpResult.");
   m.def(
-      "read_qp_mat",
-      [](const std::string& path) { return ReadQpMatFile(path); }, py::arg("path"),
-      "A QP from a Maros–Meszaros style .mat file (data/).");
+      "read_qp_mat", [](const std::string& path) { return ReadQpMatFile(path); },
+      py::arg("path"), "A QP from a Maros–Meszaros style .mat file (data/).");
 }
 
 }  // namespace ampc::python

@@ -30,11 +30,16 @@ namespace {
 
 const char* KindName(SettingKind k) {
   switch (k) {
-    case SettingKind::kNumber: return "number";
-    case SettingKind::kInteger: return "integer";
-    case SettingKind::kFlag: return "flag";
-    case SettingKind::kText: return "text";
-    case SettingKind::kNumbers: return "numbers";
+    case SettingKind::kNumber:
+      return "number";
+    case SettingKind::kInteger:
+      return "integer";
+    case SettingKind::kFlag:
+      return "flag";
+    case SettingKind::kText:
+      return "text";
+    case SettingKind::kNumbers:
+      return "numbers";
   }
   return "?";
 }
@@ -58,11 +63,16 @@ py::list SpaceList(const ParameterSpace& space) {
 
 py::object SpecDefault(const SettingSpec& s) {
   switch (s.kind) {
-    case SettingKind::kNumber: return py::float_(s.number);
-    case SettingKind::kInteger: return py::int_(static_cast<long>(s.number));
-    case SettingKind::kFlag: return py::bool_(s.flag);
-    case SettingKind::kText: return py::str(s.text);
-    case SettingKind::kNumbers: return py::cast(s.numbers);
+    case SettingKind::kNumber:
+      return py::float_(s.number);
+    case SettingKind::kInteger:
+      return py::int_(static_cast<long>(s.number));
+    case SettingKind::kFlag:
+      return py::bool_(s.flag);
+    case SettingKind::kText:
+      return py::str(s.text);
+    case SettingKind::kNumbers:
+      return py::cast(s.numbers);
   }
   return py::none();
 }
@@ -93,11 +103,16 @@ py::dict ControllerInfo(const std::string& name) {
 
 py::object GetSetting(const ControllerSettings& c, const std::string& key) {
   switch (c.Spec(key).kind) {
-    case SettingKind::kNumber: return py::float_(c.Number(key));
-    case SettingKind::kInteger: return py::int_(c.Integer(key));
-    case SettingKind::kFlag: return py::bool_(c.Flag(key));
-    case SettingKind::kText: return py::str(c.Text(key));
-    case SettingKind::kNumbers: return py::cast(c.Numbers(key));
+    case SettingKind::kNumber:
+      return py::float_(c.Number(key));
+    case SettingKind::kInteger:
+      return py::int_(c.Integer(key));
+    case SettingKind::kFlag:
+      return py::bool_(c.Flag(key));
+    case SettingKind::kText:
+      return py::str(c.Text(key));
+    case SettingKind::kNumbers:
+      return py::cast(c.Numbers(key));
   }
   return py::none();
 }
@@ -105,9 +120,15 @@ py::object GetSetting(const ControllerSettings& c, const std::string& key) {
 void SetSetting(ControllerSettings& c, const std::string& key, const py::object& v) {
   switch (c.Spec(key).kind) {
     case SettingKind::kNumber:
-    case SettingKind::kInteger: c.SetNumber(key, v.cast<double>()); return;
-    case SettingKind::kFlag: c.SetFlag(key, v.cast<bool>()); return;
-    case SettingKind::kText: c.SetText(key, v.cast<std::string>()); return;
+    case SettingKind::kInteger:
+      c.SetNumber(key, v.cast<double>());
+      return;
+    case SettingKind::kFlag:
+      c.SetFlag(key, v.cast<bool>());
+      return;
+    case SettingKind::kText:
+      c.SetText(key, v.cast<std::string>());
+      return;
     case SettingKind::kNumbers:
       if (py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)) {
         c.SetNumbers(key, std::vector<double>(c.Numbers(key).size(), v.cast<double>()));
@@ -216,10 +237,12 @@ LogData LogFromArrays(const Eigen::VectorXd& t, const Eigen::MatrixXd& u,
     }
   }
   if (input_names.empty()) {
-    for (Eigen::Index i = 0; i < u.cols(); ++i) input_names.push_back("u" + std::to_string(i));
+    for (Eigen::Index i = 0; i < u.cols(); ++i)
+      input_names.push_back("u" + std::to_string(i));
   }
   if (output_names.empty()) {
-    for (Eigen::Index i = 0; i < y.cols(); ++i) output_names.push_back("y" + std::to_string(i));
+    for (Eigen::Index i = 0; i < y.cols(); ++i)
+      output_names.push_back("y" + std::to_string(i));
   }
   if (static_cast<Eigen::Index>(input_names.size()) != u.cols() ||
       static_cast<Eigen::Index>(output_names.size()) != y.cols()) {
@@ -241,7 +264,8 @@ LogData LogFromArrays(const Eigen::VectorXd& t, const Eigen::MatrixXd& u,
 py::dict IdentifyFromArrays(const Eigen::VectorXd& t, const Eigen::MatrixXd& u,
                             const Eigen::MatrixXd& y, const Eigen::VectorXd& rho,
                             int order, const std::vector<double>& rho_grid,
-                            int min_segment_samples, const std::vector<std::string>& inputs,
+                            int min_segment_samples,
+                            const std::vector<std::string>& inputs,
                             const std::vector<std::string>& outputs) {
   const LogData log = LogFromArrays(t, u, y, rho, inputs, outputs, "<arrays>");
   LpvIdentificationSettings s;
@@ -296,10 +320,12 @@ void BindStudies(py::module_& m) {
       [](const std::string& name) {
         return SpaceList(GetController(name, "name")->parameter_space());
       },
-      py::arg("name"), "The tunable numbers: name, default, lower, upper, log_scale, integer.");
+      py::arg("name"),
+      "The tunable numbers: name, default, lower, upper, log_scale, integer.");
 
-  py::class_<PyCascade>(m, "CascadeController",
-                        "A built cascade: step(t, x_ref, x, theta, rho) → torque and more.")
+  py::class_<PyCascade>(
+      m, "CascadeController",
+      "A built cascade: step(t, x_ref, x, theta, rho) → torque and more.")
       .def("step", &PyCascade::Step, py::arg("t"), py::arg("x_ref"), py::arg("x"),
            py::arg("theta"), py::arg("rho"))
       .def("torque", &PyCascade::Torque, py::arg("t"), py::arg("x_ref"), py::arg("x"),
@@ -307,8 +333,9 @@ void BindStudies(py::module_& m) {
       .def("reset", &PyCascade::Reset)
       .def_property_readonly("name", &PyCascade::Name);
 
-  py::class_<ControllerSettings>(m, "ControllerSettings",
-                                 "One controller section: the defaults with fields replaced.")
+  py::class_<ControllerSettings>(
+      m, "ControllerSettings",
+      "One controller section: the defaults with fields replaced.")
       .def(py::init([](const std::string& name) { return DefaultSettings(name); }),
            py::arg("name"))
       .def_property_readonly("name", &ControllerSettings::name)
@@ -403,11 +430,12 @@ void BindStudies(py::module_& m) {
   // --- The engine ---
   m.def(
       "run_controller",
-      [](const py::object& controller, const Scenario& scenario, const PlantParameters& plant,
-         const PlantIntegration& integration, bool trace) {
-        const ControllerSettings settings = py::isinstance<py::str>(controller)
-                                                ? DefaultSettings(controller.cast<std::string>())
-                                                : controller.cast<ControllerSettings>();
+      [](const py::object& controller, const Scenario& scenario,
+         const PlantParameters& plant, const PlantIntegration& integration, bool trace) {
+        const ControllerSettings settings =
+            py::isinstance<py::str>(controller)
+                ? DefaultSettings(controller.cast<std::string>())
+                : controller.cast<ControllerSettings>();
         ClosedLoopResult result;
         {
           py::gil_scoped_release release;
@@ -440,7 +468,8 @@ void BindStudies(py::module_& m) {
       },
       py::arg("config") = StudyConfig(), py::arg("threads") = 1, py::arg("traces") = true,
       "Every configured controller on the scenario, in memory: {'metrics': metrics.json "
-      "as ampc study paper writes it, 'timing': ..., 'traces': {name: {column: array}}}.");
+      "as ampc study paper writes it, 'timing': ..., 'traces': {name: {column: "
+      "array}}}.");
   m.def(
       "write_study",
       [](const StudyConfig& config, const std::filesystem::path& out, int threads,
@@ -452,7 +481,8 @@ void BindStudies(py::module_& m) {
         o.figures = figures;
         WriteStudyOutputs(config, runs, o);
       },
-      py::arg("config"), py::arg("out"), py::arg("threads") = 1, py::arg("figures") = false,
+      py::arg("config"), py::arg("out"), py::arg("threads") = 1,
+      py::arg("figures") = false,
       "The study written as `ampc study paper --out` writes it.");
 
   // --- Tuning and sweeps ---

@@ -12,6 +12,7 @@ endif()
 execute_process(
   COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PREFIX}/${SITE}"
     "${PYTHON}" -c "import ampc, sys; print(ampc.__file__); s = ampc.solvers(); print(s); sys.exit(0 if s and ampc.__file__.startswith('${PREFIX}') else 1)"
+  WORKING_DIRECTORY "${PREFIX}"  # not beside the build tree's package
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "${out}${err}")
 if(NOT rc EQUAL 0)

@@ -18,9 +18,10 @@ namespace ampc {
 /// Coordinates of the nonzeros of a sparse matrix (0-based), in the order the values
 /// are passed. Repeated (row, col) pairs are summed.
 struct NlpSparsity {
-  std::vector<int> rows;
-  std::vector<int> cols;
+  std::vector<int> rows;  ///< Row of each nonzero.
+  std::vector<int> cols;  ///< Column of each nonzero.
 
+  /// Number of nonzeros.
   int nonzeros() const { return static_cast<int>(rows.size()); }
 };
 

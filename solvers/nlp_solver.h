@@ -33,9 +33,9 @@ struct NlpSettings {
 
 /// What an NLP solve produced.
 struct NlpResult {
-  QpStatus status = QpStatus::kNotSolved;
-  std::string message;  ///< Reason for failures, else empty.
-  Eigen::VectorXd x;    ///< n solution.
+  QpStatus status = QpStatus::kNotSolved;  ///< The outcome (the QP statuses).
+  std::string message;                     ///< Reason for failures, else empty.
+  Eigen::VectorXd x;                       ///< n solution.
   /// m constraint multipliers, signed so that ∇f + Jᵀλ + z = 0 (λ > 0 on active upper
   /// bounds of g, < 0 on lower).
   Eigen::VectorXd lambda;
@@ -43,7 +43,7 @@ struct NlpResult {
   Eigen::VectorXd z;
   double objective = std::numeric_limits<double>::quiet_NaN();             ///< f(x).
   double constraint_violation = std::numeric_limits<double>::quiet_NaN();  ///< ∞-norm.
-  int iterations = 0;
+  int iterations = 0;         ///< Ipopt iterations.
   double solve_time_s = 0.0;  ///< Wall time of the solve, s.
 };
 

@@ -25,12 +25,18 @@ using SparseMatrixd = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 class QpMatrix {
  public:
   QpMatrix() = default;
+  /// Dense (`dense`) or sparse (`sparse`, compressed here) storage.
+  ///@{
   QpMatrix(Eigen::MatrixXd dense);  // NOLINT(google-explicit-constructor): value type.
   QpMatrix(SparseMatrixd sparse);   // NOLINT(google-explicit-constructor): value type.
+  ///@}
 
-  bool is_dense() const { return is_dense_; }
+  bool is_dense() const { return is_dense_; }  ///< Stored dense.
+  /// Rows and columns, for either storage.
+  ///@{
   Eigen::Index rows() const { return is_dense_ ? dense_.rows() : sparse_.rows(); }
   Eigen::Index cols() const { return is_dense_ ? dense_.cols() : sparse_.cols(); }
+  ///@}
 
   /// The dense matrix; @pre is_dense().
   const Eigen::MatrixXd& dense() const { return dense_; }

@@ -64,23 +64,26 @@ struct QpSettings {
 /// What a solve produced. Residuals are always computed at the seam on the original
 /// (unscaled) problem.
 struct QpResult {
-  QpStatus status = QpStatus::kNotSolved;
+  QpStatus status = QpStatus::kNotSolved;  ///< The outcome.
   std::string message;  ///< Reason for kInvalidInput / kUnsupported, else details.
   Eigen::VectorXd x;    ///< n primal solution.
   Eigen::VectorXd y;    ///< m constraint multipliers (sign: see QpResiduals).
   double objective = std::numeric_limits<double>::quiet_NaN();  ///< Includes r.
+  /// The residuals of (x, y) (QpResiduals), computed at the seam; NaN without x.
+  ///@{
   double primal_residual = std::numeric_limits<double>::quiet_NaN();
   double dual_residual = std::numeric_limits<double>::quiet_NaN();
   double duality_gap = std::numeric_limits<double>::quiet_NaN();
-  int iterations = 0;
+  ///@}
+  int iterations = 0;         ///< In the backend's own unit.
   double setup_time_s = 0.0;  ///< Time in Setup (scaling, factorization), s.
   double solve_time_s = 0.0;  ///< Time in the last Solve, s.
 };
 
 /// Whether a backend can take a problem, and if not, why.
 struct QpCapability {
-  bool ok = true;
-  std::string reason;
+  bool ok = true;      ///< It can.
+  std::string reason;  ///< Why not, when it cannot.
 };
 
 /// A QP backend. Public methods validate once and call the protected Do* methods, so
@@ -127,9 +130,9 @@ class QpSolver {
   /// One-shot convenience: Setup then Solve.
   QpResult Solve(const QpProblem& problem, const QpSettings& settings);
 
-  const QpResult& result() const { return result_; }
-  const QpProblem& problem() const { return problem_; }
-  const QpSettings& settings() const { return settings_; }
+  const QpResult& result() const { return result_; }        ///< The last solve's result.
+  const QpProblem& problem() const { return problem_; }     ///< As set up and updated.
+  const QpSettings& settings() const { return settings_; }  ///< As set up.
 
  protected:
   /// Backend capability; the default accepts every valid problem.
@@ -146,6 +149,7 @@ class QpSolver {
   /// residuals and timing afterwards.
   virtual void DoSolve(QpResult* result) = 0;
 
+  /// The problem, for a backend that rewrites it in place (e.g. scaling).
   QpProblem& mutable_problem() { return problem_; }
 
   /// Called from DoSetup or DoUpdateMatrices: the data are refused (kInvalidInput with

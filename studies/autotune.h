@@ -69,10 +69,10 @@ struct AutotuneOptions {
 
 /// Result of Autotune.
 struct AutotuneResult {
-  ControllerSettings hand;   ///< The starting (hand-tuned) section.
-  ControllerSettings tuned;  ///< The best section found.
-  double hand_cost = 0.0;
-  double tuned_cost = 0.0;
+  ControllerSettings hand;              ///< The starting (hand-tuned) section.
+  ControllerSettings tuned;             ///< The best section found.
+  double hand_cost = 0.0;               ///< Cost of the starting section.
+  double tuned_cost = 0.0;              ///< Cost of the best section found.
   int evaluations = 0;                  ///< Of the budget.
   int reused = 0;                       ///< Taken from the log of an interrupted run.
   std::vector<std::string> parameters;  ///< The names searched.

@@ -55,11 +55,15 @@ inline constexpr double kPayloadWindowS = 20.0;
 /// Metrics of one run, over the samples until the end or the fall. Definitions, and
 /// where they depart from the paper's, are stated in the report.
 struct RunMetrics {
-  double iae_x = 0, ise_x = 0, mae_x = 0;              ///< On e_x = x_ref − x.
+  ///@{
+  double iae_x = 0, ise_x = 0, mae_x = 0;  ///< On e_x = x_ref − x.
+  ///@}
+  ///@{
   double iae_theta = 0, ise_theta = 0, mae_theta = 0;  ///< On e_θ = θ_ref − θ_cog.
-  double isci = 0;                                     ///< Σ u² Ts.
-  bool fell = false;                                   ///< |θ_cog| passed the limit.
-  std::optional<double> fell_at;                       ///< s.
+  ///@}
+  double isci = 0;                ///< Σ u² Ts.
+  bool fell = false;              ///< |θ_cog| passed the limit.
+  std::optional<double> fell_at;  ///< s.
   /// The run stopped on numerical trouble: a non-finite torque from the controller, or
   /// a plant state the integrator could not advance (NaN/Inf). The metrics cover the
   /// samples before it; `divergence` says at which step, why, and the last state.
@@ -79,24 +83,30 @@ struct RunMetrics {
   /// The response to each payload change, in order.
   std::vector<PayloadResponse> payload;
   /// Over all payload changes: the largest excursion, m, and the summed IAE_x, m·s.
+  ///@{
   double payload_peak_x = 0, payload_iae_x = 0;
+  ///@}
   /// Recovery after the first payload change (secondary; see PayloadResponse).
   std::optional<double> payload_recovery_s;
   std::size_t samples = 0;  ///< Samples evaluated.
   // MPC controllers only (qp_steps = 0 otherwise).
-  std::size_t qp_steps = 0;
+  std::size_t qp_steps = 0;  ///< Samples that solved a QP.
+  /// Samples per QP status (to_string names), in first-seen order.
   std::vector<std::pair<std::string, std::size_t>> qp_status_counts;
-  std::size_t fallbacks = 0;
+  std::size_t fallbacks = 0;            ///< Samples that applied the MPC's fallback.
   std::size_t rho_clamped_samples = 0;  ///< Samples scheduled on a ρ clamped to the grid.
+  /// Median, 99th percentile and largest QP solve time, µs.
+  ///@{
   double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
+  ///@}
 };
 
 /// Result of one closed-loop run.
 struct ClosedLoopResult {
   int num_links = 0;  ///< Links of the plant (the rows' q holds x and n joint angles).
-  std::vector<ClosedLoopRow> rows;
-  RunMetrics metrics;
-  double wall_time_s = 0.0;  ///< Wall time of the run.
+  std::vector<ClosedLoopRow> rows;  ///< One per control sample.
+  RunMetrics metrics;               ///< Computed from rows.
+  double wall_time_s = 0.0;         ///< Wall time of the run.
 };
 
 /// How the plant is integrated.
@@ -105,7 +115,7 @@ struct PlantIntegration {
   double dt = 1e-3;    ///< RK4 step (rk45: largest step), s, in (0, ts].
   double rtol = 1e-9;  ///< rk45 relative tolerance (absolute: rtol / 1000).
 
-  bool operator==(const PlantIntegration&) const = default;
+  bool operator==(const PlantIntegration&) const = default;  ///< Field by field.
 };
 
 /// Runs `controller` on the plant of `scenario` from its initial state. The controller is
@@ -113,6 +123,9 @@ struct PlantIntegration {
 /// simulation diverges (RunMetrics::diverged). Polls ThrowIfInterrupted every sample.
 /// @param params plant parameters (payload taken from the scenario's schedule, torque
 ///        limit from the scenario).
+/// @param scenario what is run (validated here).
+/// @param controller the cascade, Reset first.
+/// @param integration how the plant is integrated.
 /// @throws std::invalid_argument for an invalid scenario, or initial angles that are
 ///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,

@@ -29,7 +29,7 @@ struct FairStudyOptions {
       out_dir;  ///< DIR: tuned/NAME.yaml and logs, fair.json, report.md.
   std::vector<std::uint64_t> seeds = {1, 2, 3, 4,
                                       5};  ///< Evaluation seeds (tuning scenario).
-  std::vector<std::uint64_t> held_out_seeds = {101, 102, 103, 104, 105};
+  std::vector<std::uint64_t> held_out_seeds = {101, 102, 103, 104, 105};  ///< Held out.
   int threads = 1;      ///< Cascades tuned (and runs evaluated) in parallel.
   bool resume = false;  ///< Continue the tunings of an interrupted run in DIR.
   std::function<void(const std::string&)> progress;  ///< One line per finished step.
@@ -37,19 +37,28 @@ struct FairStudyOptions {
 
 /// One cascade's results.
 struct FairCascade {
-  std::string name;
+  std::string name;       ///< Controller name.
   AutotuneResult tuning;  ///< Costs on the tuning plant.
   /// Scenario cost J of each evaluation run: hand / tuned on the tuning scenario (full
   /// plant, `seeds`) and on the held-out one.
+  ///@{
   SampleStats hand_cost, tuned_cost, hand_held_out, tuned_held_out;
+  ///@}
 };
 
 /// Result of RunFairStudy.
 struct FairStudyResult {
-  std::vector<FairCascade> cascades;
+  std::vector<FairCascade> cascades;  ///< One per controller, in configured order.
+  ///@{
   std::vector<ClaimCheck> hand_claims, tuned_claims;  ///< Tuning scenario.
+  ///@}
+  ///@{
   std::vector<ClaimCheck> hand_claims_held_out, tuned_claims_held_out;  ///< Held out.
+  ///@}
+  /// The evaluation runs of every controller, hand-tuned and tuned, on both scenarios.
+  ///@{
   std::vector<ControllerSamples> hand, tuned, hand_held_out, tuned_held_out;
+  ///@}
 };
 
 /// Runs the fair comparison of `config`'s controllers and writes DIR/tuned/NAME.yaml

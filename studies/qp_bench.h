@@ -39,18 +39,19 @@ struct QpBenchOptions {
 
 /// One solver on one problem.
 struct QpBenchRecord {
-  std::string problem;
-  std::string solver;
+  std::string problem;  ///< Problem name (file stem).
+  std::string solver;   ///< Backend id.
   bool solved = false;  ///< Met the criterion (runner's check of x and y).
   QpStatus status = QpStatus::kNotSolved;          ///< Reported status (see RunQpBench).
   QpStatus backend_status = QpStatus::kNotSolved;  ///< What the backend said.
   std::string message;  ///< The backend's message, or why the check failed.
   double objective = std::numeric_limits<double>::quiet_NaN();          ///< Includes r.
   double optimal_objective = std::numeric_limits<double>::quiet_NaN();  ///< f*, or NaN.
+  /// The seam's residuals of the result (QpResult), NaN when there is none.
   double primal_residual = std::numeric_limits<double>::quiet_NaN();
-  double dual_residual = std::numeric_limits<double>::quiet_NaN();
-  double duality_gap = std::numeric_limits<double>::quiet_NaN();
-  int iterations = 0;
+  double dual_residual = std::numeric_limits<double>::quiet_NaN();  ///< See above.
+  double duality_gap = std::numeric_limits<double>::quiet_NaN();    ///< See above.
+  int iterations = 0;  ///< The backend's iterations.
   /// Wall time of set-up (incl. the seam's validation) and solve, s, on the runner's
   /// clock (the median over QpBenchOptions::repeat runs); over the time limit the run
   /// counts as `time_limit` whatever it returned.
@@ -64,8 +65,8 @@ struct QpBenchRecord {
 
 /// Per solver totals.
 struct QpBenchSummary {
-  int solved = 0;
-  int total = 0;
+  int solved = 0;                  ///< Problems solved by the criterion.
+  int total = 0;                   ///< Problems run.
   double success_rate = 0.0;       ///< solved / total (0 when total = 0).
   double shifted_geomean_s = 0.0;  ///< Shift 10 s; failures counted at the time limit.
   /// Medians over all runs of the solver (solved or not), s: set-up + solve on the
@@ -78,17 +79,17 @@ struct QpBenchSummary {
 /// Two backends that both solved a problem (by the runner's criterion) with objectives
 /// further apart than ε·max(1, |f_a|, |f_b|): one of them is wrong, a bug to chase.
 struct QpBenchDisagreement {
-  std::string problem;
-  std::string solver_a;
-  std::string solver_b;
-  double objective_a = 0.0;
-  double objective_b = 0.0;
+  std::string problem;       ///< Problem name.
+  std::string solver_a;      ///< One backend.
+  std::string solver_b;      ///< The other.
+  double objective_a = 0.0;  ///< solver_a's objective.
+  double objective_b = 0.0;  ///< solver_b's objective.
 };
 
 /// A whole run.
 struct QpBenchReport {
-  double tolerance = 0.0;
-  double time_limit_s = 0.0;
+  double tolerance = 0.0;                          ///< The criterion's ε.
+  double time_limit_s = 0.0;                       ///< Per run, s.
   std::vector<std::string> solvers;                ///< In the order run.
   std::vector<QpBenchRecord> results;              ///< Problem-major, sorted by problem.
   std::map<std::string, QpBenchSummary> summary;   ///< By solver id.

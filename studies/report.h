@@ -20,9 +20,14 @@ namespace ampc {
 /// Mean, standard deviation and 95 % confidence interval of the mean (Student t) of a
 /// sample; for one value the interval is that value.
 struct SampleStats {
-  std::size_t n = 0;
+  std::size_t n = 0;  ///< Number of values.
+  /// The sample mean, the standard deviation (n − 1) and the 95 % interval
+  /// mean ± t·std/√n as [ci_low, ci_high].
+  ///@{
   double mean = 0.0, std = 0.0, ci_low = 0.0, ci_high = 0.0;
+  ///@}
 };
+/// The statistics of `values` (all zero when empty).
 SampleStats ComputeStats(const std::vector<double>& values);
 
 /// The verdict on a claim.
@@ -32,6 +37,7 @@ enum class Verdict {
   kTie,            ///< None goes the other way, at least one is a tie.
   kNotComparable,  ///< A controller it concerns fell or did not run.
 };
+/// "holds", "fails", "tie" or "not comparable".
 const char* ToString(Verdict v);
 
 /// Relative tolerance within which two single-run values tie: |a − b| ≤ tol·max(|a|,
@@ -42,7 +48,7 @@ inline constexpr double kTieTolerance = 1e-3;
 struct ClaimCheck {
   std::string claim;     ///< The claim as the paper makes it.
   std::string observed;  ///< What this study measured, in words and numbers.
-  Verdict verdict = Verdict::kNotComparable;
+  Verdict verdict = Verdict::kNotComparable;  ///< How it fared.
 };
 
 /// The paper's claims: position IAE and ISE ordered AMPC < LQG < FBL < PID; the AMPC

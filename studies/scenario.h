@@ -33,7 +33,7 @@ struct Scenario {
   /// @throws std::invalid_argument naming the first bad field.
   void Validate() const;
 
-  bool operator==(const Scenario&) const = default;
+  bool operator==(const Scenario&) const = default;  ///< Field by field.
 };
 
 /// The `paper` scenario: 200 s, two 1 m position steps, payload 0 → 0.2 kg at 100 s.

@@ -40,12 +40,12 @@ struct TuningSettings {
   double fall_penalty = 1000.0;  ///< Penalty of a fall (×(2 − t_fall/T)).
   std::uint64_t seed = 1;        ///< Seed of the stochastic global algorithms.
 
-  bool operator==(const TuningSettings&) const = default;
+  bool operator==(const TuningSettings&) const = default;  ///< Field by field.
 };
 
 /// Everything a study needs to know.
 struct StudyConfig {
-  Scenario scenario = PaperScenario();
+  Scenario scenario = PaperScenario();  ///< Section `scenario`.
   /// Section `plant`: the robot. Controllers are designed on it with its `payload` as
   /// the nominal one; the simulated payload follows scenario.payload and the torque
   /// limit is scenario.torque_limit.
@@ -64,6 +64,7 @@ struct StudyConfig {
   /// @throws InputError for a controller that is not registered.
   ControllerSettings Settings(const std::string& name) const;
 
+  /// Field by field (the sections compared by value).
   bool operator==(const StudyConfig& other) const;
 };
 

@@ -40,15 +40,15 @@ ClosedLoopResult RunController(const ControllerSettings& controller,
 
 /// One controller's run in a study.
 struct StudyRun {
-  std::string name;  ///< Controller name (pid_pid, ...).
-  ClosedLoopResult result;
+  std::string name;         ///< Controller name (pid_pid, ...).
+  ClosedLoopResult result;  ///< Trace and metrics.
 };
 
 /// The runs of one controller: one per noise seed (one run without seeds), the seeds in
 /// the same order for every controller so that differences pair up.
 struct ControllerSamples {
-  std::string name;
-  std::vector<RunMetrics> runs;
+  std::string name;              ///< Controller name.
+  std::vector<RunMetrics> runs;  ///< One per seed, in seed order.
 };
 
 /// Runs every configured controller of `config` once per noise seed (replacing the

@@ -31,7 +31,7 @@ struct StudyOutputOptions {
   /// Runs over noise seeds (RunStudyOverSeeds) and their seeds: statistics.json, and the
   /// report's statistics and claims judged on them. Empty: a single-run study.
   std::vector<ControllerSamples> seed_runs;
-  std::vector<std::uint64_t> seeds;
+  std::vector<std::uint64_t> seeds;  ///< The noise seeds of seed_runs, in order.
 };
 
 /// Runs the figure script scripts/SCRIPT of the toolkit with python3 ($AMPC_PYTHON, else

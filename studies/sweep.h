@@ -26,7 +26,7 @@ namespace ampc {
 /// joined by dots, e.g. `scenario.initial_deg.0`, `scenario.payload.1.1`,
 /// `plant.link_masses.3`, `ampc_lqg.prediction_horizon`) and the values it takes.
 struct SweepAxis {
-  std::string key;
+  std::string key;                  ///< Key path into the study configuration.
   std::vector<std::string> values;  ///< Each as YAML text (flow style), as written.
 };
 
@@ -47,13 +47,14 @@ std::vector<std::string> MonteCarloParameters();
 
 /// A sweep: the study configuration swept around, the grid, the draws.
 struct SweepSpec {
-  StudyConfig base;  ///< Its controllers are the sweep's.
-  std::vector<SweepAxis> grid;
-  MonteCarloSettings monte_carlo;
-  std::string source;  ///< The sweep file.
+  StudyConfig base;                ///< Its controllers are the sweep's.
+  std::vector<SweepAxis> grid;     ///< Axes, the last varying fastest.
+  MonteCarloSettings monte_carlo;  ///< Draws per cell (none by default).
+  std::string source;              ///< The sweep file.
 
   std::size_t cells() const;  ///< Grid cells (1 without a grid).
   std::size_t draws() const;  ///< Runs per cell and controller (1 without Monte Carlo).
+  /// Jobs: cells × draws.
   std::size_t jobs() const { return cells() * draws(); }
   /// Rows of the results: jobs × controllers.
   std::size_t runs() const { return jobs() * base.controllers.size(); }
@@ -77,7 +78,10 @@ std::string SweepSpecYaml(const SweepSpec& spec);
 
 /// What one job runs: the configuration of its grid cell and the plant of its draw.
 struct SweepJob {
+  /// Job index, its grid cell and its draw (index = cell · draws + draw).
+  ///@{
   std::size_t index = 0, cell = 0, draw = 0;
+  ///@}
   std::vector<std::string> values;  ///< The cell's value on each axis.
   StudyConfig config;               ///< The base with the cell's values.
   PlantParameters simulated;        ///< config.plant with the draw's perturbation.
@@ -114,10 +118,10 @@ struct SweepOptions {
 
 /// What RunSweep did.
 struct SweepOutcome {
-  std::size_t runs = 0;    ///< Rows in results.csv.
-  std::size_t reused = 0;  ///< Rows taken from the interrupted sweep.
-  double wall_time_s = 0;  ///< Of this call.
-  std::filesystem::path out;
+  std::size_t runs = 0;       ///< Rows in results.csv.
+  std::size_t reused = 0;     ///< Rows taken from the interrupted sweep.
+  double wall_time_s = 0;     ///< Of this call.
+  std::filesystem::path out;  ///< The result folder.
 };
 
 /// Runs the sweep: the rows go to OUT.partial/results.csv as they finish (with

@@ -44,6 +44,7 @@ class LqgLoop {
  public:
   /// @param model continuous single-input single-output design model (ts = 0).
   /// @param ts sample time, s, > 0.
+  /// @param settings weights, noise covariances and the output limits.
   /// @throws std::invalid_argument for a model that is not SISO or continuous, invalid
   ///         settings, or a design that fails (not stabilizable / detectable).
   LqgLoop(const StateSpace& model, double ts, const LqgLoopSettings& settings);

@@ -18,8 +18,10 @@ struct PidSettings {
   double derivative_filter_s = 0.0;
   /// Output limits (applied to the controller's output); the integrator is protected
   /// from winding up against them by back-calculation.
+  ///@{
   double output_min = -std::numeric_limits<double>::infinity();
   double output_max = std::numeric_limits<double>::infinity();
+  ///@}
   /// Back-calculation gain, 1/s (≥ 0): the integrator state moves by
   /// ts·kt·(u_saturated − u_unsaturated) per step. 0 = use 1/ts·0.5 (fast unwinding).
   double anti_windup_gain = 0.0;
@@ -51,7 +53,7 @@ class PidController {
   /// Clears the integrator and the derivative filter.
   void Reset();
 
-  const PidSettings& settings() const { return settings_; }
+  const PidSettings& settings() const { return settings_; }  ///< As constructed.
 
  private:
   PidSettings settings_;

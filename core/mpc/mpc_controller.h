@@ -91,8 +91,8 @@ class MpcSolver {
   /// Forgets the previous plan and warm start (the set-up is kept).
   void Reset();
 
-  const MpcProblem& problem() const { return problem_; }
-  const MpcSolverSettings& settings() const { return settings_; }
+  const MpcProblem& problem() const { return problem_; }           ///< As constructed.
+  const MpcSolverSettings& settings() const { return settings_; }  ///< As constructed.
   const MpcStepReport& report() const { return report_; }  ///< The last step's report.
 
   /// Records in the last step's report whether its model was scheduled on a clamped ρ
@@ -163,6 +163,7 @@ class AdaptiveMpcController {
   /// @param model LPV grid (continuous or discrete at settings.ts) with inputs
   ///        [manipulated, disturbances] in any column order and no feedthrough from the
   ///        manipulated inputs.
+  /// @param settings sample time, MPC problem, disturbance inputs, noise, backend.
   /// @throws std::invalid_argument for invalid settings, a discrete model at another
   ///         sample time, a feedthrough from the manipulated inputs, or bad indices.
   AdaptiveMpcController(const LpvModel& model, AdaptiveMpcSettings settings);
@@ -183,9 +184,9 @@ class AdaptiveMpcController {
   const StateSpace& current_model() const { return model_; }  ///< Frozen at ρ(k).
   /// x(k|k) of the last step (augmented: [x; x_d]).
   const Eigen::VectorXd& state_estimate() const { return filter_->x_filtered(); }
-  const TimeVaryingKalmanFilter& filter() const { return *filter_; }
-  const MpcSolver& mpc() const { return *mpc_; }
-  const AdaptiveMpcSettings& settings() const { return settings_; }
+  const TimeVaryingKalmanFilter& filter() const { return *filter_; }  ///< The estimator.
+  const MpcSolver& mpc() const { return *mpc_; }                      ///< The MPC.
+  const AdaptiveMpcSettings& settings() const { return settings_; }   ///< As constructed.
   int nx_plant() const { return nx_plant_; }  ///< States of the LPV model.
 
  private:

@@ -33,6 +33,7 @@ bool IsControllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 
 /// True when (A, C) is observable: PBH test on @f$ [A - \lambda I;\ C] @f$ with the same
 /// relative tolerance as IsControllable. @param A nx × nx. @param C ny × nx.
+/// @param tol relative tolerance, > 0.
 /// @throws std::invalid_argument on size mismatch.
 bool IsObservable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, double tol = 1e-9);
 
@@ -46,6 +47,7 @@ bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool dis
 
 /// True when every mode of A that is not asymptotically stable is observable through C
 /// (the dual of IsStabilizable). @param A nx × nx. @param C ny × nx.
+/// @param discrete unit circle (true) or imaginary axis.
 /// @throws std::invalid_argument on size mismatch.
 bool IsDetectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, bool discrete);
 

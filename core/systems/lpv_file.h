@@ -86,7 +86,9 @@ struct LpvFile {
   bool HasDiscrete() const;
   /// nx, nu, ny of the models (all points alike once Validate passed); 0 when empty.
   int nx() const { return points.empty() ? 0 : points.front().any().nx(); }
+  /// Inputs of the models (0 when empty).
   int nu() const { return points.empty() ? 0 : points.front().any().nu(); }
+  /// Outputs of the models (0 when empty).
   int ny() const { return points.empty() ? 0 : points.front().any().ny(); }
   /// Checks sizes (all points alike, names matching), the grid order, ts, the sample
   /// times of the models, and that every point has at least one model.

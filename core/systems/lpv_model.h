@@ -42,13 +42,19 @@ class LpvModel {
   ///         models disagree in size or sample time.
   LpvModel(std::string parameter_name, std::vector<LpvPoint> points);
 
+  /// The name of ρ.
   const std::string& parameter_name() const { return parameter_name_; }
+  /// The grid points, increasing in ρ.
   const std::vector<LpvPoint>& points() const { return points_; }
   std::vector<double> grid() const;  ///< The grid values ρ_i, increasing.
   double ts() const { return points_.front().model.ts; }  ///< Common sample time, s.
+  /// States of the local models.
   int nx() const { return points_.front().model.nx(); }
+  /// Inputs of the local models.
   int nu() const { return points_.front().model.nu(); }
+  /// Outputs of the local models.
   int ny() const { return points_.front().model.ny(); }
+  /// True for a default-constructed model (no points).
   bool empty() const { return points_.empty(); }
 
   /// The model at ρ, interpolated linearly between the two neighbouring grid points.

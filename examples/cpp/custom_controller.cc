@@ -45,8 +45,8 @@ ampc::ControllerDefinition LeanPd() {
   d.description = "PD on the lean angle inside a P loop on the position";
   d.settings.push_back(
       ampc::NumberSetting("kp", -200.0, "lean gain, N·m/rad").Search(-2000, -20, true));
-  d.settings.push_back(
-      ampc::NumberSetting("kd", -20.0, "lean rate gain, N·m·s/rad").Search(-200, -2, true));
+  d.settings.push_back(ampc::NumberSetting("kd", -20.0, "lean rate gain, N·m·s/rad")
+                           .Search(-200, -2, true));
   d.settings.push_back(
       ampc::NumberSetting("position_gain", 0.0, "lean per position error, rad/m")
           .Search(0.0, 1.0));
@@ -62,12 +62,12 @@ ampc::ControllerDefinition LeanPd() {
 int main() {
   ampc::RegisterController(LeanPd());
 
-  for (const ampc::Parameter& p : ampc::DefaultSettings("lean_pd")
-                                      .definition()
-                                      .parameter_space()
-                                      .parameters()) {
+  const ampc::ParameterSpace space =
+      ampc::DefaultSettings("lean_pd").definition().parameter_space();
+  for (const ampc::Parameter& p : space.parameters()) {
     std::cout << "parameter " << p.name << ": default " << p.default_value << " in ["
-              << p.lower << ", " << p.upper << "]" << (p.log_scale ? " (log)" : "") << "\n";
+              << p.lower << ", " << p.upper << "]" << (p.log_scale ? " (log)" : "")
+              << "\n";
   }
 
   ampc::Scenario scenario = ampc::PaperScenario();
@@ -81,7 +81,8 @@ int main() {
     const ampc::ClosedLoopResult run =
         ampc::RunController(ampc::DefaultSettings(name), scenario, plant);
     std::cout << name << ": IAE_theta " << run.metrics.iae_theta << " rad·s, ISCI "
-              << run.metrics.isci << ", fell " << (run.metrics.fell ? "yes" : "no") << "\n";
+              << run.metrics.isci << ", fell " << (run.metrics.fell ? "yes" : "no")
+              << "\n";
     if (run.metrics.fell) return 1;
   }
   return 0;

@@ -43,7 +43,8 @@ class KktEqualitySolver final : public ampc::QpSolver {
     result->x = z.head(p.n());
     result->y = z.tail(p.m());
     result->iterations = 1;
-    result->status = z.allFinite() ? ampc::QpStatus::kSolved : ampc::QpStatus::kNumericalError;
+    result->status =
+        z.allFinite() ? ampc::QpStatus::kSolved : ampc::QpStatus::kNumericalError;
   }
 
  private:
@@ -67,12 +68,13 @@ int main() {
   const ampc::QpResult b = ampc::MakeQpSolver("active_set")->Solve(p, ampc::QpSettings{});
   std::cout << mine.id() << ": " << ampc::to_string(a.status) << ", objective "
             << a.objective << ", dual residual " << a.dual_residual << "\n"
-            << "active_set: " << ampc::to_string(b.status) << ", objective " << b.objective
-            << "\n";
+            << "active_set: " << ampc::to_string(b.status) << ", objective "
+            << b.objective << "\n";
   // An inequality row is refused by the capability check, as an answer.
   ampc::QpProblem q = p;
   q.l(1) = -1.0;
-  std::cout << "with an inequality: " << ampc::to_string(mine.Solve(q, {}).status) << "\n";
+  std::cout << "with an inequality: " << ampc::to_string(mine.Solve(q, {}).status)
+            << "\n";
   const bool agree = a.status == ampc::QpStatus::kSolved &&
                      std::abs(a.objective - b.objective) < 1e-8 && a.dual_residual < 1e-9;
   return agree ? 0 : 1;

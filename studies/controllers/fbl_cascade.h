@@ -52,7 +52,7 @@ struct FblCascadeSettings {
   /// Kalman filter of (θ, θ̇) on LinearLeanModel: process-noise variances (one value or
   /// one per state) and measurement variance.
   Eigen::VectorXd qn = Eigen::VectorXd::Constant(1, 1.0);
-  double rn = 1e-6;
+  double rn = 1e-6;        ///< Measurement variance, rad².
   StateSpace outer_model;  ///< Outer design model: θ_ref (rad) → x (m), continuous.
   LqgLoopSettings outer;   ///< Outer loop weights; output_limit bounds |θ_ref|.
   double torque_limit = 15.0;  ///< |τ| bound, N·m.

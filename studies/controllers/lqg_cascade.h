@@ -30,8 +30,8 @@ class LqgCascade final : public CascadeController {
   CascadeOutput Step(const CascadeMeasurement& measurement) override;
   void Reset() override;
 
-  const LqgLoop& inner() const { return inner_; }
-  const LqgLoop& outer() const { return outer_; }
+  const LqgLoop& inner() const { return inner_; }  ///< The lean loop.
+  const LqgLoop& outer() const { return outer_; }  ///< The position loop.
 
  private:
   LqgLoop inner_;

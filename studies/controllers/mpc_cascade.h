@@ -41,7 +41,7 @@ class MpcCascade final : public CascadeController {
   CascadeOutput Step(const CascadeMeasurement& measurement) override;
   void Reset() override;
 
-  const AdaptiveMpcController& mpc() const { return *mpc_; }
+  const AdaptiveMpcController& mpc() const { return *mpc_; }  ///< The inner MPC.
 
  private:
   std::string name_;

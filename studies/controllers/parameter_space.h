@@ -19,13 +19,13 @@ struct Parameter {
   /// Key path in the controller's section: "inner.kp", "inner.q.0" (list entries by
   /// index, as sweep files address them).
   std::string name;
-  double default_value = 0.0;
-  double lower = 0.0;      ///< Search bound, ≤ default_value.
-  double upper = 0.0;      ///< Search bound, ≥ default_value.
+  double default_value = 0.0;  ///< The hand-tuned value.
+  double lower = 0.0;          ///< Search bound, ≤ default_value.
+  double upper = 0.0;          ///< Search bound, ≥ default_value.
   bool log_scale = false;  ///< Searched on log|x| (both bounds of one sign, neither 0).
   bool integer = false;    ///< An integer (horizons): values are rounded when set.
 
-  bool operator==(const Parameter&) const = default;
+  bool operator==(const Parameter&) const = default;  ///< Field by field.
 };
 
 /// The tunable numbers of a controller, in a fixed order (the order of its section).
@@ -36,8 +36,8 @@ class ParameterSpace {
   ///         default, or a log scale over bounds of both signs (or 0).
   explicit ParameterSpace(std::vector<Parameter> parameters);
 
-  const std::vector<Parameter>& parameters() const { return parameters_; }
-  std::size_t size() const { return parameters_.size(); }
+  const std::vector<Parameter>& parameters() const { return parameters_; }  ///< In order.
+  std::size_t size() const { return parameters_.size(); }  ///< Number of parameters.
 
   /// The defaults as a vector, in order.
   Eigen::VectorXd Defaults() const;

@@ -61,14 +61,16 @@ enum class SettingKind {
 /// One field of a controller's configuration section. Make them with the functions
 /// below (NumberSetting, ...) and the modifiers, as the built-in rows do.
 struct SettingSpec {
-  std::string key;  ///< Key path in the section: "k", "inner.kp".
-  SettingKind kind = SettingKind::kNumber;
-  std::string doc;  ///< What it is, with its unit.
-  // The default (the member of its kind).
+  std::string key;                          ///< Key path in the section: "k", "inner.kp".
+  SettingKind kind = SettingKind::kNumber;  ///< What it holds.
+  std::string doc;                          ///< What it is, with its unit.
+  /// The default (the member of its kind).
+  ///@{
   double number = 0.0;
   bool flag = false;
   std::string text;
   std::vector<double> numbers;
+  ///@}
   // What is valid.
   double min = -std::numeric_limits<double>::infinity();  ///< Numbers: lowest valid.
   double max = std::numeric_limits<double>::infinity();   ///< Numbers: highest valid.
@@ -84,20 +86,24 @@ struct SettingSpec {
 
   /// Tuned within [lower, upper] (log: on log|x|).
   SettingSpec& Search(double lower, double upper, bool log_scale = false);
-  SettingSpec& Positive();     ///< Valid when > 0.
-  SettingSpec& NonNegative();  ///< Valid when ≥ 0.
-  SettingSpec& AtLeast(double lowest);
-  SettingSpec& AnyLength();   ///< kNumbers: any non-empty length.
-  SettingSpec& MayBeEmpty();  ///< kText: "" is valid (the option is unset).
-  SettingSpec& FilePath();    ///< kText: a file path (see is_path).
+  SettingSpec& Positive();              ///< Valid when > 0.
+  SettingSpec& NonNegative();           ///< Valid when ≥ 0.
+  SettingSpec& AtLeast(double lowest);  ///< Valid when ≥ lowest.
+  SettingSpec& AnyLength();             ///< kNumbers: any non-empty length.
+  SettingSpec& MayBeEmpty();            ///< kText: "" is valid (the option is unset).
+  SettingSpec& FilePath();              ///< kText: a file path (see is_path).
 };
 
+/// A field `key` of each kind with its default `value` and `doc` (what it is, with its
+/// unit); TextSetting's `choices` are the valid words (empty: any word).
+///@{
 SettingSpec NumberSetting(std::string key, double value, std::string doc);
 SettingSpec IntegerSetting(std::string key, int value, std::string doc);
 SettingSpec FlagSetting(std::string key, bool value, std::string doc);
 SettingSpec TextSetting(std::string key, std::string value,
                         std::vector<std::string> choices, std::string doc);
 SettingSpec NumbersSetting(std::string key, std::vector<double> value, std::string doc);
+///@}
 
 class ControllerSettings;
 
@@ -111,9 +117,9 @@ struct ControllerContext {
 
 /// A row of the controller table.
 struct ControllerDefinition {
-  std::string name;   ///< Configuration name: the section key, `--controller NAME`.
-  std::string label;  ///< As tables and figures show it ("AMPC/LQG").
-  std::string description;
+  std::string name;         ///< Configuration name: the section key, `--controller NAME`.
+  std::string label;        ///< As tables and figures show it ("AMPC/LQG").
+  std::string description;  ///< One line: what it is.
   std::vector<SettingSpec> settings;  ///< Every field of its section, with defaults.
   /// Checks across fields (e.g. control_horizon ≤ prediction_horizon), optional.
   /// @throws InputError("", key, problem).
@@ -134,22 +140,25 @@ class ControllerSettings {
   /// The defaults of `definition`.
   explicit ControllerSettings(std::shared_ptr<const ControllerDefinition> definition);
 
+  /// The row these settings belong to.
   const ControllerDefinition& definition() const { return *definition_; }
-  const std::string& name() const { return definition_->name; }
+  const std::string& name() const { return definition_->name; }  ///< The row's name.
 
-  double Number(std::string_view key) const;  ///< kNumber or kInteger.
-  int Integer(std::string_view key) const;
-  bool Flag(std::string_view key) const;
-  const std::string& Text(std::string_view key) const;
-  const std::vector<double>& Numbers(std::string_view key) const;
+  double Number(std::string_view key) const;            ///< kNumber or kInteger.
+  int Integer(std::string_view key) const;              ///< kInteger.
+  bool Flag(std::string_view key) const;                ///< kFlag.
+  const std::string& Text(std::string_view key) const;  ///< kText.
+  const std::vector<double>& Numbers(std::string_view key) const;  ///< kNumbers.
   Eigen::VectorXd Vector(std::string_view key) const;  ///< Numbers as a vector.
 
   /// Setters; each @throws InputError("", key, problem) for an unknown key, a key of
   /// another kind, or an invalid value.
+  ///@{
   void SetNumber(std::string_view key, double value);
   void SetFlag(std::string_view key, bool value);
   void SetText(std::string_view key, const std::string& value);
   void SetNumbers(std::string_view key, const std::vector<double>& value);
+  ///@}
 
   /// The tunable numbers named (all of parameter_space() when empty), in that order.
   /// @throws InputError for a name that is not a tunable parameter.
@@ -171,6 +180,7 @@ class ControllerSettings {
   /// Get(definition().settings[i])).
   const SettingSpec& Spec(std::string_view key) const;
 
+  /// Same definition and the same values.
   bool operator==(const ControllerSettings& other) const;
 
   /// The tunable parameters as "name = value, ..." (for messages).
