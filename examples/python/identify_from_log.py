@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Identify an LPV model from a simulated log: the rigid robot balanced by LQG/LQG while
 its payload steps 0 → 0.1 → 0.2 kg and the position reference jumps at random (the
-excitation), then a black-box model u → θ_cog per payload from the arrays, printed with
-its one-step fit, and written as an LPV model file.
+excitation), then a black-box second-order model u → θ_cog per payload from the arrays
+(the log's true θ_cog, as `ampc identify` takes by default), printed with its one-step
+fit and its unstable pole beside the analytic linearization's, and written as an LPV
+model file.
 
     PYTHONPATH=build/release/python /usr/bin/python3 examples/python/identify_from_log.py \
         --out lpv.yaml
@@ -35,16 +37,20 @@ def main():
     print(f"log: {len(log['t'])} samples, fell: {run['metrics']['fell']}")
 
     rho = log["payload"] + ampc.PlantParameters().link_masses[-1]  # ρ = m_3 + m_p
-    result = ampc.identify_lpv(log["t"], log["u"][:, None], log["theta_meas"][:, None], rho,
-                               order=4, input_names=["u"], output_names=["theta_meas"])
+    result = ampc.identify_lpv(log["t"], log["u"][:, None], log["theta_cog"][:, None], rho,
+                               order=2, input_names=["u"], output_names=["theta_cog"])
     for p in result["points"]:
-        fit = p["fit"]["theta_meas"]
+        fit = p["fit"]["theta_cog"]
         print(f"rho = {p['rho']:.2f} kg: one-step fit {fit['fit_percent']:.1f} %, "
               f"residual rms {fit['residual_rms']:.2e} rad")
     model = result["model"]
-    for r in model.grid:
-        poles = np.linalg.eigvals(model.at(r).A)
-        print(f"rho = {r:.2f} kg: largest |pole| {max(abs(poles)):.4f}")
+    analytic = ampc.lpv_grid("rigid", rho=model.grid, ts=0.01)
+    for r, point in zip(model.grid, analytic.points):
+        identified = max(abs(np.linalg.eigvals(model.at(r).A)))
+        exact = max(abs(np.linalg.eigvals(point.discrete.A)))
+        print(f"rho = {r:.2f} kg: unstable pole {identified:.4f} (analytic {exact:.4f})")
+        if abs(identified - exact) > 1e-2:
+            raise SystemExit("the identified pole is off the analytic one")
     with open(args.out, "w") as f:
         f.write(result["file"].to_yaml())
     print(f"wrote {args.out}")
