@@ -133,3 +133,13 @@ def test_dense_and_sparse_agree(source_dir):
     assert a.status == b.status == ampc.QpStatus.solved
     assert a.objective == pytest.approx(b.objective, rel=1e-9)
     assert dense.residuals(b.x, b.y)["primal"] < 1e-6
+
+
+def test_results_are_views_without_copies():
+    P, q, A, l, u = small_problem()
+    result = ampc.solve_qp(ampc.QpProblem(P, q, A, l, u))
+    x = result.x
+    assert not x.flags.owndata and not x.flags.writeable  # the C++ vector, read-only
+    assert x.base is not None
+    del result  # the view keeps the result alive
+    np.testing.assert_allclose(x, [0.5, 0.5], atol=1e-6)
