@@ -1,7 +1,9 @@
 // core/: linear state-space models, discretization, LQR, LPV models and their file, the
 // MPC problem and the MPC controllers on the QP seam.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <pybind11/eigen.h>
@@ -21,8 +23,13 @@ namespace ampc::python {
 void BindCore(py::module_& m) {
   py::class_<StateSpace>(m, "StateSpace",
                          "x' = Ax + Bu, y = Cx + Du (ts = 0), or sampled at ts > 0 s.")
-      .def(py::init(&MakeStateSpace), py::arg("A"), py::arg("B"), py::arg("C"),
-           py::arg("D") = Eigen::MatrixXd(), py::arg("ts") = 0.0)
+      .def(py::init([](Eigen::MatrixXd A, Eigen::MatrixXd B, Eigen::MatrixXd C,
+                       std::optional<Eigen::MatrixXd> D, double ts) {
+             return MakeStateSpace(std::move(A), std::move(B), std::move(C),
+                                   D.value_or(Eigen::MatrixXd()), ts);
+           }),
+           py::arg("A"), py::arg("B"), py::arg("C"), py::arg("D") = py::none(),
+           py::arg("ts") = 0.0)
       .def_readwrite("A", &StateSpace::A)
       .def_readwrite("B", &StateSpace::B)
       .def_readwrite("C", &StateSpace::C)
@@ -59,12 +66,13 @@ void BindCore(py::module_& m) {
       .value("linear", Extrapolation::kLinear);
 
   py::class_<LpvPoint>(m, "LpvPoint")
-      .def(py::init([](double rho, StateSpace model, Eigen::VectorXd x_op,
-                       Eigen::VectorXd u_op) {
-             return LpvPoint{rho, std::move(model), std::move(x_op), std::move(u_op)};
+      .def(py::init([](double rho, StateSpace model, std::optional<Eigen::VectorXd> x_op,
+                       std::optional<Eigen::VectorXd> u_op) {
+             return LpvPoint{rho, std::move(model), x_op.value_or(Eigen::VectorXd()),
+                             u_op.value_or(Eigen::VectorXd())};
            }),
-           py::arg("rho"), py::arg("model"), py::arg("x_op") = Eigen::VectorXd(),
-           py::arg("u_op") = Eigen::VectorXd())
+           py::arg("rho"), py::arg("model"), py::arg("x_op") = py::none(),
+           py::arg("u_op") = py::none())
       .def_readwrite("rho", &LpvPoint::rho)
       .def_readwrite("model", &LpvPoint::model)
       .def_readwrite("x_op", &LpvPoint::x_op)
@@ -240,8 +248,13 @@ void BindCore(py::module_& m) {
       // The report is the controller's own (a view, valid until the next step).
       .def("step", &AdaptiveMpcController::Step, py::arg("y"), py::arg("rho"),
            py::arg("reference"), py::return_value_policy::reference_internal)
-      .def("reset", &AdaptiveMpcController::Reset, py::arg("x0") = Eigen::VectorXd(),
-           py::arg("u_prev") = Eigen::VectorXd())
+      .def(
+          "reset",
+          [](AdaptiveMpcController& c, std::optional<Eigen::VectorXd> x0,
+             std::optional<Eigen::VectorXd> u_prev) {
+            c.Reset(x0.value_or(Eigen::VectorXd()), u_prev.value_or(Eigen::VectorXd()));
+          },
+          py::arg("x0") = py::none(), py::arg("u_prev") = py::none())
       .def_property_readonly("state_estimate", &AdaptiveMpcController::state_estimate,
                              py::return_value_policy::reference_internal)
       .def_property_readonly("augmented_model", &AdaptiveMpcController::augmented_model,

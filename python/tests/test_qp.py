@@ -143,3 +143,15 @@ def test_results_are_views_without_copies():
     assert x.base is not None
     del result  # the view keeps the result alive
     np.testing.assert_allclose(x, [0.5, 0.5], atol=1e-6)
+
+
+def test_import_and_solvers_need_no_numpy():
+    # `python3 -c "import ampc; print(ampc.solvers())"` works with an interpreter that has
+    # no numpy (arrays need it, the import and the registry do not).
+    import subprocess
+    import sys
+
+    code = "import sys; sys.modules['numpy'] = None; import ampc; print(ampc.solvers())"
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True).stdout
+    assert "active_set" in out
