@@ -1,6 +1,7 @@
 """The study engine from Python: controllers and their parameter spaces, one run, a
 study with the same metrics as `ampc study paper`, autotuning and sweeps, the GIL."""
 
+import csv
 import json
 import threading
 
@@ -17,6 +18,12 @@ scenario:
   payload: [[0, 0], [10, 0.2]]
 controllers: [pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg]
 """
+
+
+def without_timing(path):
+    rows = list(csv.reader(path.open()))
+    keep = [i for i, c in enumerate(rows[0]) if c != "qp_time_us"]
+    return [[r[i] for i in keep] for r in rows]
 
 
 def test_controller_table_and_parameter_spaces():
@@ -85,6 +92,13 @@ def test_study_equals_ampc_study_paper(ampc_cli, tmp_path):
     built.scenario = config.scenario
     built.controllers = list(config.controllers)
     assert ampc.run_study(built, traces=False)["metrics"] == cli_metrics
+    # Written by the same output step as the command: the same bytes.
+    ampc.write_study(config, str(tmp_path / "py"), threads=2)
+    assert (tmp_path / "py" / "metrics.json").read_bytes() == (out / "metrics.json").read_bytes()
+    for name in config.controllers:  # every column but the QP's wall time, as text
+        mine = without_timing(tmp_path / "py" / "traces" / f"{name}.csv")
+        assert mine == without_timing(out / "traces" / f"{name}.csv"), name
+        assert len(mine) == len(study["traces"][name]["t"]) + 1
 
 
 def test_bad_configuration_is_a_value_error():
