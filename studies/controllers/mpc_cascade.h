@@ -45,7 +45,7 @@ class MpcCascade final : public CascadeController {
   CascadeOutput Step(const CascadeMeasurement& measurement) override;
   void Reset() override;
 
-  const AdaptiveMpcController& mpc() const { return *mpc_; }
+  const AdaptiveMpcController& mpc() const { return *mpc_; }  ///< The inner MPC.
   /// The payload estimator, or null when the measured ρ is used.
   const PayloadEstimator* estimator() const {
     return estimator_ ? &*estimator_ : nullptr;
