@@ -90,39 +90,57 @@ double MaxAbs(const QpMatrix& m) {
   return size > 0 ? Eigen::Map<const Eigen::ArrayXd>(v, size).abs().maxCoeff() : 0.0;
 }
 
+// Row-major storage for dense A keeps room for every entry up to this size, so that a
+// values-only update whose exact zeros moved never reallocates (larger dense A: the
+// storage grows when needed).
+constexpr double kFullRowStorage = 1 << 20;
+
 // The m × n matrix `a` as compressed row-major storage, in one pass over its entries
-// (dense: exact zeros dropped; no intermediate CSC copy).
+// (dense: exact zeros dropped; sparse: transposed from CSC without an intermediate
+// copy). No allocation when *out already has m rows and room for the entries.
 void ToRowMajor(const QpMatrix& a, int m, int n,
                 Eigen::SparseMatrix<double, Eigen::RowMajor, int>* out) {
-  if (m == 0) {
-    out->resize(0, n);
-    out->makeCompressed();
-    return;
-  }
-  if (!a.is_dense()) {
-    *out = a.sparse();
-    out->makeCompressed();
-    return;
-  }
-  const Eigen::MatrixXd& d = a.dense();
   out->resize(m, n);
   out->makeCompressed();
+  if (m == 0) return;
   int* outer = out->outerIndexPtr();  // m + 1, zeroed by resize.
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < m; ++i) outer[i + 1] += d(i, j) != 0.0 ? 1 : 0;
-  }
-  for (int i = 0; i < m; ++i) outer[i + 1] += outer[i];
-  out->resizeNonZeros(outer[m]);
-  int* inner = out->innerIndexPtr();
-  double* value = out->valuePtr();
-  // Fill row by row (columns ascending), with outer[i] as the cursor of row i, then
-  // shift the offsets back.
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < m; ++i) {
-      const double v = d(i, j);
-      if (v == 0.0) continue;
-      inner[outer[i]] = j;
-      value[outer[i]++] = v;
+  if (a.is_dense()) {
+    const Eigen::MatrixXd& d = a.dense();
+    if (static_cast<double>(m) * n <= kFullRowStorage)
+      out->data().reserve(Eigen::Index{m} * n);
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) outer[i + 1] += d(i, j) != 0.0 ? 1 : 0;
+    }
+    for (int i = 0; i < m; ++i) outer[i + 1] += outer[i];
+    out->resizeNonZeros(outer[m]);
+    int* inner = out->innerIndexPtr();
+    double* value = out->valuePtr();
+    // Fill row by row (columns ascending), with outer[i] as the cursor of row i, then
+    // shift the offsets back.
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) {
+        const double v = d(i, j);
+        if (v == 0.0) continue;
+        inner[outer[i]] = j;
+        value[outer[i]++] = v;
+      }
+    }
+  } else {
+    const SparseMatrixd& s = a.sparse();
+    const int* s_outer = s.outerIndexPtr();
+    const int* s_inner = s.innerIndexPtr();
+    const double* s_value = s.valuePtr();
+    for (int k = 0; k < s_outer[n]; ++k) ++outer[s_inner[k] + 1];
+    for (int i = 0; i < m; ++i) outer[i + 1] += outer[i];
+    out->resizeNonZeros(outer[m]);
+    int* inner = out->innerIndexPtr();
+    double* value = out->valuePtr();
+    for (int j = 0; j < n; ++j) {
+      for (int k = s_outer[j]; k < s_outer[j + 1]; ++k) {
+        const int i = s_inner[k];
+        inner[outer[i]] = j;
+        value[outer[i]++] = s_value[k];
+      }
     }
   }
   for (int i = m; i > 0; --i) outer[i] = outer[i - 1];
@@ -145,20 +163,10 @@ void ActiveSetSolver::DoSetup() {
   const QpProblem& p = problem();
   n_ = p.n();
   m_ = p.m();
-  ToRowMajor(p.A, m_, n_, &A_);
   row_norm_.resize(m_);
   row_norm1_.resize(m_);
-  for (int i = 0; i < m_; ++i) {
-    const int start = A_.outerIndexPtr()[i];
-    const Eigen::Map<const Eigen::ArrayXd> row(A_.valuePtr() + start,
-                                               A_.outerIndexPtr()[i + 1] - start);
-    row_norm_(i) = std::sqrt(row.square().sum());
-    row_norm1_(i) = row.abs().sum();
-  }
   row_kind_.resize(m_);
   ClassifyRows();
-  p_max_ = MaxAbs(p.P);
-  delta_ = settings().proximal * std::max(1.0, p_max_);
   feasibility_tol_ = kFeasibilityFraction * settings().eps_abs;
 
   J_.resize(n_, n_);
@@ -192,11 +200,26 @@ void ActiveSetSolver::DoSetup() {
   warm_rows_.reserve(m_);
   warm_signs_.reserve(m_);
 
-  Factorize();
   q_ = 0;
+  LoadMatrices();
   factors_valid_ = false;
   have_center_ = false;
   pending_working_set_ = true;  // Cold start: the equalities.
+}
+
+void ActiveSetSolver::LoadMatrices() {
+  const QpProblem& p = problem();
+  ToRowMajor(p.A, m_, n_, &A_);
+  for (int i = 0; i < m_; ++i) {
+    const int start = A_.outerIndexPtr()[i];
+    const Eigen::Map<const Eigen::ArrayXd> row(A_.valuePtr() + start,
+                                               A_.outerIndexPtr()[i + 1] - start);
+    row_norm_(i) = std::sqrt(row.square().sum());
+    row_norm1_(i) = row.abs().sum();
+  }
+  p_max_ = MaxAbs(p.P);
+  delta_ = settings().proximal * std::max(1.0, p_max_);
+  Factorize();
 }
 
 bool ActiveSetSolver::FactorShifted(double delta, Eigen::MatrixXd* g) {
@@ -631,22 +654,20 @@ bool ActiveSetSolver::UnboundedDirection() {
 void ActiveSetSolver::DoUpdateVectors() { ClassifyRows(); }
 
 void ActiveSetSolver::DoUpdateMatrices() {
-  // Keep the working set and the centre; the factors must be rebuilt.
-  std::vector<int> rows;
-  std::vector<int> signs;
+  // Same sizes and pattern (the seam checked): refactor in place, without allocation.
+  // The working set becomes the warm start of the next Solve (its factors are rebuilt
+  // there); the proximal centre is kept.
+  warm_rows_.clear();
+  warm_signs_.clear();
   for (int j = 0; j < q_; ++j) {
-    rows.push_back(active_row_(j));
-    signs.push_back(active_sign_(j));
+    warm_rows_.push_back(active_row_(j));  // Capacity m_ (DoSetup): no allocation.
+    warm_signs_.push_back(active_sign_(j));
+    position_(active_row_(j)) = -1;
   }
-  const Eigen::VectorXd center = center_;
-  const bool had_center = have_center_;
-  DoSetup();
-  warm_rows_ = rows;
-  warm_signs_ = signs;
-  if (had_center) {
-    center_ = center;
-    have_center_ = true;
-  }
+  q_ = 0;
+  LoadMatrices();
+  factors_valid_ = false;
+  pending_working_set_ = true;
 }
 
 void ActiveSetSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {

@@ -134,6 +134,9 @@ class ActiveSetSolver final : public QpSolver {
     kNumericalError
   };
 
+  // A_ in row storage, its row norms, δ and the factorization of P + δI, from the
+  // problem's P and A (sizes as set up; no allocation after the first call).
+  void LoadMatrices();
   void Factorize();
   // Lower triangle of *g ← Cholesky factor of P + delta·I (n × n, sized by the caller;
   // for sparse P its strict upper triangle ← P's); false when P + delta·I is not

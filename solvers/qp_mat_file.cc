@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -572,6 +573,92 @@ QpProblem ReadQpMatFile(const std::filesystem::path& path) {
     }
   }
   return p;
+}
+
+namespace {
+
+// One variable of a file being written; matio copies nothing (MAT_F_DONT_COPY_DATA), so
+// the data must outlive the write.
+void WriteVariable(mat_t* mat, const std::string& file, matvar_t* var) {
+  if (var == nullptr) throw std::runtime_error(file + ": cannot create a variable");
+  const int failed = Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE);
+  Mat_VarFree(var);
+  if (failed != 0) throw std::runtime_error(file + ": write failed");
+}
+
+void WriteSparse(mat_t* mat, const std::string& file, const char* name,
+                 const QpMatrix& m) {
+  const SparseMatrixd s = m.ToSparse();
+  std::vector<mat_uint32_t> ir(s.innerIndexPtr(), s.innerIndexPtr() + s.nonZeros());
+  std::vector<mat_uint32_t> jc(s.outerIndexPtr(), s.outerIndexPtr() + s.cols() + 1);
+  std::vector<double> values(s.valuePtr(), s.valuePtr() + s.nonZeros());
+  // matio wants non-null arrays even for an empty matrix.
+  if (ir.empty()) ir.push_back(0);
+  if (values.empty()) values.push_back(0.0);
+  mat_sparse_t sparse{};
+  sparse.nzmax = static_cast<mat_uint32_t>(s.nonZeros());
+  sparse.ir = ir.data();
+  sparse.nir = static_cast<mat_uint32_t>(s.nonZeros());
+  sparse.jc = jc.data();
+  sparse.njc = static_cast<mat_uint32_t>(jc.size());
+  sparse.ndata = static_cast<mat_uint32_t>(s.nonZeros());
+  sparse.data = values.data();
+  size_t dims[2] = {static_cast<size_t>(s.rows()), static_cast<size_t>(s.cols())};
+  WriteVariable(mat, file,
+                Mat_VarCreate(name, MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sparse,
+                              MAT_F_DONT_COPY_DATA));
+}
+
+void WriteColumn(mat_t* mat, const std::string& file, const char* name,
+                 std::vector<double> values) {
+  size_t dims[2] = {values.size(), 1};
+  if (values.empty()) values.push_back(0.0);  // a 0 × 1 array still needs a pointer
+  WriteVariable(mat, file,
+                Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, values.data(),
+                              MAT_F_DONT_COPY_DATA));
+}
+
+std::vector<double> Bounds(const Eigen::VectorXd& v) {
+  std::vector<double> out(v.data(), v.data() + v.size());
+  for (double& x : out) {
+    if (x >= kQpInfinity) x = kQpInfinity;
+    if (x <= -kQpInfinity) x = -kQpInfinity;
+  }
+  return out;
+}
+
+}  // namespace
+
+void WriteQpMatFile(const std::filesystem::path& path, const QpProblem& problem) {
+  const std::string file = path.string();
+  const std::filesystem::path tmp = path.string() + ".partial";
+  {
+    const MatPtr mat(Mat_CreateVer(tmp.string().c_str(), nullptr, MAT_FT_MAT5));
+    if (!mat) throw std::runtime_error(file + ": cannot be created");
+    try {
+      WriteSparse(mat.get(), file, "P", problem.P);
+      WriteColumn(mat.get(), file, "q",
+                  std::vector<double>(problem.q.data(), problem.q.data() + problem.n()));
+      WriteColumn(mat.get(), file, "r", {problem.r});
+      QpMatrix a = problem.A;
+      if (problem.m() == 0) a = QpMatrix(SparseMatrixd(0, problem.n()));
+      WriteSparse(mat.get(), file, "A", a);
+      WriteColumn(mat.get(), file, "l", Bounds(problem.l));
+      WriteColumn(mat.get(), file, "u", Bounds(problem.u));
+      WriteColumn(mat.get(), file, "n", {static_cast<double>(problem.n())});
+      WriteColumn(mat.get(), file, "m", {static_cast<double>(problem.m())});
+    } catch (...) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(file + ": cannot be written (" + ec.message() + ")");
+  }
 }
 
 }  // namespace ampc

@@ -20,4 +20,12 @@ namespace ampc {
 ///         field, wrong class or size, file unreadable).
 QpProblem ReadQpMatFile(const std::filesystem::path& path);
 
+/// Writes `problem` to `path` in the same layout (MATLAB v5, uncompressed): `P` and `A`
+/// sparse (P with both triangles, exact zeros dropped), `q`, `l`, `u` as columns, `r`,
+/// `n`, `m` as double scalars; bounds with |v| ≥ kQpInfinity (also ±∞) as ±1e20. The file
+/// is written beside `path` under a temporary name and renamed into place, so a failed
+/// write never leaves a partial file. ReadQpMatFile reads it back exactly.
+/// @throws std::runtime_error naming the file when it cannot be written.
+void WriteQpMatFile(const std::filesystem::path& path, const QpProblem& problem);
+
 }  // namespace ampc

@@ -61,6 +61,15 @@ bool QpMatrix::AllFinite() const {
   return AllFiniteValues(sparse_.valuePtr(), sparse_.nonZeros());
 }
 
+void QpMatrix::AssignValues(const QpMatrix& other) {
+  if (is_dense_) {
+    dense_ = other.dense_;  // same size: no allocation
+  } else {
+    std::copy(other.sparse_.valuePtr(),
+              other.sparse_.valuePtr() + other.sparse_.nonZeros(), sparse_.valuePtr());
+  }
+}
+
 double QpProblem::Objective(const Eigen::VectorXd& x) const {
   Eigen::VectorXd px = Eigen::VectorXd::Zero(x.size());
   P.MultiplyAdd(x, 1.0, &px);
@@ -295,6 +304,18 @@ std::string ValidateQpData(const QpProblem& problem) {
   double asymmetry = 0.0;
   if (!IsSymmetric(problem.P, &asymmetry)) {
     return say("P is not symmetric (max |P - Pᵀ| = ", asymmetry, ")");
+  }
+  return {};
+}
+
+std::string ValidateQpMatrixValues(const QpProblem& problem) {
+  if (!problem.P.AllFinite()) return "P has a NaN or infinite entry";
+  if (!problem.A.AllFinite()) return "A has a NaN or infinite entry";
+  double asymmetry = 0.0;
+  if (!IsSymmetric(problem.P, &asymmetry)) {
+    std::ostringstream s;
+    s << "P is not symmetric (max |P - Pᵀ| = " << asymmetry << ")";
+    return s.str();
   }
   return {};
 }

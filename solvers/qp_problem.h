@@ -46,6 +46,9 @@ class QpMatrix {
   void TransposeMultiplyAdd(const Eigen::VectorXd& x, double alpha,
                             Eigen::VectorXd* y) const;
   bool AllFinite() const;  ///< No NaN or infinite entry.
+  /// Copies the values of `other`, which has this matrix's storage, sizes and (sparse)
+  /// pattern (@pre, checked by the caller), without allocating: a values-only update.
+  void AssignValues(const QpMatrix& other);
 
  private:
   bool is_dense_ = true;
@@ -104,6 +107,12 @@ QpResiduals ComputeQpResiduals(const QpProblem& problem, const Eigen::VectorXd& 
 /// semidefinite in its own factorization (see QpSettings::check_convexity).
 /// @return an empty string when valid, else the reason.
 std::string ValidateQpData(const QpProblem& problem);
+
+/// What a values-only matrix update can change (QpSolver::UpdateMatrices, after the
+/// sizes and the pattern are checked): NaN/Inf in P or A, and the symmetry of P (as in
+/// ValidateQpData). O(nnz), without allocation.
+/// @return an empty string when valid, else the reason.
+std::string ValidateQpMatrixValues(const QpProblem& problem);
 
 /// The shift δ = 1e-5·max(1, ‖P‖∞) of the convexity test: P counts as positive
 /// semidefinite when P + δI has a Cholesky factor, i.e. λ_min(P) > −δ up to rounding

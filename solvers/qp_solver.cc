@@ -193,13 +193,16 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
   const bool has_a = A.rows() > 0 || A.cols() > 0;
   if (has_p) check("P", P, problem_.P);
   if (has_a) check("A", A, problem_.A);
-  if (has_p) problem_.P = P;
-  if (has_a) problem_.A = A;
+  // Same storage, sizes and pattern (checked above): the values only, no allocation.
+  if (has_p) problem_.P.AssignValues(P);
+  if (has_a) problem_.A.AssignValues(A);
   // After invalid vectors the backend never saw the current ones: set it up afresh.
   const bool was_ok = setup_ok_;
   setup_ok_ = false;
   vectors_invalid_ = false;
-  std::string why = ValidateQpData(problem_);
+  // A backend set up on valid data keeps its structure (sizes, pattern, vectors, all
+  // checked already): only the new values are checked. Otherwise the whole problem is.
+  std::string why = was_ok ? ValidateQpMatrixValues(problem_) : ValidateQpData(problem_);
   if (why.empty() && settings_.check_convexity)
     why = CheckPositiveSemidefinite(problem_.P);
   if (!why.empty()) {
@@ -207,10 +210,12 @@ void QpSolver::UpdateMatrices(const QpMatrix& P, const QpMatrix& A) {
     result_.message = std::move(why);
     return;
   }
-  if (QpCapability cap = DoCanSolve(problem_); !cap.ok) {
-    result_.status = QpStatus::kUnsupported;
-    result_.message = std::move(cap.reason);
-    return;
+  if (!was_ok) {
+    if (QpCapability cap = DoCanSolve(problem_); !cap.ok) {
+      result_.status = QpStatus::kUnsupported;
+      result_.message = std::move(cap.reason);
+      return;
+    }
   }
   // A backend whose Setup was refused (or whose data were invalidated) never ran DoSetup
   // on valid data: set it up instead of updating it.

@@ -111,9 +111,12 @@ class QpSolver {
                      const Eigen::VectorXd& u);
 
   /// Replaces P and A by matrices of the same sizes (and, for sparse storage, the same
-  /// sparsity pattern); an empty QpMatrix leaves that matrix unchanged. The values are
-  /// checked as in Setup (O(nnz)); the next Solve returns kInvalidInput when they are
-  /// refused (also a P the backend's factorization finds not positive semidefinite).
+  /// sparsity pattern); an empty QpMatrix leaves that matrix unchanged. On a problem set
+  /// up on valid data only what an update can change is checked (ValidateQpMatrixValues:
+  /// NaN/Inf, symmetry of P; O(nnz), no allocation), and the backend updates in place
+  /// (DoUpdateMatrices); else the whole problem is validated and set up again. The next
+  /// Solve returns kInvalidInput when the values are refused (also a P the backend's
+  /// factorization finds not positive semidefinite).
   /// @throws std::invalid_argument on a size or pattern mismatch or before Setup.
   void UpdateMatrices(const QpMatrix& P, const QpMatrix& A);
 

@@ -30,7 +30,11 @@ std::string Divergence(std::size_t k, const PlantSample& s, const std::string& w
 
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
-                               const PlantIntegration& integration) {
+                               const PlantIntegration& integration,
+                               const QpCapture& capture) {
+  if (capture.steps < 0 || capture.every < 1) {
+    throw std::invalid_argument("QpCapture: steps must be >= 0 and every >= 1");
+  }
   scenario.Validate();
   const auto start = std::chrono::steady_clock::now();
   PlantParameters p = params;
@@ -82,6 +86,12 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     cm.rho = p.rho();
     ClosedLoopRow row;
     row.controller = controller.Step(cm);
+    if (row.controller.has_qp && k % static_cast<std::size_t>(capture.every) == 0 &&
+        result.qps.size() < static_cast<std::size_t>(capture.steps)) {
+      if (const QpProblem* qp = controller.last_qp()) {
+        result.qps.push_back({k, *qp});
+      }
+    }
     row.t = t;
     row.q = s.joints.q;
     row.qd = s.joints.qd;

@@ -14,6 +14,7 @@
 
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
+#include "ampc/solvers/qp_problem.h"
 #include "ampc/studies/controllers/cascade.h"
 #include "ampc/studies/scenario.h"
 
@@ -91,10 +92,25 @@ struct RunMetrics {
   double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
 };
 
+/// Which QPs of a run to keep (`--dump-qps DIR --dump-steps N --dump-every K`): those of
+/// the controller steps 0, K, 2K, … that solved a QP, at most `steps` of them.
+struct QpCapture {
+  int steps = 0;  ///< At most this many QPs, ≥ 0 (0: none kept).
+  int every = 1;  ///< Every K-th control step, ≥ 1.
+  bool operator==(const QpCapture&) const = default;
+};
+
+/// A QP kept from a run (QpCapture): the step and the problem as the backend got it.
+struct CapturedQp {
+  std::size_t step = 0;  ///< Control step k (t = k·Ts).
+  QpProblem problem;
+};
+
 /// Result of one closed-loop run.
 struct ClosedLoopResult {
   int num_links = 0;  ///< Links of the plant (the rows' q holds x and n joint angles).
   std::vector<ClosedLoopRow> rows;
+  std::vector<CapturedQp> qps;  ///< The QPs kept (QpCapture), in step order.
   RunMetrics metrics;
   double wall_time_s = 0.0;  ///< Wall time of the run.
 };
@@ -117,7 +133,8 @@ struct PlantIntegration {
 ///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
-                               const PlantIntegration& integration = {});
+                               const PlantIntegration& integration = {},
+                               const QpCapture& capture = {});
 
 /// The metrics of a run from its rows (also used on traces read back).
 RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,

@@ -49,6 +49,7 @@ struct SimulateOptions {
   std::vector<double> band = {0.05, 5.0};
   std::uint64_t seed = 1;
   std::vector<double> payload_steps;
+  QpDumpOptions dump;  // --dump-qps
 };
 
 // The excitation settings of the command line for the torque (amplitude) or the
@@ -213,6 +214,7 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
                      "design model)");
   }
   CheckTiming(o);
+  CheckQpDump(o.dump, {controller.name()});
   PlantParameters params =
       o.params_file.empty() ? config.plant : LoadPlantParameters(o.params_file);
   Scenario& s = config.scenario;
@@ -252,15 +254,24 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
                              ExcitationSignal(ExcitationOf(o, false), n, o.ts), o.ts,
                              s.torque_limit);
   }
-  const ClosedLoopResult run = RunClosedLoop(params, s, *c, Integration(o));
+  const ClosedLoopResult run =
+      RunClosedLoop(params, s, *c, Integration(o), o.dump.Capture());
   const Trace trace = ClosedLoopTrace(run);
   WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
   Report(o, run.metrics.fell, run.metrics.fell_at.value_or(0.0), trace.rows.size());
+  if (!o.dump.dir.empty()) {
+    const int files = WriteQpDump(o.dump, {{controller.name(), &run.qps}});
+    Note(o.quiet, "simulate: wrote " + std::to_string(files) + " QP files to " +
+                      o.dump.dir + (files == 0 ? " (the controller solves no QP)" : ""));
+  }
   return 0;
 }
 
 int RunSimulate(const SimulateOptions& o) {
   if (o.controller != "none") return RunClosedLoopSimulate(o);
+  if (!o.dump.dir.empty()) {
+    throw InputError("", "--dump-qps", "needs a closed loop with an MPC (--controller)");
+  }
   CheckOutputFile(o.out);
   if (o.excitation != "none") {
     throw InputError("", "--excitation",
@@ -390,6 +401,7 @@ void RegisterSimulateCommand(CLI::App& app, Action* action) {
   sub->add_option("--rtol", o->rtol, "Relative tolerance of rk45 (absolute: rtol/1000)")
       ->capture_default_str();
   AddParamsOption(sub, &o->params_file);
+  AddQpDumpOptions(sub, &o->dump);
   AddOutOption(sub, &o->out, "Trace CSV to write");
   AddQuietFlag(sub, &o->quiet);
 }

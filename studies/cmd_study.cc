@@ -64,6 +64,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     bool no_figures = false;
     std::string seeds;
     int threads = 1;
+    QpDumpOptions dump;
   };
   auto opts = std::make_shared<Options>();
   AddConfigOption(paper, &opts->config,
@@ -86,6 +87,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
                    "Threads for the controllers' runs and the runs over seeds (the "
                    "result does not depend on it)")
       ->capture_default_str();
+  AddQpDumpOptions(paper, &opts->dump);
   paper->callback([opts, action] {
     *action = [opts] {
       StudyConfig config =
@@ -99,6 +101,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         config.controllers = ParseStudyConfig(list + "]", "--controllers").controllers;
       }
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
+      CheckQpDump(opts->dump, config.controllers);
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
       if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
       StudyOutputOptions options;
@@ -117,11 +120,18 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
                         << " s" << (r.result.metrics.fell ? " (fell)" : "")
                         << (r.result.metrics.diverged ? " (diverged)" : "") << "\n";
             },
-            opts->threads);
+            opts->threads, opts->dump.Capture());
         if (!options.seeds.empty()) {
           options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
         }
         WriteStudyOutputs(config, runs, options);
+        if (!opts->dump.dir.empty()) {
+          std::vector<std::pair<std::string, const std::vector<CapturedQp>*>> kept;
+          for (const StudyRun& r : runs) kept.emplace_back(r.name, &r.result.qps);
+          const int files = WriteQpDump(opts->dump, kept);
+          Note(opts->quiet, "ampc study: wrote " + std::to_string(files) +
+                                " QP files to " + opts->dump.dir);
+        }
       } catch (const Interrupted& e) {
         throw Interrupted(e.signal(), opts->out + " left as it was; rerun the command");
       }

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "ampc/common/input_error.h"
+#include "ampc/solvers/qp_mat_file.h"
+#include "ampc/studies/output_file.h"
 
 namespace ampc::cli {
 
@@ -114,6 +116,84 @@ std::vector<double> SplitNumbers(const std::string& text, const std::string& fie
     v.push_back(x);
   }
   return v;
+}
+
+QpCapture QpDumpOptions::Capture() const {
+  QpCapture c;
+  if (!dir.empty()) {
+    c.steps = steps;
+    c.every = every;
+  }
+  return c;
+}
+
+void AddQpDumpOptions(CLI::App* sub, QpDumpOptions* dump) {
+  auto* dir = sub->add_option("--dump-qps", dump->dir,
+                              "Folder to write the MPC steps' QPs into (NAME_stepK.mat, "
+                              "the layout of data/README.md; ampc qp-bench --suite DIR)");
+  sub->add_option("--dump-steps", dump->steps,
+                  "With --dump-qps: the QPs of at most N MPC steps per controller")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber)
+      ->needs(dir);
+  sub->add_option("--dump-every", dump->every,
+                  "With --dump-qps: of every K-th control step (0, K, 2K, ...)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber)
+      ->needs(dir);
+}
+
+namespace {
+
+std::string QpDumpFileName(const std::string& controller, std::size_t step) {
+  std::ostringstream s;
+  s << controller << "_step";
+  s.width(6);
+  s.fill('0');
+  s << step << ".mat";
+  return s.str();
+}
+
+std::vector<std::string> QpDumpNames(const QpDumpOptions& dump,
+                                     const std::vector<std::string>& controllers) {
+  std::vector<std::string> names;
+  for (const std::string& c : controllers) {
+    for (int i = 0; i < dump.steps; ++i) {
+      names.push_back(QpDumpFileName(c, static_cast<std::size_t>(i) * dump.every));
+    }
+  }
+  return names;
+}
+
+}  // namespace
+
+void CheckQpDump(const QpDumpOptions& dump, const std::vector<std::string>& controllers) {
+  if (dump.dir.empty()) return;
+  try {
+    OutputFolder::Check(dump.dir, QpDumpNames(dump, controllers));
+  } catch (const InputError& e) {
+    throw InputError("", "--dump-qps", e.what());
+  }
+}
+
+int WriteQpDump(
+    const QpDumpOptions& dump,
+    const std::vector<std::pair<std::string, const std::vector<CapturedQp>*>>& runs) {
+  if (dump.dir.empty()) return 0;
+  std::vector<std::string> controllers;
+  for (const auto& [name, qps] : runs) controllers.push_back(name);
+  OutputFolder folder(dump.dir, QpDumpNames(dump, controllers));
+  int files = 0;
+  for (const auto& [name, qps] : runs) {
+    for (const CapturedQp& c : *qps) {
+      QpProblem qp = c.problem;
+      qp.name = QpDumpFileName(name, c.step);
+      WriteQpMatFile(folder.staging() / qp.name, qp);
+      ++files;
+    }
+  }
+  folder.Publish();
+  return files;
 }
 
 }  // namespace ampc::cli

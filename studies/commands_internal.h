@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ampc/models/plant_parameters.h"
+#include "ampc/studies/closed_loop.h"
 #include "ampc/studies/job_runner.h"
 
 namespace ampc::cli {
@@ -93,5 +94,29 @@ PlantParameters LoadParamsOption(const std::string& params_file);
 
 /// Comma-separated finite numbers of the option `field`. @throws InputError.
 std::vector<double> SplitNumbers(const std::string& text, const std::string& field);
+
+/// `--dump-qps DIR [--dump-steps N] [--dump-every K]` (simulate, study): the QPs of the
+/// MPC steps 0, K, 2K, … (at most N per controller) as `.mat` files in the layout of
+/// data/README.md, `DIR/NAME_stepKKKKKK.mat` (NAME the controller, KKKKKK the control
+/// step), so that `ampc qp-bench --suite DIR` or any external solver runs on them.
+struct QpDumpOptions {
+  std::string dir;  ///< Empty: no dump.
+  int steps = 10;   ///< N, ≥ 1.
+  int every = 1;    ///< K, ≥ 1.
+  /// What the runs keep (nothing without --dump-qps).
+  QpCapture Capture() const;
+};
+void AddQpDumpOptions(CLI::App* sub, QpDumpOptions* dump);
+
+/// The folder of QP files written whole or not at all (OutputFolder: absent, or holding
+/// only the files this dump writes for `controllers`). Checked before the runs.
+/// @throws InputError naming --dump-qps when it cannot be used.
+void CheckQpDump(const QpDumpOptions& dump, const std::vector<std::string>& controllers);
+
+/// Writes each controller's kept QPs (name, ClosedLoopResult::qps) into the dump folder,
+/// staged and published at the end. Returns the number of files written.
+int WriteQpDump(
+    const QpDumpOptions& dump,
+    const std::vector<std::pair<std::string, const std::vector<CapturedQp>*>>& runs);
 
 }  // namespace ampc::cli

@@ -13,20 +13,22 @@ namespace ampc {
 
 ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& plant,
-                               const PlantIntegration& integration) {
-  return RunController(controller, scenario, plant, plant, integration);
+                               const PlantIntegration& integration,
+                               const QpCapture& capture) {
+  return RunController(controller, scenario, plant, plant, integration, capture);
 }
 
 ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& design,
                                const PlantParameters& simulated,
-                               const PlantIntegration& integration) {
+                               const PlantIntegration& integration,
+                               const QpCapture& capture) {
   ControllerContext context;
   context.plant = design;
   context.ts = scenario.ts;
   context.torque_limit = scenario.torque_limit;
   const std::unique_ptr<CascadeController> c = controller.Build(context);
-  return RunClosedLoop(simulated, scenario, *c, integration);
+  return RunClosedLoop(simulated, scenario, *c, integration, capture);
 }
 
 std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
@@ -61,7 +63,7 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
 
 std::vector<StudyRun> RunStudy(const StudyConfig& config,
                                const std::function<void(const StudyRun&)>& on_done,
-                               int threads) {
+                               int threads, const QpCapture& capture) {
   std::vector<StudyRun> runs(config.controllers.size());
   std::mutex mutex;
   tbb::task_arena arena(std::max(1, threads));
@@ -72,7 +74,7 @@ std::vector<StudyRun> RunStudy(const StudyConfig& config,
           for (std::size_t i = r.begin(); i != r.end(); ++i) {
             const std::string& name = config.controllers[i];
             runs[i] = {name, RunController(config.Settings(name), config.scenario,
-                                           config.plant, config.integration)};
+                                           config.plant, config.integration, capture)};
             if (on_done) {
               const std::lock_guard<std::mutex> lock(mutex);
               on_done(runs[i]);

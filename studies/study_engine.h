@@ -28,7 +28,8 @@ namespace ampc {
 ///         throws during the run (e.g. ρ outside its LPV grid).
 ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& plant,
-                               const PlantIntegration& integration = {});
+                               const PlantIntegration& integration = {},
+                               const QpCapture& capture = {});
 
 /// The same with a model mismatch: `controller` designed for `design` (its payload the
 /// nominal one), the scenario run on `simulated` (e.g. a Monte Carlo draw of the plant's
@@ -36,7 +37,8 @@ ClosedLoopResult RunController(const ControllerSettings& controller,
 ClosedLoopResult RunController(const ControllerSettings& controller,
                                const Scenario& scenario, const PlantParameters& design,
                                const PlantParameters& simulated,
-                               const PlantIntegration& integration = {});
+                               const PlantIntegration& integration = {},
+                               const QpCapture& capture = {});
 
 /// One controller's run in a study.
 struct StudyRun {
@@ -62,8 +64,9 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
 /// parallel on up to `threads` threads; the result is in the configured order and does
 /// not depend on the thread count (a run's wall time aside). `on_done`, when given, is
 /// called after each run, one call at a time, in the order they finish (progress).
+/// `capture` selects QPs each run keeps (ClosedLoopResult::qps; `--dump-qps`).
 std::vector<StudyRun> RunStudy(const StudyConfig& config,
                                const std::function<void(const StudyRun&)>& on_done = {},
-                               int threads = 1);
+                               int threads = 1, const QpCapture& capture = {});
 
 }  // namespace ampc

@@ -31,6 +31,9 @@ void CondensedMpcBuilder::Build() {
   phi_next_ = phi_;
   psi_next_ = psi_;
   gam_next_ = gam_;
+  ca_.setZero(ny, nx);
+  ca_next_.setZero(ny, nx);
+  markov_.setZero(ny, (p + 1) * nu);
   xv_.setZero(nx);
   xv_next_.setZero(nx);
   y_v_.setZero(p * ny);
@@ -87,24 +90,67 @@ void CondensedMpcBuilder::Build() {
 void CondensedMpcBuilder::UpdateModelParts() {
   const mpc_internal::MpcLayout& L = layout_;
   const int p = L.p, nu = L.nu, ny = L.ny;
-  phi_.setIdentity();
-  psi_.setZero();
-  gam_.setZero();
-  for (int i = 0; i < p; ++i) {
-    const MpcStageModel& m = model(i);
-    // x_{i+1} = A_i x_i + B_i (u_{−1} + Σ_{b ≤ block(i)} Δu_b).
-    phi_next_.noalias() = m.A * phi_;
-    psi_next_.noalias() = m.A * psi_;
-    psi_next_ += m.Bu;
-    gam_next_.noalias() = m.A * gam_;
-    for (int b = 0; b <= L.block_of_stage[i]; ++b)
-      gam_next_.middleCols(b * nu, nu) += m.Bu;
-    phi_.swap(phi_next_);
-    psi_.swap(psi_next_);
-    gam_.swap(gam_next_);
-    sx_.middleRows(i * ny, ny).noalias() = m.C * phi_;
-    su1_.middleRows(i * ny, ny).noalias() = m.C * psi_;
-    su_.middleRows(i * ny, ny).noalias() = m.C * gam_;
+  if (models_.size() == 1) {
+    // One model for every stage: S_x, S_{u−1} and S_u from the rows C A^k and the
+    // cumulative Markov parameters G_k = Σ_{l<k} C A^l B (ny·nx² + ny·nx·nu flops a
+    // stage instead of the nx³ of the state recursion below):
+    // S_x(i) = C A^{i+1}, S_{u−1}(i) = G_{i+1}, S_u(i, b) = G_{i−start_b+1} (i ≥
+    // start_b).
+    const MpcStageModel& m = models_.front();
+    ca_ = m.C;
+    markov_.leftCols(nu).setZero();  // G_0
+    const int nx = L.nx;
+    for (int i = 0; i < p; ++i) {
+      // G_{i+1} = G_i + (C A^i) B and C A^{i+1}, as plain loops (tiny sizes).
+      for (int c = 0; c < nu; ++c) {
+        for (int r = 0; r < ny; ++r) {
+          double g = markov_(r, i * nu + c);
+          for (int k = 0; k < nx; ++k) g += ca_(r, k) * m.Bu(k, c);
+          markov_(r, (i + 1) * nu + c) = g;
+        }
+      }
+      for (int c = 0; c < nx; ++c) {
+        for (int r = 0; r < ny; ++r) {
+          double h = 0.0;
+          for (int k = 0; k < nx; ++k) h += ca_(r, k) * m.A(k, c);
+          ca_next_(r, c) = h;
+        }
+      }
+      ca_.swap(ca_next_);
+      sx_.middleRows(i * ny, ny) = ca_;
+      su1_.middleRows(i * ny, ny) = markov_.middleCols((i + 1) * nu, nu);
+    }
+    for (int b = 0; b < L.nb; ++b) {
+      const int start = L.block_start[b];
+      for (int i = 0; i < p; ++i) {
+        auto block = su_.block(i * ny, b * nu, ny, nu);
+        if (i < start) {
+          block.setZero();
+        } else {
+          block = markov_.middleCols((i - start + 1) * nu, nu);
+        }
+      }
+    }
+  } else {
+    phi_.setIdentity();
+    psi_.setZero();
+    gam_.setZero();
+    for (int i = 0; i < p; ++i) {
+      const MpcStageModel& m = model(i);
+      // x_{i+1} = A_i x_i + B_i (u_{−1} + Σ_{b ≤ block(i)} Δu_b).
+      phi_next_.noalias() = m.A * phi_;
+      psi_next_.noalias() = m.A * psi_;
+      psi_next_ += m.Bu;
+      gam_next_.noalias() = m.A * gam_;
+      for (int b = 0; b <= L.block_of_stage[i]; ++b)
+        gam_next_.middleCols(b * nu, nu) += m.Bu;
+      phi_.swap(phi_next_);
+      psi_.swap(psi_next_);
+      gam_.swap(gam_next_);
+      sx_.middleRows(i * ny, ny).noalias() = m.C * phi_;
+      su1_.middleRows(i * ny, ny).noalias() = m.C * psi_;
+      su_.middleRows(i * ny, ny).noalias() = m.C * gam_;
+    }
   }
   wsu_.noalias() = wy2_.asDiagonal() * su_;
   Eigen::MatrixXd& P = MutableDense(qp_.P);

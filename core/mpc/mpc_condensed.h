@@ -44,6 +44,8 @@ class CondensedMpcBuilder final : public mpc_internal::MpcBuilderBase {
   int nd_ = 0;  // m·nu moves
   Eigen::MatrixXd sx_, su1_, su_;
   Eigen::MatrixXd phi_, psi_, gam_, phi_next_, psi_next_, gam_next_;
+  Eigen::MatrixXd ca_, ca_next_;  // C A^k (one model for all stages), ny × nx
+  Eigen::MatrixXd markov_;  // [G_0 … G_p], G_k = Σ_{l<k} C A^l B, ny × (p+1)·nu
   Eigen::VectorXd xv_, xv_next_, y_v_, y_free_, err_, wy2_;
   Eigen::MatrixXd hc_;   // constant part of the Hessian (u and Δu weights)
   Eigen::MatrixXd wsu_;  // W_y² S_u

@@ -69,6 +69,10 @@ std::string_view to_string(MpcFallback fallback) {
   return "none";
 }
 
+std::string_view to_string(LpvDiscretization discretization) {
+  return discretization == LpvDiscretization::kExact ? "exact" : "interpolate";
+}
+
 void MpcSolverSettings::Validate() const {
   if (backend.empty()) throw std::invalid_argument("MpcSolverSettings: backend is empty");
   qp.Validate();
@@ -230,6 +234,10 @@ AdaptiveMpcController::AdaptiveMpcController(const LpvModel& model,
     points.push_back({pt.rho, aug.model, {}, {}});
   }
   augmented_ = LpvModel(model.parameter_name(), std::move(points));
+  if (settings_.discretization == LpvDiscretization::kExact &&
+      !model.points().front().model.IsDiscrete() && model.points().size() > 1) {
+    continuous_ = model;
+  }
   G_ = aug.G;
   const int nxa = augmented_.nx(), nu = augmented_.nu(), ny = augmented_.ny();
   if (nu < 1) {
@@ -307,7 +315,14 @@ void AdaptiveMpcController::Reset(const Eigen::VectorXd& x0,
 
 const MpcStepReport& AdaptiveMpcController::Step(const Eigen::VectorXd& y, double rho,
                                                  const Eigen::MatrixXd& reference) {
-  augmented_.AtInto(rho, &model_, settings_.extrapolation);
+  if (continuous_.empty()) {
+    augmented_.AtInto(rho, &model_, settings_.extrapolation);
+  } else {
+    continuous_.AtInto(rho, &continuous_at_, settings_.extrapolation);
+    model_ = AugmentInputDisturbance(DiscretizeZoh(continuous_at_, settings_.ts),
+                                     settings_.disturbance_inputs)
+                 .model;
+  }
   const Eigen::VectorXd& x_hat = filter_->Correct(model_, y);
   MpcStageModel& m = data_.models[0];
   m.A = model_.A;

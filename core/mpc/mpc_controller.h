@@ -123,6 +123,21 @@ class MpcSolver {
   Eigen::VectorXd z_prev_, y_prev_, z_warm_, y_warm_;
 };
 
+/// How AdaptiveMpcController makes the discrete model at ρ(k) from a continuous LPV grid.
+enum class LpvDiscretization {
+  /// The grid points ZOH-discretized once at construction and the discrete models
+  /// interpolated at ρ(k) (eq. 27 on A_d, B_d): no matrix exponential and no allocation
+  /// per sample. Differs from kExact by O(Δρ² Ts) between grid points, equal on them.
+  kInterpolateDiscrete,
+  /// The continuous model interpolated at ρ(k) and ZOH-discretized every sample (a
+  /// matrix exponential per step; allocates). For a discrete LPV grid the same as
+  /// kInterpolateDiscrete (there is nothing to discretize).
+  kExact,
+};
+
+/// "interpolate" or "exact".
+std::string_view to_string(LpvDiscretization discretization);
+
 /// The adaptive MPC of paper §VII. The LPV model's inputs are the manipulated inputs
 /// and the unmeasured disturbance inputs (`disturbance_inputs`); all its outputs are
 /// measured and controlled. Prediction and estimation use the model augmented with
@@ -145,6 +160,9 @@ struct AdaptiveMpcSettings {
   /// ρ outside the grid: an error (std::out_of_range from Step) unless clamping is asked
   /// for; each clamped sample is marked in the step report.
   Extrapolation extrapolation = Extrapolation::kError;
+  /// Discrete model at ρ(k) from a continuous grid: interpolated discrete models (the
+  /// default) or the exact ZOH discretization of the interpolated continuous model.
+  LpvDiscretization discretization = LpvDiscretization::kInterpolateDiscrete;
   MpcSolverSettings solver;  ///< Formulation and backend.
 
   /// @throws std::invalid_argument naming the bad field.
@@ -157,7 +175,10 @@ struct AdaptiveMpcSettings {
 };
 
 /// The adaptive MPC controller: per sample, freeze the LPV model at ρ(k), correct the
-/// state estimate with y(k), solve the MPC from x(k|k), apply u(k), predict.
+/// state estimate with y(k), solve the MPC from x(k|k), apply u(k), predict. After the
+/// first Step, Step does not allocate (with settings.discretization
+/// kInterpolateDiscrete and a backend whose updates do not allocate, e.g. active_set),
+/// also when ρ changes every sample.
 class AdaptiveMpcController {
  public:
   /// @param model LPV grid (continuous or discrete at settings.ts) with inputs
@@ -191,6 +212,8 @@ class AdaptiveMpcController {
  private:
   AdaptiveMpcSettings settings_;
   LpvModel augmented_;
+  LpvModel continuous_;       // The continuous grid (kExact only; else empty).
+  StateSpace continuous_at_;  // continuous_ at ρ(k) (kExact).
   int nx_plant_ = 0;
   Eigen::MatrixXd G_;
   Eigen::MatrixXd Q_;  // process covariance on [x; x_d]

@@ -9,6 +9,7 @@
 #include <limits>
 #include <string_view>
 
+#include "ampc/solvers/qp_problem.h"
 #include "ampc/solvers/qp_solver.h"
 
 namespace ampc {
@@ -52,6 +53,9 @@ class CascadeController {
 
   /// Back to the initial state (for a new run).
   virtual void Reset() = 0;
+  /// The QP of the last Step exactly as the backend was given it (optimization-based
+  /// inner loops, after a Step with has_qp), else nullptr.
+  virtual const QpProblem* last_qp() const { return nullptr; }
 };
 
 }  // namespace ampc

@@ -54,6 +54,11 @@ CascadeOutput MpcCascade::Step(const CascadeMeasurement& m) {
   return out;
 }
 
+const QpProblem* MpcCascade::last_qp() const {
+  const QpProblem& qp = mpc_->mpc().qp_solver().problem();
+  return qp.n() > 0 ? &qp : nullptr;
+}
+
 void MpcCascade::Reset() {
   mpc_->Reset();
   outer_.Reset();
@@ -121,6 +126,11 @@ ControllerDefinition MpcRow(bool adaptive) {
     f.push_back(TextSetting("outside_grid", "error", {"error", "clamp"},
                             "ρ outside the grid: stop with an error, or use the nearest "
                             "end point's model (each such sample is counted)"));
+    f.push_back(TextSetting("discretization", "interpolate", {"interpolate", "exact"},
+                            "model at ρ(k): the grid's ZOH-discretized models "
+                            "interpolated (no matrix exponential per sample), or the "
+                            "interpolated continuous model discretized exactly every "
+                            "sample (docs/performance.md: the difference)"));
   }
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &f);
   f.push_back(NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
@@ -170,6 +180,9 @@ ControllerDefinition MpcRow(bool adaptive) {
     a.extrapolation = adaptive && s.Text("outside_grid") == "clamp"
                           ? Extrapolation::kClamp
                           : Extrapolation::kError;
+    a.discretization = adaptive && s.Text("discretization") == "exact"
+                           ? LpvDiscretization::kExact
+                           : LpvDiscretization::kInterpolateDiscrete;
     a.solver.backend = s.Text("backend");
     a.solver.qp.eps_abs = s.Number("qp_tolerance");
     a.solver.formulation = s.Text("formulation") == "sparse" ? MpcFormulation::kSparse

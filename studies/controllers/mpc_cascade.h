@@ -40,6 +40,7 @@ class MpcCascade final : public CascadeController {
   std::string_view name() const override { return name_; }
   CascadeOutput Step(const CascadeMeasurement& measurement) override;
   void Reset() override;
+  const QpProblem* last_qp() const override;
 
   const AdaptiveMpcController& mpc() const { return *mpc_; }
 

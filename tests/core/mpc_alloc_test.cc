@@ -5,6 +5,7 @@
 // AddressSanitizer, which owns malloc itself, the counting tests are skipped (stated).
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <random>
 #include <vector>
@@ -12,8 +13,11 @@
 #include <gtest/gtest.h>
 
 #include "ampc/core/mpc/mpc_condensed.h"
+#include "ampc/core/mpc/mpc_controller.h"
 #include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/core/mpc/mpc_sparse.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/core/systems/lpv_model.h"
 #include "mpc_test_util.h"
 
 namespace {
@@ -112,6 +116,108 @@ TEST(MpcAllocation, BuilderUpdateShiftAndExtractDoNotAllocate) {
     }
     EXPECT_EQ(count, 0) << to_string(f);
   }
+}
+
+// A synthetic LPV two-mass spring–damper (first mass ρ kg, 4 states, inputs [u; d], the
+// second position measured), the plant of bench/mpc_bench.cc: paper-size (Table 8).
+StateSpace AllocTwoMass(double m1) {
+  const double m2 = 0.5, k = 20.0, c = 0.5;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
+  A(0, 2) = A(1, 3) = 1.0;
+  A(2, 0) = -2.0 * k / m1;
+  A(2, 1) = k / m1;
+  A(2, 2) = -c / m1;
+  A(3, 0) = k / m2;
+  A(3, 1) = -k / m2;
+  A(3, 3) = -c / m2;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
+  B(2, 0) = B(2, 1) = 1.0 / m1;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
+  C(0, 1) = 1.0;
+  return MakeStateSpace(A, B, C);
+}
+
+AdaptiveMpcSettings AllocSettings(MpcFormulation formulation, const char* backend) {
+  AdaptiveMpcSettings s = AdaptiveMpcSettings::PaperTable8();
+  s.solver.backend = backend;
+  s.solver.formulation = formulation;
+  s.mpc.u_min = Eigen::VectorXd::Constant(1, -15.0);
+  s.mpc.u_max = Eigen::VectorXd::Constant(1, 15.0);
+  s.mpc.du_min = Eigen::VectorXd::Constant(1, -0.1);
+  s.mpc.du_max = Eigen::VectorXd::Constant(1, 0.1);
+  s.mpc.y_min = Eigen::VectorXd::Constant(1, -1.05);
+  s.mpc.y_max = Eigen::VectorXd::Constant(1, 1.05);
+  s.mpc.y_min_soft = {true};
+  s.mpc.y_max_soft = {true};
+  s.measurement_noise = Eigen::MatrixXd::Constant(1, 1, 1e-4);
+  return s;
+}
+
+// The whole adaptive step (LPV interpolation, Kalman correction, condensing, the QP
+// matrices rewritten, warm start, solve, plan, prediction) with ρ moving every sample
+// (so every step is a model change) and the bounds active part of the time.
+TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  std::vector<LpvPoint> points;
+  for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, AllocTwoMass(rho), {}, {}});
+  const LpvModel model("rho", points);
+  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+    AdaptiveMpcController mpc(model, AllocSettings(f, "active_set"));
+    const StateSpace plant = DiscretizeZoh(model.At(0.3), 0.01);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
+    Eigen::VectorXd y(1), w(2), x_next(4);
+    Eigen::MatrixXd r(1, 1);
+    int changes = 0, active = 0, solved = 0;
+    long count = 0;
+    const auto run = [&](int from, int to) {
+      for (int k = from; k < to; ++k) {
+        const double t = 0.01 * k;
+        r(0, 0) = std::fmod(t, 4.0) < 2.0 ? 1.0 : -1.0;
+        y.noalias() = plant.C * x;
+        const MpcStepReport& rep = mpc.Step(y, 0.3 + 0.1 * std::sin(0.5 * t + 0.1), r);
+        changes += rep.model_changed ? 1 : 0;
+        solved += rep.status == QpStatus::kSolved ? 1 : 0;
+        // A bound is active: a nonzero multiplier on a row that is not an equality.
+        const QpProblem& qp = mpc.mpc().qp_solver().problem();
+        const Eigen::VectorXd& mult = mpc.mpc().qp_solver().result().y;
+        bool bound_active = false;
+        for (int i = 0; i < qp.m(); ++i) {
+          bound_active |= mult(i) != 0.0 && qp.l(i) != qp.u(i);
+        }
+        active += bound_active ? 1 : 0;
+        w << rep.u(0), 0.5;
+        x_next.noalias() = plant.A * x;
+        x_next.noalias() += plant.B * w;
+        x.swap(x_next);
+      }
+    };
+    run(0, 5);  // set-up happens on the first step
+    changes = active = solved = 0;
+    {
+      AllocationCounter counter;
+      run(5, 405);
+      count = counter.count();
+    }
+    EXPECT_EQ(count, 0) << to_string(f);
+    EXPECT_EQ(changes, 400) << to_string(f) << ": ρ moves, so every step changes the QP";
+    EXPECT_EQ(solved, 400) << to_string(f);
+    EXPECT_GT(active, 10) << to_string(f) << ": bounds enter and leave the working set";
+  }
+  // The counter sees what allocates on this path: the exact discretization (a matrix
+  // exponential per sample) is the option that does.
+  AdaptiveMpcSettings exact = AllocSettings(MpcFormulation::kCondensed, "active_set");
+  exact.discretization = LpvDiscretization::kExact;
+  AdaptiveMpcController mpc(model, exact);
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Ones(1, 1);
+  mpc.Step(y, 0.25, r);
+  long count = 0;
+  {
+    AllocationCounter counter;
+    mpc.Step(y, 0.35, r);
+    count = counter.count();
+  }
+  EXPECT_GT(count, 0);
 }
 
 TEST(MpcAllocation, CounterSeesAllocations) {

@@ -2,6 +2,7 @@
 // offset-free tracking, the time-varying Kalman filter against the steady-state one,
 // and the adaptive controller on a synthetic LPV pendulum on a cart.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -471,6 +472,108 @@ TEST(AdaptiveMpc, TracksReferenceWhileMassChanges) {
   EXPECT_LE(changed, 102) << "and kept while ρ is constant";
   EXPECT_NEAR(x(1), 0.5, 1e-6) << "offset-free despite the disturbance force";
   EXPECT_LT(max_cost_late, 1e-9) << "cost converges to zero (paper Figure 24)";
+}
+
+// The fast path of a model change (values-only update at the seam, active_set
+// refactored in place) against the set-up from scratch it replaces: the same steps with
+// the backend set up afresh on every sample's QP (then warm-started the same way) give
+// the same moves to 1e-9, with ρ moving every sample and bounds active.
+TEST(AdaptiveMpc, InPlaceModelUpdateEqualsFreshSetUpEverySample) {
+  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+    AdaptiveMpcSettings s = TwoMassSettings();
+    s.solver.formulation = f;
+    s.solver.qp.eps_abs = 1e-9;
+    s.mpc.du_min = Eigen::VectorXd::Constant(1, -0.5);
+    s.mpc.du_max = Eigen::VectorXd::Constant(1, 0.5);
+    AdaptiveMpcController mpc(TwoMassLpv(), s);
+    // The reference: the controller's pieces, the backend set up on every QP.
+    const LpvModel& augmented = mpc.augmented_model();
+    TimeVaryingKalmanFilter filter = mpc.filter();
+    std::unique_ptr<MpcQpBuilder> builder = MakeMpcQpBuilder(f);
+    std::unique_ptr<QpSolver> solver = MakeQpSolver("active_set");
+    StateSpace m;
+    MpcStepData data;
+    data.models.resize(1);
+    data.u_prev = Eigen::VectorXd::Zero(1);
+    Eigen::VectorXd z_prev, y_prev, z_warm, y_warm;
+    MpcPlan plan;
+    const LpvModel lpv = TwoMassLpv();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
+    Eigen::MatrixXd r(1, 1);
+    double worst = 0.0;
+    int active = 0;
+    for (int k = 0; k < 300; ++k) {
+      const double rho = 1.0 + 0.5 * std::sin(0.05 * k);
+      r(0, 0) = (k / 60) % 2 == 0 ? 0.5 : -0.5;
+      const StateSpace plant = DiscretizeZoh(lpv.At(rho), s.ts);
+      const Eigen::VectorXd y = plant.C * x;
+      const MpcStepReport& rep = mpc.Step(y, rho, r);
+      ASSERT_EQ(rep.status, QpStatus::kSolved) << to_string(f) << " step " << k;
+      ASSERT_TRUE(k == 0 || rep.model_changed) << "ρ moves every sample";
+
+      augmented.AtInto(rho, &m);
+      data.models[0] = {m.A, m.B, Eigen::MatrixXd(m.nx(), 0), m.C,
+                        Eigen::MatrixXd(m.ny(), 0)};
+      data.x0 = filter.Correct(m, y);
+      data.y_ref = r;
+      if (k == 0) {
+        builder->Setup(mpc.mpc().problem(), data);
+      } else {
+        builder->Update(data);
+      }
+      solver->Setup(builder->qp(), s.solver.qp);
+      if (k > 0) {
+        builder->ShiftSolution(z_prev, y_prev, &z_warm, &y_warm);
+        solver->WarmStart(z_warm, y_warm);
+      }
+      const QpResult& res = solver->Solve();
+      ASSERT_EQ(res.status, QpStatus::kSolved) << to_string(f) << " step " << k;
+      builder->ExtractPlan(res.x, &plan);
+      z_prev = res.x;
+      y_prev = res.y;
+      data.u_prev = plan.u.col(0);
+      filter.Predict(m, data.u_prev);
+
+      worst = std::max(worst, std::abs(rep.u(0) - plan.u(0, 0)));
+      active += std::abs(mpc.mpc().plan().du(0, 0)) > 0.5 - 1e-7 ||
+                std::abs(rep.u(0)) > 5.0 - 1e-7;
+      x = plant.A * x + plant.B * Eigen::Vector2d(rep.u(0), 0.1);
+    }
+    EXPECT_LE(worst, 1e-9) << to_string(f);
+    EXPECT_GT(active, 5) << to_string(f) << ": bounds active part of the time";
+  }
+}
+
+// The exact discretization option: on the grid points it equals the interpolated
+// discrete models; between them the two differ by a small amount (O(Δρ²·Ts)), which
+// reaches the moves at the level measured in docs/performance.md.
+TEST(AdaptiveMpc, ExactDiscretizationMatchesOnGridAndIsCloseBetween) {
+  AdaptiveMpcSettings s = TwoMassSettings();
+  AdaptiveMpcSettings e = s;
+  e.discretization = LpvDiscretization::kExact;
+  EXPECT_EQ(to_string(e.discretization), "exact");
+  EXPECT_EQ(to_string(s.discretization), "interpolate");
+  AdaptiveMpcController interpolated(TwoMassLpv(), s), exact(TwoMassLpv(), e);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.01);
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  for (double rho : {0.5, 1.0, 1.5}) {
+    interpolated.Step(y, rho, r);
+    exact.Step(y, rho, r);
+    EXPECT_LE((interpolated.current_model().A - exact.current_model().A).norm(), 1e-12);
+    EXPECT_LE((interpolated.current_model().B - exact.current_model().B).norm(), 1e-12);
+  }
+  double gap = 0.0;
+  for (double rho : {0.6, 0.75, 1.25}) {
+    interpolated.Step(y, rho, r);
+    exact.Step(y, rho, r);
+    const Eigen::MatrixXd direct =
+        DiscretizeZoh(TwoMassLpv().At(rho), s.ts).A;  // the plant part, exactly
+    EXPECT_LE((exact.current_model().A.topLeftCorner(4, 4) - direct).norm(), 1e-12);
+    gap =
+        std::max(gap, (interpolated.current_model().A - exact.current_model().A).norm());
+  }
+  EXPECT_GT(gap, 0.0) << "interpolating A_d is not the exact discretization";
+  EXPECT_LT(gap, 1e-2) << "but close to it at Ts = 0.1 s";
 }
 
 TEST(AdaptiveMpc, PaperTable8PresetAndValidation) {
