@@ -132,8 +132,10 @@ ampc_lqg:
   rho_grid: [0.2, 0.3, 0.4]
   outside_grid: error          # a ρ outside rho_grid stops the run (clamp: nearest end point, counted)
   discretization: interpolate  # the grid's discrete models interpolated at ρ(k) | exact: the
-                               # interpolated continuous model ZOH-discretized every sample
-                               # (docs/performance.md: they differ by < 1e-6 in the metrics)
+                               # interpolated continuous model ZOH-discretized every sample.
+                               # Identical here (ρ is always a grid point); with off-grid
+                               # payloads the torque differs by < 2e-6 N·m, the metrics by
+                               # < 2e-7 relative (docs/performance.md)
   outer: {q: [0.1, 1], qi: 0.01, r: 100, qn: [0.1, 0.1], rn: 1}
   theta_ref_limit: 0.35
 
