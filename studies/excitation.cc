@@ -99,6 +99,7 @@ class TorqueExcitedCascade final : public CascadeController {
   }
 
   void Reset() override { inner_->Reset(); }
+  const QpProblem* last_qp() const override { return inner_->last_qp(); }
 
  private:
   std::unique_ptr<CascadeController> inner_;
