@@ -14,6 +14,7 @@
 
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
+#include "ampc/solvers/qp_problem.h"
 #include "ampc/studies/controllers/cascade.h"
 #include "ampc/studies/scenario.h"
 
@@ -102,10 +103,25 @@ struct RunMetrics {
   ///@}
 };
 
+/// Which QPs of a run to keep (`--dump-qps DIR --dump-steps N --dump-every K`): those of
+/// the controller steps 0, K, 2K, … that solved a QP, at most `steps` of them.
+struct QpCapture {
+  int steps = 0;  ///< At most this many QPs, ≥ 0 (0: none kept).
+  int every = 1;  ///< Every K-th control step, ≥ 1.
+  bool operator==(const QpCapture&) const = default;
+};
+
+/// A QP kept from a run (QpCapture): the step and the problem as the backend got it.
+struct CapturedQp {
+  std::size_t step = 0;  ///< Control step k (t = k·Ts).
+  QpProblem problem;
+};
+
 /// Result of one closed-loop run.
 struct ClosedLoopResult {
   int num_links = 0;  ///< Links of the plant (the rows' q holds x and n joint angles).
   std::vector<ClosedLoopRow> rows;  ///< One per control sample.
+  std::vector<CapturedQp> qps;      ///< The QPs kept (QpCapture), in step order.
   RunMetrics metrics;               ///< Computed from rows.
   double wall_time_s = 0.0;         ///< Wall time of the run.
 };
@@ -131,7 +147,8 @@ struct PlantIntegration {
 ///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
-                               const PlantIntegration& integration = {});
+                               const PlantIntegration& integration = {},
+                               const QpCapture& capture = {});
 
 /// How well a controller's estimate of ρ (CascadeOutput::rho_hat) followed the truth
 /// over one stretch of constant payload, from `settle_s` after its start (the run's
