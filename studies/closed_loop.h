@@ -108,13 +108,13 @@ struct RunMetrics {
 struct QpCapture {
   int steps = 0;  ///< At most this many QPs, ≥ 0 (0: none kept).
   int every = 1;  ///< Every K-th control step, ≥ 1.
-  bool operator==(const QpCapture&) const = default;
+  bool operator==(const QpCapture&) const = default;  ///< Field by field.
 };
 
 /// A QP kept from a run (QpCapture): the step and the problem as the backend got it.
 struct CapturedQp {
   std::size_t step = 0;  ///< Control step k (t = k·Ts).
-  QpProblem problem;
+  QpProblem problem;     ///< The QP of that step, as the backend solved it.
 };
 
 /// Result of one closed-loop run.
@@ -143,6 +143,7 @@ struct PlantIntegration {
 /// @param scenario what is run (validated here).
 /// @param controller the cascade, Reset first.
 /// @param integration how the plant is integrated.
+/// @param capture which of the controller's QPs to keep in ClosedLoopResult::qps.
 /// @throws std::invalid_argument for an invalid scenario, or initial angles that are
 ///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,

@@ -78,7 +78,7 @@ class PayloadEstimator {
   double noise_cross() const { return c_py_; }
   double noise_power() const { return c_pp_; }  ///< c_φφ.
 
-  void Reset();
+  void Reset();  ///< Back to the initial estimate, filters and sums cleared.
 
  private:
   void Advance(Eigen::Vector2d* z, double u) const;
