@@ -35,6 +35,23 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeIpoptApplication(int print_level,
   return app;
 }
 
+void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm) {
+  Ipopt::OptionsList& o = *options;
+  if (warm) {
+    o.SetStringValue("warm_start_init_point", "yes");
+    o.SetNumericValue("warm_start_bound_push", 1e-6);
+    o.SetNumericValue("warm_start_bound_frac", 1e-6);
+    o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+    o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
+    o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    o.SetNumericValue("mu_init", 1e-4);
+  } else {
+    // Every option a warm start sets that a cold one reads goes back to Ipopt's default.
+    o.SetStringValue("warm_start_init_point", "no");
+    o.SetNumericValue("mu_init", 0.1);
+  }
+}
+
 QpStatus StatusFromIpopt(Ipopt::ApplicationReturnStatus status, bool time_up,
                          std::string* message) {
   const auto say = [message](const char* text) {
@@ -393,18 +410,7 @@ class IpoptQpSolver final : public QpSolver {
     o.SetNumericValue("bound_relax_factor", 0.0);
     o.SetStringValue("mehrotra_algorithm", mehrotra ? "yes" : "no");
     o.SetNumericValue("max_cpu_time", std::isfinite(time_limit_s) ? time_limit_s : 1e6);
-    if (warm) {
-      o.SetStringValue("warm_start_init_point", "yes");
-      o.SetNumericValue("warm_start_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-      o.SetNumericValue("mu_init", 1e-4);
-    } else {
-      o.SetStringValue("warm_start_init_point", "no");
-      o.SetNumericValue("mu_init", 0.1);
-    }
+    internal::SetIpoptStartOptions(&o, warm);
     data_.x0 = x0;
     data_.y0 = y0;
     data_.time_limit_s = time_limit_s;

@@ -327,19 +327,7 @@ class IpoptNlpSolver final : public NlpSolver {
     o.SetNumericValue("max_cpu_time",
                       std::isfinite(settings.time_limit_s) ? settings.time_limit_s : 1e6);
     o.SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-    if (warm != nullptr) {
-      o.SetStringValue("warm_start_init_point", "yes");
-      o.SetNumericValue("warm_start_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
-      o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
-      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-      o.SetNumericValue("mu_init", 1e-4);
-    } else {
-      // Every option a warm start sets goes back to Ipopt's default.
-      o.SetStringValue("warm_start_init_point", "no");
-      o.SetNumericValue("mu_init", 0.1);
-    }
+    internal::SetIpoptStartOptions(&o, warm != nullptr);
     Ipopt::SmartPtr<NlpTnlp> tnlp =
         new NlpTnlp(problem, exact, settings.time_limit_s, warm, result);
     const Ipopt::ApplicationReturnStatus status =
