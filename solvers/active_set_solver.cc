@@ -30,6 +30,9 @@ constexpr double kInaccurateFactor = 1e3;
 // before J0 = L⁻ᵀ is formed (n³/3 flops) for the faster products with J: a set-up whose
 // first solve needs no constraint and few proximal steps never forms J0.
 constexpr int kLazySolves = 4;
+// Exact mode (no proximal term) when the smallest squared pivot of P's Cholesky factor
+// is at least this fraction of the largest.
+constexpr double kExactPivotRatio = 1e-10;
 constexpr const char* kInverseFactorFailed =
     "the inverse Cholesky factor of P + delta*I overflows";
 
@@ -218,7 +221,6 @@ void ActiveSetSolver::LoadMatrices() {
     row_norm1_(i) = row.abs().sum();
   }
   p_max_ = MaxAbs(p.P);
-  delta_ = settings().proximal * std::max(1.0, p_max_);
   Factorize();
 }
 
@@ -263,11 +265,6 @@ void ActiveSetSolver::MultiplyP(const Eigen::VectorXd& x, Eigen::VectorXd* y) co
 }
 
 void ActiveSetSolver::Factorize() {
-  // P + δI with δ = proximal·max(1, max|P_ij|), retried with δ × 100 (at most 3 times)
-  // when P is only numerically semidefinite. The factorization is also the convexity
-  // test of the seam's definition (ConvexityShift): when P + δI has no factor for some
-  // δ ≥ δc, then neither has P + δc I, and P is refused as not positive semidefinite.
-  const double shift = ConvexityShift(problem().P);
   factors_ok_ = false;
   G_.resize(n_, n_);
   p_diag_.resize(n_);
@@ -275,6 +272,31 @@ void ActiveSetSolver::Factorize() {
   p_in_g_ = !problem().P.is_dense() &&
             8.0 * static_cast<double>(problem().P.sparse().nonZeros()) >=
                 static_cast<double>(n_) * n_;
+  // Exact mode first: a Cholesky factor of P itself with pivots no smaller than
+  // kExactPivotRatio of the largest proves P positive definite (so convex) and well
+  // enough conditioned for Goldfarb–Idnani alone; one inner solve is then the answer.
+  exact_ = false;
+  if (n_ > 0 && FactorShifted(0.0, &G_)) {
+    const auto pivots = G_.diagonal().cwiseAbs2();
+    if (pivots.minCoeff() >= kExactPivotRatio * pivots.maxCoeff()) {
+      delta_ = 0.0;
+      exact_ = true;
+      factors_ok_ = true;
+    }
+  }
+  if (!exact_) FactorProximal();
+  ResetInverseFactor();
+}
+
+void ActiveSetSolver::FactorProximal() {
+  // P + δI with δ = proximal·max(1, max|P_ij|), retried with δ × 100 (at most 3 times)
+  // when P is only numerically semidefinite. The factorization is also the convexity
+  // test of the seam's definition (ConvexityShift): when P + δI has no factor for some
+  // δ ≥ δc, then neither has P + δc I, and P is refused as not positive semidefinite.
+  const double shift = ConvexityShift(problem().P);
+  exact_ = false;
+  factors_ok_ = false;
+  delta_ = settings().proximal * std::max(1.0, p_max_);
   for (int attempt = 0; attempt < 4 && !factors_ok_; ++attempt) {
     if (attempt > 0) delta_ *= 100.0;
     factors_ok_ = FactorShifted(delta_, &G_);
@@ -292,11 +314,32 @@ void ActiveSetSolver::Factorize() {
       return;
     }
   }
+}
+
+void ActiveSetSolver::ResetInverseFactor() {
   // J0 = L⁻ᵀ is formed when the first constraint enters the working set (FormJ): a
   // solve whose unconstrained minimiser is feasible never needs it.
   j0_formed_ = false;
   j_pending_ = true;
   lazy_solves_ = 0;
+}
+
+bool ActiveSetSolver::LeaveExactMode() {
+  // The working set is kept as the warm start of the proximal loop, from x as centre.
+  // P factored without shift, so P + δI factors too and the problem stays accepted.
+  warm_rows_.clear();
+  warm_signs_.clear();
+  for (int j = 0; j < q_; ++j) {
+    warm_rows_.push_back(active_row_(j));
+    warm_signs_.push_back(active_sign_(j));
+    position_(active_row_(j)) = -1;
+  }
+  q_ = 0;
+  FactorProximal();
+  ResetInverseFactor();
+  center_ = x_;
+  have_center_ = true;
+  return factors_ok_ && RebuildWorkingSet(warm_rows_, warm_signs_);
 }
 
 bool ActiveSetSolver::FormJ() {
@@ -767,6 +810,21 @@ void ActiveSetSolver::DoSolve(QpResult* result) {
           "active_set: outer %3d  working set %5d  changes %7d  primal %.2e  "
           "dual %.2e  gap %.2e\n",
           outer_iterations_, q_, iterations_, primal, dual, gap);
+    }
+    if (exact_) {
+      // Without a proximal term the inner solution is the QP's; more outer iterations
+      // would repeat it. Residuals above eps_abs (rounding on an ill-conditioned P)
+      // hand the solve to the proximal loop, from this working set.
+      if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
+        status = QpStatus::kSolved;
+        break;
+      }
+      if (!LeaveExactMode()) {
+        status = QpStatus::kNumericalError;
+        result->message = kInverseFactorFailed;
+        break;
+      }
+      continue;
     }
     if (primal <= settings().eps_abs && dual <= settings().eps_abs) {
       // The residuals are met, so (x, y) is a solution whatever ends the loop now. The

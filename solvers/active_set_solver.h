@@ -30,6 +30,12 @@
 /// for a δ ≥ δc = ConvexityShift(P) = 1e-5·max(1, ‖P‖∞), P is not positive semidefinite
 /// and Setup returns kInvalidInput with NotConvexMessage (when it only succeeds beyond
 /// δc, P + δc I is factored once more to decide).
+/// Exact mode: when P itself has a Cholesky factor whose smallest squared pivot is at
+/// least 1e-10 of its largest (P positive definite, so convex, and not too badly
+/// conditioned), δ = 0 and one inner solve is the answer (the common case of MPC
+/// Hessians, which are positive definite by construction). If its residuals miss
+/// eps_abs (rounding), the solve continues in the proximal loop above, from that
+/// working set and x as centre; the factor stays proximal until the matrices change.
 /// Where P is flat along the optimal face the proximal steps repeat (x moves by the
 /// same vector each outer iteration, the dual residual stays constant); when two
 /// consecutive steps agree to 10 %, the next centre is extrapolated along the step,
@@ -110,7 +116,8 @@ class ActiveSetSolver final : public QpSolver {
 
   std::string_view id() const override { return "active_set"; }
 
-  /// The proximal weight δ used by the last Setup (δ ≥ settings().proximal).
+  /// The proximal weight δ of the current factorization: 0 in exact mode, else
+  /// ≥ settings().proximal.
   double proximal_weight() const { return delta_; }
   /// Number of proximal (outer) iterations of the last Solve.
   int proximal_iterations() const { return outer_iterations_; }
@@ -137,7 +144,16 @@ class ActiveSetSolver final : public QpSolver {
   // A_ in row storage, its row norms, δ and the factorization of P + δI, from the
   // problem's P and A (sizes as set up; no allocation after the first call).
   void LoadMatrices();
+  // Exact mode (factor of P, δ = 0) when P is well-conditioned positive definite, the
+  // proximal factorization (FactorProximal) otherwise.
   void Factorize();
+  // G_ ← factor of P + δI with the proximal δ; the convexity test; may reject.
+  void FactorProximal();
+  // J0 to be formed anew from the current factor (lazily, FormJ).
+  void ResetInverseFactor();
+  // Exact mode missed the residuals: proximal factor, working set kept, x as centre.
+  // False when the working set could not be rebuilt.
+  bool LeaveExactMode();
   // Lower triangle of *g ← Cholesky factor of P + delta·I (n × n, sized by the caller;
   // for sparse P its strict upper triangle ← P's); false when P + delta·I is not
   // numerically positive definite.
@@ -172,6 +188,7 @@ class ActiveSetSolver final : public QpSolver {
   Eigen::VectorXd row_norm1_;  // ‖a_i‖₁.
   Eigen::VectorXi row_kind_;   // 0 ignored, 1 inequality, 2 equality.
   double delta_ = 0.0;
+  bool exact_ = false;  // δ = 0: one inner solve per Solve (see Factorize).
   double p_max_ = 0.0;
   double feasibility_tol_ = 0.0;
 

@@ -282,6 +282,64 @@ TEST(ActiveSetTest, ManufacturedSolutionRecovered) {
   EXPECT_LE((r.y - mf.y).lpNorm<Eigen::Infinity>(), 1e-7);
 }
 
+// A well-conditioned positive definite P is solved in exact mode: no proximal term, one
+// outer iteration; a singular P (HS51) keeps the proximal loop.
+TEST(ActiveSetTest, PositiveDefiniteHessianIsSolvedWithoutProximalTerm) {
+  const Manufactured mf = MakeManufactured(30, 60, 7);
+  ActiveSetSolver solver;
+  ASSERT_EQ(solver.Setup(mf.problem, Tight()), QpStatus::kNotSolved);
+  EXPECT_EQ(solver.proximal_weight(), 0.0);
+  ExpectKkt(mf.problem, solver.Solve(), 1e-8);
+  EXPECT_EQ(solver.proximal_iterations(), 1);
+
+  Eigen::MatrixXd P(5, 5);
+  P << 2, -2, 0, 0, 0, -2, 4, 2, 0, 0, 0, 2, 2, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 2;
+  Eigen::MatrixXd A(3, 5);
+  A << 1, 3, 0, 0, 0, 0, 0, 1, 1, -2, 0, 1, 0, 0, -1;
+  Eigen::VectorXd q(5);
+  q << 0, -4, -4, -2, -2;
+  ActiveSetSolver singular;
+  ASSERT_EQ(singular.Setup(
+                Make(P, q, A, Eigen::Vector3d(4, 0, 0), Eigen::Vector3d(4, 0, 0), 6.0),
+                Tight()),
+            QpStatus::kNotSolved);
+  EXPECT_GT(singular.proximal_weight(), 0.0);
+  EXPECT_EQ(singular.Solve().status, QpStatus::kSolved);
+}
+
+// Exact mode whose residuals miss eps_abs hands the solve to the proximal loop: a
+// positive definite P with condition number 1e9 (inside the exact-mode pivot test) and
+// an eps_abs at the level of its rounding. The answer is still checked against KKT.
+TEST(ActiveSetTest, ExactModeMissingTheResidualsContinuesProximally) {
+  std::mt19937 gen(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 12, m = 20;
+  Eigen::MatrixXd Q = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return normal(gen); });
+  Q = Eigen::HouseholderQR<Eigen::MatrixXd>(Q).householderQ();
+  Eigen::VectorXd eig(n);
+  for (int i = 0; i < n; ++i) eig(i) = std::pow(10.0, 4.0 - 9.0 * i / (n - 1));
+  const Eigen::MatrixXd P = Q * eig.asDiagonal() * Q.transpose();
+  const Eigen::MatrixXd A =
+      Eigen::MatrixXd::NullaryExpr(m, n, [&] { return normal(gen); });
+  const Eigen::VectorXd q =
+      1e3 * Eigen::VectorXd::NullaryExpr(n, [&] { return normal(gen); });
+  const QpProblem p =
+      Make(0.5 * (P + P.transpose()), q, A, Eigen::VectorXd::Constant(m, -1.0),
+           Eigen::VectorXd::Constant(m, 1.0));
+  QpSettings s;
+  s.eps_abs = 1e-11;
+  ActiveSetSolver solver;
+  ASSERT_EQ(solver.Setup(p, s), QpStatus::kNotSolved);
+  ASSERT_EQ(solver.proximal_weight(), 0.0);  // Exact mode was entered.
+  const QpResult r = solver.Solve();
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
+  EXPECT_LE(res.primal, s.eps_abs);
+  EXPECT_LE(res.dual, s.eps_abs);
+  EXPECT_GE(solver.proximal_iterations(), 2);  // Handed over to the proximal loop ...
+  EXPECT_GT(solver.proximal_weight(), 0.0);    // ... with its factor.
+}
+
 TEST(ActiveSetTest, WarmResolveAfterSmallChangeTakesFewerIterations) {
   const Manufactured mf = MakeManufactured(40, 80, 11);
   auto solver = MakeActiveSetSolver();
