@@ -150,6 +150,26 @@ void ToRowMajor(const QpMatrix& a, int m, int n,
   outer[0] = 0;
 }
 
+// A values-only update of a dense `a` into the row-major pattern *out already holds:
+// the entries of the pattern are copied (exact zeros among them are kept as stored
+// zeros), and the update is taken when every nonzero of `a` lies in the pattern (the
+// nonzeros counted inside it equal those of the whole matrix). False (out partly
+// rewritten) when the pattern does not hold them: the caller rebuilds it (ToRowMajor).
+bool RefreshRowMajorValues(const Eigen::MatrixXd& d,
+                           Eigen::SparseMatrix<double, Eigen::RowMajor, int>* out) {
+  const int* outer = out->outerIndexPtr();
+  const int* inner = out->innerIndexPtr();
+  double* value = out->valuePtr();
+  Eigen::Index in_pattern = 0;
+  for (Eigen::Index i = 0; i < out->rows(); ++i) {
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+      value[k] = d(i, inner[k]);
+      in_pattern += value[k] != 0.0 ? 1 : 0;
+    }
+  }
+  return in_pattern == (d.array() != 0.0).count();
+}
+
 }  // namespace
 
 QpCapability ActiveSetSolver::DoCanSolve(const QpProblem& problem) const {
@@ -204,15 +224,18 @@ void ActiveSetSolver::DoSetup() {
   warm_signs_.reserve(m_);
 
   q_ = 0;
-  LoadMatrices();
+  LoadMatrices(/*update=*/false);
   factors_valid_ = false;
   have_center_ = false;
   pending_working_set_ = true;  // Cold start: the equalities.
 }
 
-void ActiveSetSolver::LoadMatrices() {
+void ActiveSetSolver::LoadMatrices(bool update) {
   const QpProblem& p = problem();
-  ToRowMajor(p.A, m_, n_, &A_);
+  // An update of a dense A keeps the row pattern when its nonzeros still fit in it.
+  if (!(update && p.A.is_dense() && RefreshRowMajorValues(p.A.dense(), &A_))) {
+    ToRowMajor(p.A, m_, n_, &A_);
+  }
   for (int i = 0; i < m_; ++i) {
     const int start = A_.outerIndexPtr()[i];
     const Eigen::Map<const Eigen::ArrayXd> row(A_.valuePtr() + start,
@@ -708,7 +731,7 @@ void ActiveSetSolver::DoUpdateMatrices() {
     position_(active_row_(j)) = -1;
   }
   q_ = 0;
-  LoadMatrices();
+  LoadMatrices(/*update=*/true);
   factors_valid_ = false;
   pending_working_set_ = true;
 }

@@ -142,8 +142,9 @@ class ActiveSetSolver final : public QpSolver {
   };
 
   // A_ in row storage, its row norms, δ and the factorization of P + δI, from the
-  // problem's P and A (sizes as set up; no allocation after the first call).
-  void LoadMatrices();
+  // problem's P and A (sizes as set up; no allocation after the first call). An
+  // update of a dense A refreshes the values in the row pattern it already has.
+  void LoadMatrices(bool update);
   // Exact mode (factor of P, δ = 0) when P is well-conditioned positive definite, the
   // proximal factorization (FactorProximal) otherwise.
   void Factorize();

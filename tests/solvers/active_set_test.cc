@@ -394,6 +394,41 @@ TEST(ActiveSetTest, UpdateMatricesResolvesTheNewProblem) {
               1e-8 * std::max(1.0, std::abs(cold.objective)));
 }
 
+// A dense A whose zeros move between updates (entries of the set-up's pattern zeroed;
+// entries outside it, zero at set-up, filled in; values only): each update solves the
+// new problem as a fresh set-up does.
+TEST(ActiveSetTest, UpdateOfDenseConstraintsWhoseZerosMove) {
+  const Manufactured mf = MakeManufactured(15, 30, 13);
+  // Bounds around A x of the manufactured solution: feasible, some of them active.
+  const auto with_a = [&mf](const Eigen::MatrixXd& a) {
+    QpProblem p = mf.problem;
+    p.A = a;
+    const Eigen::VectorXd ax = a * mf.x;
+    p.l = ax.array() - 0.1;
+    p.u = ax.array() + 0.01;
+    return p;
+  };
+  Eigen::MatrixXd a = mf.problem.A.dense();
+  a.block(20, 5, 10, 5).setZero();  // Outside the row pattern of the set-up.
+  const QpProblem initial = with_a(a);
+  auto solver = MakeActiveSetSolver();
+  ASSERT_EQ(solver->Setup(initial, Tight()), QpStatus::kNotSolved);
+  ExpectKkt(initial, solver->Solve(), 1e-8);
+  for (int round = 0; round < 3; ++round) {
+    if (round == 0) a.block(0, 0, 10, 5).setZero();           // Zeros in the pattern.
+    if (round == 1) a.block(20, 5, 10, 5).setConstant(0.25);  // Outside the pattern.
+    if (round == 2) a *= 0.5;                                 // Values only.
+    const QpProblem changed = with_a(a);
+    solver->UpdateMatrices(QpMatrix(), changed.A);
+    solver->UpdateVectors(Eigen::VectorXd(), changed.l, changed.u);
+    const QpResult warm = solver->Solve();
+    ExpectKkt(changed, warm, 1e-8);
+    const QpResult cold = MakeActiveSetSolver()->Solve(changed, Tight());
+    ASSERT_EQ(cold.status, QpStatus::kSolved);
+    EXPECT_LE((warm.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-7) << "round " << round;
+  }
+}
+
 TEST(ActiveSetTest, SparseInputGivesTheSameAnswer) {
   const Manufactured mf = MakeManufactured(20, 40, 9);
   QpProblem sparse = mf.problem;
