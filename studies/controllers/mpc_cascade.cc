@@ -167,18 +167,13 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
                             "sample (docs/performance.md: the difference)"));
   }
   if (estimate) {
-    f.push_back(SearchDecades(
-        NumberSetting("estimator.bandwidth", 0.5,
-                      "ρ estimator: ω of its low-pass ω²/(s+ω)², rad/s (< π/ts)")
-            .Positive(),
-        1));
     f.push_back(SearchDecades(NumberSetting("estimator.memory", 10.0,
                                             "ρ estimator: forgetting time constant, s")
                                   .Positive(),
                               1));
-    f.push_back(NumberSetting("estimator.prior_weight", 1e-3,
+    f.push_back(NumberSetting("estimator.prior_weight", 1e-6,
                               "ρ estimator: weight of the prior ρ̂ = nominal ρ, "
-                              "(m/s²)²·samples")
+                              "(kg·m/kg)²·samples")
                     .Positive());
     f.push_back(NumberSetting("estimator.sigma_x", 1e-4,
                               "ρ estimator: standard deviation of the x measurement, m")
@@ -187,7 +182,11 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
         NumberSetting("estimator.sigma_theta", 1e-3,
                       "ρ estimator: standard deviation of the θ_cog measurement, rad")
             .NonNegative());
-    f.push_back(NumberSetting("estimator.jump_threshold", 0.01,
+    f.push_back(NumberSetting("estimator.max_std", 0.05,
+                              "ρ estimator: ρ̂ moves only while its standard deviation "
+                              "is at most this, kg")
+                    .Positive());
+    f.push_back(NumberSetting("estimator.jump_threshold", 0.015,
                               "ρ estimator: a θ_cog sample this far off the line through "
                               "the two before is a jump of the mass distribution, rad")
                     .Positive());
@@ -265,12 +264,12 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
       }
       PayloadEstimatorSettings e = MakePayloadEstimatorSettings(
           c.plant, points.front().rho, points.back().rho, c.ts);
-      e.bandwidth = s.Number("estimator.bandwidth");
       e.memory = s.Number("estimator.memory");
       e.prior_weight = s.Number("estimator.prior_weight");
       e.sigma_x = s.Number("estimator.sigma_x");
       e.sigma_theta = s.Number("estimator.sigma_theta");
       e.jump_threshold = s.Number("estimator.jump_threshold");
+      e.max_std = s.Number("estimator.max_std");
       m.estimator = e;
     }
     return std::unique_ptr<CascadeController>(std::make_unique<MpcCascade>(m));

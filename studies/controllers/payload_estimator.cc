@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <string>
 
-#include "ampc/core/systems/discretize.h"
-#include "ampc/core/systems/state_space.h"
+#include <Eigen/Dense>
 
 namespace ampc {
 
@@ -43,6 +41,8 @@ void FitLine(const std::vector<double>& x, const std::vector<double>& y, double 
 // How many standard deviations of its noise the compensated Σφ² must reach before the
 // ratio is taken as an estimate.
 constexpr double kSignificance = 3.0;
+// Samples in a window before the nuisance part (t − t₀, 1) is determined.
+constexpr int kMinWindowSamples = 3;
 
 }  // namespace
 
@@ -50,19 +50,15 @@ void PayloadEstimatorSettings::Validate() const {
   RequirePositiveField(ts, "ts");
   RequirePositiveField(base_mass, "base_mass");
   RequirePositiveField(wheel_radius, "wheel_radius");
-  RequirePositiveField(bandwidth, "bandwidth");
   RequirePositiveField(memory, "memory");
   RequirePositiveField(prior_weight, "prior_weight");
   RequirePositiveField(jump_threshold, "jump_threshold");
+  RequirePositiveField(max_std, "max_std");
   if (!(std::isfinite(sigma_x) && sigma_x >= 0.0)) {
     throw std::invalid_argument("PayloadEstimatorSettings.sigma_x: must be >= 0");
   }
   if (!(std::isfinite(sigma_theta) && sigma_theta >= 0.0)) {
     throw std::invalid_argument("PayloadEstimatorSettings.sigma_theta: must be >= 0");
-  }
-  if (!(bandwidth * ts < std::numbers::pi)) {
-    throw std::invalid_argument(
-        "PayloadEstimatorSettings.bandwidth: must be below the Nyquist frequency pi/ts");
   }
   if (rho.size() < 2) {
     throw std::invalid_argument("PayloadEstimatorSettings.rho: needs at least 2 entries");
@@ -92,104 +88,78 @@ void PayloadEstimatorSettings::Validate() const {
 PayloadEstimator::PayloadEstimator(const PayloadEstimatorSettings& settings)
     : s_(settings) {
   s_.Validate();
-  const double w = s_.bandwidth;
-  Eigen::MatrixXd a(2, 2), b(2, 1), c(1, 2);
-  a << 0.0, 1.0, -w * w, -2.0 * w;
-  b << 0.0, w * w;
-  c << 1.0, 0.0;
-  const StateSpace d = DiscretizeZoh(MakeStateSpace(a, b, c), s_.ts);
-  phi_ = d.A;
-  gamma_ = d.B.col(0);
   FitLine(s_.rho, s_.mass, s_.initial_rho, &m0_, &dm_);
   FitLine(s_.rho, s_.moment, s_.initial_rho, &a0_, &da_);
   lambda_ = std::exp(-s_.ts / s_.memory);
-  // Σ h² of the impulse response from a measured position to its s²H output (the same
-  // for x and sin θ), over 60 time constants of the filter.
-  const int length = static_cast<int>(std::ceil(60.0 / (w * s_.ts))) + 2;
-  Eigen::Vector2d z = Eigen::Vector2d::Zero();
-  double energy = 0.0, previous = 0.0;
-  for (int k = 0; k < length; ++k) {
-    const double u = k == 0 ? 1.0 : 0.0;
-    if (k > 0) Advance(&z, 0.5 * (previous + u));
-    const double h = Acceleration(z, u);
-    energy += h * h;
-    previous = u;
-  }
-  const double vx = s_.sigma_x * s_.sigma_x * energy;
-  const double vt = s_.sigma_theta * s_.sigma_theta * energy;
+  // White noise on x and sin θ (σ_θ·cos θ ≈ σ_θ near upright), the same sample in φ and
+  // y.
+  const double vx = s_.sigma_x * s_.sigma_x;
+  const double vt = s_.sigma_theta * s_.sigma_theta;
   c_py_ = -(s_.base_mass + m0_) * dm_ * vx - a0_ * da_ * vt;
   c_pp_ = dm_ * dm_ * vx + da_ * da_ * vt;
+  noise_y_ = (s_.base_mass + m0_) * (s_.base_mass + m0_) * vx + a0_ * a0_ * vt;
   Reset();
 }
 
 void PayloadEstimator::Reset() {
-  force_.setZero();
-  position_.setZero();
-  lean_.setZero();
   started_ = false;
-  samples_ = 0;
-  last_x_ = theta_1_ = theta_2_ = jump_offset_ = 0.0;
-  s_py_ = 0.0;
-  s_pp_ = 0.0;
+  windows_ = 0;
+  theta_1_ = theta_2_ = 0.0;
   rho_hat_ = s_.initial_rho;
+  StartWindow();
+  windows_ = 0;  // The first sample starts the first window.
 }
 
-void PayloadEstimator::Advance(Eigen::Vector2d* z, double u) const {
-  *z = phi_ * *z + gamma_ * u;
+void PayloadEstimator::StartWindow() {
+  ++windows_;
+  since_window_ = 0;
+  f1_ = f2_ = t_ = 0.0;
+  sum_pp_.setZero();
+  sum_py_.setZero();
+  weight_ = 0.0;
 }
 
-double PayloadEstimator::Acceleration(const Eigen::Vector2d& z, double u) const {
-  const double w = s_.bandwidth;
-  return w * w * (u - z(0)) - 2.0 * w * z(1);
-}
-
-double PayloadEstimator::Update(double x, double theta_measured, double torque_before) {
-  // The jump-free lean: a sample off the line through the two before by more than the
-  // threshold is a step of the mass distribution, taken out.
-  double theta = theta_measured - jump_offset_;
-  if (samples_ >= 2) {
-    const double predicted = 2.0 * theta_1_ - theta_2_;
-    if (std::abs(theta - predicted) > s_.jump_threshold) {
-      jump_offset_ += theta - predicted;
-      theta = predicted;
-    }
-  }
-  const double sin_theta = std::sin(theta);
-  const double last_sin = std::sin(theta_1_);
-  theta_2_ = theta_1_;
-  theta_1_ = theta;
-  ++samples_;
+double PayloadEstimator::Update(double x, double theta, double torque_before) {
   if (!started_) {
-    // At rest on the first measurement: the filters' outputs equal their inputs.
-    position_ << x, 0.0;
-    lean_ << sin_theta, 0.0;
-    force_.setZero();
-    last_x_ = x;
-    theta_2_ = theta;
     started_ = true;
-    return rho_hat_;
+    StartWindow();
+  } else if (since_window_ >= 2 &&
+             std::abs(theta - (2.0 * theta_1_ - theta_2_)) > s_.jump_threshold) {
+    // The mass distribution changed (the lean jumped, no motion does that in one
+    // sample): the balance holds again only from here, with the new ρ.
+    StartWindow();
+  } else {
+    // The force held over the last interval: exact double integral of a step.
+    const double force = torque_before / s_.wheel_radius;
+    f2_ += f1_ * s_.ts + 0.5 * force * s_.ts * s_.ts;
+    f1_ += force * s_.ts;
+    t_ += s_.ts;
   }
-  // The positions are taken as linear between samples (their mean held over the
-  // interval: no half-sample lag against the torque, which is held exactly).
-  Advance(&force_, torque_before / s_.wheel_radius);
-  Advance(&position_, 0.5 * (last_x_ + x));
-  Advance(&lean_, 0.5 * (last_sin + sin_theta));
-  last_x_ = x;
-  const double ax = Acceleration(position_, x);
-  const double as = Acceleration(lean_, sin_theta);
-  const double y = force_(0) - (s_.base_mass + m0_) * ax - a0_ * as;
-  const double regressor = dm_ * ax + da_ * as;
-  s_py_ = lambda_ * s_py_ + (regressor * y - c_py_);
-  s_pp_ = lambda_ * s_pp_ + (regressor * regressor - c_pp_);
-  // The compensated Σφ² is the signal's power only where it stands out of its own noise:
-  // the sum of N_eff samples of φ_n² − c_φφ, correlated over n_c = 1/(ω ts) samples,
-  // has a standard deviation of about c_φφ·√(2 N_eff n_c).
-  const double effective = std::min(static_cast<double>(samples_), 1.0 / (1.0 - lambda_));
-  const double noise_sum = c_pp_ * std::sqrt(2.0 * effective / (s_.bandwidth * s_.ts));
-  const double denominator = s_.prior_weight + s_pp_;
-  if (s_pp_ > kSignificance * noise_sum) {  // signal well above the noise: an estimate
-    rho_hat_ =
-        std::clamp(s_.initial_rho + s_py_ / denominator, s_.rho.front(), s_.rho.back());
+  theta_2_ = since_window_ == 0 ? theta : theta_1_;
+  theta_1_ = theta;
+  ++since_window_;
+
+  const double sin_theta = std::sin(theta);
+  const Eigen::Vector3d r(dm_ * x + da_ * sin_theta, t_, 1.0);
+  const double y = f2_ - (s_.base_mass + m0_) * x - a0_ * sin_theta;
+  sum_pp_ = lambda_ * sum_pp_ + r * r.transpose();
+  sum_py_ = lambda_ * sum_py_ + r * y;
+  weight_ = lambda_ * weight_ + 1.0;
+  if (since_window_ < kMinWindowSamples) return rho_hat_;
+
+  // Eliminate the nuisance coefficients of (t − t₀, 1): Schur complement on φ.
+  const Eigen::Matrix2d nuisance = sum_pp_.bottomRightCorner<2, 2>();
+  const double det = nuisance.determinant();
+  if (!(det > 1e-12 * nuisance.squaredNorm())) return rho_hat_;
+  const Eigen::Vector2d coupling = sum_pp_.block<2, 1>(1, 0);
+  const Eigen::Vector2d g = nuisance.inverse() * coupling;
+  const double information = sum_pp_(0, 0) - weight_ * c_pp_ - coupling.dot(g);
+  const double correlation = sum_py_(0) - weight_ * c_py_ - g.dot(sum_py_.tail<2>());
+  const double noise_sum = c_pp_ * std::sqrt(2.0 * weight_);
+  if (information > kSignificance * noise_sum && information > 0.0 &&
+      noise_y_ <= s_.max_std * s_.max_std * information) {
+    rho_hat_ = std::clamp(s_.initial_rho + correlation / (s_.prior_weight + information),
+                          s_.rho.front(), s_.rho.back());
   }
   return rho_hat_;
 }

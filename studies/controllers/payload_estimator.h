@@ -4,30 +4,39 @@
 /// An estimator of the scheduling parameter ρ (mass of the last link with its payload)
 /// from what a cascade measures: x, θ_cog and its own wheel torque. It rests on the
 /// horizontal momentum balance of the whole robot, exact for every fidelity of the plant
-/// (plant.md; b_x = 0): the x-row of the Lagrangian equations is
-/// @f[ \tau_w / R = M_e \ddot x + m(\rho)\,\ddot x_{cog},\qquad
-///     x_{cog} = x + l(\rho)\sin\theta_{cog}, @f]
-/// with m(ρ) = m_cog and l(ρ) = l_cog of the arm locked at its posture carrying payload
-/// ρ − m_{n−1}. No inertia and no pendulum approximation enter it. Both sides go through
-/// the same second-order low-pass H(s) = ω²/(s + ω)², so the accelerations are s²H
-/// applied to measured positions. With m(ρ) ≈ m₀ + m'·Δρ and m·l(ρ) ≈ a₀ + a'·Δρ
-/// (Δρ = ρ − ρ₀, the slopes of the table's least-squares line) this is a regression
-/// @f[ y = H[\tau_w/R] - (M_e + m_0)\,s^2H[x] - a_0\,s^2H[\sin\theta] = \Delta\rho\,
-///     \varphi,\qquad \varphi = m'\,s^2H[x] + a'\,s^2H[\sin\theta]. @f]
-/// The sensor noise enters φ as well as y, with a strong correlation through M_e (an
-/// errors-in-variables problem: plain least squares is biased towards ρ₀ − M_e/m' ·
-/// …, and an EKF on it does no better). The estimator is therefore a bias-compensated
-/// recursive least squares (BCLS) with exponential forgetting of time constant
-/// `memory`: the expected noise parts of Σφy and Σφ², known from σ_x, σ_θ and the
-/// filter's impulse response, are subtracted at every sample,
-/// @f[ \hat{\Delta\rho} = \frac{\sum \lambda^{k-j}(\varphi_j y_j - c_{\varphi y})}
-///     {w_0 + \sum \lambda^{k-j}(\varphi_j^2 - c_{\varphi\varphi})}. @f]
-/// The estimate moves only while the compensated Σφ² stands three of its noise standard
-/// deviations above zero (no information otherwise: the ratio of two noise sums).
-/// A measured θ_cog that jumps (a change of the mass distribution, not motion: its
-/// deviation from the line through the two previous samples exceeds `jump_threshold`)
-/// is removed from the lean signal before filtering. The estimate is kept within the
-/// table's ends.
+/// (plant.md; b_x = 0): the x-row of the Lagrangian equations says that the generalized
+/// momentum M_e ẋ + m(ρ) ẋ_cog changes only by the wheel force τ_w/R,
+/// with x_cog = x + l(ρ) sin θ_cog, m(ρ) = m_cog and l(ρ) = l_cog of the arm locked at
+/// its posture carrying payload ρ − m_{n−1}. No inertia and no pendulum approximation
+/// enter it. Integrated twice from the start of a window t₀ (the torque is held over
+/// each sample, so the integrals are exact),
+/// @f[ M_e x + m(\rho)\,x + m l(\rho) \sin\theta = F_2(t) + p_0 (t - t_0) + c_0,
+///     \qquad F_2(t) = \int_{t_0}^{t}\!\int_{t_0}^{s} \tau_w/R, @f]
+/// with the window's initial momentum p₀ and offset c₀ unknown. With m(ρ) ≈ m₀ + m'·Δρ
+/// and m·l(ρ) ≈ a₀ + a'·Δρ (Δρ = ρ − ρ₀, the slopes of the table's least-squares line)
+/// this is a linear regression on positions, not accelerations (no differentiation of
+/// the noise):
+/// @f[ y = F_2 - (M_e + m_0)\,x - a_0 \sin\theta = \Delta\rho\,\varphi - p_0 (t - t_0)
+///     - c_0,\qquad \varphi = m' x + a' \sin\theta. @f]
+/// The sensor noise enters φ as well as y, correlated through M_e (errors in variables:
+/// plain least squares is biased). The estimator is a bias-compensated least squares
+/// with exponential forgetting of time constant `memory` over the regressors (φ, t − t₀,
+/// 1): the expected noise parts of Σφy and Σφ² per sample, c_φy = −(M_e + m₀) m' σ_x² −
+/// a₀ a' σ_θ² and c_φφ = m'² σ_x² + a'² σ_θ², are subtracted, p₀ and c₀ are eliminated
+/// (Schur complement), and
+/// @f[ \hat{\Delta\rho} = \frac{\textstyle\sum \lambda^{k-j}\varphi_j y_j - N c_{\varphi
+/// y}
+///     - (\ldots)}{w_0 + \sum \lambda^{k-j}\varphi_j^2 - N c_{\varphi\varphi} - (\ldots)}
+/// @f]
+/// with N = Σλ^{k−j}. The estimate moves only while the information (the compensated,
+/// eliminated Σφ²) stands three of its noise standard deviations, c_φφ·√(2N), above
+/// zero and the estimate's standard deviation is at most `max_std`; otherwise ρ̂ holds
+/// (no information: a robot at rest, or one whose centre of gravity stays put while
+/// the wheels move under it, as after a pick-up). A measured θ_cog that
+/// jumps (its deviation from the line through the two previous samples exceeds
+/// `jump_threshold`: a change of the mass distribution, a pick-up, not motion) starts a
+/// new window: the sums and integrals restart there, ρ̂ holds until the new window is
+/// informative. The estimate is kept within the table's ends.
 
 #include <vector>
 
@@ -47,22 +56,26 @@ struct PayloadEstimatorSettings {
   std::vector<double> mass;    ///< m(ρ) at each entry of `rho`, kg.
   std::vector<double> moment;  ///< m(ρ)·l(ρ) at each entry of `rho`, kg·m.
   double initial_rho = 0.2;    ///< ρ₀: ρ̂ at the start, kg (within the table).
-  double bandwidth = 0.5;      ///< ω of H(s), rad/s, > 0 and < π/ts.
   double memory = 10.0;        ///< Forgetting time constant, s, > 0.
-  /// Weight w₀ of the prior ρ̂ = ρ₀ in the denominator, (m/s²)²·samples, > 0.
-  double prior_weight = 1e-3;
+  /// Weight w₀ of the prior ρ̂ = ρ₀ in the denominator, (kg·m/kg)²·samples (units of
+  /// φ²), > 0.
+  double prior_weight = 1e-6;
   double sigma_x = 1e-4;      ///< Standard deviation of the x measurement, m, ≥ 0.
   double sigma_theta = 1e-3;  ///< Standard deviation of the θ_cog measurement, rad, ≥ 0.
   /// A sample of θ_cog further than this from the line through the two before is a jump
-  /// of the mass distribution, rad, > 0.
-  double jump_threshold = 0.01;
+  /// of the mass distribution, rad, > 0 (the default is 6 standard deviations of that
+  /// distance under σ_θ = 1e-3 rad alone, √6·σ_θ: a false jump every ~10⁹ samples).
+  double jump_threshold = 0.015;
+  /// ρ̂ moves only while its standard deviation, σ_y/√(information) with σ_y² = (M_e +
+  /// m₀)²σ_x² + a₀²σ_θ² the noise of y, is at most this, kg, > 0.
+  double max_std = 0.05;
 
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
 
-/// The payload estimator of payload_estimator.h: state (filters, sums, ρ̂) lives here;
-/// Reset returns to the start. Does not allocate after construction.
+/// The payload estimator of payload_estimator.h: state (integrals, sums, ρ̂) lives here;
+/// Reset returns to the start. Does not allocate.
 class PayloadEstimator {
  public:
   /// @throws std::invalid_argument as PayloadEstimatorSettings::Validate.
@@ -77,27 +90,29 @@ class PayloadEstimator {
   /// Expected noise parts of φy and φ² per sample (c_φy, c_φφ).
   double noise_cross() const { return c_py_; }
   double noise_power() const { return c_pp_; }  ///< c_φφ.
+  /// Windows started so far (1 after the first sample, +1 for each detected jump).
+  int windows() const { return windows_; }
 
-  void Reset();  ///< Back to the initial estimate, filters and sums cleared.
+  void Reset();  ///< Back to the initial estimate, integrals and sums cleared.
 
  private:
-  void Advance(Eigen::Vector2d* z, double u) const;
-  double Acceleration(const Eigen::Vector2d& z, double u) const;  // s²H at the sample
+  void StartWindow();
 
   PayloadEstimatorSettings s_;
-  Eigen::Matrix2d phi_;
-  Eigen::Vector2d gamma_;
   double m0_ = 0.0, dm_ = 0.0, a0_ = 0.0, da_ = 0.0;  // the table's lines at ρ₀
   double c_py_ = 0.0, c_pp_ = 0.0;
+  double noise_y_ = 0.0;  // σ_y², the noise variance of y per sample
   double lambda_ = 1.0;
   // State.
-  Eigen::Vector2d force_, position_, lean_;
   bool started_ = false;
-  int samples_ = 0;
-  double last_x_ = 0.0;
-  double theta_1_ = 0.0, theta_2_ = 0.0;  // jump-free θ at k−1, k−2
-  double jump_offset_ = 0.0;
-  double s_py_ = 0.0, s_pp_ = 0.0;
+  int windows_ = 0;
+  int since_window_ = 0;                  // samples in the current window
+  double theta_1_ = 0.0, theta_2_ = 0.0;  // measured θ at k−1, k−2
+  double f1_ = 0.0, f2_ = 0.0;  // ∫ τ/R and ∫∫ τ/R since the window's start
+  double t_ = 0.0;              // t − t₀
+  Eigen::Matrix3d sum_pp_;      // Σ λ^{k−j} r_j r_jᵀ, r = (φ, t − t₀, 1)
+  Eigen::Vector3d sum_py_;      // Σ λ^{k−j} r_j y_j
+  double weight_ = 0.0;         // N = Σ λ^{k−j}
   double rho_hat_ = 0.0;
 };
 

@@ -67,7 +67,6 @@ TEST(PayloadEstimatorTest, FindsTheTruePayloadOfTheFullPlantFromNoiseFreeMotion)
     PayloadEstimatorSettings e = EstimatorFor(plant, 0.1, 0.6);
     e.initial_rho = 0.5;              // wrong on purpose
     e.sigma_x = e.sigma_theta = 0.0;  // no noise to compensate
-    e.bandwidth = 2.0;
     PayloadEstimator estimator(e);
     // The LQG cascade (it knows nothing of ρ) balances it through a position step.
     std::unique_ptr<CascadeController> lqg =
@@ -91,10 +90,10 @@ TEST(PayloadEstimatorTest, FindsTheTruePayloadOfTheFullPlantFromNoiseFreeMotion)
 
 TEST(PayloadEstimatorTest, RejectsBadSettings) {
   PayloadEstimatorSettings e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
-  e.bandwidth = -1.0;
+  e.memory = -1.0;
   EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
   e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
-  e.bandwidth = 400.0;  // above π/ts
+  e.prior_weight = 0.0;
   EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
   e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
   e.sigma_theta = -1e-3;
@@ -116,12 +115,11 @@ TEST(PayloadEstimatorTest, TheNoiseCompensationRemovesTheErrorsInVariablesBias) 
   std::normal_distribution<double> nx(0.0, 1e-4), nt(0.0, 1e-3);
   PayloadEstimatorSettings compensated = EstimatorFor(PlantParameters{}, 0.0, 1.0);
   compensated.initial_rho = 0.3;
-  compensated.bandwidth = 2.0;
   compensated.memory = 1e6;
   PayloadEstimatorSettings plain = compensated;
   plain.sigma_x = plain.sigma_theta = 0.0;
   PayloadEstimator a(compensated), b(plain);
-  EXPECT_LT(a.noise_cross(), 0.0);  // through −(M_e + m₀)·m'·σ_x²·Σh²
+  EXPECT_LT(a.noise_cross(), 0.0);  // −(M_e + m₀)·m'·σ_x² − a₀·a'·σ_θ²
   EXPECT_GT(a.noise_power(), 0.0);
   EXPECT_EQ(b.noise_power(), 0.0);
   for (int k = 0; k < 20000; ++k) {
@@ -131,12 +129,26 @@ TEST(PayloadEstimatorTest, TheNoiseCompensationRemovesTheErrorsInVariablesBias) 
   }
   EXPECT_NEAR(a.rho_hat(), 0.3, 0.05);
   EXPECT_GT(std::abs(b.rho_hat() - 0.3), 0.25);
+  EXPECT_EQ(a.windows(), 1);  // 20000 samples of noise: no false jump
+}
+
+// A step of the measured lean (a pick-up: the mass distribution changed) starts a new
+// window; a lean that moves as fast as a fall does not.
+TEST(PayloadEstimatorTest, AJumpOfTheLeanStartsANewWindow) {
+  PayloadEstimator e(EstimatorFor(PlantParameters{}, 0.2, 0.4));
+  for (int k = 0; k < 100; ++k) e.Update(0.0, 0.0, 0.0);
+  EXPECT_EQ(e.windows(), 1);
+  for (int k = 0; k < 100; ++k) e.Update(0.0, 0.03, 0.0);  // jump of 0.03 rad
+  EXPECT_EQ(e.windows(), 2);
+  // θ accelerating at 100 rad/s² (second difference 0.01 rad at 100 Hz): motion.
+  for (int k = 0; k < 20; ++k) e.Update(0.0, 0.03 + 50.0 * 1e-4 * k * k, 0.0);
+  EXPECT_EQ(e.windows(), 2);
 }
 
 TEST(AmpcEstLqgTest, IsRegisteredWithItsEstimatorInTheParameterSpace) {
   const ControllerSettings s = DefaultSettings("ampc_est_lqg");
   const ParameterSpace space = s.definition().parameter_space();
-  for (const char* key : {"estimator.bandwidth", "estimator.memory"}) {
+  for (const char* key : {"estimator.memory"}) {
     EXPECT_TRUE(space.IndexOf(key).has_value()) << key;
   }
   EXPECT_EQ(ControllerLabel("ampc_est_lqg"), "AMPC/LQG (estimated ρ)");
@@ -150,11 +162,11 @@ TEST(AmpcEstLqgTest, IsRegisteredWithItsEstimatorInTheParameterSpace) {
 }
 
 // The `paper` scenario (full plant, noise on, seed 1). Measured: ρ̂ stays within 10 % of
-// ρ = 0.2 kg from 5 s on; after the pick-up at 100 s (ρ = 0.4 kg) the short transient
-// of the pick-up carries too little information through the sensor noise, and ρ̂
-// reaches 10 % only during the next position step (from ≈ 122 s), then stays there.
-// The target, within 10 % from 105 s, is NOT met; this test pins what holds.
-// IAE_x is within 15 % of ampc_lqg's (told ρ).
+// ρ = 0.2 kg from the start; the pick-up at 100 s (ρ = 0.4 kg) starts a new window;
+// while the robot rebalances its centre of gravity barely moves (the wheels move under
+// it), so the window becomes informative only slowly: ρ̂ is within 10 % from 108.9 s,
+// 1.2 % off on average after 105 s. The target, within 10 % from 105 s, is NOT
+// met; this test pins what holds. IAE_x is within 15 % of ampc_lqg's (told ρ).
 TEST(AmpcEstLqgTest, EstimatesThePayloadOfThePaperScenarioAndTracksLikeTheToldAmpc) {
   const Scenario scenario = PaperScenario();
   const ClosedLoopResult est =
@@ -173,7 +185,8 @@ TEST(AmpcEstLqgTest, EstimatesThePayloadOfThePaperScenarioAndTracksLikeTheToldAm
   ASSERT_TRUE(windows[0].within_10_percent_from.has_value());
   EXPECT_LE(*windows[0].within_10_percent_from, 5.0);
   ASSERT_TRUE(windows[1].within_10_percent_from.has_value());
-  EXPECT_LT(*windows[1].within_10_percent_from, 125.0);  // 5 s into the 120 s step
+  EXPECT_LT(*windows[1].within_10_percent_from, 112.0);
+  EXPECT_LT(windows[1].mean_relative_error, 0.03);
   // Over the last 80 s (both position moves with the payload): within 5 % on average.
   double sum = 0.0;
   int n = 0;
