@@ -167,7 +167,11 @@ bool RefreshRowMajorValues(const Eigen::MatrixXd& d,
       in_pattern += value[k] != 0.0 ? 1 : 0;
     }
   }
-  return in_pattern == (d.array() != 0.0).count();
+  // The nonzeros of the whole matrix, as a plain loop over its storage (vectorized).
+  const double* all = d.data();
+  Eigen::Index nonzeros = 0;
+  for (Eigen::Index k = 0; k < d.size(); ++k) nonzeros += all[k] != 0.0 ? 1 : 0;
+  return in_pattern == nonzeros;
 }
 
 }  // namespace
