@@ -13,6 +13,7 @@ ControllerDefinition FblLqgController();      // fbl_cascade.cc
 ControllerDefinition AmpcLqgController();     // mpc_cascade.cc
 ControllerDefinition MpcLqgController();      // mpc_cascade.cc
 ControllerDefinition AmpcEstLqgController();  // mpc_cascade.cc
+ControllerDefinition NmpcLqgController();     // nmpc_cascade.cc
 
 /// The default weights of the LQG position loop the LQG-based cascades share
 /// (lqg_cascade.cc).

@@ -18,7 +18,8 @@ namespace {
 // The built-in rows, in the order tables and figures list them.
 std::vector<ControllerDefinition> BuiltInControllers() {
   return {PidPidController(),  LqgLqgController(), FblLqgController(),
-          AmpcLqgController(), MpcLqgController(), AmpcEstLqgController()};
+          AmpcLqgController(), MpcLqgController(), AmpcEstLqgController(),
+          NmpcLqgController()};
 }
 
 void CheckDefinition(const ControllerDefinition& d) {

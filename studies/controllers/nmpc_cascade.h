@@ -1,0 +1,119 @@
+#pragma once
+
+/// @file
+/// NMPC/LQG: the inner (lean) loop as a nonlinear MPC on the virtual inverted pendulum
+/// (core/mpc/nmpc.h: multiple shooting, RK4 per interval, exact sparse derivatives by
+/// automatic differentiation, Ipopt warm-started every sample or one real-time
+/// iteration), with an extended Kalman filter on the same model for the state and an
+/// input disturbance; an LQG position loop makes θ_ref. Scheduled on the measured ρ: the
+/// pendulum's m_cog and l_cog are those of the locked arm at ρ.
+
+#include <memory>
+#include <optional>
+#include <string_view>
+
+#include <Eigen/Dense>
+
+#include "ampc/core/estimation/extended_kalman_filter.h"
+#include "ampc/core/loops/lqg_loop.h"
+#include "ampc/core/mpc/nmpc.h"
+#include "ampc/core/mpc/shooting_dynamics.h"
+#include "ampc/core/systems/state_space.h"
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/controllers/cascade.h"
+
+namespace ampc {
+
+/// The virtual inverted pendulum on its cart (spec plant.md, fidelity 3) as a
+/// right-hand side for AutoDiffRk4Dynamics: states s = (x, θ, ẋ, θ̇), input τ (N·m),
+/// parameters p = (M_e, m, l, R, g, d) with d an input disturbance (N·m) added to τ:
+/// @f[ \begin{bmatrix} M_e + m & m l \cos\theta \\ m l \cos\theta & m l^2 \end{bmatrix}
+///     \begin{bmatrix} \ddot x \\ \ddot\theta \end{bmatrix} =
+///     \begin{bmatrix} (\tau + d)/R + m l \sin\theta\,\dot\theta^2 \\
+///     m g l \sin\theta \end{bmatrix} @f]
+struct PendulumRhs {
+  /// Number of parameters in p.
+  static constexpr int kNumParameters = 6;
+
+  /// ṡ = f(s, τ; p).
+  /// @param s (x, θ, ẋ, θ̇).
+  /// @param u (τ).
+  /// @param p (M_e, m, l, R, g, d).
+  /// @return (ẋ, θ̇, ẍ, θ̈).
+  template <typename T>
+  Eigen::Matrix<T, 4, 1> operator()(const Eigen::Matrix<T, 4, 1>& s,
+                                    const Eigen::Matrix<T, 1, 1>& u,
+                                    const Eigen::VectorXd& p) const {
+    using std::cos;
+    using std::sin;
+    const double me = p(0), m = p(1), l = p(2), r = p(3), g = p(4), d = p(5);
+    const T sn = sin(s(1));
+    const T cs = cos(s(1));
+    const T r1 = (u(0) + T(d)) * T(1.0 / r) + T(m * l) * sn * s(3) * s(3);
+    const T r2 = T(m * g * l) * sn;
+    const T det = T(m * l * l) * (T(me + m) - T(m) * cs * cs);
+    Eigen::Matrix<T, 4, 1> out;
+    out(0) = s(2);
+    out(1) = s(3);
+    out(2) = (T(m * l * l) * r1 - T(m * l) * cs * r2) / det;
+    out(3) = (T(me + m) * r2 - T(m * l) * cs * r1) / det;
+    return out;
+  }
+};
+
+/// The pendulum's discrete dynamics over `interval` (RK4, `substeps` steps).
+using PendulumDynamics = AutoDiffRk4Dynamics<PendulumRhs, 4, 1>;
+
+/// Settings of NmpcCascade.
+struct NmpcCascadeSettings {
+  /// The design plant: its arm posture and masses give m_cog, l_cog at each ρ.
+  PlantParameters plant;
+  double interval = 0.02;  ///< Shooting interval h, s (the NMPC's grid).
+  int substeps = 1;        ///< RK4 steps per interval.
+  /// The NLP (its bounds set from torque_limit; soft_state is θ).
+  NmpcSettings nmpc;
+  EkfSettings ekf;             ///< Over (x, θ, ẋ, θ̇, d), measuring (x, θ).
+  StateSpace outer_model;      ///< θ_ref (rad) → x (m), continuous.
+  LqgLoopSettings outer;       ///< Outer loop weights; output_limit bounds |θ_ref|.
+  double torque_limit = 15.0;  ///< |τ| bound, N·m.
+  double ts = 0.01;            ///< Sample time, s.
+};
+
+/// NMPC/LQG cascade controller (the file comment).
+class NmpcCascade final : public CascadeController {
+ public:
+  /// @param settings the cascade's settings.
+  /// @throws std::invalid_argument for invalid settings or a failed design.
+  explicit NmpcCascade(const NmpcCascadeSettings& settings);
+
+  std::string_view name() const override { return "nmpc_lqg"; }
+  CascadeOutput Step(const CascadeMeasurement& measurement) override;
+  void Reset() override;
+
+  /// The inner nonlinear MPC.
+  /// @return the controller.
+  const NonlinearMpc& nmpc() const { return *nmpc_; }
+  /// The inner nonlinear MPC, mutable (e.g. to change its time limit).
+  /// @return the controller.
+  NonlinearMpc& mutable_nmpc() { return *nmpc_; }
+  /// The state estimator.
+  /// @return the EKF.
+  const InputDisturbanceEkf& ekf() const { return ekf_; }
+  /// The pendulum parameters p = (M_e, m, l, R, g, d = 0) at ρ.
+  /// @param rho mass of the last link with the payload, kg.
+  /// @return p.
+  Eigen::VectorXd PendulumParametersAt(double rho) const;
+
+ private:
+  NmpcCascadeSettings settings_;
+  std::shared_ptr<const PendulumDynamics> sample_dynamics_;  // over ts, for the EKF
+  std::unique_ptr<NonlinearMpc> nmpc_;
+  InputDisturbanceEkf ekf_;
+  LqgLoop outer_;
+  bool started_ = false;
+  double last_torque_ = 0.0;
+  std::optional<double> cached_rho_;
+  Eigen::VectorXd cached_p_;
+};
+
+}  // namespace ampc
