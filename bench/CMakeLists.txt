@@ -38,3 +38,5 @@ target_compile_definitions(bench_sweep PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
 add_dependencies(bench_sweep ampc)
 # The C++ side of the Python bindings' overhead (bench/mpc_loop.py is the Python side).
 ampc_add_benchmark(bench_mpc_loop SOURCES mpc_loop_bench.cc DEPS ampc::core)
+# nmpc_lqg: per-step solve time of the converged NMPC (Ipopt) and its real-time iteration.
+ampc_add_benchmark(bench_nmpc SOURCES nmpc_bench.cc DEPS ampc::studies)

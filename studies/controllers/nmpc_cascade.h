@@ -27,10 +27,9 @@ namespace ampc {
 /// The virtual inverted pendulum on its cart (spec plant.md, fidelity 3) as a
 /// right-hand side for AutoDiffRk4Dynamics: states s = (x, θ, ẋ, θ̇), input τ (N·m),
 /// parameters p = (M_e, m, l, R, g, d) with d an input disturbance (N·m) added to τ:
-/// @f[ \begin{bmatrix} M_e + m & m l \cos\theta \\ m l \cos\theta & m l^2 \end{bmatrix}
-///     \begin{bmatrix} \ddot x \\ \ddot\theta \end{bmatrix} =
-///     \begin{bmatrix} (\tau + d)/R + m l \sin\theta\,\dot\theta^2 \\
-///     m g l \sin\theta \end{bmatrix} @f]
+/// @f[ (M_e + m)\ddot x + m l \cos\theta\,\ddot\theta = (\tau + d)/R +
+///     m l \sin\theta\,\dot\theta^2,\quad
+///     m l \cos\theta\,\ddot x + m l^2 \ddot\theta = m g l \sin\theta @f]
 struct PendulumRhs {
   /// Number of parameters in p.
   static constexpr int kNumParameters = 6;

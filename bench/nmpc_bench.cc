@@ -1,0 +1,65 @@
+// Per-step solve time of nmpc_lqg's inner loop on the full plant: the converged Ipopt
+// NMPC and its real-time iteration (one Gauss–Newton SQP step on a QP backend), each
+// benchmark iteration one closed-loop run of the paper scenario's first `duration`
+// seconds (the start from −10°, the first 1 m position step at 10 s). The counters are
+// the solve time per sample over the run (what the traces record as qp_time_us): median,
+// 99th percentile and maximum, µs, and the Ipopt/QP iterations per sample (mean).
+//
+// Run: build/release/bench/bench_nmpc --benchmark_repetitions=3
+//        --benchmark_report_aggregates_only=true   (quote the _median rows)
+
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/scenario.h"
+#include "ampc/studies/study_engine.h"
+
+namespace ampc {
+namespace {
+
+void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int horizon) {
+  ControllerSettings settings = DefaultSettings("nmpc_lqg");
+  settings.SetText("solver", solver);
+  settings.SetNumber("horizon", horizon);
+  Scenario scenario = PaperScenario();
+  scenario.duration = static_cast<double>(state.range(0));
+  RunMetrics m;
+  double iterations = 0.0;
+  for (auto _ : state) {
+    const ClosedLoopResult r = RunController(settings, scenario, PlantParameters{});
+    m = r.metrics;
+    double sum = 0.0;
+    for (const ClosedLoopRow& row : r.rows) sum += row.controller.qp_iterations;
+    iterations = sum / static_cast<double>(r.rows.size());
+    benchmark::DoNotOptimize(m.iae_x);
+  }
+  state.counters["median_us"] = m.qp_time_median_us;
+  state.counters["p99_us"] = m.qp_time_p99_us;
+  state.counters["max_us"] = m.qp_time_max_us;
+  state.counters["iterations"] = iterations;
+  state.counters["fell"] = m.fell ? 1.0 : 0.0;
+  state.counters["fallbacks"] = static_cast<double>(m.fallbacks);
+}
+
+BENCHMARK_CAPTURE(NmpcClosedLoop, ipopt_N40, std::string("ipopt"), 40)
+    ->Arg(15)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(NmpcClosedLoop, rti_N40, std::string("rti"), 40)
+    ->Arg(15)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(NmpcClosedLoop, ipopt_N20, std::string("ipopt"), 20)
+    ->Arg(15)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(NmpcClosedLoop, rti_N20, std::string("rti"), 20)
+    ->Arg(15)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace ampc
