@@ -60,8 +60,8 @@ void InputDisturbanceEkf::Update(const Eigen::VectorXd& y) {
   H.leftCols(nx_) = C;
   const Eigen::MatrixXd S =
       H * P_ * H.transpose() + Eigen::MatrixXd(settings_.measurement_noise.asDiagonal());
-  const Eigen::MatrixXd K = P_ * H.transpose() * S.llt().solve(
-                                                     Eigen::MatrixXd::Identity(S.rows(), S.rows()));
+  const Eigen::MatrixXd K =
+      P_ * H.transpose() * S.llt().solve(Eigen::MatrixXd::Identity(S.rows(), S.rows()));
   z_ += K * (y - C * z_.head(nx_));
   // Joseph form: stays symmetric positive semidefinite.
   const Eigen::MatrixXd I_KH = Eigen::MatrixXd::Identity(nx_ + nu_, nx_ + nu_) - K * H;

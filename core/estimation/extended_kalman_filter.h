@@ -18,11 +18,11 @@ namespace ampc {
 
 /// Settings of InputDisturbanceEkf.
 struct EkfSettings {
-  Eigen::MatrixXd C;                    ///< ny × nx output matrix of the measurements.
-  Eigen::VectorXd state_noise;          ///< Variances of w per interval (nx), ≥ 0.
-  Eigen::VectorXd disturbance_noise;    ///< Variances of w^d per interval (nu), ≥ 0.
-  Eigen::VectorXd measurement_noise;    ///< Variances of v (ny), > 0.
-  Eigen::VectorXd initial_variance;     ///< Diagonal of P₀ over [s; d] (nx + nu), > 0.
+  Eigen::MatrixXd C;                  ///< ny × nx output matrix of the measurements.
+  Eigen::VectorXd state_noise;        ///< Variances of w per interval (nx), ≥ 0.
+  Eigen::VectorXd disturbance_noise;  ///< Variances of w^d per interval (nu), ≥ 0.
+  Eigen::VectorXd measurement_noise;  ///< Variances of v (ny), > 0.
+  Eigen::VectorXd initial_variance;   ///< Diagonal of P₀ over [s; d] (nx + nu), > 0.
 
   /// @param nx number of states.
   /// @param nu number of inputs.

@@ -25,8 +25,8 @@ void NmpcSettings::Validate(int nx, int nu) const {
   };
   const auto check = [&](const Eigen::VectorXd& v, int size, const char* name) {
     if (v.size() != size) {
-      fail(std::string(name) + " has " + std::to_string(v.size()) + " entries, expected " +
-           std::to_string(size));
+      fail(std::string(name) + " has " + std::to_string(v.size()) +
+           " entries, expected " + std::to_string(size));
     }
     if (!(v.array() >= 0.0).all() || !v.allFinite()) {
       fail(std::string(name) + " must be finite and >= 0");
@@ -40,8 +40,10 @@ void NmpcSettings::Validate(int nx, int nu) const {
   if (u_min.size() != nu || u_max.size() != nu) fail("u_min and u_max need nu entries");
   if (!(u_min.array() <= u_max.array()).all()) fail("u_min must be <= u_max");
   if (soft_state < -1 || soft_state >= nx) fail("soft_state must be -1 or a state index");
-  if (soft_state >= 0 && !(soft_lower <= soft_upper)) fail("soft_lower must be <= soft_upper");
-  if (!(slack_weight > 0.0) || !std::isfinite(slack_weight)) fail("slack_weight must be > 0");
+  if (soft_state >= 0 && !(soft_lower <= soft_upper))
+    fail("soft_lower must be <= soft_upper");
+  if (!(slack_weight > 0.0) || !std::isfinite(slack_weight))
+    fail("slack_weight must be > 0");
   if (!(slack_linear_weight >= 0.0) || !std::isfinite(slack_linear_weight)) {
     fail("slack_linear_weight must be >= 0");
   }
@@ -140,8 +142,10 @@ double MultipleShootingNlp::Objective(const Eigen::Ref<const Eigen::VectorXd>& x
     if (k == n_) break;
     const auto u = x.segment(InputIndex(k), nu_);
     const Eigen::VectorXd du =
-        u - (k == 0 ? Eigen::VectorXd(u_prev_) : Eigen::VectorXd(x.segment(InputIndex(k - 1), nu_)));
-    f += u.dot(s.input_weight.cwiseProduct(u)) + du.dot(s.input_rate_weight.cwiseProduct(du));
+        u - (k == 0 ? Eigen::VectorXd(u_prev_)
+                    : Eigen::VectorXd(x.segment(InputIndex(k - 1), nu_)));
+    f += u.dot(s.input_weight.cwiseProduct(u)) +
+         du.dot(s.input_rate_weight.cwiseProduct(du));
   }
   return f;
 }
@@ -416,13 +420,14 @@ const NmpcStepReport& NonlinearMpc::Step(const Eigen::VectorXd& s0,
     report_.u = plan_.segment(nlp.InputIndex(0), nu);
     report_.fallback = MpcFallback::kNone;
     double slack = 0.0;
-    for (int k = 0; k <= nlp.horizon(); ++k) slack = std::max(slack, plan_(nlp.SlackIndex(k)));
+    for (int k = 0; k <= nlp.horizon(); ++k)
+      slack = std::max(slack, plan_(nlp.SlackIndex(k)));
     report_.slack = slack;
   } else {
-    const int stage = plan_.size() > 0
-                          ? static_cast<int>(std::floor(age_ * ts_ / dynamics_->interval() +
-                                                        1e-9))
-                          : nlp.horizon();
+    const int stage =
+        plan_.size() > 0
+            ? static_cast<int>(std::floor(age_ * ts_ / dynamics_->interval() + 1e-9))
+            : nlp.horizon();
     if (stage < nlp.horizon()) {
       report_.u = plan_.segment(nlp.InputIndex(stage), nu);
       report_.fallback = MpcFallback::kShiftedPlan;
@@ -518,7 +523,8 @@ void NonlinearMpc::SolveRti() {
   report_.iterations = r.iterations;
   if (r.x.size() == n) {
     solution_ = w + r.x;
-    solution_lambda_ = r.y.size() >= m ? Eigen::VectorXd(r.y.head(m)) : Eigen::VectorXd::Zero(m);
+    solution_lambda_ =
+        r.y.size() >= m ? Eigen::VectorXd(r.y.head(m)) : Eigen::VectorXd::Zero(m);
     solution_z_ = Eigen::VectorXd::Zero(n);
     report_.cost = p.Objective(solution_);
   } else {

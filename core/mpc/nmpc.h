@@ -50,20 +50,20 @@ std::string_view to_string(NmpcMode mode);
 
 /// Settings of the multiple-shooting NLP and of NonlinearMpc.
 struct NmpcSettings {
-  int horizon = 40;               ///< N, intervals (of the dynamics' interval h), ≥ 1.
-  Eigen::VectorXd state_weight;   ///< diag Q (nx), ≥ 0.
-  Eigen::VectorXd terminal_weight;  ///< diag Q_N (nx), ≥ 0.
-  Eigen::VectorXd input_weight;     ///< diag R (nu), ≥ 0.
+  int horizon = 20;              ///< N, intervals (of the dynamics' interval h), ≥ 1.
+  Eigen::VectorXd state_weight;  ///< diag Q (nx), ≥ 0.
+  Eigen::VectorXd terminal_weight;    ///< diag Q_N (nx), ≥ 0.
+  Eigen::VectorXd input_weight;       ///< diag R (nu), ≥ 0.
   Eigen::VectorXd input_rate_weight;  ///< diag R_Δ (nu), ≥ 0.
   Eigen::VectorXd u_min;              ///< Hard lower input bounds (nu), may be −∞.
   Eigen::VectorXd u_max;              ///< Hard upper input bounds (nu), may be +∞.
   int soft_state = -1;  ///< Index i of the softly bounded state, −1 for none.
   double soft_lower = -std::numeric_limits<double>::infinity();  ///< b̲ of state i.
   double soft_upper = std::numeric_limits<double>::infinity();   ///< b̄ of state i.
-  double slack_weight = 1e5;          ///< ρ_ε > 0, quadratic slack weight.
-  double slack_linear_weight = 0.0;   ///< ρ₁ ≥ 0, linear slack weight.
-  NmpcMode mode = NmpcMode::kIpopt;   ///< Converged NLP or real-time iteration.
-  NlpSettings nlp;                    ///< Ipopt: tolerance, iterations, wall-time limit.
+  double slack_weight = 1e5;         ///< ρ_ε > 0, quadratic slack weight.
+  double slack_linear_weight = 0.0;  ///< ρ₁ ≥ 0, linear slack weight.
+  NmpcMode mode = NmpcMode::kIpopt;  ///< Converged NLP or real-time iteration.
+  NlpSettings nlp;                   ///< Ipopt: tolerance, iterations, wall-time limit.
   std::string qp_backend = "active_set";  ///< RTI: the QP backend (MakeQpSolver id).
   QpSettings qp = QpSettings::ForMpc();   ///< RTI: the QP settings (its time limit too).
 
@@ -126,7 +126,9 @@ class MultipleShootingNlp final : public NlpProblem {
   /// Offset of ε_k in w (k = 0 … N).
   /// @param k stage.
   /// @return index of the slack.
-  int SlackIndex(int k) const { return k < n_ ? k * stage_ + nx_ + nu_ : n_ * stage_ + nx_; }
+  int SlackIndex(int k) const {
+    return k < n_ ? k * stage_ + nx_ + nu_ : n_ * stage_ + nx_;
+  }
   /// Row of the first dynamics constraint of interval k (rows 0 … nx−1 are s₀ = ŝ).
   /// @param k interval.
   /// @return the row.
@@ -143,12 +145,12 @@ class MultipleShootingNlp final : public NlpProblem {
 
 /// What one NonlinearMpc step did.
 struct NmpcStepReport {
-  Eigen::VectorXd u;  ///< The input to apply (nu).
+  Eigen::VectorXd u;                       ///< The input to apply (nu).
   QpStatus status = QpStatus::kNotSolved;  ///< The NLP's (Ipopt) or the QP's (RTI).
   int iterations = 0;                      ///< Ipopt or QP iterations.
   double solve_time_s = 0.0;               ///< Wall time of the solve, s.
   double cost = std::numeric_limits<double>::quiet_NaN();  ///< NLP objective.
-  double slack = 0.0;                  ///< Largest slack ε of the plan.
+  double slack = 0.0;                         ///< Largest slack ε of the plan.
   MpcFallback fallback = MpcFallback::kNone;  ///< Which input was applied.
 };
 
@@ -225,8 +227,8 @@ class NonlinearMpc {
   NmpcStepReport report_;
   Eigen::VectorXd plan_, plan_lambda_, plan_z_;  // last successful solution
   int age_ = 0;
-  Eigen::VectorXd guess_;        // this sample's guess (shifted plan)
-  Eigen::VectorXd solution_;     // this sample's solution (if solved)
+  Eigen::VectorXd guess_;     // this sample's guess (shifted plan)
+  Eigen::VectorXd solution_;  // this sample's solution (if solved)
   Eigen::VectorXd solution_lambda_, solution_z_;
   Eigen::VectorXd u_prev_;
   std::array<std::size_t, 16> status_counts_{};

@@ -111,9 +111,12 @@ class AutoDiffRk4Dynamics final : public ShootingDynamics {
     Eigen::Matrix<T, NX, 1> x = s;
     for (int i = 0; i < substeps_; ++i) {
       const Eigen::Matrix<T, NX, 1> k1 = rhs_(x, u, p);
-      const Eigen::Matrix<T, NX, 1> k2 = rhs_(Eigen::Matrix<T, NX, 1>(x + half * k1), u, p);
-      const Eigen::Matrix<T, NX, 1> k3 = rhs_(Eigen::Matrix<T, NX, 1>(x + half * k2), u, p);
-      const Eigen::Matrix<T, NX, 1> k4 = rhs_(Eigen::Matrix<T, NX, 1>(x + full * k3), u, p);
+      const Eigen::Matrix<T, NX, 1> k2 =
+          rhs_(Eigen::Matrix<T, NX, 1>(x + half * k1), u, p);
+      const Eigen::Matrix<T, NX, 1> k3 =
+          rhs_(Eigen::Matrix<T, NX, 1>(x + half * k2), u, p);
+      const Eigen::Matrix<T, NX, 1> k4 =
+          rhs_(Eigen::Matrix<T, NX, 1>(x + full * k3), u, p);
       x = x + sixth * (k1 + two * k2 + two * k3 + k4);
     }
     return x;

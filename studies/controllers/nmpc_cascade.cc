@@ -25,8 +25,8 @@ NmpcSettings WithPendulumBounds(NmpcSettings s, double limit) {
 
 NmpcCascade::NmpcCascade(const NmpcCascadeSettings& settings)
     : settings_(settings),
-      sample_dynamics_(
-          std::make_shared<PendulumDynamics>(PendulumRhs{}, settings.ts, settings.substeps)),
+      sample_dynamics_(std::make_shared<PendulumDynamics>(PendulumRhs{}, settings.ts,
+                                                          settings.substeps)),
       nmpc_(std::make_unique<NonlinearMpc>(
           std::make_shared<PendulumDynamics>(PendulumRhs{}, settings.interval,
                                              settings.substeps),
@@ -98,15 +98,20 @@ ControllerDefinition NmpcRow() {
   f.push_back(TextSetting("model", "pendulum", {"pendulum"},
                           "prediction model: the virtual inverted pendulum at the "
                           "measured ρ"));
-  f.push_back(IntegerSetting("horizon", 40, "N, shooting intervals").AtLeast(1).Search(10, 80));
-  f.push_back(NumberSetting("interval", 0.02, "shooting interval h, s").Positive());
+  f.push_back(
+      IntegerSetting("horizon", 20, "N, shooting intervals (N·h = 0.8 s by default)")
+          .AtLeast(1)
+          .Search(5, 60));
+  f.push_back(NumberSetting("interval", 0.04, "shooting interval h, s").Positive());
   f.push_back(IntegerSetting("substeps", 1, "RK4 steps per interval").AtLeast(1));
   f.push_back(SearchDecades(
-      NumberSetting("theta_weight", 200.0, "Q on θ − θ_ref per interval (rad)").NonNegative(),
+      NumberSetting("theta_weight", 200.0, "Q on θ − θ_ref per interval (rad)")
+          .NonNegative(),
       3));
-  f.push_back(SearchDecades(
-      NumberSetting("theta_rate_weight", 1.0, "Q on θ̇ per interval (rad/s)").NonNegative(),
-      3));
+  f.push_back(
+      SearchDecades(NumberSetting("theta_rate_weight", 1.0, "Q on θ̇ per interval (rad/s)")
+                        .NonNegative(),
+                    3));
   f.push_back(SearchDecades(
       NumberSetting("x_rate_weight", 0.0, "Q on ẋ − ẋ̂₀ per interval (m/s)").NonNegative(),
       1));
@@ -116,12 +121,14 @@ ControllerDefinition NmpcRow() {
   f.push_back(SearchDecades(
       NumberSetting("input_weight", 0.0, "R on τ per interval (N·m)").NonNegative(), 1));
   f.push_back(SearchDecades(
-      NumberSetting("input_rate_weight", 0.1, "R_Δ on Δτ per interval (N·m)").NonNegative(),
+      NumberSetting("input_rate_weight", 0.1, "R_Δ on Δτ per interval (N·m)")
+          .NonNegative(),
       3));
   f.push_back(
       NumberSetting("theta_bound", 0.5, "soft bound |θ| ≤ theta_bound, rad").Positive());
   f.push_back(SearchDecades(
-      NumberSetting("slack_weight", 1e5, "ρ_ε, quadratic weight of the θ slack").Positive(),
+      NumberSetting("slack_weight", 1e5, "ρ_ε, quadratic weight of the θ slack")
+          .Positive(),
       3));
   f.push_back(TextSetting("solver", "ipopt", {"ipopt", "rti"},
                           "ipopt: the NLP solved to convergence every sample; rti: one "
@@ -133,25 +140,28 @@ ControllerDefinition NmpcRow() {
   f.push_back(TextSetting("rti_backend", "active_set", backends,
                           "QP backend of the real-time iteration (ampc solvers)"));
   f.push_back(NumberSetting("tolerance", 1e-6, "Ipopt tolerance (tol)").Positive());
-  f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample").AtLeast(1));
+  f.push_back(
+      IntegerSetting("max_iterations", 100, "Ipopt iterations per sample").AtLeast(1));
   f.push_back(NumberSetting("time_limit", 1.0,
                             "wall-time limit per solve, s (then the fallback: shifted "
                             "plan, then hold); results depend on the machine when it "
                             "binds")
                   .Positive());
+  f.push_back(SearchDecades(NumberSetting("ekf.state_noise", 1e-8,
+                                          "EKF: variance of the noise on each state per "
+                                          "sample")
+                                .Positive(),
+                            3));
   f.push_back(SearchDecades(
-      NumberSetting("ekf.state_noise", 1e-8, "EKF: variance of the noise on each state per "
-                                             "sample")
+      NumberSetting(
+          "ekf.disturbance_noise", 1e-2,
+          "EKF: variance of the input-disturbance increments per sample, (N·m)²")
           .Positive(),
       3));
-  f.push_back(SearchDecades(
-      NumberSetting("ekf.disturbance_noise", 1e-2,
-                    "EKF: variance of the input-disturbance increments per sample, (N·m)²")
-          .Positive(),
-      3));
-  f.push_back(NumberSetting("ekf.sigma_x", 1e-4, "EKF: standard deviation of x, m").Positive());
   f.push_back(
-      NumberSetting("ekf.sigma_theta", 1e-3, "EKF: standard deviation of θ, rad").Positive());
+      NumberSetting("ekf.sigma_x", 1e-4, "EKF: standard deviation of x, m").Positive());
+  f.push_back(NumberSetting("ekf.sigma_theta", 1e-3, "EKF: standard deviation of θ, rad")
+                  .Positive());
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &f);
   f.push_back(NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
   d.build = [](const ControllerSettings& s, const ControllerContext& c) {
@@ -162,8 +172,9 @@ ControllerDefinition NmpcRow() {
     m.substeps = s.Integer("substeps");
     NmpcSettings& n = m.nmpc;
     n.horizon = s.Integer("horizon");
-    n.state_weight = Eigen::Vector4d(0.0, s.Number("theta_weight"), s.Number("x_rate_weight"),
-                                     s.Number("theta_rate_weight"));
+    n.state_weight =
+        Eigen::Vector4d(0.0, s.Number("theta_weight"), s.Number("x_rate_weight"),
+                        s.Number("theta_rate_weight"));
     n.terminal_weight = s.Number("terminal_factor") * n.state_weight;
     n.input_weight = Eigen::VectorXd::Constant(1, s.Number("input_weight"));
     n.input_rate_weight = Eigen::VectorXd::Constant(1, s.Number("input_rate_weight"));

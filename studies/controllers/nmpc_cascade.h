@@ -67,7 +67,7 @@ using PendulumDynamics = AutoDiffRk4Dynamics<PendulumRhs, 4, 1>;
 struct NmpcCascadeSettings {
   /// The design plant: its arm posture and masses give m_cog, l_cog at each ρ.
   PlantParameters plant;
-  double interval = 0.02;  ///< Shooting interval h, s (the NMPC's grid).
+  double interval = 0.04;  ///< Shooting interval h, s (the NMPC's grid).
   int substeps = 1;        ///< RK4 steps per interval.
   /// The NLP (its bounds set from torque_limit; soft_state is θ).
   NmpcSettings nmpc;

@@ -138,13 +138,14 @@ TEST(NmpcProblemTest, DerivativesMatchFiniteDifferences) {
     Eigen::VectorXd xp = x, xm = x;
     xp(c) += h;
     xm(c) -= h;
-    worst_grad = std::max(
-        worst_grad, std::abs((nlp.Objective(xp) - nlp.Objective(xm)) / (2 * h) - grad(c)));
+    worst_grad =
+        std::max(worst_grad,
+                 std::abs((nlp.Objective(xp) - nlp.Objective(xm)) / (2 * h) - grad(c)));
     Eigen::VectorXd gp(m), gm(m);
     nlp.Constraints(xp, gp);
     nlp.Constraints(xm, gm);
-    worst_jac = std::max(worst_jac,
-                         ((gp - gm) / (2 * h) - J.col(c)).lpNorm<Eigen::Infinity>());
+    worst_jac =
+        std::max(worst_jac, ((gp - gm) / (2 * h) - J.col(c)).lpNorm<Eigen::Infinity>());
     worst_hess = std::max(
         worst_hess,
         ((lagrangian_gradient(xp) - lagrangian_gradient(xm)) / (2 * h) - H.col(c))
@@ -165,8 +166,8 @@ TEST(NonlinearMpcTest, IpoptSolutionSatisfiesKktAndBounds) {
   settings.u_max(0) = 4.0;
   NonlinearMpc mpc(f, settings, 0.05);
   const Eigen::Vector4d s0(0.0, 0.35, 0.0, 0.0);  // beyond the soft bound: slack used
-  const NmpcStepReport& r = mpc.Step(s0, Eigen::Vector4d::Zero(),
-                                     Eigen::VectorXd::Zero(1), Params());
+  const NmpcStepReport& r =
+      mpc.Step(s0, Eigen::Vector4d::Zero(), Eigen::VectorXd::Zero(1), Params());
   ASSERT_EQ(r.status, QpStatus::kSolved);
   EXPECT_EQ(r.fallback, MpcFallback::kNone);
   EXPECT_GT(r.slack, 1e-3);
@@ -177,12 +178,20 @@ TEST(NonlinearMpcTest, IpoptSolutionSatisfiesKktAndBounds) {
   nlp.Constraints(w, g);
   nlp.Bounds(xl, xu, gl, gu);
   for (int i = 0; i < m; ++i) {
-    if (std::isfinite(gl(i))) EXPECT_GE(g(i), gl(i) - 1e-8) << "row " << i;
-    if (std::isfinite(gu(i))) EXPECT_LE(g(i), gu(i) + 1e-8) << "row " << i;
+    if (std::isfinite(gl(i))) {
+      EXPECT_GE(g(i), gl(i) - 1e-8) << "row " << i;
+    }
+    if (std::isfinite(gu(i))) {
+      EXPECT_LE(g(i), gu(i) + 1e-8) << "row " << i;
+    }
   }
   for (int i = 0; i < n; ++i) {
-    if (std::isfinite(xl(i))) EXPECT_GE(w(i), xl(i) - 1e-9);
-    if (std::isfinite(xu(i))) EXPECT_LE(w(i), xu(i) + 1e-9);
+    if (std::isfinite(xl(i))) {
+      EXPECT_GE(w(i), xl(i) - 1e-9);
+    }
+    if (std::isfinite(xu(i))) {
+      EXPECT_LE(w(i), xu(i) + 1e-9);
+    }
   }
   EXPECT_NEAR(std::abs(r.u(0)), 4.0, 1e-6);  // a large tilt: full torque first
   // A cold Ipopt solve of the same problem from scratch finds the same move.
@@ -197,7 +206,8 @@ TEST(NonlinearMpcTest, IpoptSolutionSatisfiesKktAndBounds) {
   Eigen::VectorXd jv(js.nonzeros());
   nlp.JacobianValues(cold.x, jv);
   Eigen::VectorXd stat = grad + cold.z;
-  for (int i = 0; i < js.nonzeros(); ++i) stat(js.cols[i]) += jv(i) * cold.lambda(js.rows[i]);
+  for (int i = 0; i < js.nonzeros(); ++i)
+    stat(js.cols[i]) += jv(i) * cold.lambda(js.rows[i]);
   EXPECT_LT(stat.lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
@@ -244,8 +254,8 @@ TEST(NonlinearMpcTest, FailedSolvesFallBackToTheShiftedPlanThenHold) {
   // A far-off state: one iteration cannot solve it.
   const Eigen::Vector4d far(0.0, -0.5, 1.0, 2.0);
   for (int k = 1; k <= 5; ++k) {
-    const NmpcStepReport& r =
-        mpc.Step(far, Eigen::Vector4d::Zero(), Eigen::VectorXd::Constant(1, 0.25), Params());
+    const NmpcStepReport& r = mpc.Step(far, Eigen::Vector4d::Zero(),
+                                       Eigen::VectorXd::Constant(1, 0.25), Params());
     EXPECT_EQ(r.status, QpStatus::kMaxIterations) << "step " << k;
     if (k < 4) {
       EXPECT_EQ(r.fallback, MpcFallback::kShiftedPlan);
@@ -262,8 +272,8 @@ TEST(NonlinearMpcTest, FailedSolvesFallBackToTheShiftedPlanThenHold) {
   NlpSettings instant = settings.nlp;
   instant.time_limit_s = 1e-12;
   mpc.set_nlp_settings(instant);
-  const NmpcStepReport& r =
-      mpc.Step(far, Eigen::Vector4d::Zero(), Eigen::VectorXd::Constant(1, -0.5), Params());
+  const NmpcStepReport& r = mpc.Step(far, Eigen::Vector4d::Zero(),
+                                     Eigen::VectorXd::Constant(1, -0.5), Params());
   EXPECT_EQ(r.status, QpStatus::kTimeLimit);
   EXPECT_EQ(r.fallback, MpcFallback::kHoldInput);
   EXPECT_DOUBLE_EQ(r.u(0), -0.5);
@@ -330,8 +340,8 @@ TEST(InputDisturbanceEkfTest, RecoversAConstantInputDisturbance) {
     ekf.Update(e.C * s);
     // A stabilizing feedback on the estimate keeps the pole near upright.
     const Eigen::VectorXd est = ekf.state();
-    const double u = 30.0 * est(1) + 8.0 * est(3) + 1.0 * est(0) + 2.0 * est(2) -
-                     ekf.disturbance()(0);
+    const double u =
+        30.0 * est(1) + 8.0 * est(3) + 1.0 * est(0) + 2.0 * est(2) - ekf.disturbance()(0);
     const Eigen::VectorXd uv = Eigen::VectorXd::Constant(1, u);
     Eigen::VectorXd next;
     f->Evaluate(s, uv, Params(d), &next, nullptr);

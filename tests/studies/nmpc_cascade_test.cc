@@ -58,12 +58,16 @@ TEST(NmpcCascadeTest, IsRegisteredWithATunableParameterSpace) {
 }
 
 // The cascade balances the 5-DOF plant through the whole paper scenario (both position
-// steps and the payload step), every sample solved by Ipopt, the torque within its
-// bound, and tracks the position reference.
+// steps and the payload step), every sample solved, the torque within its bound, and
+// tracks the position reference. Run in the real-time-iteration mode: the converged
+// Ipopt mode takes ~25 ms per sample on the project's 2-core VM (20000 samples: ~9 min;
+// docs/controllers.md quotes that run), and the next test holds the two modes' moves
+// together.
 TEST(NmpcCascadeTest, BalancesTheFullPlantThroughThePaperScenario) {
   const Scenario scenario = PaperScenario();
-  const ClosedLoopResult r =
-      RunController(DefaultSettings("nmpc_lqg"), scenario, PlantParameters{});
+  ControllerSettings settings = DefaultSettings("nmpc_lqg");
+  settings.SetText("solver", "rti");
+  const ClosedLoopResult r = RunController(settings, scenario, PlantParameters{});
   ASSERT_FALSE(r.metrics.fell) << "fell at " << r.metrics.fell_at.value_or(-1);
   ASSERT_FALSE(r.metrics.diverged) << r.metrics.divergence;
   EXPECT_EQ(r.metrics.samples, 20000u);
@@ -74,11 +78,54 @@ TEST(NmpcCascadeTest, BalancesTheFullPlantThroughThePaperScenario) {
     if (status == "solved" || status == "solved_inaccurate") solved += count;
   }
   EXPECT_GE(solved, 19900u);
-  // Both steps settle, and the robot ends at the origin.
+  EXPECT_EQ(r.metrics.payload.size(), 1u);
+  // Every position step settles, and the robot ends at the origin.
   ASSERT_EQ(r.metrics.settling_s.size(), 4u);
   for (const auto& s : r.metrics.settling_s) EXPECT_TRUE(s.has_value());
-  EXPECT_LT(std::abs(r.rows.back().q(0)), 0.02);
+  EXPECT_LT(std::abs(r.rows.back().x()), 0.02);
+  EXPECT_LT(r.metrics.peak_theta_after_start, 0.2);
   EXPECT_GT(r.metrics.qp_time_median_us, 0.0);
+}
+
+// The real-time iteration (one Gauss–Newton SQP step per sample) against the converged
+// Ipopt NMPC over the start of the paper scenario (the −10° start and the first 1 m
+// step): the moves agree within 2e-3 N·m (measured: 3.6e-4 N·m at most, at t = 0, where
+// the RTI starts from a crude guess), on torques of up to ~6 N·m.
+TEST(NmpcCascadeTest, RealTimeIterationMovesAreThoseOfTheConvergedNmpc) {
+  Scenario scenario = PaperScenario();
+  scenario.duration = 15.0;
+  ControllerSettings ipopt = DefaultSettings("nmpc_lqg");
+  ControllerSettings rti = ipopt;
+  rti.SetText("solver", "rti");
+  const ClosedLoopResult a = RunController(ipopt, scenario, PlantParameters{});
+  const ClosedLoopResult b = RunController(rti, scenario, PlantParameters{});
+  ASSERT_FALSE(a.metrics.fell);
+  ASSERT_FALSE(b.metrics.fell);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < a.rows.size(); ++k) {
+    worst = std::max(worst, std::abs(a.rows[k].u - b.rows[k].u));
+    peak = std::max(peak, std::abs(a.rows[k].u));
+  }
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_GT(peak, 1.0);  // the comparison has moves to compare
+  EXPECT_EQ(a.metrics.fallbacks, 0u);
+}
+
+// From θ₀ = −30° the linear MPC cascade falls (it holds full torque past upright); the
+// NMPC, with its 0.8 s horizon on the nonlinear model, brakes in time and recovers.
+TEST(NmpcCascadeTest, RecoversFromMinus30DegreesWhereTheLinearMpcFalls) {
+  Scenario scenario = PaperScenario();
+  scenario.duration = 8.0;
+  scenario.initial_deg = {-30.0, 10.0, 10.0, 10.0};
+  ControllerSettings rti = DefaultSettings("nmpc_lqg");
+  rti.SetText("solver", "rti");
+  const ClosedLoopResult n = RunController(rti, scenario, PlantParameters{});
+  const ClosedLoopResult m =
+      RunController(DefaultSettings("mpc_lqg"), scenario, PlantParameters{});
+  EXPECT_TRUE(m.metrics.fell);
+  ASSERT_FALSE(n.metrics.fell) << "fell at " << n.metrics.fell_at.value_or(-1);
+  EXPECT_LT(std::abs(n.rows.back().theta_cog), 0.05);
 }
 
 }  // namespace
