@@ -211,18 +211,20 @@ TEST(NonlinearMpcTest, IpoptSolutionSatisfiesKktAndBounds) {
   EXPECT_LT(stat.lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
-// Closed loop on the model itself: from a 20° tilt the NMPC brings the pole upright and
-// the cart to the reference, every solve warm-started and successful.
+// Closed loop on the model itself: from a 20° tilt (15 s) the NMPC brings the pole
+// upright and the cart to the reference, every solve warm-started and successful.
 TEST(NonlinearMpcTest, StabilizesTheModelWarmStarted) {
   auto f = std::make_shared<CartPoleDynamics>(CartPole{}, 0.05, 1);
   NmpcSettings settings = Settings(20);
   settings.nlp.tolerance = 1e-7;
+  settings.state_weight(0) = 10.0;  // x: drive the cart within the run
+  settings.state_weight(2) = 1.0;
   NonlinearMpc mpc(f, settings, 0.05);
   Eigen::VectorXd s = Eigen::Vector4d(0.0, 0.35, 0.0, 0.0);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(1);
   const Eigen::Vector4d ref(0.5, 0.0, 0.0, 0.0);
   int warm_iterations = 0;
-  for (int k = 0; k < 100; ++k) {
+  for (int k = 0; k < 300; ++k) {
     const NmpcStepReport& r = mpc.Step(s, ref, u, Params());
     ASSERT_EQ(r.fallback, MpcFallback::kNone) << "step " << k;
     if (k > 0) warm_iterations = std::max(warm_iterations, r.iterations);
@@ -233,7 +235,7 @@ TEST(NonlinearMpcTest, StabilizesTheModelWarmStarted) {
   }
   EXPECT_NEAR(s(0), 0.5, 1e-3);
   EXPECT_NEAR(s(1), 0.0, 1e-3);
-  EXPECT_EQ(mpc.status_count(QpStatus::kSolved), 100u);
+  EXPECT_EQ(mpc.status_count(QpStatus::kSolved), 300u);
   EXPECT_LT(warm_iterations, 30);
 }
 
