@@ -61,7 +61,7 @@ TEST(NmpcCascadeTest, IsRegisteredWithATunableParameterSpace) {
 // steps and the payload step), every sample solved, the torque within its bound, and
 // tracks the position reference. Run in the real-time-iteration mode: the converged
 // Ipopt mode takes ~25 ms per sample on the project's 2-core VM (20000 samples: ~9 min;
-// docs/controllers.md quotes that run), and the next test holds the two modes' moves
+// docs/nmpc.md quotes that run), and the next test holds the two modes' moves
 // together.
 TEST(NmpcCascadeTest, BalancesTheFullPlantThroughThePaperScenario) {
   const Scenario scenario = PaperScenario();
