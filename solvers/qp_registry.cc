@@ -3,6 +3,7 @@
 
 #include "ampc/solvers/active_set_solver.h"
 #include "ampc/solvers/admm_solver.h"
+#include "ampc/solvers/ipm_solver.h"
 #include "ampc/solvers/ipopt_solver.h"
 #include "ampc/solvers/qp_solver.h"
 
@@ -23,6 +24,9 @@ const Entry kBackends[] = {
      MakeActiveSetSolver},
     {"admm", "OSQP-style ADMM on a sparse quasi-definite KKT system (SuiteSparse)",
      MakeAdmmSolver},
+    {"ipm",
+     "proximal primal-dual interior point (PIQP-style), sparse LDL or dense Cholesky KKT",
+     MakeIpmSolver},
     {"ipopt", "interior point (Ipopt) on the QP posed as a TNLP", &MakeIpoptSolver},
 };
 

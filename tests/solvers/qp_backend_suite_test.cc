@@ -268,6 +268,7 @@ TEST_P(QpBackendSuite, ValidUpdateAfterAnInvalidOneSolvesAgain) {
 INSTANTIATE_TEST_SUITE_P(AllBackends, QpBackendSuite,
                          ::testing::Values(BackendCase{"active_set", 1e-9, 1e-8},
                                            BackendCase{"admm", 1e-6, 1e-6},
+                                           BackendCase{"ipm", 1e-9, 1e-8},
                                            BackendCase{"ipopt", 1e-9, 1e-8}),
                          [](const ::testing::TestParamInfo<BackendCase>& info) {
                            return info.param.id;

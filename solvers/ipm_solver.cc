@@ -1,0 +1,969 @@
+#include "ampc/solvers/ipm_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+extern "C" {
+#include <amd.h>
+#include <ldl.h>
+}
+
+namespace ampc {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kRhoInit = 1e-6;     // Primal proximal weight ρ, start (scaled).
+constexpr double kDeltaInit = 1e-4;   // Dual proximal weight δ, start (scaled).
+constexpr double kRegMin = 1e-9;      // Lower bound of ρ and δ.
+constexpr double kRegMax = 1e2;       // Upper bound when increased after a failure.
+constexpr double kTau = 0.99;         // Fraction to the boundary.
+constexpr double kMinScaling = 1e-4;  // Ruiz: norms below this are left alone.
+constexpr double kMaxScaling = 1e4;   // Ruiz: norms clamped to this.
+constexpr double kEpsInfeasible = 1e-6;     // Relative certificate tolerance.
+constexpr int kInfeasibleIterations = 3;    // Consecutive iterations a certificate holds.
+constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
+constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (scaled).
+constexpr int kDenseMaxN = 1000;            // Dense path: dense storage and n ≤ this.
+constexpr int kRefinements = 3;             // Iterative refinement steps (sparse).
+
+enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 };
+
+double LimitScaling(double v) {
+  if (v < kMinScaling) return 1.0;
+  return std::min(v, kMaxScaling);
+}
+
+// y = M x (CSC).
+void Multiply(const SparseMatrixd& M, const Eigen::VectorXd& x, Eigen::VectorXd* y) {
+  y->setZero();
+  const int* outer = M.outerIndexPtr();
+  const int* inner = M.innerIndexPtr();
+  const double* val = M.valuePtr();
+  for (int j = 0; j < M.cols(); ++j) {
+    const double xj = x[j];
+    if (xj == 0.0) continue;
+    for (int k = outer[j]; k < outer[j + 1]; ++k) (*y)[inner[k]] += val[k] * xj;
+  }
+}
+
+// y = Mᵀ x (CSC).
+void MultiplyTransposed(const SparseMatrixd& M, const Eigen::VectorXd& x,
+                        Eigen::VectorXd* y) {
+  const int* outer = M.outerIndexPtr();
+  const int* inner = M.innerIndexPtr();
+  const double* val = M.valuePtr();
+  for (int j = 0; j < M.cols(); ++j) {
+    double s = 0.0;
+    for (int k = outer[j]; k < outer[j + 1]; ++k) s += val[k] * x[inner[k]];
+    (*y)[j] = s;
+  }
+}
+
+// LDLᵀ of a symmetric matrix stored with both triangles (CSC), AMD ordering: the
+// symbolic analysis once, numeric factorizations into preallocated storage.
+class Ldl {
+ public:
+  bool Analyze(int n, const std::vector<int>& ap, const std::vector<int>& ai) {
+    n_ = n;
+    perm_.assign(n, 0);
+    perm_inv_.assign(n, 0);
+    if (n > 0 && amd_order(n, ap.data(), ai.data(), perm_.data(), nullptr, nullptr) <
+                     AMD_OK) {
+      return false;
+    }
+    for (int k = 0; k < n; ++k) perm_inv_[perm_[k]] = k;
+    lp_.assign(n + 1, 0);
+    parent_.assign(n, 0);
+    lnz_.assign(n, 0);
+    flag_.assign(n, 0);
+    pattern_.assign(n, 0);
+    y_.assign(n, 0.0);
+    ldl_symbolic(n, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()), lp_.data(),
+                 parent_.data(), lnz_.data(), flag_.data(), perm_.data(),
+                 perm_inv_.data());
+    li_.assign(std::max(1, lp_[n]), 0);
+    lx_.assign(std::max(1, lp_[n]), 0.0);
+    d_.assign(n, 0.0);
+    return true;
+  }
+
+  // Numeric factorization of the analyzed pattern with values `ax`; false when a pivot
+  // is zero or not finite.
+  bool Factor(const std::vector<int>& ap, const std::vector<int>& ai,
+              const std::vector<double>& ax) {
+    const int rank = ldl_numeric(
+        n_, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()),
+        const_cast<double*>(ax.data()), lp_.data(), parent_.data(), lnz_.data(),
+        li_.data(), lx_.data(), d_.data(), y_.data(), pattern_.data(), flag_.data(),
+        perm_.data(), perm_inv_.data());
+    if (rank != n_) return false;
+    for (int k = 0; k < n_; ++k) {
+      if (!std::isfinite(d_[k])) return false;
+    }
+    return true;
+  }
+
+  int PositivePivots() const {
+    int count = 0;
+    for (double v : d_) count += v > 0.0 ? 1 : 0;
+    return count;
+  }
+
+  // b ← K⁻¹ b.
+  void Solve(double* b) {
+    ldl_perm(n_, y_.data(), b, perm_.data());
+    ldl_lsolve(n_, y_.data(), lp_.data(), li_.data(), lx_.data());
+    ldl_dsolve(n_, y_.data(), d_.data());
+    ldl_ltsolve(n_, y_.data(), lp_.data(), li_.data(), lx_.data());
+    ldl_permt(n_, b, y_.data(), perm_.data());
+  }
+
+ private:
+  int n_ = 0;
+  std::vector<int> perm_, perm_inv_, lp_, parent_, lnz_, flag_, pattern_, li_;
+  std::vector<double> lx_, d_, y_;
+};
+
+// Position of entry (row, col) in a CSC pattern with sorted rows; −1 when absent.
+int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, int col) {
+  const auto first = ai.begin() + ap[col];
+  const auto last = ai.begin() + ap[col + 1];
+  const auto it = std::lower_bound(first, last, row);
+  return it != last && *it == row ? static_cast<int>(it - ai.begin()) : -1;
+}
+
+}  // namespace
+
+struct IpmSolver::Workspace {
+  int n = 0;
+  int m = 0;
+  bool ok = false;
+  std::string error;
+  bool dense = false;
+  int factorizations = 0;
+
+  // Original and scaled matrices (same pattern): x = D x̄, ȳ = c E⁻¹ y, cost × c.
+  SparseMatrixd P0, A0, P, A;
+  Eigen::VectorXd D, E;
+  double c = 1.0;
+  Eigen::VectorXd q, l, u;  // Scaled (±∞ for absent bounds).
+
+  std::vector<signed char> kind;  // RowKind per row of A.
+  std::vector<char> has_l, has_u;
+  std::vector<int> bound_col;  // Column of a bound row's nonzero.
+  std::vector<double> bound_a;  // Its scaled value.
+  int n_ineq_sides = 0;
+
+  // Sparse KKT: [x; rows of A that stay in K], both triangles.
+  std::vector<int> kidx;  // Per row of A: its KKT index, or −1.
+  int nk = 0;
+  std::vector<int> kp, ki;
+  std::vector<double> kx;
+  std::vector<int> p_pos, a_pos, at_pos, diag;
+  Ldl ldl;
+
+  // Dense path: scaled dense P and the rows of A in K's normal matrix.
+  Eigen::MatrixXd Pd, Ad, B, N;
+  std::vector<int> dense_rows;  // Equality and general rows.
+  Eigen::LLT<Eigen::MatrixXd> llt;
+
+  // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
+  Eigen::VectorXd x, y, sl, su, zl, zu;
+  // Work vectors.
+  Eigen::VectorXd ax, px, yfull, aty, rd, rp, rl, ru, theta, gl, gu, cvec, rhs_x, rhs_e,
+      t_m, sol, kres, dx, dyw, adx, dzl, dzu, dsl, dsu, dzl_a, dzu_a, dsl_a, dsu_a, rcl,
+      rcu, step_y, tmp_n, tmp_m, ref;
+  double rho = kRhoInit;
+  double delta = kDeltaInit;
+
+  // Warm start (unscaled).
+  Eigen::VectorXd ws_x, ws_y;
+  bool has_previous = false;
+  bool user_x = false;
+  bool user_y = false;
+
+  void Classify(const QpProblem& p);
+  void Scale(int iterations);
+  void ScaleVectors(const QpProblem& p);
+  void BuildKkt();
+  bool CheckConvex();
+  bool Factor();  // With the current Θ, ρ, δ.
+  void SolveNewton();  // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
+  void ComputeResiduals();
+  void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
+  void Allocate();
+  void ColdStart();
+  void WarmStartPoint(const Eigen::VectorXd& x_un, const Eigen::VectorXd* y_un);
+};
+
+void IpmSolver::Workspace::Classify(const QpProblem& p) {
+  kind.assign(m, kFree);
+  has_l.assign(m, 0);
+  has_u.assign(m, 0);
+  bound_col.assign(m, -1);
+  bound_a.assign(m, 0.0);
+  std::vector<int> count(m, 0);
+  const int* outer = A0.outerIndexPtr();
+  const int* inner = A0.innerIndexPtr();
+  for (int j = 0; j < n; ++j) {
+    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+      ++count[inner[k]];
+      bound_col[inner[k]] = j;
+    }
+  }
+  n_ineq_sides = 0;
+  for (int i = 0; i < m; ++i) {
+    const bool lo = p.l[i] > -kQpInfinity;
+    const bool up = p.u[i] < kQpInfinity;
+    if (lo && up && p.l[i] == p.u[i]) {
+      kind[i] = kEquality;
+    } else if (!lo && !up) {
+      kind[i] = kFree;
+    } else if (count[i] == 0) {
+      kind[i] = kGeneral;  // An empty row with a bound: 0 ∈ [l, u] or infeasible.
+    } else {
+      kind[i] = count[i] == 1 ? kBound : kGeneral;
+    }
+    if (kind[i] == kBound || kind[i] == kGeneral) {
+      has_l[i] = lo;
+      has_u[i] = up;
+      n_ineq_sides += (lo ? 1 : 0) + (up ? 1 : 0);
+    }
+    if (kind[i] != kBound) bound_col[i] = -1;
+  }
+}
+
+void IpmSolver::Workspace::Scale(int iterations) {
+  P = P0;
+  A = A0;
+  D.setOnes(n);
+  E.setOnes(m);
+  c = 1.0;
+  Eigen::VectorXd dn(n), em(m);
+  double* pv = P.valuePtr();
+  double* av = A.valuePtr();
+  const int* p_outer = P.outerIndexPtr();
+  const int* p_inner = P.innerIndexPtr();
+  const int* a_outer = A.outerIndexPtr();
+  const int* a_inner = A.innerIndexPtr();
+  Eigen::VectorXd qs = q;
+  for (int it = 0; it < iterations; ++it) {
+    em.setZero();
+    for (int j = 0; j < n; ++j) {
+      double norm = 0.0;
+      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
+        norm = std::max(norm, std::abs(pv[k]));
+      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
+        norm = std::max(norm, std::abs(av[k]));
+        em[a_inner[k]] = std::max(em[a_inner[k]], std::abs(av[k]));
+      }
+      dn[j] = 1.0 / std::sqrt(LimitScaling(norm));
+    }
+    for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(em[i]));
+    for (int j = 0; j < n; ++j) {
+      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) pv[k] *= dn[p_inner[k]] * dn[j];
+      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) av[k] *= em[a_inner[k]] * dn[j];
+    }
+    qs.array() *= dn.array();
+    D.array() *= dn.array();
+    E.array() *= em.array();
+    double mean = 0.0;
+    for (int j = 0; j < n; ++j) {
+      double norm = 0.0;
+      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
+        norm = std::max(norm, std::abs(pv[k]));
+      mean += norm;
+    }
+    mean = n > 0 ? mean / n : 0.0;
+    const double qn = n > 0 ? qs.lpNorm<Eigen::Infinity>() : 0.0;
+    const double gamma = 1.0 / LimitScaling(std::max(mean, qn));
+    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
+    qs *= gamma;
+    c *= gamma;
+  }
+}
+
+void IpmSolver::Workspace::ScaleVectors(const QpProblem& p) {
+  q = c * D.cwiseProduct(p.q);
+  for (int i = 0; i < m; ++i) {
+    l[i] = p.l[i] <= -kQpInfinity ? -kInf : E[i] * p.l[i];
+    u[i] = p.u[i] >= kQpInfinity ? kInf : E[i] * p.u[i];
+  }
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] != kBound) continue;
+    bound_a[i] = 0.0;
+  }
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  for (int j = 0; j < n; ++j) {
+    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+      if (kind[inner[k]] == kBound) bound_a[inner[k]] = A.valuePtr()[k];
+    }
+  }
+}
+
+void IpmSolver::Workspace::BuildKkt() {
+  kidx.assign(m, -1);
+  nk = n;
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kEquality || kind[i] == kGeneral) kidx[i] = nk++;
+  }
+  std::vector<Eigen::Triplet<double, int>> t;
+  t.reserve(P.nonZeros() + 2 * A.nonZeros() + nk);
+  for (int j = 0; j < n; ++j) {
+    for (SparseMatrixd::InnerIterator it(P, j); it; ++it)
+      t.emplace_back(it.row(), j, 1.0);
+    for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
+      const int r = kidx[it.row()];
+      if (r < 0) continue;
+      t.emplace_back(r, j, 1.0);
+      t.emplace_back(j, r, 1.0);
+    }
+  }
+  for (int k = 0; k < nk; ++k) t.emplace_back(k, k, 1.0);
+  SparseMatrixd K(nk, nk);
+  K.setFromTriplets(t.begin(), t.end());
+  K.makeCompressed();
+  kp.assign(K.outerIndexPtr(), K.outerIndexPtr() + nk + 1);
+  ki.assign(K.innerIndexPtr(), K.innerIndexPtr() + K.nonZeros());
+  if (ki.empty()) ki.push_back(0);
+  kx.assign(ki.size(), 0.0);
+  p_pos.assign(P.nonZeros(), -1);
+  a_pos.assign(A.nonZeros(), -1);
+  at_pos.assign(A.nonZeros(), -1);
+  diag.assign(nk, -1);
+  for (int j = 0; j < n; ++j) {
+    for (int k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k)
+      p_pos[k] = FindEntry(kp, ki, P.innerIndexPtr()[k], j);
+    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+      const int r = kidx[A.innerIndexPtr()[k]];
+      if (r < 0) continue;
+      a_pos[k] = FindEntry(kp, ki, r, j);
+      at_pos[k] = FindEntry(kp, ki, j, r);
+    }
+  }
+  for (int k = 0; k < nk; ++k) diag[k] = FindEntry(kp, ki, k, k);
+}
+
+// The convexity test of the seam's definition (ConvexityShift): P + shift·I ≻ 0, by
+// the inertia of [P + shift·I, 0; 0, −I] on K's pattern (Sylvester), or by a dense
+// Cholesky factor on the dense path.
+bool IpmSolver::Workspace::CheckConvex() {
+  const double shift = ConvexityShift(QpMatrix(P0));
+  if (dense) {
+    Eigen::MatrixXd S = Eigen::MatrixXd(P0);
+    S.diagonal().array() += shift;
+    Eigen::LLT<Eigen::MatrixXd> chol(S);
+    return chol.info() == Eigen::Success;
+  }
+  std::fill(kx.begin(), kx.end(), 0.0);
+  for (int k = 0; k < P0.nonZeros(); ++k) kx[p_pos[k]] += P0.valuePtr()[k];
+  for (int j = 0; j < n; ++j) kx[diag[j]] += shift;
+  for (int k = n; k < nk; ++k) kx[diag[k]] = -1.0;
+  if (!ldl.Factor(kp, ki, kx)) return false;
+  return ldl.PositivePivots() == n;
+}
+
+void IpmSolver::Workspace::Allocate() {
+  for (Eigen::VectorXd* v : {&x, &tmp_n, &px, &aty, &rd, &rhs_x, &dx})
+    v->setZero(n);
+  for (Eigen::VectorXd* v :
+       {&y, &sl, &su, &zl, &zu, &ax, &yfull, &rp, &rl, &ru, &theta, &gl, &gu, &cvec,
+        &rhs_e, &t_m, &dyw, &adx, &dzl, &dzu, &dsl, &dsu, &dzl_a, &dzu_a, &dsl_a, &dsu_a,
+        &rcl, &rcu, &step_y, &tmp_m}) {
+    v->setZero(m);
+  }
+  sol.setZero(nk);
+  kres.setZero(nk);
+  ref.setZero(nk);
+}
+
+bool IpmSolver::Workspace::Factor() {
+  ++factorizations;
+  if (dense) {
+    N = Pd;
+    N.diagonal().array() += rho;
+    for (int i = 0; i < m; ++i) {
+      if (kind[i] == kBound) N(bound_col[i], bound_col[i]) += theta[i] * bound_a[i] * bound_a[i];
+    }
+    for (size_t r = 0; r < dense_rows.size(); ++r) {
+      const int i = dense_rows[r];
+      const double w = kind[i] == kEquality ? 1.0 / delta : theta[i];
+      B.row(static_cast<Eigen::Index>(r)) = std::sqrt(w) * Ad.row(i);
+    }
+    if (!dense_rows.empty()) N.selfadjointView<Eigen::Lower>().rankUpdate(B.transpose());
+    llt.compute(N);
+    return llt.info() == Eigen::Success;
+  }
+  std::fill(kx.begin(), kx.end(), 0.0);
+  for (int k = 0; k < P.nonZeros(); ++k) kx[p_pos[k]] += P.valuePtr()[k];
+  for (int j = 0; j < n; ++j) kx[diag[j]] += rho;
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kBound) kx[diag[bound_col[i]]] += theta[i] * bound_a[i] * bound_a[i];
+  }
+  for (int k = 0; k < A.nonZeros(); ++k) {
+    if (a_pos[k] < 0) continue;
+    kx[a_pos[k]] = A.valuePtr()[k];
+    kx[at_pos[k]] = A.valuePtr()[k];
+  }
+  for (int i = 0; i < m; ++i) {
+    if (kidx[i] < 0) continue;
+    kx[diag[kidx[i]]] = kind[i] == kEquality ? -delta : -1.0 / theta[i];
+  }
+  if (!ldl.Factor(kp, ki, kx)) return false;
+  return ldl.PositivePivots() == n;  // Quasi-definite: n positive pivots.
+}
+
+// Solves K [dx; dy_e; dw_g] = [rhs_x − Σ_b a c; rhs_e; −c/Θ] (sparse) or its normal
+// equations (dense); then dyw holds dy on equality rows and dw = Θ a dx + c on
+// inequality rows.
+void IpmSolver::Workspace::SolveNewton() {
+  if (dense) {
+    for (int i = 0; i < m; ++i) {
+      t_m[i] = kind[i] == kEquality ? rhs_e[i] / delta
+               : (kind[i] == kBound || kind[i] == kGeneral) ? -cvec[i]
+                                                            : 0.0;
+    }
+    MultiplyTransposed(A, t_m, &tmp_n);
+    dx = rhs_x + tmp_n;
+    llt.solveInPlace(dx);
+    Multiply(A, dx, &adx);
+    for (int i = 0; i < m; ++i) {
+      if (kind[i] == kEquality) {
+        dyw[i] = (adx[i] - rhs_e[i]) / delta;
+      } else if (kind[i] == kBound || kind[i] == kGeneral) {
+        dyw[i] = theta[i] * adx[i] + cvec[i];
+      } else {
+        dyw[i] = 0.0;
+      }
+    }
+    return;
+  }
+  for (int i = 0; i < m; ++i) t_m[i] = kind[i] == kBound ? -cvec[i] : 0.0;
+  MultiplyTransposed(A, t_m, &tmp_n);
+  Eigen::VectorXd& b = kres;
+  b.head(n) = rhs_x + tmp_n;
+  for (int i = 0; i < m; ++i) {
+    if (kidx[i] < 0) continue;
+    b[kidx[i]] = kind[i] == kEquality ? rhs_e[i] : -cvec[i] / theta[i];
+  }
+  sol = b;
+  ldl.Solve(sol.data());
+  // Iterative refinement against K itself (rounding of the factorization).
+  Eigen::VectorXd& r = ref;
+  for (int it = 0; it < kRefinements; ++it) {
+    r = b;
+    for (int j = 0; j < nk; ++j) {
+      const double sj = sol[j];
+      for (int k = kp[j]; k < kp[j + 1]; ++k) r[ki[k]] -= kx[k] * sj;
+    }
+    const double rn = r.lpNorm<Eigen::Infinity>();
+    if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+    ldl.Solve(r.data());
+    sol += r;
+  }
+  dx = sol.head(n);
+  Multiply(A, dx, &adx);
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kEquality) {
+      dyw[i] = sol[kidx[i]];
+    } else if (kind[i] == kBound || kind[i] == kGeneral) {
+      dyw[i] = theta[i] * adx[i] + cvec[i];
+    } else {
+      dyw[i] = 0.0;
+    }
+  }
+}
+
+// Residuals of the KKT conditions at the iterate (scaled): the proximal terms vanish
+// at their centres.
+void IpmSolver::Workspace::ComputeResiduals() {
+  Multiply(A, x, &ax);
+  Multiply(P, x, &px);
+  for (int i = 0; i < m; ++i) {
+    yfull[i] = kind[i] == kEquality ? y[i]
+               : (kind[i] == kBound || kind[i] == kGeneral) ? zu[i] - zl[i]
+                                                            : 0.0;
+  }
+  MultiplyTransposed(A, yfull, &aty);
+  rd = px + q + aty;
+  for (int i = 0; i < m; ++i) {
+    rp[i] = kind[i] == kEquality ? ax[i] - u[i] : 0.0;
+    ru[i] = has_u[i] ? ax[i] + su[i] - u[i] : 0.0;
+    rl[i] = has_l[i] ? -ax[i] + sl[i] + l[i] : 0.0;
+  }
+}
+
+// From dx, dyw (SolveNewton) and the complementarity right-hand sides: dz, ds per side.
+void IpmSolver::Workspace::Recover(const Eigen::VectorXd& rcl_,
+                                   const Eigen::VectorXd& rcu_) {
+  for (int i = 0; i < m; ++i) {
+    dzu[i] = dzl[i] = dsu[i] = dsl[i] = 0.0;
+    if (has_u[i]) {
+      dzu[i] = gu[i] * (adx[i] + ru[i] - rcu_[i] / zu[i]);
+      dsu[i] = (-rcu_[i] - su[i] * dzu[i]) / zu[i];
+    }
+    if (has_l[i]) {
+      dzl[i] = gl[i] * (-adx[i] + rl[i] - rcl_[i] / zl[i]);
+      dsl[i] = (-rcl_[i] - sl[i] * dzl[i]) / zl[i];
+    }
+  }
+}
+
+void IpmSolver::Workspace::ColdStart() {
+  // The minimiser of the regularized QP with quadratic penalties pulling each bounded
+  // side to one unit inside (the Newton system at s = z = 1), then Mehrotra's shifts.
+  for (int i = 0; i < m; ++i) {
+    gu[i] = has_u[i] ? 1.0 / (1.0 + delta) : 0.0;
+    gl[i] = has_l[i] ? 1.0 / (1.0 + delta) : 0.0;
+    theta[i] = gu[i] + gl[i];
+    cvec[i] = -((has_u[i] ? gu[i] * (u[i] - 1.0) : 0.0) +
+                (has_l[i] ? gl[i] * (l[i] + 1.0) : 0.0));
+    rhs_e[i] = kind[i] == kEquality ? u[i] : 0.0;
+  }
+  rhs_x = -q;
+  x.setZero();
+  y.setZero();
+  if (Factor()) {
+    SolveNewton();
+    if (dx.allFinite() && dyw.allFinite()) {
+      x = dx;
+      for (int i = 0; i < m; ++i) y[i] = kind[i] == kEquality ? dyw[i] : 0.0;
+    }
+  }
+  Multiply(A, x, &ax);
+  double smin = kInf;
+  double ssum = 0.0;
+  for (int i = 0; i < m; ++i) {
+    su[i] = has_u[i] ? u[i] - ax[i] : 0.0;
+    sl[i] = has_l[i] ? ax[i] - l[i] : 0.0;
+    zu[i] = has_u[i] ? 1.0 : 0.0;
+    zl[i] = has_l[i] ? 1.0 : 0.0;
+    if (has_u[i]) smin = std::min(smin, su[i]);
+    if (has_l[i]) smin = std::min(smin, sl[i]);
+  }
+  if (n_ineq_sides == 0) return;
+  const double shift = std::max(-1.5 * smin, 0.0);
+  for (int i = 0; i < m; ++i) {
+    if (has_u[i]) su[i] = std::max(su[i] + shift, 1e-4);
+    if (has_l[i]) sl[i] = std::max(sl[i] + shift, 1e-4);
+    ssum += (has_u[i] ? su[i] : 0.0) + (has_l[i] ? sl[i] : 0.0);
+  }
+  const double zsum = n_ineq_sides;
+  const double sz = ssum;  // z = 1.
+  const double ds = 0.5 * sz / zsum;
+  const double dz = 0.5 * sz / ssum;
+  for (int i = 0; i < m; ++i) {
+    if (has_u[i]) {
+      su[i] += ds;
+      zu[i] += dz;
+    }
+    if (has_l[i]) {
+      sl[i] += ds;
+      zl[i] += dz;
+    }
+  }
+}
+
+void IpmSolver::Workspace::WarmStartPoint(const Eigen::VectorXd& x_un,
+                                          const Eigen::VectorXd* y_un) {
+  x = x_un.cwiseQuotient(D);
+  Multiply(A, x, &ax);
+  for (int i = 0; i < m; ++i) {
+    const double yi = y_un != nullptr ? c * (*y_un)[i] / E[i] : 0.0;
+    y[i] = kind[i] == kEquality ? yi : 0.0;
+    su[i] = has_u[i] ? std::max(u[i] - ax[i], kWarmMargin) : 0.0;
+    sl[i] = has_l[i] ? std::max(ax[i] - l[i], kWarmMargin) : 0.0;
+    zu[i] = has_u[i] ? std::max(yi, kWarmMargin) : 0.0;
+    zl[i] = has_l[i] ? std::max(-yi, kWarmMargin) : 0.0;
+  }
+}
+
+IpmSolver::IpmSolver() : w_(std::make_unique<Workspace>()) {}
+IpmSolver::~IpmSolver() = default;
+
+bool IpmSolver::uses_dense_path() const { return w_->ok && w_->dense; }
+int IpmSolver::factorizations() const { return w_->factorizations; }
+
+void IpmSolver::DoSetup() {
+  Workspace& w = *w_;
+  const QpProblem& p = problem();
+  w.ok = false;
+  w.error.clear();
+  w.has_previous = false;
+  w.user_x = w.user_y = false;
+  w.factorizations = 0;
+  w.n = p.n();
+  w.m = p.m();
+  w.dense = p.P.is_dense() && p.A.is_dense() && w.n <= kDenseMaxN;
+  w.P0 = p.P.ToSparse();
+  w.A0 = p.A.ToSparse();
+  w.P0.makeCompressed();
+  w.A0.makeCompressed();
+  w.Classify(p);
+  w.q = p.q;
+  w.l.resize(w.m);
+  w.u.resize(w.m);
+  w.Scale(settings().scaling_iterations);
+  w.ScaleVectors(p);
+  if (w.dense) {
+    w.nk = w.n;
+    w.kidx.assign(w.m, -1);
+    w.Pd = Eigen::MatrixXd(w.P);
+    w.Ad = Eigen::MatrixXd(w.A);
+    w.dense_rows.clear();
+    for (int i = 0; i < w.m; ++i) {
+      if (w.kind[i] == kEquality || w.kind[i] == kGeneral) w.dense_rows.push_back(i);
+    }
+    w.B.setZero(static_cast<Eigen::Index>(w.dense_rows.size()), w.n);
+    w.N.setZero(w.n, w.n);
+  } else {
+    w.BuildKkt();
+    if (!w.ldl.Analyze(w.nk, w.kp, w.ki)) {
+      w.error = "AMD ordering of the KKT matrix failed";
+      return;
+    }
+  }
+  w.Allocate();
+  if (!w.CheckConvex()) {
+    RejectProblem(NotConvexMessage(p.P));
+    return;
+  }
+  w.ws_x.setZero(w.n);
+  w.ws_y.setZero(w.m);
+  w.ok = true;
+}
+
+void IpmSolver::DoUpdateVectors() {
+  Workspace& w = *w_;
+  const QpProblem& p = problem();
+  // A row changing between equality, inequality and free changes K: set up again.
+  std::vector<signed char> old_kind = w.kind;
+  std::vector<char> old_l = w.has_l, old_u = w.has_u;
+  w.Classify(p);
+  if (w.kind != old_kind || w.has_l != old_l || w.has_u != old_u) {
+    const Eigen::VectorXd x = w.ws_x, y = w.ws_y;
+    const bool prev = w.has_previous;
+    DoSetup();
+    w.ws_x = x;
+    w.ws_y = y;
+    w.has_previous = prev && w.ok;
+    return;
+  }
+  w.ScaleVectors(p);
+}
+
+void IpmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  Workspace& w = *w_;
+  if (x.size() > 0) {
+    w.ws_x = x;
+    w.user_x = true;
+  }
+  if (y.size() > 0) {
+    w.ws_y = y;
+    w.user_y = true;
+  }
+}
+
+void IpmSolver::DoSolve(QpResult* result) {
+  Workspace& w = *w_;
+  const QpSettings& s = settings();
+  const QpProblem& p = problem();
+  const int n = w.n;
+  const int m = w.m;
+  if (!w.ok) {
+    result->status = QpStatus::kNumericalError;
+    result->message = w.error;
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const bool timed = std::isfinite(s.time_limit_s);
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+        .count();
+  };
+  w.factorizations = 0;
+  w.rho = kRhoInit;
+  w.delta = kDeltaInit;
+
+  const bool warm = (s.warm_start && w.has_previous) || w.user_x || w.user_y;
+  if (warm) {
+    w.WarmStartPoint(w.ws_x, &w.ws_y);
+    // Closer to the solution: start with smaller regularization.
+    w.rho = std::max(kRegMin, 1e-2 * kRhoInit);
+    w.delta = std::max(kRegMin, 1e-2 * kDeltaInit);
+  } else {
+    w.ColdStart();
+  }
+  w.user_x = w.user_y = false;
+
+  QpStatus status = QpStatus::kMaxIterations;
+  int primal_inf = 0;
+  int dual_inf = 0;
+  double prim = kInf, dual = kInf, gap = kInf, eps_p = 0, eps_d = 0, eps_g = 0;
+  double mu = 0.0;
+  int iter = 0;
+  int failures = 0;
+  const int sides = w.n_ineq_sides;
+  for (iter = 0; iter <= s.max_iterations; ++iter) {
+    w.ComputeResiduals();
+    // Unscaled residuals and gap.
+    prim = 0.0;
+    double ax_norm = 0.0;
+    for (int i = 0; i < m; ++i) {
+      if (w.kind[i] == kFree) continue;
+      const double v = w.ax[i] / w.E[i];
+      ax_norm = std::max(ax_norm, std::abs(v));
+      double viol = 0.0;
+      if (p.u[i] < kQpInfinity) viol = std::max(viol, v - p.u[i]);
+      if (p.l[i] > -kQpInfinity) viol = std::max(viol, p.l[i] - v);
+      prim = std::max(prim, viol);
+    }
+    dual = 0.0;
+    double dnorm = 0.0;
+    for (int j = 0; j < n; ++j) {
+      dual = std::max(dual, std::abs(w.rd[j]) / w.D[j]);
+      dnorm = std::max({dnorm, std::abs(w.px[j]) / w.D[j], std::abs(w.q[j]) / w.D[j],
+                        std::abs(w.aty[j]) / w.D[j]});
+    }
+    dual /= w.c;
+    dnorm /= w.c;
+    double support = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double yi = w.yfull[i];
+      if (yi > 0.0 && w.u[i] < kInf) support += w.u[i] * yi;
+      if (yi < 0.0 && w.l[i] > -kInf) support += w.l[i] * yi;
+    }
+    const double xpx = w.x.dot(w.px);
+    const double qx = w.q.dot(w.x);
+    gap = std::abs(xpx + qx + support) / w.c;
+    const double objective = (0.5 * xpx + qx) / w.c + p.r;
+    eps_p = 0.9 * (s.eps_abs + s.eps_rel * ax_norm);
+    eps_d = 0.9 * (s.eps_abs + s.eps_rel * dnorm);
+    eps_g = 0.9 * std::max(s.eps_abs, s.eps_rel) * std::max(1.0, std::abs(objective));
+    mu = 0.0;
+    for (int i = 0; i < m; ++i) mu += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    mu = sides > 0 ? mu / sides : 0.0;
+    if (s.verbose) {
+      std::fprintf(stderr,
+                   "ipm %4d  prim %.3e  dual %.3e  gap %.3e  mu %.2e  rho %.1e  "
+                   "delta %.1e\n",
+                   iter, prim, dual, gap, mu, w.rho, w.delta);
+    }
+    if (!std::isfinite(prim) || !std::isfinite(dual) || !std::isfinite(gap)) {
+      status = QpStatus::kNumericalError;
+      result->message = "interior-point iterates diverged";
+      break;
+    }
+    if (prim <= eps_p && dual <= eps_d && gap <= eps_g) {
+      status = QpStatus::kSolved;
+      break;
+    }
+    if (primal_inf >= kInfeasibleIterations) {
+      status = QpStatus::kPrimalInfeasible;
+      break;
+    }
+    if (dual_inf >= kInfeasibleIterations) {
+      status = QpStatus::kDualInfeasible;
+      break;
+    }
+    if (iter == s.max_iterations) break;
+    if (timed && elapsed() > s.time_limit_s) {
+      status = QpStatus::kTimeLimit;
+      break;
+    }
+
+    // Newton matrix at the iterate; on a lost inertia the regularization grows.
+    for (int i = 0; i < m; ++i) {
+      w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
+      w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
+      w.theta[i] = w.gu[i] + w.gl[i];
+    }
+    bool factored = w.Factor();
+    while (!factored && (w.rho < kRegMax || w.delta < kRegMax)) {
+      w.rho = std::min(kRegMax, 100.0 * w.rho);
+      w.delta = std::min(kRegMax, 100.0 * w.delta);
+      for (int i = 0; i < m; ++i) {
+        w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
+        w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
+        w.theta[i] = w.gu[i] + w.gl[i];
+      }
+      factored = w.Factor();
+    }
+    if (!factored) {
+      status = QpStatus::kNumericalError;
+      result->message = "the regularized KKT matrix could not be factored";
+      break;
+    }
+
+    // Predictor (affine scaling): r_c = s∘z.
+    w.rhs_x = -w.rd;
+    for (int i = 0; i < m; ++i) {
+      w.rhs_e[i] = -w.rp[i];
+      w.rcu[i] = w.su[i] * w.zu[i];
+      w.rcl[i] = w.sl[i] * w.zl[i];
+    }
+    const auto set_c = [&] {
+      for (int i = 0; i < m; ++i) {
+        const double eu = w.has_u[i] ? w.gu[i] * (w.ru[i] - w.rcu[i] / w.zu[i]) : 0.0;
+        const double el = w.has_l[i] ? w.gl[i] * (w.rl[i] - w.rcl[i] / w.zl[i]) : 0.0;
+        w.cvec[i] = eu - el;
+      }
+    };
+    const auto max_step = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& dv,
+                              const std::vector<char>& has, double limit) {
+      double a = limit;
+      for (int i = 0; i < m; ++i) {
+        if (has[i] && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
+      }
+      return a;
+    };
+    double alpha_p = 1.0;
+    double alpha_d = 1.0;
+    if (sides > 0) {
+      set_c();
+      w.SolveNewton();
+      w.Recover(w.rcl, w.rcu);
+      double ap = max_step(w.su, w.dsu, w.has_u, 1.0);
+      ap = max_step(w.sl, w.dsl, w.has_l, ap);
+      double ad = max_step(w.zu, w.dzu, w.has_u, 1.0);
+      ad = max_step(w.zl, w.dzl, w.has_l, ad);
+      double mu_aff = 0.0;
+      for (int i = 0; i < m; ++i) {
+        if (w.has_u[i]) mu_aff += (w.su[i] + ap * w.dsu[i]) * (w.zu[i] + ad * w.dzu[i]);
+        if (w.has_l[i]) mu_aff += (w.sl[i] + ap * w.dsl[i]) * (w.zl[i] + ad * w.dzl[i]);
+      }
+      mu_aff /= sides;
+      const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
+      // Corrector: r_c = s∘z − σμ + Δs_aff∘Δz_aff.
+      for (int i = 0; i < m; ++i) {
+        w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - sigma * mu + w.dsu[i] * w.dzu[i] : 0.0;
+        w.rcl[i] = w.has_l[i] ? w.sl[i] * w.zl[i] - sigma * mu + w.dsl[i] * w.dzl[i] : 0.0;
+      }
+    }
+    set_c();
+    w.SolveNewton();
+    w.Recover(w.rcl, w.rcu);
+    if (!w.dx.allFinite() || !w.dyw.allFinite()) {
+      status = QpStatus::kNumericalError;
+      result->message = "the Newton step is not finite";
+      break;
+    }
+    if (sides > 0) {
+      alpha_p = max_step(w.su, w.dsu, w.has_u, 1.0 / kTau);
+      alpha_p = std::min(1.0, kTau * max_step(w.sl, w.dsl, w.has_l, alpha_p));
+      alpha_d = max_step(w.zu, w.dzu, w.has_u, 1.0 / kTau);
+      alpha_d = std::min(1.0, kTau * max_step(w.zl, w.dzl, w.has_l, alpha_d));
+    }
+    // Certificates from the steps: δx = α_p dx, δy = α_d dy (unscaled, as in OSQP).
+    {
+      double ynorm = 0.0;
+      double support = 0.0;
+      for (int i = 0; i < m; ++i) {
+        double d = 0.0;
+        if (w.kind[i] == kEquality) {
+          d = w.dyw[i];
+        } else if (w.kind[i] == kBound || w.kind[i] == kGeneral) {
+          d = w.dzu[i] - w.dzl[i];
+        }
+        w.step_y[i] = d;
+        ynorm = std::max(ynorm, std::abs(d) * w.E[i]);
+        if (d > 0.0) support += d * w.u[i];
+        if (d < 0.0) support += d * w.l[i];
+      }
+      bool cert = prim > eps_p && ynorm > 1e-30 && std::isfinite(support) &&
+                  support < -kEpsInfeasible * ynorm;
+      if (cert) {
+        MultiplyTransposed(w.A, w.step_y, &w.tmp_n);
+        for (int j = 0; j < n && cert; ++j)
+          cert = std::abs(w.tmp_n[j]) / w.D[j] <= kEpsInfeasible * ynorm;
+      }
+      primal_inf = cert ? primal_inf + 1 : 0;
+
+      double xnorm = 0.0;
+      for (int j = 0; j < n; ++j) xnorm = std::max(xnorm, std::abs(w.dx[j]) * w.D[j]);
+      cert = dual > eps_d && xnorm > 1e-30 && w.q.dot(w.dx) < -w.c * kEpsInfeasible * xnorm;
+      if (cert) {
+        Multiply(w.P, w.dx, &w.tmp_n);
+        for (int j = 0; j < n && cert; ++j)
+          cert = std::abs(w.tmp_n[j]) / w.D[j] <= w.c * kEpsInfeasible * xnorm;
+      }
+      for (int i = 0; i < m && cert; ++i) {
+        if (w.kind[i] == kFree) continue;
+        const double v = w.adx[i] / w.E[i];
+        const double tol = kEpsInfeasible * xnorm;
+        if (w.kind[i] == kEquality) cert = std::abs(v) <= tol;
+        if (w.has_u[i] && v > tol) cert = false;
+        if (w.has_l[i] && v < -tol) cert = false;
+      }
+      dual_inf = cert ? dual_inf + 1 : 0;
+    }
+
+    // Step.
+    w.x += alpha_p * w.dx;
+    for (int i = 0; i < m; ++i) {
+      if (w.kind[i] == kEquality) w.y[i] += alpha_d * w.dyw[i];
+      if (w.has_u[i]) {
+        w.su[i] = std::max(w.su[i] + alpha_p * w.dsu[i], 1e-300);
+        w.zu[i] = std::max(w.zu[i] + alpha_d * w.dzu[i], 1e-300);
+      }
+      if (w.has_l[i]) {
+        w.sl[i] = std::max(w.sl[i] + alpha_p * w.dsl[i], 1e-300);
+        w.zl[i] = std::max(w.zl[i] + alpha_d * w.dzl[i], 1e-300);
+      }
+    }
+    if (std::max(alpha_p, alpha_d) < 1e-8) {
+      if (++failures > 5) {
+        status = QpStatus::kNumericalError;
+        result->message = "interior-point steps stalled";
+        break;
+      }
+      w.rho = std::min(kRegMax, 100.0 * w.rho);
+      w.delta = std::min(kRegMax, 100.0 * w.delta);
+      continue;
+    }
+    // The proximal weights follow the barrier parameter down.
+    double mu_new = 0.0;
+    for (int i = 0; i < m; ++i) mu_new += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    mu_new = sides > 0 ? mu_new / sides : 0.0;
+    const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 1.0) : 0.1;
+    w.rho = std::max(kRegMin, factor * w.rho);
+    w.delta = std::max(kRegMin, factor * w.delta);
+  }
+  iter = std::min(iter, s.max_iterations);
+  if ((status == QpStatus::kMaxIterations || status == QpStatus::kTimeLimit ||
+       status == QpStatus::kNumericalError) &&
+      prim <= kInaccurateFactor * eps_p && dual <= kInaccurateFactor * eps_d &&
+      gap <= kInaccurateFactor * eps_g) {
+    status = QpStatus::kSolvedInaccurate;
+  }
+
+  result->x.resize(n);
+  result->y.resize(m);
+  for (int j = 0; j < n; ++j) result->x[j] = w.D[j] * w.x[j];
+  for (int i = 0; i < m; ++i) result->y[i] = w.E[i] * w.yfull[i] / w.c;
+  if (status == QpStatus::kPrimalInfeasible || status == QpStatus::kDualInfeasible) {
+    // The certificate's direction, not a solution.
+    result->message = status == QpStatus::kPrimalInfeasible
+                          ? "multiplier steps certify primal infeasibility"
+                          : "primal steps certify an unbounded objective";
+  }
+  result->status = status;
+  result->iterations = iter;
+  if (status == QpStatus::kSolved || status == QpStatus::kSolvedInaccurate) {
+    w.ws_x = result->x;
+    w.ws_y = result->y;
+    w.has_previous = true;
+  }
+}
+
+std::unique_ptr<QpSolver> MakeIpmSolver() { return std::make_unique<IpmSolver>(); }
+
+}  // namespace ampc

@@ -1,0 +1,81 @@
+#pragma once
+
+/// @file
+/// The "ipm" QP backend: a proximal primal-dual interior-point method in the manner of
+/// PIQP (Schwan, Jiang, Kuhn, Jones 2023, "PIQP: a proximal interior-point quadratic
+/// programming solver"), written for ampc.
+///
+/// The rows of l ≤ Ax ≤ u are sorted once: equalities (l = u), variable bounds (rows
+/// with one nonzero), general inequalities (a finite side), free rows (ignored, y = 0).
+/// Every finite side of an inequality gets a slack s ≥ 0 and a multiplier z ≥ 0. Each
+/// iteration is one step of the proximal method of multipliers whose centres are the
+/// current iterate (ξ = x, λ = y, ν = z): the residuals are those of the original KKT
+/// conditions, and the Newton matrix is the quasi-definite
+/// @f[ K = \begin{bmatrix} P + \rho I + G_b^T \Theta_b G_b & A_e^T & A_g^T
+///     \\ A_e & -\delta I & 0 \\ A_g & 0 & -\Theta_g^{-1} \end{bmatrix},\qquad
+///     \Theta_i = \sum_{\text{sides}} (s_i / z_i + \delta)^{-1}, @f]
+/// so that a singular P, free variables and redundant or degenerate constraints need
+/// no special treatment (ρ, δ > 0). The step is Mehrotra's predictor–corrector with
+/// separate primal and dual step lengths (fraction to the boundary 0.99); ρ and δ
+/// shrink with the barrier parameter μ down to 1e-9 and grow again when a factorization
+/// loses the inertia (n positive, the rest negative pivots).
+///
+/// K is factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic analysis
+/// once per Setup, a numeric factorization per iteration, two solves (predictor,
+/// corrector) each with iterative refinement. Problems stored dense with n ≤ 1000 take
+/// the dense path instead: the bounds and inequalities eliminated into the n × n normal
+/// matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense Cholesky (Eigen LLT).
+///
+/// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
+/// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
+/// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs·max(1, |f|). Primal
+/// infeasibility: the multiplier step δy satisfies ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and
+/// uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx satisfies
+/// ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u]
+/// (ε = 1e-6 relative; each must hold on 3 consecutive iterations while the
+/// corresponding residual exceeds its tolerance). Warm start (settings().warm_start):
+/// from the previous solution or WarmStart(x, y), the slacks and multipliers pushed
+/// into the interior by a margin 1e-3 (scaled). settings().time_limit_s bounds Solve.
+/// A P that the convexity test of ConvexityShift refuses is rejected at Setup.
+
+#include <memory>
+
+#include <Eigen/Dense>
+
+#include "ampc/solvers/qp_solver.h"
+
+namespace ampc {
+
+/// The proximal interior-point backend (id "ipm"); takes dense or sparse storage.
+class IpmSolver : public QpSolver {
+ public:
+  IpmSolver();
+  ~IpmSolver() override;
+  IpmSolver(const IpmSolver&) = delete;
+  IpmSolver& operator=(const IpmSolver&) = delete;
+
+  std::string_view id() const override { return "ipm"; }
+
+  /// Whether the last Setup chose the dense normal-equations path (else sparse LDLᵀ).
+  /// @return false before Setup.
+  bool uses_dense_path() const;
+  /// Number of numeric factorizations in the last Solve.
+  /// @return 0 before the first Solve.
+  int factorizations() const;
+
+ protected:
+  void DoSetup() override;
+  void DoUpdateVectors() override;
+  void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
+  void DoSolve(QpResult* result) override;
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> w_;
+};
+
+/// Creates the "ipm" backend (the registry's factory).
+/// @return a new IpmSolver.
+std::unique_ptr<QpSolver> MakeIpmSolver();
+
+}  // namespace ampc
