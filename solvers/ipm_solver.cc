@@ -32,6 +32,11 @@ constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate
 constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (scaled).
 constexpr int kDenseMaxN = 1000;            // Dense path: dense storage and n ≤ this.
 constexpr int kRefinements = 3;             // Iterative refinement steps (sparse).
+constexpr double kMuFloor = 1e-3;  // Centring target ≥ this × gap tolerance / sides.
+// Bounds at or beyond this magnitude get no slack: the files store "no bound" also as
+// 9.99999999999999e19 (QISRAEL, POWELL20, ...), just under kQpInfinity, and a slack of
+// that size wrecks the scaling of μ. Such a bound cannot be violated in double anyway.
+constexpr double kNoBound = 1e19;
 
 enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 };
 
@@ -220,8 +225,8 @@ void IpmSolver::Workspace::Classify(const QpProblem& p) {
   }
   n_ineq_sides = 0;
   for (int i = 0; i < m; ++i) {
-    const bool lo = p.l[i] > -kQpInfinity;
-    const bool up = p.u[i] < kQpInfinity;
+    const bool lo = p.l[i] > -kNoBound;
+    const bool up = p.u[i] < kNoBound;
     if (lo && up && p.l[i] == p.u[i]) {
       kind[i] = kEquality;
     } else if (!lo && !up) {
@@ -293,8 +298,8 @@ void IpmSolver::Workspace::Scale(int iterations) {
 void IpmSolver::Workspace::ScaleVectors(const QpProblem& p) {
   q = c * D.cwiseProduct(p.q);
   for (int i = 0; i < m; ++i) {
-    l[i] = p.l[i] <= -kQpInfinity ? -kInf : E[i] * p.l[i];
-    u[i] = p.u[i] >= kQpInfinity ? kInf : E[i] * p.u[i];
+    l[i] = p.l[i] <= -kNoBound ? -kInf : E[i] * p.l[i];
+    u[i] = p.u[i] >= kNoBound ? kInf : E[i] * p.u[i];
   }
   for (int i = 0; i < m; ++i) {
     if (kind[i] != kBound) continue;
@@ -711,6 +716,7 @@ void IpmSolver::DoSolve(QpResult* result) {
   double mu = 0.0;
   int iter = 0;
   int failures = 0;
+  double last_ap = 0.0, last_ad = 0.0;  // Step lengths of the last iteration.
   const int sides = w.n_ineq_sides;
   for (iter = 0; iter <= s.max_iterations; ++iter) {
     w.ComputeResiduals();
@@ -754,8 +760,8 @@ void IpmSolver::DoSolve(QpResult* result) {
     if (s.verbose) {
       std::fprintf(stderr,
                    "ipm %4d  prim %.3e  dual %.3e  gap %.3e  mu %.2e  rho %.1e  "
-                   "delta %.1e\n",
-                   iter, prim, dual, gap, mu, w.rho, w.delta);
+                   "delta %.1e  step %.2e %.2e\n",
+                   iter, prim, dual, gap, mu, w.rho, w.delta, last_ap, last_ad);
     }
     if (!std::isfinite(prim) || !std::isfinite(dual) || !std::isfinite(gap)) {
       status = QpStatus::kNumericalError;
@@ -841,11 +847,15 @@ void IpmSolver::DoSolve(QpResult* result) {
         if (w.has_l[i]) mu_aff += (w.sl[i] + ap * w.dsl[i]) * (w.zl[i] + ad * w.dzl[i]);
       }
       mu_aff /= sides;
+      // The centring target σμ is kept above what the tolerance needs (kMuFloor times the
+      // gap tolerance, scaled, spread over the sides): driving μ further only makes K
+      // ill-conditioned and the steps inaccurate (PRIMALC8 stalled at μ = 1e-300).
       const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
+      const double target = std::max(sigma * mu, kMuFloor * eps_g * w.c / sides);
       // Corrector: r_c = s∘z − σμ + Δs_aff∘Δz_aff.
       for (int i = 0; i < m; ++i) {
-        w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - sigma * mu + w.dsu[i] * w.dzu[i] : 0.0;
-        w.rcl[i] = w.has_l[i] ? w.sl[i] * w.zl[i] - sigma * mu + w.dsl[i] * w.dzl[i] : 0.0;
+        w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - target + w.dsu[i] * w.dzu[i] : 0.0;
+        w.rcl[i] = w.has_l[i] ? w.sl[i] * w.zl[i] - target + w.dsl[i] * w.dzl[i] : 0.0;
       }
     }
     set_c();
@@ -872,6 +882,8 @@ void IpmSolver::DoSolve(QpResult* result) {
           d = w.dyw[i];
         } else if (w.kind[i] == kBound || w.kind[i] == kGeneral) {
           d = w.dzu[i] - w.dzl[i];
+          if (!w.has_u[i]) d = std::min(d, 0.0);  // Onto the polar of the recession
+          if (!w.has_l[i]) d = std::max(d, 0.0);  // cone of [l, u] (OSQP 1.0).
         }
         w.step_y[i] = d;
         ynorm = std::max(ynorm, std::abs(d) * w.E[i]);
@@ -907,6 +919,8 @@ void IpmSolver::DoSolve(QpResult* result) {
     }
 
     // Step.
+    last_ap = alpha_p;
+    last_ad = alpha_d;
     w.x += alpha_p * w.dx;
     for (int i = 0; i < m; ++i) {
       if (w.kind[i] == kEquality) w.y[i] += alpha_d * w.dyw[i];
@@ -933,7 +947,7 @@ void IpmSolver::DoSolve(QpResult* result) {
     double mu_new = 0.0;
     for (int i = 0; i < m; ++i) mu_new += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
     mu_new = sides > 0 ? mu_new / sides : 0.0;
-    const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 1.0) : 0.1;
+    const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 0.5) : 0.1;
     w.rho = std::max(kRegMin, factor * w.rho);
     w.delta = std::max(kRegMin, factor * w.delta);
   }

@@ -41,7 +41,7 @@ TEST(Ipm, RegisteredAndAvailable) {
 }
 
 // min ½(x₀ + x₁)² − x₀ s.t. 0 ≤ x ≤ 1: P = [1 1; 1 1] is singular; the optimal set is
-// x₀ + x₁ = 1 (objective −½ + … ), f* = ½ − x₀ minimised at x₀ = 1, x₁ = 0: f* = −½.
+// f = ½t² − x₀ with t = x₀ + x₁, minimised at x₀ = 1, x₁ = 0: f* = −½.
 TEST(Ipm, SingularHessian) {
   QpProblem p;
   p.P = Eigen::MatrixXd(Eigen::MatrixXd::Ones(2, 2));
@@ -52,8 +52,9 @@ TEST(Ipm, SingularHessian) {
   const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
   ExpectIpmKkt(p, r, 1e-8);
   EXPECT_NEAR(r.objective, -0.5, 1e-8);
-  EXPECT_NEAR(r.x[0], 1.0, 1e-6);
-  EXPECT_NEAR(r.x[1], 0.0, 1e-6);
+  // x₀ is weakly determined (f(1 − ε, 0) = f* + ε²/2): 1e-4 where f is met to 1e-8.
+  EXPECT_NEAR(r.x[0], 1.0, 1e-4);
+  EXPECT_NEAR(r.x[1], 0.0, 1e-4);
 }
 
 // A variable that appears in neither P nor A nor q (free, with zero column) and one
