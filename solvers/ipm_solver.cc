@@ -32,7 +32,8 @@ constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate
 constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (scaled).
 constexpr int kDenseMaxN = 1000;            // Dense path: dense storage and n ≤ this.
 constexpr int kRefinements = 3;             // Iterative refinement steps (sparse).
-constexpr double kMuFloor = 1e-3;  // Centring target ≥ this × gap tolerance / sides.
+constexpr double kMuFloor = 1e-3;  // Centring floor at most this × the gap tolerance.
+constexpr int kRelativeGapIterations = 5;  // See DoSolve.
 // Bounds at or beyond this magnitude get no slack: the files store "no bound" also as
 // 9.99999999999999e19 (QISRAEL, POWELL20, ...), just under kQpInfinity, and a slack of
 // that size wrecks the scaling of μ. Such a bound cannot be violated in double anyway.
@@ -184,7 +185,7 @@ struct IpmSolver::Workspace {
   // Work vectors.
   Eigen::VectorXd ax, px, yfull, aty, rd, rp, rl, ru, theta, gl, gu, cvec, rhs_x, rhs_e,
       t_m, sol, kres, dx, dyw, adx, dzl, dzu, dsl, dsu, dzl_a, dzu_a, dsl_a, dsu_a, rcl,
-      rcu, step_y, tmp_n, tmp_m, ref;
+      rcu, step_y, tmp_n, tmp_m, ref, fallback_x, fallback_y;
   double rho = kRhoInit;
   double delta = kDeltaInit;
 
@@ -717,6 +718,13 @@ void IpmSolver::DoSolve(QpResult* result) {
   int iter = 0;
   int failures = 0;
   double last_ap = 0.0, last_ad = 0.0;  // Step lengths of the last iteration.
+  double iteration_start = 0.0, iteration_time = 0.0;  // s.
+  bool have_fallback = false;
+  double fallback_gap = kInf, previous_gap = kInf;
+  int relative_ok = 0;
+  double mu_floor = 0.1 * s.eps_abs;  // Centring floor (unscaled complementarity).
+  int stalled = 0;
+  double previous_worst = kInf;
   const int sides = w.n_ineq_sides;
   for (iter = 0; iter <= s.max_iterations; ++iter) {
     w.ComputeResiduals();
@@ -768,9 +776,42 @@ void IpmSolver::DoSolve(QpResult* result) {
       result->message = "interior-point iterates diverged";
       break;
     }
-    if (prim <= eps_p && dual <= eps_d && gap <= eps_g) {
+    // The gap is driven to eps_abs absolute where it can be (the criterion where the
+    // optimal value is unknown); a relative gap ≤ eps·max(1, |f|) is accepted once it
+    // has held for kRelativeGapIterations iterations or stops halving (large |f|, where
+    // rounding bounds the absolute gap), and kept as a fallback should the iterate
+    // lose the tolerances afterwards.
+    if (prim <= eps_p && dual <= eps_d && gap <= 0.9 * s.eps_abs) {
       status = QpStatus::kSolved;
       break;
+    }
+    if (prim <= eps_p && dual <= eps_d && gap <= eps_g) {
+      if (!have_fallback || gap < fallback_gap) {
+        w.fallback_x = w.x;
+        w.fallback_y = w.yfull;
+        fallback_gap = gap;
+        have_fallback = true;
+      }
+      if (++relative_ok >= kRelativeGapIterations || gap > 0.5 * previous_gap) {
+        status = QpStatus::kSolved;
+        break;
+      }
+    } else {
+      relative_ok = 0;
+    }
+    previous_gap = gap;
+    // Stalled residuals at a small μ: the steps are limited by the conditioning of K,
+    // so the centring floor is raised (by 100, up to kMuFloor × the relative gap
+    // tolerance) — PRIMALC8 and QBEACONF stall where WHLIPBAL* need the absolute gap.
+    if ((prim > eps_p || dual > eps_d) && mu * sides / w.c <= 10.0 * mu_floor) {
+      const double worst = std::max(prim / eps_p, dual / eps_d);
+      stalled = worst > 0.5 * previous_worst ? stalled + 1 : 0;
+      previous_worst = std::min(previous_worst, worst);
+      if (stalled >= 3) {
+        mu_floor = std::min(100.0 * mu_floor, kMuFloor * eps_g);
+        stalled = 0;
+        previous_worst = kInf;
+      }
     }
     if (primal_inf >= kInfeasibleIterations) {
       status = QpStatus::kPrimalInfeasible;
@@ -781,10 +822,14 @@ void IpmSolver::DoSolve(QpResult* result) {
       break;
     }
     if (iter == s.max_iterations) break;
-    if (timed && elapsed() > s.time_limit_s) {
+    // An iteration cannot be interrupted: none is started that the last one's time
+    // says would overrun the limit.
+    const double now = elapsed();
+    if (timed && (now > s.time_limit_s || now + iteration_time > s.time_limit_s)) {
       status = QpStatus::kTimeLimit;
       break;
     }
+    iteration_start = now;
 
     // Newton matrix at the iterate; on a lost inertia the regularization grows.
     for (int i = 0; i < m; ++i) {
@@ -851,7 +896,7 @@ void IpmSolver::DoSolve(QpResult* result) {
       // gap tolerance, scaled, spread over the sides): driving μ further only makes K
       // ill-conditioned and the steps inaccurate (PRIMALC8 stalled at μ = 1e-300).
       const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
-      const double target = std::max(sigma * mu, kMuFloor * eps_g * w.c / sides);
+      const double target = std::max(sigma * mu, mu_floor * w.c / sides);
       // Corrector: r_c = s∘z − σμ + Δs_aff∘Δz_aff.
       for (int i = 0; i < m; ++i) {
         w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - target + w.dsu[i] * w.dzu[i] : 0.0;
@@ -918,6 +963,7 @@ void IpmSolver::DoSolve(QpResult* result) {
       dual_inf = cert ? dual_inf + 1 : 0;
     }
 
+    iteration_time = elapsed() - iteration_start;
     // Step.
     last_ap = alpha_p;
     last_ad = alpha_d;
@@ -959,6 +1005,11 @@ void IpmSolver::DoSolve(QpResult* result) {
     status = QpStatus::kSolvedInaccurate;
   }
 
+  if (have_fallback && status != QpStatus::kSolved) {
+    w.x = w.fallback_x;
+    w.yfull = w.fallback_y;
+    status = QpStatus::kSolved;
+  }
   result->x.resize(n);
   result->y.resize(m);
   for (int j = 0; j < n; ++j) result->x[j] = w.D[j] * w.x[j];
