@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <Eigen/CholmodSupport>
 
 extern "C" {
 #include <amd.h>
@@ -19,19 +20,26 @@ namespace ampc {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kRhoInit = 1e-6;     // Primal proximal weight ρ, start (scaled).
-constexpr double kDeltaInit = 1e-4;   // Dual proximal weight δ, start (scaled).
-constexpr double kRegMin = 1e-9;      // Lower bound of ρ and δ.
-constexpr double kRegMax = 1e2;       // Upper bound when increased after a failure.
-constexpr double kTau = 0.99;         // Fraction to the boundary.
-constexpr double kMinScaling = 1e-4;  // Ruiz: norms below this are left alone.
-constexpr double kMaxScaling = 1e4;   // Ruiz: norms clamped to this.
+constexpr double kRhoInit = 1e-6;           // Primal proximal weight ρ, start (scaled).
+constexpr double kDeltaInit = 1e-4;         // Dual proximal weight δ, start (scaled).
+constexpr double kRegMin = 1e-9;            // Lower bound of ρ and δ.
+constexpr double kRegMax = 1e2;             // Upper bound when increased after a failure.
+constexpr double kTau = 0.99;               // Fraction to the boundary.
+constexpr double kMinScaling = 1e-4;        // Ruiz: norms below this are left alone.
+constexpr double kMaxScaling = 1e4;         // Ruiz: norms clamped to this.
 constexpr double kEpsInfeasible = 1e-6;     // Relative certificate tolerance.
 constexpr int kInfeasibleIterations = 3;    // Consecutive iterations a certificate holds.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
 constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (scaled).
 constexpr int kDenseMaxN = 1000;            // Dense path: dense storage and n ≤ this.
 constexpr int kRefinements = 3;             // Iterative refinement steps (sparse).
+// Sparse normal equations (CHOLMOD supernodal) instead of the KKT LDLᵀ when the KKT
+// factorization costs more than kNormalMinFlops and the normal matrix's Cholesky
+// factor fewer than kNormalFlopRatio times as many flops; never when AᵀA could hold
+// more than kNormalMaxEntries entries (a dense row: BOYD1).
+constexpr double kNormalMinFlops = 1e8;
+constexpr double kNormalFlopRatio = 2.0;
+constexpr double kNormalMaxEntries = 3e7;
 constexpr double kMuFloor = 1e-3;  // Centring floor at most this × the gap tolerance.
 constexpr int kRelativeGapIterations = 5;  // See DoSolve.
 // Bounds at or beyond this magnitude get no slack: the files store "no bound" also as
@@ -80,8 +88,8 @@ class Ldl {
     n_ = n;
     perm_.assign(n, 0);
     perm_inv_.assign(n, 0);
-    if (n > 0 && amd_order(n, ap.data(), ai.data(), perm_.data(), nullptr, nullptr) <
-                     AMD_OK) {
+    if (n > 0 &&
+        amd_order(n, ap.data(), ai.data(), perm_.data(), nullptr, nullptr) < AMD_OK) {
       return false;
     }
     for (int k = 0; k < n; ++k) perm_inv_[perm_[k]] = k;
@@ -94,21 +102,32 @@ class Ldl {
     ldl_symbolic(n, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()), lp_.data(),
                  parent_.data(), lnz_.data(), flag_.data(), perm_.data(),
                  perm_inv_.data());
-    li_.assign(std::max(1, lp_[n]), 0);
-    lx_.assign(std::max(1, lp_[n]), 0.0);
-    d_.assign(n, 0.0);
     return true;
+  }
+
+  // Storage of the numeric factor (after Analyze).
+  void Allocate() {
+    li_.assign(std::max(1, lp_[n_]), 0);
+    lx_.assign(std::max(1, lp_[n_]), 0.0);
+    d_.assign(n_, 0.0);
+  }
+
+  // Flops of a numeric factorization, Σ_j |L_{:,j}|² (after Analyze).
+  double Flops() const {
+    double f = 0.0;
+    for (int j = 0; j < n_; ++j) f += static_cast<double>(lnz_[j]) * lnz_[j];
+    return f;
   }
 
   // Numeric factorization of the analyzed pattern with values `ax`; false when a pivot
   // is zero or not finite.
   bool Factor(const std::vector<int>& ap, const std::vector<int>& ai,
               const std::vector<double>& ax) {
-    const int rank = ldl_numeric(
-        n_, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()),
-        const_cast<double*>(ax.data()), lp_.data(), parent_.data(), lnz_.data(),
-        li_.data(), lx_.data(), d_.data(), y_.data(), pattern_.data(), flag_.data(),
-        perm_.data(), perm_inv_.data());
+    const int rank =
+        ldl_numeric(n_, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()),
+                    const_cast<double*>(ax.data()), lp_.data(), parent_.data(),
+                    lnz_.data(), li_.data(), lx_.data(), d_.data(), y_.data(),
+                    pattern_.data(), flag_.data(), perm_.data(), perm_inv_.data());
     if (rank != n_) return false;
     for (int k = 0; k < n_; ++k) {
       if (!std::isfinite(d_[k])) return false;
@@ -163,7 +182,7 @@ struct IpmSolver::Workspace {
 
   std::vector<signed char> kind;  // RowKind per row of A.
   std::vector<char> has_l, has_u;
-  std::vector<int> bound_col;  // Column of a bound row's nonzero.
+  std::vector<int> bound_col;   // Column of a bound row's nonzero.
   std::vector<double> bound_a;  // Its scaled value.
   int n_ineq_sides = 0;
 
@@ -179,6 +198,14 @@ struct IpmSolver::Workspace {
   Eigen::MatrixXd Pd, Ad, B, N;
   std::vector<int> dense_rows;  // Equality and general rows.
   Eigen::LLT<Eigen::MatrixXd> llt;
+
+  // Sparse normal-equations path: the rows in dense_rows as a sparse matrix, the
+  // assembled normal matrix and its supernodal Cholesky factor (CHOLMOD).
+  bool normal = false;
+  double normal_flops = 0.0;  // Of the normal matrix's factor, when analyzed.
+  SparseMatrixd Bs, Bw, Ns, Dg;
+  Eigen::VectorXd row_weight;
+  Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> chol;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
   Eigen::VectorXd x, y, sl, su, zl, zu;
@@ -200,8 +227,10 @@ struct IpmSolver::Workspace {
   void ScaleVectors(const QpProblem& p);
   void BuildKkt();
   bool CheckConvex();
-  bool Factor();  // With the current Θ, ρ, δ.
-  void SolveNewton();  // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
+  bool Factor();          // With the current Θ, ρ, δ.
+  void AssembleNormal();  // Ns = P + diag + Bᵀ W B (sparse normal path).
+  void ChooseEngine();    // Sparse: KKT LDLᵀ or normal equations (CHOLMOD).
+  void SolveNewton();     // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
@@ -369,6 +398,14 @@ bool IpmSolver::Workspace::CheckConvex() {
     Eigen::LLT<Eigen::MatrixXd> chol(S);
     return chol.info() == Eigen::Success;
   }
+  if (normal) {
+    SparseMatrixd S = P0;
+    SparseMatrixd I(n, n);
+    I.setIdentity();
+    S += shift * I;
+    Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> pc(S);
+    return pc.info() == Eigen::Success;
+  }
   std::fill(kx.begin(), kx.end(), 0.0);
   for (int k = 0; k < P0.nonZeros(); ++k) kx[p_pos[k]] += P0.valuePtr()[k];
   for (int j = 0; j < n; ++j) kx[diag[j]] += shift;
@@ -378,12 +415,11 @@ bool IpmSolver::Workspace::CheckConvex() {
 }
 
 void IpmSolver::Workspace::Allocate() {
-  for (Eigen::VectorXd* v : {&x, &tmp_n, &px, &aty, &rd, &rhs_x, &dx})
-    v->setZero(n);
+  for (Eigen::VectorXd* v : {&x, &tmp_n, &px, &aty, &rd, &rhs_x, &dx}) v->setZero(n);
   for (Eigen::VectorXd* v :
-       {&y, &sl, &su, &zl, &zu, &ax, &yfull, &rp, &rl, &ru, &theta, &gl, &gu, &cvec,
-        &rhs_e, &t_m, &dyw, &adx, &dzl, &dzu, &dsl, &dsu, &dzl_a, &dzu_a, &dsl_a, &dsu_a,
-        &rcl, &rcu, &step_y, &tmp_m}) {
+       {&y,     &sl,  &su,    &zl,    &zu,    &ax,    &yfull, &rp,  &rl,     &ru,
+        &theta, &gl,  &gu,    &cvec,  &rhs_e, &t_m,   &dyw,   &adx, &dzl,    &dzu,
+        &dsl,   &dsu, &dzl_a, &dzu_a, &dsl_a, &dsu_a, &rcl,   &rcu, &step_y, &tmp_m}) {
     v->setZero(m);
   }
   sol.setZero(nk);
@@ -397,7 +433,8 @@ bool IpmSolver::Workspace::Factor() {
     N = Pd;
     N.diagonal().array() += rho;
     for (int i = 0; i < m; ++i) {
-      if (kind[i] == kBound) N(bound_col[i], bound_col[i]) += theta[i] * bound_a[i] * bound_a[i];
+      if (kind[i] == kBound)
+        N(bound_col[i], bound_col[i]) += theta[i] * bound_a[i] * bound_a[i];
     }
     for (size_t r = 0; r < dense_rows.size(); ++r) {
       const int i = dense_rows[r];
@@ -407,6 +444,11 @@ bool IpmSolver::Workspace::Factor() {
     if (!dense_rows.empty()) N.selfadjointView<Eigen::Lower>().rankUpdate(B.transpose());
     llt.compute(N);
     return llt.info() == Eigen::Success;
+  }
+  if (normal) {
+    AssembleNormal();
+    chol.factorize(Ns);
+    return chol.info() == Eigen::Success;
   }
   std::fill(kx.begin(), kx.end(), 0.0);
   for (int k = 0; k < P.nonZeros(); ++k) kx[p_pos[k]] += P.valuePtr()[k];
@@ -427,19 +469,92 @@ bool IpmSolver::Workspace::Factor() {
   return ldl.PositivePivots() == n;  // Quasi-definite: n positive pivots.
 }
 
+void IpmSolver::Workspace::AssembleNormal() {
+  for (size_t r = 0; r < dense_rows.size(); ++r) {
+    const int i = dense_rows[r];
+    row_weight[static_cast<Eigen::Index>(r)] =
+        std::sqrt(kind[i] == kEquality ? 1.0 / delta : theta[i]);
+  }
+  Bw = Bs;
+  for (int k = 0; k < Bw.nonZeros(); ++k)
+    Bw.valuePtr()[k] *= row_weight[Bw.innerIndexPtr()[k]];
+  for (int j = 0; j < n; ++j) Dg.valuePtr()[j] = rho;
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kBound)
+      Dg.valuePtr()[bound_col[i]] += theta[i] * bound_a[i] * bound_a[i];
+  }
+  const SparseMatrixd bt = Bw.transpose();
+  Ns = bt * Bw;
+  Ns += P;
+  Ns += Dg;
+  Ns.makeCompressed();
+}
+
+void IpmSolver::Workspace::ChooseEngine() {
+  normal = false;
+  const double kkt_flops = ldl.Flops();
+  if (!(kkt_flops > kNormalMinFlops)) return;
+  std::vector<int> row_count(m, 0);
+  for (int k = 0; k < A.nonZeros(); ++k) ++row_count[A.innerIndexPtr()[k]];
+  double entries = P.nonZeros() + n;
+  dense_rows.clear();
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] != kEquality && kind[i] != kGeneral) continue;
+    dense_rows.push_back(i);
+    entries += static_cast<double>(row_count[i]) * row_count[i];
+  }
+  if (entries > kNormalMaxEntries) return;
+  std::vector<Eigen::Triplet<double, int>> t;
+  std::vector<int> position(m, -1);
+  for (size_t r = 0; r < dense_rows.size(); ++r)
+    position[dense_rows[r]] = static_cast<int>(r);
+  for (int j = 0; j < n; ++j) {
+    for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
+      if (position[it.row()] >= 0) t.emplace_back(position[it.row()], j, it.value());
+    }
+  }
+  Bs.resize(static_cast<Eigen::Index>(dense_rows.size()), n);
+  Bs.setFromTriplets(t.begin(), t.end());
+  Bs.makeCompressed();
+  row_weight.setOnes(static_cast<Eigen::Index>(dense_rows.size()));
+  Dg.resize(n, n);
+  Dg.setIdentity();
+  Dg.makeCompressed();
+  theta.setOnes(m);
+  rho = kRhoInit;
+  delta = kDeltaInit;
+  AssembleNormal();
+  chol.analyzePattern(Ns);
+  normal_flops = chol.cholmod().fl;
+  if (chol.info() == Eigen::Success && normal_flops < kNormalFlopRatio * kkt_flops) {
+    normal = true;
+  }
+}
+
 // Solves K [dx; dy_e; dw_g] = [rhs_x − Σ_b a c; rhs_e; −c/Θ] (sparse) or its normal
 // equations (dense); then dyw holds dy on equality rows and dw = Θ a dx + c on
 // inequality rows.
 void IpmSolver::Workspace::SolveNewton() {
-  if (dense) {
+  if (dense || normal) {
     for (int i = 0; i < m; ++i) {
-      t_m[i] = kind[i] == kEquality ? rhs_e[i] / delta
+      t_m[i] = kind[i] == kEquality                         ? rhs_e[i] / delta
                : (kind[i] == kBound || kind[i] == kGeneral) ? -cvec[i]
                                                             : 0.0;
     }
     MultiplyTransposed(A, t_m, &tmp_n);
     dx = rhs_x + tmp_n;
-    llt.solveInPlace(dx);
+    if (dense) {
+      llt.solveInPlace(dx);
+    } else {
+      const Eigen::VectorXd b = dx;
+      dx = chol.solve(b);
+      for (int it = 0; it < 2; ++it) {  // Refinement on the normal equations.
+        const Eigen::VectorXd r = b - Ns * dx;
+        if (!(r.lpNorm<Eigen::Infinity>() > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>())))
+          break;
+        dx += chol.solve(r);
+      }
+    }
     Multiply(A, dx, &adx);
     for (int i = 0; i < m; ++i) {
       if (kind[i] == kEquality) {
@@ -494,7 +609,7 @@ void IpmSolver::Workspace::ComputeResiduals() {
   Multiply(A, x, &ax);
   Multiply(P, x, &px);
   for (int i = 0; i < m; ++i) {
-    yfull[i] = kind[i] == kEquality ? y[i]
+    yfull[i] = kind[i] == kEquality                         ? y[i]
                : (kind[i] == kBound || kind[i] == kGeneral) ? zu[i] - zl[i]
                                                             : 0.0;
   }
@@ -596,6 +711,7 @@ IpmSolver::IpmSolver() : w_(std::make_unique<Workspace>()) {}
 IpmSolver::~IpmSolver() = default;
 
 bool IpmSolver::uses_dense_path() const { return w_->ok && w_->dense; }
+bool IpmSolver::uses_normal_equations() const { return w_->ok && w_->normal; }
 int IpmSolver::factorizations() const { return w_->factorizations; }
 
 void IpmSolver::DoSetup() {
@@ -609,6 +725,7 @@ void IpmSolver::DoSetup() {
   w.n = p.n();
   w.m = p.m();
   w.dense = p.P.is_dense() && p.A.is_dense() && w.n <= kDenseMaxN;
+  w.normal = false;
   w.P0 = p.P.ToSparse();
   w.A0 = p.A.ToSparse();
   w.P0.makeCompressed();
@@ -636,8 +753,15 @@ void IpmSolver::DoSetup() {
       w.error = "AMD ordering of the KKT matrix failed";
       return;
     }
+    w.Allocate();
+    w.ChooseEngine();
+    if (!w.normal) w.ldl.Allocate();
+    if (settings().verbose) {
+      std::fprintf(stderr, "ipm: KKT %d, LDL flops %.2e, normal flops %.2e: %s\n", w.nk,
+                   w.ldl.Flops(), w.normal_flops, w.normal ? "normal equations" : "KKT");
+    }
   }
-  w.Allocate();
+  if (w.dense) w.Allocate();
   if (!w.CheckConvex()) {
     RejectProblem(NotConvexMessage(p.P));
     return;
@@ -946,7 +1070,8 @@ void IpmSolver::DoSolve(QpResult* result) {
 
       double xnorm = 0.0;
       for (int j = 0; j < n; ++j) xnorm = std::max(xnorm, std::abs(w.dx[j]) * w.D[j]);
-      cert = dual > eps_d && xnorm > 1e-30 && w.q.dot(w.dx) < -w.c * kEpsInfeasible * xnorm;
+      cert =
+          dual > eps_d && xnorm > 1e-30 && w.q.dot(w.dx) < -w.c * kEpsInfeasible * xnorm;
       if (cert) {
         Multiply(w.P, w.dx, &w.tmp_n);
         for (int j = 0; j < n && cert; ++j)

@@ -24,7 +24,11 @@
 /// once per Setup, a numeric factorization per iteration, two solves (predictor,
 /// corrector) each with iterative refinement. Problems stored dense with n ≤ 1000 take
 /// the dense path instead: the bounds and inequalities eliminated into the n × n normal
-/// matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense Cholesky (Eigen LLT).
+/// matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense Cholesky (Eigen LLT). Large
+/// sparse problems whose KKT factorization would cost more than 1e8 flops take the same
+/// normal matrix in sparse form, factored by CHOLMOD's supernodal Cholesky (symbolic
+/// analysis once), when its flop count is below twice the KKT's and AᵀA stays sparse
+/// (CVXQP*_L, CONT-*: a factorization 5–30× cheaper than the up-looking LDLᵀ).
 ///
 /// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
 /// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
@@ -59,6 +63,9 @@ class IpmSolver : public QpSolver {
   /// Whether the last Setup chose the dense normal-equations path (else sparse LDLᵀ).
   /// @return false before Setup.
   bool uses_dense_path() const;
+  /// Whether the last Setup chose the sparse normal equations (CHOLMOD supernodal).
+  /// @return false before Setup, for dense problems and for the KKT LDLᵀ engine.
+  bool uses_normal_equations() const;
   /// Number of numeric factorizations in the last Solve.
   /// @return 0 before the first Solve.
   int factorizations() const;

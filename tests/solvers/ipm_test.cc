@@ -115,12 +115,12 @@ TEST(Ipm, RedundantAndDegenerateConstraints) {
   p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
   p.q = Eigen::Vector2d(-2.0, -2.0);
   Eigen::MatrixXd A(6, 2);
-  A << 1, 0,   // x₀ ≤ 0.5
-      0, 1,    // x₁ ≤ 0.5
-      1, 1,    // x₀ + x₁ ≤ 1 (active too: degenerate)
-      1, -1,   // x₀ − x₁ = 0
-      2, -2,   // the same, scaled (redundant)
-      1, -1;   // and again.
+  A << 1, 0,  // x₀ ≤ 0.5
+      0, 1,   // x₁ ≤ 0.5
+      1, 1,   // x₀ + x₁ ≤ 1 (active too: degenerate)
+      1, -1,  // x₀ − x₁ = 0
+      2, -2,  // the same, scaled (redundant)
+      1, -1;  // and again.
   p.A = SparseMatrixd(A.sparseView());
   p.l = (Eigen::VectorXd(6) << -kQpInfinity, -kQpInfinity, -kQpInfinity, 0, 0, 0)
             .finished();
