@@ -150,7 +150,7 @@ TEST(QpRegistryTest, UnknownIdListsKnownBackends) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("active_set"), std::string::npos);
   }
-  EXPECT_EQ(ListQpSolvers().size(), 3u);
+  EXPECT_EQ(ListQpSolvers().size(), 4u);
   EXPECT_EQ(to_string(QpStatus::kPrimalInfeasible), "primal_infeasible");
 }
 
