@@ -20,11 +20,12 @@ namespace ampc {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kRhoInit = 1e-6;           // Primal proximal weight ρ, start (scaled).
-constexpr double kDeltaInit = 1e-4;         // Dual proximal weight δ, start (scaled).
-constexpr double kRegMin = 1e-9;            // Lower bound of ρ and δ.
-constexpr double kRegMax = 1e2;             // Upper bound when increased after a failure.
-constexpr double kTau = 0.99;               // Fraction to the boundary.
+constexpr double kRhoInit = 1e-6;    // Primal proximal weight ρ, start (scaled).
+constexpr double kDeltaInit = 1e-4;  // Dual proximal weight δ, start (scaled).
+constexpr double kRegMin = 1e-9;     // Lower bound of ρ (and of δ, at first).
+constexpr double kDeltaMin = 1e-12;  // Lower bound of δ on inequality rows, after stalls.
+constexpr double kRegMax = 1e2;      // Upper bound when increased after a failure.
+constexpr double kTau = 0.99;        // Fraction to the boundary.
 constexpr double kMinScaling = 1e-4;        // Ruiz: norms below this are left alone.
 constexpr double kMaxScaling = 1e4;         // Ruiz: norms clamped to this.
 constexpr double kEpsInfeasible = 1e-6;     // Relative certificate tolerance.
@@ -215,6 +216,11 @@ struct IpmSolver::Workspace {
       rcu, step_y, tmp_n, tmp_m, ref, fallback_x, fallback_y;
   double rho = kRhoInit;
   double delta = kDeltaInit;
+  // δ of the equality rows: not below kRegMin, where redundant equalities (QBEACONF)
+  // need it; inequality rows take δ lower after a stalled primal residual, as the
+  // method of multipliers on an ill-conditioned AAᵀ (LISWET: second differences)
+  // converges only as fast as δ is small against it.
+  double DeltaEq() const { return std::max(delta, kRegMin); }
 
   // Warm start (unscaled).
   Eigen::VectorXd ws_x, ws_y;
@@ -438,7 +444,7 @@ bool IpmSolver::Workspace::Factor() {
     }
     for (size_t r = 0; r < dense_rows.size(); ++r) {
       const int i = dense_rows[r];
-      const double w = kind[i] == kEquality ? 1.0 / delta : theta[i];
+      const double w = kind[i] == kEquality ? 1.0 / DeltaEq() : theta[i];
       B.row(static_cast<Eigen::Index>(r)) = std::sqrt(w) * Ad.row(i);
     }
     if (!dense_rows.empty()) N.selfadjointView<Eigen::Lower>().rankUpdate(B.transpose());
@@ -463,7 +469,7 @@ bool IpmSolver::Workspace::Factor() {
   }
   for (int i = 0; i < m; ++i) {
     if (kidx[i] < 0) continue;
-    kx[diag[kidx[i]]] = kind[i] == kEquality ? -delta : -1.0 / theta[i];
+    kx[diag[kidx[i]]] = kind[i] == kEquality ? -DeltaEq() : -1.0 / theta[i];
   }
   if (!ldl.Factor(kp, ki, kx)) return false;
   return ldl.PositivePivots() == n;  // Quasi-definite: n positive pivots.
@@ -473,7 +479,7 @@ void IpmSolver::Workspace::AssembleNormal() {
   for (size_t r = 0; r < dense_rows.size(); ++r) {
     const int i = dense_rows[r];
     row_weight[static_cast<Eigen::Index>(r)] =
-        std::sqrt(kind[i] == kEquality ? 1.0 / delta : theta[i]);
+        std::sqrt(kind[i] == kEquality ? 1.0 / DeltaEq() : theta[i]);
   }
   Bw = Bs;
   for (int k = 0; k < Bw.nonZeros(); ++k)
@@ -537,7 +543,7 @@ void IpmSolver::Workspace::ChooseEngine() {
 void IpmSolver::Workspace::SolveNewton() {
   if (dense || normal) {
     for (int i = 0; i < m; ++i) {
-      t_m[i] = kind[i] == kEquality                         ? rhs_e[i] / delta
+      t_m[i] = kind[i] == kEquality                         ? rhs_e[i] / DeltaEq()
                : (kind[i] == kBound || kind[i] == kGeneral) ? -cvec[i]
                                                             : 0.0;
     }
@@ -558,7 +564,7 @@ void IpmSolver::Workspace::SolveNewton() {
     Multiply(A, dx, &adx);
     for (int i = 0; i < m; ++i) {
       if (kind[i] == kEquality) {
-        dyw[i] = (adx[i] - rhs_e[i]) / delta;
+        dyw[i] = (adx[i] - rhs_e[i]) / DeltaEq();
       } else if (kind[i] == kBound || kind[i] == kGeneral) {
         dyw[i] = theta[i] * adx[i] + cvec[i];
       } else {
@@ -828,7 +834,7 @@ void IpmSolver::DoSolve(QpResult* result) {
     w.WarmStartPoint(w.ws_x, &w.ws_y);
     // Closer to the solution: start with smaller regularization.
     w.rho = std::max(kRegMin, 1e-2 * kRhoInit);
-    w.delta = std::max(kRegMin, 1e-2 * kDeltaInit);
+    w.delta = std::max(kDeltaMin, 1e-2 * kDeltaInit);
   } else {
     w.ColdStart();
   }
@@ -846,6 +852,9 @@ void IpmSolver::DoSolve(QpResult* result) {
   bool have_fallback = false;
   double fallback_gap = kInf, previous_gap = kInf;
   int relative_ok = 0;
+  double delta_floor = kRegMin;  // Lower bound of δ now (down to kDeltaMin).
+  int prim_stalled = 0;
+  double previous_prim = kInf;
   double mu_floor = 0.1 * s.eps_abs;  // Centring floor (unscaled complementarity).
   int stalled = 0;
   double previous_worst = kInf;
@@ -927,6 +936,16 @@ void IpmSolver::DoSolve(QpResult* result) {
     // Stalled residuals at a small μ: the steps are limited by the conditioning of K,
     // so the centring floor is raised (by 100, up to kMuFloor × the relative gap
     // tolerance) — PRIMALC8 and QBEACONF stall where WHLIPBAL* need the absolute gap.
+    if (prim <= eps_p && dual <= eps_d && gap > eps_g) {
+      // Feasible to the tolerances, but the gap grows or stalls: the multipliers grow
+      // and absorb the primal steps (δ dz) while Σ z·r stays large (LISWET).
+      prim_stalled = gap > 0.7 * previous_prim ? prim_stalled + 1 : 0;
+      if (prim_stalled >= 5) {
+        delta_floor = std::max(kDeltaMin, 1e-1 * delta_floor);
+        prim_stalled = 0;
+      }
+    }
+    previous_prim = gap;
     if ((prim > eps_p || dual > eps_d) && mu * sides / w.c <= 10.0 * mu_floor) {
       const double worst = std::max(prim / eps_p, dual / eps_d);
       stalled = worst > 0.5 * previous_worst ? stalled + 1 : 0;
@@ -1120,7 +1139,7 @@ void IpmSolver::DoSolve(QpResult* result) {
     mu_new = sides > 0 ? mu_new / sides : 0.0;
     const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 0.5) : 0.1;
     w.rho = std::max(kRegMin, factor * w.rho);
-    w.delta = std::max(kRegMin, factor * w.delta);
+    w.delta = std::max(delta_floor, factor * w.delta);
   }
   iter = std::min(iter, s.max_iterations);
   if ((status == QpStatus::kMaxIterations || status == QpStatus::kTimeLimit ||
