@@ -354,8 +354,12 @@ TEST_P(MpcBackendAgreement, CondensedAndSparseGiveTheSameMoves) {
           << id << " ltv " << ltv << " seed " << seed;
       EXPECT_LT((plans[0].du - plans[1].du).cwiseAbs().maxCoeff(), 1e-8);
       EXPECT_NEAR(plans[0].cost, plans[1].cost, 1e-8 * (1.0 + std::abs(plans[0].cost)));
-      // Slacks are not moves: compared to 1e-7 (ipopt gives 1.2e-8–2.4e-8 here).
-      EXPECT_LT((plans[0].slack - plans[1].slack).cwiseAbs().maxCoeff(), 1e-7);
+      // Slacks are not moves: compared to 1e-7 (ipopt gives 1.2e-8–2.4e-8 here); ipm
+      // 1e-6 (it gives 1.3e-7–7.2e-7): on a weakly active slack bound (s = 0 with
+      // multiplier 0) an interior point leaves s ≈ √μ, which the moves and the cost do
+      // not feel (they agree to 1e-8 above).
+      const double slack_tol = id == "ipm" ? 1e-6 : 1e-7;
+      EXPECT_LT((plans[0].slack - plans[1].slack).cwiseAbs().maxCoeff(), slack_tol);
     }
   }
   EXPECT_GT(active_total, 8) << "the cases should have active constraints";

@@ -114,7 +114,8 @@ inline Eigen::VectorXd SolveEqualityQp(const QpProblem& qp) {
 /// Every backend of the registry the MPC tests run through: listed explicitly, so a
 /// missing one fails instead of being skipped.
 inline const std::vector<const char*>& MpcTestBackends() {
-  static const std::vector<const char*> kBackends = {"active_set", "admm", "ipm", "ipopt"};
+  static const std::vector<const char*> kBackends = {"active_set", "admm", "ipm",
+                                                     "ipopt"};
   return kBackends;
 }
 
