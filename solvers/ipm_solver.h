@@ -17,7 +17,8 @@
 /// so that a singular P, free variables and redundant or degenerate constraints need
 /// no special treatment (ρ, δ > 0). The step is Mehrotra's predictor–corrector with
 /// separate primal and dual step lengths (fraction to the boundary 0.99); ρ and δ
-/// shrink with the barrier parameter μ down to 1e-9 and grow again when a factorization
+/// shrink with the barrier parameter μ down to 1e-9 (δ of inequality rows down to 1e-12
+/// while a feasible iterate's gap stalls) and grow again when a factorization
 /// loses the inertia (n positive, the rest negative pivots).
 ///
 /// K is factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic analysis
@@ -28,11 +29,14 @@
 /// sparse problems whose KKT factorization would cost more than 1e8 flops take the same
 /// normal matrix in sparse form, factored by CHOLMOD's supernodal Cholesky (symbolic
 /// analysis once), when its flop count is below twice the KKT's and AᵀA stays sparse
-/// (CVXQP*_L, CONT-*: a factorization 5–30× cheaper than the up-looking LDLᵀ).
+/// (CVXQP1_L: 9.4e8 flops against 4.4e9; CONT-200: 7.1e8 against 8.2e8, with the
+/// supernodal kernels' speed).
 ///
 /// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
 /// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
-/// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs·max(1, |f|). Primal
+/// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or
+/// ≤ eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the centring
+/// target σμ is floored (0.1·eps_abs, raised when the residuals stall). Primal
 /// infeasibility: the multiplier step δy satisfies ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and
 /// uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx satisfies
 /// ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u]
