@@ -281,7 +281,7 @@ void BM_LqgStep(benchmark::State& state) {
 }
 
 void Register() {
-  for (const char* backend : {"active_set", "admm", "ipopt"}) {
+  for (const char* backend : {"active_set", "admm", "ipm", "ipopt"}) {
     for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
       for (bool lpv : {true, false}) {
         const std::string name = std::string("AmpcStep/") + backend + "/" +

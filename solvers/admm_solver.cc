@@ -7,10 +7,7 @@
 #include <limits>
 #include <vector>
 
-extern "C" {
-#include <amd.h>
-#include <ldl.h>
-}
+#include "ampc/solvers/sparse_ldl_internal.h"
 
 namespace ampc {
 
@@ -34,75 +31,6 @@ constexpr int kPolishRefinements = 8;          // Iterative refinement steps.
 constexpr int kPolishRounds = 4;               // Active-set corrections per polish.
 constexpr int kInfeasibleChecks = 4;        // Consecutive checks a certificate must hold.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
-
-// The LDLᵀ factorization of a symmetric matrix given with both triangles (CSC), with
-// AMD ordering: symbolic once, numeric as often as needed, in preallocated storage.
-class SparseLdl {
- public:
-  struct Factor {
-    std::vector<double> lx;
-    std::vector<double> d;
-  };
-
-  bool Analyze(int n, std::vector<int>* ap, std::vector<int>* ai) {
-    n_ = n;
-    ap_ = ap;
-    ai_ = ai;
-    perm_.assign(n, 0);
-    perm_inv_.assign(n, 0);
-    if (n > 0 &&
-        amd_order(n, ap->data(), ai->data(), perm_.data(), nullptr, nullptr) < AMD_OK) {
-      return false;
-    }
-    for (int k = 0; k < n; ++k) perm_inv_[perm_[k]] = k;
-    lp_.assign(n + 1, 0);
-    parent_.assign(n, 0);
-    lnz_.assign(n, 0);
-    flag_.assign(n, 0);
-    pattern_.assign(n, 0);
-    y_.assign(n, 0.0);
-    ldl_symbolic(n, ap->data(), ai->data(), lp_.data(), parent_.data(), lnz_.data(),
-                 flag_.data(), perm_.data(), perm_inv_.data());
-    li_.assign(std::max(1, lp_[n]), 0);
-    return true;
-  }
-
-  void Allocate(Factor* f) const {
-    f->lx.assign(std::max(1, lp_[n_]), 0.0);
-    f->d.assign(n_, 0.0);
-  }
-
-  // Numeric factorization of the matrix with values `ax` (the analyzed pattern).
-  bool Numeric(std::vector<double>* ax, Factor* f) {
-    const int rank =
-        ldl_numeric(n_, ap_->data(), ai_->data(), ax->data(), lp_.data(), parent_.data(),
-                    lnz_.data(), li_.data(), f->lx.data(), f->d.data(), y_.data(),
-                    pattern_.data(), flag_.data(), perm_.data(), perm_inv_.data());
-    if (rank != n_) return false;
-    for (int k = 0; k < n_; ++k) {
-      if (!std::isfinite(f->d[k])) return false;
-    }
-    return true;
-  }
-
-  // Solves in place: b ← K⁻¹ b.
-  void Solve(Factor* f, double* b) {
-    ldl_perm(n_, y_.data(), b, perm_.data());
-    ldl_lsolve(n_, y_.data(), lp_.data(), li_.data(), f->lx.data());
-    ldl_dsolve(n_, y_.data(), f->d.data());
-    ldl_ltsolve(n_, y_.data(), lp_.data(), li_.data(), f->lx.data());
-    ldl_permt(n_, b, y_.data(), perm_.data());
-  }
-
-  int fill() const { return lp_.empty() ? 0 : lp_[n_]; }
-
- private:
-  int n_ = 0;
-  std::vector<int>* ap_ = nullptr;
-  std::vector<int>* ai_ = nullptr;
-  std::vector<int> perm_, perm_inv_, lp_, parent_, lnz_, flag_, pattern_, li_;
-  std::vector<double> y_;
-};
 
 // y = M x for a CSC matrix (P is stored with both triangles, so this is P x too).
 void Multiply(const SparseMatrixd& M, const Eigen::VectorXd& x, Eigen::VectorXd* y) {
@@ -195,8 +123,8 @@ struct AdmmSolver::Workspace {
   std::vector<int> kp, ki;
   std::vector<double> kx, kx_polish;
   std::vector<int> p_map, a_map, at_map, diag;
-  SparseLdl ldl;
-  SparseLdl::Factor admm_factor, polish_factor;
+  internal::SparseLdl ldl;
+  internal::SparseLdl::Factor admm_factor, polish_factor;
 
   // Iterates (scaled) and work vectors.
   Eigen::VectorXd x, z, y, x_prev, y_prev, rhs, ax, px, aty, dx, dy, tmp_m, tmp_n;
@@ -405,16 +333,14 @@ bool AdmmSolver::Workspace::PositiveSemidefinite(double shift) {
   for (int k = 0; k < P0.nonZeros(); ++k) kx_polish[p_map[k]] += P0.valuePtr()[k];
   for (int j = 0; j < n; ++j) kx_polish[diag[j]] += shift;
   for (int i = 0; i < m; ++i) kx_polish[diag[n + i]] = -1.0;
-  if (!ldl.Numeric(&kx_polish, &polish_factor)) return false;
-  int positive = 0;
-  for (int k = 0; k < n + m; ++k) positive += polish_factor.d[k] > 0.0 ? 1 : 0;
-  return positive == n;
+  if (!ldl.Numeric(kp, ki, kx_polish, &polish_factor)) return false;
+  return polish_factor.PositivePivots() == n;
 }
 
 bool AdmmSolver::Workspace::FactorAdmm() {
   ++factorizations;
   const auto start = std::chrono::steady_clock::now();
-  const bool ok = ldl.Numeric(&kx, &admm_factor);
+  const bool ok = ldl.Numeric(kp, ki, kx, &admm_factor);
   factor_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return ok;
@@ -520,13 +446,13 @@ bool AdmmSolver::Workspace::Polish(const QpSettings& s) {
   for (int round = 0; round < kPolishRounds; ++round) {
     FillPolishKkt();
     ++factorizations;
-    if (!ldl.Numeric(&kx_polish, &polish_factor)) return false;
+    if (!ldl.Numeric(kp, ki, kx_polish, &polish_factor)) return false;
     // Right-hand side [−q; b_active; 0].
     for (int j = 0; j < n; ++j) sol[j] = -q[j];
     for (int i = 0; i < m; ++i)
       sol[n + i] = active[i] < 0 ? l[i] : active[i] > 0 ? u[i] : 0.0;
     for (int k = 0; k < nk; ++k) rhs[k] = sol[k];
-    ldl.Solve(&polish_factor, sol.data());
+    ldl.Solve(polish_factor, sol.data());
     // Iterative refinement against the unregularized system.
     for (int it = 0; it < kPolishRefinements; ++it) {
       x_pol = sol.head(n);
@@ -545,7 +471,7 @@ bool AdmmSolver::Workspace::Polish(const QpSettings& s) {
         err = std::max(err, std::abs(res[n + i]));
       }
       if (err < 1e-14) break;
-      ldl.Solve(&polish_factor, res.data());
+      ldl.Solve(polish_factor, res.data());
       for (int k = 0; k < nk; ++k) sol[k] += res[k];
     }
     x_pol = sol.head(n);
@@ -626,7 +552,7 @@ void AdmmSolver::DoSetup() {
   w.P = w.P0;
   w.A = w.A0;
   w.BuildKktPattern();
-  if (!w.ldl.Analyze(w.n + w.m, &w.kp, &w.ki)) {
+  if (!w.ldl.Analyze(w.n + w.m, w.kp, w.ki)) {
     w.error = "AMD ordering of the KKT matrix failed";
     return;
   }
@@ -769,7 +695,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
     // KKT solve.
     for (int j = 0; j < n; ++j) w.rhs[j] = kSigma * w.x[j] - w.q[j];
     for (int i = 0; i < m; ++i) w.rhs[n + i] = w.z[i] - w.rho_inv[i] * w.y[i];
-    w.ldl.Solve(&w.admm_factor, w.rhs.data());
+    w.ldl.Solve(w.admm_factor, w.rhs.data());
     w.x_prev = w.x;
     w.y_prev = w.y;
     for (int j = 0; j < n; ++j) w.x[j] = alpha * w.rhs[j] + (1.0 - alpha) * w.x_prev[j];

@@ -10,10 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/CholmodSupport>
 
-extern "C" {
-#include <amd.h>
-#include <ldl.h>
-}
+#include "ampc/solvers/sparse_ldl_internal.h"
 
 namespace ampc {
 
@@ -81,82 +78,6 @@ void MultiplyTransposed(const SparseMatrixd& M, const Eigen::VectorXd& x,
   }
 }
 
-// LDLᵀ of a symmetric matrix stored with both triangles (CSC), AMD ordering: the
-// symbolic analysis once, numeric factorizations into preallocated storage.
-class Ldl {
- public:
-  bool Analyze(int n, const std::vector<int>& ap, const std::vector<int>& ai) {
-    n_ = n;
-    perm_.assign(n, 0);
-    perm_inv_.assign(n, 0);
-    if (n > 0 &&
-        amd_order(n, ap.data(), ai.data(), perm_.data(), nullptr, nullptr) < AMD_OK) {
-      return false;
-    }
-    for (int k = 0; k < n; ++k) perm_inv_[perm_[k]] = k;
-    lp_.assign(n + 1, 0);
-    parent_.assign(n, 0);
-    lnz_.assign(n, 0);
-    flag_.assign(n, 0);
-    pattern_.assign(n, 0);
-    y_.assign(n, 0.0);
-    ldl_symbolic(n, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()), lp_.data(),
-                 parent_.data(), lnz_.data(), flag_.data(), perm_.data(),
-                 perm_inv_.data());
-    return true;
-  }
-
-  // Storage of the numeric factor (after Analyze).
-  void Allocate() {
-    li_.assign(std::max(1, lp_[n_]), 0);
-    lx_.assign(std::max(1, lp_[n_]), 0.0);
-    d_.assign(n_, 0.0);
-  }
-
-  // Flops of a numeric factorization, Σ_j |L_{:,j}|² (after Analyze).
-  double Flops() const {
-    double f = 0.0;
-    for (int j = 0; j < n_; ++j) f += static_cast<double>(lnz_[j]) * lnz_[j];
-    return f;
-  }
-
-  // Numeric factorization of the analyzed pattern with values `ax`; false when a pivot
-  // is zero or not finite.
-  bool Factor(const std::vector<int>& ap, const std::vector<int>& ai,
-              const std::vector<double>& ax) {
-    const int rank =
-        ldl_numeric(n_, const_cast<int*>(ap.data()), const_cast<int*>(ai.data()),
-                    const_cast<double*>(ax.data()), lp_.data(), parent_.data(),
-                    lnz_.data(), li_.data(), lx_.data(), d_.data(), y_.data(),
-                    pattern_.data(), flag_.data(), perm_.data(), perm_inv_.data());
-    if (rank != n_) return false;
-    for (int k = 0; k < n_; ++k) {
-      if (!std::isfinite(d_[k])) return false;
-    }
-    return true;
-  }
-
-  int PositivePivots() const {
-    int count = 0;
-    for (double v : d_) count += v > 0.0 ? 1 : 0;
-    return count;
-  }
-
-  // b ← K⁻¹ b.
-  void Solve(double* b) {
-    ldl_perm(n_, y_.data(), b, perm_.data());
-    ldl_lsolve(n_, y_.data(), lp_.data(), li_.data(), lx_.data());
-    ldl_dsolve(n_, y_.data(), d_.data());
-    ldl_ltsolve(n_, y_.data(), lp_.data(), li_.data(), lx_.data());
-    ldl_permt(n_, b, y_.data(), perm_.data());
-  }
-
- private:
-  int n_ = 0;
-  std::vector<int> perm_, perm_inv_, lp_, parent_, lnz_, flag_, pattern_, li_;
-  std::vector<double> lx_, d_, y_;
-};
-
 // Position of entry (row, col) in a CSC pattern with sorted rows; −1 when absent.
 int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, int col) {
   const auto first = ai.begin() + ap[col];
@@ -193,7 +114,8 @@ struct IpmSolver::Workspace {
   std::vector<int> kp, ki;
   std::vector<double> kx;
   std::vector<int> p_pos, a_pos, at_pos, diag;
-  Ldl ldl;
+  internal::SparseLdl ldl;
+  internal::SparseLdl::Factor ldl_factor;
 
   // Dense path: scaled dense P and the rows of A in K's normal matrix.
   Eigen::MatrixXd Pd, Ad, B, N;
@@ -416,8 +338,8 @@ bool IpmSolver::Workspace::CheckConvex() {
   for (int k = 0; k < P0.nonZeros(); ++k) kx[p_pos[k]] += P0.valuePtr()[k];
   for (int j = 0; j < n; ++j) kx[diag[j]] += shift;
   for (int k = n; k < nk; ++k) kx[diag[k]] = -1.0;
-  if (!ldl.Factor(kp, ki, kx)) return false;
-  return ldl.PositivePivots() == n;
+  if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
+  return ldl_factor.PositivePivots() == n;
 }
 
 void IpmSolver::Workspace::Allocate() {
@@ -471,8 +393,8 @@ bool IpmSolver::Workspace::Factor() {
     if (kidx[i] < 0) continue;
     kx[diag[kidx[i]]] = kind[i] == kEquality ? -DeltaEq() : -1.0 / theta[i];
   }
-  if (!ldl.Factor(kp, ki, kx)) return false;
-  return ldl.PositivePivots() == n;  // Quasi-definite: n positive pivots.
+  if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
+  return ldl_factor.PositivePivots() == n;  // Quasi-definite: n positive pivots.
 }
 
 void IpmSolver::Workspace::AssembleNormal() {
@@ -582,7 +504,7 @@ void IpmSolver::Workspace::SolveNewton() {
     b[kidx[i]] = kind[i] == kEquality ? rhs_e[i] : -cvec[i] / theta[i];
   }
   sol = b;
-  ldl.Solve(sol.data());
+  ldl.Solve(ldl_factor, sol.data());
   // Iterative refinement against K itself (rounding of the factorization).
   Eigen::VectorXd& r = ref;
   for (int it = 0; it < kRefinements; ++it) {
@@ -593,7 +515,7 @@ void IpmSolver::Workspace::SolveNewton() {
     }
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    ldl.Solve(r.data());
+    ldl.Solve(ldl_factor, r.data());
     sol += r;
   }
   dx = sol.head(n);
@@ -761,7 +683,7 @@ void IpmSolver::DoSetup() {
     }
     w.Allocate();
     w.ChooseEngine();
-    if (!w.normal) w.ldl.Allocate();
+    if (!w.normal) w.ldl.Allocate(&w.ldl_factor);
     if (settings().verbose) {
       std::fprintf(stderr, "ipm: KKT %d, LDL flops %.2e, normal flops %.2e: %s\n", w.nk,
                    w.ldl.Flops(), w.normal_flops, w.normal ? "normal equations" : "KKT");
