@@ -7,11 +7,15 @@
 #include <limits>
 #include <vector>
 
+#include "ampc/solvers/csc_kernels_internal.h"
 #include "ampc/solvers/sparse_ldl_internal.h"
 
 namespace ampc {
 
 namespace {
+
+using internal::Multiply;
+using internal::MultiplyTransposed;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kSigma = 1e-6;                // Proximal term σ on x (OSQP default).
@@ -31,32 +35,6 @@ constexpr int kPolishRefinements = 8;          // Iterative refinement steps.
 constexpr int kPolishRounds = 4;               // Active-set corrections per polish.
 constexpr int kInfeasibleChecks = 4;        // Consecutive checks a certificate must hold.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
-
-// y = M x for a CSC matrix (P is stored with both triangles, so this is P x too).
-void Multiply(const SparseMatrixd& M, const Eigen::VectorXd& x, Eigen::VectorXd* y) {
-  y->setZero();
-  const int* outer = M.outerIndexPtr();
-  const int* inner = M.innerIndexPtr();
-  const double* val = M.valuePtr();
-  for (int j = 0; j < M.cols(); ++j) {
-    const double xj = x[j];
-    if (xj == 0.0) continue;
-    for (int k = outer[j]; k < outer[j + 1]; ++k) (*y)[inner[k]] += val[k] * xj;
-  }
-}
-
-// y = Mᵀ x for a CSC matrix.
-void MultiplyTransposed(const SparseMatrixd& M, const Eigen::VectorXd& x,
-                        Eigen::VectorXd* y) {
-  const int* outer = M.outerIndexPtr();
-  const int* inner = M.innerIndexPtr();
-  const double* val = M.valuePtr();
-  for (int j = 0; j < M.cols(); ++j) {
-    double s = 0.0;
-    for (int k = outer[j]; k < outer[j + 1]; ++k) s += val[k] * x[inner[k]];
-    (*y)[j] = s;
-  }
-}
 
 double InfNorm(const Eigen::VectorXd& v) {
   return v.size() > 0 ? v.lpNorm<Eigen::Infinity>() : 0.0;

@@ -10,11 +10,15 @@
 #include <Eigen/Cholesky>
 #include <Eigen/CholmodSupport>
 
+#include "ampc/solvers/csc_kernels_internal.h"
 #include "ampc/solvers/sparse_ldl_internal.h"
 
 namespace ampc {
 
 namespace {
+
+using internal::Multiply;
+using internal::MultiplyTransposed;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kRhoInit = 1e-6;    // Primal proximal weight ρ, start (scaled).
@@ -50,32 +54,6 @@ enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 
 double LimitScaling(double v) {
   if (v < kMinScaling) return 1.0;
   return std::min(v, kMaxScaling);
-}
-
-// y = M x (CSC).
-void Multiply(const SparseMatrixd& M, const Eigen::VectorXd& x, Eigen::VectorXd* y) {
-  y->setZero();
-  const int* outer = M.outerIndexPtr();
-  const int* inner = M.innerIndexPtr();
-  const double* val = M.valuePtr();
-  for (int j = 0; j < M.cols(); ++j) {
-    const double xj = x[j];
-    if (xj == 0.0) continue;
-    for (int k = outer[j]; k < outer[j + 1]; ++k) (*y)[inner[k]] += val[k] * xj;
-  }
-}
-
-// y = Mᵀ x (CSC).
-void MultiplyTransposed(const SparseMatrixd& M, const Eigen::VectorXd& x,
-                        Eigen::VectorXd* y) {
-  const int* outer = M.outerIndexPtr();
-  const int* inner = M.innerIndexPtr();
-  const double* val = M.valuePtr();
-  for (int j = 0; j < M.cols(); ++j) {
-    double s = 0.0;
-    for (int k = outer[j]; k < outer[j + 1]; ++k) s += val[k] * x[inner[k]];
-    (*y)[j] = s;
-  }
 }
 
 // Position of entry (row, col) in a CSC pattern with sorted rows; −1 when absent.
