@@ -88,12 +88,14 @@ TEST(NmpcCascadeTest, BalancesTheFullPlantThroughThePaperScenario) {
 }
 
 // The real-time iteration (one Gauss–Newton SQP step per sample) against the converged
-// Ipopt NMPC over the start of the paper scenario (the −10° start and the first 1 m
-// step): the moves agree within 2e-3 N·m (measured: 3.6e-4 N·m at most, at t = 0, where
-// the RTI starts from a crude guess), on torques of up to ~6 N·m.
+// Ipopt NMPC over the first 4 s of the paper scenario (the recovery from the −10° start,
+// the largest moves of the run): the moves agree within 2e-3 N·m (measured over the whole
+// 200 s by hand, docs/nmpc.md: 3.6e-4 N·m at most, at t = 0, where the RTI starts from a
+// crude guess), on torques of up to ~6 N·m. 4 s, not longer: the Ipopt run costs ~20 ms
+// per sample, ×10 under the sanitizers.
 TEST(NmpcCascadeTest, RealTimeIterationMovesAreThoseOfTheConvergedNmpc) {
   Scenario scenario = PaperScenario();
-  scenario.duration = 15.0;
+  scenario.duration = 4.0;
   ControllerSettings ipopt = DefaultSettings("nmpc_lqg");
   ControllerSettings rti = ipopt;
   rti.SetText("solver", "rti");
