@@ -71,8 +71,7 @@ CascadeOutput NmpcCascade::Step(const CascadeMeasurement& m) {
       nmpc_->Step(s, s_ref, Eigen::VectorXd::Constant(1, last_torque_), p);
   out.torque = std::clamp(r.u(0), -settings_.torque_limit, settings_.torque_limit);
   last_torque_ = out.torque;
-  Eigen::VectorXd p0 = cached_p_;
-  ekf_.Predict(Eigen::VectorXd::Constant(1, out.torque), p0);
+  ekf_.Predict(Eigen::VectorXd::Constant(1, out.torque), cached_p_);
   out.has_qp = true;
   out.qp_status = r.status;
   out.qp_iterations = r.iterations;
