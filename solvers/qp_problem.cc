@@ -9,6 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 
+#include "ampc/solvers/stage_qp.h"
+
 namespace ampc {
 
 QpMatrix::QpMatrix(Eigen::MatrixXd dense) : is_dense_(true), dense_(std::move(dense)) {}
@@ -304,6 +306,13 @@ std::string ValidateQpData(const QpProblem& problem) {
   double asymmetry = 0.0;
   if (!IsSymmetric(problem.P, &asymmetry)) {
     return say("P is not symmetric (max |P - Pᵀ| = ", asymmetry, ")");
+  }
+  if (problem.stages) {
+    if (std::string why =
+            problem.stages->Validate(static_cast<int>(n), static_cast<int>(m));
+        !why.empty()) {
+      return "stage structure: " + why;
+    }
   }
   return {};
 }

@@ -7,6 +7,7 @@
 /// Maros–Meszaros layout) or any other row; ±∞ (or |v| ≥ kQpInfinity) means no bound.
 
 #include <limits>
+#include <memory>
 #include <string>
 
 #include <Eigen/Dense>
@@ -62,6 +63,8 @@ class QpMatrix {
   SparseMatrixd sparse_;
 };
 
+struct QpStageStructure;  // stage_qp.h
+
 /// The QP data. P holds both triangles (it must be symmetric).
 struct QpProblem {
   std::string name;   ///< Optional, for reports.
@@ -71,6 +74,10 @@ struct QpProblem {
   QpMatrix A;         ///< m × n constraint matrix (m may be 0).
   Eigen::VectorXd l;  ///< m lower bounds (−∞ allowed).
   Eigen::VectorXd u;  ///< m upper bounds (+∞ allowed).
+  /// Optional: where the stages of a stage-wise QP sit (StageQp::ToQpProblem), for a
+  /// backend that exploits them; null for a general QP. It describes the sparsity
+  /// pattern, so values-only updates keep it.
+  std::shared_ptr<const QpStageStructure> stages;
 
   int n() const { return static_cast<int>(q.size()); }  ///< Number of variables.
   int m() const { return static_cast<int>(l.size()); }  ///< Number of constraint rows.

@@ -33,6 +33,15 @@ enum class QpStatus {
 /// The snake_case name of a status, as in the qp-bench JSON ("solved", ...).
 std::string_view to_string(QpStatus status);
 
+/// The linear-algebra engine of the "ipm" backend's Newton systems.
+enum class IpmEngine {
+  kAuto,     ///< Chosen at Setup: Riccati for a QP with stages, else by size and cost.
+  kKkt,      ///< The sparse quasi-definite KKT matrix, SuiteSparse LDLᵀ with AMD.
+  kNormal,   ///< Sparse normal equations, CHOLMOD supernodal Cholesky.
+  kDense,    ///< Dense normal equations, dense Cholesky (n ≤ 1000).
+  kRiccati,  ///< A Riccati recursion over the stages (QpProblem::stages required).
+};
+
 /// Settings common to all backends. Defaults are deterministic.
 struct QpSettings {
   double eps_abs = 1e-6;       ///< Absolute tolerance on primal and dual residuals, > 0.
@@ -49,6 +58,7 @@ struct QpSettings {
   bool adaptive_rho = true;     ///< admm: adapt ρ from the residual ratio.
   double alpha = 1.6;           ///< admm: over-relaxation in (0, 2).
   int scaling_iterations = 10;  ///< admm: Ruiz equilibration passes, ≥ 0.
+  IpmEngine ipm_engine = IpmEngine::kAuto;  ///< ipm: the Newton-system engine.
   /// Also test P ⪰ 0 at the seam, by CheckPositiveSemidefinite, before the backend's
   /// set-up (diagnosis). Off by default: every backend detects a P that is not positive
   /// semidefinite in its own factorization and refuses it (kInvalidInput) anyway.
