@@ -95,6 +95,7 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
     e.rho.push_back(rho);
     e.mass.push_back(cog.mass);
     e.moment.push_back(cog.mass * cog.length);
+    e.angle.push_back(cog.angle);
   }
   e.initial_rho = std::clamp(plant.rho(), rho_lo, rho_hi);
   return e;
@@ -190,6 +191,10 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
                               "ρ estimator: a θ_cog sample this far off the line through "
                               "the two before is a jump of the mass distribution, rad")
                     .Positive());
+    f.push_back(NumberSetting("estimator.jump_model_std", 0.02,
+                              "ρ estimator: standard deviation added to the estimate a "
+                              "jump's size gives (what the locked-arm table misses), kg")
+                    .NonNegative());
   }
   AddLqgLoopFields("outer", DefaultLqgPositionLoop(), &f);
   f.push_back(NumberSetting("theta_ref_limit", 0.35, "|θ_ref| bound, rad").Positive());
@@ -270,6 +275,7 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
       e.sigma_theta = s.Number("estimator.sigma_theta");
       e.jump_threshold = s.Number("estimator.jump_threshold");
       e.max_std = s.Number("estimator.max_std");
+      e.jump_model_std = s.Number("estimator.jump_model_std");
       m.estimator = e;
     }
     return std::unique_ptr<CascadeController>(std::make_unique<MpcCascade>(m));

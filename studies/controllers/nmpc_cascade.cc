@@ -7,6 +7,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/models/cog.h"
+#include "ampc/models/robot_models.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
 #include "ampc/studies/controllers/cascade_design.h"
 
@@ -41,7 +42,14 @@ Eigen::VectorXd NmpcCascade::PendulumParametersAt(double rho) const {
   p.payload = rho - p.link_masses.back();
   const CenterOfGravity<double> cog = LockedArmCenterOfGravity(p);
   Eigen::VectorXd v(PendulumRhs::kNumParameters);
-  v << p.effective_base_mass(), cog.mass, cog.length, p.wheel_radius, p.gravity, 0.0;
+  v << p.effective_base_mass(), cog.mass, cog.length, p.wheel_radius, p.gravity, 0.0, 0.0,
+      0.0, 0.0;
+  if (settings_.rigid) {
+    const RigidBody body = LockedArmBody(p);
+    v(6) = body.inertia_cog;
+    v(7) = p.friction_x;
+    v(8) = p.friction_theta0;
+  }
   return v;
 }
 
@@ -94,9 +102,10 @@ namespace {
 ControllerDefinition NmpcRow() {
   ControllerDefinition d;
   auto& f = d.settings;
-  f.push_back(TextSetting("model", "pendulum", {"pendulum"},
-                          "prediction model: the virtual inverted pendulum at the "
-                          "measured ρ"));
+  f.push_back(TextSetting("model", "pendulum", {"pendulum", "rigid"},
+                          "prediction and EKF model at the measured ρ: the virtual "
+                          "inverted pendulum, or the rigid model (the locked arm's "
+                          "inertia about its centre of gravity and the frictions)"));
   f.push_back(
       IntegerSetting("horizon", 20, "N, shooting intervals (N·h = 0.8 s by default)")
           .AtLeast(1)
@@ -167,6 +176,7 @@ ControllerDefinition NmpcRow() {
     const DesignModels design = MakeDesignModels(c.plant);
     NmpcCascadeSettings m;
     m.plant = c.plant;
+    m.rigid = s.Text("model") == "rigid";
     m.interval = s.Number("interval");
     m.substeps = s.Integer("substeps");
     NmpcSettings& n = m.nmpc;

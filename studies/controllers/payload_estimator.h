@@ -37,7 +37,21 @@
 /// `jump_threshold`: a change of the mass distribution, a pick-up, not motion) starts a
 /// new window: the sums and integrals restart there, ρ̂ holds until the new window is
 /// informative. The estimate is kept within the table's ends.
+///
+/// The jump itself measures the new payload when the table also holds the lean offset
+/// β(ρ) of the locked arm's centre of gravity from the body (θ_cog = θ_body + β(ρ);
+/// `angle`): the body does not turn in one sample, so the size Δ of the jump is
+/// β(ρ_new) − β(ρ̂_old). Δ is fitted on `jump_samples` samples either side of the jump
+/// (a quadratic in time common to both sides plus the step Δ, least squares), and
+/// ρ_new = β⁻¹(β(ρ̂_old) + Δ) becomes the new window's centre, with the weight w =
+/// σ_y²/σ_ρ² of its standard deviation σ_ρ (from the fit's σ_Δ through the table's slope,
+/// plus `jump_model_std` for what the locked-arm table misses: the servoed arm's
+/// deflection, ρ̂_old's own error). The regression then refines it:
+/// ρ̂ = (w ρ_c + I ρ_ls)/(w + I) with I the window's information and ρ_ls its
+/// least-squares estimate (the same formula with ρ_c = ρ₀ and w = `prior_weight` in the
+/// first window and without `angle`).
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -55,8 +69,16 @@ struct PayloadEstimatorSettings {
   std::vector<double> rho;
   std::vector<double> mass;    ///< m(ρ) at each entry of `rho`, kg.
   std::vector<double> moment;  ///< m(ρ)·l(ρ) at each entry of `rho`, kg·m.
-  double initial_rho = 0.2;    ///< ρ₀: ρ̂ at the start, kg (within the table).
-  double memory = 10.0;        ///< Forgetting time constant, s, > 0.
+  /// β(ρ): the offset of θ_cog from the body's angle at each entry of `rho`, rad,
+  /// strictly monotone; empty: a jump carries no estimate (ρ̂ holds until the new window
+  /// is informative).
+  std::vector<double> angle;
+  /// Samples on each side of a jump fitted for its size Δ, 3 … kMaxJumpSamples.
+  int jump_samples = 8;
+  /// Standard deviation added to the jump estimate's own, kg, ≥ 0 (see the file comment).
+  double jump_model_std = 0.02;
+  double initial_rho = 0.2;  ///< ρ₀: ρ̂ at the start, kg (within the table).
+  double memory = 10.0;      ///< Forgetting time constant, s, > 0.
   /// Weight w₀ of the prior ρ̂ = ρ₀ in the denominator, (kg·m/kg)²·samples (units of
   /// φ²), > 0.
   double prior_weight = 1e-6;
@@ -73,6 +95,9 @@ struct PayloadEstimatorSettings {
   /// @throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
+
+/// Largest PayloadEstimatorSettings::jump_samples.
+inline constexpr int kMaxJumpSamples = 32;
 
 /// The payload estimator of payload_estimator.h: state (integrals, sums, ρ̂) lives here;
 /// Reset returns to the start. Does not allocate.
@@ -92,17 +117,23 @@ class PayloadEstimator {
   double noise_power() const { return c_pp_; }  ///< c_φφ.
   /// Windows started so far (1 after the first sample, +1 for each detected jump).
   int windows() const { return windows_; }
+  /// The last jump's estimate of ρ (NaN before the first fitted jump), kg.
+  double jump_rho() const { return jump_rho_; }
+  /// The last jump's fitted size Δ of the lean step (NaN before the first), rad.
+  double jump_size() const { return jump_size_; }
 
   void Reset();  ///< Back to the initial estimate, integrals and sums cleared.
 
  private:
   void StartWindow();
+  void FitJump();  // Δ from the samples either side of the jump; the window's centre.
 
   PayloadEstimatorSettings s_;
   double m0_ = 0.0, dm_ = 0.0, a0_ = 0.0, da_ = 0.0;  // the table's lines at ρ₀
   double c_py_ = 0.0, c_pp_ = 0.0;
   double noise_y_ = 0.0;  // σ_y², the noise variance of y per sample
   double lambda_ = 1.0;
+  std::vector<double> beta_increasing_, rho_by_beta_;  // the table by increasing β
   // State.
   bool started_ = false;
   int windows_ = 0;
@@ -114,6 +145,17 @@ class PayloadEstimator {
   Eigen::Vector3d sum_py_;      // Σ λ^{k−j} r_j y_j
   double weight_ = 0.0;         // N = Σ λ^{k−j}
   double rho_hat_ = 0.0;
+  double center_ = 0.0;         // ρ_c, the window's prior centre
+  double center_weight_ = 0.0;  // w, its weight
+  // The jump fit: θ of the last jump_samples samples (ring), then of those after a jump.
+  std::array<double, kMaxJumpSamples> recent_{};
+  int recent_count_ = 0;  // samples in recent_ (≤ jump_samples), oldest at recent_next_
+  int recent_next_ = 0;
+  std::array<double, 2 * kMaxJumpSamples> jump_theta_{};
+  int jump_pre_ = 0;    // samples before the jump in jump_theta_
+  int jump_post_ = -1;  // samples after it collected so far; −1: no fit pending
+  double rho_before_jump_ = 0.0;
+  double jump_rho_ = 0.0, jump_size_ = 0.0;
 };
 
 }  // namespace ampc

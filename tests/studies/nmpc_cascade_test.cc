@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ampc/models/robot_models.h"
 #include "ampc/studies/closed_loop.h"
 #include "ampc/studies/controllers/cascade_design.h"
 #include "ampc/studies/controllers/fbl_cascade.h"
@@ -25,7 +26,7 @@ TEST(NmpcCascadeTest, PendulumRhsMatchesTheLeanDynamicsOfTheFblModel) {
   const PlantParameters plant;
   const CartPendulumParameters c = MakeDesignModels(plant).pendulum;
   Eigen::VectorXd p(PendulumRhs::kNumParameters);
-  p << c.cart_mass, c.mass, c.length, c.wheel_radius, c.gravity, 0.4;
+  p << c.cart_mass, c.mass, c.length, c.wheel_radius, c.gravity, 0.4, 0.0, 0.0, 0.0;
   for (const double theta : {-0.5, -0.1, 0.0, 0.3}) {
     const Eigen::Vector4d s(0.2, theta, -0.3, 1.1);
     const Eigen::Matrix<double, 1, 1> u(2.5);
@@ -39,6 +40,28 @@ TEST(NmpcCascadeTest, PendulumRhsMatchesTheLeanDynamicsOfTheFblModel) {
                 0.0, 1e-10);
     EXPECT_DOUBLE_EQ(f(0), s(2));
     EXPECT_DOUBLE_EQ(f(1), s(3));
+  }
+}
+
+// With the locked arm's inertia and the frictions, the right-hand side is the rigid
+// model of models/robot_models.h (written separately, in θ₀ coordinates): the same ẍ
+// and θ̈ at θ_cog = θ₀ + β.
+TEST(NmpcCascadeTest, RigidParametersGiveTheRigidModel) {
+  PlantParameters plant;
+  plant.payload = 0.1;
+  const RigidBody body = LockedArmBody(plant);
+  Eigen::VectorXd p(PendulumRhs::kNumParameters);
+  p << plant.effective_base_mass(), body.mass, body.length, plant.wheel_radius,
+      plant.gravity, -0.3, body.inertia_cog, plant.friction_x, plant.friction_theta0;
+  ASSERT_GT(body.inertia_cog, 0.0);
+  for (const double theta0 : {-0.6, -0.2, 0.1, 0.4}) {
+    ModelVector<double> xr(4);
+    xr << 0.3, theta0, 0.7, -1.3;
+    const ModelVector<double> fr = RigidModel::Derivative(0.0, xr, 1.5 - 0.3, plant);
+    const Eigen::Vector4d s(xr(0), theta0 + body.offset, xr(2), xr(3));
+    const Eigen::Vector4d f = PendulumRhs{}(s, Eigen::Matrix<double, 1, 1>(1.5), p);
+    EXPECT_NEAR(f(2), fr(2), 1e-10) << theta0;
+    EXPECT_NEAR(f(3), fr(3), 1e-10) << theta0;
   }
 }
 
@@ -128,6 +151,28 @@ TEST(NmpcCascadeTest, RecoversFromMinus30DegreesWhereTheLinearMpcFalls) {
   EXPECT_TRUE(m.metrics.fell);
   ASSERT_FALSE(n.metrics.fell) << "fell at " << n.metrics.fell_at.value_or(-1);
   EXPECT_LT(std::abs(n.rows.back().theta_cog), 0.05);
+}
+
+// The rigid prediction model (`model: rigid`) recovers from −30° too, and its moves
+// differ from the pendulum's (the inertia and frictions enter the plan).
+TEST(NmpcCascadeTest, TheRigidPredictionModelRecoversFromMinus30Degrees) {
+  Scenario scenario = PaperScenario();
+  scenario.duration = 8.0;
+  scenario.initial_deg = {-30.0, 10.0, 10.0, 10.0};
+  ControllerSettings rigid = DefaultSettings("nmpc_lqg");
+  rigid.SetText("solver", "rti");
+  ControllerSettings pendulum = rigid;
+  rigid.SetText("model", "rigid");
+  const ClosedLoopResult r = RunController(rigid, scenario, PlantParameters{});
+  const ClosedLoopResult n = RunController(pendulum, scenario, PlantParameters{});
+  ASSERT_FALSE(r.metrics.fell) << "fell at " << r.metrics.fell_at.value_or(-1);
+  EXPECT_LT(std::abs(r.rows.back().theta_cog), 0.05);
+  ASSERT_EQ(r.rows.size(), n.rows.size());
+  double differ = 0.0;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    differ = std::max(differ, std::abs(r.rows[k].u - n.rows[k].u));
+  }
+  EXPECT_GT(differ, 1e-3);
 }
 
 }  // namespace

@@ -37,6 +37,7 @@ PayloadEstimatorSettings EstimatorFor(const PlantParameters& plant, double lo,
     e.rho.push_back(rho);
     e.mass.push_back(c.mass);
     e.moment.push_back(c.mass * c.length);
+    e.angle.push_back(c.angle);
   }
   e.initial_rho = lo;
   return e;
@@ -88,6 +89,67 @@ TEST(PayloadEstimatorTest, FindsTheTruePayloadOfTheFullPlantFromNoiseFreeMotion)
   }
 }
 
+// A pick-up (payload 0 → `payload` at t = 2 s) on the full plant balanced by the LQG
+// cascade at rest: the lean jumps by about β(ρ_new) − β(ρ_old), and the estimate from
+// that jump alone (jump_samples after it) is the new ρ within 5 %. Measured noise-free:
+// the jump is 6 % larger than the locked-arm table's (0.0228 against 0.0215 rad for
+// 0.2 kg: the servoed arm is not exactly at its set point), so ρ is 3.4 % (0.2 kg) and
+// 4.6 % (0.3 kg) high; the momentum balance corrects that later (jump_model_std).
+TEST(PayloadEstimatorTest, TheLeanJumpOfAPickUpGivesTheNewPayload) {
+  for (const bool noisy : {false, true}) {
+    for (const double payload : {0.2, 0.3}) {
+      SCOPED_TRACE((noisy ? "noisy, payload " : "noise-free, payload ") +
+                   std::to_string(payload));
+      PlantParameters plant;
+      SimulatorSettings sim_settings;
+      sim_settings.noise.seed = 3;
+      if (!noisy) sim_settings.noise.sigma_x = sim_settings.noise.sigma_theta = 0.0;
+      JointState initial;
+      initial.q = Eigen::VectorXd::Zero(plant.num_coordinates());
+      initial.qd = Eigen::VectorXd::Zero(plant.num_coordinates());
+      for (int i = 1; i < plant.num_links(); ++i) {
+        initial.q(1 + i) = plant.arm_setpoint[static_cast<std::size_t>(i - 1)];
+      }
+      initial.q(1) = -LockedArmCenterOfGravity(plant).angle;
+      HeldSchedule schedule{{{0.0, 0.0}, {2.0, payload}}};
+      PlantSimulator sim(plant, sim_settings, initial, schedule);
+      PayloadEstimatorSettings e = EstimatorFor(plant, 0.1, 0.6);
+      e.initial_rho = plant.rho();
+      if (!noisy) e.sigma_x = e.sigma_theta = 0.0;
+      PayloadEstimator estimator(e);
+      std::unique_ptr<CascadeController> lqg =
+          DefaultSettings("lqg_lqg").Build(ControllerContext{});
+      double torque = 0.0;
+      const int jump_sample = 200;  // the first sample at or after 2 s
+      for (int k = 0; k < jump_sample + e.jump_samples; ++k) {
+        const PlantMeasurement m = sim.Measure();
+        estimator.Update(m.x, m.theta_cog, torque);
+        CascadeMeasurement cm;
+        cm.t = 0.01 * k;
+        cm.x = m.x;
+        cm.theta = m.theta_cog;
+        torque = sim.Saturate(lqg->Step(cm).torque);
+        sim.Step(torque);
+        ASSERT_FALSE(sim.fallen());
+        if (k == jump_sample + e.jump_samples - 2) {
+          EXPECT_TRUE(std::isnan(estimator.jump_rho()));  // not fitted yet
+        }
+      }
+      EXPECT_EQ(estimator.windows(), 2);
+      const double truth = plant.link_masses.back() + payload;
+      EXPECT_NEAR(estimator.jump_rho(), truth, 0.05 * truth);
+      if (noisy) {
+        // The momentum balance has no information yet: ρ̂ is the jump's estimate.
+        EXPECT_EQ(estimator.rho_hat(), estimator.jump_rho());
+      } else {
+        // Noise-free it has (σ_y = 0: the jump's weight is 0), and it is closer.
+        EXPECT_LT(std::abs(estimator.rho_hat() - truth),
+                  std::abs(estimator.jump_rho() - truth));
+      }
+    }
+  }
+}
+
 TEST(PayloadEstimatorTest, RejectsBadSettings) {
   PayloadEstimatorSettings e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
   e.memory = -1.0;
@@ -103,6 +165,18 @@ TEST(PayloadEstimatorTest, RejectsBadSettings) {
   EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
   e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
   e.moment.pop_back();
+  EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
+  e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
+  e.angle.pop_back();
+  EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
+  e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
+  e.angle[3] = e.angle[1];  // not monotone
+  EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
+  e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
+  e.jump_samples = 2;
+  EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
+  e = EstimatorFor(PlantParameters{}, 0.2, 0.4);
+  e.jump_model_std = -0.1;
   EXPECT_THROW(PayloadEstimator{e}, std::invalid_argument);
 }
 
@@ -162,11 +236,10 @@ TEST(AmpcEstLqgTest, IsRegisteredWithItsEstimatorInTheParameterSpace) {
 }
 
 // The `paper` scenario (full plant, noise on, seed 1). Measured: ρ̂ stays within 10 % of
-// ρ = 0.2 kg from the start; the pick-up at 100 s (ρ = 0.4 kg) starts a new window;
-// while the robot rebalances its centre of gravity barely moves (the wheels move under
-// it), so the window becomes informative only slowly: ρ̂ is within 10 % from 108.9 s,
-// 1.2 % off on average after 105 s. The target, within 10 % from 105 s, is NOT
-// met; this test pins what holds. IAE_x is within 15 % of ampc_lqg's (told ρ).
+// ρ = 0.2 kg from the start; the pick-up at 100 s (ρ = 0.4 kg) starts a new window and
+// its lean jump gives the new ρ at once (8 samples later); the momentum balance refines
+// it: within 10 % from 100.1 s, at most 5.9 % off after 105 s (the target:
+// within 10 % from 5 s after each change). IAE_x is within 15 % of ampc_lqg's (told ρ).
 TEST(AmpcEstLqgTest, EstimatesThePayloadOfThePaperScenarioAndTracksLikeTheToldAmpc) {
   const Scenario scenario = PaperScenario();
   const ClosedLoopResult est =
@@ -185,7 +258,8 @@ TEST(AmpcEstLqgTest, EstimatesThePayloadOfThePaperScenarioAndTracksLikeTheToldAm
   ASSERT_TRUE(windows[0].within_10_percent_from.has_value());
   EXPECT_LE(*windows[0].within_10_percent_from, 5.0);
   ASSERT_TRUE(windows[1].within_10_percent_from.has_value());
-  EXPECT_LT(*windows[1].within_10_percent_from, 112.0);
+  EXPECT_LE(*windows[1].within_10_percent_from, 105.0);
+  EXPECT_LT(windows[1].max_relative_error, 0.10);
   EXPECT_LT(windows[1].mean_relative_error, 0.03);
   // Over the last 80 s (both position moves with the payload): within 5 % on average.
   double sum = 0.0;
