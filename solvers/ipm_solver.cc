@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -12,6 +13,7 @@
 
 #include "ampc/solvers/csc_kernels_internal.h"
 #include "ampc/solvers/sparse_ldl_internal.h"
+#include "ampc/solvers/stage_qp.h"
 
 namespace ampc {
 
@@ -66,6 +68,113 @@ int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, i
 
 }  // namespace
 
+// Where the variables and the dynamics rows of a stage-structured QP sit: per variable
+// its stage and index in the stage's [x_k; u_k], per row its stage (the stage of its
+// entries; a dynamics row: the stage k of x_{k+1} − A_k x_k − B_k u_k), −1 for an empty
+// non-dynamics row.
+struct IpmStageMap {
+  std::vector<int> var_stage, var_local, row_stage;
+  std::vector<char> is_dynamics;
+  std::vector<int>
+      row_pos;  // A stage's equality or general row: its place in Stage::rows.
+};
+
+namespace {
+
+// The checks of the Riccati engine (see the file comment of ipm_solver.h) on P, A (CSC,
+// unscaled: the scaling is diagonal and positive, so it keeps every property checked)
+// and l, u. Fills `map` when they pass.
+// @return an empty string when the stages fit, else the reason.
+std::string CheckIpmStages(const QpStageStructure& st, const SparseMatrixd& P,
+                           const SparseMatrixd& A, const Eigen::VectorXd& l,
+                           const Eigen::VectorXd& u, IpmStageMap* map) {
+  const int n = static_cast<int>(P.cols());
+  const int m = static_cast<int>(A.rows());
+  if (std::string why = st.Validate(n, m); !why.empty()) return "stages: " + why;
+  const int stages = st.num_stages();
+  if (static_cast<int>(st.dynamics_row.size()) != stages - 1 ||
+      static_cast<int>(st.nx.size()) != stages ||
+      static_cast<int>(st.x_offset.size()) != stages ||
+      static_cast<int>(st.u_offset.size()) != stages) {
+    return "stages: inconsistent vector sizes";
+  }
+  map->var_stage.assign(n, -1);
+  map->var_local.assign(n, -1);
+  map->row_stage.assign(m, -1);
+  map->is_dynamics.assign(m, 0);
+  for (int k = 0; k < stages; ++k) {
+    for (int i = 0; i < st.nx[k]; ++i) {
+      map->var_stage[st.x_offset[k] + i] = k;
+      map->var_local[st.x_offset[k] + i] = i;
+    }
+    for (int i = 0; i < st.nu[k]; ++i) {
+      map->var_stage[st.u_offset[k] + i] = k;
+      map->var_local[st.u_offset[k] + i] = st.nx[k] + i;
+    }
+  }
+  for (int k = 0; k + 1 < stages; ++k) {
+    for (int i = 0; i < st.nx[k + 1]; ++i) {
+      const int r = st.dynamics_row[k] + i;
+      if (r < 0 || r >= m) return "stages: a dynamics row is out of range";
+      map->row_stage[r] = k;
+      map->is_dynamics[r] = 1;
+      if (!(l[r] == u[r]) || !std::isfinite(l[r])) {
+        return "dynamics row " + std::to_string(r) + " (stage " + std::to_string(k) +
+               ") is not an equality";
+      }
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (map->var_stage[j] < 0) return "stages: a variable is in no stage";
+    for (SparseMatrixd::InnerIterator it(P, j); it; ++it) {
+      if (map->var_stage[it.row()] != map->var_stage[j]) {
+        return "P couples stages " + std::to_string(map->var_stage[it.row()]) + " and " +
+               std::to_string(map->var_stage[j]);
+      }
+    }
+  }
+  std::vector<char> has_diagonal(m, 0);
+  for (int j = 0; j < n; ++j) {
+    const int s = map->var_stage[j];
+    for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
+      const int r = static_cast<int>(it.row());
+      if (map->is_dynamics[r]) {
+        const int k = map->row_stage[r];
+        if (s == k) continue;
+        const int local = r - st.dynamics_row[k];
+        if (s != k + 1 || map->var_local[j] >= st.nx[k + 1]) {
+          return "dynamics row " + std::to_string(r) + " (stage " + std::to_string(k) +
+                 ") touches stage " + std::to_string(s);
+        }
+        if (map->var_local[j] != local) {
+          if (it.value() != 0.0) {
+            return "dynamics row " + std::to_string(r) +
+                   ": the x_{k+1} block is not diagonal";
+          }
+          continue;
+        }
+        if (it.value() == 0.0) {
+          return "dynamics row " + std::to_string(r) + ": a zero on the x_{k+1} diagonal";
+        }
+        has_diagonal[r] = 1;
+      } else if (map->row_stage[r] < 0) {
+        map->row_stage[r] = s;
+      } else if (map->row_stage[r] != s) {
+        return "row " + std::to_string(r) + " of A touches stages " +
+               std::to_string(map->row_stage[r]) + " and " + std::to_string(s);
+      }
+    }
+  }
+  for (int r = 0; r < m; ++r) {
+    if (map->is_dynamics[r] && !has_diagonal[r]) {
+      return "dynamics row " + std::to_string(r) + ": a zero on the x_{k+1} diagonal";
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
 struct IpmSolver::Workspace {
   int n = 0;
   int m = 0;
@@ -108,6 +217,29 @@ struct IpmSolver::Workspace {
   Eigen::VectorXd row_weight;
   Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> chol;
 
+  // Riccati engine: per stage k the block H_k of [x_k; u_k] (bounds, the stage's own
+  // general and equality rows eliminated), the dynamics k → k+1 as [G_k, M_k] with M_k
+  // diagonal, and the factors of the backward recursion (see the file comment). All
+  // sized at Setup.
+  bool riccati = false;
+  struct Stage {
+    int nx = 0, nu = 0, d = 0;   // d = nx + nu; the stage's local order is [x; u].
+    std::vector<int> vars;       // Local index → variable.
+    std::vector<int> rows;       // Its equality and general rows (not dynamics).
+    Eigen::MatrixXd Hb, H;       // Scaled P block; the iteration's H_k.
+    Eigen::MatrixXd C, Cw;       // rows × d, the scaled values of `rows`; × √weight.
+    Eigen::VectorXd weight;      // Per row: Θ or 1/δ.
+    int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
+    std::vector<int> dyn_kkt;    // Their KKT indices.
+    Eigen::MatrixXd G;           // ndyn × d.
+    Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
+    Eigen::LLT<Eigen::MatrixXd> llt_u, llt_p, llt_z;  // H_uu, P_k, Z_k.
+    Eigen::MatrixXd Kg, Pv, Pinv, Z, V;  // H_uu⁻¹H_ux, P_k, P_k⁻¹, Z_k, L_Z⁻¹G_k.
+    Eigen::VectorXd r, p, ku, t, tt, g, wv, lam;
+  };
+  std::vector<Stage> st;
+  IpmStageMap stage_map;
+
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
   Eigen::VectorXd x, y, sl, su, zl, zu;
   // Work vectors.
@@ -136,7 +268,13 @@ struct IpmSolver::Workspace {
   bool Factor();          // With the current Θ, ρ, δ.
   void AssembleNormal();  // Ns = P + diag + Bᵀ W B (sparse normal path).
   void ChooseEngine();    // Sparse: KKT LDLᵀ or normal equations (CHOLMOD).
-  void SolveNewton();     // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
+  bool SetupNormal();     // The normal matrix's pattern and its analysis.
+  void BuildStages(const QpStageStructure& s);  // The Riccati blocks (values too).
+  void StageValues();                           // Hb, C, G, M from the scaled P, A.
+  bool FactorRiccati();  // The backward recursion with the current Θ, ρ, δ.
+  void SolveRiccati(Eigen::VectorXd* b);  // K⁻¹b in place (KKT index space).
+  void FillKkt();                         // kx: the values of K (sparse KKT and Riccati).
+  void SolveNewton();                     // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
@@ -312,6 +450,19 @@ bool IpmSolver::Workspace::CheckConvex() {
     Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> pc(S);
     return pc.info() == Eigen::Success;
   }
+  if (riccati) {  // P is block diagonal over the stages.
+    for (const Stage& s : st) {
+      if (s.d == 0) continue;
+      Eigen::MatrixXd B0 = Eigen::MatrixXd::Identity(s.d, s.d) * shift;
+      for (int a = 0; a < s.d; ++a) {
+        for (SparseMatrixd::InnerIterator it(P0, s.vars[a]); it; ++it)
+          B0(stage_map.var_local[it.row()], a) += it.value();
+      }
+      Eigen::LLT<Eigen::MatrixXd> chol(B0);
+      if (chol.info() != Eigen::Success) return false;
+    }
+    return true;
+  }
   std::fill(kx.begin(), kx.end(), 0.0);
   for (int k = 0; k < P0.nonZeros(); ++k) kx[p_pos[k]] += P0.valuePtr()[k];
   for (int j = 0; j < n; ++j) kx[diag[j]] += shift;
@@ -356,6 +507,13 @@ bool IpmSolver::Workspace::Factor() {
     chol.factorize(Ns);
     return chol.info() == Eigen::Success;
   }
+  FillKkt();
+  if (riccati) return FactorRiccati();
+  if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
+  return ldl_factor.PositivePivots() == n;  // Quasi-definite: n positive pivots.
+}
+
+void IpmSolver::Workspace::FillKkt() {
   std::fill(kx.begin(), kx.end(), 0.0);
   for (int k = 0; k < P.nonZeros(); ++k) kx[p_pos[k]] += P.valuePtr()[k];
   for (int j = 0; j < n; ++j) kx[diag[j]] += rho;
@@ -371,8 +529,6 @@ bool IpmSolver::Workspace::Factor() {
     if (kidx[i] < 0) continue;
     kx[diag[kidx[i]]] = kind[i] == kEquality ? -DeltaEq() : -1.0 / theta[i];
   }
-  if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
-  return ldl_factor.PositivePivots() == n;  // Quasi-definite: n positive pivots.
 }
 
 void IpmSolver::Workspace::AssembleNormal() {
@@ -410,6 +566,14 @@ void IpmSolver::Workspace::ChooseEngine() {
     entries += static_cast<double>(row_count[i]) * row_count[i];
   }
   if (entries > kNormalMaxEntries) return;
+  if (SetupNormal() && normal_flops < kNormalFlopRatio * kkt_flops) normal = true;
+}
+
+bool IpmSolver::Workspace::SetupNormal() {
+  dense_rows.clear();
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kEquality || kind[i] == kGeneral) dense_rows.push_back(i);
+  }
   std::vector<Eigen::Triplet<double, int>> t;
   std::vector<int> position(m, -1);
   for (size_t r = 0; r < dense_rows.size(); ++r)
@@ -432,8 +596,208 @@ void IpmSolver::Workspace::ChooseEngine() {
   AssembleNormal();
   chol.analyzePattern(Ns);
   normal_flops = chol.cholmod().fl;
-  if (chol.info() == Eigen::Success && normal_flops < kNormalFlopRatio * kkt_flops) {
-    normal = true;
+  return chol.info() == Eigen::Success;
+}
+
+void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
+  const int stages = ss.num_stages();
+  st.assign(stages, Stage{});
+  stage_map.row_pos.assign(m, -1);
+  for (int k = 0; k < stages; ++k) {
+    Stage& s = st[k];
+    s.nx = ss.nx[k];
+    s.nu = ss.nu[k];
+    s.d = s.nx + s.nu;
+    for (int i = 0; i < s.nx; ++i) s.vars.push_back(ss.x_offset[k] + i);
+    for (int i = 0; i < s.nu; ++i) s.vars.push_back(ss.u_offset[k] + i);
+  }
+  for (int i = 0; i < m; ++i) {
+    if (stage_map.is_dynamics[i] || (kind[i] != kEquality && kind[i] != kGeneral))
+      continue;
+    Stage& s = st[std::max(stage_map.row_stage[i], 0)];
+    stage_map.row_pos[i] = static_cast<int>(s.rows.size());
+    s.rows.push_back(i);
+  }
+  for (int k = 0; k < stages; ++k) {
+    Stage& s = st[k];
+    const int nr = static_cast<int>(s.rows.size());
+    s.Hb.setZero(s.d, s.d);
+    s.H.setZero(s.d, s.d);
+    s.C.setZero(nr, s.d);
+    s.Cw.setZero(nr, s.d);
+    s.weight.setZero(nr);
+    if (k + 1 < stages) {
+      s.dyn_row = ss.dynamics_row[k];
+      s.ndyn = ss.nx[k + 1];
+      for (int i = 0; i < s.ndyn; ++i) s.dyn_kkt.push_back(kidx[s.dyn_row + i]);
+    }
+    s.G.setZero(s.ndyn, s.d);
+    s.M.setZero(s.ndyn);
+    s.Z.setZero(s.ndyn, s.ndyn);
+    s.V.setZero(s.ndyn, s.d);
+    s.llt_z = Eigen::LLT<Eigen::MatrixXd>(s.ndyn);
+    s.llt_u = Eigen::LLT<Eigen::MatrixXd>(s.nu);
+    s.llt_p = Eigen::LLT<Eigen::MatrixXd>(s.nx);
+    s.Kg.setZero(s.nu, s.nx);
+    s.Pv.setZero(s.nx, s.nx);
+    s.Pinv.setZero(s.nx, s.nx);
+    s.r.setZero(s.d);
+    s.wv.setZero(s.d);
+    s.p.setZero(s.nx);
+    s.ku.setZero(s.nu);
+    for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.g, &s.lam}) v->setZero(s.ndyn);
+  }
+  StageValues();
+}
+
+void IpmSolver::Workspace::StageValues() {
+  for (Stage& s : st) {
+    s.Hb.setZero();
+    s.C.setZero();
+    s.G.setZero();
+    s.M.setZero();
+  }
+  const std::vector<int>& vs = stage_map.var_stage;
+  const std::vector<int>& vl = stage_map.var_local;
+  for (int j = 0; j < n; ++j) {
+    Stage& s = st[vs[j]];
+    const int a = vl[j];
+    for (SparseMatrixd::InnerIterator it(P, j); it; ++it)
+      s.Hb(vl[it.row()], a) += it.value();
+    for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
+      const int r = static_cast<int>(it.row());
+      if (stage_map.is_dynamics[r]) {
+        Stage& sd = st[stage_map.row_stage[r]];
+        const int local = r - sd.dyn_row;
+        if (&sd == &s) {
+          sd.G(local, a) = it.value();
+        } else if (a == local) {
+          sd.M[local] = it.value();  // Else a zero off the diagonal (checked).
+        }
+      } else if (stage_map.row_pos[r] >= 0) {
+        st[std::max(stage_map.row_stage[r], 0)].C(stage_map.row_pos[r], a) = it.value();
+      }
+    }
+  }
+}
+
+// The backward recursion of the file comment: H_k with the stage's bounds, rows and the
+// dynamics k → k+1 eliminated; a factor that is not positive definite means K lost its
+// quasi-definite inertia (as the LDLᵀ's pivot count).
+bool IpmSolver::Workspace::FactorRiccati() {
+  const double de = DeltaEq();
+  for (Stage& s : st) {
+    s.H = s.Hb;
+    s.H.diagonal().array() += rho;
+  }
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] != kBound) continue;
+    const int j = bound_col[i];
+    const int a = stage_map.var_local[j];
+    st[stage_map.var_stage[j]].H(a, a) += theta[i] * bound_a[i] * bound_a[i];
+  }
+  for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
+    Stage& s = st[k];
+    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
+      const int i = s.rows[rr];
+      const Eigen::Index e = static_cast<Eigen::Index>(rr);
+      s.weight[e] = kind[i] == kEquality ? 1.0 / de : theta[i];
+      s.Cw.row(e) = std::sqrt(s.weight[e]) * s.C.row(e);
+    }
+    if (!s.rows.empty()) s.H.noalias() += s.Cw.transpose() * s.Cw;
+    if (s.ndyn > 0) {
+      const Stage& next = st[k + 1];
+      for (int b = 0; b < s.ndyn; ++b) {
+        for (int a = 0; a < s.ndyn; ++a) s.Z(a, b) = s.M[a] * next.Pinv(a, b) * s.M[b];
+      }
+      s.Z.diagonal().array() += de;
+      s.llt_z.compute(s.Z);
+      if (s.llt_z.info() != Eigen::Success) return false;
+      s.V = s.G;
+      s.llt_z.matrixL().solveInPlace(s.V);
+      s.H.noalias() += s.V.transpose() * s.V;
+    }
+    if (s.nu > 0) {
+      s.llt_u.compute(s.H.bottomRightCorner(s.nu, s.nu));
+      if (s.llt_u.info() != Eigen::Success) return false;
+      s.Kg = s.H.bottomLeftCorner(s.nu, s.nx);
+      s.llt_u.solveInPlace(s.Kg);
+    }
+    if (s.nx > 0) {
+      s.Pv = s.H.topLeftCorner(s.nx, s.nx);
+      if (s.nu > 0) s.Pv.noalias() -= s.H.topRightCorner(s.nx, s.nu) * s.Kg;
+      s.llt_p.compute(s.Pv);
+      if (s.llt_p.info() != Eigen::Success) return false;
+      s.Pinv.setIdentity();
+      s.llt_p.solveInPlace(s.Pinv);
+    }
+  }
+  return true;
+}
+
+// K⁻¹b by the recursion (b in KKT order, overwritten): the stage's general and equality
+// rows folded into its right-hand side, the backward pass for p_k, the forward pass for
+// x_k, u_k and λ_k, then the eliminated rows' multipliers.
+void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
+  Eigen::VectorXd& b = *bp;
+  const int last = static_cast<int>(st.size()) - 1;
+  for (Stage& s : st) {
+    for (int a = 0; a < s.d; ++a) s.r[a] = b[s.vars[a]];
+    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
+      const Eigen::Index e = static_cast<Eigen::Index>(rr);
+      s.r += (s.weight[e] * b[kidx[s.rows[rr]]]) * s.C.row(e).transpose();
+    }
+    for (int i = 0; i < s.ndyn; ++i) s.t[i] = b[s.dyn_kkt[i]];  // e_k for now.
+  }
+  for (int k = last; k >= 0; --k) {
+    Stage& s = st[k];
+    if (s.ndyn > 0) {
+      const Stage& next = st[k + 1];
+      s.tt.noalias() = next.Pinv * next.p;
+      s.t = s.M.cwiseProduct(s.tt) - s.t;
+      s.tt = s.t;
+      s.llt_z.matrixL().solveInPlace(s.tt);
+      s.r.noalias() -= s.V.transpose() * s.tt;
+    }
+    if (s.nu > 0) {
+      s.ku = s.r.tail(s.nu);
+      s.llt_u.solveInPlace(s.ku);
+    }
+    if (s.nx > 0) {
+      s.p = s.r.head(s.nx);
+      if (s.nu > 0) s.p.noalias() -= s.H.topRightCorner(s.nx, s.nu) * s.ku;
+    }
+  }
+  if (st[0].nx > 0) {
+    auto x0 = st[0].wv.head(st[0].nx);
+    x0 = st[0].p;
+    st[0].llt_p.solveInPlace(x0);
+  }
+  for (int k = 0; k <= last; ++k) {
+    Stage& s = st[k];
+    if (s.nu > 0) {
+      s.wv.tail(s.nu) = s.ku;
+      if (s.nx > 0) s.wv.tail(s.nu).noalias() -= s.Kg * s.wv.head(s.nx);
+    }
+    if (s.ndyn > 0) {
+      Stage& next = st[k + 1];
+      s.lam.noalias() = s.G * s.wv;
+      s.llt_z.matrixL().solveInPlace(s.lam);
+      s.lam += s.tt;
+      s.llt_z.matrixU().solveInPlace(s.lam);
+      auto x = next.wv.head(next.nx);
+      x = next.p - s.M.cwiseProduct(s.lam);
+      next.llt_p.solveInPlace(x);
+    }
+  }
+  for (Stage& s : st) {
+    for (int a = 0; a < s.d; ++a) b[s.vars[a]] = s.wv[a];
+    for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
+    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
+      const Eigen::Index e = static_cast<Eigen::Index>(rr);
+      double& v = b[kidx[s.rows[rr]]];
+      v = s.weight[e] * (s.C.row(e).dot(s.wv) - v);
+    }
   }
 }
 
@@ -482,7 +846,11 @@ void IpmSolver::Workspace::SolveNewton() {
     b[kidx[i]] = kind[i] == kEquality ? rhs_e[i] : -cvec[i] / theta[i];
   }
   sol = b;
-  ldl.Solve(ldl_factor, sol.data());
+  if (riccati) {
+    SolveRiccati(&sol);
+  } else {
+    ldl.Solve(ldl_factor, sol.data());
+  }
   // Iterative refinement against K itself (rounding of the factorization).
   Eigen::VectorXd& r = ref;
   for (int it = 0; it < kRefinements; ++it) {
@@ -493,7 +861,11 @@ void IpmSolver::Workspace::SolveNewton() {
     }
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    ldl.Solve(ldl_factor, r.data());
+    if (riccati) {
+      SolveRiccati(&r);
+    } else {
+      ldl.Solve(ldl_factor, r.data());
+    }
     sol += r;
   }
   dx = sol.head(n);
@@ -618,11 +990,41 @@ IpmSolver::~IpmSolver() = default;
 
 bool IpmSolver::uses_dense_path() const { return w_->ok && w_->dense; }
 bool IpmSolver::uses_normal_equations() const { return w_->ok && w_->normal; }
+bool IpmSolver::uses_riccati() const { return w_->ok && w_->riccati; }
 int IpmSolver::factorizations() const { return w_->factorizations; }
+
+QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
+  switch (settings().ipm_engine) {
+    case IpmEngine::kRiccati: {
+      if (!problem.stages) {
+        return {false,
+                "ipm: ipm_engine riccati needs a QP with stages (QpProblem::stages)"};
+      }
+      IpmStageMap map;
+      SparseMatrixd P = problem.P.ToSparse();
+      SparseMatrixd A = problem.A.ToSparse();
+      P.makeCompressed();
+      A.makeCompressed();
+      std::string why = CheckIpmStages(*problem.stages, P, A, problem.l, problem.u, &map);
+      if (!why.empty()) return {false, "ipm: ipm_engine riccati: " + why};
+      return {};
+    }
+    case IpmEngine::kDense:
+      if (problem.n() > kDenseMaxN) {
+        return {false, "ipm: ipm_engine dense takes at most " +
+                           std::to_string(kDenseMaxN) + " variables, the QP has " +
+                           std::to_string(problem.n())};
+      }
+      return {};
+    default:
+      return {};
+  }
+}
 
 void IpmSolver::DoSetup() {
   Workspace& w = *w_;
   const QpProblem& p = problem();
+  const IpmEngine engine = settings().ipm_engine;
   w.ok = false;
   w.error.clear();
   w.has_previous = false;
@@ -630,13 +1032,34 @@ void IpmSolver::DoSetup() {
   w.factorizations = 0;
   w.n = p.n();
   w.m = p.m();
-  w.dense = p.P.is_dense() && p.A.is_dense() && w.n <= kDenseMaxN;
   w.normal = false;
+  w.riccati = false;
   w.P0 = p.P.ToSparse();
   w.A0 = p.A.ToSparse();
   w.P0.makeCompressed();
   w.A0.makeCompressed();
   w.Classify(p);
+  // The engine (see the file comment): Riccati where the stages fit, else as chosen.
+  std::string stage_why = "the QP has no stages";
+  if (p.stages && (engine == IpmEngine::kAuto || engine == IpmEngine::kRiccati))
+    stage_why = CheckIpmStages(*p.stages, w.P0, w.A0, p.l, p.u, &w.stage_map);
+  if (engine == IpmEngine::kRiccati && !stage_why.empty()) {
+    // Only after UpdateVectors turned a dynamics row into an inequality (DoCanSolve
+    // checked the rest).
+    w.error = "ipm: ipm_engine riccati: " + stage_why;
+    return;
+  }
+  w.riccati = stage_why.empty();
+  switch (engine) {
+    case IpmEngine::kAuto:
+      w.dense = !w.riccati && p.P.is_dense() && p.A.is_dense() && w.n <= kDenseMaxN;
+      break;
+    case IpmEngine::kDense:
+      w.dense = true;  // Sparse storage is converted (n ≤ kDenseMaxN: DoCanSolve).
+      break;
+    default:
+      w.dense = false;
+  }
   w.q = p.q;
   w.l.resize(w.m);
   w.u.resize(w.m);
@@ -653,21 +1076,36 @@ void IpmSolver::DoSetup() {
     }
     w.B.setZero(static_cast<Eigen::Index>(w.dense_rows.size()), w.n);
     w.N.setZero(w.n, w.n);
+    w.Allocate();
   } else {
     w.BuildKkt();
-    if (!w.ldl.Analyze(w.nk, w.kp, w.ki)) {
-      w.error = "AMD ordering of the KKT matrix failed";
-      return;
+    if (w.riccati) {
+      w.Allocate();
+      w.BuildStages(*p.stages);
+    } else if (engine == IpmEngine::kNormal) {
+      w.Allocate();
+      if (!w.SetupNormal()) {
+        w.error = "CHOLMOD analysis of the normal matrix failed";
+        return;
+      }
+      w.normal = true;
+    } else {
+      if (!w.ldl.Analyze(w.nk, w.kp, w.ki)) {
+        w.error = "AMD ordering of the KKT matrix failed";
+        return;
+      }
+      w.Allocate();
+      if (engine == IpmEngine::kAuto) w.ChooseEngine();
+      if (!w.normal) w.ldl.Allocate(&w.ldl_factor);
     }
-    w.Allocate();
-    w.ChooseEngine();
-    if (!w.normal) w.ldl.Allocate(&w.ldl_factor);
     if (settings().verbose) {
       std::fprintf(stderr, "ipm: KKT %d, LDL flops %.2e, normal flops %.2e: %s\n", w.nk,
-                   w.ldl.Flops(), w.normal_flops, w.normal ? "normal equations" : "KKT");
+                   w.riccati ? 0.0 : w.ldl.Flops(), w.normal_flops,
+                   w.riccati  ? "Riccati"
+                   : w.normal ? "normal equations"
+                              : "KKT");
     }
   }
-  if (w.dense) w.Allocate();
   if (!w.CheckConvex()) {
     RejectProblem(NotConvexMessage(p.P));
     return;

@@ -70,11 +70,17 @@ class IpmSolver : public QpSolver {
   /// Whether the last Setup chose the sparse normal equations (CHOLMOD supernodal).
   /// @return false before Setup, for dense problems and for the KKT LDLᵀ engine.
   bool uses_normal_equations() const;
+  /// Whether the last Setup chose the Riccati recursion over the stages.
+  /// @return false before Setup and for a QP without (fitting) stages.
+  bool uses_riccati() const;
   /// Number of numeric factorizations in the last Solve.
   /// @return 0 before the first Solve.
   int factorizations() const;
 
  protected:
+  /// Refuses (kUnsupported) a forced settings().ipm_engine the problem cannot take:
+  /// kRiccati without fitting stages, kDense beyond 1000 variables.
+  QpCapability DoCanSolve(const QpProblem& problem) const override;
   void DoSetup() override;
   void DoUpdateVectors() override;
   void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
