@@ -1115,6 +1115,63 @@ void IpmSolver::DoSetup() {
   w.ok = true;
 }
 
+namespace {
+
+bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && a.nonZeros() == b.nonZeros() &&
+         std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.cols() + 1,
+                    b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(),
+                    b.innerIndexPtr());
+}
+
+}  // namespace
+
+// New values of P and A: the KKT and Riccati engines keep their symbolic analysis (the
+// LDLᵀ's ordering and pattern, the stage blocks) when the nonzero pattern stays (exact
+// zeros are dropped, so a value turning zero is a new pattern); the Ruiz scaling, the
+// scaled values and the convexity test are redone. Otherwise, and for the dense and
+// normal-equations engines, it is set up again.
+void IpmSolver::DoUpdateMatrices() {
+  Workspace& w = *w_;
+  const QpProblem& p = problem();
+  if (!w.ok || w.dense || w.normal) {
+    DoSetup();
+    return;
+  }
+  SparseMatrixd P0 = p.P.ToSparse();
+  SparseMatrixd A0 = p.A.ToSparse();
+  if (!SamePattern(P0, w.P0) || !SamePattern(A0, w.A0)) {
+    DoSetup();
+    return;
+  }
+  if (w.riccati) {
+    // The x_{k+1} diagonal must stay nonzero (the pattern alone does not say so).
+    IpmStageMap map;
+    if (!CheckIpmStages(*p.stages, P0, A0, p.l, p.u, &map).empty()) {
+      DoSetup();
+      return;
+    }
+  }
+  w.P0 = std::move(P0);
+  w.A0 = std::move(A0);
+  w.has_previous = false;
+  w.user_x = w.user_y = false;
+  w.factorizations = 0;
+  w.q = p.q;
+  w.Scale(settings().scaling_iterations);
+  w.ScaleVectors(p);
+  if (w.riccati) w.StageValues();
+  w.ok = false;
+  if (!w.CheckConvex()) {
+    RejectProblem(NotConvexMessage(p.P));
+    return;
+  }
+  w.ws_x.setZero(w.n);
+  w.ws_y.setZero(w.m);
+  w.ok = true;
+}
+
 void IpmSolver::DoUpdateVectors() {
   Workspace& w = *w_;
   const QpProblem& p = problem();

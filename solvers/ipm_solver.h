@@ -83,6 +83,9 @@ class IpmSolver : public QpSolver {
   QpCapability DoCanSolve(const QpProblem& problem) const override;
   void DoSetup() override;
   void DoUpdateVectors() override;
+  /// Values only: keeps the symbolic analysis of the KKT and Riccati engines (same
+  /// nonzero pattern); the other engines are set up again.
+  void DoUpdateMatrices() override;
   void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
   void DoSolve(QpResult* result) override;
 

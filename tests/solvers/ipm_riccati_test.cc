@@ -252,6 +252,23 @@ TEST(IpmRiccati, ValuesOnlyMatrixUpdates) {
     ASSERT_EQ(fresh.status, QpStatus::kSolved);
     EXPECT_LE((r.x - fresh.x).lpNorm<Eigen::Infinity>(), 1e-6);
     EXPECT_NEAR(r.objective, fresh.objective, 1e-6);
+
+    // A block turning zero changes the pattern (zeros are dropped): set up again.
+    next.stages[3].B.setZero();
+    ASSERT_TRUE(next.WriteValues(&updated));
+    ipm.UpdateMatrices(updated.P, updated.A);
+    const QpResult r2 = ipm.Solve();
+    ASSERT_EQ(r2.status, QpStatus::kSolved) << r2.message;
+    EXPECT_EQ(ipm.uses_riccati(), engine == IpmEngine::kRiccati);
+    const QpResult fresh2 = MakeQpSolver("ipm")->Solve(updated, Engine(IpmEngine::kKkt));
+    EXPECT_LE((r2.x - fresh2.x).lpNorm<Eigen::Infinity>(), 1e-6);
+
+    // A stage cost that is not convex is refused by the update.
+    StageQp bad = next;
+    bad.stages[2].R(0, 0) = -5.0;
+    ASSERT_TRUE(bad.WriteValues(&updated));
+    ipm.UpdateMatrices(updated.P, updated.A);
+    EXPECT_EQ(ipm.Solve().status, QpStatus::kInvalidInput);
   }
 }
 
