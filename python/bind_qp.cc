@@ -76,6 +76,13 @@ void BindQp(py::module_& m) {
       .value("invalid_input", QpStatus::kInvalidInput)
       .value("unsupported", QpStatus::kUnsupported);
 
+  py::enum_<IpmEngine>(m, "IpmEngine", "The linear-algebra engine of the ipm backend.")
+      .value("auto", IpmEngine::kAuto)
+      .value("kkt", IpmEngine::kKkt)
+      .value("normal", IpmEngine::kNormal)
+      .value("dense", IpmEngine::kDense)
+      .value("riccati", IpmEngine::kRiccati);
+
   py::class_<QpSettings>(m, "QpSettings", "Settings common to all QP backends.")
       .def(py::init<>())
       .def_readwrite("eps_abs", &QpSettings::eps_abs)
@@ -90,6 +97,7 @@ void BindQp(py::module_& m) {
       .def_readwrite("adaptive_rho", &QpSettings::adaptive_rho)
       .def_readwrite("alpha", &QpSettings::alpha)
       .def_readwrite("scaling_iterations", &QpSettings::scaling_iterations)
+      .def_readwrite("ipm_engine", &QpSettings::ipm_engine)
       .def_readwrite("check_convexity", &QpSettings::check_convexity)
       .def("validate", &QpSettings::Validate)
       .def_static("for_mpc", &QpSettings::ForMpc)

@@ -21,16 +21,36 @@
 /// while a feasible iterate's gap stalls) and grow again when a factorization
 /// loses the inertia (n positive, the rest negative pivots).
 ///
-/// K is factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic analysis
-/// once per Setup, a numeric factorization per iteration, two solves (predictor,
-/// corrector) each with iterative refinement. Problems stored dense with n ≤ 1000 take
-/// the dense path instead: the bounds and inequalities eliminated into the n × n normal
-/// matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense Cholesky (Eigen LLT). Large
-/// sparse problems whose KKT factorization would cost more than 1e8 flops take the same
-/// normal matrix in sparse form, factored by CHOLMOD's supernodal Cholesky (symbolic
-/// analysis once), when its flop count is below twice the KKT's and AᵀA stays sparse
-/// (CVXQP1_L: 9.4e8 flops against 4.4e9; CONT-200: 7.1e8 against 8.2e8, with the
-/// supernodal kernels' speed).
+/// Engines (settings().ipm_engine; kAuto picks in this order):
+/// - kRiccati, for a QP with stages (QpProblem::stages, see stage_qp.h) that fit: P has
+///   only within-stage blocks (x_k, u_k with x_k, u_k), every row of A other than the
+///   dynamics touches one stage, the dynamics rows of stage k are equalities touching
+///   x_k, u_k and x_{k+1} only, with a diagonal x_{k+1} block M_k of nonzero entries.
+///   The bound rows (Θ_b), the stage's own general rows (Θ_g) and equality rows (1/δ)
+///   are eliminated into the stage block H_k = [Q_k S_kᵀ; S_k R_k] + ρI + …; the
+///   dynamics rows [G_k M_k] (G_k on x_k, u_k) keep their −δI and are solved exactly:
+///   with the cost-to-go P_{k+1} x_{k+1} + M_k λ_k = p_{k+1} of the later stages,
+///   λ_k = Z_k⁻¹ (G_k w_k + M_k P_{k+1}⁻¹ p_{k+1} − e_k), Z_k = M_k P_{k+1}⁻¹ M_k + δI,
+///   so H_k + G_kᵀ Z_k⁻¹ G_k is the block to reduce (Cholesky of H_uu, then P_k = the
+///   Schur complement on x_k, Cholesky): the step is the Newton step of the very K above,
+///   for every δ. Backward pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks
+///   sized at Setup. A factor that is not positive definite is a lost inertia (as a wrong
+///   pivot count of the LDLᵀ). Iterative refinement against the assembled K. The Ruiz
+///   scaling is diagonal and positive, so it keeps the structure (M_k stays diagonal).
+///   Forced without fitting stages, Setup returns kUnsupported with the reason.
+/// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
+///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
+///   Cholesky (Eigen LLT). Forced, sparse storage is converted (n > 1000: kUnsupported).
+/// - kKkt: K factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic
+///   analysis once per Setup, a numeric factorization per iteration, two solves
+///   (predictor, corrector) each with iterative refinement.
+/// - kNormal: the same normal matrix in sparse form, factored by CHOLMOD's supernodal
+///   Cholesky (symbolic analysis once). kAuto takes it over kKkt for large sparse
+///   problems whose KKT factorization would cost more than 1e8 flops, when its flop
+///   count is below twice the KKT's and AᵀA stays sparse (CVXQP1_L: 9.4e8 flops against
+///   4.4e9; CONT-200: 7.1e8 against 8.2e8, with the supernodal kernels' speed).
+/// UpdateMatrices with values of the same nonzero pattern keeps the symbolic analysis of
+/// the kKkt and kRiccati engines; the others set up again.
 ///
 /// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
 /// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
@@ -64,7 +84,7 @@ class IpmSolver : public QpSolver {
 
   std::string_view id() const override { return "ipm"; }
 
-  /// Whether the last Setup chose the dense normal-equations path (else sparse LDLᵀ).
+  /// Whether the last Setup chose the dense normal-equations path.
   /// @return false before Setup.
   bool uses_dense_path() const;
   /// Whether the last Setup chose the sparse normal equations (CHOLMOD supernodal).

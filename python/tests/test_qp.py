@@ -88,6 +88,27 @@ def test_bad_input_is_a_value_error_with_the_message():
         ampc.read_qp_mat("HS21_missing.mat")
 
 
+def test_ipm_engines_agree_and_riccati_needs_stages():
+    P = sp.csc_matrix(np.array([[4.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 1.0]]))
+    A = sp.csc_matrix(np.array([[1.0, 1.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]))
+    problem = ampc.QpProblem(P, np.array([1.0, 1.0, -1.0]), A, np.array([1.0, 0.0, 0.0]),
+                             np.array([1.0, 0.7, 0.7]))
+    settings = ampc.QpSettings.high_accuracy()
+    assert settings.ipm_engine == ampc.IpmEngine.auto
+    results = []
+    for engine in (ampc.IpmEngine.kkt, ampc.IpmEngine.normal, ampc.IpmEngine.dense):
+        settings.ipm_engine = engine
+        r = ampc.solve_qp(problem, "ipm", settings)
+        assert r.status == ampc.QpStatus.solved, (engine, r.message)
+        results.append(np.array(r.x))
+    for x in results[1:]:
+        assert np.max(np.abs(x - results[0])) < 1e-6
+    settings.ipm_engine = ampc.IpmEngine.riccati
+    r = ampc.solve_qp(problem, "ipm", settings)
+    assert r.status == ampc.QpStatus.unsupported
+    assert "riccati" in r.message
+
+
 def test_qp_equals_the_cpp_result(ampc_cli, source_dir, tmp_path):
     """Every backend on Maros–Meszaros problems: the result from Python, with the problem
     rebuilt from numpy/scipy.sparse arrays, is the one `ampc qp-bench` reports."""

@@ -1,0 +1,93 @@
+// The ipm backend's Newton-system engines on a mass-chain MPC QP (StageQp): 8 masses
+// in a row joined by springs (n_x = 16: positions and velocities), forces on 4 of them
+// (n_u = 4), box bounds on states and inputs, horizon N. One cold solve per benchmark
+// iteration; the counter us_per_ipm_iteration is the solve time over the ipm iterations
+// (setup excluded). Args: {N, engine} with engine 1 = kkt, 4 = riccati (IpmEngine).
+
+#include <stdexcept>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "ampc/solvers/ipm_solver.h"
+#include "ampc/solvers/stage_qp.h"
+
+namespace {
+
+ampc::StageQp MassChain(int horizon) {
+  constexpr int kMasses = 8;
+  constexpr int nx = 2 * kMasses;
+  constexpr int nu = 4;
+  constexpr double dt = 0.2;
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(kMasses, kMasses);  // Springs, walls at ends.
+  for (int i = 0; i < kMasses; ++i) {
+    K(i, i) = -2.0;
+    if (i > 0) K(i, i - 1) = 1.0;
+    if (i + 1 < kMasses) K(i, i + 1) = 1.0;
+  }
+  Eigen::MatrixXd Ac = Eigen::MatrixXd::Zero(nx, nx);
+  Ac.topRightCorner(kMasses, kMasses).setIdentity();
+  Ac.bottomLeftCorner(kMasses, kMasses) = K;
+  Ac.bottomRightCorner(kMasses, kMasses) =
+      -0.1 * Eigen::MatrixXd::Identity(kMasses, kMasses);
+  Eigen::MatrixXd Bc = Eigen::MatrixXd::Zero(nx, nu);
+  for (int j = 0; j < nu; ++j) Bc(kMasses + 2 * j, j) = 1.0;
+  // Second-order Taylor discretization (accurate enough for a benchmark).
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nx, nx);
+  const Eigen::MatrixXd A = I + dt * Ac + 0.5 * dt * dt * Ac * Ac;
+  const Eigen::MatrixXd B = (dt * I + 0.5 * dt * dt * Ac) * Bc;
+  ampc::StageQp qp;
+  qp.stages.resize(horizon + 1);
+  for (int k = 0; k <= horizon; ++k) {
+    ampc::StageQpStage& s = qp.stages[k];
+    const int m = k < horizon ? nu : 0;
+    s.Q = Eigen::MatrixXd::Identity(nx, nx);
+    s.S = Eigen::MatrixXd::Zero(m, nx);
+    s.R = Eigen::MatrixXd::Identity(m, m);
+    s.q = Eigen::VectorXd::Zero(nx);
+    s.r = Eigen::VectorXd::Zero(m);
+    if (k < horizon) {
+      s.A = A;
+      s.B = B;
+      s.b = Eigen::VectorXd::Zero(nx);
+      s.u_min = Eigen::VectorXd::Constant(m, -0.5);
+      s.u_max = Eigen::VectorXd::Constant(m, 0.5);
+    }
+    s.x_min = Eigen::VectorXd::Constant(nx, -4.0);
+    s.x_max = Eigen::VectorXd::Constant(nx, 4.0);
+    s.x_min.tail(kMasses).setConstant(-2.0);  // Velocities.
+    s.x_max.tail(kMasses).setConstant(2.0);
+  }
+  qp.x0 = Eigen::VectorXd::Zero(nx);
+  for (int i = 0; i < kMasses; ++i) qp.x0[i] = i % 2 == 0 ? 0.5 : -0.5;
+  return qp;
+}
+
+void BM_IpmMassChain(benchmark::State& state) {
+  const ampc::QpProblem p = MassChain(static_cast<int>(state.range(0))).ToQpProblem();
+  ampc::QpSettings s;
+  s.ipm_engine = static_cast<ampc::IpmEngine>(state.range(1));
+  s.warm_start = false;
+  ampc::IpmSolver ipm;
+  if (ipm.Setup(p, s) != ampc::QpStatus::kNotSolved) throw std::runtime_error("setup");
+  if (ipm.uses_riccati() != (s.ipm_engine == ampc::IpmEngine::kRiccati))
+    throw std::runtime_error("engine");
+  double seconds = 0.0;
+  long iterations = 0;
+  for (auto _ : state) {
+    const ampc::QpResult& r = ipm.Solve();
+    if (r.status != ampc::QpStatus::kSolved)
+      throw std::runtime_error(std::string(ampc::to_string(r.status)));
+    seconds += r.solve_time_s;
+    iterations += r.iterations;
+  }
+  state.counters["ipm_iterations"] =
+      static_cast<double>(iterations) / static_cast<double>(state.iterations());
+  state.counters["us_per_ipm_iteration"] =
+      1e6 * seconds / static_cast<double>(iterations);
+}
+BENCHMARK(BM_IpmMassChain)
+    ->ArgsProduct({{20, 50, 100, 200}, {1, 4}})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
