@@ -99,7 +99,8 @@ class IpmSolver : public QpSolver {
 
  protected:
   /// Refuses (kUnsupported) a forced settings().ipm_engine the problem cannot take:
-  /// kRiccati without fitting stages, kDense beyond 1000 variables.
+  /// kRiccati without fitting stages, kDense beyond 1000 variables. (CanSolve outside
+  /// Setup judges by the settings of the last Setup.)
   QpCapability DoCanSolve(const QpProblem& problem) const override;
   void DoSetup() override;
   void DoUpdateVectors() override;

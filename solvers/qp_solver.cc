@@ -5,9 +5,35 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace ampc {
+
+std::string_view to_string(IpmEngine engine) {
+  switch (engine) {
+    case IpmEngine::kAuto:
+      return "auto";
+    case IpmEngine::kKkt:
+      return "kkt";
+    case IpmEngine::kNormal:
+      return "normal";
+    case IpmEngine::kDense:
+      return "dense";
+    case IpmEngine::kRiccati:
+      return "riccati";
+  }
+  return "auto";
+}
+
+IpmEngine ParseIpmEngine(std::string_view name) {
+  for (IpmEngine e : {IpmEngine::kAuto, IpmEngine::kKkt, IpmEngine::kNormal,
+                      IpmEngine::kDense, IpmEngine::kRiccati}) {
+    if (name == to_string(e)) return e;
+  }
+  throw std::invalid_argument("ipm_engine: unknown engine '" + std::string(name) +
+                              "' (expected auto, kkt, normal, dense or riccati)");
+}
 
 std::string_view to_string(QpStatus status) {
   switch (status) {

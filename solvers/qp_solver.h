@@ -42,6 +42,14 @@ enum class IpmEngine {
   kRiccati,  ///< A Riccati recursion over the stages (QpProblem::stages required).
 };
 
+/// The configuration name of an engine: "auto", "kkt", "normal", "dense", "riccati".
+std::string_view to_string(IpmEngine engine);
+
+/// The engine named `name` (as to_string gives it), for configuration files and
+/// command lines.
+/// @throws std::invalid_argument for any other name, listing the valid ones.
+IpmEngine ParseIpmEngine(std::string_view name);
+
 /// Settings common to all backends. Defaults are deterministic.
 struct QpSettings {
   double eps_abs = 1e-6;       ///< Absolute tolerance on primal and dual residuals, > 0.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "ampc/solvers/ipm_solver.h"
@@ -314,6 +315,22 @@ TEST(IpmEngines, NormalEquationsAndDenseAgreeWithKkt) {
     EXPECT_LE((rn.x - rk.x).lpNorm<Eigen::Infinity>(), 1e-6);
     EXPECT_LE((rd.x - rk.x).lpNorm<Eigen::Infinity>(), 1e-6);
     EXPECT_LE((rk.x - mq.x_star).lpNorm<Eigen::Infinity>(), 1e-6);
+  }
+}
+
+TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
+  for (IpmEngine e : {IpmEngine::kAuto, IpmEngine::kKkt, IpmEngine::kNormal,
+                      IpmEngine::kDense, IpmEngine::kRiccati}) {
+    EXPECT_EQ(ParseIpmEngine(to_string(e)), e);
+  }
+  EXPECT_EQ(ParseIpmEngine("riccati"), IpmEngine::kRiccati);
+  try {
+    ParseIpmEngine("Riccati ");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ipm_engine: unknown engine 'Riccati '"),
+              std::string::npos)
+        << e.what();
   }
 }
 
