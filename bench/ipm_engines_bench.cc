@@ -2,13 +2,15 @@
 // in a row joined by springs (n_x = 16: positions and velocities), forces on 4 of them
 // (n_u = 4), box bounds on states and inputs, horizon N. One cold solve per benchmark
 // iteration; the counter us_per_ipm_iteration is the solve time over the ipm iterations
-// (setup excluded). Args: {N, engine} with engine 1 = kkt, 4 = riccati (IpmEngine).
+// (setup excluded); allocations_per_solve counts heap allocations in Solve. Args: {N,
+// engine} with engine 1 = kkt, 4 = riccati (IpmEngine).
 
 #include <stdexcept>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
+#include "alloc_counter_internal.h"
 #include "ampc/solvers/ipm_solver.h"
 #include "ampc/solvers/stage_qp.h"
 
@@ -74,6 +76,7 @@ void BM_IpmMassChain(benchmark::State& state) {
     throw std::runtime_error("engine");
   double seconds = 0.0;
   long iterations = 0;
+  const long allocations = ampc::bench::AllocationCount();
   for (auto _ : state) {
     const ampc::QpResult& r = ipm.Solve();
     if (r.status != ampc::QpStatus::kSolved)
@@ -81,6 +84,9 @@ void BM_IpmMassChain(benchmark::State& state) {
     seconds += r.solve_time_s;
     iterations += r.iterations;
   }
+  state.counters["allocations_per_solve"] =
+      static_cast<double>(ampc::bench::AllocationCount() - allocations) /
+      static_cast<double>(state.iterations());
   state.counters["ipm_iterations"] =
       static_cast<double>(iterations) / static_cast<double>(state.iterations());
   state.counters["us_per_ipm_iteration"] =
