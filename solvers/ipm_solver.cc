@@ -601,7 +601,8 @@ bool IpmSolver::Workspace::SetupNormal() {
 
 void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
   const int stages = ss.num_stages();
-  st.assign(stages, Stage{});
+  st.clear();
+  st.resize(stages);  // Default-constructed in place: an LLT is not copied.
   stage_map.row_pos.assign(m, -1);
   for (int k = 0; k < stages; ++k) {
     Stage& s = st[k];
@@ -635,9 +636,10 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.M.setZero(s.ndyn);
     s.Z.setZero(s.ndyn, s.ndyn);
     s.V.setZero(s.ndyn, s.d);
-    s.llt_z = Eigen::LLT<Eigen::MatrixXd>(s.ndyn);
-    s.llt_u = Eigen::LLT<Eigen::MatrixXd>(s.nu);
-    s.llt_p = Eigen::LLT<Eigen::MatrixXd>(s.nx);
+    // Sizes the factors' storage (and sets their state: an LLT(size) leaves it unset).
+    s.llt_z.compute(Eigen::MatrixXd::Identity(s.ndyn, s.ndyn));
+    s.llt_u.compute(Eigen::MatrixXd::Identity(s.nu, s.nu));
+    s.llt_p.compute(Eigen::MatrixXd::Identity(s.nx, s.nx));
     s.Kg.setZero(s.nu, s.nx);
     s.Pv.setZero(s.nx, s.nx);
     s.Pinv.setZero(s.nx, s.nx);
@@ -713,15 +715,19 @@ bool IpmSolver::Workspace::FactorRiccati() {
       s.Z.diagonal().array() += de;
       s.llt_z.compute(s.Z);
       if (s.llt_z.info() != Eigen::Success) return false;
-      s.V = s.G;
-      s.llt_z.matrixL().solveInPlace(s.V);
-      s.H.noalias() += s.V.transpose() * s.V;
+      if (s.d > 0) {
+        s.V = s.G;
+        s.llt_z.matrixL().solveInPlace(s.V);
+        s.H.noalias() += s.V.transpose() * s.V;
+      }
     }
     if (s.nu > 0) {
       s.llt_u.compute(s.H.bottomRightCorner(s.nu, s.nu));
       if (s.llt_u.info() != Eigen::Success) return false;
-      s.Kg = s.H.bottomLeftCorner(s.nu, s.nx);
-      s.llt_u.solveInPlace(s.Kg);
+      if (s.nx > 0) {  // (Eigen's triangular solve reads element 0 even when empty.)
+        s.Kg = s.H.bottomLeftCorner(s.nu, s.nx);
+        s.llt_u.solveInPlace(s.Kg);
+      }
     }
     if (s.nx > 0) {
       s.Pv = s.H.topLeftCorner(s.nx, s.nx);
