@@ -119,7 +119,8 @@ void BindCore(py::module_& m) {
   // --- MPC ---
   py::enum_<MpcFormulation>(m, "MpcFormulation")
       .value("condensed", MpcFormulation::kCondensed)
-      .value("sparse", MpcFormulation::kSparse);
+      .value("sparse", MpcFormulation::kSparse)
+      .value("stagewise", MpcFormulation::kStagewise);
   py::enum_<MpcSlackMode>(m, "MpcSlackMode")
       .value("per_constraint", MpcSlackMode::kPerConstraint)
       .value("per_output", MpcSlackMode::kPerOutput)

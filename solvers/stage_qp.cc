@@ -147,7 +147,13 @@ bool RewriteCsc(SparseMatrixd* m, Walk walk) {
 void WriteVectors(const StageQp& qp, const QpStageStructure& st, QpProblem* out) {
   const StageQpStage& s0 = qp.stages[0];
   const int last = st.num_stages() - 1;
-  out->r = qp.c + 0.5 * qp.x0.dot(s0.Q * qp.x0) + s0.q.dot(qp.x0);
+  // x_0ᵀ Q_0 x_0 column by column: a product inside dot() would allocate a temporary
+  // (values-only rewrites must not allocate).
+  double x0_q_x0 = 0.0;
+  for (Eigen::Index i = 0; i < qp.x0.size(); ++i) {
+    x0_q_x0 += qp.x0(i) * s0.Q.col(i).dot(qp.x0);
+  }
+  out->r = qp.c + 0.5 * x0_q_x0 + s0.q.dot(qp.x0);
   for (int k = 0; k <= last; ++k) {
     const StageQpStage& s = qp.stages[k];
     out->q.segment(st.x_offset[k], st.nx[k]) = s.q.head(st.nx[k]);

@@ -12,6 +12,7 @@
 #include "ampc/core/mpc/mpc_condensed.h"
 #include "ampc/core/mpc/mpc_layout.h"
 #include "ampc/core/mpc/mpc_sparse.h"
+#include "ampc/core/mpc/mpc_stagewise.h"
 
 namespace ampc {
 
@@ -195,12 +196,28 @@ std::string_view to_string(MpcFormulation formulation) {
       return "condensed";
     case MpcFormulation::kSparse:
       return "sparse";
+    case MpcFormulation::kStagewise:
+      return "stagewise";
   }
   return "condensed";
 }
 
+bool ParseMpcFormulation(std::string_view name, MpcFormulation* formulation) {
+  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse,
+                           MpcFormulation::kStagewise}) {
+    if (name == to_string(f)) {
+      *formulation = f;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::unique_ptr<MpcQpBuilder> MakeMpcQpBuilder(MpcFormulation formulation) {
   if (formulation == MpcFormulation::kSparse) return std::make_unique<SparseMpcBuilder>();
+  if (formulation == MpcFormulation::kStagewise) {
+    return std::make_unique<StagewiseMpcBuilder>();
+  }
   return std::make_unique<CondensedMpcBuilder>();
 }
 

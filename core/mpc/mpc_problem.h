@@ -1,9 +1,9 @@
 #pragma once
 
 /// @file
-/// The linear MPC problem (paper eq. 18–25) shared by the condensed and the sparse
-/// formulations: its description (horizons, move blocking, weights, bounds, soft output
-/// constraints), the per-step data (stage models, state, references, measured
+/// The linear MPC problem (paper eq. 18–25) shared by the condensed, the sparse and the
+/// stage-wise formulations: its description (horizons, move blocking, weights, bounds,
+/// soft output constraints), the per-step data (stage models, state, references, measured
 /// disturbances), the plan read back from a QP solution, and the builder interface that
 /// turns the problem into a QpProblem for the QP seam.
 ///
@@ -123,14 +123,21 @@ struct MpcPlan {
   double max_slack = 0.0;  ///< max ε (0 without soft bounds).
 };
 
-/// The two formulations of the same problem.
+/// The formulations of the same problem.
 enum class MpcFormulation {
   kCondensed,  ///< Dense QP over the moves and the slacks (eq. 21–22).
   kSparse,     ///< States as variables, dynamics as equalities (banded KKT).
+  /// A StageQp over x̃ = [x; u_{−1}], flattened with its QpStageStructure
+  /// (mpc_stagewise.h): for backends that exploit the stages.
+  kStagewise,
 };
 
-/// "condensed" or "sparse".
+/// "condensed", "sparse" or "stagewise".
 std::string_view to_string(MpcFormulation formulation);
+
+/// The formulation named `name` ("condensed", "sparse" or "stagewise").
+/// @return false (and `formulation` untouched) for an unknown name.
+bool ParseMpcFormulation(std::string_view name, MpcFormulation* formulation);
 
 /// Turns an MpcProblem plus per-step data into a QpProblem and keeps it up to date.
 /// Set up once (all allocation happens there); Update then rewrites only what changed
@@ -169,7 +176,8 @@ class MpcQpBuilder {
   virtual int num_slacks() const = 0;
 };
 
-/// Creates the builder of `formulation` (CondensedMpcBuilder or SparseMpcBuilder).
+/// Creates the builder of `formulation` (CondensedMpcBuilder, SparseMpcBuilder or
+/// StagewiseMpcBuilder).
 std::unique_ptr<MpcQpBuilder> MakeMpcQpBuilder(MpcFormulation formulation);
 
 }  // namespace ampc

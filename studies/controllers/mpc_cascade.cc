@@ -140,8 +140,8 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
   }
   f.push_back(
       TextSetting("backend", "active_set", backends, "QP backend (ampc solvers)"));
-  f.push_back(TextSetting("formulation", "condensed", {"condensed", "sparse"},
-                          "MPC formulation"));
+  f.push_back(TextSetting("formulation", "condensed",
+                          {"condensed", "sparse", "stagewise"}, "MPC formulation"));
   f.push_back(
       NumberSetting("qp_tolerance", 1e-9,
                     "absolute QP tolerance (moves agree across backends to 1e-6 N·m)")
@@ -249,8 +249,7 @@ ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
                            : LpvDiscretization::kInterpolateDiscrete;
     a.solver.backend = s.Text("backend");
     a.solver.qp.eps_abs = s.Number("qp_tolerance");
-    a.solver.formulation = s.Text("formulation") == "sparse" ? MpcFormulation::kSparse
-                                                             : MpcFormulation::kCondensed;
+    ParseMpcFormulation(s.Text("formulation"), &a.solver.formulation);
     m.outer_model = design.outer;
     m.outer = LqgLoopFrom(s, "outer", s.Number("theta_ref_limit"));
     m.torque_limit = c.torque_limit;

@@ -96,7 +96,7 @@ TEST(MpcAllocation, BuilderUpdateShiftAndExtractDoNotAllocate) {
   MpcStepData d2 = d;
   d2.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
   d2.x0 *= 2.0;
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
     std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(f);
     b->Setup(pr, d);
     MpcPlan plan;
@@ -161,7 +161,7 @@ TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
   std::vector<LpvPoint> points;
   for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, AllocTwoMass(rho), {}, {}});
   const LpvModel model("rho", points);
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
     AdaptiveMpcController mpc(model, AllocSettings(f, "active_set"));
     const StateSpace plant = DiscretizeZoh(model.At(0.3), 0.01);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(4);

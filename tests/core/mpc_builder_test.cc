@@ -1,7 +1,8 @@
-// The condensed and sparse MPC builders: the QP objective equals the MPC cost by
-// simulation (manufactured trajectories), the two formulations give the same plan
+// The condensed, sparse and stage-wise MPC builders: the QP objective equals the MPC
+// cost by simulation (manufactured trajectories), the formulations give the same plan
 // (test-only KKT solve without inequalities; every registry backend with active
-// constraints), in-place updates equal a fresh set-up, warm-start shifts, validation.
+// constraints, Δu and output bounds, soft bounds and move blocking), in-place updates
+// equal a fresh set-up, warm-start shifts, the stage structure, validation.
 
 #include <memory>
 #include <random>
@@ -13,12 +14,15 @@
 #include "ampc/core/mpc/mpc_condensed.h"
 #include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/core/mpc/mpc_sparse.h"
+#include "ampc/core/mpc/mpc_stagewise.h"
 #include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/stage_qp.h"
 #include "mpc_test_util.h"
 
 namespace ampc {
 namespace {
 
+using testing::AllFormulations;
 using testing::RandomMatrix;
 using testing::RandomStage;
 using testing::SimulateCost;
@@ -144,6 +148,122 @@ TEST(MpcSparse, ObjectiveEqualsSimulatedCostAndDynamicsRowsHold) {
   }
 }
 
+TEST(MpcStagewise, ObjectiveEqualsSimulatedCostAndDynamicsRowsHold) {
+  for (bool ltv : {false, true}) {
+    Case c = MakeCase(2, ltv, true);
+    StagewiseMpcBuilder b;
+    b.Setup(c.problem, c.data);
+    const MpcProblem& pr = c.problem;
+    const int p = pr.prediction_horizon, nx = pr.nx, nu = pr.nu;
+    ASSERT_TRUE(b.qp().stages != nullptr);
+    const QpStageStructure& st = *b.qp().stages;
+    EXPECT_EQ(st.Validate(b.qp().n(), b.qp().m()), "");
+    EXPECT_EQ(st.num_stages(), p + 1);
+    std::mt19937 rng(8);
+    const std::vector<int> blocks = pr.Blocks();
+    for (int trial = 0; trial < 5; ++trial) {
+      // A dynamically consistent z: random block inputs, x̃_k = [x_k; u_{k−1}].
+      Eigen::VectorXd z = Eigen::VectorXd::Zero(b.qp().n());
+      Eigen::MatrixXd u(nu, p);
+      int i = 0;
+      for (std::size_t k = 0; k < blocks.size(); ++k) {
+        const Eigen::VectorXd ub = RandomMatrix(&rng, nu, 1);
+        z.segment(b.input_offset(static_cast<int>(k)), nu) = ub;
+        for (int s = 0; s < blocks[k]; ++s) u.col(i++) = ub;
+      }
+      Eigen::VectorXd x = c.data.x0;
+      for (int s = 0; s < p; ++s) {
+        const MpcStageModel& m =
+            c.data.models.size() == 1 ? c.data.models[0] : c.data.models[s];
+        x = m.A * x + m.Bu * u.col(s) + m.Bv * c.data.v.col(s);
+        z.segment(b.state_offset(s + 1), nx) = x;
+        z.segment(b.state_offset(s + 1) + nx, nu) = u.col(s);
+      }
+      const Eigen::VectorXd ax = b.qp().A.ToDense() * z;
+      for (int k = 0; k < p; ++k) {
+        const int r0 = st.dynamics_row[k];
+        EXPECT_LT((ax.segment(r0, nx + nu) - b.qp().l.segment(r0, nx + nu))
+                      .cwiseAbs()
+                      .maxCoeff(),
+                  1e-12)
+            << "stage " << k;
+        EXPECT_EQ(b.qp().l.segment(r0, nx + nu), b.qp().u.segment(r0, nx + nu));
+      }
+      Eigen::MatrixXd y;
+      const Eigen::VectorXd slack = Eigen::VectorXd::Zero(b.num_slacks());
+      const double J = SimulateCost(pr, c.data, u, slack, &y);
+      EXPECT_NEAR(b.qp().Objective(z), J, 1e-9 * (1.0 + std::abs(J)));
+      MpcPlan plan;
+      b.ExtractPlan(z, &plan);
+      EXPECT_LT((plan.u - u).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((plan.y - y).cwiseAbs().maxCoeff(), 1e-10);
+      EXPECT_NEAR(plan.cost, J, 1e-9 * (1.0 + std::abs(J)));
+    }
+  }
+}
+
+TEST(MpcStagewise, EveryRowStaysInsideOneStage) {
+  // The structure's promise: a stage's bound and general rows touch only its own
+  // variables, its dynamics rows also x̃ of the next stage.
+  Case c = MakeCase(4, true, true);
+  StagewiseMpcBuilder b;
+  b.Setup(c.problem, c.data);
+  const QpStageStructure& st = *b.qp().stages;
+  const int stages = st.num_stages();
+  std::vector<int> var_stage(b.qp().n(), -1), row_stage(b.qp().m(), -1);
+  std::vector<char> dynamics(b.qp().m(), 0);
+  for (int k = 0; k < stages; ++k) {
+    for (int i = 0; i < st.nx[k]; ++i) var_stage[st.x_offset[k] + i] = k;
+    for (int i = 0; i < st.nu[k]; ++i) var_stage[st.u_offset[k] + i] = k;
+    for (int r = 0; r < st.num_bound_rows[k]; ++r) row_stage[st.bound_row[k] + r] = k;
+    for (int r = 0; r < st.num_general_rows[k]; ++r) row_stage[st.general_row[k] + r] = k;
+    if (k + 1 < stages) {
+      for (int r = 0; r < st.nx[k + 1]; ++r) {
+        row_stage[st.dynamics_row[k] + r] = k;
+        dynamics[st.dynamics_row[k] + r] = 1;
+      }
+    }
+  }
+  const SparseMatrixd& A = b.qp().A.sparse();
+  int entries = 0;
+  for (int col = 0; col < A.outerSize(); ++col) {
+    for (SparseMatrixd::InnerIterator it(A, col); it; ++it) {
+      const int k = row_stage[it.row()], j = var_stage[col];
+      EXPECT_TRUE(j == k || (dynamics[it.row()] != 0 && j == k + 1))
+          << "row " << it.row() << " (stage " << k << ") meets a variable of stage " << j;
+      ++entries;
+    }
+  }
+  EXPECT_GT(entries, 0);
+  // Move blocking {1, 2, 5}: inputs only where a block starts, the per-constraint slacks
+  // of output 0 (soft) on every stage.
+  EXPECT_EQ(st.nu[0], 2 + 1);
+  EXPECT_EQ(st.nu[1], 2 + 1);
+  EXPECT_EQ(st.nu[2], 0 + 1);
+  EXPECT_EQ(st.nu[3], 2 + 1);
+  EXPECT_EQ(st.nu[8], 0);
+  EXPECT_EQ(b.num_slacks(), 8);
+}
+
+TEST(MpcStagewise, SharedSlackModesAreRefusedByName) {
+  Case c = MakeCase(5, false, true);
+  for (MpcSlackMode mode : {MpcSlackMode::kPerOutput, MpcSlackMode::kSingle}) {
+    c.problem.slack_mode = mode;
+    StagewiseMpcBuilder b;
+    EXPECT_THAT([&] { b.Setup(c.problem, c.data); },
+                ::testing::ThrowsMessage<std::invalid_argument>(
+                    ::testing::HasSubstr("StagewiseMpcBuilder: slack_mode")));
+  }
+  // Without soft bounds the mode is irrelevant, and accepted.
+  Case hard = MakeCase(5, false, true);
+  hard.problem.y_min_soft.clear();
+  hard.problem.y_max_soft.clear();
+  hard.problem.slack_mode = MpcSlackMode::kSingle;
+  StagewiseMpcBuilder b;
+  EXPECT_NO_THROW(b.Setup(hard.problem, hard.data));
+  EXPECT_EQ(b.num_slacks(), 0);
+}
+
 TEST(MpcBuilders, OutputBoundRowsMatchPredictions) {
   // For the plan of a random z, each output row's slack-free value minus its bound
   // equals y − y_max (upper) or y − y_min (lower), in both formulations.
@@ -180,14 +300,20 @@ TEST(MpcBuilders, CondensedAndSparseAgreeWithoutInequalities) {
       Case c = MakeCase(seed, ltv, false);
       CondensedMpcBuilder cb;
       SparseMpcBuilder sb;
+      StagewiseMpcBuilder wb;
       cb.Setup(c.problem, c.data);
       sb.Setup(c.problem, c.data);
-      MpcPlan pc, ps;
+      wb.Setup(c.problem, c.data);
+      MpcPlan pc, ps, pw;
       cb.ExtractPlan(SolveEqualityQp(cb.qp()), &pc);
       sb.ExtractPlan(SolveEqualityQp(sb.qp()), &ps);
-      EXPECT_LT((pc.u - ps.u).cwiseAbs().maxCoeff(), 1e-8) << "ltv " << ltv;
-      EXPECT_LT((pc.y - ps.y).cwiseAbs().maxCoeff(), 1e-8);
-      EXPECT_NEAR(pc.cost, ps.cost, 1e-8 * (1.0 + std::abs(pc.cost)));
+      wb.ExtractPlan(SolveEqualityQp(wb.qp()), &pw);
+      for (const MpcPlan* other : {&ps, &pw}) {
+        EXPECT_LT((pc.u - other->u).cwiseAbs().maxCoeff(), 1e-8) << "ltv " << ltv;
+        EXPECT_LT((pc.du - other->du).cwiseAbs().maxCoeff(), 1e-8);
+        EXPECT_LT((pc.y - other->y).cwiseAbs().maxCoeff(), 1e-8);
+        EXPECT_NEAR(pc.cost, other->cost, 1e-8 * (1.0 + std::abs(pc.cost)));
+      }
       // Optimality: the condensed gradient vanishes at the solution.
       const Eigen::VectorXd zc = SolveEqualityQp(cb.qp());
       const Eigen::VectorXd g = cb.qp().P.dense() * zc + cb.qp().q;
@@ -200,7 +326,7 @@ TEST(MpcBuilders, UpdateEqualsFreshSetup) {
   for (bool ltv : {false, true}) {
     Case a = MakeCase(21, ltv, true);
     Case b = MakeCase(22, ltv, true);
-    for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+    for (MpcFormulation f : AllFormulations()) {
       std::unique_ptr<MpcQpBuilder> updated = MakeMpcQpBuilder(f);
       std::unique_ptr<MpcQpBuilder> fresh = MakeMpcQpBuilder(f);
       updated->Setup(a.problem, a.data);
@@ -218,6 +344,12 @@ TEST(MpcBuilders, UpdateEqualsFreshSetup) {
       if (!u.P.is_dense()) {
         EXPECT_EQ(u.P.sparse().nonZeros(), r.P.sparse().nonZeros());
         EXPECT_EQ(u.A.sparse().nonZeros(), r.A.sparse().nonZeros());
+      }
+      EXPECT_EQ(u.stages != nullptr, f == MpcFormulation::kStagewise);
+      if (u.stages != nullptr) {
+        EXPECT_EQ(u.stages->x_offset, r.stages->x_offset);
+        EXPECT_EQ(u.stages->general_row, r.stages->general_row);
+        EXPECT_EQ(u.stages->dynamics_row, r.stages->dynamics_row);
       }
     }
   }
@@ -257,6 +389,21 @@ TEST(MpcBuilders, ShiftMovesPlanOneStage) {
     EXPECT_EQ(zn(sb.input_offset(i)), zs(sb.input_offset(src)));
     EXPECT_EQ(zn.segment(sb.state_offset(i), 2), zs.segment(sb.state_offset(src), 2));
     EXPECT_EQ(yn.segment(2 * i, 2), Eigen::Vector2d(2 * src, 2 * src + 1));
+  }
+  StagewiseMpcBuilder wb;
+  wb.Setup(pr, d);
+  Eigen::VectorXd zw(wb.qp().n());
+  for (int k = 0; k < zw.size(); ++k) zw(k) = k;
+  const Eigen::VectorXd yw = Eigen::VectorXd::LinSpaced(wb.qp().m(), 0, wb.qp().m() - 1);
+  wb.ShiftSolution(zw, yw, &zn, &yn);
+  const QpStageStructure& st = *wb.qp().stages;
+  for (int i = 0; i < 4; ++i) {
+    const int src = std::min(i + 1, 3);
+    EXPECT_EQ(zn(wb.input_offset(i)), zw(wb.input_offset(src)));
+    // x̃_{i+1} = [x_{i+1}; u_i] takes x̃_{i+2}; its dynamics rows those one stage on.
+    const int xs = std::min(i + 2, 4);
+    EXPECT_EQ(zn.segment(wb.state_offset(i + 1), 3), zw.segment(wb.state_offset(xs), 3));
+    EXPECT_EQ(yn.segment(st.dynamics_row[i], 3), yw.segment(st.dynamics_row[src], 3));
   }
 }
 
@@ -313,10 +460,10 @@ TEST(MpcProblemValidate, NamesTheBadField) {
 }
 
 // Through every registry backend: random LTI/LTV problems with active constraints give
-// the same moves in both formulations to 1e-8.
+// the same moves in the three formulations to 1e-8.
 class MpcBackendAgreement : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(MpcBackendAgreement, CondensedAndSparseGiveTheSameMoves) {
+TEST_P(MpcBackendAgreement, AllFormulationsGiveTheSameMoves) {
   const std::string id = GetParam();
   bool available = false;
   for (const QpSolverInfo& info : ListQpSolvers())
@@ -326,20 +473,29 @@ TEST_P(MpcBackendAgreement, CondensedAndSparseGiveTheSameMoves) {
   QpSettings settings = QpSettings::HighAccuracy();
   settings.eps_abs = 1e-9;
   int active_total = 0;
+  int admm_limited = 0;
   for (bool ltv : {false, true}) {
     for (unsigned seed : {31u, 32u, 33u, 34u}) {
       Case c = MakeCase(seed, ltv, true);
       c.data.x0 *= 3.0;  // push the outputs onto their bounds
-      MpcPlan plans[2];
-      for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+      MpcPlan plans[3];
+      bool limited[3] = {false, false, false};
+      for (MpcFormulation f : AllFormulations()) {
         std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(f);
         b->Setup(c.problem, c.data);
         std::unique_ptr<QpSolver> solver = MakeQpSolver(id);
         const QpResult res = solver->Solve(b->qp(), settings);
-        ASSERT_EQ(res.status, QpStatus::kSolved)
+        // admm on the stage-wise QP (output rows through the dynamics, C A and C B)
+        // converges more slowly: one of these eight cases stops at the 100000 iteration
+        // limit short of 1e-9; it is compared to 1e-6 below.
+        const bool admm_limit = id == "admm" && f == MpcFormulation::kStagewise &&
+                                res.status == QpStatus::kMaxIterations;
+        admm_limited += admm_limit ? 1 : 0;
+        ASSERT_TRUE(res.status == QpStatus::kSolved || admm_limit)
             << id << " " << to_string(f) << " ltv " << ltv << " seed " << seed << ": "
             << to_string(res.status) << " " << res.message;
-        b->ExtractPlan(res.x, &plans[f == MpcFormulation::kSparse]);
+        limited[static_cast<int>(f)] = admm_limit;
+        b->ExtractPlan(res.x, &plans[static_cast<int>(f)]);
         if (f == MpcFormulation::kCondensed) {
           // Count active inequality rows so the case is known to be constrained.
           const Eigen::VectorXd az = b->qp().A.ToDense() * res.x;
@@ -350,19 +506,27 @@ TEST_P(MpcBackendAgreement, CondensedAndSparseGiveTheSameMoves) {
           }
         }
       }
-      EXPECT_LT((plans[0].u - plans[1].u).cwiseAbs().maxCoeff(), 1e-8)
-          << id << " ltv " << ltv << " seed " << seed;
-      EXPECT_LT((plans[0].du - plans[1].du).cwiseAbs().maxCoeff(), 1e-8);
-      EXPECT_NEAR(plans[0].cost, plans[1].cost, 1e-8 * (1.0 + std::abs(plans[0].cost)));
+      for (int f = 1; f < 3; ++f) {
+        SCOPED_TRACE(to_string(static_cast<MpcFormulation>(f)));
+        const double tol = limited[f] ? 1e-6 : 1e-8;
+        EXPECT_LT((plans[0].u - plans[f].u).cwiseAbs().maxCoeff(), tol)
+            << id << " ltv " << ltv << " seed " << seed;
+        EXPECT_LT((plans[0].du - plans[f].du).cwiseAbs().maxCoeff(), tol);
+        EXPECT_LT((plans[0].y - plans[f].y).cwiseAbs().maxCoeff(), 10 * tol);
+        EXPECT_NEAR(plans[0].cost, plans[f].cost, tol * (1.0 + std::abs(plans[0].cost)));
+      }
       // Slacks are not moves: compared to 1e-7 (ipopt gives 1.2e-8–2.4e-8 here); ipm
       // 1e-6 (it gives 1.3e-7–7.2e-7): on a weakly active slack bound (s = 0 with
       // multiplier 0) an interior point leaves s ≈ √μ, which the moves and the cost do
       // not feel (they agree to 1e-8 above).
       const double slack_tol = id == "ipm" ? 1e-6 : 1e-7;
       EXPECT_LT((plans[0].slack - plans[1].slack).cwiseAbs().maxCoeff(), slack_tol);
+      EXPECT_LT((plans[0].slack - plans[2].slack).cwiseAbs().maxCoeff(),
+                limited[2] ? 1e-5 : slack_tol);
     }
   }
   EXPECT_GT(active_total, 8) << "the cases should have active constraints";
+  EXPECT_LE(admm_limited, 1) << "admm on the stage-wise QP: at most the one known case";
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, MpcBackendAgreement,

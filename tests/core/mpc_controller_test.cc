@@ -121,7 +121,7 @@ TEST(MpcLqrLimit, FirstMoveConvergesToDlqrGain) {
     d.x0 = x0;
     d.u_prev = Eigen::VectorXd::Constant(1, 0.7);  // irrelevant without a Δu weight
     d.y_ref = Eigen::MatrixXd::Zero(nx, 1);
-    for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+    for (MpcFormulation f : testing::AllFormulations()) {
       std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(f);
       b->Setup(pr, d);
       MpcPlan plan;
@@ -200,7 +200,7 @@ class MpcSoftConstraints : public ::testing::TestWithParam<const char*> {};
 TEST_P(MpcSoftConstraints, InfeasibleHardBoundsSolveWithPositiveSlack) {
   const std::string id = GetParam();
   ASSERT_TRUE(BackendAvailable(id)) << "backend '" << id << "' not available";
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
     MpcSolverSettings ss;
     ss.backend = id;
     ss.formulation = f;
@@ -224,7 +224,7 @@ TEST_P(MpcSoftConstraints, InfeasibleHardBoundsSolveWithPositiveSlack) {
 TEST_P(MpcSoftConstraints, SlackIsZeroWhenHardProblemIsFeasible) {
   const std::string id = GetParam();
   ASSERT_TRUE(BackendAvailable(id)) << "backend '" << id << "' not available";
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
     MpcSolverSettings ss;
     ss.backend = id;
     ss.formulation = f;
@@ -346,7 +346,10 @@ class MpcOffsetFree : public ::testing::TestWithParam<std::tuple<const char*, do
 TEST_P(MpcOffsetFree, ConstantInputDisturbanceGivesZeroSteadyStateError) {
   const auto [id, gain] = GetParam();
   ASSERT_TRUE(BackendAvailable(id)) << "backend '" << id << "' not available";
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
+    // ipopt takes ~20 s a formulation for these 600 steps: stagewise is left to the
+    // faster backends here (MpcBackendAgreement runs it through ipopt).
+    if (f == MpcFormulation::kStagewise && std::string(id) == "ipopt") continue;
     AdaptiveMpcSettings s = TwoMassSettings();
     s.solver.backend = id;
     s.solver.formulation = f;
@@ -479,7 +482,7 @@ TEST(AdaptiveMpc, TracksReferenceWhileMassChanges) {
 // the backend set up afresh on every sample's QP (then warm-started the same way) give
 // the same moves to 1e-9, with ρ moving every sample and bounds active.
 TEST(AdaptiveMpc, InPlaceModelUpdateEqualsFreshSetUpEverySample) {
-  for (MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse}) {
+  for (MpcFormulation f : testing::AllFormulations()) {
     AdaptiveMpcSettings s = TwoMassSettings();
     s.solver.formulation = f;
     s.solver.qp.eps_abs = 1e-9;

@@ -111,6 +111,13 @@ inline Eigen::VectorXd SolveEqualityQp(const QpProblem& qp) {
   return sol.head(n);
 }
 
+/// The three MPC formulations, in the order of MpcFormulation.
+inline const std::vector<MpcFormulation>& AllFormulations() {
+  static const std::vector<MpcFormulation> kAll = {
+      MpcFormulation::kCondensed, MpcFormulation::kSparse, MpcFormulation::kStagewise};
+  return kAll;
+}
+
 /// Every backend of the registry the MPC tests run through: listed explicitly, so a
 /// missing one fails instead of being skipped.
 inline const std::vector<const char*>& MpcTestBackends() {
