@@ -607,3 +607,23 @@ TEST(AdaptiveMpc, PaperTable8PresetAndValidation) {
 
 }  // namespace
 }  // namespace ampc
+
+namespace ampc {
+namespace {
+
+// The configuration names of the formulations (controller sections' `formulation`).
+TEST(MpcFormulationNames, RoundTripAndUnknownName) {
+  for (MpcFormulation f : testing::AllFormulations()) {
+    MpcFormulation parsed = MpcFormulation::kCondensed;
+    EXPECT_TRUE(ParseMpcFormulation(to_string(f), &parsed));
+    EXPECT_EQ(parsed, f);
+    EXPECT_EQ(MakeMpcQpBuilder(f)->formulation(), f);
+  }
+  EXPECT_EQ(to_string(MpcFormulation::kStagewise), "stagewise");
+  MpcFormulation untouched = MpcFormulation::kSparse;
+  EXPECT_FALSE(ParseMpcFormulation("stagewize", &untouched));
+  EXPECT_EQ(untouched, MpcFormulation::kSparse);
+}
+
+}  // namespace
+}  // namespace ampc

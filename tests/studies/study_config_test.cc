@@ -74,6 +74,7 @@ TEST(StudyConfigTest, BadInputNamesFileAndField) {
   ExpectInputError("ampc_lqg: {control_horizon: 20}", "ampc_lqg.control_horizon");
   ExpectInputError("ampc_lqg: {prediction_horizon: 2.5}", "ampc_lqg.prediction_horizon");
   ExpectInputError("ampc_lqg: {backend: simplex}", "ampc_lqg.backend");
+  ExpectInputError("ampc_lqg: {formulation: stagewize}", "ampc_lqg.formulation");
   ExpectInputError("ampc_lqg: {rho_grid: [0.3, 0.2]}", "ampc_lqg.rho_grid");
   ExpectInputError("ampc_lqg: {outside_grid: extrapolate}", "ampc_lqg.outside_grid");
   ExpectInputError("mpc_lqg: {rho_grid: [0.2]}", "mpc_lqg.rho_grid");
@@ -117,7 +118,7 @@ TEST(StudyConfigTest, WrittenYamlReadsBackToTheSameConfiguration) {
   c.controllers = {"mpc_lqg", "pid_pid"};
   ControllerSettings m = DefaultSettings("mpc_lqg");
   m.SetNumber("output_weight", 0.1 + 0.2);  // not a short decimal
-  m.SetText("formulation", "sparse");
+  m.SetText("formulation", "stagewise");
   c.sections.insert_or_assign("mpc_lqg", m);
   const StudyConfig back = ParseStudyConfig(StudyConfigYaml(c), "written.yaml");
   EXPECT_TRUE(back == c) << StudyConfigYaml(c);

@@ -1,0 +1,369 @@
+#include "ampc/studies/mpc_scaling.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "ampc/common/input_error.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/studies/interrupt.h"
+#include "ampc/studies/qp_bench.h"
+
+namespace ampc {
+
+namespace {
+
+std::string IpmEngineName(IpmEngine engine) {
+  switch (engine) {
+    case IpmEngine::kAuto:
+      return "auto";
+    case IpmEngine::kKkt:
+      return "kkt";
+    case IpmEngine::kNormal:
+      return "normal";
+    case IpmEngine::kDense:
+      return "dense";
+    case IpmEngine::kRiccati:
+      return "riccati";
+  }
+  return "auto";
+}
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) {
+        std::string model = line.substr(colon + 1);
+        model.erase(0, model.find_first_not_of(" \t"));
+        return model;
+      }
+    }
+  }
+  return "unknown";
+}
+
+void CheckList(const char* option, const std::vector<int>& values, bool even) {
+  if (values.empty()) throw InputError(option, "", "needs at least one value");
+  for (int v : values) {
+    if (v < (even ? 2 : 1) || (even && v % 2 != 0)) {
+      throw InputError(
+          option, std::to_string(v),
+          even ? "must be an even number ≥ 2 (nx = 2 · masses)" : "must be ≥ 1");
+    }
+  }
+}
+
+// One timed configuration, with the plan of its last run when it solved.
+struct ScalingRun {
+  MpcScalingRecord record;
+  Eigen::MatrixXd u;  // planned inputs, empty unless solved
+};
+
+ScalingRun RunOne(const MpcScalingOptions& options, const MpcQpBuilder& builder,
+                  const std::string& backend, bool ipm, IpmEngine engine) {
+  ScalingRun run;
+  MpcScalingRecord& rec = run.record;
+  rec.backend = backend;
+  rec.formulation = std::string(to_string(builder.formulation()));
+  rec.engine = ipm ? IpmEngineName(engine) : "";
+  const QpProblem& qp = builder.qp();
+  rec.n = qp.n();
+  rec.m = qp.m();
+  QpSettings settings;
+  settings.eps_abs = options.tolerance;
+  settings.time_limit_s = options.time_limit_s;
+  settings.warm_start = false;
+  settings.ipm_engine = engine;
+  std::vector<double> wall, setup, solve;
+  double spent = 0.0;
+  QpResult result;
+  while (true) {
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      std::unique_ptr<QpSolver> solver = MakeQpSolver(backend);
+      result = solver->Solve(qp, settings);
+    } catch (const std::exception& e) {
+      result = QpResult{};
+      result.status = QpStatus::kNumericalError;
+      result.message = std::string("exception: ") + e.what();
+    }
+    wall.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    setup.push_back(result.setup_time_s);
+    solve.push_back(result.solve_time_s);
+    spent += wall.back();
+    const int runs = static_cast<int>(wall.size());
+    if (result.status != QpStatus::kSolved || spent >= options.time_limit_s) break;
+    if (runs >= options.min_repeats && spent >= options.min_time_s) break;
+  }
+  rec.runs = static_cast<int>(wall.size());
+  rec.status = result.status;
+  rec.message = result.message;
+  rec.iterations = result.iterations;
+  rec.time_s = Median(wall);
+  rec.setup_time_s = Median(setup);
+  rec.solve_time_s = Median(solve);
+  if (rec.iterations > 0) rec.time_per_iteration_s = rec.solve_time_s / rec.iterations;
+  if (result.status == QpStatus::kSolved && result.x.size() == qp.n()) {
+    rec.objective = qp.Objective(result.x);
+    MpcPlan plan;
+    builder.ExtractPlan(result.x, &plan);
+    run.u = plan.u;
+  }
+  return run;
+}
+
+std::string RecordName(const MpcScalingRecord& r) {
+  return r.backend + "/" + r.formulation + (r.engine.empty() ? "" : "/" + r.engine);
+}
+
+}  // namespace
+
+MassChainMpc MakeMassChainMpc(int nx, int nu, int p) {
+  if (nx < 2 || nx % 2 != 0) {
+    throw std::invalid_argument("MakeMassChainMpc: nx = " + std::to_string(nx) +
+                                " must be even and >= 2");
+  }
+  if (nu < 1) throw std::invalid_argument("MakeMassChainMpc: nu must be >= 1");
+  if (p < 1) throw std::invalid_argument("MakeMassChainMpc: p must be >= 1");
+  const int masses = nx / 2;
+  constexpr double kSpring = 1.0, kDamper = 0.1, kTs = 0.5;
+  // Continuous model: ṗ = v, v̇ = −K p − C v + F u (unit masses, walls at both ends).
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(masses, masses);
+  for (int i = 0; i < masses; ++i) {
+    K(i, i) = 2.0 * kSpring;
+    if (i > 0) K(i, i - 1) = -kSpring;
+    if (i + 1 < masses) K(i, i + 1) = -kSpring;
+  }
+  Eigen::MatrixXd Ac = Eigen::MatrixXd::Zero(nx, nx);
+  Ac.topRightCorner(masses, masses).setIdentity();
+  Ac.bottomLeftCorner(masses, masses) = -K;
+  Ac.bottomRightCorner(masses, masses) = -(kDamper / kSpring) * K;
+  Eigen::MatrixXd Bc = Eigen::MatrixXd::Zero(nx, nu);
+  for (int i = 0; i < nu; ++i) {
+    const int mass = nu <= masses ? i * masses / nu : i % masses;
+    Bc(masses + mass, i) = 1.0;
+  }
+  const int ny = masses + 1;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, nx);
+  C.topLeftCorner(masses, masses).setIdentity();
+  C(masses, 0) = 1.0;
+  if (masses > 1) C(masses, 1) = -1.0;
+  const StateSpace d = DiscretizeZoh(MakeStateSpace(Ac, Bc, C), kTs);
+
+  MassChainMpc mc;
+  MpcProblem& pr = mc.problem;
+  pr.nx = nx;
+  pr.nu = nu;
+  pr.nv = 0;
+  pr.ny = ny;
+  pr.prediction_horizon = p;
+  pr.control_horizon = p;
+  pr.output_weight = Eigen::MatrixXd::Ones(ny, 1);
+  pr.output_weight(masses, 0) = 0.0;
+  pr.input_weight = Eigen::MatrixXd::Constant(nu, 1, 0.01);
+  pr.input_rate_weight = Eigen::MatrixXd::Constant(nu, 1, 0.1);
+  pr.u_min = Eigen::VectorXd::Constant(nu, -0.5);
+  pr.u_max = Eigen::VectorXd::Constant(nu, 0.5);
+  pr.du_min = Eigen::VectorXd::Constant(nu, -0.3);
+  pr.du_max = Eigen::VectorXd::Constant(nu, 0.3);
+  pr.y_min = Eigen::VectorXd::Constant(ny, -0.7);
+  pr.y_max = Eigen::VectorXd::Constant(ny, 0.7);
+  pr.y_min(masses) = -1.2;
+  pr.y_max(masses) = 1.2;
+
+  MpcStepData& data = mc.data;
+  MpcStageModel model;
+  model.A = d.A;
+  model.Bu = d.B;
+  model.Bv = Eigen::MatrixXd::Zero(nx, 0);
+  model.C = d.C;
+  model.Dv = Eigen::MatrixXd::Zero(ny, 0);
+  data.models.push_back(std::move(model));
+  data.x0 = Eigen::VectorXd::Zero(nx);
+  data.u_prev = Eigen::VectorXd::Zero(nu);
+  data.y_ref = Eigen::MatrixXd::Zero(ny, 1);
+  for (int i = 0; i < masses; ++i) data.y_ref(i, 0) = i % 2 == 0 ? 1.0 : -1.0;
+  return mc;
+}
+
+void MpcScalingOptions::Validate() const {
+  CheckList("--nx", nx, true);
+  CheckList("--nu", nu, false);
+  CheckList("--p", p, false);
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
+    throw InputError("--tol", "", "must be a finite number > 0");
+  }
+  if (!(time_limit_s > 0.0) || !std::isfinite(time_limit_s)) {
+    throw InputError("--time-limit", "", "must be a finite number > 0");
+  }
+  if (min_repeats < 1) throw InputError("--repeat", "", "must be ≥ 1");
+  if (!(min_time_s >= 0.0)) throw InputError("min_time_s", "", "must be ≥ 0");
+}
+
+MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
+                               const std::function<void(const std::string&)>& progress) {
+  options.Validate();
+  std::vector<std::string> solvers;
+  const std::vector<QpSolverInfo> known = ListQpSolvers();
+  const auto find = [&known](const std::string& id) -> const QpSolverInfo* {
+    for (const QpSolverInfo& info : known) {
+      if (info.id == id) return &info;
+    }
+    return nullptr;
+  };
+  if (options.solvers.empty()) {
+    for (const char* id : {"active_set", "admm", "ipopt", "ipm"}) {
+      const QpSolverInfo* info = find(id);
+      if (info != nullptr && info->available) solvers.emplace_back(id);
+    }
+  } else {
+    for (const std::string& id : options.solvers) {
+      const QpSolverInfo* info = find(id);
+      if (info == nullptr) throw InputError("--solvers", id, "unknown QP backend");
+      if (!info->available) {
+        throw InputError("--solvers", id, "QP backend not available in this build");
+      }
+      if (std::find(solvers.begin(), solvers.end(), id) == solvers.end()) {
+        solvers.push_back(id);
+      }
+    }
+  }
+  if (solvers.empty()) throw InputError("--solvers", "", "no backend available");
+
+  MpcScalingReport report;
+  report.cpu_model = CpuModel();
+  report.cores = static_cast<int>(std::thread::hardware_concurrency());
+  report.tolerance = options.tolerance;
+  report.time_limit_s = options.time_limit_s;
+  const MpcFormulation formulations[] = {
+      MpcFormulation::kCondensed, MpcFormulation::kSparse, MpcFormulation::kStagewise};
+  for (int nx : options.nx) {
+    for (int nu : options.nu) {
+      for (int p : options.p) {
+        ThrowIfInterrupted(std::to_string(report.results.size()) +
+                           " records were done (not written); rerun with --nx, --nu or "
+                           "--p for part of the grid");
+        const MassChainMpc mc = MakeMassChainMpc(nx, nu, p);
+        std::vector<ScalingRun> runs;
+        for (MpcFormulation f : formulations) {
+          std::unique_ptr<MpcQpBuilder> builder = MakeMpcQpBuilder(f);
+          builder->Setup(mc.problem, mc.data);
+          for (const std::string& id : solvers) {
+            if (id == "active_set" && f != MpcFormulation::kCondensed) continue;  // dense
+            std::vector<IpmEngine> engines = {IpmEngine::kAuto};
+            if (id == "ipm" && f == MpcFormulation::kStagewise) {
+              engines = {IpmEngine::kKkt, IpmEngine::kRiccati};
+            }
+            for (IpmEngine engine : engines) {
+              ThrowIfInterrupted("the grid was interrupted (nothing written)");
+              ScalingRun run = RunOne(options, *builder, id, id == "ipm", engine);
+              run.record.nx = nx;
+              run.record.nu = nu;
+              run.record.p = p;
+              if (progress) {
+                std::ostringstream s;
+                s << "nx " << nx << " nu " << nu << " p " << p << " "
+                  << RecordName(run.record) << ": " << to_string(run.record.status)
+                  << ", " << run.record.iterations << " it, " << std::setprecision(3)
+                  << run.record.time_s * 1e3 << " ms";
+                progress(s.str());
+              }
+              runs.push_back(std::move(run));
+            }
+          }
+        }
+        // The reference plan: active_set on condensed, else ipm kkt on stagewise.
+        const ScalingRun* ref = nullptr;
+        for (const auto& [backend, formulation] :
+             {std::pair{"active_set", "condensed"}, std::pair{"ipm", "stagewise"}}) {
+          for (const ScalingRun& r : runs) {
+            if (ref == nullptr && r.u.size() > 0 && r.record.backend == backend &&
+                r.record.formulation == formulation &&
+                (r.record.engine.empty() || r.record.engine == "kkt")) {
+              ref = &r;
+            }
+          }
+        }
+        for (ScalingRun& r : runs) {
+          if (ref != nullptr) {
+            r.record.reference = RecordName(ref->record);
+            if (r.u.size() > 0) {
+              r.record.max_deviation = (r.u - ref->u).cwiseAbs().maxCoeff();
+            }
+          }
+          report.results.push_back(std::move(r.record));
+        }
+      }
+    }
+  }
+  return report;
+}
+
+void WriteMpcScalingJson(const MpcScalingReport& report, std::ostream& out) {
+  const auto number = [](double v) -> nlohmann::ordered_json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  nlohmann::ordered_json j;
+  j["machine"] = {{"cpu", report.cpu_model}, {"cores", report.cores}};
+  j["tolerance"] = report.tolerance;
+  j["time_limit_s"] = report.time_limit_s;
+  nlohmann::ordered_json results = nlohmann::ordered_json::array();
+  for (const MpcScalingRecord& r : report.results) {
+    nlohmann::ordered_json e;
+    e["nx"] = r.nx;
+    e["nu"] = r.nu;
+    e["p"] = r.p;
+    e["backend"] = r.backend;
+    e["formulation"] = r.formulation;
+    e["engine"] = r.engine;
+    e["n"] = r.n;
+    e["m"] = r.m;
+    e["status"] = std::string(to_string(r.status));
+    e["iterations"] = r.iterations;
+    e["runs"] = r.runs;
+    e["time_s"] = r.time_s;
+    e["setup_time_s"] = r.setup_time_s;
+    e["solve_time_s"] = r.solve_time_s;
+    e["time_per_iteration_s"] = number(r.time_per_iteration_s);
+    e["objective"] = number(r.objective);
+    e["max_deviation"] = number(r.max_deviation);
+    e["reference"] = r.reference;
+    if (!r.message.empty()) e["message"] = r.message;
+    results.push_back(std::move(e));
+  }
+  j["results"] = std::move(results);
+  out << j.dump(1) << "\n";
+}
+
+void WriteMpcScalingMarkdown(const MpcScalingReport& report, std::ostream& out) {
+  out << "| nx | nu | p | backend | formulation | engine | status | iterations | median "
+         "time (µs) | per iteration (µs) | max deviation |\n"
+      << "|---:|---:|---:|---|---|---|---|---:|---:|---:|---:|\n";
+  for (const MpcScalingRecord& r : report.results) {
+    out << "| " << r.nx << " | " << r.nu << " | " << r.p << " | " << r.backend << " | "
+        << r.formulation << " | " << r.engine << " | " << to_string(r.status) << " | "
+        << r.iterations << " | " << std::fixed << std::setprecision(1) << 1e6 * r.time_s
+        << " | " << 1e6 * r.time_per_iteration_s << " | " << std::defaultfloat
+        << std::setprecision(2) << r.max_deviation << " |\n";
+  }
+  out << "\n"
+      << report.cpu_model << ", " << report.cores << " cores; tolerance "
+      << report.tolerance << ", time limit " << report.time_limit_s << " s per solve\n";
+}
+
+}  // namespace ampc
