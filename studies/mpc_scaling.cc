@@ -6,6 +6,7 @@
 #include <exception>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -249,6 +250,7 @@ MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
   report.cores = static_cast<int>(std::thread::hardware_concurrency());
   report.tolerance = options.tolerance;
   report.time_limit_s = options.time_limit_s;
+  std::map<std::string, int> over_limit;  // combination → the p it first timed out at
   const MpcFormulation formulations[] = {
       MpcFormulation::kCondensed, MpcFormulation::kSparse, MpcFormulation::kStagewise};
   for (int nx : options.nx) {
@@ -270,7 +272,31 @@ MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
             }
             for (IpmEngine engine : engines) {
               ThrowIfInterrupted("the grid was interrupted (nothing written)");
-              ScalingRun run = RunOne(options, *builder, id, id == "ipm", engine);
+              // Once over the time limit at a smaller p (same nx, nu), a combination is
+              // not run at the larger ones: a run's set-up is not bounded by the limit.
+              const std::string key = std::to_string(nx) + "/" + std::to_string(nu) +
+                                      "/" + std::string(to_string(f)) + "/" + id + "/" +
+                                      (id == "ipm" ? IpmEngineName(engine) : "");
+              ScalingRun run;
+              const auto timed_out = over_limit.find(key);
+              if (timed_out != over_limit.end() && timed_out->second < p) {
+                run.record.backend = id;
+                run.record.formulation = std::string(to_string(f));
+                run.record.engine = id == "ipm" ? IpmEngineName(engine) : "";
+                run.record.n = builder->qp().n();
+                run.record.m = builder->qp().m();
+                run.record.status = QpStatus::kTimeLimit;
+                run.record.time_s = std::numeric_limits<double>::quiet_NaN();
+                run.record.setup_time_s = run.record.solve_time_s = run.record.time_s;
+                run.record.message = "not run: over the time limit at p = " +
+                                     std::to_string(timed_out->second);
+              } else {
+                run = RunOne(options, *builder, id, id == "ipm", engine);
+                if (run.record.status == QpStatus::kTimeLimit ||
+                    run.record.time_s > options.time_limit_s) {
+                  over_limit.emplace(key, p);
+                }
+              }
               run.record.nx = nx;
               run.record.nu = nu;
               run.record.p = p;
@@ -298,11 +324,14 @@ MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
             }
           }
         }
+        // Copied first: the records are moved out below, the reference among them.
+        const std::string ref_name = ref != nullptr ? RecordName(ref->record) : "";
+        const Eigen::MatrixXd ref_u = ref != nullptr ? ref->u : Eigen::MatrixXd();
         for (ScalingRun& r : runs) {
           if (ref != nullptr) {
-            r.record.reference = RecordName(ref->record);
+            r.record.reference = ref_name;
             if (r.u.size() > 0) {
-              r.record.max_deviation = (r.u - ref->u).cwiseAbs().maxCoeff();
+              r.record.max_deviation = (r.u - ref_u).cwiseAbs().maxCoeff();
             }
           }
           report.results.push_back(std::move(r.record));
@@ -336,9 +365,9 @@ void WriteMpcScalingJson(const MpcScalingReport& report, std::ostream& out) {
     e["status"] = std::string(to_string(r.status));
     e["iterations"] = r.iterations;
     e["runs"] = r.runs;
-    e["time_s"] = r.time_s;
-    e["setup_time_s"] = r.setup_time_s;
-    e["solve_time_s"] = r.solve_time_s;
+    e["time_s"] = number(r.time_s);
+    e["setup_time_s"] = number(r.setup_time_s);
+    e["solve_time_s"] = number(r.solve_time_s);
     e["time_per_iteration_s"] = number(r.time_per_iteration_s);
     e["objective"] = number(r.objective);
     e["max_deviation"] = number(r.max_deviation);

@@ -95,7 +95,10 @@ struct MpcScalingReport {
 /// Runs the grid. Per point: condensed × every backend, sparse and stagewise × every
 /// backend but the dense-only active_set, ipm on stagewise twice (engines kkt and
 /// riccati); the reference is active_set on condensed when it solved, else ipm kkt on
-/// stagewise. `progress` (may be empty) gets one line per record.
+/// stagewise. A combination over the time limit at some p is not run at the larger p
+/// that follow for the same nx and nu (a record with status time_limit, NaN times and
+/// a message saying so): one run's set-up is not bounded by the limit. `progress` (may
+/// be empty) gets one line per record.
 /// @throws InputError for bad options or an unknown or unavailable backend.
 MpcScalingReport RunMpcScaling(
     const MpcScalingOptions& options,

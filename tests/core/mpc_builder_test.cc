@@ -513,7 +513,10 @@ TEST_P(MpcBackendAgreement, AllFormulationsGiveTheSameMoves) {
             << id << " ltv " << ltv << " seed " << seed;
         EXPECT_LT((plans[0].du - plans[f].du).cwiseAbs().maxCoeff(), tol);
         EXPECT_LT((plans[0].y - plans[f].y).cwiseAbs().maxCoeff(), 10 * tol);
-        EXPECT_NEAR(plans[0].cost, plans[f].cost, tol * (1.0 + std::abs(plans[0].cost)));
+        // The limited run is not quite feasible: its cost may sit below J* by ~1e-6·J*.
+        const double cost_tol = limited[f] ? 1e-5 : tol;
+        EXPECT_NEAR(plans[0].cost, plans[f].cost,
+                    cost_tol * (1.0 + std::abs(plans[0].cost)));
       }
       // Slacks are not moves: compared to 1e-7 (ipopt gives 1.2e-8–2.4e-8 here); ipm
       // 1e-6 (it gives 1.3e-7–7.2e-7): on a weakly active slack bound (s = 0 with

@@ -46,6 +46,7 @@ TEST(MassChainMpc, SizesAndDeterminism) {
 TEST(MpcScalingCommand, TinyGridWritesAllFieldsAndAgreesWithTheReference) {
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "ampc_mpc_scaling_test" / "s.json";
+  std::filesystem::create_directories(out.parent_path());
   std::filesystem::remove(out);
   std::string text;
   ASSERT_EQ(RunAmpcExe("qp-bench --mpc-scaling --nx 4 --nu 1 --p 10,20 --tol 1e-9 "
