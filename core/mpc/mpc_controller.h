@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// core/mpc/: the linear MPC problem, its condensed and sparse QP builders, and the MPC
-/// controllers on the QP seam.
+/// core/mpc/: the linear MPC problem, its condensed, sparse and stage-wise QP builders,
+/// and the MPC controllers on the QP seam.
 ///
 /// MPC controllers on the QP seam: MpcSolver (one MPC problem solved every sample
 /// through a registry backend, warm-started, with a fallback on failure) and

@@ -1,7 +1,8 @@
 #pragma once
 
-// The layout shared by the two MPC builders (blocks, constraint rows, slacks), small
-// helpers and the builders' common base, in namespace mpc_internal: an implementation
+// The layout shared by the MPC builders (blocks, constraint rows, slacks), small helpers
+// and the condensed and sparse builders' common base (the stage-wise builder uses the
+// layout and the helpers only), in namespace mpc_internal: an implementation
 // detail of the builders, installed only because their classes derive from it. Not an
 // API to program against.
 
