@@ -316,6 +316,7 @@ TEST(QpBenchTest, UnknownSolverIsAnInputError) {
 TEST(QpBenchCommandTest, RunsAndWritesTheFile) {
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "ampc_qp_bench_test" / "result.json";
+  std::filesystem::create_directories(out.parent_path());  // a fresh machine has none
   std::filesystem::remove(out);
   std::string text;
   ASSERT_EQ(RunAmpcExe("qp-bench --suite " + kMaros.string() +
