@@ -24,21 +24,7 @@ namespace ampc {
 
 namespace {
 
-std::string IpmEngineName(IpmEngine engine) {
-  switch (engine) {
-    case IpmEngine::kAuto:
-      return "auto";
-    case IpmEngine::kKkt:
-      return "kkt";
-    case IpmEngine::kNormal:
-      return "normal";
-    case IpmEngine::kDense:
-      return "dense";
-    case IpmEngine::kRiccati:
-      return "riccati";
-  }
-  return "auto";
-}
+std::string IpmEngineName(IpmEngine engine) { return std::string(to_string(engine)); }
 
 std::string CpuModel() {
   std::ifstream in("/proc/cpuinfo");

@@ -48,6 +48,32 @@ struct MpcLayout {
 /// Builds the layout of a validated problem.
 MpcLayout MakeLayout(const MpcProblem& problem);
 
+/// The shifted warm start of MpcQpBuilder::ShiftSolution by index maps: z_next(k) =
+/// z(var_shift[k]) (0 where var_shift[k] < 0), y_next(k) = y(row_shift[k]); an output
+/// is emptied when its input does not have n (m) entries.
+inline void ShiftByMaps(Eigen::Index n, Eigen::Index m, const std::vector<int>& var_shift,
+                        const std::vector<int>& row_shift, const Eigen::VectorXd& z,
+                        const Eigen::VectorXd& y, Eigen::VectorXd* z_next,
+                        Eigen::VectorXd* y_next) {
+  if (z.size() == n) {
+    z_next->resize(z.size());
+    for (Eigen::Index k = 0; k < z.size(); ++k) {
+      const int from = var_shift[static_cast<std::size_t>(k)];
+      (*z_next)(k) = from >= 0 ? z(from) : 0.0;
+    }
+  } else {
+    z_next->resize(0);
+  }
+  if (y.size() == m) {
+    y_next->resize(y.size());
+    for (Eigen::Index k = 0; k < y.size(); ++k) {
+      (*y_next)(k) = y(row_shift[static_cast<std::size_t>(k)]);
+    }
+  } else {
+    y_next->resize(0);
+  }
+}
+
 /// w(channel, stage), broadcasting a single column; 0 for an empty weight.
 inline double Weight(const Eigen::MatrixXd& w, int channel, int stage) {
   if (w.size() == 0) return 0.0;

@@ -425,20 +425,7 @@ void MpcBuilderBase::ExtractPlan(const Eigen::VectorXd& z, MpcPlan* plan) const 
 void MpcBuilderBase::ShiftSolution(const Eigen::VectorXd& z, const Eigen::VectorXd& y,
                                    Eigen::VectorXd* z_next,
                                    Eigen::VectorXd* y_next) const {
-  if (z.size() == qp_.n()) {
-    z_next->resize(z.size());
-    for (int k = 0; k < z.size(); ++k) {
-      (*z_next)(k) = var_shift_[k] >= 0 ? z(var_shift_[k]) : 0.0;
-    }
-  } else {
-    z_next->resize(0);
-  }
-  if (y.size() == qp_.m()) {
-    y_next->resize(y.size());
-    for (int k = 0; k < y.size(); ++k) (*y_next)(k) = y(row_shift_[k]);
-  } else {
-    y_next->resize(0);
-  }
+  ShiftByMaps(qp_.n(), qp_.m(), var_shift_, row_shift_, z, y, z_next, y_next);
 }
 
 int MpcBuilderBase::SetRowOffsets(int first_bound_row) {
