@@ -42,7 +42,7 @@
 /// β(ρ) of the locked arm's centre of gravity from the body (θ_cog = θ_body + β(ρ);
 /// `angle`): the body does not turn in one sample, so the size Δ of the jump is
 /// β(ρ_new) − β(ρ̂_old). Δ is fitted on `jump_samples` samples either side of the jump
-/// (a quadratic in time common to both sides plus the step Δ, least squares), and
+/// (least squares: a line in time before it; the step Δ plus a quadratic after it), and
 /// ρ_new = β⁻¹(β(ρ̂_old) + Δ) becomes the new window's centre, with the weight w =
 /// σ_y²/σ_ρ² of its standard deviation σ_ρ (from the fit's σ_Δ through the table's slope,
 /// plus `jump_model_std` for what the locked-arm table misses: the servoed arm's
