@@ -45,12 +45,15 @@ struct StageQpStage {
   Eigen::MatrixXd B;  ///< n_x,k+1 × n_u (empty on the last stage).
   Eigen::VectorXd b;  ///< n_x,k+1 (empty on the last stage).
 
-  Eigen::VectorXd x_min, x_max;  ///< n_x each, or empty (no state bounds).
-  Eigen::VectorXd u_min, u_max;  ///< n_u each, or empty (no input bounds).
+  Eigen::VectorXd x_min;  ///< n_x, or empty (no state bounds).
+  Eigen::VectorXd x_max;  ///< n_x, or empty (no state bounds).
+  Eigen::VectorXd u_min;  ///< n_u, or empty (no input bounds).
+  Eigen::VectorXd u_max;  ///< n_u, or empty (no input bounds).
 
-  Eigen::MatrixXd C;             ///< n_g × n_x (n_g ≥ 0 general rows).
-  Eigen::MatrixXd D;             ///< n_g × n_u.
-  Eigen::VectorXd g_min, g_max;  ///< n_g each.
+  Eigen::MatrixXd C;      ///< n_g × n_x (n_g ≥ 0 general rows).
+  Eigen::MatrixXd D;      ///< n_g × n_u.
+  Eigen::VectorXd g_min;  ///< n_g, lower bounds of the general rows.
+  Eigen::VectorXd g_max;  ///< n_g, upper bounds of the general rows.
 
   int nx() const { return static_cast<int>(Q.rows()); }      ///< n_x of this stage.
   int nu() const { return static_cast<int>(R.rows()); }      ///< n_u of this stage.

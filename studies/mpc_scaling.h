@@ -62,11 +62,14 @@ struct MpcScalingOptions {
 
 /// One backend × formulation (× ipm engine) on one grid point.
 struct MpcScalingRecord {
-  int nx = 0, nu = 0, p = 0;  ///< The grid point.
-  std::string backend;        ///< Registry id.
-  std::string formulation;    ///< "condensed", "sparse" or "stagewise".
-  std::string engine;  ///< QpSettings::ipm_engine for ipm ("auto", "kkt", …); "".
-  int n = 0, m = 0;    ///< QP variables and rows.
+  int nx = 0;               ///< The grid point: states,
+  int nu = 0;               ///< inputs,
+  int p = 0;                ///< horizon.
+  std::string backend;      ///< Registry id.
+  std::string formulation;  ///< "condensed", "sparse" or "stagewise".
+  std::string engine;       ///< QpSettings::ipm_engine for ipm ("auto", "kkt", …); "".
+  int n = 0;                ///< QP variables.
+  int m = 0;                ///< QP rows.
   QpStatus status = QpStatus::kNotSolved;  ///< The backend's status (last run).
   std::string message;                     ///< The backend's message (last run).
   int iterations = 0;                      ///< The backend's iterations (last run).
@@ -85,10 +88,10 @@ struct MpcScalingRecord {
 
 /// A whole scaling run.
 struct MpcScalingReport {
-  std::string cpu_model;  ///< From /proc/cpuinfo ("unknown" if unreadable).
-  int cores = 0;          ///< std::thread::hardware_concurrency.
-  double tolerance = 0.0;
-  double time_limit_s = 0.0;
+  std::string cpu_model;      ///< From /proc/cpuinfo ("unknown" if unreadable).
+  int cores = 0;              ///< std::thread::hardware_concurrency.
+  double tolerance = 0.0;     ///< ε of every run (--tol).
+  double time_limit_s = 0.0;  ///< Time limit per solve, s (--time-limit).
   std::vector<MpcScalingRecord> results;  ///< Grid-major (nx, nu, p), then the runs.
 };
 
