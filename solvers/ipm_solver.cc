@@ -45,7 +45,8 @@ constexpr double kNormalMinFlops = 1e8;
 constexpr double kNormalFlopRatio = 2.0;
 constexpr double kNormalMaxEntries = 3e7;
 constexpr double kMuFloor = 1e-3;  // Centring floor at most this × the gap tolerance.
-constexpr int kRelativeGapIterations = 5;  // See DoSolve.
+constexpr int kRelativeGapIterations = 5;   // See DoSolve.
+constexpr int kPrimalStallIterations = 10;  // Without halving the primal residual.
 // Bounds at or beyond this magnitude get no slack: the files store "no bound" also as
 // 9.99999999999999e19 (QISRAEL, POWELL20, ...), just under kQpInfinity, and a slack of
 // that size wrecks the scaling of μ. Such a bound cannot be violated in double anyway.
@@ -1256,6 +1257,8 @@ void IpmSolver::DoSolve(QpResult* result) {
   double delta_floor = kRegMin;  // Lower bound of δ now (down to kDeltaMin).
   int prim_stalled = 0;
   double previous_prim = kInf;
+  double prim_window = kInf;  // The primal residual when its stall count started.
+  int prim_window_iterations = 0;
   double mu_floor = 0.1 * s.eps_abs;  // Centring floor (unscaled complementarity).
   int stalled = 0;
   double previous_worst = kInf;
@@ -1347,6 +1350,23 @@ void IpmSolver::DoSolve(QpResult* result) {
       }
     }
     previous_prim = gap;
+    // The primal residual stalls (not halved in kPrimalStallIterations) once δ is at its
+    // floor, above a hundredth of its tolerance: the method of multipliers moves the
+    // iterate by about δ·z per iteration, so δ goes lower (LISWET8–12 otherwise take
+    // hundreds to thousands of iterations at δ = 1e-9 while the gap grows).
+    if (prim > 1e-2 * eps_p && w.delta <= delta_floor && delta_floor > kDeltaMin) {
+      if (prim < 0.5 * prim_window) {
+        prim_window = prim;
+        prim_window_iterations = 0;
+      } else if (++prim_window_iterations >= kPrimalStallIterations) {
+        delta_floor = std::max(kDeltaMin, 1e-1 * delta_floor);
+        prim_window = prim;
+        prim_window_iterations = 0;
+      }
+    } else {
+      prim_window = prim;
+      prim_window_iterations = 0;
+    }
     if ((prim > eps_p || dual > eps_d) && mu * sides / w.c <= 10.0 * mu_floor) {
       const double worst = std::max(prim / eps_p, dual / eps_d);
       stalled = worst > 0.5 * previous_worst ? stalled + 1 : 0;

@@ -9,8 +9,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
+#include "ampc/solvers/qp_mat_file.h"
 #include "ampc/solvers/qp_solver.h"
 #include "random_qp.h"
 
@@ -224,6 +226,24 @@ TEST(Ipm, IterationLimitIsReported) {
   const QpResult r = MakeQpSolver("ipm")->Solve(mqp.problem, s);
   EXPECT_EQ(r.status, QpStatus::kMaxIterations);
   EXPECT_EQ(r.iterations, 2);
+}
+
+// LISWET11 (Maros–Meszaros: a least-squares fit under 10000 second-difference
+// constraints, n = 10002): once δ is at its floor the primal residual stalls near its
+// tolerance and the method of multipliers creeps (996 iterations before δ went lower on
+// a stalled primal residual, 128 after). f* is the suite's published optimum.
+TEST(Ipm, StalledPrimalResidualLowersTheDualRegularization) {
+  const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
+                                    "maros_meszaros" / "LISWET11.mat");
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  s.max_iterations = 400;
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
+  EXPECT_LE(res.primal, 1e-6);
+  EXPECT_LE(res.dual, 1e-6);
+  EXPECT_NEAR(r.objective, 49.523957, 1e-6 * 49.523957);  // The runner's criterion.
 }
 
 }  // namespace
