@@ -473,11 +473,14 @@ bool IpmSolver::Workspace::CheckConvex() {
 }
 
 void IpmSolver::Workspace::Allocate() {
-  for (Eigen::VectorXd* v : {&x, &tmp_n, &px, &aty, &rd, &rhs_x, &dx}) v->setZero(n);
+  for (Eigen::VectorXd* v : {&x, &tmp_n, &px, &aty, &rd, &rhs_x, &dx, &fallback_x}) {
+    v->setZero(n);
+  }
   for (Eigen::VectorXd* v :
-       {&y,     &sl,  &su,    &zl,    &zu,    &ax,    &yfull, &rp,  &rl,     &ru,
-        &theta, &gl,  &gu,    &cvec,  &rhs_e, &t_m,   &dyw,   &adx, &dzl,    &dzu,
-        &dsl,   &dsu, &dzl_a, &dzu_a, &dsl_a, &dsu_a, &rcl,   &rcu, &step_y, &tmp_m}) {
+       {&y,     &sl,    &su,    &zl,  &zu,     &ax,    &yfull,     &rp,
+        &rl,    &ru,    &theta, &gl,  &gu,     &cvec,  &rhs_e,     &t_m,
+        &dyw,   &adx,   &dzl,   &dzu, &dsl,    &dsu,   &dzl_a,     &dzu_a,
+        &dsl_a, &dsu_a, &rcl,   &rcu, &step_y, &tmp_m, &fallback_y}) {
     v->setZero(m);
   }
   sol.setZero(nk);
@@ -1083,6 +1086,7 @@ void IpmSolver::DoSetup() {
     }
     w.B.setZero(static_cast<Eigen::Index>(w.dense_rows.size()), w.n);
     w.N.setZero(w.n, w.n);
+    w.llt.compute(Eigen::MatrixXd::Identity(w.n, w.n));  // Sizes the factor's storage.
     w.Allocate();
   } else {
     w.BuildKkt();

@@ -18,6 +18,7 @@
 #include "ampc/core/mpc/mpc_sparse.h"
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/lpv_model.h"
+#include "ampc/solvers/ipm_solver.h"
 #include "mpc_test_util.h"
 
 namespace {
@@ -218,6 +219,44 @@ TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
     count = counter.count();
   }
   EXPECT_GT(count, 0);
+}
+
+// ipm's Solve after Setup, on a QP with |f| ≈ 6e6 (the gap meets the relative tolerance
+// long before eps_abs, so the best such iterate is kept as the fallback): no allocation,
+// the first solve included (the fallback and the dense factor were once sized on first
+// use).
+TEST(MpcAllocation, IpmSolveDoesNotAllocateAfterSetup) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  constexpr int n = 6;
+  QpProblem p;
+  const Eigen::MatrixXd P =
+      Eigen::MatrixXd::Identity(n, n) + 0.3 * Eigen::MatrixXd::Ones(n, n);
+  p.P = Eigen::MatrixXd(1e6 * P);
+  p.q.resize(n);
+  for (int i = 0; i < n; ++i) p.q[i] = 1e6 * ((i % 3) - 1.0) * (1.0 + 0.37 * i);
+  p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n));
+  p.l = Eigen::VectorXd::Constant(n, -1.0);
+  p.u = Eigen::VectorXd::Constant(n, 1.0);
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  const QpResult ref = MakeQpSolver("active_set")->Solve(p, s);
+  ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
+  const double reference = ref.objective;
+  for (IpmEngine engine : {IpmEngine::kKkt, IpmEngine::kDense}) {
+    s.ipm_engine = engine;
+    IpmSolver ipm;
+    ASSERT_EQ(ipm.Setup(p, s), QpStatus::kNotSolved);
+    long count = 0;
+    QpStatus status = QpStatus::kNotSolved;
+    {
+      AllocationCounter counter;
+      status = ipm.Solve().status;
+      count = counter.count();
+    }
+    ASSERT_EQ(status, QpStatus::kSolved) << ipm.result().message;
+    EXPECT_NEAR(ipm.result().objective, reference, 1e-6 * std::abs(reference));
+    EXPECT_EQ(count, 0) << "engine " << to_string(engine);
+  }
 }
 
 TEST(MpcAllocation, CounterSeesAllocations) {
