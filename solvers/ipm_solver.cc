@@ -1302,9 +1302,9 @@ void IpmSolver::DoSolve(QpResult* result) {
     const double objective = (0.5 * xpx + qx) / w.c + p.r;
     eps_p = 0.9 * (s.eps_abs + s.eps_rel * ax_norm);
     eps_d = 0.9 * (s.eps_abs + s.eps_rel * dnorm);
-    // The relative gap is held to a fifth of eps·max(1, |f|): the objective's error can be
-    // a few times the gap where many multipliers meet a small primal residual (LISWET2 was
-    // accepted at 0.9: gap 2.2e-5, |f − f*| = 6.6e-5 for eps·|f| = 2.5e-5).
+    // The relative gap is held to a fifth of eps·max(1, |f|): the objective's error can
+    // be a few times the gap where many multipliers meet a small primal residual (LISWET2
+    // was accepted at 0.9: gap 2.2e-5, |f − f*| = 6.6e-5 for eps·|f| = 2.5e-5).
     eps_g = 0.2 * std::max(s.eps_abs, s.eps_rel) * std::max(1.0, std::abs(objective));
     mu = 0.0;
     for (int i = 0; i < m; ++i) mu += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];

@@ -55,8 +55,10 @@
 /// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
 /// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
 /// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or
-/// ≤ eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the centring
-/// target σμ is floored (0.1·eps_abs, raised when the residuals stall). Primal
+/// ≤ 0.2·eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the
+/// centring target σμ is floored (0.1·eps_abs, raised when the residuals stall). The dual
+/// regularization δ of inequality rows goes below its floor 1e-9 (a decade at a time, to
+/// 1e-12) when the primal residual stalls or the gap stalls at a feasible iterate. Primal
 /// infeasibility: the multiplier step δy satisfies ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and
 /// uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx satisfies
 /// ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u]
