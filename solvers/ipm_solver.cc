@@ -228,17 +228,23 @@ struct IpmSolver::Workspace {
     std::vector<int> vars;       // Local index → variable.
     std::vector<int> rows;       // Its equality and general rows (not dynamics).
     Eigen::MatrixXd Hb, H;       // Scaled P block; the iteration's H_k.
-    Eigen::MatrixXd C, Cw;       // rows × d, the scaled values of `rows`; × √weight.
+    Eigen::MatrixXd C;           // rows × d, the scaled values of `rows`.
     Eigen::VectorXd weight;      // Per row: Θ or 1/δ.
     int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
     std::vector<int> dyn_kkt;    // Their KKT indices.
     Eigen::MatrixXd G;           // ndyn × d.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
     Eigen::LLT<Eigen::MatrixXd> llt_u, llt_p, llt_z;  // H_uu, P_k, Z_k.
-    Eigen::MatrixXd Kg, Pv, Pinv, Z, V;  // H_uu⁻¹H_ux, P_k, P_k⁻¹, Z_k, L_Z⁻¹G_k.
+    // H_uu⁻¹H_ux, L_P⁻¹ (P_k = L_P L_Pᵀ), Z_k, L_Z⁻¹G_k. H and Z hold their lower
+    // triangles only (the factors read no more); after the factor, H's x block holds P_k.
+    Eigen::MatrixXd Kg, Li, Z, V;
     Eigen::VectorXd r, p, ku, t, tt, g, wv, lam;
+    Eigen::VectorXd hd;          // ρ + the bounds' Θa² on H's diagonal.
+    Eigen::VectorXd rv, rk, rl;  // RiccatiResidual: v's [x; u], K v there, v's λ.
   };
   std::vector<Stage> st;
+  Eigen::MatrixXd
+      cw;  // FactorRiccati: a stage's rows × √weight (the largest stage's size).
   IpmStageMap stage_map;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
@@ -264,7 +270,8 @@ struct IpmSolver::Workspace {
   void Classify(const QpProblem& p);
   void Scale(int iterations);
   void ScaleVectors(const QpProblem& p);
-  void BuildKkt();
+  void KktIndices();  // kidx and nk.
+  void BuildKkt();    // KktIndices and K's pattern (kp, ki, the value positions).
   bool CheckConvex();
   bool Factor();          // With the current Θ, ρ, δ.
   void AssembleNormal();  // Ns = P + diag + Bᵀ W B (sparse normal path).
@@ -274,8 +281,11 @@ struct IpmSolver::Workspace {
   void StageValues();                           // Hb, C, G, M from the scaled P, A.
   bool FactorRiccati();  // The backward recursion with the current Θ, ρ, δ.
   void SolveRiccati(Eigen::VectorXd* b);  // K⁻¹b in place (KKT index space).
-  void FillKkt();                         // kx: the values of K (sparse KKT and Riccati).
-  void SolveNewton();                     // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
+  void FillKkt();                         // kx: the values of K (sparse KKT).
+  // r = b − K v by the stage blocks (KKT index space; the Riccati engine has no kx).
+  void RiccatiResidual(const Eigen::VectorXd& v, const Eigen::VectorXd& b,
+                       Eigen::VectorXd* r);
+  void SolveNewton();  // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
@@ -389,12 +399,16 @@ void IpmSolver::Workspace::ScaleVectors(const QpProblem& p) {
   }
 }
 
-void IpmSolver::Workspace::BuildKkt() {
+void IpmSolver::Workspace::KktIndices() {
   kidx.assign(m, -1);
   nk = n;
   for (int i = 0; i < m; ++i) {
     if (kind[i] == kEquality || kind[i] == kGeneral) kidx[i] = nk++;
   }
+}
+
+void IpmSolver::Workspace::BuildKkt() {
+  KktIndices();
   std::vector<Eigen::Triplet<double, int>> t;
   t.reserve(P.nonZeros() + 2 * A.nonZeros() + nk);
   for (int j = 0; j < n; ++j) {
@@ -511,8 +525,8 @@ bool IpmSolver::Workspace::Factor() {
     chol.factorize(Ns);
     return chol.info() == Eigen::Success;
   }
-  FillKkt();
   if (riccati) return FactorRiccati();
+  FillKkt();
   if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
   return ldl_factor.PositivePivots() == n;  // Quasi-definite: n positive pivots.
 }
@@ -629,7 +643,6 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.Hb.setZero(s.d, s.d);
     s.H.setZero(s.d, s.d);
     s.C.setZero(nr, s.d);
-    s.Cw.setZero(nr, s.d);
     s.weight.setZero(nr);
     if (k + 1 < stages) {
       s.dyn_row = ss.dynamics_row[k];
@@ -645,14 +658,23 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.llt_u.compute(Eigen::MatrixXd::Identity(s.nu, s.nu));
     s.llt_p.compute(Eigen::MatrixXd::Identity(s.nx, s.nx));
     s.Kg.setZero(s.nu, s.nx);
-    s.Pv.setZero(s.nx, s.nx);
-    s.Pinv.setZero(s.nx, s.nx);
+    s.Li.setZero(s.nx, s.nx);
     s.r.setZero(s.d);
     s.wv.setZero(s.d);
+    s.hd.setZero(s.d);
+    s.rv.setZero(s.d);
+    s.rk.setZero(s.d);
+    s.rl.setZero(s.ndyn);
     s.p.setZero(s.nx);
     s.ku.setZero(s.nu);
     for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.g, &s.lam}) v->setZero(s.ndyn);
   }
+  Eigen::Index rows_max = 0, d_max = 0;
+  for (const Stage& s : st) {
+    rows_max = std::max(rows_max, static_cast<Eigen::Index>(s.rows.size()));
+    d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
+  }
+  cw.setZero(rows_max, d_max);
   StageValues();
 }
 
@@ -692,15 +714,16 @@ void IpmSolver::Workspace::StageValues() {
 // quasi-definite inertia (as the LDLᵀ's pivot count).
 bool IpmSolver::Workspace::FactorRiccati() {
   const double de = DeltaEq();
-  for (Stage& s : st) {
-    s.H = s.Hb;
-    s.H.diagonal().array() += rho;
-  }
+  for (Stage& s : st) s.hd.setConstant(rho);
   for (int i = 0; i < m; ++i) {
     if (kind[i] != kBound) continue;
     const int j = bound_col[i];
-    const int a = stage_map.var_local[j];
-    st[stage_map.var_stage[j]].H(a, a) += theta[i] * bound_a[i] * bound_a[i];
+    st[stage_map.var_stage[j]].hd[stage_map.var_local[j]] +=
+        theta[i] * bound_a[i] * bound_a[i];
+  }
+  for (Stage& s : st) {
+    s.H = s.Hb;
+    s.H.diagonal() += s.hd;
   }
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
@@ -708,21 +731,26 @@ bool IpmSolver::Workspace::FactorRiccati() {
       const int i = s.rows[rr];
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
       s.weight[e] = kind[i] == kEquality ? 1.0 / de : theta[i];
-      s.Cw.row(e) = std::sqrt(s.weight[e]) * s.C.row(e);
+      cw.row(e).head(s.d) = std::sqrt(s.weight[e]) * s.C.row(e);
     }
-    if (!s.rows.empty()) s.H.noalias() += s.Cw.transpose() * s.Cw;
+    if (!s.rows.empty()) {
+      s.H.selfadjointView<Eigen::Lower>().rankUpdate(
+          cw.topLeftCorner(static_cast<Eigen::Index>(s.rows.size()), s.d).transpose());
+    }
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
+      s.Z.setZero();  // M P⁻¹ M + δI, P⁻¹ = L_P⁻ᵀL_P⁻¹.
+      s.Z.selfadjointView<Eigen::Lower>().rankUpdate(next.Li.transpose());
       for (int b = 0; b < s.ndyn; ++b) {
-        for (int a = 0; a < s.ndyn; ++a) s.Z(a, b) = s.M[a] * next.Pinv(a, b) * s.M[b];
+        for (int a = b; a < s.ndyn; ++a) s.Z(a, b) *= s.M[a] * s.M[b];
+        s.Z(b, b) += de;
       }
-      s.Z.diagonal().array() += de;
       s.llt_z.compute(s.Z);
       if (s.llt_z.info() != Eigen::Success) return false;
       if (s.d > 0) {
         s.V = s.G;
         s.llt_z.matrixL().solveInPlace(s.V);
-        s.H.noalias() += s.V.transpose() * s.V;
+        s.H.selfadjointView<Eigen::Lower>().rankUpdate(s.V.transpose());
       }
     }
     if (s.nu > 0) {
@@ -734,12 +762,12 @@ bool IpmSolver::Workspace::FactorRiccati() {
       }
     }
     if (s.nx > 0) {
-      s.Pv = s.H.topLeftCorner(s.nx, s.nx);
-      if (s.nu > 0) s.Pv.noalias() -= s.H.topRightCorner(s.nx, s.nu) * s.Kg;
-      s.llt_p.compute(s.Pv);
+      auto pk = s.H.topLeftCorner(s.nx, s.nx);
+      if (s.nu > 0) pk.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.Kg;
+      s.llt_p.compute(pk);
       if (s.llt_p.info() != Eigen::Success) return false;
-      s.Pinv.setIdentity();
-      s.llt_p.solveInPlace(s.Pinv);
+      s.Li.setIdentity();
+      s.llt_p.matrixL().solveInPlace(s.Li);
     }
   }
   return true;
@@ -763,7 +791,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     Stage& s = st[k];
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
-      s.tt.noalias() = next.Pinv * next.p;
+      s.tt = next.p;
+      next.llt_p.solveInPlace(s.tt);
       s.t = s.M.cwiseProduct(s.tt) - s.t;
       s.tt = s.t;
       s.llt_z.matrixL().solveInPlace(s.tt);
@@ -775,7 +804,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     }
     if (s.nx > 0) {
       s.p = s.r.head(s.nx);
-      if (s.nu > 0) s.p.noalias() -= s.H.topRightCorner(s.nx, s.nu) * s.ku;
+      if (s.nu > 0) s.p.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.ku;
     }
   }
   if (st[0].nx > 0) {
@@ -808,6 +837,39 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       double& v = b[kidx[s.rows[rr]]];
       v = s.weight[e] * (s.C.row(e).dot(s.wv) - v);
     }
+  }
+}
+
+// K's blocks as FillKkt writes them: per stage H_b + diag(hd) on [x; u], the stage's rows
+// C with −1/weight on their diagonal, the dynamics [G_k, M_k] with −δ on theirs.
+void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
+                                           const Eigen::VectorXd& b,
+                                           Eigen::VectorXd* rp) {
+  Eigen::VectorXd& r = *rp;
+  r = b;
+  const double de = DeltaEq();
+  for (size_t k = 0; k < st.size(); ++k) {
+    Stage& s = st[k];
+    for (int a = 0; a < s.d; ++a) s.rv[a] = v[s.vars[a]];
+    s.rk.noalias() = s.Hb * s.rv;
+    s.rk += s.hd.cwiseProduct(s.rv);
+    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
+      const Eigen::Index e = static_cast<Eigen::Index>(rr);
+      const int ki_row = kidx[s.rows[rr]];
+      const double vr = v[ki_row];
+      s.rk += vr * s.C.row(e).transpose();
+      r[ki_row] -= s.C.row(e).dot(s.rv) - vr / s.weight[e];
+    }
+    if (s.ndyn > 0) {
+      const Stage& next = st[k + 1];
+      for (int i = 0; i < s.ndyn; ++i) s.rl[i] = v[s.dyn_kkt[i]];
+      s.rk.noalias() += s.G.transpose() * s.rl;
+      for (int i = 0; i < s.ndyn; ++i) {
+        r[s.dyn_kkt[i]] -= s.G.row(i).dot(s.rv) + s.M[i] * v[next.vars[i]] - de * s.rl[i];
+        r[next.vars[i]] -= s.M[i] * s.rl[i];
+      }
+    }
+    for (int a = 0; a < s.d; ++a) r[s.vars[a]] -= s.rk[a];
   }
 }
 
@@ -864,10 +926,14 @@ void IpmSolver::Workspace::SolveNewton() {
   // Iterative refinement against K itself (rounding of the factorization).
   Eigen::VectorXd& r = ref;
   for (int it = 0; it < kRefinements; ++it) {
-    r = b;
-    for (int j = 0; j < nk; ++j) {
-      const double sj = sol[j];
-      for (int k = kp[j]; k < kp[j + 1]; ++k) r[ki[k]] -= kx[k] * sj;
+    if (riccati) {
+      RiccatiResidual(sol, b, &r);
+    } else {
+      r = b;
+      for (int j = 0; j < nk; ++j) {
+        const double sj = sol[j];
+        for (int k = kp[j]; k < kp[j + 1]; ++k) r[ki[k]] -= kx[k] * sj;
+      }
     }
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
@@ -1089,11 +1155,12 @@ void IpmSolver::DoSetup() {
     w.llt.compute(Eigen::MatrixXd::Identity(w.n, w.n));  // Sizes the factor's storage.
     w.Allocate();
   } else {
-    w.BuildKkt();
     if (w.riccati) {
+      w.KktIndices();
       w.Allocate();
       w.BuildStages(*p.stages);
     } else if (engine == IpmEngine::kNormal) {
+      w.BuildKkt();
       w.Allocate();
       if (!w.SetupNormal()) {
         w.error = "CHOLMOD analysis of the normal matrix failed";
@@ -1101,6 +1168,7 @@ void IpmSolver::DoSetup() {
       }
       w.normal = true;
     } else {
+      w.BuildKkt();
       if (!w.ldl.Analyze(w.nk, w.kp, w.ki)) {
         w.error = "AMD ordering of the KKT matrix failed";
         return;
