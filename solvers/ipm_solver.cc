@@ -235,16 +235,17 @@ struct IpmSolver::Workspace {
     Eigen::MatrixXd G;           // ndyn × d.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
     Eigen::LLT<Eigen::MatrixXd> llt_u, llt_p, llt_z;  // H_uu, P_k, Z_k.
-    // H_uu⁻¹H_ux, L_P⁻¹ (P_k = L_P L_Pᵀ), Z_k, L_Z⁻¹G_k. H and Z hold their lower
-    // triangles only (the factors read no more); after the factor, H's x block holds P_k.
-    Eigen::MatrixXd Kg, Li, Z, V;
+    // H_uu⁻¹H_ux, L_Z⁻¹G_k. H holds its lower triangle only (the factors read no more);
+    // after the factor, its x block holds P_k.
+    Eigen::MatrixXd Kg, V;
     Eigen::VectorXd r, p, ku, t, tt, g, wv, lam;
     Eigen::VectorXd hd;          // ρ + the bounds' Θa² on H's diagonal.
     Eigen::VectorXd rv, rk, rl;  // RiccatiResidual: v's [x; u], K v there, v's λ.
   };
   std::vector<Stage> st;
-  Eigen::MatrixXd
-      cw;  // FactorRiccati: a stage's rows × √weight (the largest stage's size).
+  // FactorRiccati's scratch, sized for the largest stage: a stage's rows × √weight; Z_k
+  // (lower triangle); L_P⁻¹ of the stage just reduced (P_k = L_P L_Pᵀ), for Z_{k−1}.
+  Eigen::MatrixXd cw, z, li;
   IpmStageMap stage_map;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
@@ -651,14 +652,12 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     }
     s.G.setZero(s.ndyn, s.d);
     s.M.setZero(s.ndyn);
-    s.Z.setZero(s.ndyn, s.ndyn);
     s.V.setZero(s.ndyn, s.d);
     // Sizes the factors' storage (and sets their state: an LLT(size) leaves it unset).
     s.llt_z.compute(Eigen::MatrixXd::Identity(s.ndyn, s.ndyn));
     s.llt_u.compute(Eigen::MatrixXd::Identity(s.nu, s.nu));
     s.llt_p.compute(Eigen::MatrixXd::Identity(s.nx, s.nx));
     s.Kg.setZero(s.nu, s.nx);
-    s.Li.setZero(s.nx, s.nx);
     s.r.setZero(s.d);
     s.wv.setZero(s.d);
     s.hd.setZero(s.d);
@@ -675,6 +674,8 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
   }
   cw.setZero(rows_max, d_max);
+  z.setZero(d_max, d_max);
+  li.setZero(d_max, d_max);
   StageValues();
 }
 
@@ -738,14 +739,15 @@ bool IpmSolver::Workspace::FactorRiccati() {
           cw.topLeftCorner(static_cast<Eigen::Index>(s.rows.size()), s.d).transpose());
     }
     if (s.ndyn > 0) {
-      const Stage& next = st[k + 1];
-      s.Z.setZero();  // M P⁻¹ M + δI, P⁻¹ = L_P⁻ᵀL_P⁻¹.
-      s.Z.selfadjointView<Eigen::Lower>().rankUpdate(next.Li.transpose());
+      auto zk = z.topLeftCorner(s.ndyn, s.ndyn);
+      zk.setZero();  // M P⁻¹ M + δI, P⁻¹ = L_P⁻ᵀL_P⁻¹ (li: stage k + 1's).
+      zk.selfadjointView<Eigen::Lower>().rankUpdate(
+          li.topLeftCorner(s.ndyn, s.ndyn).transpose());
       for (int b = 0; b < s.ndyn; ++b) {
-        for (int a = b; a < s.ndyn; ++a) s.Z(a, b) *= s.M[a] * s.M[b];
-        s.Z(b, b) += de;
+        for (int a = b; a < s.ndyn; ++a) zk(a, b) *= s.M[a] * s.M[b];
+        zk(b, b) += de;
       }
-      s.llt_z.compute(s.Z);
+      s.llt_z.compute(zk);
       if (s.llt_z.info() != Eigen::Success) return false;
       if (s.d > 0) {
         s.V = s.G;
@@ -766,8 +768,9 @@ bool IpmSolver::Workspace::FactorRiccati() {
       if (s.nu > 0) pk.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.Kg;
       s.llt_p.compute(pk);
       if (s.llt_p.info() != Eigen::Success) return false;
-      s.Li.setIdentity();
-      s.llt_p.matrixL().solveInPlace(s.Li);
+      auto lik = li.topLeftCorner(s.nx, s.nx);
+      lik.setIdentity();
+      s.llt_p.matrixL().solveInPlace(lik);
     }
   }
   return true;
