@@ -1330,8 +1330,8 @@ void IpmSolver::DoSolve(QpResult* result) {
   double fallback_gap = kInf, previous_gap = kInf;
   int relative_ok = 0;
   double delta_floor = kRegMin;  // Lower bound of δ now (down to kDeltaMin).
-  int prim_stalled = 0;
-  double previous_prim = kInf;
+  int gap_stalled = 0;
+  double gap_before = kInf;
   double prim_window = kInf;  // The primal residual when its stall count started.
   int prim_window_iterations = 0;
   double mu_floor = 0.1 * s.eps_abs;  // Centring floor (unscaled complementarity).
@@ -1421,13 +1421,13 @@ void IpmSolver::DoSolve(QpResult* result) {
     if (prim <= eps_p && dual <= eps_d && gap > eps_g) {
       // Feasible to the tolerances, but the gap grows or stalls: the multipliers grow
       // and absorb the primal steps (δ dz) while Σ z·r stays large (LISWET).
-      prim_stalled = gap > 0.7 * previous_prim ? prim_stalled + 1 : 0;
-      if (prim_stalled >= 5) {
+      gap_stalled = gap > 0.7 * gap_before ? gap_stalled + 1 : 0;
+      if (gap_stalled >= 5) {
         delta_floor = std::max(kDeltaMin, 1e-1 * delta_floor);
-        prim_stalled = 0;
+        gap_stalled = 0;
       }
     }
-    previous_prim = gap;
+    gap_before = gap;
     // The primal residual stalls (not halved in kPrimalStallIterations) once δ is at its
     // floor, above a hundredth of its tolerance: the method of multipliers moves the
     // iterate by about δ·z per iteration, so δ goes lower (LISWET8–12 otherwise take
