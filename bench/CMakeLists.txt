@@ -17,7 +17,7 @@ target_compile_definitions(bench_active_set PRIVATE
 ampc_add_benchmark(bench_mpc SOURCES mpc_bench.cc DEPS ampc::core)
 ampc_add_benchmark(bench_riccati SOURCES riccati_bench.cc DEPS ampc::core)
 ampc_add_benchmark(bench_ipm_engines SOURCES ipm_engines_bench.cc alloc_counter.cc
-  DEPS ampc::solvers)
+  DEPS ampc::studies)
 
 if(TARGET PkgConfig::MATIO AND TARGET nlohmann_json::nlohmann_json)
   # The admm backend over the benchmark .mat files (one solve per problem, a summary).

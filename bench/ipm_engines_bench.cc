@@ -4,15 +4,22 @@
 // iteration; the counter us_per_ipm_iteration is the solve time over the ipm iterations
 // (setup excluded); allocations_per_solve counts heap allocations in Solve. Args: {N,
 // engine} with engine 1 = kkt, 4 = riccati (IpmEngine).
+//
+// BM_IpmScalingFamily: the same counters on the first stage-wise QP of the scaling
+// study's mass chain (MakeMassChainMpc: u_{k−1} in the state, output and Δu bounds),
+// the family behind `ampc qp-bench --mpc-scaling`. Args: {nx, nu, p, engine}.
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
 #include "alloc_counter_internal.h"
+#include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/solvers/ipm_solver.h"
 #include "ampc/solvers/stage_qp.h"
+#include "ampc/studies/mpc_scaling.h"
 
 namespace {
 
@@ -65,10 +72,10 @@ ampc::StageQp MassChain(int horizon) {
   return qp;
 }
 
-void BM_IpmMassChain(benchmark::State& state) {
-  const ampc::QpProblem p = MassChain(static_cast<int>(state.range(0))).ToQpProblem();
+// Cold solves of p with the engine; the counters of the file comment.
+void RunIpm(benchmark::State& state, const ampc::QpProblem& p, ampc::IpmEngine engine) {
   ampc::QpSettings s;
-  s.ipm_engine = static_cast<ampc::IpmEngine>(state.range(1));
+  s.ipm_engine = engine;
   s.warm_start = false;
   ampc::IpmSolver ipm;
   if (ipm.Setup(p, s) != ampc::QpStatus::kNotSolved) throw std::runtime_error("setup");
@@ -92,8 +99,26 @@ void BM_IpmMassChain(benchmark::State& state) {
   state.counters["us_per_ipm_iteration"] =
       1e6 * seconds / static_cast<double>(iterations);
 }
+
+void BM_IpmMassChain(benchmark::State& state) {
+  RunIpm(state, MassChain(static_cast<int>(state.range(0))).ToQpProblem(),
+         static_cast<ampc::IpmEngine>(state.range(1)));
+}
 BENCHMARK(BM_IpmMassChain)
     ->ArgsProduct({{20, 50, 100, 200}, {1, 4}})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_IpmScalingFamily(benchmark::State& state) {
+  const ampc::MassChainMpc mc = ampc::MakeMassChainMpc(static_cast<int>(state.range(0)),
+                                                       static_cast<int>(state.range(1)),
+                                                       static_cast<int>(state.range(2)));
+  const std::unique_ptr<ampc::MpcQpBuilder> builder =
+      ampc::MakeMpcQpBuilder(ampc::MpcFormulation::kStagewise);
+  builder->Setup(mc.problem, mc.data);
+  RunIpm(state, builder->qp(), static_cast<ampc::IpmEngine>(state.range(3)));
+}
+BENCHMARK(BM_IpmScalingFamily)
+    ->ArgsProduct({{16, 32}, {1, 2, 4}, {20, 50, 100, 200}, {1, 4}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -2,7 +2,7 @@
 """MPC scaling figure: QP time against the horizon, per backend and formulation.
 
 Usage: plot_scaling.py JSON PNG [--nu NU]
-       plot_scaling.py JSON --table [--nx NX] [--nu NU]
+       plot_scaling.py JSON --table [--update] [--nx NX] [--nu NU]
 
 Reads the JSON of `ampc qp-bench --mpc-scaling --out JSON` and writes PNG: one panel
 per nx (columns), median set-up + solve time (top row) and solve time per iteration
@@ -14,7 +14,10 @@ a dense condensed one). Prints the written file name.
 
 With --table, prints instead a Markdown table of the median solve time per iteration
 (µs) for nx = NX (default 16) and nu = NU (default 2): one row per backend ×
-formulation (× engine), one column per p ("—" where it did not solve).
+formulation (× engine), one column per p ("—" where it did not solve). With --update
+as well, the table holds instead the median model update + set-up + solve time (ms):
+what one sample of an adaptive MPC costs when its model moved (the formulation's
+MpcQpBuilder::Update, `model_update_time_s`, then a fresh solver's set-up and solve).
 """
 import json
 import math
@@ -55,8 +58,8 @@ def parse_flags(args, allowed):
     i = 0
     while i < len(args):
         a = args[i]
-        if a == "--table":
-            flags["table"] = True
+        if a in ("--table", "--update"):
+            flags[a[2:]] = True
         elif a in allowed:
             if i + 1 >= len(args):
                 raise ValueError(f"{a} needs a value")
@@ -70,7 +73,20 @@ def parse_flags(args, allowed):
     return flags, rest
 
 
-def table(results, nx, nu):
+def cell(r, update):
+    """A table cell of record r ("—" where it did not solve)."""
+    if not r or r["status"] != "solved":
+        return "—"
+    if update:
+        if r.get("model_update_time_s") is None or r["time_s"] is None:
+            return "—"
+        return f"{1e3 * (r['model_update_time_s'] + r['time_s']):.3g}"
+    if r["time_per_iteration_s"] is None:
+        return "—"
+    return f"{1e6 * r['time_per_iteration_s']:.1f}"
+
+
+def table(results, nx, nu, update):
     rows = [r for r in results if r["nx"] == nx and r["nu"] == nu]
     if not rows:
         print(f"no results for nx = {nx}, nu = {nu}", file=sys.stderr)
@@ -80,16 +96,19 @@ def table(results, nx, nu):
     for r in rows:
         if line_name(r) not in names:
             names.append(line_name(r))
-    print(f"Median solve time per iteration (µs), nx = {nx}, nu = {nu}:\n")
+    what = (
+        "Median model update + set-up + solve time (ms)"
+        if update
+        else "Median solve time per iteration (µs)"
+    )
+    print(f"{what}, nx = {nx}, nu = {nu}:\n")
     print("| backend / formulation | " + " | ".join(f"p = {p}" for p in ps) + " |")
     print("|---|" + "---:|" * len(ps))
     for name in names:
         cells = []
         for p in ps:
             hit = [r for r in rows if line_name(r) == name and r["p"] == p]
-            r = hit[0] if hit else None
-            ok = r and r["status"] == "solved" and r["time_per_iteration_s"] is not None
-            cells.append(f"{1e6 * r['time_per_iteration_s']:.1f}" if ok else "—")
+            cells.append(cell(hit[0] if hit else None, update))
         print(f"| {name} | " + " | ".join(cells) + " |")
     return 0
 
@@ -111,8 +130,10 @@ def main(argv):
     if flags.get("table"):
         if len(rest) != 1:
             return usage()
-        return table(results, flags.get("--nx", 16), flags.get("--nu", 2))
-    if len(rest) != 2 or "--nx" in flags:
+        return table(
+            results, flags.get("--nx", 16), flags.get("--nu", 2), flags.get("update", False)
+        )
+    if len(rest) != 2 or "--nx" in flags or "update" in flags:
         return usage()
     nu = flags.get("--nu", min(r["nu"] for r in results))
     rows = [r for r in results if r["nu"] == nu]

@@ -113,6 +113,30 @@ ScalingRun RunOne(const MpcScalingOptions& options, const MpcQpBuilder& builder,
   return run;
 }
 
+// The median time of builder->Update with a changed model (see RunMpcScaling); the
+// builder ends at data's model.
+double TimeModelUpdate(const MpcScalingOptions& options, const MpcStepData& data,
+                       MpcQpBuilder* builder) {
+  MpcStepData moved = data;
+  moved.models[0].A(0, 0) *= 1.0 + 1e-4;
+  std::vector<double> times;
+  double spent = 0.0;
+  while (true) {
+    const MpcStepData& next = times.size() % 2 == 0 ? moved : data;
+    const auto start = std::chrono::steady_clock::now();
+    const bool changed = builder->Update(next);
+    times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (!changed) throw std::logic_error("TimeModelUpdate: the model did not change");
+    spent += times.back();
+    const int runs = static_cast<int>(times.size());
+    if (runs % 2 == 0 && (spent >= options.time_limit_s ||
+                          (runs >= options.min_repeats && spent >= options.min_time_s)))
+      break;
+  }
+  return Median(times);
+}
+
 std::string RecordName(const MpcScalingRecord& r) {
   return r.backend + "/" + r.formulation + (r.engine.empty() ? "" : "/" + r.engine);
 }
@@ -250,6 +274,7 @@ MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
         for (MpcFormulation f : formulations) {
           std::unique_ptr<MpcQpBuilder> builder = MakeMpcQpBuilder(f);
           builder->Setup(mc.problem, mc.data);
+          const double model_update_s = TimeModelUpdate(options, mc.data, builder.get());
           for (const std::string& id : solvers) {
             if (id == "active_set" && f != MpcFormulation::kCondensed) continue;  // dense
             std::vector<IpmEngine> engines = {IpmEngine::kAuto};
@@ -286,6 +311,7 @@ MpcScalingReport RunMpcScaling(const MpcScalingOptions& options,
               run.record.nx = nx;
               run.record.nu = nu;
               run.record.p = p;
+              run.record.model_update_time_s = model_update_s;
               if (progress) {
                 std::ostringstream s;
                 s << "nx " << nx << " nu " << nu << " p " << p << " "
@@ -358,6 +384,7 @@ void WriteMpcScalingJson(const MpcScalingReport& report, std::ostream& out) {
     e["objective"] = number(r.objective);
     e["max_deviation"] = number(r.max_deviation);
     e["reference"] = r.reference;
+    e["model_update_time_s"] = number(r.model_update_time_s);
     if (!r.message.empty()) e["message"] = r.message;
     results.push_back(std::move(e));
   }
@@ -367,14 +394,16 @@ void WriteMpcScalingJson(const MpcScalingReport& report, std::ostream& out) {
 
 void WriteMpcScalingMarkdown(const MpcScalingReport& report, std::ostream& out) {
   out << "| nx | nu | p | backend | formulation | engine | status | iterations | median "
-         "time (µs) | per iteration (µs) | max deviation |\n"
-      << "|---:|---:|---:|---|---|---|---|---:|---:|---:|---:|\n";
+         "time (µs) | per iteration (µs) | max deviation | model update (µs) |\n"
+      << "|---:|---:|---:|---|---|---|---|---:|---:|---:|---:|---:|\n";
   for (const MpcScalingRecord& r : report.results) {
     out << "| " << r.nx << " | " << r.nu << " | " << r.p << " | " << r.backend << " | "
         << r.formulation << " | " << r.engine << " | " << to_string(r.status) << " | "
         << r.iterations << " | " << std::fixed << std::setprecision(1) << 1e6 * r.time_s
         << " | " << 1e6 * r.time_per_iteration_s << " | " << std::defaultfloat
-        << std::setprecision(2) << r.max_deviation << " |\n";
+        << std::setprecision(2) << r.max_deviation << " | " << std::fixed
+        << std::setprecision(1) << 1e6 * r.model_update_time_s << std::defaultfloat
+        << " |\n";
   }
   out << "\n"
       << report.cpu_model << ", " << report.cores << " cores; tolerance "

@@ -84,6 +84,10 @@ struct MpcScalingRecord {
   /// (NaN when this record or the reference did not solve).
   double max_deviation = std::numeric_limits<double>::quiet_NaN();
   std::string reference;  ///< The reference, "backend/formulation[/engine]", or "".
+  /// Median time of the formulation's MpcQpBuilder::Update with a changed model, s:
+  /// what an adaptive MPC pays every sample its model moves, before any solver runs
+  /// (the same for every backend on a formulation; not part of time_s).
+  double model_update_time_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A whole scaling run.
@@ -101,7 +105,10 @@ struct MpcScalingReport {
 /// stagewise. A combination over the time limit at some p is not run at the larger p
 /// that follow for the same nx and nu (a record with status time_limit, NaN times and
 /// a message saying so): one run's set-up is not bounded by the limit. `progress` (may
-/// be empty) gets one line per record.
+/// be empty) gets one line per record. Per point and formulation, the builder's Update
+/// is timed first, alternating the model with one whose A(0, 0) is 10⁻⁴ larger (so that
+/// every Update rewrites the matrices), under the runs' repeat rule, and the builder is
+/// left at the point's own model before any backend runs.
 /// @throws InputError for bad options or an unknown or unavailable backend.
 MpcScalingReport RunMpcScaling(
     const MpcScalingOptions& options,

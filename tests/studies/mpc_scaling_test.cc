@@ -5,8 +5,11 @@
 #include "ampc/studies/mpc_scaling.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -67,13 +70,22 @@ TEST(MpcScalingCommand, TinyGridWritesAllFieldsAndAgreesWithTheReference) {
   // stagewise × 3 with ipm twice (kkt, riccati).
   ASSERT_EQ(results.size(), 2u * (4 + 3 + 4));
   std::set<std::string> combos;
+  std::map<std::string, double> update_times;  // formulation/p → model_update_time_s
   int solved = 0, compared = 0;
   for (const nlohmann::json& r : results) {
-    for (const char* key :
-         {"nx", "nu", "p", "backend", "formulation", "engine", "status", "iterations",
-          "time_s", "time_per_iteration_s", "objective", "max_deviation", "reference"}) {
+    for (const char* key : {"nx", "nu", "p", "backend", "formulation", "engine", "status",
+                            "iterations", "time_s", "time_per_iteration_s", "objective",
+                            "max_deviation", "reference", "model_update_time_s"}) {
       EXPECT_TRUE(r.contains(key)) << key << " in " << r.dump();
     }
+    // Timed per formulation before the backends ran: positive, one value per
+    // formulation and horizon.
+    ASSERT_TRUE(r.at("model_update_time_s").is_number()) << r.dump();
+    EXPECT_GT(r.at("model_update_time_s").get<double>(), 0.0) << r.dump();
+    const std::string point = r.at("formulation").get<std::string>() + "/" +
+                              std::to_string(r.at("p").get<int>());
+    const double update = r.at("model_update_time_s").get<double>();
+    EXPECT_EQ(update_times.emplace(point, update).first->second, update) << r.dump();
     EXPECT_EQ(r.at("nx"), 4);
     EXPECT_EQ(r.at("nu"), 1);
     const std::string backend = r.at("backend");
@@ -90,6 +102,30 @@ TEST(MpcScalingCommand, TinyGridWritesAllFieldsAndAgreesWithTheReference) {
       EXPECT_LE(r.at("max_deviation").get<double>(), 1e-5) << r.dump();
       ++compared;
     }
+  }
+  // The model-update timing left every builder at the point's own model: each
+  // formulation's objective is that of a fresh build, solved here.
+  const MassChainMpc mc = MakeMassChainMpc(4, 1, 10);
+  for (const MpcFormulation f : {MpcFormulation::kCondensed, MpcFormulation::kSparse,
+                                 MpcFormulation::kStagewise}) {
+    const std::unique_ptr<MpcQpBuilder> builder = MakeMpcQpBuilder(f);
+    builder->Setup(mc.problem, mc.data);
+    QpSettings settings;
+    settings.eps_abs = 1e-9;
+    const QpResult fresh = MakeQpSolver("ipm")->Solve(builder->qp(), settings);
+    ASSERT_EQ(fresh.status, QpStatus::kSolved);
+    const double objective = builder->qp().Objective(fresh.x);
+    int checked = 0;
+    for (const nlohmann::json& r : results) {
+      if (r.at("p") != 10 || r.at("backend") != "ipm" ||
+          r.at("formulation") != std::string(to_string(f)))
+        continue;
+      EXPECT_NEAR(r.at("objective").get<double>(), objective,
+                  1e-6 * (1.0 + std::abs(objective)))
+          << r.dump();
+      ++checked;
+    }
+    EXPECT_GE(checked, 1) << to_string(f);
   }
   EXPECT_TRUE(combos.count("ipm/stagewise/kkt") == 1 &&
               combos.count("ipm/stagewise/riccati") == 1);
