@@ -224,19 +224,20 @@ struct IpmSolver::Workspace {
   // sized at Setup.
   bool riccati = false;
   struct Stage {
-    int nx = 0, nu = 0, d = 0;   // d = nx + nu; the stage's local order is [x; u].
-    std::vector<int> vars;       // Local index → variable.
-    std::vector<int> rows;       // Its equality and general rows (not dynamics).
-    Eigen::MatrixXd Hb, H;       // Scaled P block; the iteration's H_k.
-    Eigen::MatrixXd C;           // rows × d, the scaled values of `rows`.
-    Eigen::VectorXd weight;      // Per row: Θ or 1/δ.
-    int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
-    std::vector<int> dyn_kkt;    // Their KKT indices.
-    Eigen::MatrixXd G;           // ndyn × d.
-    Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
-    Eigen::LLT<Eigen::MatrixXd> llt_u, llt_p, llt_z;  // H_uu, P_k, Z_k.
+    int nx = 0, nu = 0, d = 0;          // d = nx + nu; the stage's local order is [x; u].
+    std::vector<int> vars;              // Local index → variable.
+    std::vector<int> rows;              // Its equality and general rows (not dynamics).
+    Eigen::MatrixXd Hb, H;              // Scaled P block; the iteration's H_k.
+    Eigen::MatrixXd C;                  // rows × d, the scaled values of `rows`.
+    Eigen::VectorXd weight;             // Per row: Θ or 1/δ.
+    int dyn_row = -1, ndyn = 0;         // Dynamics rows k → k+1 (k < N).
+    std::vector<int> dyn_kkt;           // Their KKT indices.
+    Eigen::MatrixXd G;                  // ndyn × d.
+    Eigen::VectorXd M;                  // ndyn, the x_{k+1} diagonal.
+    Eigen::LLT<Eigen::MatrixXd> llt_z;  // Z_k.
     // H_uu⁻¹H_ux, L_Z⁻¹G_k. H holds its lower triangle only (the factors read no more);
-    // after the factor, its x block holds P_k.
+    // the factor leaves there, in place, the Cholesky factors L_u of H_uu (u block) and
+    // L_P of P_k (x block), and H_ux (read by the solve).
     Eigen::MatrixXd Kg, V;
     Eigen::VectorXd r, p, ku, t, tt, g, wv, lam;
     Eigen::VectorXd hd;          // ρ + the bounds' Θa² on H's diagonal.
@@ -282,7 +283,8 @@ struct IpmSolver::Workspace {
   void StageValues();                           // Hb, C, G, M from the scaled P, A.
   bool FactorRiccati();  // The backward recursion with the current Θ, ρ, δ.
   void SolveRiccati(Eigen::VectorXd* b);  // K⁻¹b in place (KKT index space).
-  void FillKkt();                         // kx: the values of K (sparse KKT).
+  static void SolveP(const Stage& s, Eigen::Ref<Eigen::VectorXd> v);  // v ← P_k⁻¹v.
+  void FillKkt();  // kx: the values of K (sparse KKT).
   // r = b − K v by the stage blocks (KKT index space; the Riccati engine has no kx).
   void RiccatiResidual(const Eigen::VectorXd& v, const Eigen::VectorXd& b,
                        Eigen::VectorXd* r);
@@ -655,8 +657,6 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.V.setZero(s.ndyn, s.d);
     // Sizes the factors' storage (and sets their state: an LLT(size) leaves it unset).
     s.llt_z.compute(Eigen::MatrixXd::Identity(s.ndyn, s.ndyn));
-    s.llt_u.compute(Eigen::MatrixXd::Identity(s.nu, s.nu));
-    s.llt_p.compute(Eigen::MatrixXd::Identity(s.nx, s.nx));
     s.Kg.setZero(s.nu, s.nx);
     s.r.setZero(s.d);
     s.wv.setZero(s.d);
@@ -756,24 +756,39 @@ bool IpmSolver::Workspace::FactorRiccati() {
       }
     }
     if (s.nu > 0) {
-      s.llt_u.compute(s.H.bottomRightCorner(s.nu, s.nu));
-      if (s.llt_u.info() != Eigen::Success) return false;
+      auto huu = s.H.bottomRightCorner(s.nu, s.nu);
+      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lu(huu);  // In place.
+      if (lu.info() != Eigen::Success) return false;
       if (s.nx > 0) {  // (Eigen's triangular solve reads element 0 even when empty.)
         s.Kg = s.H.bottomLeftCorner(s.nu, s.nx);
-        s.llt_u.solveInPlace(s.Kg);
+        lu.solveInPlace(s.Kg);
       }
     }
     if (s.nx > 0) {
       auto pk = s.H.topLeftCorner(s.nx, s.nx);
       if (s.nu > 0) pk.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.Kg;
-      s.llt_p.compute(pk);
-      if (s.llt_p.info() != Eigen::Success) return false;
+      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lp(pk);  // In place.
+      if (lp.info() != Eigen::Success) return false;
+      // L_P⁻¹ column by column: its column j is zero above row j, so the solve for
+      // it takes the trailing (nx − j)² block of L_P only (nx³/3 flops, not nx³).
       auto lik = li.topLeftCorner(s.nx, s.nx);
-      lik.setIdentity();
-      s.llt_p.matrixL().solveInPlace(lik);
+      lik.setZero();
+      for (int j = 0; j < s.nx; ++j) {
+        const int t = s.nx - j;
+        lik(j, j) = 1.0;
+        pk.bottomRightCorner(t, t).triangularView<Eigen::Lower>().solveInPlace(
+            lik.col(j).tail(t));
+      }
     }
   }
   return true;
+}
+
+// v ← P_k⁻¹v, P_k⁻¹ = L_P⁻ᵀL_P⁻¹ with L_P in the x block of s.H (FactorRiccati).
+void IpmSolver::Workspace::SolveP(const Stage& s, Eigen::Ref<Eigen::VectorXd> v) {
+  const auto l = s.H.topLeftCorner(s.nx, s.nx).triangularView<Eigen::Lower>();
+  l.solveInPlace(v);
+  l.transpose().solveInPlace(v);
 }
 
 // K⁻¹b by the recursion (b in KKT order, overwritten): the stage's general and equality
@@ -795,7 +810,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
       s.tt = next.p;
-      next.llt_p.solveInPlace(s.tt);
+      SolveP(next, s.tt);
       s.t = s.M.cwiseProduct(s.tt) - s.t;
       s.tt = s.t;
       s.llt_z.matrixL().solveInPlace(s.tt);
@@ -803,7 +818,9 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     }
     if (s.nu > 0) {
       s.ku = s.r.tail(s.nu);
-      s.llt_u.solveInPlace(s.ku);
+      const auto lu = s.H.bottomRightCorner(s.nu, s.nu).triangularView<Eigen::Lower>();
+      lu.solveInPlace(s.ku);
+      lu.transpose().solveInPlace(s.ku);
     }
     if (s.nx > 0) {
       s.p = s.r.head(s.nx);
@@ -813,7 +830,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
   if (st[0].nx > 0) {
     auto x0 = st[0].wv.head(st[0].nx);
     x0 = st[0].p;
-    st[0].llt_p.solveInPlace(x0);
+    SolveP(st[0], x0);
   }
   for (int k = 0; k <= last; ++k) {
     Stage& s = st[k];
@@ -823,13 +840,12 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     }
     if (s.ndyn > 0) {
       Stage& next = st[k + 1];
-      s.lam.noalias() = s.G * s.wv;
-      s.llt_z.matrixL().solveInPlace(s.lam);
+      s.lam.noalias() = s.V * s.wv;  // L_Z⁻¹G_k w_k.
       s.lam += s.tt;
       s.llt_z.matrixU().solveInPlace(s.lam);
       auto x = next.wv.head(next.nx);
       x = next.p - s.M.cwiseProduct(s.lam);
-      next.llt_p.solveInPlace(x);
+      SolveP(next, x);
     }
   }
   for (Stage& s : st) {

@@ -36,9 +36,11 @@
 ///   for every δ. Backward pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks
 ///   sized at Setup. A factor that is not positive definite is a lost inertia (as a wrong
 ///   pivot count of the LDLᵀ). P_{k+1}⁻¹ is not formed: Z_k = (L⁻¹M_k)ᵀ(L⁻¹M_k) from
-///   the Cholesky factor L of P_{k+1}. K is never assembled: the iterative refinement's
-///   residual b − Kv is computed from the stage blocks. The Ruiz scaling is diagonal
-///   and positive, so it keeps the structure (M_k stays diagonal).
+///   the Cholesky factor L of P_{k+1}; the Cholesky factors of H_uu and P_k overwrite
+///   their blocks of H_k, and the forward pass reuses L_Z⁻¹G_k from the backward one.
+///   K is never assembled: the iterative refinement's residual b − Kv is computed from
+///   the stage blocks. The Ruiz scaling is diagonal and positive, so it keeps the
+///   structure (M_k stays diagonal).
 ///   Forced without fitting stages, Setup returns kUnsupported with the reason.
 /// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
 ///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
