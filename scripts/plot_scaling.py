@@ -2,7 +2,7 @@
 """MPC scaling figure: QP time against the horizon, per backend and formulation.
 
 Usage: plot_scaling.py JSON PNG [--nu NU]
-       plot_scaling.py JSON --table [--update] [--nx NX] [--nu NU]
+       plot_scaling.py JSON --table [--time | --update] [--nx NX] [--nu NU]
 
 Reads the JSON of `ampc qp-bench --mpc-scaling --out JSON` and writes PNG: one panel
 per nx (columns), median set-up + solve time (top row) and solve time per iteration
@@ -14,9 +14,10 @@ a dense condensed one). Prints the written file name.
 
 With --table, prints instead a Markdown table of the median solve time per iteration
 (µs) for nx = NX (default 16) and nu = NU (default 2): one row per backend ×
-formulation (× engine), one column per p ("—" where it did not solve). With --update
-as well, the table holds instead the median model update + set-up + solve time (ms):
-what one sample of an adaptive MPC costs when its model moved (the formulation's
+formulation (× engine), one column per p ("—" where it did not solve), and the slope
+of the line for p ≥ 20 as above. With --time, the median set-up + solve time (ms) and
+the iterations instead; with --update, the median model update + set-up + solve time
+(ms): what one sample of an adaptive MPC costs when its model moved (the formulation's
 MpcQpBuilder::Update, `model_update_time_s`, then a fresh solver's set-up and solve).
 """
 import json
@@ -58,7 +59,7 @@ def parse_flags(args, allowed):
     i = 0
     while i < len(args):
         a = args[i]
-        if a in ("--table", "--update"):
+        if a in ("--table", "--update", "--time"):
             flags[a[2:]] = True
         elif a in allowed:
             if i + 1 >= len(args):
@@ -73,20 +74,38 @@ def parse_flags(args, allowed):
     return flags, rest
 
 
-def cell(r, update):
-    """A table cell of record r ("—" where it did not solve)."""
+def value(r, mode):
+    """The table's quantity for record r in s, or None where it did not solve."""
     if not r or r["status"] != "solved":
-        return "—"
-    if update:
+        return None
+    if mode == "update":
         if r.get("model_update_time_s") is None or r["time_s"] is None:
-            return "—"
-        return f"{1e3 * (r['model_update_time_s'] + r['time_s']):.3g}"
-    if r["time_per_iteration_s"] is None:
+            return None
+        return r["model_update_time_s"] + r["time_s"]
+    key = "time_s" if mode == "time" else "time_per_iteration_s"
+    return r[key]
+
+
+def cell(r, mode):
+    """A table cell of record r ("—" where it did not solve)."""
+    v = value(r, mode)
+    if v is None:
         return "—"
-    return f"{1e6 * r['time_per_iteration_s']:.1f}"
+    if mode == "update":
+        return f"{1e3 * v:.3g}"
+    if mode == "time":
+        return f"{1e3 * v:.3g} ({r['iterations']})"
+    return f"{1e6 * v:.1f}"
 
 
-def table(results, nx, nu, update):
+TITLES = {
+    "iteration": "Median solve time per iteration (µs)",
+    "time": "Median set-up + solve time (ms; iterations)",
+    "update": "Median model update + set-up + solve time (ms)",
+}
+
+
+def table(results, nx, nu, mode):
     rows = [r for r in results if r["nx"] == nx and r["nu"] == nu]
     if not rows:
         print(f"no results for nx = {nx}, nu = {nu}", file=sys.stderr)
@@ -96,19 +115,21 @@ def table(results, nx, nu, update):
     for r in rows:
         if line_name(r) not in names:
             names.append(line_name(r))
-    what = (
-        "Median model update + set-up + solve time (ms)"
-        if update
-        else "Median solve time per iteration (µs)"
+    print(f"{TITLES[mode]}, nx = {nx}, nu = {nu}; slope: log-log fit for p ≥ 20:\n")
+    print(
+        "| backend / formulation | " + " | ".join(f"p = {p}" for p in ps) + " | slope |"
     )
-    print(f"{what}, nx = {nx}, nu = {nu}:\n")
-    print("| backend / formulation | " + " | ".join(f"p = {p}" for p in ps) + " |")
-    print("|---|" + "---:|" * len(ps))
+    print("|---|" + "---:|" * (len(ps) + 1))
     for name in names:
-        cells = []
+        cells, points = [], []
         for p in ps:
             hit = [r for r in rows if line_name(r) == name and r["p"] == p]
-            cells.append(cell(hit[0] if hit else None, update))
+            r = hit[0] if hit else None
+            cells.append(cell(r, mode))
+            if value(r, mode) is not None:
+                points.append((p, value(r, mode)))
+        s = slope(points)
+        cells.append(f"{s:.2f}" if s is not None else "—")
         print(f"| {name} | " + " | ".join(cells) + " |")
     return 0
 
@@ -130,10 +151,11 @@ def main(argv):
     if flags.get("table"):
         if len(rest) != 1:
             return usage()
-        return table(
-            results, flags.get("--nx", 16), flags.get("--nu", 2), flags.get("update", False)
-        )
-    if len(rest) != 2 or "--nx" in flags or "update" in flags:
+        if flags.get("update") and flags.get("time"):
+            return usage()
+        mode = "update" if flags.get("update") else "time" if flags.get("time") else "iteration"
+        return table(results, flags.get("--nx", 16), flags.get("--nu", 2), mode)
+    if len(rest) != 2 or "--nx" in flags or "update" in flags or "time" in flags:
         return usage()
     nu = flags.get("--nu", min(r["nu"] for r in results))
     rows = [r for r in results if r["nu"] == nu]
