@@ -722,12 +722,10 @@ bool IpmSolver::Workspace::FactorRiccati() {
     st[stage_map.var_stage[j]].hd[stage_map.var_local[j]] +=
         theta[i] * bound_a[i] * bound_a[i];
   }
-  for (Stage& s : st) {
-    s.H = s.Hb;
-    s.H.diagonal() += s.hd;
-  }
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
+    s.H = s.Hb;  // (In the recursion's pass: one sweep over the stages' blocks.)
+    s.H.diagonal() += s.hd;
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
       const int i = s.rows[rr];
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
@@ -797,16 +795,17 @@ void IpmSolver::Workspace::SolveP(const Stage& s, Eigen::Ref<Eigen::VectorXd> v)
 void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
   Eigen::VectorXd& b = *bp;
   const int last = static_cast<int>(st.size()) - 1;
-  for (Stage& s : st) {
+  // One pass over the stages each way: stage k reads its part of b in the backward
+  // pass and writes its part of the solution in the forward one (b's entries are each
+  // one stage's, and the backward pass has read all of them before the first write).
+  for (int k = last; k >= 0; --k) {
+    Stage& s = st[k];
     for (int a = 0; a < s.d; ++a) s.r[a] = b[s.vars[a]];
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
       s.r += (s.weight[e] * b[kidx[s.rows[rr]]]) * s.C.row(e).transpose();
     }
     for (int i = 0; i < s.ndyn; ++i) s.t[i] = b[s.dyn_kkt[i]];  // e_k for now.
-  }
-  for (int k = last; k >= 0; --k) {
-    Stage& s = st[k];
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
       s.tt = next.p;
@@ -847,8 +846,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       x = next.p - s.M.cwiseProduct(s.lam);
       SolveP(next, x);
     }
-  }
-  for (Stage& s : st) {
+    // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < s.d; ++a) b[s.vars[a]] = s.wv[a];
     for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
