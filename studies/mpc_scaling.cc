@@ -118,7 +118,8 @@ ScalingRun RunOne(const MpcScalingOptions& options, const MpcQpBuilder& builder,
 double TimeModelUpdate(const MpcScalingOptions& options, const MpcStepData& data,
                        MpcQpBuilder* builder) {
   MpcStepData moved = data;
-  moved.models[0].A(0, 0) *= 1.0 + 1e-4;
+  double& a00 = moved.models[0].A(0, 0);
+  a00 += 1e-4 * (1.0 + std::abs(a00));
   std::vector<double> times;
   double spent = 0.0;
   while (true) {

@@ -106,9 +106,9 @@ struct MpcScalingReport {
 /// that follow for the same nx and nu (a record with status time_limit, NaN times and
 /// a message saying so): one run's set-up is not bounded by the limit. `progress` (may
 /// be empty) gets one line per record. Per point and formulation, the builder's Update
-/// is timed first, alternating the model with one whose A(0, 0) is 10⁻⁴ larger (so that
-/// every Update rewrites the matrices), under the runs' repeat rule, and the builder is
-/// left at the point's own model before any backend runs.
+/// is timed first, alternating the model with one whose A(0, 0) is 10⁻⁴(1 + |A(0, 0)|)
+/// larger (so that every Update rewrites the matrices), under the runs' repeat rule,
+/// and the builder is left at the point's own model before any backend runs.
 /// @throws InputError for bad options or an unknown or unavailable backend.
 MpcScalingReport RunMpcScaling(
     const MpcScalingOptions& options,
