@@ -75,7 +75,7 @@ def parse_flags(args, allowed):
 
 
 def value(r, mode):
-    """The table's quantity for record r in s, or None where it did not solve."""
+    """The table's quantity for record r (s), or None where it did not solve."""
     if not r or r["status"] != "solved":
         return None
     if mode == "update":
@@ -86,9 +86,8 @@ def value(r, mode):
     return r[key]
 
 
-def cell(r, mode):
-    """A table cell of record r ("—" where it did not solve)."""
-    v = value(r, mode)
+def cell(r, mode, v):
+    """The table cell of record r, v = value(r, mode) ("—" where it did not solve)."""
     if v is None:
         return "—"
     if mode == "update":
@@ -125,9 +124,10 @@ def table(results, nx, nu, mode):
         for p in ps:
             hit = [r for r in rows if line_name(r) == name and r["p"] == p]
             r = hit[0] if hit else None
-            cells.append(cell(r, mode))
-            if value(r, mode) is not None:
-                points.append((p, value(r, mode)))
+            v = value(r, mode)
+            cells.append(cell(r, mode, v))
+            if v is not None:
+                points.append((p, v))
         s = slope(points)
         cells.append(f"{s:.2f}" if s is not None else "—")
         print(f"| {name} | " + " | ".join(cells) + " |")
@@ -153,7 +153,9 @@ def main(argv):
             return usage()
         if flags.get("update") and flags.get("time"):
             return usage()
-        mode = "update" if flags.get("update") else "time" if flags.get("time") else "iteration"
+        mode = "iteration"
+        if flags.get("update") or flags.get("time"):
+            mode = "update" if flags.get("update") else "time"
         return table(results, flags.get("--nx", 16), flags.get("--nu", 2), mode)
     if len(rest) != 2 or "--nx" in flags or "update" in flags or "time" in flags:
         return usage()

@@ -54,6 +54,14 @@ constexpr double kNoBound = 1e19;
 
 enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 };
 
+// v ← (L Lᵀ)⁻¹v for the Cholesky factor L in the lower triangle of l (the Riccati
+// engine's in-place factors of P_k and H_uu, in their blocks of H_k).
+void CholeskySolve(const Eigen::Ref<const Eigen::MatrixXd>& l,
+                   Eigen::Ref<Eigen::VectorXd> v) {
+  l.triangularView<Eigen::Lower>().solveInPlace(v);
+  l.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+}
+
 double LimitScaling(double v) {
   if (v < kMinScaling) return 1.0;
   return std::min(v, kMaxScaling);
@@ -239,7 +247,7 @@ struct IpmSolver::Workspace {
     // the factor leaves there, in place, the Cholesky factors L_u of H_uu (u block) and
     // L_P of P_k (x block), and H_ux (read by the solve).
     Eigen::MatrixXd Kg, V;
-    Eigen::VectorXd r, p, ku, t, tt, g, wv, lam;
+    Eigen::VectorXd r, p, ku, t, tt, wv, lam;
     Eigen::VectorXd hd;          // ρ + the bounds' Θa² on H's diagonal.
     Eigen::VectorXd rv, rk, rl;  // RiccatiResidual: v's [x; u], K v there, v's λ.
   };
@@ -283,8 +291,7 @@ struct IpmSolver::Workspace {
   void StageValues();                           // Hb, C, G, M from the scaled P, A.
   bool FactorRiccati();  // The backward recursion with the current Θ, ρ, δ.
   void SolveRiccati(Eigen::VectorXd* b);  // K⁻¹b in place (KKT index space).
-  static void SolveP(const Stage& s, Eigen::Ref<Eigen::VectorXd> v);  // v ← P_k⁻¹v.
-  void FillKkt();  // kx: the values of K (sparse KKT).
+  void FillKkt();                         // kx: the values of K (sparse KKT).
   // r = b − K v by the stage blocks (KKT index space; the Riccati engine has no kx).
   void RiccatiResidual(const Eigen::VectorXd& v, const Eigen::VectorXd& b,
                        Eigen::VectorXd* r);
@@ -666,7 +673,7 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.rl.setZero(s.ndyn);
     s.p.setZero(s.nx);
     s.ku.setZero(s.nu);
-    for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.g, &s.lam}) v->setZero(s.ndyn);
+    for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.lam}) v->setZero(s.ndyn);
   }
   Eigen::Index rows_max = 0, d_max = 0;
   for (const Stage& s : st) {
@@ -782,13 +789,6 @@ bool IpmSolver::Workspace::FactorRiccati() {
   return true;
 }
 
-// v ← P_k⁻¹v, P_k⁻¹ = L_P⁻ᵀL_P⁻¹ with L_P in the x block of s.H (FactorRiccati).
-void IpmSolver::Workspace::SolveP(const Stage& s, Eigen::Ref<Eigen::VectorXd> v) {
-  const auto l = s.H.topLeftCorner(s.nx, s.nx).triangularView<Eigen::Lower>();
-  l.solveInPlace(v);
-  l.transpose().solveInPlace(v);
-}
-
 // K⁻¹b by the recursion (b in KKT order, overwritten): the stage's general and equality
 // rows folded into its right-hand side, the backward pass for p_k, the forward pass for
 // x_k, u_k and λ_k, then the eliminated rows' multipliers.
@@ -809,7 +809,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
       s.tt = next.p;
-      SolveP(next, s.tt);
+      CholeskySolve(next.H.topLeftCorner(next.nx, next.nx), s.tt);  // P_{k+1}⁻¹p_{k+1}
       s.t = s.M.cwiseProduct(s.tt) - s.t;
       s.tt = s.t;
       s.llt_z.matrixL().solveInPlace(s.tt);
@@ -817,9 +817,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     }
     if (s.nu > 0) {
       s.ku = s.r.tail(s.nu);
-      const auto lu = s.H.bottomRightCorner(s.nu, s.nu).triangularView<Eigen::Lower>();
-      lu.solveInPlace(s.ku);
-      lu.transpose().solveInPlace(s.ku);
+      CholeskySolve(s.H.bottomRightCorner(s.nu, s.nu), s.ku);
     }
     if (s.nx > 0) {
       s.p = s.r.head(s.nx);
@@ -829,7 +827,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
   if (st[0].nx > 0) {
     auto x0 = st[0].wv.head(st[0].nx);
     x0 = st[0].p;
-    SolveP(st[0], x0);
+    CholeskySolve(st[0].H.topLeftCorner(st[0].nx, st[0].nx), x0);
   }
   for (int k = 0; k <= last; ++k) {
     Stage& s = st[k];
@@ -844,7 +842,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       s.llt_z.matrixU().solveInPlace(s.lam);
       auto x = next.wv.head(next.nx);
       x = next.p - s.M.cwiseProduct(s.lam);
-      SolveP(next, x);
+      CholeskySolve(next.H.topLeftCorner(next.nx, next.nx), x);
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < s.d; ++a) b[s.vars[a]] = s.wv[a];

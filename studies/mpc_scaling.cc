@@ -53,6 +53,13 @@ void CheckList(const char* option, const std::vector<int>& values, bool even) {
   }
 }
 
+// The repeat rule of MpcScalingOptions::min_repeats after `runs` runs taking `spent` s:
+// enough of them, or the time limit reached.
+bool RepeatsDone(const MpcScalingOptions& options, int runs, double spent) {
+  return spent >= options.time_limit_s ||
+         (runs >= options.min_repeats && spent >= options.min_time_s);
+}
+
 // One timed configuration, with the plan of its last run when it solved.
 struct ScalingRun {
   MpcScalingRecord record;
@@ -92,9 +99,9 @@ ScalingRun RunOne(const MpcScalingOptions& options, const MpcQpBuilder& builder,
     setup.push_back(result.setup_time_s);
     solve.push_back(result.solve_time_s);
     spent += wall.back();
-    const int runs = static_cast<int>(wall.size());
-    if (result.status != QpStatus::kSolved || spent >= options.time_limit_s) break;
-    if (runs >= options.min_repeats && spent >= options.min_time_s) break;
+    if (result.status != QpStatus::kSolved ||
+        RepeatsDone(options, static_cast<int>(wall.size()), spent))
+      break;
   }
   rec.runs = static_cast<int>(wall.size());
   rec.status = result.status;
@@ -131,9 +138,7 @@ double TimeModelUpdate(const MpcScalingOptions& options, const MpcStepData& data
     if (!changed) throw std::logic_error("TimeModelUpdate: the model did not change");
     spent += times.back();
     const int runs = static_cast<int>(times.size());
-    if (runs % 2 == 0 && (spent >= options.time_limit_s ||
-                          (runs >= options.min_repeats && spent >= options.min_time_s)))
-      break;
+    if (runs % 2 == 0 && RepeatsDone(options, runs, spent)) break;  // Back at `data`.
   }
   return Median(times);
 }
