@@ -12,6 +12,7 @@
 #include <Eigen/CholmodSupport>
 
 #include "ampc/solvers/csc_kernels_internal.h"
+#include "ampc/solvers/dense_kernels_internal.h"
 #include "ampc/solvers/sparse_ldl_internal.h"
 #include "ampc/solvers/stage_qp.h"
 
@@ -19,8 +20,15 @@ namespace ampc {
 
 namespace {
 
+using internal::Axpy;
+using internal::CholeskyLower;
+using internal::CholeskySolve;
+using internal::Dot;
+using internal::LowerSolve;
+using internal::LowerTransposeSolve;
 using internal::Multiply;
 using internal::MultiplyTransposed;
+using internal::SubtractGramLower;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kRhoInit = 1e-6;    // Primal proximal weight ρ, start (scaled).
@@ -53,14 +61,6 @@ constexpr int kPrimalStallIterations = 10;  // Without halving the primal residu
 constexpr double kNoBound = 1e19;
 
 enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 };
-
-// v ← (L Lᵀ)⁻¹v for the Cholesky factor L in the lower triangle of l (the Riccati
-// engine's in-place factors of P_k and H_uu, in their blocks of H_k).
-void CholeskySolve(const Eigen::Ref<const Eigen::MatrixXd>& l,
-                   Eigen::Ref<Eigen::VectorXd> v) {
-  l.triangularView<Eigen::Lower>().solveInPlace(v);
-  l.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
-}
 
 double LimitScaling(double v) {
   if (v < kMinScaling) return 1.0;
@@ -229,32 +229,34 @@ struct IpmSolver::Workspace {
   // Riccati engine: per stage k the block H_k of [x_k; u_k] (bounds, the stage's own
   // general and equality rows eliminated), the dynamics k → k+1 as [G_k, M_k] with M_k
   // diagonal, and the factors of the backward recursion (see the file comment). All
-  // sized at Setup.
+  // sized at Setup. The factors and the vector solves are dense_kernels_internal.h's,
+  // the rank updates and the solve for V_k Eigen's; the row, dynamics and V blocks are
+  // held transposed, so that the kernels read them by contiguous columns.
   bool riccati = false;
   struct Stage {
-    int nx = 0, nu = 0, d = 0;          // d = nx + nu; the stage's local order is [x; u].
-    std::vector<int> vars;              // Local index → variable.
-    std::vector<int> rows;              // Its equality and general rows (not dynamics).
-    Eigen::MatrixXd Hb, H;              // Scaled P block; the iteration's H_k.
-    Eigen::MatrixXd C;                  // rows × d, the scaled values of `rows`.
-    Eigen::VectorXd weight;             // Per row: Θ or 1/δ.
-    int dyn_row = -1, ndyn = 0;         // Dynamics rows k → k+1 (k < N).
-    std::vector<int> dyn_kkt;           // Their KKT indices.
-    Eigen::MatrixXd G;                  // ndyn × d.
-    Eigen::VectorXd M;                  // ndyn, the x_{k+1} diagonal.
-    Eigen::LLT<Eigen::MatrixXd> llt_z;  // Z_k.
-    // H_uu⁻¹H_ux, L_Z⁻¹G_k. H holds its lower triangle only (the factors read no more);
-    // the factor leaves there, in place, the Cholesky factors L_u of H_uu (u block) and
-    // L_P of P_k (x block), and H_ux (read by the solve).
-    Eigen::MatrixXd Kg, V;
-    Eigen::VectorXd r, p, ku, t, tt, wv, lam;
-    Eigen::VectorXd hd;          // ρ + the bounds' Θa² on H's diagonal.
-    Eigen::VectorXd rv, rk, rl;  // RiccatiResidual: v's [x; u], K v there, v's λ.
+    int nx = 0, nu = 0, d = 0;  // d = nx + nu; the stage's local order is [x; u].
+    std::vector<int> vars;      // Local index → variable.
+    std::vector<int> rows;      // Its equality and general rows (not dynamics).
+    // Scaled P block; the iteration's H_k, lower triangle only: the factor leaves there,
+    // in place, the Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and
+    // W = L_u⁻¹H_ux in the ux block (read by the solve).
+    Eigen::MatrixXd Hb, H;
+    Eigen::MatrixXd Ct;          // d × rows: column e the scaled values of rows[e].
+    Eigen::VectorXd weight;      // Per row: Θ or 1/δ.
+    int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
+    std::vector<int> dyn_kkt;    // Their KKT indices.
+    Eigen::MatrixXd Gt;          // d × ndyn: G_kᵀ.
+    Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
+    Eigen::MatrixXd Lz;          // ndyn × ndyn: the Cholesky factor of Z_k (lower).
+    Eigen::MatrixXd Vt;          // d × ndyn: (L_Z⁻¹G_k)ᵀ.
+    Eigen::VectorXd r, p, y, t, tt, wv, lam;  // Solve: y = L_u⁻¹ r_u.
+    Eigen::VectorXd hd;                       // ρ + the bounds' Θa² on H's diagonal.
+    Eigen::VectorXd rv, rk;                   // RiccatiResidual: v's [x; u], K v there.
   };
   std::vector<Stage> st;
-  // FactorRiccati's scratch, sized for the largest stage: a stage's rows × √weight; Z_k
-  // (lower triangle); L_P⁻¹ of the stage just reduced (P_k = L_P L_Pᵀ), for Z_{k−1}.
-  Eigen::MatrixXd cw, z, li;
+  // FactorRiccati's scratch, sized for the largest stage: L_P⁻¹ of the stage just reduced
+  // (P_k = L_P L_Pᵀ), for Z_{k−1}; a stage's Cᵀ diag(√weight).
+  Eigen::MatrixXd li, cw;
   IpmStageMap stage_map;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
@@ -652,45 +654,37 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     const int nr = static_cast<int>(s.rows.size());
     s.Hb.setZero(s.d, s.d);
     s.H.setZero(s.d, s.d);
-    s.C.setZero(nr, s.d);
+    s.Ct.setZero(s.d, nr);
     s.weight.setZero(nr);
     if (k + 1 < stages) {
       s.dyn_row = ss.dynamics_row[k];
       s.ndyn = ss.nx[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.dyn_kkt.push_back(kidx[s.dyn_row + i]);
     }
-    s.G.setZero(s.ndyn, s.d);
+    s.Gt.setZero(s.d, s.ndyn);
     s.M.setZero(s.ndyn);
-    s.V.setZero(s.ndyn, s.d);
-    // Sizes the factors' storage (and sets their state: an LLT(size) leaves it unset).
-    s.llt_z.compute(Eigen::MatrixXd::Identity(s.ndyn, s.ndyn));
-    s.Kg.setZero(s.nu, s.nx);
-    s.r.setZero(s.d);
-    s.wv.setZero(s.d);
-    s.hd.setZero(s.d);
-    s.rv.setZero(s.d);
-    s.rk.setZero(s.d);
-    s.rl.setZero(s.ndyn);
+    s.Lz.setZero(s.ndyn, s.ndyn);
+    s.Vt.setZero(s.d, s.ndyn);
+    for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
-    s.ku.setZero(s.nu);
+    s.y.setZero(s.nu);
     for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.lam}) v->setZero(s.ndyn);
   }
-  Eigen::Index rows_max = 0, d_max = 0;
+  Eigen::Index d_max = 0, rows_max = 0;
   for (const Stage& s : st) {
-    rows_max = std::max(rows_max, static_cast<Eigen::Index>(s.rows.size()));
     d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
+    rows_max = std::max(rows_max, static_cast<Eigen::Index>(s.rows.size()));
   }
-  cw.setZero(rows_max, d_max);
-  z.setZero(d_max, d_max);
   li.setZero(d_max, d_max);
+  cw.setZero(d_max, rows_max);
   StageValues();
 }
 
 void IpmSolver::Workspace::StageValues() {
   for (Stage& s : st) {
     s.Hb.setZero();
-    s.C.setZero();
-    s.G.setZero();
+    s.Ct.setZero();
+    s.Gt.setZero();
     s.M.setZero();
   }
   const std::vector<int>& vs = stage_map.var_stage;
@@ -706,12 +700,12 @@ void IpmSolver::Workspace::StageValues() {
         Stage& sd = st[stage_map.row_stage[r]];
         const int local = r - sd.dyn_row;
         if (&sd == &s) {
-          sd.G(local, a) = it.value();
+          sd.Gt(a, local) = it.value();
         } else if (a == local) {
           sd.M[local] = it.value();  // Else a zero off the diagonal (checked).
         }
       } else if (stage_map.row_pos[r] >= 0) {
-        st[std::max(stage_map.row_stage[r], 0)].C(stage_map.row_pos[r], a) = it.value();
+        st[std::max(stage_map.row_stage[r], 0)].Ct(a, stage_map.row_pos[r]) = it.value();
       }
     }
   }
@@ -729,60 +723,58 @@ bool IpmSolver::Workspace::FactorRiccati() {
     st[stage_map.var_stage[j]].hd[stage_map.var_local[j]] +=
         theta[i] * bound_a[i] * bound_a[i];
   }
+  const int ldl = static_cast<int>(li.rows());
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
+    const int nx = s.nx, nu = s.nu, d = s.d;
     s.H = s.Hb;  // (In the recursion's pass: one sweep over the stages' blocks.)
     s.H.diagonal() += s.hd;
-    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
-      const int i = s.rows[rr];
-      const Eigen::Index e = static_cast<Eigen::Index>(rr);
-      s.weight[e] = kind[i] == kEquality ? 1.0 / de : theta[i];
-      cw.row(e).head(s.d) = std::sqrt(s.weight[e]) * s.C.row(e);
+    double* h = s.H.data();
+    const int nr = static_cast<int>(s.rows.size());
+    for (int e = 0; e < nr; ++e) {
+      s.weight[e] = kind[s.rows[e]] == kEquality ? 1.0 / de : theta[s.rows[e]];
     }
-    if (!s.rows.empty()) {
-      s.H.selfadjointView<Eigen::Lower>().rankUpdate(
-          cw.topLeftCorner(static_cast<Eigen::Index>(s.rows.size()), s.d).transpose());
+    if (nr > 0) {
+      auto cwk = cw.topLeftCorner(d, nr);
+      cwk = s.Ct * s.weight.cwiseSqrt().asDiagonal();
+      s.H.selfadjointView<Eigen::Lower>().rankUpdate(cwk);
     }
     if (s.ndyn > 0) {
-      auto zk = z.topLeftCorner(s.ndyn, s.ndyn);
-      zk.setZero();  // M P⁻¹ M + δI, P⁻¹ = L_P⁻ᵀL_P⁻¹ (li: stage k + 1's).
-      zk.selfadjointView<Eigen::Lower>().rankUpdate(
-          li.topLeftCorner(s.ndyn, s.ndyn).transpose());
-      for (int b = 0; b < s.ndyn; ++b) {
-        for (int a = b; a < s.ndyn; ++a) zk(a, b) *= s.M[a] * s.M[b];
-        zk(b, b) += de;
+      // Z_k = M P⁻¹ M + δI with P⁻¹ = L_P⁻ᵀL_P⁻¹ (li: stage k + 1's, lower triangular):
+      // Z(a, b) = M_a M_b Σ_{i ≥ a} li(i, a) li(i, b) for a ≥ b.
+      const int nd = s.ndyn;
+      double* z = s.Lz.data();
+      for (int b = 0; b < nd; ++b) {
+        for (int a = b; a < nd; ++a) {
+          z[a + b * nd] = s.M[a] * s.M[b] *
+                          Dot(li.data() + a + a * ldl, li.data() + a + b * ldl, nd - a);
+        }
+        z[b + b * nd] += de;
       }
-      s.llt_z.compute(zk);
-      if (s.llt_z.info() != Eigen::Success) return false;
-      if (s.d > 0) {
-        s.V = s.G;
-        s.llt_z.matrixL().solveInPlace(s.V);
-        s.H.selfadjointView<Eigen::Lower>().rankUpdate(s.V.transpose());
-      }
-    }
-    if (s.nu > 0) {
-      auto huu = s.H.bottomRightCorner(s.nu, s.nu);
-      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lu(huu);  // In place.
-      if (lu.info() != Eigen::Success) return false;
-      if (s.nx > 0) {  // (Eigen's triangular solve reads element 0 even when empty.)
-        s.Kg = s.H.bottomLeftCorner(s.nu, s.nx);
-        lu.solveInPlace(s.Kg);
+      if (!CholeskyLower(z, nd, nd)) return false;
+      if (d > 0) {
+        s.Vt = s.Gt;  // V_kᵀ = G_kᵀ L_Z⁻ᵀ, then H_k += V_kᵀ V_k.
+        s.Lz.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(
+            s.Vt);
+        s.H.selfadjointView<Eigen::Lower>().rankUpdate(s.Vt);
       }
     }
-    if (s.nx > 0) {
-      auto pk = s.H.topLeftCorner(s.nx, s.nx);
-      if (s.nu > 0) pk.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.Kg;
-      const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> lp(pk);  // In place.
-      if (lp.info() != Eigen::Success) return false;
-      // L_P⁻¹ column by column: its column j is zero above row j, so the solve for
-      // it takes the trailing (nx − j)² block of L_P only (nx³/3 flops, not nx³).
-      auto lik = li.topLeftCorner(s.nx, s.nx);
-      lik.setZero();
-      for (int j = 0; j < s.nx; ++j) {
-        const int t = s.nx - j;
-        lik(j, j) = 1.0;
-        pk.bottomRightCorner(t, t).triangularView<Eigen::Lower>().solveInPlace(
-            lik.col(j).tail(t));
+    if (nu > 0) {
+      double* lu = h + nx + nx * d;
+      if (!CholeskyLower(lu, d, nu)) return false;
+      for (int a = 0; a < nx; ++a)
+        LowerSolve(lu, d, nu, h + nx + a * d);  // W = L_u⁻¹H_ux.
+    }
+    if (nx > 0) {
+      if (nu > 0) SubtractGramLower(h, d, nx, h + nx, d, nu);  // P_k = H_xx − WᵀW.
+      if (!CholeskyLower(h, d, nx)) return false;
+      // L_P⁻¹ column by column: its column j is zero above row j, so the solve for it
+      // takes the trailing (nx − j)² block of L_P only (nx³/3 flops, not nx³).
+      for (int j = 0; j < nx; ++j) {
+        double* c = li.data() + j * ldl;
+        for (int i = 0; i < nx; ++i) c[i] = 0.0;
+        c[j] = 1.0;
+        LowerSolve(h + j + j * d, d, nx - j, c + j);
       }
     }
   }
@@ -800,57 +792,61 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
   // one stage's, and the backward pass has read all of them before the first write).
   for (int k = last; k >= 0; --k) {
     Stage& s = st[k];
-    for (int a = 0; a < s.d; ++a) s.r[a] = b[s.vars[a]];
+    const int nx = s.nx, nu = s.nu, d = s.d;
+    const double* h = s.H.data();
+    for (int a = 0; a < d; ++a) s.r[a] = b[s.vars[a]];
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
-      s.r += (s.weight[e] * b[kidx[s.rows[rr]]]) * s.C.row(e).transpose();
+      const double f = s.weight[e] * b[kidx[s.rows[rr]]];
+      if (f != 0.0) Axpy(f, s.Ct.col(e).data(), d, s.r.data());
     }
     for (int i = 0; i < s.ndyn; ++i) s.t[i] = b[s.dyn_kkt[i]];  // e_k for now.
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
-      s.tt = next.p;
-      CholeskySolve(next.H.topLeftCorner(next.nx, next.nx), s.tt);  // P_{k+1}⁻¹p_{k+1}
+      s.tt = next.p;  // P_{k+1}⁻¹p_{k+1}:
+      CholeskySolve(next.H.data(), next.d, next.nx, s.tt.data());
       s.t = s.M.cwiseProduct(s.tt) - s.t;
       s.tt = s.t;
-      s.llt_z.matrixL().solveInPlace(s.tt);
-      s.r.noalias() -= s.V.transpose() * s.tt;
+      LowerSolve(s.Lz.data(), s.ndyn, s.ndyn, s.tt.data());
+      for (int i = 0; i < s.ndyn; ++i) Axpy(-s.tt[i], s.Vt.col(i).data(), d, s.r.data());
     }
-    if (s.nu > 0) {
-      s.ku = s.r.tail(s.nu);
-      CholeskySolve(s.H.bottomRightCorner(s.nu, s.nu), s.ku);
+    if (nu > 0) {
+      s.y = s.r.tail(nu);
+      LowerSolve(h + nx + nx * d, d, nu, s.y.data());
     }
-    if (s.nx > 0) {
-      s.p = s.r.head(s.nx);
-      if (s.nu > 0) s.p.noalias() -= s.H.bottomLeftCorner(s.nu, s.nx).transpose() * s.ku;
-    }
+    for (int a = 0; a < nx; ++a) s.p[a] = s.r[a] - Dot(h + nx + a * d, s.y.data(), nu);
   }
   if (st[0].nx > 0) {
-    auto x0 = st[0].wv.head(st[0].nx);
-    x0 = st[0].p;
-    CholeskySolve(st[0].H.topLeftCorner(st[0].nx, st[0].nx), x0);
+    st[0].wv.head(st[0].nx) = st[0].p;
+    CholeskySolve(st[0].H.data(), st[0].d, st[0].nx, st[0].wv.data());
   }
   for (int k = 0; k <= last; ++k) {
     Stage& s = st[k];
-    if (s.nu > 0) {
-      s.wv.tail(s.nu) = s.ku;
-      if (s.nx > 0) s.wv.tail(s.nu).noalias() -= s.Kg * s.wv.head(s.nx);
+    const int nx = s.nx, nu = s.nu, d = s.d;
+    const double* h = s.H.data();
+    if (nu > 0) {  // u_k = L_u⁻ᵀ(y − W x_k).
+      double* u = s.wv.data() + nx;
+      for (int i = 0; i < nu; ++i) u[i] = s.y[i];
+      for (int a = 0; a < nx; ++a) Axpy(-s.wv[a], h + nx + a * d, nu, u);
+      LowerTransposeSolve(h + nx + nx * d, d, nu, u);
     }
     if (s.ndyn > 0) {
       Stage& next = st[k + 1];
-      s.lam.noalias() = s.V * s.wv;  // L_Z⁻¹G_k w_k.
-      s.lam += s.tt;
-      s.llt_z.matrixU().solveInPlace(s.lam);
+      for (int i = 0; i < s.ndyn; ++i) {  // L_Z⁻¹G_k w_k + tt.
+        s.lam[i] = Dot(s.Vt.col(i).data(), s.wv.data(), d) + s.tt[i];
+      }
+      LowerTransposeSolve(s.Lz.data(), s.ndyn, s.ndyn, s.lam.data());
       auto x = next.wv.head(next.nx);
       x = next.p - s.M.cwiseProduct(s.lam);
-      CholeskySolve(next.H.topLeftCorner(next.nx, next.nx), x);
+      CholeskySolve(next.H.data(), next.d, next.nx, x.data());
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
-    for (int a = 0; a < s.d; ++a) b[s.vars[a]] = s.wv[a];
+    for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
     for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
       double& v = b[kidx[s.rows[rr]]];
-      v = s.weight[e] * (s.C.row(e).dot(s.wv) - v);
+      v = s.weight[e] * (Dot(s.Ct.col(e).data(), s.wv.data(), d) - v);
     }
   }
 }
@@ -865,26 +861,31 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
   const double de = DeltaEq();
   for (size_t k = 0; k < st.size(); ++k) {
     Stage& s = st[k];
-    for (int a = 0; a < s.d; ++a) s.rv[a] = v[s.vars[a]];
-    s.rk.noalias() = s.Hb * s.rv;
-    s.rk += s.hd.cwiseProduct(s.rv);
+    const int d = s.d;
+    for (int a = 0; a < d; ++a) s.rv[a] = v[s.vars[a]];
+    s.rk = s.hd.cwiseProduct(s.rv);
+    for (int a = 0; a < d; ++a) {
+      if (s.rv[a] != 0.0) Axpy(s.rv[a], s.Hb.col(a).data(), d, s.rk.data());
+    }
     for (size_t rr = 0; rr < s.rows.size(); ++rr) {
       const Eigen::Index e = static_cast<Eigen::Index>(rr);
       const int ki_row = kidx[s.rows[rr]];
       const double vr = v[ki_row];
-      s.rk += vr * s.C.row(e).transpose();
-      r[ki_row] -= s.C.row(e).dot(s.rv) - vr / s.weight[e];
+      const double* c = s.Ct.col(e).data();
+      if (vr != 0.0) Axpy(vr, c, d, s.rk.data());
+      r[ki_row] -= Dot(c, s.rv.data(), d) - vr / s.weight[e];
     }
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
-      for (int i = 0; i < s.ndyn; ++i) s.rl[i] = v[s.dyn_kkt[i]];
-      s.rk.noalias() += s.G.transpose() * s.rl;
       for (int i = 0; i < s.ndyn; ++i) {
-        r[s.dyn_kkt[i]] -= s.G.row(i).dot(s.rv) + s.M[i] * v[next.vars[i]] - de * s.rl[i];
-        r[next.vars[i]] -= s.M[i] * s.rl[i];
+        const double lv = v[s.dyn_kkt[i]];
+        const double* g = s.Gt.col(i).data();
+        if (lv != 0.0) Axpy(lv, g, d, s.rk.data());
+        r[s.dyn_kkt[i]] -= Dot(g, s.rv.data(), d) + s.M[i] * v[next.vars[i]] - de * lv;
+        r[next.vars[i]] -= s.M[i] * lv;
       }
     }
-    for (int a = 0; a < s.d; ++a) r[s.vars[a]] -= s.rk[a];
+    for (int a = 0; a < d; ++a) r[s.vars[a]] -= s.rk[a];
   }
 }
 

@@ -37,7 +37,9 @@
 ///   sized at Setup. A factor that is not positive definite is a lost inertia (as a wrong
 ///   pivot count of the LDLᵀ). P_{k+1}⁻¹ is not formed: Z_k = (L⁻¹M_k)ᵀ(L⁻¹M_k) from
 ///   the Cholesky factor L of P_{k+1}; the Cholesky factors of H_uu and P_k overwrite
-///   their blocks of H_k, and the forward pass reuses L_Z⁻¹G_k from the backward one.
+///   their blocks of H_k (and W = L_u⁻¹H_ux its ux block: P_k = H_xx − WᵀW, and the
+///   passes need no H_uu⁻¹H_ux), and the forward pass reuses L_Z⁻¹G_k from the backward
+///   one.
 ///   K is never assembled: the iterative refinement's residual b − Kv is computed from
 ///   the stage blocks. The Ruiz scaling is diagonal and positive, so it keeps the
 ///   structure (M_k stays diagonal).

@@ -1,0 +1,100 @@
+// The small dense kernels of the Riccati engine (dense_kernels_internal.h) against Eigen
+// on random blocks inside larger matrices (a leading dimension above the block's rows),
+// and the Cholesky factor's refusal of a matrix that is not positive definite.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "ampc/solvers/dense_kernels_internal.h"
+
+namespace ampc::internal {
+namespace {
+
+// A random symmetric positive definite n × n matrix.
+Eigen::MatrixXd RandomSpd(int n) {
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n);
+  return a * a.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+}
+
+TEST(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
+  std::srand(7);
+  for (int n : {1, 2, 3, 7, 18, 36}) {
+    const Eigen::MatrixXd spd = RandomSpd(n);
+    const int ld = n + 3;  // The block sits at (2, 1) of an ld × (n + 2) matrix.
+    Eigen::MatrixXd big = Eigen::MatrixXd::Random(ld, n + 2);
+    const Eigen::MatrixXd outside = big;
+    big.block(2, 1, n, n) = spd;
+    double* a = big.data() + 2 + 1 * ld;
+    ASSERT_TRUE(CholeskyLower(a, ld, n)) << "n = " << n;
+    const Eigen::MatrixXd l_ref = spd.llt().matrixL();
+    const Eigen::MatrixXd l = big.block(2, 1, n, n).triangularView<Eigen::Lower>();
+    EXPECT_LT((l - l_ref).lpNorm<Eigen::Infinity>(), 1e-12 * n) << "n = " << n;
+    // The strict upper triangle and everything outside the block are left alone.
+    for (int j = 0; j < n + 2; ++j) {
+      for (int i = 0; i < ld; ++i) {
+        const bool in_lower = j >= 1 && j <= n && i >= 2 && i < n + 2 && i - 2 >= j - 1;
+        if (!in_lower) {
+          const double expected =
+              j >= 1 && j <= n && i >= 2 && i < n + 2 ? spd(i - 2, j - 1) : outside(i, j);
+          EXPECT_EQ(big(i, j), expected) << "n = " << n << " at " << i << ", " << j;
+        }
+      }
+    }
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(n);
+    Eigen::VectorXd v = b;
+    LowerSolve(a, ld, n, v.data());
+    EXPECT_LT((l_ref * v - b).lpNorm<Eigen::Infinity>(), 1e-12 * n);
+    v = b;
+    LowerTransposeSolve(a, ld, n, v.data());
+    EXPECT_LT((l_ref.transpose() * v - b).lpNorm<Eigen::Infinity>(), 1e-12 * n);
+    v = b;
+    CholeskySolve(a, ld, n, v.data());
+    EXPECT_LT((spd * v - b).lpNorm<Eigen::Infinity>(),
+              1e-10 * n * b.lpNorm<Eigen::Infinity>());
+  }
+}
+
+TEST(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
+  Eigen::MatrixXd a(3, 3);
+  a << 4, 2, 0, 2, 1, 0, 0, 0, 1;  // Singular: the second pivot is 0.
+  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  a << 4, 2, 0, 2, -1, 0, 0, 0, 1;  // Indefinite.
+  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  a = Eigen::MatrixXd::Identity(3, 3);
+  a(2, 2) = std::numeric_limits<double>::quiet_NaN();  // Eigen's LLT takes this one.
+  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  a = Eigen::MatrixXd::Identity(3, 3);
+  EXPECT_TRUE(CholeskyLower(a.data(), 3, 3));
+}
+
+TEST(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
+  std::srand(11);
+  for (int k : {0, 1, 2, 4}) {
+    const int n = 9, ld = 12, ldw = 6;
+    Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
+    const Eigen::MatrixXd h0 = h;
+    Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, n);  // Its top k rows are W.
+    SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
+    const Eigen::MatrixXd wk = w.topRows(k);
+    const Eigen::MatrixXd expected = h0.topRows(n) - wk.transpose() * wk;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < ld; ++i) {
+        const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
+        EXPECT_NEAR(h(i, j), want, 1e-13) << "k = " << k << " at " << i << ", " << j;
+      }
+    }
+  }
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(13), y = Eigen::VectorXd::Random(13);
+  EXPECT_NEAR(Dot(x.data(), y.data(), 13), x.dot(y), 1e-14);
+  EXPECT_EQ(Dot(x.data(), y.data(), 0), 0.0);
+  Eigen::VectorXd z = y;
+  Axpy(-2.5, x.data(), 13, z.data());
+  EXPECT_LT((z - (y - 2.5 * x)).lpNorm<Eigen::Infinity>(), 1e-15);
+}
+
+}  // namespace
+}  // namespace ampc::internal
