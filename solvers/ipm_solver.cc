@@ -241,8 +241,14 @@ struct IpmSolver::Workspace {
     // in place, the Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and
     // W = L_u⁻¹H_ux in the ux block (read by the solve).
     Eigen::MatrixXd Hb, H;
-    Eigen::MatrixXd Ct;          // d × rows: column e the scaled values of rows[e].
-    Eigen::VectorXd weight;      // Per row: Θ or 1/δ.
+    Eigen::MatrixXd Ct;      // d × rows: column e the scaled values of rows[e].
+    Eigen::VectorXd weight;  // Per row: Θ or 1/δ.
+    // Rows of equal values (a two-sided bound written as two one-sided rows) share one
+    // term of the factor's rank update and one dot product or axpy in the solves: row e
+    // is in group group[e], whose first row is reps[group[e]]. gw: a group's weight
+    // (the factor); gv, gr: a group's sums or dot products (the solve, the residual).
+    std::vector<int> reps, group;
+    Eigen::VectorXd gw, gv, gr;
     int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
     std::vector<int> dyn_kkt;    // Their KKT indices.
     Eigen::MatrixXd Gt;          // d × ndyn: G_kᵀ.
@@ -252,6 +258,8 @@ struct IpmSolver::Workspace {
     Eigen::VectorXd r, p, y, t, tt, wv, lam;  // Solve: y = L_u⁻¹ r_u.
     Eigen::VectorXd hd;                       // ρ + the bounds' Θa² on H's diagonal.
     Eigen::VectorXd rv, rk;                   // RiccatiResidual: v's [x; u], K v there.
+
+    void GroupRows();  // reps and group from Ct (no allocation after BuildStages).
   };
   std::vector<Stage> st;
   // FactorRiccati's scratch, sized for the largest stage: L_P⁻¹ of the stage just reduced
@@ -656,6 +664,9 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.H.setZero(s.d, s.d);
     s.Ct.setZero(s.d, nr);
     s.weight.setZero(nr);
+    s.reps.reserve(nr);
+    s.group.assign(nr, 0);
+    for (Eigen::VectorXd* v : {&s.gw, &s.gv, &s.gr}) v->setZero(nr);
     if (k + 1 < stages) {
       s.dyn_row = ss.dynamics_row[k];
       s.ndyn = ss.nx[k + 1];
@@ -709,6 +720,18 @@ void IpmSolver::Workspace::StageValues() {
       }
     }
   }
+  for (Stage& s : st) s.GroupRows();
+}
+
+void IpmSolver::Workspace::Stage::GroupRows() {
+  reps.clear();
+  for (int e = 0; e < static_cast<int>(rows.size()); ++e) {
+    int g = 0;
+    const int groups = static_cast<int>(reps.size());
+    while (g < groups && !(Ct.col(reps[g]) == Ct.col(e))) ++g;
+    if (g == groups) reps.push_back(e);
+    group[e] = g;
+  }
 }
 
 // The backward recursion of the file comment: H_k with the stage's bounds, rows and the
@@ -734,9 +757,12 @@ bool IpmSolver::Workspace::FactorRiccati() {
     for (int e = 0; e < nr; ++e) {
       s.weight[e] = kind[s.rows[e]] == kEquality ? 1.0 / de : theta[s.rows[e]];
     }
-    if (nr > 0) {
-      auto cwk = cw.topLeftCorner(d, nr);
-      cwk = s.Ct * s.weight.cwiseSqrt().asDiagonal();
+    const int ng = static_cast<int>(s.reps.size());
+    if (ng > 0) {
+      s.gw.head(ng).setZero();
+      for (int e = 0; e < nr; ++e) s.gw[s.group[e]] += s.weight[e];
+      auto cwk = cw.topLeftCorner(d, ng);
+      for (int g = 0; g < ng; ++g) cwk.col(g) = std::sqrt(s.gw[g]) * s.Ct.col(s.reps[g]);
       s.H.selfadjointView<Eigen::Lower>().rankUpdate(cwk);
     }
     if (s.ndyn > 0) {
@@ -795,10 +821,13 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     const int nx = s.nx, nu = s.nu, d = s.d;
     const double* h = s.H.data();
     for (int a = 0; a < d; ++a) s.r[a] = b[s.vars[a]];
-    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
-      const Eigen::Index e = static_cast<Eigen::Index>(rr);
-      const double f = s.weight[e] * b[kidx[s.rows[rr]]];
-      if (f != 0.0) Axpy(f, s.Ct.col(e).data(), d, s.r.data());
+    const int ng = static_cast<int>(s.reps.size());
+    s.gv.head(ng).setZero();
+    for (size_t e = 0; e < s.rows.size(); ++e) {
+      s.gv[s.group[e]] += s.weight[static_cast<Eigen::Index>(e)] * b[kidx[s.rows[e]]];
+    }
+    for (int g = 0; g < ng; ++g) {
+      if (s.gv[g] != 0.0) Axpy(s.gv[g], s.Ct.col(s.reps[g]).data(), d, s.r.data());
     }
     for (int i = 0; i < s.ndyn; ++i) s.t[i] = b[s.dyn_kkt[i]];  // e_k for now.
     if (s.ndyn > 0) {
@@ -843,10 +872,12 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
     for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
-    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
-      const Eigen::Index e = static_cast<Eigen::Index>(rr);
-      double& v = b[kidx[s.rows[rr]]];
-      v = s.weight[e] * (Dot(s.Ct.col(e).data(), s.wv.data(), d) - v);
+    for (size_t g = 0; g < s.reps.size(); ++g) {
+      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.wv.data(), d);
+    }
+    for (size_t e = 0; e < s.rows.size(); ++e) {
+      double& v = b[kidx[s.rows[e]]];
+      v = s.weight[static_cast<Eigen::Index>(e)] * (s.gv[s.group[e]] - v);
     }
   }
 }
@@ -867,13 +898,19 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
     for (int a = 0; a < d; ++a) {
       if (s.rv[a] != 0.0) Axpy(s.rv[a], s.Hb.col(a).data(), d, s.rk.data());
     }
-    for (size_t rr = 0; rr < s.rows.size(); ++rr) {
-      const Eigen::Index e = static_cast<Eigen::Index>(rr);
-      const int ki_row = kidx[s.rows[rr]];
+    const int ng = static_cast<int>(s.reps.size());
+    for (int g = 0; g < ng; ++g) {
+      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.rv.data(), d);
+      s.gr[g] = 0.0;
+    }
+    for (size_t e = 0; e < s.rows.size(); ++e) {
+      const int ki_row = kidx[s.rows[e]];
       const double vr = v[ki_row];
-      const double* c = s.Ct.col(e).data();
-      if (vr != 0.0) Axpy(vr, c, d, s.rk.data());
-      r[ki_row] -= Dot(c, s.rv.data(), d) - vr / s.weight[e];
+      s.gr[s.group[e]] += vr;
+      r[ki_row] -= s.gv[s.group[e]] - vr / s.weight[static_cast<Eigen::Index>(e)];
+    }
+    for (int g = 0; g < ng; ++g) {
+      if (s.gr[g] != 0.0) Axpy(s.gr[g], s.Ct.col(s.reps[g]).data(), d, s.rk.data());
     }
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];

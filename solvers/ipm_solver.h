@@ -40,8 +40,10 @@
 ///   their blocks of H_k (and W = L_u⁻¹H_ux its ux block: P_k = H_xx − WᵀW, and the
 ///   passes need no H_uu⁻¹H_ux), and the forward pass reuses L_Z⁻¹G_k from the backward
 ///   one.
-///   K is never assembled: the iterative refinement's residual b − Kv is computed from
-///   the stage blocks. The Ruiz scaling is diagonal and positive, so it keeps the
+///   A stage's rows of equal values (a two-sided bound written as two one-sided rows)
+///   share one term of the rank update, with their weights summed. K is never
+///   assembled: the iterative refinement's residual b − Kv is computed from the stage
+///   blocks. The Ruiz scaling is diagonal and positive, so it keeps the
 ///   structure (M_k stays diagonal).
 ///   Forced without fitting stages, Setup returns kUnsupported with the reason.
 /// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated

@@ -132,6 +132,67 @@ TEST(IpmRiccati, MatchesKktAndActiveSetOnRandomStageQps) {
   }
 }
 
+// Rows of equal values share one rank-one term of the factor (a two-sided bound written
+// as two one-sided rows, as the stage-wise MPC builder writes its output bounds): the
+// same solution as the two-sided row, its multiplier the sum of the two, the same as the
+// KKT engine on the split problem; a row repeated with its own bound (degenerate) too.
+TEST(IpmRiccati, RowsOfEqualValuesShareTheirTermAndKeepTheirMultipliers) {
+  const StageQp base = RandomRiccatiQp({4, 2, 15, 8});
+  StageQp split = base;
+  for (StageQpStage& s : split.stages) {
+    if (s.ng() < 2) continue;
+    const int ng = s.ng();
+    // Row 0 (two-sided) becomes rows 0 (lower side) and ng (upper side); row 1
+    // (g ≤ 0.5) is repeated as row ng + 1 with g ≤ 0.6.
+    s.C.conservativeResize(ng + 2, Eigen::NoChange);
+    s.D.conservativeResize(ng + 2, Eigen::NoChange);
+    s.g_min.conservativeResize(ng + 2);
+    s.g_max.conservativeResize(ng + 2);
+    s.C.row(ng) = s.C.row(0);
+    s.D.row(ng) = s.D.row(0);
+    s.g_min[ng] = -kQpInfinity;
+    s.g_max[ng] = s.g_max[0];
+    s.g_max[0] = kQpInfinity;
+    s.C.row(ng + 1) = s.C.row(1);
+    s.D.row(ng + 1) = s.D.row(1);
+    s.g_min[ng + 1] = -kQpInfinity;
+    s.g_max[ng + 1] = 0.6;
+  }
+  const QpProblem pb = base.ToQpProblem();
+  const QpProblem ps = split.ToQpProblem();
+  ASSERT_EQ(ps.m(), pb.m() + 2 * 8);  // Stages 1, 3, …, 15 have general rows.
+  IpmSolver riccati;
+  const QpResult r = riccati.Solve(ps, Engine(IpmEngine::kRiccati));
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  IpmSolver kkt;
+  const QpResult rk = kkt.Solve(ps, Engine(IpmEngine::kKkt));
+  ASSERT_EQ(rk.status, QpStatus::kSolved) << rk.message;
+  IpmSolver unsplit;
+  const QpResult rb = unsplit.Solve(pb, Engine(IpmEngine::kRiccati));
+  ASSERT_EQ(rb.status, QpStatus::kSolved) << rb.message;
+  EXPECT_LE((r.x - rk.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((r.x - rb.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_NEAR(r.objective, rb.objective, 1e-6);
+  EXPECT_LE(r.primal_residual, 1e-8);
+  EXPECT_LE(r.dual_residual, 1e-8);
+  // Per stage with general rows: the split rows' multipliers against the unsplit row's.
+  const QpStageStructure& ss = *ps.stages;
+  const QpStageStructure& sb = *pb.stages;
+  int active = 0;
+  for (int k = 0; k < ss.num_stages(); ++k) {
+    if (sb.num_general_rows[k] < 2) continue;
+    const int gs = ss.general_row[k], gb = sb.general_row[k], ng = sb.num_general_rows[k];
+    EXPECT_NEAR(r.y[gs] + r.y[gs + ng], rb.y[gb], 1e-6) << "stage " << k;
+    EXPECT_NEAR(r.y[gs + 1] + r.y[gs + ng + 1], rb.y[gb + 1], 1e-6) << "stage " << k;
+    EXPECT_LE(r.y[gs], 1e-8);            // A lower side: y ≤ 0.
+    EXPECT_GE(r.y[gs + ng], -1e-8);      // An upper side: y ≥ 0.
+    EXPECT_NEAR(r.y[gs + ng + 1], 0.0, 1e-6);  // g ≤ 0.6 is looser than g ≤ 0.5.
+    for (int i = 0; i < ng + 2; ++i) EXPECT_NEAR(r.y[gs + i], rk.y[gs + i], 1e-6);
+    active += std::abs(rb.y[gb]) > 1e-6 || std::abs(rb.y[gb + 1]) > 1e-6;
+  }
+  EXPECT_GT(active, 0);  // Some of those rows bind, so that the multipliers say something.
+}
+
 TEST(IpmRiccati, WithoutScalingAndForced) {
   const QpProblem p = RandomRiccatiQp({4, 2, 15, 7}).ToQpProblem();
   QpSettings s = Engine(IpmEngine::kRiccati);
