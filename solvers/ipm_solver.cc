@@ -306,6 +306,9 @@ struct IpmSolver::Workspace {
   void RiccatiResidual(const Eigen::VectorXd& v, const Eigen::VectorXd& b,
                        Eigen::VectorXd* r);
   void SolveNewton();  // rhs_x, rhs_e (m), cvec (m) → dx, dyw (m).
+  // adx = A dx on every row but the dynamics (which the step does not read), from the
+  // bounds and the stages' rows.
+  void RiccatiRowProducts();
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
@@ -926,6 +929,19 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
   }
 }
 
+void IpmSolver::Workspace::RiccatiRowProducts() {
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kBound) adx[i] = bound_a[i] * dx[bound_col[i]];
+  }
+  for (Stage& s : st) {
+    for (int a = 0; a < s.d; ++a) s.rv[a] = dx[s.vars[a]];
+    for (size_t g = 0; g < s.reps.size(); ++g) {
+      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.rv.data(), s.d);
+    }
+    for (size_t e = 0; e < s.rows.size(); ++e) adx[s.rows[e]] = s.gv[s.group[e]];
+  }
+}
+
 // Solves K [dx; dy_e; dw_g] = [rhs_x − Σ_b a c; rhs_e; −c/Θ] (sparse) or its normal
 // equations (dense); then dyw holds dy on equality rows and dw = Θ a dx + c on
 // inequality rows.
@@ -962,10 +978,11 @@ void IpmSolver::Workspace::SolveNewton() {
     }
     return;
   }
-  for (int i = 0; i < m; ++i) t_m[i] = kind[i] == kBound ? -cvec[i] : 0.0;
-  MultiplyTransposed(A, t_m, &tmp_n);
   Eigen::VectorXd& b = kres;
-  b.head(n) = rhs_x + tmp_n;
+  b.head(n) = rhs_x;  // − Σ_b a c over the bound rows: one nonzero each.
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] == kBound) b[bound_col[i]] -= bound_a[i] * cvec[i];
+  }
   for (int i = 0; i < m; ++i) {
     if (kidx[i] < 0) continue;
     b[kidx[i]] = kind[i] == kEquality ? rhs_e[i] : -cvec[i] / theta[i];
@@ -998,7 +1015,11 @@ void IpmSolver::Workspace::SolveNewton() {
     sol += r;
   }
   dx = sol.head(n);
-  Multiply(A, dx, &adx);
+  if (riccati) {
+    RiccatiRowProducts();
+  } else {
+    Multiply(A, dx, &adx);
+  }
   for (int i = 0; i < m; ++i) {
     if (kind[i] == kEquality) {
       dyw[i] = sol[kidx[i]];
@@ -1645,6 +1666,7 @@ void IpmSolver::DoSolve(QpResult* result) {
         for (int j = 0; j < n && cert; ++j)
           cert = std::abs(w.tmp_n[j]) / w.D[j] <= w.c * kEpsInfeasible * xnorm;
       }
+      if (cert && w.riccati) Multiply(w.A, w.dx, &w.adx);  // The dynamics rows too.
       for (int i = 0; i < m && cert; ++i) {
         if (w.kind[i] == kFree) continue;
         const double v = w.adx[i] / w.E[i];

@@ -184,13 +184,14 @@ TEST(IpmRiccati, RowsOfEqualValuesShareTheirTermAndKeepTheirMultipliers) {
     const int gs = ss.general_row[k], gb = sb.general_row[k], ng = sb.num_general_rows[k];
     EXPECT_NEAR(r.y[gs] + r.y[gs + ng], rb.y[gb], 1e-6) << "stage " << k;
     EXPECT_NEAR(r.y[gs + 1] + r.y[gs + ng + 1], rb.y[gb + 1], 1e-6) << "stage " << k;
-    EXPECT_LE(r.y[gs], 1e-8);            // A lower side: y ≤ 0.
-    EXPECT_GE(r.y[gs + ng], -1e-8);      // An upper side: y ≥ 0.
+    EXPECT_LE(r.y[gs], 1e-8);                  // A lower side: y ≤ 0.
+    EXPECT_GE(r.y[gs + ng], -1e-8);            // An upper side: y ≥ 0.
     EXPECT_NEAR(r.y[gs + ng + 1], 0.0, 1e-6);  // g ≤ 0.6 is looser than g ≤ 0.5.
     for (int i = 0; i < ng + 2; ++i) EXPECT_NEAR(r.y[gs + i], rk.y[gs + i], 1e-6);
     active += std::abs(rb.y[gb]) > 1e-6 || std::abs(rb.y[gb + 1]) > 1e-6;
   }
-  EXPECT_GT(active, 0);  // Some of those rows bind, so that the multipliers say something.
+  EXPECT_GT(active,
+            0);  // Some of those rows bind, so that the multipliers say something.
 }
 
 TEST(IpmRiccati, WithoutScalingAndForced) {
@@ -288,6 +289,34 @@ TEST(IpmRiccati, InfeasibleStageQpIsPrimalInfeasible) {
   ASSERT_EQ(ipm.Setup(p, Engine(IpmEngine::kAuto)), QpStatus::kNotSolved);
   EXPECT_TRUE(ipm.uses_riccati());
   EXPECT_EQ(ipm.Solve().status, QpStatus::kPrimalInfeasible) << ipm.result().message;
+}
+
+TEST(IpmRiccati, UnboundedStageQpIsDualInfeasible) {
+  StageQp sqp = RandomRiccatiQp({3, 1, 10, 12});
+  // No cost but the linear one, nothing bounded but the equality rows (every third
+  // stage): the inputs of the other stages run off to −r·∞.
+  for (StageQpStage& s : sqp.stages) {
+    s.Q.setZero();
+    s.S.setZero();
+    s.R.setZero();
+    s.x_min.setConstant(-kQpInfinity);
+    s.x_max.setConstant(kQpInfinity);
+    s.u_min.setConstant(-kQpInfinity);
+    s.u_max.setConstant(kQpInfinity);
+    for (int i = 0; i < s.ng(); ++i) {
+      if (s.g_min[i] != s.g_max[i]) {
+        s.g_min[i] = -kQpInfinity;
+        s.g_max[i] = kQpInfinity;
+      }
+    }
+  }
+  const QpProblem p = sqp.ToQpProblem();
+  for (IpmEngine engine : {IpmEngine::kRiccati, IpmEngine::kKkt}) {
+    IpmSolver ipm;
+    ASSERT_EQ(ipm.Setup(p, Engine(engine)), QpStatus::kNotSolved) << ipm.result().message;
+    EXPECT_EQ(ipm.uses_riccati(), engine == IpmEngine::kRiccati);
+    EXPECT_EQ(ipm.Solve().status, QpStatus::kDualInfeasible) << ipm.result().message;
+  }
 }
 
 TEST(IpmRiccati, ValuesOnlyMatrixUpdates) {
