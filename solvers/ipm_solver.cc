@@ -260,6 +260,8 @@ struct IpmSolver::Workspace {
     Eigen::VectorXd rv, rk;                   // RiccatiResidual: v's [x; u], K v there.
 
     void GroupRows();  // reps and group from Ct (no allocation after BuildStages).
+    // gv[g] = group g's row values · w, w a stage vector in the order [x; u].
+    void GroupDots(const double* w);
   };
   std::vector<Stage> st;
   // FactorRiccati's scratch, sized for the largest stage: L_P⁻¹ of the stage just reduced
@@ -737,6 +739,10 @@ void IpmSolver::Workspace::Stage::GroupRows() {
   }
 }
 
+void IpmSolver::Workspace::Stage::GroupDots(const double* w) {
+  for (size_t g = 0; g < reps.size(); ++g) gv[g] = Dot(Ct.col(reps[g]).data(), w, d);
+}
+
 // The backward recursion of the file comment: H_k with the stage's bounds, rows and the
 // dynamics k → k+1 eliminated; a factor that is not positive definite means K lost its
 // quasi-definite inertia (as the LDLᵀ's pivot count).
@@ -875,9 +881,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
     for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
-    for (size_t g = 0; g < s.reps.size(); ++g) {
-      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.wv.data(), d);
-    }
+    s.GroupDots(s.wv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) {
       double& v = b[kidx[s.rows[e]]];
       v = s.weight[static_cast<Eigen::Index>(e)] * (s.gv[s.group[e]] - v);
@@ -902,10 +906,8 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
       if (s.rv[a] != 0.0) Axpy(s.rv[a], s.Hb.col(a).data(), d, s.rk.data());
     }
     const int ng = static_cast<int>(s.reps.size());
-    for (int g = 0; g < ng; ++g) {
-      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.rv.data(), d);
-      s.gr[g] = 0.0;
-    }
+    s.GroupDots(s.rv.data());
+    s.gr.head(ng).setZero();
     for (size_t e = 0; e < s.rows.size(); ++e) {
       const int ki_row = kidx[s.rows[e]];
       const double vr = v[ki_row];
@@ -935,9 +937,7 @@ void IpmSolver::Workspace::RiccatiRowProducts() {
   }
   for (Stage& s : st) {
     for (int a = 0; a < s.d; ++a) s.rv[a] = dx[s.vars[a]];
-    for (size_t g = 0; g < s.reps.size(); ++g) {
-      s.gv[g] = Dot(s.Ct.col(s.reps[g]).data(), s.rv.data(), s.d);
-    }
+    s.GroupDots(s.rv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) adx[s.rows[e]] = s.gv[s.group[e]];
   }
 }
