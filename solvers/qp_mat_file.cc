@@ -194,6 +194,9 @@ void CheckMatStructure(const std::string& file, std::uintmax_t bytes) {
   const unsigned version =
       little ? data[124] | (data[125] << 8) : (data[124] << 8) | data[125];
   if (version == 0x0200) return;  // v7.3, HDF5
+  // Any other version than v5's sends matio to its v4 reader too
+  // (fuzz/regressions/qp_mat/v5_header_bad_version.mat: a 1.7 GB malloc).
+  if (version != 0x0100) throw InputError(file, "", kNotMat);
   Mat5Check(file, big).TopLevel(data.data() + 128, data.size() - 128);
 }
 
