@@ -26,8 +26,8 @@ inline double Dot(const double* x, const double* y, int n) {
       Eigen::Map<const Eigen::VectorXd>(y, n));
 }
 
-// y += f x (n entries).
-inline void Axpy(double f, const double* x, int n, double* y) {
+// y += f x (n entries; x and y do not overlap, so the loop needs no alias check).
+inline void Axpy(double f, const double* __restrict x, int n, double* __restrict y) {
   for (int i = 0; i < n; ++i) y[i] += f * x[i];
 }
 
@@ -66,6 +66,25 @@ inline void LowerTransposeSolve(const double* l, int ld, int n, double* b) {
   for (int j = n - 1; j >= 0; --j) {
     const double* c = l + j + j * ld;
     b[j] = (b[j] - Dot(c + 1, b + j + 1, n - j - 1)) / c[0];
+  }
+}
+
+// x ← L x for the lower triangular n × n block l, in place: column j from the last, so
+// that x_j is still the input when column j reads it.
+inline void LowerMultiply(const double* l, int ld, int n, double* x) {
+  for (int j = n - 1; j >= 0; --j) {
+    const double xj = x[j];
+    if (xj != 0.0) Axpy(xj, l + j + 1 + j * ld, n - j - 1, x + j + 1);
+    x[j] = l[j + j * ld] * xj;
+  }
+}
+
+// x ← Lᵀ x for the lower triangular n × n block l, in place: row j of Lᵀ from the
+// first, which reads x_j … x_{n−1} only.
+inline void LowerTransposeMultiply(const double* l, int ld, int n, double* x) {
+  for (int j = 0; j < n; ++j) {
+    const double* c = l + j + j * ld;
+    x[j] = c[0] * x[j] + Dot(c + 1, x + j + 1, n - j - 1);
   }
 }
 

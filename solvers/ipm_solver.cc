@@ -24,7 +24,9 @@ using internal::Axpy;
 using internal::CholeskyLower;
 using internal::CholeskySolve;
 using internal::Dot;
+using internal::LowerMultiply;
 using internal::LowerSolve;
+using internal::LowerTransposeMultiply;
 using internal::LowerTransposeSolve;
 using internal::Multiply;
 using internal::MultiplyTransposed;
@@ -230,8 +232,8 @@ struct IpmSolver::Workspace {
   // general and equality rows eliminated), the dynamics k → k+1 as [G_k, M_k] with M_k
   // diagonal, and the factors of the backward recursion (see the file comment). All
   // sized at Setup. The factors and the vector solves are dense_kernels_internal.h's,
-  // the rank updates and the solve for V_k Eigen's; the row, dynamics and V blocks are
-  // held transposed, so that the kernels read them by contiguous columns.
+  // the rank update and the triangular product for V Eigen's; the row and dynamics
+  // blocks are held transposed, so that the kernels read them by contiguous columns.
   bool riccati = false;
   struct Stage {
     int nx = 0, nu = 0, d = 0;  // d = nx + nu; the stage's local order is [x; u].
@@ -253,20 +255,21 @@ struct IpmSolver::Workspace {
     std::vector<int> dyn_kkt;    // Their KKT indices.
     Eigen::MatrixXd Gt;          // d × ndyn: G_kᵀ.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
-    Eigen::MatrixXd Lz;          // ndyn × ndyn: the Cholesky factor of Z_k (lower).
-    Eigen::MatrixXd Vt;          // d × ndyn: (L_Z⁻¹G_k)ᵀ.
-    Eigen::VectorXd r, p, y, t, tt, wv, lam;  // Solve: y = L_u⁻¹ r_u.
-    Eigen::VectorXd hd;                       // ρ + the bounds' Θa² on H's diagonal.
-    Eigen::VectorXd rv, rk;                   // RiccatiResidual: v's [x; u], K v there.
+    Eigen::MatrixXd Gm;          // d × ndyn: G_kᵀM_k⁻¹.
+    // Solve: y = L_u⁻¹ r_u; c = M_k⁻¹e_k (e_k: the dynamics rows' right-hand side).
+    Eigen::VectorXd r, p, y, c, t, wv, lam;
+    Eigen::VectorXd hd;      // ρ + the bounds' Θa² on H's diagonal.
+    Eigen::VectorXd rv, rk;  // RiccatiResidual: v's [x; u], K v there.
 
     void GroupRows();  // reps and group from Ct (no allocation after BuildStages).
     // gv[g] = group g's row values · w, w a stage vector in the order [x; u].
     void GroupDots(const double* w);
   };
   std::vector<Stage> st;
-  // FactorRiccati's scratch, sized for the largest stage: L_P⁻¹ of the stage just reduced
-  // (P_k = L_P L_Pᵀ), for Z_{k−1}; a stage's Cᵀ diag(√weight).
-  Eigen::MatrixXd li, cw;
+  // FactorRiccati's scratch, sized for the largest stage: a stage's [Cᵀ diag(√weight), V]
+  // (one group a column; V = G_kᵀM_k⁻¹L_{k+1}, L_{k+1} the Cholesky factor of P_{k+1}),
+  // for one rank update H_k += cw cwᵀ.
+  Eigen::MatrixXd cw;
   IpmStageMap stage_map;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
@@ -679,20 +682,18 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     }
     s.Gt.setZero(s.d, s.ndyn);
     s.M.setZero(s.ndyn);
-    s.Lz.setZero(s.ndyn, s.ndyn);
-    s.Vt.setZero(s.d, s.ndyn);
+    s.Gm.setZero(s.d, s.ndyn);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
     s.y.setZero(s.nu);
-    for (Eigen::VectorXd* v : {&s.t, &s.tt, &s.lam}) v->setZero(s.ndyn);
+    for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam}) v->setZero(s.ndyn);
   }
-  Eigen::Index d_max = 0, rows_max = 0;
+  Eigen::Index d_max = 0, cols_max = 0;
   for (const Stage& s : st) {
     d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
-    rows_max = std::max(rows_max, static_cast<Eigen::Index>(s.rows.size()));
+    cols_max = std::max(cols_max, static_cast<Eigen::Index>(s.rows.size() + s.ndyn));
   }
-  li.setZero(d_max, d_max);
-  cw.setZero(d_max, rows_max);
+  cw.setZero(d_max, cols_max);
   StageValues();
 }
 
@@ -725,7 +726,10 @@ void IpmSolver::Workspace::StageValues() {
       }
     }
   }
-  for (Stage& s : st) s.GroupRows();
+  for (Stage& s : st) {
+    s.GroupRows();
+    s.Gm = s.Gt * s.M.cwiseInverse().asDiagonal();
+  }
 }
 
 void IpmSolver::Workspace::Stage::GroupRows() {
@@ -755,7 +759,6 @@ bool IpmSolver::Workspace::FactorRiccati() {
     st[stage_map.var_stage[j]].hd[stage_map.var_local[j]] +=
         theta[i] * bound_a[i] * bound_a[i];
   }
-  const int ldl = static_cast<int>(li.rows());
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
     const int nx = s.nx, nu = s.nu, d = s.d;
@@ -767,32 +770,19 @@ bool IpmSolver::Workspace::FactorRiccati() {
       s.weight[e] = kind[s.rows[e]] == kEquality ? 1.0 / de : theta[s.rows[e]];
     }
     const int ng = static_cast<int>(s.reps.size());
-    if (ng > 0) {
-      s.gw.head(ng).setZero();
-      for (int e = 0; e < nr; ++e) s.gw[s.group[e]] += s.weight[e];
-      auto cwk = cw.topLeftCorner(d, ng);
-      for (int g = 0; g < ng; ++g) cwk.col(g) = std::sqrt(s.gw[g]) * s.Ct.col(s.reps[g]);
-      s.H.selfadjointView<Eigen::Lower>().rankUpdate(cwk);
+    s.gw.head(ng).setZero();
+    for (int e = 0; e < nr; ++e) s.gw[s.group[e]] += s.weight[e];
+    for (int g = 0; g < ng; ++g) {
+      cw.col(g).head(d) = std::sqrt(s.gw[g]) * s.Ct.col(s.reps[g]);
     }
     if (s.ndyn > 0) {
-      // Z_k = M P⁻¹ M + δI with P⁻¹ = L_P⁻ᵀL_P⁻¹ (li: stage k + 1's, lower triangular):
-      // Z(a, b) = M_a M_b Σ_{i ≥ a} li(i, a) li(i, b) for a ≥ b.
-      const int nd = s.ndyn;
-      double* z = s.Lz.data();
-      for (int b = 0; b < nd; ++b) {
-        for (int a = b; a < nd; ++a) {
-          z[a + b * nd] = s.M[a] * s.M[b] *
-                          Dot(li.data() + a + a * ldl, li.data() + a + b * ldl, nd - a);
-        }
-        z[b + b * nd] += de;
-      }
-      if (!CholeskyLower(z, nd, nd)) return false;
-      if (d > 0) {
-        s.Vt = s.Gt;  // V_kᵀ = G_kᵀ L_Z⁻ᵀ, then H_k += V_kᵀ V_k.
-        s.Lz.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(
-            s.Vt);
-        s.H.selfadjointView<Eigen::Lower>().rankUpdate(s.Vt);
-      }
+      // G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k = VVᵀ, V = G_kᵀM_k⁻¹L_{k+1} (stage k + 1's factor).
+      const Stage& next = st[k + 1];
+      cw.block(0, ng, d, s.ndyn).noalias() =
+          s.Gm * next.H.topLeftCorner(next.nx, next.nx).triangularView<Eigen::Lower>();
+    }
+    if (d > 0 && ng + s.ndyn > 0) {
+      s.H.selfadjointView<Eigen::Lower>().rankUpdate(cw.topLeftCorner(d, ng + s.ndyn));
     }
     if (nu > 0) {
       double* lu = h + nx + nx * d;
@@ -803,14 +793,6 @@ bool IpmSolver::Workspace::FactorRiccati() {
     if (nx > 0) {
       if (nu > 0) SubtractGramLower(h, d, nx, h + nx, d, nu);  // P_k = H_xx − WᵀW.
       if (!CholeskyLower(h, d, nx)) return false;
-      // L_P⁻¹ column by column: its column j is zero above row j, so the solve for it
-      // takes the trailing (nx − j)² block of L_P only (nx³/3 flops, not nx³).
-      for (int j = 0; j < nx; ++j) {
-        double* c = li.data() + j * ldl;
-        for (int i = 0; i < nx; ++i) c[i] = 0.0;
-        c[j] = 1.0;
-        LowerSolve(h + j + j * d, d, nx - j, c + j);
-      }
     }
   }
   return true;
@@ -838,15 +820,16 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     for (int g = 0; g < ng; ++g) {
       if (s.gv[g] != 0.0) Axpy(s.gv[g], s.Ct.col(s.reps[g]).data(), d, s.r.data());
     }
-    for (int i = 0; i < s.ndyn; ++i) s.t[i] = b[s.dyn_kkt[i]];  // e_k for now.
-    if (s.ndyn > 0) {
+    if (s.ndyn > 0) {  // r_k −= G_kᵀM_k⁻¹(p_{k+1} − P_{k+1}c), c = M_k⁻¹e_k.
       const Stage& next = st[k + 1];
-      s.tt = next.p;  // P_{k+1}⁻¹p_{k+1}:
-      CholeskySolve(next.H.data(), next.d, next.nx, s.tt.data());
-      s.t = s.M.cwiseProduct(s.tt) - s.t;
-      s.tt = s.t;
-      LowerSolve(s.Lz.data(), s.ndyn, s.ndyn, s.tt.data());
-      for (int i = 0; i < s.ndyn; ++i) Axpy(-s.tt[i], s.Vt.col(i).data(), d, s.r.data());
+      for (int i = 0; i < s.ndyn; ++i) s.c[i] = b[s.dyn_kkt[i]] / s.M[i];
+      s.t = s.c;
+      LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.t.data());
+      LowerMultiply(next.H.data(), next.d, next.nx, s.t.data());
+      for (int i = 0; i < s.ndyn; ++i) {
+        const double f = s.t[i] - next.p[i];
+        if (f != 0.0) Axpy(f, s.Gm.col(i).data(), d, s.r.data());
+      }
     }
     if (nu > 0) {
       s.y = s.r.tail(nu);
@@ -868,15 +851,15 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       for (int a = 0; a < nx; ++a) Axpy(-s.wv[a], h + nx + a * d, nu, u);
       LowerTransposeSolve(h + nx + nx * d, d, nu, u);
     }
-    if (s.ndyn > 0) {
+    if (s.ndyn > 0) {  // x_{k+1} = c − M⁻¹G_k w_k, λ_k = M⁻¹(p_{k+1} − P_{k+1}x_{k+1}).
       Stage& next = st[k + 1];
-      for (int i = 0; i < s.ndyn; ++i) {  // L_Z⁻¹G_k w_k + tt.
-        s.lam[i] = Dot(s.Vt.col(i).data(), s.wv.data(), d) + s.tt[i];
+      for (int i = 0; i < s.ndyn; ++i) {
+        next.wv[i] = s.c[i] - Dot(s.Gm.col(i).data(), s.wv.data(), d);
       }
-      LowerTransposeSolve(s.Lz.data(), s.ndyn, s.ndyn, s.lam.data());
-      auto x = next.wv.head(next.nx);
-      x = next.p - s.M.cwiseProduct(s.lam);
-      CholeskySolve(next.H.data(), next.d, next.nx, x.data());
+      s.lam = next.wv.head(next.nx);
+      LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.lam.data());
+      LowerMultiply(next.H.data(), next.d, next.nx, s.lam.data());
+      s.lam = (next.p - s.lam).cwiseQuotient(s.M);
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
@@ -889,14 +872,14 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
   }
 }
 
-// K's blocks as FillKkt writes them: per stage H_b + diag(hd) on [x; u], the stage's rows
-// C with −1/weight on their diagonal, the dynamics [G_k, M_k] with −δ on theirs.
+// The Riccati engine's K by blocks: per stage H_b + diag(hd) on [x; u], the stage's rows
+// C with −1/weight on their diagonal, the dynamics [G_k, M_k] with 0 on theirs (FillKkt's
+// K but for that 0, where the sparse engines put −δ).
 void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
                                            const Eigen::VectorXd& b,
                                            Eigen::VectorXd* rp) {
   Eigen::VectorXd& r = *rp;
   r = b;
-  const double de = DeltaEq();
   for (size_t k = 0; k < st.size(); ++k) {
     Stage& s = st[k];
     const int d = s.d;
@@ -923,7 +906,7 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
         const double lv = v[s.dyn_kkt[i]];
         const double* g = s.Gt.col(i).data();
         if (lv != 0.0) Axpy(lv, g, d, s.rk.data());
-        r[s.dyn_kkt[i]] -= Dot(g, s.rv.data(), d) + s.M[i] * v[next.vars[i]] - de * lv;
+        r[s.dyn_kkt[i]] -= Dot(g, s.rv.data(), d) + s.M[i] * v[next.vars[i]];
         r[next.vars[i]] -= s.M[i] * lv;
       }
     }

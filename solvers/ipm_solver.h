@@ -28,18 +28,20 @@
 ///   x_k, u_k and x_{k+1} only, with a diagonal x_{k+1} block M_k of nonzero entries.
 ///   The bound rows (Θ_b), the stage's own general rows (Θ_g) and equality rows (1/δ)
 ///   are eliminated into the stage block H_k = [Q_k S_kᵀ; S_k R_k] + ρI + …; the
-///   dynamics rows [G_k M_k] (G_k on x_k, u_k) keep their −δI and are solved exactly:
-///   with the cost-to-go P_{k+1} x_{k+1} + M_k λ_k = p_{k+1} of the later stages,
-///   λ_k = Z_k⁻¹ (G_k w_k + M_k P_{k+1}⁻¹ p_{k+1} − e_k), Z_k = M_k P_{k+1}⁻¹ M_k + δI,
-///   so H_k + G_kᵀ Z_k⁻¹ G_k is the block to reduce (Cholesky of H_uu, then P_k = the
-///   Schur complement on x_k, Cholesky): the step is the Newton step of the very K above,
-///   for every δ. Backward pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks
-///   sized at Setup. A factor that is not positive definite is a lost inertia (as a wrong
-///   pivot count of the LDLᵀ). P_{k+1}⁻¹ is not formed: Z_k = (L⁻¹M_k)ᵀ(L⁻¹M_k) from
-///   the Cholesky factor L of P_{k+1}; the Cholesky factors of H_uu and P_k overwrite
-///   their blocks of H_k (and W = L_u⁻¹H_ux its ux block: P_k = H_xx − WᵀW, and the
-///   passes need no H_uu⁻¹H_ux), and the forward pass reuses L_Z⁻¹G_k from the backward
-///   one.
+///   dynamics rows [G_k M_k] (G_k on x_k, u_k) are taken without dual regularization
+///   (0 on their diagonal of K, where the sparse engines put −δ: a Riccati recursion
+///   needs none, since ρ > 0 keeps every P_k positive definite) and solved exactly:
+///   x_{k+1} = M_k⁻¹(e_k − G_k w_k), and with the cost-to-go
+///   P_{k+1} x_{k+1} + M_k λ_k = p_{k+1} of the later stages, λ_k = M_k⁻¹(p_{k+1} −
+///   P_{k+1} x_{k+1}), so H_k + G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k is the block to reduce
+///   (Cholesky of H_uu, then P_k = the Schur complement on x_k, Cholesky). The step is
+///   the Newton step of that K, the method of multipliers with δ = 0 on the dynamics
+///   rows: the same fixed point as the other engines, not the same iterates. Backward
+///   pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks sized at Setup. A factor
+///   that is not positive definite is a lost inertia (as a wrong pivot count of the
+///   LDLᵀ). The Cholesky factor L of P_{k+1} gives the update as VVᵀ, V = G_kᵀM_k⁻¹L;
+///   the Cholesky factors of H_uu and P_k overwrite their blocks of H_k (and W =
+///   L_u⁻¹H_ux its ux block: P_k = H_xx − WᵀW, and the passes need no H_uu⁻¹H_ux).
 ///   A stage's rows of equal values (a two-sided bound written as two one-sided rows)
 ///   share one term of the rank update, with their weights summed. K is never
 ///   assembled: the iterative refinement's residual b − Kv is computed from the stage

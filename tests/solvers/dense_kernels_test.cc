@@ -1,6 +1,7 @@
 // The small dense kernels of the Riccati engine (dense_kernels_internal.h) against Eigen
 // on random blocks inside larger matrices (a leading dimension above the block's rows),
-// and the Cholesky factor's refusal of a matrix that is not positive definite.
+// the triangular products in place, and the Cholesky factor's refusal of a matrix that
+// is not positive definite.
 
 #include <gtest/gtest.h>
 
@@ -55,6 +56,13 @@ TEST(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
     CholeskySolve(a, ld, n, v.data());
     EXPECT_LT((spd * v - b).lpNorm<Eigen::Infinity>(),
               1e-10 * n * b.lpNorm<Eigen::Infinity>());
+    v = b;
+    LowerMultiply(a, ld, n, v.data());
+    EXPECT_LT((v - l_ref * b).lpNorm<Eigen::Infinity>(), 1e-12 * n * spd.norm());
+    v = b;
+    LowerTransposeMultiply(a, ld, n, v.data());
+    EXPECT_LT((v - l_ref.transpose() * b).lpNorm<Eigen::Infinity>(),
+              1e-12 * n * spd.norm());
   }
 }
 
