@@ -20,6 +20,7 @@ namespace ampc {
 
 namespace {
 
+using internal::AddGramLower;
 using internal::Axpy;
 using internal::CholeskyLower;
 using internal::CholeskySolve;
@@ -29,6 +30,8 @@ using internal::LowerSolve;
 using internal::LowerTransposeMultiply;
 using internal::LowerTransposeSolve;
 using internal::Multiply;
+using internal::MultiplyAdd;
+using internal::MultiplyByLower;
 using internal::MultiplyTransposed;
 using internal::SubtractGramLower;
 
@@ -231,9 +234,9 @@ struct IpmSolver::Workspace {
   // Riccati engine: per stage k the block H_k of [x_k; u_k] (bounds, the stage's own
   // general and equality rows eliminated), the dynamics k → k+1 as [G_k, M_k] with M_k
   // diagonal, and the factors of the backward recursion (see the file comment). All
-  // sized at Setup. The factors and the vector solves are dense_kernels_internal.h's,
-  // the rank update and the triangular product for V Eigen's; the row and dynamics
-  // blocks are held transposed, so that the kernels read them by contiguous columns.
+  // sized at Setup. The factors, the products and the vector solves are
+  // dense_kernels_internal.h's; the row and dynamics blocks are held transposed, so that
+  // the kernels read them by contiguous columns.
   bool riccati = false;
   struct Stage {
     int nx = 0, nu = 0, d = 0;  // d = nx + nu; the stage's local order is [x; u].
@@ -778,12 +781,10 @@ bool IpmSolver::Workspace::FactorRiccati() {
     if (s.ndyn > 0) {
       // G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k = VVᵀ, V = G_kᵀM_k⁻¹L_{k+1} (stage k + 1's factor).
       const Stage& next = st[k + 1];
-      cw.block(0, ng, d, s.ndyn).noalias() =
-          s.Gm * next.H.topLeftCorner(next.nx, next.nx).triangularView<Eigen::Lower>();
+      MultiplyByLower(s.Gm.data(), d, d, next.H.data(), next.d, next.nx,
+                      cw.data() + ng * cw.rows(), static_cast<int>(cw.rows()));
     }
-    if (d > 0 && ng + s.ndyn > 0) {
-      s.H.selfadjointView<Eigen::Lower>().rankUpdate(cw.topLeftCorner(d, ng + s.ndyn));
-    }
+    AddGramLower(h, d, d, cw.data(), static_cast<int>(cw.rows()), ng + s.ndyn);
     if (nu > 0) {
       double* lu = h + nx + nx * d;
       if (!CholeskyLower(lu, d, nu)) return false;
@@ -826,10 +827,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       s.t = s.c;
       LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.t.data());
       LowerMultiply(next.H.data(), next.d, next.nx, s.t.data());
-      for (int i = 0; i < s.ndyn; ++i) {
-        const double f = s.t[i] - next.p[i];
-        if (f != 0.0) Axpy(f, s.Gm.col(i).data(), d, s.r.data());
-      }
+      s.t -= next.p;
+      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.r.data());
     }
     if (nu > 0) {
       s.y = s.r.tail(nu);
@@ -885,9 +884,7 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
     const int d = s.d;
     for (int a = 0; a < d; ++a) s.rv[a] = v[s.vars[a]];
     s.rk = s.hd.cwiseProduct(s.rv);
-    for (int a = 0; a < d; ++a) {
-      if (s.rv[a] != 0.0) Axpy(s.rv[a], s.Hb.col(a).data(), d, s.rk.data());
-    }
+    MultiplyAdd(s.Hb.data(), d, d, d, s.rv.data(), s.rk.data());
     const int ng = static_cast<int>(s.reps.size());
     s.GroupDots(s.rv.data());
     s.gr.head(ng).setZero();
@@ -904,11 +901,12 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
       const Stage& next = st[k + 1];
       for (int i = 0; i < s.ndyn; ++i) {
         const double lv = v[s.dyn_kkt[i]];
-        const double* g = s.Gt.col(i).data();
-        if (lv != 0.0) Axpy(lv, g, d, s.rk.data());
-        r[s.dyn_kkt[i]] -= Dot(g, s.rv.data(), d) + s.M[i] * v[next.vars[i]];
+        s.t[i] = lv;
+        r[s.dyn_kkt[i]] -=
+            Dot(s.Gt.col(i).data(), s.rv.data(), d) + s.M[i] * v[next.vars[i]];
         r[next.vars[i]] -= s.M[i] * lv;
       }
+      MultiplyAdd(s.Gt.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
     }
     for (int a = 0; a < d; ++a) r[s.vars[a]] -= s.rk[a];
   }

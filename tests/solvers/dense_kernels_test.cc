@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -102,6 +103,63 @@ TEST(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
   Eigen::VectorXd z = y;
   Axpy(-2.5, x.data(), 13, z.data());
   EXPECT_LT((z - (y - 2.5 * x)).lpNorm<Eigen::Infinity>(), 1e-15);
+}
+
+// The register-blocked kernels at sizes around their 4 × 4 blocks, inside larger
+// matrices: AddGramLower writes only the lower triangle of h, MultiplyByLower ignores
+// whatever sits in l's strict upper triangle; MultiplyAdd with 0 to 17 columns.
+TEST(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
+  std::srand(13);
+  for (int n : {1, 3, 4, 5, 8, 18, 21}) {
+    for (int k : {0, 1, 5, 28}) {
+      const int ld = n + 2, ldw = n + 3;
+      Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
+      const Eigen::MatrixXd h0 = h;
+      const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
+      AddGramLower(h.data(), ld, n, w.data(), ldw, k);
+      const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
+      const Eigen::MatrixXd expected = h0.topRows(n) + wk * wk.transpose();
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < ld; ++i) {
+          const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
+          EXPECT_NEAR(h(i, j), want, 1e-13 * (1 + k))
+              << "n = " << n << ", k = " << k << " at " << i << ", " << j;
+        }
+      }
+    }
+  }
+  for (int m : {1, 3, 4, 7, 18}) {
+    for (int n : {0, 1, 5, 17}) {
+      const int lda = m + 2;
+      const Eigen::MatrixXd a = Eigen::MatrixXd::Random(lda, std::max(n, 1));
+      const Eigen::VectorXd x = Eigen::VectorXd::Random(std::max(n, 1));
+      const Eigen::VectorXd y0 = Eigen::VectorXd::Random(m);
+      Eigen::VectorXd y = y0;
+      MultiplyAdd(a.data(), lda, m, n, x.data(), y.data());
+      const Eigen::VectorXd expected = y0 + a.topLeftCorner(m, n) * x.head(n);
+      EXPECT_LT((y - expected).lpNorm<Eigen::Infinity>(), 1e-13 * (1 + n))
+          << "m = " << m << ", n = " << n;
+    }
+  }
+  for (int m : {1, 3, 4, 7, 18}) {
+    for (int n : {1, 3, 4, 5, 17}) {
+      const int ldg = m + 1, ldl = n + 2, ldv = m + 3;
+      const Eigen::MatrixXd g = Eigen::MatrixXd::Random(ldg, n);
+      Eigen::MatrixXd l = Eigen::MatrixXd::Random(ldl, n);  // Upper part: noise.
+      Eigen::MatrixXd v = Eigen::MatrixXd::Random(ldv, n);
+      const Eigen::MatrixXd v0 = v;
+      MultiplyByLower(g.data(), ldg, m, l.data(), ldl, n, v.data(), ldv);
+      const Eigen::MatrixXd lower = l.topRows(n).triangularView<Eigen::Lower>();
+      const Eigen::MatrixXd expected = g.topRows(m) * lower;
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < ldv; ++i) {
+          const double want = i < m ? expected(i, j) : v0(i, j);
+          EXPECT_NEAR(v(i, j), want, 1e-13 * n)
+              << "m = " << m << ", n = " << n << " at " << i << ", " << j;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
