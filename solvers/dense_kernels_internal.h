@@ -115,6 +115,12 @@ inline void Store4(const Rows4& r, double* p) {
   __builtin_memcpy(p + 2, &r.hi, sizeof(Double2));
 }
 
+inline Double2 Load2(const double* p) {
+  Double2 v;
+  __builtin_memcpy(&v, p, sizeof(v));
+  return v;
+}
+
 inline Rows4 Zero4() { return {Double2{0.0, 0.0}, Double2{0.0, 0.0}}; }
 
 // c += x f.
@@ -184,6 +190,38 @@ inline void MultiplyAdd(const double* a, int lda, int m, int n, const double* x,
     for (int j = 0; j < n; ++j) sum += a[i + j * lda] * x[j];
     y[i] = sum;
   }
+}
+
+// y_j = a(:, j) · x for the n columns of the m × n block a (ld lda): four columns at a
+// time, two rows a step.
+inline void ColumnDots(const double* a, int lda, int m, int n, const double* x,
+                       double* y) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const double* a0 = a + j * lda;
+    const double *a1 = a0 + lda, *a2 = a1 + lda, *a3 = a2 + lda;
+    Double2 s0 = {0.0, 0.0}, s1 = s0, s2 = s0, s3 = s0;
+    int i = 0;
+    for (; i + 2 <= m; i += 2) {
+      const Double2 xv = Load2(x + i);
+      s0 += Load2(a0 + i) * xv;
+      s1 += Load2(a1 + i) * xv;
+      s2 += Load2(a2 + i) * xv;
+      s3 += Load2(a3 + i) * xv;
+    }
+    double t0 = s0[0] + s0[1], t1 = s1[0] + s1[1], t2 = s2[0] + s2[1], t3 = s3[0] + s3[1];
+    for (; i < m; ++i) {
+      t0 += a0[i] * x[i];
+      t1 += a1[i] * x[i];
+      t2 += a2[i] * x[i];
+      t3 += a3[i] * x[i];
+    }
+    y[j] = t0;
+    y[j + 1] = t1;
+    y[j + 2] = t2;
+    y[j + 3] = t3;
+  }
+  for (; j < n; ++j) y[j] = Dot(a + j * lda, x, m);
 }
 
 // v = G L for the m × n block g (ld ldg) and the lower triangular n × n block l (ld ldl):

@@ -24,6 +24,7 @@ using internal::AddGramLower;
 using internal::Axpy;
 using internal::CholeskyLower;
 using internal::CholeskySolve;
+using internal::ColumnDots;
 using internal::Dot;
 using internal::LowerMultiply;
 using internal::LowerSolve;
@@ -246,7 +247,9 @@ struct IpmSolver::Workspace {
     // in place, the Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and
     // W = L_u⁻¹H_ux in the ux block (read by the solve).
     Eigen::MatrixXd Hb, H;
-    Eigen::MatrixXd Ct;      // d × rows: column e the scaled values of rows[e].
+    // d × rows: StageValues writes in column e the scaled values of rows[e], GroupRows
+    // then keeps in column g those of group g (g < reps.size()), in place.
+    Eigen::MatrixXd C;
     Eigen::VectorXd weight;  // Per row: Θ or 1/δ.
     // Rows of equal values (a two-sided bound written as two one-sided rows) share one
     // term of the factor's rank update and one dot product or axpy in the solves: row e
@@ -256,15 +259,15 @@ struct IpmSolver::Workspace {
     Eigen::VectorXd gw, gv, gr;
     int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
     std::vector<int> dyn_kkt;    // Their KKT indices.
-    Eigen::MatrixXd Gt;          // d × ndyn: G_kᵀ.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
-    Eigen::MatrixXd Gm;          // d × ndyn: G_kᵀM_k⁻¹.
+    Eigen::MatrixXd Gm;  // d × ndyn: G_kᵀM_k⁻¹ (StageValues writes G_kᵀ first).
     // Solve: y = L_u⁻¹ r_u; c = M_k⁻¹e_k (e_k: the dynamics rows' right-hand side).
     Eigen::VectorXd r, p, y, c, t, wv, lam;
     Eigen::VectorXd hd;      // ρ + the bounds' Θa² on H's diagonal.
-    Eigen::VectorXd rv, rk;  // RiccatiResidual: v's [x; u], K v there.
+    Eigen::VectorXd rv, rk;  // RiccatiResidual: v's [x; u], K v there;
+    Eigen::VectorXd gd;      // and G_k times v's [x; u].
 
-    void GroupRows();  // reps and group from Ct (no allocation after BuildStages).
+    void GroupRows();  // reps, group and C's groups (no allocation after BuildStages).
     // gv[g] = group g's row values · w, w a stage vector in the order [x; u].
     void GroupDots(const double* w);
   };
@@ -673,7 +676,7 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     const int nr = static_cast<int>(s.rows.size());
     s.Hb.setZero(s.d, s.d);
     s.H.setZero(s.d, s.d);
-    s.Ct.setZero(s.d, nr);
+    s.C.setZero(s.d, nr);
     s.weight.setZero(nr);
     s.reps.reserve(nr);
     s.group.assign(nr, 0);
@@ -683,13 +686,12 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
       s.ndyn = ss.nx[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.dyn_kkt.push_back(kidx[s.dyn_row + i]);
     }
-    s.Gt.setZero(s.d, s.ndyn);
     s.M.setZero(s.ndyn);
     s.Gm.setZero(s.d, s.ndyn);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
     s.y.setZero(s.nu);
-    for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam}) v->setZero(s.ndyn);
+    for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam, &s.gd}) v->setZero(s.ndyn);
   }
   Eigen::Index d_max = 0, cols_max = 0;
   for (const Stage& s : st) {
@@ -703,8 +705,8 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
 void IpmSolver::Workspace::StageValues() {
   for (Stage& s : st) {
     s.Hb.setZero();
-    s.Ct.setZero();
-    s.Gt.setZero();
+    s.C.setZero();
+    s.Gm.setZero();
     s.M.setZero();
   }
   const std::vector<int>& vs = stage_map.var_stage;
@@ -720,18 +722,18 @@ void IpmSolver::Workspace::StageValues() {
         Stage& sd = st[stage_map.row_stage[r]];
         const int local = r - sd.dyn_row;
         if (&sd == &s) {
-          sd.Gt(a, local) = it.value();
+          sd.Gm(a, local) = it.value();
         } else if (a == local) {
           sd.M[local] = it.value();  // Else a zero off the diagonal (checked).
         }
       } else if (stage_map.row_pos[r] >= 0) {
-        st[std::max(stage_map.row_stage[r], 0)].Ct(a, stage_map.row_pos[r]) = it.value();
+        st[std::max(stage_map.row_stage[r], 0)].C(a, stage_map.row_pos[r]) = it.value();
       }
     }
   }
   for (Stage& s : st) {
     s.GroupRows();
-    s.Gm = s.Gt * s.M.cwiseInverse().asDiagonal();
+    for (int i = 0; i < s.ndyn; ++i) s.Gm.col(i) /= s.M[i];
   }
 }
 
@@ -740,14 +742,16 @@ void IpmSolver::Workspace::Stage::GroupRows() {
   for (int e = 0; e < static_cast<int>(rows.size()); ++e) {
     int g = 0;
     const int groups = static_cast<int>(reps.size());
-    while (g < groups && !(Ct.col(reps[g]) == Ct.col(e))) ++g;
+    while (g < groups && !(C.col(reps[g]) == C.col(e))) ++g;
     if (g == groups) reps.push_back(e);
     group[e] = g;
   }
+  // reps[g] ≥ g, increasing: column reps[g] is still the row's when it moves to g.
+  for (size_t g = 0; g < reps.size(); ++g) C.col(g) = C.col(reps[g]);
 }
 
 void IpmSolver::Workspace::Stage::GroupDots(const double* w) {
-  for (size_t g = 0; g < reps.size(); ++g) gv[g] = Dot(Ct.col(reps[g]).data(), w, d);
+  ColumnDots(C.data(), d, d, static_cast<int>(reps.size()), w, gv.data());
 }
 
 // The backward recursion of the file comment: H_k with the stage's bounds, rows and the
@@ -776,7 +780,7 @@ bool IpmSolver::Workspace::FactorRiccati() {
     s.gw.head(ng).setZero();
     for (int e = 0; e < nr; ++e) s.gw[s.group[e]] += s.weight[e];
     for (int g = 0; g < ng; ++g) {
-      cw.col(g).head(d) = std::sqrt(s.gw[g]) * s.Ct.col(s.reps[g]);
+      cw.col(g).head(d) = std::sqrt(s.gw[g]) * s.C.col(g);
     }
     if (s.ndyn > 0) {
       // G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k = VVᵀ, V = G_kᵀM_k⁻¹L_{k+1} (stage k + 1's factor).
@@ -818,9 +822,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     for (size_t e = 0; e < s.rows.size(); ++e) {
       s.gv[s.group[e]] += s.weight[static_cast<Eigen::Index>(e)] * b[kidx[s.rows[e]]];
     }
-    for (int g = 0; g < ng; ++g) {
-      if (s.gv[g] != 0.0) Axpy(s.gv[g], s.Ct.col(s.reps[g]).data(), d, s.r.data());
-    }
+    MultiplyAdd(s.C.data(), d, d, ng, s.gv.data(), s.r.data());
     if (s.ndyn > 0) {  // r_k −= G_kᵀM_k⁻¹(p_{k+1} − P_{k+1}c), c = M_k⁻¹e_k.
       const Stage& next = st[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.c[i] = b[s.dyn_kkt[i]] / s.M[i];
@@ -852,9 +854,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     }
     if (s.ndyn > 0) {  // x_{k+1} = c − M⁻¹G_k w_k, λ_k = M⁻¹(p_{k+1} − P_{k+1}x_{k+1}).
       Stage& next = st[k + 1];
-      for (int i = 0; i < s.ndyn; ++i) {
-        next.wv[i] = s.c[i] - Dot(s.Gm.col(i).data(), s.wv.data(), d);
-      }
+      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.wv.data(), next.wv.data());
+      for (int i = 0; i < s.ndyn; ++i) next.wv[i] = s.c[i] - next.wv[i];
       s.lam = next.wv.head(next.nx);
       LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.lam.data());
       LowerMultiply(next.H.data(), next.d, next.nx, s.lam.data());
@@ -894,19 +895,18 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
       s.gr[s.group[e]] += vr;
       r[ki_row] -= s.gv[s.group[e]] - vr / s.weight[static_cast<Eigen::Index>(e)];
     }
-    for (int g = 0; g < ng; ++g) {
-      if (s.gr[g] != 0.0) Axpy(s.gr[g], s.Ct.col(s.reps[g]).data(), d, s.rk.data());
-    }
+    MultiplyAdd(s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
     if (s.ndyn > 0) {
       const Stage& next = st[k + 1];
+      // G_k = M_k G_mᵀ: G_k v = M_k (G_mᵀv), G_kᵀλ = G_m (M_k λ).
+      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
       for (int i = 0; i < s.ndyn; ++i) {
         const double lv = v[s.dyn_kkt[i]];
-        s.t[i] = lv;
-        r[s.dyn_kkt[i]] -=
-            Dot(s.Gt.col(i).data(), s.rv.data(), d) + s.M[i] * v[next.vars[i]];
-        r[next.vars[i]] -= s.M[i] * lv;
+        s.t[i] = s.M[i] * lv;
+        r[s.dyn_kkt[i]] -= s.M[i] * (s.gd[i] + v[next.vars[i]]);
+        r[next.vars[i]] -= s.t[i];
       }
-      MultiplyAdd(s.Gt.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
+      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
     }
     for (int a = 0; a < d; ++a) r[s.vars[a]] -= s.rk[a];
   }

@@ -107,7 +107,8 @@ TEST(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
 
 // The register-blocked kernels at sizes around their 4 × 4 blocks, inside larger
 // matrices: AddGramLower writes only the lower triangle of h, MultiplyByLower ignores
-// whatever sits in l's strict upper triangle; MultiplyAdd with 0 to 17 columns.
+// whatever sits in l's strict upper triangle; MultiplyAdd and ColumnDots with 0 to 17
+// columns.
 TEST(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
   std::srand(13);
   for (int n : {1, 3, 4, 5, 8, 18, 21}) {
@@ -139,6 +140,12 @@ TEST(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       const Eigen::VectorXd expected = y0 + a.topLeftCorner(m, n) * x.head(n);
       EXPECT_LT((y - expected).lpNorm<Eigen::Infinity>(), 1e-13 * (1 + n))
           << "m = " << m << ", n = " << n;
+      Eigen::VectorXd dots = Eigen::VectorXd::Constant(n + 1, 7.0);  // One past the end.
+      ColumnDots(a.data(), lda, m, n, y0.data(), dots.data());
+      const Eigen::VectorXd want = a.topLeftCorner(m, n).transpose() * y0;
+      EXPECT_LT((dots.head(n) - want).lpNorm<Eigen::Infinity>(), 1e-13 * m)
+          << "m = " << m << ", n = " << n;
+      EXPECT_EQ(dots[n], 7.0);
     }
   }
   for (int m : {1, 3, 4, 7, 18}) {
