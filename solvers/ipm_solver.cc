@@ -320,6 +320,8 @@ struct IpmSolver::Workspace {
   // adx = A dx on every row but the dynamics (which the step does not read), from the
   // bounds and the stages' rows.
   void RiccatiRowProducts();
+  // ax = A x (free rows: 0), px = P x, aty = Aᵀ yfull from the stage blocks.
+  void RiccatiProducts();
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
@@ -1014,15 +1016,58 @@ void IpmSolver::Workspace::SolveNewton() {
 
 // Residuals of the KKT conditions at the iterate (scaled): the proximal terms vanish
 // at their centres.
+void IpmSolver::Workspace::RiccatiProducts() {
+  aty.setZero();
+  for (int i = 0; i < m; ++i) {
+    ax[i] = 0.0;  // The stages write their rows below.
+    if (kind[i] != kBound) continue;
+    ax[i] = bound_a[i] * x[bound_col[i]];
+    aty[bound_col[i]] += bound_a[i] * yfull[i];
+  }
+  for (size_t k = 0; k < st.size(); ++k) {
+    Stage& s = st[k];
+    const int d = s.d;
+    for (int a = 0; a < d; ++a) s.rv[a] = x[s.vars[a]];
+    s.rk.setZero();
+    MultiplyAdd(s.Hb.data(), d, d, d, s.rv.data(), s.rk.data());
+    for (int a = 0; a < d; ++a) px[s.vars[a]] = s.rk[a];
+    const int ng = static_cast<int>(s.reps.size());
+    s.GroupDots(s.rv.data());
+    s.gr.head(ng).setZero();
+    for (size_t e = 0; e < s.rows.size(); ++e) {
+      ax[s.rows[e]] = s.gv[s.group[e]];
+      s.gr[s.group[e]] += yfull[s.rows[e]];
+    }
+    s.rk.setZero();
+    MultiplyAdd(s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
+    if (s.ndyn > 0) {  // As in RiccatiResidual: G_k = M_k G_mᵀ.
+      const Stage& next = st[k + 1];
+      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
+      for (int i = 0; i < s.ndyn; ++i) {
+        const int r = s.dyn_row + i;
+        ax[r] = s.M[i] * (s.gd[i] + x[next.vars[i]]);
+        s.t[i] = s.M[i] * yfull[r];
+        aty[next.vars[i]] += s.t[i];
+      }
+      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
+    }
+    for (int a = 0; a < d; ++a) aty[s.vars[a]] += s.rk[a];
+  }
+}
+
 void IpmSolver::Workspace::ComputeResiduals() {
-  Multiply(A, x, &ax);
-  Multiply(P, x, &px);
   for (int i = 0; i < m; ++i) {
     yfull[i] = kind[i] == kEquality                         ? y[i]
                : (kind[i] == kBound || kind[i] == kGeneral) ? zu[i] - zl[i]
                                                             : 0.0;
   }
-  MultiplyTransposed(A, yfull, &aty);
+  if (riccati) {
+    RiccatiProducts();
+  } else {
+    Multiply(A, x, &ax);
+    Multiply(P, x, &px);
+    MultiplyTransposed(A, yfull, &aty);
+  }
   rd = px + q + aty;
   for (int i = 0; i < m; ++i) {
     rp[i] = kind[i] == kEquality ? ax[i] - u[i] : 0.0;
