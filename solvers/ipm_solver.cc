@@ -1014,8 +1014,6 @@ void IpmSolver::Workspace::SolveNewton() {
   }
 }
 
-// Residuals of the KKT conditions at the iterate (scaled): the proximal terms vanish
-// at their centres.
 void IpmSolver::Workspace::RiccatiProducts() {
   aty.setZero();
   for (int i = 0; i < m; ++i) {
@@ -1055,6 +1053,8 @@ void IpmSolver::Workspace::RiccatiProducts() {
   }
 }
 
+// Residuals of the KKT conditions at the iterate (scaled): the proximal terms vanish
+// at their centres.
 void IpmSolver::Workspace::ComputeResiduals() {
   for (int i = 0; i < m; ++i) {
     yfull[i] = kind[i] == kEquality                         ? y[i]
