@@ -1,17 +1,18 @@
 #pragma once
 
-// Small dense kernels for the ipm backend's Riccati engine: Cholesky factors, triangular
-// solves with one right-hand side and a Gram update, on column-major blocks of 1–40
-// rows, where Eigen's blocked paths (LLT, the triangular solves of dynamic-size blocks)
-// cost more in set-up than in arithmetic. (Its rank updates and triangular solves with
-// many right-hand sides stay faster at these sizes: the engine uses those.) Each kernel
-// works column by column on contiguous memory: the inner loops are axpys the compiler
-// vectorizes, the dot products are Eigen's (vectorized reductions).
+// Small dense kernels for the ipm backend's Riccati engine, on column-major blocks of
+// 1–40 rows, where Eigen's blocked paths for dynamic-size blocks (LLT, its rank updates,
+// triangular solves and products) cost more in set-up and packing than in arithmetic:
+// - Cholesky factors and the triangular solves and products with one vector, column by
+//   column on contiguous memory (axpys the compiler vectorizes, Eigen's dot products);
+// - register-blocked products, which keep four rows of the result in two SSE2 vectors:
+//   the rank update of a stage, the product with a lower triangular block, a
+//   matrix-vector product and column dot products.
 //
 // A block is a pointer to its element (0, 0) and its leading dimension ld: element
 // (i, j) at a[i + j * ld]. Only the lower triangle of a symmetric or triangular block is
-// read or written. Zero multipliers are skipped (the blocks are often sparse: unit
-// vectors), which changes no finite result.
+// read or written. The column-by-column kernels skip zero multipliers (the blocks are
+// often sparse: unit vectors), which changes no finite result.
 
 #include <cmath>
 

@@ -757,8 +757,8 @@ void IpmSolver::Workspace::Stage::GroupDots(const double* w) {
 }
 
 // The backward recursion of the file comment: H_k with the stage's bounds, rows and the
-// dynamics k → k+1 eliminated; a factor that is not positive definite means K lost its
-// quasi-definite inertia (as the LDLᵀ's pivot count).
+// dynamics k → k+1 eliminated; a factor that is not positive definite means K lost the
+// inertia of the step (as a wrong pivot count of the LDLᵀ).
 bool IpmSolver::Workspace::FactorRiccati() {
   const double de = DeltaEq();
   for (Stage& s : st) s.hd.setConstant(rho);
