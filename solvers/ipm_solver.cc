@@ -26,9 +26,7 @@ using internal::CholeskyLower;
 using internal::CholeskySolve;
 using internal::ColumnDots;
 using internal::Dot;
-using internal::LowerMultiply;
 using internal::LowerSolve;
-using internal::LowerTransposeMultiply;
 using internal::LowerTransposeSolve;
 using internal::Multiply;
 using internal::MultiplyAdd;
@@ -261,6 +259,9 @@ struct IpmSolver::Workspace {
     std::vector<int> dyn_kkt;    // Their KKT indices.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
     Eigen::MatrixXd Gm;  // d × ndyn: G_kᵀM_k⁻¹ (StageValues writes G_kᵀ first).
+    // P_k = L_P L_Pᵀ, both triangles (nx × nx): the solve's products with P_{k+1} as one
+    // register-blocked product each, not two triangular ones.
+    Eigen::MatrixXd Pk;
     // Solve: y = L_u⁻¹ r_u; c = M_k⁻¹e_k (e_k: the dynamics rows' right-hand side).
     Eigen::VectorXd r, p, y, c, t, wv, lam;
     Eigen::VectorXd hd;      // ρ + the bounds' Θa² on H's diagonal.
@@ -366,6 +367,11 @@ void IpmSolver::Workspace::Classify(const QpProblem& p) {
   }
 }
 
+// Ruiz equilibration with cost scaling, `iterations` passes. P's values are swept twice
+// a pass, not four times: the cost scaling γ of a pass is applied as the next pass (or
+// the end) reads P's column norms, and the scaled columns' norms (γ's mean) are taken as
+// they are scaled; the same operations on each value in the same order, so the same
+// bytes as four sweeps.
 void IpmSolver::Workspace::Scale(int iterations) {
   P = P0;
   A = A0;
@@ -380,12 +386,15 @@ void IpmSolver::Workspace::Scale(int iterations) {
   const int* a_outer = A.outerIndexPtr();
   const int* a_inner = A.innerIndexPtr();
   Eigen::VectorXd qs = q;
+  double gamma = 1.0;  // The previous pass's, not yet applied to P.
   for (int it = 0; it < iterations; ++it) {
     em.setZero();
     for (int j = 0; j < n; ++j) {
       double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
+      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) {
+        if (it > 0) pv[k] *= gamma;
         norm = std::max(norm, std::abs(pv[k]));
+      }
       for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
         norm = std::max(norm, std::abs(av[k]));
         em[a_inner[k]] = std::max(em[a_inner[k]], std::abs(av[k]));
@@ -393,26 +402,27 @@ void IpmSolver::Workspace::Scale(int iterations) {
       dn[j] = 1.0 / std::sqrt(LimitScaling(norm));
     }
     for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(em[i]));
+    double mean = 0.0;
     for (int j = 0; j < n; ++j) {
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) pv[k] *= dn[p_inner[k]] * dn[j];
+      double norm = 0.0;
+      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) {
+        pv[k] *= dn[p_inner[k]] * dn[j];
+        norm = std::max(norm, std::abs(pv[k]));
+      }
+      mean += norm;
       for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) av[k] *= em[a_inner[k]] * dn[j];
     }
     qs.array() *= dn.array();
     D.array() *= dn.array();
     E.array() *= em.array();
-    double mean = 0.0;
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        norm = std::max(norm, std::abs(pv[k]));
-      mean += norm;
-    }
     mean = n > 0 ? mean / n : 0.0;
     const double qn = n > 0 ? qs.lpNorm<Eigen::Infinity>() : 0.0;
-    const double gamma = 1.0 / LimitScaling(std::max(mean, qn));
-    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
+    gamma = 1.0 / LimitScaling(std::max(mean, qn));
     qs *= gamma;
     c *= gamma;
+  }
+  if (iterations > 0) {
+    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
   }
 }
 
@@ -690,6 +700,7 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     }
     s.M.setZero(s.ndyn);
     s.Gm.setZero(s.d, s.ndyn);
+    s.Pk.setZero(s.nx, s.nx);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
     s.y.setZero(s.nu);
@@ -799,6 +810,11 @@ bool IpmSolver::Workspace::FactorRiccati() {
     }
     if (nx > 0) {
       if (nu > 0) SubtractGramLower(h, d, nx, h + nx, d, nu);  // P_k = H_xx − WᵀW.
+      if (k > 0) {  // Stage 0's P is not multiplied (no dynamics into it).
+        for (int j = 0; j < nx; ++j) {
+          for (int i = j; i < nx; ++i) s.Pk(i, j) = s.Pk(j, i) = h[i + j * d];
+        }
+      }
       if (!CholeskyLower(h, d, nx)) return false;
     }
   }
@@ -828,10 +844,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     if (s.ndyn > 0) {  // r_k −= G_kᵀM_k⁻¹(p_{k+1} − P_{k+1}c), c = M_k⁻¹e_k.
       const Stage& next = st[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.c[i] = b[s.dyn_kkt[i]] / s.M[i];
-      s.t = s.c;
-      LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.t.data());
-      LowerMultiply(next.H.data(), next.d, next.nx, s.t.data());
-      s.t -= next.p;
+      s.t = -next.p;
+      MultiplyAdd(next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, s.c.data(), s.t.data());
       MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.r.data());
     }
     if (nu > 0) {
@@ -858,9 +872,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       Stage& next = st[k + 1];
       ColumnDots(s.Gm.data(), d, d, s.ndyn, s.wv.data(), next.wv.data());
       for (int i = 0; i < s.ndyn; ++i) next.wv[i] = s.c[i] - next.wv[i];
-      s.lam = next.wv.head(next.nx);
-      LowerTransposeMultiply(next.H.data(), next.d, next.nx, s.lam.data());
-      LowerMultiply(next.H.data(), next.d, next.nx, s.lam.data());
+      s.lam.setZero();
+      MultiplyAdd(next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, next.wv.data(), s.lam.data());
       s.lam = (next.p - s.lam).cwiseQuotient(s.M);
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.

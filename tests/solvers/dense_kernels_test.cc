@@ -1,13 +1,17 @@
 // The small dense kernels of the Riccati engine (dense_kernels_internal.h) against Eigen
 // on random blocks inside larger matrices (a leading dimension above the block's rows),
-// the triangular products in place, and the Cholesky factor's refusal of a matrix that
-// is not positive definite.
+// and the Cholesky factor's refusal of a matrix that is not positive definite; each test
+// for both copies of the register-blocked kernels (SSE2, and AVX2 + FMA where the CPU
+// has it; elsewhere that half is reported skipped).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -22,9 +26,29 @@ Eigen::MatrixXd RandomSpd(int n) {
   return a * a.transpose() + n * Eigen::MatrixXd::Identity(n, n);
 }
 
-TEST(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
+// The copy under test, chosen for the test and restored after it.
+class DenseKernelsTest : public ::testing::TestWithParam<bool> {
+ protected:
+  void SetUp() override {
+    saved_ = DenseKernelsUseAvx2();
+    if (GetParam() && !CpuHasAvx2Fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+    ASSERT_TRUE(SetDenseKernelsAvx2(GetParam()));
+  }
+  void TearDown() override { SetDenseKernelsAvx2(saved_); }
+
+ private:
+  bool saved_ = false;
+};
+
+INSTANTIATE_TEST_SUITE_P(Copies, DenseKernelsTest, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return std::string(info.param ? "Avx2Fma" : "Sse2");
+                         });
+
+// Column lengths across the 4-row blocks and past CholeskyLower's 64-entry row buffer.
+TEST_P(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
   std::srand(7);
-  for (int n : {1, 2, 3, 7, 18, 36}) {
+  for (int n : {1, 2, 3, 7, 18, 36, 70}) {
     const Eigen::MatrixXd spd = RandomSpd(n);
     const int ld = n + 3;  // The block sits at (2, 1) of an ld × (n + 2) matrix.
     Eigen::MatrixXd big = Eigen::MatrixXd::Random(ld, n + 2);
@@ -57,17 +81,10 @@ TEST(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
     CholeskySolve(a, ld, n, v.data());
     EXPECT_LT((spd * v - b).lpNorm<Eigen::Infinity>(),
               1e-10 * n * b.lpNorm<Eigen::Infinity>());
-    v = b;
-    LowerMultiply(a, ld, n, v.data());
-    EXPECT_LT((v - l_ref * b).lpNorm<Eigen::Infinity>(), 1e-12 * n * spd.norm());
-    v = b;
-    LowerTransposeMultiply(a, ld, n, v.data());
-    EXPECT_LT((v - l_ref.transpose() * b).lpNorm<Eigen::Infinity>(),
-              1e-12 * n * spd.norm());
   }
 }
 
-TEST(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
+TEST_P(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   Eigen::MatrixXd a(3, 3);
   a << 4, 2, 0, 2, 1, 0, 0, 0, 1;  // Singular: the second pivot is 0.
   EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
@@ -80,7 +97,7 @@ TEST(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   EXPECT_TRUE(CholeskyLower(a.data(), 3, 3));
 }
 
-TEST(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
+TEST_P(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
   std::srand(11);
   for (int k : {0, 1, 2, 4}) {
     const int n = 9, ld = 12, ldw = 6;
@@ -109,7 +126,7 @@ TEST(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
 // matrices: AddGramLower writes only the lower triangle of h, MultiplyByLower ignores
 // whatever sits in l's strict upper triangle; MultiplyAdd and ColumnDots with 0 to 17
 // columns.
-TEST(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
+TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
   std::srand(13);
   for (int n : {1, 3, 4, 5, 8, 18, 21}) {
     for (int k : {0, 1, 5, 28}) {
@@ -167,6 +184,20 @@ TEST(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       }
     }
   }
+}
+
+// The AVX2 + FMA copy is the default exactly where the CPU has it, unless the
+// environment asks for the baseline; the switch refuses AVX2 on a CPU without it.
+TEST(DenseKernelsChoiceTest, DefaultsToAvx2WhereTheCpuHasIt) {
+  const char* env = std::getenv("AMPC_DENSE_KERNELS");
+  const bool baseline = env != nullptr && std::strcmp(env, "baseline") == 0;
+  EXPECT_EQ(DenseKernelsUseAvx2(), CpuHasAvx2Fma() && !baseline);
+  const bool saved = DenseKernelsUseAvx2();
+  EXPECT_TRUE(SetDenseKernelsAvx2(false));
+  EXPECT_FALSE(DenseKernelsUseAvx2());
+  EXPECT_EQ(SetDenseKernelsAvx2(true), CpuHasAvx2Fma());
+  EXPECT_EQ(DenseKernelsUseAvx2(), CpuHasAvx2Fma());
+  SetDenseKernelsAvx2(saved);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ampc/solvers/dense_kernels_internal.h"
 #include "ampc/solvers/ipm_solver.h"
 #include "ampc/solvers/qp_solver.h"
 #include "ampc/solvers/stage_qp.h"
@@ -130,6 +131,33 @@ TEST(IpmRiccati, MatchesKktAndActiveSetOnRandomStageQps) {
       active += std::abs(ra.y[i]) > 1e-6 && p.l[i] != p.u[i];
     EXPECT_GT(active, 0);
   }
+}
+
+// The SSE2 and the AVX2 + FMA copies of the dense kernels (dense_kernels_internal.h):
+// each gives the same bytes on a second run; the two solutions agree to the tolerance
+// (they round differently).
+TEST(IpmRiccati, BothCopiesOfTheDenseKernelsGiveTheSameSolution) {
+  if (!internal::CpuHasAvx2Fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  const bool saved = internal::DenseKernelsUseAvx2();
+  const RiccatiCase cases[] = {{5, 1, 30, 4}, {6, 3, 8, 5}, {9, 2, 40, 7}};
+  for (const RiccatiCase& c : cases) {
+    SCOPED_TRACE("nx " + std::to_string(c.nx) + " nu " + std::to_string(c.nu));
+    const QpProblem p = RandomRiccatiQp(c).ToQpProblem();
+    QpResult r[2];
+    for (int avx = 0; avx < 2; ++avx) {
+      ASSERT_TRUE(internal::SetDenseKernelsAvx2(avx == 1));
+      IpmSolver solver;
+      r[avx] = solver.Solve(p, Engine(IpmEngine::kRiccati));
+      ASSERT_EQ(r[avx].status, QpStatus::kSolved) << r[avx].message;
+      IpmSolver again;
+      const QpResult r2 = again.Solve(p, Engine(IpmEngine::kRiccati));
+      EXPECT_EQ(r2.iterations, r[avx].iterations);
+      EXPECT_TRUE(r2.x == r[avx].x && r2.y == r[avx].y) << "avx " << avx;
+    }
+    EXPECT_LE((r[0].x - r[1].x).lpNorm<Eigen::Infinity>(), 1e-6);
+    EXPECT_NEAR(r[0].objective, r[1].objective, 1e-6);
+  }
+  internal::SetDenseKernelsAvx2(saved);
 }
 
 // Rows of equal values share one rank-one term of the factor (a two-sided bound written
