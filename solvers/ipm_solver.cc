@@ -367,11 +367,15 @@ void IpmSolver::Workspace::Classify(const QpProblem& p) {
   }
 }
 
-// Ruiz equilibration with cost scaling, `iterations` passes. P's values are swept twice
-// a pass, not four times: the cost scaling γ of a pass is applied as the next pass (or
-// the end) reads P's column norms, and the scaled columns' norms (γ's mean) are taken as
-// they are scaled; the same operations on each value in the same order, so the same
-// bytes as four sweeps.
+// Ruiz equilibration with cost scaling, `iterations` passes, each a sweep over P's and
+// A's values that scales them and takes the norms the next pass needs. Pass t scales
+// column j by d_j and row i by e_i, from the column norms (of P and A) and row norms (of
+// A) after pass t − 1, then P by the cost scaling γ_t = 1 / max(mean column norm of P,
+// ‖q‖∞). γ_t is known only at the pass's end: it is applied to P's values as the next
+// pass (or the end) scales them, and to P's column norms as a factor, since
+// max_k fl(γ|v_k|) = fl(γ max_k |v_k|) (rounding is monotone). The same products on
+// each value in the same order as scaling and measuring in separate sweeps (the same
+// bytes: checked on the 187 problems of the benchmark sets).
 void IpmSolver::Workspace::Scale(int iterations) {
   P = P0;
   A = A0;
@@ -379,38 +383,49 @@ void IpmSolver::Workspace::Scale(int iterations) {
   E.setOnes(m);
   c = 1.0;
   Eigen::VectorXd dn(n), em(m);
+  // Per column j: the largest |P| and |A| (P's before its γ), per row: the largest |A|.
+  Eigen::VectorXd p_max = Eigen::VectorXd::Zero(n), a_max = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd row_max = Eigen::VectorXd::Zero(m);
   double* pv = P.valuePtr();
   double* av = A.valuePtr();
   const int* p_outer = P.outerIndexPtr();
   const int* p_inner = P.innerIndexPtr();
   const int* a_outer = A.outerIndexPtr();
   const int* a_inner = A.innerIndexPtr();
-  Eigen::VectorXd qs = q;
-  double gamma = 1.0;  // The previous pass's, not yet applied to P.
-  for (int it = 0; it < iterations; ++it) {
-    em.setZero();
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) {
-        if (it > 0) pv[k] *= gamma;
-        norm = std::max(norm, std::abs(pv[k]));
-      }
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
-        norm = std::max(norm, std::abs(av[k]));
-        em[a_inner[k]] = std::max(em[a_inner[k]], std::abs(av[k]));
-      }
-      dn[j] = 1.0 / std::sqrt(LimitScaling(norm));
+  for (int j = 0; j < n; ++j) {
+    for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
+      p_max[j] = std::max(p_max[j], std::abs(pv[k]));
+    for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
+      a_max[j] = std::max(a_max[j], std::abs(av[k]));
+      row_max[a_inner[k]] = std::max(row_max[a_inner[k]], std::abs(av[k]));
     }
-    for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(em[i]));
+  }
+  Eigen::VectorXd qs = q;
+  double gamma = 1.0;  // The previous pass's, not yet applied to P's values.
+  for (int it = 0; it < iterations; ++it) {
+    for (int j = 0; j < n; ++j) {
+      const double pn = it > 0 ? gamma * p_max[j] : p_max[j];
+      dn[j] = 1.0 / std::sqrt(LimitScaling(std::max(pn, a_max[j])));
+    }
+    for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(row_max[i]));
+    row_max.setZero();
     double mean = 0.0;
     for (int j = 0; j < n; ++j) {
       double norm = 0.0;
       for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) {
+        if (it > 0) pv[k] *= gamma;
         pv[k] *= dn[p_inner[k]] * dn[j];
         norm = std::max(norm, std::abs(pv[k]));
       }
+      p_max[j] = norm;
       mean += norm;
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) av[k] *= em[a_inner[k]] * dn[j];
+      norm = 0.0;
+      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
+        av[k] *= em[a_inner[k]] * dn[j];
+        norm = std::max(norm, std::abs(av[k]));
+        row_max[a_inner[k]] = std::max(row_max[a_inner[k]], std::abs(av[k]));
+      }
+      a_max[j] = norm;
     }
     qs.array() *= dn.array();
     D.array() *= dn.array();
@@ -494,7 +509,8 @@ void IpmSolver::Workspace::BuildKkt() {
 
 // The convexity test of the seam's definition (ConvexityShift): P + shift·I ≻ 0, by
 // the inertia of [P + shift·I, 0; 0, −I] on K's pattern (Sylvester), or by a dense
-// Cholesky factor on the dense path.
+// Cholesky factor: of all of it on the dense path, of each stage's block on the Riccati
+// path (CholeskyLower; P is block diagonal there).
 bool IpmSolver::Workspace::CheckConvex() {
   const double shift = ConvexityShift(QpMatrix(P0));
   if (dense) {
@@ -519,8 +535,7 @@ bool IpmSolver::Workspace::CheckConvex() {
         for (SparseMatrixd::InnerIterator it(P0, s.vars[a]); it; ++it)
           B0(stage_map.var_local[it.row()], a) += it.value();
       }
-      Eigen::LLT<Eigen::MatrixXd> chol(B0);
-      if (chol.info() != Eigen::Success) return false;
+      if (!CholeskyLower(B0.data(), s.d, s.d)) return false;
     }
     return true;
   }
