@@ -66,6 +66,23 @@ constexpr double kNoBound = 1e19;
 
 enum RowKind : signed char { kFree = 0, kEquality = 1, kBound = 2, kGeneral = 3 };
 
+// The largest f(k) ≥ 0 over k in [b, e), f called in order (it may write): four running
+// maxima, chains the core overlaps where one would wait on each max's latency. max is
+// exact, so the value is one running maximum's.
+template <class F>
+double MaxOver(int b, int e, F f) {
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  int k = b;
+  for (; k + 4 <= e; k += 4) {
+    m0 = std::max(m0, f(k));
+    m1 = std::max(m1, f(k + 1));
+    m2 = std::max(m2, f(k + 2));
+    m3 = std::max(m3, f(k + 3));
+  }
+  for (; k < e; ++k) m0 = std::max(m0, f(k));
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+
 double LimitScaling(double v) {
   if (v < kMinScaling) return 1.0;
   return std::min(v, kMaxScaling);
@@ -392,13 +409,16 @@ void IpmSolver::Workspace::Scale(int iterations) {
   const int* p_inner = P.innerIndexPtr();
   const int* a_outer = A.outerIndexPtr();
   const int* a_inner = A.innerIndexPtr();
+  // |A|'s entry k, its row's maximum updated.
+  const auto a_abs = [&](int k) {
+    const double v = std::abs(av[k]);
+    double& r = row_max[a_inner[k]];
+    r = std::max(r, v);
+    return v;
+  };
   for (int j = 0; j < n; ++j) {
-    for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-      p_max[j] = std::max(p_max[j], std::abs(pv[k]));
-    for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
-      a_max[j] = std::max(a_max[j], std::abs(av[k]));
-      row_max[a_inner[k]] = std::max(row_max[a_inner[k]], std::abs(av[k]));
-    }
+    p_max[j] = MaxOver(p_outer[j], p_outer[j + 1], [&](int k) { return std::abs(pv[k]); });
+    a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], a_abs);
   }
   Eigen::VectorXd qs = q;
   double gamma = 1.0;  // The previous pass's, not yet applied to P's values.
@@ -410,22 +430,19 @@ void IpmSolver::Workspace::Scale(int iterations) {
     for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(row_max[i]));
     row_max.setZero();
     double mean = 0.0;
+    const double g = it > 0 ? gamma : 1.0;  // ×1 is exact.
     for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k) {
-        if (it > 0) pv[k] *= gamma;
-        pv[k] *= dn[p_inner[k]] * dn[j];
-        norm = std::max(norm, std::abs(pv[k]));
-      }
-      p_max[j] = norm;
-      mean += norm;
-      norm = 0.0;
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
-        av[k] *= em[a_inner[k]] * dn[j];
-        norm = std::max(norm, std::abs(av[k]));
-        row_max[a_inner[k]] = std::max(row_max[a_inner[k]], std::abs(av[k]));
-      }
-      a_max[j] = norm;
+      const double dj = dn[j];
+      p_max[j] = MaxOver(p_outer[j], p_outer[j + 1], [&](int k) {
+        pv[k] *= g;
+        pv[k] *= dn[p_inner[k]] * dj;
+        return std::abs(pv[k]);
+      });
+      mean += p_max[j];
+      a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], [&](int k) {
+        av[k] *= em[a_inner[k]] * dj;
+        return a_abs(k);
+      });
     }
     qs.array() *= dn.array();
     D.array() *= dn.array();
