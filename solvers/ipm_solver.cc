@@ -417,7 +417,8 @@ void IpmSolver::Workspace::Scale(int iterations) {
     return v;
   };
   for (int j = 0; j < n; ++j) {
-    p_max[j] = MaxOver(p_outer[j], p_outer[j + 1], [&](int k) { return std::abs(pv[k]); });
+    p_max[j] =
+        MaxOver(p_outer[j], p_outer[j + 1], [&](int k) { return std::abs(pv[k]); });
     a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], a_abs);
   }
   Eigen::VectorXd qs = q;
