@@ -310,7 +310,8 @@ bool CpuHasAvx2Fma();
 // runs across CPUs).
 extern bool dense_kernels_avx2;
 inline bool DenseKernelsUseAvx2() { return dense_kernels_avx2; }
-// @return false, changing nothing, when asked for AVX2 on a CPU without it.
+// @return false, changing nothing, when asked for AVX2 on a CPU without it. Not
+// synchronized: call it while no solve runs (the tests do, between solves).
 bool SetDenseKernelsAvx2(bool on);
 
 #ifdef AMPC_DENSE_KERNELS_AVX2
