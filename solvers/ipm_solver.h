@@ -46,7 +46,9 @@
 ///   share one term of the rank update, with their weights summed. K is never
 ///   assembled: the iterative refinement's residual b − Kv is computed from the stage
 ///   blocks. The Ruiz scaling is diagonal and positive, so it keeps the
-///   structure (M_k stays diagonal).
+///   structure (M_k stays diagonal). The blocks' kernels run an AVX2 + FMA copy where
+///   the CPU has both, else an SSE2 one; they round differently, and the environment
+///   variable AMPC_DENSE_KERNELS=baseline selects the SSE2 copy on any CPU.
 ///   Forced without fitting stages, Setup returns kUnsupported with the reason.
 /// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
 ///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
