@@ -422,20 +422,20 @@ void IpmSolver::Workspace::Scale(int iterations) {
     a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], a_abs);
   }
   Eigen::VectorXd qs = q;
-  double gamma = 1.0;  // The previous pass's, not yet applied to P's values.
+  // The previous pass's γ, not yet applied to P's values (1 before the first: ×1 is
+  // exact).
+  double gamma = 1.0;
   for (int it = 0; it < iterations; ++it) {
     for (int j = 0; j < n; ++j) {
-      const double pn = it > 0 ? gamma * p_max[j] : p_max[j];
-      dn[j] = 1.0 / std::sqrt(LimitScaling(std::max(pn, a_max[j])));
+      dn[j] = 1.0 / std::sqrt(LimitScaling(std::max(gamma * p_max[j], a_max[j])));
     }
     for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(row_max[i]));
     row_max.setZero();
     double mean = 0.0;
-    const double g = it > 0 ? gamma : 1.0;  // ×1 is exact.
     for (int j = 0; j < n; ++j) {
       const double dj = dn[j];
       p_max[j] = MaxOver(p_outer[j], p_outer[j + 1], [&](int k) {
-        pv[k] *= g;
+        pv[k] *= gamma;
         pv[k] *= dn[p_inner[k]] * dj;
         return std::abs(pv[k]);
       });
