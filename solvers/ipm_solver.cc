@@ -111,6 +111,18 @@ struct IpmStageMap {
 
 namespace {
 
+// P or A as the engines take it: CSC, compressed, without stored zeros. The stage-wise
+// builders keep every entry of a stage block in the pattern, zeros included, so that an
+// update rewrites values only (96 % of P's entries and 18 % of A's on the scaling
+// family's nx = 16, nu = 2, p = 100 QP are zeros); no engine needs them, and a row's
+// kind (Classify) counts only its nonzeros.
+SparseMatrixd EngineMatrix(const QpMatrix& matrix) {
+  SparseMatrixd s = matrix.ToSparse();
+  s.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+  s.makeCompressed();
+  return s;
+}
+
 // The checks of the Riccati engine (see the file comment of ipm_solver.h) on P, A (CSC,
 // unscaled: the scaling is diagonal and positive, so it keeps every property checked)
 // and l, u. Fills `map` when they pass.
@@ -295,6 +307,11 @@ struct IpmSolver::Workspace {
   // for one rank update H_k += cw cwᵀ.
   Eigen::MatrixXd cw;
   IpmStageMap stage_map;
+  // Set by DoCanSolve when Setup calls it (ipm_engine riccati) and taken by the DoSetup
+  // that follows: its unscaled P0, A0 and stage map, not computed twice.
+  bool checked = false;
+  SparseMatrixd checked_P0, checked_A0;
+  IpmStageMap checked_map;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
   Eigen::VectorXd x, y, sl, su, zl, zu;
@@ -403,22 +420,27 @@ void IpmSolver::Workspace::Scale(int iterations) {
   // Per column j: the largest |P| and |A| (P's before its γ), per row: the largest |A|.
   Eigen::VectorXd p_max = Eigen::VectorXd::Zero(n), a_max = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd row_max = Eigen::VectorXd::Zero(m);
-  double* pv = P.valuePtr();
-  double* av = A.valuePtr();
-  const int* p_outer = P.outerIndexPtr();
-  const int* p_inner = P.innerIndexPtr();
-  const int* a_outer = A.outerIndexPtr();
-  const int* a_inner = A.innerIndexPtr();
+  // The sweeps' lambdas take plain pointers by value (3 % fewer instructions in Scale on
+  // the scaling family's nx = 16, nu = 2, p = 100 QP than references to the vectors).
+  double* const pv = P.valuePtr();
+  double* const av = A.valuePtr();
+  const int* const p_outer = P.outerIndexPtr();
+  const int* const p_inner = P.innerIndexPtr();
+  const int* const a_outer = A.outerIndexPtr();
+  const int* const a_inner = A.innerIndexPtr();
+  double* const rmax = row_max.data();
+  const double* const dnv = dn.data();
+  const double* const emv = em.data();
   // |A|'s entry k, its row's maximum updated.
-  const auto a_abs = [&](int k) {
+  const auto a_abs = [av, a_inner, rmax](int k) {
     const double v = std::abs(av[k]);
-    double& r = row_max[a_inner[k]];
+    double& r = rmax[a_inner[k]];
     r = std::max(r, v);
     return v;
   };
   for (int j = 0; j < n; ++j) {
     p_max[j] =
-        MaxOver(p_outer[j], p_outer[j + 1], [&](int k) { return std::abs(pv[k]); });
+        MaxOver(p_outer[j], p_outer[j + 1], [pv](int k) { return std::abs(pv[k]); });
     a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], a_abs);
   }
   Eigen::VectorXd qs = q;
@@ -433,17 +455,20 @@ void IpmSolver::Workspace::Scale(int iterations) {
     row_max.setZero();
     double mean = 0.0;
     for (int j = 0; j < n; ++j) {
-      const double dj = dn[j];
-      p_max[j] = MaxOver(p_outer[j], p_outer[j + 1], [&](int k) {
-        pv[k] *= gamma;
-        pv[k] *= dn[p_inner[k]] * dj;
-        return std::abs(pv[k]);
-      });
+      const double dj = dnv[j];
+      p_max[j] =
+          MaxOver(p_outer[j], p_outer[j + 1], [pv, p_inner, dnv, gamma, dj](int k) {
+            double v = pv[k] * gamma;
+            v *= dnv[p_inner[k]] * dj;
+            pv[k] = v;
+            return std::abs(v);
+          });
       mean += p_max[j];
-      a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], [&](int k) {
-        av[k] *= em[a_inner[k]] * dj;
-        return a_abs(k);
-      });
+      a_max[j] =
+          MaxOver(a_outer[j], a_outer[j + 1], [av, a_inner, emv, dj, &a_abs](int k) {
+            av[k] *= emv[a_inner[k]] * dj;
+            return a_abs(k);
+          });
     }
     qs.array() *= dn.array();
     D.array() *= dn.array();
@@ -455,7 +480,8 @@ void IpmSolver::Workspace::Scale(int iterations) {
     c *= gamma;
   }
   if (iterations > 0) {
-    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
+    const int nnz = static_cast<int>(P.nonZeros());
+    for (int k = 0; k < nnz; ++k) pv[k] *= gamma;
   }
 }
 
@@ -1216,6 +1242,10 @@ bool IpmSolver::uses_riccati() const { return w_->ok && w_->riccati; }
 int IpmSolver::factorizations() const { return w_->factorizations; }
 
 QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
+  // Setup's own call (on its copy of the problem; DoSetup comes next) keeps the Riccati
+  // check's work in the workspace; no other call writes it.
+  const bool from_setup = &problem == &this->problem();
+  if (from_setup) w_->checked = false;
   switch (settings().ipm_engine) {
     case IpmEngine::kRiccati: {
       if (!problem.stages) {
@@ -1223,12 +1253,17 @@ QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
                 "ipm: ipm_engine riccati needs a QP with stages (QpProblem::stages)"};
       }
       IpmStageMap map;
-      SparseMatrixd P = problem.P.ToSparse();
-      SparseMatrixd A = problem.A.ToSparse();
-      P.makeCompressed();
-      A.makeCompressed();
+      SparseMatrixd P = EngineMatrix(problem.P);
+      SparseMatrixd A = EngineMatrix(problem.A);
       std::string why = CheckIpmStages(*problem.stages, P, A, problem.l, problem.u, &map);
       if (!why.empty()) return {false, "ipm: ipm_engine riccati: " + why};
+      if (from_setup) {
+        Workspace& w = *w_;
+        w.checked_P0 = std::move(P);
+        w.checked_A0 = std::move(A);
+        w.checked_map = std::move(map);
+        w.checked = true;
+      }
       return {};
     }
     case IpmEngine::kDense:
@@ -1256,15 +1291,21 @@ void IpmSolver::DoSetup() {
   w.m = p.m();
   w.normal = false;
   w.riccati = false;
-  w.P0 = p.P.ToSparse();
-  w.A0 = p.A.ToSparse();
-  w.P0.makeCompressed();
-  w.A0.makeCompressed();
-  w.Classify(p);
   // The engine (see the file comment): Riccati where the stages fit, else as chosen.
   std::string stage_why = "the QP has no stages";
-  if (p.stages && (engine == IpmEngine::kAuto || engine == IpmEngine::kRiccati))
-    stage_why = CheckIpmStages(*p.stages, w.P0, w.A0, p.l, p.u, &w.stage_map);
+  if (w.checked) {  // Setup's DoCanSolve checked this problem (ipm_engine riccati).
+    w.P0 = std::move(w.checked_P0);
+    w.A0 = std::move(w.checked_A0);
+    w.stage_map = std::move(w.checked_map);
+    w.checked = false;
+    stage_why.clear();
+  } else {
+    w.P0 = EngineMatrix(p.P);
+    w.A0 = EngineMatrix(p.A);
+    if (p.stages && (engine == IpmEngine::kAuto || engine == IpmEngine::kRiccati))
+      stage_why = CheckIpmStages(*p.stages, w.P0, w.A0, p.l, p.u, &w.stage_map);
+  }
+  w.Classify(p);
   if (engine == IpmEngine::kRiccati && !stage_why.empty()) {
     // Only after UpdateVectors turned a dynamics row into an inequality (DoCanSolve
     // checked the rest).
@@ -1359,13 +1400,14 @@ bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
 // normal-equations engines, it is set up again.
 void IpmSolver::DoUpdateMatrices() {
   Workspace& w = *w_;
+  w.checked = false;  // (Only Setup's DoCanSolve → DoSetup may use it.)
   const QpProblem& p = problem();
   if (!w.ok || w.dense || w.normal) {
     DoSetup();
     return;
   }
-  SparseMatrixd P0 = p.P.ToSparse();
-  SparseMatrixd A0 = p.A.ToSparse();
+  SparseMatrixd P0 = EngineMatrix(p.P);
+  SparseMatrixd A0 = EngineMatrix(p.A);
   if (!SamePattern(P0, w.P0) || !SamePattern(A0, w.A0)) {
     DoSetup();
     return;
@@ -1399,6 +1441,7 @@ void IpmSolver::DoUpdateMatrices() {
 
 void IpmSolver::DoUpdateVectors() {
   Workspace& w = *w_;
+  w.checked = false;  // (Only Setup's DoCanSolve → DoSetup may use it.)
   const QpProblem& p = problem();
   // A row changing between equality, inequality and free changes K: set up again.
   std::vector<signed char> old_kind = w.kind;

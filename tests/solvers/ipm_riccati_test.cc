@@ -391,6 +391,70 @@ TEST(IpmRiccati, ValuesOnlyMatrixUpdates) {
   }
 }
 
+// ToQpProblem keeps every entry of every stage block in the pattern, zeros included; the
+// engines drop the stored zeros, so the same QP without them gives the same bytes. A row
+// of one nonzero among stored zeros (x_k's first entry in C_k's first row here, on the
+// odd stages) is then a bound, not a general row, in both.
+TEST(IpmRiccati, StoredZerosAreDropped) {
+  StageQp sqp = RandomRiccatiQp({3, 2, 8, 12});
+  for (StageQpStage& s : sqp.stages) {
+    s.S.setZero();
+    if (s.C.rows() > 0 && s.g_min[0] != s.g_max[0]) {
+      s.C.row(0).setZero();
+      s.C(0, 0) = 1.0;
+      s.D.row(0).setZero();
+    }
+  }
+  const QpProblem p = sqp.ToQpProblem();
+  const auto without_zeros = [](const QpMatrix& m) {
+    SparseMatrixd s = m.sparse();
+    s.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+    return QpMatrix(s);
+  };
+  QpProblem pruned = p;
+  pruned.P = without_zeros(p.P);
+  pruned.A = without_zeros(p.A);
+  ASSERT_LT(pruned.P.sparse().nonZeros(), p.P.sparse().nonZeros());
+  ASSERT_LT(pruned.A.sparse().nonZeros(), p.A.sparse().nonZeros());
+  for (IpmEngine engine : {IpmEngine::kRiccati, IpmEngine::kKkt}) {
+    SCOPED_TRACE(std::string(to_string(engine)));
+    IpmSolver with, without;
+    const QpResult r = with.Solve(p, Engine(engine));
+    const QpResult rp = without.Solve(pruned, Engine(engine));
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    ASSERT_EQ(rp.status, QpStatus::kSolved) << rp.message;
+    EXPECT_EQ(with.uses_riccati(), engine == IpmEngine::kRiccati);
+    EXPECT_EQ(r.iterations, rp.iterations);
+    EXPECT_TRUE((r.x.array() == rp.x.array()).all());
+    EXPECT_TRUE((r.y.array() == rp.y.array()).all());
+  }
+}
+
+// Setup's capability check (ipm_engine riccati) hands its work to the set-up that
+// follows; a check of the solver's own problem outside Setup, and a later Setup on other
+// data or with another engine, do not reuse it: each gives a fresh solver's bytes.
+TEST(IpmRiccati, OneSolverSetUpAgainOnOtherData) {
+  const QpProblem a = RandomRiccatiQp({3, 2, 8, 13}).ToQpProblem();
+  const QpProblem b = RandomRiccatiQp({3, 2, 8, 14}).ToQpProblem();
+  IpmSolver ipm;
+  ASSERT_EQ(ipm.Setup(a, Engine(IpmEngine::kRiccati)), QpStatus::kNotSolved);
+  ASSERT_EQ(ipm.Solve().status, QpStatus::kSolved);
+  EXPECT_TRUE(ipm.CanSolve(ipm.problem()).ok);
+  for (IpmEngine engine :
+       {IpmEngine::kAuto, IpmEngine::kRiccati, IpmEngine::kKkt, IpmEngine::kRiccati}) {
+    SCOPED_TRACE(std::string(to_string(engine)));
+    ASSERT_EQ(ipm.Setup(b, Engine(engine)), QpStatus::kNotSolved);
+    const QpResult r = ipm.Solve();
+    IpmSolver fresh;
+    const QpResult rf = fresh.Solve(b, Engine(engine));
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    EXPECT_EQ(ipm.uses_riccati(), fresh.uses_riccati());
+    EXPECT_EQ(r.iterations, rf.iterations);
+    EXPECT_TRUE((r.x.array() == rf.x.array()).all());
+    EXPECT_TRUE(ipm.CanSolve(a).ok);  // Another problem: nothing kept.
+  }
+}
+
 TEST(IpmEngines, NormalEquationsAndDenseAgreeWithKkt) {
   testing::RandomQpOptions o;
   o.n = 40;
