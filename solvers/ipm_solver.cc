@@ -307,8 +307,9 @@ struct IpmSolver::Workspace {
   // for one rank update H_k += cw cwᵀ.
   Eigen::MatrixXd cw;
   IpmStageMap stage_map;
-  // Set by DoCanSolve when Setup calls it (ipm_engine riccati) and taken by the DoSetup
-  // that follows: its unscaled P0, A0 and stage map, not computed twice.
+  // Set by DoCanSolve on the solver's own problem (Setup's call, ipm_engine riccati) and
+  // taken by the DoSetup that follows: its unscaled P0, A0 and stage map, not computed
+  // twice. DoUpdateMatrices and DoUpdateVectors clear it.
   bool checked = false;
   SparseMatrixd checked_P0, checked_A0;
   IpmStageMap checked_map;
@@ -1242,8 +1243,9 @@ bool IpmSolver::uses_riccati() const { return w_->ok && w_->riccati; }
 int IpmSolver::factorizations() const { return w_->factorizations; }
 
 QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
-  // Setup's own call (on its copy of the problem; DoSetup comes next) keeps the Riccati
-  // check's work in the workspace; no other call writes it.
+  // A call on the solver's own copy of the problem (Setup's, whose DoSetup comes next)
+  // keeps the Riccati check's work in the workspace; a call on other data writes
+  // nothing. The updates clear it, so only a Setup's DoSetup takes it.
   const bool from_setup = &problem == &this->problem();
   if (from_setup) w_->checked = false;
   switch (settings().ipm_engine) {
@@ -1400,7 +1402,7 @@ bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
 // normal-equations engines, it is set up again.
 void IpmSolver::DoUpdateMatrices() {
   Workspace& w = *w_;
-  w.checked = false;  // (Only Setup's DoCanSolve → DoSetup may use it.)
+  w.checked = false;  // Only Setup's DoSetup takes DoCanSolve's work.
   const QpProblem& p = problem();
   if (!w.ok || w.dense || w.normal) {
     DoSetup();
@@ -1441,7 +1443,7 @@ void IpmSolver::DoUpdateMatrices() {
 
 void IpmSolver::DoUpdateVectors() {
   Workspace& w = *w_;
-  w.checked = false;  // (Only Setup's DoCanSolve → DoSetup may use it.)
+  w.checked = false;  // Only Setup's DoSetup takes DoCanSolve's work.
   const QpProblem& p = problem();
   // A row changing between equality, inequality and free changes K: set up again.
   std::vector<signed char> old_kind = w.kind;
