@@ -8,6 +8,10 @@
 // BM_IpmScalingFamily: the same counters on the first stage-wise QP of the scaling
 // study's mass chain (MakeMassChainMpc: u_{k−1} in the state, output and Δu bounds),
 // the family behind `ampc qp-bench --mpc-scaling`. Args: {nx, nu, p, engine}.
+//
+// BM_IpmScalingFamilySetup: Setup alone of the same QP, one per benchmark iteration on
+// one solver (as an adaptive MPC sets up again when its model's pattern moves). Args:
+// {nx, nu, p, engine}.
 
 #include <memory>
 #include <stdexcept>
@@ -119,6 +123,27 @@ void BM_IpmScalingFamily(benchmark::State& state) {
 }
 BENCHMARK(BM_IpmScalingFamily)
     ->ArgsProduct({{16, 32}, {1, 2, 4}, {20, 50, 100, 200}, {1, 4}})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_IpmScalingFamilySetup(benchmark::State& state) {
+  const ampc::MassChainMpc mc = ampc::MakeMassChainMpc(static_cast<int>(state.range(0)),
+                                                       static_cast<int>(state.range(1)),
+                                                       static_cast<int>(state.range(2)));
+  const std::unique_ptr<ampc::MpcQpBuilder> builder =
+      ampc::MakeMpcQpBuilder(ampc::MpcFormulation::kStagewise);
+  builder->Setup(mc.problem, mc.data);
+  ampc::QpSettings s;
+  s.ipm_engine = static_cast<ampc::IpmEngine>(state.range(3));
+  ampc::IpmSolver ipm;
+  for (auto _ : state) {
+    if (ipm.Setup(builder->qp(), s) != ampc::QpStatus::kNotSolved)
+      throw std::runtime_error("setup");
+  }
+  if (ipm.uses_riccati() != (s.ipm_engine == ampc::IpmEngine::kRiccati))
+    throw std::runtime_error("engine");
+}
+BENCHMARK(BM_IpmScalingFamilySetup)
+    ->ArgsProduct({{16, 32}, {1, 2, 4}, {50, 100, 200}, {1, 4}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

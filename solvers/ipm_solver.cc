@@ -1261,8 +1261,8 @@ QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
       if (!why.empty()) return {false, "ipm: ipm_engine riccati: " + why};
       if (from_setup) {
         Workspace& w = *w_;
-        w.checked_P0 = std::move(P);
-        w.checked_A0 = std::move(A);
+        w.checked_P0.swap(P);  // Eigen 3.4's SparseMatrix has no move: std::move copies.
+        w.checked_A0.swap(A);
         w.checked_map = std::move(map);
         w.checked = true;
       }
@@ -1296,8 +1296,10 @@ void IpmSolver::DoSetup() {
   // The engine (see the file comment): Riccati where the stages fit, else as chosen.
   std::string stage_why = "the QP has no stages";
   if (w.checked) {  // Setup's DoCanSolve checked this problem (ipm_engine riccati).
-    w.P0 = std::move(w.checked_P0);
-    w.A0 = std::move(w.checked_A0);
+    w.P0.swap(w.checked_P0);
+    w.A0.swap(w.checked_A0);
+    SparseMatrixd().swap(w.checked_P0);  // frees the previous set-up's matrices
+    SparseMatrixd().swap(w.checked_A0);
     w.stage_map = std::move(w.checked_map);
     w.checked = false;
     stage_why.clear();
@@ -1422,8 +1424,8 @@ void IpmSolver::DoUpdateMatrices() {
       return;
     }
   }
-  w.P0 = std::move(P0);
-  w.A0 = std::move(A0);
+  w.P0.swap(P0);
+  w.A0.swap(A0);
   w.has_previous = false;
   w.user_x = w.user_y = false;
   w.factorizations = 0;

@@ -15,8 +15,28 @@ namespace ampc {
 
 QpMatrix::QpMatrix(Eigen::MatrixXd dense) : is_dense_(true), dense_(std::move(dense)) {}
 
-QpMatrix::QpMatrix(SparseMatrixd sparse) : is_dense_(false), sparse_(std::move(sparse)) {
+QpMatrix::QpMatrix(SparseMatrixd sparse) : is_dense_(false) {
+  sparse_.swap(sparse);  // std::move would copy (see the header)
   sparse_.makeCompressed();
+}
+
+QpMatrix::QpMatrix(QpMatrix&& other) noexcept
+    : is_dense_(other.is_dense_), dense_(std::move(other.dense_)) {
+  sparse_.swap(other.sparse_);
+  other.is_dense_ = true;
+  other.dense_.resize(0, 0);
+}
+
+QpMatrix& QpMatrix::operator=(QpMatrix&& other) noexcept {
+  if (this != &other) {
+    is_dense_ = other.is_dense_;
+    dense_ = std::move(other.dense_);
+    sparse_.swap(other.sparse_);
+    SparseMatrixd().swap(other.sparse_);  // frees what this held
+    other.is_dense_ = true;
+    other.dense_.resize(0, 0);
+  }
+  return *this;
 }
 
 Eigen::MatrixXd QpMatrix::ToDense() const {

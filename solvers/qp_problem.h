@@ -31,6 +31,16 @@ class QpMatrix {
   QpMatrix(Eigen::MatrixXd dense);  // NOLINT(google-explicit-constructor): value type.
   QpMatrix(SparseMatrixd sparse);   // NOLINT(google-explicit-constructor): value type.
   ///@}
+  /// Copies copy; moves move the storage, the sparse one too (Eigen 3.4's SparseMatrix
+  /// has no move constructor or assignment, so a defaulted move would copy it). A
+  /// moved-from matrix is empty (0 × 0, dense).
+  ///@{
+  QpMatrix(const QpMatrix&) = default;
+  QpMatrix& operator=(const QpMatrix&) = default;
+  QpMatrix(QpMatrix&& other) noexcept;
+  QpMatrix& operator=(QpMatrix&& other) noexcept;
+  ~QpMatrix() = default;
+  ///@}
 
   bool is_dense() const { return is_dense_; }  ///< Stored dense.
   /// Rows and columns, for either storage.

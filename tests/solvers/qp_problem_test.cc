@@ -1,5 +1,7 @@
 #include "ampc/solvers/qp_problem.h"
 
+#include <utility>
+
 #include <gtest/gtest.h>
 
 #include "ampc/solvers/qp_solver.h"
@@ -128,6 +130,38 @@ TEST(QpProblemTest, QpMatrixProductsAgreeForBothStorages) {
   EXPECT_EQ(y1, y2);
   EXPECT_EQ(y1, Eigen::Vector2d(14, 12));
   EXPECT_EQ(sparse.ToDense(), d);
+}
+
+// Moves hand the sparse storage over (Eigen 3.4's SparseMatrix would be copied by a
+// defaulted move): the same arrays, and the moved-from matrix is empty; copies stay deep.
+TEST(QpProblemTest, QpMatrixMovesTheSparseStorageAndCopiesCopy) {
+  Eigen::MatrixXd d(3, 2);
+  d << 1, 0, 0, 2, 3, 0;
+  QpMatrix a{SparseMatrixd(d.sparseView())};
+  const double* values = a.sparse().valuePtr();
+  const QpMatrix copy = a;
+  EXPECT_NE(copy.sparse().valuePtr(), values);
+  EXPECT_EQ(copy.ToDense(), d);
+
+  QpMatrix b(std::move(a));
+  EXPECT_FALSE(b.is_dense());
+  EXPECT_EQ(b.sparse().valuePtr(), values);
+  EXPECT_EQ(b.ToDense(), d);
+  EXPECT_TRUE(a.is_dense());  // NOLINT(bugprone-use-after-move): the moved-from state.
+  EXPECT_EQ(a.rows(), 0);
+  EXPECT_EQ(a.cols(), 0);
+
+  QpMatrix c = Eigen::MatrixXd::Identity(4, 4).eval();
+  c = std::move(b);
+  EXPECT_FALSE(c.is_dense());
+  EXPECT_EQ(c.sparse().valuePtr(), values);
+  EXPECT_EQ(c.ToDense(), d);
+  EXPECT_EQ(b.rows(), 0);  // NOLINT(bugprone-use-after-move)
+  EXPECT_EQ(b.sparse().nonZeros(), 0);
+
+  c = copy;  // Copy assignment over a sparse matrix: deep, equal.
+  EXPECT_NE(c.sparse().valuePtr(), copy.sparse().valuePtr());
+  EXPECT_EQ(c.ToDense(), d);
 }
 
 TEST(QpSettingsTest, ValidateNamesTheField) {
