@@ -270,10 +270,18 @@ struct IpmSolver::Workspace {
     int nx = 0, nu = 0, d = 0;  // d = nx + nu; the stage's local order is [x; u].
     std::vector<int> vars;      // Local index → variable.
     std::vector<int> rows;      // Its equality and general rows (not dynamics).
-    // Scaled P block; the iteration's H_k, lower triangle only: the factor leaves there,
-    // in place, the Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and
-    // W = L_u⁻¹H_ux in the ux block (read by the solve).
-    Eigen::MatrixXd Hb, H;
+    // Scaled P block, as its entries (both triangles, column by column: local row,
+    // local column, value): the stage-wise builders' Q, S, R are mostly zeros (16 of the
+    // 400 entries of a stage on the scaling family's nx = 16, nu = 2 QP), and the
+    // iteration reads this block three times (H_k, the residual, P x). H: the
+    // iteration's H_k, lower triangle only: the factor leaves there, in place, the
+    // Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and W = L_u⁻¹H_ux
+    // in the ux block (read by the solve).
+    std::vector<int> hb_row, hb_col;
+    std::vector<double> hb_val;
+    Eigen::MatrixXd H;
+    // y += Hb w (w, y stage vectors in the order [x; u]).
+    void HbMultiplyAdd(const double* w, double* y) const;
     // d × rows: StageValues writes in column e the scaled values of rows[e], GroupRows
     // then keeps in column g those of group g (g < reps.size()), in place.
     Eigen::MatrixXd C;
@@ -746,7 +754,6 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
   for (int k = 0; k < stages; ++k) {
     Stage& s = st[k];
     const int nr = static_cast<int>(s.rows.size());
-    s.Hb.setZero(s.d, s.d);
     s.H.setZero(s.d, s.d);
     s.C.setZero(s.d, nr);
     s.weight.setZero(nr);
@@ -777,7 +784,9 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
 
 void IpmSolver::Workspace::StageValues() {
   for (Stage& s : st) {
-    s.Hb.setZero();
+    s.hb_row.clear();  // Capacity kept: a values-only update does not allocate here.
+    s.hb_col.clear();
+    s.hb_val.clear();
     s.C.setZero();
     s.Gm.setZero();
     s.M.setZero();
@@ -787,8 +796,12 @@ void IpmSolver::Workspace::StageValues() {
   for (int j = 0; j < n; ++j) {
     Stage& s = st[vs[j]];
     const int a = vl[j];
-    for (SparseMatrixd::InnerIterator it(P, j); it; ++it)
-      s.Hb(vl[it.row()], a) += it.value();
+    for (SparseMatrixd::InnerIterator it(P, j); it; ++it) {
+      // One entry per (row, column): P has no duplicates and the stages do not overlap.
+      s.hb_row.push_back(vl[it.row()]);
+      s.hb_col.push_back(a);
+      s.hb_val.push_back(it.value());
+    }
     for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
       const int r = static_cast<int>(it.row());
       if (stage_map.is_dynamics[r]) {
@@ -823,6 +836,11 @@ void IpmSolver::Workspace::Stage::GroupRows() {
   for (size_t g = 0; g < reps.size(); ++g) C.col(g) = C.col(reps[g]);
 }
 
+void IpmSolver::Workspace::Stage::HbMultiplyAdd(const double* w, double* y) const {
+  const size_t ne = hb_val.size();
+  for (size_t e = 0; e < ne; ++e) y[hb_row[e]] += hb_val[e] * w[hb_col[e]];
+}
+
 void IpmSolver::Workspace::Stage::GroupDots(const double* w) {
   ColumnDots(C.data(), d, d, static_cast<int>(reps.size()), w, gv.data());
 }
@@ -842,7 +860,9 @@ bool IpmSolver::Workspace::FactorRiccati() {
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
     const int nx = s.nx, nu = s.nu, d = s.d;
-    s.H = s.Hb;  // (In the recursion's pass: one sweep over the stages' blocks.)
+    s.H.setZero();  // H_k = H_b: in the recursion's pass, one sweep over the stages.
+    for (size_t e = 0; e < s.hb_val.size(); ++e)
+      s.H(s.hb_row[e], s.hb_col[e]) = s.hb_val[e];
     s.H.diagonal() += s.hd;
     double* h = s.H.data();
     const int nr = static_cast<int>(s.rows.size());
@@ -960,7 +980,7 @@ void IpmSolver::Workspace::RiccatiResidual(const Eigen::VectorXd& v,
     const int d = s.d;
     for (int a = 0; a < d; ++a) s.rv[a] = v[s.vars[a]];
     s.rk = s.hd.cwiseProduct(s.rv);
-    MultiplyAdd(s.Hb.data(), d, d, d, s.rv.data(), s.rk.data());
+    s.HbMultiplyAdd(s.rv.data(), s.rk.data());
     const int ng = static_cast<int>(s.reps.size());
     s.GroupDots(s.rv.data());
     s.gr.head(ng).setZero();
@@ -1100,7 +1120,7 @@ void IpmSolver::Workspace::RiccatiProducts() {
     const int d = s.d;
     for (int a = 0; a < d; ++a) s.rv[a] = x[s.vars[a]];
     s.rk.setZero();
-    MultiplyAdd(s.Hb.data(), d, d, d, s.rv.data(), s.rk.data());
+    s.HbMultiplyAdd(s.rv.data(), s.rk.data());
     for (int a = 0; a < d; ++a) px[s.vars[a]] = s.rk[a];
     const int ng = static_cast<int>(s.reps.size());
     s.GroupDots(s.rv.data());
