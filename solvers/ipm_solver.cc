@@ -236,6 +236,16 @@ struct IpmSolver::Workspace {
   std::vector<int> bound_col;   // Column of a bound row's nonzero.
   std::vector<double> bound_a;  // Its scaled value.
   int n_ineq_sides = 0;
+  // The inequality rows (kBound, kGeneral: those with a side) and the equality rows, as
+  // runs of consecutive rows in order. The iteration's per-row loops on slacks,
+  // multipliers and their steps run over these alone: on the other rows those values
+  // stay 0 (ZeroOffRows), which the loops over every row wrote there and added (+0) to
+  // their sums, so the bytes are the same. (The stage-wise QP's dynamics rows are 45 %
+  // of its rows at nx = 16, nu = 2.)
+  struct RowRun {
+    int begin, end;  // Rows begin … end − 1.
+  };
+  std::vector<RowRun> ineq_runs, eq_runs;
 
   // Sparse KKT: [x; rows of A that stay in K], both triangles.
   std::vector<int> kidx;  // Per row of A: its KKT index, or −1.
@@ -369,6 +379,7 @@ struct IpmSolver::Workspace {
   void ComputeResiduals();
   void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
   void Allocate();
+  void ZeroOffRows();
   void ColdStart();
   void WarmStartPoint(const Eigen::VectorXd& x_un, const Eigen::VectorXd* y_un);
 };
@@ -408,6 +419,18 @@ void IpmSolver::Workspace::Classify(const QpProblem& p) {
     }
     if (kind[i] != kBound) bound_col[i] = -1;
   }
+  // As runs of consecutive rows, so that the loops stay direct (the stage-wise
+  // builders put the dynamics rows first: one run of each).
+  const auto runs = [this](std::vector<RowRun>* r, auto&& in) {
+    r->clear();
+    for (int i = 0; i < m; ++i) {
+      if (!in(i)) continue;
+      if (r->empty() || r->back().end != i) r->push_back({i, i});
+      r->back().end = i + 1;
+    }
+  };
+  runs(&ineq_runs, [this](int i) { return kind[i] == kBound || kind[i] == kGeneral; });
+  runs(&eq_runs, [this](int i) { return kind[i] == kEquality; });
 }
 
 // Ruiz equilibration with cost scaling, `iterations` passes, each a sweep over P's and
@@ -1162,25 +1185,45 @@ void IpmSolver::Workspace::ComputeResiduals() {
     MultiplyTransposed(A, yfull, &aty);
   }
   rd = px + q + aty;
+  for (const RowRun& run : eq_runs) {
+    for (int i = run.begin; i < run.end; ++i)
+      rp[i] = ax[i] - u[i];  // 0 on the others (ZeroOffRows).
+  }
+  for (const RowRun& run : ineq_runs) {
+    for (int i = run.begin; i < run.end; ++i) {
+      ru[i] = has_u[i] ? ax[i] + su[i] - u[i] : 0.0;
+      rl[i] = has_l[i] ? -ax[i] + sl[i] + l[i] : 0.0;
+    }
+  }
+}
+
+// The entries the iteration's loops over ineq_runs and eq_runs leave alone: 0, as the
+// loops over every row made them. Once per solve: a values-only update of l and u can
+// change a row's kind (Classify).
+void IpmSolver::Workspace::ZeroOffRows() {
   for (int i = 0; i < m; ++i) {
-    rp[i] = kind[i] == kEquality ? ax[i] - u[i] : 0.0;
-    ru[i] = has_u[i] ? ax[i] + su[i] - u[i] : 0.0;
-    rl[i] = has_l[i] ? -ax[i] + sl[i] + l[i] : 0.0;
+    if (kind[i] != kEquality) rp[i] = 0.0;
+    if (kind[i] == kBound || kind[i] == kGeneral) continue;
+    gu[i] = gl[i] = theta[i] = cvec[i] = 0.0;
+    ru[i] = rl[i] = rcu[i] = rcl[i] = 0.0;
+    dzu[i] = dzl[i] = dsu[i] = dsl[i] = 0.0;
   }
 }
 
 // From dx, dyw (SolveNewton) and the complementarity right-hand sides: dz, ds per side.
 void IpmSolver::Workspace::Recover(const Eigen::VectorXd& rcl_,
                                    const Eigen::VectorXd& rcu_) {
-  for (int i = 0; i < m; ++i) {
-    dzu[i] = dzl[i] = dsu[i] = dsl[i] = 0.0;
-    if (has_u[i]) {
-      dzu[i] = gu[i] * (adx[i] + ru[i] - rcu_[i] / zu[i]);
-      dsu[i] = (-rcu_[i] - su[i] * dzu[i]) / zu[i];
-    }
-    if (has_l[i]) {
-      dzl[i] = gl[i] * (-adx[i] + rl[i] - rcl_[i] / zl[i]);
-      dsl[i] = (-rcl_[i] - sl[i] * dzl[i]) / zl[i];
+  for (const RowRun& run : ineq_runs) {
+    for (int i = run.begin; i < run.end; ++i) {  // 0 on the other rows (ZeroOffRows).
+      dzu[i] = dzl[i] = dsu[i] = dsl[i] = 0.0;
+      if (has_u[i]) {
+        dzu[i] = gu[i] * (adx[i] + ru[i] - rcu_[i] / zu[i]);
+        dsu[i] = (-rcu_[i] - su[i] * dzu[i]) / zu[i];
+      }
+      if (has_l[i]) {
+        dzl[i] = gl[i] * (-adx[i] + rl[i] - rcl_[i] / zl[i]);
+        dsl[i] = (-rcl_[i] - sl[i] * dzl[i]) / zl[i];
+      }
     }
   }
 }
@@ -1526,6 +1569,7 @@ void IpmSolver::DoSolve(QpResult* result) {
     w.ColdStart();
   }
   w.user_x = w.user_y = false;
+  w.ZeroOffRows();
 
   QpStatus status = QpStatus::kMaxIterations;
   int primal_inf = 0;
@@ -1588,7 +1632,10 @@ void IpmSolver::DoSolve(QpResult* result) {
     // was accepted at 0.9: gap 2.2e-5, |f − f*| = 6.6e-5 for eps·|f| = 2.5e-5).
     eps_g = 0.2 * std::max(s.eps_abs, s.eps_rel) * std::max(1.0, std::abs(objective));
     mu = 0.0;
-    for (int i = 0; i < m; ++i) mu += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    for (const auto& run : w.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i)
+        mu += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    }
     mu = sides > 0 ? mu / sides : 0.0;
     if (s.verbose) {
       std::fprintf(stderr,
@@ -1684,19 +1731,23 @@ void IpmSolver::DoSolve(QpResult* result) {
     iteration_start = now;
 
     // Newton matrix at the iterate; on a lost inertia the regularization grows.
-    for (int i = 0; i < m; ++i) {
-      w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
-      w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
-      w.theta[i] = w.gu[i] + w.gl[i];
+    for (const auto& run : w.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i) {
+        w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
+        w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
+        w.theta[i] = w.gu[i] + w.gl[i];
+      }
     }
     bool factored = w.Factor();
     while (!factored && (w.rho < kRegMax || w.delta < kRegMax)) {
       w.rho = std::min(kRegMax, 100.0 * w.rho);
       w.delta = std::min(kRegMax, 100.0 * w.delta);
-      for (int i = 0; i < m; ++i) {
-        w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
-        w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
-        w.theta[i] = w.gu[i] + w.gl[i];
+      for (const auto& run : w.ineq_runs) {
+        for (int i = run.begin; i < run.end; ++i) {
+          w.gu[i] = w.has_u[i] ? 1.0 / (w.su[i] / w.zu[i] + w.delta) : 0.0;
+          w.gl[i] = w.has_l[i] ? 1.0 / (w.sl[i] / w.zl[i] + w.delta) : 0.0;
+          w.theta[i] = w.gu[i] + w.gl[i];
+        }
       }
       factored = w.Factor();
     }
@@ -1708,23 +1759,29 @@ void IpmSolver::DoSolve(QpResult* result) {
 
     // Predictor (affine scaling): r_c = s∘z.
     w.rhs_x = -w.rd;
-    for (int i = 0; i < m; ++i) {
-      w.rhs_e[i] = -w.rp[i];
-      w.rcu[i] = w.su[i] * w.zu[i];
-      w.rcl[i] = w.sl[i] * w.zl[i];
+    w.rhs_e = -w.rp;
+    for (const auto& run : w.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i) {
+        w.rcu[i] = w.su[i] * w.zu[i];
+        w.rcl[i] = w.sl[i] * w.zl[i];
+      }
     }
     const auto set_c = [&] {
-      for (int i = 0; i < m; ++i) {
-        const double eu = w.has_u[i] ? w.gu[i] * (w.ru[i] - w.rcu[i] / w.zu[i]) : 0.0;
-        const double el = w.has_l[i] ? w.gl[i] * (w.rl[i] - w.rcl[i] / w.zl[i]) : 0.0;
-        w.cvec[i] = eu - el;
+      for (const auto& run : w.ineq_runs) {
+        for (int i = run.begin; i < run.end; ++i) {
+          const double eu = w.has_u[i] ? w.gu[i] * (w.ru[i] - w.rcu[i] / w.zu[i]) : 0.0;
+          const double el = w.has_l[i] ? w.gl[i] * (w.rl[i] - w.rcl[i] / w.zl[i]) : 0.0;
+          w.cvec[i] = eu - el;
+        }
       }
     };
     const auto max_step = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& dv,
                               const std::vector<char>& has, double limit) {
       double a = limit;
-      for (int i = 0; i < m; ++i) {
-        if (has[i] && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
+      for (const auto& run : w.ineq_runs) {
+        for (int i = run.begin; i < run.end; ++i) {
+          if (has[i] && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
+        }
       }
       return a;
     };
@@ -1739,9 +1796,11 @@ void IpmSolver::DoSolve(QpResult* result) {
       double ad = max_step(w.zu, w.dzu, w.has_u, 1.0);
       ad = max_step(w.zl, w.dzl, w.has_l, ad);
       double mu_aff = 0.0;
-      for (int i = 0; i < m; ++i) {
-        if (w.has_u[i]) mu_aff += (w.su[i] + ap * w.dsu[i]) * (w.zu[i] + ad * w.dzu[i]);
-        if (w.has_l[i]) mu_aff += (w.sl[i] + ap * w.dsl[i]) * (w.zl[i] + ad * w.dzl[i]);
+      for (const auto& run : w.ineq_runs) {
+        for (int i = run.begin; i < run.end; ++i) {
+          if (w.has_u[i]) mu_aff += (w.su[i] + ap * w.dsu[i]) * (w.zu[i] + ad * w.dzu[i]);
+          if (w.has_l[i]) mu_aff += (w.sl[i] + ap * w.dsl[i]) * (w.zl[i] + ad * w.dzl[i]);
+        }
       }
       mu_aff /= sides;
       // The centring target σμ is kept above what the tolerance needs (kMuFloor times the
@@ -1750,9 +1809,11 @@ void IpmSolver::DoSolve(QpResult* result) {
       const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
       const double target = std::max(sigma * mu, mu_floor * w.c / sides);
       // Corrector: r_c = s∘z − σμ + Δs_aff∘Δz_aff.
-      for (int i = 0; i < m; ++i) {
-        w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - target + w.dsu[i] * w.dzu[i] : 0.0;
-        w.rcl[i] = w.has_l[i] ? w.sl[i] * w.zl[i] - target + w.dsl[i] * w.dzl[i] : 0.0;
+      for (const auto& run : w.ineq_runs) {
+        for (int i = run.begin; i < run.end; ++i) {
+          w.rcu[i] = w.has_u[i] ? w.su[i] * w.zu[i] - target + w.dsu[i] * w.dzu[i] : 0.0;
+          w.rcl[i] = w.has_l[i] ? w.sl[i] * w.zl[i] - target + w.dsl[i] * w.dzl[i] : 0.0;
+        }
       }
     }
     set_c();
@@ -1822,15 +1883,19 @@ void IpmSolver::DoSolve(QpResult* result) {
     last_ap = alpha_p;
     last_ad = alpha_d;
     w.x += alpha_p * w.dx;
-    for (int i = 0; i < m; ++i) {
-      if (w.kind[i] == kEquality) w.y[i] += alpha_d * w.dyw[i];
-      if (w.has_u[i]) {
-        w.su[i] = std::max(w.su[i] + alpha_p * w.dsu[i], 1e-300);
-        w.zu[i] = std::max(w.zu[i] + alpha_d * w.dzu[i], 1e-300);
-      }
-      if (w.has_l[i]) {
-        w.sl[i] = std::max(w.sl[i] + alpha_p * w.dsl[i], 1e-300);
-        w.zl[i] = std::max(w.zl[i] + alpha_d * w.dzl[i], 1e-300);
+    for (const auto& run : w.eq_runs) {
+      for (int i = run.begin; i < run.end; ++i) w.y[i] += alpha_d * w.dyw[i];
+    }
+    for (const auto& run : w.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i) {
+        if (w.has_u[i]) {
+          w.su[i] = std::max(w.su[i] + alpha_p * w.dsu[i], 1e-300);
+          w.zu[i] = std::max(w.zu[i] + alpha_d * w.dzu[i], 1e-300);
+        }
+        if (w.has_l[i]) {
+          w.sl[i] = std::max(w.sl[i] + alpha_p * w.dsl[i], 1e-300);
+          w.zl[i] = std::max(w.zl[i] + alpha_d * w.dzl[i], 1e-300);
+        }
       }
     }
     if (std::max(alpha_p, alpha_d) < 1e-8) {
@@ -1845,7 +1910,10 @@ void IpmSolver::DoSolve(QpResult* result) {
     }
     // The proximal weights follow the barrier parameter down.
     double mu_new = 0.0;
-    for (int i = 0; i < m; ++i) mu_new += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    for (const auto& run : w.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i)
+        mu_new += w.su[i] * w.zu[i] + w.sl[i] * w.zl[i];
+    }
     mu_new = sides > 0 ? mu_new / sides : 0.0;
     const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 0.5) : 0.1;
     w.rho = std::max(kRegMin, factor * w.rho);
