@@ -112,32 +112,32 @@ BENCHMARK(BM_IpmMassChain)
     ->ArgsProduct({{20, 50, 100, 200}, {1, 4}})
     ->Unit(benchmark::kMillisecond);
 
-void BM_IpmScalingFamily(benchmark::State& state) {
+// The scaling study's first stage-wise QP at {nx, nu, p} = the state's first three
+// arguments.
+ampc::QpProblem ScalingFamilyQp(const benchmark::State& state) {
   const ampc::MassChainMpc mc = ampc::MakeMassChainMpc(static_cast<int>(state.range(0)),
                                                        static_cast<int>(state.range(1)),
                                                        static_cast<int>(state.range(2)));
   const std::unique_ptr<ampc::MpcQpBuilder> builder =
       ampc::MakeMpcQpBuilder(ampc::MpcFormulation::kStagewise);
   builder->Setup(mc.problem, mc.data);
-  RunIpm(state, builder->qp(), static_cast<ampc::IpmEngine>(state.range(3)));
+  return builder->qp();
+}
+
+void BM_IpmScalingFamily(benchmark::State& state) {
+  RunIpm(state, ScalingFamilyQp(state), static_cast<ampc::IpmEngine>(state.range(3)));
 }
 BENCHMARK(BM_IpmScalingFamily)
     ->ArgsProduct({{16, 32}, {1, 2, 4}, {20, 50, 100, 200}, {1, 4}})
     ->Unit(benchmark::kMillisecond);
 
 void BM_IpmScalingFamilySetup(benchmark::State& state) {
-  const ampc::MassChainMpc mc = ampc::MakeMassChainMpc(static_cast<int>(state.range(0)),
-                                                       static_cast<int>(state.range(1)),
-                                                       static_cast<int>(state.range(2)));
-  const std::unique_ptr<ampc::MpcQpBuilder> builder =
-      ampc::MakeMpcQpBuilder(ampc::MpcFormulation::kStagewise);
-  builder->Setup(mc.problem, mc.data);
+  const ampc::QpProblem qp = ScalingFamilyQp(state);
   ampc::QpSettings s;
   s.ipm_engine = static_cast<ampc::IpmEngine>(state.range(3));
   ampc::IpmSolver ipm;
   for (auto _ : state) {
-    if (ipm.Setup(builder->qp(), s) != ampc::QpStatus::kNotSolved)
-      throw std::runtime_error("setup");
+    if (ipm.Setup(qp, s) != ampc::QpStatus::kNotSolved) throw std::runtime_error("setup");
   }
   if (ipm.uses_riccati() != (s.ipm_engine == ampc::IpmEngine::kRiccati))
     throw std::runtime_error("engine");
