@@ -47,6 +47,11 @@ AMPC_AVX2_FMA void AddGramLower(double* h, int ld, int n, const double* w, int l
   AddGramLowerImpl<AvxRows>(h, ld, n, w, ldw, k);
 }
 
+AMPC_AVX2_FMA void SubtractGramLower(double* h, int ld, int n, const double* w, int ldw,
+                                     int k) {
+  AddGramLowerImpl<AvxRows, true>(h, ld, n, w, ldw, k);
+}
+
 AMPC_AVX2_FMA void MultiplyAdd(const double* a, int lda, int m, int n, const double* x,
                                double* y) {
   MultiplyAddImpl<AvxRows>(a, lda, m, n, x, y);

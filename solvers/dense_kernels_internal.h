@@ -6,10 +6,12 @@
 // - the triangular solves with one vector, column by column on contiguous memory (axpys
 //   the compiler vectorizes, Eigen's dot products);
 // - register-blocked kernels, which keep four rows of the result in registers: the rank
-//   update of a stage, the product with a lower triangular block, a matrix-vector
-//   product, column dot products and the Cholesky factor (left-looking, its column
-//   updates as matrix-vector products). Each in an SSE2 and an AVX2 + FMA copy, the
-//   second where the CPU has it (see Sse2Rows below).
+//   updates of a stage (h ± W Wᵀ), the product with a lower triangular block, a
+//   matrix-vector product, column dot products and the Cholesky factor (by panels of
+//   four columns, the trailing block's update as a rank update). The last m mod 4 rows
+//   of a product and the last columns of the dot products run in registers too. Each
+//   in an SSE2 and an AVX2 + FMA copy, the second where the CPU has it (see Sse2Rows
+//   below).
 //
 // A block is a pointer to its element (0, 0) and its leading dimension ld: element
 // (i, j) at a[i + j * ld]. Only the lower triangle of a symmetric or triangular block is
@@ -113,6 +115,12 @@ inline void Add(const Sse2Rows& x, Sse2Rows* c) {
   c->hi += x.hi;
 }
 inline void Add(const AvxRows& x, AvxRows* c) { c->v += x.v; }
+// c −= x.
+inline void Subtract(const Sse2Rows& x, Sse2Rows* c) {
+  c->lo -= x.lo;
+  c->hi -= x.hi;
+}
+inline void Subtract(const AvxRows& x, AvxRows* c) { c->v -= x.v; }
 // The sum of the four entries, pairwise: (r0 + r2) + (r1 + r3).
 inline double Sum(const Sse2Rows& r) {
   const Double2 s = r.lo + r.hi;
@@ -120,10 +128,19 @@ inline double Sum(const Sse2Rows& r) {
 }
 inline double Sum(const AvxRows& r) { return (r.v[0] + r.v[2]) + (r.v[1] + r.v[3]); }
 
-// The lower triangle of the n × n block h += W Wᵀ for the n × k block w (ld ldw): 4 × 4
-// blocks of h kept in registers over the k columns of w (the rank updates of a stage).
-template <class R>
+// The lower triangle of the n × n block h += W Wᵀ (kSubtract: h −= W Wᵀ) for the n × k
+// block w (ld ldw): 4 × 4 blocks of h kept in registers over the k columns of w (the
+// rank updates of a stage).
+template <class R, bool kSubtract = false>
 void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k) {
+  // h_ij ± v.
+  const auto apply = [](double* hij, double v) {
+    if constexpr (kSubtract) {
+      *hij -= v;
+    } else {
+      *hij += v;
+    }
+  };
   int a = 0;
   for (; a + 4 <= n; a += 4) {  // Rows a … a + 3, columns b … b + 3 ≤ a + 3.
     for (int b = 0; b <= a; b += 4) {
@@ -139,10 +156,14 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
         if (b < a) {
           R hv;
           Load(hj, &hv);
-          Add(c[j], &hv);
+          if constexpr (kSubtract) {
+            Subtract(c[j], &hv);
+          } else {
+            Add(c[j], &hv);
+          }
           Store(hv, hj);
         } else {  // The diagonal block: its lower part.
-          for (int i = j; i < 4; ++i) hj[i] += Lane(c[j], i);
+          for (int i = j; i < 4; ++i) apply(hj + i, Lane(c[j], i));
         }
       }
     }
@@ -156,12 +177,12 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
         Load(w + b + t * ldw, &x);
         MulAdd(x, w[a + t * ldw], &c0);
       }
-      for (int j = 0; j < 4; ++j) h[a + (b + j) * ld] += Lane(c0, j);
+      for (int j = 0; j < 4; ++j) apply(h + a + (b + j) * ld, Lane(c0, j));
     }
     for (; b <= a; ++b) {
       double sum = 0.0;
       for (int t = 0; t < k; ++t) sum += w[a + t * ldw] * w[b + t * ldw];
-      h[a + b * ld] += sum;
+      apply(h + a + b * ld, sum);
     }
   }
 }
@@ -180,7 +201,18 @@ void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, do
     }
     Store(acc, y + i);
   }
-  for (; i < m; ++i) {
+  if (i < m &&
+      m >= 4) {  // The last m mod 4 rows: the block of rows m − 4 … m − 1, from 0
+    const int b = m - 4;  // (its first rows are done), those rows' lanes added to y.
+    R acc, col;
+    SetZero(&acc);
+    for (int j = 0; j < n; ++j) {
+      Load(a + b + j * lda, &col);
+      MulAdd(col, x[j], &acc);
+    }
+    for (; i < m; ++i) y[i] += Lane(acc, i - b);
+  }
+  for (; i < m; ++i) {  // m < 4.
     double sum = y[i];
     for (int j = 0; j < n; ++j) sum += a[i + j * lda] * x[j];
     y[i] = sum;
@@ -210,7 +242,20 @@ void ColumnDotsImpl(const double* a, int lda, int m, int n, const double* x, dou
       y[j + c] = t;
     }
   }
-  for (; j < n; ++j) y[j] = Dot(a + j * lda, x, m);
+  for (; j < n; ++j) {  // The last n mod 4 columns, one at a time.
+    const double* aj = a + j * lda;
+    R s0, xv, col;
+    SetZero(&s0);
+    int i = 0;
+    for (; i + 4 <= m; i += 4) {
+      Load(x + i, &xv);
+      Load(aj + i, &col);
+      MulAdd(col, xv, &s0);
+    }
+    double t = Sum(s0);
+    for (; i < m; ++i) t += aj[i] * x[i];
+    y[j] = t;
+  }
 }
 
 // v = G L for the m × n block g (ld ldg) and the lower triangular n × n block l (ld ldl):
@@ -259,31 +304,35 @@ void MultiplyByLowerImpl(const double* g, int ldg, int m, const double* l, int l
   }
 }
 
-// The lower triangle of the n × n block a ← its Cholesky factor L (a = L Lᵀ),
-// left-looking by columns: column j less A(j:n, 0:j) times row j of A(:, 0:j), as
-// MultiplyAdd's register blocks (the row copied, negated, into a buffer; an axpy per
-// column beyond its size). @return false at the first pivot that is not positive (a
-// NaN included); the block is then partly overwritten.
+// The lower triangle of the n × n block a ← its Cholesky factor L (a = L Lᵀ), by
+// panels of four columns (right-looking): a panel's columns left-looking among
+// themselves (MultiplyAdd's register blocks over at most three columns), then the
+// trailing block less the panel's Gram matrix (AddGramLower's 4 × 4 blocks, the bulk of
+// the arithmetic). @return false at the first pivot that is not positive (a NaN
+// included); the block is then partly overwritten.
 template <class R>
 bool CholeskyLowerImpl(double* a, int ld, int n) {
-  constexpr int kRow = 64;
-  double row[kRow];
-  for (int j = 0; j < n; ++j) {
-    double* cj = a + j + j * ld;  // a(j:n, j)
-    const int len = n - j;
-    const int buffered = j < kRow ? j : kRow;
-    for (int k = 0; k < buffered; ++k) row[k] = -a[j + k * ld];
-    MultiplyAddImpl<R>(a + j, ld, len, buffered, row, cj);
-    for (int k = buffered; k < j; ++k) {
-      const double f = a[j + k * ld];
-      if (f != 0.0) Axpy(-f, a + j + k * ld, len, cj);
+  for (int j = 0; j < n; j += 4) {
+    const int nb = n - j < 4 ? n - j : 4;
+    for (int c = 0; c < nb; ++c) {
+      const int jc = j + c;
+      double* cj = a + jc + jc * ld;  // a(jc:n, jc)
+      const int len = n - jc;
+      double row[3];
+      for (int k = 0; k < c; ++k) row[k] = -a[jc + (j + k) * ld];
+      MultiplyAddImpl<R>(a + jc + j * ld, ld, len, c, row, cj);
+      const double pivot = cj[0];
+      if (!(pivot > 0.0)) return false;
+      const double root = std::sqrt(pivot);
+      cj[0] = root;
+      const double inv = 1.0 / root;
+      for (int i = 1; i < len; ++i) cj[i] *= inv;
     }
-    const double pivot = cj[0];
-    if (!(pivot > 0.0)) return false;
-    const double root = std::sqrt(pivot);
-    cj[0] = root;
-    const double inv = 1.0 / root;
-    for (int i = 1; i < len; ++i) cj[i] *= inv;
+    const int rest = n - j - nb;
+    if (rest > 0) {
+      AddGramLowerImpl<R, true>(a + (j + nb) + (j + nb) * ld, ld, rest,
+                                a + (j + nb) + j * ld, ld, nb);
+    }
   }
   return true;
 }
@@ -294,6 +343,7 @@ bool CholeskyLowerImpl(double* a, int ld, int n) {
 // CpuHasAvx2Fma().
 namespace avx2 {
 void AddGramLower(double* h, int ld, int n, const double* w, int ldw, int k);
+void SubtractGramLower(double* h, int ld, int n, const double* w, int ldw, int k);
 void MultiplyAdd(const double* a, int lda, int m, int n, const double* x, double* y);
 void ColumnDots(const double* a, int lda, int m, int n, const double* x, double* y);
 void MultiplyByLower(const double* g, int ldg, int m, const double* l, int ldl, int n,
@@ -324,6 +374,13 @@ bool SetDenseKernelsAvx2(bool on);
 inline void AddGramLower(double* h, int ld, int n, const double* w, int ldw, int k) {
   AMPC_DENSE_KERNEL_DISPATCH(AddGramLower, h, ld, n, w, ldw, k);
 }
+// The lower triangle of the n × n block h −= W Wᵀ for the n × k block w (ld ldw).
+inline void SubtractGramLower(double* h, int ld, int n, const double* w, int ldw, int k) {
+#ifdef AMPC_DENSE_KERNELS_AVX2
+  if (DenseKernelsUseAvx2()) return avx2::SubtractGramLower(h, ld, n, w, ldw, k);
+#endif
+  AddGramLowerImpl<Sse2Rows, true>(h, ld, n, w, ldw, k);
+}
 inline void MultiplyAdd(const double* a, int lda, int m, int n, const double* x,
                         double* y) {
   AMPC_DENSE_KERNEL_DISPATCH(MultiplyAdd, a, lda, m, n, x, y);
@@ -338,21 +395,6 @@ inline void MultiplyByLower(const double* g, int ldg, int m, const double* l, in
 }
 inline bool CholeskyLower(double* a, int ld, int n) {
   return AMPC_DENSE_KERNEL_DISPATCH(CholeskyLower, a, ld, n);
-}
-
-// The lower triangle of the n × n block h −= Wᵀ W for the k × n block w (ld ldw): entry
-// (a, b) less the dot product of w's columns a and b (scalar: k, the inputs of a stage,
-// is small).
-inline void SubtractGramLower(double* h, int ld, int n, const double* w, int ldw, int k) {
-  for (int b = 0; b < n; ++b) {
-    const double* wb = w + b * ldw;
-    for (int a = b; a < n; ++a) {
-      const double* wa = w + a * ldw;
-      double s = 0.0;
-      for (int t = 0; t < k; ++t) s += wa[t] * wb[t];
-      h[a + b * ld] -= s;
-    }
-  }
 }
 
 }  // namespace ampc::internal

@@ -21,11 +21,9 @@ namespace ampc {
 namespace {
 
 using internal::AddGramLower;
-using internal::Axpy;
 using internal::CholeskyLower;
 using internal::CholeskySolve;
 using internal::ColumnDots;
-using internal::Dot;
 using internal::LowerSolve;
 using internal::LowerTransposeSolve;
 using internal::Multiply;
@@ -324,6 +322,9 @@ struct IpmSolver::Workspace {
   // (one group a column; V = G_kᵀM_k⁻¹L_{k+1}, L_{k+1} the Cholesky factor of P_{k+1}),
   // for one rank update H_k += cw cwᵀ.
   Eigen::MatrixXd cw;
+  // And Wᵀ (nx × nu, W = L_u⁻¹H_ux of the stage), for P_k = H_xx − WᵀW by the
+  // register-blocked kernel, which reads W's rows as contiguous columns.
+  Eigen::MatrixXd wt;
   IpmStageMap stage_map;
   // Set by DoCanSolve on the solver's own problem (Setup's call, ipm_engine riccati) and
   // taken by the DoSetup that follows: its unscaled P0, A0 and stage map, not computed
@@ -796,12 +797,15 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.y.setZero(s.nu);
     for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam, &s.gd}) v->setZero(s.ndyn);
   }
-  Eigen::Index d_max = 0, cols_max = 0;
+  Eigen::Index d_max = 0, cols_max = 0, nx_max = 0, nu_max = 0;
   for (const Stage& s : st) {
     d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
     cols_max = std::max(cols_max, static_cast<Eigen::Index>(s.rows.size() + s.ndyn));
+    nx_max = std::max(nx_max, static_cast<Eigen::Index>(s.nx));
+    nu_max = std::max(nu_max, static_cast<Eigen::Index>(s.nu));
   }
   cw.setZero(d_max, cols_max);
+  wt.setZero(nx_max, nu_max);
   StageValues();
 }
 
@@ -912,7 +916,13 @@ bool IpmSolver::Workspace::FactorRiccati() {
         LowerSolve(lu, d, nu, h + nx + a * d);  // W = L_u⁻¹H_ux.
     }
     if (nx > 0) {
-      if (nu > 0) SubtractGramLower(h, d, nx, h + nx, d, nu);  // P_k = H_xx − WᵀW.
+      if (nu > 0) {  // P_k = H_xx − WᵀW.
+        const int ldt = static_cast<int>(wt.rows());
+        for (int a = 0; a < nx; ++a) {
+          for (int t = 0; t < nu; ++t) wt.data()[a + t * ldt] = h[nx + t + a * d];
+        }
+        SubtractGramLower(h, d, nx, wt.data(), ldt, nu);
+      }
       if (k > 0) {  // Stage 0's P is not multiplied (no dynamics into it).
         for (int j = 0; j < nx; ++j) {
           for (int i = j; i < nx; ++i) s.Pk(i, j) = s.Pk(j, i) = h[i + j * d];
@@ -955,7 +965,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       s.y = s.r.tail(nu);
       LowerSolve(h + nx + nx * d, d, nu, s.y.data());
     }
-    for (int a = 0; a < nx; ++a) s.p[a] = s.r[a] - Dot(h + nx + a * d, s.y.data(), nu);
+    ColumnDots(h + nx, d, nu, nx, s.y.data(), s.p.data());  // p = r_x − Wᵀy.
+    for (int a = 0; a < nx; ++a) s.p[a] = s.r[a] - s.p[a];
   }
   if (st[0].nx > 0) {
     st[0].wv.head(st[0].nx) = st[0].p;
@@ -967,8 +978,9 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     const double* h = s.H.data();
     if (nu > 0) {  // u_k = L_u⁻ᵀ(y − W x_k).
       double* u = s.wv.data() + nx;
-      for (int i = 0; i < nu; ++i) u[i] = s.y[i];
-      for (int a = 0; a < nx; ++a) Axpy(-s.wv[a], h + nx + a * d, nu, u);
+      for (int i = 0; i < nu; ++i) u[i] = 0.0;
+      MultiplyAdd(h + nx, d, nu, nx, s.wv.data(), u);
+      for (int i = 0; i < nu; ++i) u[i] = s.y[i] - u[i];
       LowerTransposeSolve(h + nx + nx * d, d, nu, u);
     }
     if (s.ndyn > 0) {  // x_{k+1} = c − M⁻¹G_k w_k, λ_k = M⁻¹(p_{k+1} − P_{k+1}x_{k+1}).

@@ -97,20 +97,26 @@ TEST_P(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   EXPECT_TRUE(CholeskyLower(a.data(), 3, 3));
 }
 
+// SubtractGramLower at sizes around its 4 × 4 blocks (the nx of the stages), inside
+// larger matrices.
 TEST_P(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
   std::srand(11);
-  for (int k : {0, 1, 2, 4}) {
-    const int n = 9, ld = 12, ldw = 6;
-    Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
-    const Eigen::MatrixXd h0 = h;
-    Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, n);  // Its top k rows are W.
-    SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
-    const Eigen::MatrixXd wk = w.topRows(k);
-    const Eigen::MatrixXd expected = h0.topRows(n) - wk.transpose() * wk;
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < ld; ++i) {
-        const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
-        EXPECT_NEAR(h(i, j), want, 1e-13) << "k = " << k << " at " << i << ", " << j;
+  for (int n : {1, 3, 4, 9, 18}) {
+    for (int k : {0, 1, 2, 4}) {
+      const int ld = n + 3, ldw = n + 2;
+      Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
+      const Eigen::MatrixXd h0 = h;
+      // Its top-left n × k block is W.
+      const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
+      SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
+      const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
+      const Eigen::MatrixXd expected = h0.topRows(n) - wk * wk.transpose();
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < ld; ++i) {
+          const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
+          EXPECT_NEAR(h(i, j), want, 1e-13)
+              << "n = " << n << ", k = " << k << " at " << i << ", " << j;
+        }
       }
     }
   }
@@ -146,7 +152,7 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       }
     }
   }
-  for (int m : {1, 3, 4, 7, 18}) {
+  for (int m : {1, 3, 4, 5, 7, 18}) {
     for (int n : {0, 1, 5, 17}) {
       const int lda = m + 2;
       const Eigen::MatrixXd a = Eigen::MatrixXd::Random(lda, std::max(n, 1));
