@@ -21,6 +21,7 @@ namespace ampc {
 namespace {
 
 using internal::AddGramLower;
+using internal::Axpy;
 using internal::CholeskyLower;
 using internal::CholeskySolve;
 using internal::ColumnDots;
@@ -283,8 +284,7 @@ struct IpmSolver::Workspace {
     // 400 entries of a stage on the scaling family's nx = 16, nu = 2 QP), and the
     // iteration reads this block three times (H_k, the residual, P x). H: the
     // iteration's H_k, lower triangle only: the factor leaves there, in place, the
-    // Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block), and W = L_u⁻¹H_ux
-    // in the ux block (read by the solve).
+    // Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block); W goes to Wt.
     std::vector<int> hb_row, hb_col;
     std::vector<double> hb_val;
     Eigen::MatrixXd H;
@@ -307,6 +307,10 @@ struct IpmSolver::Workspace {
     // P_k = L_P L_Pᵀ, both triangles (nx × nx): the solve's products with P_{k+1} as one
     // register-blocked product each, not two triangular ones.
     Eigen::MatrixXd Pk;
+    // Wᵀ = H_xu L_u⁻ᵀ (nx × nu, W = L_u⁻¹H_ux): by columns of nx entries, so that the
+    // factor's P_k = H_xx − WᵀW and the solve's Wᵀy and W x run in the register-blocked
+    // kernels (W itself has nu rows, often 1 or 2).
+    Eigen::MatrixXd Wt;
     // Solve: y = L_u⁻¹ r_u; c = M_k⁻¹e_k (e_k: the dynamics rows' right-hand side).
     Eigen::VectorXd r, p, y, c, t, wv, lam;
     Eigen::VectorXd hd;      // ρ + the bounds' Θa² on H's diagonal.
@@ -322,9 +326,6 @@ struct IpmSolver::Workspace {
   // (one group a column; V = G_kᵀM_k⁻¹L_{k+1}, L_{k+1} the Cholesky factor of P_{k+1}),
   // for one rank update H_k += cw cwᵀ.
   Eigen::MatrixXd cw;
-  // And Wᵀ (nx × nu, W = L_u⁻¹H_ux of the stage), for P_k = H_xx − WᵀW by the
-  // register-blocked kernel, which reads W's rows as contiguous columns.
-  Eigen::MatrixXd wt;
   IpmStageMap stage_map;
   // Set by DoCanSolve on the solver's own problem (Setup's call, ipm_engine riccati) and
   // taken by the DoSetup that follows: its unscaled P0, A0 and stage map, not computed
@@ -792,20 +793,18 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
     s.M.setZero(s.ndyn);
     s.Gm.setZero(s.d, s.ndyn);
     s.Pk.setZero(s.nx, s.nx);
+    s.Wt.setZero(s.nx, s.nu);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
     s.y.setZero(s.nu);
     for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam, &s.gd}) v->setZero(s.ndyn);
   }
-  Eigen::Index d_max = 0, cols_max = 0, nx_max = 0, nu_max = 0;
+  Eigen::Index d_max = 0, cols_max = 0;
   for (const Stage& s : st) {
     d_max = std::max(d_max, static_cast<Eigen::Index>(s.d));
     cols_max = std::max(cols_max, static_cast<Eigen::Index>(s.rows.size() + s.ndyn));
-    nx_max = std::max(nx_max, static_cast<Eigen::Index>(s.nx));
-    nu_max = std::max(nu_max, static_cast<Eigen::Index>(s.nu));
   }
   cw.setZero(d_max, cols_max);
-  wt.setZero(nx_max, nu_max);
   StageValues();
 }
 
@@ -912,17 +911,22 @@ bool IpmSolver::Workspace::FactorRiccati() {
     if (nu > 0) {
       double* lu = h + nx + nx * d;
       if (!CholeskyLower(lu, d, nu)) return false;
-      for (int a = 0; a < nx; ++a)
-        LowerSolve(lu, d, nu, h + nx + a * d);  // W = L_u⁻¹H_ux.
+      // Wᵀ = H_xu L_u⁻ᵀ, column t at a time: (H_xu(:, t) − Σ_{c<t} Wᵀ(:, c) L_u(t, c)) /
+      // L_u(t, t), H_xu(:, t) being row t of the ux block.
+      double* wt = s.Wt.data();
+      for (int t = 0; t < nu; ++t) {
+        double* col = wt + t * nx;
+        for (int a = 0; a < nx; ++a) col[a] = h[nx + t + a * d];
+        for (int c = 0; c < t; ++c) {
+          const double f = lu[t + c * d];
+          if (f != 0.0) Axpy(-f, wt + c * nx, nx, col);
+        }
+        const double inv = 1.0 / lu[t + t * d];
+        for (int a = 0; a < nx; ++a) col[a] *= inv;
+      }
     }
     if (nx > 0) {
-      if (nu > 0) {  // P_k = H_xx − WᵀW.
-        const int ldt = static_cast<int>(wt.rows());
-        for (int a = 0; a < nx; ++a) {
-          for (int t = 0; t < nu; ++t) wt.data()[a + t * ldt] = h[nx + t + a * d];
-        }
-        SubtractGramLower(h, d, nx, wt.data(), ldt, nu);
-      }
+      if (nu > 0) SubtractGramLower(h, d, nx, s.Wt.data(), nx, nu);  // P_k = H_xx − WᵀW.
       if (k > 0) {  // Stage 0's P is not multiplied (no dynamics into it).
         for (int j = 0; j < nx; ++j) {
           for (int i = j; i < nx; ++i) s.Pk(i, j) = s.Pk(j, i) = h[i + j * d];
@@ -965,7 +969,8 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
       s.y = s.r.tail(nu);
       LowerSolve(h + nx + nx * d, d, nu, s.y.data());
     }
-    ColumnDots(h + nx, d, nu, nx, s.y.data(), s.p.data());  // p = r_x − Wᵀy.
+    s.p.setZero();  // p = r_x − Wᵀy.
+    MultiplyAdd(s.Wt.data(), nx, nx, nu, s.y.data(), s.p.data());
     for (int a = 0; a < nx; ++a) s.p[a] = s.r[a] - s.p[a];
   }
   if (st[0].nx > 0) {
@@ -978,8 +983,7 @@ void IpmSolver::Workspace::SolveRiccati(Eigen::VectorXd* bp) {
     const double* h = s.H.data();
     if (nu > 0) {  // u_k = L_u⁻ᵀ(y − W x_k).
       double* u = s.wv.data() + nx;
-      for (int i = 0; i < nu; ++i) u[i] = 0.0;
-      MultiplyAdd(h + nx, d, nu, nx, s.wv.data(), u);
+      ColumnDots(s.Wt.data(), nx, nx, nu, s.wv.data(), u);
       for (int i = 0; i < nu; ++i) u[i] = s.y[i] - u[i];
       LowerTransposeSolve(h + nx + nx * d, d, nu, u);
     }
