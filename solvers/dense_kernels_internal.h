@@ -141,32 +141,64 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
       *hij += v;
     }
   };
+  // c (the sums of rows a … a + 3, columns b … b + 3) into h: the whole block below the
+  // diagonal, the lower part of a diagonal block (b == a).
+  const auto store = [&](const R* c, int a, int b) {
+    for (int j = 0; j < 4; ++j) {
+      double* hj = h + a + (b + j) * ld;
+      if (b < a) {
+        R hv;
+        Load(hj, &hv);
+        if constexpr (kSubtract) {
+          Subtract(c[j], &hv);
+        } else {
+          Add(c[j], &hv);
+        }
+        Store(hv, hj);
+      } else {
+        for (int i = j; i < 4; ++i) apply(hj + i, Lane(c[j], i));
+      }
+    }
+  };
+  // Rows a … a + 3, columns b … b + 3 ≤ a + 3.
+  const auto block = [&](int a, int b) {
+    R c[4], x;
+    for (R& cj : c) SetZero(&cj);
+    for (int t = 0; t < k; ++t) {
+      const double* wt = w + t * ldw;
+      Load(wt + a, &x);
+      for (int j = 0; j < 4; ++j) MulAdd(x, wt[b + j], &c[j]);
+    }
+    store(c, a, b);
+  };
   int a = 0;
-  for (; a + 4 <= n; a += 4) {  // Rows a … a + 3, columns b … b + 3 ≤ a + 3.
+  // Rows a … a + 7: two blocks of four rows a column block, sharing its four multipliers
+  // (the same sums, in the same order, as block's); then the diagonal block of the
+  // lower four.
+  for (; a + 8 <= n; a += 8) {
     for (int b = 0; b <= a; b += 4) {
-      R c[4], x;
-      for (R& cj : c) SetZero(&cj);
+      R c[4], e[4], x, z;
+      for (int j = 0; j < 4; ++j) {
+        SetZero(&c[j]);
+        SetZero(&e[j]);
+      }
       for (int t = 0; t < k; ++t) {
         const double* wt = w + t * ldw;
         Load(wt + a, &x);
-        for (int j = 0; j < 4; ++j) MulAdd(x, wt[b + j], &c[j]);
-      }
-      for (int j = 0; j < 4; ++j) {
-        double* hj = h + a + (b + j) * ld;
-        if (b < a) {
-          R hv;
-          Load(hj, &hv);
-          if constexpr (kSubtract) {
-            Subtract(c[j], &hv);
-          } else {
-            Add(c[j], &hv);
-          }
-          Store(hv, hj);
-        } else {  // The diagonal block: its lower part.
-          for (int i = j; i < 4; ++i) apply(hj + i, Lane(c[j], i));
+        Load(wt + a + 4, &z);
+        for (int j = 0; j < 4; ++j) {
+          const double f = wt[b + j];
+          MulAdd(x, f, &c[j]);
+          MulAdd(z, f, &e[j]);
         }
       }
+      store(c, a, b);
+      store(e, a + 4, b);
     }
+    block(a + 4, a + 4);
+  }
+  for (; a + 4 <= n; a += 4) {
+    for (int b = 0; b <= a; b += 4) block(a, b);
   }
   for (; a < n; ++a) {  // The last n mod 4 rows: four columns b … b + 3 at a time.
     int b = 0;
@@ -192,6 +224,20 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
 template <class R>
 void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, double* y) {
   int i = 0;
+  for (; i + 8 <= m; i += 8) {  // Eight rows a step: each column's multiplier read once.
+    R acc0, acc1, col0, col1;
+    Load(y + i, &acc0);
+    Load(y + i + 4, &acc1);
+    for (int j = 0; j < n; ++j) {
+      const double xj = x[j];
+      Load(a + i + j * lda, &col0);
+      Load(a + i + 4 + j * lda, &col1);
+      MulAdd(col0, xj, &acc0);
+      MulAdd(col1, xj, &acc1);
+    }
+    Store(acc0, y + i);
+    Store(acc1, y + i + 4);
+  }
   for (; i + 4 <= m; i += 4) {
     R acc, col;
     Load(y + i, &acc);
@@ -264,9 +310,58 @@ void ColumnDotsImpl(const double* a, int lda, int m, int n, const double* x, dou
 template <class R>
 void MultiplyByLowerImpl(const double* g, int ldg, int m, const double* l, int ldl, int n,
                          double* v, int ldv) {
+  // Rows a … a + 7 first, two blocks of four sharing each multiplier of l (the same sums
+  // in the same order as the four-row blocks below).
+  int a8 = 0;
+  for (; a8 + 8 <= m; a8 += 8) {
+    int j = 0;
+    for (; j + 4 <= n; j += 4) {
+      const double* lj = l + j * ldl;
+      R c[4], e[4], x, z;
+      for (int cc = 0; cc < 4; ++cc) {
+        SetZero(&c[cc]);
+        SetZero(&e[cc]);
+      }
+      for (int i = j; i < j + 4; ++i) {  // The diagonal block's lower triangle.
+        Load(g + a8 + i * ldg, &x);
+        Load(g + a8 + 4 + i * ldg, &z);
+        for (int cc = 0; cc <= i - j; ++cc) {
+          const double f = lj[i + cc * ldl];
+          MulAdd(x, f, &c[cc]);
+          MulAdd(z, f, &e[cc]);
+        }
+      }
+      for (int i = j + 4; i < n; ++i) {
+        Load(g + a8 + i * ldg, &x);
+        Load(g + a8 + 4 + i * ldg, &z);
+        for (int cc = 0; cc < 4; ++cc) {
+          const double f = lj[i + cc * ldl];
+          MulAdd(x, f, &c[cc]);
+          MulAdd(z, f, &e[cc]);
+        }
+      }
+      for (int cc = 0; cc < 4; ++cc) {
+        Store(c[cc], v + a8 + (j + cc) * ldv);
+        Store(e[cc], v + a8 + 4 + (j + cc) * ldv);
+      }
+    }
+    for (; j < n; ++j) {  // The last n mod 4 columns.
+      R c0, e0, x, z;
+      SetZero(&c0);
+      SetZero(&e0);
+      for (int i = j; i < n; ++i) {
+        Load(g + a8 + i * ldg, &x);
+        Load(g + a8 + 4 + i * ldg, &z);
+        MulAdd(x, l[i + j * ldl], &c0);
+        MulAdd(z, l[i + j * ldl], &e0);
+      }
+      Store(c0, v + a8 + j * ldv);
+      Store(e0, v + a8 + 4 + j * ldv);
+    }
+  }
   // Row blocks a … a + 3; the last one moved up to end at row m − 1 (it recomputes some
   // rows, with the same values: v is written, not accumulated).
-  for (int a0 = 0; m >= 4 && a0 < m; a0 += 4) {
+  for (int a0 = a8; m >= 4 && a0 < m; a0 += 4) {
     const int a = a0 + 4 <= m ? a0 : m - 4;
     int j = 0;
     for (; j + 4 <= n; j += 4) {
