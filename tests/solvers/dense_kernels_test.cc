@@ -97,29 +97,8 @@ TEST_P(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   EXPECT_TRUE(CholeskyLower(a.data(), 3, 3));
 }
 
-// SubtractGramLower at sizes around its 4 × 4 blocks (the nx of the stages), inside
-// larger matrices.
-TEST_P(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
+TEST_P(DenseKernelsTest, DotAndAxpyMatchEigen) {
   std::srand(11);
-  for (int n : {1, 3, 4, 9, 18}) {
-    for (int k : {0, 1, 2, 4}) {
-      const int ld = n + 3, ldw = n + 2;
-      Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
-      const Eigen::MatrixXd h0 = h;
-      // Its top-left n × k block is W.
-      const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
-      SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
-      const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
-      const Eigen::MatrixXd expected = h0.topRows(n) - wk * wk.transpose();
-      for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < ld; ++i) {
-          const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
-          EXPECT_NEAR(h(i, j), want, 1e-13)
-              << "n = " << n << ", k = " << k << " at " << i << ", " << j;
-        }
-      }
-    }
-  }
   const Eigen::VectorXd x = Eigen::VectorXd::Random(13), y = Eigen::VectorXd::Random(13);
   EXPECT_NEAR(Dot(x.data(), y.data(), 13), x.dot(y), 1e-14);
   EXPECT_EQ(Dot(x.data(), y.data(), 0), 0.0);
@@ -128,31 +107,39 @@ TEST_P(DenseKernelsTest, GramUpdateAndDotMatchEigen) {
   EXPECT_LT((z - (y - 2.5 * x)).lpNorm<Eigen::Infinity>(), 1e-15);
 }
 
-// The register-blocked kernels at sizes around their 4 × 4 blocks, inside larger
-// matrices: AddGramLower writes only the lower triangle of h, MultiplyByLower ignores
-// whatever sits in l's strict upper triangle; MultiplyAdd and ColumnDots with 0 to 17
-// columns.
+// The register-blocked kernels at sizes around their blocks of four and eight rows,
+// inside larger matrices: AddGramLower and SubtractGramLower write only the lower
+// triangle of h, MultiplyByLower ignores whatever sits in l's strict upper triangle;
+// MultiplyAdd and ColumnDots with 0 to 17 columns.
 TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
   std::srand(13);
-  for (int n : {1, 3, 4, 5, 8, 18, 21}) {
-    for (int k : {0, 1, 5, 28}) {
-      const int ld = n + 2, ldw = n + 3;
-      Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
-      const Eigen::MatrixXd h0 = h;
-      const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
-      AddGramLower(h.data(), ld, n, w.data(), ldw, k);
-      const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
-      const Eigen::MatrixXd expected = h0.topRows(n) + wk * wk.transpose();
-      for (int j = 0; j < n; ++j) {
-        for (int i = 0; i < ld; ++i) {
-          const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
-          EXPECT_NEAR(h(i, j), want, 1e-13 * (1 + k))
-              << "n = " << n << ", k = " << k << " at " << i << ", " << j;
+  for (const bool subtract : {false, true}) {
+    for (int n : {1, 3, 4, 5, 8, 12, 18, 21}) {
+      for (int k : {0, 1, 2, 5, 28}) {
+        const int ld = n + 2, ldw = n + 3;
+        Eigen::MatrixXd h = Eigen::MatrixXd::Random(ld, n);
+        const Eigen::MatrixXd h0 = h;
+        const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
+        if (subtract) {
+          SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
+        } else {
+          AddGramLower(h.data(), ld, n, w.data(), ldw, k);
+        }
+        const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
+        const Eigen::MatrixXd gram = wk * wk.transpose();
+        const Eigen::MatrixXd expected = h0.topRows(n) + (subtract ? -gram : gram);
+        for (int j = 0; j < n; ++j) {
+          for (int i = 0; i < ld; ++i) {
+            const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
+            EXPECT_NEAR(h(i, j), want, 1e-13 * (1 + k))
+                << (subtract ? "minus" : "plus") << ", n = " << n << ", k = " << k
+                << " at " << i << ", " << j;
+          }
         }
       }
     }
   }
-  for (int m : {1, 3, 4, 5, 7, 18}) {
+  for (int m : {1, 3, 4, 5, 7, 12, 18}) {
     for (int n : {0, 1, 5, 17}) {
       const int lda = m + 2;
       const Eigen::MatrixXd a = Eigen::MatrixXd::Random(lda, std::max(n, 1));
@@ -171,7 +158,7 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       EXPECT_EQ(dots[n], 7.0);
     }
   }
-  for (int m : {1, 3, 4, 7, 18}) {
+  for (int m : {1, 3, 4, 7, 12, 18}) {
     for (int n : {1, 3, 4, 5, 17}) {
       const int ldg = m + 1, ldl = n + 2, ldv = m + 3;
       const Eigen::MatrixXd g = Eigen::MatrixXd::Random(ldg, n);
