@@ -5,8 +5,9 @@
 // triangular solves and products) cost more in set-up and packing than in arithmetic:
 // - the triangular solves with one vector, column by column on contiguous memory (axpys
 //   the compiler vectorizes, Eigen's dot products);
-// - register-blocked kernels, which keep four rows of the result in registers: the rank
-//   updates of a stage (h ± W Wᵀ), the product with a lower triangular block, a
+// - register-blocked kernels, which keep blocks of four rows of the result in registers
+//   (two such blocks at a time where there are eight rows, sharing each multiplier): the
+//   rank updates of a stage (h ± W Wᵀ), the product with a lower triangular block, a
 //   matrix-vector product, column dot products and the Cholesky factor (by panels of
 //   four columns, the trailing block's update as a rank update). The last m mod 4 rows
 //   of a product and the last columns of the dot products run in registers too. Each
@@ -247,9 +248,10 @@ void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, do
     }
     Store(acc, y + i);
   }
-  if (i < m &&
-      m >= 4) {  // The last m mod 4 rows: the block of rows m − 4 … m − 1, from 0
-    const int b = m - 4;  // (its first rows are done), those rows' lanes added to y.
+  // The last m mod 4 rows: the block of rows m − 4 … m − 1 from 0 (its first rows are
+  // done), those rows' lanes added to y.
+  if (i < m && m >= 4) {
+    const int b = m - 4;
     R acc, col;
     SetZero(&acc);
     for (int j = 0; j < n; ++j) {
