@@ -40,8 +40,9 @@
 ///   pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks sized at Setup. A factor
 ///   that is not positive definite is a lost inertia (as a wrong pivot count of the
 ///   LDLᵀ). The Cholesky factor L of P_{k+1} gives the update as VVᵀ, V = G_kᵀM_k⁻¹L;
-///   the Cholesky factors of H_uu and P_k overwrite their blocks of H_k (and W =
-///   L_u⁻¹H_ux its ux block: P_k = H_xx − WᵀW, and the passes need no H_uu⁻¹H_ux).
+///   the Cholesky factors of H_uu and P_k overwrite their blocks of H_k, and W =
+///   L_u⁻¹H_ux is kept as Wᵀ (n_x × n_u): P_k = H_xx − WᵀW, and the passes need no
+///   H_uu⁻¹H_ux.
 ///   A stage's rows of equal values (a two-sided bound written as two one-sided rows)
 ///   share one term of the rank update, with their weights summed. K is never
 ///   assembled: the iterative refinement's residual b − Kv is computed from the stage
