@@ -129,79 +129,68 @@ inline double Sum(const Sse2Rows& r) {
 }
 inline double Sum(const AvxRows& r) { return (r.v[0] + r.v[2]) + (r.v[1] + r.v[3]); }
 
-// The lower triangle of the n × n block h += W Wᵀ (kSubtract: h −= W Wᵀ) for the n × k
-// block w (ld ldw): 4 × 4 blocks of h kept in registers over the k columns of w (the
-// rank updates of a stage).
-template <class R, bool kSubtract = false>
-void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k) {
-  // h_ij ± v.
-  const auto apply = [](double* hij, double v) {
-    if constexpr (kSubtract) {
-      *hij -= v;
-    } else {
-      *hij += v;
-    }
-  };
-  // c (the sums of rows a … a + 3, columns b … b + 3) into h: the whole block below the
-  // diagonal, the lower part of a diagonal block (b == a).
-  const auto store = [&](const R* c, int a, int b) {
+// h_ij += v (kSubtract: h_ij −= v).
+template <bool kSubtract>
+inline void Apply(double* hij, double v) {
+  if constexpr (kSubtract) {
+    *hij -= v;
+  } else {
+    *hij += v;
+  }
+}
+
+// Rows a … a + 4B − 1 (B = 1 or 2 blocks of four rows) and columns b … b + 3 ≤ a + 3 of
+// h ± W Wᵀ, the sums kept in registers over the k columns of w: the whole block below
+// the diagonal, the lower part of a diagonal block (b == a). Each multiplier of w is read
+// once for the B blocks; a row's sums are in the same order for either B.
+template <int B, bool kSubtract, class R>
+void AddGramRows(double* h, int ld, const double* w, int ldw, int k, int a, int b) {
+  R c[B][4], x[B];
+  for (auto& cq : c) {
+    for (R& cj : cq) SetZero(&cj);
+  }
+  for (int t = 0; t < k; ++t) {
+    const double* wt = w + t * ldw;
+    for (int q = 0; q < B; ++q) Load(wt + a + 4 * q, &x[q]);
     for (int j = 0; j < 4; ++j) {
-      double* hj = h + a + (b + j) * ld;
-      if (b < a) {
+      const double f = wt[b + j];
+      for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][j]);
+    }
+  }
+  for (int q = 0; q < B; ++q) {
+    const int aq = a + 4 * q;
+    for (int j = 0; j < 4; ++j) {
+      double* hj = h + aq + (b + j) * ld;
+      if (b < aq) {
         R hv;
         Load(hj, &hv);
         if constexpr (kSubtract) {
-          Subtract(c[j], &hv);
+          Subtract(c[q][j], &hv);
         } else {
-          Add(c[j], &hv);
+          Add(c[q][j], &hv);
         }
         Store(hv, hj);
       } else {
-        for (int i = j; i < 4; ++i) apply(hj + i, Lane(c[j], i));
+        for (int i = j; i < 4; ++i) Apply<kSubtract>(hj + i, Lane(c[q][j], i));
       }
     }
-  };
-  // Rows a … a + 3, columns b … b + 3 ≤ a + 3.
-  const auto block = [&](int a, int b) {
-    R c[4], x;
-    for (R& cj : c) SetZero(&cj);
-    for (int t = 0; t < k; ++t) {
-      const double* wt = w + t * ldw;
-      Load(wt + a, &x);
-      for (int j = 0; j < 4; ++j) MulAdd(x, wt[b + j], &c[j]);
-    }
-    store(c, a, b);
-  };
+  }
+}
+
+// The lower triangle of the n × n block h += W Wᵀ (kSubtract: h −= W Wᵀ) for the n × k
+// block w (ld ldw), in register blocks of h (the rank updates of a stage): eight rows a
+// step, then four, then the last n mod 4 rows.
+template <class R, bool kSubtract = false>
+void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k) {
   int a = 0;
-  // Rows a … a + 7: two blocks of four rows a column block, sharing its four multipliers
-  // (the same sums, in the same order, as block's); then the diagonal block of the
-  // lower four.
   for (; a + 8 <= n; a += 8) {
-    for (int b = 0; b <= a; b += 4) {
-      R c[4], e[4], x, z;
-      for (int j = 0; j < 4; ++j) {
-        SetZero(&c[j]);
-        SetZero(&e[j]);
-      }
-      for (int t = 0; t < k; ++t) {
-        const double* wt = w + t * ldw;
-        Load(wt + a, &x);
-        Load(wt + a + 4, &z);
-        for (int j = 0; j < 4; ++j) {
-          const double f = wt[b + j];
-          MulAdd(x, f, &c[j]);
-          MulAdd(z, f, &e[j]);
-        }
-      }
-      store(c, a, b);
-      store(e, a + 4, b);
-    }
-    block(a + 4, a + 4);
+    for (int b = 0; b <= a; b += 4) AddGramRows<2, kSubtract, R>(h, ld, w, ldw, k, a, b);
+    AddGramRows<1, kSubtract, R>(h, ld, w, ldw, k, a + 4, a + 4);  // Its diagonal block.
   }
   for (; a + 4 <= n; a += 4) {
-    for (int b = 0; b <= a; b += 4) block(a, b);
+    for (int b = 0; b <= a; b += 4) AddGramRows<1, kSubtract, R>(h, ld, w, ldw, k, a, b);
   }
-  for (; a < n; ++a) {  // The last n mod 4 rows: four columns b … b + 3 at a time.
+  for (; a < n; ++a) {  // Four columns b … b + 3 at a time.
     int b = 0;
     for (; b + 4 <= a + 1; b += 4) {
       R c0, x;
@@ -210,44 +199,39 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
         Load(w + b + t * ldw, &x);
         MulAdd(x, w[a + t * ldw], &c0);
       }
-      for (int j = 0; j < 4; ++j) apply(h + a + (b + j) * ld, Lane(c0, j));
+      for (int j = 0; j < 4; ++j) Apply<kSubtract>(h + a + (b + j) * ld, Lane(c0, j));
     }
     for (; b <= a; ++b) {
       double sum = 0.0;
       for (int t = 0; t < k; ++t) sum += w[a + t * ldw] * w[b + t * ldw];
-      apply(h + a + b * ld, sum);
+      Apply<kSubtract>(h + a + b * ld, sum);
     }
   }
 }
 
-// y += A x for the m × n block a (ld lda): four rows of y in registers over the columns
-// (not an axpy per column, which loads and stores all of y for each).
+// y(0 … 4B − 1) += A x for the 4B × n block a (ld lda), B = 1 or 2 blocks of four rows in
+// registers over the columns; each column's multiplier read once for the B blocks.
+template <int B, class R>
+void MultiplyAddRows(const double* a, int lda, int n, const double* x, double* y) {
+  R acc[B], col;
+  for (int q = 0; q < B; ++q) Load(y + 4 * q, &acc[q]);
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j];
+    for (int q = 0; q < B; ++q) {
+      Load(a + 4 * q + j * lda, &col);
+      MulAdd(col, xj, &acc[q]);
+    }
+  }
+  for (int q = 0; q < B; ++q) Store(acc[q], y + 4 * q);
+}
+
+// y += A x for the m × n block a (ld lda): eight, then four rows of y in registers over
+// the columns (not an axpy per column, which loads and stores all of y for each).
 template <class R>
 void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, double* y) {
   int i = 0;
-  for (; i + 8 <= m; i += 8) {  // Eight rows a step: each column's multiplier read once.
-    R acc0, acc1, col0, col1;
-    Load(y + i, &acc0);
-    Load(y + i + 4, &acc1);
-    for (int j = 0; j < n; ++j) {
-      const double xj = x[j];
-      Load(a + i + j * lda, &col0);
-      Load(a + i + 4 + j * lda, &col1);
-      MulAdd(col0, xj, &acc0);
-      MulAdd(col1, xj, &acc1);
-    }
-    Store(acc0, y + i);
-    Store(acc1, y + i + 4);
-  }
-  for (; i + 4 <= m; i += 4) {
-    R acc, col;
-    Load(y + i, &acc);
-    for (int j = 0; j < n; ++j) {
-      Load(a + i + j * lda, &col);
-      MulAdd(col, x[j], &acc);
-    }
-    Store(acc, y + i);
-  }
+  for (; i + 8 <= m; i += 8) MultiplyAddRows<2, R>(a + i, lda, n, x, y + i);
+  for (; i + 4 <= m; i += 4) MultiplyAddRows<1, R>(a + i, lda, n, x, y + i);
   // The last m mod 4 rows: the block of rows m − 4 … m − 1 from 0 (its first rows are
   // done), those rows' lanes added to y.
   if (i < m && m >= 4) {
@@ -306,97 +290,73 @@ void ColumnDotsImpl(const double* a, int lda, int m, int n, const double* x, dou
   }
 }
 
+// Rows 0 … 4B − 1 of v = G L (B = 1 or 2 blocks of four rows) for the block g (ld ldg)
+// and the lower triangular n × n block l (ld ldl), in register blocks of four columns;
+// each multiplier of l read once for the B blocks, a row's sums in the same order for
+// either B.
+template <int B, class R>
+void MultiplyByLowerRows(const double* g, int ldg, const double* l, int ldl, int n,
+                         double* v, int ldv) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    // Columns j … j + 3 of l: lj[i + c ldl] = l(i, j + c).
+    const double* lj = l + j * ldl;
+    R c[B][4], x[B];
+    for (auto& cq : c) {
+      for (R& cc : cq) SetZero(&cc);
+    }
+    // Rows j … j + 3 of l: the lower triangle of its diagonal block.
+    for (int i = j; i < j + 4; ++i) {
+      for (int q = 0; q < B; ++q) Load(g + 4 * q + i * ldg, &x[q]);
+      for (int cc = 0; cc <= i - j; ++cc) {
+        const double f = lj[i + cc * ldl];
+        for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][cc]);
+      }
+    }
+    for (int i = j + 4; i < n; ++i) {
+      for (int q = 0; q < B; ++q) Load(g + 4 * q + i * ldg, &x[q]);
+      for (int cc = 0; cc < 4; ++cc) {
+        const double f = lj[i + cc * ldl];
+        for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][cc]);
+      }
+    }
+    for (int q = 0; q < B; ++q) {
+      for (int cc = 0; cc < 4; ++cc) Store(c[q][cc], v + 4 * q + (j + cc) * ldv);
+    }
+  }
+  for (; j < n; ++j) {  // The last n mod 4 columns.
+    R c0[B], x[B];
+    for (R& cq : c0) SetZero(&cq);
+    for (int i = j; i < n; ++i) {
+      const double f = l[i + j * ldl];
+      for (int q = 0; q < B; ++q) {
+        Load(g + 4 * q + i * ldg, &x[q]);
+        MulAdd(x[q], f, &c0[q]);
+      }
+    }
+    for (int q = 0; q < B; ++q) Store(c0[q], v + 4 * q + j * ldv);
+  }
+}
+
 // v = G L for the m × n block g (ld ldg) and the lower triangular n × n block l (ld ldl):
-// v(:, j) = Σ_{i ≥ j} g(:, i) l(i, j), in 4 × 4 register blocks of v; l's strict upper
+// v(:, j) = Σ_{i ≥ j} g(:, i) l(i, j), eight rows a step, then four; l's strict upper
 // triangle is not read.
 template <class R>
 void MultiplyByLowerImpl(const double* g, int ldg, int m, const double* l, int ldl, int n,
                          double* v, int ldv) {
-  // Rows a … a + 7 first, two blocks of four sharing each multiplier of l (the same sums
-  // in the same order as the four-row blocks below).
-  int a8 = 0;
-  for (; a8 + 8 <= m; a8 += 8) {
-    int j = 0;
-    for (; j + 4 <= n; j += 4) {
-      const double* lj = l + j * ldl;
-      R c[4], e[4], x, z;
-      for (int cc = 0; cc < 4; ++cc) {
-        SetZero(&c[cc]);
-        SetZero(&e[cc]);
-      }
-      for (int i = j; i < j + 4; ++i) {  // The diagonal block's lower triangle.
-        Load(g + a8 + i * ldg, &x);
-        Load(g + a8 + 4 + i * ldg, &z);
-        for (int cc = 0; cc <= i - j; ++cc) {
-          const double f = lj[i + cc * ldl];
-          MulAdd(x, f, &c[cc]);
-          MulAdd(z, f, &e[cc]);
-        }
-      }
-      for (int i = j + 4; i < n; ++i) {
-        Load(g + a8 + i * ldg, &x);
-        Load(g + a8 + 4 + i * ldg, &z);
-        for (int cc = 0; cc < 4; ++cc) {
-          const double f = lj[i + cc * ldl];
-          MulAdd(x, f, &c[cc]);
-          MulAdd(z, f, &e[cc]);
-        }
-      }
-      for (int cc = 0; cc < 4; ++cc) {
-        Store(c[cc], v + a8 + (j + cc) * ldv);
-        Store(e[cc], v + a8 + 4 + (j + cc) * ldv);
-      }
-    }
-    for (; j < n; ++j) {  // The last n mod 4 columns.
-      R c0, e0, x, z;
-      SetZero(&c0);
-      SetZero(&e0);
-      for (int i = j; i < n; ++i) {
-        Load(g + a8 + i * ldg, &x);
-        Load(g + a8 + 4 + i * ldg, &z);
-        MulAdd(x, l[i + j * ldl], &c0);
-        MulAdd(z, l[i + j * ldl], &e0);
-      }
-      Store(c0, v + a8 + j * ldv);
-      Store(e0, v + a8 + 4 + j * ldv);
-    }
+  int a = 0;
+  for (; a + 8 <= m; a += 8) MultiplyByLowerRows<2, R>(g + a, ldg, l, ldl, n, v + a, ldv);
+  // The last block of four moved up to end at row m − 1 (it recomputes some rows, with
+  // the same values: v is written, not accumulated).
+  for (; m >= 4 && a < m; a += 4) {
+    const int b = a + 4 <= m ? a : m - 4;
+    MultiplyByLowerRows<1, R>(g + b, ldg, l, ldl, n, v + b, ldv);
   }
-  // Row blocks a … a + 3; the last one moved up to end at row m − 1 (it recomputes some
-  // rows, with the same values: v is written, not accumulated).
-  for (int a0 = a8; m >= 4 && a0 < m; a0 += 4) {
-    const int a = a0 + 4 <= m ? a0 : m - 4;
-    int j = 0;
-    for (; j + 4 <= n; j += 4) {
-      // Columns j … j + 3 of l: lj[i + c ldl] = l(i, j + c).
-      const double* lj = l + j * ldl;
-      R c[4], x;
-      for (R& cc : c) SetZero(&cc);
-      // Rows j … j + 3 of l: the lower triangle of its diagonal block.
-      for (int i = j; i < j + 4; ++i) {
-        Load(g + a + i * ldg, &x);
-        for (int cc = 0; cc <= i - j; ++cc) MulAdd(x, lj[i + cc * ldl], &c[cc]);
-      }
-      for (int i = j + 4; i < n; ++i) {
-        Load(g + a + i * ldg, &x);
-        for (int cc = 0; cc < 4; ++cc) MulAdd(x, lj[i + cc * ldl], &c[cc]);
-      }
-      for (int cc = 0; cc < 4; ++cc) Store(c[cc], v + a + (j + cc) * ldv);
-    }
-    for (; j < n; ++j) {  // The last n mod 4 columns.
-      R c0, x;
-      SetZero(&c0);
-      for (int i = j; i < n; ++i) {
-        Load(g + a + i * ldg, &x);
-        MulAdd(x, l[i + j * ldl], &c0);
-      }
-      Store(c0, v + a + j * ldv);
-    }
-  }
-  for (int a = 0; m < 4 && a < m; ++a) {
+  for (int r = 0; m < 4 && r < m; ++r) {
     for (int j = 0; j < n; ++j) {
       double sum = 0.0;
-      for (int i = j; i < n; ++i) sum += g[a + i * ldg] * l[i + j * ldl];
-      v[a + j * ldv] = sum;
+      for (int i = j; i < n; ++i) sum += g[r + i * ldg] * l[i + j * ldl];
+      v[r + j * ldv] = sum;
     }
   }
 }
