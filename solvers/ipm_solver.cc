@@ -223,6 +223,10 @@ struct IpmSolver::Workspace {
   std::string error;
   bool dense = false;
   int factorizations = 0;
+  // Riccati: the solves with the current factorization, and whether the first of them
+  // needed refinement (SolveNewton).
+  int solves_since_factor = 0;
+  bool first_solve_refined = false;
 
   // Original and scaled matrices (same pattern): x = D x̄, ȳ = c E⁻¹ y, cost × c.
   SparseMatrixd P0, A0, P, A;
@@ -664,7 +668,10 @@ bool IpmSolver::Workspace::Factor() {
     chol.factorize(Ns);
     return chol.info() == Eigen::Success;
   }
-  if (riccati) return FactorRiccati();
+  if (riccati) {
+    solves_since_factor = 0;
+    return FactorRiccati();
+  }
   FillKkt();
   if (!ldl.Numeric(kp, ki, kx, &ldl_factor)) return false;
   return ldl_factor.PositivePivots() == n;  // Quasi-definite: n positive pivots.
@@ -1108,9 +1115,19 @@ void IpmSolver::Workspace::SolveNewton() {
   } else {
     ldl.Solve(ldl_factor, sol.data());
   }
-  // Iterative refinement against K itself (rounding of the factorization).
+  // Iterative refinement against K itself (rounding of the factorization). The Riccati
+  // engine checks the residual of the first solve with a factorization, and of the later
+  // ones (the corrector's) only if the first needed refinement: the recursion's rounding
+  // is the factor's, whatever the right-hand side, and the check costs about a tenth of
+  // the solve (docs/qp-backends.md has the figures).
   Eigen::VectorXd& r = ref;
-  for (int it = 0; it < kRefinements; ++it) {
+  const bool first_solve = solves_since_factor == 0;
+  const bool check = !riccati || first_solve || first_solve_refined;
+  if (riccati) {
+    ++solves_since_factor;
+    if (first_solve) first_solve_refined = false;
+  }
+  for (int it = 0; check && it < kRefinements; ++it) {
     if (riccati) {
       RiccatiResidual(sol, b, &r);
     } else {
@@ -1122,6 +1139,7 @@ void IpmSolver::Workspace::SolveNewton() {
     }
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+    if (riccati && first_solve) first_solve_refined = true;
     if (riccati) {
       SolveRiccati(&r);
     } else {
