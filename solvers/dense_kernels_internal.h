@@ -251,43 +251,52 @@ void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, do
   }
 }
 
+// y_c = a(:, c) · x for the C columns (C = 4 or 1) of the m × C block a (ld lda), m ≥ 4:
+// four rows a step, then the last m mod 4 rows as the block of rows m − 4 … m − 1 times
+// xt (x there, 0 in the lanes of the rows already summed: their products add exact
+// zeros).
+template <int C, class R>
+void ColumnDotsCols(const double* a, int lda, int m, const double* x, const R& xt,
+                    double* y) {
+  R s[C], xv, col;
+  for (R& sc : s) SetZero(&sc);
+  int i = 0;
+  for (; i + 4 <= m; i += 4) {
+    Load(x + i, &xv);
+    for (int c = 0; c < C; ++c) {
+      Load(a + c * lda + i, &col);
+      MulAdd(col, xv, &s[c]);
+    }
+  }
+  if (i < m) {
+    for (int c = 0; c < C; ++c) {
+      Load(a + c * lda + m - 4, &col);
+      MulAdd(col, xt, &s[c]);
+    }
+  }
+  for (int c = 0; c < C; ++c) y[c] = Sum(s[c]);
+}
+
 // y_j = a(:, j) · x for the n columns of the m × n block a (ld lda): four columns at a
-// time, four rows a step.
+// time, then one; scalar where m < 4.
 template <class R>
 void ColumnDotsImpl(const double* a, int lda, int m, int n, const double* x, double* y) {
+  if (m < 4) {
+    for (int j = 0; j < n; ++j) {
+      double t = 0.0;
+      for (int i = 0; i < m; ++i) t += a[i + j * lda] * x[i];
+      y[j] = t;
+    }
+    return;
+  }
+  const int tail = m % 4;
+  double xl[4] = {0.0, 0.0, 0.0, 0.0};
+  for (int r = 4 - tail; tail > 0 && r < 4; ++r) xl[r] = x[m - 4 + r];
+  R xt;
+  Load(xl, &xt);
   int j = 0;
-  for (; j + 4 <= n; j += 4) {
-    const double* aj = a + j * lda;
-    R s[4], xv, col;
-    for (R& sc : s) SetZero(&sc);
-    int i = 0;
-    for (; i + 4 <= m; i += 4) {
-      Load(x + i, &xv);
-      for (int c = 0; c < 4; ++c) {
-        Load(aj + c * lda + i, &col);
-        MulAdd(col, xv, &s[c]);
-      }
-    }
-    for (int c = 0; c < 4; ++c) {
-      double t = Sum(s[c]);
-      for (int r = i; r < m; ++r) t += aj[c * lda + r] * x[r];
-      y[j + c] = t;
-    }
-  }
-  for (; j < n; ++j) {  // The last n mod 4 columns, one at a time.
-    const double* aj = a + j * lda;
-    R s0, xv, col;
-    SetZero(&s0);
-    int i = 0;
-    for (; i + 4 <= m; i += 4) {
-      Load(x + i, &xv);
-      Load(aj + i, &col);
-      MulAdd(col, xv, &s0);
-    }
-    double t = Sum(s0);
-    for (; i < m; ++i) t += aj[i] * x[i];
-    y[j] = t;
-  }
+  for (; j + 4 <= n; j += 4) ColumnDotsCols<4, R>(a + j * lda, lda, m, x, xt, y + j);
+  for (; j < n; ++j) ColumnDotsCols<1, R>(a + j * lda, lda, m, x, xt, y + j);
 }
 
 // Rows 0 … 4B − 1 of v = G L (B = 1 or 2 blocks of four rows) for the block g (ld ldg)
