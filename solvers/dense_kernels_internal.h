@@ -10,9 +10,9 @@
 //   rank updates of a stage (h ± W Wᵀ), the product with a lower triangular block, a
 //   matrix-vector product, column dot products and the Cholesky factor (by panels of
 //   four columns, the trailing block's update as a rank update). The last m mod 4 rows
-//   of a product and the last columns of the dot products run in registers too. Each
-//   in an SSE2 and an AVX2 + FMA copy, the second where the CPU has it (see Sse2Rows
-//   below).
+//   of a product or of the dot products, and the dot products' last columns, run in
+//   registers too. Each in an SSE2 and an AVX2 + FMA copy, the second where the CPU has
+//   it (see Sse2Rows below).
 //
 // A block is a pointer to its element (0, 0) and its leading dimension ld: element
 // (i, j) at a[i + j * ld]. Only the lower triangle of a symmetric or triangular block is
