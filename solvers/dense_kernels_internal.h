@@ -253,8 +253,8 @@ void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, do
 
 // y_c = a(:, c) · x for the C columns (C = 4 or 1) of the m × C block a (ld lda), m ≥ 4:
 // four rows a step, then the last m mod 4 rows as the block of rows m − 4 … m − 1 times
-// xt (x there, 0 in the lanes of the rows already summed: their products add exact
-// zeros).
+// xt (x there, 0 in the lanes of the rows already summed: for finite entries, their
+// products add exact zeros).
 template <int C, class R>
 void ColumnDotsCols(const double* a, int lda, int m, const double* x, const R& xt,
                     double* y) {
