@@ -223,9 +223,9 @@ struct IpmSolver::Workspace {
   std::string error;
   bool dense = false;
   int factorizations = 0;
-  // Riccati: the solves with the current factorization, and whether the first of them
-  // needed refinement (SolveNewton).
-  int solves_since_factor = 0;
+  // Riccati: whether no solve has used the current factorization yet (so also before
+  // the first), and whether the first one that did needed refinement (SolveNewton).
+  bool factor_unused = true;
   bool first_solve_refined = false;
 
   // Original and scaled matrices (same pattern): x = D x̄, ȳ = c E⁻¹ y, cost × c.
@@ -669,7 +669,7 @@ bool IpmSolver::Workspace::Factor() {
     return chol.info() == Eigen::Success;
   }
   if (riccati) {
-    solves_since_factor = 0;
+    factor_unused = true;
     return FactorRiccati();
   }
   FillKkt();
@@ -1121,11 +1121,11 @@ void IpmSolver::Workspace::SolveNewton() {
   // is the factor's, whatever the right-hand side, and the check costs about a tenth of
   // the solve (docs/qp-backends.md has the figures).
   Eigen::VectorXd& r = ref;
-  const bool first_solve = solves_since_factor == 0;
+  const bool first_solve = riccati && factor_unused;
   const bool check = !riccati || first_solve || first_solve_refined;
-  if (riccati) {
-    ++solves_since_factor;
-    if (first_solve) first_solve_refined = false;
+  if (first_solve) {
+    factor_unused = false;
+    first_solve_refined = false;
   }
   for (int it = 0; check && it < kRefinements; ++it) {
     if (riccati) {
@@ -1139,7 +1139,7 @@ void IpmSolver::Workspace::SolveNewton() {
     }
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    if (riccati && first_solve) first_solve_refined = true;
+    if (first_solve) first_solve_refined = true;
     if (riccati) {
       SolveRiccati(&r);
     } else {
