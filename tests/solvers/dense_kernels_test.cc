@@ -131,7 +131,7 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
         for (int j = 0; j < n; ++j) {
           for (int i = 0; i < ld; ++i) {
             const double want = i >= j && i < n ? expected(i, j) : h0(i, j);
-            EXPECT_NEAR(h(i, j), want, 1e-13 * (1 + k))
+            EXPECT_NEAR(h(i, j), want, subtract ? 1e-13 : 1e-13 * (1 + k))
                 << (subtract ? "minus" : "plus") << ", n = " << n << ", k = " << k
                 << " at " << i << ", " << j;
           }
