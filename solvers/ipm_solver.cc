@@ -1,12 +1,21 @@
 #include "ampc/solvers/ipm_solver.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/CholmodSupport>
@@ -85,6 +94,36 @@ double MaxOver(int b, int e, F f) {
 double LimitScaling(double v) {
   if (v < kMinScaling) return 1.0;
   return std::min(v, kMaxScaling);
+}
+
+// The Riccati engine's blocks of all its stages, in one allocation (BuildStages). At long
+// horizons they are megabytes, which the recursion sweeps about ten times an iteration,
+// and with 4 KiB pages a sweep outgrows the TLB: an allocation of 2 MiB or more is
+// aligned to 2 MiB and, on Linux, asks for transparent huge pages (madvise, which the
+// kernel may refuse; the pages work either way). docs/qp-backends.md has what it saved
+// on the scaling family.
+struct FreeBlocks {
+  void operator()(double* p) const { std::free(p); }
+};
+using BlockArena = std::unique_ptr<double, FreeBlocks>;
+
+BlockArena AllocateBlocks(size_t count) {
+  constexpr size_t kHugePage = size_t{2} << 20;
+  constexpr size_t kLine = 64;
+  const size_t bytes = std::max<size_t>(count * sizeof(double), kLine);
+  const size_t align = bytes >= kHugePage ? kHugePage : kLine;
+  const size_t size = (bytes + align - 1) / align * align;
+  void* p = std::aligned_alloc(align, size);
+  if (p == nullptr) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (align == kHugePage) madvise(p, size, MADV_HUGEPAGE);  // A hint; errors ignored.
+#endif
+  return BlockArena(static_cast<double*>(p));
+}
+
+// A block's share of the arena: whole cache lines (8 doubles).
+Eigen::Index BlockSize(Eigen::Index rows, Eigen::Index cols) {
+  return (rows * cols + 7) / 8 * 8;
 }
 
 // Position of entry (row, col) in a CSC pattern with sorted rows; −1 when absent.
@@ -291,12 +330,13 @@ struct IpmSolver::Workspace {
     // Cholesky factors L_u of H_uu (u block) and L_P of P_k (x block); W goes to Wt.
     std::vector<int> hb_row, hb_col;
     std::vector<double> hb_val;
-    Eigen::MatrixXd H;
+    // H, C, Gm, Pk and Wt are views of the workspace's block arena (BuildStages).
+    Eigen::Map<Eigen::MatrixXd> H{nullptr, 0, 0};
     // y += Hb w (w, y stage vectors in the order [x; u]).
     void HbMultiplyAdd(const double* w, double* y) const;
     // d × rows: StageValues writes in column e the scaled values of rows[e], GroupRows
     // then keeps in column g those of group g (g < reps.size()), in place.
-    Eigen::MatrixXd C;
+    Eigen::Map<Eigen::MatrixXd> C{nullptr, 0, 0};
     Eigen::VectorXd weight;  // Per row: Θ or 1/δ.
     // Rows of equal values (a two-sided bound written as two one-sided rows) share one
     // term of the factor's rank update and one dot product or axpy in the solves: row e
@@ -307,14 +347,15 @@ struct IpmSolver::Workspace {
     int dyn_row = -1, ndyn = 0;  // Dynamics rows k → k+1 (k < N).
     std::vector<int> dyn_kkt;    // Their KKT indices.
     Eigen::VectorXd M;           // ndyn, the x_{k+1} diagonal.
-    Eigen::MatrixXd Gm;  // d × ndyn: G_kᵀM_k⁻¹ (StageValues writes G_kᵀ first).
+    // d × ndyn: G_kᵀM_k⁻¹ (StageValues writes G_kᵀ first).
+    Eigen::Map<Eigen::MatrixXd> Gm{nullptr, 0, 0};
     // P_k = L_P L_Pᵀ, both triangles (nx × nx): the solve's products with P_{k+1} as one
     // register-blocked product each, not two triangular ones.
-    Eigen::MatrixXd Pk;
+    Eigen::Map<Eigen::MatrixXd> Pk{nullptr, 0, 0};
     // Wᵀ = H_xu L_u⁻ᵀ (nx × nu, W = L_u⁻¹H_ux): by columns of nx entries, so that the
     // factor's P_k = H_xx − WᵀW and the solve's Wᵀy and W x run in the register-blocked
     // kernels (W itself has nu rows, often 1 or 2).
-    Eigen::MatrixXd Wt;
+    Eigen::Map<Eigen::MatrixXd> Wt{nullptr, 0, 0};
     // Solve: y = L_u⁻¹ r_u; c = M_k⁻¹e_k (e_k: the dynamics rows' right-hand side).
     Eigen::VectorXd r, p, y, c, t, wv, lam;
     Eigen::VectorXd hd;      // ρ + the bounds' Θa² on H's diagonal.
@@ -326,6 +367,7 @@ struct IpmSolver::Workspace {
     void GroupDots(const double* w);
   };
   std::vector<Stage> st;
+  BlockArena stage_blocks;  // Every stage's H, C, Gm, Pk and Wt, stage after stage.
   // FactorRiccati's scratch, sized for the largest stage: a stage's [Cᵀ diag(√weight), V]
   // (one group a column; V = G_kᵀM_k⁻¹L_{k+1}, L_{k+1} the Cholesky factor of P_{k+1}),
   // for one rank update H_k += cw cwᵀ.
@@ -786,8 +828,6 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
   for (int k = 0; k < stages; ++k) {
     Stage& s = st[k];
     const int nr = static_cast<int>(s.rows.size());
-    s.H.setZero(s.d, s.d);
-    s.C.setZero(s.d, nr);
     s.weight.setZero(nr);
     s.reps.reserve(nr);
     s.group.assign(nr, 0);
@@ -798,13 +838,37 @@ void IpmSolver::Workspace::BuildStages(const QpStageStructure& ss) {
       for (int i = 0; i < s.ndyn; ++i) s.dyn_kkt.push_back(kidx[s.dyn_row + i]);
     }
     s.M.setZero(s.ndyn);
-    s.Gm.setZero(s.d, s.ndyn);
-    s.Pk.setZero(s.nx, s.nx);
-    s.Wt.setZero(s.nx, s.nu);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
     s.y.setZero(s.nu);
     for (Eigen::VectorXd* v : {&s.c, &s.t, &s.lam, &s.gd}) v->setZero(s.ndyn);
+  }
+  // The blocks' views, stage after stage in one zeroed arena, each on its own cache
+  // lines: H (d × d), C (d × rows), Gm (d × ndyn), Pk (nx × nx), Wt (nx × nu).
+  const auto blocks = [](const Stage& s) {
+    const Eigen::Index d = s.d, nx = s.nx;
+    return std::array<std::pair<Eigen::Index, Eigen::Index>, 5>{
+        {{d, d},
+         {d, static_cast<Eigen::Index>(s.rows.size())},
+         {d, s.ndyn},
+         {nx, nx},
+         {nx, s.nu}}};
+  };
+  Eigen::Index total = 0;
+  for (const Stage& s : st) {
+    for (const auto& [r, c] : blocks(s)) total += BlockSize(r, c);
+  }
+  stage_blocks = AllocateBlocks(static_cast<size_t>(total));
+  double* next_block = stage_blocks.get();
+  std::fill(next_block, next_block + total, 0.0);
+  for (Stage& s : st) {
+    Eigen::Map<Eigen::MatrixXd>* views[] = {&s.H, &s.C, &s.Gm, &s.Pk, &s.Wt};
+    const auto sizes = blocks(s);
+    for (int b = 0; b < 5; ++b) {
+      const auto [r, c] = sizes[b];
+      new (views[b]) Eigen::Map<Eigen::MatrixXd>(next_block, r, c);  // Re-seated.
+      next_block += BlockSize(r, c);
+    }
   }
   Eigen::Index d_max = 0, cols_max = 0;
   for (const Stage& s : st) {
@@ -893,11 +957,14 @@ bool IpmSolver::Workspace::FactorRiccati() {
   for (int k = static_cast<int>(st.size()) - 1; k >= 0; --k) {
     Stage& s = st[k];
     const int nx = s.nx, nu = s.nu, d = s.d;
-    s.H.setZero();  // H_k = H_b: in the recursion's pass, one sweep over the stages.
-    for (size_t e = 0; e < s.hb_val.size(); ++e)
-      s.H(s.hb_row[e], s.hb_col[e]) = s.hb_val[e];
-    s.H.diagonal() += s.hd;
+    // H_k = H_b: in the recursion's pass, one sweep over the stages. Only its lower
+    // triangle is read and written below, so only that is set.
     double* h = s.H.data();
+    for (int j = 0; j < d; ++j) std::fill(h + j + j * d, h + (j + 1) * d, 0.0);
+    for (size_t e = 0; e < s.hb_val.size(); ++e) {
+      if (s.hb_row[e] >= s.hb_col[e]) h[s.hb_row[e] + s.hb_col[e] * d] = s.hb_val[e];
+    }
+    s.H.diagonal() += s.hd;
     const int nr = static_cast<int>(s.rows.size());
     for (int e = 0; e < nr; ++e) {
       s.weight[e] = kind[s.rows[e]] == kEquality ? 1.0 / de : theta[s.rows[e]];
