@@ -259,6 +259,58 @@ TEST(MpcAllocation, IpmSolveDoesNotAllocateAfterSetup) {
   }
 }
 
+// ipm's Riccati engine on the stage-wise builder's QP: Solve allocates nothing, neither
+// after Setup nor after a values-only update of the matrices (the stage blocks and their
+// arena are sized at Setup; StageValues rewrites them in place).
+TEST(MpcAllocation, IpmRiccatiSolveDoesNotAllocateAfterSetupOrAnUpdate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  std::mt19937 rng(7);
+  const MpcProblem pr = Problem();
+  MpcStepData d;
+  d.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d.x0 = testing::RandomMatrix(&rng, 5, 1);
+  d.u_prev = Eigen::VectorXd::Zero(1);
+  d.y_ref = Eigen::MatrixXd::Constant(1, 10, 0.4);
+  d.v = Eigen::MatrixXd::Zero(1, 11);
+  MpcStepData d2 = d;
+  d2.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d2.x0 *= -1.5;
+  std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(MpcFormulation::kStagewise);
+  b->Setup(pr, d);
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  s.ipm_engine = IpmEngine::kRiccati;
+  IpmSolver ipm;
+  ASSERT_EQ(ipm.Setup(b->qp(), s), QpStatus::kNotSolved) << ipm.result().message;
+  ASSERT_TRUE(ipm.uses_riccati());
+  for (int step = 0; step < 2; ++step) {
+    if (step == 1) {  // The next sample's model and state, values only.
+      b->Update(d2);
+      ipm.UpdateMatrices(b->qp().P, b->qp().A);
+      ipm.UpdateVectors(b->qp().q, b->qp().l, b->qp().u);
+      ASSERT_TRUE(ipm.uses_riccati());
+    }
+    long count = 0;
+    QpStatus status = QpStatus::kNotSolved;
+    {
+      AllocationCounter counter;
+      status = ipm.Solve().status;
+      count = counter.count();
+    }
+    ASSERT_EQ(status, QpStatus::kSolved)
+        << "step " << step << ": " << ipm.result().message;
+    EXPECT_EQ(count, 0) << "step " << step;
+    // The same QP through the sparse engine, set up afresh: the same optimum.
+    QpSettings kkt = s;
+    kkt.ipm_engine = IpmEngine::kKkt;
+    const QpResult ref = IpmSolver().Solve(b->qp(), kkt);
+    ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
+    EXPECT_NEAR(ipm.result().objective, ref.objective,
+                1e-6 * (1.0 + std::abs(ref.objective)))
+        << "step " << step;
+  }
+}
+
 TEST(MpcAllocation, CounterSeesAllocations) {
   if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
   // The counter works: operator new and an Eigen heap matrix are both counted.
