@@ -33,8 +33,8 @@
 #include <nlohmann/json.hpp>
 
 #include "alloc_counter_internal.h"
-#include "ampc/solvers/active_set_solver.h"
-#include "ampc/solvers/qp_mat_file.h"
+#include "ampc/solvers/active_set/active_set_solver.h"
+#include "ampc/solvers/qp/qp_mat_file.h"
 
 namespace {
 

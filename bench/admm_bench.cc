@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "ampc/solvers/admm_solver.h"
-#include "ampc/solvers/qp_mat_file.h"
+#include "ampc/solvers/admm/admm_solver.h"
+#include "ampc/solvers/qp/qp_mat_file.h"
 
 namespace {
 

@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ampc/solvers/admm_solver.h"
-#include "ampc/solvers/qp_mat_file.h"
+#include "ampc/solvers/admm/admm_solver.h"
+#include "ampc/solvers/qp/qp_mat_file.h"
 
 int main(int argc, char** argv) {
   if (argc < 4) {

@@ -21,9 +21,9 @@
 
 #include "alloc_counter_internal.h"
 #include "ampc/core/mpc/mpc_problem.h"
-#include "ampc/solvers/ipm_solver.h"
-#include "ampc/solvers/stage_qp.h"
-#include "ampc/studies/mpc_scaling.h"
+#include "ampc/solvers/ipm/ipm_solver.h"
+#include "ampc/solvers/qp/stage_qp.h"
+#include "ampc/studies/benchmarks/mpc_scaling.h"
 
 namespace {
 

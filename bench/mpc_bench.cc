@@ -36,7 +36,7 @@
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
-#include "ampc/solvers/active_set_solver.h"
+#include "ampc/solvers/active_set/active_set_solver.h"
 
 namespace ampc {
 namespace {

@@ -12,10 +12,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ampc/studies/closed_loop.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
-#include "ampc/studies/scenario.h"
-#include "ampc/studies/study_engine.h"
+#include "ampc/studies/engine/scenario.h"
+#include "ampc/studies/engine/study_engine.h"
 
 namespace ampc {
 namespace {

@@ -2,9 +2,9 @@
 // scenario on the full plant (RK4 at 1 ms): the five together are the study's run time.
 #include <benchmark/benchmark.h>
 
-#include "ampc/studies/closed_loop.h"
-#include "ampc/studies/study_config.h"
-#include "ampc/studies/study_engine.h"
+#include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/engine/study_engine.h"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "ampc/common/input_error.h"
-#include "ampc/solvers/qp_mat_file.h"
+#include "ampc/solvers/qp/qp_mat_file.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

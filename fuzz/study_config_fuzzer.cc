@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "ampc/common/input_error.h"
-#include "ampc/studies/study_config.h"
+#include "ampc/studies/engine/study_config.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -7,9 +7,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
-#include "ampc/solvers/qp_mat_file.h"
-#include "ampc/solvers/qp_problem.h"
-#include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/qp/qp_mat_file.h"
+#include "ampc/solvers/qp/qp_problem.h"
+#include "ampc/solvers/qp/qp_solver.h"
 #include "bindings_internal.h"
 
 namespace ampc::python {

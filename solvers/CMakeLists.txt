@@ -1,5 +1,5 @@
 ampc_add_module(solvers
-  NO_UNITY admm_solver.cc ipm_solver.cc
+  NO_UNITY admm/admm_solver.cc ipm/ipm_solver.cc
   PUBLIC_DEPS ampc::common Eigen3::Eigen
   PRIVATE_DEPS
     SuiteSparse::ldl SuiteSparse::amd SuiteSparse::cholmod SuiteSparse::suitesparseconfig

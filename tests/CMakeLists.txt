@@ -2,16 +2,18 @@ include(GoogleTest)
 
 
 # ampc_add_test_suite(MODULE DEPS ...): one GoogleTest program per module, ampc_MODULE_tests,
-# from every tests/MODULE/*_test.cc.
+# from every tests/MODULE/**/*_test.cc (the folders mirror the module's); the helpers they
+# share sit in tests/support/, included as "support/NAME.h".
 function(ampc_add_test_suite module)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   set(name ampc_${module}_tests)
-  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc")
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc")
   if(NOT sources)
     return()
   endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE
     AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     AMPC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

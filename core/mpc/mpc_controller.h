@@ -23,7 +23,7 @@
 #include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
-#include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/qp/qp_solver.h"
 
 namespace ampc {
 

@@ -13,7 +13,7 @@
 #include <Eigen/Dense>
 
 #include "ampc/core/mpc/mpc_problem.h"
-#include "ampc/solvers/qp_problem.h"
+#include "ampc/solvers/qp/qp_problem.h"
 
 namespace ampc::mpc_internal {
 

@@ -30,7 +30,7 @@
 
 #include <Eigen/Dense>
 
-#include "ampc/solvers/qp_problem.h"
+#include "ampc/solvers/qp/qp_problem.h"
 
 namespace ampc {
 

@@ -19,7 +19,7 @@
 
 #include "ampc/core/mpc/mpc_layout.h"
 #include "ampc/core/mpc/mpc_problem.h"
-#include "ampc/solvers/qp_problem.h"
+#include "ampc/solvers/qp/qp_problem.h"
 
 namespace ampc {
 

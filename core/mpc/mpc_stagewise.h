@@ -2,7 +2,7 @@
 
 /// @file
 /// The stage-wise MPC formulation: the MPC QP of mpc_problem.h as a StageQp
-/// (solvers/stage_qp.h) over the augmented state x̃_k = [x_k; u_{k−1}], flattened with
+/// (solvers/qp/stage_qp.h) over the augmented state x̃_k = [x_k; u_{k−1}], flattened with
 /// its QpStageStructure so that a backend can exploit the stages (ipm's Riccati
 /// engine) while every other backend solves it as a sparse QP.
 ///
@@ -34,8 +34,8 @@
 
 #include "ampc/core/mpc/mpc_layout.h"
 #include "ampc/core/mpc/mpc_problem.h"
-#include "ampc/solvers/qp_problem.h"
-#include "ampc/solvers/stage_qp.h"
+#include "ampc/solvers/qp/qp_problem.h"
+#include "ampc/solvers/qp/stage_qp.h"
 
 namespace ampc {
 

@@ -28,10 +28,10 @@
 
 #include "ampc/core/mpc/mpc_controller.h"
 #include "ampc/core/mpc/shooting_dynamics.h"
-#include "ampc/solvers/nlp_problem.h"
-#include "ampc/solvers/nlp_solver.h"
-#include "ampc/solvers/qp_problem.h"
-#include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/nlp/nlp_problem.h"
+#include "ampc/solvers/nlp/nlp_solver.h"
+#include "ampc/solvers/qp/qp_problem.h"
+#include "ampc/solvers/qp/qp_solver.h"
 
 namespace ampc {
 

@@ -97,7 +97,7 @@ struct LpvFile {
 };
 
 /// Writes `file` as YAML to `out` (callers writing a file use
-/// studies/output_file.h's WriteFileAtomically around it).
+/// studies/engine/output_file.h's WriteFileAtomically around it).
 /// @throws std::invalid_argument when file.Validate() fails.
 void WriteLpvFile(std::ostream& out, const LpvFile& file);
 

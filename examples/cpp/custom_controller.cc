@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "ampc/studies/controllers/registry.h"
-#include "ampc/studies/study_engine.h"
+#include "ampc/studies/engine/study_engine.h"
 
 namespace {
 

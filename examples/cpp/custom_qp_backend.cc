@@ -10,7 +10,7 @@
 #include <iostream>
 #include <memory>
 
-#include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/qp/qp_solver.h"
 
 namespace {
 

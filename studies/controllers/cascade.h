@@ -9,8 +9,8 @@
 #include <limits>
 #include <string_view>
 
-#include "ampc/solvers/qp_problem.h"
-#include "ampc/solvers/qp_solver.h"
+#include "ampc/solvers/qp/qp_problem.h"
+#include "ampc/solvers/qp/qp_solver.h"
 
 namespace ampc {
 

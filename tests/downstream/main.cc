@@ -3,7 +3,7 @@
 
 #include <ampc/core/systems/lpv_model.h>
 #include <ampc/core/systems/state_space.h>
-#include <ampc/solvers/qp_solver.h>
+#include <ampc/solvers/qp/qp_solver.h>
 #include <ampc/version.h>
 
 int main() {

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "ampc/core/systems/discretize.h"
-#include "sim_util.h"
+#include "support/sim_util.h"
 
 namespace ampc {
 namespace {

@@ -8,7 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
-#include "sim_util.h"
+#include "support/sim_util.h"
 
 namespace ampc {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "model_test_util.h"
+#include "support/model_test_util.h"
 
 #include "ampc/core/systems/linearize.h"
 

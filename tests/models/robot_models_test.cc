@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "model_test_util.h"
+#include "support/model_test_util.h"
 
 #include "ampc/models/integrators.h"
 

@@ -1,4 +1,4 @@
-% Writes the small .mat fixtures of tests/solvers/qp_mat_file_test.cc (GNU Octave):
+% Writes the small .mat fixtures of tests/solvers/qp/qp_mat_file_test.cc (GNU Octave):
 %   octave --no-gui -q make_fixtures.m
 % The problem: min ½xᵀPx + qᵀx + r s.t. l ≤ Ax ≤ u with n = 2, m = 3.
 P = [4 1; 1 2]; q = [1; 1]; r = 0.5; A = [1 1; 1 0; 0 1]; l = [1; 0; 0]; u = [1; 0.7; 1e20];

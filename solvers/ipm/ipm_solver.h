@@ -1,0 +1,137 @@
+#pragma once
+
+/// @file
+/// The "ipm" QP backend: a proximal primal-dual interior-point method in the manner of
+/// PIQP (Schwan, Jiang, Kuhn, Jones 2023, "PIQP: a proximal interior-point quadratic
+/// programming solver"), written for ampc.
+///
+/// The rows of l ≤ Ax ≤ u are sorted once: equalities (l = u), variable bounds (rows
+/// with one nonzero), general inequalities (a finite side), free rows (ignored, y = 0).
+/// Every finite side of an inequality gets a slack s ≥ 0 and a multiplier z ≥ 0. Each
+/// iteration is one step of the proximal method of multipliers whose centres are the
+/// current iterate (ξ = x, λ = y, ν = z): the residuals are those of the original KKT
+/// conditions, and the Newton matrix is the quasi-definite
+/// @f[ K = \begin{bmatrix} P + \rho I + G_b^T \Theta_b G_b & A_e^T & A_g^T
+///     \\ A_e & -\delta I & 0 \\ A_g & 0 & -\Theta_g^{-1} \end{bmatrix},\qquad
+///     \Theta_i = \sum_{\text{sides}} (s_i / z_i + \delta)^{-1}, @f]
+/// so that a singular P, free variables and redundant or degenerate constraints need
+/// no special treatment (ρ, δ > 0). The step is Mehrotra's predictor–corrector with
+/// separate primal and dual step lengths (fraction to the boundary 0.99); ρ and δ
+/// shrink with the barrier parameter μ down to 1e-9 (δ of inequality rows down to 1e-12
+/// while a feasible iterate's gap stalls) and grow again when a factorization
+/// loses the inertia (n positive, the rest negative pivots).
+///
+/// Engines (settings().ipm_engine; kAuto picks in this order):
+/// - kRiccati, for a QP with stages (QpProblem::stages, see stage_qp.h) that fit: P has
+///   only within-stage blocks (x_k, u_k with x_k, u_k), every row of A other than the
+///   dynamics touches one stage, the dynamics rows of stage k are equalities touching
+///   x_k, u_k and x_{k+1} only, with a diagonal x_{k+1} block M_k of nonzero entries.
+///   The bound rows (Θ_b), the stage's own general rows (Θ_g) and equality rows (1/δ)
+///   are eliminated into the stage block H_k = [Q_k S_kᵀ; S_k R_k] + ρI + …; the
+///   dynamics rows [G_k M_k] (G_k on x_k, u_k) are taken without dual regularization
+///   (0 on their diagonal of K, where the sparse engines put −δ: a Riccati recursion
+///   needs none, since ρ > 0 keeps every P_k positive definite) and solved exactly:
+///   x_{k+1} = M_k⁻¹(e_k − G_k w_k), and with the cost-to-go
+///   P_{k+1} x_{k+1} + M_k λ_k = p_{k+1} of the later stages, λ_k = M_k⁻¹(p_{k+1} −
+///   P_{k+1} x_{k+1}), so H_k + G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k is the block to reduce
+///   (Cholesky of H_uu, then P_k = the Schur complement on x_k, Cholesky). The step is
+///   the Newton step of that K, the method of multipliers with δ = 0 on the dynamics
+///   rows: the same fixed point as the other engines, not the same iterates. Backward
+///   pass, forward pass, O(N (n_x + n_u)³); dense Eigen blocks sized at Setup. A factor
+///   that is not positive definite is a lost inertia (as a wrong pivot count of the
+///   LDLᵀ). The Cholesky factor L of P_{k+1} gives the update as VVᵀ, V = G_kᵀM_k⁻¹L;
+///   the Cholesky factors of H_uu and P_k overwrite their blocks of H_k, and W =
+///   L_u⁻¹H_ux is kept as Wᵀ (n_x × n_u): P_k = H_xx − WᵀW, and the passes need no
+///   H_uu⁻¹H_ux.
+///   A stage's rows of equal values (a two-sided bound written as two one-sided rows)
+///   share one term of the rank update, with their weights summed. K is never
+///   assembled: the iterative refinement's residual b − Kv is computed from the stage
+///   blocks. The Ruiz scaling is diagonal and positive, so it keeps the
+///   structure (M_k stays diagonal). The blocks' kernels run an AVX2 + FMA copy where
+///   the CPU has both, else an SSE2 one; they round differently, and the environment
+///   variable AMPC_DENSE_KERNELS=baseline selects the SSE2 copy on any CPU.
+///   Forced without fitting stages, Setup returns kUnsupported with the reason.
+/// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
+///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
+///   Cholesky (Eigen LLT). Forced, sparse storage is converted (n > 1000: kUnsupported).
+/// - kKkt: K factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic
+///   analysis once per Setup, a numeric factorization per iteration, two solves
+///   (predictor, corrector) each with iterative refinement.
+/// - kNormal: the same normal matrix in sparse form, factored by CHOLMOD's supernodal
+///   Cholesky (symbolic analysis once). kAuto takes it over kKkt for large sparse
+///   problems whose KKT factorization would cost more than 1e8 flops, when its flop
+///   count is below twice the KKT's and AᵀA stays sparse (CVXQP1_L: 9.4e8 flops against
+///   4.4e9; CONT-200: 7.1e8 against 8.2e8, with the supernodal kernels' speed).
+/// UpdateMatrices with values of the same nonzero pattern keeps the symbolic analysis of
+/// the kKkt and kRiccati engines; the others set up again.
+///
+/// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
+/// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
+/// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or
+/// ≤ 0.2·eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the
+/// centring target σμ is floored (0.1·eps_abs, raised when the residuals stall). The dual
+/// regularization δ of inequality rows goes below its floor 1e-9 (a decade at a time, to
+/// 1e-12) when the primal residual stalls or the gap stalls at a feasible iterate. Primal
+/// infeasibility: the multiplier step δy satisfies ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and
+/// uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx satisfies
+/// ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u]
+/// (ε = 1e-6 relative; each must hold on 3 consecutive iterations while the
+/// corresponding residual exceeds its tolerance). Warm start (settings().warm_start):
+/// from the previous solution or WarmStart(x, y), the slacks and multipliers pushed
+/// into the interior by a margin 1e-3 (scaled). settings().time_limit_s bounds Solve.
+/// A P that the convexity test of ConvexityShift refuses is rejected at Setup.
+
+#include <memory>
+
+#include <Eigen/Dense>
+
+#include "ampc/solvers/qp/qp_solver.h"
+
+namespace ampc {
+
+/// The proximal interior-point backend (id "ipm"); takes dense or sparse storage.
+class IpmSolver : public QpSolver {
+ public:
+  IpmSolver();
+  ~IpmSolver() override;
+  IpmSolver(const IpmSolver&) = delete;
+  IpmSolver& operator=(const IpmSolver&) = delete;
+
+  std::string_view id() const override { return "ipm"; }
+
+  /// Whether the last Setup chose the dense normal-equations path.
+  /// @return false before Setup.
+  bool uses_dense_path() const;
+  /// Whether the last Setup chose the sparse normal equations (CHOLMOD supernodal).
+  /// @return false before Setup, for dense problems and for the KKT LDLᵀ engine.
+  bool uses_normal_equations() const;
+  /// Whether the last Setup chose the Riccati recursion over the stages.
+  /// @return false before Setup and for a QP without (fitting) stages.
+  bool uses_riccati() const;
+  /// Number of numeric factorizations in the last Solve.
+  /// @return 0 before the first Solve.
+  int factorizations() const;
+
+ protected:
+  /// Refuses (kUnsupported) a forced settings().ipm_engine the problem cannot take:
+  /// kRiccati without fitting stages, kDense beyond 1000 variables. (CanSolve outside
+  /// Setup judges by the settings of the last Setup.)
+  QpCapability DoCanSolve(const QpProblem& problem) const override;
+  void DoSetup() override;
+  void DoUpdateVectors() override;
+  /// Values only: keeps the symbolic analysis of the KKT and Riccati engines (same
+  /// nonzero pattern); the other engines are set up again.
+  void DoUpdateMatrices() override;
+  void DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
+  void DoSolve(QpResult* result) override;
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> w_;
+};
+
+/// Creates the "ipm" backend (the registry's factory).
+/// @return a new IpmSolver.
+std::unique_ptr<QpSolver> MakeIpmSolver();
+
+}  // namespace ampc

@@ -1,0 +1,145 @@
+// `ampc autotune`: one controller's registered parameters tuned against the scenario
+// cost.
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
+#include "ampc/studies/tuning/autotune.h"
+#include "ampc/studies/cli/commands_internal.h"
+#include "ampc/studies/engine/output_file.h"
+
+namespace ampc::cli {
+namespace {
+
+struct AutotuneCliOptions {
+  std::string controller;
+  std::string config;
+  std::optional<int> budget;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> plant;
+  int threads = 1;
+  bool resume = false;
+  std::string log;
+  std::string out;
+  bool quiet = false;
+  bool mpi = false;
+};
+
+std::string Duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  return t >= 60 ? std::to_string(t / 60) + "m" + std::to_string(t % 60) + "s"
+                 : std::to_string(t) + "s";
+}
+
+// A progress bar on standard error: evaluations, best cost, ETA.
+void ShowProgress(const std::string& name, const AutotuneProgress& p) {
+  constexpr int kWidth = 30;
+  const double done = static_cast<double>(p.evaluations) / std::max(1, p.budget);
+  const int bar = static_cast<int>(done * kWidth);
+  const double eta = p.evaluations > 0 ? p.elapsed_s * (1.0 / done - 1.0) : NAN;
+  std::fprintf(stderr, "\rautotune %s [%s%s] %d/%d best %.6g ETA %s   ", name.c_str(),
+               std::string(static_cast<std::size_t>(bar), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - bar), '.').c_str(),
+               p.evaluations, p.budget, p.best, Duration(eta).c_str());
+  if (p.evaluations >= p.budget) std::fputc('\n', stderr);
+}
+
+int RunAutotuneOn(const AutotuneCliOptions& o);
+
+int RunAutotune(const AutotuneCliOptions& o) {
+  try {
+    return RunAutotuneOn(o);
+  } catch (const InputError&) {
+    if (LauncherRank() != 0) return 2;  // rank 0 says it
+    throw;
+  }
+}
+
+int RunAutotuneOn(const AutotuneCliOptions& o) {
+  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  if (o.budget) {
+    if (*o.budget < 2) throw InputError("", "--budget", "must be >= 2");
+    config.tuning.budget = *o.budget;
+  }
+  if (o.seed) config.tuning.seed = *o.seed;
+  if (o.plant) config.tuning.plant = *o.plant;
+  if (o.threads < 1) throw InputError("", "--threads", "must be >= 1");
+  CheckOutputFile(o.out);
+  AutotuneOptions options;
+  options.controller = o.controller;
+  options.threads = o.threads;
+  options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
+  CheckOutputFile(options.log);
+  options.resume = o.resume;
+  const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
+  options.runner = runner.get();
+  if (!runner->root()) {  // a helper rank: the same search, no files, no words
+    Autotune(config, options);
+    return 0;
+  }
+  if (!o.quiet) {
+    options.failed = [progress = !o.quiet && isatty(STDERR_FILENO)](
+                         int evaluation, const std::string& why) {
+      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
+                << " scored as failed: " << why << "\n";
+    };
+  }
+  if (!o.quiet && isatty(STDERR_FILENO)) {
+    options.progress = [name = o.controller](const AutotuneProgress& p) {
+      ShowProgress(name, p);
+    };
+  }
+  const AutotuneResult r = Autotune(config, options);
+  WriteFileAtomically(o.out,
+                      [&](std::ostream& out) { out << TunedConfigYaml(config, r); });
+  std::cout
+      << o.controller << ": hand-tuned cost " << NumberText(r.hand_cost) << ", tuned "
+      << NumberText(r.tuned_cost) << " after " << r.evaluations << " evaluations ("
+      << r.reused
+      << " of them repeated points, answered from the log or an earlier evaluation); "
+         "wrote "
+      << o.out << " (evaluations in " << options.log.string() << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterAutotuneCommand(CLI::App& app, Action* action) {
+  const auto [sub, o] = AddCommand(
+      app, action, "autotune",
+      "Tune one controller's registered parameters against the scenario cost (NLopt: a "
+      "global stage, then a local derivative-free polish, in one budget)",
+      &RunAutotune);
+  sub->add_option("--controller", o->controller, "Controller to tune (a registered name)")
+      ->required();
+  AddConfigOption(
+      sub, &o->config,
+      "Study configuration: scenario, plant, the hand-tuned section to start "
+      "from, and the tuning: section (budget, algorithms, cost weights, seeds)");
+  sub->add_option("--budget", o->budget,
+                  "Evaluations (overrides tuning.budget; default 500)");
+  sub->add_option("--seed", o->seed,
+                  "Seed of the stochastic global algorithms (overrides tuning.seed)");
+  sub->add_option("--plant", o->plant, "Fidelity the candidates run on (default rigid)")
+      ->check(CLI::IsMember({"full", "rigid"}));
+  sub->add_option("--threads", o->threads,
+                  "Threads for the evaluations (the result does not depend on it)")
+      ->capture_default_str();
+  sub->add_flag("--resume", o->resume,
+                "Continue an interrupted run from its evaluation log (same result as "
+                "an uninterrupted one)");
+  sub->add_option("--log", o->log, "Evaluation log (CSV; default OUT.evaluations.csv)");
+  AddOutOption(sub, &o->out, "The tuned study configuration (YAML, loads with --config)");
+  AddQuietFlag(sub, &o->quiet);
+  AddMpiFlag(sub, &o->mpi);
+}
+
+}  // namespace ampc::cli

@@ -1,0 +1,200 @@
+#include <unistd.h>
+
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ampc/common/input_error.h"
+#include "ampc/studies/cli/commands_internal.h"
+#include "ampc/studies/tuning/fair_study.h"
+#include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/engine/study_output.h"
+
+namespace ampc::cli {
+
+namespace {
+
+// "A..B" (inclusive) or "a,b,c": non-negative integers.
+std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string& field) {
+  std::vector<std::uint64_t> seeds;
+  const auto number = [&](const std::string& t) {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos ||
+        t.size() > 18) {
+      throw InputError("", field,
+                       "'" + t + "' is not a non-negative integer (A..B or a,b,c)");
+    }
+    return static_cast<std::uint64_t>(std::stoull(t));
+  };
+  if (const auto dots = text.find(".."); dots != std::string::npos) {
+    const std::uint64_t a = number(text.substr(0, dots)),
+                        b = number(text.substr(dots + 2));
+    if (b < a || b - a >= 10000) {
+      throw InputError("", field, "expected A..B with A <= B, at most 10000 seeds");
+    }
+    for (std::uint64_t s = a; s <= b; ++s) seeds.push_back(s);
+    return seeds;
+  }
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) seeds.push_back(number(item));
+  if (seeds.empty()) throw InputError("", field, "no seeds");
+  return seeds;
+}
+
+}  // namespace
+
+void RegisterStudyCommand(CLI::App& app, Action* action) {
+  CLI::App* study =
+      app.add_subcommand("study", "Run a study of the cascades on a scenario");
+  study->require_subcommand(1);
+  AddIdentifiedStudyCommand(study, action);
+  CLI::App* paper = study->add_subcommand(
+      "paper",
+      "The paper's comparison: every configured cascade on the `paper` scenario");
+  struct Options {
+    std::string config;
+    std::string out;
+    std::vector<std::string> controllers;
+    bool quiet = false;
+    bool no_figures = false;
+    std::string seeds;
+    int threads = 1;
+    QpDumpOptions dump;
+  };
+  auto opts = std::make_shared<Options>();
+  AddConfigOption(paper, &opts->config,
+                  "Study configuration (YAML) over the paper defaults (see "
+                  "studies/paper_study.yaml)");
+  AddOutOption(paper, &opts->out,
+               "Output folder (new, or a previous study's: replaced when the run is "
+               "complete)");
+  paper
+      ->add_option("--controllers", opts->controllers,
+                   "Run only these controllers (comma-separated), overriding the file")
+      ->delimiter(',');
+  AddQuietFlag(paper, &opts->quiet);
+  paper->add_flag("--no-figures", opts->no_figures, "Do not render the PNG figures");
+  paper->add_option("--seeds", opts->seeds,
+                    "Also run every controller over these noise seeds (A..B or a,b,c): "
+                    "statistics.json, and statistics and claims over them in the report");
+  paper
+      ->add_option("--threads", opts->threads,
+                   "Threads for the controllers' runs and the runs over seeds (the "
+                   "result does not depend on it)")
+      ->capture_default_str();
+  AddQpDumpOptions(paper, &opts->dump);
+  paper->callback([opts, action] {
+    *action = [opts] {
+      StudyConfig config =
+          opts->config.empty() ? StudyConfig{} : LoadStudyConfig(opts->config);
+      if (!opts->controllers.empty()) {
+        // Validate the names through the same parser as the file.
+        std::string list = "controllers: [";
+        for (std::size_t i = 0; i < opts->controllers.size(); ++i) {
+          list += (i ? ", " : "") + opts->controllers[i];
+        }
+        config.controllers = ParseStudyConfig(list + "]", "--controllers").controllers;
+      }
+      OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
+      CheckQpDump(opts->dump, config.controllers);
+      const bool progress = !opts->quiet && isatty(STDERR_FILENO);
+      if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      StudyOutputOptions options;
+      options.out_dir = opts->out;
+      options.figures = !opts->no_figures;
+      if (!opts->seeds.empty()) {
+        if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
+        options.seeds = ParseSeeds(opts->seeds, "--seeds");
+      }
+      try {
+        const std::vector<StudyRun> runs = RunStudy(
+            config,
+            [progress](const StudyRun& r) {
+              if (!progress) return;
+              std::cerr << "ampc study: " << r.name << " done in " << r.result.wall_time_s
+                        << " s" << (r.result.metrics.fell ? " (fell)" : "")
+                        << (r.result.metrics.diverged ? " (diverged)" : "") << "\n";
+            },
+            opts->threads, opts->dump.Capture());
+        if (!options.seeds.empty()) {
+          options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
+        }
+        WriteStudyOutputs(config, runs, options);
+        if (!opts->dump.dir.empty()) {
+          std::vector<std::pair<std::string, const std::vector<CapturedQp>*>> kept;
+          for (const StudyRun& r : runs) kept.emplace_back(r.name, &r.result.qps);
+          const int files = WriteQpDump(opts->dump, kept);
+          Note(opts->quiet, "ampc study: wrote " + std::to_string(files) +
+                                " QP files to " + opts->dump.dir);
+        }
+      } catch (const Interrupted& e) {
+        throw Interrupted(e.signal(), opts->out + " left as it was; rerun the command");
+      }
+      std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+      return 0;
+    };
+  });
+
+  CLI::App* fair = study->add_subcommand(
+      "fair",
+      "Every configured cascade autotuned with the same budget, cost and seeds, then "
+      "hand-tuned and tuned sets compared on the tuning scenario and a held-out one");
+  struct FairCli {
+    std::string config;
+    std::string out;
+    std::optional<int> budget;
+    std::string seeds = "1..5";
+    std::string held_out_seeds = "101..105";
+    int threads = 1;
+    bool resume = false;
+    bool quiet = false;
+  };
+  auto f = std::make_shared<FairCli>();
+  AddConfigOption(fair, &f->config,
+                  "Study configuration: scenario, plant, hand-tuned sections, tuning:");
+  fair->add_option("--budget", f->budget,
+                   "Evaluations per cascade (overrides tuning.budget; default 500)");
+  fair->add_option("--seeds", f->seeds,
+                   "Noise seeds of the evaluation on the tuning scenario")
+      ->capture_default_str();
+  fair->add_option("--held-out-seeds", f->held_out_seeds,
+                   "Noise seeds of the evaluation on the held-out scenario")
+      ->capture_default_str();
+  fair->add_option("--threads", f->threads,
+                   "Cascades tuned and runs evaluated in parallel (the result does not "
+                   "depend on it)")
+      ->capture_default_str();
+  fair->add_flag("--resume", f->resume,
+                 "Continue an interrupted run in DIR from its evaluation logs");
+  AddOutOption(fair, &f->out,
+               "Output folder (new or empty; with --resume, the interrupted run's)");
+  AddQuietFlag(fair, &f->quiet);
+  fair->callback([f, action] {
+    *action = [f] {
+      StudyConfig config = f->config.empty() ? StudyConfig{} : LoadStudyConfig(f->config);
+      if (f->budget) {
+        if (*f->budget < 2) throw InputError("", "--budget", "must be >= 2");
+        config.tuning.budget = *f->budget;
+      }
+      if (f->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      FairStudyOptions options;
+      options.out_dir = f->out;
+      options.seeds = ParseSeeds(f->seeds, "--seeds");
+      options.held_out_seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+      options.threads = f->threads;
+      options.resume = f->resume;
+      const bool quiet = f->quiet;
+      options.progress = [quiet](const std::string& line) { Note(quiet, line); };
+      RunFairStudy(config, options);
+      std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace ampc::cli

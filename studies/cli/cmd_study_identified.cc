@@ -1,0 +1,361 @@
+// `ampc study identified`: identification closes the loop. Excitation experiments on a
+// plant fidelity (`ampc simulate --excitation`), grey- and black-box LPV models from the
+// log (`ampc identify`), the analytic models (`ampc linearize`), and the AMPC cascade
+// on the `paper` scenario with each model, in one report.
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ampc/common/input_error.h"
+#include "ampc/core/systems/lpv_file.h"
+#include "ampc/models/cog.h"
+#include "ampc/studies/cli/commands_internal.h"
+#include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/report/report.h"
+#include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/engine/trace_csv.h"
+
+namespace ampc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct IdentifiedStudyOptions {
+  std::string config;
+  std::string plant = "rigid";
+  std::vector<double> payloads = {0.0, 0.1, 0.2};
+  double duration = 60.0;  // per payload, s
+  std::string excitation = "prbs";
+  double amplitude = 2.0;
+  std::vector<double> band = {0.05, 5.0};
+  std::uint64_t seed = 1;
+  std::string stabilizer = "lqg_lqg";
+  int order = 2;
+  std::string out;
+  bool quiet = false;
+  bool no_figures = false;
+};
+
+std::string Num(double v, int precision = 6) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+std::string Join(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) {
+    if (!s.empty()) s += ',';
+    s += Num(x, 10);
+  }
+  return s;
+}
+
+// The unstable pole (rad/s) of a point: ln|z|/ts of the discrete model's eigenvalue of
+// largest modulus outside the unit circle, or the continuous model's largest real part.
+double UnstablePole(const LpvFilePoint& p, double ts) {
+  double best = 0.0;
+  if (p.discrete) {
+    const Eigen::VectorXcd z = p.discrete->A.eigenvalues();
+    for (const auto& l : z) {
+      if (std::abs(l) > 1.0) best = std::max(best, std::log(std::abs(l)) / ts);
+    }
+    return best;
+  }
+  const Eigen::VectorXcd s = p.continuous->A.eigenvalues();
+  for (const auto& l : s) best = std::max(best, l.real());
+  return best;
+}
+
+std::string Fit(const LpvFilePoint& p, const std::string& key) {
+  const auto it = p.fit.find(key);
+  return it == p.fit.end() ? "–" : Num(it->second, 5);
+}
+
+int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
+  if (o.plant == "pendulum") {
+    throw InputError("", "--plant", "the experiments run on the full or rigid plant");
+  }
+  if (!(std::isfinite(o.duration) && o.duration > 0.0)) {
+    throw InputError("", "--duration", "must be > 0 s");
+  }
+  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  // Written whole or not at all: a staging folder replaces OUT when every file is there
+  // (a new run never mixes with an old one; a failed one leaves it as it was).
+  OutputFolder folder(o.out, {"experiment.csv", "lpv_analytic.yaml", "lpv_rigid.yaml",
+                              "lpv_full.yaml", "lpv_greybox.yaml", "lpv_blackbox.yaml",
+                              "validation_greybox.csv", "validation_blackbox.csv",
+                              "traces", "figures", "metrics.json", "report.md"});
+  const fs::path dir = folder.staging();
+  fs::create_directories(dir / "traces");
+  const auto step = [&](const std::string& what) {
+    Note(o.quiet, "study identified: " + what);
+  };
+
+  // 1. The experiment: the stabilised loop with the excitation on the torque, the
+  //    payload stepped through its values.
+  const std::string log = (dir / "experiment.csv").string();
+  const double total = o.duration * static_cast<double>(o.payloads.size());
+  std::vector<std::string> sim = {"simulate",
+                                  "--plant",
+                                  o.plant,
+                                  "--controller",
+                                  o.stabilizer,
+                                  "--duration",
+                                  Num(total, 12),
+                                  "--payload-steps",
+                                  Join(o.payloads),
+                                  "--excitation",
+                                  o.excitation,
+                                  "--excite",
+                                  "torque",
+                                  "--amplitude",
+                                  Num(o.amplitude, 12),
+                                  "--band",
+                                  Join(o.band),
+                                  "--seed",
+                                  std::to_string(o.seed),
+                                  "--out",
+                                  log};
+  if (!o.config.empty()) {
+    sim.push_back("--config");
+    sim.push_back(o.config);
+  }
+  if (o.quiet) sim.push_back("--quiet");
+  step("experiment on the " + o.plant + " plant (" + Num(total) + " s)");
+  RunCommandLine(sim);
+
+  // 2. The models: analytic (the pendulum the AMPC is designed on, and the plant's own
+  //    linearization for reference), grey box and black box from the log.
+  std::vector<double> rho;
+  const double m_last = config.plant.link_masses.back();
+  for (double p : o.payloads) rho.push_back(m_last + p);
+  const std::string analytic = (dir / "lpv_analytic.yaml").string();
+  const std::string truth = (dir / ("lpv_" + o.plant + ".yaml")).string();
+  const std::string grey = (dir / "lpv_greybox.yaml").string();
+  const std::string black = (dir / "lpv_blackbox.yaml").string();
+  std::vector<double> sorted = rho;
+  std::sort(sorted.begin(), sorted.end());
+  RunCommandLine({"linearize", "--plant", "pendulum", "--rho", Join(sorted), "--out",
+                  analytic, "--quiet"});
+  RunCommandLine({"linearize", "--plant", o.plant, "--rho", Join(sorted), "--out", truth,
+                  "--quiet"});
+  step("grey-box identification");
+  RunCommandLine({"identify", "--log", log, "--model", "greybox", "--output",
+                  "x_meas,theta_meas", "--validation-csv",
+                  (dir / "validation_greybox.csv").string(), "--out", grey});
+  step("black-box identification");
+  RunCommandLine({"identify", "--log", log, "--model", "blackbox", "--output",
+                  "theta_meas", "--order", std::to_string(o.order), "--order-scan", "4",
+                  "--order-scan-csv", (dir / "order_scan.csv").string(),
+                  "--validation-csv", (dir / "validation_blackbox.csv").string(), "--out",
+                  black});
+
+  // 3. The AMPC on the paper scenario with each model; the cascades designed on the
+  //    pendulum's physical parameters (LQG/LQG, FBL/LQG) on the analytic and on the
+  //    grey-box pendulum.
+  struct Variant {
+    std::string name, controller, label, file;
+  };
+  const std::vector<Variant> variants = {
+      {"ampc_analytic", "ampc_lqg", "analytic (pendulum, as designed)", ""},
+      {"ampc_greybox", "ampc_lqg", "grey box (identified)", grey},
+      {"ampc_blackbox", "ampc_lqg", "black box (identified)", black},
+      {"lqg_analytic", "lqg_lqg", "analytic (pendulum, as designed)", ""},
+      {"lqg_greybox", "lqg_lqg", "grey box (identified)", grey},
+      {"fbl_analytic", "fbl_lqg", "analytic (pendulum, as designed)", ""},
+      {"fbl_greybox", "fbl_lqg", "grey box (identified)", grey}};
+  std::vector<StudyRun> runs;
+  for (const Variant& v : variants) {
+    ControllerSettings s = config.Settings(v.controller);
+    if (!v.file.empty()) s.SetText("lpv_file", v.file);
+    step(v.controller + " on the " + v.label + " model, paper scenario");
+    runs.push_back(
+        {v.name, RunController(s, config.scenario, config.plant, config.integration)});
+    const Trace trace = ClosedLoopTrace(runs.back().result);
+    WriteFileAtomically((dir / "traces" / (v.name + ".csv")).string(),
+                        [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
+  }
+  WriteFileAtomically((dir / "metrics.json").string(), [&](std::ostream& out) {
+    out << MetricsJson(config.scenario, runs);
+  });
+
+  // 4. The report.
+  const LpvFile fa = ReadLpvFile(analytic), ft = ReadLpvFile(truth),
+                fg = ReadLpvFile(grey), fb = ReadLpvFile(black);
+  std::ostringstream r;
+  r << "# Identified LPV models and the AMPC on them\n\n"
+    << "Experiment: `ampc simulate --plant " << o.plant << " --controller "
+    << o.stabilizer << "`, " << o.excitation << " on the torque (±" << Num(o.amplitude)
+    << " N·m, " << Num(o.band[0]) << "–" << Num(o.band[1]) << " Hz, seed " << o.seed
+    << "), payload stepped through " << Join(o.payloads) << " kg (" << Num(o.duration)
+    << " s each), sensor noise of the scenario: `experiment.csv`. Models: "
+    << "`lpv_greybox.yaml` (`ampc identify --model greybox`, outputs x_meas, "
+       "theta_meas), "
+    << "`lpv_blackbox.yaml` (`--model blackbox --order " << o.order
+    << "`, output theta_meas), `lpv_analytic.yaml` (the pendulum the AMPC is designed "
+       "on), "
+    << "`lpv_" << o.plant << ".yaml` (the " << o.plant
+    << " plant's own linearization).\n\n"
+    << "## Unstable pole (rad/s)\n\n| rho (kg) | " << o.plant
+    << " plant | analytic pendulum | grey box | black box |\n|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < ft.points.size(); ++i) {
+    const double rr = ft.points[i].rho;
+    const auto at = [rr](const LpvFile& f, double ts) -> std::string {
+      for (const LpvFilePoint& p : f.points) {
+        if (std::abs(p.rho - rr) < 1e-9) return Num(UnstablePole(p, ts), 5);
+      }
+      return "–";
+    };
+    r << "| " << Num(rr) << " | " << at(ft, ft.ts) << " | " << at(fa, fa.ts) << " | "
+      << at(fg, fg.ts) << " | " << at(fb, fb.ts) << " |\n";
+  }
+  r << "\n## Grey-box identifiable combinations (95 % interval half-width)\n\n"
+    << "The plant's values follow from its parameters (locked arm: J = I_cog + m_cog "
+       "l_cog², m l = m_cog l_cog, M_t = M_e + m_cog). The intervals are "
+       "`ceres::Covariance` of the physical parameters, conditional on the predictor "
+       "gain "
+       "and the initial states (held fixed), scaled by the residual variance: they "
+       "measure "
+       "what the sensor noise leaves uncertain, not the bias of a linear pendulum fitted "
+       "to closed-loop data of the nonlinear plant, so the plant's value can lie outside "
+       "them.\n\n"
+    << "| rho (kg) | equivalent length J/(m l) (m) | plant (estimate off by) | coupling "
+       "m l/M_t (m) | plant (off by) | M_t (kg) | m l (kg·m) | J (kg·m²) | b_x (N·s/m) "
+       "|\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
+  for (const LpvFilePoint& p : fg.points) {
+    const auto q = [&p](const std::string& k) {
+      const auto v = p.fit.find(k), s = p.fit.find(k + ".std");
+      if (v == p.fit.end()) return std::string("–");
+      return Num(v->second, 5) +
+             (s == p.fit.end() ? "" : " ± " + Num(1.96 * s->second, 2));
+    };
+    PlantParameters plant = config.plant;
+    plant.payload = p.rho - m_last;
+    const CenterOfGravity<double> cog = LockedArmCenterOfGravity(plant);
+    const double ml = cog.mass * cog.length;
+    const double length = (cog.inertia + ml * cog.length) / ml;
+    const double coupling = ml / (plant.effective_base_mass() + cog.mass);
+    const auto versus = [&p](const std::string& k, double truth) {
+      const auto v = p.fit.find(k);
+      if (v == p.fit.end()) return Num(truth, 5);
+      return Num(truth, 5) + " (" + Num(100.0 * (v->second / truth - 1.0), 2) + " %)";
+    };
+    r << "| " << Num(p.rho) << " | " << q("equivalent_length") << " | "
+      << versus("equivalent_length", length) << " | " << q("coupling") << " | "
+      << versus("coupling", coupling) << " | " << q("total_mass") << " | "
+      << q("mass_length") << " | " << q("inertia") << " | " << q("friction") << " |\n";
+  }
+  r << "\n## Validation on the held-out 30 % of each segment\n\n"
+    << "| model | rho (kg) | output | one-step fit % | 20-step fit % | white residuals "
+       "|\n|---|---|---|---|---|---|\n";
+  for (const auto& [label, f] :
+       {std::pair<std::string, const LpvFile*>{"grey box", &fg}, {"black box", &fb}}) {
+    for (const LpvFilePoint& p : f->points) {
+      for (const std::string& out : f->outputs) {
+        const std::string w = Fit(p, out + ".validation.white");
+        r << "| " << label << " | " << Num(p.rho) << " | " << out << " | "
+          << Fit(p, out + ".validation.one_step_fit") << " | "
+          << Fit(p, out + ".validation.k_step_fit") << " | "
+          << (w == "1"   ? "yes"
+              : w == "0" ? "no"
+                         : "–")
+          << " |\n";
+      }
+    }
+  }
+  r << "\n## The cascades on the `paper` scenario (" << config.scenario.plant
+    << " plant)\n\nThe AMPC predicts with each LPV model; LQG/LQG and FBL/LQG design "
+       "their lean loop on the analytic pendulum or on the grey-box one (its identified "
+       "M_t, m l and J at the nominal payload; `lqg_lqg: {lpv_file: ...}`).\n\n"
+       "| cascade | model | IAE_x (m·s) | IAE_x vs analytic | IAE_theta "
+       "(rad·s) | ISCI | fell |\n|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const RunMetrics& m = runs[i].result.metrics;
+    std::size_t b = 0;  // the first (analytic) run of the same cascade
+    while (variants[b].controller != variants[i].controller) ++b;
+    const double base = runs[b].result.metrics.iae_x;
+    r << "| " << ControllerLabel(variants[i].controller) << " | " << variants[i].label
+      << " | " << Num(m.iae_x, 5) << " | " << Num(100.0 * (m.iae_x / base - 1.0), 3)
+      << " % | " << Num(m.iae_theta, 5) << " | " << Num(m.isci, 5) << " | "
+      << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : "no") << " |\n";
+  }
+  if (!o.no_figures) {  // measured against predicted on the held-out data
+    step("figures");
+    r << "\n## Held-out data: measured against predicted\n\n";
+    for (const std::string& f :
+         RunFigureScript("plot_validation.py", {dir.string(), "greybox", "blackbox"})) {
+      const std::string name = fs::relative(f, dir).string();
+      r << "![" << name << "](" << name << ")\n\n";
+    }
+    r << "## Black-box order selection\n\n";
+    for (const std::string& f : RunFigureScript(
+             "plot_order_scan.py", {(dir / "order_scan.csv").string(),
+                                    (dir / "figures" / "order_scan.png").string()})) {
+      const std::string name = fs::relative(f, dir).string();
+      r << "![" << name << "](" << name << ")\n\n";
+    }
+  }
+  r << "\nTraces: `traces/NAME.csv`; metrics: `metrics.json`; held-out predictions: "
+       "`validation_greybox.csv`, `validation_blackbox.csv`; black-box order scan: "
+       "`order_scan.csv`.\n";
+  WriteFileAtomically((dir / "report.md").string(),
+                      [&r](std::ostream& out) { out << r.str(); });
+  folder.Publish();
+  std::cout << r.str() << "report: " << (fs::path(o.out) / "report.md").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddIdentifiedStudyCommand(CLI::App* study, Action* action) {
+  const auto [sub, o] = AddCommand(
+      *study, action, "identified",
+      "Excitation experiments on a plant fidelity, grey- and black-box LPV models "
+      "identified from them, and the AMPC cascade on the paper scenario with each model "
+      "beside the analytic one",
+      &RunIdentifiedStudy);
+  AddConfigOption(sub, &o->config,
+                  "Study configuration (YAML): scenario, plant and controller sections");
+  sub->add_option("--plant", o->plant, "Plant fidelity of the experiments")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"full", "rigid"}));
+  sub->add_option("--payloads", o->payloads, "Payloads stepped through, kg")
+      ->capture_default_str()
+      ->delimiter(',');
+  sub->add_option("--duration", o->duration, "Experiment time per payload, s")
+      ->capture_default_str();
+  sub->add_option("--excitation", o->excitation, "prbs or multisine on the torque")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"prbs", "multisine"}));
+  sub->add_option("--amplitude", o->amplitude, "Excitation peak, N*m")
+      ->capture_default_str();
+  sub->add_option("--band", o->band, "Excitation band F_LOW,F_HIGH, Hz")
+      ->capture_default_str()
+      ->delimiter(',');
+  sub->add_option("--seed", o->seed, "Excitation seed")->capture_default_str();
+  sub->add_option("--stabilizer", o->stabilizer,
+                  "Controller that stabilises the experiment's loop")
+      ->capture_default_str();
+  sub->add_option("--order", o->order, "Black-box model order")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10));
+  AddOutOption(sub, &o->out, "Output folder");
+  AddQuietFlag(sub, &o->quiet);
+  sub->add_flag("--no-figures", o->no_figures,
+                "Do not render the held-out validation figures");
+}
+
+}  // namespace ampc::cli

@@ -1,0 +1,182 @@
+#pragma once
+
+/// @file
+/// The closed loop of a study: plant (any fidelity) + sensors + a cascade controller at
+/// Ts with zero-order hold, events exact, one logged row per control sample, and the
+/// metrics of spec/paper-study.md computed from the true plant signals.
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ampc/models/plant_parameters.h"
+#include "ampc/models/plant_simulator.h"
+#include "ampc/solvers/qp/qp_problem.h"
+#include "ampc/studies/controllers/cascade.h"
+#include "ampc/studies/engine/scenario.h"
+
+namespace ampc {
+
+/// One control sample of a closed-loop run (the trace CSV row).
+struct ClosedLoopRow {
+  double t = 0.0;            ///< s.
+  Eigen::VectorXd q;         ///< x (m) and the joint angles θ₀…θ_{n−1} (rad).
+  Eigen::VectorXd qd;        ///< Their rates.
+  double theta_cog = 0.0;    ///< True θ_cog, rad.
+  double payload = 0.0;      ///< kg.
+  double rho = 0.0;          ///< True ρ = m_{n−1} + payload, kg.
+  double u = 0.0;            ///< Applied (saturated) torque, N·m.
+  double x_ref = 0.0;        ///< m.
+  double theta_ref = 0.0;    ///< rad.
+  double x_meas = 0.0;       ///< m.
+  double theta_meas = 0.0;   ///< rad.
+  CascadeOutput controller;  ///< What the controller returned (QP diagnostics).
+
+  double x() const { return q(0); }  ///< Position, m.
+};
+
+/// The response to one payload change at t: over the window from t to t + kPayloadWindowS
+/// or the next event (reference or payload change), whichever comes first.
+struct PayloadResponse {
+  double t = 0.0;               ///< Time of the change, s.
+  double window_s = 0.0;        ///< Length of the window scored, s.
+  double peak_excursion_x = 0;  ///< max |x_ref − x| in the window, m.
+  double iae_x = 0.0;           ///< Σ |x_ref − x| Ts over the window, m·s.
+  double iae_theta = 0.0;       ///< Σ |θ_ref − θ_cog| Ts over the window, rad·s.
+  /// Secondary: time until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold to the window's end (a
+  /// threshold figure: a run just inside the bands "recovers" at once).
+  std::optional<double> recovery_s;
+};
+
+/// Length of the window after a payload change that its response is scored over, s.
+inline constexpr double kPayloadWindowS = 20.0;
+
+/// Metrics of one run, over the samples until the end or the fall. Definitions, and
+/// where they depart from the paper's, are stated in the report.
+struct RunMetrics {
+  ///@{
+  double iae_x = 0, ise_x = 0, mae_x = 0;  ///< On e_x = x_ref − x.
+  ///@}
+  ///@{
+  double iae_theta = 0, ise_theta = 0, mae_theta = 0;  ///< On e_θ = θ_ref − θ_cog.
+  ///@}
+  double isci = 0;                ///< Σ u² Ts.
+  bool fell = false;              ///< |θ_cog| passed the limit.
+  std::optional<double> fell_at;  ///< s.
+  /// The run stopped on numerical trouble: a non-finite torque from the controller, or
+  /// a plant state the integrator could not advance (NaN/Inf). The metrics cover the
+  /// samples before it; `divergence` says at which step, why, and the last state.
+  bool diverged = false;
+  std::optional<double> diverged_at;  ///< s (the sample whose step failed).
+  std::string divergence;  ///< "step K (t = T s): WHY; state q = […], q̇ = […]".
+  double peak_theta =
+      0;  ///< max |θ_cog| over the whole run (the initial tilt included), rad.
+  /// max |θ_cog| after the initial transient: from the first event (reference or
+  /// payload change) on, rad (0 when there is none).
+  double peak_theta_after_start = 0;
+  double peak_u = 0;               ///< max |u|, N·m.
+  double saturation_fraction = 0;  ///< Share of samples with |u| at the limit.
+  /// 2 % settling time of each position step (in order), over the window until the next
+  /// event of any kind (reference or payload change); empty if not settled in it.
+  std::vector<std::optional<double>> settling_s;
+  /// The response to each payload change, in order.
+  std::vector<PayloadResponse> payload;
+  /// Over all payload changes: the largest excursion, m, and the summed IAE_x, m·s.
+  ///@{
+  double payload_peak_x = 0, payload_iae_x = 0;
+  ///@}
+  /// Recovery after the first payload change (secondary; see PayloadResponse).
+  std::optional<double> payload_recovery_s;
+  std::size_t samples = 0;  ///< Samples evaluated.
+  // MPC controllers only (qp_steps = 0 otherwise).
+  std::size_t qp_steps = 0;  ///< Samples that solved a QP.
+  /// Samples per QP status (to_string names), in first-seen order.
+  std::vector<std::pair<std::string, std::size_t>> qp_status_counts;
+  std::size_t fallbacks = 0;            ///< Samples that applied the MPC's fallback.
+  std::size_t rho_clamped_samples = 0;  ///< Samples scheduled on a ρ clamped to the grid.
+  /// Median, 99th percentile and largest QP solve time, µs.
+  ///@{
+  double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
+  ///@}
+};
+
+/// Which QPs of a run to keep (`--dump-qps DIR --dump-steps N --dump-every K`): those of
+/// the controller steps 0, K, 2K, … that solved a QP, at most `steps` of them.
+struct QpCapture {
+  int steps = 0;  ///< At most this many QPs, ≥ 0 (0: none kept).
+  int every = 1;  ///< Every K-th control step, ≥ 1.
+  bool operator==(const QpCapture&) const = default;  ///< Field by field.
+};
+
+/// A QP kept from a run (QpCapture): the step and the problem as the backend got it.
+struct CapturedQp {
+  std::size_t step = 0;  ///< Control step k (t = k·Ts).
+  QpProblem problem;     ///< The QP of that step, as the backend solved it.
+};
+
+/// Result of one closed-loop run.
+struct ClosedLoopResult {
+  int num_links = 0;  ///< Links of the plant (the rows' q holds x and n joint angles).
+  std::vector<ClosedLoopRow> rows;  ///< One per control sample.
+  std::vector<CapturedQp> qps;      ///< The QPs kept (QpCapture), in step order.
+  RunMetrics metrics;               ///< Computed from rows.
+  double wall_time_s = 0.0;         ///< Wall time of the run.
+};
+
+/// How the plant is integrated.
+struct PlantIntegration {
+  IntegratorKind integrator = IntegratorKind::kRk4;  ///< rk4 (fixed step) or rk45.
+  double dt = 1e-3;    ///< RK4 step (rk45: largest step), s, in (0, ts].
+  double rtol = 1e-9;  ///< rk45 relative tolerance (absolute: rtol / 1000).
+
+  bool operator==(const PlantIntegration&) const = default;  ///< Field by field.
+};
+
+/// Runs `controller` on the plant of `scenario` from its initial state. The controller is
+/// Reset first. The run stops early (as data, not an error) when the robot falls or the
+/// simulation diverges (RunMetrics::diverged). Polls ThrowIfInterrupted every sample.
+/// @param params plant parameters (payload taken from the scenario's schedule, torque
+///        limit from the scenario).
+/// @param scenario what is run (validated here).
+/// @param controller the cascade, Reset first.
+/// @param integration how the plant is integrated.
+/// @param capture which of the controller's QPs to keep in ClosedLoopResult::qps.
+/// @throws std::invalid_argument for an invalid scenario, or initial angles that are
+///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
+ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
+                               CascadeController& controller,
+                               const PlantIntegration& integration = {},
+                               const QpCapture& capture = {});
+
+/// How well a controller's estimate of ρ (CascadeOutput::rho_hat) followed the truth
+/// over one stretch of constant payload, from `settle_s` after its start (the run's
+/// start or a payload change) to the next change or the end of the run.
+struct RhoEstimateWindow {
+  double from = 0.0;                 ///< Start of the scored stretch, s.
+  double to = 0.0;                   ///< Its end (the last sample scored), s.
+  double rho = 0.0;                  ///< True ρ over it, kg.
+  double max_relative_error = 0.0;   ///< max |ρ̂ − ρ| / ρ over it.
+  double mean_relative_error = 0.0;  ///< mean |ρ̂ − ρ| / ρ over it.
+  /// The earliest time from which |ρ̂ − ρ| / ρ ≤ 10 % holds to its end, s (none when
+  /// the last sample is off by more).
+  std::optional<double> within_10_percent_from;
+};
+
+/// Time after a payload change (or the start) from which an estimate of ρ is scored, s.
+inline constexpr double kRhoEstimateSettleS = 5.0;
+
+/// The windows of RhoEstimateWindow for `rows`: one per stretch of constant payload
+/// that has samples `settle_s` after its start; empty when the controller estimated
+/// nothing (rho_hat NaN).
+std::vector<RhoEstimateWindow> RhoEstimateErrors(const std::vector<ClosedLoopRow>& rows,
+                                                 double settle_s);
+
+/// The metrics of a run from its rows (also used on traces read back).
+RunMetrics ComputeRunMetrics(const std::vector<ClosedLoopRow>& rows,
+                             const Scenario& scenario, bool fell,
+                             std::optional<double> fell_at);
+
+}  // namespace ampc

@@ -1,0 +1,462 @@
+#include "ampc/studies/engine/study_config.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ampc/common/number_text.h"
+#include "ampc/studies/engine/yaml_util_internal.h"
+
+namespace ampc {
+
+namespace {
+
+using yaml::Number;
+
+void ParseScenario(const YAML::Node& node, const std::string& file, Scenario* s) {
+  yaml::RejectUnknownKeys(node,
+                          {"duration", "ts", "plant", "initial_deg", "reference",
+                           "payload", "noise", "torque_limit"},
+                          file, "scenario");
+  if (node["duration"]) s->duration = Number(node["duration"], file, "scenario.duration");
+  if (node["ts"]) s->ts = Number(node["ts"], file, "scenario.ts");
+  if (node["plant"]) {
+    s->plant =
+        yaml::As<std::string>(node["plant"], file, "scenario.plant", "full or rigid");
+  }
+  if (node["initial_deg"]) {
+    const YAML::Node& a = node["initial_deg"];
+    if (!a.IsSequence() || a.size() == 0) {
+      throw InputError(file, "scenario.initial_deg",
+                       "expected a list of angles, one per link [θ0, θ1, ...]");
+    }
+    s->initial_deg.clear();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      s->initial_deg.push_back(Number(a[i], file, "scenario.initial_deg"));
+    }
+  }
+  if (node["reference"]) {
+    s->reference.points = yaml::Pairs(node["reference"], file, "scenario.reference");
+  }
+  if (node["payload"]) {
+    s->payload.points = yaml::Pairs(node["payload"], file, "scenario.payload");
+  }
+  if (node["noise"]) {
+    const YAML::Node& n = node["noise"];
+    yaml::RejectUnknownKeys(n, {"seed", "sigma_x", "sigma_theta"}, file,
+                            "scenario.noise");
+    if (n["seed"]) {
+      s->noise.seed = yaml::As<std::uint64_t>(n["seed"], file, "scenario.noise.seed",
+                                              "a non-negative integer");
+    }
+    if (n["sigma_x"])
+      s->noise.sigma_x = Number(n["sigma_x"], file, "scenario.noise.sigma_x");
+    if (n["sigma_theta"]) {
+      s->noise.sigma_theta = Number(n["sigma_theta"], file, "scenario.noise.sigma_theta");
+    }
+  }
+  if (node["torque_limit"]) {
+    s->torque_limit = Number(node["torque_limit"], file, "scenario.torque_limit");
+  }
+  try {
+    s->Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(file, "scenario", e.what());
+  }
+}
+
+void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings* t) {
+  yaml::RejectUnknownKeys(
+      node,
+      {"plant", "budget", "global", "local", "global_share", "seeds", "payloads",
+       "robust", "w_theta", "w_u", "fall_penalty", "seed"},
+      file, "tuning");
+  const auto word = [&](const char* key, std::string* v,
+                        const std::vector<std::string>& choices) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = yaml::As<std::string>(node[key], file, field, "a word");
+    if (std::find(choices.begin(), choices.end(), *v) == choices.end()) {
+      std::string list;
+      for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+      throw InputError(file, field, "'" + *v + "' is not one of " + list);
+    }
+  };
+  const auto number = [&](const char* key, double* v, double min) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = Number(node[key], file, field);
+    if (!(*v >= min)) throw InputError(file, field, "must be >= " + NumberText(min));
+  };
+  word("plant", &t->plant, {"full", "rigid"});
+  word("global", &t->global, {"direct_l", "crs2", "esch", "isres", "none"});
+  word("local", &t->local, {"bobyqa", "sbplx", "neldermead", "none"});
+  word("robust", &t->robust, {"mean", "worst"});
+  if (node["budget"]) {
+    t->budget = yaml::As<int>(node["budget"], file, "tuning.budget", "an integer");
+    if (t->budget < 2) throw InputError(file, "tuning.budget", "must be >= 2");
+  }
+  number("global_share", &t->global_share, 0.0);
+  if (t->global_share > 1.0)
+    throw InputError(file, "tuning.global_share", "must be <= 1");
+  number("w_theta", &t->w_theta, 0.0);
+  number("w_u", &t->w_u, 0.0);
+  number("fall_penalty", &t->fall_penalty, 0.0);
+  if (node["seed"]) {
+    t->seed = yaml::As<std::uint64_t>(node["seed"], file, "tuning.seed",
+                                      "a non-negative integer");
+  }
+  if (node["payloads"]) {
+    const YAML::Node& p = node["payloads"];
+    if (!p.IsSequence()) {
+      throw InputError(file, "tuning.payloads", "expected a list of payload schedules");
+    }
+    t->payloads.clear();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::string field = "tuning.payloads[" + std::to_string(i) + "]";
+      HeldSchedule h{yaml::Pairs(p[i], file, field)};
+      try {
+        h.Validate(field);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(file, field, e.what());
+      }
+      for (const auto& [time, kg] : h.points) {
+        if (kg < 0.0) throw InputError(file, field, "a mass is negative");
+      }
+      t->payloads.push_back(h);
+    }
+  }
+  if (node["seeds"]) {
+    const YAML::Node& s = node["seeds"];
+    if (!s.IsSequence() || s.size() == 0) {
+      throw InputError(file, "tuning.seeds", "expected a non-empty list of noise seeds");
+    }
+    t->seeds.clear();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      t->seeds.push_back(
+          yaml::As<std::uint64_t>(s[i], file, "tuning.seeds", "non-negative integers"));
+    }
+  }
+}
+
+void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
+                     PlantIntegration* i) {
+  yaml::RejectUnknownKeys(node, {"integrator", "dt", "rtol"}, file, "simulation");
+  if (node["integrator"]) {
+    const std::string name = yaml::As<std::string>(
+        node["integrator"], file, "simulation.integrator", "rk4 or rk45");
+    try {
+      i->integrator = ParseIntegratorKind(name);
+    } catch (const std::invalid_argument&) {
+      throw InputError(file, "simulation.integrator",
+                       "'" + name + "' is not rk4 or rk45");
+    }
+  }
+  if (node["dt"]) i->dt = Number(node["dt"], file, "simulation.dt");
+  if (!(i->dt > 0.0 && i->dt <= ts * (1.0 + 1e-12))) {
+    throw InputError(file, "simulation.dt", "must be in (0, scenario.ts]");
+  }
+  if (node["rtol"]) i->rtol = Number(node["rtol"], file, "simulation.rtol");
+  if (!(i->rtol > 0.0 && i->rtol < 1.0)) {
+    throw InputError(file, "simulation.rtol", "must be in (0, 1)");
+  }
+}
+
+// --- Controller sections, read and written by their fields' key paths ---------------
+
+const SettingSpec* FindSpec(const ControllerSettings& s, const std::string& key) {
+  for (const SettingSpec& f : s.definition().settings) {
+    if (f.key == key) return &f;
+  }
+  return nullptr;
+}
+
+// The keys of the level `prefix` ("" or "inner.") of a section, in definition order.
+std::vector<std::string> LevelKeys(const ControllerSettings& s,
+                                   const std::string& prefix) {
+  std::vector<std::string> keys;
+  for (const SettingSpec& f : s.definition().settings) {
+    if (f.key.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = f.key.substr(prefix.size());
+    const std::string first = rest.substr(0, rest.find('.'));
+    if (std::find(keys.begin(), keys.end(), first) == keys.end()) keys.push_back(first);
+  }
+  return keys;
+}
+
+void SetFromYaml(const YAML::Node& v, const SettingSpec& spec, const std::string& file,
+                 const std::string& field, ControllerSettings* s) {
+  switch (spec.kind) {
+    case SettingKind::kNumber:
+      s->SetNumber(spec.key, Number(v, file, field));
+      break;
+    case SettingKind::kInteger:
+      s->SetNumber(spec.key, yaml::As<int>(v, file, field, "an integer"));
+      break;
+    case SettingKind::kFlag:
+      s->SetFlag(spec.key, yaml::As<bool>(v, file, field, "true or false"));
+      break;
+    case SettingKind::kText: {
+      if (!v.IsScalar()) throw InputError(file, field, "expected a word");
+      std::string text = v.as<std::string>();
+      if (spec.is_path && !text.empty() && std::filesystem::path(text).is_relative()) {
+        // From the configuration file's folder (a text origin has none: as given).
+        const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+        if (!folder.empty() || std::filesystem::is_regular_file(file)) {
+          text = std::filesystem::absolute(folder / text).lexically_normal().string();
+        }
+      }
+      s->SetText(spec.key, text);
+      break;
+    }
+    case SettingKind::kNumbers: {
+      std::vector<double> list;
+      if (v.IsSequence()) {
+        for (std::size_t i = 0; i < v.size(); ++i)
+          list.push_back(Number(v[i], file, field));
+      } else {
+        list.push_back(Number(v, file, field));
+      }
+      s->SetNumbers(spec.key, list);
+      break;
+    }
+  }
+}
+
+// Reads the map `node` at key path `prefix` ("" or "inner.") of the section.
+void ParseSectionLevel(const YAML::Node& node, const std::string& file,
+                       const std::string& prefix, ControllerSettings* s) {
+  const std::string here =
+      prefix.empty() ? s->name() : s->name() + "." + prefix.substr(0, prefix.size() - 1);
+  yaml::RejectUnknownKeys(node, LevelKeys(*s, prefix), file, here);
+  for (const auto& kv : node) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    const SettingSpec* spec = FindSpec(*s, key);
+    if (spec == nullptr) {  // a group of fields
+      ParseSectionLevel(kv.second, file, key + ".", s);
+      continue;
+    }
+    try {
+      SetFromYaml(kv.second, *spec, file, s->name() + "." + key, s);
+    } catch (const InputError& e) {
+      if (!e.file().empty()) throw;
+      throw InputError(file, s->name() + "." + e.field(), e.problem());
+    }
+  }
+}
+
+ControllerSettings ParseSection(const YAML::Node& node, const std::string& file,
+                                ControllerSettings s) {
+  if (!node.IsNull()) ParseSectionLevel(node, file, "", &s);
+  try {
+    s.Validate();
+  } catch (const InputError& e) {
+    throw InputError(file, s.name() + "." + e.field(), e.problem());
+  }
+  return s;
+}
+
+std::string Quoted(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string ValueText(const ControllerSettings& s, const SettingSpec& f) {
+  switch (f.kind) {
+    case SettingKind::kNumber:
+    case SettingKind::kInteger:
+      return NumberText(s.Number(f.key));
+    case SettingKind::kFlag:
+      return s.Flag(f.key) ? "true" : "false";
+    case SettingKind::kText:
+      return Quoted(s.Text(f.key));
+    case SettingKind::kNumbers:
+      return NumberListText(s.Numbers(f.key));
+  }
+  return "";
+}
+
+void EmitLevel(const ControllerSettings& s, const std::string& prefix, int indent,
+               std::string* out) {
+  for (const std::string& key : LevelKeys(s, prefix)) {
+    *out += std::string(static_cast<std::size_t>(indent), ' ') + key + ":";
+    if (const SettingSpec* f = FindSpec(s, prefix + key)) {
+      *out += " " + ValueText(s, *f) + "\n";
+    } else {
+      *out += "\n";
+      EmitLevel(s, prefix + key + ".", indent + 2, out);
+    }
+  }
+}
+
+StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
+  StudyConfig config;
+  config.source = file;
+  if (root.IsNull()) return config;
+  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning",
+                                  "simulation"};
+  for (const std::string& c : RegisteredControllers()) top.push_back(c);
+  yaml::RejectUnknownKeys(root, top, file, "");
+  if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
+  if (root["plant"]) {
+    if (!root["plant"].IsMap()) throw InputError(file, "plant", "expected a mapping");
+    try {
+      config.plant = ParsePlantParameters(YAML::Dump(root["plant"]), file);
+    } catch (const InputError& e) {
+      throw InputError(file, "plant." + e.field(), e.problem());
+    }
+  }
+  if (root["tuning"]) ParseTuning(root["tuning"], file, &config.tuning);
+  if (root["simulation"]) {
+    ParseSimulation(root["simulation"], file, config.scenario.ts, &config.integration);
+  }
+  if (root["controllers"]) {
+    const YAML::Node& list = root["controllers"];
+    if (!list.IsSequence() || list.size() == 0) {
+      throw InputError(file, "controllers",
+                       "expected a non-empty list of controller names");
+    }
+    config.controllers.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string field = "controllers[" + std::to_string(i) + "]";
+      const std::string name =
+          yaml::As<std::string>(list[i], file, field, "a controller name");
+      try {
+        GetController(name, field);
+      } catch (const InputError& e) {
+        throw InputError(file, e.field(), e.problem());
+      }
+      if (std::find(config.controllers.begin(), config.controllers.end(), name) !=
+          config.controllers.end()) {
+        throw InputError(file, "controllers",
+                         "controller '" + name + "' is listed twice");
+      }
+      config.controllers.push_back(name);
+    }
+  }
+  for (const std::string& name : RegisteredControllers()) {
+    if (root[name]) {
+      config.sections.insert_or_assign(
+          name, ParseSection(root[name], file, DefaultSettings(name)));
+    }
+  }
+  const auto links = static_cast<std::size_t>(config.plant.num_links());
+  if (config.scenario.initial_deg.size() != links) {
+    throw InputError(file, "scenario.initial_deg",
+                     "expected " + std::to_string(links) +
+                         " angles (one per link of the plant), got " +
+                         std::to_string(config.scenario.initial_deg.size()));
+  }
+  return config;
+}
+
+}  // namespace
+
+std::vector<std::string> PaperControllers() {
+  return {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"};
+}
+
+ControllerSettings StudyConfig::Settings(const std::string& name) const {
+  const auto it = sections.find(name);
+  return it != sections.end() ? it->second : DefaultSettings(name);
+}
+
+bool StudyConfig::operator==(const StudyConfig& other) const {
+  if (!(scenario == other.scenario && plant == other.plant &&
+        controllers == other.controllers && tuning == other.tuning &&
+        integration == other.integration)) {
+    return false;
+  }
+  std::vector<std::string> names = controllers;
+  for (const auto& [name, s] : sections) names.push_back(name);
+  for (const auto& [name, s] : other.sections) names.push_back(name);
+  for (const std::string& name : names) {
+    if (!(Settings(name) == other.Settings(name))) return false;
+  }
+  return true;
+}
+
+std::string ControllerSettingsYaml(const ControllerSettings& settings, int indent) {
+  std::string out;
+  EmitLevel(settings, "", indent, &out);
+  return out;
+}
+
+std::string StudyConfigYaml(const StudyConfig& c) {
+  const Scenario& s = c.scenario;
+  const auto pairs = [](const HeldSchedule& h) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < h.points.size(); ++i) {
+      t += (i ? ", " : "") + NumberListText({h.points[i].first, h.points[i].second});
+    }
+    return t + "]";
+  };
+  std::string out = "scenario:\n";
+  out += "  duration: " + NumberText(s.duration) + "\n";
+  out += "  ts: " + NumberText(s.ts) + "\n";
+  out += "  plant: " + s.plant + "\n";
+  out += "  initial_deg: " + NumberListText(s.initial_deg) + "\n";
+  out += "  reference: " + pairs(s.reference) + "\n";
+  out += "  payload: " + pairs(s.payload) + "\n";
+  out += "  noise: {seed: " + std::to_string(s.noise.seed) +
+         ", sigma_x: " + NumberText(s.noise.sigma_x) +
+         ", sigma_theta: " + NumberText(s.noise.sigma_theta) + "}\n";
+  out += "  torque_limit: " + NumberText(s.torque_limit) + "\n";
+  out += "plant:\n";
+  std::istringstream plant(PlantParametersYaml(c.plant));
+  for (std::string line; std::getline(plant, line);) out += "  " + line + "\n";
+  const TuningSettings& t = c.tuning;
+  out += "tuning:\n";
+  out += "  plant: " + t.plant + "\n";
+  out += "  budget: " + std::to_string(t.budget) + "\n";
+  out += "  global: " + t.global + "\n";
+  out += "  local: " + t.local + "\n";
+  out += "  global_share: " + NumberText(t.global_share) + "\n";
+  out += "  seeds: [";
+  for (std::size_t i = 0; i < t.seeds.size(); ++i) {
+    out += (i ? ", " : "") + std::to_string(t.seeds[i]);
+  }
+  out += "]\n";
+  out += "  payloads: [";
+  for (std::size_t i = 0; i < t.payloads.size(); ++i)
+    out += (i ? ", " : "") + pairs(t.payloads[i]);
+  out += "]\n";
+  out += "  robust: " + t.robust + "\n";
+  out += "  w_theta: " + NumberText(t.w_theta) + "\n";
+  out += "  w_u: " + NumberText(t.w_u) + "\n";
+  out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
+  out += "  seed: " + std::to_string(t.seed) + "\n";
+  out += "simulation:\n";
+  out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
+  out += "  dt: " + NumberText(c.integration.dt) + "\n";
+  out += "  rtol: " + NumberText(c.integration.rtol) + "\n";
+  out += "controllers: [";
+  for (std::size_t i = 0; i < c.controllers.size(); ++i) {
+    out += (i ? ", " : "") + c.controllers[i];
+  }
+  out += "]\n";
+  std::vector<std::string> names = c.controllers;
+  for (const auto& [name, settings] : c.sections) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  for (const std::string& name : names) {
+    out += name + ":\n" + ControllerSettingsYaml(c.Settings(name), 2);
+  }
+  return out;
+}
+
+StudyConfig ParseStudyConfig(const std::string& yaml_text, const std::string& origin) {
+  const YAML::Node root = yaml::LoadText(yaml_text, origin);
+  return FromNode(root, origin);
+}
+
+StudyConfig LoadStudyConfig(const std::filesystem::path& path) {
+  return FromNode(yaml::LoadFile(path.string()), path.string());
+}
+
+}  // namespace ampc

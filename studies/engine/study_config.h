@@ -1,0 +1,89 @@
+#pragma once
+
+/// @file
+/// The study configuration: the scenario, the plant, the controllers to run, and each
+/// controller's section (its fields come from the controller table, registry.h). The
+/// `paper` scenario, the default plant and the built-in controllers' defaults are the
+/// defaults; a file overrides any part of them.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/scenario.h"
+
+namespace ampc {
+
+/// The controllers of the paper study, in the order it reports them: the four cascades
+/// and the fixed-model MPC (pid_pid, lqg_lqg, fbl_lqg, ampc_lqg, mpc_lqg).
+std::vector<std::string> PaperControllers();
+
+/// Section `tuning`: how `ampc autotune` and `ampc study fair` search (the same for every
+/// controller, so that the comparison is fair).
+struct TuningSettings {
+  std::string plant = "rigid";      ///< Fidelity the candidates run on (full or rigid).
+  int budget = 500;                 ///< Evaluations per controller, ≥ 2.
+  std::string global = "direct_l";  ///< direct_l, crs2, esch, isres or none.
+  std::string local = "bobyqa";     ///< bobyqa, sbplx, neldermead or none.
+  double global_share = 0.5;        ///< Share of the budget for the global stage.
+  std::vector<std::uint64_t> seeds = {1};  ///< Noise seeds each candidate runs with.
+  /// Payload schedules each candidate runs with (empty: the scenario's alone).
+  std::vector<HeldSchedule> payloads;
+  std::string robust = "mean";   ///< Cost over seeds × payloads: mean or worst.
+  double w_theta = 10.0;         ///< Weight of IAE_θ (m per rad).
+  double w_u = 0.01;             ///< Weight of ISCI (m·s per N²·m²·s).
+  double fall_penalty = 1000.0;  ///< Penalty of a fall (×(2 − t_fall/T)).
+  std::uint64_t seed = 1;        ///< Seed of the stochastic global algorithms.
+
+  bool operator==(const TuningSettings&) const = default;  ///< Field by field.
+};
+
+/// Everything a study needs to know.
+struct StudyConfig {
+  Scenario scenario = PaperScenario();  ///< Section `scenario`.
+  /// Section `plant`: the robot. Controllers are designed on it with its `payload` as
+  /// the nominal one; the simulated payload follows scenario.payload and the torque
+  /// limit is scenario.torque_limit.
+  PlantParameters plant;
+  std::vector<std::string> controllers = PaperControllers();  ///< Run in this order.
+  /// Controller sections that differ from (or were read over) the defaults, by name.
+  std::map<std::string, ControllerSettings> sections;
+  TuningSettings tuning;  ///< Section `tuning`.
+  /// Section `simulation`: how the plant is integrated (integrator rk4 | rk45, dt, rtol).
+  /// RK4 at 1 ms suits the nominal robot; a much stiffer arm (e.g. shorter links) needs a
+  /// smaller step, or rk45.
+  PlantIntegration integration;
+  std::string source;  ///< The file it was read from ("" for the built-in defaults).
+
+  /// The section of `name`: the one read, else the controller's defaults.
+  /// @throws InputError for a controller that is not registered.
+  ControllerSettings Settings(const std::string& name) const;
+
+  /// Field by field (the sections compared by value).
+  bool operator==(const StudyConfig& other) const;
+};
+
+/// Reads a study configuration file over the defaults.
+/// @throws InputError naming the file, the field and the problem (unknown keys
+///         included), for a file that cannot be read or holds bad values.
+StudyConfig LoadStudyConfig(const std::filesystem::path& path);
+
+/// The same from YAML text; `origin` names it in error messages.
+/// @throws InputError as LoadStudyConfig.
+StudyConfig ParseStudyConfig(const std::string& yaml_text, const std::string& origin);
+
+/// The whole configuration as YAML that ParseStudyConfig reads back to an equal one:
+/// scenario, plant, controllers, and the section of every listed controller (and of any
+/// other section held), every field written, numbers in shortest round-trip form.
+std::string StudyConfigYaml(const StudyConfig& config);
+
+/// One controller section as YAML (key paths as nested maps), indented by `indent`
+/// spaces.
+std::string ControllerSettingsYaml(const ControllerSettings& settings, int indent = 0);
+
+}  // namespace ampc

@@ -1,0 +1,160 @@
+#include "ampc/studies/engine/study_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/report/report.h"
+
+namespace ampc {
+
+Trace ClosedLoopTrace(const ClosedLoopResult& run) {
+  bool with_qp = false;
+  bool with_rho_hat = false;
+  for (const ClosedLoopRow& r : run.rows) {
+    with_qp = with_qp || r.controller.has_qp;
+    with_rho_hat = with_rho_hat || !std::isnan(r.controller.rho_hat);
+  }
+  Trace trace;
+  trace.num_links = run.num_links;
+  trace.extra_columns = {"x_ref", "theta_ref", "x_meas", "theta_meas"};
+  if (with_qp) {
+    for (const char* c :
+         {"qp_status", "qp_iterations", "qp_time_us", "mpc_cost", "slack", "fallback"}) {
+      trace.extra_columns.emplace_back(c);
+    }
+  }
+  if (with_rho_hat) {
+    trace.extra_columns.emplace_back("rho");
+    trace.extra_columns.emplace_back("rho_hat");
+  }
+  trace.rows.reserve(run.rows.size());
+  for (const ClosedLoopRow& r : run.rows) {
+    TraceRow row;
+    row.t = r.t;
+    row.q = r.q;
+    row.qd = r.qd;
+    row.theta_cog = r.theta_cog;
+    row.payload = r.payload;
+    row.u = r.u;
+    row.extra = {r.x_ref, r.theta_ref, r.x_meas, r.theta_meas};
+    if (with_qp) {
+      row.extra.push_back(static_cast<double>(r.controller.qp_status));
+      row.extra.push_back(r.controller.qp_iterations);
+      row.extra.push_back(r.controller.qp_time_us);
+      row.extra.push_back(r.controller.cost);
+      row.extra.push_back(r.controller.slack);
+      row.extra.push_back(r.controller.fallback ? 1.0 : 0.0);
+    }
+    if (with_rho_hat) {
+      row.extra.push_back(r.rho);
+      row.extra.push_back(r.controller.rho_hat);
+    }
+    trace.rows.push_back(std::move(row));
+  }
+  return trace;
+}
+
+std::vector<std::string> StudyOutputNames() {
+  return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
+          "report.md",    "traces",      "figures"};
+}
+
+namespace {
+
+// A python3 with matplotlib: $AMPC_PYTHON, then Debian's /usr/bin/python3.
+std::string PythonCommand() {
+  if (const char* env = std::getenv("AMPC_PYTHON"); env != nullptr && *env != '\0')
+    return env;
+  return "/usr/bin/python3";
+}
+
+// `s` as one word of a shell command line (appended to `cmd`, after a space).
+void AppendShellWord(const std::string& s, std::string* cmd) {
+  cmd->append(" '");
+  for (char c : s) {
+    if (c == '\'') {
+      cmd->append("'\\''");
+    } else {
+      cmd->push_back(c);
+    }
+  }
+  cmd->push_back('\'');
+}
+
+// Runs scripts/plot_study.py on `dir` with each controller's label; returns the figure
+// files it wrote, relative to `dir`.
+std::vector<std::string> RenderFigures(const std::filesystem::path& dir,
+                                       const std::vector<StudyRun>& runs) {
+  std::vector<std::string> args = {dir.string()};
+  for (const StudyRun& r : runs) args.push_back(r.name + "=" + ControllerLabel(r.name));
+  std::vector<std::string> figures;
+  for (const std::string& line : RunFigureScript("plot_study.py", args)) {
+    figures.push_back(std::filesystem::relative(line, dir).string());
+  }
+  return figures;
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  WriteFileAtomically(path, [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace
+
+std::vector<std::string> RunFigureScript(const std::string& script,
+                                         const std::vector<std::string>& args) {
+  const std::filesystem::path path =
+      std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / script;
+  std::string cmd = PythonCommand();
+  AppendShellWord(path.string(), &cmd);
+  for (const std::string& a : args) AppendShellWord(a, &cmd);
+  cmd.append(" 2>&1");
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  ThrowIfInterrupted();  // the signal reached the script too: not a script failure
+  if (status != 0) {
+    throw std::runtime_error("figure script failed (" + path.string() + "): " + out);
+  }
+  std::vector<std::string> lines;
+  std::istringstream text(out);
+  for (std::string line; std::getline(text, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
+                       const StudyOutputOptions& options) {
+  OutputFolder folder(options.out_dir, StudyOutputNames());
+  const std::filesystem::path& dir = folder.staging();
+  for (const StudyRun& r : runs) {
+    const Trace trace = ClosedLoopTrace(r.result);
+    WriteFileAtomically(dir / "traces" / (r.name + ".csv"),
+                        [&](std::ostream& out) { WriteTraceCsv(out, trace); });
+  }
+  WriteText(dir / "metrics.json", MetricsJson(config.scenario, runs));
+  WriteText(dir / "timing.json", TimingJson(runs));
+  WriteText(dir / "config.yaml", StudyConfigYaml(config));
+  std::vector<std::string> figures;
+  if (options.figures) figures = RenderFigures(dir, runs);
+  const bool with_seeds = !options.seed_runs.empty();
+  if (with_seeds) {
+    WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
+  }
+  WriteText(dir / "report.md",
+            ReportMarkdown(config.scenario, config.source, runs, figures,
+                           with_seeds ? &options.seed_runs : nullptr));
+  ThrowIfInterrupted();  // an interrupted run replaces nothing
+  folder.Publish();
+}
+
+}  // namespace ampc

@@ -1,0 +1,51 @@
+#pragma once
+
+/// @file
+/// The outputs of a study, written after the engine has run: DIR/metrics.json,
+/// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
+/// figures/*.png and report.md. The folder is written whole or not at all.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/engine/trace_csv.h"
+
+namespace ampc {
+
+/// The trace CSV of a closed-loop run: the columns of the trace format, then x_ref,
+/// theta_ref, x_meas, theta_meas and, when the controller solved QPs, qp_status (the
+/// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback, and,
+/// when the controller estimates ρ, rho (the true ρ) and rho_hat (its estimate), kg.
+Trace ClosedLoopTrace(const ClosedLoopResult& run);
+
+/// What a study folder holds (the names OutputFolder may replace).
+std::vector<std::string> StudyOutputNames();
+
+/// Options of WriteStudyOutputs.
+struct StudyOutputOptions {
+  std::filesystem::path out_dir;  ///< The study folder.
+  bool figures = true;            ///< Render the figures (python3 + matplotlib).
+  /// Runs over noise seeds (RunStudyOverSeeds) and their seeds: statistics.json, and the
+  /// report's statistics and claims judged on them. Empty: a single-run study.
+  std::vector<ControllerSamples> seed_runs;
+  std::vector<std::uint64_t> seeds;  ///< The noise seeds of seed_runs, in order.
+};
+
+/// Runs the figure script scripts/SCRIPT of the toolkit with python3 ($AMPC_PYTHON, else
+/// /usr/bin/python3) on `args`; returns the lines it printed (the files it wrote).
+/// @throws std::runtime_error when it cannot run or fails (with its output).
+std::vector<std::string> RunFigureScript(const std::string& script,
+                                         const std::vector<std::string>& args);
+
+/// Writes every output of `runs` (as RunStudy returned them for `config`) into
+/// options.out_dir, replacing a previous study there only when all are written.
+/// @throws InputError when out_dir cannot be used; std::runtime_error when an output
+///         cannot be written or the figures fail.
+void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
+                       const StudyOutputOptions& options);
+
+}  // namespace ampc

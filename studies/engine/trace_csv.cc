@@ -1,0 +1,55 @@
+#include "ampc/studies/engine/trace_csv.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace ampc {
+namespace {
+
+void Put(std::ostream& out, double v) {
+  char buf[40];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  out << ',' << buf;
+}
+
+}  // namespace
+
+std::vector<std::string> Trace::Columns() const {
+  std::vector<std::string> c{"t", "x"};
+  for (int i = 0; i < num_links; ++i) c.push_back("theta" + std::to_string(i));
+  c.push_back("x_dot");
+  for (int i = 0; i < num_links; ++i) c.push_back("theta" + std::to_string(i) + "_dot");
+  c.insert(c.end(), {"theta_cog", "payload", "u"});
+  c.insert(c.end(), extra_columns.begin(), extra_columns.end());
+  return c;
+}
+
+void WriteTraceCsv(std::ostream& out, const Trace& trace) {
+  const std::vector<std::string> columns = trace.Columns();
+  for (size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
+  out << '\n';
+  for (size_t r = 0; r < trace.rows.size(); ++r) {
+    const TraceRow& row = trace.rows[r];
+    if (row.q.size() != trace.num_links + 1 || row.qd.size() != trace.num_links + 1 ||
+        row.extra.size() != trace.extra_columns.size()) {
+      throw std::invalid_argument("WriteTraceCsv: row " + std::to_string(r) +
+                                  " does not match the columns");
+    }
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.10g", row.t);
+    out << buf;
+    for (Eigen::Index i = 0; i < row.q.size(); ++i) Put(out, row.q(i));
+    for (Eigen::Index i = 0; i < row.qd.size(); ++i) Put(out, row.qd(i));
+    Put(out, row.theta_cog);
+    Put(out, row.payload);
+    Put(out, row.u);
+    for (double v : row.extra) Put(out, v);
+    out << '\n';
+  }
+}
+
+}  // namespace ampc

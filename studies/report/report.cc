@@ -1,0 +1,582 @@
+#include "ampc/studies/report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace ampc {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// The paper's Tables 2, 4, 7 and 9 (spec/paper-study.md, "The paper's figures").
+struct PaperColumn {
+  const char* name;
+  double iae_x, iae_theta, ise_x, ise_theta, mae_x, mae_theta, isci;
+};
+constexpr PaperColumn kPaper[] = {
+    {"pid_pid", 70.5, 6.533, 64.73, 7.444, 0.01367, 0.0287, 8.137e5},
+    {"lqg_lqg", 16.82, 6.228, 10.65, 3.351, 6.073e-4, 1.584e-4, 3.513e4},
+    {"fbl_lqg", 21.6, 11.83, 12.18, 4.432, 9.495e-3, 2.436e-4, 1.053e4},
+    {"ampc_lqg", 12.83, 6.07, 7.252, 3.398, 5.635e-4, 0.07377, 1.232e5},
+};
+
+const PaperColumn* PaperFor(const std::string& name) {
+  for (const PaperColumn& c : kPaper) {
+    if (name == c.name) return &c;
+  }
+  return nullptr;
+}
+
+std::string Label(const std::string& name) { return ControllerLabel(name); }
+
+std::string Num(double v) {
+  if (!std::isfinite(v)) return "—";
+  char buf[64];
+  const double a = std::abs(v);
+  if (a != 0.0 && (a < 1e-3 || a >= 1e5)) {
+    std::snprintf(buf, sizeof buf, "%.3e", v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+  }
+  return buf;
+}
+
+std::string Opt(const std::optional<double>& v, const char* unit = " s") {
+  return v ? Num(*v) + unit : std::string("not reached");
+}
+
+Json OptJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+// Student t quantile t_{0.975, df} for df = 1 … 30; the normal 1.96 beyond.
+double TQuantile975(std::size_t df) {
+  static constexpr double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306,
+                                  2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
+                                  2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+                                  2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
+  if (df == 0) return 0.0;
+  return df <= 30 ? kT[df - 1] : 1.96;
+}
+
+enum class Order { kLess, kGreater, kTie, kNotComparable };
+
+struct Comparison {
+  Order order = Order::kNotComparable;
+  std::string text;
+};
+
+const ControllerSamples* FindSamples(const std::vector<ControllerSamples>& all,
+                                     const std::string& name) {
+  for (const ControllerSamples& s : all) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+std::vector<double> Values(const ControllerSamples& s, double RunMetrics::*metric) {
+  std::vector<double> v;
+  for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
+  return v;
+}
+
+bool AnyFell(const ControllerSamples& s) {
+  for (const RunMetrics& m : s.runs) {
+    if (m.fell) return true;
+  }
+  return false;
+}
+
+// Is `a` below `b` on `metric` (lower is better)? A tie within kTieTolerance (one run) or
+// a paired-difference confidence interval that holds 0 (seeds).
+Comparison Compare(const std::vector<ControllerSamples>& all, const std::string& a,
+                   const std::string& b, double RunMetrics::*metric) {
+  Comparison c;
+  const ControllerSamples* sa = FindSamples(all, a);
+  const ControllerSamples* sb = FindSamples(all, b);
+  if (sa == nullptr || sb == nullptr) {
+    c.text = Label(sa == nullptr ? a : b) + " did not run";
+    return c;
+  }
+  if (AnyFell(*sa) || AnyFell(*sb)) {
+    c.text = Label(AnyFell(*sa) ? a : b) + " fell";
+    return c;
+  }
+  const std::vector<double> va = Values(*sa, metric), vb = Values(*sb, metric);
+  if (va.size() != vb.size() || va.empty()) {
+    c.text = "unequal numbers of runs";
+    return c;
+  }
+  std::vector<double> d(va.size());
+  for (std::size_t i = 0; i < va.size(); ++i) d[i] = va[i] - vb[i];
+  const SampleStats st = ComputeStats(d);
+  bool tie;
+  if (va.size() == 1) {
+    tie = std::abs(d[0]) <= kTieTolerance * std::max(std::abs(va[0]), std::abs(vb[0]));
+  } else {
+    tie = st.ci_low <= 0.0 && 0.0 <= st.ci_high;
+  }
+  c.order = tie ? Order::kTie : (st.mean < 0.0 ? Order::kLess : Order::kGreater);
+  c.text = Label(a) + (tie ? " ≈ " : (st.mean < 0.0 ? " < " : " > ")) + Label(b);
+  if (va.size() > 1) {
+    c.text += " (paired difference " + Num(st.mean) + ", 95 % CI [" + Num(st.ci_low) +
+              ", " + Num(st.ci_high) + "])";
+  }
+  return c;
+}
+
+// A claim made of comparisons "first < second", each of which must hold.
+ClaimCheck Claim(const std::vector<ControllerSamples>& all, std::string claim,
+                 const std::vector<std::pair<std::string, std::string>>& pairs,
+                 double RunMetrics::*metric) {
+  ClaimCheck c;
+  c.claim = std::move(claim);
+  bool any_na = false, any_greater = false, any_tie = false;
+  std::string observed;
+  for (const auto& [a, b] : pairs) {
+    const Comparison cmp = Compare(all, a, b, metric);
+    any_na = any_na || cmp.order == Order::kNotComparable;
+    any_greater = any_greater || cmp.order == Order::kGreater;
+    any_tie = any_tie || cmp.order == Order::kTie;
+    observed += (observed.empty() ? "" : "; ") + cmp.text;
+  }
+  // The values, in the order of the controllers the claim names.
+  std::vector<std::string> names;
+  for (const auto& [a, b] : pairs) {
+    for (const std::string& n : {a, b}) {
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+    }
+  }
+  std::string values;
+  for (const std::string& n : names) {
+    if (const ControllerSamples* s = FindSamples(all, n)) {
+      const SampleStats st = ComputeStats(Values(*s, metric));
+      values += (values.empty() ? "" : ", ") + Label(n) + " " + Num(st.mean);
+      if (st.n > 1) values += " ± " + Num(st.ci_high - st.mean);
+    }
+  }
+  c.observed = observed + (values.empty() ? "" : " — " + values);
+  c.verdict = any_na        ? Verdict::kNotComparable
+              : any_greater ? Verdict::kFails
+              : any_tie     ? Verdict::kTie
+                            : Verdict::kHolds;
+  return c;
+}
+
+}  // namespace
+
+SampleStats ComputeStats(const std::vector<double>& v) {
+  SampleStats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  double ss = 0.0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.std = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+  const double half = v.size() > 1 ? TQuantile975(v.size() - 1) * s.std /
+                                         std::sqrt(static_cast<double>(v.size()))
+                                   : 0.0;
+  s.ci_low = s.mean - half;
+  s.ci_high = s.mean + half;
+  return s;
+}
+
+const char* ToString(Verdict v) {
+  switch (v) {
+    case Verdict::kHolds:
+      return "holds";
+    case Verdict::kFails:
+      return "fails";
+    case Verdict::kTie:
+      return "tie";
+    case Verdict::kNotComparable:
+      return "not comparable";
+  }
+  return "?";
+}
+
+std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs) {
+  std::vector<ControllerSamples> s;
+  for (const StudyRun& r : runs) s.push_back({r.name, {r.result.metrics}});
+  return s;
+}
+
+std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& all) {
+  const std::string ampc = "ampc_lqg", lqg = "lqg_lqg", fbl = "fbl_lqg", pid = "pid_pid",
+                    mpc = "mpc_lqg";
+  std::vector<ClaimCheck> checks;
+  const std::vector<std::pair<std::string, std::string>> chain = {
+      {ampc, lqg}, {lqg, fbl}, {fbl, pid}};
+  checks.push_back(Claim(all, "position IAE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
+                         chain, &RunMetrics::iae_x));
+  checks.push_back(Claim(all, "position ISE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
+                         chain, &RunMetrics::ise_x));
+  std::vector<std::pair<std::string, std::string>> best = {
+      {ampc, lqg}, {ampc, fbl}, {ampc, pid}};
+  if (FindSamples(all, mpc) != nullptr) best.emplace_back(ampc, mpc);
+  checks.push_back(
+      Claim(all,
+            "AMPC/LQG responds to the payload changes best (lowest IAE_x over "
+            "their windows, against every other cascade run)",
+            best, &RunMetrics::payload_iae_x));
+  checks.push_back(
+      Claim(all,
+            "adaptation pays: AMPC/LQG below the fixed-model MPC/LQG in IAE_x "
+            "over the payload windows",
+            {{ampc, mpc}}, &RunMetrics::payload_iae_x));
+  std::vector<std::pair<std::string, std::string>> effort = {
+      {ampc, pid}, {lqg, pid}, {fbl, pid}};
+  if (FindSamples(all, mpc) != nullptr) effort.emplace_back(mpc, pid);
+  checks.push_back(Claim(all, "PID/PID needs the most control effort (largest ISCI)",
+                         effort, &RunMetrics::isci));
+  return checks;
+}
+
+std::string MetricDefinitions() {
+  return "Definitions (where they depart from the paper's): the payload response is "
+         "scored for every payload change by the peak |e_x| and the IAE of e_x and e_θ "
+         "over a window of " +
+         Num(kPayloadWindowS) +
+         " s after it, cut at the next event (reference or payload change); the recovery "
+         "time (until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold to the window's end) is kept only "
+         "as a secondary figure, being a threshold that a run just inside the bands "
+         "passes "
+         "at once. A settling time is measured in the window from its reference step to "
+         "the next event of any kind. The peak |θ_cog| is given over the whole run (it "
+         "holds the initial tilt) and after the start (from the first event on). "
+         "Claims: two single-run values within " +
+         Num(kTieTolerance * 100.0) +
+         " % of each other tie; over seeds, a paired difference whose 95 % confidence "
+         "interval holds 0 is a tie; a claim about a controller that fell is not "
+         "comparable.\n";
+}
+
+std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks) {
+  std::string md = "| claim | verdict | measured |\n|---|---|---|\n";
+  for (const ClaimCheck& c : checks) {
+    md += "| " + c.claim + " | **" + ToString(c.verdict) + "** | " + c.observed + " |\n";
+  }
+  return md;
+}
+
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
+  std::ostringstream md;
+  const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
+  md << "\n## Over " << n << " noise seeds\n\n";
+  md << "Mean ± half-width of the 95 % confidence interval (Student t); falls "
+        "counted.\n\n";
+  md << "| | falls | IAE x | ISE x | IAE θ_cog | ISCI | payload IAE_x | payload peak e_x "
+        "|\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const ControllerSamples& s : seeds) {
+    std::size_t falls = 0;
+    for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
+    md << "| " << Label(s.name) << " | " << falls << " |";
+    for (double RunMetrics::*metric :
+         {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
+          &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
+      std::vector<double> v;
+      for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
+      const SampleStats st = ComputeStats(v);
+      md << " " << Num(st.mean) << " ± " << Num(st.ci_high - st.mean) << " |";
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
+std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
+  Json scenario;
+  scenario["duration"] = s.duration;
+  scenario["ts"] = s.ts;
+  scenario["plant"] = s.plant;
+  scenario["initial_deg"] = s.initial_deg;
+  Json ref = Json::array();
+  for (const auto& [t, v] : s.reference.points) ref.push_back({t, v});
+  scenario["reference"] = ref;
+  Json pay = Json::array();
+  for (const auto& [t, v] : s.payload.points) pay.push_back({t, v});
+  scenario["payload"] = pay;
+  scenario["noise"] = {{"seed", s.noise.seed},
+                       {"sigma_x", s.noise.sigma_x},
+                       {"sigma_theta", s.noise.sigma_theta}};
+  scenario["torque_limit"] = s.torque_limit;
+
+  Json controllers = Json::object();
+  for (const StudyRun& r : runs) {
+    const RunMetrics& m = r.result.metrics;
+    Json c;
+    c["iae_x"] = m.iae_x;
+    c["ise_x"] = m.ise_x;
+    c["mae_x"] = m.mae_x;
+    c["iae_theta"] = m.iae_theta;
+    c["ise_theta"] = m.ise_theta;
+    c["mae_theta"] = m.mae_theta;
+    c["isci"] = m.isci;
+    c["fell"] = m.fell;
+    c["fell_at"] = OptJson(m.fell_at);
+    c["diverged"] = m.diverged;
+    c["diverged_at"] = OptJson(m.diverged_at);
+    if (m.diverged) c["divergence"] = m.divergence;
+    c["peak_theta"] = m.peak_theta;
+    c["peak_theta_after_start"] = m.peak_theta_after_start;
+    c["peak_u"] = m.peak_u;
+    c["saturation_fraction"] = m.saturation_fraction;
+    Json settling = Json::array();
+    for (const auto& t : m.settling_s) settling.push_back(OptJson(t));
+    c["settling_time_s"] = settling;
+    c["payload_recovery_s"] = OptJson(m.payload_recovery_s);
+    Json payload = Json::array();
+    for (const PayloadResponse& p : m.payload) {
+      payload.push_back({{"t", p.t},
+                         {"window_s", p.window_s},
+                         {"peak_excursion_x", p.peak_excursion_x},
+                         {"iae_x", p.iae_x},
+                         {"iae_theta", p.iae_theta},
+                         {"recovery_s", OptJson(p.recovery_s)}});
+    }
+    c["payload_response"] = payload;
+    c["payload_peak_x"] = m.payload_peak_x;
+    c["payload_iae_x"] = m.payload_iae_x;
+    c["samples"] = m.samples;
+    if (m.qp_steps > 0) {
+      Json counts = Json::object();
+      for (const auto& [status, n] : m.qp_status_counts) counts[status] = n;
+      c["qp_status_counts"] = counts;
+      c["qp_fallbacks"] = m.fallbacks;
+      c["rho_clamped_samples"] = m.rho_clamped_samples;
+    }
+    controllers[r.name] = c;
+  }
+  Json root;
+  root["scenario"] = scenario;
+  root["controllers"] = controllers;
+  return root.dump(2) + "\n";
+}
+
+std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
+                           const std::vector<ControllerSamples>& samples) {
+  struct Metric {
+    const char* key;
+    double RunMetrics::*member;
+  };
+  const Metric metrics[] = {
+      {"iae_x", &RunMetrics::iae_x},
+      {"ise_x", &RunMetrics::ise_x},
+      {"mae_x", &RunMetrics::mae_x},
+      {"iae_theta", &RunMetrics::iae_theta},
+      {"ise_theta", &RunMetrics::ise_theta},
+      {"mae_theta", &RunMetrics::mae_theta},
+      {"isci", &RunMetrics::isci},
+      {"payload_iae_x", &RunMetrics::payload_iae_x},
+      {"payload_peak_x", &RunMetrics::payload_peak_x},
+      {"peak_theta_after_start", &RunMetrics::peak_theta_after_start}};
+  const auto stats_json = [](const SampleStats& s) {
+    return Json{
+        {"n", s.n}, {"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_low, s.ci_high}}};
+  };
+  Json controllers = Json::object();
+  for (const ControllerSamples& s : samples) {
+    Json c;
+    std::size_t falls = 0;
+    for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
+    c["falls"] = falls;
+    for (const Metric& m : metrics)
+      c[m.key] = stats_json(ComputeStats(Values(s, m.member)));
+    controllers[s.name] = c;
+  }
+  Json paired = Json::object();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    for (std::size_t j = i + 1; j < samples.size(); ++j) {
+      Json p;
+      for (const Metric& m : {metrics[0], metrics[6], metrics[7]}) {
+        const std::vector<double> a = Values(samples[i], m.member);
+        const std::vector<double> b = Values(samples[j], m.member);
+        std::vector<double> d(a.size());
+        for (std::size_t k = 0; k < a.size(); ++k) d[k] = a[k] - b[k];
+        p[m.key] = stats_json(ComputeStats(d));
+      }
+      paired[samples[i].name + " - " + samples[j].name] = p;
+    }
+  }
+  Json root;
+  root["seeds"] = seeds;
+  root["controllers"] = controllers;
+  root["paired_differences"] = paired;
+  return root.dump(2) + "\n";
+}
+
+std::string TimingJson(const std::vector<StudyRun>& runs) {
+  Json root = Json::object();
+  for (const StudyRun& r : runs) {
+    Json c;
+    c["wall_time_s"] = r.result.wall_time_s;
+    if (r.result.metrics.qp_steps > 0) {
+      c["qp_time_median_us"] = r.result.metrics.qp_time_median_us;
+      c["qp_time_p99_us"] = r.result.metrics.qp_time_p99_us;
+      c["qp_time_max_us"] = r.result.metrics.qp_time_max_us;
+    }
+    root[r.name] = c;
+  }
+  return root.dump(2) + "\n";
+}
+
+std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
+                           const std::vector<StudyRun>& runs,
+                           const std::vector<std::string>& figures,
+                           const std::vector<ControllerSamples>* seeds) {
+  std::ostringstream md;
+  md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
+  md << "Scenario: " << Num(s.duration) << " s at Ts = " << Num(s.ts)
+     << " s; position reference";
+  for (const auto& [t, v] : s.reference.points)
+    md << " (" << Num(t) << " s → " << Num(v) << " m)";
+  md << "; payload";
+  for (const auto& [t, v] : s.payload.points)
+    md << " (" << Num(t) << " s → " << Num(v) << " kg)";
+  md << "; sensor noise σ_x = " << Num(s.noise.sigma_x)
+     << " m, σ_θ = " << Num(s.noise.sigma_theta) << " rad, seed " << s.noise.seed
+     << "; |τ_w| ≤ " << Num(s.torque_limit) << " N·m. Configuration: "
+     << (config_source.empty() ? std::string("built-in paper defaults") : config_source)
+     << ".\n\n";
+  md << "Metrics over the control samples (spec/paper-study.md): IAE = Σ|e|·Ts, "
+        "ISE = Σe²·Ts, MAE = mean |e|, ISCI = Σu²·Ts, with e_x = x_ref − x (m) and "
+        "e_θ = θ_ref − θ_cog (rad), u the applied torque (N·m). The paper does not give "
+        "its "
+        "units, reference or MAE definition, so absolute values differ: compare "
+        "orderings.\n\n";
+
+  md << "## Metrics beside the paper's Tables 2, 4, 7 and 9\n\n";
+  md << "| metric |";
+  for (const StudyRun& r : runs) md << " " << Label(r.name) << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) md << "---|";
+  md << "\n";
+  struct Row {
+    const char* label;
+    double RunMetrics::*ours;
+    double PaperColumn::*paper;
+  };
+  const Row rows[] = {
+      {"IAE x", &RunMetrics::iae_x, &PaperColumn::iae_x},
+      {"IAE θ_cog", &RunMetrics::iae_theta, &PaperColumn::iae_theta},
+      {"ISE x", &RunMetrics::ise_x, &PaperColumn::ise_x},
+      {"ISE θ_cog", &RunMetrics::ise_theta, &PaperColumn::ise_theta},
+      {"MAE x", &RunMetrics::mae_x, &PaperColumn::mae_x},
+      {"MAE θ_cog", &RunMetrics::mae_theta, &PaperColumn::mae_theta},
+      {"ISCI", &RunMetrics::isci, &PaperColumn::isci},
+  };
+  for (const Row& row : rows) {
+    md << "| " << row.label << " |";
+    for (const StudyRun& r : runs) {
+      md << " " << Num(r.result.metrics.*row.ours);
+      if (const PaperColumn* p = PaperFor(r.name))
+        md << " (paper " << Num(p->*row.paper) << ")";
+      md << " |";
+    }
+    md << "\n";
+  }
+  md << "\n## Other figures of each run\n\n";
+  md << "| | fell | peak \\|θ_cog\\| (deg): all / after the start | peak \\|u\\| (N·m) | "
+        "in saturation | settling (2 %) of the position steps | payload changes: peak "
+        "\\|e_x\\| (m) / IAE_x (m·s) / recovery |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  for (const StudyRun& r : runs) {
+    const RunMetrics& m = r.result.metrics;
+    md << "| " << Label(r.name) << " | "
+       << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : std::string("no"))
+       << " | " << Num(m.peak_theta * 180.0 / std::numbers::pi) << " / "
+       << Num(m.peak_theta_after_start * 180.0 / std::numbers::pi) << " | "
+       << Num(m.peak_u) << " | " << Num(100.0 * m.saturation_fraction) << " % | ";
+    for (std::size_t i = 0; i < m.settling_s.size(); ++i) {
+      md << (i ? ", " : "") << Opt(m.settling_s[i]);
+    }
+    md << " | ";
+    for (std::size_t i = 0; i < m.payload.size(); ++i) {
+      const PayloadResponse& p = m.payload[i];
+      md << (i ? "; " : "") << "at " << Num(p.t) << " s: " << Num(p.peak_excursion_x)
+         << " / " << Num(p.iae_x) << " / " << Opt(p.recovery_s);
+    }
+    md << " |\n";
+  }
+  for (const StudyRun& r : runs) {
+    const RunMetrics& m = r.result.metrics;
+    if (!m.diverged) continue;
+    md << "\n**" << Label(r.name) << ": the simulation diverged** and stopped at "
+       << m.divergence << ". Its metrics cover the samples before.\n";
+  }
+  md << "\n" << MetricDefinitions() << "\n";
+
+  bool any_qp = false;
+  for (const StudyRun& r : runs) any_qp = any_qp || r.result.metrics.qp_steps > 0;
+  if (any_qp) {
+    md << "\n## QP solves of the MPC controllers\n\n";
+    md << "| | steps | status counts | fallbacks | samples on a clamped ρ | solve time "
+          "median / p99 / max (µs) |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (const StudyRun& r : runs) {
+      const RunMetrics& m = r.result.metrics;
+      if (m.qp_steps == 0) continue;
+      md << "| " << Label(r.name) << " | " << m.qp_steps << " | ";
+      for (std::size_t i = 0; i < m.qp_status_counts.size(); ++i) {
+        md << (i ? ", " : "") << m.qp_status_counts[i].first << " "
+           << m.qp_status_counts[i].second;
+      }
+      md << " | " << m.fallbacks << " | " << m.rho_clamped_samples << " | "
+         << Num(m.qp_time_median_us) << " / " << Num(m.qp_time_p99_us) << " / "
+         << Num(m.qp_time_max_us) << " |\n";
+    }
+    md << "\nSolve times are wall-clock on the machine that ran the study (also in "
+          "timing.json; metrics.json holds only deterministic figures).\n";
+  }
+
+  bool any_estimate = false;
+  for (const StudyRun& r : runs) {
+    if (!RhoEstimateErrors(r.result.rows, kRhoEstimateSettleS).empty()) {
+      any_estimate = true;
+    }
+  }
+  if (any_estimate) {
+    md << "\n## Estimated payload\n\n";
+    md << "Controllers that schedule on their own estimate ρ̂ of ρ (not the told value), "
+          "scored from "
+       << Num(kRhoEstimateSettleS)
+       << " s after the start and after each payload change to the next change: the "
+          "largest and the mean |ρ̂ − ρ| / ρ, and the time from which the error stays "
+          "within 10 % to the stretch's end.\n\n";
+    md << "| | stretch (s) | true ρ (kg) | max error | mean error | within 10 % from "
+          "(s) |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (const StudyRun& r : runs) {
+      for (const RhoEstimateWindow& w :
+           RhoEstimateErrors(r.result.rows, kRhoEstimateSettleS)) {
+        md << "| " << Label(r.name) << " | " << Num(w.from) << "–" << Num(w.to) << " | "
+           << Num(w.rho) << " | " << Num(100.0 * w.max_relative_error) << " % | "
+           << Num(100.0 * w.mean_relative_error) << " % | "
+           << Opt(w.within_10_percent_from, "") << " |\n";
+      }
+    }
+  }
+
+  if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
+  md << "\n## The paper's claims on this plant\n\n";
+  md << ClaimsMarkdown(CheckPaperClaims(seeds != nullptr ? *seeds : SamplesOf(runs)));
+  md << "\nThese are the toolkit's own measurements with the configured gains; a claim "
+        "that **fails** does not hold on this plant with these settings.\n";
+
+  if (!figures.empty()) {
+    md << "\n## Figures\n\n";
+    for (const std::string& f : figures) md << "![" << f << "](" << f << ")\n\n";
+  }
+  return md.str();
+}
+
+}  // namespace ampc

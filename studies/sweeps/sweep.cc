@@ -1,0 +1,826 @@
+#include "ampc/studies/sweeps/sweep.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
+#include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/report/report.h"
+#include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/engine/yaml_util_internal.h"
+
+namespace ampc {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// --- Key paths into the configuration's YAML ------------------------------------------
+
+std::vector<std::string> SplitKey(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  return parts;
+}
+
+std::optional<std::size_t> IndexOf(const std::string& segment) {
+  if (segment.empty() || segment.size() > 6 ||
+      segment.find_first_not_of("0123456789") != std::string::npos) {
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(std::stoul(segment));
+}
+
+// Sets the node at `key` of `root` to `value`; false when there is no such node.
+bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value) {
+  const std::vector<std::string> parts = SplitKey(key);
+  if (parts.empty()) return false;
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const bool last = i + 1 == parts.size();
+    if (node.IsMap()) {
+      if (!node[parts[i]]) return false;
+      if (last) {
+        node[parts[i]] = value;
+        return true;
+      }
+      node.reset(node[parts[i]]);
+    } else if (node.IsSequence()) {
+      const std::optional<std::size_t> k = IndexOf(parts[i]);
+      if (!k || *k >= node.size()) return false;
+      if (last) {
+        node[*k] = value;
+        return true;
+      }
+      node.reset(node[*k]);
+    } else {
+      return false;
+    }
+  }
+  return false;
+}
+
+// The configuration text of `base` with every (key, value) set.
+std::string ConfigWith(const std::string& base_yaml,
+                       const std::vector<std::pair<std::string, std::string>>& values) {
+  YAML::Node root = YAML::Load(base_yaml);
+  for (const auto& [key, text] : values) SetAt(root, key, YAML::Load(text));
+  YAML::Emitter out;
+  out << root;
+  return out.c_str();
+}
+
+std::string FlowText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const std::string& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s;
+}
+
+// --- Monte Carlo ----------------------------------------------------------------------
+
+// SplitMix64: a small, fully specified generator, so that a draw is the same on every
+// platform and standard library.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t state) : state_(state) {}
+  std::uint64_t Next() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double Symmetric() {  // uniform on [−1, 1)
+    return 2.0 * static_cast<double>(Next() >> 11) * 0x1.0p-53 - 1.0;
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+std::vector<double*> ParameterValues(PlantParameters& p, const std::string& name) {
+  const auto all = [](std::vector<double>& v) {
+    std::vector<double*> out;
+    for (double& x : v) out.push_back(&x);
+    return out;
+  };
+  if (name == "base_mass") return {&p.base_mass};
+  if (name == "wheel_inertia") return {&p.wheel_inertia};
+  if (name == "wheel_radius") return {&p.wheel_radius};
+  if (name == "friction_x") return {&p.friction_x};
+  if (name == "friction_theta0") return {&p.friction_theta0};
+  if (name == "link_masses") return all(p.link_masses);
+  if (name == "link_lengths") return all(p.link_lengths);
+  if (name == "servo_kp") return all(p.servo_kp);
+  if (name == "servo_kd") return all(p.servo_kd);
+  return {};
+}
+
+PlantParameters Perturbed(const PlantParameters& nominal, const MonteCarloSettings& mc,
+                          std::size_t draw) {
+  PlantParameters p = nominal;
+  SplitMix64 rng(mc.seed * 0xD1B54A32D192ED03ULL + static_cast<std::uint64_t>(draw));
+  rng.Next();
+  for (const auto& [name, spread] : mc.plant) {
+    for (double* x : ParameterValues(p, name)) *x *= 1.0 + spread * rng.Symmetric();
+  }
+  return p;
+}
+
+// --- Reading the sweep file -----------------------------------------------------------
+
+StudyConfig LoadBase(const YAML::Node& node, const std::string& file,
+                     const std::filesystem::path& folder) {
+  if (node.IsMap()) {
+    return ParseStudyConfig(YAML::Dump(node), file + " (base)");
+  }
+  const std::string name =
+      yaml::As<std::string>(node, file, "base", "a study configuration file or mapping");
+  const std::filesystem::path given(name);
+  std::vector<std::filesystem::path> tried;
+  if (given.is_relative() && !folder.empty()) tried.push_back(folder / given);
+  tried.push_back(given);
+  for (const std::filesystem::path& p : tried) {
+    if (std::filesystem::is_regular_file(p)) return LoadStudyConfig(p);
+  }
+  std::string where;
+  for (const std::filesystem::path& p : tried)
+    where += (where.empty() ? "" : ", ") + p.string();
+  throw InputError(file, "base", "no such file (tried " + where + ")");
+}
+
+MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& file) {
+  yaml::RejectUnknownKeys(node, {"draws", "seed", "noise_seeds", "plant"}, file,
+                          "monte_carlo");
+  MonteCarloSettings mc;
+  if (!node["draws"]) throw InputError(file, "monte_carlo.draws", "missing");
+  mc.draws = yaml::As<int>(node["draws"], file, "monte_carlo.draws", "an integer");
+  if (mc.draws < 1 || mc.draws > 1000000) {
+    throw InputError(file, "monte_carlo.draws", "must be in 1 … 1000000");
+  }
+  if (node["seed"]) {
+    mc.seed = yaml::As<std::uint64_t>(node["seed"], file, "monte_carlo.seed",
+                                      "a non-negative integer");
+  }
+  if (node["noise_seeds"]) {
+    mc.noise_seeds = yaml::As<bool>(node["noise_seeds"], file, "monte_carlo.noise_seeds",
+                                    "true or false");
+  }
+  if (node["plant"]) {
+    const YAML::Node& plant = node["plant"];
+    yaml::RejectUnknownKeys(plant, MonteCarloParameters(), file, "monte_carlo.plant");
+    for (const std::string& name : MonteCarloParameters()) {  // a fixed order
+      if (!plant[name]) continue;
+      const std::string field = "monte_carlo.plant." + name;
+      const double s = yaml::Number(plant[name], file, field);
+      if (!(s >= 0.0 && s < 1.0)) {
+        throw InputError(file, field, "a relative spread must be in [0, 1)");
+      }
+      mc.plant.emplace_back(name, s);
+    }
+  }
+  return mc;
+}
+
+std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,
+                                 const std::string& base_yaml) {
+  if (!node.IsMap() || node.size() == 0) {
+    throw InputError(file, "grid", "expected a mapping of key paths to lists of values");
+  }
+  const YAML::Node full = YAML::Load(base_yaml);
+  std::vector<SweepAxis> grid;
+  for (const auto& kv : node) {
+    SweepAxis axis;
+    axis.key = kv.first.as<std::string>();
+    const std::string field = "grid." + axis.key;
+    if (axis.key.rfind("controllers", 0) == 0) {
+      throw InputError(file, field,
+                       "the controllers are the rows of a sweep, not an axis");
+    }
+    YAML::Node probe = YAML::Clone(full);
+    if (!SetAt(probe, axis.key, YAML::Node(0))) {
+      const std::vector<std::string> parts = SplitKey(axis.key);
+      std::string sections;
+      for (const auto& top : full)
+        sections += (sections.empty() ? "" : ", ") + top.first.as<std::string>();
+      throw InputError(file, field,
+                       "no such key in the study configuration (paths are map keys and "
+                       "list indices joined by '.', under " +
+                           sections + ")");
+    }
+    const YAML::Node& values = kv.second;
+    if (!values.IsSequence() || values.size() == 0) {
+      throw InputError(file, field, "expected a non-empty list of values");
+    }
+    for (std::size_t i = 0; i < values.size(); ++i)
+      axis.values.push_back(FlowText(values[i]));
+    std::set<std::string> seen;
+    for (const std::string& v : axis.values) {
+      if (!seen.insert(v).second)
+        throw InputError(file, field, "value " + v + " is listed twice");
+    }
+    grid.push_back(std::move(axis));
+  }
+  return grid;
+}
+
+// The (key, value) pairs of grid cell `cell` (the last axis varies fastest).
+std::vector<std::pair<std::string, std::string>> CellValues(const SweepSpec& spec,
+                                                            std::size_t cell) {
+  std::vector<std::pair<std::string, std::string>> values(spec.grid.size());
+  for (std::size_t a = spec.grid.size(); a-- > 0;) {
+    const SweepAxis& axis = spec.grid[a];
+    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
+    cell /= axis.values.size();
+  }
+  return values;
+}
+
+// --- Rows -----------------------------------------------------------------------------
+
+// The metric columns of results.csv, as metrics.json names them.
+const std::vector<std::string>& MetricColumns() {
+  static const std::vector<std::string> columns = {"iae_x",
+                                                   "ise_x",
+                                                   "mae_x",
+                                                   "iae_theta",
+                                                   "ise_theta",
+                                                   "mae_theta",
+                                                   "isci",
+                                                   "fell",
+                                                   "fell_at",
+                                                   "peak_theta",
+                                                   "peak_theta_after_start",
+                                                   "peak_u",
+                                                   "saturation_fraction",
+                                                   "payload_recovery_s",
+                                                   "payload_peak_x",
+                                                   "payload_iae_x",
+                                                   "samples",
+                                                   "qp_fallbacks",
+                                                   "rho_clamped_samples"};
+  return columns;
+}
+
+// The metrics summarized in summary.json (over the runs that completed).
+const std::vector<std::string>& SummaryMetrics() {
+  static const std::vector<std::string> m = {
+      "iae_x", "ise_x",      "mae_x",  "iae_theta",     "ise_theta",     "mae_theta",
+      "isci",  "peak_theta", "peak_u", "payload_iae_x", "payload_peak_x"};
+  return m;
+}
+
+std::vector<std::string> MetricFields(const RunMetrics& m) {
+  const auto opt = [](const std::optional<double>& v) {
+    return v ? NumberText(*v) : std::string();
+  };
+  return {NumberText(m.iae_x),
+          NumberText(m.ise_x),
+          NumberText(m.mae_x),
+          NumberText(m.iae_theta),
+          NumberText(m.ise_theta),
+          NumberText(m.mae_theta),
+          NumberText(m.isci),
+          m.fell ? "true" : "false",
+          opt(m.fell_at),
+          NumberText(m.peak_theta),
+          NumberText(m.peak_theta_after_start),
+          NumberText(m.peak_u),
+          NumberText(m.saturation_fraction),
+          opt(m.payload_recovery_s),
+          NumberText(m.payload_peak_x),
+          NumberText(m.payload_iae_x),
+          std::to_string(m.samples),
+          std::to_string(m.fallbacks),
+          std::to_string(m.rho_clamped_samples)};
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + "\"";
+}
+
+std::string CsvLine(const std::vector<std::string>& fields) {
+  std::string line;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i > 0) line += ',';
+    line += CsvField(fields[i]);
+  }
+  return line;
+}
+
+// The fields of a CSV line (quoted fields as CsvField writes them).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        fields.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        fields.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+// The run index of a row (job · controllers + controller), or nullopt for a row that
+// does not belong to `spec`.
+std::optional<std::size_t> RunOf(const SweepSpec& spec,
+                                 const std::vector<std::string>& f) {
+  const std::size_t columns = SweepColumns(spec).size();
+  if (f.size() != columns) return std::nullopt;
+  const std::optional<std::size_t> job = IndexOf(f[0]);
+  const auto& names = spec.base.controllers;
+  const auto it = std::find(names.begin(), names.end(), f[spec.grid.size() + 2]);
+  if (!job || *job >= spec.jobs() || it == names.end()) return std::nullopt;
+  return *job * names.size() + static_cast<std::size_t>(it - names.begin());
+}
+
+std::optional<double> ParseNumber(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (*end != '\0' || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+// --- Summary --------------------------------------------------------------------------
+
+struct Tally {
+  std::size_t runs = 0, falls = 0, failed = 0;
+  std::map<std::string, std::vector<double>> metrics;
+};
+
+Json TallyJson(const Tally& t) {
+  Json j;
+  j["runs"] = t.runs;
+  j["falls"] = t.falls;
+  j["failed"] = t.failed;
+  j["fall_rate"] =
+      t.runs > 0
+          ? Json(static_cast<double>(t.falls + t.failed) / static_cast<double>(t.runs))
+          : Json(nullptr);
+  Json m = Json::object();
+  for (const std::string& name : SummaryMetrics()) {
+    const auto it = t.metrics.find(name);
+    if (it == t.metrics.end() || it->second.empty()) {
+      m[name] = nullptr;
+      continue;
+    }
+    const SampleStats s = ComputeStats(it->second);
+    m[name] = {{"n", s.n},
+               {"mean", s.mean},
+               {"std", s.std},
+               {"ci_low", s.ci_low},
+               {"ci_high", s.ci_high}};
+  }
+  j["metrics"] = m;
+  return j;
+}
+
+Json ValueJson(const std::string& text) {
+  if (const std::optional<double> v = ParseNumber(text)) return *v;
+  return text;
+}
+
+// --- The result folder ----------------------------------------------------------------
+
+std::filesystem::path PartialOf(const std::filesystem::path& out) {
+  return out.string() + ".partial";
+}
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "", "cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs python3 scripts/plot_sweep.py; the figures it wrote.
+void RenderSweepFigures(const std::filesystem::path& dir, const SweepSpec& spec) {
+  std::vector<std::string> args = {dir.string()};
+  for (const std::string& name : spec.base.controllers)
+    args.push_back(name + "=" + ControllerLabel(name));
+  RunFigureScript("plot_sweep.py", args);
+}
+
+}  // namespace
+
+std::vector<std::string> MonteCarloParameters() {
+  return {"base_mass",   "wheel_inertia", "wheel_radius", "friction_x", "friction_theta0",
+          "link_masses", "link_lengths",  "servo_kp",     "servo_kd"};
+}
+
+std::size_t SweepSpec::cells() const {
+  std::size_t n = 1;
+  for (const SweepAxis& a : grid) n *= a.values.size();
+  return n;
+}
+
+std::size_t SweepSpec::draws() const {
+  return monte_carlo.draws > 0 ? static_cast<std::size_t>(monte_carlo.draws) : 1;
+}
+
+SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin,
+                         const std::filesystem::path& folder) {
+  const YAML::Node root = yaml::LoadText(yaml_text, origin);
+  if (!root.IsMap())
+    throw InputError(origin, "",
+                     "expected a mapping (base, controllers, grid, monte_carlo)");
+  yaml::RejectUnknownKeys(root, {"base", "controllers", "grid", "monte_carlo"}, origin,
+                          "");
+  if (!root["grid"] && !root["monte_carlo"]) {
+    throw InputError(origin, "", "a sweep needs a grid, a monte_carlo section, or both");
+  }
+  SweepSpec spec;
+  spec.source = origin;
+  if (root["base"]) spec.base = LoadBase(root["base"], origin, folder);
+  if (root["controllers"]) {
+    YAML::Node c;
+    c["controllers"] = root["controllers"];
+    try {
+      spec.base.controllers = ParseStudyConfig(YAML::Dump(c), origin).controllers;
+    } catch (const InputError& e) {
+      throw InputError(origin, e.field(), e.problem());
+    }
+  }
+  const std::string base_yaml = StudyConfigYaml(spec.base);
+  if (root["grid"]) spec.grid = ParseGrid(root["grid"], origin, base_yaml);
+  if (root["monte_carlo"])
+    spec.monte_carlo = ParseMonteCarlo(root["monte_carlo"], origin);
+  if (spec.runs() > 10000000) throw InputError(origin, "grid", "more than 10⁷ runs");
+  for (std::size_t cell = 0; cell < spec.cells(); ++cell) {  // every cell, before any run
+    const auto values = CellValues(spec, cell);
+    try {
+      ParseStudyConfig(ConfigWith(base_yaml, values), origin);
+    } catch (const InputError& e) {
+      std::string at;
+      for (const auto& [k, v] : values) at += (at.empty() ? "" : ", ") + k + " = " + v;
+      throw InputError(origin, "grid",
+                       "the cell " + at + " is not a valid configuration: " + e.field() +
+                           ": " + e.problem());
+    }
+  }
+  return spec;
+}
+
+SweepSpec LoadSweepSpec(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw InputError(path.string(), "", "no such file");
+  }
+  return ParseSweepSpec(ReadText(path), path.string(), path.parent_path());
+}
+
+std::string SweepSpecYaml(const SweepSpec& spec) {
+  std::string out = "base:\n";
+  std::istringstream base(StudyConfigYaml(spec.base));
+  for (std::string line; std::getline(base, line);) out += "  " + line + "\n";
+  if (!spec.grid.empty()) {
+    out += "grid:\n";
+    for (const SweepAxis& a : spec.grid) {
+      out += "  " + a.key + ": [" + Join(a.values) + "]\n";
+    }
+  }
+  const MonteCarloSettings& mc = spec.monte_carlo;
+  if (mc.draws > 0) {
+    out += "monte_carlo:\n";
+    out += "  draws: " + std::to_string(mc.draws) + "\n";
+    out += "  seed: " + std::to_string(mc.seed) + "\n";
+    out += std::string("  noise_seeds: ") + (mc.noise_seeds ? "true" : "false") + "\n";
+    out += "  plant: {";
+    for (std::size_t i = 0; i < mc.plant.size(); ++i) {
+      if (i > 0) out += ", ";
+      out += mc.plant[i].first + ": " + NumberText(mc.plant[i].second);
+    }
+    out += "}\n";
+  }
+  return out;
+}
+
+SweepJob MakeSweepJob(const SweepSpec& spec, std::size_t index) {
+  SweepJob job;
+  job.index = index;
+  job.cell = index / spec.draws();
+  job.draw = index % spec.draws();
+  const auto values = CellValues(spec, job.cell);
+  for (const auto& [key, value] : values) job.values.push_back(value);
+  job.config =
+      values.empty()
+          ? spec.base
+          : ParseStudyConfig(ConfigWith(StudyConfigYaml(spec.base), values), spec.source);
+  job.config.source = spec.source;
+  const MonteCarloSettings& mc = spec.monte_carlo;
+  job.simulated = job.config.plant;
+  if (mc.draws > 0) {
+    job.simulated = Perturbed(job.config.plant, mc, job.draw);
+    if (mc.noise_seeds) job.config.scenario.noise.seed += job.draw;
+  }
+  return job;
+}
+
+std::vector<std::string> SweepColumns(const SweepSpec& spec) {
+  std::vector<std::string> c = {"job"};
+  for (const SweepAxis& a : spec.grid) c.push_back(a.key);
+  c.push_back("draw");
+  c.push_back("controller");
+  for (const std::string& m : MetricColumns()) c.push_back(m);
+  c.push_back("noise_seed");
+  c.push_back("error");
+  return c;
+}
+
+std::string SweepRow(const SweepSpec& spec, std::size_t run) {
+  const std::size_t nc = spec.base.controllers.size();
+  const std::size_t index = run / nc;
+  const std::string& name = spec.base.controllers[run % nc];
+  std::vector<std::string> f = {std::to_string(index)};
+  std::string error;
+  std::vector<std::string> metrics(MetricColumns().size());
+  std::uint64_t noise_seed = 0;
+  try {
+    const SweepJob job = MakeSweepJob(spec, index);
+    for (const std::string& v : job.values) f.push_back(v);
+    noise_seed = job.config.scenario.noise.seed;
+    try {
+      const ClosedLoopResult r =
+          RunController(job.config.Settings(name), job.config.scenario, job.config.plant,
+                        job.simulated, job.config.integration);
+      metrics = MetricFields(r.metrics);
+      if (r.metrics.diverged) error = "the simulation diverged: " + r.metrics.divergence;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  } catch (const std::exception& e) {  // cannot happen for a checked spec
+    for (const auto& [key, value] : CellValues(spec, index / spec.draws()))
+      f.push_back(value);
+    error = e.what();
+  }
+  f.push_back(std::to_string(index % spec.draws()));
+  f.push_back(name);
+  for (std::string& m : metrics) f.push_back(std::move(m));
+  f.push_back(std::to_string(noise_seed));
+  f.push_back(error);
+  return CsvLine(f);
+}
+
+std::string SweepSummaryJson(const SweepSpec& spec,
+                             const std::vector<std::string>& rows) {
+  const std::vector<std::string> columns = SweepColumns(spec);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) -
+                                    columns.begin());
+  };
+  const std::size_t c_fell = column("fell"), c_error = column("error");
+  const std::size_t c_controller = spec.grid.size() + 2;
+  std::map<std::string, Tally> overall;
+  std::map<std::pair<std::size_t, std::string>, Tally> cells;
+  for (const std::string& line : rows) {
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::optional<std::size_t> run = RunOf(spec, f);
+    if (!run)
+      throw std::runtime_error("a row of results.csv does not belong to this sweep");
+    const std::size_t cell = *run / spec.base.controllers.size() / spec.draws();
+    const std::string& name = f[c_controller];
+    for (Tally* t : {&overall[name], &cells[{cell, name}]}) {
+      ++t->runs;
+      if (!f[c_error].empty()) {
+        ++t->failed;
+        continue;
+      }
+      if (f[c_fell] == "true") {
+        ++t->falls;
+        continue;
+      }
+      for (const std::string& m : SummaryMetrics()) {
+        if (const std::optional<double> v = ParseNumber(f[column(m)]))
+          t->metrics[m].push_back(*v);
+      }
+    }
+  }
+  Json root;
+  root["source"] = "results.csv";
+  root["jobs"] = spec.jobs();
+  root["draws"] = spec.draws();
+  root["controllers"] = spec.base.controllers;
+  Json grid = Json::array();
+  for (const SweepAxis& a : spec.grid) {
+    Json values = Json::array();
+    for (const std::string& v : a.values) values.push_back(ValueJson(v));
+    grid.push_back({{"key", a.key}, {"values", values}});
+  }
+  root["grid"] = grid;
+  root["definitions"] =
+      "fall_rate: share of the runs in which the robot fell or the run failed (its error "
+      "in results.csv); metrics: mean, standard deviation and 95 % confidence interval "
+      "(Student t) over the runs that completed without falling";
+  Json per = Json::object();
+  for (const std::string& name : spec.base.controllers)
+    per[name] = TallyJson(overall[name]);
+  root["overall"] = per;
+  Json cell_list = Json::array();
+  for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
+    Json c;
+    Json values = Json::object();
+    for (const auto& [key, value] : CellValues(spec, cell))
+      values[key] = ValueJson(value);
+    c["values"] = values;
+    Json ctl = Json::object();
+    for (const std::string& name : spec.base.controllers)
+      ctl[name] = TallyJson(cells[{cell, name}]);
+    c["controllers"] = ctl;
+    cell_list.push_back(c);
+  }
+  root["cells"] = cell_list;
+  return root.dump(1) + "\n";
+}
+
+SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
+                      const SweepOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::filesystem::path out = options.out, partial = PartialOf(out);
+  const std::string header = CsvLine(SweepColumns(spec));
+  const std::string spec_yaml = SweepSpecYaml(spec);
+  std::vector<std::string> kept;  // rows of the interrupted sweep (root)
+  std::string problem;            // InputError on the root, for every process
+  if (runner.root()) {
+    try {
+      const std::string o = out.string(), p = partial.string();
+      if (std::filesystem::exists(out)) {
+        throw InputError(o, "",
+                         options.resume ? "holds a complete sweep: nothing to resume"
+                                        : "exists: a sweep writes a new folder (choose "
+                                          "another, or remove it)");
+      }
+      const std::filesystem::path parent =
+          out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+      if (!std::filesystem::is_directory(parent)) {
+        throw InputError(o, "",
+                         "its parent folder " + parent.string() + " does not exist");
+      }
+      if (options.resume) {
+        if (!std::filesystem::is_directory(partial)) {
+          throw InputError(p, "", "no interrupted sweep to resume here");
+        }
+        if (ReadText(partial / "sweep.yaml") != spec_yaml) {
+          throw InputError(
+              (partial / "sweep.yaml").string(), "",
+              "the interrupted sweep was another one (its sweep.yaml differs "
+              "from this sweep)");
+        }
+        const std::string text = ReadText(partial / "results.csv");
+        std::istringstream lines(text);
+        std::string line;
+        if (!std::getline(lines, line) || line != header) {
+          throw InputError((partial / "results.csv").string(), "",
+                           "its header is not this sweep's");
+        }
+        std::set<std::size_t> seen;
+        std::size_t complete = line.size() + 1;  // bytes of whole lines
+        while (std::getline(lines, line)) {
+          if (lines.eof() && text.back() != '\n') break;  // cut by the interruption
+          complete += line.size() + 1;
+          const std::optional<std::size_t> run = RunOf(spec, SplitCsv(line));
+          if (!run) {
+            throw InputError(
+                (partial / "results.csv").string(), "",
+                "a row does not belong to this sweep: " + line.substr(0, 60));
+          }
+          if (seen.insert(*run).second) kept.push_back(line);
+        }
+        if (complete < text.size()) {  // drop the cut line before appending
+          WriteFileAtomically(partial / "results.csv",
+                              [&](std::ostream& s) { s << text.substr(0, complete); });
+        }
+      } else {
+        if (std::filesystem::exists(partial)) {
+          throw InputError(
+              p, "",
+              "an interrupted sweep is here: --resume continues it (or remove "
+              "it)");
+        }
+        std::error_code ec;
+        std::filesystem::create_directory(partial, ec);
+        if (ec) throw InputError(p, "", "cannot be created (" + ec.message() + ")");
+        WriteFileAtomically(partial / "sweep.yaml",
+                            [&](std::ostream& s) { s << spec_yaml; });
+        WriteFileAtomically(partial / "results.csv",
+                            [&](std::ostream& s) { s << header << "\n"; });
+      }
+    } catch (const InputError& e) {
+      problem = e.what();
+    }
+  }
+  problem = runner.Broadcast(problem);
+  if (!problem.empty()) throw InputError("", "", problem);
+
+  // The runs still to do, the same list on every process.
+  std::string todo;
+  if (runner.root()) {
+    std::set<std::size_t> done;
+    for (const std::string& row : kept) done.insert(*RunOf(spec, SplitCsv(row)));
+    for (std::size_t r = 0; r < spec.runs(); ++r) {
+      if (!done.count(r)) todo += std::to_string(r) + "\n";
+    }
+  }
+  todo = runner.Broadcast(todo);
+  std::vector<std::size_t> pending;
+  std::istringstream lines(todo);
+  for (std::string line; std::getline(lines, line);) pending.push_back(std::stoul(line));
+
+  std::ofstream log;
+  std::size_t finished = kept.size();
+  if (runner.root()) {
+    log.open(partial / "results.csv", std::ios::app | std::ios::binary);
+    if (!log)
+      throw std::runtime_error("cannot append to " + (partial / "results.csv").string());
+  }
+  // A signal stops the runs under way (they are not rows); the finished ones stay.
+  const auto interrupted = [&](const Interrupted& e) {
+    return Interrupted(e.signal(), partial.string() + " keeps the " +
+                                       std::to_string(finished) +
+                                       " finished rows; add --resume to continue");
+  };
+  std::vector<std::string> rows;
+  try {
+    ThrowIfInterrupted();
+    rows = runner.Run(
+        pending, [&](std::size_t run) { return SweepRow(spec, run); },
+        [&](std::size_t, const std::string& row) {
+          log << row << "\n" << std::flush;
+          if (!log)
+            throw std::runtime_error("cannot write " +
+                                     (partial / "results.csv").string());
+          ++finished;
+          if (options.progress) options.progress(finished, spec.runs());
+        });
+  } catch (const Interrupted& e) {
+    throw interrupted(e);
+  }
+
+  SweepOutcome outcome;
+  outcome.runs = spec.runs();
+  outcome.reused = kept.size();
+  outcome.out = out;
+  if (runner.root()) {
+    log.close();
+    std::vector<std::pair<std::size_t, std::string>> all;
+    for (const std::string& row : kept)
+      all.emplace_back(*RunOf(spec, SplitCsv(row)), row);
+    for (std::size_t k = 0; k < pending.size(); ++k)
+      all.emplace_back(pending[k], rows[k]);
+    std::sort(all.begin(), all.end());
+    std::vector<std::string> ordered;
+    for (auto& [run, row] : all) ordered.push_back(std::move(row));
+    WriteFileAtomically(partial / "results.csv", [&](std::ostream& s) {
+      s << header << "\n";
+      for (const std::string& row : ordered) s << row << "\n";
+    });
+    WriteFileAtomically(partial / "summary.json",
+                        [&](std::ostream& s) { s << SweepSummaryJson(spec, ordered); });
+    if (options.figures) RenderSweepFigures(partial, spec);
+    std::filesystem::rename(partial, out);
+  }
+  outcome.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return outcome;
+}
+
+}  // namespace ampc

@@ -1,0 +1,364 @@
+#include "ampc/studies/tuning/autotune.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlopt.hpp>
+
+#include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
+#include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/engine/study_engine.h"
+
+namespace ampc {
+
+double ScenarioCost(const RunMetrics& m, double duration, const TuningSettings& t) {
+  double j = m.iae_x + t.w_theta * m.iae_theta + t.w_u * m.isci;
+  if (m.fell) j += t.fall_penalty * (2.0 - m.fell_at.value_or(0.0) / duration);
+  return j;
+}
+
+double FailedCost(const TuningSettings& t) { return 3.0 * t.fall_penalty; }
+
+double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
+                    int threads, std::string* failure) {
+  const std::unique_ptr<JobRunner> runner = MakeThreadRunner(threads);
+  return TuningCostOf(config, controller, *runner, failure);
+}
+
+double TuningCostOf(const StudyConfig& config, const ControllerSettings& controller,
+                    JobRunner& runner, std::string* failure) {
+  const TuningSettings& t = config.tuning;
+  const std::size_t np = std::max<std::size_t>(1, t.payloads.size());
+  std::vector<std::size_t> jobs(t.seeds.size() * np);
+  for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i] = i;
+  // Each run's cost as round-trip text (the same double on every process), then a line
+  // with why it failed ("" when it did not).
+  const std::vector<std::string> texts = runner.Run(jobs, [&](std::size_t i) {
+    Scenario s = config.scenario;
+    s.plant = t.plant;
+    s.noise.seed = t.seeds[i / np];
+    if (!t.payloads.empty()) s.payload = t.payloads[i % np];
+    double cost = FailedCost(t);
+    std::string why;
+    try {
+      const ClosedLoopResult r =
+          RunController(controller, s, config.plant, config.integration);
+      // A diverged simulation scores as failed, never as its truncated metrics.
+      cost = r.metrics.diverged ? FailedCost(t) : ScenarioCost(r.metrics, s.duration, t);
+      if (r.metrics.diverged) why = "the simulation diverged at " + r.metrics.divergence;
+    } catch (const std::exception& e) {
+      cost = FailedCost(t);  // a design or run that fails scores as failed
+      why = e.what();
+    }
+    return NumberText(cost) + "\n" + why;
+  });
+  std::vector<double> costs;
+  if (failure != nullptr) failure->clear();
+  for (const std::string& text : texts) {
+    const std::size_t nl = text.find('\n');
+    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
+    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
+  }
+  if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
+  double sum = 0.0;
+  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
+  return sum / static_cast<double>(costs.size());
+}
+
+namespace {
+
+nlopt::algorithm GlobalAlgorithm(const std::string& name) {
+  if (name == "direct_l") return nlopt::GN_DIRECT_L;
+  if (name == "crs2") return nlopt::GN_CRS2_LM;
+  if (name == "esch") return nlopt::GN_ESCH;
+  if (name == "isres") return nlopt::GN_ISRES;
+  throw InputError("", "tuning.global", "unknown algorithm '" + name + "'");
+}
+
+nlopt::algorithm LocalAlgorithm(const std::string& name) {
+  if (name == "bobyqa") return nlopt::LN_BOBYQA;
+  if (name == "sbplx") return nlopt::LN_SBPLX;
+  if (name == "neldermead") return nlopt::LN_NELDERMEAD;
+  throw InputError("", "tuning.local", "unknown algorithm '" + name + "'");
+}
+
+std::string Key(const std::vector<double>& u) {
+  std::string k;
+  for (double x : u) k += NumberText(x) + ",";
+  return k;
+}
+
+// The objective NLopt calls: unit coordinates → settings → cost, through a cache of the
+// evaluations already made (those of an interrupted run's log included), each new one
+// appended to the log as it is made.
+class Evaluator {
+ public:
+  Evaluator(const StudyConfig& config, const ControllerSettings& start,
+            const ParameterSpace& space, const AutotuneOptions& options,
+            JobRunner& runner)
+      : config_(config),
+        start_(start),
+        space_(space),
+        options_(options),
+        runner_(runner),
+        t0_(std::chrono::steady_clock::now()) {}
+
+  // The log's first lines: what run it belongs to.
+  std::string Header() const {
+    std::string h =
+        "# ampc autotune log: controller " + start_.name() + "\n# parameters:";
+    for (const Parameter& p : space_.parameters()) h += " " + p.name;
+    h += "\n# configuration hash: " +
+         std::to_string(std::hash<std::string>{}(StudyConfigYaml(config_))) +
+         "\nevaluation,cost";
+    for (std::size_t i = 0; i < space_.size(); ++i) h += ",u" + std::to_string(i);
+    return h + "\n";
+  }
+
+  // Opens the log: fresh, or (resume) read back and continued.
+  void OpenLog() {
+    const std::string header = Header();
+    std::string kept = header;
+    // The root reads the log; every process replays it, so that all hold the same
+    // cache and make the same search.
+    std::string text;
+    if (runner_.root() && options_.resume && std::filesystem::exists(options_.log)) {
+      std::ifstream in(options_.log, std::ios::binary);
+      std::stringstream all;
+      all << in.rdbuf();
+      text = all.str();
+    }
+    text = runner_.Broadcast(text);
+    if (!text.empty()) {
+      if (text.compare(0, header.size(), header) != 0) {
+        throw InputError(options_.log.string(), "",
+                         "is the log of another tuning run (controller, parameters or "
+                         "configuration differ); remove it or drop --resume");
+      }
+      // Complete lines only: a run killed mid-line left a partial one.
+      std::size_t pos = header.size();
+      while (true) {
+        const std::size_t end = text.find('\n', pos);
+        if (end == std::string::npos) break;
+        const std::string line = text.substr(pos, end - pos);
+        std::vector<double> values;
+        std::stringstream ss(line);
+        for (std::string item; std::getline(ss, item, ',');) {
+          values.push_back(std::strtod(item.c_str(), nullptr));
+        }
+        if (values.size() != space_.size() + 2) {
+          throw InputError(
+              options_.log.string(), "line " + std::to_string(cache_.size() + 5),
+              "does not hold " + std::to_string(space_.size() + 2) + " values");
+        }
+        const std::vector<double> u(values.begin() + 2, values.end());
+        cache_.emplace(Key(u), values[1]);
+        kept += line + "\n";
+        pos = end + 1;
+      }
+    }
+    // The log as kept, then appended to.
+    if (!runner_.root()) return;  // the root alone writes
+    WriteFileAtomically(options_.log, [&](std::ostream& out) { out << kept; });
+    log_.open(options_.log, std::ios::app | std::ios::binary);
+    if (!log_) throw std::runtime_error("cannot append to " + options_.log.string());
+  }
+
+  double operator()(const std::vector<double>& u) {
+    const std::string key = Key(u);
+    double cost = 0.0;
+    if (const auto it = cache_.find(key); it != cache_.end()) {
+      cost = it->second;
+      ++reused_;
+    } else {
+      // Stop before an evaluation, never inside one: the log holds whole ones only.
+      ThrowIfInterrupted(ResumeHint());
+      ControllerSettings s = start_;
+      std::string failure;
+      try {
+        s.SetParameters(space_names(),
+                        space_.FromUnit(Eigen::Map<const Eigen::VectorXd>(
+                            u.data(), static_cast<Eigen::Index>(u.size()))));
+        cost = TuningCostOf(config_, s, runner_, &failure);
+      } catch (const Interrupted& e) {  // inside a run: say how to continue
+        throw Interrupted(e.signal(), ResumeHint());
+      } catch (const InputError& e) {
+        cost = FailedCost(config_.tuning);  // e.g. control_horizon > prediction_horizon
+        failure = e.what();
+      }
+      if (!failure.empty() && options_.failed) options_.failed(evaluations_ + 1, failure);
+      cache_.emplace(key, cost);
+      if (runner_.root()) {
+        log_ << evaluations_ + 1 << "," << NumberText(cost);
+        for (double x : u) log_ << "," << NumberText(x);
+        log_ << "\n" << std::flush;
+        if (!log_) throw std::runtime_error("cannot write " + options_.log.string());
+      }
+    }
+    ++evaluations_;
+    if (evaluations_ == 1 || cost < best_cost_) {
+      best_cost_ = cost;
+      best_ = u;
+    }
+    if (options_.progress) {
+      AutotuneProgress p;
+      p.evaluations = evaluations_;
+      p.budget = config_.tuning.budget;
+      p.best = best_cost_;
+      p.elapsed_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+      options_.progress(p);
+    }
+    return cost;
+  }
+
+  // How to continue after an interrupt.
+  std::string ResumeHint() const {
+    return std::to_string(evaluations_) + " evaluations kept in " +
+           options_.log.string() + "; continue with the same command and --resume";
+  }
+
+  std::vector<std::string> space_names() const {
+    std::vector<std::string> n;
+    for (const Parameter& p : space_.parameters()) n.push_back(p.name);
+    return n;
+  }
+
+  int evaluations() const { return evaluations_; }
+  int reused() const { return reused_; }
+  const std::vector<double>& best() const { return best_; }
+  double best_cost() const { return best_cost_; }
+
+ private:
+  const StudyConfig& config_;
+  const ControllerSettings& start_;
+  const ParameterSpace& space_;
+  const AutotuneOptions& options_;
+  JobRunner& runner_;
+  std::chrono::steady_clock::time_point t0_;
+  std::map<std::string, double> cache_;
+  std::ofstream log_;
+  int evaluations_ = 0;
+  int reused_ = 0;
+  std::vector<double> best_;
+  double best_cost_ = 0.0;
+};
+
+struct StageData {
+  Evaluator* evaluator;
+  std::exception_ptr error;  // what stopped the stage from inside the objective
+};
+
+double Objective(unsigned n, const double* x, double* grad, void* data) {
+  (void)grad;  // derivative-free algorithms only
+  auto* d = static_cast<StageData*>(data);
+  try {
+    return (*d->evaluator)(std::vector<double>(x, x + n));
+  } catch (...) {
+    d->error = std::current_exception();
+    throw nlopt::forced_stop();
+  }
+}
+
+// Runs one NLopt stage of at most `evals` evaluations from `x`; the evaluator keeps the
+// best point whatever the stage ends with.
+void RunStage(nlopt::algorithm algorithm, int evals, std::vector<double> x,
+              Evaluator* evaluator, std::uint64_t seed) {
+  if (evals <= 0) return;
+  const auto n = static_cast<unsigned>(x.size());
+  nlopt::opt opt(algorithm, n);
+  opt.set_lower_bounds(std::vector<double>(n, 0.0));
+  opt.set_upper_bounds(std::vector<double>(n, 1.0));
+  StageData data{evaluator, nullptr};
+  opt.set_min_objective(Objective, &data);
+  opt.set_maxeval(evals);
+  opt.set_initial_step(std::vector<double>(n, 0.05));
+  nlopt::srand(seed);
+  double f = 0.0;
+  try {
+    opt.optimize(x, f);
+  } catch (const std::exception&) {
+    // NLopt's own ends (roundoff, a stage too short for the algorithm to start) end the
+    // stage with the best point kept; an error of the evaluation ends the run.
+    if (data.error) std::rethrow_exception(data.error);
+  }
+}
+
+}  // namespace
+
+AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& options) {
+  const ControllerSettings hand =
+      config.Settings(GetController(options.controller, "--controller")->name);
+  const ParameterSpace space = hand.definition().parameter_space();
+  if (space.size() == 0) {
+    throw InputError("", "--controller",
+                     "'" + options.controller + "' has nothing to tune");
+  }
+  const TuningSettings& t = config.tuning;
+  std::unique_ptr<JobRunner> own;
+  JobRunner* runner = options.runner;
+  if (runner == nullptr) {
+    own = MakeThreadRunner(options.threads);
+    runner = own.get();
+  }
+  Evaluator evaluator(config, hand, space, options, *runner);
+  evaluator.OpenLog();
+
+  // The hand-tuned point first (clamped into the search box), then the global stage,
+  // then the local polish from the best point so far.
+  const Eigen::VectorXd u0 = space.ToUnit(hand.Parameters()).cwiseMax(0.0).cwiseMin(1.0);
+  std::vector<double> start(u0.data(), u0.data() + u0.size());
+  const double hand_cost = evaluator(start);
+  const int global_evals =
+      t.global == "none"
+          ? 0
+          : std::min(t.budget - 1,
+                     static_cast<int>(std::floor(t.global_share * t.budget)) - 1);
+  if (global_evals > 0) {
+    RunStage(GlobalAlgorithm(t.global), global_evals, start, &evaluator, t.seed);
+  }
+  if (t.local != "none") {
+    RunStage(LocalAlgorithm(t.local), t.budget - evaluator.evaluations(),
+             evaluator.best(), &evaluator, t.seed);
+  }
+
+  AutotuneResult r{hand,
+                   hand,
+                   hand_cost,
+                   evaluator.best_cost(),
+                   evaluator.evaluations(),
+                   evaluator.reused(),
+                   evaluator.space_names()};
+  const std::vector<double>& best = evaluator.best();
+  r.tuned.SetParameters(r.parameters,
+                        space.FromUnit(Eigen::Map<const Eigen::VectorXd>(
+                            best.data(), static_cast<Eigen::Index>(best.size()))));
+  return r;
+}
+
+std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& result) {
+  StudyConfig tuned = config;
+  tuned.sections.insert_or_assign(result.tuned.name(), result.tuned);
+  const TuningSettings& t = config.tuning;
+  std::string head = "# Tuned by `ampc autotune --controller " + result.tuned.name() +
+                     "`: " + std::to_string(result.evaluations) +
+                     " evaluations (budget " + std::to_string(t.budget) + ", " +
+                     t.global + " then " + t.local + ") on the " + t.plant + " plant.\n";
+  head += "# Cost J = IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
+          NumberText(t.w_u) + "·ISCI (+ fall penalty), " + t.robust + " over " +
+          std::to_string(t.seeds.size()) + " noise seed(s):\n";
+  head += "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
+          NumberText(result.hand_cost) + "\n";
+  return head + StudyConfigYaml(tuned);
+}
+
+}  // namespace ampc

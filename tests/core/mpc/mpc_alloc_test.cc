@@ -1,0 +1,332 @@
+// The per-step path of the MPC builders does not allocate after set-up. This file
+// interposes malloc, calloc and realloc for ampc_core_tests with counting versions that
+// forward to glibc's __libc_* functions (operator new and Eigen's aligned_malloc both
+// end in malloc); counting is armed only inside the measured scopes. Under
+// AddressSanitizer, which owns malloc itself, the counting tests are skipped (stated).
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ampc/core/mpc/mpc_condensed.h"
+#include "ampc/core/mpc/mpc_controller.h"
+#include "ampc/core/mpc/mpc_problem.h"
+#include "ampc/core/mpc/mpc_sparse.h"
+#include "ampc/core/systems/discretize.h"
+#include "ampc/core/systems/lpv_model.h"
+#include "ampc/solvers/ipm/ipm_solver.h"
+#include "support/mpc_test_util.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_armed{false};
+}  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kCanCount = false;
+#else
+constexpr bool kCanCount = true;
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* malloc(std::size_t size) {
+  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_realloc(p, size);
+}
+}
+#endif
+
+namespace ampc {
+namespace {
+
+// Counts heap allocations (malloc, calloc, realloc) while alive.
+class AllocationCounter {
+ public:
+  AllocationCounter() {
+    g_allocations = 0;
+    g_armed = true;
+  }
+  ~AllocationCounter() { g_armed = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+MpcProblem Problem() {
+  MpcProblem pr;
+  pr.nx = 5;
+  pr.nu = 1;
+  pr.ny = 1;
+  pr.nv = 1;
+  pr.prediction_horizon = 10;
+  pr.control_horizon = 2;
+  pr.output_weight = Eigen::MatrixXd::Ones(1, 1);
+  pr.input_rate_weight = Eigen::MatrixXd::Constant(1, 1, 0.1);
+  pr.u_min = Eigen::VectorXd::Constant(1, -15.0);
+  pr.u_max = Eigen::VectorXd::Constant(1, 15.0);
+  pr.du_min = Eigen::VectorXd::Constant(1, -1.0);
+  pr.du_max = Eigen::VectorXd::Constant(1, 1.0);
+  pr.y_min = Eigen::VectorXd::Constant(1, -0.5);
+  pr.y_max = Eigen::VectorXd::Constant(1, 0.5);
+  pr.y_min_soft = {true};
+  pr.y_max_soft = {true};
+  return pr;
+}
+
+TEST(MpcAllocation, BuilderUpdateShiftAndExtractDoNotAllocate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  std::mt19937 rng(4);
+  const MpcProblem pr = Problem();
+  MpcStepData d;
+  d.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d.x0 = testing::RandomMatrix(&rng, 5, 1);
+  d.u_prev = Eigen::VectorXd::Zero(1);
+  d.y_ref = Eigen::MatrixXd::Zero(1, 10);
+  d.v = Eigen::MatrixXd::Zero(1, 11);
+  MpcStepData d2 = d;
+  d2.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d2.x0 *= 2.0;
+  for (MpcFormulation f : testing::AllFormulations()) {
+    std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(f);
+    b->Setup(pr, d);
+    MpcPlan plan;
+    Eigen::VectorXd z = Eigen::VectorXd::Ones(b->qp().n());
+    Eigen::VectorXd y = Eigen::VectorXd::Ones(b->qp().m());
+    Eigen::VectorXd zn(z.size()), yn(y.size());
+    b->ExtractPlan(z, &plan);  // sizes the plan
+    long count = 0;
+    {
+      AllocationCounter counter;
+      for (int k = 0; k < 10; ++k) {
+        b->Update(k % 2 == 0 ? d2 : d);  // model changes every step
+        b->ShiftSolution(z, y, &zn, &yn);
+        b->ExtractPlan(z, &plan);
+      }
+      count = counter.count();
+    }
+    EXPECT_EQ(count, 0) << to_string(f);
+  }
+}
+
+// A synthetic LPV two-mass spring–damper (first mass ρ kg, 4 states, inputs [u; d], the
+// second position measured), the plant of bench/mpc_bench.cc: paper-size (Table 8).
+StateSpace AllocTwoMass(double m1) {
+  const double m2 = 0.5, k = 20.0, c = 0.5;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
+  A(0, 2) = A(1, 3) = 1.0;
+  A(2, 0) = -2.0 * k / m1;
+  A(2, 1) = k / m1;
+  A(2, 2) = -c / m1;
+  A(3, 0) = k / m2;
+  A(3, 1) = -k / m2;
+  A(3, 3) = -c / m2;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
+  B(2, 0) = B(2, 1) = 1.0 / m1;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
+  C(0, 1) = 1.0;
+  return MakeStateSpace(A, B, C);
+}
+
+AdaptiveMpcSettings AllocSettings(MpcFormulation formulation, const char* backend) {
+  AdaptiveMpcSettings s = AdaptiveMpcSettings::PaperTable8();
+  s.solver.backend = backend;
+  s.solver.formulation = formulation;
+  s.mpc.u_min = Eigen::VectorXd::Constant(1, -15.0);
+  s.mpc.u_max = Eigen::VectorXd::Constant(1, 15.0);
+  s.mpc.du_min = Eigen::VectorXd::Constant(1, -0.1);
+  s.mpc.du_max = Eigen::VectorXd::Constant(1, 0.1);
+  s.mpc.y_min = Eigen::VectorXd::Constant(1, -1.05);
+  s.mpc.y_max = Eigen::VectorXd::Constant(1, 1.05);
+  s.mpc.y_min_soft = {true};
+  s.mpc.y_max_soft = {true};
+  s.measurement_noise = Eigen::MatrixXd::Constant(1, 1, 1e-4);
+  return s;
+}
+
+// The whole adaptive step (LPV interpolation, Kalman correction, condensing, the QP
+// matrices rewritten, warm start, solve, plan, prediction) with ρ moving every sample
+// (so every step is a model change) and the bounds active part of the time.
+TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  std::vector<LpvPoint> points;
+  for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, AllocTwoMass(rho), {}, {}});
+  const LpvModel model("rho", points);
+  for (MpcFormulation f : testing::AllFormulations()) {
+    AdaptiveMpcController mpc(model, AllocSettings(f, "active_set"));
+    const StateSpace plant = DiscretizeZoh(model.At(0.3), 0.01);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
+    Eigen::VectorXd y(1), w(2), x_next(4);
+    Eigen::MatrixXd r(1, 1);
+    int changes = 0, active = 0, solved = 0;
+    long count = 0;
+    const auto run = [&](int from, int to) {
+      for (int k = from; k < to; ++k) {
+        const double t = 0.01 * k;
+        r(0, 0) = std::fmod(t, 4.0) < 2.0 ? 1.0 : -1.0;
+        y.noalias() = plant.C * x;
+        const MpcStepReport& rep = mpc.Step(y, 0.3 + 0.1 * std::sin(0.5 * t + 0.1), r);
+        changes += rep.model_changed ? 1 : 0;
+        solved += rep.status == QpStatus::kSolved ? 1 : 0;
+        // A bound is active: a nonzero multiplier on a row that is not an equality.
+        const QpProblem& qp = mpc.mpc().qp_solver().problem();
+        const Eigen::VectorXd& mult = mpc.mpc().qp_solver().result().y;
+        bool bound_active = false;
+        for (int i = 0; i < qp.m(); ++i) {
+          bound_active |= mult(i) != 0.0 && qp.l(i) != qp.u(i);
+        }
+        active += bound_active ? 1 : 0;
+        w << rep.u(0), 0.5;
+        x_next.noalias() = plant.A * x;
+        x_next.noalias() += plant.B * w;
+        x.swap(x_next);
+      }
+    };
+    run(0, 5);  // set-up happens on the first step
+    changes = active = solved = 0;
+    {
+      AllocationCounter counter;
+      run(5, 405);
+      count = counter.count();
+    }
+    EXPECT_EQ(count, 0) << to_string(f);
+    EXPECT_EQ(changes, 400) << to_string(f) << ": ρ moves, so every step changes the QP";
+    EXPECT_EQ(solved, 400) << to_string(f);
+    EXPECT_GT(active, 10) << to_string(f) << ": bounds enter and leave the working set";
+  }
+  // The counter sees what allocates on this path: the exact discretization (a matrix
+  // exponential per sample) is the option that does.
+  AdaptiveMpcSettings exact = AllocSettings(MpcFormulation::kCondensed, "active_set");
+  exact.discretization = LpvDiscretization::kExact;
+  AdaptiveMpcController mpc(model, exact);
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Ones(1, 1);
+  mpc.Step(y, 0.25, r);
+  long count = 0;
+  {
+    AllocationCounter counter;
+    mpc.Step(y, 0.35, r);
+    count = counter.count();
+  }
+  EXPECT_GT(count, 0);
+}
+
+// ipm's Solve after Setup, on a QP with |f| ≈ 6e6 (the gap meets the relative tolerance
+// long before eps_abs, so the best such iterate is kept as the fallback): no allocation,
+// the first solve included (the fallback and the dense factor were once sized on first
+// use).
+TEST(MpcAllocation, IpmSolveDoesNotAllocateAfterSetup) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  constexpr int n = 6;
+  QpProblem p;
+  const Eigen::MatrixXd P =
+      Eigen::MatrixXd::Identity(n, n) + 0.3 * Eigen::MatrixXd::Ones(n, n);
+  p.P = Eigen::MatrixXd(1e6 * P);
+  p.q.resize(n);
+  for (int i = 0; i < n; ++i) p.q[i] = 1e6 * ((i % 3) - 1.0) * (1.0 + 0.37 * i);
+  p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n));
+  p.l = Eigen::VectorXd::Constant(n, -1.0);
+  p.u = Eigen::VectorXd::Constant(n, 1.0);
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  const QpResult ref = MakeQpSolver("active_set")->Solve(p, s);
+  ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
+  const double reference = ref.objective;
+  for (IpmEngine engine : {IpmEngine::kKkt, IpmEngine::kDense}) {
+    s.ipm_engine = engine;
+    IpmSolver ipm;
+    ASSERT_EQ(ipm.Setup(p, s), QpStatus::kNotSolved);
+    long count = 0;
+    QpStatus status = QpStatus::kNotSolved;
+    {
+      AllocationCounter counter;
+      status = ipm.Solve().status;
+      count = counter.count();
+    }
+    ASSERT_EQ(status, QpStatus::kSolved) << ipm.result().message;
+    EXPECT_NEAR(ipm.result().objective, reference, 1e-6 * std::abs(reference));
+    EXPECT_EQ(count, 0) << "engine " << to_string(engine);
+  }
+}
+
+// ipm's Riccati engine on the stage-wise builder's QP: Solve allocates nothing, neither
+// after Setup nor after a values-only update of the matrices (the stage blocks and their
+// arena are sized at Setup; StageValues rewrites them in place).
+TEST(MpcAllocation, IpmRiccatiSolveDoesNotAllocateAfterSetupOrAnUpdate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  std::mt19937 rng(7);
+  const MpcProblem pr = Problem();
+  MpcStepData d;
+  d.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d.x0 = testing::RandomMatrix(&rng, 5, 1);
+  d.u_prev = Eigen::VectorXd::Zero(1);
+  d.y_ref = Eigen::MatrixXd::Constant(1, 10, 0.4);
+  d.v = Eigen::MatrixXd::Zero(1, 11);
+  MpcStepData d2 = d;
+  d2.models = {testing::RandomStage(&rng, 5, 1, 1, 1)};
+  d2.x0 *= -1.5;
+  std::unique_ptr<MpcQpBuilder> b = MakeMpcQpBuilder(MpcFormulation::kStagewise);
+  b->Setup(pr, d);
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  s.ipm_engine = IpmEngine::kRiccati;
+  IpmSolver ipm;
+  ASSERT_EQ(ipm.Setup(b->qp(), s), QpStatus::kNotSolved) << ipm.result().message;
+  ASSERT_TRUE(ipm.uses_riccati());
+  for (int step = 0; step < 2; ++step) {
+    if (step == 1) {  // The next sample's model and state, values only.
+      b->Update(d2);
+      ipm.UpdateMatrices(b->qp().P, b->qp().A);
+      ipm.UpdateVectors(b->qp().q, b->qp().l, b->qp().u);
+      ASSERT_TRUE(ipm.uses_riccati());
+    }
+    long count = 0;
+    QpStatus status = QpStatus::kNotSolved;
+    {
+      AllocationCounter counter;
+      status = ipm.Solve().status;
+      count = counter.count();
+    }
+    ASSERT_EQ(status, QpStatus::kSolved)
+        << "step " << step << ": " << ipm.result().message;
+    EXPECT_EQ(count, 0) << "step " << step;
+    // The same QP through the sparse engine, set up afresh: the same optimum.
+    QpSettings kkt = s;
+    kkt.ipm_engine = IpmEngine::kKkt;
+    const QpResult ref = IpmSolver().Solve(b->qp(), kkt);
+    ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
+    EXPECT_NEAR(ipm.result().objective, ref.objective,
+                1e-6 * (1.0 + std::abs(ref.objective)))
+        << "step " << step;
+  }
+}
+
+TEST(MpcAllocation, CounterSeesAllocations) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  // The counter works: operator new and an Eigen heap matrix are both counted.
+  long count = 0;
+  double sum = 0.0;
+  {
+    AllocationCounter counter;
+    auto* v = new std::vector<double>(100, 1.0);
+    Eigen::MatrixXd m = Eigen::MatrixXd::Ones(7, 9);
+    sum = m.sum() + (*v)[3];
+    delete v;
+    count = counter.count();
+  }
+  EXPECT_EQ(sum, 64.0);
+  EXPECT_GE(count, 3);
+}
+
+}  // namespace
+}  // namespace ampc

@@ -1,0 +1,250 @@
+// The "ipm" backend on the cases a proximal interior-point method exists for: singular
+// P, free variables, equality-only problems, redundant and degenerate constraints, the
+// two KKT engines (sparse LDLᵀ, dense Cholesky) agreeing, infeasibility and
+// unboundedness certificates, warm starts. Judged by KKT residuals and objectives with
+// references computed here (closed forms) or by another backend.
+
+#include "ampc/solvers/ipm/ipm_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "ampc/solvers/qp/qp_mat_file.h"
+#include "ampc/solvers/qp/qp_solver.h"
+#include "support/random_qp.h"
+
+namespace ampc {
+namespace {
+
+QpSettings IpmTight() {
+  QpSettings s;
+  s.eps_abs = 1e-9;
+  s.max_iterations = 200;
+  return s;
+}
+
+void ExpectIpmKkt(const QpProblem& p, const QpResult& r, double tol) {
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
+  EXPECT_LE(res.primal, tol);
+  EXPECT_LE(res.dual, tol);
+}
+
+TEST(Ipm, RegisteredAndAvailable) {
+  bool found = false;
+  for (const QpSolverInfo& info : ListQpSolvers()) {
+    if (info.id == "ipm") found = info.available;
+  }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(MakeQpSolver("ipm")->id(), "ipm");
+}
+
+// min ½(x₀ + x₁)² − x₀ s.t. 0 ≤ x ≤ 1: P = [1 1; 1 1] is singular; the optimal set is
+// f = ½t² − x₀ with t = x₀ + x₁, minimised at x₀ = 1, x₁ = 0: f* = −½.
+TEST(Ipm, SingularHessian) {
+  QpProblem p;
+  p.P = Eigen::MatrixXd(Eigen::MatrixXd::Ones(2, 2));
+  p.q = Eigen::Vector2d(-1.0, 0.0);
+  p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
+  p.l = Eigen::Vector2d::Zero();
+  p.u = Eigen::Vector2d::Ones();
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  ExpectIpmKkt(p, r, 1e-8);
+  EXPECT_NEAR(r.objective, -0.5, 1e-8);
+  // x₀ is weakly determined (f(1 − ε, 0) = f* + ε²/2): 1e-4 where f is met to 1e-8.
+  EXPECT_NEAR(r.x[0], 1.0, 1e-4);
+  EXPECT_NEAR(r.x[1], 0.0, 1e-4);
+}
+
+// A variable that appears in neither P nor A nor q (free, with zero column) and one
+// that appears only in an equality: the proximal term makes K nonsingular.
+TEST(Ipm, FreeVariablesAndZeroColumns) {
+  QpProblem p;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(3, 3);
+  P(0, 0) = 2.0;
+  p.P = SparseMatrixd(P.sparseView());
+  p.q = Eigen::Vector3d(-2.0, 1.0, 0.0);
+  Eigen::MatrixXd A(1, 3);
+  A << 1.0, 1.0, 0.0;  // x₀ + x₁ = 3, x₁ free otherwise: f = x₀² − 2x₀ + (3 − x₀).
+  p.A = SparseMatrixd(A.sparseView());
+  p.l = Eigen::VectorXd::Constant(1, 3.0);
+  p.u = Eigen::VectorXd::Constant(1, 3.0);
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  ExpectIpmKkt(p, r, 1e-8);
+  // f(x₀) = x₀² − 3x₀ + 3, minimum at x₀ = 1.5: f* = 0.75.
+  EXPECT_NEAR(r.objective, 0.75, 1e-8);
+  EXPECT_NEAR(r.x[0], 1.5, 1e-7);
+  EXPECT_NEAR(r.x[1], 1.5, 1e-7);
+}
+
+// Equality-only: the KKT system [P Aᵀ; A 0] gives the answer in closed form.
+TEST(Ipm, EqualityOnlyMatchesTheKktSolution) {
+  Eigen::MatrixXd P(3, 3);
+  P << 4, 1, 0, 1, 3, 1, 0, 1, 2;
+  Eigen::MatrixXd A(2, 3);
+  A << 1, 1, 1, 1, -1, 0;
+  const Eigen::Vector3d q(1, -2, 3);
+  const Eigen::Vector2d b(1.0, 0.5);
+  for (bool dense : {true, false}) {
+    SCOPED_TRACE(dense ? "dense" : "sparse");
+    QpProblem p;
+    p.P = testing::internal_random_qp::Store(P, dense);
+    p.A = testing::internal_random_qp::Store(A, dense);
+    p.q = q;
+    p.l = b;
+    p.u = b;
+    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(5, 5);
+    K.topLeftCorner(3, 3) = P;
+    K.topRightCorner(3, 2) = A.transpose();
+    K.bottomLeftCorner(2, 3) = A;
+    Eigen::VectorXd rhs(5);
+    rhs << -q, b;
+    const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
+    const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+    ExpectIpmKkt(p, r, 1e-8);
+    EXPECT_LE((r.x - sol.head(3)).lpNorm<Eigen::Infinity>(), 1e-7);
+    EXPECT_LE((r.y - sol.tail(2)).lpNorm<Eigen::Infinity>(), 1e-6);
+  }
+}
+
+// Redundant equalities (one row repeated, one a combination of two others) and a
+// degenerate vertex (three constraints active in R²): no special handling needed.
+TEST(Ipm, RedundantAndDegenerateConstraints) {
+  QpProblem p;
+  p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
+  p.q = Eigen::Vector2d(-2.0, -2.0);
+  Eigen::MatrixXd A(6, 2);
+  A << 1, 0,  // x₀ ≤ 0.5
+      0, 1,   // x₁ ≤ 0.5
+      1, 1,   // x₀ + x₁ ≤ 1 (active too: degenerate)
+      1, -1,  // x₀ − x₁ = 0
+      2, -2,  // the same, scaled (redundant)
+      1, -1;  // and again.
+  p.A = SparseMatrixd(A.sparseView());
+  p.l = (Eigen::VectorXd(6) << -kQpInfinity, -kQpInfinity, -kQpInfinity, 0, 0, 0)
+            .finished();
+  p.u = (Eigen::VectorXd(6) << 0.5, 0.5, 1.0, 0, 0, 0).finished();
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  ExpectIpmKkt(p, r, 1e-8);
+  EXPECT_NEAR(r.x[0], 0.5, 1e-7);
+  EXPECT_NEAR(r.x[1], 0.5, 1e-7);
+  EXPECT_NEAR(r.objective, 0.25 - 2.0, 1e-8);
+}
+
+// The dense path (dense storage, small n) and the sparse LDLᵀ path reach the same
+// optimum on the same manufactured problem.
+TEST(Ipm, DenseAndSparseEnginesAgree) {
+  testing::RandomQpOptions o;
+  o.seed = 5;
+  o.dense = true;
+  const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
+  QpProblem sparse = mqp.problem;
+  sparse.P = mqp.problem.P.ToSparse();
+  sparse.A = mqp.problem.A.ToSparse();
+  IpmSolver dense_solver, sparse_solver;
+  ASSERT_EQ(dense_solver.Setup(mqp.problem, IpmTight()), QpStatus::kNotSolved);
+  ASSERT_EQ(sparse_solver.Setup(sparse, IpmTight()), QpStatus::kNotSolved);
+  EXPECT_TRUE(dense_solver.uses_dense_path());
+  EXPECT_FALSE(sparse_solver.uses_dense_path());
+  const QpResult a = dense_solver.Solve();
+  const QpResult b = sparse_solver.Solve();
+  ExpectIpmKkt(mqp.problem, a, 1e-8);
+  ExpectIpmKkt(sparse, b, 1e-8);
+  EXPECT_NEAR(a.objective, mqp.objective, 1e-7 * (1.0 + std::abs(mqp.objective)));
+  EXPECT_NEAR(a.objective, b.objective, 1e-8 * (1.0 + std::abs(b.objective)));
+  EXPECT_GT(sparse_solver.factorizations(), 0);
+}
+
+// x ≥ 1 and x ≤ 0 on the same variable (two bound rows): primal infeasible.
+TEST(Ipm, ContradictoryBoundsAreInfeasible) {
+  QpProblem p;
+  p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
+  p.q = Eigen::Vector2d(0.0, 0.0);
+  Eigen::MatrixXd A(3, 2);
+  A << 1, 0, 1, 0, 0, 1;
+  p.A = SparseMatrixd(A.sparseView());
+  p.l = Eigen::Vector3d(1.0, -kQpInfinity, -1.0);
+  p.u = Eigen::Vector3d(kQpInfinity, 0.0, 1.0);
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  EXPECT_EQ(r.status, QpStatus::kPrimalInfeasible) << r.message;
+}
+
+// min −x₀ + x₁² with x₀ ≥ 0 only: the objective decreases without bound along x₀.
+TEST(Ipm, UnboundedLinearDirectionIsDualInfeasible) {
+  QpProblem p;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, 2);
+  P(1, 1) = 2.0;
+  p.P = SparseMatrixd(P.sparseView());
+  p.q = Eigen::Vector2d(-1.0, 0.0);
+  Eigen::MatrixXd A(1, 2);
+  A << 1, 0;
+  p.A = SparseMatrixd(A.sparseView());
+  p.l = Eigen::VectorXd::Constant(1, 0.0);
+  p.u = Eigen::VectorXd::Constant(1, kQpInfinity);
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  EXPECT_EQ(r.status, QpStatus::kDualInfeasible) << r.message;
+}
+
+// A warm start from the previous solution after a small change of q takes fewer
+// iterations than a cold start and reaches the same objective.
+TEST(Ipm, WarmStartAfterSmallChange) {
+  testing::RandomQpOptions o;
+  o.seed = 9;
+  o.dense = false;
+  o.weakly_active = 0;
+  o.duplicated = 0;
+  const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
+  QpSettings s = IpmTight();
+  s.eps_abs = 1e-7;
+  IpmSolver warm;
+  ASSERT_EQ(warm.Setup(mqp.problem, s), QpStatus::kNotSolved);
+  ASSERT_EQ(warm.Solve().status, QpStatus::kSolved);
+  Eigen::VectorXd q = mqp.problem.q;
+  for (int i = 0; i < q.size(); ++i) q[i] += 1e-4 * std::cos(0.3 * i);
+  warm.UpdateVectors(q, Eigen::VectorXd(), Eigen::VectorXd());
+  const QpResult w = warm.Solve();
+  QpProblem changed = mqp.problem;
+  changed.q = q;
+  s.warm_start = false;
+  const QpResult c = MakeQpSolver("ipm")->Solve(changed, s);
+  ExpectIpmKkt(changed, w, 1e-6);
+  ExpectIpmKkt(changed, c, 1e-6);
+  EXPECT_NEAR(w.objective, c.objective, 1e-6 * (1.0 + std::abs(c.objective)));
+  EXPECT_LT(w.iterations, c.iterations);
+}
+
+// Too few iterations: an honest iteration-limit status, never "solved".
+TEST(Ipm, IterationLimitIsReported) {
+  testing::RandomQpOptions o;
+  o.seed = 3;
+  const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
+  QpSettings s = IpmTight();
+  s.max_iterations = 2;
+  const QpResult r = MakeQpSolver("ipm")->Solve(mqp.problem, s);
+  EXPECT_EQ(r.status, QpStatus::kMaxIterations);
+  EXPECT_EQ(r.iterations, 2);
+}
+
+// LISWET11 (Maros–Meszaros: a least-squares fit under 10000 second-difference
+// constraints, n = 10002): once δ is at its floor the primal residual stalls near its
+// tolerance and the method of multipliers creeps (996 iterations before δ went lower on
+// a stalled primal residual, 128 after). f* is the suite's published optimum.
+TEST(Ipm, StalledPrimalResidualLowersTheDualRegularization) {
+  const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
+                                    "maros_meszaros" / "LISWET11.mat");
+  QpSettings s;
+  s.eps_abs = 1e-6;
+  s.max_iterations = 400;
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+  const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
+  EXPECT_LE(res.primal, 1e-6);
+  EXPECT_LE(res.dual, 1e-6);
+  EXPECT_NEAR(r.objective, 49.523957, 1e-6 * 49.523957);  // The runner's criterion.
+}
+
+}  // namespace
+}  // namespace ampc
