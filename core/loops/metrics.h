@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Closed-loop performance figures of the paper study (spec/paper-study.md, Metrics):
+/// Closed-loop performance figures of the paper study (docs/paper-study.md, "Metrics"):
 /// IAE, ISE, MAE and ISCI over the control samples, and the extra figures of a run.
 
 #include <optional>

@@ -258,7 +258,8 @@ LpvModel LpvFile::Continuous() const {
 std::string LpvFileToYaml(const LpvFile& file) {
   file.Validate();
   std::ostringstream out;
-  out << "# LPV model file (ampc, interfaces.md): local linear models on a grid of "
+  out << "# LPV model file (ampc, docs/file-formats.md): local linear models on a "
+         "grid of "
       << file.parameter << ".\n";
   out << "format: ampc-lpv-model\nversion: " << kLpvFileVersion << "\n";
   out << "parameter: " << Quoted(file.parameter) << "\n";

@@ -1,12 +1,13 @@
 #pragma once
 
 /// @file
-/// The LPV model file of interfaces.md (written by `ampc linearize` and `ampc identify`,
-/// read by the controllers): YAML with the scheduling parameter's name and grid, the
-/// sample time, and per grid point the continuous and discrete matrices A, B, C, D (as
-/// lists of rows), the operating point and, where identified, fit figures. A point holds
-/// the continuous model, the discrete one, or both (an identified model is discrete, its
-/// continuous form exists only where the matrix logarithm does).
+/// The LPV model file of docs/file-formats.md, "LPV model file" (written by `ampc
+/// linearize` and `ampc identify`, read by the controllers): YAML with the scheduling
+/// parameter's name and grid, the sample time, and per grid point the continuous and
+/// discrete matrices A, B, C, D (as lists of rows), the operating point and, where
+/// identified, fit figures. A point holds the continuous model, the discrete one, or both
+/// (an identified model is discrete, its continuous form exists only where the matrix
+/// logarithm does).
 ///
 ///     format: ampc-lpv-model
 ///     version: 2                             # 1 reads too (both models required)

@@ -1,10 +1,11 @@
 #pragma once
 
 /// @file
-/// The cascade structure all balance controllers share (spec/paper-study.md): an outer
-/// loop makes the lean reference θ_ref from the position error, an inner loop makes the
-/// wheel torque from θ_ref − θ. Controllers see only noisy measurements of the position
-/// and the lean angle, plus the scheduling parameter where they use it.
+/// The cascade structure all balance controllers share (docs/paper-study.md, "The
+/// controllers"): an outer loop makes the lean reference θ_ref from the position error,
+/// an inner loop makes the wheel torque from θ_ref − θ. Controllers see only noisy
+/// measurements of the position and the lean angle, plus the scheduling parameter where
+/// they use it.
 
 #include <limits>
 #include <string_view>

@@ -3,7 +3,7 @@
 /// @file
 /// The closed loop of a study: plant (any fidelity) + sensors + a cascade controller at
 /// Ts with zero-order hold, events exact, one logged row per control sample, and the
-/// metrics of spec/paper-study.md computed from the true plant signals.
+/// metrics of docs/paper-study.md ("Metrics") computed from the true plant signals.
 
 #include <limits>
 #include <optional>

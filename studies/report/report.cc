@@ -16,7 +16,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-// The paper's Tables 2, 4, 7 and 9 (spec/paper-study.md, "The paper's figures").
+// The paper's Tables 2, 4, 7 and 9 (docs/paper-study.md, "The paper's figures").
 struct PaperColumn {
   const char* name;
   double iae_x, iae_theta, ise_x, ise_theta, mae_x, mae_theta, isci;
@@ -447,8 +447,9 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
      << "; |τ_w| ≤ " << Num(s.torque_limit) << " N·m. Configuration: "
      << (config_source.empty() ? std::string("built-in paper defaults") : config_source)
      << ".\n\n";
-  md << "Metrics over the control samples (spec/paper-study.md): IAE = Σ|e|·Ts, "
-        "ISE = Σe²·Ts, MAE = mean |e|, ISCI = Σu²·Ts, with e_x = x_ref − x (m) and "
+  md << "Metrics over the control samples (docs/paper-study.md, \"Metrics\"): "
+        "IAE = Σ|e|·Ts, ISE = Σe²·Ts, MAE = mean |e|, ISCI = Σu²·Ts, with "
+        "e_x = x_ref − x (m) and "
         "e_θ = θ_ref − θ_cog (rad), u the applied torque (N·m). The paper does not give "
         "its "
         "units, reference or MAE definition, so absolute values differ: compare "

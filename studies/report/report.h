@@ -62,7 +62,7 @@ std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& s
 std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs);
 
 /// metrics.json: {"scenario": {...}, "controllers": {NAME: {...}}} with the keys of
-/// spec/interfaces.md. Deterministic for a given scenario and seed.
+/// docs/file-formats.md ("metrics.json"). Deterministic for a given scenario and seed.
 std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& runs);
 
 /// statistics.json: the seeds; per controller and metric the mean, standard deviation

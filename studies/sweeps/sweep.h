@@ -60,7 +60,7 @@ struct SweepSpec {
   std::size_t runs() const { return jobs() * base.controllers.size(); }
 };
 
-/// Reads a sweep file (spec/interfaces.md, "Sweep file"): `base` (a study
+/// Reads a sweep file (docs/file-formats.md, "Sweep file"): `base` (a study
 /// configuration file, relative to the sweep file's folder, else to the current one;
 /// or the configuration itself as a mapping), `controllers`, `grid`, `monte_carlo`.
 /// Every grid cell is checked as a study configuration before anything runs.

@@ -1,4 +1,4 @@
-# LPV model file (ampc, interfaces.md): local linear models on a grid of rho.
+# LPV model file (ampc, docs/file-formats.md): local linear models on a grid of rho.
 format: ampc-lpv-model
 version: 1
 parameter: "rho"

@@ -9,7 +9,7 @@
 # posture and nominal payload (m_cog = 2.8 kg, l_cog = 0.24431 m, M_e = 19 kg) and runs
 # against the full 5-DOF plant. It sees only the noisy x and θ_cog (and ρ for ampc_lqg).
 
-scenario:                      # spec/paper-study.md, scenario `paper`
+scenario:                      # docs/paper-study.md, "Scenario `paper`"
   duration: 200                # s
   ts: 0.01                     # control sample time, s
   plant: full                  # full | rigid
@@ -58,7 +58,7 @@ tuning:
   seed: 1                      # for the stochastic global algorithms (crs2, esch, isres)
 
 # PID/PID (paper §IV): inner loop in rad and N·m, the outer loop's output read in degrees
-# (θ_ref = π/180 · PID_x output), as spec/paper-study.md notes. Derivative filters
+# (θ_ref = π/180 · PID_x output), as docs/paper-study.md notes. Derivative filters
 # (0.01 s) and back-calculation anti-windup are the toolkit's; the paper states neither.
 # CARRIES OVER ONLY IN PART: the paper's gains (inner Kp = −77.306, Ki = −8.721,
 # Kd = −28.862; outer Kp = 0.426, Ki = 0.02, Kd = 1.319) balance the full plant through
@@ -86,7 +86,7 @@ lqg_lqg:
   theta_ref_limit: 0.35
 
 # FBL/LQG (paper §VI, Tables 5–6). The linearizing law is derived from the pendulum of
-# spec/plant.md (the paper's eq. 11 has the wrong sign of u, see plant.md). DOES NOT
+# docs/plant.md (the paper's eq. 11 has the wrong sign of u: "Inputs and forces"). DOES NOT
 # CARRY OVER: k = 10, α = 0.1 (error damping ratio 0.016) fall at t ≈ 6 s on this plant;
 # used instead: a critically damped error at 10 rad/s (k = 100, α = 20). θ̇ comes from a
 # Kalman filter on the linear lean model with the sensor's variance rn = σ_θ². The
