@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// solvers/active_set/: the "active_set" backend, one class behind the QP seam
+/// (MakeQpSolver("active_set")), for small dense QPs such as the condensed MPC.
+///
 /// The "active_set" QP backend: a dense dual active-set method (Goldfarb & Idnani,
 /// Math. Programming 27, 1983) on a Cholesky factor of the Hessian, wrapped in a
 /// proximal-point outer loop so that positive semidefinite (singular) P is accepted.

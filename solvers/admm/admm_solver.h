@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// solvers/admm/: the "admm" backend, one class behind the QP seam
+/// (MakeQpSolver("admm")), for large sparse QPs where a moderate accuracy is enough.
+///
 /// The "admm" QP backend: the operator-splitting method of OSQP (Stellato et al. 2020,
 /// "OSQP: an operator splitting solver for quadratic programs"), written for ampc.
 ///

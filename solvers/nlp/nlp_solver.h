@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// solvers/nlp/: nonlinear programming: the NLP seam (this file, nlp_problem.h), Ipopt
+/// behind it, and the "ipopt" QP backend that poses a QP to Ipopt (ipopt_solver.h).
+///
 /// The NLP backend seam: settings, result and the NlpSolver interface, with an Ipopt
 /// backend. Status values are the QP seam's QpStatus (same meanings).
 

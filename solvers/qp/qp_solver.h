@@ -1,6 +1,12 @@
 #pragma once
 
 /// @file
+/// solvers/qp/: the QP seam that every backend implements and every caller uses: the
+/// problem (qp_problem.h); the settings, statuses, results, the QpSolver life cycle and
+/// the registry of backends (this file, qp_registry.cc); `.mat` problem files
+/// (qp_mat_file.h); QPs built stage by stage (stage_qp.h). docs/qp-backends.md is the
+/// user's guide.
+///
 /// The QP backend seam: status, settings, result, the QpSolver life cycle
 /// (setup → update → warm start → solve) and the registry of backends.
 

@@ -1,6 +1,10 @@
 #pragma once
 
 /// @file
+/// studies/benchmarks/: QP benchmarking, which uses nothing else of studies/: the runner
+/// of `ampc qp-bench` over a folder of problem files (this file) and the MPC scaling
+/// study of `ampc qp-bench --mpc-scaling` (mpc_scaling.h).
+///
 /// The QP benchmark runner behind `ampc qp-bench`: every backend on every problem file
 /// of a suite directory, each solution judged by the runner itself with the criterion
 /// of data/README.md, summarised by success rate and shifted geometric mean.

@@ -1,6 +1,12 @@
 #pragma once
 
 /// @file
+/// studies/engine/: the study engine and what it reads and writes: the scenario
+/// (scenario.h), the closed loop of plant, sensors and controller (closed_loop.h), the
+/// study configuration (study_config.h), the engine itself (this file), the study's
+/// output files (study_output.h, output_file.h), the trace CSV (trace_csv.h) and the
+/// interruption of long runs by signals (interrupt.h).
+///
 /// studies/: the study engine and everything composed on it (the `ampc` commands, the
 /// outputs). The engine runs one controller on one scenario with given plant parameters
 /// and returns the trace and the metrics in memory: no files, no Python, no global

@@ -1,6 +1,9 @@
 #pragma once
 
 /// @file
+/// studies/experiments/: identification experiments on the robot: the excitation signals
+/// (this file) added to a stabilised loop to log data for `ampc identify`.
+///
 /// Excitation signals for closed-loop identification experiments: the robot is open-loop
 /// unstable, so its data come from a stabilised loop with a persistently exciting signal
 /// added to the wheel torque and/or the position reference.

@@ -1,6 +1,10 @@
 #pragma once
 
 /// @file
+/// studies/report/: what a study's numbers become: the statistics over seeds, the
+/// paper's claims judged on them, metrics.json, statistics.json, timing.json and the
+/// Markdown report (this file).
+///
 /// The outputs of a study: metrics.json (deterministic: the same seed gives the same
 /// bytes, so wall-clock figures are kept out of it), timing.json (solve and run times),
 /// and report.md (the metrics beside the paper's Tables 2, 4, 7, 9, the paper's orderings

@@ -1,6 +1,10 @@
 #pragma once
 
 /// @file
+/// studies/sweeps/: studies over many configurations: the sweep file, its grid and
+/// Monte Carlo draws, the results table and summary (this file), and the job runner that
+/// spreads the runs over threads and MPI ranks (job_runner.h).
+///
 /// Sweeps: the study engine run over a grid of configuration values and/or Monte Carlo
 /// draws of plant-parameter uncertainty and noise, for several controllers, on threads
 /// or MPI ranks (job_runner.h). Every (job, controller) run is one row of

@@ -1,6 +1,10 @@
 #pragma once
 
 /// @file
+/// studies/tuning/: tuning the controllers: the autotuning of one cascade's parameter
+/// space against the scenario cost (this file) and the fair study, every cascade tuned
+/// with the same budget and the paper's claims judged again (fair_study.h).
+///
 /// Autotuning on NLopt: a controller's registered parameters (its ParameterSpace, inner
 /// and outer loops both) searched against one scenario cost, the same for every
 /// controller, with a global stage and a local derivative-free polish inside one budget
