@@ -7,10 +7,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/core/systems/lpv_file.h"
-#include "ampc/identification/greybox_model.h"
-#include "ampc/identification/log_data.h"
-#include "ampc/identification/lpv_identification.h"
-#include "ampc/identification/validation.h"
+#include "ampc/identification/identify_log.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/engine/interrupt.h"
@@ -41,63 +38,6 @@ struct IdentifyOptions {
   std::string out;
 };
 
-constexpr int kBurnIn = 100;
-
-// Validation of every identified point on the held-out data at its ρ: the figures go
-// into the point's fit map ("NAME.validation.one_step_fit", …) and the report.
-struct PointValidation {
-  double rho = 0.0;
-  std::vector<ValidationResult> runs;  // one per held-out segment
-  std::vector<double> rho_of_run;
-};
-
-// Sample-weighted mean of a figure over the runs.
-double Weighted(const PointValidation& v, int o, double OutputValidation::*field) {
-  double sum = 0.0, n = 0.0;
-  for (const ValidationResult& r : v.runs) {
-    sum += r.samples * (r.outputs[static_cast<std::size_t>(o)].*field);
-    n += r.samples;
-  }
-  return n > 0.0 ? sum / n : 0.0;
-}
-
-std::vector<PointValidation> Validate(LpvFile* file, const LogSplit& split,
-                                      double tolerance, int k_steps) {
-  ValidationSettings vs;
-  vs.k_steps = k_steps;
-  vs.burn_in = kBurnIn;
-  std::vector<PointValidation> out;
-  for (LpvFilePoint& p : file->points) {
-    if (p.innovation_gain.size() == 0 || !p.discrete) continue;  // interpolated
-    PointValidation v;
-    v.rho = p.rho;
-    for (const HeldOutSegment& h : split.held_out) {
-      if (std::abs(h.rho - p.rho) > tolerance) continue;
-      v.runs.push_back(ValidatePredictor(*p.discrete, p.innovation_gain, h.data, vs));
-    }
-    if (v.runs.empty()) continue;
-    int samples = 0;
-    for (const ValidationResult& r : v.runs) samples += r.samples;
-    p.fit["validation.samples"] = samples;
-    p.fit["validation.k_steps"] = k_steps;
-    for (int o = 0; o < file->ny(); ++o) {
-      const std::string name = file->outputs.at(static_cast<std::size_t>(o));
-      p.fit[name + ".validation.one_step_fit"] =
-          Weighted(v, o, &OutputValidation::one_step_fit);
-      p.fit[name + ".validation.k_step_fit"] =
-          Weighted(v, o, &OutputValidation::k_step_fit);
-      p.fit[name + ".validation.max_autocorrelation"] =
-          Weighted(v, o, &OutputValidation::max_autocorrelation);
-      bool white = true;
-      for (const ValidationResult& r : v.runs)
-        white = white && r.outputs[static_cast<std::size_t>(o)].white;
-      p.fit[name + ".validation.white"] = white ? 1.0 : 0.0;
-    }
-    out.push_back(std::move(v));
-  }
-  return out;
-}
-
 void PrintValidation(std::ostream& os, const std::vector<PointValidation>& vals,
                      const LpvFile& file, int k_steps) {
   if (vals.empty()) {
@@ -110,69 +50,14 @@ void PrintValidation(std::ostream& os, const std::vector<PointValidation>& vals,
      << "-step prediction fit, NRMSE %; residual whiteness over 25 lags):\n";
   for (const PointValidation& v : vals) {
     for (int o = 0; o < file.ny(); ++o) {
-      bool white = true;
-      int outside = 0;
-      double bound = 0.0;
-      for (const ValidationResult& r : v.runs) {
-        white = white && r.outputs[static_cast<std::size_t>(o)].white;
-        outside += r.outputs[static_cast<std::size_t>(o)].lags_outside;
-        bound = r.outputs[static_cast<std::size_t>(o)].bound;
-      }
+      const OutputValidationSummary& s = v.outputs[static_cast<std::size_t>(o)];
       std::snprintf(line, sizeof line,
                     "  rho = %.6g kg  %-12s one-step %7.3f %%  %d-step %7.3f %%  max |r| "
                     "%.3f (bound %.3f, %d lags outside): %s\n",
                     v.rho, file.outputs[static_cast<std::size_t>(o)].c_str(),
-                    Weighted(v, o, &OutputValidation::one_step_fit), k_steps,
-                    Weighted(v, o, &OutputValidation::k_step_fit),
-                    Weighted(v, o, &OutputValidation::max_autocorrelation), bound,
-                    outside, white ? "white" : "NOT white");
+                    s.one_step_fit, k_steps, s.k_step_fit, s.max_autocorrelation, s.bound,
+                    s.lags_outside, s.white ? "white" : "NOT white");
       os << line;
-    }
-  }
-}
-
-// t index, rho, output, measured, one-step, k-step, residual: the figure's data.
-void WriteValidationCsv(const std::string& path, const std::vector<PointValidation>& vals,
-                        const LpvFile& file, const LogSplit& split, double tolerance) {
-  WriteFileAtomically(path, [&](std::ostream& os) {
-    os << "rho,output,k,y,one_step,k_step\n";
-    for (const PointValidation& v : vals) {
-      std::size_t run = 0;
-      for (const HeldOutSegment& h : split.held_out) {
-        if (std::abs(h.rho - v.rho) > tolerance || run >= v.runs.size()) continue;
-        const ValidationResult& r = v.runs[run++];
-        for (int o = 0; o < file.ny(); ++o) {
-          for (Eigen::Index k = 0; k < h.data.y.rows(); ++k) {
-            char line[200];
-            std::snprintf(line, sizeof line, "%.6g,%s,%ld,%.9g,%.9g,%.9g\n", v.rho,
-                          file.outputs[static_cast<std::size_t>(o)].c_str(),
-                          static_cast<long>(k), h.data.y(k, o), r.one_step(k, o),
-                          r.k_step(k, o));
-            os << line;
-          }
-        }
-      }
-    }
-  });
-}
-
-// Every used segment's inputs must move: a constant input identifies nothing.
-void CheckExcitation(const LogData& log, double tolerance, int min_segment) {
-  std::vector<ScheduleSegment> segments = SplitBySchedule(log.rho, tolerance);
-  GroupBySchedule(&segments, tolerance, min_segment);
-  for (const ScheduleSegment& s : segments) {
-    if (!s.used) continue;
-    for (int j = 0; j < log.u.cols(); ++j) {
-      const Eigen::VectorXd u = log.u.col(j).segment(s.begin, s.samples());
-      const double spread = u.maxCoeff() - u.minCoeff();
-      if (!(spread > 1e-9 * std::max(1.0, u.cwiseAbs().maxCoeff()))) {
-        char where[120];
-        std::snprintf(where, sizeof where, "t = [%.6g, %.6g] s (rho = %.6g kg)",
-                      log.t(s.begin), log.t(s.end - 1), s.rho);
-        throw InputError(log.file, log.input_names[static_cast<std::size_t>(j)],
-                         std::string("is constant on ") + where +
-                             ": an excitation too weak to identify");
-      }
     }
   }
 }
@@ -238,70 +123,6 @@ void PrintGreyBoxReport(std::ostream& os, const GreyBoxLpvResult& r, const LogDa
         "are the equivalent length J/(m l) and the coupling m l/M_t)\n";
 }
 
-// One black-box order of the order scan: fit and held-out figures (means over the
-// identified points and outputs, held-out ones weighted by samples).
-struct OrderScanRow {
-  int order = 0;
-  int parameters = 0;              // per output
-  double fit = 0.0;                // one-step fit % on the fitted data
-  double residual = 0.0;           // RMS of the one-step residuals on the fitted data
-  double one_step = 0.0;           // held-out one-step fit %
-  double k_step = 0.0;             // held-out k-step fit %
-  double held_out_residual = 0.0;  // held-out one-step residual RMS
-  int lags_outside = 0;  // held-out residual autocorrelation lags outside the bound
-};
-
-// Black-box orders 1..n on the same split.
-std::vector<OrderScanRow> ScanOrders(const LogSplit& split,
-                                     const LpvIdentificationSettings& base, int max_order,
-                                     int k_steps) {
-  std::vector<OrderScanRow> rows;
-  for (int n = 1; n <= max_order; ++n) {
-    ThrowIfInterrupted();
-    LpvIdentificationSettings s = base;
-    s.fit.order = n;
-    s.rho_grid.clear();
-    s.min_segment_samples = std::max(s.min_segment_samples, 2 * n + 1);
-    const LpvIdentificationResult r = IdentifyLpvModel(split.fit, s);
-    LpvFile f = IdentifiedLpvFile(r, split.fit);
-    const std::vector<PointValidation> vals =
-        Validate(&f, split, s.rho_tolerance, k_steps);
-    OrderScanRow row;
-    row.order = n;
-    int count = 0, vcount = 0;
-    for (const IdentifiedPoint& p : r.points) {
-      if (!p.fit) continue;
-      row.parameters = p.fit->parameters;
-      for (const OutputFit& of : p.fit->outputs) {
-        row.fit += of.fit_percent;
-        row.residual += of.residual_rms;
-        ++count;
-      }
-    }
-    for (const PointValidation& v : vals) {
-      for (int o = 0; o < f.ny(); ++o) {
-        row.one_step += Weighted(v, o, &OutputValidation::one_step_fit);
-        row.k_step += Weighted(v, o, &OutputValidation::k_step_fit);
-        row.held_out_residual += Weighted(v, o, &OutputValidation::residual_rms);
-        for (const ValidationResult& run : v.runs)
-          row.lags_outside += run.outputs[static_cast<std::size_t>(o)].lags_outside;
-        ++vcount;
-      }
-    }
-    if (count > 0) {
-      row.fit /= count;
-      row.residual /= count;
-    }
-    if (vcount > 0) {
-      row.one_step /= vcount;
-      row.k_step /= vcount;
-      row.held_out_residual /= vcount;
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 void PrintOrderScan(std::ostream& os, const std::vector<OrderScanRow>& rows,
                     int k_steps) {
   char line[256];
@@ -316,20 +137,25 @@ void PrintOrderScan(std::ostream& os, const std::vector<OrderScanRow>& rows,
   }
 }
 
-// The order scan as CSV (for scripts/plot_order_scan.py).
-void WriteOrderScanCsv(const std::string& path, const std::vector<OrderScanRow>& rows,
-                       int k_steps) {
-  WriteFileAtomically(path, [&](std::ostream& os) {
-    os << "order,parameters,fit_percent,residual_rms,held_out_one_step_fit,"
-          "held_out_k_step_fit,held_out_residual_rms,lags_outside,k_steps\n";
-    os.precision(10);
-    for (const OrderScanRow& r : rows) {
-      os << r.order << ',' << r.parameters << ',' << r.fit << ',' << r.residual << ','
-         << r.one_step << ',' << r.k_step << ',' << r.held_out_residual << ','
-         << r.lags_outside << ',' << k_steps << '\n';
-    }
-  });
+}  // namespace
+
+std::string IdentifyReport(const LogIdentification& result, int k_steps) {
+  std::ostringstream report;
+  if (result.greybox) {
+    PrintGreyBoxReport(report, *result.greybox, result.split.fit);
+  } else {
+    PrintReport(report, *result.blackbox, result.split.fit);
+  }
+  PrintValidation(report, result.validation, result.file, k_steps);
+  if (result.identified_points == 1) {
+    report << "The scheduling value never changes in the log: this is a one-point model "
+              "(a controller uses it at every rho, unscheduled).\n";
+  }
+  if (!result.order_scan.empty()) PrintOrderScan(report, result.order_scan, k_steps);
+  return report.str();
 }
+
+namespace {
 
 int RunIdentify(const IdentifyOptions& o) {
   CheckOutputFile(o.out);
@@ -360,7 +186,8 @@ int RunIdentify(const IdentifyOptions& o) {
                      "outputs (position, lean angle)");
   }
 
-  LpvIdentificationSettings settings;
+  IdentifyLogOptions options;
+  LpvIdentificationSettings& settings = options.settings;
   settings.fit.order = o.order;
   settings.fit.max_iterations = o.max_iterations;
   settings.fit.form = o.predictor == "innovation" ? PredictorForm::kInnovation
@@ -376,74 +203,31 @@ int RunIdentify(const IdentifyOptions& o) {
   if (!(o.validation_fraction >= 0.0 && o.validation_fraction <= 0.9)) {
     throw InputError("", "--validation-fraction", "must be in [0, 0.9]");
   }
-  CheckExcitation(log, settings.rho_tolerance, settings.min_segment_samples);
-  const LogSplit split = HoldOut(log, o.validation_fraction, settings.rho_tolerance,
-                                 settings.min_segment_samples, kBurnIn + o.k_steps + 10);
-
-  LpvFile file;
-  std::ostringstream report;
+  options.model = grey ? IdentifiedModelKind::kGreyBox : IdentifiedModelKind::kBlackBox;
+  options.validation_fraction = o.validation_fraction;
+  options.k_steps = o.k_steps;
+  options.order_scan = grey ? 0 : o.order_scan;
+  options.checkpoint = [] { ThrowIfInterrupted(); };
   if (grey) {
     const PlantParameters params = LoadParamsOption(o.params_file);
-    GreyBoxSettings g;
-    g.initial.wheel_radius = params.wheel_radius;
-    g.initial.gravity = params.gravity;
-    g.fit_friction = !o.no_friction;
-    g.max_iterations = o.max_iterations;
-    const GreyBoxLpvResult result = IdentifyGreyBoxLpv(
-        split.fit, g, settings.rho_tolerance, settings.min_segment_samples);
-    for (const GreyBoxPoint& p : result.points) {
-      const EstimatedQuantity& L = p.fit.Quantity("equivalent_length");
-      const EstimatedQuantity& c = p.fit.Quantity("coupling");
-      const bool weak = !p.fit.covariance_available || !(L.std < 0.2 * L.value) ||
-                        !(c.std < 0.2 * std::abs(c.value));
-      if (weak && !p.fit.covariance_available) {
-        char msg[300];
-        std::snprintf(msg, sizeof msg,
-                      "an excitation too weak to identify at rho = %.6g kg: the "
-                      "parameters are not identifiable from the log (rank-deficient "
-                      "Jacobian); excite the loop, e.g. ampc simulate --excitation prbs",
-                      p.rho);
-        throw InputError(log.file, "excitation", msg);
-      }
-      if (weak) {
-        char msg[300];
-        std::snprintf(msg, sizeof msg,
-                      "an excitation too weak to identify at rho = %.6g kg: equivalent "
-                      "length %.4g +- %.2g m, coupling %.4g +- %.2g m (more than 20 %% "
-                      "uncertain; excite the loop, e.g. ampc simulate --excitation prbs)",
-                      p.rho, L.value, L.std, c.value, c.std);
-        throw InputError(log.file, "excitation", msg);
-      }
-    }
-    file = GreyBoxLpvFile(result, split.fit);
-    PrintGreyBoxReport(report, result, split.fit);
-  } else {
-    const LpvIdentificationResult result = IdentifyLpvModel(split.fit, settings);
-    file = IdentifiedLpvFile(result, split.fit);
-    PrintReport(report, result, split.fit);
+    options.greybox.initial.wheel_radius = params.wheel_radius;
+    options.greybox.initial.gravity = params.gravity;
+    options.greybox.fit_friction = !o.no_friction;
+    options.greybox.max_iterations = o.max_iterations;
   }
-  file.source += " (" + std::to_string(split.fit.samples()) + " samples fitted, " +
-                 std::to_string(log.samples() - split.fit.samples()) + " held out)";
-  const std::vector<PointValidation> vals =
-      Validate(&file, split, settings.rho_tolerance, o.k_steps);
-  PrintValidation(report, vals, file, o.k_steps);
-  int identified = 0;
-  for (const LpvFilePoint& p : file.points) identified += p.innovation_gain.size() > 0;
-  if (identified == 1) {
-    report << "The scheduling value never changes in the log: this is a one-point model "
-              "(a controller uses it at every rho, unscheduled).\n";
-  }
-  std::vector<OrderScanRow> scan;
-  if (!grey && o.order_scan > 0) {
-    scan = ScanOrders(split, settings, o.order_scan, o.k_steps);
-    PrintOrderScan(report, scan, o.k_steps);
-  }
-  WriteFileAtomically(o.out, [&](std::ostream& os) { WriteLpvFile(os, file); });
+  const LogIdentification result = IdentifyLog(log, options);
+
+  WriteFileAtomically(o.out, [&](std::ostream& os) { WriteLpvFile(os, result.file); });
   if (!o.validation_csv.empty()) {
-    WriteValidationCsv(o.validation_csv, vals, file, split, settings.rho_tolerance);
+    WriteFileAtomically(o.validation_csv,
+                        [&](std::ostream& os) { WriteValidationCsv(os, result); });
   }
-  if (!o.order_scan_csv.empty()) WriteOrderScanCsv(o.order_scan_csv, scan, o.k_steps);
-  std::cout << report.str();
+  if (!o.order_scan_csv.empty()) {
+    WriteFileAtomically(o.order_scan_csv, [&](std::ostream& os) {
+      WriteOrderScanCsv(os, result.order_scan, o.k_steps);
+    });
+  }
+  std::cout << IdentifyReport(result, o.k_steps);
   std::cout << "Wrote " << o.out << "\n";
   return 0;
 }

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ampc/identification/identify_log.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/sweeps/job_runner.h"
@@ -85,6 +86,10 @@ std::unique_ptr<JobRunner> MakeRunner(bool mpi, int threads);
 /// This process's rank as an MPI launcher announced it (0 when not started by one), so
 /// that an error found before MPI starts is printed once, not once per rank.
 int LauncherRank();
+
+/// What `ampc identify` prints of an identification (the fit per grid point, the
+/// validation on held-out data, the order scan), `k_steps` the validation horizon.
+std::string IdentifyReport(const LogIdentification& result, int k_steps);
 
 /// `message` and a newline on standard error, unless `quiet`.
 void Note(bool quiet, const std::string& message);
