@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/linearize.h"
@@ -162,6 +164,29 @@ std::vector<std::string> StateNames(PlantFidelity plant, const PlantParameters& 
   for (int i = 0; i < p.num_links(); ++i)
     names.push_back("theta" + std::to_string(i) + "_dot");
   return names;
+}
+
+LpvFile RobotLpvFile(PlantFidelity plant, const PlantParameters& p,
+                     const std::vector<double>& rho_grid, double ts) {
+  const RobotLpvGrid grid = BuildLpvGrid(plant, p, rho_grid, ts);
+  LpvFile file;
+  file.parameter = "rho";
+  file.ts = ts;
+  file.source = std::string("ampc linearize --plant ") + ToString(plant) +
+                ": upright equilibrium (theta_cog = 0), automatic differentiation, ZOH";
+  file.states = StateNames(plant, p);
+  file.inputs = {"tau_w"};
+  file.outputs = {"x", "theta_cog"};
+  for (const RobotLinearization& lin : grid.points) {
+    LpvFilePoint point;
+    point.rho = lin.rho;
+    point.continuous = lin.continuous;
+    point.discrete = lin.discrete;
+    point.x_op = lin.x_op;
+    point.u_op = lin.u_op;
+    file.points.push_back(std::move(point));
+  }
+  return file;
 }
 
 }  // namespace ampc

@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 
+#include "ampc/core/systems/lpv_file.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
 #include "ampc/models/plant_parameters.h"
@@ -107,5 +108,12 @@ RobotLpvGrid BuildLpvGrid(PlantFidelity plant, const PlantParameters& p,
 /// Names of the model's states: full "x, theta0…, x_dot, theta0_dot…", rigid
 /// "x, theta0, x_dot, theta0_dot", pendulum "x, theta_cog, x_dot, theta_cog_dot".
 std::vector<std::string> StateNames(PlantFidelity plant, const PlantParameters& p);
+
+/// The LPV model file (core/systems/lpv_file.h) of BuildLpvGrid(plant, p, rho_grid, ts):
+/// per ρ the continuous and discrete models and the operating point, the states named
+/// as StateNames, the input tau_w and the outputs x, theta_cog.
+/// @throws as BuildLpvGrid.
+LpvFile RobotLpvFile(PlantFidelity plant, const PlantParameters& p,
+                     const std::vector<double>& rho_grid, double ts = 0.01);
 
 }  // namespace ampc

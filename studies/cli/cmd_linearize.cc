@@ -14,6 +14,21 @@
 #include "ampc/studies/engine/output_file.h"
 
 namespace ampc::cli {
+
+void CheckRhoGridOption(const std::vector<double>& rho, const PlantParameters& params) {
+  const double m_last = params.link_masses.back();
+  for (size_t i = 0; i < rho.size(); ++i) {
+    if (!std::isfinite(rho[i]) || rho[i] < m_last) {
+      throw InputError("", "--rho",
+                       std::to_string(rho[i]) + " kg is below the last link's mass " +
+                           std::to_string(m_last) + " kg (rho = m3 + payload)");
+    }
+    if (i > 0 && !(rho[i] > rho[i - 1])) {
+      throw InputError("", "--rho", "values must be strictly increasing");
+    }
+  }
+}
+
 namespace {
 
 struct LinearizeOptions {
@@ -29,36 +44,8 @@ int RunLinearize(const LinearizeOptions& o) {
   CheckOutputFile(o.out);
   const PlantParameters params = LoadParamsOption(o.params_file);
   if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
-  const double m_last = params.link_masses.back();
-  for (size_t i = 0; i < o.rho.size(); ++i) {
-    if (!std::isfinite(o.rho[i]) || o.rho[i] < m_last) {
-      throw InputError("", "--rho",
-                       std::to_string(o.rho[i]) + " kg is below the last link's mass " +
-                           std::to_string(m_last) + " kg (rho = m3 + payload)");
-    }
-    if (i > 0 && !(o.rho[i] > o.rho[i - 1])) {
-      throw InputError("", "--rho", "values must be strictly increasing");
-    }
-  }
-  const PlantFidelity plant = ParsePlantFidelity(o.plant);
-  const RobotLpvGrid grid = BuildLpvGrid(plant, params, o.rho, o.ts);
-  LpvFile file;
-  file.parameter = "rho";
-  file.ts = o.ts;
-  file.source = std::string("ampc linearize --plant ") + ToString(plant) +
-                ": upright equilibrium (theta_cog = 0), automatic differentiation, ZOH";
-  file.states = StateNames(plant, params);
-  file.inputs = {"tau_w"};
-  file.outputs = {"x", "theta_cog"};
-  for (const RobotLinearization& lin : grid.points) {
-    LpvFilePoint p;
-    p.rho = lin.rho;
-    p.continuous = lin.continuous;
-    p.discrete = lin.discrete;
-    p.x_op = lin.x_op;
-    p.u_op = lin.u_op;
-    file.points.push_back(std::move(p));
-  }
+  CheckRhoGridOption(o.rho, params);
+  const LpvFile file = RobotLpvFile(ParsePlantFidelity(o.plant), params, o.rho, o.ts);
   WriteFileAtomically(o.out, [&file](std::ostream& out) { WriteLpvFile(out, file); });
   Note(o.quiet, "linearize: wrote " + std::to_string(file.points.size()) +
                     " local models to " + o.out);

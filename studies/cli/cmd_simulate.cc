@@ -14,11 +14,12 @@
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
 #include "ampc/studies/cli/commands_internal.h"
-#include "ampc/studies/experiments/excitation.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/engine/trace_csv.h"
+#include "ampc/studies/experiments/excitation.h"
+#include "ampc/studies/experiments/excitation_experiment.h"
 
 namespace ampc::cli {
 namespace {
@@ -231,31 +232,19 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
   }
   if (!o.initial.empty() || !o.params_file.empty())
     s.initial_deg = InitialPosture(o, &params);
-  const int n = static_cast<int>(std::lround(o.duration / o.ts)) + 1;
   const bool excited = o.excitation != "none";
   const bool on_torque = excited && (o.excite == "torque" || o.excite == "both");
   const bool on_reference = excited && (o.excite == "reference" || o.excite == "both");
-  if (on_reference) {
-    s.reference = AddToSchedule(s.reference,
-                                ExcitationSignal(ExcitationOf(o, true), n, o.ts), o.ts);
-  }
+  ExcitationExperiment excitation;
+  if (on_reference) excitation.reference = ExcitationOf(o, true);
   try {
     s.Validate();
   } catch (const std::invalid_argument& e) {
     throw InputError("", "--duration/--ts/--payload", e.what());
   }
-  ControllerContext context;
-  context.plant = params;
-  context.ts = s.ts;
-  context.torque_limit = s.torque_limit;
-  std::unique_ptr<CascadeController> c = controller.Build(context);
-  if (on_torque) {
-    c = WithTorqueExcitation(std::move(c),
-                             ExcitationSignal(ExcitationOf(o, false), n, o.ts), o.ts,
-                             s.torque_limit);
-  }
-  const ClosedLoopResult run =
-      RunClosedLoop(params, s, *c, Integration(o), o.dump.Capture());
+  if (on_torque) excitation.torque = ExcitationOf(o, false);
+  const ClosedLoopResult run = RunExcitationExperiment(controller, s, params, excitation,
+                                                       Integration(o), o.dump.Capture());
   const Trace trace = ClosedLoopTrace(run);
   WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
   Report(o, run.metrics.fell, run.metrics.fell_at.value_or(0.0), trace.rows.size());

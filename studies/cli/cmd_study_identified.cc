@@ -1,7 +1,8 @@
 // `ampc study identified`: identification closes the loop. Excitation experiments on a
-// plant fidelity (`ampc simulate --excitation`), grey- and black-box LPV models from the
-// log (`ampc identify`), the analytic models (`ampc linearize`), and the AMPC cascade
-// on the `paper` scenario with each model, in one report.
+// plant fidelity (what `ampc simulate --excitation` runs), grey- and black-box LPV
+// models from the log (what `ampc identify` fits), the analytic models (what `ampc
+// linearize` writes), and the AMPC cascade on the `paper` scenario with each model, in
+// one report.
 
 #include <algorithm>
 #include <cmath>
@@ -17,13 +18,18 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/core/systems/lpv_file.h"
+#include "ampc/identification/identify_log.h"
+#include "ampc/identification/log_data.h"
 #include "ampc/models/cog.h"
+#include "ampc/models/robot_linearization.h"
 #include "ampc/studies/cli/commands_internal.h"
+#include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
-#include "ampc/studies/report/report.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/engine/trace_csv.h"
+#include "ampc/studies/experiments/excitation_experiment.h"
+#include "ampc/studies/report/report.h"
 
 namespace ampc::cli {
 namespace {
@@ -51,6 +57,39 @@ std::string Num(double v, int precision = 6) {
   s.precision(precision);
   s << v;
   return s.str();
+}
+
+// `v` as it reads with `digits` significant digits (a sum such as 0.2 + 0.1 kg is
+// 0.3 kg, as the report and the model files show it, not 0.30000000000000004).
+double AsWritten(double v, int digits) { return std::stod(Num(v, digits)); }
+
+// The sample time of the experiment and of the analytic models, s (the defaults of
+// `ampc simulate` and `ampc linearize`).
+constexpr double kExperimentTs = 0.01;
+// The horizon of the k-step validation, samples (`ampc identify`'s default).
+constexpr int kKSteps = 20;
+
+// `ampc identify --model MODEL --output OUTPUTS --order ORDER --order-scan SCAN` with
+// its other defaults: the log's input u and payload column (rho = m3 + payload, m3 =
+// 0.2 kg), 30 % of each segment held out, the grey box's wheel radius and gravity the
+// toolkit robot's.
+LogIdentification Identify(const std::string& path, IdentifiedModelKind model,
+                           const std::vector<std::string>& outputs, int order,
+                           int order_scan) {
+  LogColumns columns;
+  columns.outputs = outputs;
+  const LogData log = ReadLogCsv(path, columns);
+  IdentifyLogOptions options;
+  options.model = model;
+  options.settings.fit.order = order;
+  options.k_steps = kKSteps;
+  options.order_scan = order_scan;
+  options.checkpoint = [] { ThrowIfInterrupted(); };
+  const PlantParameters robot;
+  options.greybox.initial.wheel_radius = robot.wheel_radius;
+  options.greybox.initial.gravity = robot.gravity;
+  options.greybox.max_iterations = options.settings.fit.max_iterations;
+  return IdentifyLog(log, options);
 }
 
 std::string Join(const std::vector<double>& v) {
@@ -104,63 +143,101 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   };
 
   // 1. The experiment: the stabilised loop with the excitation on the torque, the
-  //    payload stepped through its values.
+  //    payload stepped through its values, on the scenario's reference and noise.
   const std::string log = (dir / "experiment.csv").string();
-  const double total = o.duration * static_cast<double>(o.payloads.size());
-  std::vector<std::string> sim = {"simulate",
-                                  "--plant",
-                                  o.plant,
-                                  "--controller",
-                                  o.stabilizer,
-                                  "--duration",
-                                  Num(total, 12),
-                                  "--payload-steps",
-                                  Join(o.payloads),
-                                  "--excitation",
-                                  o.excitation,
-                                  "--excite",
-                                  "torque",
-                                  "--amplitude",
-                                  Num(o.amplitude, 12),
-                                  "--band",
-                                  Join(o.band),
-                                  "--seed",
-                                  std::to_string(o.seed),
-                                  "--out",
-                                  log};
-  if (!o.config.empty()) {
-    sim.push_back("--config");
-    sim.push_back(o.config);
-  }
-  if (o.quiet) sim.push_back("--quiet");
+  const double total = AsWritten(o.duration * static_cast<double>(o.payloads.size()), 12);
   step("experiment on the " + o.plant + " plant (" + Num(total) + " s)");
-  RunCommandLine(sim);
+  {
+    const ControllerSettings stabilizer =
+        config.Settings(GetController(o.stabilizer, "--stabilizer")->name);
+    const double samples = total / kExperimentTs;
+    const long n = std::lround(samples);
+    if (n < 1 || std::abs(samples - static_cast<double>(n)) > 1e-6) {
+      throw InputError("", "--duration",
+                       "must be a positive multiple of the sample time " +
+                           std::to_string(kExperimentTs) + " s");
+    }
+    Scenario s = config.scenario;
+    s.plant = o.plant;
+    s.duration = total;
+    s.ts = kExperimentTs;
+    try {
+      s.payload = PayloadSteps(o.payloads, total);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "--payloads", e.what());
+    }
+    if (o.band.size() != 2) throw InputError("", "--band", "expects F_LOW,F_HIGH in Hz");
+    ExcitationExperiment excitation;
+    excitation.torque.kind = ParseExcitationKind(o.excitation);
+    excitation.torque.amplitude = o.amplitude;
+    excitation.torque.f_low = o.band[0];
+    excitation.torque.f_high = o.band[1];
+    excitation.torque.seed = o.seed;
+    try {
+      excitation.torque.Validate(kExperimentTs);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();  // "FIELD: problem"
+      throw InputError("", what.rfind("amplitude", 0) == 0 ? "--amplitude" : "--band",
+                       what.substr(what.find(": ") + 2));
+    }
+    try {
+      s.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "--duration/--payloads", e.what());
+    }
+    const ClosedLoopResult run =
+        RunExcitationExperiment(stabilizer, s, config.plant, excitation);
+    if (run.metrics.fell) {
+      Note(o.quiet, "study identified: the robot fell (|theta_cog| > 60 deg) at t = " +
+                        Num(run.metrics.fell_at.value_or(0.0)) +
+                        " s in the experiment; its log ends there");
+    }
+    const Trace trace = ClosedLoopTrace(run);
+    WriteFileAtomically(log, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
+  }
 
   // 2. The models: analytic (the pendulum the AMPC is designed on, and the plant's own
-  //    linearization for reference), grey box and black box from the log.
+  //    linearization for reference) on the toolkit robot's parameters, grey box and
+  //    black box from the log.
   std::vector<double> rho;
   const double m_last = config.plant.link_masses.back();
-  for (double p : o.payloads) rho.push_back(m_last + p);
+  for (double p : o.payloads) rho.push_back(AsWritten(m_last + p, 10));
   const std::string analytic = (dir / "lpv_analytic.yaml").string();
   const std::string truth = (dir / ("lpv_" + o.plant + ".yaml")).string();
   const std::string grey = (dir / "lpv_greybox.yaml").string();
   const std::string black = (dir / "lpv_blackbox.yaml").string();
   std::vector<double> sorted = rho;
   std::sort(sorted.begin(), sorted.end());
-  RunCommandLine({"linearize", "--plant", "pendulum", "--rho", Join(sorted), "--out",
-                  analytic, "--quiet"});
-  RunCommandLine({"linearize", "--plant", o.plant, "--rho", Join(sorted), "--out", truth,
-                  "--quiet"});
+  const PlantParameters robot;
+  CheckRhoGridOption(sorted, robot);
+  const auto write_lpv = [](const std::string& path, const LpvFile& file) {
+    WriteFileAtomically(path, [&file](std::ostream& out) { WriteLpvFile(out, file); });
+  };
+  write_lpv(analytic,
+            RobotLpvFile(PlantFidelity::kPendulum, robot, sorted, kExperimentTs));
+  write_lpv(truth,
+            RobotLpvFile(ParsePlantFidelity(o.plant), robot, sorted, kExperimentTs));
   step("grey-box identification");
-  RunCommandLine({"identify", "--log", log, "--model", "greybox", "--output",
-                  "x_meas,theta_meas", "--validation-csv",
-                  (dir / "validation_greybox.csv").string(), "--out", grey});
+  {
+    const LogIdentification id =
+        Identify(log, IdentifiedModelKind::kGreyBox, {"x_meas", "theta_meas"}, 2, 0);
+    write_lpv(grey, id.file);
+    WriteFileAtomically((dir / "validation_greybox.csv").string(),
+                        [&](std::ostream& out) { WriteValidationCsv(out, id); });
+    std::cout << IdentifyReport(id, kKSteps) << "Wrote " << grey << "\n";
+  }
   step("black-box identification");
-  RunCommandLine({"identify", "--log", log, "--model", "blackbox", "--output",
-                  "theta_meas", "--order", std::to_string(o.order), "--order-scan", "4",
-                  "--order-scan-csv", (dir / "order_scan.csv").string(),
-                  "--validation-csv", (dir / "validation_blackbox.csv").string(), "--out",
-                  black});
+  {
+    const LogIdentification id =
+        Identify(log, IdentifiedModelKind::kBlackBox, {"theta_meas"}, o.order, 4);
+    write_lpv(black, id.file);
+    WriteFileAtomically((dir / "validation_blackbox.csv").string(),
+                        [&](std::ostream& out) { WriteValidationCsv(out, id); });
+    WriteFileAtomically((dir / "order_scan.csv").string(), [&](std::ostream& out) {
+      WriteOrderScanCsv(out, id.order_scan, kKSteps);
+    });
+    std::cout << IdentifyReport(id, kKSteps) << "Wrote " << black << "\n";
+  }
 
   // 3. The AMPC on the paper scenario with each model; the cascades designed on the
   //    pendulum's physical parameters (LQG/LQG, FBL/LQG) on the analytic and on the

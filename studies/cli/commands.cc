@@ -22,30 +22,6 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterSweepCommand(app, action);
 }
 
-void RunCommandLine(const std::vector<std::string>& args) {
-  CLI::App app{"ampc"};
-  app.require_subcommand(1);
-  Action action;
-  RegisterCommands(app, &action);
-  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11's order
-  std::string line;
-  for (const std::string& a : args) {
-    if (!line.empty()) line += ' ';
-    line += a;
-  }
-  try {
-    app.parse(reversed);
-  } catch (const CLI::ParseError& e) {
-    throw InputError("", "ampc " + line, e.what());
-  }
-  if (!action) throw InputError("", "ampc " + line, "no command");
-  const int status = action();
-  if (status != 0) {
-    throw std::runtime_error("ampc " + line + " exited with status " +
-                             std::to_string(status));
-  }
-}
-
 void AddPlantOption(CLI::App* sub, std::string* plant) {
   sub->add_option("--plant", *plant, "Plant fidelity")
       ->required()

@@ -24,12 +24,6 @@ using Action = std::function<int()>;
 /// Adds every subcommand to `app`; `*action` is set to the one the user chose.
 void RegisterCommands(CLI::App& app, Action* action);
 
-/// Runs one `ampc` command line in this process (args without the program name), as a
-/// composed command's step: the same code path as the user's command.
-/// @throws InputError for a usage error; whatever the command throws; and
-///         std::runtime_error when it returns a non-zero status.
-void RunCommandLine(const std::vector<std::string>& args);
-
 }  // namespace ampc::cli
 
 namespace ampc::cli {
@@ -86,6 +80,10 @@ std::unique_ptr<JobRunner> MakeRunner(bool mpi, int threads);
 /// This process's rank as an MPI launcher announced it (0 when not started by one), so
 /// that an error found before MPI starts is printed once, not once per rank.
 int LauncherRank();
+
+/// Checks a `--rho` grid: each value at least the last link's mass of `params`, the
+/// values strictly increasing. @throws InputError naming --rho.
+void CheckRhoGridOption(const std::vector<double>& rho, const PlantParameters& params);
 
 /// What `ampc identify` prints of an identification (the fit per grid point, the
 /// validation on held-out data, the order scan), `k_steps` the validation horizon.
