@@ -1,13 +1,8 @@
 #include "ampc/studies/engine/study_engine.h"
 
-#include <algorithm>
-
 #include <mutex>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
+#include "ampc/studies/sweeps/job_runner.h"
 
 namespace ampc {
 
@@ -40,23 +35,20 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
     out[c].name = config.controllers[c];
     out[c].runs.resize(ns);
   }
-  tbb::task_arena arena(std::max(1, threads));
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, nc * ns, [&](std::size_t job) {
-      const std::size_t c = job / ns, s = job % ns;
-      Scenario scenario = config.scenario;
-      scenario.noise.seed = seeds[s];
-      RunMetrics& m = out[c].runs[s];
-      try {
-        m = RunController(config.Settings(out[c].name), scenario, config.plant,
-                          config.integration)
-                .metrics;
-      } catch (const std::exception&) {
-        m = RunMetrics{};
-        m.fell = true;
-        m.fell_at = 0.0;
-      }
-    });
+  ForEachJob(nc * ns, threads, [&](std::size_t job) {
+    const std::size_t c = job / ns, s = job % ns;
+    Scenario scenario = config.scenario;
+    scenario.noise.seed = seeds[s];
+    RunMetrics& m = out[c].runs[s];
+    try {
+      m = RunController(config.Settings(out[c].name), scenario, config.plant,
+                        config.integration)
+              .metrics;
+    } catch (const std::exception&) {
+      m = RunMetrics{};
+      m.fell = true;
+      m.fell_at = 0.0;
+    }
   });
   return out;
 }
@@ -64,26 +56,17 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
 std::vector<StudyRun> RunStudy(const StudyConfig& config,
                                const std::function<void(const StudyRun&)>& on_done,
                                int threads, const QpCapture& capture) {
-  std::vector<StudyRun> runs(config.controllers.size());
   std::mutex mutex;
-  tbb::task_arena arena(std::max(1, threads));
-  arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, runs.size(), 1),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            const std::string& name = config.controllers[i];
-            runs[i] = {name, RunController(config.Settings(name), config.scenario,
-                                           config.plant, config.integration, capture)};
-            if (on_done) {
-              const std::lock_guard<std::mutex> lock(mutex);
-              on_done(runs[i]);
-            }
-          }
-        },
-        tbb::simple_partitioner());
+  return RunJobs<StudyRun>(config.controllers.size(), threads, [&](std::size_t i) {
+    const std::string& name = config.controllers[i];
+    StudyRun run{name, RunController(config.Settings(name), config.scenario, config.plant,
+                                     config.integration, capture)};
+    if (on_done) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      on_done(run);
+    }
+    return run;
   });
-  return runs;
 }
 
 }  // namespace ampc

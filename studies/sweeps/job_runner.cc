@@ -31,21 +31,25 @@
 
 namespace ampc {
 
-namespace {
-
-// Calls compute(k) for every k of `positions` on `threads` threads, one task per job
-// (jobs are long: a closed-loop run each), so that the load balances.
-void ForEachOnThreads(int threads, const std::vector<std::size_t>& positions,
-                      const std::function<void(std::size_t)>& compute) {
+void ForEachJob(std::size_t count, int threads,
+                const std::function<void(std::size_t)>& run) {
   tbb::task_arena arena(std::max(1, threads));
   arena.execute([&] {
     tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, positions.size(), 1),
+        tbb::blocked_range<std::size_t>(0, count, 1),
         [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t i = r.begin(); i != r.end(); ++i) compute(positions[i]);
+          for (std::size_t i = r.begin(); i != r.end(); ++i) run(i);
         },
         tbb::simple_partitioner());
   });
+}
+
+namespace {
+
+// Calls compute(k) for every k of `positions` on `threads` threads.
+void ForEachOnThreads(int threads, const std::vector<std::size_t>& positions,
+                      const std::function<void(std::size_t)>& compute) {
+  ForEachJob(positions.size(), threads, [&](std::size_t i) { compute(positions[i]); });
 }
 
 class ThreadRunner final : public JobRunner {

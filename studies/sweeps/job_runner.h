@@ -1,15 +1,20 @@
 #pragma once
 
 /// @file
-/// Independent jobs (a sweep's runs, an autotuning candidate's scenarios) computed on
-/// threads, or on MPI ranks each with its threads. A job's result is text (a CSV row, a
-/// cost in round-trip form), so it travels between processes unchanged and the outputs
-/// built from the results are the same bytes whatever the thread or rank count.
+/// The one place that spreads independent jobs over threads and MPI ranks. A study's
+/// runs, a fair study's tunings and a study over seeds are indexed jobs on the threads
+/// of one process (ForEachJob, RunJobs: results in memory, in index order). A sweep's
+/// runs and an autotuning candidate's scenarios go through a JobRunner, on threads or on
+/// MPI ranks each with its threads; there a job's result is text (a CSV row, a cost in
+/// round-trip form), so it travels between processes unchanged. Either way the results
+/// are the same whatever the thread or rank count.
 
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ampc {
@@ -44,6 +49,28 @@ class JobRunner {
   /// Ends the job on every process with `status` (MPI_Abort); exits for threads.
   [[noreturn]] virtual void Abort(int status) = 0;
 };
+
+/// Calls run(i) for every i in [0, count) on up to `threads` threads of this process, one
+/// task per job (jobs are long, so the load balances), and returns when all are done.
+/// Each call has its own thread pool, so it may be called from several threads at once
+/// (and from Python with the GIL released). `run` is called from several threads at
+/// once; if it throws, the jobs not yet started are skipped and the exception
+/// propagates.
+void ForEachJob(std::size_t count, int threads,
+                const std::function<void(std::size_t)>& run);
+
+/// The results run(0), …, run(count − 1), computed as ForEachJob does, in index order
+/// whatever the thread count.
+template <typename Result>
+std::vector<Result> RunJobs(std::size_t count, int threads,
+                            const std::function<Result(std::size_t)>& run) {
+  std::vector<std::optional<Result>> slots(count);
+  ForEachJob(count, threads, [&](std::size_t i) { slots[i].emplace(run(i)); });
+  std::vector<Result> results;
+  results.reserve(count);
+  for (std::optional<Result>& r : slots) results.push_back(std::move(*r));
+  return results;
+}
 
 /// Jobs on up to `threads` threads of this process.
 std::unique_ptr<JobRunner> MakeThreadRunner(int threads);

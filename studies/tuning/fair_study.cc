@@ -1,17 +1,15 @@
 #include "ampc/studies/tuning/fair_study.h"
 
 #include <cmath>
-#include <optional>
 #include <sstream>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 #include <nlohmann/json.hpp>
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/sweeps/job_runner.h"
 
 namespace ampc {
 
@@ -123,28 +121,25 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
   fs::create_directories(tuned_dir);
 
   FairStudyResult r;
-  std::vector<std::optional<FairCascade>> slots(config.controllers.size());
-  tbb::task_arena arena(std::max(1, o.threads));
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, config.controllers.size(), [&](std::size_t i) {
-      const std::string& name = config.controllers[i];
-      AutotuneOptions a;
-      a.controller = name;
-      a.threads = 1;
-      a.log = tuned_dir / (name + ".yaml.evaluations.csv");
-      a.resume = o.resume;
-      FairCascade c{name, Autotune(config, a), {}, {}, {}, {}};
-      WriteFileAtomically(tuned_dir / (name + ".yaml"), [&](std::ostream& out) {
-        out << TunedConfigYaml(config, c.tuning);
+  r.cascades =
+      RunJobs<FairCascade>(config.controllers.size(), o.threads, [&](std::size_t i) {
+        const std::string& name = config.controllers[i];
+        AutotuneOptions a;
+        a.controller = name;
+        a.threads = 1;
+        a.log = tuned_dir / (name + ".yaml.evaluations.csv");
+        a.resume = o.resume;
+        FairCascade c{name, Autotune(config, a), {}, {}, {}, {}};
+        WriteFileAtomically(tuned_dir / (name + ".yaml"), [&](std::ostream& out) {
+          out << TunedConfigYaml(config, c.tuning);
+        });
+        if (o.progress) {
+          o.progress("study fair: " + name + " tuned, J " +
+                     NumberText(c.tuning.hand_cost) + " → " +
+                     NumberText(c.tuning.tuned_cost));
+        }
+        return c;
       });
-      if (o.progress) {
-        o.progress("study fair: " + name + " tuned, J " + NumberText(c.tuning.hand_cost) +
-                   " → " + NumberText(c.tuning.tuned_cost));
-      }
-      slots[i] = std::move(c);
-    });
-  });
-  for (std::optional<FairCascade>& c : slots) r.cascades.push_back(std::move(*c));
 
   // Evaluation: hand-tuned and tuned sets, tuning and held-out scenarios, full plant.
   StudyConfig hand = config;
