@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ampc/identification/identify_log.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/sweeps/job_runner.h"
@@ -22,12 +23,6 @@ using Action = std::function<int()>;
 
 /// Adds every subcommand to `app`; `*action` is set to the one the user chose.
 void RegisterCommands(CLI::App& app, Action* action);
-
-/// Runs one `ampc` command line in this process (args without the program name), as a
-/// composed command's step: the same code path as the user's command.
-/// @throws InputError for a usage error; whatever the command throws; and
-///         std::runtime_error when it returns a non-zero status.
-void RunCommandLine(const std::vector<std::string>& args);
 
 }  // namespace ampc::cli
 
@@ -85,6 +80,14 @@ std::unique_ptr<JobRunner> MakeRunner(bool mpi, int threads);
 /// This process's rank as an MPI launcher announced it (0 when not started by one), so
 /// that an error found before MPI starts is printed once, not once per rank.
 int LauncherRank();
+
+/// Checks a `--rho` grid: each value at least the last link's mass of `params`, the
+/// values strictly increasing. @throws InputError naming --rho.
+void CheckRhoGridOption(const std::vector<double>& rho, const PlantParameters& params);
+
+/// What `ampc identify` prints of an identification (the fit per grid point, the
+/// validation on held-out data, the order scan), `k_steps` the validation horizon.
+std::string IdentifyReport(const LogIdentification& result, int k_steps);
 
 /// `message` and a newline on standard error, unless `quiet`.
 void Note(bool quiet, const std::string& message);
