@@ -1,5 +1,5 @@
 // Timing of the local-model fit on closed-loop data of the unstable pendulum
-// (θ-dynamics of plant.md sampled at 0.01 s), N samples, order 2, innovation form.
+// (θ-dynamics of docs/plant.md sampled at 0.01 s), N samples, order 2, innovation form.
 
 #include <random>
 

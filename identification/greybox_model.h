@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Grey-box identification of the robot's virtual pendulum (plant.md, "Virtual pendulum
+/// Grey-box identification of the robot's virtual pendulum (docs/plant.md, "Virtual pendulum
 /// equations", with the arm as a rigid body of inertia I_cog about its centre of
 /// gravity) from closed-loop data, by the prediction-error method.
 ///

@@ -20,7 +20,7 @@ struct LogColumns {
   std::vector<std::string> outputs = {"theta_cog"};  ///< Output columns (≥ 1).
   std::string schedule = "payload";                  ///< Scheduling column.
   /// Added to the scheduling column to give ρ: m₃ = 0.2 kg for a `payload` column
-  /// (ρ = m₃ + m_p, plant.md), 0 for a column that already holds ρ. Finite.
+  /// (ρ = m₃ + m_p, docs/plant.md), 0 for a column that already holds ρ. Finite.
   double rho_offset = 0.2;
   /// Largest allowed |Δt_k − Δt_med| / Δt_med, with Δt_med the median sample interval;
   /// in (0, 1).

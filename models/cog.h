@@ -13,7 +13,7 @@
 
 namespace ampc {
 
-/// The centre of gravity of links and payload relative to the axle (plant.md).
+/// The centre of gravity of links and payload relative to the axle (docs/plant.md).
 template <typename T>
 struct CenterOfGravity {
   T mass;     ///< m_cog = Σ m_i + m_p, kg.

@@ -1,4 +1,4 @@
-# Plant parameters of the two-wheeled robot manipulator (plant.md, "Parameters"); these
+# Plant parameters of the two-wheeled robot manipulator (docs/plant.md, "Parameters"); these
 # are the built-in defaults, for `ampc simulate --params` and `ampc linearize --params`.
 # Every key is optional; an unknown key is an error. SI units, set points in degrees.
 base_mass: 18           # M, kg (wheels, axle, chassis)

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Physical parameters of the two-wheeled robot manipulator (plant.md, "Parameters"),
+/// Physical parameters of the two-wheeled robot manipulator (docs/plant.md, "Parameters"),
 /// with the spec's values as defaults, validation and loading from YAML.
 
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The plant as a sampled system (plant.md, "Sensors" and "Simulation"): one control
+/// The plant as a sampled system (docs/plant.md, "Sensors" and "Simulation"): one control
 /// sample at a time under a zero-order-held wheel torque, saturated at ±τ_max, with
 /// integration steps split exactly at payload events, seeded sensor noise on x and
 /// θ_cog, and the "fallen" detection. A controller plugs in between samples: read

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The plant in three fidelities (plant.md, "Three fidelities of one plant"), as types
+/// The plant in three fidelities (docs/plant.md, "Three fidelities of one plant"), as types
 /// of one model concept:
 ///   - `static constexpr const char* kName` — "full", "rigid" or "pendulum";
 ///   - `static int StateSize(const PlantParameters&)` — nx; the state is (q, q̇);
@@ -159,7 +159,7 @@ struct RigidModel {
   static ModelVector<double> FromJoints(const JointState& j, const PlantParameters& p);
 };
 
-/// The paper's virtual inverted pendulum (paper eq. 4 as corrected in plant.md),
+/// The paper's virtual inverted pendulum (paper eq. 4 as corrected in docs/plant.md),
 /// θ = θ_cog, m = m_cog, l = l_cog of the locked arm, M_e = M + J_w/R²:
 /// @f[ (M_e+m)\ddot x + m l\cos\theta\,\ddot\theta - m l\sin\theta\,\dot\theta^2 =
 ///     \tau_w/R - b_x\dot x,\qquad m l\cos\theta\,\ddot x + m l^2\ddot\theta -

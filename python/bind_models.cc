@@ -127,7 +127,7 @@ py::dict Simulate(const std::string& plant, const PlantParameters& params,
 
 void BindModels(py::module_& m) {
   py::class_<PlantParameters>(m, "PlantParameters",
-                              "The robot's physical parameters (plant.md defaults).")
+                              "The robot's physical parameters (docs/plant.md defaults).")
       .def(py::init<>())
       .def_readwrite("base_mass", &PlantParameters::base_mass)
       .def_readwrite("wheel_inertia", &PlantParameters::wheel_inertia)

@@ -32,7 +32,7 @@ namespace ampc {
 ///     m l \sin\theta\,\dot\theta^2,\quad
 ///     m l \cos\theta\,\ddot x + (I + m l^2) \ddot\theta = m g l \sin\theta -
 ///     b_0 \dot\theta. @f]
-/// With I = b_x = b_0 = 0 it is the virtual inverted pendulum (spec plant.md, fidelity 3;
+/// With I = b_x = b_0 = 0 it is the virtual inverted pendulum (docs/plant.md, fidelity 3;
 /// `model: pendulum`); with the locked arm's inertia about its centre of gravity and the
 /// plant's frictions it is the rigid model (fidelity 2, RigidBodyDerivative with
 /// θ_cog = θ₀ + β; `model: rigid`).

@@ -4,7 +4,7 @@
 /// An estimator of the scheduling parameter ρ (mass of the last link with its payload)
 /// from what a cascade measures: x, θ_cog and its own wheel torque. It rests on the
 /// horizontal momentum balance of the whole robot, exact for every fidelity of the plant
-/// (plant.md; b_x = 0): the x-row of the Lagrangian equations says that the generalized
+/// (docs/plant.md; b_x = 0): the x-row of the Lagrangian equations says that the generalized
 /// momentum M_e ẋ + m(ρ) ẋ_cog changes only by the wheel force τ_w/R,
 /// with x_cog = x + l(ρ) sin θ_cog, m(ρ) = m_cog and l(ρ) = l_cog of the arm locked at
 /// its posture carrying payload ρ − m_{n−1}. No inertia and no pendulum approximation

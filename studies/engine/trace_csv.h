@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The trace CSV of interfaces.md (`ampc simulate`, `ampc study`): a header row, then
+/// The trace CSV of docs/file-formats.md ("Trace CSV") (`ampc simulate`, `ampc study`): a header row, then
 /// one row per control sample, SI units, angles in radians. The columns start with
 /// t, x, theta0, theta1, theta2, theta3, x_dot, theta0_dot, theta1_dot, theta2_dot,
 /// theta3_dot, theta_cog, payload, u (theta_i for each link of the chain), followed by
@@ -32,7 +32,7 @@ struct Trace {
   std::vector<std::string> extra_columns;  ///< Names of columns after `u`.
   std::vector<TraceRow> rows;              ///< One per control sample.
 
-  /// The header: the interfaces.md columns, then the extra ones.
+  /// The header: the columns docs/file-formats.md names, then the extra ones.
   std::vector<std::string> Columns() const;
 };
 

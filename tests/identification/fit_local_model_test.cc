@@ -25,7 +25,7 @@ StateSpace StablePlant() {
   return ObserverCanonicalModel(a, b, 0.01);
 }
 
-// The paper's inverted pendulum θ-dynamics (plant.md: M_e = 19 kg, m = 2.8 kg,
+// The paper's inverted pendulum θ-dynamics (docs/plant.md: M_e = 19 kg, m = 2.8 kg,
 // l = 0.24431 m, R = 0.15 m): θ̈ = α θ + β τ with α = (M_e + m) g / (M_e l) and
 // β = −1 / (R M_e l), sampled by ZOH at 0.01 s. Open-loop poles e^{±√α Ts}: unstable.
 StateSpace UnstablePendulum() {

@@ -14,7 +14,7 @@
 namespace ampc {
 namespace {
 
-// The rigid robot at ρ = 0.2 kg (plant.md): M_t = 19 + 2.8 kg, p = 2.8 · 0.24431 kg·m,
+// The rigid robot at ρ = 0.2 kg (docs/plant.md): M_t = 19 + 2.8 kg, p = 2.8 · 0.24431 kg·m,
 // J = 0.09980 + 0.16713 kg·m².
 PendulumParameters Truth() {
   PendulumParameters p;
@@ -32,7 +32,7 @@ TEST(PendulumModelTest, UnstablePoleIsTheEquivalentPendulums) {
   for (const auto& l : poles) largest = std::max(largest, l.real());
   const double L = p.inertia / p.mass_length, c = p.mass_length / p.total_mass;
   EXPECT_NEAR(largest, std::sqrt(p.gravity / (L - c)), 1e-9);
-  EXPECT_NEAR(largest, 5.23, 0.01);  // plant.md: the rigid plant's unstable pole
+  EXPECT_NEAR(largest, 5.23, 0.01);  // docs/plant.md: the rigid plant's unstable pole
   PendulumParameters bad = p;
   bad.inertia = p.mass_length * p.mass_length / p.total_mass;  // det = 0
   EXPECT_THROW(PendulumModel(bad), std::invalid_argument);

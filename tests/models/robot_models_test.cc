@@ -42,7 +42,7 @@ Vec Simulate(const PlantParameters& p, Vec x, double duration, double u = 0.0,
   return x;
 }
 
-// plant.md "Checks": no servo, no friction, no torque → energy conserved.
+// docs/plant.md "Checks": no servo, no friction, no torque → energy conserved.
 TEST(RobotModelsTest, FullModelConservesEnergy) {
   for (double payload : {0.0, 0.2}) {
     PlantParameters p = Conservative();
@@ -171,7 +171,7 @@ TEST(RobotModelsTest, PendulumIsTheRigidBodyWithoutInertia) {
     const Vec fp = PendulumModel::Derivative<double>(0.0, xp, u, p);
     EXPECT_LT((fr - fp).cwiseAbs().maxCoeff(), 1e-13);
   }
-  // And the pendulum equations of plant.md by hand at one state.
+  // And the pendulum equations of docs/plant.md by hand at one state.
   const double m = 3.0, l = LockedArmBody(p).length, me = 19.0, g = 9.81;
   Vec x(4);
   x << 0.0, 0.1, 0.2, -0.3;

@@ -11,7 +11,7 @@ namespace {
 using ChainVec = ChainVector<double>;
 using Mat = ChainMatrix<double>;
 
-// An independent reference: the Lagrangian from the point kinematics of plant.md,
+// An independent reference: the Lagrangian from the point kinematics of docs/plant.md,
 // written out without the a/b constants. Each rod is integrated by Gauss–Legendre
 // quadrature of its mass distribution (exact for the quadratic integrand).
 struct Reference {

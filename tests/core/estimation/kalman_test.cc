@@ -14,7 +14,7 @@
 namespace ampc {
 namespace {
 
-// The paper's virtual inverted pendulum at upright (spec plant.md, paper eq. 4
+// The paper's virtual inverted pendulum at upright (docs/plant.md, paper eq. 4
 // linearized), states [x; θ; ẋ; θ̇], input τ_w/R, outputs x and θ, discretized at 10 ms.
 StateSpace Pendulum(double m, double l) {
   const double me = 19.0, g = 9.81;

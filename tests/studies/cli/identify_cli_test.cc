@@ -194,7 +194,7 @@ TEST(IdentifyCliTest, GreyAndBlackBoxFromAnExcitedClosedLoopLog) {
   EXPECT_NE(out.find("Validation on held-out data"), std::string::npos) << out;
   const YAML::Node g = YAML::LoadFile(grey);
   ASSERT_EQ(g["points"].size(), 3u);
-  // plant.md at ρ = 0.2 kg: (I_cog + m l²)/(m l) = 0.390 m; m l/(M_e + m) =
+  // docs/plant.md at ρ = 0.2 kg: (I_cog + m l²)/(m l) = 0.390 m; m l/(M_e + m) =
   // 2.8 · 0.24431 / 21.8 = 0.03138 m.
   const YAML::Node f0 = g["points"][0]["fit"];
   EXPECT_NEAR(f0["equivalent_length"].as<double>(), 0.3902, 0.05 * 0.3902);

@@ -54,7 +54,7 @@ TEST(SimulateCliTest, WritesTheTraceCsv) {
   ASSERT_EQ(first.size(), 14u);
   EXPECT_EQ(first[0], 0.0);
   EXPECT_NEAR(first[2], -10 * M_PI / 180, 1e-15);
-  EXPECT_NEAR(first[11], -4.5178 * M_PI / 180, 1e-5);  // θ_cog of plant.md.
+  EXPECT_NEAR(first[11], -4.5178 * M_PI / 180, 1e-5);  // θ_cog of docs/plant.md.
   const std::vector<double> last = Fields(lines.back());
   EXPECT_NEAR(last[0], 0.5, 1e-12);
   EXPECT_LT(last[2], first[2] - 0.05);  // Falling backwards, open loop.
