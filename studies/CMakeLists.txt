@@ -16,4 +16,23 @@ add_executable(ampc cli/ampc_main.cc)
 target_link_libraries(ampc PRIVATE ampc::studies)
 ampc_target_warnings(ampc)
 install(TARGETS ampc EXPORT ampcTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-target_compile_definitions(ampc_studies PRIVATE AMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The figure scripts that the study, sweep and identified-study outputs run: installed to
+# PREFIX/share/ampc/scripts, and found by a running ampc relative to its library (PREFIX/lib)
+# or its executable (PREFIX/bin), so that a prefix copied elsewhere still draws them. The
+# build tree mirrors that layout: the scripts are copied to build/share/ampc/scripts, which
+# studies/ampc, studies/libampc_studies.so and the test programs reach by the same path.
+set(AMPC_FIGURE_SCRIPTS plot_study.py plot_sweep.py plot_validation.py plot_order_scan.py)
+set(_ampc_scripts_dir "${CMAKE_INSTALL_DATADIR}/ampc/scripts")
+file(RELATIVE_PATH _ampc_scripts_from_bin "/prefix/${CMAKE_INSTALL_BINDIR}" "/prefix/${_ampc_scripts_dir}")
+file(RELATIVE_PATH _ampc_scripts_from_lib "/prefix/${CMAKE_INSTALL_LIBDIR}" "/prefix/${_ampc_scripts_dir}")
+cmake_path(ABSOLUTE_PATH _ampc_scripts_from_bin BASE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+           NORMALIZE OUTPUT_VARIABLE _ampc_build_scripts_dir)
+foreach(script IN LISTS AMPC_FIGURE_SCRIPTS)
+  configure_file("${PROJECT_SOURCE_DIR}/scripts/${script}" "${_ampc_build_scripts_dir}/${script}"
+                 COPYONLY)
+  install(PROGRAMS "${PROJECT_SOURCE_DIR}/scripts/${script}" DESTINATION "${_ampc_scripts_dir}")
+endforeach()
+target_compile_definitions(ampc_studies PRIVATE
+  AMPC_SCRIPTS_FROM_BINDIR="${_ampc_scripts_from_bin}"
+  AMPC_SCRIPTS_FROM_LIBDIR="${_ampc_scripts_from_lib}")

@@ -51,6 +51,17 @@ if(AMPC_TEST_DOWNSTREAM)
       -DGENERATOR=${CMAKE_GENERATOR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run_downstream.cmake)
   set_tests_properties(downstream_find_package PROPERTIES TIMEOUT 900 LABELS install)
+
+  # Installs this build, moves the prefix to another path and runs its `ampc study paper`
+  # with figures: the installed command draws them from the prefix, not from this source
+  # tree (which no installed program or library names).
+  add_test(NAME relocated_install_study
+    COMMAND ${CMAKE_COMMAND}
+      -DAMPC_BINARY_DIR=${PROJECT_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/relocated_work
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install/relocated_study.cmake)
+  set_tests_properties(relocated_install_study PROPERTIES TIMEOUT 600 LABELS install)
 endif()
 target_compile_definitions(ampc_studies_tests PRIVATE AMPC_SOURCE_DIR_FOR_TESTS="${PROJECT_SOURCE_DIR}")
 

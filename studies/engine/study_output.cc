@@ -1,5 +1,7 @@
 #include "ampc/studies/engine/study_output.h"
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -106,10 +108,36 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
+std::filesystem::path FigureScriptPath(const std::string& script) {
+  namespace fs = std::filesystem;
+  // The scripts sit in PREFIX/share/ampc/scripts (the build tree mirrors it); reached
+  // from the shared library holding this code (PREFIX/lib: also when Python loads it)
+  // and from the running executable (PREFIX/bin: also a static build).
+  std::vector<fs::path> dirs;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&FigureScriptPath), &info) != 0 &&
+      info.dli_fname != nullptr && *info.dli_fname != '\0') {
+    std::error_code ec;
+    const fs::path lib = fs::canonical(info.dli_fname, ec);
+    if (!ec) dirs.push_back(lib.parent_path() / AMPC_SCRIPTS_FROM_LIBDIR);
+  }
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path() / AMPC_SCRIPTS_FROM_BINDIR);
+  std::string looked;
+  for (const fs::path& d : dirs) {
+    const fs::path p = (d / script).lexically_normal();
+    if (fs::is_regular_file(p, ec)) return p;
+    looked += (looked.empty() ? "" : ", ") + p.string();
+  }
+  throw std::runtime_error("figure script " + script + " not found (looked for " +
+                           (looked.empty() ? std::string("nothing") : looked) +
+                           "); reinstall ampc or run with --no-figures");
+}
+
 std::vector<std::string> RunFigureScript(const std::string& script,
                                          const std::vector<std::string>& args) {
-  const std::filesystem::path path =
-      std::filesystem::path(AMPC_SOURCE_DIR) / "scripts" / script;
+  const std::filesystem::path path = FigureScriptPath(script);
   std::string cmd = PythonCommand();
   AppendShellWord(path.string(), &cmd);
   for (const std::string& a : args) AppendShellWord(a, &cmd);

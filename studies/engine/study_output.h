@@ -35,8 +35,15 @@ struct StudyOutputOptions {
   std::vector<std::uint64_t> seeds;  ///< The noise seeds of seed_runs, in order.
 };
 
-/// Runs the figure script scripts/SCRIPT of the toolkit with python3 ($AMPC_PYTHON, else
-/// /usr/bin/python3) on `args`; returns the lines it printed (the files it wrote).
+/// Where the figure script SCRIPT (plot_study.py, ...) is: PREFIX/share/ampc/scripts of
+/// the ampc that runs, found relative to its library or executable (the build tree has
+/// the same layout), so a prefix moved elsewhere still finds it.
+/// @throws std::runtime_error when it is in neither place (with the paths tried).
+std::filesystem::path FigureScriptPath(const std::string& script);
+
+/// Runs the figure script SCRIPT of the toolkit (FigureScriptPath) with python3
+/// ($AMPC_PYTHON, else /usr/bin/python3) on `args`; returns the lines it printed (the
+/// files it wrote).
 /// @throws std::runtime_error when it cannot run or fails (with its output).
 std::vector<std::string> RunFigureScript(const std::string& script,
                                          const std::vector<std::string>& args);
