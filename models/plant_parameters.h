@@ -39,9 +39,18 @@ struct PlantParameters {
   int num_links() const { return static_cast<int>(link_masses.size()); }
   /// Number of generalized coordinates of the full model, 1 + n (x and the joint angles).
   int num_coordinates() const { return 1 + num_links(); }
-  /// The LPV scheduling parameter ρ = m_{n−1} + m_p (mass of the last link with payload),
-  /// kg.
-  double rho() const { return link_masses.back() + payload; }
+  /// The LPV scheduling parameter of this plant, ρ = RhoFor(payload), kg.
+  double rho() const { return RhoFor(payload); }
+  /// ρ with payload `m_p` at the gripper: ρ = m_{n−1} + m_p, the mass of the last link
+  /// (whatever the number of links n) plus the payload, kg. The one payload → ρ
+  /// conversion; PayloadFor is its inverse.
+  double RhoFor(double m_p) const { return link_masses.back() + m_p; }
+  /// The payload that gives `rho`: m_p = ρ − m_{n−1}, kg. Plain arithmetic, no guard: a
+  /// ρ below the last link's mass gives a negative payload, which the payload
+  /// estimator's tables and the controllers' pendulum models extend to smoothly. A caller
+  /// that needs a physical plant (Validate: payload ≥ 0) checks ρ ≥ m_{n−1} itself
+  /// (BuildLpvGrid, `ampc linearize`).
+  double PayloadFor(double rho) const { return rho - link_masses.back(); }
   /// Effective translational mass of the base, M_e = M + J_w / R², kg.
   double effective_base_mass() const {
     return base_mass + wheel_inertia / (wheel_radius * wheel_radius);

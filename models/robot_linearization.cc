@@ -134,7 +134,7 @@ RobotLpvGrid BuildLpvGrid(PlantFidelity plant, const PlantParameters& p,
       throw std::invalid_argument("BuildLpvGrid: rho grid must be strictly increasing");
     }
     PlantParameters pi = p;
-    pi.payload = rho - p.link_masses.back();
+    pi.payload = p.PayloadFor(rho);
     if (!(pi.payload >= -1e-12)) {
       throw std::invalid_argument("BuildLpvGrid: rho = " + std::to_string(rho) +
                                   " kg is below the last link's mass " +

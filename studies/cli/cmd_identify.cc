@@ -483,7 +483,8 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
   AddParamsOption(sub, &opts->params_file);
   sub->add_option(
          "--rho-grid", opts->rho_grid,
-         "Grid of rho = m3 + payload, kg (default: the values in the log; others "
+         "Grid of rho = mass of the last link + payload, kg (default: the values in "
+         "the log; others "
          "are interpolated)")
       ->delimiter(',');
   sub->add_option("--input", opts->inputs, "Input column(s)")
@@ -492,8 +493,10 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
   sub->add_option("--output", opts->outputs,
                   "Output column(s) (default: theta_cog; greybox: x,theta_cog)")
       ->delimiter(',');
-  sub->add_option("--schedule", opts->schedule,
-                  "Scheduling column: a payload (rho = m3 + payload) or 'rho'")
+  sub->add_option(
+         "--schedule", opts->schedule,
+         "Scheduling column: a payload (rho = mass of the last link + payload) or "
+         "'rho'")
       ->capture_default_str();
   sub->add_option("--m3", opts->m3, "Mass of the last link added to a payload column, kg")
       ->capture_default_str();

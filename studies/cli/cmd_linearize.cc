@@ -34,7 +34,8 @@ int RunLinearize(const LinearizeOptions& o) {
     if (!std::isfinite(o.rho[i]) || o.rho[i] < m_last) {
       throw InputError("", "--rho",
                        std::to_string(o.rho[i]) + " kg is below the last link's mass " +
-                           std::to_string(m_last) + " kg (rho = m3 + payload)");
+                           std::to_string(m_last) +
+                           " kg (rho = mass of the last link + payload)");
     }
     if (i > 0 && !(o.rho[i] > o.rho[i - 1])) {
       throw InputError("", "--rho", "values must be strictly increasing");
@@ -75,7 +76,8 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action) {
                  &RunLinearize);
   AddPlantOption(sub, &o->plant);
   sub->add_option("--rho", o->rho,
-                  "Grid of rho = m3 + payload, kg, increasing (e.g. 0.2,0.3,0.4)")
+                  "Grid of rho = mass of the last link + payload, kg, increasing (e.g. "
+                  "0.2,0.3,0.4)")
       ->required()
       ->delimiter(',');
   AddTsOption(sub, &o->ts, "Sample time of the discrete models, s");

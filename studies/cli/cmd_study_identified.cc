@@ -139,8 +139,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   // 2. The models: analytic (the pendulum the AMPC is designed on, and the plant's own
   //    linearization for reference), grey box and black box from the log.
   std::vector<double> rho;
-  const double m_last = config.plant.link_masses.back();
-  for (double p : o.payloads) rho.push_back(m_last + p);
+  for (double p : o.payloads) rho.push_back(config.plant.RhoFor(p));
   const std::string analytic = (dir / "lpv_analytic.yaml").string();
   const std::string truth = (dir / ("lpv_" + o.plant + ".yaml")).string();
   const std::string grey = (dir / "lpv_greybox.yaml").string();
@@ -243,7 +242,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
              (s == p.fit.end() ? "" : " ± " + Num(1.96 * s->second, 2));
     };
     PlantParameters plant = config.plant;
-    plant.payload = p.rho - m_last;
+    plant.payload = plant.PayloadFor(p.rho);
     const CenterOfGravity<double> cog = LockedArmCenterOfGravity(plant);
     const double ml = cog.mass * cog.length;
     const double length = (cog.inertia + ml * cog.length) / ml;

@@ -42,10 +42,11 @@ CartPendulumParameters GreyBoxPendulumFromFile(const std::string& path, double r
                                                const PlantParameters& params) {
   const LpvFile file = ReadLpvFile(path);
   if (file.parameter != "rho") {
-    throw InputError(path, "parameter",
-                     "the design schedules on rho (m3 + payload, kg); the file's "
-                     "parameter is '" +
-                         file.parameter + "'");
+    throw InputError(
+        path, "parameter",
+        "the design schedules on rho (mass of the last link + payload, kg); the file's "
+        "parameter is '" +
+            file.parameter + "'");
   }
   static const char* const kNames[] = {"total_mass", "mass_length", "inertia"};
   struct Identified {
@@ -146,7 +147,8 @@ LpvModel MpcPredictionModelFromFile(const std::string& path, double ts) {
   const LpvFile file = ReadLpvFile(path);
   if (file.parameter != "rho") {
     throw InputError(path, "parameter",
-                     "the controller schedules on rho (m3 + payload, kg); the file's "
+                     "the controller schedules on rho (mass of the last link + payload, "
+                     "kg); the file's "
                      "parameter is '" +
                          file.parameter + "'");
   }

@@ -90,7 +90,7 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
   for (int i = 0; i < kTablePoints; ++i) {
     PlantParameters p = plant;
     const double rho = rho_lo + (rho_hi - rho_lo) * i / (kTablePoints - 1);
-    p.payload = rho - p.link_masses.back();  // may be < 0 below m_{n-1}: arithmetic
+    p.payload = p.PayloadFor(rho);  // may be < 0 below m_{n-1}: arithmetic
     const CenterOfGravity<double> cog = LockedArmCenterOfGravity(p);
     e.rho.push_back(rho);
     e.mass.push_back(cog.mass);

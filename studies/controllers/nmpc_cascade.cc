@@ -39,7 +39,7 @@ NmpcCascade::NmpcCascade(const NmpcCascadeSettings& settings)
 
 Eigen::VectorXd NmpcCascade::PendulumParametersAt(double rho) const {
   PlantParameters p = settings_.plant;
-  p.payload = rho - p.link_masses.back();
+  p.payload = p.PayloadFor(rho);
   const CenterOfGravity<double> cog = LockedArmCenterOfGravity(p);
   Eigen::VectorXd v(PendulumRhs::kNumParameters);
   v << p.effective_base_mass(), cog.mass, cog.length, p.wheel_radius, p.gravity, 0.0, 0.0,

@@ -219,7 +219,7 @@ LpvFile AnalyticGreyBoxFile() {
   LpvFile f = PendulumFile();
   for (LpvFilePoint& p : f.points) {
     PlantParameters plant;
-    plant.payload = p.rho - plant.link_masses.back();
+    plant.payload = plant.PayloadFor(p.rho);
     const CartPendulumParameters c = MakeDesignModels(plant).pendulum;
     p.fit["total_mass"] = c.cart_mass + c.mass;
     p.fit["mass_length"] = c.mass * c.length;
