@@ -3,6 +3,8 @@
 // The rows of the built-in controllers, each defined beside its cascade (not installed).
 
 #include "ampc/core/loops/lqg_loop.h"
+#include "ampc/models/plant_parameters.h"
+#include "ampc/studies/controllers/payload_estimator.h"
 #include "ampc/studies/controllers/registry.h"
 
 namespace ampc {
@@ -18,5 +20,13 @@ ControllerDefinition NmpcLqgController();     // nmpc_cascade.cc
 /// The default weights of the LQG position loop the LQG-based cascades share
 /// (lqg_cascade.cc).
 LqgLoopSettings DefaultLqgPositionLoop();
+
+/// The payload estimator ampc_est_lqg builds for `plant` (its arm posture and masses):
+/// the locked-arm table over [rho_lo, rho_hi] at 17 points, at sample time `ts`, starting
+/// at the plant's nominal ρ clamped into that range; the other fields their defaults
+/// (mpc_cascade.cc).
+PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& plant,
+                                                      double rho_lo, double rho_hi,
+                                                      double ts);
 
 }  // namespace ampc

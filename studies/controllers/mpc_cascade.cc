@@ -75,10 +75,6 @@ void MpcCascade::Reset() {
   last_torque_ = 0.0;
 }
 
-namespace {
-
-// The payload estimator of `plant` (its arm posture and masses) over [rho_lo, rho_hi],
-// starting at the plant's nominal ρ (clamped into that range).
 PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& plant,
                                                       double rho_lo, double rho_hi,
                                                       double ts) {
@@ -100,6 +96,8 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
   e.initial_rho = std::clamp(plant.rho(), rho_lo, rho_hi);
   return e;
 }
+
+namespace {
 
 // The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
 // MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100

@@ -460,12 +460,19 @@ TEST(AdaptiveMpc, TracksReferenceWhileMassChanges) {
   const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, 0.5);
   int changed = 0;
   double max_cost_late = 0.0;
+  // |y − r| while ρ ramps (steps 300 … 399) and 50 steps after: the plant rests at the
+  // reference when the ramp starts, and re-freezing the model a hundred times must not
+  // move it (a mismatch between the filter's and the plan's model would).
+  double max_error_ramp = 0.0;
   for (int k = 0; k < 800; ++k) {
     const double rho = 0.5 + std::min(1.0, std::max(0.0, (k - 300) / 100.0));
     const StateSpace plant = DiscretizeZoh(lpv.At(rho), s.ts);
-    const MpcStepReport& rep = mpc.Step(plant.C * x, rho, r);
+    const Eigen::VectorXd y = plant.C * x;
+    if (k >= 300 && k < 450)
+      max_error_ramp = std::max(max_error_ramp, std::abs(y(0) - 0.5));
+    const MpcStepReport& rep = mpc.Step(y, rho, r);
     ASSERT_EQ(rep.fallback, MpcFallback::kNone) << "step " << k;
-    EXPECT_GE(rep.iterations, 0);
+    ASSERT_EQ(rep.status, QpStatus::kSolved) << "step " << k;
     EXPECT_GE(rep.slack, 0.0);
     changed += rep.model_changed;
     if (k > 700) max_cost_late = std::max(max_cost_late, rep.cost);
@@ -474,6 +481,7 @@ TEST(AdaptiveMpc, TracksReferenceWhileMassChanges) {
   EXPECT_GE(changed, 100) << "the model is re-frozen while ρ ramps";
   EXPECT_LE(changed, 102) << "and kept while ρ is constant";
   EXPECT_NEAR(x(1), 0.5, 1e-6) << "offset-free despite the disturbance force";
+  EXPECT_LT(max_error_ramp, 1e-9) << "tracking kept while the mass changes";
   EXPECT_LT(max_cost_late, 1e-9) << "cost converges to zero (paper Figure 24)";
 }
 

@@ -2,6 +2,7 @@
 // controller as on the analytic model when the file is `ampc linearize`'s, and a
 // mismatch between file and controller is an InputError naming the file and the field.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -180,17 +181,33 @@ TEST(LpvFileControllerTest, MismatchesNameTheFileAndTheField) {
 }
 
 // A log whose payload never changed gives a one-point model: the AMPC uses it whatever
-// ρ (not scheduled, so a ρ off its single point is no error).
+// ρ (not scheduled, so a ρ off its single point is no error, and not clamped): stepped
+// with ρ sweeping far beyond the point, it moves as one told the point's own ρ.
 TEST(LpvFileControllerTest, OnePointModelIsUsedWhateverRho) {
   LpvFile f = PendulumFile();
   f.points.resize(1);
+  const double point = f.points.front().rho;
   ControllerSettings s = DefaultSettings("ampc_lqg");
   s.SetText("lpv_file", Write(f, "one_point.yaml"));
-  const auto c = s.Build(ControllerContext{});
-  CascadeMeasurement m;
-  m.theta = 0.05;
-  m.rho = 0.4;
-  EXPECT_NO_THROW(c->Step(m));
+  const auto at_point = s.Build(ControllerContext{});
+  const auto sweeping = s.Build(ControllerContext{});
+  double largest = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    CascadeMeasurement m;
+    m.t = 0.01 * k;
+    m.x_ref = k < 50 ? 0.0 : 0.5;
+    m.theta = 0.05 * std::sin(0.2 * k);
+    m.rho = point;
+    const CascadeOutput a = at_point->Step(m);
+    m.rho = 0.05 + 0.01 * k;  // 0.05 … 2.04 kg, the point 0.2 kg
+    CascadeOutput b;
+    ASSERT_NO_THROW(b = sweeping->Step(m)) << "step " << k << ", rho " << m.rho;
+    EXPECT_FALSE(b.rho_clamped) << "step " << k;
+    EXPECT_FALSE(b.fallback) << "step " << k;
+    ASSERT_EQ(a.torque, b.torque) << "step " << k << ", rho " << m.rho;
+    largest = std::max(largest, std::abs(a.torque));
+  }
+  EXPECT_GT(largest, 0.1);  // the comparison is between non-trivial moves
 }
 
 TEST(LpvFileControllerTest, StudyExitsWithStatusTwoNamingTheFile) {

@@ -11,36 +11,23 @@
 
 #include "ampc/models/cog.h"
 #include "ampc/models/plant_simulator.h"
-#include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/controllers/builtin_controllers_internal.h"
 #include "ampc/studies/controllers/mpc_cascade.h"
 #include "ampc/studies/controllers/registry.h"
-#include "ampc/studies/report/report.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/report/report.h"
 
 namespace ampc {
 namespace {
 
-// The table of the estimator for the spec's robot over ρ ∈ [lo, hi] (as the
-// controller's factory builds it).
+// The estimator of the spec's robot over ρ ∈ [lo, hi], as ampc_est_lqg's factory builds
+// it (at the controllers' 10 ms).
 PayloadEstimatorSettings EstimatorFor(const PlantParameters& plant, double lo,
                                       double hi) {
-  PayloadEstimatorSettings e;
-  e.base_mass = plant.effective_base_mass();
-  e.wheel_radius = plant.wheel_radius;
-  for (int i = 0; i <= 8; ++i) {
-    PlantParameters p = plant;
-    const double rho = lo + (hi - lo) * i / 8.0;
-    p.payload = rho - p.link_masses.back();
-    const CenterOfGravity<double> c = LockedArmCenterOfGravity(p);
-    e.rho.push_back(rho);
-    e.mass.push_back(c.mass);
-    e.moment.push_back(c.mass * c.length);
-    e.angle.push_back(c.angle);
-  }
-  e.initial_rho = lo;
-  return e;
+  return MakePayloadEstimatorSettings(plant, lo, hi, 0.01);
 }
 
 // The momentum balance holds for any motion of the plant, so on noise-free measurements
@@ -85,7 +72,7 @@ TEST(PayloadEstimatorTest, FindsTheTruePayloadOfTheFullPlantFromNoiseFreeMotion)
       sim.Step(torque);
       ASSERT_FALSE(sim.fallen());
     }
-    EXPECT_NEAR(estimator.rho_hat(), plant.link_masses.back() + payload, 0.01);
+    EXPECT_NEAR(estimator.rho_hat(), plant.RhoFor(payload), 0.01);
   }
 }
 
@@ -136,7 +123,7 @@ TEST(PayloadEstimatorTest, TheLeanJumpOfAPickUpGivesTheNewPayload) {
         }
       }
       EXPECT_EQ(estimator.windows(), 2);
-      const double truth = plant.link_masses.back() + payload;
+      const double truth = plant.RhoFor(payload);
       EXPECT_NEAR(estimator.jump_rho(), truth, 0.05 * truth);
       if (noisy) {
         // The momentum balance has no information yet: ρ̂ is the jump's estimate.

@@ -40,7 +40,7 @@ Scenario SyntheticScenario() {
   return s;
 }
 
-TEST(MetricsTest, PayloadChangesAreEachScoredOverTheirWindow) {
+TEST(RunMetricsTest, PayloadChangesAreEachScoredOverTheirWindow) {
   const RunMetrics m = ComputeRunMetrics(SyntheticRows(), SyntheticScenario(), false, {});
   ASSERT_EQ(m.payload.size(), 2u);
   // The first window is cut at the next payload change (8 s), not 20 s long.
@@ -56,7 +56,7 @@ TEST(MetricsTest, PayloadChangesAreEachScoredOverTheirWindow) {
   EXPECT_NEAR(m.payload_peak_x, 0.05, 1e-12);
 }
 
-TEST(MetricsTest, SettlingWindowEndsAtTheNextEventOfAnyKind) {
+TEST(RunMetricsTest, SettlingWindowEndsAtTheNextEventOfAnyKind) {
   // Settled at 3 s, 1 s after the step at 2 s: inside its window [2 s, 5 s).
   RunMetrics m = ComputeRunMetrics(SyntheticRows(), SyntheticScenario(), false, {});
   ASSERT_EQ(m.settling_s.size(), 1u);
@@ -69,7 +69,7 @@ TEST(MetricsTest, SettlingWindowEndsAtTheNextEventOfAnyKind) {
   EXPECT_FALSE(m.settling_s[0].has_value());
 }
 
-TEST(MetricsTest, PeakAfterTheStartLeavesOutTheInitialTilt) {
+TEST(RunMetricsTest, PeakAfterTheStartLeavesOutTheInitialTilt) {
   const RunMetrics m = ComputeRunMetrics(SyntheticRows(), SyntheticScenario(), false, {});
   EXPECT_DOUBLE_EQ(m.peak_theta, 0.2);
   EXPECT_DOUBLE_EQ(m.peak_theta_after_start, 0.01);
