@@ -29,7 +29,8 @@ scenario:                      # spec/paper-study.md, scenario `paper`
 # the next event of any kind. peak_theta includes the initial tilt; peak_theta_after_start
 # is from the first event on. Claims: single runs within 0.1 % tie; over seeds
 # (`--seeds`) a paired difference whose 95 % CI holds 0 is a tie; a claim about a
-# controller that fell is not comparable.
+# controller that fell, or that has a run that failed (threw: an error, no data point),
+# is not comparable.
 
 # Also registered, not in the paper's list: ampc_est_lqg (ampc_lqg scheduled on its own
 # estimate of rho instead of the told value; `--controllers ...,ampc_est_lqg`).

@@ -1,24 +1,37 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "ampc/common/input_error.h"
 #include "ampc/studies/cli/commands_internal.h"
-#include "ampc/studies/tuning/fair_study.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/report/report.h"
+#include "ampc/studies/tuning/fair_study.h"
 
 namespace ampc::cli {
 
 namespace {
+
+// A study whose runs over seeds failed (threw: RunMetrics::error) is written whole, the
+// report listing them, and then fails: exit 1, the count and the first on standard error.
+void ThrowIfRunsFailed(const std::vector<std::string>& failed,
+                       const std::filesystem::path& report) {
+  if (failed.empty()) return;
+  throw std::runtime_error(std::to_string(failed.size()) +
+                           " run(s) over the noise seeds failed (listed in " +
+                           report.string() + "); the first: " + failed.front());
+}
 
 // "A..B" (inclusive) or "a,b,c": non-negative integers.
 std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string& field) {
@@ -136,6 +149,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         throw Interrupted(e.signal(), opts->out + " left as it was; rerun the command");
       }
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+      ThrowIfRunsFailed(FailedRuns(options.seed_runs), options.out_dir / "report.md");
       return 0;
     };
   });
@@ -190,8 +204,13 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       options.resume = f->resume;
       const bool quiet = f->quiet;
       options.progress = [quiet](const std::string& line) { Note(quiet, line); };
-      RunFairStudy(config, options);
+      const FairStudyResult r = RunFairStudy(config, options);
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+      std::vector<std::string> failed;
+      for (const auto* s : {&r.hand, &r.tuned, &r.hand_held_out, &r.tuned_held_out}) {
+        for (std::string& line : FailedRuns(*s)) failed.push_back(std::move(line));
+      }
+      ThrowIfRunsFailed(failed, options.out_dir / "report.md");
       return 0;
     };
   });

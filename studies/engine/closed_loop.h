@@ -101,6 +101,10 @@ struct RunMetrics {
   ///@{
   double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
   ///@}
+  /// Empty for a run that completed. A run of RunStudyOverSeeds that threw is kept as
+  /// an error instead: "noise seed S: MESSAGE", every other field left at its default;
+  /// it is no data point (the statistics and claims leave it out and count it).
+  std::string error;
 };
 
 /// Which QPs of a run to keep (`--dump-qps DIR --dump-steps N --dump-every K`): those of

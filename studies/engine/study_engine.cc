@@ -51,10 +51,9 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
         m = RunController(config.Settings(out[c].name), scenario, config.plant,
                           config.integration)
                 .metrics;
-      } catch (const std::exception&) {
+      } catch (const std::exception& e) {
         m = RunMetrics{};
-        m.fell = true;
-        m.fell_at = 0.0;
+        m.error = "noise seed " + std::to_string(seeds[s]) + ": " + e.what();
       }
     });
   });

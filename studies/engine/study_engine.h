@@ -55,7 +55,8 @@ struct ControllerSamples {
 
 /// Runs every configured controller of `config` once per noise seed (replacing the
 /// scenario's), the (controller, seed) runs in parallel on up to `threads` threads; the
-/// result does not depend on their number. A run that throws counts as a fall at t = 0.
+/// result does not depend on their number. A run that throws (a std::exception) is kept
+/// as an error, not as data: its RunMetrics::error holds the seed and the message.
 std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  int threads = 1);

@@ -80,10 +80,25 @@ const ControllerSamples* FindSamples(const std::vector<ControllerSamples>& all,
   return nullptr;
 }
 
+// `metric` of the runs that completed (a run that threw is no data point).
 std::vector<double> Values(const ControllerSamples& s, double RunMetrics::*metric) {
   std::vector<double> v;
-  for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
+  for (const RunMetrics& m : s.runs) {
+    if (m.error.empty()) v.push_back(m.*metric);
+  }
   return v;
+}
+
+// The differences a − b of `metric` over the seeds both completed.
+std::vector<double> PairedDifferences(const ControllerSamples& a,
+                                      const ControllerSamples& b,
+                                      double RunMetrics::*metric) {
+  std::vector<double> d;
+  for (std::size_t k = 0; k < a.runs.size() && k < b.runs.size(); ++k) {
+    if (a.runs[k].error.empty() && b.runs[k].error.empty())
+      d.push_back(a.runs[k].*metric - b.runs[k].*metric);
+  }
+  return d;
 }
 
 bool AnyFell(const ControllerSamples& s) {
@@ -91,6 +106,12 @@ bool AnyFell(const ControllerSamples& s) {
     if (m.fell) return true;
   }
   return false;
+}
+
+std::size_t Errors(const ControllerSamples& s) {
+  std::size_t n = 0;
+  for (const RunMetrics& m : s.runs) n += m.error.empty() ? 0 : 1;
+  return n;
 }
 
 // Is `a` below `b` on `metric` (lower is better)? A tie within kTieTolerance (one run) or
@@ -102,6 +123,12 @@ Comparison Compare(const std::vector<ControllerSamples>& all, const std::string&
   const ControllerSamples* sb = FindSamples(all, b);
   if (sa == nullptr || sb == nullptr) {
     c.text = Label(sa == nullptr ? a : b) + " did not run";
+    return c;
+  }
+  if (Errors(*sa) > 0 || Errors(*sb) > 0) {
+    const bool in_a = Errors(*sa) > 0;
+    c.text = Label(in_a ? a : b) + " has " + std::to_string(Errors(in_a ? *sa : *sb)) +
+             " run(s) that failed";
     return c;
   }
   if (AnyFell(*sa) || AnyFell(*sb)) {
@@ -255,8 +282,8 @@ std::string MetricDefinitions() {
          "Claims: two single-run values within " +
          Num(kTieTolerance * 100.0) +
          " % of each other tie; over seeds, a paired difference whose 95 % confidence "
-         "interval holds 0 is a tie; a claim about a controller that fell is not "
-         "comparable.\n";
+         "interval holds 0 is a tie; a claim about a controller that fell, or one with a "
+         "run that failed (threw an error), is not comparable.\n";
 }
 
 std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks) {
@@ -271,26 +298,43 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
   std::ostringstream md;
   const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
   md << "\n## Over " << n << " noise seeds\n\n";
+  const std::vector<std::string> failed = FailedRuns(seeds);
   md << "Mean ± half-width of the 95 % confidence interval (Student t); falls "
-        "counted.\n\n";
-  md << "| | falls | IAE x | ISE x | IAE θ_cog | ISCI | payload IAE_x | payload peak e_x "
-        "|\n";
-  md << "|---|---|---|---|---|---|---|---|\n";
+        "counted"
+     << (failed.empty() ? "" : "; runs that failed (below) left out and counted")
+     << ".\n\n";
+  md << "| | falls |" << (failed.empty() ? "" : " failed |")
+     << " IAE x | ISE x | IAE θ_cog | ISCI | payload IAE_x | payload peak e_x |\n";
+  md << "|---|---|" << (failed.empty() ? "" : "---|") << "---|---|---|---|---|---|\n";
   for (const ControllerSamples& s : seeds) {
     std::size_t falls = 0;
     for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
     md << "| " << Label(s.name) << " | " << falls << " |";
+    if (!failed.empty()) md << " " << Errors(s) << " |";
     for (double RunMetrics::*metric :
          {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
           &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
-      std::vector<double> v;
-      for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
-      const SampleStats st = ComputeStats(v);
+      const SampleStats st = ComputeStats(Values(s, metric));
       md << " " << Num(st.mean) << " ± " << Num(st.ci_high - st.mean) << " |";
     }
     md << "\n";
   }
+  if (!failed.empty()) {
+    md << "\n**" << failed.size()
+       << " run(s) failed** (threw an error; no data point, not a fall):\n\n";
+    for (const std::string& f : failed) md << "- " << f << "\n";
+  }
   return md.str();
+}
+
+std::vector<std::string> FailedRuns(const std::vector<ControllerSamples>& samples) {
+  std::vector<std::string> failed;
+  for (const ControllerSamples& s : samples) {
+    for (const RunMetrics& m : s.runs) {
+      if (!m.error.empty()) failed.push_back(Label(s.name) + ", " + m.error);
+    }
+  }
+  return failed;
 }
 
 std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
@@ -387,8 +431,13 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
   for (const ControllerSamples& s : samples) {
     Json c;
     std::size_t falls = 0;
-    for (const RunMetrics& m : s.runs) falls += m.fell ? 1 : 0;
+    Json errors = Json::array();
+    for (const RunMetrics& m : s.runs) {
+      falls += m.fell ? 1 : 0;
+      if (!m.error.empty()) errors.push_back(m.error);
+    }
     c["falls"] = falls;
+    c["errors"] = errors;
     for (const Metric& m : metrics)
       c[m.key] = stats_json(ComputeStats(Values(s, m.member)));
     controllers[s.name] = c;
@@ -398,11 +447,8 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
     for (std::size_t j = i + 1; j < samples.size(); ++j) {
       Json p;
       for (const Metric& m : {metrics[0], metrics[6], metrics[7]}) {
-        const std::vector<double> a = Values(samples[i], m.member);
-        const std::vector<double> b = Values(samples[j], m.member);
-        std::vector<double> d(a.size());
-        for (std::size_t k = 0; k < a.size(); ++k) d[k] = a[k] - b[k];
-        p[m.key] = stats_json(ComputeStats(d));
+        p[m.key] =
+            stats_json(ComputeStats(PairedDifferences(samples[i], samples[j], m.member)));
       }
       paired[samples[i].name + " - " + samples[j].name] = p;
     }

@@ -55,7 +55,8 @@ struct ClaimCheck {
 /// responding to the payload changes best (IAE_x over their windows, against every other
 /// cascade and the fixed-model MPC); the adaptive MPC below the fixed-model one there;
 /// PID/PID needing the most control effort (ISCI). Never decided by name: equal values
-/// are a tie, a controller that fell makes the claim not comparable.
+/// are a tie, a controller that fell or has a run that failed (RunMetrics::error) makes
+/// the claim not comparable.
 std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& samples);
 
 /// The samples of single runs.
@@ -65,9 +66,11 @@ std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs);
 /// spec/interfaces.md. Deterministic for a given scenario and seed.
 std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& runs);
 
-/// statistics.json: the seeds; per controller and metric the mean, standard deviation
-/// and 95 % confidence interval over them, and the falls; and the paired differences of
-/// every two controllers (same noise sequences) on the metrics the claims use.
+/// statistics.json: the seeds; per controller its falls, the messages of its runs that
+/// failed ("errors", RunMetrics::error) and per metric the mean, standard deviation and
+/// 95 % confidence interval over the runs that completed; and the paired differences of
+/// every two controllers (same noise sequences) on the metrics the claims use, over the
+/// seeds both completed.
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
                            const std::vector<ControllerSamples>& samples);
 
@@ -87,7 +90,12 @@ std::string MetricDefinitions();
 /// A Markdown table of claim verdicts.
 std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks);
 
-/// A Markdown table of the metrics' means and confidence intervals over seeds.
+/// A Markdown table of the metrics' means and confidence intervals over seeds (over the
+/// runs that completed), with the runs that failed counted and listed below it.
 std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds);
+
+/// The runs of `samples` that failed (RunMetrics::error set), one "LABEL, noise seed S:
+/// MESSAGE" each, in controller then seed order; empty when every run completed.
+std::vector<std::string> FailedRuns(const std::vector<ControllerSamples>& samples);
 
 }  // namespace ampc

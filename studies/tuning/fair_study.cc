@@ -31,7 +31,9 @@ using Json = nlohmann::ordered_json;
 std::vector<double> Costs(const ControllerSamples& s, const Scenario& scenario,
                           const TuningSettings& t) {
   std::vector<double> c;
-  for (const RunMetrics& m : s.runs) c.push_back(ScenarioCost(m, scenario.duration, t));
+  for (const RunMetrics& m : s.runs) {
+    if (m.error.empty()) c.push_back(ScenarioCost(m, scenario.duration, t));  // no data
+  }
   return c;
 }
 
