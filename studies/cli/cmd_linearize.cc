@@ -21,7 +21,7 @@ void CheckRhoGridOption(const std::vector<double>& rho, const PlantParameters& p
     if (!std::isfinite(rho[i]) || rho[i] < m_last) {
       throw InputError("", "--rho",
                        std::to_string(rho[i]) + " kg is below the last link's mass " +
-                           std::to_string(m_last) + " kg (rho = m3 + payload)");
+                           std::to_string(m_last) + " kg (rho = mass of the last link + payload)");
     }
     if (i > 0 && !(rho[i] > rho[i - 1])) {
       throw InputError("", "--rho", "values must be strictly increasing");
@@ -62,7 +62,8 @@ void RegisterLinearizeCommand(CLI::App& app, Action* action) {
                  &RunLinearize);
   AddPlantOption(sub, &o->plant);
   sub->add_option("--rho", o->rho,
-                  "Grid of rho = m3 + payload, kg, increasing (e.g. 0.2,0.3,0.4)")
+                  "Grid of rho = mass of the last link + payload, kg, increasing (e.g. "
+                  "0.2,0.3,0.4)")
       ->required()
       ->delimiter(',');
   AddTsOption(sub, &o->ts, "Sample time of the discrete models, s");

@@ -70,7 +70,7 @@ constexpr double kExperimentTs = 0.01;
 constexpr int kKSteps = 20;
 
 // `ampc identify --model MODEL --output OUTPUTS --order ORDER --order-scan SCAN` with
-// its other defaults: the log's input u and payload column (rho = m3 + payload, m3 =
+// its other defaults: the log's input u and payload column (rho = mass of the last link + payload, here
 // 0.2 kg), 30 % of each segment held out, the grey box's wheel radius and gravity the
 // toolkit robot's.
 LogIdentification Identify(const std::string& path, IdentifiedModelKind model,
@@ -200,8 +200,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   //    linearization for reference) on the toolkit robot's parameters, grey box and
   //    black box from the log.
   std::vector<double> rho;
-  const double m_last = config.plant.link_masses.back();
-  for (double p : o.payloads) rho.push_back(AsWritten(m_last + p, 10));
+  for (double p : o.payloads) rho.push_back(AsWritten(config.plant.RhoFor(p), 10));
   const std::string analytic = (dir / "lpv_analytic.yaml").string();
   const std::string truth = (dir / ("lpv_" + o.plant + ".yaml")).string();
   const std::string grey = (dir / "lpv_greybox.yaml").string();
@@ -320,7 +319,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
              (s == p.fit.end() ? "" : " ± " + Num(1.96 * s->second, 2));
     };
     PlantParameters plant = config.plant;
-    plant.payload = p.rho - m_last;
+    plant.payload = plant.PayloadFor(p.rho);
     const CenterOfGravity<double> cog = LockedArmCenterOfGravity(plant);
     const double ml = cog.mass * cog.length;
     const double length = (cog.inertia + ml * cog.length) / ml;

@@ -75,10 +75,6 @@ void MpcCascade::Reset() {
   last_torque_ = 0.0;
 }
 
-namespace {
-
-// The payload estimator of `plant` (its arm posture and masses) over [rho_lo, rho_hi],
-// starting at the plant's nominal ρ (clamped into that range).
 PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& plant,
                                                       double rho_lo, double rho_hi,
                                                       double ts) {
@@ -90,7 +86,7 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
   for (int i = 0; i < kTablePoints; ++i) {
     PlantParameters p = plant;
     const double rho = rho_lo + (rho_hi - rho_lo) * i / (kTablePoints - 1);
-    p.payload = rho - p.link_masses.back();  // may be < 0 below m_{n-1}: arithmetic
+    p.payload = p.PayloadFor(rho);  // may be < 0 below m_{n-1}: arithmetic
     const CenterOfGravity<double> cog = LockedArmCenterOfGravity(p);
     e.rho.push_back(rho);
     e.mass.push_back(cog.mass);
@@ -100,6 +96,8 @@ PayloadEstimatorSettings MakePayloadEstimatorSettings(const PlantParameters& pla
   e.initial_rho = std::clamp(plant.rho(), rho_lo, rho_hi);
   return e;
 }
+
+namespace {
 
 // The fields of the MPC cascades (paper Table 8 horizons, weights chosen for this plant:
 // MATLAB's defaults w_y = 1, w_Δu = 0.1 let the robot fall at t ≈ 1 s, w_y = 100
