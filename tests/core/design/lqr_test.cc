@@ -60,18 +60,24 @@ TEST(LqiTest, DiscreteIntegralActionTracksAStep) {
   ASSERT_EQ(r.K.rows(), 1);
   ASSERT_EQ(r.K.cols(), 3);
   EXPECT_LT(r.closed_loop_poles.cwiseAbs().maxCoeff(), 1.0);
+  // Fixed-size copies: the loop's products need no heap temporaries (GCC 12 reports a
+  // false use-after-free in Eigen's temporaries of dynamic × fixed products here).
+  const Eigen::RowVector3d K = r.K;
+  const Eigen::Matrix2d A = d.A;
+  const Eigen::Vector2d B = d.B;
+  const Eigen::RowVector2d C = d.C;
   Eigen::Vector2d x = Eigen::Vector2d::Zero();
   double xi = 0.0;
   const double ref = 0.7;
   for (int k = 0; k < 4000; ++k) {
     Eigen::Vector3d xa;
     xa << x, xi;
-    const double u = -(r.K * xa)(0);
-    const double y = (d.C * x)(0);
+    const double u = -K.dot(xa);
+    const double y = C.dot(x);
     xi += d.ts * (ref - y);
-    x = d.A * x + d.B * u;
+    x = A * x + B * u;
   }
-  EXPECT_NEAR((d.C * x)(0), ref, 1e-9);
+  EXPECT_NEAR(C.dot(x), ref, 1e-9);
 }
 
 TEST(LqiTest, ContinuousClosedLoopIsStable) {
