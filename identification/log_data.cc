@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 
 namespace ampc {
 namespace {
@@ -48,13 +49,6 @@ bool ParseNumber(const std::string& cell, double* value) {
   return true;
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 void LogColumns::Validate() const {
@@ -77,7 +71,7 @@ void LogColumns::Validate() const {
   if (!(sample_time_tolerance > 0.0 && sample_time_tolerance < 1.0)) {
     throw std::invalid_argument(
         "LogColumns: sample_time_tolerance must be in (0, 1), got " +
-        Num(sample_time_tolerance));
+        SignificantText(sample_time_tolerance, 10));
   }
 }
 
@@ -173,7 +167,8 @@ LogData ParseLogCsv(std::istream& in, const std::string& name,
     if (!(log.t(k) > log.t(k - 1))) {
       throw InputError(name, columns.time,
                        "not strictly increasing at row " + std::to_string(k + 1) + " (" +
-                           Num(log.t(k)) + " after " + Num(log.t(k - 1)) + ")");
+                           SignificantText(log.t(k), 10) + " after " +
+                           SignificantText(log.t(k - 1), 10) + ")");
     }
   }
   // The nominal step is the median step (robust to the one step that is wrong); the
@@ -188,8 +183,9 @@ LogData ParseLogCsv(std::istream& in, const std::string& name,
     if (std::abs(dt - nominal) > columns.sample_time_tolerance * nominal) {
       throw InputError(name, columns.time,
                        "non-uniform sampling at row " + std::to_string(k + 1) +
-                           ": step " + Num(dt) + " s against the usual " + Num(nominal) +
-                           " s (tolerance " + Num(columns.sample_time_tolerance * 100) +
+                           ": step " + SignificantText(dt, 10) + " s against the usual " +
+                           SignificantText(nominal, 10) + " s (tolerance " +
+                           SignificantText(columns.sample_time_tolerance * 100, 10) +
                            " %)");
     }
   }

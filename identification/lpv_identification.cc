@@ -6,18 +6,9 @@
 #include <stdexcept>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 
 namespace ampc {
-namespace {
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
-
-}  // namespace
 
 std::vector<ScheduleSegment> SplitBySchedule(const Eigen::VectorXd& rho,
                                              double tolerance) {
@@ -67,7 +58,7 @@ LogSplit HoldOut(const LogData& log, double fraction, double tolerance, int min_
                  int min_held_out) {
   if (!(fraction >= 0.0 && fraction <= 0.9)) {
     throw std::invalid_argument("HoldOut: fraction must be in [0, 0.9], got " +
-                                Num(fraction));
+                                SignificantText(fraction, 10));
   }
   LogSplit split;
   std::vector<int> keep;  // sample indices of the fitted part
@@ -166,7 +157,8 @@ LpvIdentificationResult IdentifyLpvModel(const LogData& log,
     const double lo = groups.front().rho, hi = groups.back().rho;
     for (std::size_t i = 0; i < grid.size(); ++i) {
       if (i > 0 && grid[i] - grid[i - 1] <= settings.rho_tolerance) {
-        throw InputError(log.file, "rho grid", "value " + Num(grid[i]) + " is repeated");
+        throw InputError(log.file, "rho grid",
+                         "value " + SignificantText(grid[i], 10) + " is repeated");
       }
       const auto match = std::find_if(
           identified.begin(), identified.end(), [&](const IdentifiedPoint& p) {
@@ -178,9 +170,10 @@ LpvIdentificationResult IdentifyLpvModel(const LogData& log,
       }
       if (grid[i] < lo || grid[i] > hi) {
         throw InputError(log.file, "rho grid",
-                         "value " + Num(grid[i]) +
-                             " kg is outside the identified range [" + Num(lo) + ", " +
-                             Num(hi) + "] kg of the log");
+                         "value " + SignificantText(grid[i], 10) +
+                             " kg is outside the identified range [" +
+                             SignificantText(lo, 10) + ", " + SignificantText(hi, 10) +
+                             "] kg of the log");
       }
       IdentifiedPoint p;
       p.rho = grid[i];

@@ -9,20 +9,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {
-
-// The shortest decimal that reads back as exactly v.
-std::string Number(double v) {
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 std::string Quoted(const std::string& s) {
   std::string out = "\"";
@@ -35,7 +26,7 @@ std::string Quoted(const std::string& s) {
 
 std::string Row(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Number(v(i));
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + RoundTripText(v(i));
   return s + "]";
 }
 
@@ -264,16 +255,16 @@ std::string LpvFileToYaml(const LpvFile& file) {
   out << "parameter: " << Quoted(file.parameter) << "\n";
   std::string grid = "[";
   for (size_t i = 0; i < file.points.size(); ++i)
-    grid += (i ? ", " : "") + Number(file.points[i].rho);
+    grid += (i ? ", " : "") + RoundTripText(file.points[i].rho);
   out << "grid: " << grid << "]\n";
-  out << "ts: " << Number(file.ts) << "\n";
+  out << "ts: " << RoundTripText(file.ts) << "\n";
   if (!file.source.empty()) out << "source: " << Quoted(file.source) << "\n";
   if (!file.states.empty()) out << "states: " << Names(file.states) << "\n";
   if (!file.inputs.empty()) out << "inputs: " << Names(file.inputs) << "\n";
   if (!file.outputs.empty()) out << "outputs: " << Names(file.outputs) << "\n";
   out << "points:\n";
   for (const LpvFilePoint& p : file.points) {
-    out << "  - rho: " << Number(p.rho) << "\n";
+    out << "  - rho: " << RoundTripText(p.rho) << "\n";
     out << "    x_op: " << Row(p.x_op) << "\n";
     out << "    u_op: " << Row(p.u_op) << "\n";
     if (p.continuous) WriteModel(out, "continuous", *p.continuous);
@@ -284,7 +275,7 @@ std::string LpvFileToYaml(const LpvFile& file) {
     if (!p.fit.empty()) {
       out << "    fit:\n";
       for (const auto& [name, value] : p.fit)
-        out << "      " << Quoted(name) << ": " << Number(value) << "\n";
+        out << "      " << Quoted(name) << ": " << RoundTripText(value) << "\n";
     }
   }
   return out.str();

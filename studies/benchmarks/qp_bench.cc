@@ -12,18 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/solvers/qp/qp_mat_file.h"
 #include "ampc/studies/engine/interrupt.h"
 
 namespace ampc {
 
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(3) << v;
-  return s.str();
-}
 
 nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -47,10 +42,12 @@ std::string KnownSolvers() {
 
 void QpBenchOptions::Validate() const {
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
-    throw InputError("--tol", "", "must be a finite number > 0, got " + Num(tolerance));
+    throw InputError("--tol", "",
+                     "must be a finite number > 0, got " + SignificantText(tolerance, 3));
   }
   if (!(time_limit_s > 0.0)) {
-    throw InputError("--time-limit", "", "must be > 0, got " + Num(time_limit_s));
+    throw InputError("--time-limit", "",
+                     "must be > 0, got " + SignificantText(time_limit_s, 3));
   }
   if (repeat < 1) {
     throw InputError("--repeat", "", "must be ≥ 1, got " + std::to_string(repeat));
@@ -68,11 +65,13 @@ std::string CheckQpBenchCriterion(const QpProblem& problem, const QpResult& resu
   }
   if (!result.x.allFinite() || !result.y.allFinite()) return "solution has NaN/Inf";
   const QpResiduals res = ComputeQpResiduals(problem, result.x, result.y);
-  if (!(res.primal <= tolerance)) return "primal residual " + Num(res.primal) + " > tol";
-  if (!(res.dual <= tolerance)) return "dual residual " + Num(res.dual) + " > tol";
+  if (!(res.primal <= tolerance))
+    return "primal residual " + SignificantText(res.primal, 3) + " > tol";
+  if (!(res.dual <= tolerance))
+    return "dual residual " + SignificantText(res.dual, 3) + " > tol";
   if (std::isnan(optimal_objective)) {
     if (!(res.duality_gap <= tolerance)) {
-      return "duality gap " + Num(res.duality_gap) + " > tol";
+      return "duality gap " + SignificantText(res.duality_gap, 3) + " > tol";
     }
     return {};
   }
@@ -299,7 +298,8 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       if (over_time) {
         rec.status = QpStatus::kTimeLimit;
         rec.message =
-            "set-up and solve took " + Num(rec.time_s) + " s, over the limit" +
+            "set-up and solve took " + SignificantText(rec.time_s, 3) +
+            " s, over the limit" +
             (result.message.empty() ? "" : " (backend: " + result.message + ")");
       } else if (rec.solved) {
         rec.status = QpStatus::kSolved;
@@ -323,7 +323,7 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       if (progress) {
         std::ostringstream s;
         s << "[" << done << "/" << runs << "] " << rec.problem << " " << id << ": "
-          << to_string(rec.status) << " (" << Num(rec.time_s) << " s)";
+          << to_string(rec.status) << " (" << SignificantText(rec.time_s, 3) << " s)";
         progress(s.str());
       }
       report.results.push_back(std::move(rec));

@@ -16,14 +16,15 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/models/cog.h"
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/engine/output_file.h"
-#include "ampc/studies/report/report.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/engine/trace_csv.h"
+#include "ampc/studies/report/report.h"
 
 namespace ampc::cli {
 namespace {
@@ -46,18 +47,11 @@ struct IdentifiedStudyOptions {
   bool no_figures = false;
 };
 
-std::string Num(double v, int precision = 6) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
 std::string Join(const std::vector<double>& v) {
   std::string s;
   for (double x : v) {
     if (!s.empty()) s += ',';
-    s += Num(x, 10);
+    s += SignificantText(x, 10);
   }
   return s;
 }
@@ -80,7 +74,7 @@ double UnstablePole(const LpvFilePoint& p, double ts) {
 
 std::string Fit(const LpvFilePoint& p, const std::string& key) {
   const auto it = p.fit.find(key);
-  return it == p.fit.end() ? "–" : Num(it->second, 5);
+  return it == p.fit.end() ? "–" : SignificantText(it->second, 5);
 }
 
 int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
@@ -113,7 +107,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
                                   "--controller",
                                   o.stabilizer,
                                   "--duration",
-                                  Num(total, 12),
+                                  SignificantText(total, 12),
                                   "--payload-steps",
                                   Join(o.payloads),
                                   "--excitation",
@@ -121,7 +115,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
                                   "--excite",
                                   "torque",
                                   "--amplitude",
-                                  Num(o.amplitude, 12),
+                                  SignificantText(o.amplitude, 12),
                                   "--band",
                                   Join(o.band),
                                   "--seed",
@@ -133,7 +127,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     sim.push_back(o.config);
   }
   if (o.quiet) sim.push_back("--quiet");
-  step("experiment on the " + o.plant + " plant (" + Num(total) + " s)");
+  step("experiment on the " + o.plant + " plant (" + SignificantText(total, 6) + " s)");
   RunCommandLine(sim);
 
   // 2. The models: analytic (the pendulum the AMPC is designed on, and the plant's own
@@ -197,9 +191,11 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   std::ostringstream r;
   r << "# Identified LPV models and the AMPC on them\n\n"
     << "Experiment: `ampc simulate --plant " << o.plant << " --controller "
-    << o.stabilizer << "`, " << o.excitation << " on the torque (±" << Num(o.amplitude)
-    << " N·m, " << Num(o.band[0]) << "–" << Num(o.band[1]) << " Hz, seed " << o.seed
-    << "), payload stepped through " << Join(o.payloads) << " kg (" << Num(o.duration)
+    << o.stabilizer << "`, " << o.excitation << " on the torque (±"
+    << SignificantText(o.amplitude, 6) << " N·m, " << SignificantText(o.band[0], 6) << "–"
+    << SignificantText(o.band[1], 6) << " Hz, seed " << o.seed
+    << "), payload stepped through " << Join(o.payloads) << " kg ("
+    << SignificantText(o.duration, 6)
     << " s each), sensor noise of the scenario: `experiment.csv`. Models: "
     << "`lpv_greybox.yaml` (`ampc identify --model greybox`, outputs x_meas, "
        "theta_meas), "
@@ -214,12 +210,12 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     const double rr = ft.points[i].rho;
     const auto at = [rr](const LpvFile& f, double ts) -> std::string {
       for (const LpvFilePoint& p : f.points) {
-        if (std::abs(p.rho - rr) < 1e-9) return Num(UnstablePole(p, ts), 5);
+        if (std::abs(p.rho - rr) < 1e-9) return SignificantText(UnstablePole(p, ts), 5);
       }
       return "–";
     };
-    r << "| " << Num(rr) << " | " << at(ft, ft.ts) << " | " << at(fa, fa.ts) << " | "
-      << at(fg, fg.ts) << " | " << at(fb, fb.ts) << " |\n";
+    r << "| " << SignificantText(rr, 6) << " | " << at(ft, ft.ts) << " | "
+      << at(fa, fa.ts) << " | " << at(fg, fg.ts) << " | " << at(fb, fb.ts) << " |\n";
   }
   r << "\n## Grey-box identifiable combinations (95 % interval half-width)\n\n"
     << "The plant's values follow from its parameters (locked arm: J = I_cog + m_cog "
@@ -239,8 +235,8 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     const auto q = [&p](const std::string& k) {
       const auto v = p.fit.find(k), s = p.fit.find(k + ".std");
       if (v == p.fit.end()) return std::string("–");
-      return Num(v->second, 5) +
-             (s == p.fit.end() ? "" : " ± " + Num(1.96 * s->second, 2));
+      return SignificantText(v->second, 5) +
+             (s == p.fit.end() ? "" : " ± " + SignificantText(1.96 * s->second, 2));
     };
     PlantParameters plant = config.plant;
     plant.payload = p.rho - m_last;
@@ -250,10 +246,11 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     const double coupling = ml / (plant.effective_base_mass() + cog.mass);
     const auto versus = [&p](const std::string& k, double truth) {
       const auto v = p.fit.find(k);
-      if (v == p.fit.end()) return Num(truth, 5);
-      return Num(truth, 5) + " (" + Num(100.0 * (v->second / truth - 1.0), 2) + " %)";
+      if (v == p.fit.end()) return SignificantText(truth, 5);
+      return SignificantText(truth, 5) + " (" +
+             SignificantText(100.0 * (v->second / truth - 1.0), 2) + " %)";
     };
-    r << "| " << Num(p.rho) << " | " << q("equivalent_length") << " | "
+    r << "| " << SignificantText(p.rho, 6) << " | " << q("equivalent_length") << " | "
       << versus("equivalent_length", length) << " | " << q("coupling") << " | "
       << versus("coupling", coupling) << " | " << q("total_mass") << " | "
       << q("mass_length") << " | " << q("inertia") << " | " << q("friction") << " |\n";
@@ -266,7 +263,7 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     for (const LpvFilePoint& p : f->points) {
       for (const std::string& out : f->outputs) {
         const std::string w = Fit(p, out + ".validation.white");
-        r << "| " << label << " | " << Num(p.rho) << " | " << out << " | "
+        r << "| " << label << " | " << SignificantText(p.rho, 6) << " | " << out << " | "
           << Fit(p, out + ".validation.one_step_fit") << " | "
           << Fit(p, out + ".validation.k_step_fit") << " | "
           << (w == "1"   ? "yes"
@@ -288,9 +285,11 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
     while (variants[b].controller != variants[i].controller) ++b;
     const double base = runs[b].result.metrics.iae_x;
     r << "| " << ControllerLabel(variants[i].controller) << " | " << variants[i].label
-      << " | " << Num(m.iae_x, 5) << " | " << Num(100.0 * (m.iae_x / base - 1.0), 3)
-      << " % | " << Num(m.iae_theta, 5) << " | " << Num(m.isci, 5) << " | "
-      << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : "no") << " |\n";
+      << " | " << SignificantText(m.iae_x, 5) << " | "
+      << SignificantText(100.0 * (m.iae_x / base - 1.0), 3) << " % | "
+      << SignificantText(m.iae_theta, 5) << " | " << SignificantText(m.isci, 5) << " | "
+      << (m.fell ? "yes, at " + SignificantText(m.fell_at.value_or(0.0), 6) + " s" : "no")
+      << " |\n";
   }
   if (!o.no_figures) {  // measured against predicted on the held-out data
     step("figures");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 
 #include "ampc/models/cog.h"
@@ -133,12 +134,7 @@ LpvModel MakeMpcPredictionModel(const PlantParameters& params,
 
 namespace {
 
-std::string Seconds(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v << " s";
-  return s.str();
-}
+std::string Seconds(double v) { return SignificantText(v, 10) + " s"; }
 
 }  // namespace
 

@@ -1,20 +1,13 @@
 #include "ampc/studies/engine/trace_csv.h"
 
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
+
+#include "ampc/common/number_text.h"
 
 namespace ampc {
 namespace {
 
-void Put(std::ostream& out, double v) {
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  out << ',' << buf;
-}
+void Put(std::ostream& out, double v) { out << ',' << RoundTripText(v); }
 
 }  // namespace
 
@@ -39,9 +32,7 @@ void WriteTraceCsv(std::ostream& out, const Trace& trace) {
       throw std::invalid_argument("WriteTraceCsv: row " + std::to_string(r) +
                                   " does not match the columns");
     }
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.10g", row.t);
-    out << buf;
+    out << SignificantText(row.t, 10);
     for (Eigen::Index i = 0; i < row.q.size(); ++i) Put(out, row.q(i));
     for (Eigen::Index i = 0; i < row.qd.size(); ++i) Put(out, row.qd(i));
     Put(out, row.theta_cog);

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ampc/common/number_text.h"
+
 namespace ampc {
 
 namespace {
@@ -37,20 +39,8 @@ const PaperColumn* PaperFor(const std::string& name) {
 
 std::string Label(const std::string& name) { return ControllerLabel(name); }
 
-std::string Num(double v) {
-  if (!std::isfinite(v)) return "—";
-  char buf[64];
-  const double a = std::abs(v);
-  if (a != 0.0 && (a < 1e-3 || a >= 1e5)) {
-    std::snprintf(buf, sizeof buf, "%.3e", v);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-  }
-  return buf;
-}
-
 std::string Opt(const std::optional<double>& v, const char* unit = " s") {
-  return v ? Num(*v) + unit : std::string("not reached");
+  return v ? TableNumberText(*v) + unit : std::string("not reached");
 }
 
 Json OptJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
@@ -125,8 +115,8 @@ Comparison Compare(const std::vector<ControllerSamples>& all, const std::string&
   c.order = tie ? Order::kTie : (st.mean < 0.0 ? Order::kLess : Order::kGreater);
   c.text = Label(a) + (tie ? " ≈ " : (st.mean < 0.0 ? " < " : " > ")) + Label(b);
   if (va.size() > 1) {
-    c.text += " (paired difference " + Num(st.mean) + ", 95 % CI [" + Num(st.ci_low) +
-              ", " + Num(st.ci_high) + "])";
+    c.text += " (paired difference " + TableNumberText(st.mean) + ", 95 % CI [" +
+              TableNumberText(st.ci_low) + ", " + TableNumberText(st.ci_high) + "])";
   }
   return c;
 }
@@ -157,8 +147,8 @@ ClaimCheck Claim(const std::vector<ControllerSamples>& all, std::string claim,
   for (const std::string& n : names) {
     if (const ControllerSamples* s = FindSamples(all, n)) {
       const SampleStats st = ComputeStats(Values(*s, metric));
-      values += (values.empty() ? "" : ", ") + Label(n) + " " + Num(st.mean);
-      if (st.n > 1) values += " ± " + Num(st.ci_high - st.mean);
+      values += (values.empty() ? "" : ", ") + Label(n) + " " + TableNumberText(st.mean);
+      if (st.n > 1) values += " ± " + TableNumberText(st.ci_high - st.mean);
     }
   }
   c.observed = observed + (values.empty() ? "" : " — " + values);
@@ -244,7 +234,7 @@ std::string MetricDefinitions() {
   return "Definitions (where they depart from the paper's): the payload response is "
          "scored for every payload change by the peak |e_x| and the IAE of e_x and e_θ "
          "over a window of " +
-         Num(kPayloadWindowS) +
+         TableNumberText(kPayloadWindowS) +
          " s after it, cut at the next event (reference or payload change); the recovery "
          "time (until |e_x| ≤ 2 cm and |e_θ| ≤ 1° hold to the window's end) is kept only "
          "as a secondary figure, being a threshold that a run just inside the bands "
@@ -253,7 +243,7 @@ std::string MetricDefinitions() {
          "the next event of any kind. The peak |θ_cog| is given over the whole run (it "
          "holds the initial tilt) and after the start (from the first event on). "
          "Claims: two single-run values within " +
-         Num(kTieTolerance * 100.0) +
+         TableNumberText(kTieTolerance * 100.0) +
          " % of each other tie; over seeds, a paired difference whose 95 % confidence "
          "interval holds 0 is a tie; a claim about a controller that fell is not "
          "comparable.\n";
@@ -286,7 +276,8 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
       std::vector<double> v;
       for (const RunMetrics& m : s.runs) v.push_back(m.*metric);
       const SampleStats st = ComputeStats(v);
-      md << " " << Num(st.mean) << " ± " << Num(st.ci_high - st.mean) << " |";
+      md << " " << TableNumberText(st.mean) << " ± "
+         << TableNumberText(st.ci_high - st.mean) << " |";
     }
     md << "\n";
   }
@@ -435,16 +426,17 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<ControllerSamples>* seeds) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
-  md << "Scenario: " << Num(s.duration) << " s at Ts = " << Num(s.ts)
-     << " s; position reference";
+  md << "Scenario: " << TableNumberText(s.duration)
+     << " s at Ts = " << TableNumberText(s.ts) << " s; position reference";
   for (const auto& [t, v] : s.reference.points)
-    md << " (" << Num(t) << " s → " << Num(v) << " m)";
+    md << " (" << TableNumberText(t) << " s → " << TableNumberText(v) << " m)";
   md << "; payload";
   for (const auto& [t, v] : s.payload.points)
-    md << " (" << Num(t) << " s → " << Num(v) << " kg)";
-  md << "; sensor noise σ_x = " << Num(s.noise.sigma_x)
-     << " m, σ_θ = " << Num(s.noise.sigma_theta) << " rad, seed " << s.noise.seed
-     << "; |τ_w| ≤ " << Num(s.torque_limit) << " N·m. Configuration: "
+    md << " (" << TableNumberText(t) << " s → " << TableNumberText(v) << " kg)";
+  md << "; sensor noise σ_x = " << TableNumberText(s.noise.sigma_x)
+     << " m, σ_θ = " << TableNumberText(s.noise.sigma_theta) << " rad, seed "
+     << s.noise.seed << "; |τ_w| ≤ " << TableNumberText(s.torque_limit)
+     << " N·m. Configuration: "
      << (config_source.empty() ? std::string("built-in paper defaults") : config_source)
      << ".\n\n";
   md << "Metrics over the control samples (spec/paper-study.md): IAE = Σ|e|·Ts, "
@@ -477,9 +469,9 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
   for (const Row& row : rows) {
     md << "| " << row.label << " |";
     for (const StudyRun& r : runs) {
-      md << " " << Num(r.result.metrics.*row.ours);
+      md << " " << TableNumberText(r.result.metrics.*row.ours);
       if (const PaperColumn* p = PaperFor(r.name))
-        md << " (paper " << Num(p->*row.paper) << ")";
+        md << " (paper " << TableNumberText(p->*row.paper) << ")";
       md << " |";
     }
     md << "\n";
@@ -492,18 +484,21 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
   for (const StudyRun& r : runs) {
     const RunMetrics& m = r.result.metrics;
     md << "| " << Label(r.name) << " | "
-       << (m.fell ? "yes, at " + Num(m.fell_at.value_or(0.0)) + " s" : std::string("no"))
-       << " | " << Num(m.peak_theta * 180.0 / std::numbers::pi) << " / "
-       << Num(m.peak_theta_after_start * 180.0 / std::numbers::pi) << " | "
-       << Num(m.peak_u) << " | " << Num(100.0 * m.saturation_fraction) << " % | ";
+       << (m.fell ? "yes, at " + TableNumberText(m.fell_at.value_or(0.0)) + " s"
+                  : std::string("no"))
+       << " | " << TableNumberText(m.peak_theta * 180.0 / std::numbers::pi) << " / "
+       << TableNumberText(m.peak_theta_after_start * 180.0 / std::numbers::pi) << " | "
+       << TableNumberText(m.peak_u) << " | "
+       << TableNumberText(100.0 * m.saturation_fraction) << " % | ";
     for (std::size_t i = 0; i < m.settling_s.size(); ++i) {
       md << (i ? ", " : "") << Opt(m.settling_s[i]);
     }
     md << " | ";
     for (std::size_t i = 0; i < m.payload.size(); ++i) {
       const PayloadResponse& p = m.payload[i];
-      md << (i ? "; " : "") << "at " << Num(p.t) << " s: " << Num(p.peak_excursion_x)
-         << " / " << Num(p.iae_x) << " / " << Opt(p.recovery_s);
+      md << (i ? "; " : "") << "at " << TableNumberText(p.t)
+         << " s: " << TableNumberText(p.peak_excursion_x) << " / "
+         << TableNumberText(p.iae_x) << " / " << Opt(p.recovery_s);
     }
     md << " |\n";
   }
@@ -531,8 +526,9 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
            << m.qp_status_counts[i].second;
       }
       md << " | " << m.fallbacks << " | " << m.rho_clamped_samples << " | "
-         << Num(m.qp_time_median_us) << " / " << Num(m.qp_time_p99_us) << " / "
-         << Num(m.qp_time_max_us) << " |\n";
+         << TableNumberText(m.qp_time_median_us) << " / "
+         << TableNumberText(m.qp_time_p99_us) << " / "
+         << TableNumberText(m.qp_time_max_us) << " |\n";
     }
     md << "\nSolve times are wall-clock on the machine that ran the study (also in "
           "timing.json; metrics.json holds only deterministic figures).\n";
@@ -548,7 +544,7 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     md << "\n## Estimated payload\n\n";
     md << "Controllers that schedule on their own estimate ρ̂ of ρ (not the told value), "
           "scored from "
-       << Num(kRhoEstimateSettleS)
+       << TableNumberText(kRhoEstimateSettleS)
        << " s after the start and after each payload change to the next change: the "
           "largest and the mean |ρ̂ − ρ| / ρ, and the time from which the error stays "
           "within 10 % to the stretch's end.\n\n";
@@ -558,9 +554,10 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     for (const StudyRun& r : runs) {
       for (const RhoEstimateWindow& w :
            RhoEstimateErrors(r.result.rows, kRhoEstimateSettleS)) {
-        md << "| " << Label(r.name) << " | " << Num(w.from) << "–" << Num(w.to) << " | "
-           << Num(w.rho) << " | " << Num(100.0 * w.max_relative_error) << " % | "
-           << Num(100.0 * w.mean_relative_error) << " % | "
+        md << "| " << Label(r.name) << " | " << TableNumberText(w.from) << "–"
+           << TableNumberText(w.to) << " | " << TableNumberText(w.rho) << " | "
+           << TableNumberText(100.0 * w.max_relative_error) << " % | "
+           << TableNumberText(100.0 * w.mean_relative_error) << " % | "
            << Opt(w.within_10_percent_from, "") << " |\n";
       }
     }
