@@ -1,55 +1,17 @@
 #include "ampc/identification/log_data.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <istream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 
 namespace ampc {
-namespace {
-
-std::string Trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t\r\"");
-  if (first == std::string::npos) return "";
-  const auto last = s.find_last_not_of(" \t\r\"");
-  return s.substr(first, last - first + 1);
-}
-
-std::vector<std::string> SplitCells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) cells.push_back(Trim(cell));
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
-}
-
-bool IsBlank(const std::string& line) {
-  return line.find_first_not_of(" \t\r") == std::string::npos;
-}
-
-// Parses a whole cell as a finite number.
-bool ParseNumber(const std::string& cell, double* value) {
-  if (cell.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(cell.c_str(), &end);
-  if (end != cell.c_str() + cell.size() || errno == ERANGE || !std::isfinite(v)) {
-    return false;
-  }
-  *value = v;
-  return true;
-}
-
-}  // namespace
 
 void LogColumns::Validate() const {
   std::vector<std::string> all = {time, schedule};
@@ -84,18 +46,9 @@ LogData ReadLogCsv(const std::string& path, const LogColumns& columns) {
 LogData ParseLogCsv(std::istream& in, const std::string& name,
                     const LogColumns& columns) {
   columns.Validate();
-  std::string line;
-  int line_no = 0;
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!IsBlank(line)) {
-      have_header = true;
-      break;
-    }
-  }
-  if (!have_header) throw InputError(name, "header", "the file is empty");
-  const std::vector<std::string> header = SplitCells(line);
+  CsvReader csv(in, name);
+  std::vector<std::string> header;
+  if (!csv.Next(&header)) throw InputError(name, "header", "the file is empty");
   std::map<std::string, int> index;
   for (int i = 0; i < static_cast<int>(header.size()); ++i) {
     if (header[i].empty()) continue;
@@ -117,26 +70,19 @@ LogData ParseLogCsv(std::istream& in, const std::string& name,
 
   std::vector<std::vector<double>> values(wanted.size());
   int row = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (IsBlank(line)) continue;
+  std::vector<std::string> cells;
+  while (csv.Next(&cells)) {
     ++row;
-    const std::vector<std::string> cells = SplitCells(line);
+    const std::string where =
+        "row " + std::to_string(row) + " (line " + std::to_string(csv.line()) + ")";
     if (cells.size() != header.size()) {
       throw InputError(name, "row " + std::to_string(row),
                        "has " + std::to_string(cells.size()) + " cells, the header has " +
                            std::to_string(header.size()) + " (line " +
-                           std::to_string(line_no) + ")");
+                           std::to_string(csv.line()) + ")");
     }
     for (std::size_t c = 0; c < wanted.size(); ++c) {
-      double v = 0.0;
-      if (!ParseNumber(cells[col[c]], &v)) {
-        throw InputError(name, wanted[c],
-                         "'" + cells[col[c]] + "' is not a finite number at row " +
-                             std::to_string(row) + " (line " + std::to_string(line_no) +
-                             ")");
-      }
-      values[c].push_back(v);
+      values[c].push_back(CsvNumber(cells[col[c]], name, wanted[c], where));
     }
   }
   const int n = row;

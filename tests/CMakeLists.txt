@@ -22,6 +22,9 @@ function(ampc_add_test_suite module)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
+ampc_add_test_suite(common
+  DEPS ampc::common)
+
 ampc_add_test_suite(solvers
   DEPS ampc::solvers)
 

@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/identification/greybox_model.h"
 #include "ampc/identification/log_data.h"
@@ -135,7 +137,7 @@ void PrintValidation(std::ostream& os, const std::vector<PointValidation>& vals,
 void WriteValidationCsv(const std::string& path, const std::vector<PointValidation>& vals,
                         const LpvFile& file, const LogSplit& split, double tolerance) {
   WriteFileAtomically(path, [&](std::ostream& os) {
-    os << "rho,output,k,y,one_step,k_step\n";
+    os << CsvLine({"rho", "output", "k", "y", "one_step", "k_step"}) << "\n";
     for (const PointValidation& v : vals) {
       std::size_t run = 0;
       for (const HeldOutSegment& h : split.held_out) {
@@ -143,12 +145,12 @@ void WriteValidationCsv(const std::string& path, const std::vector<PointValidati
         const ValidationResult& r = v.runs[run++];
         for (int o = 0; o < file.ny(); ++o) {
           for (Eigen::Index k = 0; k < h.data.y.rows(); ++k) {
-            char line[200];
-            std::snprintf(line, sizeof line, "%.6g,%s,%ld,%.9g,%.9g,%.9g\n", v.rho,
-                          file.outputs[static_cast<std::size_t>(o)].c_str(),
-                          static_cast<long>(k), h.data.y(k, o), r.one_step(k, o),
-                          r.k_step(k, o));
-            os << line;
+            os << CsvLine({SignificantText(v.rho, 6),
+                           file.outputs[static_cast<std::size_t>(o)], std::to_string(k),
+                           SignificantText(h.data.y(k, o), 9),
+                           SignificantText(r.one_step(k, o), 9),
+                           SignificantText(r.k_step(k, o), 9)})
+               << "\n";
           }
         }
       }
@@ -320,13 +322,17 @@ void PrintOrderScan(std::ostream& os, const std::vector<OrderScanRow>& rows,
 void WriteOrderScanCsv(const std::string& path, const std::vector<OrderScanRow>& rows,
                        int k_steps) {
   WriteFileAtomically(path, [&](std::ostream& os) {
-    os << "order,parameters,fit_percent,residual_rms,held_out_one_step_fit,"
-          "held_out_k_step_fit,held_out_residual_rms,lags_outside,k_steps\n";
-    os.precision(10);
+    os << CsvLine({"order", "parameters", "fit_percent", "residual_rms",
+                   "held_out_one_step_fit", "held_out_k_step_fit",
+                   "held_out_residual_rms", "lags_outside", "k_steps"})
+       << "\n";
     for (const OrderScanRow& r : rows) {
-      os << r.order << ',' << r.parameters << ',' << r.fit << ',' << r.residual << ','
-         << r.one_step << ',' << r.k_step << ',' << r.held_out_residual << ','
-         << r.lags_outside << ',' << k_steps << '\n';
+      os << CsvLine({std::to_string(r.order), std::to_string(r.parameters),
+                     SignificantText(r.fit, 10), SignificantText(r.residual, 10),
+                     SignificantText(r.one_step, 10), SignificantText(r.k_step, 10),
+                     SignificantText(r.held_out_residual, 10),
+                     std::to_string(r.lags_outside), std::to_string(k_steps)})
+         << "\n";
     }
   });
 }

@@ -10,15 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
 #include "ampc/studies/cli/commands_internal.h"
-#include "ampc/studies/experiments/excitation.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/engine/trace_csv.h"
+#include "ampc/studies/experiments/excitation.h"
 
 namespace ampc::cli {
 namespace {
@@ -92,19 +93,9 @@ struct TorqueTable {
 TorqueTable ReadTorqueTable(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the file");
-  std::string line;
-  if (!std::getline(in, line))
-    throw InputError(path, "", "is empty (expected a t,u header)");
+  CsvReader csv(in, path);
   std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    std::string h;
-    while (std::getline(ss, h, ',')) {
-      while (!h.empty() && (h.back() == '\r' || h.back() == ' ')) h.pop_back();
-      while (!h.empty() && h.front() == ' ') h.erase(0, 1);
-      header.push_back(h);
-    }
-  }
+  if (!csv.Next(&header)) throw InputError(path, "", "is empty (expected a t,u header)");
   int ct = -1, cu = -1;
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "t") ct = static_cast<int>(i);
@@ -112,25 +103,18 @@ TorqueTable ReadTorqueTable(const std::string& path) {
   }
   if (ct < 0 || cu < 0) throw InputError(path, "header", "must name the columns t and u");
   TorqueTable table;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    const std::string field = "line " + std::to_string(row);
-    std::vector<double> values;
-    try {
-      values = SplitNumbers(line.back() == '\r' ? line.substr(0, line.size() - 1) : line,
-                            field);
-    } catch (const InputError& e) {
-      throw InputError(path, field, e.problem());
-    }
-    if (values.size() != header.size()) {
-      throw InputError(path, field,
-                       "has " + std::to_string(values.size()) + " values, the header " +
+  std::vector<std::string> cells;
+  while (csv.Next(&cells)) {
+    if (cells.size() != header.size()) {
+      throw InputError(path, csv.where(),
+                       "has " + std::to_string(cells.size()) + " values, the header " +
                            std::to_string(header.size()));
     }
+    std::vector<double> values;
+    for (size_t i = 0; i < cells.size(); ++i)
+      values.push_back(csv.Number(cells[i], header[i]));
     if (!table.t.empty() && !(values[ct] > table.t.back())) {
-      throw InputError(path, field, "t must be strictly increasing");
+      throw InputError(path, csv.where(), "t must be strictly increasing");
     }
     table.t.push_back(values[ct]);
     table.u.push_back(values[cu]);

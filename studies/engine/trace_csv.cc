@@ -2,12 +2,15 @@
 
 #include <stdexcept>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/number_text.h"
 
 namespace ampc {
 namespace {
 
-void Put(std::ostream& out, double v) { out << ',' << RoundTripText(v); }
+void Put(std::vector<std::string>* fields, double v) {
+  fields->push_back(RoundTripText(v));
+}
 
 }  // namespace
 
@@ -23,8 +26,8 @@ std::vector<std::string> Trace::Columns() const {
 
 void WriteTraceCsv(std::ostream& out, const Trace& trace) {
   const std::vector<std::string> columns = trace.Columns();
-  for (size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
-  out << '\n';
+  out << CsvLine(columns) << '\n';
+  std::vector<std::string> f;
   for (size_t r = 0; r < trace.rows.size(); ++r) {
     const TraceRow& row = trace.rows[r];
     if (row.q.size() != trace.num_links + 1 || row.qd.size() != trace.num_links + 1 ||
@@ -32,14 +35,14 @@ void WriteTraceCsv(std::ostream& out, const Trace& trace) {
       throw std::invalid_argument("WriteTraceCsv: row " + std::to_string(r) +
                                   " does not match the columns");
     }
-    out << SignificantText(row.t, 10);
-    for (Eigen::Index i = 0; i < row.q.size(); ++i) Put(out, row.q(i));
-    for (Eigen::Index i = 0; i < row.qd.size(); ++i) Put(out, row.qd(i));
-    Put(out, row.theta_cog);
-    Put(out, row.payload);
-    Put(out, row.u);
-    for (double v : row.extra) Put(out, v);
-    out << '\n';
+    f.assign(1, SignificantText(row.t, 10));
+    for (Eigen::Index i = 0; i < row.q.size(); ++i) Put(&f, row.q(i));
+    for (Eigen::Index i = 0; i < row.qd.size(); ++i) Put(&f, row.qd(i));
+    Put(&f, row.theta_cog);
+    Put(&f, row.payload);
+    Put(&f, row.u);
+    for (double v : row.extra) Put(&f, v);
+    out << CsvLine(f) << '\n';
   }
 }
 

@@ -13,14 +13,15 @@
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
-#include "ampc/studies/report/report.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/engine/yaml_util_internal.h"
+#include "ampc/studies/report/report.h"
 
 namespace ampc {
 
@@ -315,51 +316,6 @@ std::vector<std::string> MetricFields(const RunMetrics& m) {
           std::to_string(m.rho_clamped_samples)};
 }
 
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char c : text) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + "\"";
-}
-
-std::string CsvLine(const std::vector<std::string>& fields) {
-  std::string line;
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if (i > 0) line += ',';
-    line += CsvField(fields[i]);
-  }
-  return line;
-}
-
-// The fields of a CSV line (quoted fields as CsvField writes them).
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        fields.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        fields.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return fields;
-}
-
 // The run index of a row (job · controllers + controller), or nullopt for a row that
 // does not belong to `spec`.
 std::optional<std::size_t> RunOf(const SweepSpec& spec,
@@ -371,14 +327,6 @@ std::optional<std::size_t> RunOf(const SweepSpec& spec,
   const auto it = std::find(names.begin(), names.end(), f[spec.grid.size() + 2]);
   if (!job || *job >= spec.jobs() || it == names.end()) return std::nullopt;
   return *job * names.size() + static_cast<std::size_t>(it - names.begin());
-}
-
-std::optional<double> ParseNumber(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (*end != '\0' || !std::isfinite(v)) return std::nullopt;
-  return v;
 }
 
 // --- Summary --------------------------------------------------------------------------
@@ -416,7 +364,7 @@ Json TallyJson(const Tally& t) {
 }
 
 Json ValueJson(const std::string& text) {
-  if (const std::optional<double> v = ParseNumber(text)) return *v;
+  if (const std::optional<double> v = ParseFiniteNumber(text)) return *v;
   return text;
 }
 
@@ -613,7 +561,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   std::map<std::string, Tally> overall;
   std::map<std::pair<std::size_t, std::string>, Tally> cells;
   for (const std::string& line : rows) {
-    const std::vector<std::string> f = SplitCsv(line);
+    const std::vector<std::string> f = SplitCsvLine(line);
     const std::optional<std::size_t> run = RunOf(spec, f);
     if (!run)
       throw std::runtime_error("a row of results.csv does not belong to this sweep");
@@ -630,7 +578,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
         continue;
       }
       for (const std::string& m : SummaryMetrics()) {
-        if (const std::optional<double> v = ParseNumber(f[column(m)]))
+        if (const std::optional<double> v = ParseFiniteNumber(f[column(m)]))
           t->metrics[m].push_back(*v);
       }
     }
@@ -705,22 +653,24 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
               "the interrupted sweep was another one (its sweep.yaml differs "
               "from this sweep)");
         }
+        const std::string results = (partial / "results.csv").string();
         const std::string text = ReadText(partial / "results.csv");
         std::istringstream lines(text);
-        std::string line;
-        if (!std::getline(lines, line) || line != header) {
-          throw InputError((partial / "results.csv").string(), "",
-                           "its header is not this sweep's");
+        CsvReader csv(lines, results);
+        std::vector<std::string> fields;
+        if (!csv.Next(&fields) || fields != SweepColumns(spec)) {
+          throw InputError(results, "", "its header is not this sweep's");
         }
         std::set<std::size_t> seen;
-        std::size_t complete = line.size() + 1;  // bytes of whole lines
-        while (std::getline(lines, line)) {
-          if (lines.eof() && text.back() != '\n') break;  // cut by the interruption
-          complete += line.size() + 1;
-          const std::optional<std::size_t> run = RunOf(spec, SplitCsv(line));
+        std::size_t complete = csv.offset();  // bytes of whole records
+        while (csv.Next(&fields)) {
+          if (!csv.ended()) break;  // cut by the interruption
+          complete = csv.offset();
+          const std::string line = CsvLine(fields);
+          const std::optional<std::size_t> run = RunOf(spec, fields);
           if (!run) {
             throw InputError(
-                (partial / "results.csv").string(), "",
+                results, csv.where(),
                 "a row does not belong to this sweep: " + line.substr(0, 60));
           }
           if (seen.insert(*run).second) kept.push_back(line);
@@ -755,7 +705,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
   std::string todo;
   if (runner.root()) {
     std::set<std::size_t> done;
-    for (const std::string& row : kept) done.insert(*RunOf(spec, SplitCsv(row)));
+    for (const std::string& row : kept) done.insert(*RunOf(spec, SplitCsvLine(row)));
     for (std::size_t r = 0; r < spec.runs(); ++r) {
       if (!done.count(r)) todo += std::to_string(r) + "\n";
     }
@@ -803,7 +753,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
     log.close();
     std::vector<std::pair<std::size_t, std::string>> all;
     for (const std::string& row : kept)
-      all.emplace_back(*RunOf(spec, SplitCsv(row)), row);
+      all.emplace_back(*RunOf(spec, SplitCsvLine(row)), row);
     for (std::size_t k = 0; k < pending.size(); ++k)
       all.emplace_back(pending[k], rows[k]);
     std::sort(all.begin(), all.end());

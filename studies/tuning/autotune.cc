@@ -12,6 +12,7 @@
 
 #include <nlopt.hpp>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/engine/interrupt.h"
@@ -112,16 +113,28 @@ class Evaluator {
         runner_(runner),
         t0_(std::chrono::steady_clock::now()) {}
 
+  // The log's header: three comment lines (what run it belongs to) and the columns.
+  static constexpr int kHeaderLines = 4;
+
   // The log's first lines: what run it belongs to.
   std::string Header() const {
     std::string h =
         "# ampc autotune log: controller " + start_.name() + "\n# parameters:";
     for (const Parameter& p : space_.parameters()) h += " " + p.name;
     h += "\n# configuration hash: " +
-         std::to_string(std::hash<std::string>{}(StudyConfigYaml(config_))) +
-         "\nevaluation,cost";
-    for (std::size_t i = 0; i < space_.size(); ++i) h += ",u" + std::to_string(i);
+         std::to_string(std::hash<std::string>{}(StudyConfigYaml(config_))) + "\n" +
+         CsvLine(Columns());
     return h + "\n";
+  }
+
+  // The log's columns: the evaluation's number, its cost, the unit coordinates.
+  std::vector<std::string> Columns() const {
+    std::vector<std::string> c = {"evaluation", "cost"};
+    for (std::size_t i = 0; i < space_.size(); ++i) {
+      c.emplace_back("u");
+      c.back() += std::to_string(i);
+    }
+    return c;
   }
 
   // Opens the log: fresh, or (resume) read back and continued.
@@ -144,26 +157,25 @@ class Evaluator {
                          "is the log of another tuning run (controller, parameters or "
                          "configuration differ); remove it or drop --resume");
       }
-      // Complete lines only: a run killed mid-line left a partial one.
-      std::size_t pos = header.size();
-      while (true) {
-        const std::size_t end = text.find('\n', pos);
-        if (end == std::string::npos) break;
-        const std::string line = text.substr(pos, end - pos);
-        std::vector<double> values;
-        std::stringstream ss(line);
-        for (std::string item; std::getline(ss, item, ',');) {
-          values.push_back(std::strtod(item.c_str(), nullptr));
+      // Complete records only: a run killed mid-line left a partial one.
+      std::istringstream records(text.substr(header.size()));
+      CsvReader csv(records, options_.log.string());
+      const std::vector<std::string> columns = Columns();
+      std::vector<std::string> fields;
+      while (csv.Next(&fields) && csv.ended()) {
+        const std::string where = "line " + std::to_string(csv.line() + kHeaderLines);
+        if (fields.size() != columns.size()) {
+          throw InputError(options_.log.string(), where,
+                           "does not hold " + std::to_string(columns.size()) + " values");
         }
-        if (values.size() != space_.size() + 2) {
-          throw InputError(
-              options_.log.string(), "line " + std::to_string(cache_.size() + 5),
-              "does not hold " + std::to_string(space_.size() + 2) + " values");
+        std::vector<double> values;
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+          values.push_back(
+              CsvNumber(fields[i], options_.log.string(), columns[i], where));
         }
         const std::vector<double> u(values.begin() + 2, values.end());
         cache_.emplace(Key(u), values[1]);
-        kept += line + "\n";
-        pos = end + 1;
+        kept += CsvLine(fields) + "\n";
       }
     }
     // The log as kept, then appended to.
@@ -198,9 +210,10 @@ class Evaluator {
       if (!failure.empty() && options_.failed) options_.failed(evaluations_ + 1, failure);
       cache_.emplace(key, cost);
       if (runner_.root()) {
-        log_ << evaluations_ + 1 << "," << NumberText(cost);
-        for (double x : u) log_ << "," << NumberText(x);
-        log_ << "\n" << std::flush;
+        std::vector<std::string> row = {std::to_string(evaluations_ + 1),
+                                        NumberText(cost)};
+        for (double x : u) row.push_back(NumberText(x));
+        log_ << CsvLine(row) << "\n" << std::flush;
         if (!log_) throw std::runtime_error("cannot write " + options_.log.string());
       }
     }

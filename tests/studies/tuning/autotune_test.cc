@@ -96,6 +96,23 @@ TEST(AutotuneTest, AResumedRunEndsWhereAnUninterruptedOneWould) {
   const AutotuneResult resumed = Autotune(config, o);
   EXPECT_GE(resumed.reused, 10);
   EXPECT_EQ(TunedConfigYaml(config, resumed), whole);
+  // A cost that is not a number is refused (it once read as 0), naming line and column.
+  {
+    std::istringstream all(Slurp(o.log));
+    std::string text;
+    for (int i = 0; i < 5 && std::getline(all, line); ++i) text += line + "\n";
+    const std::size_t a = text.rfind('\n', text.size() - 2) + 1;  // the 5th line
+    const std::size_t b = text.find(',', a) + 1, e = text.find(',', b);
+    std::ofstream(o.log, std::ios::binary) << text.substr(0, b) + "abc" + text.substr(e);
+    try {
+      Autotune(config, o);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& err) {
+      EXPECT_EQ(err.file(), o.log.string());
+      EXPECT_EQ(err.field(), "cost");
+      EXPECT_EQ(err.problem(), "'abc' is not a finite number at line 5");
+    }
+  }
   // A log of another run is refused.
   AutotuneOptions other = o;
   other.controller = "lqg_lqg";
