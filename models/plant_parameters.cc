@@ -2,15 +2,14 @@
 
 #include <cmath>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
-#include "ampc/common/closest_name.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/common/yaml_fields_internal.h"
 
 namespace ampc {
 namespace {
@@ -70,54 +69,26 @@ void PlantParameters::Validate() const {
 
 PlantParameters ParsePlantParameters(const std::string& yaml_text,
                                      const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source, "", std::string("not valid YAML: ") + e.what());
-  }
+  const YAML::Node root = yaml::LoadText(yaml_text, source);
   PlantParameters p;
   if (root.IsNull()) return p;
   if (!root.IsMap()) throw InputError(source, "", "must be a YAML map of parameters");
 
   const auto scalar = [&](const std::string& key, double* out) {
-    const YAML::Node n = root[key];
-    if (!n) return;
-    try {
-      *out = n.as<double>();
-    } catch (const YAML::Exception&) {
-      throw InputError(source, key, "must be a number");
-    }
+    if (const YAML::Node n = root[key]) *out = yaml::Number(n, source, key);
   };
   const auto list = [&](const std::string& key, std::vector<double>* out, double scale) {
     const YAML::Node n = root[key];
     if (!n) return;
-    if (!n.IsSequence()) throw InputError(source, key, "must be a list of numbers");
     out->clear();
-    for (size_t i = 0; i < n.size(); ++i) {
-      try {
-        out->push_back(n[i].as<double>() * scale);
-      } catch (const YAML::Exception&) {
-        throw InputError(source, key + "[" + std::to_string(i) + "]", "must be a number");
-      }
-    }
+    for (double v : yaml::Numbers(n, source, key)) out->push_back(v * scale);
   };
-  const std::set<std::string> known{
-      "base_mass",    "wheel_inertia",   "wheel_radius", "track_width",     "gravity",
-      "friction_x",   "friction_theta0", "torque_limit", "payload",         "link_masses",
-      "link_lengths", "servo_kp",        "servo_kd",     "arm_setpoint_deg"};
-  for (const auto& kv : root) {
-    if (!kv.first.IsScalar()) {
-      throw InputError(source, "", "a key is a list or a mapping, not a parameter name");
-    }
-    const std::string key = kv.first.as<std::string>();
-    if (!known.count(key)) {
-      const std::string closest = ClosestName(key, known);
-      throw InputError(source, key,
-                       "unknown parameter" +
-                           (closest.empty() ? "" : " (did you mean '" + closest + "'?)"));
-    }
-  }
+  yaml::RejectUnknownKeys(
+      root,
+      {"base_mass", "wheel_inertia", "wheel_radius", "track_width", "gravity",
+       "friction_x", "friction_theta0", "torque_limit", "payload", "link_masses",
+       "link_lengths", "servo_kp", "servo_kd", "arm_setpoint_deg"},
+      source, "");
   scalar("base_mass", &p.base_mass);
   scalar("wheel_inertia", &p.wheel_inertia);
   scalar("wheel_radius", &p.wheel_radius);

@@ -10,6 +10,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/common/yaml_fields_internal.h"
 #include "ampc/core/systems/discretize.h"
 
 namespace ampc {
@@ -63,23 +64,15 @@ class Reader {
 
   YAML::Node Required(const YAML::Node& parent, const std::string& key,
                       const std::string& field) const {
-    const YAML::Node n = parent[key];
-    if (!n) Fail(field, "missing");
-    return n;
+    return yaml::Required(parent, key, source_, field);
   }
 
   double Double(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) Fail(field, "must be a number");
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(field, "must be a number");
-    }
+    return yaml::Number(n, source_, field);
   }
 
   std::string String(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) Fail(field, "must be a string");
-    return n.as<std::string>();
+    return yaml::Text(n, source_, field);
   }
 
   std::vector<std::string> Strings(const YAML::Node& n, const std::string& field) const {
@@ -94,13 +87,9 @@ class Reader {
 
   Eigen::VectorXd Vector(const YAML::Node& n, const std::string& field) const {
     if (!n) return {};
-    if (!n.IsSequence()) Fail(field, "must be a list of numbers");
-    Eigen::VectorXd v(n.size());
-    for (size_t i = 0; i < n.size(); ++i) {
-      v(static_cast<Eigen::Index>(i)) =
-          Double(n[i], field + "[" + std::to_string(i) + "]");
-    }
-    return v;
+    const std::vector<double> v = yaml::Numbers(n, source_, field);
+    return Eigen::Map<const Eigen::VectorXd>(v.data(),
+                                             static_cast<Eigen::Index>(v.size()));
   }
 
   Eigen::MatrixXd Matrix(const YAML::Node& n, const std::string& field) const {
@@ -370,12 +359,7 @@ LpvFile ParseLegacyIdentifyFile(const YAML::Node& root, const Reader& rd) {
 
 LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   const Reader rd(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    rd.Fail("", std::string("not valid YAML: ") + e.what());
-  }
+  const YAML::Node root = yaml::LoadText(yaml_text, source);
   if (!root.IsMap()) rd.Fail("", "must be a YAML map (an LPV model file)");
   if (root["format"] && rd.String(root["format"], "format") != "ampc-lpv-model") {
     rd.Fail("format", "must be ampc-lpv-model");

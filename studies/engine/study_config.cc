@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "ampc/common/number_text.h"
-#include "ampc/studies/engine/yaml_util_internal.h"
+#include "ampc/common/yaml_fields_internal.h"
 
 namespace ampc {
 

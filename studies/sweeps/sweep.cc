@@ -16,11 +16,11 @@
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
-#include "ampc/studies/engine/yaml_util_internal.h"
 #include "ampc/studies/report/report.h"
 
 namespace ampc {

@@ -1,7 +1,9 @@
 #pragma once
 
-// Helpers for reading YAML configuration with errors that name the file and the field
-// (InputError, exit status 2). Private to the studies module.
+// Reading YAML fields with errors that name the file and the field (InputError, exit
+// status 2): the one set of helpers the study configuration, the sweep file, the plant
+// parameters and the LPV model files read with. Private to ampc's modules (not
+// installed: ampc's public headers do not include yaml-cpp).
 
 #include <string>
 #include <vector>
@@ -31,6 +33,18 @@ T As(const YAML::Node& node, const std::string& file, const std::string& field,
 
 /// A finite number.
 double Number(const YAML::Node& node, const std::string& file, const std::string& field);
+
+/// A list of finite numbers (items named field[i] in errors).
+std::vector<double> Numbers(const YAML::Node& node, const std::string& file,
+                            const std::string& field);
+
+/// A scalar as text.
+std::string Text(const YAML::Node& node, const std::string& file,
+                 const std::string& field);
+
+/// parent[key]; InputError(file, field, "missing") when it is absent.
+YAML::Node Required(const YAML::Node& parent, const std::string& key,
+                    const std::string& file, const std::string& field);
 
 /// A list of [a, b] pairs of numbers.
 std::vector<std::pair<double, double>> Pairs(const YAML::Node& node,

@@ -1,9 +1,10 @@
+#include "ampc/common/yaml_fields_internal.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "ampc/common/closest_name.h"
-#include "ampc/studies/engine/yaml_util_internal.h"
 
 namespace ampc::yaml {
 
@@ -39,6 +40,29 @@ double Number(const YAML::Node& node, const std::string& file, const std::string
   const double v = As<double>(node, file, field, "a number");
   if (!std::isfinite(v)) throw InputError(file, field, "expected a finite number");
   return v;
+}
+
+std::vector<double> Numbers(const YAML::Node& node, const std::string& file,
+                            const std::string& field) {
+  if (!node.IsSequence()) throw InputError(file, field, "expected a list of numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    out.push_back(Number(node[i], file, field + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+std::string Text(const YAML::Node& node, const std::string& file,
+                 const std::string& field) {
+  if (!node.IsScalar()) throw InputError(file, field, "expected a string");
+  return node.as<std::string>();
+}
+
+YAML::Node Required(const YAML::Node& parent, const std::string& key,
+                    const std::string& file, const std::string& field) {
+  const YAML::Node n = parent[key];
+  if (!n) throw InputError(file, field, "missing");
+  return n;
 }
 
 std::vector<std::pair<double, double>> Pairs(const YAML::Node& node,
