@@ -3,6 +3,8 @@ function(ampc_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  # The fixtures they share with the tests: "support/NAME.h" (tests/support/).
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
   ampc_target_warnings(${name})
 endfunction()
 

@@ -37,32 +37,10 @@
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
 #include "ampc/solvers/active_set/active_set_solver.h"
+#include "support/two_mass.h"
 
 namespace ampc {
 namespace {
-
-StateSpace TwoMass(double m1) {
-  const double m2 = 0.5, k = 20.0, c = 0.5;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
-  A(0, 2) = A(1, 3) = 1.0;
-  A(2, 0) = -2.0 * k / m1;
-  A(2, 1) = k / m1;
-  A(2, 2) = -c / m1;
-  A(3, 0) = k / m2;
-  A(3, 1) = -k / m2;
-  A(3, 3) = -c / m2;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
-  B(2, 0) = B(2, 1) = 1.0 / m1;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
-  C(0, 1) = 1.0;
-  return MakeStateSpace(A, B, C);
-}
-
-LpvModel TwoMassLpv() {
-  std::vector<LpvPoint> points;
-  for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, TwoMass(rho), {}, {}});
-  return LpvModel("rho", points);
-}
 
 bool Available(benchmark::State& state, const std::string& backend) {
   bool available = false;
@@ -75,28 +53,11 @@ bool Available(benchmark::State& state, const std::string& backend) {
   return available;
 }
 
-AdaptiveMpcSettings BenchSettings(const std::string& backend,
-                                  MpcFormulation formulation) {
-  AdaptiveMpcSettings s = AdaptiveMpcSettings::PaperTable8();
-  s.solver.backend = backend;
-  s.solver.formulation = formulation;
-  s.mpc.u_min = Eigen::VectorXd::Constant(1, -15.0);
-  s.mpc.u_max = Eigen::VectorXd::Constant(1, 15.0);
-  s.mpc.du_min = Eigen::VectorXd::Constant(1, -2.0);
-  s.mpc.du_max = Eigen::VectorXd::Constant(1, 2.0);
-  s.mpc.y_min = Eigen::VectorXd::Constant(1, -1.05);
-  s.mpc.y_max = Eigen::VectorXd::Constant(1, 1.05);
-  s.mpc.y_min_soft = {true};
-  s.mpc.y_max_soft = {true};
-  s.measurement_noise = Eigen::MatrixXd::Constant(1, 1, 1e-4);
-  return s;
-}
-
 void BM_AmpcStep(benchmark::State& state, const std::string& backend,
                  MpcFormulation formulation, bool lpv) {
   if (!Available(state, backend)) return;
-  const LpvModel model = TwoMassLpv();
-  const AdaptiveMpcSettings s = BenchSettings(backend, formulation);
+  const LpvModel model = testing::TwoMassLpv();
+  const AdaptiveMpcSettings s = testing::TwoMassMpcSettings(backend, formulation, 2.0);
   AdaptiveMpcController mpc(model, s);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
   Eigen::VectorXd y(1), w(2);
@@ -136,8 +97,8 @@ double Since(std::chrono::steady_clock::time_point* t) {
 void BM_AmpcStepSplit(benchmark::State& state, const std::string& backend,
                       MpcFormulation formulation, bool lpv) {
   if (!Available(state, backend)) return;
-  const LpvModel model = TwoMassLpv();
-  const AdaptiveMpcSettings s = BenchSettings(backend, formulation);
+  const LpvModel model = testing::TwoMassLpv();
+  const AdaptiveMpcSettings s = testing::TwoMassMpcSettings(backend, formulation, 2.0);
   const AdaptiveMpcController reference(model,
                                         s);  // its augmented model, filter, problem
   const LpvModel& augmented = reference.augmented_model();
@@ -240,9 +201,9 @@ void BM_AmpcStepSplit(benchmark::State& state, const std::string& backend,
 // interpolated continuous model discretized (ZOH, matrix exponential) and augmented with
 // the disturbance state (LpvDiscretization::kExact).
 void BM_AmpcDiscretization(benchmark::State& state, bool exact) {
-  const LpvModel model = TwoMassLpv();
+  const LpvModel model = testing::TwoMassLpv();
   const AdaptiveMpcController reference(
-      model, BenchSettings("active_set", MpcFormulation::kCondensed));
+      model, testing::TwoMassMpcSettings("active_set", MpcFormulation::kCondensed, 2.0));
   const LpvModel& augmented = reference.augmented_model();
   StateSpace continuous = model.points().front().model;
   StateSpace m = augmented.points().front().model;
@@ -262,7 +223,7 @@ void BM_AmpcDiscretization(benchmark::State& state, bool exact) {
 // One step of the LQG loop (Kalman filter, LQR with integral action) on the same plant
 // (input 0, output the measured position), for scale.
 void BM_LqgStep(benchmark::State& state) {
-  const StateSpace full = TwoMass(0.3);
+  const StateSpace full = testing::TwoMass(0.3);
   const StateSpace plant = MakeStateSpace(full.A, full.B.col(0), full.C);
   LqgLoopSettings settings;
   settings.q = Eigen::VectorXd::Constant(1, 1.0);

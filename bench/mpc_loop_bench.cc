@@ -16,31 +16,13 @@
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
+#include "support/two_mass.h"
 
 namespace ampc {
 namespace {
 
-StateSpace LoopTwoMass(double m1) {
-  const double m2 = 0.5, k = 20.0, c = 0.5;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
-  A(0, 2) = A(1, 3) = 1.0;
-  A(2, 0) = -2.0 * k / m1;
-  A(2, 1) = k / m1;
-  A(2, 2) = -c / m1;
-  A(3, 0) = k / m2;
-  A(3, 1) = -k / m2;
-  A(3, 3) = -c / m2;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
-  B(2, 0) = B(2, 1) = 1.0 / m1;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
-  C(0, 1) = 1.0;
-  return MakeStateSpace(A, B, C);
-}
-
 void BM_MpcLoop1000(benchmark::State& state) {
-  std::vector<LpvPoint> points;
-  for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, LoopTwoMass(rho), {}, {}});
-  const LpvModel model("rho", points);
+  const LpvModel model = testing::TwoMassLpv();
   AdaptiveMpcSettings s = AdaptiveMpcSettings::PaperTable8();
   s.mpc.u_min = Eigen::VectorXd::Constant(1, -15.0);
   s.mpc.u_max = Eigen::VectorXd::Constant(1, 15.0);

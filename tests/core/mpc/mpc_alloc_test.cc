@@ -20,6 +20,7 @@
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/solvers/ipm/ipm_solver.h"
 #include "support/mpc_test_util.h"
+#include "support/two_mass.h"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -119,51 +120,15 @@ TEST(MpcAllocation, BuilderUpdateShiftAndExtractDoNotAllocate) {
   }
 }
 
-// A synthetic LPV two-mass spring–damper (first mass ρ kg, 4 states, inputs [u; d], the
-// second position measured), the plant of bench/mpc_bench.cc: paper-size (Table 8).
-StateSpace AllocTwoMass(double m1) {
-  const double m2 = 0.5, k = 20.0, c = 0.5;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
-  A(0, 2) = A(1, 3) = 1.0;
-  A(2, 0) = -2.0 * k / m1;
-  A(2, 1) = k / m1;
-  A(2, 2) = -c / m1;
-  A(3, 0) = k / m2;
-  A(3, 1) = -k / m2;
-  A(3, 3) = -c / m2;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
-  B(2, 0) = B(2, 1) = 1.0 / m1;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
-  C(0, 1) = 1.0;
-  return MakeStateSpace(A, B, C);
-}
-
-AdaptiveMpcSettings AllocSettings(MpcFormulation formulation, const char* backend) {
-  AdaptiveMpcSettings s = AdaptiveMpcSettings::PaperTable8();
-  s.solver.backend = backend;
-  s.solver.formulation = formulation;
-  s.mpc.u_min = Eigen::VectorXd::Constant(1, -15.0);
-  s.mpc.u_max = Eigen::VectorXd::Constant(1, 15.0);
-  s.mpc.du_min = Eigen::VectorXd::Constant(1, -0.1);
-  s.mpc.du_max = Eigen::VectorXd::Constant(1, 0.1);
-  s.mpc.y_min = Eigen::VectorXd::Constant(1, -1.05);
-  s.mpc.y_max = Eigen::VectorXd::Constant(1, 1.05);
-  s.mpc.y_min_soft = {true};
-  s.mpc.y_max_soft = {true};
-  s.measurement_noise = Eigen::MatrixXd::Constant(1, 1, 1e-4);
-  return s;
-}
-
 // The whole adaptive step (LPV interpolation, Kalman correction, condensing, the QP
 // matrices rewritten, warm start, solve, plan, prediction) with ρ moving every sample
 // (so every step is a model change) and the bounds active part of the time.
 TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
   if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
-  std::vector<LpvPoint> points;
-  for (double rho : {0.2, 0.3, 0.4}) points.push_back({rho, AllocTwoMass(rho), {}, {}});
-  const LpvModel model("rho", points);
+  // The plant of bench/mpc_bench.cc (support/two_mass.h): paper-size (Table 8).
+  const LpvModel model = testing::TwoMassLpv();
   for (MpcFormulation f : testing::AllFormulations()) {
-    AdaptiveMpcController mpc(model, AllocSettings(f, "active_set"));
+    AdaptiveMpcController mpc(model, testing::TwoMassMpcSettings("active_set", f, 0.1));
     const StateSpace plant = DiscretizeZoh(model.At(0.3), 0.01);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
     Eigen::VectorXd y(1), w(2), x_next(4);
@@ -206,7 +171,8 @@ TEST(MpcAllocation, AdaptiveStepWithModelChangeEverySampleDoesNotAllocate) {
   }
   // The counter sees what allocates on this path: the exact discretization (a matrix
   // exponential per sample) is the option that does.
-  AdaptiveMpcSettings exact = AllocSettings(MpcFormulation::kCondensed, "active_set");
+  AdaptiveMpcSettings exact =
+      testing::TwoMassMpcSettings("active_set", MpcFormulation::kCondensed, 0.1);
   exact.discretization = LpvDiscretization::kExact;
   AdaptiveMpcController mpc(model, exact);
   const Eigen::VectorXd y = Eigen::VectorXd::Zero(1);

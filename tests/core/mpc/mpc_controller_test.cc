@@ -19,6 +19,7 @@
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/core/systems/state_space.h"
 #include "support/mpc_test_util.h"
+#include "support/two_mass.h"
 
 namespace ampc {
 namespace {
@@ -60,35 +61,13 @@ LpvModel PendulumLpv() {
   return LpvModel("rho", std::move(points));
 }
 
-// A stable two-mass spring–damper (mass m1 tied to the wall and to m2 by springs k,
-// dampers c on each mass): states [x1, x2, v1, v2], inputs [u on mass 1 (times
-// `gain`), disturbance force on mass 1], output x2. Static gain x2 = (u + d)/k.
-StateSpace TwoMass(double gain = 1.0, double m1 = 1.0) {
-  const double m2 = 0.5, k = 2.0, c = 0.5;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4, 4);
-  A(0, 2) = A(1, 3) = 1.0;
-  A(2, 0) = -2.0 * k / m1;
-  A(2, 1) = k / m1;
-  A(2, 2) = -c / m1;
-  A(3, 0) = k / m2;
-  A(3, 1) = -k / m2;
-  A(3, 3) = -c / m2;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(4, 2);
-  B(2, 0) = gain / m1;
-  B(2, 1) = 1.0 / m1;
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(1, 4);
-  C(0, 1) = 1.0;
-  return MakeStateSpace(A, B, C);
-}
+// The two-mass spring–damper of support/two_mass.h with soft springs (k = 2 N/m, so
+// the static gain is x2 = (u + d)/2), ρ = m1 ∈ {0.5, 1.0, 1.5} kg: an LPV model that a
+// short output-feedback MPC can stabilize (the pendulum on a cart with the cart position
+// as the only output is not stabilized by these horizons without a terminal cost).
+constexpr double kSoftSpring = 2.0;
 
-// The two-mass system with ρ = m1 ∈ {0.5, 1.0, 1.5} kg (an LPV model that a short
-// output-feedback MPC can stabilize; the pendulum on a cart with the cart position as
-// the only output is not stabilized by these horizons without a terminal cost).
-LpvModel TwoMassLpv() {
-  std::vector<LpvPoint> points;
-  for (double rho : {0.5, 1.0, 1.5}) points.push_back({rho, TwoMass(1.0, rho), {}, {}});
-  return LpvModel("m1", std::move(points));
-}
+LpvModel TwoMassLpv() { return testing::TwoMassLpv({0.5, 1.0, 1.5}, kSoftSpring, "m1"); }
 
 // ---------------------------------------------------------------------------------
 // LQR limit: no constraints, m = p, long horizon → first move −K x0 (DARE gain).
@@ -355,8 +334,10 @@ TEST_P(MpcOffsetFree, ConstantInputDisturbanceGivesZeroSteadyStateError) {
     s.solver.formulation = f;
     s.solver.qp = QpSettings::HighAccuracy();
     // Plain MPC: a one-point LPV model. The plant's manipulated gain may differ.
-    AdaptiveMpcController mpc(LpvModel("rho", {{0.0, TwoMass(), {}, {}}}), s);
-    const StateSpace plant = DiscretizeZoh(TwoMass(gain), s.ts);
+    AdaptiveMpcController mpc(
+        LpvModel("rho", {{0.0, testing::TwoMass(1.0, kSoftSpring), {}, {}}}), s);
+    const StateSpace plant =
+        DiscretizeZoh(testing::TwoMass(1.0, kSoftSpring, gain), s.ts);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
     const double d = 0.7, ref = 1.0;
     const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, ref);
@@ -388,8 +369,9 @@ INSTANTIATE_TEST_SUITE_P(Registry, MpcOffsetFree,
 TEST(MpcKalman, TimeVaryingEqualsSteadyStateForFixedModel) {
   AdaptiveMpcSettings s = TwoMassSettings();
   s.state_noise = 1e-3 * Eigen::MatrixXd::Identity(4, 4);
-  AdaptiveMpcController mpc(LpvModel("rho", {{0.0, TwoMass(), {}, {}}}), s);
-  const StateSpace plant = DiscretizeZoh(TwoMass(), s.ts);
+  AdaptiveMpcController mpc(
+      LpvModel("rho", {{0.0, testing::TwoMass(1.0, kSoftSpring), {}, {}}}), s);
+  const StateSpace plant = DiscretizeZoh(testing::TwoMass(1.0, kSoftSpring), s.ts);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(4);
   const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, 0.5);
   for (int k = 0; k < 400; ++k) {
