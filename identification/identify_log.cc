@@ -7,7 +7,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 
 namespace ampc {
 namespace {
@@ -220,7 +222,7 @@ LogIdentification IdentifyLog(const LogData& log, const IdentifyLogOptions& opti
 void WriteValidationCsv(std::ostream& os, const LogIdentification& result) {
   const LpvFile& file = result.file;
   const double tolerance = result.rho_tolerance;
-  os << "rho,output,k,y,one_step,k_step\n";
+  os << CsvLine({"rho", "output", "k", "y", "one_step", "k_step"}) << "\n";
   for (const PointValidation& v : result.validation) {
     std::size_t run = 0;
     for (const HeldOutSegment& h : result.split.held_out) {
@@ -228,12 +230,11 @@ void WriteValidationCsv(std::ostream& os, const LogIdentification& result) {
       const ValidationResult& r = v.runs[run++];
       for (int o = 0; o < file.ny(); ++o) {
         for (Eigen::Index k = 0; k < h.data.y.rows(); ++k) {
-          char line[200];
-          std::snprintf(line, sizeof line, "%.6g,%s,%ld,%.9g,%.9g,%.9g\n", v.rho,
-                        file.outputs[static_cast<std::size_t>(o)].c_str(),
-                        static_cast<long>(k), h.data.y(k, o), r.one_step(k, o),
-                        r.k_step(k, o));
-          os << line;
+          os << CsvLine({SignificantText(v.rho, 6), file.outputs[static_cast<std::size_t>(o)],
+                         std::to_string(k), SignificantText(h.data.y(k, o), 9),
+                         SignificantText(r.one_step(k, o), 9),
+                         SignificantText(r.k_step(k, o), 9)})
+             << "\n";
         }
       }
     }
@@ -242,15 +243,17 @@ void WriteValidationCsv(std::ostream& os, const LogIdentification& result) {
 
 void WriteOrderScanCsv(std::ostream& os, const std::vector<OrderScanRow>& rows,
                        int k_steps) {
-  os << "order,parameters,fit_percent,residual_rms,held_out_one_step_fit,"
-        "held_out_k_step_fit,held_out_residual_rms,lags_outside,k_steps\n";
-  const std::streamsize precision = os.precision(10);
+  os << CsvLine({"order", "parameters", "fit_percent", "residual_rms", "held_out_one_step_fit",
+                 "held_out_k_step_fit", "held_out_residual_rms", "lags_outside", "k_steps"})
+     << "\n";
   for (const OrderScanRow& r : rows) {
-    os << r.order << ',' << r.parameters << ',' << r.fit << ',' << r.residual << ','
-       << r.one_step << ',' << r.k_step << ',' << r.held_out_residual << ','
-       << r.lags_outside << ',' << k_steps << '\n';
+    os << CsvLine({std::to_string(r.order), std::to_string(r.parameters),
+                   SignificantText(r.fit, 10), SignificantText(r.residual, 10),
+                   SignificantText(r.one_step, 10), SignificantText(r.k_step, 10),
+                   SignificantText(r.held_out_residual, 10), std::to_string(r.lags_outside),
+                   std::to_string(k_steps)})
+       << "\n";
   }
-  os.precision(precision);
 }
 
 }  // namespace ampc

@@ -9,20 +9,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
+#include "ampc/common/yaml_fields_internal.h"
 #include "ampc/core/systems/discretize.h"
 
 namespace ampc {
 namespace {
-
-// The shortest decimal that reads back as exactly v.
-std::string Number(double v) {
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 std::string Quoted(const std::string& s) {
   std::string out = "\"";
@@ -35,7 +27,7 @@ std::string Quoted(const std::string& s) {
 
 std::string Row(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Number(v(i));
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + RoundTripText(v(i));
   return s + "]";
 }
 
@@ -72,23 +64,15 @@ class Reader {
 
   YAML::Node Required(const YAML::Node& parent, const std::string& key,
                       const std::string& field) const {
-    const YAML::Node n = parent[key];
-    if (!n) Fail(field, "missing");
-    return n;
+    return yaml::Required(parent, key, source_, field);
   }
 
   double Double(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) Fail(field, "must be a number");
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(field, "must be a number");
-    }
+    return yaml::Number(n, source_, field);
   }
 
   std::string String(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) Fail(field, "must be a string");
-    return n.as<std::string>();
+    return yaml::Text(n, source_, field);
   }
 
   std::vector<std::string> Strings(const YAML::Node& n, const std::string& field) const {
@@ -103,13 +87,9 @@ class Reader {
 
   Eigen::VectorXd Vector(const YAML::Node& n, const std::string& field) const {
     if (!n) return {};
-    if (!n.IsSequence()) Fail(field, "must be a list of numbers");
-    Eigen::VectorXd v(n.size());
-    for (size_t i = 0; i < n.size(); ++i) {
-      v(static_cast<Eigen::Index>(i)) =
-          Double(n[i], field + "[" + std::to_string(i) + "]");
-    }
-    return v;
+    const std::vector<double> v = yaml::Numbers(n, source_, field);
+    return Eigen::Map<const Eigen::VectorXd>(v.data(),
+                                             static_cast<Eigen::Index>(v.size()));
   }
 
   Eigen::MatrixXd Matrix(const YAML::Node& n, const std::string& field) const {
@@ -265,16 +245,16 @@ std::string LpvFileToYaml(const LpvFile& file) {
   out << "parameter: " << Quoted(file.parameter) << "\n";
   std::string grid = "[";
   for (size_t i = 0; i < file.points.size(); ++i)
-    grid += (i ? ", " : "") + Number(file.points[i].rho);
+    grid += (i ? ", " : "") + RoundTripText(file.points[i].rho);
   out << "grid: " << grid << "]\n";
-  out << "ts: " << Number(file.ts) << "\n";
+  out << "ts: " << RoundTripText(file.ts) << "\n";
   if (!file.source.empty()) out << "source: " << Quoted(file.source) << "\n";
   if (!file.states.empty()) out << "states: " << Names(file.states) << "\n";
   if (!file.inputs.empty()) out << "inputs: " << Names(file.inputs) << "\n";
   if (!file.outputs.empty()) out << "outputs: " << Names(file.outputs) << "\n";
   out << "points:\n";
   for (const LpvFilePoint& p : file.points) {
-    out << "  - rho: " << Number(p.rho) << "\n";
+    out << "  - rho: " << RoundTripText(p.rho) << "\n";
     out << "    x_op: " << Row(p.x_op) << "\n";
     out << "    u_op: " << Row(p.u_op) << "\n";
     if (p.continuous) WriteModel(out, "continuous", *p.continuous);
@@ -285,7 +265,7 @@ std::string LpvFileToYaml(const LpvFile& file) {
     if (!p.fit.empty()) {
       out << "    fit:\n";
       for (const auto& [name, value] : p.fit)
-        out << "      " << Quoted(name) << ": " << Number(value) << "\n";
+        out << "      " << Quoted(name) << ": " << RoundTripText(value) << "\n";
     }
   }
   return out.str();
@@ -380,12 +360,7 @@ LpvFile ParseLegacyIdentifyFile(const YAML::Node& root, const Reader& rd) {
 
 LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   const Reader rd(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    rd.Fail("", std::string("not valid YAML: ") + e.what());
-  }
+  const YAML::Node root = yaml::LoadText(yaml_text, source);
   if (!root.IsMap()) rd.Fail("", "must be a YAML map (an LPV model file)");
   if (root["format"] && rd.String(root["format"], "format") != "ampc-lpv-model") {
     rd.Fail("format", "must be ampc-lpv-model");

@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/identification/identify_log.h"
 #include "ampc/models/plant_parameters.h"
