@@ -1,0 +1,172 @@
+// The ipm backend's engine factory and what the engines share (ipm_engine_internal.h).
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ampc/solvers/ipm/ipm_engine_internal.h"
+#include "ampc/solvers/linalg/csc_kernels_internal.h"
+
+namespace ampc::internal {
+
+namespace {
+
+// Sparse normal equations (CHOLMOD supernodal) instead of the KKT LDLᵀ when the KKT
+// factorization costs more than kNormalMinFlops and the normal matrix's Cholesky
+// factor fewer than kNormalFlopRatio times as many flops; never when AᵀA could hold
+// more than kNormalMaxEntries entries (a dense row: BOYD1).
+constexpr double kNormalMinFlops = 1e8;
+constexpr double kNormalFlopRatio = 2.0;
+constexpr double kNormalMaxEntries = 3e7;
+
+// Whether kAuto takes the normal equations over the KKT engine of kkt_flops: an upper
+// bound of AᵀA's entries first, then the normal matrix's analysis (into *normal).
+bool PreferNormal(const IpmData& d, double kkt_flops,
+                  std::unique_ptr<IpmLinearEngine>* normal) {
+  if (!(kkt_flops > kNormalMinFlops)) return false;
+  const IpmRows& rows = d.rows;
+  std::vector<int> row_count(d.m, 0);
+  for (int k = 0; k < d.A.nonZeros(); ++k) ++row_count[d.A.innerIndexPtr()[k]];
+  double entries = d.P.nonZeros() + d.n;
+  for (int i = 0; i < d.m; ++i) {
+    if (rows.kind[i] != kEqualityRow && rows.kind[i] != kGeneralRow) continue;
+    entries += static_cast<double>(row_count[i]) * row_count[i];
+  }
+  if (entries > kNormalMaxEntries) return false;
+  *normal = MakeIpmNormalEngine(d);
+  return *normal != nullptr && (*normal)->FactorFlops() < kNormalFlopRatio * kkt_flops;
+}
+
+}  // namespace
+
+SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
+  SparseMatrixd s = matrix.ToSparse();
+  s.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+  s.makeCompressed();
+  return s;
+}
+
+void IpmLinearEngine::Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yfull,
+                               Eigen::VectorXd* ax, Eigen::VectorXd* px,
+                               Eigen::VectorXd* aty) {
+  Multiply(data_.A, x, ax);
+  Multiply(data_.P, x, px);
+  MultiplyTransposed(data_.A, yfull, aty);
+}
+
+void IpmLinearEngine::CompleteRowProducts(const Eigen::VectorXd&, Eigen::VectorXd*) {}
+
+bool IpmLinearEngine::AcceptsValues(const QpProblem&, const SparseMatrixd&,
+                                    const SparseMatrixd&) const {
+  return true;
+}
+
+std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& request,
+                                                     const IpmData& data,
+                                                     std::string* error) {
+  std::unique_ptr<IpmLinearEngine> engine;
+  double kkt_flops = 0.0;
+  if (request.stages_fit) {
+    engine = MakeIpmRiccatiEngine(data, *request.stages);
+  } else if (request.engine == IpmEngine::kDense ||
+             (request.engine == IpmEngine::kAuto && request.dense_storage &&
+              data.n <= kIpmDenseMaxN)) {
+    // Forced, sparse storage is converted (n ≤ kIpmDenseMaxN: DoCanSolve).
+    return MakeIpmDenseEngine(data);
+  } else if (request.engine == IpmEngine::kNormal) {
+    engine = MakeIpmNormalEngine(data);
+    if (engine == nullptr) {
+      *error = "CHOLMOD analysis of the normal matrix failed";
+      return nullptr;
+    }
+  } else {
+    engine = MakeIpmKktEngine(data);
+    if (engine == nullptr) {
+      *error = "AMD ordering of the KKT matrix failed";
+      return nullptr;
+    }
+    kkt_flops = engine->FactorFlops();
+    std::unique_ptr<IpmLinearEngine> normal;
+    if (request.engine == IpmEngine::kAuto && PreferNormal(data, kkt_flops, &normal)) {
+      engine = std::move(normal);
+    }
+  }
+  if (request.verbose) {
+    const IpmEngine kind = engine->kind();
+    int nk = engine->order();
+    if (kind == IpmEngine::kNormal) IpmKktIndices(data, &nk);
+    std::fprintf(stderr, "ipm: KKT %d, LDL flops %.2e, normal flops %.2e: %s\n", nk,
+                 kkt_flops, kind == IpmEngine::kNormal ? engine->FactorFlops() : 0.0,
+                 kind == IpmEngine::kRiccati  ? "Riccati"
+                 : kind == IpmEngine::kNormal ? "normal equations"
+                                              : "KKT");
+  }
+  return engine;
+}
+
+std::vector<int> IpmKktIndices(const IpmData& data, int* nk) {
+  std::vector<int> kidx(data.m, -1);
+  *nk = data.n;
+  for (int i = 0; i < data.m; ++i) {
+    const signed char k = data.rows.kind[i];
+    if (k == kEqualityRow || k == kGeneralRow) kidx[i] = (*nk)++;
+  }
+  return kidx;
+}
+
+void IpmKktRhs(const IpmData& data, const std::vector<int>& kidx, const IpmNewton& nt,
+               Eigen::VectorXd* bp) {
+  Eigen::VectorXd& b = *bp;
+  const IpmRows& rows = data.rows;
+  b.head(data.n) = nt.rhs_x;  // − Σ_b a c over the bound rows: one nonzero each.
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kBoundRow) b[rows.bound_col[i]] -= rows.bound_a[i] * nt.cvec[i];
+  }
+  for (int i = 0; i < data.m; ++i) {
+    if (kidx[i] < 0) continue;
+    b[kidx[i]] = rows.kind[i] == kEqualityRow ? nt.rhs_e[i] : -nt.cvec[i] / nt.theta[i];
+  }
+}
+
+void IpmKktRowSteps(const IpmData& data, const std::vector<int>& kidx,
+                    const Eigen::VectorXd& sol, IpmNewton* nt) {
+  const IpmRows& rows = data.rows;
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kEqualityRow) {
+      nt->dyw[i] = sol[kidx[i]];
+    } else if (rows.IsInequality(i)) {
+      nt->dyw[i] = nt->theta[i] * nt->adx[i] + nt->cvec[i];
+    } else {
+      nt->dyw[i] = 0.0;
+    }
+  }
+}
+
+void IpmNormalRhs(const IpmData& data, const IpmNewton& nt, Eigen::VectorXd* t_m,
+                  Eigen::VectorXd* b) {
+  const IpmRows& rows = data.rows;
+  for (int i = 0; i < data.m; ++i) {
+    (*t_m)[i] = rows.kind[i] == kEqualityRow ? nt.rhs_e[i] / nt.delta_eq
+                : rows.IsInequality(i)       ? -nt.cvec[i]
+                                             : 0.0;
+  }
+  MultiplyTransposed(data.A, *t_m, b);
+  *b = nt.rhs_x + *b;
+}
+
+void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt) {
+  const IpmRows& rows = data.rows;
+  Multiply(data.A, nt->dx, &nt->adx);
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kEqualityRow) {
+      nt->dyw[i] = (nt->adx[i] - nt->rhs_e[i]) / nt->delta_eq;
+    } else if (rows.IsInequality(i)) {
+      nt->dyw[i] = nt->theta[i] * nt->adx[i] + nt->cvec[i];
+    } else {
+      nt->dyw[i] = 0.0;
+    }
+  }
+}
+
+}  // namespace ampc::internal

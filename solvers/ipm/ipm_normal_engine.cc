@@ -1,0 +1,142 @@
+// The ipm backend's sparse normal-equations engine: the normal matrix of the dense
+// engine, P + ρI + Aᵀ diag(w) A over the bounds, equality and general rows, in sparse
+// form, factored by CHOLMOD's supernodal Cholesky (symbolic analysis once).
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <Eigen/CholmodSupport>
+
+#include "ampc/solvers/ipm/ipm_engine_internal.h"
+
+namespace ampc::internal {
+
+namespace {
+
+// ρ and δ at which the normal matrix is assembled for its analysis (the values do not
+// change its pattern): the method's starting weights.
+constexpr double kAnalysisRho = 1e-6;
+constexpr double kAnalysisDelta = 1e-4;
+constexpr double kAnalysisDeltaMin = 1e-9;
+
+class NormalEngine final : public IpmLinearEngine {
+ public:
+  explicit NormalEngine(const IpmData& data) : IpmLinearEngine(data) {}
+
+  // The normal matrix's pattern and its analysis; false when CHOLMOD fails.
+  bool Analyze();
+
+  IpmEngine kind() const override { return IpmEngine::kNormal; }
+  int order() const override { return data_.n; }
+  double FactorFlops() const override { return flops_; }
+  bool CheckConvex(double shift) override;
+  bool Factor(const IpmNewton& nt) override;
+  void Solve(IpmNewton* nt) override;
+
+ private:
+  // Ns = P + diag + Bᵀ W B at ρ, δ_eq and Θ.
+  void Assemble(double rho, double delta_eq, const Eigen::VectorXd& theta);
+
+  std::vector<int> rows_;  // Equality and general rows.
+  double flops_ = 0.0;     // Of the normal matrix's factor.
+  // The rows as a sparse matrix, weighted, the diagonal and the normal matrix.
+  SparseMatrixd Bs_, Bw_, Ns_, Dg_;
+  Eigen::VectorXd row_weight_;
+  Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> chol_;
+  Eigen::VectorXd t_m_;  // m: scratch of the right-hand side.
+};
+
+bool NormalEngine::Analyze() {
+  const IpmData& d = data_;
+  rows_.clear();
+  for (int i = 0; i < d.m; ++i) {
+    if (d.rows.kind[i] == kEqualityRow || d.rows.kind[i] == kGeneralRow)
+      rows_.push_back(i);
+  }
+  std::vector<Eigen::Triplet<double, int>> t;
+  std::vector<int> position(d.m, -1);
+  for (size_t r = 0; r < rows_.size(); ++r) position[rows_[r]] = static_cast<int>(r);
+  for (int j = 0; j < d.n; ++j) {
+    for (SparseMatrixd::InnerIterator it(d.A, j); it; ++it) {
+      if (position[it.row()] >= 0) t.emplace_back(position[it.row()], j, it.value());
+    }
+  }
+  Bs_.resize(static_cast<Eigen::Index>(rows_.size()), d.n);
+  Bs_.setFromTriplets(t.begin(), t.end());
+  Bs_.makeCompressed();
+  row_weight_.setOnes(static_cast<Eigen::Index>(rows_.size()));
+  Dg_.resize(d.n, d.n);
+  Dg_.setIdentity();
+  Dg_.makeCompressed();
+  t_m_.setZero(d.m);
+  Assemble(kAnalysisRho, std::max(kAnalysisDelta, kAnalysisDeltaMin),
+           Eigen::VectorXd::Ones(d.m));
+  chol_.analyzePattern(Ns_);
+  flops_ = chol_.cholmod().fl;
+  return chol_.info() == Eigen::Success;
+}
+
+void NormalEngine::Assemble(double rho, double delta_eq, const Eigen::VectorXd& theta) {
+  const IpmData& d = data_;
+  const IpmRows& rows = d.rows;
+  for (size_t r = 0; r < rows_.size(); ++r) {
+    const int i = rows_[r];
+    row_weight_[static_cast<Eigen::Index>(r)] =
+        std::sqrt(rows.kind[i] == kEqualityRow ? 1.0 / delta_eq : theta[i]);
+  }
+  Bw_ = Bs_;
+  for (int k = 0; k < Bw_.nonZeros(); ++k)
+    Bw_.valuePtr()[k] *= row_weight_[Bw_.innerIndexPtr()[k]];
+  for (int j = 0; j < d.n; ++j) Dg_.valuePtr()[j] = rho;
+  for (int i = 0; i < d.m; ++i) {
+    if (rows.kind[i] == kBoundRow)
+      Dg_.valuePtr()[rows.bound_col[i]] += theta[i] * rows.bound_a[i] * rows.bound_a[i];
+  }
+  const SparseMatrixd bt = Bw_.transpose();
+  Ns_ = bt * Bw_;
+  Ns_ += d.P;
+  Ns_ += Dg_;
+  Ns_.makeCompressed();
+}
+
+// By CHOLMOD's factor of P0 + shift·I.
+bool NormalEngine::CheckConvex(double shift) {
+  SparseMatrixd S = data_.P0;
+  SparseMatrixd I(data_.n, data_.n);
+  I.setIdentity();
+  S += shift * I;
+  Eigen::CholmodSupernodalLLT<SparseMatrixd, Eigen::Lower> pc(S);
+  return pc.info() == Eigen::Success;
+}
+
+bool NormalEngine::Factor(const IpmNewton& nt) {
+  Assemble(nt.rho, nt.delta_eq, nt.theta);
+  chol_.factorize(Ns_);
+  return chol_.info() == Eigen::Success;
+}
+
+void NormalEngine::Solve(IpmNewton* nt) {
+  Eigen::VectorXd& dx = nt->dx;
+  IpmNormalRhs(data_, *nt, &t_m_, &dx);
+  const Eigen::VectorXd b = dx;
+  dx = chol_.solve(b);
+  for (int it = 0; it < 2; ++it) {  // Refinement on the normal equations.
+    const Eigen::VectorXd r = b - Ns_ * dx;
+    if (!(r.lpNorm<Eigen::Infinity>() > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>())))
+      break;
+    dx += chol_.solve(r);
+  }
+  IpmNormalRowSteps(data_, nt);
+}
+
+}  // namespace
+
+std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data) {
+  auto engine = std::make_unique<NormalEngine>(data);
+  if (!engine->Analyze()) return nullptr;
+  return engine;
+}
+
+}  // namespace ampc::internal
