@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ampc/solvers/linalg/csc_kernels_internal.h"
+#include "ampc/solvers/linalg/ruiz_scaling_internal.h"
 #include "ampc/solvers/linalg/sparse_ldl_internal.h"
 
 namespace ampc {
@@ -23,8 +24,6 @@ constexpr double kRhoMin = 1e-6;               // ρ of free rows, and lower cla
 constexpr double kRhoMax = 1e6;                // Upper clamp of ρ.
 constexpr double kEqualityRhoFactor = 1e3;     // ρ multiplier on equality rows.
 constexpr double kEqualityTolerance = 1e-4;    // Scaled u − l below which a row is "=".
-constexpr double kMinScaling = 1e-4;           // Ruiz: norms below this are left alone.
-constexpr double kMaxScaling = 1e4;            // Ruiz: norms clamped to this.
 constexpr double kEpsPrimalInfeasible = 1e-6;  // OSQP: 1e-4 (see the header).
 constexpr double kEpsDualInfeasible = 1e-6;    // OSQP: 1e-4 (see the header).
 constexpr int kCheckInterval = 5;              // Termination check every 5 iterations.
@@ -35,15 +34,6 @@ constexpr int kPolishRefinements = 8;          // Iterative refinement steps.
 constexpr int kPolishRounds = 4;               // Active-set corrections per polish.
 constexpr int kInfeasibleChecks = 4;        // Consecutive checks a certificate must hold.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
-
-double InfNorm(const Eigen::VectorXd& v) {
-  return v.size() > 0 ? v.lpNorm<Eigen::Infinity>() : 0.0;
-}
-
-double LimitScaling(double v) {
-  if (v < kMinScaling) return 1.0;
-  return std::min(v, kMaxScaling);
-}
 
 // Copies the values of `m` into `pattern` (same sizes). Returns false when `m` has a
 // nonzero outside the pattern (then `pattern` is unspecified).
@@ -91,6 +81,7 @@ struct AdmmSolver::Workspace {
   Eigen::VectorXd D, Dinv, E, Einv;
   double c = 1.0;
   Eigen::VectorXd q, l, u;  // Scaled vectors (±∞ for absent bounds).
+  internal::RuizScaling ruiz;
 
   // ρ per row and its type: -1 free, 0 inequality, 1 equality.
   double rho = 0.1;
@@ -196,58 +187,14 @@ void AdmmSolver::Workspace::BuildKktPattern() {
   }
 }
 
+// Ruiz equilibration with cost scaling (RuizScaling) of the scaled copies P, A.
 void AdmmSolver::Workspace::Scale(int iterations) {
   std::copy(P0.valuePtr(), P0.valuePtr() + P0.nonZeros(), P.valuePtr());
   std::copy(A0.valuePtr(), A0.valuePtr() + A0.nonZeros(), A.valuePtr());
-  D.setOnes(n);
-  E.setOnes(m);
-  c = 1.0;
-  tmp_n.setZero(n);
-  tmp_m.setZero(m);
-  double* pv = P.valuePtr();
-  double* av = A.valuePtr();
-  const int* p_outer = P.outerIndexPtr();
-  const int* p_inner = P.innerIndexPtr();
-  const int* a_outer = A.outerIndexPtr();
-  const int* a_inner = A.innerIndexPtr();
-  Eigen::VectorXd qs = q;  // q already holds the unscaled q on entry.
-  for (int it = 0; it < iterations; ++it) {
-    // Column norms of [P; A] and row norms of A.
-    tmp_m.setZero();
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        norm = std::max(norm, std::abs(pv[k]));
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
-        norm = std::max(norm, std::abs(av[k]));
-        tmp_m[a_inner[k]] = std::max(tmp_m[a_inner[k]], std::abs(av[k]));
-      }
-      tmp_n[j] = 1.0 / std::sqrt(LimitScaling(norm));
-    }
-    for (int i = 0; i < m; ++i) tmp_m[i] = 1.0 / std::sqrt(LimitScaling(tmp_m[i]));
-    for (int j = 0; j < n; ++j) {
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        pv[k] *= tmp_n[p_inner[k]] * tmp_n[j];
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k)
-        av[k] *= tmp_m[a_inner[k]] * tmp_n[j];
-    }
-    qs.array() *= tmp_n.array();
-    D.array() *= tmp_n.array();
-    E.array() *= tmp_m.array();
-    // Cost scaling: mean column norm of P and ‖q‖∞.
-    double mean = 0.0;
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        norm = std::max(norm, std::abs(pv[k]));
-      mean += norm;
-    }
-    mean = n > 0 ? mean / n : 0.0;
-    const double gamma = 1.0 / LimitScaling(std::max(mean, InfNorm(qs)));
-    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
-    qs *= gamma;
-    c *= gamma;
-  }
+  ruiz.Equilibrate(&P, &A, q, iterations);  // q holds the unscaled q on entry.
+  D = ruiz.D();
+  E = ruiz.E();
+  c = ruiz.c();
   Dinv = D.cwiseInverse();
   Einv = E.cwiseInverse();
 }

@@ -17,6 +17,7 @@
 
 #include "ampc/solvers/ipm/ipm_engine_internal.h"
 #include "ampc/solvers/linalg/csc_kernels_internal.h"
+#include "ampc/solvers/linalg/ruiz_scaling_internal.h"
 #include "ampc/solvers/qp/stage_qp.h"
 
 namespace ampc {
@@ -40,8 +41,6 @@ constexpr double kRegMin = 1e-9;     // Lower bound of ρ (and of δ, at first).
 constexpr double kDeltaMin = 1e-12;  // Lower bound of δ on inequality rows, after stalls.
 constexpr double kRegMax = 1e2;      // Upper bound when increased after a failure.
 constexpr double kTau = 0.99;        // Fraction to the boundary.
-constexpr double kMinScaling = 1e-4;        // Ruiz: norms below this are left alone.
-constexpr double kMaxScaling = 1e4;         // Ruiz: norms clamped to this.
 constexpr double kEpsInfeasible = 1e-6;     // Relative certificate tolerance.
 constexpr int kInfeasibleIterations = 3;    // Consecutive iterations a certificate holds.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
@@ -49,28 +48,6 @@ constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (
 constexpr double kMuFloor = 1e-3;  // Centring floor at most this × the gap tolerance.
 constexpr int kRelativeGapIterations = 5;   // See Workspace::Converged.
 constexpr int kPrimalStallIterations = 10;  // Without halving the primal residual.
-
-// The largest f(k) ≥ 0 over k in [b, e), f called in order (it may write): four running
-// maxima, chains the core overlaps where one would wait on each max's latency. max is
-// exact, so the value is one running maximum's.
-template <class F>
-double MaxOver(int b, int e, F f) {
-  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
-  int k = b;
-  for (; k + 4 <= e; k += 4) {
-    m0 = std::max(m0, f(k));
-    m1 = std::max(m1, f(k + 1));
-    m2 = std::max(m2, f(k + 2));
-    m3 = std::max(m3, f(k + 3));
-  }
-  for (; k < e; ++k) m0 = std::max(m0, f(k));
-  return std::max(std::max(m0, m1), std::max(m2, m3));
-}
-
-double LimitScaling(double v) {
-  if (v < kMinScaling) return 1.0;
-  return std::min(v, kMaxScaling);
-}
 
 bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && a.nonZeros() == b.nonZeros() &&
@@ -114,6 +91,7 @@ struct IpmSolver::Workspace {
 
   internal::IpmData d;     // The problem as the engine sees it (scaled).
   internal::IpmNewton nt;  // The Newton system of the iteration.
+  internal::RuizScaling ruiz;
   std::unique_ptr<internal::IpmLinearEngine> engine;  // Reads d: declared after it.
 
   // Set by DoCanSolve on the solver's own problem (Setup's call, ipm_engine riccati) and
@@ -177,95 +155,14 @@ struct IpmSolver::Workspace {
   void Finish(const QpSettings& s, Iteration* it, QpResult* result);
 };
 
-// Ruiz equilibration with cost scaling, `iterations` passes, each a sweep over P's and
-// A's values that scales them and takes the norms the next pass needs. Pass t scales
-// column j by d_j and row i by e_i, from the column norms (of P and A) and row norms (of
-// A) after pass t − 1, then P by the cost scaling γ_t = 1 / max(mean column norm of P,
-// ‖q‖∞). γ_t is known only at the pass's end: it is applied to P's values as the next
-// pass (or the end) scales them, and to P's column norms as a factor, since
-// max_k fl(γ|v_k|) = fl(γ max_k |v_k|) (rounding is monotone). The same products on
-// each value in the same order as scaling and measuring in separate sweeps (the same
-// bytes: checked on the 187 problems of the benchmark sets).
+// Ruiz equilibration with cost scaling (RuizScaling) of P0, A0 into P, A.
 void IpmSolver::Workspace::Scale(int iterations) {
-  const int n = d.n;
-  const int m = d.m;
-  SparseMatrixd& P = d.P;
-  SparseMatrixd& A = d.A;
-  Eigen::VectorXd& D = d.D;
-  Eigen::VectorXd& E = d.E;
-  double& c = d.c;
-  P = d.P0;
-  A = d.A0;
-  D.setOnes(n);
-  E.setOnes(m);
-  c = 1.0;
-  Eigen::VectorXd dn(n), em(m);
-  // Per column j: the largest |P| and |A| (P's before its γ), per row: the largest |A|.
-  Eigen::VectorXd p_max = Eigen::VectorXd::Zero(n), a_max = Eigen::VectorXd::Zero(n);
-  Eigen::VectorXd row_max = Eigen::VectorXd::Zero(m);
-  // The sweeps' lambdas take plain pointers by value (3 % fewer instructions in Scale on
-  // the scaling family's nx = 16, nu = 2, p = 100 QP than references to the vectors).
-  double* const pv = P.valuePtr();
-  double* const av = A.valuePtr();
-  const int* const p_outer = P.outerIndexPtr();
-  const int* const p_inner = P.innerIndexPtr();
-  const int* const a_outer = A.outerIndexPtr();
-  const int* const a_inner = A.innerIndexPtr();
-  double* const rmax = row_max.data();
-  const double* const dnv = dn.data();
-  const double* const emv = em.data();
-  // |A|'s entry k, its row's maximum updated.
-  const auto a_abs = [av, a_inner, rmax](int k) {
-    const double v = std::abs(av[k]);
-    double& r = rmax[a_inner[k]];
-    r = std::max(r, v);
-    return v;
-  };
-  for (int j = 0; j < n; ++j) {
-    p_max[j] =
-        MaxOver(p_outer[j], p_outer[j + 1], [pv](int k) { return std::abs(pv[k]); });
-    a_max[j] = MaxOver(a_outer[j], a_outer[j + 1], a_abs);
-  }
-  Eigen::VectorXd qs = d.q;
-  // The previous pass's γ, not yet applied to P's values (1 before the first: ×1 is
-  // exact).
-  double gamma = 1.0;
-  for (int it = 0; it < iterations; ++it) {
-    for (int j = 0; j < n; ++j) {
-      dn[j] = 1.0 / std::sqrt(LimitScaling(std::max(gamma * p_max[j], a_max[j])));
-    }
-    for (int i = 0; i < m; ++i) em[i] = 1.0 / std::sqrt(LimitScaling(row_max[i]));
-    row_max.setZero();
-    double mean = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double dj = dnv[j];
-      p_max[j] =
-          MaxOver(p_outer[j], p_outer[j + 1], [pv, p_inner, dnv, gamma, dj](int k) {
-            double v = pv[k] * gamma;
-            v *= dnv[p_inner[k]] * dj;
-            pv[k] = v;
-            return std::abs(v);
-          });
-      mean += p_max[j];
-      a_max[j] =
-          MaxOver(a_outer[j], a_outer[j + 1], [av, a_inner, emv, dj, &a_abs](int k) {
-            av[k] *= emv[a_inner[k]] * dj;
-            return a_abs(k);
-          });
-    }
-    qs.array() *= dn.array();
-    D.array() *= dn.array();
-    E.array() *= em.array();
-    mean = n > 0 ? mean / n : 0.0;
-    const double qn = n > 0 ? qs.lpNorm<Eigen::Infinity>() : 0.0;
-    gamma = 1.0 / LimitScaling(std::max(mean, qn));
-    qs *= gamma;
-    c *= gamma;
-  }
-  if (iterations > 0) {
-    const int nnz = static_cast<int>(P.nonZeros());
-    for (int k = 0; k < nnz; ++k) pv[k] *= gamma;
-  }
+  d.P = d.P0;
+  d.A = d.A0;
+  ruiz.Equilibrate(&d.P, &d.A, d.q, iterations);
+  d.D = ruiz.D();
+  d.E = ruiz.E();
+  d.c = ruiz.c();
 }
 
 void IpmSolver::Workspace::ScaleVectors(const QpProblem& p) {
