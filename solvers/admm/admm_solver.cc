@@ -10,6 +10,7 @@
 #include "ampc/solvers/linalg/csc_kernels_internal.h"
 #include "ampc/solvers/linalg/ruiz_scaling_internal.h"
 #include "ampc/solvers/linalg/sparse_ldl_internal.h"
+#include "ampc/solvers/qp/qp_solve_prologue_internal.h"
 
 namespace ampc {
 
@@ -101,11 +102,8 @@ struct AdmmSolver::Workspace {
   std::vector<signed char> active;  // -1 lower, +1 upper, 0 inactive.
   Eigen::VectorXd sol, res, x_pol, y_pol, z_pol;
 
-  // Warm start (unscaled): previous solution or user-given.
-  Eigen::VectorXd ws_x, ws_y, ws_z;
-  bool has_previous = false;
-  bool user_x = false;
-  bool user_y = false;
+  internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
+  Eigen::VectorXd ws_z;      // With the previous solution: its z (unscaled).
 
   void BuildKktPattern();
   void Scale(int iterations);
@@ -495,8 +493,7 @@ void AdmmSolver::DoSetup() {
                              &w.z_pol, &w.l, &w.u, &w.rho_vec, &w.rho_inv})
     v->setZero(m);
   for (Eigen::VectorXd* v : {&w.rhs, &w.sol, &w.res}) v->setZero(n + m);
-  w.ws_x.setZero(n);
-  w.ws_y.setZero(m);
+  w.ws.Reset(n, m);
   w.ws_z.setZero(m);
   w.active.assign(m, 0);
   w.row_type.assign(m, 0);
@@ -532,13 +529,11 @@ void AdmmSolver::DoUpdateMatrices() {
   if (w.kp.empty() || !GatherValues(p.P, &w.P0) ||
       (w.m > 0 && !GatherValues(p.A, &w.A0))) {
     // A new pattern: the symbolic analysis must be redone. Keep the warm start.
-    Eigen::VectorXd wx = w.ws_x, wy = w.ws_y, wz = w.ws_z;
-    const bool prev = w.has_previous;
+    const internal::QpWarmStart kept = w.ws;
+    const Eigen::VectorXd wz = w.ws_z;
     DoSetup();
-    w_->ws_x = wx;
-    w_->ws_y = wy;
+    w_->ws.KeepAcrossSetup(kept, kept.x.size() == w_->n);
     w_->ws_z = wz;
-    w_->has_previous = prev && wx.size() == w_->n;
     return;
   }
   if (!w.PositiveSemidefinite(ConvexityShift(p.P))) {
@@ -556,15 +551,7 @@ void AdmmSolver::DoUpdateMatrices() {
 }
 
 void AdmmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-  Workspace& w = *w_;
-  if (x.size() > 0) {
-    w.ws_x = x;
-    w.user_x = true;
-  }
-  if (y.size() > 0) {
-    w.ws_y = y;
-    w.user_y = true;
-  }
+  w_->ws.Give(x, y);
 }
 
 void AdmmSolver::DoSolve(QpResult* result) {
@@ -572,26 +559,17 @@ void AdmmSolver::DoSolve(QpResult* result) {
   const QpSettings& s = settings();
   const int n = w.n;
   const int m = w.m;
-  if (!w.ok) {
-    result->status = QpStatus::kNumericalError;
-    result->message = w.error;
-    return;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const bool timed = std::isfinite(s.time_limit_s);
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-        .count();
-  };
+  if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
+  const internal::QpSolveClock clock(s.time_limit_s);
 
   // Starting point (scaled).
-  const bool use_prev = s.warm_start && w.has_previous;
-  if (w.user_x || use_prev) {
-    w.x = w.Dinv.cwiseProduct(w.ws_x);
+  const bool use_prev = s.warm_start && w.ws.has_previous;
+  if (w.ws.user_x || use_prev) {
+    w.x = w.Dinv.cwiseProduct(w.ws.x);
   } else {
     w.x.setZero();
   }
-  if (w.user_x) {
+  if (w.ws.user_x) {
     Multiply(w.A, w.x, &w.z);
     for (int i = 0; i < m; ++i) w.z[i] = std::min(std::max(w.z[i], w.l[i]), w.u[i]);
   } else if (use_prev) {
@@ -600,12 +578,12 @@ void AdmmSolver::DoSolve(QpResult* result) {
     w.z.setZero();
     for (int i = 0; i < m; ++i) w.z[i] = std::min(std::max(0.0, w.l[i]), w.u[i]);
   }
-  if (w.user_y || (use_prev && !w.user_x)) {
-    w.y = w.c * w.Einv.cwiseProduct(w.ws_y);
+  if (w.ws.user_y || (use_prev && !w.ws.user_x)) {
+    w.y = w.c * w.Einv.cwiseProduct(w.ws.y);
   } else {
     w.y.setZero();
   }
-  w.user_x = w.user_y = false;
+  w.ws.Consumed();
 
   QpStatus status = QpStatus::kMaxIterations;
   const double alpha = s.alpha;
@@ -632,7 +610,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
       w.z[i] = zn;
     }
     const bool last = iter == s.max_iterations;
-    const bool out_of_time = timed && elapsed() > s.time_limit_s;
+    const bool out_of_time = clock.timed() && clock.elapsed() > s.time_limit_s;
     if (iter % kCheckInterval != 0 && !last && !out_of_time) continue;
 
     r = w.ComputeResiduals(s);
@@ -648,7 +626,8 @@ void AdmmSolver::DoSolve(QpResult* result) {
     }
     if (r.prim <= r.eps_prim && r.dual <= r.eps_dual) {
       status = QpStatus::kSolved;
-      if (s.polish && (!timed || elapsed() + w.factor_time_s < s.time_limit_s)) {
+      if (s.polish &&
+          (!clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s)) {
         w.Polish(s);  // Keeps the ADMM point unless polishing meets the tolerances.
       }
       break;
@@ -675,7 +654,8 @@ void AdmmSolver::DoSolve(QpResult* result) {
     const bool stalled = ratio < 1e3 && iter >= 2 * last_polish;
     // A factorization cannot be interrupted: none is started that would overrun the
     // time limit.
-    const bool can_factor = !timed || elapsed() + w.factor_time_s < s.time_limit_s;
+    const bool can_factor =
+        !clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s;
     if (s.polish && can_factor && (ratio < polish_threshold || stalled)) {
       while (ratio < polish_threshold) polish_threshold /= 10.0;
       last_polish = iter;
@@ -719,10 +699,8 @@ void AdmmSolver::DoSolve(QpResult* result) {
   result->iterations = iter;
   if (status == QpStatus::kSolved || status == QpStatus::kSolvedInaccurate ||
       status == QpStatus::kMaxIterations || status == QpStatus::kTimeLimit) {
-    w.ws_x = result->x;
-    w.ws_y = result->y;
+    w.ws.Remember(result->x, result->y);
     for (int i = 0; i < m; ++i) w.ws_z[i] = w.Einv[i] * w.z[i];
-    w.has_previous = true;
   }
 }
 

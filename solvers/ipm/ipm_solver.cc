@@ -6,7 +6,6 @@
 #include "ampc/solvers/ipm/ipm_solver.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -18,6 +17,7 @@
 #include "ampc/solvers/ipm/ipm_engine_internal.h"
 #include "ampc/solvers/linalg/csc_kernels_internal.h"
 #include "ampc/solvers/linalg/ruiz_scaling_internal.h"
+#include "ampc/solvers/qp/qp_solve_prologue_internal.h"
 #include "ampc/solvers/qp/stage_qp.h"
 
 namespace ampc {
@@ -114,11 +114,7 @@ struct IpmSolver::Workspace {
   // converges only as fast as δ is small against it.
   double DeltaEq() const { return std::max(delta, kRegMin); }
 
-  // Warm start (unscaled).
-  Eigen::VectorXd ws_x, ws_y;
-  bool has_previous = false;
-  bool user_x = false;
-  bool user_y = false;
+  internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
 
   void Scale(int iterations);
   void ScaleVectors(const QpProblem& p);
@@ -683,9 +679,7 @@ void IpmSolver::Workspace::Finish(const QpSettings& s, Iteration* it, QpResult* 
   result->status = status;
   result->iterations = it->iter;
   if (status == QpStatus::kSolved || status == QpStatus::kSolvedInaccurate) {
-    ws_x = result->x;
-    ws_y = result->y;
-    has_previous = true;
+    ws.Remember(result->x, result->y);
   }
 }
 
@@ -758,8 +752,7 @@ void IpmSolver::DoSetup() {
   w.engine.reset();
   w.ok = false;
   w.error.clear();
-  w.has_previous = false;
-  w.user_x = w.user_y = false;
+  w.ws.Forget();
   w.factorizations = 0;
   d.n = p.n();
   d.m = p.m();
@@ -800,13 +793,7 @@ void IpmSolver::DoSetup() {
   request.verbose = settings().verbose;
   w.engine = internal::MakeIpmLinearEngine(request, d, &w.error);
   if (w.engine == nullptr) return;
-  if (!w.engine->CheckConvex(ConvexityShift(QpMatrix(d.P0)))) {
-    RejectProblem(NotConvexMessage(p.P));
-    return;
-  }
-  w.ws_x.setZero(d.n);
-  w.ws_y.setZero(d.m);
-  w.ok = true;
+  FinishSetup();
 }
 
 // New values of P and A: the KKT and Riccati engines keep their symbolic analysis (the
@@ -832,21 +819,14 @@ void IpmSolver::DoUpdateMatrices() {
   }
   d.P0.swap(P0);
   d.A0.swap(A0);
-  w.has_previous = false;
-  w.user_x = w.user_y = false;
+  w.ws.Forget();
   w.factorizations = 0;
   d.q = p.q;
   w.Scale(settings().scaling_iterations);
   w.ScaleVectors(p);
   w.engine->UpdateValues();
   w.ok = false;
-  if (!w.engine->CheckConvex(ConvexityShift(QpMatrix(d.P0)))) {
-    RejectProblem(NotConvexMessage(p.P));
-    return;
-  }
-  w.ws_x.setZero(d.n);
-  w.ws_y.setZero(d.m);
-  w.ok = true;
+  FinishSetup();
 }
 
 void IpmSolver::DoUpdateVectors() {
@@ -859,27 +839,27 @@ void IpmSolver::DoUpdateVectors() {
   std::vector<char> old_l = rows.has_l, old_u = rows.has_u;
   rows.Classify(w.d.A0, p.l, p.u);
   if (rows.kind != old_kind || rows.has_l != old_l || rows.has_u != old_u) {
-    const Eigen::VectorXd x = w.ws_x, y = w.ws_y;
-    const bool prev = w.has_previous;
+    const internal::QpWarmStart kept = w.ws;
     DoSetup();
-    w.ws_x = x;
-    w.ws_y = y;
-    w.has_previous = prev && w.ok;
+    w.ws.KeepAcrossSetup(kept, w.ok);
     return;
   }
   w.ScaleVectors(p);
 }
 
 void IpmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  w_->ws.Give(x, y);
+}
+
+// The convexity test (a P it refuses is rejected), then the solver is ready.
+void IpmSolver::FinishSetup() {
   Workspace& w = *w_;
-  if (x.size() > 0) {
-    w.ws_x = x;
-    w.user_x = true;
+  if (!w.engine->CheckConvex(ConvexityShift(QpMatrix(w.d.P0)))) {
+    RejectProblem(NotConvexMessage(problem().P));
+    return;
   }
-  if (y.size() > 0) {
-    w.ws_y = y;
-    w.user_y = true;
-  }
+  w.ws.Reset(w.d.n, w.d.m);
+  w.ok = true;
 }
 
 // The iteration: measure the iterate and stop when it is solved, infeasible or out of
@@ -889,31 +869,21 @@ void IpmSolver::DoSolve(QpResult* result) {
   Workspace& w = *w_;
   const QpSettings& s = settings();
   const QpProblem& p = problem();
-  if (!w.ok) {
-    result->status = QpStatus::kNumericalError;
-    result->message = w.error;
-    return;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const bool timed = std::isfinite(s.time_limit_s);
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-        .count();
-  };
+  if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
+  const internal::QpSolveClock clock(s.time_limit_s);
   w.factorizations = 0;
   w.rho = kRhoInit;
   w.delta = kDeltaInit;
 
-  const bool warm = (s.warm_start && w.has_previous) || w.user_x || w.user_y;
-  if (warm) {
-    w.WarmStartPoint(w.ws_x, &w.ws_y);
+  if (w.ws.Warm(s.warm_start)) {
+    w.WarmStartPoint(w.ws.x, &w.ws.y);
     // Closer to the solution: start with smaller regularization.
     w.rho = std::max(kRegMin, 1e-2 * kRhoInit);
     w.delta = std::max(kDeltaMin, 1e-2 * kDeltaInit);
   } else {
     w.ColdStart();
   }
-  w.user_x = w.user_y = false;
+  w.ws.Consumed();
   w.ZeroOffRows();
 
   Iteration it;
@@ -934,8 +904,9 @@ void IpmSolver::DoSolve(QpResult* result) {
     if (it.iter == s.max_iterations) break;
     // An iteration cannot be interrupted: none is started that the last one's time
     // says would overrun the limit.
-    const double now = elapsed();
-    if (timed && (now > s.time_limit_s || now + it.iteration_time > s.time_limit_s)) {
+    const double now = clock.elapsed();
+    if (clock.timed() &&
+        (now > s.time_limit_s || now + it.iteration_time > s.time_limit_s)) {
       it.status = QpStatus::kTimeLimit;
       break;
     }
@@ -954,7 +925,7 @@ void IpmSolver::DoSolve(QpResult* result) {
       break;
     }
     w.UpdateCertificates(&it);
-    it.iteration_time = elapsed() - it.iteration_start;
+    it.iteration_time = clock.elapsed() - it.iteration_start;
 
     it.last_ap = alpha_p;
     it.last_ad = alpha_d;

@@ -127,6 +127,8 @@ class IpmSolver : public QpSolver {
 
  private:
   struct Workspace;
+  // The end of a set-up or matrix update: the convexity test, then ready to solve.
+  void FinishSetup();
   std::unique_ptr<Workspace> w_;
 };
 
