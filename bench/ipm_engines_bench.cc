@@ -79,11 +79,11 @@ ampc::StageQp MassChain(int horizon) {
 // Cold solves of p with the engine; the counters of the file comment.
 void RunIpm(benchmark::State& state, const ampc::QpProblem& p, ampc::IpmEngine engine) {
   ampc::QpSettings s;
-  s.ipm_engine = engine;
+  s.ipm.engine = engine;
   s.warm_start = false;
   ampc::IpmSolver ipm;
   if (ipm.Setup(p, s) != ampc::QpStatus::kNotSolved) throw std::runtime_error("setup");
-  if (ipm.uses_riccati() != (s.ipm_engine == ampc::IpmEngine::kRiccati))
+  if (ipm.uses_riccati() != (s.ipm.engine == ampc::IpmEngine::kRiccati))
     throw std::runtime_error("engine");
   double seconds = 0.0;
   long iterations = 0;
@@ -134,12 +134,12 @@ BENCHMARK(BM_IpmScalingFamily)
 void BM_IpmScalingFamilySetup(benchmark::State& state) {
   const ampc::QpProblem qp = ScalingFamilyQp(state);
   ampc::QpSettings s;
-  s.ipm_engine = static_cast<ampc::IpmEngine>(state.range(3));
+  s.ipm.engine = static_cast<ampc::IpmEngine>(state.range(3));
   ampc::IpmSolver ipm;
   for (auto _ : state) {
     if (ipm.Setup(qp, s) != ampc::QpStatus::kNotSolved) throw std::runtime_error("setup");
   }
-  if (ipm.uses_riccati() != (s.ipm_engine == ampc::IpmEngine::kRiccati))
+  if (ipm.uses_riccati() != (s.ipm.engine == ampc::IpmEngine::kRiccati))
     throw std::runtime_error("engine");
 }
 BENCHMARK(BM_IpmScalingFamilySetup)

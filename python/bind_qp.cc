@@ -83,7 +83,54 @@ void BindQp(py::module_& m) {
       .value("dense", IpmEngine::kDense)
       .value("riccati", IpmEngine::kRiccati);
 
-  py::class_<QpSettings>(m, "QpSettings", "Settings common to all QP backends.")
+  py::enum_<IpmDenseKernels>(m, "IpmDenseKernels",
+                             "The copy of the dense kernels of ipm's Riccati engine.")
+      .value("startup", IpmDenseKernels::kStartup)
+      .value("baseline", IpmDenseKernels::kBaseline)
+      .value("avx2", IpmDenseKernels::kAvx2);
+
+  py::class_<AdmmSettings>(m, "AdmmSettings", "Settings of the admm backend.")
+      .def(py::init<>())
+      .def_readwrite("rho", &AdmmSettings::rho)
+      .def_readwrite("adaptive_rho", &AdmmSettings::adaptive_rho)
+      .def_readwrite("alpha", &AdmmSettings::alpha)
+      .def_readwrite("polish", &AdmmSettings::polish)
+      .def_readwrite("scaling_iterations", &AdmmSettings::scaling_iterations)
+      .def("validate", &AdmmSettings::Validate);
+
+  py::class_<IpmSettings>(m, "IpmSettings", "Settings of the ipm backend.")
+      .def(py::init<>())
+      .def_readwrite("engine", &IpmSettings::engine)
+      .def_readwrite("scaling_iterations", &IpmSettings::scaling_iterations)
+      .def_readwrite("rho_init", &IpmSettings::rho_init)
+      .def_readwrite("delta_init", &IpmSettings::delta_init)
+      .def_readwrite("reg_min", &IpmSettings::reg_min)
+      .def_readwrite("delta_min", &IpmSettings::delta_min)
+      .def_readwrite("reg_max", &IpmSettings::reg_max)
+      .def_readwrite("tau", &IpmSettings::tau)
+      .def_readwrite("eps_infeasible", &IpmSettings::eps_infeasible)
+      .def_readwrite("infeasible_iterations", &IpmSettings::infeasible_iterations)
+      .def_readwrite("inaccurate_factor", &IpmSettings::inaccurate_factor)
+      .def_readwrite("warm_margin", &IpmSettings::warm_margin)
+      .def_readwrite("dense_max_n", &IpmSettings::dense_max_n)
+      .def_readwrite("refinements", &IpmSettings::refinements)
+      .def_readwrite("normal_min_flops", &IpmSettings::normal_min_flops)
+      .def_readwrite("normal_flop_ratio", &IpmSettings::normal_flop_ratio)
+      .def_readwrite("normal_max_entries", &IpmSettings::normal_max_entries)
+      .def_readwrite("mu_floor", &IpmSettings::mu_floor)
+      .def_readwrite("relative_gap_iterations", &IpmSettings::relative_gap_iterations)
+      .def_readwrite("primal_stall_iterations", &IpmSettings::primal_stall_iterations)
+      .def_readwrite("dense_kernels", &IpmSettings::dense_kernels)
+      .def("validate", &IpmSettings::Validate);
+
+  py::class_<ActiveSetSettings>(m, "ActiveSetSettings",
+                                "Settings of the active_set backend.")
+      .def(py::init<>())
+      .def_readwrite("proximal", &ActiveSetSettings::proximal)
+      .def("validate", &ActiveSetSettings::Validate);
+
+  py::class_<QpSettings>(
+      m, "QpSettings", "Settings of a QP solve: common ones, and admm, ipm, active_set.")
       .def(py::init<>())
       .def_readwrite("eps_abs", &QpSettings::eps_abs)
       .def_readwrite("eps_rel", &QpSettings::eps_rel)
@@ -91,14 +138,10 @@ void BindQp(py::module_& m) {
       .def_readwrite("time_limit_s", &QpSettings::time_limit_s)
       .def_readwrite("warm_start", &QpSettings::warm_start)
       .def_readwrite("verbose", &QpSettings::verbose)
-      .def_readwrite("proximal", &QpSettings::proximal)
-      .def_readwrite("polish", &QpSettings::polish)
-      .def_readwrite("rho", &QpSettings::rho)
-      .def_readwrite("adaptive_rho", &QpSettings::adaptive_rho)
-      .def_readwrite("alpha", &QpSettings::alpha)
-      .def_readwrite("scaling_iterations", &QpSettings::scaling_iterations)
-      .def_readwrite("ipm_engine", &QpSettings::ipm_engine)
       .def_readwrite("check_convexity", &QpSettings::check_convexity)
+      .def_readwrite("admm", &QpSettings::admm)
+      .def_readwrite("ipm", &QpSettings::ipm)
+      .def_readwrite("active_set", &QpSettings::active_set)
       .def("validate", &QpSettings::Validate)
       .def_static("for_mpc", &QpSettings::ForMpc)
       .def_static("high_accuracy", &QpSettings::HighAccuracy);

@@ -27,6 +27,10 @@ ampc_add_test_suite(solvers
 
 ampc_add_test_suite(core
   DEPS ampc::core)
+# It interposes malloc: on its own, so that the other tests' code is not compiled (and
+# warned about by GCC's -Wuse-after-free) beside the interposed allocator.
+set_source_files_properties(core/mpc/mpc_alloc_test.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 
 ampc_add_test_suite(models
   DEPS ampc::models)

@@ -84,6 +84,17 @@ def test_bad_input_is_a_value_error_with_the_message():
     s.eps_abs = -1.0
     with pytest.raises(ValueError, match="eps_abs"):
         s.validate()
+    s = ampc.QpSettings()
+    s.admm.rho = 0.0  # The backends' own settings, validated with the rest.
+    with pytest.raises(ValueError, match=r"settings\.admm\.rho must be > 0"):
+        s.validate()
+    s = ampc.QpSettings()
+    s.ipm.tau = 1.0
+    with pytest.raises(ValueError, match=r"settings\.ipm\.tau"):
+        s.validate()
+    assert ampc.QpSettings.high_accuracy().active_set.proximal == 1e-10
+    assert isinstance(s.admm, ampc.AdmmSettings) and isinstance(s.ipm, ampc.IpmSettings)
+    assert isinstance(s.active_set, ampc.ActiveSetSettings)
     with pytest.raises(ValueError, match="HS21_missing"):
         ampc.read_qp_mat("HS21_missing.mat")
 
@@ -94,16 +105,16 @@ def test_ipm_engines_agree_and_riccati_needs_stages():
     problem = ampc.QpProblem(P, np.array([1.0, 1.0, -1.0]), A, np.array([1.0, 0.0, 0.0]),
                              np.array([1.0, 0.7, 0.7]))
     settings = ampc.QpSettings.high_accuracy()
-    assert settings.ipm_engine == ampc.IpmEngine.auto
+    assert settings.ipm.engine == ampc.IpmEngine.auto
     results = []
     for engine in (ampc.IpmEngine.kkt, ampc.IpmEngine.normal, ampc.IpmEngine.dense):
-        settings.ipm_engine = engine
+        settings.ipm.engine = engine
         r = ampc.solve_qp(problem, "ipm", settings)
         assert r.status == ampc.QpStatus.solved, (engine, r.message)
         results.append(np.array(r.x))
     for x in results[1:]:
         assert np.max(np.abs(x - results[0])) < 1e-6
-    settings.ipm_engine = ampc.IpmEngine.riccati
+    settings.ipm.engine = ampc.IpmEngine.riccati
     r = ampc.solve_qp(problem, "ipm", settings)
     assert r.status == ampc.QpStatus.unsupported
     assert "riccati" in r.message

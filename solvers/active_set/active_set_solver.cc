@@ -323,7 +323,7 @@ void ActiveSetSolver::FactorProximal() {
   const double shift = ConvexityShift(problem().P);
   exact_ = false;
   factors_ok_ = false;
-  delta_ = settings().proximal * std::max(1.0, p_max_);
+  delta_ = settings().active_set.proximal * std::max(1.0, p_max_);
   for (int attempt = 0; attempt < 4 && !factors_ok_; ++attempt) {
     if (attempt > 0) delta_ *= 100.0;
     factors_ok_ = FactorShifted(delta_, &G_);
@@ -332,8 +332,9 @@ void ActiveSetSolver::FactorProximal() {
       return;
     }
   }
-  // A factor found only for δ > δc (after failures, or for a large settings().proximal),
-  // or none at all: decide convexity by P + δc I itself (rare: a second factorization).
+  // A factor found only for δ > δc (after failures, or for a large
+  // settings().active_set.proximal), or none at all: decide convexity by P + δc I itself
+  // (rare: a second factorization).
   if (n_ > 0 && (!factors_ok_ || delta_ > shift)) {
     Eigen::MatrixXd check(n_, n_);
     if (!FactorShifted(shift, &check)) {

@@ -24,23 +24,23 @@
 /// is xᵀ times the dual residual, so a large ‖x‖ needs a smaller residual). The proximal
 /// point iteration converges to a solution of the original QP whenever one exists
 /// (Rockafellar 1976); for polyhedral problems (LPs and QPs) it terminates finitely.
-/// δ = settings().proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most three
-/// times) if the Cholesky factorization of P + δI fails (P only numerically PSD). That
-/// factorization is also the convexity test (the seam does not repeat it): when it fails
-/// for a δ ≥ δc = ConvexityShift(P) = 1e-5·max(1, ‖P‖∞), P is not positive semidefinite
-/// and Setup returns kInvalidInput with NotConvexMessage (when it only succeeds beyond
-/// δc, P + δc I is factored once more to decide).
-/// Exact mode: when P itself has a Cholesky factor whose smallest squared pivot is at
-/// least 1e-10 of its largest (P positive definite, so convex, and not too badly
-/// conditioned), δ = 0 and one inner solve is the answer (the common case of MPC
-/// Hessians, which are positive definite by construction). If its residuals miss
-/// eps_abs (rounding), the solve continues in the proximal loop above, from that
-/// working set and x as centre; the factor stays proximal until the matrices change.
-/// Where P is flat along the optimal face the proximal steps repeat (x moves by the
-/// same vector each outer iteration, the dual residual stays constant); when two
-/// consecutive steps agree to 10 %, the next centre is extrapolated along the step,
-/// x_k + β (x_k − x_{k−1}), with β = 1, 2, 4, ... while they keep agreeing, and β = 0
-/// otherwise. This only moves the centre; the stopping test is unchanged.
+/// δ = settings().active_set.proximal · max(1, max_ij |P_ij|), multiplied by 100 (at most
+/// three times) if the Cholesky factorization of P + δI fails (P only numerically PSD).
+/// That factorization is also the convexity test (the seam does not repeat it): when it
+/// fails for a δ ≥ δc = ConvexityShift(P) = 1e-5·max(1, ‖P‖∞), P is not positive
+/// semidefinite and Setup returns kInvalidInput with NotConvexMessage (when it only
+/// succeeds beyond δc, P + δc I is factored once more to decide). Exact mode: when P
+/// itself has a Cholesky factor whose smallest squared pivot is at least 1e-10 of its
+/// largest (P positive definite, so convex, and not too badly conditioned), δ = 0 and one
+/// inner solve is the answer (the common case of MPC Hessians, which are positive
+/// definite by construction). If its residuals miss eps_abs (rounding), the solve
+/// continues in the proximal loop above, from that working set and x as centre; the
+/// factor stays proximal until the matrices change. Where P is flat along the optimal
+/// face the proximal steps repeat (x moves by the same vector each outer iteration, the
+/// dual residual stays constant); when two consecutive steps agree to 10 %, the next
+/// centre is extrapolated along the step, x_k + β (x_k − x_{k−1}), with β = 1, 2, 4, ...
+/// while they keep agreeing, and β = 0 otherwise. This only moves the centre; the
+/// stopping test is unchanged.
 ///
 /// Inner method: J = L⁻ᵀ Q with L⁻¹N = Q [R; 0] for the working-set normals N; adding
 /// and dropping a constraint update J and R by Givens rotations. Most violated
@@ -117,7 +117,7 @@ class ActiveSetSolver final : public QpSolver {
   std::string_view id() const override { return "active_set"; }
 
   /// The proximal weight δ of the current factorization: 0 in exact mode, else
-  /// ≥ settings().proximal.
+  /// ≥ settings().active_set.proximal.
   double proximal_weight() const { return delta_; }
   /// Number of proximal (outer) iterations of the last Solve.
   int proximal_iterations() const { return outer_iterations_; }

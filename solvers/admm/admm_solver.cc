@@ -497,9 +497,9 @@ void AdmmSolver::DoSetup() {
   w.ws_z.setZero(m);
   w.active.assign(m, 0);
   w.row_type.assign(m, 0);
-  w.rho = settings().rho;
+  w.rho = settings().admm.rho;
   w.q = p.q;
-  w.Scale(settings().scaling_iterations);
+  w.Scale(settings().admm.scaling_iterations);
   w.ScaleVectors(p);
   w.SetRhoVector();
   w.FillAdmmKkt();
@@ -542,7 +542,7 @@ void AdmmSolver::DoUpdateMatrices() {
     return;
   }
   w.q = p.q;
-  w.Scale(settings().scaling_iterations);
+  w.Scale(settings().admm.scaling_iterations);
   w.ScaleVectors(p);
   w.SetRhoVector();
   w.FillAdmmKkt();
@@ -586,7 +586,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
   w.ws.Consumed();
 
   QpStatus status = QpStatus::kMaxIterations;
-  const double alpha = s.alpha;
+  const double alpha = s.admm.alpha;
   double polish_threshold = 1e3;
   int last_polish = 0;
   int primal_infeasible_checks = 0;
@@ -626,7 +626,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
     }
     if (r.prim <= r.eps_prim && r.dual <= r.eps_dual) {
       status = QpStatus::kSolved;
-      if (s.polish &&
+      if (s.admm.polish &&
           (!clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s)) {
         w.Polish(s);  // Keeps the ADMM point unless polishing meets the tolerances.
       }
@@ -656,7 +656,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
     // time limit.
     const bool can_factor =
         !clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s;
-    if (s.polish && can_factor && (ratio < polish_threshold || stalled)) {
+    if (s.admm.polish && can_factor && (ratio < polish_threshold || stalled)) {
       while (ratio < polish_threshold) polish_threshold /= 10.0;
       last_polish = iter;
       if (w.Polish(s)) {
@@ -665,7 +665,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
       }
     }
     if (last) break;
-    if (s.adaptive_rho && can_factor && iter % kAdaptInterval == 0) {
+    if (s.admm.adaptive_rho && can_factor && iter % kAdaptInterval == 0) {
       const double prim_rel = r.prim_scaled / (r.prim_norm_scaled + 1e-30);
       const double dual_rel = r.dual_scaled / (r.dual_norm_scaled + 1e-30);
       const double estimate =

@@ -11,12 +11,12 @@
 ///     R = \operatorname{diag}(\rho_i), @f]
 /// factorized once by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering), followed by the
 /// over-relaxed projection of z onto [l, u] and the multiplier step. The data are Ruiz
-/// equilibrated (settings().scaling_iterations) with cost scaling; ρ is per row (1e3·ρ
+/// equilibrated (settings().admm.scaling_iterations) with cost scaling; ρ is per row (1e3·ρ
 /// on equality rows) and adapted from the ratio of the scaled primal and dual residuals
-/// (settings().adaptive_rho). Termination: absolute + relative tolerances (eps_abs,
+/// (settings().admm.adaptive_rho). Termination: absolute + relative tolerances (eps_abs,
 /// eps_rel) checked every 5 iterations; primal and dual infeasibility certificates as in
 /// OSQP §3.4 with ε = 1e-6 (OSQP: 1e-4, which certified the feasible PRIMALC5, HUESTIS
-/// and HUES-MOD of Maros–Meszaros infeasible or unbounded). Polishing (settings().polish)
+/// and HUES-MOD of Maros–Meszaros infeasible or unbounded). Polishing (settings().admm.polish)
 /// solves the equality-constrained QP on the guessed active set with iterative
 /// refinement, first when the residuals come within 10³, 10², 10 times the tolerance and
 /// again at convergence: a polished point is accepted only when it meets the tolerances

@@ -1,5 +1,6 @@
 // The ipm backend's engine factory and what the engines share (ipm_engine_internal.h).
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,19 +13,19 @@ namespace ampc::internal {
 
 namespace {
 
-// Sparse normal equations (CHOLMOD supernodal) instead of the KKT LDLᵀ when the KKT
-// factorization costs more than kNormalMinFlops and the normal matrix's Cholesky
-// factor fewer than kNormalFlopRatio times as many flops; never when AᵀA could hold
-// more than kNormalMaxEntries entries (a dense row: BOYD1).
-constexpr double kNormalMinFlops = 1e8;
-constexpr double kNormalFlopRatio = 2.0;
-constexpr double kNormalMaxEntries = 3e7;
+// The normal matrix's analysis, at the method's starting weights.
+std::unique_ptr<IpmLinearEngine> MakeNormal(const IpmData& d, const IpmSettings& s) {
+  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min));
+}
 
-// Whether kAuto takes the normal equations over the KKT engine of kkt_flops: an upper
-// bound of AᵀA's entries first, then the normal matrix's analysis (into *normal).
-bool PreferNormal(const IpmData& d, double kkt_flops,
+// Whether kAuto takes the sparse normal equations (CHOLMOD supernodal) over the KKT
+// LDLᵀ of kkt_flops: when the KKT factorization costs more than normal_min_flops and the
+// normal matrix's Cholesky factor fewer than normal_flop_ratio times as many flops;
+// never when AᵀA could hold more than normal_max_entries entries (a dense row: BOYD1).
+// The bound of AᵀA's entries first, then the normal matrix's analysis (into *normal).
+bool PreferNormal(const IpmData& d, const IpmSettings& s, double kkt_flops,
                   std::unique_ptr<IpmLinearEngine>* normal) {
-  if (!(kkt_flops > kNormalMinFlops)) return false;
+  if (!(kkt_flops > s.normal_min_flops)) return false;
   const IpmRows& rows = d.rows;
   std::vector<int> row_count(d.m, 0);
   for (int k = 0; k < d.A.nonZeros(); ++k) ++row_count[d.A.innerIndexPtr()[k]];
@@ -33,9 +34,9 @@ bool PreferNormal(const IpmData& d, double kkt_flops,
     if (rows.kind[i] != kEqualityRow && rows.kind[i] != kGeneralRow) continue;
     entries += static_cast<double>(row_count[i]) * row_count[i];
   }
-  if (entries > kNormalMaxEntries) return false;
-  *normal = MakeIpmNormalEngine(d);
-  return *normal != nullptr && (*normal)->FactorFlops() < kNormalFlopRatio * kkt_flops;
+  if (entries > s.normal_max_entries) return false;
+  *normal = MakeNormal(d, s);
+  return *normal != nullptr && (*normal)->FactorFlops() < s.normal_flop_ratio * kkt_flops;
 }
 
 }  // namespace
@@ -68,27 +69,33 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
   std::unique_ptr<IpmLinearEngine> engine;
   double kkt_flops = 0.0;
   if (request.stages_fit) {
-    engine = MakeIpmRiccatiEngine(data, *request.stages);
+    const IpmDenseKernels k = request.settings.dense_kernels;
+    const DenseKernels kernels = k == IpmDenseKernels::kStartup ? StartupDenseKernels()
+                                 : k == IpmDenseKernels::kAvx2  ? DenseKernels::kAvx2
+                                                                : DenseKernels::kBaseline;
+    engine = MakeIpmRiccatiEngine(data, *request.stages, request.settings.refinements,
+                                  kernels);
   } else if (request.engine == IpmEngine::kDense ||
              (request.engine == IpmEngine::kAuto && request.dense_storage &&
-              data.n <= kIpmDenseMaxN)) {
-    // Forced, sparse storage is converted (n ≤ kIpmDenseMaxN: DoCanSolve).
+              data.n <= request.settings.dense_max_n)) {
+    // Forced, sparse storage is converted (n ≤ dense_max_n: DoCanSolve).
     return MakeIpmDenseEngine(data);
   } else if (request.engine == IpmEngine::kNormal) {
-    engine = MakeIpmNormalEngine(data);
+    engine = MakeNormal(data, request.settings);
     if (engine == nullptr) {
       *error = "CHOLMOD analysis of the normal matrix failed";
       return nullptr;
     }
   } else {
-    engine = MakeIpmKktEngine(data);
+    engine = MakeIpmKktEngine(data, request.settings.refinements);
     if (engine == nullptr) {
       *error = "AMD ordering of the KKT matrix failed";
       return nullptr;
     }
     kkt_flops = engine->FactorFlops();
     std::unique_ptr<IpmLinearEngine> normal;
-    if (request.engine == IpmEngine::kAuto && PreferNormal(data, kkt_flops, &normal)) {
+    if (request.engine == IpmEngine::kAuto &&
+        PreferNormal(data, request.settings, kkt_flops, &normal)) {
       engine = std::move(normal);
     }
   }

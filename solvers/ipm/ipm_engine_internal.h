@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "ampc/solvers/linalg/dense_kernels_internal.h"
 #include "ampc/solvers/qp/qp_problem.h"
 #include "ampc/solvers/qp/qp_solver.h"
 
@@ -28,9 +29,6 @@ struct QpStageStructure;
 
 namespace internal {
 
-// The Newton system's tuning constants that the engines share with the method.
-inline constexpr int kIpmDenseMaxN = 1000;  // Dense engine: at most this many variables.
-inline constexpr int kIpmRefinements = 3;   // Iterative refinement steps (KKT, Riccati).
 // Bounds at or beyond this magnitude get no slack: the files store "no bound" also as
 // 9.99999999999999e19 (QISRAEL, POWELL20, ...), just under kQpInfinity, and a slack of
 // that size wrecks the scaling of μ. Such a bound cannot be violated in double anyway.
@@ -170,10 +168,11 @@ struct IpmEngineRequest {
   const QpStageStructure* stages = nullptr;
   bool dense_storage = false;  // P and A are stored dense.
   bool verbose = false;        // Print the choice to stderr.
+  IpmSettings settings;        // settings().ipm.
 };
 
 // The engine for `data` (rows classified, values scaled): Riccati where the stages fit,
-// dense for dense storage with n ≤ kIpmDenseMaxN (kAuto) or when forced, else the
+// dense for dense storage with n ≤ settings.dense_max_n (kAuto) or when forced, else the
 // sparse KKT LDLᵀ, or under kAuto the normal equations when they cost less.
 // @return nullptr with the reason in *error when an analysis fails.
 std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& request,
@@ -182,15 +181,21 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
 
 // The engines' factories (MakeIpmLinearEngine calls them).
 std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data);
+// `refinements`: the iterative refinement steps of a solve at most; `kernels`: the copy
+// of the dense kernels it runs.
 std::unique_ptr<IpmLinearEngine> MakeIpmRiccatiEngine(const IpmData& data,
-                                                      const QpStageStructure& stages);
+                                                      const QpStageStructure& stages,
+                                                      int refinements,
+                                                      DenseKernels kernels);
 
 // The sparse KKT engine, analysed (AMD ordering, symbolic factorization).
 // @return nullptr when AMD refuses K's pattern.
-std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data);
-// The sparse normal-equations engine, analysed by CHOLMOD.
+std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements);
+// The sparse normal-equations engine, analysed by CHOLMOD on the normal matrix at
+// ρ = rho, δ = delta_eq and Θ = 1 (its values do not change the pattern).
 // @return nullptr when CHOLMOD's analysis fails.
-std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data);
+std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
+                                                     double delta_eq);
 
 // Per row of A its index in the KKT matrix [x; equality and general rows], or −1; *nk is
 // the matrix's order.

@@ -25,7 +25,8 @@ int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, i
 
 class KktEngine final : public IpmLinearEngine {
  public:
-  explicit KktEngine(const IpmData& data) : IpmLinearEngine(data) {}
+  KktEngine(const IpmData& data, int refinements)
+      : IpmLinearEngine(data), refinements_(refinements) {}
 
   // K's pattern (kp, ki, the value positions) and its analysis; false when AMD refuses.
   bool Analyze();
@@ -41,6 +42,7 @@ class KktEngine final : public IpmLinearEngine {
  private:
   void FillKkt(const IpmNewton& nt);  // kx: the values of K.
 
+  const int refinements_;  // Iterative refinement steps at most.
   std::vector<int> kidx_;  // Per row of A: its KKT index, or −1.
   int nk_ = 0;
   std::vector<int> kp_, ki_;
@@ -147,7 +149,7 @@ void KktEngine::Solve(IpmNewton* nt) {
   ldl_.Solve(factor_, sol_.data());
   // Iterative refinement against K itself (rounding of the factorization).
   Eigen::VectorXd& r = ref_;
-  for (int it = 0; it < kIpmRefinements; ++it) {
+  for (int it = 0; it < refinements_; ++it) {
     r = b;
     for (int j = 0; j < nk_; ++j) {
       const double sj = sol_[j];
@@ -165,8 +167,8 @@ void KktEngine::Solve(IpmNewton* nt) {
 
 }  // namespace
 
-std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data) {
-  auto engine = std::make_unique<KktEngine>(data);
+std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements) {
+  auto engine = std::make_unique<KktEngine>(data, refinements);
   if (!engine->Analyze()) return nullptr;
   return engine;
 }

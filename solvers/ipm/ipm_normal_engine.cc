@@ -15,18 +15,13 @@ namespace ampc::internal {
 
 namespace {
 
-// ρ and δ at which the normal matrix is assembled for its analysis (the values do not
-// change its pattern): the method's starting weights.
-constexpr double kAnalysisRho = 1e-6;
-constexpr double kAnalysisDelta = 1e-4;
-constexpr double kAnalysisDeltaMin = 1e-9;
-
 class NormalEngine final : public IpmLinearEngine {
  public:
   explicit NormalEngine(const IpmData& data) : IpmLinearEngine(data) {}
 
-  // The normal matrix's pattern and its analysis; false when CHOLMOD fails.
-  bool Analyze();
+  // The normal matrix's pattern and its analysis at ρ, δ_eq and Θ = 1; false when
+  // CHOLMOD fails.
+  bool Analyze(double rho, double delta_eq);
 
   IpmEngine kind() const override { return IpmEngine::kNormal; }
   int order() const override { return data_.n; }
@@ -48,7 +43,7 @@ class NormalEngine final : public IpmLinearEngine {
   Eigen::VectorXd t_m_;  // m: scratch of the right-hand side.
 };
 
-bool NormalEngine::Analyze() {
+bool NormalEngine::Analyze(double rho, double delta_eq) {
   const IpmData& d = data_;
   rows_.clear();
   for (int i = 0; i < d.m; ++i) {
@@ -71,8 +66,7 @@ bool NormalEngine::Analyze() {
   Dg_.setIdentity();
   Dg_.makeCompressed();
   t_m_.setZero(d.m);
-  Assemble(kAnalysisRho, std::max(kAnalysisDelta, kAnalysisDeltaMin),
-           Eigen::VectorXd::Ones(d.m));
+  Assemble(rho, delta_eq, Eigen::VectorXd::Ones(d.m));
   chol_.analyzePattern(Ns_);
   flops_ = chol_.cholmod().fl;
   return chol_.info() == Eigen::Success;
@@ -133,9 +127,10 @@ void NormalEngine::Solve(IpmNewton* nt) {
 
 }  // namespace
 
-std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data) {
+std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
+                                                     double delta_eq) {
   auto engine = std::make_unique<NormalEngine>(data);
-  if (!engine->Analyze()) return nullptr;
+  if (!engine->Analyze(rho, delta_eq)) return nullptr;
   return engine;
 }
 

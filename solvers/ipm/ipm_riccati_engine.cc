@@ -112,8 +112,11 @@ namespace {
 
 class RiccatiEngine final : public IpmLinearEngine {
  public:
-  RiccatiEngine(const IpmData& data, const QpStageStructure& stages)
+  RiccatiEngine(const IpmData& data, const QpStageStructure& stages, int refinements,
+                DenseKernels kernels)
       : IpmLinearEngine(data),
+        refinements_(refinements),
+        kernels_(kernels),
         n_(data.n),
         m_(data.m),
         kind_(data.rows.kind),
@@ -205,7 +208,7 @@ class RiccatiEngine final : public IpmLinearEngine {
 
     void GroupRows();  // reps, group and C's groups (no allocation after BuildStages).
     // gv[g] = group g's row values · w, w a stage vector in the order [x; u].
-    void GroupDots(const double* w);
+    void GroupDots(DenseKernels kernels, const double* w);
   };
   std::vector<Stage> st;
   BlockArena stage_blocks;  // Every stage's H, C, Gm, Pk and Wt, stage after stage.
@@ -224,6 +227,8 @@ class RiccatiEngine final : public IpmLinearEngine {
   // bounds and the stages' rows.
   void RowProducts(const Eigen::VectorXd& dx, Eigen::VectorXd* adx);
 
+  const int refinements_;       // Iterative refinement steps at most.
+  const DenseKernels kernels_;  // The copy of the dense kernels this engine runs.
   const int n_, m_;
   const std::vector<signed char>& kind_;
   const std::vector<int>& bound_col_;
@@ -379,8 +384,8 @@ void RiccatiEngine::Stage::HbMultiplyAdd(const double* w, double* y) const {
   for (size_t e = 0; e < ne; ++e) y[hb_row[e]] += hb_val[e] * w[hb_col[e]];
 }
 
-void RiccatiEngine::Stage::GroupDots(const double* w) {
-  ColumnDots(C.data(), d, d, static_cast<int>(reps.size()), w, gv.data());
+void RiccatiEngine::Stage::GroupDots(DenseKernels kernels, const double* w) {
+  ColumnDots(kernels, C.data(), d, d, static_cast<int>(reps.size()), w, gv.data());
 }
 
 // The backward recursion of the file comment: H_k with the stage's bounds, rows and the
@@ -420,13 +425,14 @@ bool RiccatiEngine::Factor(const IpmNewton& nt) {
     if (s.ndyn > 0) {
       // G_kᵀM_k⁻¹P_{k+1}M_k⁻¹G_k = VVᵀ, V = G_kᵀM_k⁻¹L_{k+1} (stage k + 1's factor).
       const Stage& next = st_[k + 1];
-      MultiplyByLower(s.Gm.data(), d, d, next.H.data(), next.d, next.nx,
+      MultiplyByLower(kernels_, s.Gm.data(), d, d, next.H.data(), next.d, next.nx,
                       cw_.data() + ng * cw_.rows(), static_cast<int>(cw_.rows()));
     }
-    AddGramLower(h, d, d, cw_.data(), static_cast<int>(cw_.rows()), ng + s.ndyn);
+    AddGramLower(kernels_, h, d, d, cw_.data(), static_cast<int>(cw_.rows()),
+                 ng + s.ndyn);
     if (nu > 0) {
       double* lu = h + nx + nx * d;
-      if (!CholeskyLower(lu, d, nu)) return false;
+      if (!CholeskyLower(kernels_, lu, d, nu)) return false;
       // Wᵀ = H_xu L_u⁻ᵀ, column t at a time: (H_xu(:, t) − Σ_{c<t} Wᵀ(:, c) L_u(t, c)) /
       // L_u(t, t), H_xu(:, t) being row t of the ux block.
       double* wt = s.Wt.data();
@@ -442,13 +448,14 @@ bool RiccatiEngine::Factor(const IpmNewton& nt) {
       }
     }
     if (nx > 0) {
-      if (nu > 0) SubtractGramLower(h, d, nx, s.Wt.data(), nx, nu);  // P_k = H_xx − WᵀW.
+      if (nu > 0)
+        SubtractGramLower(kernels_, h, d, nx, s.Wt.data(), nx, nu);  // P_k = H_xx − WᵀW.
       if (k > 0) {  // Stage 0's P is not multiplied (no dynamics into it).
         for (int j = 0; j < nx; ++j) {
           for (int i = j; i < nx; ++i) s.Pk(i, j) = s.Pk(j, i) = h[i + j * d];
         }
       }
-      if (!CholeskyLower(h, d, nx)) return false;
+      if (!CholeskyLower(kernels_, h, d, nx)) return false;
     }
   }
   return true;
@@ -473,20 +480,21 @@ void RiccatiEngine::SolveRiccati(Eigen::VectorXd* bp) {
     for (size_t e = 0; e < s.rows.size(); ++e) {
       s.gv[s.group[e]] += s.weight[static_cast<Eigen::Index>(e)] * b[kidx_[s.rows[e]]];
     }
-    MultiplyAdd(s.C.data(), d, d, ng, s.gv.data(), s.r.data());
+    MultiplyAdd(kernels_, s.C.data(), d, d, ng, s.gv.data(), s.r.data());
     if (s.ndyn > 0) {  // r_k −= G_kᵀM_k⁻¹(p_{k+1} − P_{k+1}c), c = M_k⁻¹e_k.
       const Stage& next = st_[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.c[i] = b[s.dyn_kkt[i]] / s.M[i];
       s.t = -next.p;
-      MultiplyAdd(next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, s.c.data(), s.t.data());
-      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.r.data());
+      MultiplyAdd(kernels_, next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, s.c.data(),
+                  s.t.data());
+      MultiplyAdd(kernels_, s.Gm.data(), d, d, s.ndyn, s.t.data(), s.r.data());
     }
     if (nu > 0) {
       s.y = s.r.tail(nu);
       LowerSolve(h + nx + nx * d, d, nu, s.y.data());
     }
     s.p.setZero();  // p = r_x − Wᵀy.
-    MultiplyAdd(s.Wt.data(), nx, nx, nu, s.y.data(), s.p.data());
+    MultiplyAdd(kernels_, s.Wt.data(), nx, nx, nu, s.y.data(), s.p.data());
     for (int a = 0; a < nx; ++a) s.p[a] = s.r[a] - s.p[a];
   }
   if (st_[0].nx > 0) {
@@ -499,22 +507,23 @@ void RiccatiEngine::SolveRiccati(Eigen::VectorXd* bp) {
     const double* h = s.H.data();
     if (nu > 0) {  // u_k = L_u⁻ᵀ(y − W x_k).
       double* u = s.wv.data() + nx;
-      ColumnDots(s.Wt.data(), nx, nx, nu, s.wv.data(), u);
+      ColumnDots(kernels_, s.Wt.data(), nx, nx, nu, s.wv.data(), u);
       for (int i = 0; i < nu; ++i) u[i] = s.y[i] - u[i];
       LowerTransposeSolve(h + nx + nx * d, d, nu, u);
     }
     if (s.ndyn > 0) {  // x_{k+1} = c − M⁻¹G_k w_k, λ_k = M⁻¹(p_{k+1} − P_{k+1}x_{k+1}).
       Stage& next = st_[k + 1];
-      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.wv.data(), next.wv.data());
+      ColumnDots(kernels_, s.Gm.data(), d, d, s.ndyn, s.wv.data(), next.wv.data());
       for (int i = 0; i < s.ndyn; ++i) next.wv[i] = s.c[i] - next.wv[i];
       s.lam.setZero();
-      MultiplyAdd(next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, next.wv.data(), s.lam.data());
+      MultiplyAdd(kernels_, next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, next.wv.data(),
+                  s.lam.data());
       s.lam = (next.p - s.lam).cwiseQuotient(s.M);
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
     for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
     for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
-    s.GroupDots(s.wv.data());
+    s.GroupDots(kernels_, s.wv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) {
       double& v = b[kidx_[s.rows[e]]];
       v = s.weight[static_cast<Eigen::Index>(e)] * (s.gv[s.group[e]] - v);
@@ -536,7 +545,7 @@ void RiccatiEngine::RiccatiResidual(const Eigen::VectorXd& v, const Eigen::Vecto
     s.rk = s.hd.cwiseProduct(s.rv);
     s.HbMultiplyAdd(s.rv.data(), s.rk.data());
     const int ng = static_cast<int>(s.reps.size());
-    s.GroupDots(s.rv.data());
+    s.GroupDots(kernels_, s.rv.data());
     s.gr.head(ng).setZero();
     for (size_t e = 0; e < s.rows.size(); ++e) {
       const int ki_row = kidx_[s.rows[e]];
@@ -544,18 +553,18 @@ void RiccatiEngine::RiccatiResidual(const Eigen::VectorXd& v, const Eigen::Vecto
       s.gr[s.group[e]] += vr;
       r[ki_row] -= s.gv[s.group[e]] - vr / s.weight[static_cast<Eigen::Index>(e)];
     }
-    MultiplyAdd(s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
+    MultiplyAdd(kernels_, s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
     if (s.ndyn > 0) {
       const Stage& next = st_[k + 1];
       // G_k = M_k G_mᵀ: G_k v = M_k (G_mᵀv), G_kᵀλ = G_m (M_k λ).
-      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
+      ColumnDots(kernels_, s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
       for (int i = 0; i < s.ndyn; ++i) {
         const double lv = v[s.dyn_kkt[i]];
         s.t[i] = s.M[i] * lv;
         r[s.dyn_kkt[i]] -= s.M[i] * (s.gd[i] + v[next.vars[i]]);
         r[next.vars[i]] -= s.t[i];
       }
-      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
+      MultiplyAdd(kernels_, s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
     }
     for (int a = 0; a < d; ++a) r[s.vars[a]] -= s.rk[a];
   }
@@ -568,7 +577,7 @@ void RiccatiEngine::RowProducts(const Eigen::VectorXd& dx, Eigen::VectorXd* adxp
   }
   for (Stage& s : st_) {
     for (int a = 0; a < s.d; ++a) s.rv[a] = dx[s.vars[a]];
-    s.GroupDots(s.rv.data());
+    s.GroupDots(kernels_, s.rv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) adx[s.rows[e]] = s.gv[s.group[e]];
   }
 }
@@ -594,24 +603,24 @@ void RiccatiEngine::Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yf
     s.HbMultiplyAdd(s.rv.data(), s.rk.data());
     for (int a = 0; a < d; ++a) px[s.vars[a]] = s.rk[a];
     const int ng = static_cast<int>(s.reps.size());
-    s.GroupDots(s.rv.data());
+    s.GroupDots(kernels_, s.rv.data());
     s.gr.head(ng).setZero();
     for (size_t e = 0; e < s.rows.size(); ++e) {
       ax[s.rows[e]] = s.gv[s.group[e]];
       s.gr[s.group[e]] += yfull[s.rows[e]];
     }
     s.rk.setZero();
-    MultiplyAdd(s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
+    MultiplyAdd(kernels_, s.C.data(), d, d, ng, s.gr.data(), s.rk.data());
     if (s.ndyn > 0) {  // As in RiccatiResidual: G_k = M_k G_mᵀ.
       const Stage& next = st_[k + 1];
-      ColumnDots(s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
+      ColumnDots(kernels_, s.Gm.data(), d, d, s.ndyn, s.rv.data(), s.gd.data());
       for (int i = 0; i < s.ndyn; ++i) {
         const int r = s.dyn_row + i;
         ax[r] = s.M[i] * (s.gd[i] + x[next.vars[i]]);
         s.t[i] = s.M[i] * yfull[r];
         aty[next.vars[i]] += s.t[i];
       }
-      MultiplyAdd(s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
+      MultiplyAdd(kernels_, s.Gm.data(), d, d, s.ndyn, s.t.data(), s.rk.data());
     }
     for (int a = 0; a < d; ++a) aty[s.vars[a]] += s.rk[a];
   }
@@ -628,7 +637,7 @@ bool RiccatiEngine::CheckConvex(double shift) {
       for (SparseMatrixd::InnerIterator it(P0, s.vars[a]); it; ++it)
         B0(map_.var_local[it.row()], a) += it.value();
     }
-    if (!CholeskyLower(B0.data(), s.d, s.d)) return false;
+    if (!CholeskyLower(kernels_, B0.data(), s.d, s.d)) return false;
   }
   return true;
 }
@@ -649,7 +658,7 @@ void RiccatiEngine::Solve(IpmNewton* nt) {
     factor_unused_ = false;
     first_solve_refined_ = false;
   }
-  for (int it = 0; check && it < kIpmRefinements; ++it) {
+  for (int it = 0; check && it < refinements_; ++it) {
     RiccatiResidual(sol_, b, &r);
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
@@ -665,8 +674,10 @@ void RiccatiEngine::Solve(IpmNewton* nt) {
 }  // namespace
 
 std::unique_ptr<IpmLinearEngine> MakeIpmRiccatiEngine(const IpmData& data,
-                                                      const QpStageStructure& stages) {
-  return std::make_unique<RiccatiEngine>(data, stages);
+                                                      const QpStageStructure& stages,
+                                                      int refinements,
+                                                      DenseKernels kernels) {
+  return std::make_unique<RiccatiEngine>(data, stages, refinements, kernels);
 }
 
 }  // namespace ampc::internal

@@ -29,25 +29,11 @@ using internal::IpmRows;
 using internal::IpmStageMap;
 using internal::kEqualityRow;
 using internal::kFreeRow;
-using internal::kIpmDenseMaxN;
 using internal::kIpmNoBound;
 using internal::Multiply;
 using internal::MultiplyTransposed;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kRhoInit = 1e-6;    // Primal proximal weight ρ, start (scaled).
-constexpr double kDeltaInit = 1e-4;  // Dual proximal weight δ, start (scaled).
-constexpr double kRegMin = 1e-9;     // Lower bound of ρ (and of δ, at first).
-constexpr double kDeltaMin = 1e-12;  // Lower bound of δ on inequality rows, after stalls.
-constexpr double kRegMax = 1e2;      // Upper bound when increased after a failure.
-constexpr double kTau = 0.99;        // Fraction to the boundary.
-constexpr double kEpsInfeasible = 1e-6;     // Relative certificate tolerance.
-constexpr int kInfeasibleIterations = 3;    // Consecutive iterations a certificate holds.
-constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
-constexpr double kWarmMargin = 1e-3;        // Interior margin of a warm start (scaled).
-constexpr double kMuFloor = 1e-3;  // Centring floor at most this × the gap tolerance.
-constexpr int kRelativeGapIterations = 5;   // See Workspace::Converged.
-constexpr int kPrimalStallIterations = 10;  // Without halving the primal residual.
 
 bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && a.nonZeros() == b.nonZeros() &&
@@ -72,7 +58,7 @@ struct Iteration {
   bool have_fallback = false;
   double fallback_gap = kInf, previous_gap = kInf;
   int relative_ok = 0;
-  double delta_floor = kRegMin;  // Lower bound of δ now (down to kDeltaMin).
+  double delta_floor = 0.0;  // Lower bound of δ now (reg_min, down to delta_min).
   int gap_stalled = 0;
   double gap_before = kInf;
   double prim_window = kInf;  // The primal residual when its stall count started.
@@ -94,7 +80,7 @@ struct IpmSolver::Workspace {
   internal::RuizScaling ruiz;
   std::unique_ptr<internal::IpmLinearEngine> engine;  // Reads d: declared after it.
 
-  // Set by DoCanSolve on the solver's own problem (Setup's call, ipm_engine riccati) and
+  // Set by DoCanSolve on the solver's own problem (Setup's call, engine riccati) and
   // taken by the DoSetup that follows: its unscaled P0, A0 and stage map, not computed
   // twice. DoUpdateMatrices and DoUpdateVectors clear it.
   bool checked = false;
@@ -106,13 +92,14 @@ struct IpmSolver::Workspace {
   // Work vectors.
   Eigen::VectorXd ax, px, yfull, aty, rd, rp, rl, ru, gl, gu, dzl, dzu, dsl, dsu, rcl,
       rcu, step_y, tmp_n, fallback_x, fallback_y;
-  double rho = kRhoInit;
-  double delta = kDeltaInit;
-  // δ of the equality rows: not below kRegMin, where redundant equalities (QBEACONF)
+  IpmSettings opt;  // settings().ipm, as set up.
+  double rho = 0.0;
+  double delta = 0.0;
+  // δ of the equality rows: not below reg_min, where redundant equalities (QBEACONF)
   // need it; inequality rows take δ lower after a stalled primal residual, as the
   // method of multipliers on an ill-conditioned AAᵀ (LISWET: second differences)
   // converges only as fast as δ is small against it.
-  double DeltaEq() const { return std::max(delta, kRegMin); }
+  double DeltaEq() const { return std::max(delta, opt.reg_min); }
 
   internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
 
@@ -319,10 +306,10 @@ void IpmSolver::Workspace::WarmStartPoint(const Eigen::VectorXd& x_un,
   for (int i = 0; i < d.m; ++i) {
     const double yi = y_un != nullptr ? d.c * (*y_un)[i] / d.E[i] : 0.0;
     y[i] = d.rows.kind[i] == kEqualityRow ? yi : 0.0;
-    su[i] = has_u[i] ? std::max(d.u[i] - ax[i], kWarmMargin) : 0.0;
-    sl[i] = has_l[i] ? std::max(ax[i] - d.l[i], kWarmMargin) : 0.0;
-    zu[i] = has_u[i] ? std::max(yi, kWarmMargin) : 0.0;
-    zl[i] = has_l[i] ? std::max(-yi, kWarmMargin) : 0.0;
+    su[i] = has_u[i] ? std::max(d.u[i] - ax[i], opt.warm_margin) : 0.0;
+    sl[i] = has_l[i] ? std::max(ax[i] - d.l[i], opt.warm_margin) : 0.0;
+    zu[i] = has_u[i] ? std::max(yi, opt.warm_margin) : 0.0;
+    zl[i] = has_l[i] ? std::max(-yi, opt.warm_margin) : 0.0;
   }
 }
 
@@ -393,7 +380,7 @@ bool IpmSolver::Workspace::Converged(const QpSettings& s, Iteration* it,
   }
   // The gap is driven to eps_abs absolute where it can be (the criterion where the
   // optimal value is unknown); a relative gap ≤ eps·max(1, |f|) is accepted once it
-  // has held for kRelativeGapIterations iterations or stops halving (large |f|, where
+  // has held for relative_gap_iterations iterations or stops halving (large |f|, where
   // rounding bounds the absolute gap), and kept as a fallback should the iterate
   // lose the tolerances afterwards.
   if (prim <= it->eps_p && dual <= it->eps_d && gap <= 0.9 * s.eps_abs) {
@@ -407,7 +394,8 @@ bool IpmSolver::Workspace::Converged(const QpSettings& s, Iteration* it,
       it->fallback_gap = gap;
       it->have_fallback = true;
     }
-    if (++it->relative_ok >= kRelativeGapIterations || gap > 0.5 * it->previous_gap) {
+    if (++it->relative_ok >= opt.relative_gap_iterations ||
+        gap > 0.5 * it->previous_gap) {
       it->status = QpStatus::kSolved;
       return true;
     }
@@ -422,28 +410,29 @@ void IpmSolver::Workspace::AdaptToStalls(Iteration* it) const {
   const double prim = it->prim, dual = it->dual, gap = it->gap;
   const double eps_p = it->eps_p, eps_d = it->eps_d, eps_g = it->eps_g;
   // Stalled residuals at a small μ: the steps are limited by the conditioning of K,
-  // so the centring floor is raised (by 100, up to kMuFloor × the relative gap
+  // so the centring floor is raised (by 100, up to mu_floor × the relative gap
   // tolerance) — PRIMALC8 and QBEACONF stall where WHLIPBAL* need the absolute gap.
   if (prim <= eps_p && dual <= eps_d && gap > eps_g) {
     // Feasible to the tolerances, but the gap grows or stalls: the multipliers grow
     // and absorb the primal steps (δ dz) while Σ z·r stays large (LISWET).
     it->gap_stalled = gap > 0.7 * it->gap_before ? it->gap_stalled + 1 : 0;
     if (it->gap_stalled >= 5) {
-      it->delta_floor = std::max(kDeltaMin, 1e-1 * it->delta_floor);
+      it->delta_floor = std::max(opt.delta_min, 1e-1 * it->delta_floor);
       it->gap_stalled = 0;
     }
   }
   it->gap_before = gap;
-  // The primal residual stalls (not halved in kPrimalStallIterations) once δ is at its
+  // The primal residual stalls (not halved in primal_stall_iterations) once δ is at its
   // floor, above a hundredth of its tolerance: the method of multipliers moves the
   // iterate by about δ·z per iteration, so δ goes lower (LISWET8–12 otherwise take
   // hundreds to thousands of iterations at δ = 1e-9 while the gap grows).
-  if (prim > 1e-2 * eps_p && delta <= it->delta_floor && it->delta_floor > kDeltaMin) {
+  if (prim > 1e-2 * eps_p && delta <= it->delta_floor &&
+      it->delta_floor > opt.delta_min) {
     if (prim < 0.5 * it->prim_window) {
       it->prim_window = prim;
       it->prim_window_iterations = 0;
-    } else if (++it->prim_window_iterations >= kPrimalStallIterations) {
-      it->delta_floor = std::max(kDeltaMin, 1e-1 * it->delta_floor);
+    } else if (++it->prim_window_iterations >= opt.primal_stall_iterations) {
+      it->delta_floor = std::max(opt.delta_min, 1e-1 * it->delta_floor);
       it->prim_window = prim;
       it->prim_window_iterations = 0;
     }
@@ -457,7 +446,7 @@ void IpmSolver::Workspace::AdaptToStalls(Iteration* it) const {
     it->stalled = worst > 0.5 * it->previous_worst ? it->stalled + 1 : 0;
     it->previous_worst = std::min(it->previous_worst, worst);
     if (it->stalled >= 3) {
-      it->mu_floor = std::min(100.0 * it->mu_floor, kMuFloor * eps_g);
+      it->mu_floor = std::min(100.0 * it->mu_floor, opt.mu_floor * eps_g);
       it->stalled = 0;
       it->previous_worst = kInf;
     }
@@ -478,9 +467,9 @@ void IpmSolver::Workspace::SetSideWeights() {
 bool IpmSolver::Workspace::FactorNewtonMatrix() {
   SetSideWeights();
   bool factored = Factor();
-  while (!factored && (rho < kRegMax || delta < kRegMax)) {
-    rho = std::min(kRegMax, 100.0 * rho);
-    delta = std::min(kRegMax, 100.0 * delta);
+  while (!factored && (rho < opt.reg_max || delta < opt.reg_max)) {
+    rho = std::min(opt.reg_max, 100.0 * rho);
+    delta = std::min(opt.reg_max, 100.0 * delta);
     SetSideWeights();
     factored = Factor();
   }
@@ -537,7 +526,7 @@ bool IpmSolver::Workspace::ComputeStep(const Iteration& it, double* alpha_p,
       }
     }
     mu_aff /= sides;
-    // The centring target σμ is kept above what the tolerance needs (kMuFloor times the
+    // The centring target σμ is kept above what the tolerance needs (mu_floor times the
     // gap tolerance, scaled, spread over the sides): driving μ further only makes K
     // ill-conditioned and the steps inaccurate (PRIMALC8 stalled at μ = 1e-300).
     const double mu = it.mu;
@@ -556,10 +545,10 @@ bool IpmSolver::Workspace::ComputeStep(const Iteration& it, double* alpha_p,
   Recover(rcl, rcu);
   if (!nt.dx.allFinite() || !nt.dyw.allFinite()) return false;
   if (sides > 0) {
-    *alpha_p = max_step(su, dsu, rows.has_u, 1.0 / kTau);
-    *alpha_p = std::min(1.0, kTau * max_step(sl, dsl, rows.has_l, *alpha_p));
-    *alpha_d = max_step(zu, dzu, rows.has_u, 1.0 / kTau);
-    *alpha_d = std::min(1.0, kTau * max_step(zl, dzl, rows.has_l, *alpha_d));
+    *alpha_p = max_step(su, dsu, rows.has_u, 1.0 / opt.tau);
+    *alpha_p = std::min(1.0, opt.tau * max_step(sl, dsl, rows.has_l, *alpha_p));
+    *alpha_d = max_step(zu, dzu, rows.has_u, 1.0 / opt.tau);
+    *alpha_d = std::min(1.0, opt.tau * max_step(zl, dzl, rows.has_l, *alpha_d));
   }
   return true;
 }
@@ -586,28 +575,28 @@ void IpmSolver::Workspace::UpdateCertificates(Iteration* it) {
     if (dy < 0.0) support += dy * d.l[i];
   }
   bool cert = it->prim > it->eps_p && ynorm > 1e-30 && std::isfinite(support) &&
-              support < -kEpsInfeasible * ynorm;
+              support < -opt.eps_infeasible * ynorm;
   if (cert) {
     MultiplyTransposed(d.A, step_y, &tmp_n);
     for (int j = 0; j < n && cert; ++j)
-      cert = std::abs(tmp_n[j]) / d.D[j] <= kEpsInfeasible * ynorm;
+      cert = std::abs(tmp_n[j]) / d.D[j] <= opt.eps_infeasible * ynorm;
   }
   it->primal_inf = cert ? it->primal_inf + 1 : 0;
 
   double xnorm = 0.0;
   for (int j = 0; j < n; ++j) xnorm = std::max(xnorm, std::abs(nt.dx[j]) * d.D[j]);
   cert = it->dual > it->eps_d && xnorm > 1e-30 &&
-         d.q.dot(nt.dx) < -d.c * kEpsInfeasible * xnorm;
+         d.q.dot(nt.dx) < -d.c * opt.eps_infeasible * xnorm;
   if (cert) {
     Multiply(d.P, nt.dx, &tmp_n);
     for (int j = 0; j < n && cert; ++j)
-      cert = std::abs(tmp_n[j]) / d.D[j] <= d.c * kEpsInfeasible * xnorm;
+      cert = std::abs(tmp_n[j]) / d.D[j] <= d.c * opt.eps_infeasible * xnorm;
   }
   if (cert) engine->CompleteRowProducts(nt.dx, &nt.adx);
   for (int i = 0; i < m && cert; ++i) {
     if (rows.kind[i] == kFreeRow) continue;
     const double v = nt.adx[i] / d.E[i];
-    const double tol = kEpsInfeasible * xnorm;
+    const double tol = opt.eps_infeasible * xnorm;
     if (rows.kind[i] == kEqualityRow) cert = std::abs(v) <= tol;
     if (rows.has_u[i] && v > tol) cert = false;
     if (rows.has_l[i] && v < -tol) cert = false;
@@ -645,7 +634,7 @@ void IpmSolver::Workspace::FollowBarrier(const Iteration& it) {
   mu_new = sides > 0 ? mu_new / sides : 0.0;
   const double mu = it.mu;
   const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 0.5) : 0.1;
-  rho = std::max(kRegMin, factor * rho);
+  rho = std::max(opt.reg_min, factor * rho);
   delta = std::max(it.delta_floor, factor * delta);
 }
 
@@ -656,9 +645,9 @@ void IpmSolver::Workspace::Finish(const QpSettings& s, Iteration* it, QpResult* 
   it->iter = std::min(it->iter, s.max_iterations);
   if ((status == QpStatus::kMaxIterations || status == QpStatus::kTimeLimit ||
        status == QpStatus::kNumericalError) &&
-      it->prim <= kInaccurateFactor * it->eps_p &&
-      it->dual <= kInaccurateFactor * it->eps_d &&
-      it->gap <= kInaccurateFactor * it->eps_g) {
+      it->prim <= opt.inaccurate_factor * it->eps_p &&
+      it->dual <= opt.inaccurate_factor * it->eps_d &&
+      it->gap <= opt.inaccurate_factor * it->eps_g) {
     status = QpStatus::kSolvedInaccurate;
   }
   if (it->have_fallback && status != QpStatus::kSolved) {
@@ -710,19 +699,21 @@ QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
   // keeps the Riccati check's work in the workspace; a call on other data writes
   // nothing. The updates clear it, so only a Setup's DoSetup takes it.
   const bool from_setup = &problem == &this->problem();
+  if (settings().ipm.dense_kernels == IpmDenseKernels::kAvx2 &&
+      !internal::CpuHasAvx2Fma())
+    return {false, "ipm: dense_kernels avx2 needs a CPU with AVX2 and FMA"};
   if (from_setup) w_->checked = false;
-  switch (settings().ipm_engine) {
+  switch (settings().ipm.engine) {
     case IpmEngine::kRiccati: {
       if (!problem.stages) {
-        return {false,
-                "ipm: ipm_engine riccati needs a QP with stages (QpProblem::stages)"};
+        return {false, "ipm: engine riccati needs a QP with stages (QpProblem::stages)"};
       }
       IpmStageMap map;
       SparseMatrixd P = IpmEngineMatrix(problem.P);
       SparseMatrixd A = IpmEngineMatrix(problem.A);
       std::string why =
           internal::CheckIpmStages(*problem.stages, P, A, problem.l, problem.u, &map);
-      if (!why.empty()) return {false, "ipm: ipm_engine riccati: " + why};
+      if (!why.empty()) return {false, "ipm: engine riccati: " + why};
       if (from_setup) {
         Workspace& w = *w_;
         w.checked_P0.swap(P);  // Eigen 3.4's SparseMatrix has no move: std::move copies.
@@ -733,10 +724,10 @@ QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
       return {};
     }
     case IpmEngine::kDense:
-      if (problem.n() > kIpmDenseMaxN) {
-        return {false, "ipm: ipm_engine dense takes at most " +
-                           std::to_string(kIpmDenseMaxN) + " variables, the QP has " +
-                           std::to_string(problem.n())};
+      if (problem.n() > settings().ipm.dense_max_n) {
+        return {false, "ipm: engine dense takes at most " +
+                           std::to_string(settings().ipm.dense_max_n) +
+                           " variables, the QP has " + std::to_string(problem.n())};
       }
       return {};
     default:
@@ -748,7 +739,8 @@ void IpmSolver::DoSetup() {
   Workspace& w = *w_;
   internal::IpmData& d = w.d;
   const QpProblem& p = problem();
-  const IpmEngine engine = settings().ipm_engine;
+  w.opt = settings().ipm;
+  const IpmEngine engine = w.opt.engine;
   w.engine.reset();
   w.ok = false;
   w.error.clear();
@@ -758,7 +750,7 @@ void IpmSolver::DoSetup() {
   d.m = p.m();
   // The engine (see the file comment): Riccati where the stages fit, else as chosen.
   std::string stage_why = "the QP has no stages";
-  if (w.checked) {  // Setup's DoCanSolve checked this problem (ipm_engine riccati).
+  if (w.checked) {  // Setup's DoCanSolve checked this problem (engine riccati).
     d.P0.swap(w.checked_P0);
     d.A0.swap(w.checked_A0);
     SparseMatrixd().swap(w.checked_P0);  // frees the previous set-up's matrices
@@ -776,13 +768,13 @@ void IpmSolver::DoSetup() {
   if (engine == IpmEngine::kRiccati && !stage_why.empty()) {
     // Only after UpdateVectors turned a dynamics row into an inequality (DoCanSolve
     // checked the rest).
-    w.error = "ipm: ipm_engine riccati: " + stage_why;
+    w.error = "ipm: engine riccati: " + stage_why;
     return;
   }
   d.q = p.q;
   d.l.resize(d.m);
   d.u.resize(d.m);
-  w.Scale(settings().scaling_iterations);
+  w.Scale(w.opt.scaling_iterations);
   w.ScaleVectors(p);
   w.Allocate();
   internal::IpmEngineRequest request;
@@ -791,6 +783,7 @@ void IpmSolver::DoSetup() {
   request.stages = p.stages ? &*p.stages : nullptr;
   request.dense_storage = p.P.is_dense() && p.A.is_dense();
   request.verbose = settings().verbose;
+  request.settings = w.opt;
   w.engine = internal::MakeIpmLinearEngine(request, d, &w.error);
   if (w.engine == nullptr) return;
   FinishSetup();
@@ -822,7 +815,7 @@ void IpmSolver::DoUpdateMatrices() {
   w.ws.Forget();
   w.factorizations = 0;
   d.q = p.q;
-  w.Scale(settings().scaling_iterations);
+  w.Scale(w.opt.scaling_iterations);
   w.ScaleVectors(p);
   w.engine->UpdateValues();
   w.ok = false;
@@ -872,14 +865,14 @@ void IpmSolver::DoSolve(QpResult* result) {
   if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
   const internal::QpSolveClock clock(s.time_limit_s);
   w.factorizations = 0;
-  w.rho = kRhoInit;
-  w.delta = kDeltaInit;
+  w.rho = w.opt.rho_init;
+  w.delta = w.opt.delta_init;
 
   if (w.ws.Warm(s.warm_start)) {
     w.WarmStartPoint(w.ws.x, &w.ws.y);
     // Closer to the solution: start with smaller regularization.
-    w.rho = std::max(kRegMin, 1e-2 * kRhoInit);
-    w.delta = std::max(kDeltaMin, 1e-2 * kDeltaInit);
+    w.rho = std::max(w.opt.reg_min, 1e-2 * w.opt.rho_init);
+    w.delta = std::max(w.opt.delta_min, 1e-2 * w.opt.delta_init);
   } else {
     w.ColdStart();
   }
@@ -888,16 +881,17 @@ void IpmSolver::DoSolve(QpResult* result) {
 
   Iteration it;
   it.mu_floor = 0.1 * s.eps_abs;
+  it.delta_floor = w.opt.reg_min;
   for (it.iter = 0; it.iter <= s.max_iterations; ++it.iter) {
     w.ComputeResiduals();
     w.Measure(s, p, &it);
     if (w.Converged(s, &it, result)) break;
     w.AdaptToStalls(&it);
-    if (it.primal_inf >= kInfeasibleIterations) {
+    if (it.primal_inf >= w.opt.infeasible_iterations) {
       it.status = QpStatus::kPrimalInfeasible;
       break;
     }
-    if (it.dual_inf >= kInfeasibleIterations) {
+    if (it.dual_inf >= w.opt.infeasible_iterations) {
       it.status = QpStatus::kDualInfeasible;
       break;
     }
@@ -936,8 +930,8 @@ void IpmSolver::DoSolve(QpResult* result) {
         result->message = "interior-point steps stalled";
         break;
       }
-      w.rho = std::min(kRegMax, 100.0 * w.rho);
-      w.delta = std::min(kRegMax, 100.0 * w.delta);
+      w.rho = std::min(w.opt.reg_max, 100.0 * w.rho);
+      w.delta = std::min(w.opt.reg_max, 100.0 * w.delta);
       continue;
     }
     w.FollowBarrier(it);

@@ -21,7 +21,7 @@
 /// while a feasible iterate's gap stalls) and grow again when a factorization
 /// loses the inertia (n positive, the rest negative pivots).
 ///
-/// Engines (settings().ipm_engine; kAuto picks in this order):
+/// Engines (settings().ipm.engine; kAuto picks in this order):
 /// - kRiccati, for a QP with stages (QpProblem::stages, see stage_qp.h) that fit: P has
 ///   only within-stage blocks (x_k, u_k with x_k, u_k), every row of A other than the
 ///   dynamics touches one stage, the dynamics rows of stage k are equalities touching
@@ -48,8 +48,9 @@
 ///   assembled: the iterative refinement's residual b − Kv is computed from the stage
 ///   blocks. The Ruiz scaling is diagonal and positive, so it keeps the
 ///   structure (M_k stays diagonal). The blocks' kernels run an AVX2 + FMA copy where
-///   the CPU has both, else an SSE2 one; they round differently, and the environment
-///   variable AMPC_DENSE_KERNELS=baseline selects the SSE2 copy on any CPU.
+///   the CPU has both, else an SSE2 one; they round differently. The choice is made once
+///   at start-up (the environment variable AMPC_DENSE_KERNELS=baseline selects the SSE2
+///   copy on any CPU), or per solver by settings().ipm.dense_kernels.
 ///   Forced without fitting stages, Setup returns kUnsupported with the reason.
 /// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
 ///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
@@ -59,16 +60,17 @@
 ///   (predictor, corrector) each with iterative refinement.
 /// - kNormal: the same normal matrix in sparse form, factored by CHOLMOD's supernodal
 ///   Cholesky (symbolic analysis once). kAuto takes it over kKkt for large sparse
-///   problems whose KKT factorization would cost more than 1e8 flops, when its flop
-///   count is below twice the KKT's and AᵀA stays sparse (CVXQP1_L: 9.4e8 flops against
-///   4.4e9; CONT-200: 7.1e8 against 8.2e8, with the supernodal kernels' speed).
+///   problems whose KKT factorization would cost more than
+///   settings().ipm.normal_min_flops (1e8) flops, when its flop count is below
+///   settings().ipm.normal_flop_ratio (2) times the KKT's and AᵀA stays sparse
+///   (settings().ipm.normal_max_entries).
 /// UpdateMatrices with values of the same nonzero pattern keeps the symbolic analysis of
 /// the kKkt and kRiccati engines; the others set up again.
 ///
-/// Data are Ruiz equilibrated (settings().scaling_iterations passes) with cost scaling.
-/// Termination on the unscaled problem: primal and dual residuals (QpResiduals) ≤
-/// eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or
-/// ≤ 0.2·eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the
+/// Data are Ruiz equilibrated (settings().ipm.scaling_iterations passes) with cost
+/// scaling. Termination on the unscaled problem: primal and dual residuals (QpResiduals)
+/// ≤ eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or ≤
+/// 0.2·eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the
 /// centring target σμ is floored (0.1·eps_abs, raised when the residuals stall). The dual
 /// regularization δ of inequality rows goes below its floor 1e-9 (a decade at a time, to
 /// 1e-12) when the primal residual stalls or the gap stalls at a feasible iterate. Primal
@@ -80,6 +82,8 @@
 /// from the previous solution or WarmStart(x, y), the slacks and multipliers pushed
 /// into the interior by a margin 1e-3 (scaled). settings().time_limit_s bounds Solve.
 /// A P that the convexity test of ConvexityShift refuses is rejected at Setup.
+/// The numbers above (1e-9, 1e-12, 0.99, 1e-6, 3, 1e-3, 1000, …) are the defaults of
+/// settings().ipm (IpmSettings), where each is a documented field.
 
 #include <memory>
 
@@ -113,7 +117,7 @@ class IpmSolver : public QpSolver {
   int factorizations() const;
 
  protected:
-  /// Refuses (kUnsupported) a forced settings().ipm_engine the problem cannot take:
+  /// Refuses (kUnsupported) a forced settings().ipm.engine the problem cannot take:
   /// kRiccati without fitting stages, kDense beyond 1000 variables. (CanSolve outside
   /// Setup judges by the settings of the last Setup.)
   QpCapability DoCanSolve(const QpProblem& problem) const override;

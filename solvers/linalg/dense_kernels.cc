@@ -19,22 +19,14 @@ bool CpuHasAvx2Fma() {
 #endif
 }
 
-namespace {
-
-bool ChooseAvx2() {
-  const char* env = std::getenv("AMPC_DENSE_KERNELS");
-  if (env != nullptr && std::strcmp(env, "baseline") == 0) return false;
-  return CpuHasAvx2Fma();
-}
-
-}  // namespace
-
-bool dense_kernels_avx2 = ChooseAvx2();
-
-bool SetDenseKernelsAvx2(bool on) {
-  if (on && !CpuHasAvx2Fma()) return false;
-  dense_kernels_avx2 = on;
-  return true;
+DenseKernels StartupDenseKernels() {
+  static const DenseKernels kChosen = [] {
+    const char* env = std::getenv("AMPC_DENSE_KERNELS");
+    if (env != nullptr && std::strcmp(env, "baseline") == 0)
+      return DenseKernels::kBaseline;
+    return CpuHasAvx2Fma() ? DenseKernels::kAvx2 : DenseKernels::kBaseline;
+  }();
+  return kChosen;
 }
 
 #ifdef AMPC_DENSE_KERNELS_AVX2

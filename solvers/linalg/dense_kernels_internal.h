@@ -66,7 +66,7 @@ inline void CholeskySolve(const double* l, int ld, int n, double* b) {
 // stack), or one vector of four doubles, for the copies of the kernels that
 // dense_kernels.cc compiles for AVX2 + FMA. Each kernel below is a template over the
 // block (…Impl); the functions without the suffix run the AVX2 + FMA copy where the CPU
-// has it (DenseKernelsUseAvx2) and the SSE2 one elsewhere. The two copies round
+// has it (DenseKernels::kAvx2) and the SSE2 one elsewhere. The two copies round
 // differently (fused multiply-adds), each the same way on every run.
 typedef double Double2 __attribute__((vector_size(16)));
 typedef double Double4 __attribute__((vector_size(32)));
@@ -420,47 +420,56 @@ bool CholeskyLower(double* a, int ld, int n);
 
 // Whether this CPU runs AVX2 and FMA instructions (false off x86).
 bool CpuHasAvx2Fma();
-// Which copy the kernels below run: the AVX2 + FMA one where the CPU has it, unless the
-// environment variable AMPC_DENSE_KERNELS is "baseline" at start-up or
-// SetDenseKernelsAvx2(false) was called (the tests compare both copies; a user compares
-// runs across CPUs).
-extern bool dense_kernels_avx2;
-inline bool DenseKernelsUseAvx2() { return dense_kernels_avx2; }
-// @return false, changing nothing, when asked for AVX2 on a CPU without it. Not
-// synchronized: call it while no solve runs (the tests do, between solves).
-bool SetDenseKernelsAvx2(bool on);
+
+// The two copies of the register-blocked kernels, which the functions below take
+// explicitly (the Riccati engine holds the one it was set up with).
+enum class DenseKernels {
+  kBaseline,  // The SSE2 copy (any x86-64 CPU; the plain one elsewhere).
+  kAvx2,      // The AVX2 + FMA copy: only where CpuHasAvx2Fma().
+};
+
+// The copy chosen once, at the first call: AVX2 + FMA where the CPU has it, unless the
+// environment variable AMPC_DENSE_KERNELS is "baseline" then; it does not change after
+// (a user compares runs across CPUs with the baseline copy).
+DenseKernels StartupDenseKernels();
 
 #ifdef AMPC_DENSE_KERNELS_AVX2
-#define AMPC_DENSE_KERNEL_DISPATCH(name, ...) \
-  (DenseKernelsUseAvx2() ? avx2::name(__VA_ARGS__) : name##Impl<Sse2Rows>(__VA_ARGS__))
+#define AMPC_DENSE_KERNEL_DISPATCH(k, name, ...)        \
+  ((k) == DenseKernels::kAvx2 ? avx2::name(__VA_ARGS__) \
+                              : name##Impl<Sse2Rows>(__VA_ARGS__))
 #else
-#define AMPC_DENSE_KERNEL_DISPATCH(name, ...) name##Impl<Sse2Rows>(__VA_ARGS__)
+#define AMPC_DENSE_KERNEL_DISPATCH(k, name, ...) \
+  ((void)(k), name##Impl<Sse2Rows>(__VA_ARGS__))
 #endif
 
-inline void AddGramLower(double* h, int ld, int n, const double* w, int ldw, int k) {
-  AMPC_DENSE_KERNEL_DISPATCH(AddGramLower, h, ld, n, w, ldw, k);
+inline void AddGramLower(DenseKernels kernels, double* h, int ld, int n, const double* w,
+                         int ldw, int k) {
+  AMPC_DENSE_KERNEL_DISPATCH(kernels, AddGramLower, h, ld, n, w, ldw, k);
 }
 // The lower triangle of the n × n block h −= W Wᵀ for the n × k block w (ld ldw).
-inline void SubtractGramLower(double* h, int ld, int n, const double* w, int ldw, int k) {
+inline void SubtractGramLower(DenseKernels kernels, double* h, int ld, int n,
+                              const double* w, int ldw, int k) {
 #ifdef AMPC_DENSE_KERNELS_AVX2
-  if (DenseKernelsUseAvx2()) return avx2::SubtractGramLower(h, ld, n, w, ldw, k);
+  if (kernels == DenseKernels::kAvx2) return avx2::SubtractGramLower(h, ld, n, w, ldw, k);
+#else
+  (void)kernels;
 #endif
   AddGramLowerImpl<Sse2Rows, true>(h, ld, n, w, ldw, k);
 }
-inline void MultiplyAdd(const double* a, int lda, int m, int n, const double* x,
-                        double* y) {
-  AMPC_DENSE_KERNEL_DISPATCH(MultiplyAdd, a, lda, m, n, x, y);
+inline void MultiplyAdd(DenseKernels kernels, const double* a, int lda, int m, int n,
+                        const double* x, double* y) {
+  AMPC_DENSE_KERNEL_DISPATCH(kernels, MultiplyAdd, a, lda, m, n, x, y);
 }
-inline void ColumnDots(const double* a, int lda, int m, int n, const double* x,
-                       double* y) {
-  AMPC_DENSE_KERNEL_DISPATCH(ColumnDots, a, lda, m, n, x, y);
+inline void ColumnDots(DenseKernels kernels, const double* a, int lda, int m, int n,
+                       const double* x, double* y) {
+  AMPC_DENSE_KERNEL_DISPATCH(kernels, ColumnDots, a, lda, m, n, x, y);
 }
-inline void MultiplyByLower(const double* g, int ldg, int m, const double* l, int ldl,
-                            int n, double* v, int ldv) {
-  AMPC_DENSE_KERNEL_DISPATCH(MultiplyByLower, g, ldg, m, l, ldl, n, v, ldv);
+inline void MultiplyByLower(DenseKernels kernels, const double* g, int ldg, int m,
+                            const double* l, int ldl, int n, double* v, int ldv) {
+  AMPC_DENSE_KERNEL_DISPATCH(kernels, MultiplyByLower, g, ldg, m, l, ldl, n, v, ldv);
 }
-inline bool CholeskyLower(double* a, int ld, int n) {
-  return AMPC_DENSE_KERNEL_DISPATCH(CholeskyLower, a, ld, n);
+inline bool CholeskyLower(DenseKernels kernels, double* a, int ld, int n) {
+  return AMPC_DENSE_KERNEL_DISPATCH(kernels, CholeskyLower, a, ld, n);
 }
 
 }  // namespace ampc::internal

@@ -57,7 +57,7 @@ void RuizScaling::Equilibrate(SparseMatrixd* Pp, SparseMatrixd* Ap,
   p_max_.setZero(n);
   a_max_.setZero(n);
   row_max_.setZero(m);
-  // The sweeps' lambdas take plain pointers by value (3 % fewer instructions than
+  // The sweeps' lambdas take plain pointers by value (fewer instructions than
   // references to the vectors).
   double* const pv = P.valuePtr();
   double* const av = A.valuePtr();

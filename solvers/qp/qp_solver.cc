@@ -31,7 +31,8 @@ IpmEngine ParseIpmEngine(std::string_view name) {
                       IpmEngine::kDense, IpmEngine::kRiccati}) {
     if (name == to_string(e)) return e;
   }
-  throw std::invalid_argument("ipm_engine: unknown engine '" + std::string(name) +
+  throw std::invalid_argument("settings.ipm.engine: unknown engine '" +
+                              std::string(name) +
                               "' (expected auto, kkt, normal, dense or riccati)");
 }
 
@@ -61,18 +62,57 @@ std::string_view to_string(QpStatus status) {
   return "not_solved";
 }
 
+namespace {
+
+[[noreturn]] void Fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("settings." + field + " must be " + what);
+}
+
+bool Positive(double v) { return v > 0.0 && std::isfinite(v); }
+
+}  // namespace
+
+void AdmmSettings::Validate() const {
+  if (!Positive(rho)) Fail("admm.rho", "> 0");
+  if (!(alpha > 0.0 && alpha < 2.0)) Fail("admm.alpha", "in (0, 2)");
+  if (scaling_iterations < 0) Fail("admm.scaling_iterations", ">= 0");
+}
+
+void IpmSettings::Validate() const {
+  if (scaling_iterations < 0) Fail("ipm.scaling_iterations", ">= 0");
+  if (!Positive(rho_init)) Fail("ipm.rho_init", "> 0");
+  if (!Positive(delta_init)) Fail("ipm.delta_init", "> 0");
+  if (!Positive(reg_min)) Fail("ipm.reg_min", "> 0");
+  if (!(Positive(delta_min) && delta_min <= reg_min))
+    Fail("ipm.delta_min", "in (0, reg_min]");
+  if (!(std::isfinite(reg_max) && reg_max >= reg_min)) Fail("ipm.reg_max", ">= reg_min");
+  if (!(tau > 0.0 && tau < 1.0)) Fail("ipm.tau", "in (0, 1)");
+  if (!Positive(eps_infeasible)) Fail("ipm.eps_infeasible", "> 0");
+  if (infeasible_iterations < 1) Fail("ipm.infeasible_iterations", ">= 1");
+  if (!(inaccurate_factor >= 1.0)) Fail("ipm.inaccurate_factor", ">= 1");
+  if (!Positive(warm_margin)) Fail("ipm.warm_margin", "> 0");
+  if (dense_max_n < 1) Fail("ipm.dense_max_n", ">= 1");
+  if (refinements < 0) Fail("ipm.refinements", ">= 0");
+  if (!(normal_min_flops >= 0.0)) Fail("ipm.normal_min_flops", ">= 0");
+  if (!(normal_flop_ratio > 0.0)) Fail("ipm.normal_flop_ratio", "> 0");
+  if (!(normal_max_entries >= 0.0)) Fail("ipm.normal_max_entries", ">= 0");
+  if (!Positive(mu_floor)) Fail("ipm.mu_floor", "> 0");
+  if (relative_gap_iterations < 1) Fail("ipm.relative_gap_iterations", ">= 1");
+  if (primal_stall_iterations < 1) Fail("ipm.primal_stall_iterations", ">= 1");
+}
+
+void ActiveSetSettings::Validate() const {
+  if (!Positive(proximal)) Fail("active_set.proximal", "> 0");
+}
+
 void QpSettings::Validate() const {
-  const auto fail = [](const std::string& what) {
-    throw std::invalid_argument("QpSettings: " + what);
-  };
-  if (!(eps_abs > 0.0)) fail("eps_abs must be > 0");
-  if (!(eps_rel >= 0.0)) fail("eps_rel must be >= 0");
-  if (max_iterations < 1) fail("max_iterations must be >= 1");
-  if (!(time_limit_s > 0.0)) fail("time_limit_s must be > 0");
-  if (!(proximal > 0.0) || !std::isfinite(proximal)) fail("proximal must be > 0");
-  if (!(rho > 0.0) || !std::isfinite(rho)) fail("rho must be > 0");
-  if (!(alpha > 0.0 && alpha < 2.0)) fail("alpha must be in (0, 2)");
-  if (scaling_iterations < 0) fail("scaling_iterations must be >= 0");
+  if (!(eps_abs > 0.0)) Fail("eps_abs", "> 0");
+  if (!(eps_rel >= 0.0)) Fail("eps_rel", ">= 0");
+  if (max_iterations < 1) Fail("max_iterations", ">= 1");
+  if (!(time_limit_s > 0.0)) Fail("time_limit_s", "> 0");
+  admm.Validate();
+  ipm.Validate();
+  active_set.Validate();
 }
 
 QpSettings QpSettings::ForMpc() {
@@ -80,7 +120,7 @@ QpSettings QpSettings::ForMpc() {
   s.eps_abs = 1e-6;
   s.max_iterations = 500;
   s.warm_start = true;
-  s.polish = true;
+  s.admm.polish = true;
   return s;
 }
 
@@ -88,7 +128,7 @@ QpSettings QpSettings::HighAccuracy() {
   QpSettings s;
   s.eps_abs = 1e-9;
   s.max_iterations = 100000;
-  s.proximal = 1e-10;
+  s.active_set.proximal = 1e-10;
   return s;
 }
 

@@ -50,7 +50,84 @@ std::string_view to_string(IpmEngine engine);
 /// @throws std::invalid_argument for any other name, listing the valid ones.
 IpmEngine ParseIpmEngine(std::string_view name);
 
-/// Settings common to all backends. Defaults are deterministic.
+/// Settings of the "admm" backend (see admm_solver.h).
+struct AdmmSettings {
+  double rho = 0.1;             ///< Initial ADMM step size ρ (scaled problem), > 0.
+  bool adaptive_rho = true;     ///< Adapt ρ from the ratio of the residuals.
+  double alpha = 1.6;           ///< Over-relaxation, in (0, 2).
+  bool polish = true;           ///< Polish the solution on the guessed active set.
+  int scaling_iterations = 10;  ///< Ruiz equilibration passes, ≥ 0.
+
+  /// @throws std::invalid_argument naming the first field out of range
+  ///         ("settings.admm.rho must be > 0").
+  void Validate() const;
+};
+
+/// Which copy of the dense kernels the "ipm" backend's Riccati engine runs: an AVX2 +
+/// FMA one and an SSE2 one, which round differently (each the same way on every run).
+enum class IpmDenseKernels {
+  kStartup,   ///< Chosen once at start-up: AVX2 + FMA where the CPU has it, unless the
+              ///< environment variable AMPC_DENSE_KERNELS is "baseline".
+  kBaseline,  ///< The SSE2 copy, on any CPU.
+  kAvx2,      ///< The AVX2 + FMA copy (Setup: kUnsupported on a CPU without it).
+};
+
+/// Settings of the "ipm" backend (see ipm_solver.h). Weights ρ, δ and margins are on
+/// the scaled problem.
+struct IpmSettings {
+  IpmEngine engine = IpmEngine::kAuto;  ///< The Newton-system engine.
+  int scaling_iterations = 10;          ///< Ruiz equilibration passes, ≥ 0.
+  double rho_init = 1e-6;    ///< Primal proximal weight ρ at a cold start, > 0.
+  double delta_init = 1e-4;  ///< Dual proximal weight δ at a cold start, > 0.
+  /// Lower bound of ρ and of δ (of δ of the equality rows always, of the inequality
+  /// rows until a stall lowers their floor), > 0.
+  double reg_min = 1e-9;
+  double delta_min = 1e-12;  ///< Lowest floor of δ of inequality rows, in (0, reg_min].
+  double reg_max = 1e2;  ///< Upper bound of ρ, δ when raised after a failure, ≥ reg_min.
+  double tau = 0.99;     ///< Fraction to the boundary of the step lengths, in (0, 1).
+  double eps_infeasible = 1e-6;   ///< Relative tolerance of the certificates, > 0.
+  int infeasible_iterations = 3;  ///< Iterations a certificate must hold in a row, ≥ 1.
+  /// Factor on the tolerances below which an unfinished solve is "inaccurate", ≥ 1.
+  double inaccurate_factor = 10.0;
+  double warm_margin = 1e-3;  ///< Interior margin of the slacks of a warm start, > 0.
+  int dense_max_n = 1000;     ///< Most variables of the dense engine, ≥ 1.
+  int refinements = 3;        ///< Iterative refinement steps of a KKT solve, ≥ 0.
+  /// kAuto takes the sparse normal equations over the KKT LDLᵀ when the KKT
+  /// factorization costs more than normal_min_flops (≥ 0) and the normal matrix's
+  /// Cholesky factor fewer than normal_flop_ratio (> 0) times as many flops; never when
+  /// AᵀA could hold more than normal_max_entries (≥ 0) entries.
+  ///@{
+  double normal_min_flops = 1e8;
+  double normal_flop_ratio = 2.0;
+  double normal_max_entries = 3e7;
+  ///@}
+  /// The centring floor is raised, when the residuals stall, up to this times the
+  /// relative gap tolerance, > 0.
+  double mu_floor = 1e-3;
+  /// Iterations a relative gap must hold (unless it stops halving) to be accepted, ≥ 1.
+  int relative_gap_iterations = 5;
+  /// Iterations without halving the primal residual that lower δ's floor, ≥ 1.
+  int primal_stall_iterations = 10;
+  /// The Riccati engine's dense kernels.
+  IpmDenseKernels dense_kernels = IpmDenseKernels::kStartup;
+
+  /// @throws std::invalid_argument naming the first field out of range
+  ///         ("settings.ipm.tau must be in (0, 1)").
+  void Validate() const;
+};
+
+/// Settings of the "active_set" backend (see active_set_solver.h).
+struct ActiveSetSettings {
+  /// Proximal regularization δ > 0 added to P where P is not positive definite.
+  double proximal = 1e-8;
+
+  /// @throws std::invalid_argument when proximal is not > 0
+  ///         ("settings.active_set.proximal must be > 0").
+  void Validate() const;
+};
+
+/// Settings of a QP solve: those common to all backends, and each backend's own.
+/// Defaults are deterministic.
 struct QpSettings {
   double eps_abs = 1e-6;       ///< Absolute tolerance on primal and dual residuals, > 0.
   double eps_rel = 0.0;        ///< Relative tolerance (scaled by problem data), ≥ 0.
@@ -58,20 +135,15 @@ struct QpSettings {
   double time_limit_s = std::numeric_limits<double>::infinity();  ///< Wall time, s, > 0.
   bool warm_start = true;  ///< Use the previous solution / warm start given.
   bool verbose = false;    ///< Backend prints its progress.
-  /// Proximal regularization δ > 0 added to P where a backend needs P ≻ 0 (active_set);
-  /// see each backend's documentation.
-  double proximal = 1e-8;
-  bool polish = true;           ///< admm: polish the solution on the guessed active set.
-  double rho = 0.1;             ///< admm: initial step size ρ > 0.
-  bool adaptive_rho = true;     ///< admm: adapt ρ from the residual ratio.
-  double alpha = 1.6;           ///< admm: over-relaxation in (0, 2).
-  int scaling_iterations = 10;  ///< admm: Ruiz equilibration passes, ≥ 0.
-  IpmEngine ipm_engine = IpmEngine::kAuto;  ///< ipm: the Newton-system engine.
   /// Also test P ⪰ 0 at the seam, by CheckPositiveSemidefinite, before the backend's
   /// set-up (diagnosis). Off by default: every backend detects a P that is not positive
   /// semidefinite in its own factorization and refuses it (kInvalidInput) anyway.
   bool check_convexity = false;
+  AdmmSettings admm;             ///< The "admm" backend's.
+  IpmSettings ipm;               ///< The "ipm" backend's.
+  ActiveSetSettings active_set;  ///< The "active_set" backend's.
 
+  /// Validates the common fields, then admm, ipm and active_set.
   /// @throws std::invalid_argument naming the first field out of range.
   void Validate() const;
 

@@ -17,8 +17,8 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/core/systems/discretize.h"
-#include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/benchmarks/qp_bench.h"
+#include "ampc/studies/engine/interrupt.h"
 
 namespace ampc {
 
@@ -80,7 +80,7 @@ ScalingRun RunOne(const MpcScalingOptions& options, const MpcQpBuilder& builder,
   settings.eps_abs = options.tolerance;
   settings.time_limit_s = options.time_limit_s;
   settings.warm_start = false;
-  settings.ipm_engine = engine;
+  settings.ipm.engine = engine;
   std::vector<double> wall, setup, solve;
   double spent = 0.0;
   QpResult result;

@@ -67,7 +67,7 @@ struct MpcScalingRecord {
   int p = 0;                ///< horizon.
   std::string backend;      ///< Registry id.
   std::string formulation;  ///< "condensed", "sparse" or "stagewise".
-  std::string engine;       ///< QpSettings::ipm_engine for ipm ("auto", "kkt", …); "".
+  std::string engine;       ///< QpSettings::ipm.engine for ipm ("auto", "kkt", …); "".
   int n = 0;                ///< QP variables.
   int m = 0;                ///< QP rows.
   QpStatus status = QpStatus::kNotSolved;  ///< The backend's status (last run).

@@ -243,7 +243,7 @@ TEST(MpcAllocation, IpmSolveDoesNotAllocateAfterSetup) {
   ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
   const double reference = ref.objective;
   for (IpmEngine engine : {IpmEngine::kKkt, IpmEngine::kDense}) {
-    s.ipm_engine = engine;
+    s.ipm.engine = engine;
     IpmSolver ipm;
     ASSERT_EQ(ipm.Setup(p, s), QpStatus::kNotSolved);
     long count = 0;
@@ -279,7 +279,7 @@ TEST(MpcAllocation, IpmRiccatiSolveDoesNotAllocateAfterSetupOrAnUpdate) {
   b->Setup(pr, d);
   QpSettings s;
   s.eps_abs = 1e-6;
-  s.ipm_engine = IpmEngine::kRiccati;
+  s.ipm.engine = IpmEngine::kRiccati;
   IpmSolver ipm;
   ASSERT_EQ(ipm.Setup(b->qp(), s), QpStatus::kNotSolved) << ipm.result().message;
   ASSERT_TRUE(ipm.uses_riccati());
@@ -302,7 +302,7 @@ TEST(MpcAllocation, IpmRiccatiSolveDoesNotAllocateAfterSetupOrAnUpdate) {
     EXPECT_EQ(count, 0) << "step " << step;
     // The same QP through the sparse engine, set up afresh: the same optimum.
     QpSettings kkt = s;
-    kkt.ipm_engine = IpmEngine::kKkt;
+    kkt.ipm.engine = IpmEngine::kKkt;
     const QpResult ref = IpmSolver().Solve(b->qp(), kkt);
     ASSERT_EQ(ref.status, QpStatus::kSolved) << ref.message;
     EXPECT_NEAR(ipm.result().objective, ref.objective,

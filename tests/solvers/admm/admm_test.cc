@@ -272,7 +272,7 @@ TEST(AdmmTest, WarmStartedResolveTakesFewerIterations) {
   const AdmmManufactured mf = MakeAdmmManufactured(30, 20, 30, 11, true);
   QpSettings s;
   s.eps_abs = 1e-6;
-  s.polish = false;  // Count ADMM iterations alone.
+  s.admm.polish = false;  // Count ADMM iterations alone.
   AdmmSolver warm;
   ASSERT_EQ(warm.Setup(mf.problem, s), QpStatus::kNotSolved);
   ASSERT_EQ(warm.Solve().status, QpStatus::kSolved);
@@ -307,7 +307,7 @@ TEST(AdmmTest, ResidualsWithinToleranceWithoutPolish) {
   for (double eps : {1e-3, 1e-5, 1e-7}) {
     QpSettings s;
     s.eps_abs = eps;
-    s.polish = false;
+    s.admm.polish = false;
     s.max_iterations = 50000;
     const QpResult r = AdmmSolver().Solve(mf.problem, s);
     EXPECT_EQ(r.status, QpStatus::kSolved) << eps;
@@ -356,7 +356,7 @@ TEST(AdmmTest, IterationAndTimeLimits) {
   const AdmmManufactured mf = MakeAdmmManufactured(30, 20, 10, 15, true);
   QpSettings s;
   s.max_iterations = 3;
-  s.polish = false;
+  s.admm.polish = false;
   EXPECT_EQ(AdmmSolver().Solve(mf.problem, s).status, QpStatus::kMaxIterations);
   s.max_iterations = 100000;
   s.eps_abs = 1e-12;
@@ -371,7 +371,7 @@ TEST(AdmmTest, RelaxedToleranceIsInaccurate) {
   const AdmmManufactured mf = MakeAdmmManufactured(20, 15, 20, 16, true);
   QpSettings s;
   s.eps_abs = 1e-5;
-  s.polish = false;
+  s.admm.polish = false;
   const QpResult full = AdmmSolver().Solve(mf.problem, s);
   ASSERT_EQ(full.status, QpStatus::kSolved);
   bool seen = false;
@@ -398,7 +398,7 @@ TEST(AdmmTest, InvalidInputAndSettings) {
   p.u = Eigen::VectorXd::Constant(1, 1.0);  // l > u.
   EXPECT_EQ(AdmmSolver().Solve(p, QpSettings{}).status, QpStatus::kInvalidInput);
   QpSettings bad;
-  bad.alpha = 2.0;
+  bad.admm.alpha = 2.0;
   p.u(0) = 3.0;
   EXPECT_THROW(AdmmSolver().Solve(p, bad), std::invalid_argument);
 }

@@ -1,4 +1,4 @@
-// The engines of the "ipm" backend, chosen by QpSettings::ipm_engine: the Riccati
+// The engines of the "ipm" backend, chosen by QpSettings::ipm.engine: the Riccati
 // recursion on stage QPs (StageQp::ToQpProblem) against the sparse KKT LDLᵀ and against
 // active_set, its selection rules and refusals, the sparse and dense normal equations
 // against the KKT engine, infeasibility found by the Riccati engine, values-only matrix
@@ -12,8 +12,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "ampc/solvers/linalg/dense_kernels_internal.h"
 #include "ampc/solvers/ipm/ipm_solver.h"
+#include "ampc/solvers/linalg/dense_kernels_internal.h"
 #include "ampc/solvers/qp/qp_solver.h"
 #include "ampc/solvers/qp/stage_qp.h"
 #include "support/random_qp.h"
@@ -96,7 +96,7 @@ QpSettings Engine(IpmEngine engine) {
   QpSettings s;
   s.eps_abs = 1e-9;
   s.max_iterations = 200;
-  s.ipm_engine = engine;
+  s.ipm.engine = engine;
   return s;
 }
 
@@ -138,26 +138,27 @@ TEST(IpmRiccati, MatchesKktAndActiveSetOnRandomStageQps) {
 // (they round differently).
 TEST(IpmRiccati, BothCopiesOfTheDenseKernelsGiveTheSameSolution) {
   if (!internal::CpuHasAvx2Fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
-  const bool saved = internal::DenseKernelsUseAvx2();
   const RiccatiCase cases[] = {{5, 1, 30, 4}, {6, 3, 8, 5}, {9, 2, 40, 7}};
   for (const RiccatiCase& c : cases) {
     SCOPED_TRACE("nx " + std::to_string(c.nx) + " nu " + std::to_string(c.nu));
     const QpProblem p = RandomRiccatiQp(c).ToQpProblem();
     QpResult r[2];
     for (int avx = 0; avx < 2; ++avx) {
-      ASSERT_TRUE(internal::SetDenseKernelsAvx2(avx == 1));
+      QpSettings s = Engine(IpmEngine::kRiccati);  // The copy passed, no global state.
+      s.ipm.dense_kernels =
+          avx == 1 ? IpmDenseKernels::kAvx2 : IpmDenseKernels::kBaseline;
       IpmSolver solver;
-      r[avx] = solver.Solve(p, Engine(IpmEngine::kRiccati));
+      r[avx] = solver.Solve(p, s);
       ASSERT_EQ(r[avx].status, QpStatus::kSolved) << r[avx].message;
       IpmSolver again;
-      const QpResult r2 = again.Solve(p, Engine(IpmEngine::kRiccati));
+      const QpResult r2 = again.Solve(p, s);
       EXPECT_EQ(r2.iterations, r[avx].iterations);
       EXPECT_TRUE(r2.x == r[avx].x && r2.y == r[avx].y) << "avx " << avx;
     }
     EXPECT_LE((r[0].x - r[1].x).lpNorm<Eigen::Infinity>(), 1e-6);
     EXPECT_NEAR(r[0].objective, r[1].objective, 1e-6);
+    EXPECT_FALSE(r[0].x == r[1].x);  // They do round differently: two copies ran.
   }
-  internal::SetDenseKernelsAvx2(saved);
 }
 
 // Rows of equal values share one rank-one term of the factor (a two-sided bound written
@@ -225,7 +226,7 @@ TEST(IpmRiccati, RowsOfEqualValuesShareTheirTermAndKeepTheirMultipliers) {
 TEST(IpmRiccati, WithoutScalingAndForced) {
   const QpProblem p = RandomRiccatiQp({4, 2, 15, 7}).ToQpProblem();
   QpSettings s = Engine(IpmEngine::kRiccati);
-  s.scaling_iterations = 0;
+  s.ipm.scaling_iterations = 0;
   IpmSolver riccati;
   const QpResult r = riccati.Solve(p, s);
   EXPECT_TRUE(riccati.uses_riccati());
@@ -430,7 +431,7 @@ TEST(IpmRiccati, StoredZerosAreDropped) {
   }
 }
 
-// Setup's capability check (ipm_engine riccati) hands its work to the set-up that
+// Setup's capability check (engine riccati) hands its work to the set-up that
 // follows; a check of the solver's own problem outside Setup, and a later Setup on other
 // data or with another engine, do not reuse it: each gives a fresh solver's bytes.
 TEST(IpmRiccati, OneSolverSetUpAgainOnOtherData) {
@@ -510,8 +511,9 @@ TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
     ParseIpmEngine("Riccati ");
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("ipm_engine: unknown engine 'Riccati '"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("settings.ipm.engine: unknown engine 'Riccati '"),
+        std::string::npos)
         << e.what();
   }
 }

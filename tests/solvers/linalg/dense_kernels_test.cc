@@ -26,23 +26,20 @@ Eigen::MatrixXd RandomSpd(int n) {
   return a * a.transpose() + n * Eigen::MatrixXd::Identity(n, n);
 }
 
-// The copy under test, chosen for the test and restored after it.
-class DenseKernelsTest : public ::testing::TestWithParam<bool> {
+// The copy under test, passed to each kernel (no global state).
+class DenseKernelsTest : public ::testing::TestWithParam<DenseKernels> {
  protected:
   void SetUp() override {
-    saved_ = DenseKernelsUseAvx2();
-    if (GetParam() && !CpuHasAvx2Fma()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
-    ASSERT_TRUE(SetDenseKernelsAvx2(GetParam()));
+    if (GetParam() == DenseKernels::kAvx2 && !CpuHasAvx2Fma())
+      GTEST_SKIP() << "this CPU has no AVX2 + FMA";
   }
-  void TearDown() override { SetDenseKernelsAvx2(saved_); }
-
- private:
-  bool saved_ = false;
 };
 
-INSTANTIATE_TEST_SUITE_P(Copies, DenseKernelsTest, ::testing::Bool(),
-                         [](const ::testing::TestParamInfo<bool>& info) {
-                           return std::string(info.param ? "Avx2Fma" : "Sse2");
+INSTANTIATE_TEST_SUITE_P(Copies, DenseKernelsTest,
+                         ::testing::Values(DenseKernels::kBaseline, DenseKernels::kAvx2),
+                         [](const ::testing::TestParamInfo<DenseKernels>& info) {
+                           return std::string(
+                               info.param == DenseKernels::kAvx2 ? "Avx2Fma" : "Sse2");
                          });
 
 // Column lengths across the 4-row blocks and past CholeskyLower's 64-entry row buffer.
@@ -55,7 +52,7 @@ TEST_P(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
     const Eigen::MatrixXd outside = big;
     big.block(2, 1, n, n) = spd;
     double* a = big.data() + 2 + 1 * ld;
-    ASSERT_TRUE(CholeskyLower(a, ld, n)) << "n = " << n;
+    ASSERT_TRUE(CholeskyLower(GetParam(), a, ld, n)) << "n = " << n;
     const Eigen::MatrixXd l_ref = spd.llt().matrixL();
     const Eigen::MatrixXd l = big.block(2, 1, n, n).triangularView<Eigen::Lower>();
     EXPECT_LT((l - l_ref).lpNorm<Eigen::Infinity>(), 1e-12 * n) << "n = " << n;
@@ -87,14 +84,14 @@ TEST_P(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
 TEST_P(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   Eigen::MatrixXd a(3, 3);
   a << 4, 2, 0, 2, 1, 0, 0, 0, 1;  // Singular: the second pivot is 0.
-  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  EXPECT_FALSE(CholeskyLower(GetParam(), a.data(), 3, 3));
   a << 4, 2, 0, 2, -1, 0, 0, 0, 1;  // Indefinite.
-  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  EXPECT_FALSE(CholeskyLower(GetParam(), a.data(), 3, 3));
   a = Eigen::MatrixXd::Identity(3, 3);
   a(2, 2) = std::numeric_limits<double>::quiet_NaN();  // Eigen's LLT takes this one.
-  EXPECT_FALSE(CholeskyLower(a.data(), 3, 3));
+  EXPECT_FALSE(CholeskyLower(GetParam(), a.data(), 3, 3));
   a = Eigen::MatrixXd::Identity(3, 3);
-  EXPECT_TRUE(CholeskyLower(a.data(), 3, 3));
+  EXPECT_TRUE(CholeskyLower(GetParam(), a.data(), 3, 3));
 }
 
 TEST_P(DenseKernelsTest, DotAndAxpyMatchEigen) {
@@ -121,9 +118,9 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
         const Eigen::MatrixXd h0 = h;
         const Eigen::MatrixXd w = Eigen::MatrixXd::Random(ldw, std::max(k, 1));
         if (subtract) {
-          SubtractGramLower(h.data(), ld, n, w.data(), ldw, k);
+          SubtractGramLower(GetParam(), h.data(), ld, n, w.data(), ldw, k);
         } else {
-          AddGramLower(h.data(), ld, n, w.data(), ldw, k);
+          AddGramLower(GetParam(), h.data(), ld, n, w.data(), ldw, k);
         }
         const Eigen::MatrixXd wk = w.topLeftCorner(n, k);
         const Eigen::MatrixXd gram = wk * wk.transpose();
@@ -146,12 +143,12 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       const Eigen::VectorXd x = Eigen::VectorXd::Random(std::max(n, 1));
       const Eigen::VectorXd y0 = Eigen::VectorXd::Random(m);
       Eigen::VectorXd y = y0;
-      MultiplyAdd(a.data(), lda, m, n, x.data(), y.data());
+      MultiplyAdd(GetParam(), a.data(), lda, m, n, x.data(), y.data());
       const Eigen::VectorXd expected = y0 + a.topLeftCorner(m, n) * x.head(n);
       EXPECT_LT((y - expected).lpNorm<Eigen::Infinity>(), 1e-13 * (1 + n))
           << "m = " << m << ", n = " << n;
       Eigen::VectorXd dots = Eigen::VectorXd::Constant(n + 1, 7.0);  // One past the end.
-      ColumnDots(a.data(), lda, m, n, y0.data(), dots.data());
+      ColumnDots(GetParam(), a.data(), lda, m, n, y0.data(), dots.data());
       const Eigen::VectorXd want = a.topLeftCorner(m, n).transpose() * y0;
       EXPECT_LT((dots.head(n) - want).lpNorm<Eigen::Infinity>(), 1e-13 * m)
           << "m = " << m << ", n = " << n;
@@ -165,7 +162,7 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
       Eigen::MatrixXd l = Eigen::MatrixXd::Random(ldl, n);  // Upper part: noise.
       Eigen::MatrixXd v = Eigen::MatrixXd::Random(ldv, n);
       const Eigen::MatrixXd v0 = v;
-      MultiplyByLower(g.data(), ldg, m, l.data(), ldl, n, v.data(), ldv);
+      MultiplyByLower(GetParam(), g.data(), ldg, m, l.data(), ldl, n, v.data(), ldv);
       const Eigen::MatrixXd lower = l.topRows(n).triangularView<Eigen::Lower>();
       const Eigen::MatrixXd expected = g.topRows(m) * lower;
       for (int j = 0; j < n; ++j) {
@@ -179,18 +176,13 @@ TEST_P(DenseKernelsTest, BlockedGramUpdateAndProductsMatchEigen) {
   }
 }
 
-// The AVX2 + FMA copy is the default exactly where the CPU has it, unless the
-// environment asks for the baseline; the switch refuses AVX2 on a CPU without it.
+// The AVX2 + FMA copy is the start-up choice exactly where the CPU has it, unless the
+// environment asks for the baseline; the choice is made once.
 TEST(DenseKernelsChoiceTest, DefaultsToAvx2WhereTheCpuHasIt) {
   const char* env = std::getenv("AMPC_DENSE_KERNELS");
   const bool baseline = env != nullptr && std::strcmp(env, "baseline") == 0;
-  EXPECT_EQ(DenseKernelsUseAvx2(), CpuHasAvx2Fma() && !baseline);
-  const bool saved = DenseKernelsUseAvx2();
-  EXPECT_TRUE(SetDenseKernelsAvx2(false));
-  EXPECT_FALSE(DenseKernelsUseAvx2());
-  EXPECT_EQ(SetDenseKernelsAvx2(true), CpuHasAvx2Fma());
-  EXPECT_EQ(DenseKernelsUseAvx2(), CpuHasAvx2Fma());
-  SetDenseKernelsAvx2(saved);
+  EXPECT_EQ(StartupDenseKernels() == DenseKernels::kAvx2, CpuHasAvx2Fma() && !baseline);
+  EXPECT_EQ(StartupDenseKernels(), StartupDenseKernels());
 }
 
 }  // namespace

@@ -166,7 +166,7 @@ TEST(QpProblemTest, QpMatrixMovesTheSparseStorageAndCopiesCopy) {
 
 TEST(QpSettingsTest, ValidateNamesTheField) {
   QpSettings s;
-  s.alpha = 2.5;
+  s.admm.alpha = 2.5;
   try {
     s.Validate();
     FAIL();
@@ -175,6 +175,36 @@ TEST(QpSettingsTest, ValidateNamesTheField) {
   }
   EXPECT_NO_THROW(QpSettings::ForMpc().Validate());
   EXPECT_NO_THROW(QpSettings::HighAccuracy().Validate());
+}
+
+// Each backend's settings validate themselves, from QpSettings::Validate, naming the
+// field with its path; the presets keep their values.
+TEST(QpSettingsTest, BackendSettingsNameTheirField) {
+  const auto message = [](const QpSettings& s) -> std::string {
+    try {
+      s.Validate();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  QpSettings a;
+  a.admm.rho = 0.0;
+  EXPECT_EQ(message(a), "settings.admm.rho must be > 0");
+  QpSettings i;
+  i.ipm.delta_min = 1e-6;  // Above reg_min.
+  EXPECT_EQ(message(i), "settings.ipm.delta_min must be in (0, reg_min]");
+  i.ipm.delta_min = 1e-12;
+  i.ipm.refinements = -1;
+  EXPECT_EQ(message(i), "settings.ipm.refinements must be >= 0");
+  QpSettings p;
+  p.active_set.proximal = -1.0;
+  EXPECT_EQ(message(p), "settings.active_set.proximal must be > 0");
+  EXPECT_EQ(message(QpSettings{}), "");
+  EXPECT_TRUE(QpSettings::ForMpc().admm.polish);
+  EXPECT_EQ(QpSettings::ForMpc().max_iterations, 500);
+  EXPECT_EQ(QpSettings::HighAccuracy().active_set.proximal, 1e-10);
+  EXPECT_EQ(QpSettings::HighAccuracy().eps_abs, 1e-9);
 }
 
 TEST(QpRegistryTest, UnknownIdListsKnownBackends) {
