@@ -11,19 +11,20 @@
 ///     R = \operatorname{diag}(\rho_i), @f]
 /// factorized once by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering), followed by the
 /// over-relaxed projection of z onto [l, u] and the multiplier step. The data are Ruiz
-/// equilibrated (settings().admm.scaling_iterations) with cost scaling; ρ is per row (1e3·ρ
-/// on equality rows) and adapted from the ratio of the scaled primal and dual residuals
-/// (settings().admm.adaptive_rho). Termination: absolute + relative tolerances (eps_abs,
-/// eps_rel) checked every 5 iterations; primal and dual infeasibility certificates as in
-/// OSQP §3.4 with ε = 1e-6 (OSQP: 1e-4, which certified the feasible PRIMALC5, HUESTIS
-/// and HUES-MOD of Maros–Meszaros infeasible or unbounded). Polishing (settings().admm.polish)
-/// solves the equality-constrained QP on the guessed active set with iterative
-/// refinement, first when the residuals come within 10³, 10², 10 times the tolerance and
-/// again at convergence: a polished point is accepted only when it meets the tolerances
-/// with multipliers of the right sign. Certificates must hold at 4 consecutive checks.
-/// settings().time_limit_s bounds the Solve (not Setup): it is checked every iteration,
-/// and no refactorization (ρ update, polish) is started that the last factorization time
-/// says would overrun it. Solve does not allocate after the first solve of a Setup.
+/// equilibrated (settings().admm.scaling_iterations) with cost scaling; ρ is per row
+/// (1e3·ρ on equality rows) and adapted from the ratio of the scaled primal and dual
+/// residuals (settings().admm.adaptive_rho). Termination: absolute + relative tolerances
+/// (eps_abs, eps_rel) checked every 5 iterations; primal and dual infeasibility
+/// certificates as in OSQP §3.4 with ε = 1e-6 (OSQP: 1e-4, which certified the feasible
+/// PRIMALC5, HUESTIS and HUES-MOD of Maros–Meszaros infeasible or unbounded). Polishing
+/// (settings().admm.polish) solves the equality-constrained QP on the guessed active set
+/// with iterative refinement, first when the residuals come within 10³, 10², 10 times the
+/// tolerance and again at convergence: a polished point is accepted only when it meets
+/// the tolerances with multipliers of the right sign. Certificates must hold at 4
+/// consecutive checks. settings().time_limit_s bounds the Solve (not Setup): it is
+/// checked every iteration, and no refactorization (ρ update, polish) is started that the
+/// last factorization time says would overrun it. Solve does not allocate after the first
+/// solve of a Setup.
 ///
 /// Sparsity: the symbolic analysis is done once in Setup; UpdateVectors rescales q, l,
 /// u (a numeric refactorization only when a row changes between equality and
