@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "ampc/solvers/linalg/csc_kernels_internal.h"
+#include "ampc/solvers/linalg/ruiz_scaling_internal.h"
 #include "ampc/solvers/linalg/sparse_ldl_internal.h"
+#include "ampc/solvers/qp/qp_solve_prologue_internal.h"
 
 namespace ampc {
 
@@ -23,8 +25,6 @@ constexpr double kRhoMin = 1e-6;               // ρ of free rows, and lower cla
 constexpr double kRhoMax = 1e6;                // Upper clamp of ρ.
 constexpr double kEqualityRhoFactor = 1e3;     // ρ multiplier on equality rows.
 constexpr double kEqualityTolerance = 1e-4;    // Scaled u − l below which a row is "=".
-constexpr double kMinScaling = 1e-4;           // Ruiz: norms below this are left alone.
-constexpr double kMaxScaling = 1e4;            // Ruiz: norms clamped to this.
 constexpr double kEpsPrimalInfeasible = 1e-6;  // OSQP: 1e-4 (see the header).
 constexpr double kEpsDualInfeasible = 1e-6;    // OSQP: 1e-4 (see the header).
 constexpr int kCheckInterval = 5;              // Termination check every 5 iterations.
@@ -35,15 +35,6 @@ constexpr int kPolishRefinements = 8;          // Iterative refinement steps.
 constexpr int kPolishRounds = 4;               // Active-set corrections per polish.
 constexpr int kInfeasibleChecks = 4;        // Consecutive checks a certificate must hold.
 constexpr double kInaccurateFactor = 10.0;  // Relaxed tolerance for "inaccurate".
-
-double InfNorm(const Eigen::VectorXd& v) {
-  return v.size() > 0 ? v.lpNorm<Eigen::Infinity>() : 0.0;
-}
-
-double LimitScaling(double v) {
-  if (v < kMinScaling) return 1.0;
-  return std::min(v, kMaxScaling);
-}
 
 // Copies the values of `m` into `pattern` (same sizes). Returns false when `m` has a
 // nonzero outside the pattern (then `pattern` is unspecified).
@@ -91,6 +82,7 @@ struct AdmmSolver::Workspace {
   Eigen::VectorXd D, Dinv, E, Einv;
   double c = 1.0;
   Eigen::VectorXd q, l, u;  // Scaled vectors (±∞ for absent bounds).
+  internal::RuizScaling ruiz;
 
   // ρ per row and its type: -1 free, 0 inequality, 1 equality.
   double rho = 0.1;
@@ -110,11 +102,8 @@ struct AdmmSolver::Workspace {
   std::vector<signed char> active;  // -1 lower, +1 upper, 0 inactive.
   Eigen::VectorXd sol, res, x_pol, y_pol, z_pol;
 
-  // Warm start (unscaled): previous solution or user-given.
-  Eigen::VectorXd ws_x, ws_y, ws_z;
-  bool has_previous = false;
-  bool user_x = false;
-  bool user_y = false;
+  internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
+  Eigen::VectorXd ws_z;      // With the previous solution: its z (unscaled).
 
   void BuildKktPattern();
   void Scale(int iterations);
@@ -196,58 +185,14 @@ void AdmmSolver::Workspace::BuildKktPattern() {
   }
 }
 
+// Ruiz equilibration with cost scaling (RuizScaling) of the scaled copies P, A.
 void AdmmSolver::Workspace::Scale(int iterations) {
   std::copy(P0.valuePtr(), P0.valuePtr() + P0.nonZeros(), P.valuePtr());
   std::copy(A0.valuePtr(), A0.valuePtr() + A0.nonZeros(), A.valuePtr());
-  D.setOnes(n);
-  E.setOnes(m);
-  c = 1.0;
-  tmp_n.setZero(n);
-  tmp_m.setZero(m);
-  double* pv = P.valuePtr();
-  double* av = A.valuePtr();
-  const int* p_outer = P.outerIndexPtr();
-  const int* p_inner = P.innerIndexPtr();
-  const int* a_outer = A.outerIndexPtr();
-  const int* a_inner = A.innerIndexPtr();
-  Eigen::VectorXd qs = q;  // q already holds the unscaled q on entry.
-  for (int it = 0; it < iterations; ++it) {
-    // Column norms of [P; A] and row norms of A.
-    tmp_m.setZero();
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        norm = std::max(norm, std::abs(pv[k]));
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k) {
-        norm = std::max(norm, std::abs(av[k]));
-        tmp_m[a_inner[k]] = std::max(tmp_m[a_inner[k]], std::abs(av[k]));
-      }
-      tmp_n[j] = 1.0 / std::sqrt(LimitScaling(norm));
-    }
-    for (int i = 0; i < m; ++i) tmp_m[i] = 1.0 / std::sqrt(LimitScaling(tmp_m[i]));
-    for (int j = 0; j < n; ++j) {
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        pv[k] *= tmp_n[p_inner[k]] * tmp_n[j];
-      for (int k = a_outer[j]; k < a_outer[j + 1]; ++k)
-        av[k] *= tmp_m[a_inner[k]] * tmp_n[j];
-    }
-    qs.array() *= tmp_n.array();
-    D.array() *= tmp_n.array();
-    E.array() *= tmp_m.array();
-    // Cost scaling: mean column norm of P and ‖q‖∞.
-    double mean = 0.0;
-    for (int j = 0; j < n; ++j) {
-      double norm = 0.0;
-      for (int k = p_outer[j]; k < p_outer[j + 1]; ++k)
-        norm = std::max(norm, std::abs(pv[k]));
-      mean += norm;
-    }
-    mean = n > 0 ? mean / n : 0.0;
-    const double gamma = 1.0 / LimitScaling(std::max(mean, InfNorm(qs)));
-    for (int k = 0; k < P.nonZeros(); ++k) pv[k] *= gamma;
-    qs *= gamma;
-    c *= gamma;
-  }
+  ruiz.Equilibrate(&P, &A, q, iterations);  // q holds the unscaled q on entry.
+  D = ruiz.D();
+  E = ruiz.E();
+  c = ruiz.c();
   Dinv = D.cwiseInverse();
   Einv = E.cwiseInverse();
 }
@@ -548,14 +493,13 @@ void AdmmSolver::DoSetup() {
                              &w.z_pol, &w.l, &w.u, &w.rho_vec, &w.rho_inv})
     v->setZero(m);
   for (Eigen::VectorXd* v : {&w.rhs, &w.sol, &w.res}) v->setZero(n + m);
-  w.ws_x.setZero(n);
-  w.ws_y.setZero(m);
+  w.ws.Reset(n, m);
   w.ws_z.setZero(m);
   w.active.assign(m, 0);
   w.row_type.assign(m, 0);
-  w.rho = settings().rho;
+  w.rho = settings().admm.rho;
   w.q = p.q;
-  w.Scale(settings().scaling_iterations);
+  w.Scale(settings().admm.scaling_iterations);
   w.ScaleVectors(p);
   w.SetRhoVector();
   w.FillAdmmKkt();
@@ -585,13 +529,11 @@ void AdmmSolver::DoUpdateMatrices() {
   if (w.kp.empty() || !GatherValues(p.P, &w.P0) ||
       (w.m > 0 && !GatherValues(p.A, &w.A0))) {
     // A new pattern: the symbolic analysis must be redone. Keep the warm start.
-    Eigen::VectorXd wx = w.ws_x, wy = w.ws_y, wz = w.ws_z;
-    const bool prev = w.has_previous;
+    const internal::QpWarmStart kept = w.ws;
+    const Eigen::VectorXd wz = w.ws_z;
     DoSetup();
-    w_->ws_x = wx;
-    w_->ws_y = wy;
+    w_->ws.KeepAcrossSetup(kept, kept.x.size() == w_->n);
     w_->ws_z = wz;
-    w_->has_previous = prev && wx.size() == w_->n;
     return;
   }
   if (!w.PositiveSemidefinite(ConvexityShift(p.P))) {
@@ -600,7 +542,7 @@ void AdmmSolver::DoUpdateMatrices() {
     return;
   }
   w.q = p.q;
-  w.Scale(settings().scaling_iterations);
+  w.Scale(settings().admm.scaling_iterations);
   w.ScaleVectors(p);
   w.SetRhoVector();
   w.FillAdmmKkt();
@@ -609,15 +551,7 @@ void AdmmSolver::DoUpdateMatrices() {
 }
 
 void AdmmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-  Workspace& w = *w_;
-  if (x.size() > 0) {
-    w.ws_x = x;
-    w.user_x = true;
-  }
-  if (y.size() > 0) {
-    w.ws_y = y;
-    w.user_y = true;
-  }
+  w_->ws.Give(x, y);
 }
 
 void AdmmSolver::DoSolve(QpResult* result) {
@@ -625,26 +559,17 @@ void AdmmSolver::DoSolve(QpResult* result) {
   const QpSettings& s = settings();
   const int n = w.n;
   const int m = w.m;
-  if (!w.ok) {
-    result->status = QpStatus::kNumericalError;
-    result->message = w.error;
-    return;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  const bool timed = std::isfinite(s.time_limit_s);
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-        .count();
-  };
+  if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
+  const internal::QpSolveClock clock(s.time_limit_s);
 
   // Starting point (scaled).
-  const bool use_prev = s.warm_start && w.has_previous;
-  if (w.user_x || use_prev) {
-    w.x = w.Dinv.cwiseProduct(w.ws_x);
+  const bool use_prev = s.warm_start && w.ws.has_previous;
+  if (w.ws.user_x || use_prev) {
+    w.x = w.Dinv.cwiseProduct(w.ws.x);
   } else {
     w.x.setZero();
   }
-  if (w.user_x) {
+  if (w.ws.user_x) {
     Multiply(w.A, w.x, &w.z);
     for (int i = 0; i < m; ++i) w.z[i] = std::min(std::max(w.z[i], w.l[i]), w.u[i]);
   } else if (use_prev) {
@@ -653,15 +578,15 @@ void AdmmSolver::DoSolve(QpResult* result) {
     w.z.setZero();
     for (int i = 0; i < m; ++i) w.z[i] = std::min(std::max(0.0, w.l[i]), w.u[i]);
   }
-  if (w.user_y || (use_prev && !w.user_x)) {
-    w.y = w.c * w.Einv.cwiseProduct(w.ws_y);
+  if (w.ws.user_y || (use_prev && !w.ws.user_x)) {
+    w.y = w.c * w.Einv.cwiseProduct(w.ws.y);
   } else {
     w.y.setZero();
   }
-  w.user_x = w.user_y = false;
+  w.ws.Consumed();
 
   QpStatus status = QpStatus::kMaxIterations;
-  const double alpha = s.alpha;
+  const double alpha = s.admm.alpha;
   double polish_threshold = 1e3;
   int last_polish = 0;
   int primal_infeasible_checks = 0;
@@ -685,7 +610,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
       w.z[i] = zn;
     }
     const bool last = iter == s.max_iterations;
-    const bool out_of_time = timed && elapsed() > s.time_limit_s;
+    const bool out_of_time = clock.timed() && clock.elapsed() > s.time_limit_s;
     if (iter % kCheckInterval != 0 && !last && !out_of_time) continue;
 
     r = w.ComputeResiduals(s);
@@ -701,7 +626,8 @@ void AdmmSolver::DoSolve(QpResult* result) {
     }
     if (r.prim <= r.eps_prim && r.dual <= r.eps_dual) {
       status = QpStatus::kSolved;
-      if (s.polish && (!timed || elapsed() + w.factor_time_s < s.time_limit_s)) {
+      if (s.admm.polish &&
+          (!clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s)) {
         w.Polish(s);  // Keeps the ADMM point unless polishing meets the tolerances.
       }
       break;
@@ -728,8 +654,9 @@ void AdmmSolver::DoSolve(QpResult* result) {
     const bool stalled = ratio < 1e3 && iter >= 2 * last_polish;
     // A factorization cannot be interrupted: none is started that would overrun the
     // time limit.
-    const bool can_factor = !timed || elapsed() + w.factor_time_s < s.time_limit_s;
-    if (s.polish && can_factor && (ratio < polish_threshold || stalled)) {
+    const bool can_factor =
+        !clock.timed() || clock.elapsed() + w.factor_time_s < s.time_limit_s;
+    if (s.admm.polish && can_factor && (ratio < polish_threshold || stalled)) {
       while (ratio < polish_threshold) polish_threshold /= 10.0;
       last_polish = iter;
       if (w.Polish(s)) {
@@ -738,7 +665,7 @@ void AdmmSolver::DoSolve(QpResult* result) {
       }
     }
     if (last) break;
-    if (s.adaptive_rho && can_factor && iter % kAdaptInterval == 0) {
+    if (s.admm.adaptive_rho && can_factor && iter % kAdaptInterval == 0) {
       const double prim_rel = r.prim_scaled / (r.prim_norm_scaled + 1e-30);
       const double dual_rel = r.dual_scaled / (r.dual_norm_scaled + 1e-30);
       const double estimate =
@@ -772,10 +699,8 @@ void AdmmSolver::DoSolve(QpResult* result) {
   result->iterations = iter;
   if (status == QpStatus::kSolved || status == QpStatus::kSolvedInaccurate ||
       status == QpStatus::kMaxIterations || status == QpStatus::kTimeLimit) {
-    w.ws_x = result->x;
-    w.ws_y = result->y;
+    w.ws.Remember(result->x, result->y);
     for (int i = 0; i < m; ++i) w.ws_z[i] = w.Einv[i] * w.z[i];
-    w.has_previous = true;
   }
 }
 

@@ -1,0 +1,179 @@
+// The ipm backend's engine factory and what the engines share (ipm_engine_internal.h).
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ampc/solvers/ipm/ipm_engine_internal.h"
+#include "ampc/solvers/linalg/csc_kernels_internal.h"
+
+namespace ampc::internal {
+
+namespace {
+
+// The normal matrix's analysis, at the method's starting weights.
+std::unique_ptr<IpmLinearEngine> MakeNormal(const IpmData& d, const IpmSettings& s) {
+  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min));
+}
+
+// Whether kAuto takes the sparse normal equations (CHOLMOD supernodal) over the KKT
+// LDLᵀ of kkt_flops: when the KKT factorization costs more than normal_min_flops and the
+// normal matrix's Cholesky factor fewer than normal_flop_ratio times as many flops;
+// never when AᵀA could hold more than normal_max_entries entries (a dense row: BOYD1).
+// The bound of AᵀA's entries first, then the normal matrix's analysis (into *normal).
+bool PreferNormal(const IpmData& d, const IpmSettings& s, double kkt_flops,
+                  std::unique_ptr<IpmLinearEngine>* normal) {
+  if (!(kkt_flops > s.normal_min_flops)) return false;
+  const IpmRows& rows = d.rows;
+  std::vector<int> row_count(d.m, 0);
+  for (int k = 0; k < d.A.nonZeros(); ++k) ++row_count[d.A.innerIndexPtr()[k]];
+  double entries = d.P.nonZeros() + d.n;
+  for (int i = 0; i < d.m; ++i) {
+    if (rows.kind[i] != kEqualityRow && rows.kind[i] != kGeneralRow) continue;
+    entries += static_cast<double>(row_count[i]) * row_count[i];
+  }
+  if (entries > s.normal_max_entries) return false;
+  *normal = MakeNormal(d, s);
+  return *normal != nullptr && (*normal)->FactorFlops() < s.normal_flop_ratio * kkt_flops;
+}
+
+}  // namespace
+
+SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
+  SparseMatrixd s = matrix.ToSparse();
+  s.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+  s.makeCompressed();
+  return s;
+}
+
+void IpmLinearEngine::Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yfull,
+                               Eigen::VectorXd* ax, Eigen::VectorXd* px,
+                               Eigen::VectorXd* aty) {
+  Multiply(data_.A, x, ax);
+  Multiply(data_.P, x, px);
+  MultiplyTransposed(data_.A, yfull, aty);
+}
+
+void IpmLinearEngine::CompleteRowProducts(const Eigen::VectorXd&, Eigen::VectorXd*) {}
+
+bool IpmLinearEngine::AcceptsValues(const QpProblem&, const SparseMatrixd&,
+                                    const SparseMatrixd&) const {
+  return true;
+}
+
+std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& request,
+                                                     const IpmData& data,
+                                                     std::string* error) {
+  std::unique_ptr<IpmLinearEngine> engine;
+  double kkt_flops = 0.0;
+  if (request.stages_fit) {
+    const IpmDenseKernels k = request.settings.dense_kernels;
+    const DenseKernels kernels = k == IpmDenseKernels::kStartup ? StartupDenseKernels()
+                                 : k == IpmDenseKernels::kAvx2  ? DenseKernels::kAvx2
+                                                                : DenseKernels::kBaseline;
+    engine = MakeIpmRiccatiEngine(data, *request.stages, request.settings.refinements,
+                                  kernels);
+  } else if (request.engine == IpmEngine::kDense ||
+             (request.engine == IpmEngine::kAuto && request.dense_storage &&
+              data.n <= request.settings.dense_max_n)) {
+    // Forced, sparse storage is converted (n ≤ dense_max_n: DoCanSolve).
+    return MakeIpmDenseEngine(data);
+  } else if (request.engine == IpmEngine::kNormal) {
+    engine = MakeNormal(data, request.settings);
+    if (engine == nullptr) {
+      *error = "CHOLMOD analysis of the normal matrix failed";
+      return nullptr;
+    }
+  } else {
+    engine = MakeIpmKktEngine(data, request.settings.refinements);
+    if (engine == nullptr) {
+      *error = "AMD ordering of the KKT matrix failed";
+      return nullptr;
+    }
+    kkt_flops = engine->FactorFlops();
+    std::unique_ptr<IpmLinearEngine> normal;
+    if (request.engine == IpmEngine::kAuto &&
+        PreferNormal(data, request.settings, kkt_flops, &normal)) {
+      engine = std::move(normal);
+    }
+  }
+  if (request.verbose) {
+    const IpmEngine kind = engine->kind();
+    int nk = engine->order();
+    if (kind == IpmEngine::kNormal) IpmKktIndices(data, &nk);
+    std::fprintf(stderr, "ipm: KKT %d, LDL flops %.2e, normal flops %.2e: %s\n", nk,
+                 kkt_flops, kind == IpmEngine::kNormal ? engine->FactorFlops() : 0.0,
+                 kind == IpmEngine::kRiccati  ? "Riccati"
+                 : kind == IpmEngine::kNormal ? "normal equations"
+                                              : "KKT");
+  }
+  return engine;
+}
+
+std::vector<int> IpmKktIndices(const IpmData& data, int* nk) {
+  std::vector<int> kidx(data.m, -1);
+  *nk = data.n;
+  for (int i = 0; i < data.m; ++i) {
+    const signed char k = data.rows.kind[i];
+    if (k == kEqualityRow || k == kGeneralRow) kidx[i] = (*nk)++;
+  }
+  return kidx;
+}
+
+void IpmKktRhs(const IpmData& data, const std::vector<int>& kidx, const IpmNewton& nt,
+               Eigen::VectorXd* bp) {
+  Eigen::VectorXd& b = *bp;
+  const IpmRows& rows = data.rows;
+  b.head(data.n) = nt.rhs_x;  // − Σ_b a c over the bound rows: one nonzero each.
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kBoundRow) b[rows.bound_col[i]] -= rows.bound_a[i] * nt.cvec[i];
+  }
+  for (int i = 0; i < data.m; ++i) {
+    if (kidx[i] < 0) continue;
+    b[kidx[i]] = rows.kind[i] == kEqualityRow ? nt.rhs_e[i] : -nt.cvec[i] / nt.theta[i];
+  }
+}
+
+void IpmKktRowSteps(const IpmData& data, const std::vector<int>& kidx,
+                    const Eigen::VectorXd& sol, IpmNewton* nt) {
+  const IpmRows& rows = data.rows;
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kEqualityRow) {
+      nt->dyw[i] = sol[kidx[i]];
+    } else if (rows.IsInequality(i)) {
+      nt->dyw[i] = nt->theta[i] * nt->adx[i] + nt->cvec[i];
+    } else {
+      nt->dyw[i] = 0.0;
+    }
+  }
+}
+
+void IpmNormalRhs(const IpmData& data, const IpmNewton& nt, Eigen::VectorXd* t_m,
+                  Eigen::VectorXd* b) {
+  const IpmRows& rows = data.rows;
+  for (int i = 0; i < data.m; ++i) {
+    (*t_m)[i] = rows.kind[i] == kEqualityRow ? nt.rhs_e[i] / nt.delta_eq
+                : rows.IsInequality(i)       ? -nt.cvec[i]
+                                             : 0.0;
+  }
+  MultiplyTransposed(data.A, *t_m, b);
+  *b = nt.rhs_x + *b;
+}
+
+void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt) {
+  const IpmRows& rows = data.rows;
+  Multiply(data.A, nt->dx, &nt->adx);
+  for (int i = 0; i < data.m; ++i) {
+    if (rows.kind[i] == kEqualityRow) {
+      nt->dyw[i] = (nt->adx[i] - nt->rhs_e[i]) / nt->delta_eq;
+    } else if (rows.IsInequality(i)) {
+      nt->dyw[i] = nt->theta[i] * nt->adx[i] + nt->cvec[i];
+    } else {
+      nt->dyw[i] = 0.0;
+    }
+  }
+}
+
+}  // namespace ampc::internal
