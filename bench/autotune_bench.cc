@@ -12,8 +12,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "ampc/studies/tuning/autotune.h"
 #include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/tuning/autotune.h"
 
 namespace {
 

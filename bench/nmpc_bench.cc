@@ -12,8 +12,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_engine.h"
 

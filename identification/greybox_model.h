@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// Grey-box identification of the robot's virtual pendulum (docs/plant.md, "Virtual pendulum
-/// equations", with the arm as a rigid body of inertia I_cog about its centre of
+/// Grey-box identification of the robot's virtual pendulum (docs/plant.md, "Virtual
+/// pendulum equations", with the arm as a rigid body of inertia I_cog about its centre of
 /// gravity) from closed-loop data, by the prediction-error method.
 ///
 /// Linearized at upright (θ = θ_cog, small), with the physical parameters

@@ -230,8 +230,9 @@ void WriteValidationCsv(std::ostream& os, const LogIdentification& result) {
       const ValidationResult& r = v.runs[run++];
       for (int o = 0; o < file.ny(); ++o) {
         for (Eigen::Index k = 0; k < h.data.y.rows(); ++k) {
-          os << CsvLine({SignificantText(v.rho, 6), file.outputs[static_cast<std::size_t>(o)],
-                         std::to_string(k), SignificantText(h.data.y(k, o), 9),
+          os << CsvLine({SignificantText(v.rho, 6),
+                         file.outputs[static_cast<std::size_t>(o)], std::to_string(k),
+                         SignificantText(h.data.y(k, o), 9),
                          SignificantText(r.one_step(k, o), 9),
                          SignificantText(r.k_step(k, o), 9)})
              << "\n";
@@ -243,15 +244,16 @@ void WriteValidationCsv(std::ostream& os, const LogIdentification& result) {
 
 void WriteOrderScanCsv(std::ostream& os, const std::vector<OrderScanRow>& rows,
                        int k_steps) {
-  os << CsvLine({"order", "parameters", "fit_percent", "residual_rms", "held_out_one_step_fit",
-                 "held_out_k_step_fit", "held_out_residual_rms", "lags_outside", "k_steps"})
+  os << CsvLine({"order", "parameters", "fit_percent", "residual_rms",
+                 "held_out_one_step_fit", "held_out_k_step_fit", "held_out_residual_rms",
+                 "lags_outside", "k_steps"})
      << "\n";
   for (const OrderScanRow& r : rows) {
     os << CsvLine({std::to_string(r.order), std::to_string(r.parameters),
                    SignificantText(r.fit, 10), SignificantText(r.residual, 10),
                    SignificantText(r.one_step, 10), SignificantText(r.k_step, 10),
-                   SignificantText(r.held_out_residual, 10), std::to_string(r.lags_outside),
-                   std::to_string(k_steps)})
+                   SignificantText(r.held_out_residual, 10),
+                   std::to_string(r.lags_outside), std::to_string(k_steps)})
        << "\n";
   }
 }

@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// Physical parameters of the two-wheeled robot manipulator (docs/plant.md, "Parameters"),
-/// with the spec's values as defaults, validation and loading from YAML.
+/// Physical parameters of the two-wheeled robot manipulator (docs/plant.md,
+/// "Parameters"), with the spec's values as defaults, validation and loading from YAML.
 
 #include <string>
 #include <vector>

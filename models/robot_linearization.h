@@ -6,8 +6,8 @@
 /// and the LPV grid over ρ = m_{n−1} + m_p (core/systems/lpv_model.h).
 ///
 /// Every model has the input u = τ_w (N·m) and the outputs y = (x, θ_cog) (m, rad):
-/// what the sensors measure (docs/plant.md, "Sensors"). D = 0. The states are the model's own
-/// (StateNames).
+/// what the sensors measure (docs/plant.md, "Sensors"). D = 0. The states are the model's
+/// own (StateNames).
 
 #include <string>
 #include <vector>

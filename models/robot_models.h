@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file
-/// The plant in three fidelities (docs/plant.md, "Three fidelities of one plant"), as types
-/// of one model concept:
+/// The plant in three fidelities (docs/plant.md, "Three fidelities of one plant"), as
+/// types of one model concept:
 ///   - `static constexpr const char* kName` — "full", "rigid" or "pendulum";
 ///   - `static int StateSize(const PlantParameters&)` — nx; the state is (q, q̇);
 ///   - `template <T> static ModelVector<T> Derivative(double t, const ModelVector<T>& x,

@@ -15,14 +15,14 @@
 
 #include "ampc/identification/log_data.h"
 #include "ampc/identification/lpv_identification.h"
-#include "ampc/studies/tuning/autotune.h"
 #include "ampc/studies/controllers/registry.h"
-#include "ampc/studies/sweeps/job_runner.h"
-#include "ampc/studies/report/report.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/report/report.h"
+#include "ampc/studies/sweeps/job_runner.h"
 #include "ampc/studies/sweeps/sweep.h"
+#include "ampc/studies/tuning/autotune.h"
 #include "bindings_internal.h"
 
 namespace ampc::python {

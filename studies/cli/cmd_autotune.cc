@@ -11,9 +11,9 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
-#include "ampc/studies/tuning/autotune.h"
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/tuning/autotune.h"
 
 namespace ampc::cli {
 namespace {

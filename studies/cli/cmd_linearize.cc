@@ -21,7 +21,8 @@ void CheckRhoGridOption(const std::vector<double>& rho, const PlantParameters& p
     if (!std::isfinite(rho[i]) || rho[i] < m_last) {
       throw InputError("", "--rho",
                        std::to_string(rho[i]) + " kg is below the last link's mass " +
-                           std::to_string(m_last) + " kg (rho = mass of the last link + payload)");
+                           std::to_string(m_last) +
+                           " kg (rho = mass of the last link + payload)");
     }
     if (i > 0 && !(rho[i] > rho[i - 1])) {
       throw InputError("", "--rho", "values must be strictly increasing");

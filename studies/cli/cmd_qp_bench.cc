@@ -4,10 +4,10 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
-#include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/benchmarks/mpc_scaling.h"
-#include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/benchmarks/qp_bench.h"
+#include "ampc/studies/cli/commands_internal.h"
+#include "ampc/studies/engine/output_file.h"
 
 namespace ampc::cli {
 

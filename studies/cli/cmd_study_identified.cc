@@ -64,9 +64,9 @@ constexpr double kExperimentTs = 0.01;
 constexpr int kKSteps = 20;
 
 // `ampc identify --model MODEL --output OUTPUTS --order ORDER --order-scan SCAN` with
-// its other defaults: the log's input u and payload column (rho = mass of the last link + payload, here
-// 0.2 kg), 30 % of each segment held out, the grey box's wheel radius and gravity the
-// toolkit robot's.
+// its other defaults: the log's input u and payload column (rho = mass of the last link +
+// payload, here 0.2 kg), 30 % of each segment held out, the grey box's wheel radius and
+// gravity the toolkit robot's.
 LogIdentification Identify(const std::string& path, IdentifiedModelKind model,
                            const std::vector<std::string>& outputs, int order,
                            int order_scan) {

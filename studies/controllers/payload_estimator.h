@@ -4,12 +4,12 @@
 /// An estimator of the scheduling parameter ρ (mass of the last link with its payload)
 /// from what a cascade measures: x, θ_cog and its own wheel torque. It rests on the
 /// horizontal momentum balance of the whole robot, exact for every fidelity of the plant
-/// (docs/plant.md; b_x = 0): the x-row of the Lagrangian equations says that the generalized
-/// momentum M_e ẋ + m(ρ) ẋ_cog changes only by the wheel force τ_w/R,
-/// with x_cog = x + l(ρ) sin θ_cog, m(ρ) = m_cog and l(ρ) = l_cog of the arm locked at
-/// its posture carrying payload ρ − m_{n−1}. No inertia and no pendulum approximation
-/// enter it. Integrated twice from the start of a window t₀ (the torque is held over
-/// each sample, so the integrals are exact),
+/// (docs/plant.md; b_x = 0): the x-row of the Lagrangian equations says that the
+/// generalized momentum M_e ẋ + m(ρ) ẋ_cog changes only by the wheel force τ_w/R, with
+/// x_cog = x + l(ρ) sin θ_cog, m(ρ) = m_cog and l(ρ) = l_cog of the arm locked at its
+/// posture carrying payload ρ − m_{n−1}. No inertia and no pendulum approximation enter
+/// it. Integrated twice from the start of a window t₀ (the torque is held over each
+/// sample, so the integrals are exact),
 /// @f[ M_e x + m(\rho)\,x + m l(\rho) \sin\theta = F_2(t) + p_0 (t - t_0) + c_0,
 ///     \qquad F_2(t) = \int_{t_0}^{t}\!\int_{t_0}^{s} \tau_w/R, @f]
 /// with the window's initial momentum p₀ and offset c₀ unknown. With m(ρ) ≈ m₀ + m'·Δρ

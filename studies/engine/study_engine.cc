@@ -44,9 +44,9 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
       m = RunController(config.Settings(out[c].name), scenario, config.plant,
                         config.integration)
               .metrics;
-      } catch (const std::exception& e) {
+    } catch (const std::exception& e) {
       m = RunMetrics{};
-        m.error = "noise seed " + std::to_string(seeds[s]) + ": " + e.what();
+      m.error = "noise seed " + std::to_string(seeds[s]) + ": " + e.what();
     }
   });
   return out;

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "ampc/models/plant_parameters.h"
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_config.h"
 

@@ -1,11 +1,12 @@
 #pragma once
 
 /// @file
-/// The trace CSV of docs/file-formats.md ("Trace CSV") (`ampc simulate`, `ampc study`): a header row, then
-/// one row per control sample, SI units, angles in radians. The columns start with
-/// t, x, theta0, theta1, theta2, theta3, x_dot, theta0_dot, theta1_dot, theta2_dot,
-/// theta3_dot, theta_cog, payload, u (theta_i for each link of the chain), followed by
-/// any extra columns a closed-loop run adds (x_ref, theta_ref, x_meas, theta_meas, …).
+/// The trace CSV of docs/file-formats.md ("Trace CSV") (`ampc simulate`, `ampc study`): a
+/// header row, then one row per control sample, SI units, angles in radians. The columns
+/// start with t, x, theta0, theta1, theta2, theta3, x_dot, theta0_dot, theta1_dot,
+/// theta2_dot, theta3_dot, theta_cog, payload, u (theta_i for each link of the chain),
+/// followed by any extra columns a closed-loop run adds (x_ref, theta_ref, x_meas,
+/// theta_meas, …).
 
 #include <ostream>
 #include <string>

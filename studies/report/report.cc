@@ -305,7 +305,8 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
          {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
           &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
       const SampleStats st = ComputeStats(Values(s, metric));
-      md << " " << TableNumberText(st.mean) << " ± " << TableNumberText(st.ci_high - st.mean) << " |";
+      md << " " << TableNumberText(st.mean) << " ± "
+         << TableNumberText(st.ci_high - st.mean) << " |";
     }
     md << "\n";
   }

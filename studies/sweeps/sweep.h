@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "ampc/models/plant_parameters.h"
-#include "ampc/studies/sweeps/job_runner.h"
 #include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/sweeps/job_runner.h"
 
 namespace ampc {
 

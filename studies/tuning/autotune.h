@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
-#include "ampc/studies/sweeps/job_runner.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/sweeps/job_runner.h"
 
 namespace ampc {
 

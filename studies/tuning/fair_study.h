@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "ampc/studies/tuning/autotune.h"
-#include "ampc/studies/report/report.h"
 #include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/report/report.h"
+#include "ampc/studies/tuning/autotune.h"
 
 namespace ampc {
 

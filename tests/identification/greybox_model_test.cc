@@ -14,8 +14,8 @@
 namespace ampc {
 namespace {
 
-// The rigid robot at ρ = 0.2 kg (docs/plant.md): M_t = 19 + 2.8 kg, p = 2.8 · 0.24431 kg·m,
-// J = 0.09980 + 0.16713 kg·m².
+// The rigid robot at ρ = 0.2 kg (docs/plant.md): M_t = 19 + 2.8 kg, p = 2.8 · 0.24431
+// kg·m, J = 0.09980 + 0.16713 kg·m².
 PendulumParameters Truth() {
   PendulumParameters p;
   p.total_mass = 21.8;

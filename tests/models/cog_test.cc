@@ -15,8 +15,8 @@ namespace {
 // The spec's initial state θ₀ = −10°, θ₁₋₃ = 10° (docs/plant.md).
 const std::vector<double> kInitial{-10 * kDeg, 10 * kDeg, 10 * kDeg, 10 * kDeg};
 
-// Reference figures: docs/plant.md, "The centre of gravity (paper eq. 2)", printed to five
-// significant decimals; the tolerance 1e-5 is their rounding.
+// Reference figures: docs/plant.md, "The centre of gravity (paper eq. 2)", printed to
+// five significant decimals; the tolerance 1e-5 is their rounding.
 TEST(CogTest, SpecFiguresWithoutPayload) {
   const PlantParameters p;
   const CenterOfGravity<double> c = ComputeCenterOfGravity(p, kInitial);

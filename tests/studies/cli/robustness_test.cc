@@ -25,13 +25,13 @@
 #include "ampc/identification/log_data.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/solvers/qp/qp_mat_file.h"
-#include "ampc/studies/tuning/autotune.h"
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_config.h"
+#include "ampc/studies/tuning/autotune.h"
 #include "support/run_ampc.h"
 
 extern char** environ;

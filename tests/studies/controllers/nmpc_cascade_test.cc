@@ -10,10 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "ampc/models/robot_models.h"
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/cascade_design.h"
 #include "ampc/studies/controllers/fbl_cascade.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_engine.h"
 

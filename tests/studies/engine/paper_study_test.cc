@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/controllers/cascade_design.h"
+#include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_output.h"
 
