@@ -1,28 +1,20 @@
 """The MPC problem and controllers from Python: the step loop, offset-free tracking,
 the plan, bad sizes."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import ampc
 
-
-def two_mass(m1):
-    # The synthetic LPV plant of bench/mpc_bench.cc: inputs [u, d], output the 2nd mass.
-    m2, k, c = 0.5, 20.0, 0.5
-    A = np.zeros((4, 4))
-    A[0, 2] = A[1, 3] = 1.0
-    A[2, 0], A[2, 1], A[2, 2] = -2.0 * k / m1, k / m1, -c / m1
-    A[3, 0], A[3, 1], A[3, 3] = k / m2, -k / m2, -c / m2
-    B = np.zeros((4, 2))
-    B[2, 0] = B[2, 1] = 1.0 / m1
-    C = np.zeros((1, 4))
-    C[0, 1] = 1.0
-    return ampc.StateSpace(A, B, C)
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "support"))
+from two_mass import two_mass_lpv  # noqa: E402  (the shared fixture)
 
 
 def controller(backend="active_set"):
-    model = ampc.LpvModel("rho", [ampc.LpvPoint(r, two_mass(r)) for r in (0.2, 0.3, 0.4)])
+    model = two_mass_lpv()
     s = ampc.AdaptiveMpcSettings.paper_table8()
     s.solver.backend = backend
     mpc = s.mpc
