@@ -1,6 +1,12 @@
 #pragma once
 
 /// @file
+/// solvers/ipm/: the "ipm" backend. The method (set-up, update, the iteration) is
+/// ipm_solver.cc; its linear algebra sits behind one engine interface
+/// (ipm_engine_internal.h, chosen once at Setup), one file per engine: ipm_kkt_engine.cc,
+/// ipm_normal_engine.cc, ipm_dense_engine.cc, ipm_riccati_engine.cc (with its block
+/// arena, ipm_block_arena.cc); ipm_rows.cc sorts the rows of A.
+///
 /// The "ipm" QP backend: a proximal primal-dual interior-point method in the manner of
 /// PIQP (Schwan, Jiang, Kuhn, Jones 2023, "PIQP: a proximal interior-point quadratic
 /// programming solver"), written for ampc.

@@ -1,5 +1,10 @@
 #pragma once
 
+// solvers/linalg/: the linear algebra the backends share, all of it internal (no header
+// of this folder is installed): these dense kernels, products with compressed sparse
+// column matrices (csc_kernels_internal.h), the sparse LDLᵀ (sparse_ldl_internal.h) and
+// the one Ruiz equilibration of admm and ipm (ruiz_scaling_internal.h).
+//
 // Small dense kernels for the ipm backend's Riccati engine, on column-major blocks of
 // 1–40 rows, where Eigen's blocked paths for dynamic-size blocks (LLT, its rank updates,
 // triangular solves and products) cost more in set-up and packing than in arithmetic:
