@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
@@ -33,7 +34,7 @@ void ThrowIfRunsFailed(const std::vector<std::string>& failed,
                            report.string() + "); the first: " + failed.front());
 }
 
-// "A..B" (inclusive) or "a,b,c": non-negative integers.
+// "A..B" (inclusive) or "a,b,c": non-negative integers, none repeated.
 std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string& field) {
   std::vector<std::uint64_t> seeds;
   const auto number = [&](const std::string& t) {
@@ -54,7 +55,14 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string
     return seeds;
   }
   std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');) seeds.push_back(number(item));
+  for (std::string item; std::getline(ss, item, ',');) {
+    const std::uint64_t seed = number(item);
+    // A repeated seed would count one noise realization twice (n too large).
+    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
+      throw InputError("", field, "seed " + std::to_string(seed) + " is repeated");
+    }
+    seeds.push_back(seed);
+  }
   if (seeds.empty()) throw InputError("", field, "no seeds");
   return seeds;
 }

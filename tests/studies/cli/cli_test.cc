@@ -71,6 +71,10 @@ TEST(CliTest, StudyWritesItsOutputsAndRejectsBadConfig) {
   EXPECT_NE(out.find(config), std::string::npos) << out;
   EXPECT_NE(out.find("scenario"), std::string::npos) << out;
   EXPECT_EQ(RunAmpcExe("study paper --controllers pid_pid,nope --out " + dir, &out), 2);
+  // A repeated seed would count one noise realization twice: refused, naming it.
+  EXPECT_EQ(RunAmpcExe("study paper --no-figures --seeds 1,2,2 --out " + dir, &out), 2);
+  EXPECT_NE(out.find("--seeds"), std::string::npos) << out;
+  EXPECT_NE(out.find("seed 2 is repeated"), std::string::npos) << out;
 }
 
 // A study folder is replaced whole: a new run never mixes with an old one, a failed run
