@@ -64,7 +64,7 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 
 std::vector<std::string> StudyOutputNames() {
   return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
-          "report.md",    "traces",      "figures"};
+          "per_seed.csv", "report.md",   "traces",      "figures"};
 }
 
 namespace {
@@ -177,6 +177,7 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   const bool with_seeds = !options.seed_runs.empty();
   if (with_seeds) {
     WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
+    WriteText(dir / "per_seed.csv", PerSeedCsv(options.seeds, options.seed_runs));
   }
   WriteText(dir / "report.md",
             ReportMarkdown(config.scenario, config.source, runs, figures,

@@ -3,7 +3,8 @@
 /// @file
 /// The outputs of a study, written after the engine has run: DIR/metrics.json,
 /// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
-/// figures/*.png and report.md. The folder is written whole or not at all.
+/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv. The folder
+/// is written whole or not at all.
 
 #include <filesystem>
 #include <string>

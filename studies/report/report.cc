@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ampc/common/csv.h"
 #include "ampc/common/number_text.h"
 
 namespace ampc {
@@ -44,6 +45,88 @@ std::string Opt(const std::optional<double>& v, const char* unit = " s") {
 }
 
 Json OptJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+// The fields of a controller in metrics.json, in order: what MetricsJson writes and, the
+// scalar ones, the columns of per_seed.csv (one list, so the two cannot drift). `shown`:
+// written only when it holds (null: always).
+struct MetricField {
+  const char* key;
+  bool scalar;  // a number (or a bool, or a time that may be null): a per_seed.csv column
+  Json (*value)(const RunMetrics&);
+  bool (*shown)(const RunMetrics&) = nullptr;
+};
+
+bool HasQp(const RunMetrics& m) { return m.qp_steps > 0; }
+
+const std::vector<MetricField>& MetricFields() {
+  static const std::vector<MetricField> fields = {
+      {"iae_x", true, [](const RunMetrics& m) { return Json(m.iae_x); }},
+      {"ise_x", true, [](const RunMetrics& m) { return Json(m.ise_x); }},
+      {"mae_x", true, [](const RunMetrics& m) { return Json(m.mae_x); }},
+      {"iae_theta", true, [](const RunMetrics& m) { return Json(m.iae_theta); }},
+      {"ise_theta", true, [](const RunMetrics& m) { return Json(m.ise_theta); }},
+      {"mae_theta", true, [](const RunMetrics& m) { return Json(m.mae_theta); }},
+      {"isci", true, [](const RunMetrics& m) { return Json(m.isci); }},
+      {"fell", true, [](const RunMetrics& m) { return Json(m.fell); }},
+      {"fell_at", true, [](const RunMetrics& m) { return OptJson(m.fell_at); }},
+      {"diverged", true, [](const RunMetrics& m) { return Json(m.diverged); }},
+      {"diverged_at", true, [](const RunMetrics& m) { return OptJson(m.diverged_at); }},
+      {"divergence", false, [](const RunMetrics& m) { return Json(m.divergence); },
+       [](const RunMetrics& m) { return m.diverged; }},
+      {"peak_theta", true, [](const RunMetrics& m) { return Json(m.peak_theta); }},
+      {"peak_theta_after_start", true,
+       [](const RunMetrics& m) { return Json(m.peak_theta_after_start); }},
+      {"peak_u", true, [](const RunMetrics& m) { return Json(m.peak_u); }},
+      {"saturation_fraction", true,
+       [](const RunMetrics& m) { return Json(m.saturation_fraction); }},
+      {"settling_time_s", false,
+       [](const RunMetrics& m) {
+         Json settling = Json::array();
+         for (const auto& t : m.settling_s) settling.push_back(OptJson(t));
+         return settling;
+       }},
+      {"payload_recovery_s", true,
+       [](const RunMetrics& m) { return OptJson(m.payload_recovery_s); }},
+      {"payload_response", false,
+       [](const RunMetrics& m) {
+         Json payload = Json::array();
+         for (const PayloadResponse& p : m.payload) {
+           payload.push_back({{"t", p.t},
+                              {"window_s", p.window_s},
+                              {"peak_excursion_x", p.peak_excursion_x},
+                              {"iae_x", p.iae_x},
+                              {"iae_theta", p.iae_theta},
+                              {"recovery_s", OptJson(p.recovery_s)}});
+         }
+         return payload;
+       }},
+      {"payload_peak_x", true,
+       [](const RunMetrics& m) { return Json(m.payload_peak_x); }},
+      {"payload_iae_x", true, [](const RunMetrics& m) { return Json(m.payload_iae_x); }},
+      {"samples", true, [](const RunMetrics& m) { return Json(m.samples); }},
+      {"qp_status_counts", false,
+       [](const RunMetrics& m) {
+         Json counts = Json::object();
+         for (const auto& [status, n] : m.qp_status_counts) counts[status] = n;
+         return counts;
+       },
+       HasQp},
+      {"qp_fallbacks", true, [](const RunMetrics& m) { return Json(m.fallbacks); },
+       HasQp},
+      {"rho_clamped_samples", true,
+       [](const RunMetrics& m) { return Json(m.rho_clamped_samples); }, HasQp},
+  };
+  return fields;
+}
+
+// A scalar of metrics.json as a per_seed.csv cell: numbers as round-trip text, a bool
+// as 1 or 0, null (a time never reached) as empty.
+std::string CsvCell(const Json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
+  if (v.is_number_float()) return RoundTripText(v.get<double>());
+  if (v.is_number()) return v.dump();
+  return "";
+}
 
 // Student t quantile t_{0.975, df} for df = 1 … 30; the normal 1.96 beyond.
 double TQuantile975(std::size_t df) {
@@ -289,9 +372,17 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
   const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
   md << "\n## Over " << n << " noise seeds\n\n";
   const std::vector<std::string> failed = FailedRuns(seeds);
+  // An interval needs two runs: with fewer, a metric shows its mean alone.
+  bool any_single = false;
+  for (const ControllerSamples& s : seeds) {
+    any_single = any_single || s.runs.size() - Errors(s) < 2;
+  }
   md << "Mean ± half-width of the 95 % confidence interval (Student t); falls "
         "counted"
      << (failed.empty() ? "" : "; runs that failed (below) left out and counted")
+     << (any_single ? "; n = 1: no interval (the mean alone where fewer than 2 runs "
+                      "completed)"
+                    : "")
      << ".\n\n";
   md << "| | falls |" << (failed.empty() ? "" : " failed |")
      << " IAE x | ISE x | IAE θ_cog | ISCI | payload IAE_x | payload peak e_x |\n";
@@ -305,8 +396,9 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
          {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
           &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
       const SampleStats st = ComputeStats(Values(s, metric));
-      md << " " << TableNumberText(st.mean) << " ± "
-         << TableNumberText(st.ci_high - st.mean) << " |";
+      md << " " << TableNumberText(st.mean);
+      if (st.n >= 2) md << " ± " << TableNumberText(st.ci_high - st.mean);
+      md << " |";
     }
     md << "\n";
   }
@@ -349,45 +441,8 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
   for (const StudyRun& r : runs) {
     const RunMetrics& m = r.result.metrics;
     Json c;
-    c["iae_x"] = m.iae_x;
-    c["ise_x"] = m.ise_x;
-    c["mae_x"] = m.mae_x;
-    c["iae_theta"] = m.iae_theta;
-    c["ise_theta"] = m.ise_theta;
-    c["mae_theta"] = m.mae_theta;
-    c["isci"] = m.isci;
-    c["fell"] = m.fell;
-    c["fell_at"] = OptJson(m.fell_at);
-    c["diverged"] = m.diverged;
-    c["diverged_at"] = OptJson(m.diverged_at);
-    if (m.diverged) c["divergence"] = m.divergence;
-    c["peak_theta"] = m.peak_theta;
-    c["peak_theta_after_start"] = m.peak_theta_after_start;
-    c["peak_u"] = m.peak_u;
-    c["saturation_fraction"] = m.saturation_fraction;
-    Json settling = Json::array();
-    for (const auto& t : m.settling_s) settling.push_back(OptJson(t));
-    c["settling_time_s"] = settling;
-    c["payload_recovery_s"] = OptJson(m.payload_recovery_s);
-    Json payload = Json::array();
-    for (const PayloadResponse& p : m.payload) {
-      payload.push_back({{"t", p.t},
-                         {"window_s", p.window_s},
-                         {"peak_excursion_x", p.peak_excursion_x},
-                         {"iae_x", p.iae_x},
-                         {"iae_theta", p.iae_theta},
-                         {"recovery_s", OptJson(p.recovery_s)}});
-    }
-    c["payload_response"] = payload;
-    c["payload_peak_x"] = m.payload_peak_x;
-    c["payload_iae_x"] = m.payload_iae_x;
-    c["samples"] = m.samples;
-    if (m.qp_steps > 0) {
-      Json counts = Json::object();
-      for (const auto& [status, n] : m.qp_status_counts) counts[status] = n;
-      c["qp_status_counts"] = counts;
-      c["qp_fallbacks"] = m.fallbacks;
-      c["rho_clamped_samples"] = m.rho_clamped_samples;
+    for (const MetricField& f : MetricFields()) {
+      if (f.shown == nullptr || f.shown(m)) c[f.key] = f.value(m);
     }
     controllers[r.name] = c;
   }
@@ -449,6 +504,32 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
   root["controllers"] = controllers;
   root["paired_differences"] = paired;
   return root.dump(2) + "\n";
+}
+
+std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
+                       const std::vector<ControllerSamples>& samples) {
+  std::vector<std::string> header = {"controller", "seed"};
+  for (const MetricField& f : MetricFields()) {
+    if (f.scalar) header.emplace_back(f.key);
+  }
+  header.emplace_back("error");
+  std::string csv = CsvLine(header) + "\n";
+  for (const ControllerSamples& s : samples) {
+    for (std::size_t k = 0; k < s.runs.size(); ++k) {
+      const RunMetrics& m = s.runs[k];
+      std::vector<std::string> row = {
+          s.name, k < seeds.size() ? std::to_string(seeds[k]) : std::string()};
+      for (const MetricField& f : MetricFields()) {
+        if (!f.scalar) continue;
+        // A failed run has no data: empty cells, the message in `error`.
+        const bool has = m.error.empty() && (f.shown == nullptr || f.shown(m));
+        row.push_back(has ? CsvCell(f.value(m)) : std::string());
+      }
+      row.push_back(m.error);
+      csv += CsvLine(row) + "\n";
+    }
+  }
+  return csv;
 }
 
 std::string TimingJson(const std::vector<StudyRun>& runs) {

@@ -78,6 +78,14 @@ std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& r
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
                            const std::vector<ControllerSamples>& samples);
 
+/// per_seed.csv: one row per controller and seed (samples in order, seeds[k] the seed of
+/// runs[k]): `controller`, `seed`, every scalar metric of metrics.json by its key
+/// (round-trip numbers; bools 1/0; empty for a time never reached, for the MPC-only
+/// counts of other controllers and for every metric of a run that failed), then `error`
+/// (RunMetrics::error, empty when the run completed).
+std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
+                       const std::vector<ControllerSamples>& samples);
+
 /// timing.json: per controller the run's wall time and the QP solve times.
 std::string TimingJson(const std::vector<StudyRun>& runs);
 
@@ -95,7 +103,8 @@ std::string MetricDefinitions();
 std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks);
 
 /// A Markdown table of the metrics' means and confidence intervals over seeds (over the
-/// runs that completed), with the runs that failed counted and listed below it.
+/// runs that completed), with the runs that failed counted and listed below it. A metric
+/// over fewer than 2 runs shows its mean alone ("n = 1: no interval", said above it).
 std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds);
 
 /// The runs of `samples` that failed (RunMetrics::error set), one "LABEL, noise seed S:
