@@ -164,6 +164,19 @@ TEST(FailedRunTest, AStudyWithAFailedRunWritesItsOutputsAndExitsOne) {
   const std::string report = ReadText(out / "report.md");
   EXPECT_NE(report.find("run(s) failed"), std::string::npos) << report;
   EXPECT_NE(report.find(kMessage), std::string::npos) << report;
+  // per_seed.csv: a failed run has its message and no metric values.
+  const std::string csv = ReadText(out / "per_seed.csv");
+  const std::size_t row = csv.find("\ntest_throws,");
+  ASSERT_NE(row, std::string::npos) << csv;
+  std::size_t failed_rows = 0;
+  std::istringstream lines(csv);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(kMessage) == std::string::npos) continue;
+    ++failed_rows;
+    EXPECT_EQ(line.rfind("test_throws,", 0), 0u) << line;
+    EXPECT_NE(line.find(",,,"), std::string::npos) << "metrics left empty: " << line;
+  }
+  EXPECT_EQ(failed_rows, stats["controllers"]["test_throws"]["errors"].size());
 }
 
 }  // namespace failed_run
