@@ -16,8 +16,10 @@ STUDY_DIR/traces/NAME.csv and writes PNG files into STUDY_DIR/figures/:
     compare_payload_step.png (over the first payload change's window: the position error
     e_x = x_ref - x in cm, its difference to AMPC/LQG's, and theta_cog);
   - model_error.png when STUDY_DIR/model_error.csv exists (columns model, rho_kg,
-    unstable_pole_rad_s, input_gain): the unstable pole and the input gain of the plant's
-    and the design models' linearizations over rho.
+    unstable_pole_rad_s, input_gain): the unstable pole (rad/s) and the input gain
+    d(theta_cog'')/d(tau_w) (rad/s^2 per N m) of the plant's and the design models'
+    linearizations over rho (one line per model; a model given at one rho alone is drawn
+    as a horizontal line).
 Payload changes are dashed vertical lines labelled "payload -> VALUE kg". Prints the
 written file names, one per line.
 """
@@ -33,7 +35,6 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.text import Text  # noqa: E402
 
 LABELS = {}
 
@@ -181,14 +182,19 @@ def layout_problems(fig):
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     box = fig.bbox
+
+    def cut(e):
+        return e.x0 < box.x0 - 1 or e.y0 < box.y0 - 1 or e.x1 > box.x1 + 1 or e.y1 > box.y1 + 1
+
     problems = []
-    for text in fig.findobj(Text):
-        if not text.get_visible() or not text.get_text().strip():
-            continue
-        e = text.get_window_extent(renderer)
-        if e.x0 < box.x0 - 1 or e.y0 < box.y0 - 1 or e.x1 > box.x1 + 1 or e.y1 > box.y1 + 1:
+    for text in fig.texts:
+        if text.get_visible() and text.get_text().strip() and cut(
+                text.get_window_extent(renderer)):
             problems.append(f"text {text.get_text()!r} cut by the figure's edge")
     for ax in fig.axes:
+        # The drawn tick labels, axis labels, title and legend of the axes.
+        if cut(ax.get_tightbbox(renderer)):
+            problems.append(f"axes {ax.get_ylabel()!r}: labels cut by the figure's edge")
         legend = ax.get_legend()
         if legend is None:
             continue
@@ -217,9 +223,12 @@ def tracking_figure(name, tr, out_dir, written, pw=None, suffix=""):
     zoom = window is not None
     fig, ax = new_figure(3 if with_payload else 2, (9, 6.5 if with_payload else 5.5),
                          [3, 3, 1] if with_payload else None)
-    ax[0].plot(ts, np.degrees(tr["theta_cog"][idx]), lw=1.0, label="θ_cog")
+    # The reference (the outer loop's output, noisy where it differentiates x) under the
+    # response, so that the response stays in view.
+    ax[0].plot(ts, np.degrees(tr["theta_cog"][idx]), lw=1.0, label="θ_cog", zorder=3)
     if "theta_ref" in tr:
-        ax[0].plot(ts, np.degrees(tr["theta_ref"][idx]), "--", lw=1.0, label="θ_ref")
+        ax[0].plot(ts, np.degrees(tr["theta_ref"][idx]), "--", lw=0.8, alpha=0.8,
+                   label="θ_ref", zorder=2)
     ax[0].set_ylabel("θ (deg)")
     scale, unit = (100.0, "cm") if zoom else (1.0, "m")
     ax[1].plot(ts, scale * tr["x"][idx], lw=1.0, label="x")
@@ -242,9 +251,20 @@ def tracking_figure(name, tr, out_dir, written, pw=None, suffix=""):
     save(fig, out_dir, f"{name}_tracking{suffix}.png", written)
 
 
+def mark_payload_legend(ax, tr):
+    """Payload changes as dashed vertical lines named in a legend beside the axes."""
+    for tc, _, new in changes(tr, "payload"):
+        ax.axvline(tc, color="0.35", lw=0.9, ls="--", zorder=0, label=f"payload → {new:g} kg")
+    if tr["t"].size > 1:
+        ax.set_xlim(tr["t"][0], tr["t"][-1])
+    if ax.get_legend_handles_labels()[0]:
+        legend_outside(ax)
+
+
 def control_figure(name, tr, out_dir, written):
     fig, ax = plt.subplots(figsize=(9, 3.2), layout="constrained")
-    ax.plot(tr["t"], tr["u"], lw=0.8)
+    ax.plot(tr["t"], tr["u"], lw=0.8, label="u")
+    mark_payload_legend(ax, tr)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("wheel torque u (N·m)")
     ax.set_title(f"{LABELS.get(name, name)}: control signal")
@@ -256,10 +276,11 @@ def cost_figure(name, tr, out_dir, written):
     if "mpc_cost" not in tr:
         return
     fig, ax = plt.subplots(figsize=(9, 3.2), layout="constrained")
-    ax.semilogy(tr["t"], np.maximum(tr["mpc_cost"], 1e-12), lw=0.8)
+    ax.semilogy(tr["t"], np.maximum(tr["mpc_cost"], 1e-12), lw=0.8, label="J*")
+    mark_payload_legend(ax, tr)
     ax.set_xlabel("time (s)")
     # J of the paper's eq. 23: a weighted sum of squares, its weights carry the units.
-    ax.set_ylabel("optimal cost J (1, weighted)")
+    ax.set_ylabel("optimal cost J* (dimensionless)")
     ax.set_title(f"{LABELS.get(name, name)}: MPC optimal cost per step (eq. 23)")
     ax.grid(True, alpha=0.3)
     save(fig, out_dir, f"{name}_cost.png", written)
@@ -277,7 +298,7 @@ def rho_figure(name, tr, out_dir, written):
     ax.set_ylabel("ρ (kg)")
     ax.set_title(f"{LABELS.get(name, name)}: estimated payload parameter")
     ax.grid(True, alpha=0.3)
-    legend_outside(ax)
+    mark_payload_legend(ax, tr)
     save(fig, out_dir, f"{name}_rho_hat.png", written)
 
 
@@ -394,8 +415,10 @@ def model_error_figure(study, out_dir, written):
             else:
                 a.plot(rho, y, **kw)
     ax[0].set_ylabel("unstable pole (rad/s)")
-    ax[1].set_ylabel("input gain (model_error.csv)")
-    ax[1].set_xlabel("payload ρ (kg)")
+    # model_error.csv's input gain: C_θ A B, ∂θ̈_cog/∂τ_w at upright.
+    ax[1].set_ylabel("input gain $\\partial\\ddot\\theta_{cog}/\\partial\\tau_w$\n"
+                     "(rad/s² per N·m)")
+    ax[1].set_xlabel("$\\rho = m_{n-1} + m_p$ (kg)")
     for a in ax:
         a.grid(True, alpha=0.3)
         legend_outside(a)
