@@ -302,8 +302,24 @@ def rho_figure(name, tr, out_dir, written):
     save(fig, out_dir, f"{name}_rho_hat.png", written)
 
 
+def longest(traces):
+    """The trace that runs longest (one whose run fell stops early): its reference and
+    payload are the scenario's."""
+    return max(traces.values(), key=lambda tr: tr["t"].size)
+
+
+def ends_early(tr, pw):
+    """A note for a run whose trace stops before the window's end (it fell)."""
+    t_last = float(tr["t"][-1]) if tr["t"].size else 0.0
+    return f" (run ends at {t_last:g} s)" if t_last < pw.end else ""
+
+
+def length_text(cm):
+    return f"{cm / 100.0:.3g} m" if cm >= 100.0 else f"{cm:.2g} cm"
+
+
 def compare_tracking_figure(traces, out_dir, written):
-    first = next(iter(traces.values()))
+    first = longest(traces)
     with_payload = "payload" in first
     fig, ax = new_figure(3 if with_payload else 2, (10, 7 if with_payload else 6),
                          [3, 3, 1] if with_payload else None)
@@ -326,7 +342,7 @@ def compare_tracking_figure(traces, out_dir, written):
 
 
 def compare_payload_figure(traces, out_dir, written):
-    first = next(iter(traces.values()))
+    first = longest(traces)
     windows = payload_windows(first)
     if not windows:
         return
@@ -340,34 +356,59 @@ def compare_payload_figure(traces, out_dir, written):
     for name, tr in traces.items():
         idx = in_window(tr["t"], window)
         ex[name] = (tr["t"][idx], 100.0 * (tr["x_ref"][idx] - tr["x"][idx]))
-        ax[0].plot(*ex[name], **style(name, idx.size))
+    # A run that runs away (a peak beyond 10 times the median peak) would squash the
+    # others: the axis is scaled to the rest, and its line leaves the axis, named with
+    # its peak.
+    peaks = {name: float(np.max(np.abs(e))) if e.size else 0.0 for name, (_, e) in ex.items()}
+    median = float(np.median(list(peaks.values())))
+    near = [n for n, p in peaks.items() if median == 0.0 or p <= 10.0 * median]
+    for name, (t, e) in ex.items():
+        kw = style(name, t.size)
+        kw["label"] += ends_early(traces[name], pw)
+        if name not in near:
+            kw["label"] += f": leaves the axis, peak {length_text(peaks[name])}"
+        ax[0].plot(t, e, **kw)
+    shown = [ex[n][1] for n in near if ex[n][1].size]
+    if len(near) < len(ex) and shown:
+        lo = min(float(np.min(e)) for e in shown)
+        hi = max(float(np.max(e)) for e in shown)
+        pad = 0.08 * max(hi - lo, 1e-6)
+        ax[0].set_ylim(lo - pad, hi + pad)
     ax[0].axhline(0.0, color="k", lw=0.6)
     ax[0].set_ylabel("e_x = x_ref − x (cm)")
     k = 1
     if ref is not None:
         ref_label = LABELS.get(REFERENCE_CONTROLLER, REFERENCE_CONTROLLER)
         t_ref, e_ref = ex[REFERENCE_CONTROLLER]
-        diffs = {name: e - e_ref for name, (t, e) in ex.items()
-                 if name != REFERENCE_CONTROLLER and t.size == t_ref.size and t.size}
-        peaks = {name: float(np.max(np.abs(d))) for name, d in diffs.items()}
+        # Over the samples both runs have (a run that fell stops early).
+        diffs = {}
+        for name, (t, e) in ex.items():
+            n = min(t.size, t_ref.size)
+            if name != REFERENCE_CONTROLLER and n > 0:
+                diffs[name] = (t[:n], e[:n] - e_ref[:n])
+        peaks = {name: float(np.max(np.abs(d))) for name, (_, d) in diffs.items()}
         # The panel is scaled to the controllers near the reference (peak difference
         # within 10 times the smallest one): those that differ by much more are read in
         # the panel above, and named here with their peak difference.
         small = min([p for p in peaks.values() if p > 0.0], default=0.0)
-        for name, d in diffs.items():
+        for name, (t, d) in diffs.items():
             if small > 0.0 and peaks[name] > 10.0 * small:
-                kw = style(name, t_ref.size)
-                kw["label"] += f": off scale, peak {peaks[name]:.2g} cm"
+                kw = style(name, t.size)
+                kw["label"] += f": off scale, peak {length_text(peaks[name])}"
                 ax[1].plot([], [], **kw)
             else:
-                ax[1].plot(t_ref, d, **style(name, t_ref.size))
+                kw = style(name, t.size)
+                kw["label"] += ends_early(traces[name], pw)
+                ax[1].plot(t, d, **kw)
         ax[1].axhline(0.0, color=style(REFERENCE_CONTROLLER)["color"], lw=1.0,
                       label=f"{ref_label} (zero)")
         ax[1].set_ylabel(f"e_x − e_x({ref_label})\n(cm)")
         k = 2
     for name, tr in traces.items():
         idx = in_window(tr["t"], window)
-        ax[k].plot(tr["t"][idx], np.degrees(tr["theta_cog"][idx]), **style(name, idx.size))
+        kw = style(name, idx.size)
+        kw["label"] += ends_early(tr, pw)
+        ax[k].plot(tr["t"][idx], np.degrees(tr["theta_cog"][idx]), **kw)
     ax[k].set_ylabel("θ_cog (deg)")
     for a in ax[:-1]:
         a.grid(True, alpha=0.3)

@@ -173,3 +173,28 @@ def test_model_error_figure_only_with_its_table(tmp_path):
                              capture_output=True, text=True).stdout.split()
         assert (str(folder / "figures" / "model_error.png") in out) == (table is not None)
         assert all((folder / "figures").joinpath(p.rsplit("/", 1)[-1]).exists() for p in out)
+
+
+def test_payload_comparison_scaled_to_the_runs_that_do_not_run_away(plot_study, tmp_path):
+    reference, payload = [(0, 0), (5, 1), (40, 0)], [(0, 0), (20, 0.2)]
+    traces = {name: synthetic_trace(50, reference, payload, lag=lag)
+              for name, lag in (("pid_pid", 0.5), ("ampc_lqg", 0.0), ("mpc_lqg", 0.01))}
+    away = traces["pid_pid"]
+    away["x"] = away["x"] - 5.0 * np.clip(away["t"] - 20.0, 0.0, None)  # 5 m/s after 20 s
+    fell = synthetic_trace(25, reference, payload)  # stops inside the window
+    traces["lqg_lqg"] = fell
+    plot_study.TRACES.clear()
+    plot_study.STYLE_INDEX.update({n: i for i, n in enumerate(traces)})
+    drawn = {}
+
+    def keep(fig, out_dir, name, written):
+        drawn[name] = [(ax.get_ylim(), [ln.get_label() for ln in ax.get_lines()])
+                       for ax in fig.axes]
+        plt.close(fig)
+
+    plot_study.save = keep
+    plot_study.compare_payload_figure(traces, str(tmp_path), [])
+    (lo, hi), labels = drawn["compare_payload_step.png"][0]
+    assert hi < 100.0 and lo > -100.0  # cm: the runaway's 1.5e3 cm are not the scale
+    assert "pid_pid: leaves the axis, peak 99.9 m" in labels  # 5 m/s × 19.99 s
+    assert "lqg_lqg (run ends at 25 s)" in labels
