@@ -159,6 +159,14 @@ def mark_payload(axes, trace, payload_ax, window=None):
                             va="center", fontsize=8)
 
 
+def constant_payload_text(trace):
+    """The payload in words for a title, when it does not change (no panel is drawn)."""
+    p = trace.get("payload", np.empty(0))
+    if p.size == 0 or changes(trace, "payload"):
+        return ""
+    return f" (payload {p[0]:g} kg throughout)"
+
+
 def payload_panel(ax, trace, idx, window=None):
     t = trace["t"][idx]
     p = trace["payload"][idx]
@@ -219,7 +227,7 @@ def tracking_figure(name, tr, out_dir, written, pw=None, suffix=""):
     t = tr["t"]
     idx = in_window(t, window)
     ts = t[idx]
-    with_payload = "payload" in tr
+    with_payload = bool(changes(tr, "payload"))
     zoom = window is not None
     fig, ax = new_figure(3 if with_payload else 2, (9, 6.5 if with_payload else 5.5),
                          [3, 3, 1] if with_payload else None)
@@ -244,7 +252,7 @@ def tracking_figure(name, tr, out_dir, written, pw=None, suffix=""):
     ax[-1].set_xlabel("time (s)")
     if ts.size > 1:
         ax[-1].set_xlim(ts[0], ts[-1])
-    title = f"{label}: angular and positional tracking"
+    title = f"{label}: angular and positional tracking" + constant_payload_text(tr)
     if zoom:
         title += f", {window_text(pw)}"
     ax[0].set_title(title)
@@ -320,7 +328,7 @@ def length_text(cm):
 
 def compare_tracking_figure(traces, out_dir, written):
     first = longest(traces)
-    with_payload = "payload" in first
+    with_payload = bool(changes(first, "payload"))
     fig, ax = new_figure(3 if with_payload else 2, (10, 7 if with_payload else 6),
                          [3, 3, 1] if with_payload else None)
     ax[1].plot(first["t"], first["x_ref"], "k--", lw=1, label="x_ref")
@@ -337,7 +345,7 @@ def compare_tracking_figure(traces, out_dir, written):
         mark_payload(ax, first, ax[2])
     ax[-1].set_xlabel("time (s)")
     ax[-1].set_xlim(first["t"][0], first["t"][-1])
-    ax[0].set_title("All controllers")
+    ax[0].set_title("All controllers" + constant_payload_text(first))
     save(fig, out_dir, "compare_tracking.png", written)
 
 
