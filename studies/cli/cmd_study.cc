@@ -17,6 +17,7 @@
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
+#include "ampc/studies/report/paper_settings.h"
 #include "ampc/studies/report/report.h"
 #include "ampc/studies/tuning/fair_study.h"
 
@@ -85,6 +86,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     bool no_figures = false;
     std::string seeds;
     int threads = 1;
+    std::string settings = "ours";
     QpDumpOptions dump;
   };
   auto opts = std::make_shared<Options>();
@@ -108,6 +110,13 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
                    "Threads for the controllers' runs and the runs over seeds (the "
                    "result does not depend on it)")
       ->capture_default_str();
+  paper
+      ->add_option("--settings", opts->settings,
+                   "Settings set: ours (the configuration as given; the report's "
+                   "departures table runs the paper's values beside it) or paper (the "
+                   "paper's controller values applied over the configuration)")
+      ->check(CLI::IsMember({"ours", "paper"}))
+      ->capture_default_str();
   AddQpDumpOptions(paper, &opts->dump);
   paper->callback([opts, action] {
     *action = [opts] {
@@ -121,6 +130,8 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         }
         config.controllers = ParseStudyConfig(list + "]", "--controllers").controllers;
       }
+      const bool paper_settings = opts->settings == "paper";
+      if (paper_settings) ApplyPaperSettings(&config);
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
       CheckQpDump(opts->dump, config.controllers);
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
@@ -145,6 +156,9 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         if (!options.seeds.empty()) {
           options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
         }
+        options.departures = paper_settings
+                                 ? PaperSettingsDepartures(config, runs)
+                                 : MeasureDepartures(config, runs, opts->threads);
         WriteStudyOutputs(config, runs, options);
         if (!opts->dump.dir.empty()) {
           std::vector<std::pair<std::string, const std::vector<CapturedQp>*>> kept;

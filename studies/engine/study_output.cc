@@ -63,8 +63,8 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
-          "per_seed.csv", "report.md",   "traces",      "figures"};
+  return {"metrics.json", "timing.json", "config.yaml", "statistics.json", "per_seed.csv",
+          "report.md",    "traces",      "figures",     "departures.json"};
 }
 
 namespace {
@@ -171,7 +171,16 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   }
   WriteText(dir / "metrics.json", MetricsJson(config.scenario, runs));
   WriteText(dir / "timing.json", TimingJson(runs));
-  WriteText(dir / "config.yaml", StudyConfigYaml(config));
+  std::string settings_line;
+  if (options.departures) {
+    settings_line = options.departures->settings == "paper"
+                        ? "# settings: paper (the paper's values applied over the "
+                          "configuration: ampc study paper --settings paper)\n"
+                        : "# settings: ours (the configuration as given; report.md and "
+                          "departures.json list where it departs from the paper)\n";
+    WriteText(dir / "departures.json", DeparturesJson(*options.departures));
+  }
+  WriteText(dir / "config.yaml", settings_line + StudyConfigYaml(config));
   std::vector<std::string> figures;
   if (options.figures) figures = RenderFigures(dir, runs);
   const bool with_seeds = !options.seed_runs.empty();
@@ -179,9 +188,12 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
     WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
     WriteText(dir / "per_seed.csv", PerSeedCsv(options.seeds, options.seed_runs));
   }
-  WriteText(dir / "report.md",
-            ReportMarkdown(config.scenario, config.source, runs, figures,
-                           with_seeds ? &options.seed_runs : nullptr));
+  std::string report = ReportMarkdown(config.scenario, config.source, runs, figures,
+                                      with_seeds ? &options.seed_runs : nullptr);
+  if (options.departures) {
+    report = InsertAfterTitle(report, DeparturesMarkdown(*options.departures));
+  }
+  WriteText(dir / "report.md", report);
   ThrowIfInterrupted();  // an interrupted run replaces nothing
   folder.Publish();
 }

@@ -3,10 +3,12 @@
 /// @file
 /// The outputs of a study, written after the engine has run: DIR/metrics.json,
 /// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
-/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv. The folder
-/// is written whole or not at all.
+/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv; with
+/// departures (`ampc study paper`), departures.json. The folder is written whole or not
+/// at all.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/trace_csv.h"
+#include "ampc/studies/report/departures.h"
 
 namespace ampc {
 
@@ -34,6 +37,10 @@ struct StudyOutputOptions {
   /// report's statistics and claims judged on them. Empty: a single-run study.
   std::vector<ControllerSamples> seed_runs;
   std::vector<std::uint64_t> seeds;  ///< The noise seeds of seed_runs, in order.
+  /// The study's departures from the paper (MeasureDepartures, PaperSettingsDepartures):
+  /// report.md opens with them, departures.json holds them and config.yaml names the
+  /// settings set in its first line. Empty: none of the three.
+  std::optional<Departures> departures;
 };
 
 /// Where the figure script SCRIPT (plot_study.py, ...) is: PREFIX/share/ampc/scripts of
