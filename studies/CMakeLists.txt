@@ -3,7 +3,7 @@ if(MPI_CXX_FOUND)
   set(_ampc_studies_mpi MPI::MPI_CXX)
 endif()
 ampc_add_module(studies
-  NO_UNITY report/report.cc sweeps/job_runner.cc
+  NO_UNITY report/report.cc report/claims.cc sweeps/job_runner.cc
   EXCLUDE cli/ampc_main.cc
   PUBLIC_DEPS ampc::identification ampc::models ampc::core ampc::solvers Eigen3::Eigen
   PRIVATE_DEPS CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt TBB::tbb

@@ -27,10 +27,18 @@ scenario:                      # docs/paper-study.md, "Scenario `paper`"
 # 2 cm and |e_θ| ≤ 1° to the window's end) is only a secondary figure, a threshold that a
 # run just inside the bands passes at once. A settling time is measured from its step to
 # the next event of any kind. peak_theta includes the initial tilt; peak_theta_after_start
-# is from the first event on. Claims: single runs within 0.1 % tie; over seeds
-# (`--seeds`) a paired difference whose 95 % CI holds 0 is a tie; a claim about a
-# controller that fell, or that has a run that failed (threw: an error, no data point),
-# is not comparable.
+# is from the first event on.
+
+# How the report judges a claim "A below B" (docs/paper-study.md, "Claims"): on the paired
+# difference A − B (over `--seeds`: its mean and intervals; one run: the point) against a
+# margin of practical equivalence, a share of B's mean: *holds* / *fails* when the 95 %
+# interval lies wholly beyond −margin / +margin, *equivalent* when the 90 % interval lies
+# inside ±margin (two one-sided tests at 5 %), *inconclusive* otherwise; *not comparable*
+# when a run fell or failed. 5 % for the linear errors (IAE); 10 % for the quadratic ones
+# (ISE, ISCI: 10 % of a square is about 5 % of its root). The paper's smallest ranked gap
+# is 13 % (ISE x, LQG/LQG against FBL/LQG, Tables 4 and 7); these stay well below it.
+claims:
+  margins: {iae_x: 0.05, ise_x: 0.1, payload_iae_x: 0.05, isci: 0.1}
 
 # Also registered, not in the paper's list: ampc_est_lqg (ampc_lqg scheduled on its own
 # estimate of rho instead of the told value; `--controllers ...,ampc_est_lqg`).

@@ -140,6 +140,26 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
   }
 }
 
+void ParseClaims(const YAML::Node& node, const std::string& file, ClaimSettings* c) {
+  yaml::RejectUnknownKeys(node, {"margins"}, file, "claims");
+  if (!node["margins"]) return;
+  const YAML::Node& m = node["margins"];
+  yaml::RejectUnknownKeys(m, {"iae_x", "ise_x", "payload_iae_x", "isci"}, file,
+                          "claims.margins");
+  const auto margin = [&](const char* key, double* v) {
+    if (!m[key]) return;
+    const std::string field = std::string("claims.margins.") + key;
+    *v = Number(m[key], file, field);
+    if (!(*v >= 0.0 && *v <= 1.0)) {
+      throw InputError(file, field, "must be in [0, 1] (a share of the reference mean)");
+    }
+  };
+  margin("iae_x", &c->margins.iae_x);
+  margin("ise_x", &c->margins.ise_x);
+  margin("payload_iae_x", &c->margins.payload_iae_x);
+  margin("isci", &c->margins.isci);
+}
+
 void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
                      PlantIntegration* i) {
   yaml::RejectUnknownKeys(node, {"integrator", "dt", "rtol"}, file, "simulation");
@@ -298,8 +318,8 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   StudyConfig config;
   config.source = file;
   if (root.IsNull()) return config;
-  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning",
-                                  "simulation"};
+  std::vector<std::string> top = {"scenario", "plant",      "controllers",
+                                  "tuning",   "simulation", "claims"};
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
@@ -312,6 +332,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
     }
   }
   if (root["tuning"]) ParseTuning(root["tuning"], file, &config.tuning);
+  if (root["claims"]) ParseClaims(root["claims"], file, &config.claims);
   if (root["simulation"]) {
     ParseSimulation(root["simulation"], file, config.scenario.ts, &config.integration);
   }
@@ -369,7 +390,7 @@ ControllerSettings StudyConfig::Settings(const std::string& name) const {
 bool StudyConfig::operator==(const StudyConfig& other) const {
   if (!(scenario == other.scenario && plant == other.plant &&
         controllers == other.controllers && tuning == other.tuning &&
-        integration == other.integration)) {
+        integration == other.integration && claims == other.claims)) {
     return false;
   }
   std::vector<std::string> names = controllers;
@@ -431,6 +452,11 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  w_u: " + NumberText(t.w_u) + "\n";
   out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
   out += "  seed: " + std::to_string(t.seed) + "\n";
+  const ClaimMargins& cm = c.claims.margins;
+  out += "claims:\n  margins: {iae_x: " + NumberText(cm.iae_x) +
+         ", ise_x: " + NumberText(cm.ise_x) +
+         ", payload_iae_x: " + NumberText(cm.payload_iae_x) +
+         ", isci: " + NumberText(cm.isci) + "}\n";
   out += "simulation:\n";
   out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
   out += "  dt: " + NumberText(c.integration.dt) + "\n";

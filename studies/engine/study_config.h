@@ -43,6 +43,24 @@ struct TuningSettings {
   bool operator==(const TuningSettings&) const = default;  ///< Field by field.
 };
 
+/// Margins of practical equivalence of the claims, per metric, relative to the mean of
+/// the controller a claim compares against (docs/paper-study.md, "Claims").
+struct ClaimMargins {
+  double iae_x = 0.05;          ///< Position IAE: 5 %.
+  double ise_x = 0.10;          ///< Position ISE (quadratic: ≈ 5 % of the RMS error).
+  double payload_iae_x = 0.05;  ///< Position IAE over the payload windows: 5 %.
+  double isci = 0.10;  ///< Control effort ISCI (quadratic: ≈ 5 % of RMS torque).
+
+  bool operator==(const ClaimMargins&) const = default;  ///< Field by field.
+};
+
+/// Section `claims`: how the report judges the claims.
+struct ClaimSettings {
+  ClaimMargins margins;  ///< `claims.margins`, each in [0, 1].
+
+  bool operator==(const ClaimSettings&) const = default;  ///< Field by field.
+};
+
 /// Everything a study needs to know.
 struct StudyConfig {
   Scenario scenario = PaperScenario();  ///< Section `scenario`.
@@ -54,6 +72,7 @@ struct StudyConfig {
   /// Controller sections that differ from (or were read over) the defaults, by name.
   std::map<std::string, ControllerSettings> sections;
   TuningSettings tuning;  ///< Section `tuning`.
+  ClaimSettings claims;   ///< Section `claims`.
   /// Section `simulation`: how the plant is integrated (integrator rk4 | rk45, dt, rtol).
   /// RK4 at 1 ms suits the nominal robot; a much stiffer arm (e.g. shorter links) needs a
   /// smaller step, or rk45.

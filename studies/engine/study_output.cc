@@ -63,8 +63,11 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
-          "per_seed.csv", "report.md",   "traces",      "figures"};
+  return {"metrics.json", "timing.json",
+          "config.yaml",  "statistics.json",
+          "per_seed.csv", "report.md",
+          "traces",       "figures",
+          "claims.json",  "metrics_noise_free.json"};
 }
 
 namespace {
@@ -179,9 +182,22 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
     WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
     WriteText(dir / "per_seed.csv", PerSeedCsv(options.seeds, options.seed_runs));
   }
+  const ClaimMargins& margins = config.claims.margins;
+  const std::vector<ControllerSamples> judged =
+      with_seeds ? options.seed_runs : SamplesOf(runs);
+  WriteText(dir / "claims.json", ClaimsJson(margins, CheckPaperClaims(judged, margins),
+                                            CheckBeyondPaperClaims(judged, margins)));
+  const bool with_noise_free = !options.noise_free.empty();
+  if (with_noise_free) {
+    Scenario quiet = config.scenario;
+    quiet.noise.sigma_x = 0.0;
+    quiet.noise.sigma_theta = 0.0;
+    WriteText(dir / "metrics_noise_free.json", MetricsJson(quiet, options.noise_free));
+  }
   WriteText(dir / "report.md",
             ReportMarkdown(config.scenario, config.source, runs, figures,
-                           with_seeds ? &options.seed_runs : nullptr));
+                           with_seeds ? &options.seed_runs : nullptr, margins,
+                           with_noise_free ? &options.noise_free : nullptr));
   ThrowIfInterrupted();  // an interrupted run replaces nothing
   folder.Publish();
 }

@@ -3,7 +3,8 @@
 /// @file
 /// The outputs of a study, written after the engine has run: DIR/metrics.json,
 /// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
-/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv. The folder
+/// figures/*.png, report.md, claims.json, metrics_noise_free.json (when run) and, over
+/// seeds, statistics.json and per_seed.csv. The folder
 /// is written whole or not at all.
 
 #include <filesystem>
@@ -34,6 +35,9 @@ struct StudyOutputOptions {
   /// report's statistics and claims judged on them. Empty: a single-run study.
   std::vector<ControllerSamples> seed_runs;
   std::vector<std::uint64_t> seeds;  ///< The noise seeds of seed_runs, in order.
+  /// One run per controller with the sensor noise off (σ = 0), else empty:
+  /// metrics_noise_free.json and the report's effort without noise.
+  std::vector<StudyRun> noise_free;
 };
 
 /// Where the figure script SCRIPT (plot_study.py, ...) is: PREFIX/share/ampc/scripts of

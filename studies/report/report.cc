@@ -128,216 +128,18 @@ std::string CsvCell(const Json& v) {
   return "";
 }
 
-// Student t quantile t_{0.975, df} for df = 1 … 30; the normal 1.96 beyond.
-double TQuantile975(std::size_t df) {
-  static constexpr double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306,
-                                  2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120,
-                                  2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-                                  2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
-  if (df == 0) return 0.0;
-  return df <= 30 ? kT[df - 1] : 1.96;
-}
-
-enum class Order { kLess, kGreater, kTie, kNotComparable };
-
-struct Comparison {
-  Order order = Order::kNotComparable;
-  std::string text;
-};
-
-const ControllerSamples* FindSamples(const std::vector<ControllerSamples>& all,
-                                     const std::string& name) {
-  for (const ControllerSamples& s : all) {
-    if (s.name == name) return &s;
-  }
-  return nullptr;
-}
-
-// `metric` of the runs that completed (a run that threw is no data point).
-std::vector<double> Values(const ControllerSamples& s, double RunMetrics::*metric) {
-  std::vector<double> v;
-  for (const RunMetrics& m : s.runs) {
-    if (m.error.empty()) v.push_back(m.*metric);
-  }
-  return v;
-}
-
-// The differences a − b of `metric` over the seeds both completed.
-std::vector<double> PairedDifferences(const ControllerSamples& a,
-                                      const ControllerSamples& b,
-                                      double RunMetrics::*metric) {
-  std::vector<double> d;
-  for (std::size_t k = 0; k < a.runs.size() && k < b.runs.size(); ++k) {
-    if (a.runs[k].error.empty() && b.runs[k].error.empty())
-      d.push_back(a.runs[k].*metric - b.runs[k].*metric);
-  }
-  return d;
-}
-
-bool AnyFell(const ControllerSamples& s) {
-  for (const RunMetrics& m : s.runs) {
-    if (m.fell) return true;
-  }
-  return false;
-}
-
 std::size_t Errors(const ControllerSamples& s) {
   std::size_t n = 0;
   for (const RunMetrics& m : s.runs) n += m.error.empty() ? 0 : 1;
   return n;
 }
 
-// Is `a` below `b` on `metric` (lower is better)? A tie within kTieTolerance (one run) or
-// a paired-difference confidence interval that holds 0 (seeds).
-Comparison Compare(const std::vector<ControllerSamples>& all, const std::string& a,
-                   const std::string& b, double RunMetrics::*metric) {
-  Comparison c;
-  const ControllerSamples* sa = FindSamples(all, a);
-  const ControllerSamples* sb = FindSamples(all, b);
-  if (sa == nullptr || sb == nullptr) {
-    c.text = Label(sa == nullptr ? a : b) + " did not run";
-    return c;
-  }
-  if (Errors(*sa) > 0 || Errors(*sb) > 0) {
-    const bool in_a = Errors(*sa) > 0;
-    c.text = Label(in_a ? a : b) + " has " + std::to_string(Errors(in_a ? *sa : *sb)) +
-             " run(s) that failed";
-    return c;
-  }
-  if (AnyFell(*sa) || AnyFell(*sb)) {
-    c.text = Label(AnyFell(*sa) ? a : b) + " fell";
-    return c;
-  }
-  const std::vector<double> va = Values(*sa, metric), vb = Values(*sb, metric);
-  if (va.size() != vb.size() || va.empty()) {
-    c.text = "unequal numbers of runs";
-    return c;
-  }
-  std::vector<double> d(va.size());
-  for (std::size_t i = 0; i < va.size(); ++i) d[i] = va[i] - vb[i];
-  const SampleStats st = ComputeStats(d);
-  bool tie;
-  if (va.size() == 1) {
-    tie = std::abs(d[0]) <= kTieTolerance * std::max(std::abs(va[0]), std::abs(vb[0]));
-  } else {
-    tie = st.ci_low <= 0.0 && 0.0 <= st.ci_high;
-  }
-  c.order = tie ? Order::kTie : (st.mean < 0.0 ? Order::kLess : Order::kGreater);
-  c.text = Label(a) + (tie ? " ≈ " : (st.mean < 0.0 ? " < " : " > ")) + Label(b);
-  if (va.size() > 1) {
-    c.text += " (paired difference " + TableNumberText(st.mean) + ", 95 % CI [" +
-              TableNumberText(st.ci_low) + ", " + TableNumberText(st.ci_high) + "])";
-  }
-  return c;
-}
-
-// A claim made of comparisons "first < second", each of which must hold.
-ClaimCheck Claim(const std::vector<ControllerSamples>& all, std::string claim,
-                 const std::vector<std::pair<std::string, std::string>>& pairs,
-                 double RunMetrics::*metric) {
-  ClaimCheck c;
-  c.claim = std::move(claim);
-  bool any_na = false, any_greater = false, any_tie = false;
-  std::string observed;
-  for (const auto& [a, b] : pairs) {
-    const Comparison cmp = Compare(all, a, b, metric);
-    any_na = any_na || cmp.order == Order::kNotComparable;
-    any_greater = any_greater || cmp.order == Order::kGreater;
-    any_tie = any_tie || cmp.order == Order::kTie;
-    observed += (observed.empty() ? "" : "; ") + cmp.text;
-  }
-  // The values, in the order of the controllers the claim names.
-  std::vector<std::string> names;
-  for (const auto& [a, b] : pairs) {
-    for (const std::string& n : {a, b}) {
-      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
-    }
-  }
-  std::string values;
-  for (const std::string& n : names) {
-    if (const ControllerSamples* s = FindSamples(all, n)) {
-      const SampleStats st = ComputeStats(Values(*s, metric));
-      values += (values.empty() ? "" : ", ") + Label(n) + " " + TableNumberText(st.mean);
-      if (st.n > 1) values += " ± " + TableNumberText(st.ci_high - st.mean);
-    }
-  }
-  c.observed = observed + (values.empty() ? "" : " — " + values);
-  c.verdict = any_na        ? Verdict::kNotComparable
-              : any_greater ? Verdict::kFails
-              : any_tie     ? Verdict::kTie
-                            : Verdict::kHolds;
-  return c;
-}
-
 }  // namespace
-
-SampleStats ComputeStats(const std::vector<double>& v) {
-  SampleStats s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  double sum = 0.0;
-  for (double x : v) sum += x;
-  s.mean = sum / static_cast<double>(v.size());
-  double ss = 0.0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.std = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
-  const double half = v.size() > 1 ? TQuantile975(v.size() - 1) * s.std /
-                                         std::sqrt(static_cast<double>(v.size()))
-                                   : 0.0;
-  s.ci_low = s.mean - half;
-  s.ci_high = s.mean + half;
-  return s;
-}
-
-const char* ToString(Verdict v) {
-  switch (v) {
-    case Verdict::kHolds:
-      return "holds";
-    case Verdict::kFails:
-      return "fails";
-    case Verdict::kTie:
-      return "tie";
-    case Verdict::kNotComparable:
-      return "not comparable";
-  }
-  return "?";
-}
 
 std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs) {
   std::vector<ControllerSamples> s;
   for (const StudyRun& r : runs) s.push_back({r.name, {r.result.metrics}});
   return s;
-}
-
-std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& all) {
-  const std::string ampc = "ampc_lqg", lqg = "lqg_lqg", fbl = "fbl_lqg", pid = "pid_pid",
-                    mpc = "mpc_lqg";
-  std::vector<ClaimCheck> checks;
-  const std::vector<std::pair<std::string, std::string>> chain = {
-      {ampc, lqg}, {lqg, fbl}, {fbl, pid}};
-  checks.push_back(Claim(all, "position IAE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
-                         chain, &RunMetrics::iae_x));
-  checks.push_back(Claim(all, "position ISE: AMPC/LQG < LQG/LQG < FBL/LQG < PID/PID",
-                         chain, &RunMetrics::ise_x));
-  std::vector<std::pair<std::string, std::string>> best = {
-      {ampc, lqg}, {ampc, fbl}, {ampc, pid}};
-  if (FindSamples(all, mpc) != nullptr) best.emplace_back(ampc, mpc);
-  checks.push_back(
-      Claim(all,
-            "AMPC/LQG responds to the payload changes best (lowest IAE_x over "
-            "their windows, against every other cascade run)",
-            best, &RunMetrics::payload_iae_x));
-  checks.push_back(
-      Claim(all,
-            "adaptation pays: AMPC/LQG below the fixed-model MPC/LQG in IAE_x "
-            "over the payload windows",
-            {{ampc, mpc}}, &RunMetrics::payload_iae_x));
-  std::vector<std::pair<std::string, std::string>> effort = {
-      {ampc, pid}, {lqg, pid}, {fbl, pid}};
-  if (FindSamples(all, mpc) != nullptr) effort.emplace_back(mpc, pid);
-  checks.push_back(Claim(all, "PID/PID needs the most control effort (largest ISCI)",
-                         effort, &RunMetrics::isci));
-  return checks;
 }
 
 std::string MetricDefinitions() {
@@ -352,19 +154,12 @@ std::string MetricDefinitions() {
          "at once. A settling time is measured in the window from its reference step to "
          "the next event of any kind. The peak |θ_cog| is given over the whole run (it "
          "holds the initial tilt) and after the start (from the first event on). "
-         "Claims: two single-run values within " +
-         TableNumberText(kTieTolerance * 100.0) +
-         " % of each other tie; over seeds, a paired difference whose 95 % confidence "
-         "interval holds 0 is a tie; a claim about a controller that fell, or one with a "
-         "run that failed (threw an error), is not comparable.\n";
-}
-
-std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks) {
-  std::string md = "| claim | verdict | measured |\n|---|---|---|\n";
-  for (const ClaimCheck& c : checks) {
-    md += "| " + c.claim + " | **" + ToString(c.verdict) + "** | " + c.observed + " |\n";
-  }
-  return md;
+         "Claims: each comparison \"A below B\" is judged on the paired difference "
+         "A − B against a margin of practical equivalence, a share of B's mean: holds "
+         "or fails when its 95 % confidence interval lies beyond the margin on the "
+         "claimed or the other side, equivalent when its 90 % interval lies inside it "
+         "(two one-sided tests), inconclusive otherwise; a claim about a controller that "
+         "fell, or one with a run that failed (threw an error), is not comparable.\n";
 }
 
 std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
@@ -395,7 +190,7 @@ std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
     for (double RunMetrics::*metric :
          {&RunMetrics::iae_x, &RunMetrics::ise_x, &RunMetrics::iae_theta,
           &RunMetrics::isci, &RunMetrics::payload_iae_x, &RunMetrics::payload_peak_x}) {
-      const SampleStats st = ComputeStats(Values(s, metric));
+      const SampleStats st = ComputeStats(CompletedValues(s, metric));
       md << " " << TableNumberText(st.mean);
       if (st.n >= 2) md << " ± " << TableNumberText(st.ci_high - st.mean);
       md << " |";
@@ -485,16 +280,30 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
     c["falls"] = falls;
     c["errors"] = errors;
     for (const Metric& m : metrics)
-      c[m.key] = stats_json(ComputeStats(Values(s, m.member)));
+      c[m.key] = stats_json(ComputeStats(CompletedValues(s, m.member)));
     controllers[s.name] = c;
   }
   Json paired = Json::object();
   for (std::size_t i = 0; i < samples.size(); ++i) {
     for (std::size_t j = i + 1; j < samples.size(); ++j) {
       Json p;
-      for (const Metric& m : {metrics[0], metrics[6], metrics[7]}) {
-        p[m.key] =
+      for (const Metric& m : {metrics[0], metrics[1], metrics[7], metrics[6]}) {
+        Json d =
             stats_json(ComputeStats(PairedDifferences(samples[i], samples[j], m.member)));
+        // The second's mean over the same seeds, and the mean difference in percent of
+        // it (what the claims' margins are shares of).
+        std::vector<double> second;
+        for (std::size_t k = 0; k < samples[i].runs.size() && k < samples[j].runs.size();
+             ++k) {
+          if (samples[i].runs[k].error.empty() && samples[j].runs[k].error.empty())
+            second.push_back(samples[j].runs[k].*m.member);
+        }
+        const SampleStats ref = ComputeStats(second);
+        d["reference_mean"] = ref.mean;
+        d["percent"] = ref.mean != 0.0
+                           ? Json(100.0 * d["mean"].get<double>() / std::abs(ref.mean))
+                           : Json(nullptr);
+        p[m.key] = d;
       }
       paired[samples[i].name + " - " + samples[j].name] = p;
     }
@@ -547,10 +356,45 @@ std::string TimingJson(const std::vector<StudyRun>& runs) {
   return root.dump(2) + "\n";
 }
 
+std::string NoiseFreeEffortMarkdown(const std::vector<ControllerSamples>& noisy,
+                                    const std::vector<StudyRun>& noise_free) {
+  std::ostringstream md;
+  const std::size_t n = noisy.empty() ? 0 : noisy.front().runs.size();
+  md << "\n## Control effort without sensor noise\n\n";
+  md << "Every controller run once more on the same scenario with the sensor noise off "
+        "(σ_x = σ_θ = 0; metrics_noise_free.json). ISCI = Σu²·Ts counts the torque "
+        "chatter the noise drives too; the share of ISCI that is noise is "
+        "1 − noise-free / with noise. The effort claim is judged on the runs with noise "
+        "(as configured).\n\n";
+  md << "| | ISCI with noise ("
+     << (n > 1 ? "mean over " + std::to_string(n) + " seeds" : std::string("one run"))
+     << ") | ISCI without noise | share from the noise | IAE x with / without noise "
+        "|\n";
+  md << "|---|---|---|---|---|\n";
+  for (const StudyRun& r : noise_free) {
+    const ControllerSamples* s = nullptr;
+    for (const ControllerSamples& c : noisy) {
+      if (c.name == r.name) s = &c;
+    }
+    if (s == nullptr) continue;
+    const RunMetrics& m = r.result.metrics;
+    const double isci = ComputeStats(CompletedValues(*s, &RunMetrics::isci)).mean;
+    const double iae = ComputeStats(CompletedValues(*s, &RunMetrics::iae_x)).mean;
+    md << "| " << Label(r.name) << (m.fell ? " (fell without noise)" : "") << " | "
+       << TableNumberText(isci) << " | " << TableNumberText(m.isci) << " | "
+       << (isci > 0.0 ? TableNumberText(100.0 * (1.0 - m.isci / isci)) + " %"
+                      : std::string("—"))
+       << " | " << TableNumberText(iae) << " / " << TableNumberText(m.iae_x) << " |\n";
+  }
+  return md.str();
+}
+
 std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
-                           const std::vector<ControllerSamples>* seeds) {
+                           const std::vector<ControllerSamples>* seeds,
+                           const ClaimMargins& margins,
+                           const std::vector<StudyRun>* noise_free) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
   md << "Scenario: " << TableNumberText(s.duration)
@@ -692,10 +536,31 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
   }
 
   if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
+  const std::vector<ControllerSamples> judged =
+      seeds != nullptr ? *seeds : SamplesOf(runs);
+  std::vector<ClaimCheck> paper_claims = CheckPaperClaims(judged, margins);
+  if (noise_free != nullptr) {
+    for (ClaimCheck& c : paper_claims) {
+      if (!c.comparisons.empty() && c.comparisons.front().metric == ClaimMetric::kIsci)
+        AddNoiseFree(*noise_free, &c);
+    }
+  }
   md << "\n## The paper's claims on this plant\n\n";
-  md << ClaimsMarkdown(CheckPaperClaims(seeds != nullptr ? *seeds : SamplesOf(runs)));
+  md << "Judged on the paper's four cascades. " << ClaimRulesText(margins) << "\n";
+  md << ClaimsMarkdown(paper_claims);
   md << "\nThese are the toolkit's own measurements with the configured gains; a claim "
         "that **fails** does not hold on this plant with these settings.\n";
+  const std::vector<ClaimCheck> beyond = CheckBeyondPaperClaims(judged, margins);
+  if (!beyond.empty()) {
+    md << "\n## Beyond the paper\n\n";
+    md << "The toolkit's own claims, not the paper's: its extra baselines (the "
+          "fixed-model MPC/LQG, and the estimated-payload AMPC where run), judged by the "
+          "same rules and margins.\n\n";
+    md << ClaimsMarkdown(beyond);
+  }
+  if (noise_free != nullptr && !noise_free->empty()) {
+    md << NoiseFreeEffortMarkdown(judged, *noise_free);
+  }
 
   if (!figures.empty()) {
     md << "\n## Figures\n\n";

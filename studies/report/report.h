@@ -2,8 +2,8 @@
 
 /// @file
 /// studies/report/: what a study's numbers become: the statistics over seeds, the
-/// paper's claims judged on them, metrics.json, statistics.json, timing.json and the
-/// Markdown report (this file).
+/// paper's claims judged on them (claims.h), metrics.json, statistics.json, timing.json
+/// and the Markdown report (this file).
 ///
 /// The outputs of a study: metrics.json (deterministic: the same seed gives the same
 /// bytes, so wall-clock figures are kept out of it), timing.json (solve and run times),
@@ -18,50 +18,9 @@
 #include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/report/claims.h"
 
 namespace ampc {
-
-/// Mean, standard deviation and 95 % confidence interval of the mean (Student t) of a
-/// sample; for one value the interval is that value.
-struct SampleStats {
-  std::size_t n = 0;  ///< Number of values.
-  /// The sample mean, the standard deviation (n − 1) and the 95 % interval
-  /// mean ± t·std/√n as [ci_low, ci_high].
-  ///@{
-  double mean = 0.0, std = 0.0, ci_low = 0.0, ci_high = 0.0;
-  ///@}
-};
-/// The statistics of `values` (all zero when empty).
-SampleStats ComputeStats(const std::vector<double>& values);
-
-/// The verdict on a claim.
-enum class Verdict {
-  kHolds,          ///< Every comparison it makes goes the claimed way.
-  kFails,          ///< At least one goes the other way.
-  kTie,            ///< None goes the other way, at least one is a tie.
-  kNotComparable,  ///< A controller it concerns fell or did not run.
-};
-/// "holds", "fails", "tie" or "not comparable".
-const char* ToString(Verdict v);
-
-/// Relative tolerance within which two single-run values tie: |a − b| ≤ tol·max(|a|,
-/// |b|). Over seeds, a paired difference ties when its 95 % confidence interval holds 0.
-inline constexpr double kTieTolerance = 1e-3;
-
-/// One of the paper's claims checked on the study's numbers.
-struct ClaimCheck {
-  std::string claim;     ///< The claim as the paper makes it.
-  std::string observed;  ///< What this study measured, in words and numbers.
-  Verdict verdict = Verdict::kNotComparable;  ///< How it fared.
-};
-
-/// The paper's claims: position IAE and ISE ordered AMPC < LQG < FBL < PID; the AMPC
-/// responding to the payload changes best (IAE_x over their windows, against every other
-/// cascade and the fixed-model MPC); the adaptive MPC below the fixed-model one there;
-/// PID/PID needing the most control effort (ISCI). Never decided by name: equal values
-/// are a tie, a controller that fell or has a run that failed (RunMetrics::error) makes
-/// the claim not comparable.
-std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& samples);
 
 /// The samples of single runs.
 std::vector<ControllerSamples> SamplesOf(const std::vector<StudyRun>& runs);
@@ -73,8 +32,9 @@ std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& r
 /// statistics.json: the seeds; per controller its falls, the messages of its runs that
 /// failed ("errors", RunMetrics::error) and per metric the mean, standard deviation and
 /// 95 % confidence interval over the runs that completed; and the paired differences of
-/// every two controllers (same noise sequences) on the metrics the claims use, over the
-/// seeds both completed.
+/// every two controllers (same noise sequences) on every metric the claims use (iae_x,
+/// ise_x, payload_iae_x, isci), over the seeds both completed, with the second's mean
+/// there and the difference in percent of it.
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
                            const std::vector<ControllerSamples>& samples);
 
@@ -90,17 +50,24 @@ std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
 std::string TimingJson(const std::vector<StudyRun>& runs);
 
 /// report.md text. `figures` are file names relative to the report's folder; `seeds`,
-/// when given, the runs over noise seeds the statistics and claims are judged on.
+/// when given, the runs over noise seeds the statistics and claims are judged on;
+/// `margins` the claims' margins of practical equivalence; `noise_free`, when given, one
+/// run per controller with the sensor noise off, shown beside the control effort.
 std::string ReportMarkdown(const Scenario& scenario, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
-                           const std::vector<ControllerSamples>* seeds = nullptr);
+                           const std::vector<ControllerSamples>* seeds = nullptr,
+                           const ClaimMargins& margins = {},
+                           const std::vector<StudyRun>* noise_free = nullptr);
+
+/// The report's section on the control effort without sensor noise: per controller the
+/// ISCI of the configured runs (their mean over seeds), of the noise-free run, and the
+/// share of ISCI that the noise adds.
+std::string NoiseFreeEffortMarkdown(const std::vector<ControllerSamples>& noisy,
+                                    const std::vector<StudyRun>& noise_free);
 
 /// The definitions of the metrics and of the claim rules, as the report states them.
 std::string MetricDefinitions();
-
-/// A Markdown table of claim verdicts.
-std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks);
 
 /// A Markdown table of the metrics' means and confidence intervals over seeds (over the
 /// runs that completed), with the runs that failed counted and listed below it. A metric

@@ -1,13 +1,16 @@
-// The corrected metrics and the claim rules: ties are ties, a fall is not comparable,
-// nothing is decided by name.
+// The corrected metrics and the claim rules: differences judged against margins of
+// practical equivalence (two one-sided tests), a fall is not comparable, nothing is
+// decided by name.
 
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/report/claims.h"
 #include "ampc/studies/report/report.h"
 
 namespace ampc {
@@ -101,17 +104,18 @@ const ClaimCheck& Find(const std::vector<ClaimCheck>& checks, const std::string&
   return none;
 }
 
-TEST(ClaimsTest, EveryoneRecoveringAtOnceIsATieNotAWinForTheFirstName) {
+TEST(ClaimsTest, EveryoneRecoveringAtOnceIsEquivalentNotAWinForTheFirstName) {
   // Equal payload responses (e.g. all inside the bands from the first sample on).
   std::vector<ControllerSamples> all;
   for (const char* n : {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"}) {
     all.push_back(Sample(n, {0.0}));
   }
   const std::vector<ClaimCheck> checks = CheckPaperClaims(all);
-  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kTie);
-  EXPECT_EQ(Find(checks, "adaptation pays").verdict, Verdict::kTie);
-  EXPECT_EQ(Find(checks, "position IAE").verdict, Verdict::kTie);
-  EXPECT_EQ(Find(checks, "PID/PID needs").verdict, Verdict::kTie);
+  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kEquivalent);
+  EXPECT_EQ(Find(checks, "position IAE").verdict, Verdict::kEquivalent);
+  EXPECT_EQ(Find(checks, "PID/PID needs").verdict, Verdict::kEquivalent);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "adaptation pays").verdict,
+            Verdict::kEquivalent);
 }
 
 TEST(ClaimsTest, ControllersThatFellAreNotComparable) {
@@ -122,40 +126,225 @@ TEST(ClaimsTest, ControllersThatFellAreNotComparable) {
   for (const ClaimCheck& c : CheckPaperClaims(all)) {
     EXPECT_EQ(c.verdict, Verdict::kNotComparable) << c.claim;
   }
-  // One fall is enough for the claims that concern that controller.
+  for (const ClaimCheck& c : CheckBeyondPaperClaims(all)) {
+    EXPECT_EQ(c.verdict, Verdict::kNotComparable) << c.claim;
+  }
+  // One fall is enough for the claims that concern that controller; the paper's claims
+  // do not concern the toolkit's fixed-model MPC.
   all = {Sample("pid_pid", {0.5}, 4.0, 9.0), Sample("lqg_lqg", {0.4}, 2.0),
          Sample("fbl_lqg", {0.3}, 3.0), Sample("ampc_lqg", {0.1}, 1.0),
          Sample("mpc_lqg", {0.2}, 1.0, 1.0, true)};
   const std::vector<ClaimCheck> checks = CheckPaperClaims(all);
   EXPECT_EQ(Find(checks, "position IAE").verdict, Verdict::kHolds);
-  EXPECT_EQ(Find(checks, "adaptation pays").verdict, Verdict::kNotComparable);
-  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kNotComparable);
+  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kHolds);
+  const std::vector<ClaimCheck> beyond = CheckBeyondPaperClaims(all);
+  EXPECT_EQ(Find(beyond, "adaptation pays").verdict, Verdict::kNotComparable);
+  EXPECT_NE(Find(beyond, "adaptation pays").observed.find("fell"), std::string::npos);
+  EXPECT_EQ(Find(beyond, "AMPC/LQG responds").verdict, Verdict::kNotComparable);
 }
 
-TEST(ClaimsTest, AmpcTyingTheFixedModelMpcIsATie) {
+TEST(ClaimsTest, ThePapersClaimsConcernItsFourCascadesOnly) {
+  // The fixed-model MPC responds better than the AMPC: the paper's payload claim (against
+  // the other three cascades) holds, the toolkit's claims against MPC/LQG fail.
+  const std::vector<ControllerSamples> all = {
+      Sample("pid_pid", {0.5, 0.6, 0.55}), Sample("lqg_lqg", {0.4, 0.45, 0.42}),
+      Sample("fbl_lqg", {0.3, 0.31, 0.33}), Sample("ampc_lqg", {0.100, 0.120, 0.110}),
+      Sample("mpc_lqg", {0.05, 0.06, 0.07})};
+  const ClaimCheck& best = Find(CheckPaperClaims(all), "AMPC/LQG responds");
+  EXPECT_EQ(best.verdict, Verdict::kHolds);
+  ASSERT_EQ(best.comparisons.size(), 3u);
+  for (const PairComparison& p : best.comparisons) EXPECT_NE(p.b, "mpc_lqg");
+  for (const ClaimCheck& c : CheckPaperClaims(all)) {
+    EXPECT_EQ(c.observed.find("MPC/LQG (fixed"), std::string::npos) << c.observed;
+  }
+  const std::vector<ClaimCheck> beyond = CheckBeyondPaperClaims(all);
+  EXPECT_EQ(Find(beyond, "adaptation pays").verdict, Verdict::kFails);
+  EXPECT_EQ(Find(beyond, "AMPC/LQG responds").verdict, Verdict::kFails);
+  // Without the fixed-model MPC there is nothing beyond the paper to judge.
+  EXPECT_TRUE(CheckBeyondPaperClaims({all[0], all[1], all[2], all[3]}).empty());
+}
+
+TEST(ClaimsTest, AmpcTyingTheFixedModelMpcIsEquivalent) {
   std::vector<ControllerSamples> all = {
       Sample("pid_pid", {0.5, 0.6, 0.55}), Sample("lqg_lqg", {0.4, 0.45, 0.42}),
       Sample("fbl_lqg", {0.3, 0.31, 0.33}), Sample("ampc_lqg", {0.100, 0.120, 0.110}),
       Sample("mpc_lqg", {0.101, 0.119, 0.111})};  // paired differences straddle 0
-  std::vector<ClaimCheck> checks = CheckPaperClaims(all);
-  EXPECT_EQ(Find(checks, "adaptation pays").verdict, Verdict::kTie);
-  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kTie);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "adaptation pays").verdict,
+            Verdict::kEquivalent);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "AMPC/LQG responds").verdict,
+            Verdict::kEquivalent);
   // Clearly below on every seed: holds; clearly above: fails.
   all[4] = Sample("mpc_lqg", {0.2, 0.22, 0.21});
-  checks = CheckPaperClaims(all);
-  EXPECT_EQ(Find(checks, "adaptation pays").verdict, Verdict::kHolds);
-  EXPECT_EQ(Find(checks, "AMPC/LQG responds").verdict, Verdict::kHolds);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "adaptation pays").verdict,
+            Verdict::kHolds);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "AMPC/LQG responds").verdict,
+            Verdict::kHolds);
   all[4] = Sample("mpc_lqg", {0.05, 0.06, 0.07});
-  EXPECT_EQ(Find(CheckPaperClaims(all), "adaptation pays").verdict, Verdict::kFails);
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all), "adaptation pays").verdict,
+            Verdict::kFails);
 }
 
-TEST(ClaimsTest, SingleRunsTieWithinTheTolerance) {
+TEST(ClaimsTest, ASignificantTwoPercentDifferenceIsNotAFail) {
+  // The case: AMPC − MPC +2 % on every seed, a tight interval that excludes 0:
+  // inside the 5 % margin it is equivalent, not a failure.
+  std::vector<double> ampc, mpc;
+  for (int k = 0; k < 20; ++k) {
+    mpc.push_back(0.05 + 0.004 * std::sin(k));
+    ampc.push_back(mpc.back() * (1.02 + 0.002 * std::cos(3 * k)));
+  }
+  std::vector<ControllerSamples> all = {Sample("ampc_lqg", ampc), Sample("mpc_lqg", mpc)};
+  const ClaimCheck c = Find(CheckBeyondPaperClaims(all), "adaptation pays");
+  ASSERT_EQ(c.comparisons.size(), 1u);
+  const PairComparison& p = c.comparisons[0];
+  EXPECT_GT(p.ci95_low, 0.0);  // significant...
+  EXPECT_NEAR(p.percent, 2.0, 0.2);
+  EXPECT_EQ(c.verdict, Verdict::kEquivalent);  // ...but not of practical size
+  // The configured margin decides: at 1 % the same numbers fail.
+  ClaimMargins tight;
+  tight.payload_iae_x = 0.01;
+  EXPECT_EQ(Find(CheckBeyondPaperClaims(all, tight), "adaptation pays").verdict,
+            Verdict::kFails);
+}
+
+// Samples whose position IAE takes these values, one per seed.
+ControllerSamples WithIae(const std::string& name, const std::vector<double>& iae) {
+  ControllerSamples s = Sample(name, std::vector<double>(iae.size(), 0.0));
+  for (std::size_t k = 0; k < iae.size(); ++k) s.runs[k].iae_x = iae[k];
+  return s;
+}
+
+// ampc_lqg = 1 + d_k against mpc_lqg = 1 on three seeds, d = {mean − s, mean, mean + s}:
+// the paired difference has that mean, standard deviation s, and B's mean is 1 (the
+// margin in absolute terms is the relative one).
+ClaimCheck Judge(double mean, double s, double margin = 0.05) {
+  std::vector<double> a, b;
+  for (double d : {mean - s, mean, mean + s}) {
+    a.push_back(1.0 + d);
+    b.push_back(1.0);
+  }
+  ClaimMargins m;
+  m.iae_x = margin;
+  return JudgeClaim({WithIae("ampc_lqg", a), WithIae("mpc_lqg", b)}, "claim",
+                    {{"ampc_lqg", "mpc_lqg"}}, ClaimMetric::kIaeX, m);
+}
+
+TEST(ClaimsTest, TwoOneSidedTestsAtTheMarginsEdges) {
+  const double t95 = 2.920, t975 = 4.303, root3 = std::sqrt(3.0);
+  // The 90 % interval inside ±5 %: equivalent.
+  EXPECT_EQ(Judge(0.01, 0.005).verdict, Verdict::kEquivalent);
+  // The 90 % interval just inside while the 95 % one is not: still equivalent (each
+  // one-sided test at 5 %).
+  const double s = 0.049 * root3 / t95;
+  ASSERT_GT(t975 * s / root3, 0.05);
+  const ClaimCheck tost = Judge(0.0, s);
+  EXPECT_EQ(tost.verdict, Verdict::kEquivalent);
+  EXPECT_NEAR(tost.comparisons[0].ci90_high, 0.049, 1e-9);
+  // Just wider: inconclusive.
+  EXPECT_EQ(Judge(0.0, 0.051 * root3 / t95).verdict, Verdict::kInconclusive);
+  // The 95 % interval wholly beyond −5 %: holds; beyond +5 %: fails.
+  EXPECT_EQ(Judge(-0.2, 0.01).verdict, Verdict::kHolds);
+  EXPECT_EQ(Judge(0.2, 0.01).verdict, Verdict::kFails);
+  // Straddling either margin: inconclusive, not a hold or a failure.
+  EXPECT_EQ(Judge(-0.05, 0.01).verdict, Verdict::kInconclusive);
+  EXPECT_EQ(Judge(0.05, 0.01).verdict, Verdict::kInconclusive);
+  // The 95 % interval's upper end just below −5 %: holds; just above: inconclusive.
+  EXPECT_EQ(Judge(-0.051 - t975 * 0.01 / root3, 0.01).verdict, Verdict::kHolds);
+  EXPECT_EQ(Judge(-0.049 - t975 * 0.01 / root3, 0.01).verdict, Verdict::kInconclusive);
+  // The configured margin changes the verdict on the same numbers.
+  EXPECT_EQ(Judge(-0.08, 0.005, 0.05).verdict, Verdict::kHolds);
+  EXPECT_EQ(Judge(-0.08, 0.005, 0.10).verdict, Verdict::kEquivalent);
+  EXPECT_EQ(Judge(-0.08, 0.005, 0.08).verdict, Verdict::kInconclusive);
+}
+
+TEST(ClaimsTest, ComparisonTextGivesDifferenceIntervalPercentAndMargin) {
+  const ClaimCheck c = Judge(-0.2, 0.01);
+  const PairComparison& p = c.comparisons.at(0);
+  EXPECT_EQ(p.n, 3u);
+  EXPECT_NEAR(p.difference, -0.2, 1e-12);
+  EXPECT_NEAR(p.reference, 1.0, 1e-12);
+  EXPECT_NEAR(p.percent, -20.0, 1e-9);
+  EXPECT_NEAR(p.ci95_high - p.difference, 4.303 * 0.01 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(p.ci90_high - p.difference, 2.920 * 0.01 / std::sqrt(3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(p.margin_abs, 0.05);
+  for (const char* part : {"= -0.2", "95 % CI [", "-20 %", "margin ±5 %", "holds"}) {
+    EXPECT_NE(c.observed.find(part), std::string::npos) << part << " in " << c.observed;
+  }
+}
+
+TEST(ClaimsTest, OneRunJudgesThePointDifferenceAgainstTheMargin) {
+  const auto one = [](double ampc, double mpc) {
+    return Find(
+        CheckBeyondPaperClaims({Sample("ampc_lqg", {ampc}), Sample("mpc_lqg", {mpc})}),
+        "adaptation pays");
+  };
+  const ClaimCheck inside = one(0.1 * (1 - 0.04), 0.1);  // −4 %, margin 5 %
+  EXPECT_EQ(inside.verdict, Verdict::kEquivalent);
+  EXPECT_NE(inside.observed.find("n = 1"), std::string::npos) << inside.observed;
+  EXPECT_EQ(inside.observed.find("CI"), std::string::npos) << inside.observed;
+  EXPECT_EQ(one(0.1 * (1 - 0.06), 0.1).verdict, Verdict::kHolds);
+  EXPECT_EQ(one(0.1 * (1 + 0.06), 0.1).verdict, Verdict::kFails);
+  EXPECT_EQ(one(0.1 * (1 + 0.04), 0.1).verdict, Verdict::kEquivalent);
+}
+
+TEST(ClaimsTest, AChainTakesTheWorstOfItsComparisons) {
+  // a < b clearly (holds), b ≈ c (equivalent), c straddles d's margin (inconclusive),
+  // d > e clearly (fails); f fell.
+  const std::vector<ControllerSamples> all = {
+      WithIae("a", {1.0, 1.01, 0.99}), WithIae("b", {2.0, 2.0, 2.0}),
+      WithIae("c", {2.01, 2.0, 1.99}), WithIae("d", {2.1, 2.0, 2.2}),
+      WithIae("e", {1.0, 1.0, 1.0}),   Sample("f", {0, 0, 0}, 1.0, 1.0, true)};
+  const auto verdict = [&](const std::vector<std::pair<std::string, std::string>>& p) {
+    return JudgeClaim(all, "chain", p, ClaimMetric::kIaeX).verdict;
+  };
+  EXPECT_EQ(verdict({{"a", "b"}}), Verdict::kHolds);
+  EXPECT_EQ(verdict({{"b", "c"}}), Verdict::kEquivalent);
+  EXPECT_EQ(verdict({{"c", "d"}}), Verdict::kInconclusive);
+  EXPECT_EQ(verdict({{"d", "e"}}), Verdict::kFails);
+  EXPECT_EQ(verdict({{"a", "b"}, {"b", "c"}}), Verdict::kEquivalent);
+  EXPECT_EQ(verdict({{"b", "c"}, {"c", "d"}, {"a", "b"}}), Verdict::kInconclusive);
+  EXPECT_EQ(verdict({{"c", "d"}, {"d", "e"}}), Verdict::kFails);
+  EXPECT_EQ(verdict({{"d", "e"}, {"a", "f"}}), Verdict::kNotComparable);
+}
+
+TEST(ClaimsTest, TheEffortClaimShowsTheNoiseFreeRunsBesideTheVerdict) {
   std::vector<ControllerSamples> all = {
-      Sample("pid_pid", {0.5}), Sample("lqg_lqg", {0.4}), Sample("fbl_lqg", {0.3}),
-      Sample("ampc_lqg", {0.1}), Sample("mpc_lqg", {0.1 * (1 + 0.5 * kTieTolerance)})};
-  EXPECT_EQ(Find(CheckPaperClaims(all), "adaptation pays").verdict, Verdict::kTie);
-  all[4] = Sample("mpc_lqg", {0.1 * (1 + 2 * kTieTolerance)});
-  EXPECT_EQ(Find(CheckPaperClaims(all), "adaptation pays").verdict, Verdict::kHolds);
+      Sample("pid_pid", {0.5}, 4.0, 90.0), Sample("lqg_lqg", {0.4}, 2.0, 10.0),
+      Sample("fbl_lqg", {0.3}, 3.0, 5.0), Sample("ampc_lqg", {0.1}, 1.0, 20.0)};
+  ClaimCheck effort = Find(CheckPaperClaims(all), "PID/PID needs");
+  EXPECT_EQ(effort.verdict, Verdict::kHolds);
+  std::vector<StudyRun> quiet(4);
+  const char* names[] = {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg"};
+  for (int i = 0; i < 4; ++i) {
+    quiet[i].name = names[i];
+    quiet[i].result.metrics.isci = 1.5 + i;  // noise-free: PID is no longer largest
+  }
+  AddNoiseFree(quiet, &effort);
+  EXPECT_EQ(effort.verdict, Verdict::kHolds);  // judged on the configured runs
+  ASSERT_EQ(effort.noise_free.size(), 4u);
+  EXPECT_NE(effort.observed.find("without sensor noise"), std::string::npos);
+  EXPECT_NE(effort.observed.find("PID/PID 1.5"), std::string::npos) << effort.observed;
+  const nlohmann::json j = nlohmann::json::parse(ClaimsJson({}, {effort}, {}));
+  EXPECT_DOUBLE_EQ(j["paper"][0]["noise_free"]["pid_pid"].get<double>(), 1.5);
+  EXPECT_EQ(j["paper"][0]["verdict"], "holds");
+}
+
+TEST(ClaimsTest, ClaimsJsonHoldsEveryComparisonsNumbers) {
+  const ClaimCheck c = Judge(-0.2, 0.01);
+  ClaimMargins m;
+  m.iae_x = 0.05;
+  const nlohmann::json j = nlohmann::json::parse(ClaimsJson(m, {}, {c}));
+  EXPECT_DOUBLE_EQ(j["margins"]["iae_x"].get<double>(), 0.05);
+  EXPECT_TRUE(j["paper"].empty());
+  const nlohmann::json& p = j["beyond_the_paper"][0]["comparisons"][0];
+  EXPECT_EQ(p["a"], "ampc_lqg");
+  EXPECT_EQ(p["metric"], "iae_x");
+  EXPECT_EQ(p["verdict"], "holds");
+  EXPECT_EQ(p["n"], 3);
+  EXPECT_DOUBLE_EQ(p["difference"].get<double>(), c.comparisons[0].difference);
+  EXPECT_DOUBLE_EQ(p["ci95"][1].get<double>(), c.comparisons[0].ci95_high);
+  EXPECT_DOUBLE_EQ(p["ci90"][0].get<double>(), c.comparisons[0].ci90_low);
+  EXPECT_DOUBLE_EQ(p["percent"].get<double>(), c.comparisons[0].percent);
+  EXPECT_DOUBLE_EQ(p["margin_abs"].get<double>(), 0.05);
 }
 
 TEST(ClaimsTest, AClaimWithoutItsControllersIsNotComparable) {
