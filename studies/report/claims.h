@@ -71,14 +71,23 @@ double MarginOf(const ClaimMargins& margins, ClaimMetric m);
 
 /// One comparison of a claim: is `a` below `b` on `metric` (lower is better)?
 struct PairComparison {
-  std::string a, b;                           ///< Claimed: a below b.
+  /// The controllers compared: claimed, a below b.
+  ///@{
+  std::string a, b;
+  ///@}
   ClaimMetric metric = ClaimMetric::kIaeX;    ///< The metric compared.
   Verdict verdict = Verdict::kNotComparable;  ///< How it fared.
   std::string reason;       ///< Why it is not comparable (empty otherwise).
   std::size_t n = 0;        ///< Paired runs (seeds both completed).
   double difference = 0.0;  ///< Mean of a − b.
-  double ci95_low = 0.0, ci95_high = 0.0;  ///< 95 % interval of the mean difference.
-  double ci90_low = 0.0, ci90_high = 0.0;  ///< 90 % interval (two one-sided tests).
+  /// The 95 % interval of the mean difference, [ci95_low, ci95_high].
+  ///@{
+  double ci95_low = 0.0, ci95_high = 0.0;
+  ///@}
+  /// The 90 % interval (two one-sided tests at 5 %), [ci90_low, ci90_high].
+  ///@{
+  double ci90_low = 0.0, ci90_high = 0.0;
+  ///@}
   double reference = 0.0;  ///< Mean of b: what percent and margin are shares of.
   double percent = 0.0;    ///< 100 · difference / |reference| (NaN when reference is 0).
   double margin = 0.0;     ///< The relative margin of the metric.
