@@ -185,9 +185,12 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   const ClaimMargins& margins = config.claims.margins;
   const std::vector<ControllerSamples> judged =
       with_seeds ? options.seed_runs : SamplesOf(runs);
-  WriteText(dir / "claims.json", ClaimsJson(margins, CheckPaperClaims(judged, margins),
-                                            CheckBeyondPaperClaims(judged, margins)));
   const bool with_noise_free = !options.noise_free.empty();
+  WriteText(dir / "claims.json",
+            ClaimsJson(margins,
+                       CheckPaperClaims(judged, margins,
+                                        with_noise_free ? &options.noise_free : nullptr),
+                       CheckBeyondPaperClaims(judged, margins)));
   if (with_noise_free) {
     Scenario quiet = config.scenario;
     quiet.noise.sigma_x = 0.0;

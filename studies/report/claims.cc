@@ -272,7 +272,8 @@ ClaimCheck JudgeClaim(const std::vector<ControllerSamples>& all, std::string cla
 }
 
 std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& all,
-                                         const ClaimMargins& margins) {
+                                         const ClaimMargins& margins,
+                                         const std::vector<StudyRun>* noise_free) {
   const std::string ampc = "ampc_lqg", lqg = "lqg_lqg", fbl = "fbl_lqg", pid = "pid_pid";
   std::vector<ClaimCheck> checks;
   const std::vector<std::pair<std::string, std::string>> chain = {
@@ -290,6 +291,7 @@ std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& a
   checks.push_back(JudgeClaim(all, "PID/PID needs the most control effort (largest ISCI)",
                               {{ampc, pid}, {lqg, pid}, {fbl, pid}}, ClaimMetric::kIsci,
                               margins));
+  if (noise_free != nullptr) AddNoiseFree(*noise_free, &checks.back());
   return checks;
 }
 

@@ -122,9 +122,12 @@ ClaimCheck JudgeClaim(const std::vector<ControllerSamples>& all, std::string cla
 /// The paper's claims, on its four cascades only (PID/PID, LQG/LQG, FBL/LQG, AMPC/LQG):
 /// position IAE and ISE ordered AMPC < LQG < FBL < PID; AMPC/LQG responding to the
 /// payload changes best (payload IAE_x against the other three); PID/PID needing the
-/// most control effort (ISCI). Never decided by name.
-std::vector<ClaimCheck> CheckPaperClaims(const std::vector<ControllerSamples>& samples,
-                                         const ClaimMargins& margins = {});
+/// most control effort (ISCI). Never decided by name. `noise_free`, when given (one run
+/// per controller with the sensor noise off), is shown beside the effort claim
+/// (AddNoiseFree); the verdicts are on `samples`.
+std::vector<ClaimCheck> CheckPaperClaims(
+    const std::vector<ControllerSamples>& samples, const ClaimMargins& margins = {},
+    const std::vector<StudyRun>* noise_free = nullptr);
 
 /// The toolkit's own claims, beyond the paper: adaptation pays (AMPC/LQG below the
 /// fixed-model MPC/LQG in payload IAE_x), and, when run, the scheduling on the estimated

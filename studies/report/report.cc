@@ -538,13 +538,8 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
   if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
   const std::vector<ControllerSamples> judged =
       seeds != nullptr ? *seeds : SamplesOf(runs);
-  std::vector<ClaimCheck> paper_claims = CheckPaperClaims(judged, margins);
-  if (noise_free != nullptr) {
-    for (ClaimCheck& c : paper_claims) {
-      if (!c.comparisons.empty() && c.comparisons.front().metric == ClaimMetric::kIsci)
-        AddNoiseFree(*noise_free, &c);
-    }
-  }
+  const std::vector<ClaimCheck> paper_claims =
+      CheckPaperClaims(judged, margins, noise_free);
   md << "\n## The paper's claims on this plant\n\n";
   md << "Judged on the paper's four cascades. " << ClaimRulesText(margins) << "\n";
   md << ClaimsMarkdown(paper_claims);
