@@ -164,6 +164,26 @@ TEST(ClaimsTest, ThePapersClaimsConcernItsFourCascadesOnly) {
   EXPECT_TRUE(CheckBeyondPaperClaims({all[0], all[1], all[2], all[3]}).empty());
 }
 
+TEST(ClaimsTest, TheEstimatedPayloadAmpcIsJudgedAgainstTheFixedModelWhenRun) {
+  std::vector<ControllerSamples> all = {
+      Sample("pid_pid", {0.5, 0.6, 0.55}), Sample("lqg_lqg", {0.4, 0.45, 0.42}),
+      Sample("fbl_lqg", {0.3, 0.31, 0.33}), Sample("ampc_lqg", {0.100, 0.120, 0.110}),
+      Sample("mpc_lqg", {0.2, 0.22, 0.21})};
+  EXPECT_EQ(CheckBeyondPaperClaims(all).size(), 2u);  // adaptation pays; best of all
+  all.push_back(Sample("ampc_est_lqg", {0.3, 0.33, 0.32}));  // worse than the fixed model
+  const std::vector<ClaimCheck> beyond = CheckBeyondPaperClaims(all);
+  ASSERT_EQ(beyond.size(), 3u);
+  const ClaimCheck& est = Find(beyond, "adaptation on the estimated payload pays");
+  EXPECT_EQ(est.verdict, Verdict::kFails);
+  ASSERT_EQ(est.comparisons.size(), 1u);
+  EXPECT_EQ(est.comparisons[0].a, "ampc_est_lqg");
+  EXPECT_EQ(est.comparisons[0].b, "mpc_lqg");
+  EXPECT_EQ(Find(beyond, "adaptation pays").verdict, Verdict::kHolds);
+  // Best against every controller run: the estimated-payload AMPC is among them.
+  EXPECT_EQ(Find(beyond, "AMPC/LQG responds").comparisons.size(), 5u);
+  EXPECT_EQ(Find(beyond, "AMPC/LQG responds").verdict, Verdict::kHolds);
+}
+
 TEST(ClaimsTest, AmpcTyingTheFixedModelMpcIsEquivalent) {
   std::vector<ControllerSamples> all = {
       Sample("pid_pid", {0.5, 0.6, 0.55}), Sample("lqg_lqg", {0.4, 0.45, 0.42}),
