@@ -145,11 +145,14 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         if (!options.seeds.empty()) {
           options.seed_runs = RunStudyOverSeeds(config, options.seeds, opts->threads);
         }
-        // The same runs with the sensor noise off: how much of the effort is noise.
+        // The same runs with the sensor noise off: how much of the effort is noise
+        // (the runs themselves when the configured noise is off already).
         StudyConfig quiet = config;
         quiet.scenario.noise.sigma_x = 0.0;
         quiet.scenario.noise.sigma_theta = 0.0;
-        options.noise_free = RunStudy(quiet, {}, opts->threads);
+        options.noise_free = quiet.scenario.noise == config.scenario.noise
+                                 ? runs
+                                 : RunStudy(quiet, {}, opts->threads);
         WriteStudyOutputs(config, runs, options);
         if (!opts->dump.dir.empty()) {
           std::vector<std::pair<std::string, const std::vector<CapturedQp>*>> kept;
