@@ -3,9 +3,9 @@
 /// @file
 /// The outputs of a study, written after the engine has run: DIR/metrics.json,
 /// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
-/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv; with
-/// departures (`ampc study paper`), departures.json. The folder is written whole or not
-/// at all.
+/// figures/*.png, report.md, claims.json, metrics_noise_free.json (when run) and, over
+/// seeds, statistics.json and per_seed.csv; with departures (`ampc study paper`),
+/// departures.json. The folder is written whole or not at all.
 
 #include <filesystem>
 #include <optional>
@@ -41,6 +41,9 @@ struct StudyOutputOptions {
   /// report.md opens with them, departures.json holds them and config.yaml names the
   /// settings set in its first line. Empty: none of the three.
   std::optional<Departures> departures;
+  /// One run per controller with the sensor noise off (σ = 0), else empty:
+  /// metrics_noise_free.json and the report's effort without noise.
+  std::vector<StudyRun> noise_free;
 };
 
 /// Where the figure script SCRIPT (plot_study.py, ...) is: PREFIX/share/ampc/scripts of
