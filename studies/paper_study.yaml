@@ -45,6 +45,15 @@ simulation:
   dt: 0.001
   rtol: 1.0e-9
 
+# What `ampc study paper --seeds` draws besides the sensor noise (docs/paper-study.md,
+# "Over seeds"). plant: a relative uniform spread per plant parameter, the keys of a
+# sweep's monte_carlo.plant (e.g. {link_masses: 0.1, link_lengths: 0.1}); seed s then
+# also draws the plant from s, the same plant for every controller of the seed, the
+# controllers still designed on the nominal plant above. {}: the nominal plant on every
+# seed (sensor noise only).
+uncertainty:
+  plant: {}
+
 # How `ampc autotune` and `ampc study fair` search: the same for every cascade. The search
 # space is each controller's registered parameters (every field below that has search
 # bounds: gains and weights over decades around the hand-tuned value, on a log scale;

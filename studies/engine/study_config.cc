@@ -163,6 +163,15 @@ void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
   }
 }
 
+void ParseUncertainty(const YAML::Node& node, const std::string& file,
+                      UncertaintySettings* u) {
+  if (node.IsNull()) return;
+  if (!node.IsMap()) throw InputError(file, "uncertainty", "expected a mapping");
+  yaml::RejectUnknownKeys(node, {"plant"}, file, "uncertainty");
+  if (node["plant"])
+    u->plant = ParsePlantSpread(node["plant"], file, "uncertainty.plant");
+}
+
 // --- Controller sections, read and written by their fields' key paths ---------------
 
 const SettingSpec* FindSpec(const ControllerSettings& s, const std::string& key) {
@@ -300,6 +309,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   if (root.IsNull()) return config;
   std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning",
                                   "simulation"};
+  top.emplace_back("uncertainty");
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
@@ -314,6 +324,9 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   if (root["tuning"]) ParseTuning(root["tuning"], file, &config.tuning);
   if (root["simulation"]) {
     ParseSimulation(root["simulation"], file, config.scenario.ts, &config.integration);
+  }
+  if (root["uncertainty"]) {
+    ParseUncertainty(root["uncertainty"], file, &config.uncertainty);
   }
   if (root["controllers"]) {
     const YAML::Node& list = root["controllers"];
@@ -369,7 +382,7 @@ ControllerSettings StudyConfig::Settings(const std::string& name) const {
 bool StudyConfig::operator==(const StudyConfig& other) const {
   if (!(scenario == other.scenario && plant == other.plant &&
         controllers == other.controllers && tuning == other.tuning &&
-        integration == other.integration)) {
+        integration == other.integration && uncertainty == other.uncertainty)) {
     return false;
   }
   std::vector<std::string> names = controllers;
@@ -435,6 +448,8 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
   out += "  dt: " + NumberText(c.integration.dt) + "\n";
   out += "  rtol: " + NumberText(c.integration.rtol) + "\n";
+  out += "uncertainty:\n";
+  out += "  plant: " + PlantSpreadYaml(c.uncertainty.plant) + "\n";
   out += "controllers: [";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) {
     out += (i ? ", " : "") + c.controllers[i];

@@ -15,6 +15,7 @@
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/closed_loop.h"
+#include "ampc/studies/engine/plant_uncertainty.h"
 #include "ampc/studies/engine/scenario.h"
 
 namespace ampc {
@@ -43,6 +44,18 @@ struct TuningSettings {
   bool operator==(const TuningSettings&) const = default;  ///< Field by field.
 };
 
+/// Section `uncertainty`: what the runs over seeds (`ampc study paper --seeds`) draw
+/// besides the sensor noise.
+struct UncertaintySettings {
+  /// Relative uniform spread per plant parameter, the keys and draw of the sweep's
+  /// `monte_carlo.plant` (plant_uncertainty.h). Seed s runs on DrawPlant(plant, this, s,
+  /// 0), the same plant for every controller; the controllers are still designed on the
+  /// nominal plant. Empty: every seed runs on the nominal plant (sensor noise only).
+  PlantSpread plant;
+
+  bool operator==(const UncertaintySettings&) const = default;  ///< Field by field.
+};
+
 /// Everything a study needs to know.
 struct StudyConfig {
   Scenario scenario = PaperScenario();  ///< Section `scenario`.
@@ -58,6 +71,7 @@ struct StudyConfig {
   /// RK4 at 1 ms suits the nominal robot; a much stiffer arm (e.g. shorter links) needs a
   /// smaller step, or rk45.
   PlantIntegration integration;
+  UncertaintySettings uncertainty;  ///< Section `uncertainty` (none by default).
   std::string source;  ///< The file it was read from ("" for the built-in defaults).
 
   /// The section of `name`: the one read, else the controller's defaults.

@@ -26,6 +26,10 @@ ClosedLoopResult RunController(const ControllerSettings& controller,
   return RunClosedLoop(simulated, scenario, *c, integration, capture);
 }
 
+PlantParameters SeedPlant(const StudyConfig& config, std::uint64_t seed) {
+  return DrawPlant(config.plant, config.uncertainty.plant, seed, 0);
+}
+
 std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  int threads) {
@@ -41,7 +45,11 @@ std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
     scenario.noise.seed = seeds[s];
     RunMetrics& m = out[c].runs[s];
     try {
-      m = RunController(config.Settings(out[c].name), scenario, config.plant,
+      const PlantParameters simulated = SeedPlant(config, seeds[s]);
+      if (!config.uncertainty.plant.empty()) {
+        CheckRk4Stable(simulated, scenario, config.integration);
+      }
+      m = RunController(config.Settings(out[c].name), scenario, config.plant, simulated,
                         config.integration)
               .metrics;
     } catch (const std::exception& e) {

@@ -59,10 +59,19 @@ struct ControllerSamples {
   std::vector<RunMetrics> runs;  ///< One per seed, in seed order.
 };
 
-/// Runs every configured controller of `config` once per noise seed (replacing the
-/// scenario's), the (controller, seed) runs in parallel on up to `threads` threads; the
-/// result does not depend on their number. A run that throws (a std::exception) is kept
-/// as an error, not as data: its RunMetrics::error holds the seed and the message.
+/// The plant seed `seed` of a study over seeds runs on: config.plant drawn with
+/// config.uncertainty.plant from the stream (seed, 0) (DrawPlant; the sweep's draw 0
+/// with `monte_carlo.seed` = seed), config.plant itself without a spread.
+PlantParameters SeedPlant(const StudyConfig& config, std::uint64_t seed);
+
+/// Runs every configured controller of `config` once per seed: the seed replaces the
+/// scenario's noise seed and, with a plant spread (config.uncertainty), draws the plant
+/// simulated (SeedPlant: the same for every controller, so that differences pair up;
+/// the controllers designed on the nominal config.plant). The (controller, seed) runs go
+/// in parallel on up to `threads` threads; the result does not depend on their number.
+/// A run that throws (a std::exception) is kept as an error, not as data: its
+/// RunMetrics::error holds the seed and the message; so is a drawn plant that fixed-step
+/// RK4 cannot integrate at config.integration.dt (CheckRk4Stable).
 std::vector<ControllerSamples> RunStudyOverSeeds(const StudyConfig& config,
                                                  const std::vector<std::uint64_t>& seeds,
                                                  int threads = 1);

@@ -8,9 +8,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/common/csv.h"
+#include "ampc/common/number_text.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/report/model_error.h"
 #include "ampc/studies/report/report.h"
 
 namespace ampc {
@@ -63,8 +66,9 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json", "timing.json", "config.yaml", "statistics.json",
-          "per_seed.csv", "report.md",   "traces",      "figures"};
+  return {"metrics.json",    "timing.json",    "config.yaml", "statistics.json",
+          "per_seed.csv",    "report.md",      "traces",      "figures",
+          "model_error.csv", "plant_draws.csv"};
 }
 
 namespace {
@@ -160,6 +164,23 @@ std::vector<std::string> RunFigureScript(const std::string& script,
   return lines;
 }
 
+std::string PlantDrawsCsv(const StudyConfig& config,
+                          const std::vector<std::uint64_t>& seeds) {
+  std::vector<std::string> header = {"seed"};
+  for (const auto& [name, value] : SpreadValues(config.plant, config.uncertainty.plant))
+    header.push_back(name);
+  std::string csv = CsvLine(header) + "\n";
+  for (const std::uint64_t seed : seeds) {
+    std::vector<std::string> row = {std::to_string(seed)};
+    for (const auto& [name, value] :
+         SpreadValues(SeedPlant(config, seed), config.uncertainty.plant)) {
+      row.push_back(NumberText(value));
+    }
+    csv += CsvLine(row) + "\n";
+  }
+  return csv;
+}
+
 void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
                        const StudyOutputOptions& options) {
   OutputFolder folder(options.out_dir, StudyOutputNames());
@@ -176,12 +197,20 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   if (options.figures) figures = RenderFigures(dir, runs);
   const bool with_seeds = !options.seed_runs.empty();
   if (with_seeds) {
-    WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
+    WriteText(dir / "statistics.json",
+              StatisticsJson(options.seeds, options.seed_runs, &config.uncertainty));
     WriteText(dir / "per_seed.csv", PerSeedCsv(options.seeds, options.seed_runs));
+    if (!config.uncertainty.plant.empty()) {
+      WriteText(dir / "plant_draws.csv", PlantDrawsCsv(config, options.seeds));
+    }
   }
-  WriteText(dir / "report.md",
-            ReportMarkdown(config.scenario, config.source, runs, figures,
-                           with_seeds ? &options.seed_runs : nullptr));
+  const ModelErrorTable model_error = ComputeModelError(config);
+  WriteText(dir / "model_error.csv", ModelErrorCsv(model_error));
+  WriteText(
+      dir / "report.md",
+      ReportMarkdown(config.scenario, config.source, runs, figures,
+                     with_seeds ? &options.seed_runs : nullptr, &config.uncertainty) +
+          ModelErrorMarkdown(model_error));
   ThrowIfInterrupted();  // an interrupted run replaces nothing
   folder.Publish();
 }

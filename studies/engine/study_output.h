@@ -3,8 +3,9 @@
 /// @file
 /// The outputs of a study, written after the engine has run: DIR/metrics.json,
 /// timing.json, config.yaml (the whole configuration as run), traces/NAME.csv,
-/// figures/*.png, report.md and, over seeds, statistics.json and per_seed.csv. The folder
-/// is written whole or not at all.
+/// figures/*.png, report.md, model_error.csv and, over seeds, statistics.json and
+/// per_seed.csv (and plant_draws.csv with a plant spread). The folder is written whole or
+/// not at all.
 
 #include <filesystem>
 #include <string>
@@ -25,6 +26,12 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run);
 
 /// What a study folder holds (the names OutputFolder may replace).
 std::vector<std::string> StudyOutputNames();
+
+/// plant_draws.csv of a study over `seeds` with a plant spread: `seed`, then the drawn
+/// value of every parameter the spread perturbs (SpreadValues of SeedPlant: base_mass,
+/// link_masses.0, ...), one row per seed, round-trip numbers.
+std::string PlantDrawsCsv(const StudyConfig& config,
+                          const std::vector<std::uint64_t>& seeds);
 
 /// Options of WriteStudyOutputs.
 struct StudyOutputOptions {

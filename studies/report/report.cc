@@ -367,10 +367,43 @@ std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks) {
   return md;
 }
 
-std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
+namespace {
+
+// What the intervals over seeds cover, in words.
+std::string UncertaintyCovers(const UncertaintySettings& u) {
+  return u.plant.empty() ? "sensor noise only"
+                         : "sensor noise and plant draws: " + PlantSpreadText(u.plant);
+}
+
+std::string UncertaintyMarkdown(const UncertaintySettings& u) {
+  if (u.plant.empty()) {
+    return "The intervals cover **sensor noise only**: every seed runs the nominal "
+           "plant (section `uncertainty` draws the plant too).\n\n";
+  }
+  return "The intervals cover **" + UncertaintyCovers(u) +
+         "** (relative, uniform, each list element on its own). Seed s draws the "
+         "noise and the plant from s: every controller of a seed runs the same plant "
+         "(paired); the controllers are designed on the nominal plant. The drawn values "
+         "are in plant_draws.csv.\n\n";
+}
+
+Json UncertaintyJson(const UncertaintySettings& u) {
+  Json spread = Json::object();
+  for (const auto& [name, s] : u.plant) spread[name] = s;
+  return Json{
+      {"sensor_noise", true}, {"plant_spread", spread}, {"covers", UncertaintyCovers(u)}};
+}
+
+}  // namespace
+
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds,
+                               const UncertaintySettings* uncertainty) {
   std::ostringstream md;
   const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
-  md << "\n## Over " << n << " noise seeds\n\n";
+  const bool draws = uncertainty != nullptr && !uncertainty->plant.empty();
+  md << "\n## Over " << n
+     << (draws ? " seeds: sensor noise and plant draws" : " noise seeds") << "\n\n";
+  if (uncertainty != nullptr) md << UncertaintyMarkdown(*uncertainty);
   const std::vector<std::string> failed = FailedRuns(seeds);
   // An interval needs two runs: with fewer, a metric shows its mean alone.
   bool any_single = false;
@@ -453,7 +486,8 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
 }
 
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
-                           const std::vector<ControllerSamples>& samples) {
+                           const std::vector<ControllerSamples>& samples,
+                           const UncertaintySettings* uncertainty) {
   struct Metric {
     const char* key;
     double RunMetrics::*member;
@@ -501,6 +535,7 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
   }
   Json root;
   root["seeds"] = seeds;
+  if (uncertainty != nullptr) root["uncertainty"] = UncertaintyJson(*uncertainty);
   root["controllers"] = controllers;
   root["paired_differences"] = paired;
   return root.dump(2) + "\n";
@@ -550,7 +585,8 @@ std::string TimingJson(const std::vector<StudyRun>& runs) {
 std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
-                           const std::vector<ControllerSamples>* seeds) {
+                           const std::vector<ControllerSamples>* seeds,
+                           const UncertaintySettings* uncertainty) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
   md << "Scenario: " << TableNumberText(s.duration)
@@ -691,7 +727,7 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     }
   }
 
-  if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
+  if (seeds != nullptr) md << StatisticsMarkdown(*seeds, uncertainty);
   md << "\n## The paper's claims on this plant\n\n";
   md << ClaimsMarkdown(CheckPaperClaims(seeds != nullptr ? *seeds : SamplesOf(runs)));
   md << "\nThese are the toolkit's own measurements with the configured gains; a claim "

@@ -74,9 +74,11 @@ std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& r
 /// failed ("errors", RunMetrics::error) and per metric the mean, standard deviation and
 /// 95 % confidence interval over the runs that completed; and the paired differences of
 /// every two controllers (same noise sequences) on the metrics the claims use, over the
-/// seeds both completed.
+/// seeds both completed. With `uncertainty`, also what the intervals cover
+/// ("uncertainty": the sensor noise, the plant spread per parameter and its text).
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
-                           const std::vector<ControllerSamples>& samples);
+                           const std::vector<ControllerSamples>& samples,
+                           const UncertaintySettings* uncertainty = nullptr);
 
 /// per_seed.csv: one row per controller and seed (samples in order, seeds[k] the seed of
 /// runs[k]): `controller`, `seed`, every scalar metric of metrics.json by its key
@@ -90,11 +92,13 @@ std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
 std::string TimingJson(const std::vector<StudyRun>& runs);
 
 /// report.md text. `figures` are file names relative to the report's folder; `seeds`,
-/// when given, the runs over noise seeds the statistics and claims are judged on.
+/// when given, the runs over noise seeds the statistics and claims are judged on, with
+/// `uncertainty` what they draw (StatisticsMarkdown).
 std::string ReportMarkdown(const Scenario& scenario, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
-                           const std::vector<ControllerSamples>* seeds = nullptr);
+                           const std::vector<ControllerSamples>* seeds = nullptr,
+                           const UncertaintySettings* uncertainty = nullptr);
 
 /// The definitions of the metrics and of the claim rules, as the report states them.
 std::string MetricDefinitions();
@@ -105,7 +109,10 @@ std::string ClaimsMarkdown(const std::vector<ClaimCheck>& checks);
 /// A Markdown table of the metrics' means and confidence intervals over seeds (over the
 /// runs that completed), with the runs that failed counted and listed below it. A metric
 /// over fewer than 2 runs shows its mean alone ("n = 1: no interval", said above it).
-std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds);
+/// With `uncertainty`, the section says which uncertainty the intervals cover (sensor
+/// noise only, or sensor noise and plant draws with their spreads).
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds,
+                               const UncertaintySettings* uncertainty = nullptr);
 
 /// The runs of `samples` that failed (RunMetrics::error set), one "LABEL, noise seed S:
 /// MESSAGE" each, in controller then seed order; empty when every run completed.

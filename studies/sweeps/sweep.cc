@@ -19,6 +19,7 @@
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/engine/plant_uncertainty.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/report/report.h"
@@ -98,56 +99,6 @@ std::string Join(const std::vector<std::string>& items) {
   return s;
 }
 
-// --- Monte Carlo ----------------------------------------------------------------------
-
-// SplitMix64: a small, fully specified generator, so that a draw is the same on every
-// platform and standard library.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t state) : state_(state) {}
-  std::uint64_t Next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double Symmetric() {  // uniform on [−1, 1)
-    return 2.0 * static_cast<double>(Next() >> 11) * 0x1.0p-53 - 1.0;
-  }
-
- private:
-  std::uint64_t state_;
-};
-
-std::vector<double*> ParameterValues(PlantParameters& p, const std::string& name) {
-  const auto all = [](std::vector<double>& v) {
-    std::vector<double*> out;
-    for (double& x : v) out.push_back(&x);
-    return out;
-  };
-  if (name == "base_mass") return {&p.base_mass};
-  if (name == "wheel_inertia") return {&p.wheel_inertia};
-  if (name == "wheel_radius") return {&p.wheel_radius};
-  if (name == "friction_x") return {&p.friction_x};
-  if (name == "friction_theta0") return {&p.friction_theta0};
-  if (name == "link_masses") return all(p.link_masses);
-  if (name == "link_lengths") return all(p.link_lengths);
-  if (name == "servo_kp") return all(p.servo_kp);
-  if (name == "servo_kd") return all(p.servo_kd);
-  return {};
-}
-
-PlantParameters Perturbed(const PlantParameters& nominal, const MonteCarloSettings& mc,
-                          std::size_t draw) {
-  PlantParameters p = nominal;
-  SplitMix64 rng(mc.seed * 0xD1B54A32D192ED03ULL + static_cast<std::uint64_t>(draw));
-  rng.Next();
-  for (const auto& [name, spread] : mc.plant) {
-    for (double* x : ParameterValues(p, name)) *x *= 1.0 + spread * rng.Symmetric();
-  }
-  return p;
-}
-
 // --- Reading the sweep file -----------------------------------------------------------
 
 StudyConfig LoadBase(const YAML::Node& node, const std::string& file,
@@ -187,19 +138,8 @@ MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& fi
     mc.noise_seeds = yaml::As<bool>(node["noise_seeds"], file, "monte_carlo.noise_seeds",
                                     "true or false");
   }
-  if (node["plant"]) {
-    const YAML::Node& plant = node["plant"];
-    yaml::RejectUnknownKeys(plant, MonteCarloParameters(), file, "monte_carlo.plant");
-    for (const std::string& name : MonteCarloParameters()) {  // a fixed order
-      if (!plant[name]) continue;
-      const std::string field = "monte_carlo.plant." + name;
-      const double s = yaml::Number(plant[name], file, field);
-      if (!(s >= 0.0 && s < 1.0)) {
-        throw InputError(file, field, "a relative spread must be in [0, 1)");
-      }
-      mc.plant.emplace_back(name, s);
-    }
-  }
+  if (node["plant"])
+    mc.plant = ParsePlantSpread(node["plant"], file, "monte_carlo.plant");
   return mc;
 }
 
@@ -392,10 +332,7 @@ void RenderSweepFigures(const std::filesystem::path& dir, const SweepSpec& spec)
 
 }  // namespace
 
-std::vector<std::string> MonteCarloParameters() {
-  return {"base_mass",   "wheel_inertia", "wheel_radius", "friction_x", "friction_theta0",
-          "link_masses", "link_lengths",  "servo_kp",     "servo_kd"};
-}
+std::vector<std::string> MonteCarloParameters() { return PlantSpreadParameters(); }
 
 std::size_t SweepSpec::cells() const {
   std::size_t n = 1;
@@ -473,12 +410,7 @@ std::string SweepSpecYaml(const SweepSpec& spec) {
     out += "  draws: " + std::to_string(mc.draws) + "\n";
     out += "  seed: " + std::to_string(mc.seed) + "\n";
     out += std::string("  noise_seeds: ") + (mc.noise_seeds ? "true" : "false") + "\n";
-    out += "  plant: {";
-    for (std::size_t i = 0; i < mc.plant.size(); ++i) {
-      if (i > 0) out += ", ";
-      out += mc.plant[i].first + ": " + NumberText(mc.plant[i].second);
-    }
-    out += "}\n";
+    out += "  plant: " + PlantSpreadYaml(mc.plant) + "\n";
   }
   return out;
 }
@@ -498,7 +430,7 @@ SweepJob MakeSweepJob(const SweepSpec& spec, std::size_t index) {
   const MonteCarloSettings& mc = spec.monte_carlo;
   job.simulated = job.config.plant;
   if (mc.draws > 0) {
-    job.simulated = Perturbed(job.config.plant, mc, job.draw);
+    job.simulated = DrawPlant(job.config.plant, mc.plant, mc.seed, job.draw);
     if (mc.noise_seeds) job.config.scenario.noise.seed += job.draw;
   }
   return job;

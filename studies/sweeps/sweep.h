@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "ampc/models/plant_parameters.h"
+#include "ampc/studies/engine/plant_uncertainty.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/sweeps/job_runner.h"
 
@@ -42,8 +43,9 @@ struct MonteCarloSettings {
   bool noise_seeds = false;
   /// Relative uniform spread per plant parameter (factor 1 + s·U(−1, 1), each list
   /// element drawn on its own), in the order of MonteCarloParameters(). The drawn plant
-  /// is the one simulated; the controllers are designed on the nominal one.
-  std::vector<std::pair<std::string, double>> plant;
+  /// is the one simulated; the controllers are designed on the nominal one. Drawn by
+  /// DrawPlant(nominal, plant, seed, draw) (plant_uncertainty.h).
+  PlantSpread plant;
 };
 
 /// The plant parameters a Monte Carlo draw may perturb.
