@@ -100,9 +100,11 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       ->delimiter(',');
   AddQuietFlag(paper, &opts->quiet);
   paper->add_flag("--no-figures", opts->no_figures, "Do not render the PNG figures");
-  paper->add_option("--seeds", opts->seeds,
-                    "Also run every controller over these noise seeds (A..B or a,b,c): "
-                    "statistics.json, and statistics and claims over them in the report");
+  paper->add_option(
+      "--seeds", opts->seeds,
+      "Also run every controller over these noise seeds (A..B or a,b,c): "
+      "statistics.json, and statistics and claims over them in the report "
+      "(with the config's uncertainty.plant each seed also draws the plant)");
   paper
       ->add_option("--threads", opts->threads,
                    "Threads for the controllers' runs and the runs over seeds (the "
