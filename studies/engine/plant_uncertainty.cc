@@ -19,9 +19,9 @@ namespace {
 
 // SplitMix64: a small, fully specified generator, so that a draw is the same on every
 // platform and standard library.
-class SplitMix64 {
+class PlantDrawRng {
  public:
-  explicit SplitMix64(std::uint64_t state) : state_(state) {}
+  explicit PlantDrawRng(std::uint64_t state) : state_(state) {}
   std::uint64_t Next() {
     std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
@@ -36,7 +36,7 @@ class SplitMix64 {
   std::uint64_t state_;
 };
 
-std::vector<double*> ParameterValues(PlantParameters& p, const std::string& name) {
+std::vector<double*> SpreadParameterValues(PlantParameters& p, const std::string& name) {
   const auto all = [](std::vector<double>& v) {
     std::vector<double*> out;
     for (double& x : v) out.push_back(&x);
@@ -54,7 +54,7 @@ std::vector<double*> ParameterValues(PlantParameters& p, const std::string& name
   return {};
 }
 
-bool IsList(const std::string& name) {
+bool IsListParameter(const std::string& name) {
   return name == "link_masses" || name == "link_lengths" || name == "servo_kp" ||
          name == "servo_kd";
 }
@@ -70,10 +70,10 @@ PlantParameters DrawPlant(const PlantParameters& nominal, const PlantSpread& spr
                           std::uint64_t seed, std::uint64_t draw) {
   PlantParameters p = nominal;
   if (spread.empty()) return p;
-  SplitMix64 rng(seed * 0xD1B54A32D192ED03ULL + draw);
+  PlantDrawRng rng(seed * 0xD1B54A32D192ED03ULL + draw);
   rng.Next();
   for (const auto& [name, s] : spread) {
-    for (double* x : ParameterValues(p, name)) *x *= 1.0 + s * rng.Symmetric();
+    for (double* x : SpreadParameterValues(p, name)) *x *= 1.0 + s * rng.Symmetric();
   }
   return p;
 }
@@ -126,9 +126,10 @@ std::vector<std::pair<std::string, double>> SpreadValues(const PlantParameters& 
   PlantParameters p = plant;
   std::vector<std::pair<std::string, double>> out;
   for (const auto& [name, s] : spread) {
-    const std::vector<double*> values = ParameterValues(p, name);
+    const std::vector<double*> values = SpreadParameterValues(p, name);
     for (std::size_t i = 0; i < values.size(); ++i) {
-      out.emplace_back(IsList(name) ? name + "." + std::to_string(i) : name, *values[i]);
+      out.emplace_back(IsListParameter(name) ? name + "." + std::to_string(i) : name,
+                       *values[i]);
     }
   }
   return out;

@@ -19,13 +19,13 @@ namespace ampc {
 
 namespace {
 
-constexpr const char* kPlant = "plant";
-constexpr const char* kAmpc = "ampc_design";
-constexpr const char* kMpc = "mpc_design";
+constexpr const char* kPlantModel = "plant";
+constexpr const char* kAmpcDesignModel = "ampc_design";
+constexpr const char* kMpcDesignModel = "mpc_design";
 
 // The (pole, gain) of `model` at each ρ of the table, by ρ.
-std::map<double, LeanResponse> Column(const ModelErrorTable& t,
-                                      const std::string& model) {
+std::map<double, LeanResponse> ModelColumn(const ModelErrorTable& t,
+                                           const std::string& model) {
   std::map<double, LeanResponse> c;
   for (const ModelErrorRow& r : t.rows) {
     if (r.model == model) c[r.rho_kg] = r.lean;
@@ -33,14 +33,19 @@ std::map<double, LeanResponse> Column(const ModelErrorTable& t,
   return c;
 }
 
-std::string Kg(double v) { return TableNumberText(v) + " kg"; }
+std::string KgText(double v) { return TableNumberText(v) + " kg"; }
 
 // What the table means for the adaptation claim, from its numbers: how far scheduling
 // moves the design model, how much closer to the plant it brings it, and the error both
 // design models share.
-std::string Meaning(const ModelErrorTable& t) {
-  const auto plant = Column(t, kPlant), ampc = Column(t, kAmpc), mpc = Column(t, kMpc);
-  if (plant.empty() || ampc.empty() || mpc.empty()) return "";
+std::string AdaptationReading(const ModelErrorTable& t) {
+  const auto plant = ModelColumn(t, kPlantModel), ampc = ModelColumn(t, kAmpcDesignModel),
+             mpc = ModelColumn(t, kMpcDesignModel);
+  std::vector<double> rhos;  // where all three were computed
+  for (const double rho : t.rhos) {
+    if (plant.count(rho) && ampc.count(rho) && mpc.count(rho)) rhos.push_back(rho);
+  }
+  if (rhos.empty()) return "";
   struct Field {
     const char* what;
     const char* unit;
@@ -49,9 +54,9 @@ std::string Meaning(const ModelErrorTable& t) {
     bool relative;
   };
   std::ostringstream md;
-  const double lo = t.rhos.front(), hi = t.rhos.back();
+  const double lo = rhos.front(), hi = rhos.back();
   const auto pole = [](const LeanResponse& r) { return r.unstable_pole; };
-  md << "Over ρ = " << TableNumberText(lo) << "–" << Kg(hi)
+  md << "Over ρ = " << TableNumberText(lo) << "–" << KgText(hi)
      << " the AMPC's design pole moves from " << TableNumberText(pole(ampc.at(lo)))
      << " to " << TableNumberText(pole(ampc.at(hi))) << " rad/s and the plant's from "
      << TableNumberText(pole(plant.at(lo))) << " to "
@@ -69,7 +74,7 @@ std::string Meaning(const ModelErrorTable& t) {
     double shared = std::numeric_limits<double>::infinity();
     double gain = -std::numeric_limits<double>::infinity();
     double at = lo, fixed_error = 0.0;
-    for (const double rho : t.rhos) {
+    for (const double rho : rhos) {
       const double ea = error(ampc.at(rho), plant.at(rho));
       const double em = error(mpc.at(rho), plant.at(rho));
       shared = std::min(shared, std::min(ea, em));
@@ -82,7 +87,7 @@ std::string Meaning(const ModelErrorTable& t) {
     md << "In the " << f.what << ", scheduling brings the design model ";
     if (gain > 0.0) {
       md << "at most " << TableNumberText(gain) << f.difference_unit
-         << " closer to the plant than the fixed model (at ρ = " << Kg(at) << ": "
+         << " closer to the plant than the fixed model (at ρ = " << KgText(at) << ": "
          << TableNumberText(100.0 * gain / fixed_error)
          << " % of the fixed model's error)";
     } else {
@@ -152,8 +157,8 @@ ModelErrorTable ComputeModelError(const StudyConfig& config) {
       t.rhos.push_back(rho);
     }
   }
-  const bool with_ampc = ampc.Text("lpv_file").empty();
-  const bool with_mpc = mpc.Text("lpv_file").empty();
+  bool with_ampc = ampc.Text("lpv_file").empty();
+  bool with_mpc = mpc.Text("lpv_file").empty();
   if (!with_ampc) {
     t.notes.push_back("AMPC/LQG is designed on the LPV model file " +
                       ampc.Text("lpv_file") + ": its design model is not shown");
@@ -162,22 +167,41 @@ ModelErrorTable ComputeModelError(const StudyConfig& config) {
     t.notes.push_back("the fixed MPC is designed on the LPV model file " +
                       mpc.Text("lpv_file") + ": its design model is not shown");
   }
-  LpvModel scheduled, fixed;
-  if (with_ampc) scheduled = MakeMpcPredictionModel(nominal, t.rho_grid);
-  if (with_mpc) fixed = MakeMpcPredictionModel(nominal, {t.nominal_rho});
+  // A model that cannot be built on this plant (e.g. a grid point below the last link's
+  // mass, servos too weak to hold the arm) is a note, not a failed study.
+  const auto build = [&](const char* who, const std::vector<double>& grid, bool* with) {
+    LpvModel model;
+    if (!*with) return model;
+    try {
+      model = MakeMpcPredictionModel(nominal, grid);
+    } catch (const std::exception& e) {
+      t.notes.push_back(std::string(who) +
+                        "'s design model cannot be built on this plant: " + e.what());
+      *with = false;
+    }
+    return model;
+  };
+  const LpvModel scheduled = build("AMPC/LQG", t.rho_grid, &with_ampc);
+  const LpvModel fixed = build("the fixed MPC", {t.nominal_rho}, &with_mpc);
   const PlantFidelity fidelity = ParsePlantFidelity(config.scenario.plant);
   for (const double rho : t.rhos) {
     PlantParameters p = nominal;
     p.payload = std::max(0.0, nominal.PayloadFor(rho));
-    const RobotLinearization lin = LinearizeUpright(fidelity, p, config.scenario.ts);
-    t.rows.push_back({kPlant, rho, LeanResponseOf(lin.continuous, kThetaCogOutput)});
-    if (with_ampc) {
+    try {
+      const RobotLinearization lin = LinearizeUpright(fidelity, p, config.scenario.ts);
       t.rows.push_back(
-          {kAmpc, rho, LeanResponseOf(scheduled.At(rho, Extrapolation::kClamp), 0)});
+          {kPlantModel, rho, LeanResponseOf(lin.continuous, kThetaCogOutput)});
+    } catch (const std::exception& e) {
+      t.notes.push_back("the plant at ρ = " + NumberText(rho) +
+                        " kg has no upright linearization: " + e.what());
+    }
+    if (with_ampc) {
+      t.rows.push_back({kAmpcDesignModel, rho,
+                        LeanResponseOf(scheduled.At(rho, Extrapolation::kClamp), 0)});
     }
     if (with_mpc) {
-      t.rows.push_back(
-          {kMpc, rho, LeanResponseOf(fixed.At(rho, Extrapolation::kClamp), 0)});
+      t.rows.push_back({kMpcDesignModel, rho,
+                        LeanResponseOf(fixed.At(rho, Extrapolation::kClamp), 0)});
     }
   }
   return t;
@@ -206,11 +230,12 @@ std::string ModelErrorMarkdown(const ModelErrorTable& t) {
      << NumberListText(t.rho_grid)
      << " kg (interpolated between, its end model outside); MPC design: the same "
         "pendulum at the nominal ρ = "
-     << Kg(t.nominal_rho) << " alone; plant: the " << t.plant
+     << KgText(t.nominal_rho) << " alone; plant: the " << t.plant
      << " plant linearized at its upright equilibrium with that payload, output θ_cog. "
         "The nominal plant (the numbers are in model_error.csv; docs/paper-study.md, "
         "\"Model error\").\n\n";
-  const auto plant = Column(t, kPlant), ampc = Column(t, kAmpc), mpc = Column(t, kMpc);
+  const auto plant = ModelColumn(t, kPlantModel), ampc = ModelColumn(t, kAmpcDesignModel),
+             mpc = ModelColumn(t, kMpcDesignModel);
   md << "| ρ (kg) | p plant | p AMPC design | p MPC design | b plant | b AMPC design | b "
         "MPC design |\n|---|---|---|---|---|---|---|\n";
   const auto cell = [](const std::map<double, LeanResponse>& c, double rho,
@@ -227,7 +252,7 @@ std::string ModelErrorMarkdown(const ModelErrorTable& t) {
     md << " |\n";
   }
   for (const std::string& n : t.notes) md << "\n" << n << ".\n";
-  const std::string meaning = Meaning(t);
+  const std::string meaning = AdaptationReading(t);
   if (!meaning.empty()) md << "\n" << meaning;
   return md.str();
 }

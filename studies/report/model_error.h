@@ -53,8 +53,8 @@ struct ModelErrorTable {
 /// at ρ (LpvModel::At, clamped outside the grid as `outside_grid: clamp` does), (b)
 /// mpc_design: the same at the nominal ρ alone, (c) plant: LinearizeUpright of the
 /// scenario's fidelity at the payload of ρ, output θ_cog. A controller with an
-/// `lpv_file` has no rows (a note says so).
-/// @throws std::invalid_argument or std::runtime_error when a model cannot be built.
+/// `lpv_file` has no rows (a note says so), nor has a model that cannot be built on
+/// this plant (a note gives the reason).
 ModelErrorTable ComputeModelError(const StudyConfig& config);
 
 /// model_error.csv: `model,rho_kg,unstable_pole_rad_s,input_gain`, one row per

@@ -146,6 +146,20 @@ TEST(ModelErrorTest, TheReportsReadingFollowsTheNumbers) {
   EXPECT_EQ(md2.find("Most of the model error is common"), std::string::npos) << md2;
 }
 
+TEST(ModelErrorTest, AModelThatCannotBeBuiltIsANoteNotAFailedStudy) {
+  StudyConfig config;
+  config.plant.link_masses.back() = 0.3;  // ρ ≥ 0.3 kg: the grid's 0.2 kg has no payload
+  ModelErrorTable t;
+  ASSERT_NO_THROW(t = ComputeModelError(config));
+  ASSERT_EQ(t.notes.size(), 1u);
+  EXPECT_NE(t.notes[0].find("AMPC/LQG's design model cannot be built"), std::string::npos)
+      << t.notes[0];
+  EXPECT_EQ(Find(t, "ampc_design", 0.3), nullptr);
+  EXPECT_NE(Find(t, "mpc_design", 0.3), nullptr);
+  EXPECT_NE(Find(t, "plant", 0.5), nullptr);  // the scenario's 0.2 kg payload
+  EXPECT_NE(ModelErrorMarkdown(t).find("cannot be built"), std::string::npos);
+}
+
 }  // namespace model_error
 }  // namespace
 }  // namespace ampc
