@@ -206,11 +206,14 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   }
   const ModelErrorTable model_error = ComputeModelError(config);
   WriteText(dir / "model_error.csv", ModelErrorCsv(model_error));
-  WriteText(
-      dir / "report.md",
+  std::string report =
       ReportMarkdown(config.scenario, config.source, runs, figures,
-                     with_seeds ? &options.seed_runs : nullptr, &config.uncertainty) +
-          ModelErrorMarkdown(model_error));
+                     with_seeds ? &options.seed_runs : nullptr, &config.uncertainty);
+  // The model-error section goes before the figures (at the end without them).
+  const std::size_t figures_at = report.find("\n## Figures\n");
+  report.insert(figures_at == std::string::npos ? report.size() : figures_at,
+                ModelErrorMarkdown(model_error));
+  WriteText(dir / "report.md", report);
   ThrowIfInterrupted();  // an interrupted run replaces nothing
   folder.Publish();
 }

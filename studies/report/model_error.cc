@@ -56,11 +56,17 @@ std::string AdaptationReading(const ModelErrorTable& t) {
   std::ostringstream md;
   const double lo = rhos.front(), hi = rhos.back();
   const auto pole = [](const LeanResponse& r) { return r.unstable_pole; };
-  md << "Over ρ = " << TableNumberText(lo) << "–" << KgText(hi)
-     << " the AMPC's design pole moves from " << TableNumberText(pole(ampc.at(lo)))
-     << " to " << TableNumberText(pole(ampc.at(hi))) << " rad/s and the plant's from "
-     << TableNumberText(pole(plant.at(lo))) << " to "
-     << TableNumberText(pole(plant.at(hi))) << " rad/s. ";
+  if (lo == hi) {
+    md << "At ρ = " << KgText(lo) << " (the table's only ρ) the AMPC's design pole is "
+       << TableNumberText(pole(ampc.at(lo))) << " rad/s and the plant's "
+       << TableNumberText(pole(plant.at(lo))) << " rad/s. ";
+  } else {
+    md << "Over ρ = " << TableNumberText(lo) << "–" << KgText(hi)
+       << " the AMPC's design pole moves from " << TableNumberText(pole(ampc.at(lo)))
+       << " to " << TableNumberText(pole(ampc.at(hi))) << " rad/s and the plant's from "
+       << TableNumberText(pole(plant.at(lo))) << " to "
+       << TableNumberText(pole(plant.at(hi))) << " rad/s. ";
+  }
   double pole_shared = 0.0, pole_gain = 0.0;
   for (const Field& f :
        {Field{"pole", " rad/s", " rad/s", &LeanResponse::unstable_pole, false},
