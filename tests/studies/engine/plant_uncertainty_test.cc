@@ -89,6 +89,9 @@ TEST(PlantUncertaintyTest, EveryControllerOfASeedRunsTheSameDrawnPlant) {
   const std::vector<std::uint64_t> seeds = {3, 4};
   const std::vector<ControllerSamples> over = RunStudyOverSeeds(config, seeds, 2);
   ASSERT_EQ(over.size(), 2u);
+  // The same bytes whatever the thread count.
+  EXPECT_EQ(PerSeedCsv(seeds, over),
+            PerSeedCsv(seeds, RunStudyOverSeeds(config, seeds, 1)));
   for (const ControllerSamples& c : over) {
     for (std::size_t k = 0; k < seeds.size(); ++k) {
       SCOPED_TRACE(c.name + " seed " + std::to_string(seeds[k]));
