@@ -8,9 +8,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/common/csv.h"
+#include "ampc/common/number_text.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
+#include "ampc/studies/report/model_error.h"
 #include "ampc/studies/report/report.h"
 
 namespace ampc {
@@ -63,9 +66,11 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json", "timing.json", "config.yaml", "statistics.json", "per_seed.csv",
-          "report.md", "traces", "figures", "departures.json", "claims.json",
-          "metrics_noise_free.json"};
+  return {"metrics.json",    "timing.json",     "config.yaml",
+          "statistics.json", "per_seed.csv",    "report.md",
+          "traces",          "figures",         "departures.json",
+          "claims.json",     "metrics_noise_free.json", "model_error.csv",
+          "plant_draws.csv"};
 }
 
 namespace {
@@ -161,6 +166,23 @@ std::vector<std::string> RunFigureScript(const std::string& script,
   return lines;
 }
 
+std::string PlantDrawsCsv(const StudyConfig& config,
+                          const std::vector<std::uint64_t>& seeds) {
+  std::vector<std::string> header = {"seed"};
+  for (const auto& [name, value] : SpreadValues(config.plant, config.uncertainty.plant))
+    header.push_back(name);
+  std::string csv = CsvLine(header) + "\n";
+  for (const std::uint64_t seed : seeds) {
+    std::vector<std::string> row = {std::to_string(seed)};
+    for (const auto& [name, value] :
+         SpreadValues(SeedPlant(config, seed), config.uncertainty.plant)) {
+      row.push_back(NumberText(value));
+    }
+    csv += CsvLine(row) + "\n";
+  }
+  return csv;
+}
+
 void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& runs,
                        const StudyOutputOptions& options) {
   OutputFolder folder(options.out_dir, StudyOutputNames());
@@ -182,12 +204,19 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
     WriteText(dir / "departures.json", DeparturesJson(*options.departures));
   }
   WriteText(dir / "config.yaml", settings_line + StudyConfigYaml(config));
+  // Before the figures: the figure script plots model_error.csv.
+  const ModelErrorTable model_error = ComputeModelError(config);
+  WriteText(dir / "model_error.csv", ModelErrorCsv(model_error));
   std::vector<std::string> figures;
   if (options.figures) figures = RenderFigures(dir, runs);
   const bool with_seeds = !options.seed_runs.empty();
   if (with_seeds) {
-    WriteText(dir / "statistics.json", StatisticsJson(options.seeds, options.seed_runs));
+    WriteText(dir / "statistics.json",
+              StatisticsJson(options.seeds, options.seed_runs, &config.uncertainty));
     WriteText(dir / "per_seed.csv", PerSeedCsv(options.seeds, options.seed_runs));
+    if (!config.uncertainty.plant.empty()) {
+      WriteText(dir / "plant_draws.csv", PlantDrawsCsv(config, options.seeds));
+    }
   }
   const ClaimMargins& margins = config.claims.margins;
   const std::vector<ControllerSamples> judged =
@@ -207,7 +236,11 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   std::string report =
       ReportMarkdown(config.scenario, config.source, runs, figures,
                      with_seeds ? &options.seed_runs : nullptr, margins,
-                     with_noise_free ? &options.noise_free : nullptr);
+                     with_noise_free ? &options.noise_free : nullptr, &config.uncertainty);
+  // The model-error section goes before the figures (at the end without them).
+  const std::size_t figures_at = report.find("\n## Figures\n");
+  report.insert(figures_at == std::string::npos ? report.size() : figures_at,
+                ModelErrorMarkdown(model_error));
   if (options.departures) {
     report = InsertAfterTitle(report, DeparturesMarkdown(*options.departures));
   }

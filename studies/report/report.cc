@@ -162,10 +162,43 @@ std::string MetricDefinitions() {
          "fell, or one with a run that failed (threw an error), is not comparable.\n";
 }
 
-std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds) {
+namespace {
+
+// What the intervals over seeds cover, in words.
+std::string UncertaintyCovers(const UncertaintySettings& u) {
+  return u.plant.empty() ? "sensor noise only"
+                         : "sensor noise and plant draws: " + PlantSpreadText(u.plant);
+}
+
+std::string UncertaintyMarkdown(const UncertaintySettings& u) {
+  if (u.plant.empty()) {
+    return "The intervals cover **sensor noise only**: every seed runs the nominal "
+           "plant (section `uncertainty` draws the plant too).\n\n";
+  }
+  return "The intervals cover **" + UncertaintyCovers(u) +
+         "** (relative, uniform, each list element on its own). Seed s draws the "
+         "noise and the plant from s: every controller of a seed runs the same plant "
+         "(paired); the controllers are designed on the nominal plant. The drawn values "
+         "are in plant_draws.csv.\n\n";
+}
+
+Json UncertaintyJson(const UncertaintySettings& u) {
+  Json spread = Json::object();
+  for (const auto& [name, s] : u.plant) spread[name] = s;
+  return Json{
+      {"sensor_noise", true}, {"plant_spread", spread}, {"covers", UncertaintyCovers(u)}};
+}
+
+}  // namespace
+
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds,
+                               const UncertaintySettings* uncertainty) {
   std::ostringstream md;
   const std::size_t n = seeds.empty() ? 0 : seeds.front().runs.size();
-  md << "\n## Over " << n << " noise seeds\n\n";
+  const bool draws = uncertainty != nullptr && !uncertainty->plant.empty();
+  md << "\n## Over " << n
+     << (draws ? " seeds: sensor noise and plant draws" : " noise seeds") << "\n\n";
+  if (uncertainty != nullptr) md << UncertaintyMarkdown(*uncertainty);
   const std::vector<std::string> failed = FailedRuns(seeds);
   // An interval needs two runs: with fewer, a metric shows its mean alone.
   bool any_single = false;
@@ -248,7 +281,8 @@ std::string MetricsJson(const Scenario& s, const std::vector<StudyRun>& runs) {
 }
 
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
-                           const std::vector<ControllerSamples>& samples) {
+                           const std::vector<ControllerSamples>& samples,
+                           const UncertaintySettings* uncertainty) {
   struct Metric {
     const char* key;
     double RunMetrics::*member;
@@ -310,6 +344,7 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
   }
   Json root;
   root["seeds"] = seeds;
+  if (uncertainty != nullptr) root["uncertainty"] = UncertaintyJson(*uncertainty);
   root["controllers"] = controllers;
   root["paired_differences"] = paired;
   return root.dump(2) + "\n";
@@ -394,7 +429,8 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<std::string>& figures,
                            const std::vector<ControllerSamples>* seeds,
                            const ClaimMargins& margins,
-                           const std::vector<StudyRun>* noise_free) {
+                           const std::vector<StudyRun>* noise_free,
+                           const UncertaintySettings* uncertainty) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
   md << "Scenario: " << TableNumberText(s.duration)
@@ -535,7 +571,7 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     }
   }
 
-  if (seeds != nullptr) md << StatisticsMarkdown(*seeds);
+  if (seeds != nullptr) md << StatisticsMarkdown(*seeds, uncertainty);
   const std::vector<ControllerSamples> judged =
       seeds != nullptr ? *seeds : SamplesOf(runs);
   const std::vector<ClaimCheck> paper_claims =

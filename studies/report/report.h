@@ -34,9 +34,11 @@ std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& r
 /// 95 % confidence interval over the runs that completed; and the paired differences of
 /// every two controllers (same noise sequences) on every metric the claims use (iae_x,
 /// ise_x, payload_iae_x, isci), over the seeds both completed, with the second's mean
-/// there and the difference in percent of it.
+/// there and the difference in percent of it. With `uncertainty`, also what the intervals cover
+/// ("uncertainty": the sensor noise, the plant spread per parameter and its text).
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
-                           const std::vector<ControllerSamples>& samples);
+                           const std::vector<ControllerSamples>& samples,
+                           const UncertaintySettings* uncertainty = nullptr);
 
 /// per_seed.csv: one row per controller and seed (samples in order, seeds[k] the seed of
 /// runs[k]): `controller`, `seed`, every scalar metric of metrics.json by its key
@@ -50,15 +52,17 @@ std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
 std::string TimingJson(const std::vector<StudyRun>& runs);
 
 /// report.md text. `figures` are file names relative to the report's folder; `seeds`,
-/// when given, the runs over noise seeds the statistics and claims are judged on;
-/// `margins` the claims' margins of practical equivalence; `noise_free`, when given, one
-/// run per controller with the sensor noise off, shown beside the control effort.
+/// when given, the runs over noise seeds the statistics and claims are judged on, with
+/// `uncertainty` what they draw (StatisticsMarkdown); `margins` the claims' margins of
+/// practical equivalence; `noise_free`, when given, one run per controller with the
+/// sensor noise off, shown beside the control effort.
 std::string ReportMarkdown(const Scenario& scenario, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
                            const std::vector<ControllerSamples>* seeds = nullptr,
                            const ClaimMargins& margins = {},
-                           const std::vector<StudyRun>* noise_free = nullptr);
+                           const std::vector<StudyRun>* noise_free = nullptr,
+                           const UncertaintySettings* uncertainty = nullptr);
 
 /// The report's section on the control effort without sensor noise: per controller the
 /// ISCI of the configured runs (their mean over seeds), of the noise-free run, and the
@@ -72,7 +76,10 @@ std::string MetricDefinitions();
 /// A Markdown table of the metrics' means and confidence intervals over seeds (over the
 /// runs that completed), with the runs that failed counted and listed below it. A metric
 /// over fewer than 2 runs shows its mean alone ("n = 1: no interval", said above it).
-std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds);
+/// With `uncertainty`, the section says which uncertainty the intervals cover (sensor
+/// noise only, or sensor noise and plant draws with their spreads).
+std::string StatisticsMarkdown(const std::vector<ControllerSamples>& seeds,
+                               const UncertaintySettings* uncertainty = nullptr);
 
 /// The runs of `samples` that failed (RunMetrics::error set), one "LABEL, noise seed S:
 /// MESSAGE" each, in controller then seed order; empty when every run completed.
