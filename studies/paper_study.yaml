@@ -8,6 +8,11 @@
 # Every controller is designed on the virtual inverted pendulum of the plant at its arm
 # posture and nominal payload (m_cog = 2.8 kg, l_cog = 0.24431 m, M_e = 19 kg) and runs
 # against the full 5-DOF plant. It sees only the noisy x and θ_cog (and ρ for ampc_lqg).
+#
+# Where the sections below depart from the paper (the "CARRIES OVER ONLY IN PART" and
+# "DOES NOT CARRY OVER" notes), report.md opens with a table of every departure, the
+# paper's value and what a run with it does, measured anew each time; `ampc study paper
+# --settings paper` runs the paper's own values instead.
 
 scenario:                      # docs/paper-study.md, "Scenario `paper`"
   duration: 200                # s
@@ -92,7 +97,7 @@ tuning:
 # CARRIES OVER ONLY IN PART: the paper's gains (inner Kp = −77.306, Ki = −8.721,
 # Kd = −28.862; outer Kp = 0.426, Ki = 0.02, Kd = 1.319) balance the full plant through
 # the scenario, but settle only the first position step (30.6 s) and after the payload
-# step the robot runs 12 m off before it returns (IAE x = 209). The gains below are
+# step the robot runs 11.4 m off before it returns (IAE x = 209). The gains below are
 # stiffer so that every step settles and the payload step is recovered; to run the
 # paper's, put its values here.
 pid_pid:
@@ -119,7 +124,7 @@ lqg_lqg:
 # CARRY OVER: k = 10, α = 0.1 (error damping ratio 0.016) fall at t ≈ 6 s on this plant;
 # used instead: a critically damped error at 10 rad/s (k = 100, α = 20). θ̇ comes from a
 # Kalman filter on the linear lean model with the sensor's variance rn = σ_θ². The
-# position loop is that of lqg_lqg (the paper's Table 6 weights give the same fall).
+# position loop is that of lqg_lqg (the paper's Table 6 weights alone fall too, at 3.0 s).
 fbl_lqg:
   k: 100
   alpha: 20
