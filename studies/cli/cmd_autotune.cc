@@ -22,6 +22,8 @@ struct AutotuneCliOptions {
   std::string controller;
   std::string config;
   std::optional<int> budget;
+  std::optional<int> budget_per_parameter;
+  int restart = 0;
   std::optional<std::uint64_t> seed;
   std::optional<std::string> plant;
   int threads = 1;
@@ -65,10 +67,24 @@ int RunAutotune(const AutotuneCliOptions& o) {
 
 int RunAutotuneOn(const AutotuneCliOptions& o) {
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  std::string budget_field;
   if (o.budget) {
     if (*o.budget < 2) throw InputError("", "--budget", "must be >= 2");
     config.tuning.budget = *o.budget;
+    config.tuning.budget_per_parameter = 0;
+    budget_field = "--budget";
   }
+  if (o.budget_per_parameter) {
+    if (o.budget) {
+      throw InputError("", "--budget-per-parameter", "give --budget or this, not both");
+    }
+    if (*o.budget_per_parameter < 1) {
+      throw InputError("", "--budget-per-parameter", "must be >= 1");
+    }
+    config.tuning.budget_per_parameter = *o.budget_per_parameter;
+    budget_field = "--budget-per-parameter";
+  }
+  if (o.restart < 0) throw InputError("", "--restart", "must be >= 0");
   if (o.seed) config.tuning.seed = *o.seed;
   if (o.plant) config.tuning.plant = *o.plant;
   if (o.threads < 1) throw InputError("", "--threads", "must be >= 1");
@@ -79,6 +95,8 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
   options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
   CheckOutputFile(options.log);
   options.resume = o.resume;
+  options.restart = o.restart;
+  options.budget_field = budget_field;
   const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
   options.runner = runner.get();
   if (!runner->root()) {  // a helper rank: the same search, no files, no words
@@ -106,7 +124,13 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
       << r.reused
       << " of them repeated points, answered from the log or an earlier evaluation); "
          "wrote "
-      << o.out << " (evaluations in " << options.log.string() << ")\n";
+      << o.out << " (evaluations in " << options.log.string() << "); best found at "
+      << "evaluation " << r.last_improvement << "\n";
+  for (const BoundHit& h : r.at_bound) {
+    std::cout << o.controller << ": " << h.name << " = " << NumberText(h.value)
+              << " is at its " << (h.upper ? "upper" : "lower") << " search bound "
+              << NumberText(h.bound) << "\n";
+  }
   return 0;
 }
 
@@ -125,7 +149,14 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action) {
       "Study configuration: scenario, plant, the hand-tuned section to start "
       "from, and the tuning: section (budget, algorithms, cost weights, seeds)");
   sub->add_option("--budget", o->budget,
-                  "Evaluations (overrides tuning.budget; default 500)");
+                  "Evaluations (overrides tuning.budget and tuning.budget_per_parameter)");
+  sub->add_option("--budget-per-parameter", o->budget_per_parameter,
+                  "Evaluations per tuned parameter (overrides "
+                  "tuning.budget_per_parameter; default 20)");
+  sub->add_option("--restart", o->restart,
+                  "Which independent restart to run (0: from the hand-tuned point; k >= 1: "
+                  "randomized global stage, seed tuning.seed + k)")
+      ->capture_default_str();
   sub->add_option("--seed", o->seed,
                   "Seed of the stochastic global algorithms (overrides tuning.seed)");
   sub->add_option("--plant", o->plant, "Fidelity the candidates run on (default rigid)")

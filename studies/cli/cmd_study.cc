@@ -170,46 +170,89 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     std::string config;
     std::string out;
     std::optional<int> budget;
-    std::string seeds = "1..5";
-    std::string held_out_seeds = "101..105";
+    std::optional<int> budget_per_parameter;
+    std::optional<int> restarts;
+    std::optional<double> widen;
+    std::string seeds;
+    std::string held_out_seeds;
     int threads = 1;
     bool resume = false;
     bool quiet = false;
+    bool no_figures = false;
   };
   auto f = std::make_shared<FairCli>();
   AddConfigOption(fair, &f->config,
-                  "Study configuration: scenario, plant, hand-tuned sections, tuning:");
+                  "Study configuration: scenario, plant, hand-tuned sections, tuning:, "
+                  "held_out:");
   fair->add_option("--budget", f->budget,
-                   "Evaluations per cascade (overrides tuning.budget; default 500)");
+                   "Evaluations per cascade and restart, the same for every cascade "
+                   "(overrides tuning.budget and tuning.budget_per_parameter)");
+  fair->add_option("--budget-per-parameter", f->budget_per_parameter,
+                   "Evaluations per tuned parameter and restart (overrides "
+                   "tuning.budget_per_parameter; default 20)");
+  fair->add_option("--restarts", f->restarts,
+                   "Independent searches per cascade (overrides tuning.restarts; default 2)");
+  fair->add_option("--widen-at-bound", f->widen,
+                   "Re-tune cascades whose parameters end at a search bound in a box "
+                   "widened by FACTOR on those sides (overrides tuning.widen)");
   fair->add_option("--seeds", f->seeds,
-                   "Noise seeds of the evaluation on the tuning scenario")
-      ->capture_default_str();
+                   "Noise seeds of the evaluation on the tuning scenario (overrides "
+                   "tuning.evaluation_seeds; default 2..6)");
   fair->add_option("--held-out-seeds", f->held_out_seeds,
-                   "Noise seeds of the evaluation on the held-out scenario")
-      ->capture_default_str();
+                   "Noise seeds of the evaluation on the held-out scenario (overrides "
+                   "held_out.seeds; default 101..105)");
   fair->add_option("--threads", f->threads,
-                   "Cascades tuned and runs evaluated in parallel (the result does not "
+                   "Searches and runs evaluated in parallel (the result does not "
                    "depend on it)")
       ->capture_default_str();
   fair->add_flag("--resume", f->resume,
                  "Continue an interrupted run in DIR from its evaluation logs");
+  fair->add_flag("--no-figures", f->no_figures,
+                 "Do not render figures/tuning_curves.png");
   AddOutOption(fair, &f->out,
                "Output folder (new or empty; with --resume, the interrupted run's)");
   AddQuietFlag(fair, &f->quiet);
   fair->callback([f, action] {
     *action = [f] {
       StudyConfig config = f->config.empty() ? StudyConfig{} : LoadStudyConfig(f->config);
+      FairStudyOptions options;
       if (f->budget) {
         if (*f->budget < 2) throw InputError("", "--budget", "must be >= 2");
         config.tuning.budget = *f->budget;
+        config.tuning.budget_per_parameter = 0;
+        options.budget_field = "--budget";
+      }
+      if (f->budget_per_parameter) {
+        if (f->budget) {
+          throw InputError("", "--budget-per-parameter", "give --budget or this, not both");
+        }
+        if (*f->budget_per_parameter < 1) {
+          throw InputError("", "--budget-per-parameter", "must be >= 1");
+        }
+        config.tuning.budget_per_parameter = *f->budget_per_parameter;
+        options.budget_field = "--budget-per-parameter";
+      }
+      if (f->restarts) {
+        if (*f->restarts < 1) throw InputError("", "--restarts", "must be >= 1");
+        config.tuning.restarts = *f->restarts;
+      }
+      if (f->widen) {
+        if (!(*f->widen >= 1.0)) throw InputError("", "--widen-at-bound", "must be >= 1");
+        config.tuning.widen = *f->widen;
       }
       if (f->threads < 1) throw InputError("", "--threads", "must be >= 1");
-      FairStudyOptions options;
       options.out_dir = f->out;
-      options.seeds = ParseSeeds(f->seeds, "--seeds");
-      options.held_out_seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+      if (!f->seeds.empty()) {
+        config.tuning.evaluation_seeds = ParseSeeds(f->seeds, "--seeds");
+        options.seeds_field = "--seeds";
+      }
+      if (!f->held_out_seeds.empty()) {
+        config.held_out.seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+        options.held_out_seeds_field = "--held-out-seeds";
+      }
       options.threads = f->threads;
       options.resume = f->resume;
+      options.figures = !f->no_figures;
       const bool quiet = f->quiet;
       options.progress = [quiet](const std::string& line) { Note(quiet, line); };
       const FairStudyResult r = RunFairStudy(config, options);

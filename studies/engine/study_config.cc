@@ -1,6 +1,7 @@
 #include "ampc/studies/engine/study_config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -66,11 +67,120 @@ void ParseScenario(const YAML::Node& node, const std::string& file, Scenario* s)
   }
 }
 
+// A list of distinct noise seeds at `field`.
+std::vector<std::uint64_t> SeedList(const YAML::Node& s, const std::string& file,
+                                    const std::string& field) {
+  if (!s.IsSequence() || s.size() == 0) {
+    throw InputError(file, field, "expected a non-empty list of noise seeds");
+  }
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto seed = yaml::As<std::uint64_t>(s[i], file, field, "non-negative integers");
+    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
+      throw InputError(file, field, "seed " + std::to_string(seed) + " is repeated");
+    }
+    seeds.push_back(seed);
+  }
+  return seeds;
+}
+
+// The budget rule, the restarts, the at-bound and widening settings of `tuning`.
+void ParseTuningRestarts(const YAML::Node& node, const std::string& file,
+                         TuningSettings* t) {
+  const auto integer = [&](const char* key, int* v, int min) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = yaml::As<int>(node[key], file, field, "an integer");
+    if (*v < min) throw InputError(file, field, "must be >= " + std::to_string(min));
+  };
+  // A flat budget given alone means a flat budget (files written before the
+  // per-parameter rule); given both, the per-parameter rule wins unless it is 0.
+  if (node["budget"] && !node["budget_per_parameter"]) t->budget_per_parameter = 0;
+  integer("budget_per_parameter", &t->budget_per_parameter, 0);
+  integer("restarts", &t->restarts, 1);
+  const auto number = [&](const char* key, double* v, double min, double max) {
+    if (!node[key]) return;
+    const std::string field = std::string("tuning.") + key;
+    *v = Number(node[key], file, field);
+    if (!(*v >= min && *v <= max)) {
+      throw InputError(file, field,
+                       "must be in [" + NumberText(min) + ", " + NumberText(max) + "]");
+    }
+  };
+  number("restart_margin", &t->restart_margin, 0.0, 1e6);
+  number("bound_tolerance", &t->bound_tolerance, 0.0, 0.5);
+  number("widen", &t->widen, 1.0, 1e6);
+  if (node["evaluation_seeds"]) {
+    t->evaluation_seeds =
+        SeedList(node["evaluation_seeds"], file, "tuning.evaluation_seeds");
+  }
+}
+
+// Section `held_out`: the fields given (over config->scenario's noise), then the seeds;
+// the resolved scenario must be valid.
+void ParseHeldOut(const YAML::Node& node, const std::string& file, StudyConfig* config) {
+  yaml::RejectUnknownKeys(node,
+                          {"duration", "ts", "plant", "initial_deg", "reference",
+                           "payload", "noise", "torque_limit", "seeds"},
+                          file, "held_out");
+  HeldOutSettings& h = config->held_out;
+  if (node["duration"]) h.duration = Number(node["duration"], file, "held_out.duration");
+  if (node["ts"]) h.ts = Number(node["ts"], file, "held_out.ts");
+  if (node["torque_limit"]) {
+    h.torque_limit = Number(node["torque_limit"], file, "held_out.torque_limit");
+  }
+  if (node["plant"]) {
+    h.plant =
+        yaml::As<std::string>(node["plant"], file, "held_out.plant", "full or rigid");
+  }
+  if (node["initial_deg"]) {
+    const YAML::Node& a = node["initial_deg"];
+    if (!a.IsSequence() || a.size() == 0) {
+      throw InputError(file, "held_out.initial_deg",
+                       "expected a list of angles, one per link [θ0, θ1, ...]");
+    }
+    h.initial_deg.emplace();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      h.initial_deg->push_back(Number(a[i], file, "held_out.initial_deg"));
+    }
+  }
+  if (node["reference"]) {
+    h.reference =
+        HeldSchedule{yaml::Pairs(node["reference"], file, "held_out.reference")};
+  }
+  if (node["payload"]) {
+    h.payload = HeldSchedule{yaml::Pairs(node["payload"], file, "held_out.payload")};
+  }
+  if (node["noise"]) {
+    const YAML::Node& n = node["noise"];
+    yaml::RejectUnknownKeys(n, {"seed", "sigma_x", "sigma_theta"}, file,
+                            "held_out.noise");
+    SensorNoise noise = h.noise.value_or(config->scenario.noise);
+    if (n["seed"]) {
+      noise.seed = yaml::As<std::uint64_t>(n["seed"], file, "held_out.noise.seed",
+                                           "a non-negative integer");
+    }
+    if (n["sigma_x"])
+      noise.sigma_x = Number(n["sigma_x"], file, "held_out.noise.sigma_x");
+    if (n["sigma_theta"]) {
+      noise.sigma_theta = Number(n["sigma_theta"], file, "held_out.noise.sigma_theta");
+    }
+    h.noise = noise;
+  }
+  if (node["seeds"]) h.seeds = SeedList(node["seeds"], file, "held_out.seeds");
+  try {
+    HeldOutScenarioOf(*config).Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(file, "held_out", e.what());
+  }
+}
+
 void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings* t) {
   yaml::RejectUnknownKeys(
       node,
       {"plant", "budget", "global", "local", "global_share", "seeds", "payloads",
-       "robust", "w_theta", "w_u", "fall_penalty", "seed"},
+       "robust", "w_theta", "w_u", "fall_penalty", "seed", "budget_per_parameter",
+       "restarts", "restart_margin", "bound_tolerance", "widen", "evaluation_seeds"},
       file, "tuning");
   const auto word = [&](const char* key, std::string* v,
                         const std::vector<std::string>& choices) {
@@ -138,6 +248,7 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
           yaml::As<std::uint64_t>(s[i], file, "tuning.seeds", "non-negative integers"));
     }
   }
+  ParseTuningRestarts(node, file, t);
 }
 
 void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
@@ -298,8 +409,8 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
   StudyConfig config;
   config.source = file;
   if (root.IsNull()) return config;
-  std::vector<std::string> top = {"scenario", "plant", "controllers", "tuning",
-                                  "simulation"};
+  std::vector<std::string> top = {"scenario", "plant",      "controllers",
+                                  "tuning",   "simulation", "held_out"};
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   if (root["scenario"]) ParseScenario(root["scenario"], file, &config.scenario);
@@ -352,6 +463,12 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
                          " angles (one per link of the plant), got " +
                          std::to_string(config.scenario.initial_deg.size()));
   }
+  if (root["held_out"]) ParseHeldOut(root["held_out"], file, &config);
+  if (HeldOutScenarioOf(config).initial_deg.size() != links) {
+    throw InputError(
+        file, "held_out.initial_deg",
+        "expected " + std::to_string(links) + " angles (one per link of the plant)");
+  }
   return config;
 }
 
@@ -359,6 +476,45 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
 
 std::vector<std::string> PaperControllers() {
   return {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"};
+}
+
+namespace {
+
+// `v` rounded to 9 significant digits (derived schedule values: 0.75·0.2 → 0.15).
+double Tidy(double v) {
+  if (v == 0.0 || !std::isfinite(v)) return v;
+  const double scale =
+      std::pow(10.0, 8 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
+  return std::round(v * scale) / scale;
+}
+
+}  // namespace
+
+Scenario HeldOutScenarioOf(const StudyConfig& config) {
+  const Scenario& s = config.scenario;
+  const HeldOutSettings& h = config.held_out;
+  Scenario o = s;
+  const double t = s.duration;
+  double a = 0.0, p = 0.0;
+  for (const auto& [time, x] : s.reference.points) a = std::max(a, std::abs(x));
+  for (const auto& [time, kg] : s.payload.points) p = std::max(p, kg);
+  o.duration = h.duration.value_or(Tidy(0.75 * t));
+  if (h.ts) o.ts = *h.ts;
+  if (h.plant) o.plant = *h.plant;
+  if (h.torque_limit) o.torque_limit = *h.torque_limit;
+  if (h.noise) o.noise = *h.noise;
+  o.reference = h.reference.value_or(HeldSchedule{{{0, 0},
+                                                   {Tidy(t / 40), Tidy(-a / 2)},
+                                                   {Tidy(0.225 * t), Tidy(1.5 * a)},
+                                                   {Tidy(0.55 * t), 0}}});
+  o.payload = h.payload.value_or(HeldSchedule{
+      {{0, 0}, {Tidy(0.4 * t), Tidy(0.75 * p)}, {Tidy(0.475 * t), Tidy(0.25 * p)}}});
+  if (h.initial_deg) {
+    o.initial_deg = *h.initial_deg;
+  } else if (!o.initial_deg.empty()) {
+    o.initial_deg[0] = Tidy(1.5 * o.initial_deg[0]);
+  }
+  return o;
 }
 
 ControllerSettings StudyConfig::Settings(const std::string& name) const {
@@ -369,7 +525,9 @@ ControllerSettings StudyConfig::Settings(const std::string& name) const {
 bool StudyConfig::operator==(const StudyConfig& other) const {
   if (!(scenario == other.scenario && plant == other.plant &&
         controllers == other.controllers && tuning == other.tuning &&
-        integration == other.integration)) {
+        integration == other.integration &&
+        HeldOutScenarioOf(*this) == HeldOutScenarioOf(other) &&
+        held_out.seeds == other.held_out.seeds)) {
     return false;
   }
   std::vector<std::string> names = controllers;
@@ -431,6 +589,32 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  w_u: " + NumberText(t.w_u) + "\n";
   out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
   out += "  seed: " + std::to_string(t.seed) + "\n";
+  const auto seed_list = [](const std::vector<std::uint64_t>& seeds) {
+    std::string l = "[";
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      l += (i ? ", " : "") + std::to_string(seeds[i]);
+    }
+    return l + "]";
+  };
+  out += "  budget_per_parameter: " + std::to_string(t.budget_per_parameter) + "\n";
+  out += "  restarts: " + std::to_string(t.restarts) + "\n";
+  out += "  restart_margin: " + NumberText(t.restart_margin) + "\n";
+  out += "  bound_tolerance: " + NumberText(t.bound_tolerance) + "\n";
+  out += "  widen: " + NumberText(t.widen) + "\n";
+  out += "  evaluation_seeds: " + seed_list(t.evaluation_seeds) + "\n";
+  const Scenario h = HeldOutScenarioOf(c);
+  out += "held_out:\n";
+  out += "  duration: " + NumberText(h.duration) + "\n";
+  out += "  ts: " + NumberText(h.ts) + "\n";
+  out += "  plant: " + h.plant + "\n";
+  out += "  initial_deg: " + NumberListText(h.initial_deg) + "\n";
+  out += "  reference: " + pairs(h.reference) + "\n";
+  out += "  payload: " + pairs(h.payload) + "\n";
+  out += "  noise: {seed: " + std::to_string(h.noise.seed) +
+         ", sigma_x: " + NumberText(h.noise.sigma_x) +
+         ", sigma_theta: " + NumberText(h.noise.sigma_theta) + "}\n";
+  out += "  torque_limit: " + NumberText(h.torque_limit) + "\n";
+  out += "  seeds: " + seed_list(c.held_out.seeds) + "\n";
   out += "simulation:\n";
   out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
   out += "  dt: " + NumberText(c.integration.dt) + "\n";

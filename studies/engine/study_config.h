@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,11 +27,16 @@ std::vector<std::string> PaperControllers();
 /// Section `tuning`: how `ampc autotune` and `ampc study fair` search (the same for every
 /// controller, so that the comparison is fair).
 struct TuningSettings {
-  std::string plant = "rigid";      ///< Fidelity the candidates run on (full or rigid).
-  int budget = 500;                 ///< Evaluations per controller, ≥ 2.
-  std::string global = "direct_l";  ///< direct_l, crs2, esch, isres or none.
-  std::string local = "bobyqa";     ///< bobyqa, sbplx, neldermead or none.
-  double global_share = 0.5;        ///< Share of the budget for the global stage.
+  std::string plant = "rigid";  ///< Fidelity the candidates run on (full or rigid).
+  /// Evaluations per controller and restart, ≥ 2, when budget_per_parameter is 0.
+  int budget = 500;
+  /// Evaluations per tuned parameter and restart (the same effort per dimension for
+  /// every controller); 0: `budget` for every controller. Wins over `budget` when > 0;
+  /// a file that sets `budget` alone sets it to 0.
+  int budget_per_parameter = 20;
+  std::string global = "direct_l";         ///< direct_l, crs2, esch, isres or none.
+  std::string local = "bobyqa";            ///< bobyqa, sbplx, neldermead or none.
+  double global_share = 0.5;               ///< Share of the budget for the global stage.
   std::vector<std::uint64_t> seeds = {1};  ///< Noise seeds each candidate runs with.
   /// Payload schedules each candidate runs with (empty: the scenario's alone).
   std::vector<HeldSchedule> payloads;
@@ -39,8 +45,37 @@ struct TuningSettings {
   double w_u = 0.01;             ///< Weight of ISCI (m·s per N²·m²·s).
   double fall_penalty = 1000.0;  ///< Penalty of a fall (×(2 − t_fall/T)).
   std::uint64_t seed = 1;        ///< Seed of the stochastic global algorithms.
+  int restarts = 2;              ///< Independent searches per controller, ≥ 1.
+  /// Relative spread of the restarts' tuned costs, (max − min)/min, beyond which a
+  /// controller's tuning is "not converged".
+  double restart_margin = 0.02;
+  /// A tuned parameter within this share of its search box (unit coordinates) of a
+  /// bound is reported at that bound.
+  double bound_tolerance = 0.01;
+  /// `study fair`: > 1 re-tunes a controller whose parameters end at a bound in a box
+  /// widened by this factor on those sides; 1: no re-run.
+  double widen = 1.0;
+  /// `study fair`: the noise seeds of the evaluation on the tuning scenario (disjoint
+  /// from `seeds`).
+  std::vector<std::uint64_t> evaluation_seeds = {2, 3, 4, 5, 6};
 
   bool operator==(const TuningSettings&) const = default;  ///< Field by field.
+};
+
+/// Section `held_out`: the fair study's held-out scenario, each field of `scenario:`
+/// given here or derived from the configuration's scenario (HeldOutScenarioOf), and its
+/// evaluation seeds.
+struct HeldOutSettings {
+  /// The fields the file gives; unset ones are derived.
+  ///@{
+  std::optional<double> duration, ts, torque_limit;
+  std::optional<std::string> plant;
+  std::optional<std::vector<double>> initial_deg;
+  std::optional<HeldSchedule> reference, payload;
+  std::optional<SensorNoise> noise;
+  ///@}
+  /// Noise seeds of the evaluation on the held-out scenario (disjoint from tuning.seeds).
+  std::vector<std::uint64_t> seeds = {101, 102, 103, 104, 105};
 };
 
 /// Everything a study needs to know.
@@ -53,7 +88,8 @@ struct StudyConfig {
   std::vector<std::string> controllers = PaperControllers();  ///< Run in this order.
   /// Controller sections that differ from (or were read over) the defaults, by name.
   std::map<std::string, ControllerSettings> sections;
-  TuningSettings tuning;  ///< Section `tuning`.
+  TuningSettings tuning;     ///< Section `tuning`.
+  HeldOutSettings held_out;  ///< Section `held_out` (the fair study's).
   /// Section `simulation`: how the plant is integrated (integrator rk4 | rk45, dt, rtol).
   /// RK4 at 1 ms suits the nominal robot; a much stiffer arm (e.g. shorter links) needs a
   /// smaller step, or rk45.
@@ -67,6 +103,16 @@ struct StudyConfig {
   /// Field by field (the sections compared by value).
   bool operator==(const StudyConfig& other) const;
 };
+
+/// The held-out scenario of `config`: the fields held_out gives, the others derived from
+/// config.scenario (duration T, largest |x_ref| A, largest payload P, first initial
+/// angle θ₀): duration 0.75·T; references 0, −A/2 at T/40, 1.5·A at 0.225·T, 0 at
+/// 0.55·T (backwards first, a longer trip); payload 0.75·P at 0.4·T, 0.25·P at 0.475·T
+/// (picked up, partly put down); θ₀ × 1.5; sample time, plant, noise and torque limit
+/// as the scenario's. Derived numbers are rounded to 9 significant digits. For the
+/// paper scenario: 150 s, [[0, 0], [5, −0.5], [45, 1.5], [110, 0]], [[0, 0], [80,
+/// 0.15], [95, 0.05]], θ₀ = −15°.
+Scenario HeldOutScenarioOf(const StudyConfig& config);
 
 /// Reads a study configuration file over the defaults.
 /// @throws InputError naming the file, the field and the problem (unknown keys

@@ -105,12 +105,13 @@ class Evaluator {
  public:
   Evaluator(const StudyConfig& config, const ControllerSettings& start,
             const ParameterSpace& space, const AutotuneOptions& options,
-            JobRunner& runner)
+            JobRunner& runner, int budget)
       : config_(config),
         start_(start),
         space_(space),
         options_(options),
         runner_(runner),
+        budget_(budget),
         t0_(std::chrono::steady_clock::now()) {}
 
   // The log's header: three comment lines (what run it belongs to) and the columns.
@@ -118,8 +119,16 @@ class Evaluator {
 
   // The log's first lines: what run it belongs to.
   std::string Header() const {
-    std::string h =
-        "# ampc autotune log: controller " + start_.name() + "\n# parameters:";
+    std::string h = "# ampc autotune log: controller " + start_.name();
+    if (options_.restart != 0) h += ", restart " + std::to_string(options_.restart);
+    if (options_.space) {  // a box of its own: its bounds are part of the run
+      std::string box;
+      for (const Parameter& p : space_.parameters()) {
+        box += NumberText(p.lower) + ":" + NumberText(p.upper) + ",";
+      }
+      h += ", box " + std::to_string(std::hash<std::string>{}(box));
+    }
+    h += "\n# parameters:";
     for (const Parameter& p : space_.parameters()) h += " " + p.name;
     h += "\n# configuration hash: " +
          std::to_string(std::hash<std::string>{}(StudyConfigYaml(config_))) + "\n" +
@@ -221,11 +230,13 @@ class Evaluator {
     if (evaluations_ == 1 || cost < best_cost_) {
       best_cost_ = cost;
       best_ = u;
+      last_improvement_ = evaluations_;
     }
+    best_so_far_.push_back(best_cost_);
     if (options_.progress) {
       AutotuneProgress p;
       p.evaluations = evaluations_;
-      p.budget = config_.tuning.budget;
+      p.budget = budget_;
       p.best = best_cost_;
       p.elapsed_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -250,6 +261,8 @@ class Evaluator {
   int reused() const { return reused_; }
   const std::vector<double>& best() const { return best_; }
   double best_cost() const { return best_cost_; }
+  const std::vector<double>& best_so_far() const { return best_so_far_; }
+  int last_improvement() const { return last_improvement_; }
 
  private:
   const StudyConfig& config_;
@@ -257,7 +270,10 @@ class Evaluator {
   const ParameterSpace& space_;
   const AutotuneOptions& options_;
   JobRunner& runner_;
+  int budget_ = 0;
   std::chrono::steady_clock::time_point t0_;
+  std::vector<double> best_so_far_;
+  int last_improvement_ = 0;
   std::map<std::string, double> cache_;
   std::ofstream log_;
   int evaluations_ = 0;
@@ -306,56 +322,226 @@ void RunStage(nlopt::algorithm algorithm, int evals, std::vector<double> x,
   }
 }
 
+// A point drawn uniformly in the unit box from `seed` (splitmix64: the same numbers on
+// every platform).
+std::vector<double> SeededPoint(std::size_t n, std::uint64_t seed) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull;
+  std::vector<double> u(n);
+  for (double& x : u) {
+    z += 0x9E3779B97F4A7C15ull;
+    std::uint64_t v = z;
+    v = (v ^ (v >> 30)) * 0xBF58476D1CE4E5B9ull;
+    v = (v ^ (v >> 27)) * 0x94D049BB133111EBull;
+    v ^= v >> 31;
+    x = static_cast<double>(v >> 11) * 0x1.0p-53;
+  }
+  return u;
+}
+
 }  // namespace
 
 AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& options) {
   const ControllerSettings hand =
       config.Settings(GetController(options.controller, "--controller")->name);
-  const ParameterSpace space = hand.definition().parameter_space();
+  const ParameterSpace space =
+      options.space ? *options.space : hand.definition().parameter_space();
   if (space.size() == 0) {
     throw InputError("", "--controller",
                      "'" + options.controller + "' has nothing to tune");
   }
   const TuningSettings& t = config.tuning;
+  // Checked before any evaluation: the names of the algorithms, then the budget.
+  const bool has_global = t.global != "none";
+  if (has_global) GlobalAlgorithm(t.global);
+  if (t.local != "none") LocalAlgorithm(t.local);
+  CheckTuningBudget(t, hand.name(), space.size(), options.budget_field);
+  const int budget = TuningBudget(t, space.size());
+  const int k = options.restart;
+  if (k < 0) throw InputError("", "--restart", "must be >= 0");
   std::unique_ptr<JobRunner> own;
   JobRunner* runner = options.runner;
   if (runner == nullptr) {
     own = MakeThreadRunner(options.threads);
     runner = own.get();
   }
-  Evaluator evaluator(config, hand, space, options, *runner);
+  Evaluator evaluator(config, hand, space, options, *runner, budget);
   evaluator.OpenLog();
 
-  // The hand-tuned point first (clamped into the search box), then the global stage,
-  // then the local polish from the best point so far.
+  // Restart 0: the hand-tuned point first (clamped into the search box), then the global
+  // stage, then the local polish from the best point so far. Restart k ≥ 1 does not see
+  // the hand-tuned point (its cost is computed outside the budget): its global stage
+  // samples the box in its own way, or, without one, its local stage starts from a
+  // seeded point of the box.
   const Eigen::VectorXd u0 = space.ToUnit(hand.Parameters()).cwiseMax(0.0).cwiseMin(1.0);
   std::vector<double> start(u0.data(), u0.data() + u0.size());
-  const double hand_cost = evaluator(start);
-  const int global_evals =
-      t.global == "none"
-          ? 0
-          : std::min(t.budget - 1,
-                     static_cast<int>(std::floor(t.global_share * t.budget)) - 1);
-  if (global_evals > 0) {
-    RunStage(GlobalAlgorithm(t.global), global_evals, start, &evaluator, t.seed);
+  const std::uint64_t seed = t.seed + static_cast<std::uint64_t>(k);
+  double hand_cost = 0.0;
+  if (k == 0) {
+    hand_cost = evaluator(start);
+  } else {
+    hand_cost = TuningCostOf(config, hand, *runner);
+    start = SeededPoint(space.size(), seed);
   }
+  int global_evals = 0;
+  if (has_global) {
+    global_evals = std::min(
+        budget - evaluator.evaluations(),
+        static_cast<int>(std::floor(t.global_share * budget)) - evaluator.evaluations());
+  }
+  if (global_evals > 0) {
+    nlopt::algorithm g = GlobalAlgorithm(t.global);
+    if (k > 0 && g == nlopt::GN_DIRECT_L) g = nlopt::GN_DIRECT_L_RAND;
+    RunStage(g, global_evals, start, &evaluator, seed);
+  }
+  std::vector<double> local_start =
+      evaluator.evaluations() > 0 ? evaluator.best() : start;
   if (t.local != "none") {
-    RunStage(LocalAlgorithm(t.local), t.budget - evaluator.evaluations(),
-             evaluator.best(), &evaluator, t.seed);
+    RunStage(LocalAlgorithm(t.local), budget - evaluator.evaluations(), local_start,
+             &evaluator, seed);
   }
 
-  AutotuneResult r{hand,
-                   hand,
-                   hand_cost,
-                   evaluator.best_cost(),
-                   evaluator.evaluations(),
-                   evaluator.reused(),
-                   evaluator.space_names()};
+  AutotuneResult r{.hand = hand, .tuned = hand};
+  r.hand_cost = hand_cost;
+  r.tuned_cost = evaluator.best_cost();
+  r.evaluations = evaluator.evaluations();
+  r.reused = evaluator.reused();
+  r.parameters = evaluator.space_names();
   const std::vector<double>& best = evaluator.best();
-  r.tuned.SetParameters(r.parameters,
-                        space.FromUnit(Eigen::Map<const Eigen::VectorXd>(
-                            best.data(), static_cast<Eigen::Index>(best.size()))));
+  const Eigen::VectorXd values = space.FromUnit(Eigen::Map<const Eigen::VectorXd>(
+      best.data(), static_cast<Eigen::Index>(best.size())));
+  r.tuned.SetParameters(r.parameters, values);
+  r.restart = k;
+  r.budget = budget;
+  r.best_so_far = evaluator.best_so_far();
+  r.last_improvement = evaluator.last_improvement();
+  r.local_start = local_start;
+  r.space = space;
+  r.at_bound = AtBound(space, r.tuned.Parameters(), t.bound_tolerance);
   return r;
+}
+
+int TuningBudget(const TuningSettings& t, std::size_t parameters) {
+  if (t.budget_per_parameter > 0) {
+    return t.budget_per_parameter * static_cast<int>(parameters);
+  }
+  return t.budget;
+}
+
+int MinimumBudget(const TuningSettings& t, std::size_t parameters) {
+  const int n = static_cast<int>(parameters);
+  int local_min = 0;
+  if (t.local == "bobyqa") local_min = 2 * n + 2;
+  if (t.local == "sbplx" || t.local == "neldermead") local_min = n + 2;
+  if (local_min == 0) return 2;
+  // The local stage gets what the hand-tuned point and the global stage leave (Autotune).
+  for (int b = 2;; ++b) {
+    const int global =
+        t.global == "none"
+            ? 0
+            : std::max(0, static_cast<int>(std::floor(t.global_share * b)) - 1);
+    if (b - 1 - std::min(global, b - 1) >= local_min) return b;
+  }
+}
+
+void CheckTuningBudget(const TuningSettings& t, const std::string& controller,
+                       std::size_t parameters, const std::string& field) {
+  const int budget = TuningBudget(t, parameters);
+  const int minimum = MinimumBudget(t, parameters);
+  if (budget >= minimum) return;
+  const std::string n = std::to_string(parameters);
+  const std::string why =
+      controller + " has " + n + " tuned parameters: its local stage (" + t.local +
+      ", share " + NumberText(1.0 - t.global_share) + ") needs a budget of at least " +
+      std::to_string(minimum) + " evaluations";
+  if (t.budget_per_parameter > 0 &&
+      (field.empty() || field == "--budget-per-parameter")) {
+    const int per =
+        (minimum + static_cast<int>(parameters) - 1) / static_cast<int>(parameters);
+    throw InputError("", field.empty() ? "tuning.budget_per_parameter" : field,
+                     "is " + std::to_string(t.budget_per_parameter) + ": " + why +
+                         ", at least " + std::to_string(per) + " per parameter");
+  }
+  throw InputError("", field.empty() ? "tuning.budget" : field,
+                   "is " + std::to_string(budget) + ": " + why);
+}
+
+std::vector<BoundHit> AtBound(const ParameterSpace& space, const Eigen::VectorXd& values,
+                              double tolerance) {
+  std::vector<BoundHit> hits;
+  const Eigen::VectorXd u = space.ToUnit(values);
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    const Parameter& p = space.parameters()[i];
+    const double x = values(static_cast<Eigen::Index>(i));
+    const double ui = u(static_cast<Eigen::Index>(i));
+    const double tol = p.integer ? 0.0 : tolerance;
+    if (p.upper > p.lower && ui >= 1.0 - tol)
+      hits.push_back({p.name, true, x, p.upper});
+    else if (p.upper > p.lower && ui <= tol)
+      hits.push_back({p.name, false, x, p.lower});
+  }
+  return hits;
+}
+
+ParameterSpace WidenedSpace(const ParameterSpace& space,
+                            const std::vector<BoundHit>& hits, double factor) {
+  std::vector<Parameter> ps = space.parameters();
+  for (Parameter& p : ps) {
+    for (const BoundHit& h : hits) {
+      if (h.name != p.name) continue;
+      const double width = p.upper - p.lower;
+      if (p.log_scale) {  // magnitudes: away from the default
+        const bool positive = p.lower > 0.0;
+        if (h.upper)
+          p.upper = positive ? p.upper * factor : p.upper / factor;
+        else
+          p.lower = positive ? p.lower / factor : p.lower * factor;
+      } else if (h.upper) {
+        p.upper += (factor - 1.0) * width;
+        if (p.integer) p.upper = std::floor(p.upper);
+      } else {
+        const double floor =
+            p.integer && p.lower >= 1.0 ? 1.0 : (p.lower >= 0.0 ? 0.0 : -INFINITY);
+        p.lower = std::max(floor, p.lower - (factor - 1.0) * width);
+        if (p.integer) p.lower = std::ceil(p.lower);
+      }
+    }
+  }
+  return ParameterSpace(ps);
+}
+
+std::filesystem::path RestartLog(const std::filesystem::path& log, int k) {
+  if (k == 0) return log;
+  std::filesystem::path p = log;
+  p.replace_extension();
+  return p.string() + ".restart" + std::to_string(k) + ".csv";
+}
+
+TuningRestarts JudgeRestarts(std::vector<AutotuneResult> restarts, double margin) {
+  TuningRestarts r;
+  r.restarts = std::move(restarts);
+  if (r.restarts.empty()) return r;
+  double lo = r.restarts[0].tuned_cost, hi = lo;
+  for (std::size_t i = 0; i < r.restarts.size(); ++i) {
+    const double c = r.restarts[i].tuned_cost;
+    if (c < r.restarts[r.best].tuned_cost) r.best = i;
+    lo = std::min(lo, c);
+    hi = std::max(hi, c);
+  }
+  r.spread = lo != 0.0 ? (hi - lo) / std::abs(lo) : (hi == lo ? 0.0 : INFINITY);
+  r.converged = r.spread <= margin;
+  return r;
+}
+
+TuningRestarts AutotuneRestarts(const StudyConfig& config,
+                                const AutotuneOptions& options) {
+  std::vector<AutotuneResult> results;
+  for (int k = 0; k < config.tuning.restarts; ++k) {
+    AutotuneOptions o = options;
+    o.restart = k;
+    o.log = RestartLog(options.log, k);
+    results.push_back(Autotune(config, o));
+  }
+  return JudgeRestarts(std::move(results), config.tuning.restart_margin);
 }
 
 std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& result) {
@@ -364,13 +550,22 @@ std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& res
   const TuningSettings& t = config.tuning;
   std::string head = "# Tuned by `ampc autotune --controller " + result.tuned.name() +
                      "`: " + std::to_string(result.evaluations) +
-                     " evaluations (budget " + std::to_string(t.budget) + ", " +
+                     " evaluations (budget " + std::to_string(result.budget) + ", " +
                      t.global + " then " + t.local + ") on the " + t.plant + " plant.\n";
   head += "# Cost J = IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
           NumberText(t.w_u) + "·ISCI (+ fall penalty), " + t.robust + " over " +
           std::to_string(t.seeds.size()) + " noise seed(s):\n";
-  head += "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
-          NumberText(result.hand_cost) + "\n";
+  head +=
+      "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
+      NumberText(result.hand_cost) + "; best found at evaluation " +
+      std::to_string(result.last_improvement) + " of " +
+      std::to_string(result.evaluations) +
+      (result.restart != 0 ? " (restart " + std::to_string(result.restart) + ")" : "") +
+      "\n";
+  for (const BoundHit& h : result.at_bound) {
+    head += "#   at its " + std::string(h.upper ? "upper" : "lower") +
+            " search bound: " + h.name + " = " + NumberText(h.value) + "\n";
+  }
   return head + StudyConfigYaml(tuned);
 }
 

@@ -1,5 +1,6 @@
 #include "ampc/studies/tuning/fair_study.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -9,17 +10,69 @@
 #include "ampc/common/number_text.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/sweeps/job_runner.h"
 
 namespace ampc {
 
-Scenario HeldOutScenario() {
-  Scenario s = PaperScenario();
-  s.duration = 150.0;
-  s.reference.points = {{0, 0}, {5, -0.5}, {45, 1.5}, {110, 0}};
-  s.payload.points = {{0, 0}, {80, 0.15}, {95, 0.05}};
-  s.initial_deg = {-15.0, 10.0, 10.0, 10.0};
-  return s;
+Scenario HeldOutScenario() { return HeldOutScenarioOf(StudyConfig{}); }
+
+void CheckFairSeeds(const StudyConfig& config, const std::string& seeds_field,
+                    const std::string& held_out_field) {
+  const std::vector<std::uint64_t>& tuning = config.tuning.seeds;
+  const auto check = [&](const std::vector<std::uint64_t>& seeds,
+                         const std::string& field) {
+    for (std::uint64_t s : seeds) {
+      if (std::find(tuning.begin(), tuning.end(), s) != tuning.end()) {
+        throw InputError(field.rfind("--", 0) == 0 ? "" : config.source, field,
+                         "seed " + std::to_string(s) +
+                             " is also a tuning seed (tuning.seeds): the evaluation "
+                             "seeds must be disjoint from them");
+      }
+    }
+  };
+  check(config.tuning.evaluation_seeds, seeds_field);
+  check(config.held_out.seeds, held_out_field);
+}
+
+ControllerSettings WithSharedFields(ControllerSettings target,
+                                    const ControllerSettings& source) {
+  for (const SettingSpec& f : target.definition().settings) {
+    const auto& from = source.definition().settings;
+    const auto it = std::find_if(from.begin(), from.end(), [&](const SettingSpec& g) {
+      return g.key == f.key && g.kind == f.kind;
+    });
+    if (it == from.end()) continue;
+    switch (f.kind) {
+      case SettingKind::kNumber:
+      case SettingKind::kInteger:
+        target.SetNumber(f.key, source.Number(f.key));
+        break;
+      case SettingKind::kFlag:
+        target.SetFlag(f.key, source.Flag(f.key));
+        break;
+      case SettingKind::kText:
+        target.SetText(f.key, source.Text(f.key));
+        break;
+      case SettingKind::kNumbers:
+        target.SetNumbers(f.key, source.Numbers(f.key));
+        break;
+    }
+  }
+  return target;
+}
+
+// The one place that judges the adaptation claim on a pair of samples: the report's
+// claim machinery on {ampc_lqg, mpc_lqg}, its claim about the fixed-model MPC.
+ClaimCheck JudgeAdaptation(const ControllerSamples& ampc, const ControllerSamples& mpc) {
+  ControllerSamples a = ampc, m = mpc;
+  a.name = "ampc_lqg";
+  m.name = "mpc_lqg";
+  for (const ClaimCheck& c : CheckPaperClaims({a, m})) {
+    if (c.claim.find("fixed-model") != std::string::npos) return c;
+  }
+  return ClaimCheck{"adaptation pays", "no adaptation claim in the claim set",
+                    Verdict::kNotComparable};
 }
 
 namespace {
@@ -33,6 +86,18 @@ std::vector<double> Costs(const ControllerSamples& s, const Scenario& scenario,
     if (m.error.empty()) c.push_back(ScenarioCost(m, scenario.duration, t));  // no data
   }
   return c;
+}
+
+// a − b seed by seed over the seeds both completed.
+SampleStats Paired(const ControllerSamples& a, const ControllerSamples& b,
+                   const std::function<double(const RunMetrics&)>& value) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < a.runs.size() && i < b.runs.size(); ++i) {
+    if (a.runs[i].error.empty() && b.runs[i].error.empty()) {
+      d.push_back(value(a.runs[i]) - value(b.runs[i]));
+    }
+  }
+  return ComputeStats(d);
 }
 
 Json StatsJson(const SampleStats& s) {
@@ -49,49 +114,248 @@ Json ClaimsJson(const std::vector<ClaimCheck>& checks) {
   return a;
 }
 
+Json SchedulePoints(const HeldSchedule& h) {
+  Json a = Json::array();
+  for (const auto& [t, v] : h.points) a.push_back({t, v});
+  return a;
+}
+
+Json ScenarioJson(const Scenario& s, const std::vector<std::uint64_t>& seeds) {
+  return Json{
+      {"duration", s.duration},
+      {"ts", s.ts},
+      {"plant", s.plant},
+      {"initial_deg", s.initial_deg},
+      {"reference", SchedulePoints(s.reference)},
+      {"payload", SchedulePoints(s.payload)},
+      {"noise", {{"sigma_x", s.noise.sigma_x}, {"sigma_theta", s.noise.sigma_theta}}},
+      {"torque_limit", s.torque_limit},
+      {"seeds", seeds}};
+}
+
+Json BoundsJson(const std::vector<BoundHit>& hits) {
+  Json a = Json::array();
+  for (const BoundHit& h : hits) {
+    a.push_back({{"parameter", h.name},
+                 {"bound", h.upper ? "upper" : "lower"},
+                 {"value", h.value},
+                 {"limit", h.bound}});
+  }
+  return a;
+}
+
+Json RestartsJson(const TuningRestarts& r) {
+  Json list = Json::array();
+  for (const AutotuneResult& a : r.restarts) {
+    list.push_back({{"restart", a.restart},
+                    {"tuned_cost", a.tuned_cost},
+                    {"evaluations", a.evaluations},
+                    {"last_improvement", a.last_improvement},
+                    {"at_bound", BoundsJson(a.at_bound)},
+                    {"best_so_far", a.best_so_far}});
+  }
+  Json box = Json::array();
+  if (!r.restarts.empty()) {
+    for (const Parameter& p : r.Best().space.parameters()) {
+      box.push_back({{"parameter", p.name}, {"lower", p.lower}, {"upper", p.upper}});
+    }
+  }
+  return Json{
+      {"budget", r.restarts.empty() ? 0 : r.Best().budget},
+      {"best_restart", r.best},
+      {"spread", r.spread},
+      {"converged", r.converged},
+      {"at_bound", r.restarts.empty() ? Json::array() : BoundsJson(r.Best().at_bound)},
+      {"box", box},
+      {"restarts", list}};
+}
+
 // Rounded to 3 decimals, for tables.
 std::string Short(double v) { return NumberText(std::round(v * 1000.0) / 1000.0); }
 
+// Rounded to 4 significant digits.
+std::string Sig(double v) {
+  if (v == 0.0 || !std::isfinite(v)) return NumberText(v);
+  const double scale =
+      std::pow(10.0, 3 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
+  return NumberText(std::round(v * scale) / scale);
+}
+
 std::string Mean(const SampleStats& s) {
+  if (s.n < 2) return Short(s.mean);
   return Short(s.mean) + " ± " + Short(s.ci_high - s.mean);
 }
 
-std::string ReportOf(const StudyConfig& config, const FairStudyOptions& o,
-                     const FairStudyResult& r) {
+std::string Interval(const SampleStats& s) {
+  if (s.n < 2) return Sig(s.mean) + " (n = " + std::to_string(s.n) + ": no interval)";
+  return Sig(s.mean) + " [" + Sig(s.ci_low) + ", " + Sig(s.ci_high) + "]";
+}
+
+std::string Pairs(const HeldSchedule& h) {
+  std::string t;
+  for (const auto& [time, v] : h.points) {
+    t += (t.empty() ? "" : ", ") + std::string("(") + NumberText(time) + " s, " +
+         NumberText(v) + ")";
+  }
+  return t;
+}
+
+std::string SeedsText(const std::vector<std::uint64_t>& seeds) {
+  std::string t;
+  for (std::uint64_t s : seeds) t += (t.empty() ? "" : ", ") + std::to_string(s);
+  return t;
+}
+
+std::string BoundsText(const std::vector<BoundHit>& hits) {
+  if (hits.empty()) return "none";
+  std::string t;
+  for (const BoundHit& h : hits) {
+    t += (t.empty() ? "" : ", ") + std::string("`") + h.name + "` = " + Sig(h.value) +
+         " at its " + (h.upper ? "upper" : "lower") + " bound " + Sig(h.bound);
+  }
+  return t;
+}
+
+std::string RestartCosts(const TuningRestarts& r) {
+  std::string t;
+  for (const AutotuneResult& a : r.restarts) {
+    t += (t.empty() ? "" : " / ") + Short(a.tuned_cost) + " (best at " +
+         std::to_string(a.last_improvement) + " of " + std::to_string(a.evaluations) +
+         ")";
+  }
+  return t;
+}
+
+std::string ScenarioTable(const Scenario& tuning, const std::vector<std::uint64_t>& seeds,
+                          const Scenario& held,
+                          const std::vector<std::uint64_t>& held_seeds) {
+  std::ostringstream md;
+  md << "| field | tuning scenario (evaluation) | held-out scenario |\n|---|---|---|\n";
+  md << "| duration | " << NumberText(tuning.duration) << " s | "
+     << NumberText(held.duration) << " s |\n";
+  md << "| ts | " << NumberText(tuning.ts) << " s | " << NumberText(held.ts) << " s |\n";
+  md << "| plant | " << tuning.plant << " | " << held.plant << " |\n";
+  md << "| initial_deg | " << NumberListText(tuning.initial_deg) << " ° | "
+     << NumberListText(held.initial_deg) << " ° |\n";
+  md << "| reference (t, x_ref m) | " << Pairs(tuning.reference) << " | "
+     << Pairs(held.reference) << " |\n";
+  md << "| payload (t, kg) | " << Pairs(tuning.payload) << " | " << Pairs(held.payload)
+     << " |\n";
+  md << "| noise σ_x, σ_θ | " << NumberText(tuning.noise.sigma_x) << " m, "
+     << NumberText(tuning.noise.sigma_theta) << " rad | "
+     << NumberText(held.noise.sigma_x) << " m, " << NumberText(held.noise.sigma_theta)
+     << " rad |\n";
+  md << "| torque_limit | " << NumberText(tuning.torque_limit) << " N·m | "
+     << NumberText(held.torque_limit) << " N·m |\n";
+  md << "| noise seeds | " << SeedsText(seeds) << " | " << SeedsText(held_seeds)
+     << " |\n";
+  return md.str();
+}
+
+std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
+                     const std::vector<std::string>& figures) {
   const TuningSettings& t = config.tuning;
   std::ostringstream md;
   md << "# ampc study fair: every cascade tuned the same way\n\n";
   md << "Each cascade's registered parameters (inner and outer loops) were tuned by "
-        "`ampc "
-        "autotune` with the same budget of "
-     << t.budget << " evaluations (" << t.global << ", then " << t.local << ") on the "
+        "`ampc autotune` with the same rule: ";
+  if (t.budget_per_parameter > 0) {
+    md << t.budget_per_parameter << " evaluations per tuned parameter";
+  } else {
+    md << "a budget of " << t.budget << " evaluations";
+  }
+  md << " in each of " << t.restarts << " independent restart(s) (" << t.global
+     << ", then " << t.local
+     << "; restart 0 from the hand-tuned point, restart k ≥ 1 without it, "
+        "the global stage randomized with seed tuning.seed + k), on the "
      << t.plant << " plant, the same cost J = IAE_x + " << NumberText(t.w_theta)
      << "·IAE_θ + " << NumberText(t.w_u) << "·ISCI (+ a fall penalty "
-     << NumberText(t.fall_penalty) << "·(2 − t_fall/T)), " << t.robust
-     << " over noise seed(s)";
-  for (std::uint64_t s : t.seeds) md << " " << s;
-  md << ". Hand-tuned and tuned sets are then evaluated on the full plant over "
-     << o.seeds.size() << " noise seeds on the tuning scenario, and over "
-     << o.held_out_seeds.size()
-     << " other seeds on a held-out scenario (other references, payload schedule and "
-        "initial tilt) that the tuning never saw. Mean ± half-width of the 95 % "
-        "confidence "
-        "interval.\n\n";
+     << NumberText(t.fall_penalty) << "·(2 − t_fall/T)), in m·s, " << t.robust
+     << " over noise seed(s) " << SeedsText(t.seeds)
+     << ". The best restart's set is used. Hand-tuned and tuned sets are then evaluated "
+        "on the full plant over noise seeds disjoint from the tuning ones, on the tuning "
+        "scenario and on a held-out scenario that the tuning never saw (below, whole). "
+        "Mean ± half-width of the 95 % confidence interval.\n\n";
   md << "| cascade | J tuning plant: hand → tuned | J tuning scenario: hand | tuned | J "
-        "held "
-        "out: hand | tuned |\n|---|---|---|---|---|---|\n";
+        "held out: hand | tuned |\n|---|---|---|---|---|---|\n";
   for (const FairCascade& c : r.cascades) {
     md << "| " << ControllerLabel(c.name) << " | " << Short(c.tuning.hand_cost) << " → "
        << Short(c.tuning.tuned_cost) << " | " << Mean(c.hand_cost) << " | "
        << Mean(c.tuned_cost) << " | " << Mean(c.hand_held_out) << " | "
        << Mean(c.tuned_held_out) << " |\n";
   }
+
+  md << "\n## Did the tuning converge?\n\n"
+     << "Per cascade: the budget of each restart, the tuned cost J of each restart (m·s) "
+        "with the evaluation that found it (the last improvement), their spread "
+        "(max − min)/min, and the parameters of the best set within "
+     << NumberText(t.bound_tolerance * 100.0)
+     << " % of the search box of a bound. Restarts that disagree by more than "
+     << NumberText(t.restart_margin * 100.0)
+     << " % mark the cascade **not converged**: its tuned set, and every claim about it, "
+        "depends on the search.\n\n";
+  md << "| cascade | parameters | budget | J per restart (best at evaluation) | spread | "
+        "converged | at a search bound |\n|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> unconverged;
+  for (const FairCascade& c : r.cascades) {
+    const auto row = [&](const TuningRestarts& rs, const std::string& label) {
+      md << "| " << label << " | " << rs.Best().parameters.size() << " | "
+         << rs.Best().budget << " | " << RestartCosts(rs) << " | "
+         << Sig(rs.spread * 100.0) << " % | "
+         << (rs.converged ? "yes" : "**not converged**") << " | "
+         << BoundsText(rs.Best().at_bound) << " |\n";
+    };
+    row(c.restarts, ControllerLabel(c.name));
+    if (c.widened)
+      row(*c.widened,
+          ControllerLabel(c.name) + " (box widened ×" + NumberText(t.widen) + ")");
+    if (!c.Final().converged) unconverged.push_back(ControllerLabel(c.name));
+  }
+  if (t.widen <= 1.0) {
+    md << "\nParameters at a bound may want a wider box: rerun with `--widen-at-bound "
+          "FACTOR` (tuning.widen) to re-tune those cascades in a box widened on those "
+          "sides.\n";
+  }
+  if (!figures.empty()) {
+    md << "\nBest-so-far cost of every restart against the evaluations:\n\n";
+    for (const std::string& f : figures) md << "![" << f << "](" << f << ")\n";
+  }
+
+  md << "\n## The held-out scenario\n\n"
+     << "Derived from the configuration's scenario unless its `held_out:` section sets a "
+        "field (docs/file-formats.md); written in config form in tuned/NAME.yaml.\n\n"
+     << ScenarioTable(config.scenario, t.evaluation_seeds, r.held_out,
+                      config.held_out.seeds);
+
   md << "\n## The paper's claims, hand-tuned\n\nTuning scenario:\n\n"
      << ClaimsMarkdown(r.hand_claims) << "\nHeld-out scenario:\n\n"
      << ClaimsMarkdown(r.hand_claims_held_out);
-  md << "\n## The paper's claims, every cascade autotuned\n\nTuning scenario:\n\n"
+  md << "\n## The paper's claims, every cascade autotuned\n\n";
+  if (!unconverged.empty()) {
+    md << "**Not converged** (restarts disagree beyond the margin): ";
+    for (std::size_t i = 0; i < unconverged.size(); ++i)
+      md << (i ? ", " : "") << unconverged[i];
+    md << ". A verdict below that concerns them is not settled by this tuning.\n\n";
+  }
+  md << "Tuning scenario:\n\n"
      << ClaimsMarkdown(r.tuned_claims) << "\nHeld-out scenario:\n\n"
      << ClaimsMarkdown(r.tuned_claims_held_out);
+
+  if (!r.cross_tuned.empty()) {
+    md << "\n## Adaptation under the same parameters\n\n"
+          "AMPC/LQG and the fixed-model MPC/LQG tuned separately differ in more than the "
+          "adaptation (horizons, weights, noise model). Here both run with the same "
+          "tuned parameters (every field the two sections share), once with AMPC/LQG's "
+          "and once with MPC/LQG's, paired by noise seed: AMPC − MPC, mean and 95 % "
+          "interval (negative: adaptation helps).\n\n"
+          "| parameters of | scenario | payload IAE_x AMPC − MPC (m·s) | J AMPC − MPC "
+          "(m·s) | verdict | measured |\n|---|---|---|---|---|---|\n";
+    for (const CrossTunedComparison& x : r.cross_tuned) {
+      md << "| " << ControllerLabel(x.parameters) << " | " << x.scenario << " | "
+         << Interval(x.payload_iae_x) << " | " << Interval(x.cost) << " | **"
+         << ToString(x.claim.verdict) << "** | " << x.claim.observed << " |\n";
+    }
+  }
   md << "\n## Over seeds, tuning scenario: hand-tuned\n" << StatisticsMarkdown(r.hand);
   md << "\n## Over seeds, tuning scenario: autotuned\n" << StatisticsMarkdown(r.tuned);
   md << "\n## Over seeds, held-out scenario: hand-tuned\n"
@@ -100,10 +364,49 @@ std::string ReportOf(const StudyConfig& config, const FairStudyOptions& o,
      << StatisticsMarkdown(r.tuned_held_out);
   md << "\n" << MetricDefinitions();
   md << "\nThe tuned configurations are in tuned/NAME.yaml (each loads with `ampc study "
-        "paper "
-        "--config`), every evaluation of the search in "
-        "tuned/NAME.yaml.evaluations.csv.\n";
+        "paper --config`), every evaluation of the search in "
+        "tuned/NAME.yaml.evaluations.csv (restart k ≥ 1: "
+        "tuned/NAME.yaml.evaluations.restartK.csv); the numbers of this report in "
+        "fair.json.\n";
   return md.str();
+}
+
+// The searches of `names` (restarts each) in parallel, grouped per controller.
+std::vector<TuningRestarts> TuneAll(
+    const std::vector<StudyConfig>& configs, const std::vector<std::string>& names,
+    const std::vector<std::optional<ParameterSpace>>& spaces,
+    const std::vector<std::filesystem::path>& logs, const FairStudyOptions& o) {
+  const std::size_t restarts = static_cast<std::size_t>(configs.front().tuning.restarts);
+  const std::vector<AutotuneResult> all =
+      RunJobs<AutotuneResult>(names.size() * restarts, o.threads, [&](std::size_t j) {
+        const std::size_t i = j / restarts;
+        AutotuneOptions a;
+        a.controller = names[i];
+        a.threads = 1;
+        a.restart = static_cast<int>(j % restarts);
+        a.log = RestartLog(logs[i], a.restart);
+        a.resume = o.resume;
+        a.space = spaces[i];
+        a.budget_field = o.budget_field;
+        AutotuneResult r = Autotune(configs[i], a);
+        if (o.progress) {
+          o.progress("study fair: " + names[i] + " restart " + std::to_string(a.restart) +
+                     " tuned, J " + NumberText(r.hand_cost) + " → " +
+                     NumberText(r.tuned_cost) + " (best at evaluation " +
+                     std::to_string(r.last_improvement) + " of " +
+                     std::to_string(r.evaluations) + ")");
+        }
+        return r;
+      });
+  std::vector<TuningRestarts> out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out.push_back(
+        JudgeRestarts(std::vector<AutotuneResult>(
+                          all.begin() + static_cast<std::ptrdiff_t>(i * restarts),
+                          all.begin() + static_cast<std::ptrdiff_t>((i + 1) * restarts)),
+                      configs[i].tuning.restart_margin));
+  }
+  return out;
 }
 
 }  // namespace
@@ -120,40 +423,84 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
           e.problem() + "; to continue an interrupted run there, add --resume");
     }
   }
+  // Every input checked before minutes of work.
+  CheckFairSeeds(config, o.seeds_field, o.held_out_seeds_field);
+  for (const std::string& name : config.controllers) {
+    const ControllerSettings s = config.Settings(name);
+    CheckTuningBudget(config.tuning, name, s.definition().parameter_space().size(),
+                      o.budget_field);
+  }
   fs::create_directories(tuned_dir);
 
   FairStudyResult r;
-  r.cascades =
-      RunJobs<FairCascade>(config.controllers.size(), o.threads, [&](std::size_t i) {
-        const std::string& name = config.controllers[i];
-        AutotuneOptions a;
-        a.controller = name;
-        a.threads = 1;
-        a.log = tuned_dir / (name + ".yaml.evaluations.csv");
-        a.resume = o.resume;
-        FairCascade c{name, Autotune(config, a), {}, {}, {}, {}};
-        WriteFileAtomically(tuned_dir / (name + ".yaml"), [&](std::ostream& out) {
-          out << TunedConfigYaml(config, c.tuning);
-        });
-        if (o.progress) {
-          o.progress("study fair: " + name + " tuned, J " +
-                     NumberText(c.tuning.hand_cost) + " → " +
-                     NumberText(c.tuning.tuned_cost));
+  r.held_out = HeldOutScenarioOf(config);
+  const std::size_t n = config.controllers.size();
+  std::vector<fs::path> logs;
+  for (const std::string& name : config.controllers) {
+    logs.push_back(tuned_dir / (name + ".yaml.evaluations.csv"));
+  }
+  const std::vector<TuningRestarts> first =
+      TuneAll(std::vector<StudyConfig>(n, config), config.controllers,
+              std::vector<std::optional<ParameterSpace>>(n), logs, o);
+  for (std::size_t i = 0; i < n; ++i) {
+    r.cascades.push_back(FairCascade{
+        config.controllers[i], first[i].Best(), {}, {}, {}, {}, first[i], std::nullopt});
+  }
+  // Parameters at a bound: the search again in a box widened on those sides, from the
+  // best set found.
+  if (config.tuning.widen > 1.0) {
+    std::vector<StudyConfig> configs;
+    std::vector<std::string> names;
+    std::vector<std::optional<ParameterSpace>> spaces;
+    std::vector<fs::path> wlogs;
+    std::vector<std::size_t> which;
+    for (std::size_t i = 0; i < n; ++i) {
+      const AutotuneResult& best = first[i].Best();
+      if (best.at_bound.empty()) continue;
+      StudyConfig c = config;
+      c.sections.insert_or_assign(best.tuned.name(), best.tuned);
+      configs.push_back(c);
+      names.push_back(config.controllers[i]);
+      spaces.emplace_back(WidenedSpace(best.space, best.at_bound, config.tuning.widen));
+      wlogs.push_back(tuned_dir /
+                      (config.controllers[i] + ".widened.yaml.evaluations.csv"));
+      which.push_back(i);
+    }
+    if (!names.empty()) {
+      const std::vector<TuningRestarts> again = TuneAll(configs, names, spaces, wlogs, o);
+      for (std::size_t j = 0; j < which.size(); ++j) {
+        FairCascade& c = r.cascades[which[j]];
+        c.widened = again[j];
+        // The widened search started from the first one's best: keep the hand-tuned
+        // start and cost of the first, the tuned set of whichever is lower.
+        if (again[j].Best().tuned_cost < c.tuning.tuned_cost) {
+          const AutotuneResult original = c.tuning;
+          c.tuning = again[j].Best();
+          c.tuning.hand = original.hand;
+          c.tuning.hand_cost = original.hand_cost;
         }
-        return c;
-      });
+      }
+    }
+  }
+  for (const FairCascade& c : r.cascades) {
+    WriteFileAtomically(tuned_dir / (c.name + ".yaml"), [&](std::ostream& out) {
+      out << TunedConfigYaml(config, c.tuning);
+    });
+  }
 
   // Evaluation: hand-tuned and tuned sets, tuning and held-out scenarios, full plant.
+  const std::vector<std::uint64_t>& seeds = config.tuning.evaluation_seeds;
+  const std::vector<std::uint64_t>& held_seeds = config.held_out.seeds;
   StudyConfig hand = config;
   StudyConfig tuned = config;
   for (const FairCascade& c : r.cascades)
     tuned.sections.insert_or_assign(c.name, c.tuning.tuned);
   StudyConfig hand_held_out = hand, tuned_held_out = tuned;
-  hand_held_out.scenario = tuned_held_out.scenario = HeldOutScenario();
-  r.hand = RunStudyOverSeeds(hand, o.seeds, o.threads);
-  r.tuned = RunStudyOverSeeds(tuned, o.seeds, o.threads);
-  r.hand_held_out = RunStudyOverSeeds(hand_held_out, o.held_out_seeds, o.threads);
-  r.tuned_held_out = RunStudyOverSeeds(tuned_held_out, o.held_out_seeds, o.threads);
+  hand_held_out.scenario = tuned_held_out.scenario = r.held_out;
+  r.hand = RunStudyOverSeeds(hand, seeds, o.threads);
+  r.tuned = RunStudyOverSeeds(tuned, seeds, o.threads);
+  r.hand_held_out = RunStudyOverSeeds(hand_held_out, held_seeds, o.threads);
+  r.tuned_held_out = RunStudyOverSeeds(tuned_held_out, held_seeds, o.threads);
   for (std::size_t i = 0; i < r.cascades.size(); ++i) {
     FairCascade& c = r.cascades[i];
     c.hand_cost = ComputeStats(Costs(r.hand[i], hand.scenario, config.tuning));
@@ -168,30 +515,104 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
   r.hand_claims_held_out = CheckPaperClaims(r.hand_held_out);
   r.tuned_claims_held_out = CheckPaperClaims(r.tuned_held_out);
 
+  // The adaptation without the confound of tuning: both MPCs with one set of parameters.
+  const auto& names = config.controllers;
+  if (std::find(names.begin(), names.end(), "ampc_lqg") != names.end() &&
+      std::find(names.begin(), names.end(), "mpc_lqg") != names.end()) {
+    const ControllerSettings ampc = tuned.Settings("ampc_lqg"),
+                             mpc = tuned.Settings("mpc_lqg");
+    for (const std::string& whose : {std::string("ampc_lqg"), std::string("mpc_lqg")}) {
+      const ControllerSettings& from = whose == "ampc_lqg" ? ampc : mpc;
+      StudyConfig c = tuned;
+      c.controllers = {"ampc_lqg", "mpc_lqg"};
+      c.sections.insert_or_assign("ampc_lqg", WithSharedFields(ampc, from));
+      c.sections.insert_or_assign("mpc_lqg", WithSharedFields(mpc, from));
+      for (const bool held : {false, true}) {
+        StudyConfig cs = c;
+        if (held) cs.scenario = r.held_out;
+        const std::vector<ControllerSamples> s =
+            RunStudyOverSeeds(cs, held ? held_seeds : seeds, o.threads);
+        CrossTunedComparison x;
+        x.parameters = whose;
+        x.scenario = held ? "held_out" : "tuning";
+        x.ampc = s[0];
+        x.mpc = s[1];
+        x.payload_iae_x =
+            Paired(x.ampc, x.mpc, [](const RunMetrics& m) { return m.payload_iae_x; });
+        const double duration = cs.scenario.duration;
+        x.cost = Paired(x.ampc, x.mpc, [&](const RunMetrics& m) {
+          return ScenarioCost(m, duration, config.tuning);
+        });
+        x.claim = JudgeAdaptation(x.ampc, x.mpc);
+        r.cross_tuned.push_back(std::move(x));
+      }
+    }
+  }
+
   Json cascades = Json::object();
   for (const FairCascade& c : r.cascades) {
     cascades[c.name] = {
+        {"parameters", c.tuning.parameters.size()},
         {"tuning_plant",
          {{"hand", c.tuning.hand_cost},
           {"tuned", c.tuning.tuned_cost},
-          {"evaluations", c.tuning.evaluations}}},
+          {"evaluations", c.tuning.evaluations},
+          {"restart", c.tuning.restart},
+          {"last_improvement", c.tuning.last_improvement}}},
+        {"search", RestartsJson(c.restarts)},
+        {"widened", c.widened ? RestartsJson(*c.widened) : Json(nullptr)},
+        {"converged", c.Final().converged},
+        {"at_bound", BoundsJson(c.tuning.at_bound)},
         {"tuning_scenario",
          {{"hand", StatsJson(c.hand_cost)}, {"tuned", StatsJson(c.tuned_cost)}}},
         {"held_out",
          {{"hand", StatsJson(c.hand_held_out)}, {"tuned", StatsJson(c.tuned_held_out)}}}};
   }
+  Json cross = Json::array();
+  for (const CrossTunedComparison& x : r.cross_tuned) {
+    cross.push_back({{"parameters", x.parameters},
+                     {"scenario", x.scenario},
+                     {"payload_iae_x_difference", StatsJson(x.payload_iae_x)},
+                     {"cost_difference", StatsJson(x.cost)},
+                     {"verdict", ToString(x.claim.verdict)},
+                     {"observed", x.claim.observed}});
+  }
+  const TuningSettings& t = config.tuning;
   Json root;
-  root["seeds"] = o.seeds;
-  root["held_out_seeds"] = o.held_out_seeds;
+  root["seeds"] = seeds;
+  root["held_out_seeds"] = held_seeds;
+  root["tuning"] = {{"plant", t.plant},
+                    {"budget", t.budget},
+                    {"budget_per_parameter", t.budget_per_parameter},
+                    {"restarts", t.restarts},
+                    {"restart_margin", t.restart_margin},
+                    {"bound_tolerance", t.bound_tolerance},
+                    {"widen", t.widen},
+                    {"global", t.global},
+                    {"local", t.local},
+                    {"global_share", t.global_share},
+                    {"seeds", t.seeds}};
+  root["tuning_scenario"] = ScenarioJson(config.scenario, seeds);
+  root["held_out_scenario"] = ScenarioJson(r.held_out, held_seeds);
   root["cascades"] = cascades;
   root["claims"] = {{"hand", ClaimsJson(r.hand_claims)},
                     {"tuned", ClaimsJson(r.tuned_claims)},
                     {"hand_held_out", ClaimsJson(r.hand_claims_held_out)},
                     {"tuned_held_out", ClaimsJson(r.tuned_claims_held_out)}};
+  root["adaptation_same_parameters"] = cross;
   WriteFileAtomically(o.out_dir / "fair.json",
                       [&](std::ostream& out) { out << root.dump(2) << "\n"; });
+  std::vector<std::string> figures;
+  if (o.figures) {
+    std::vector<std::string> args = {o.out_dir.string()};
+    for (const FairCascade& c : r.cascades)
+      args.push_back(c.name + "=" + ControllerLabel(c.name));
+    for (const std::string& line : RunFigureScript("plot_fair.py", args)) {
+      figures.push_back(fs::relative(line, o.out_dir).string());
+    }
+  }
   WriteFileAtomically(o.out_dir / "report.md",
-                      [&](std::ostream& out) { out << ReportOf(config, o, r); });
+                      [&](std::ostream& out) { out << ReportOf(config, r, figures); });
   return r;
 }
 
