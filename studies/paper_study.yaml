@@ -57,7 +57,9 @@ simulation:
 # derivative-free polish (bobyqa, sbplx, neldermead or none) from the best point so far.
 tuning:
   plant: rigid                 # tuned on the rigid plant (faster); evaluated on the full one
-  budget: 500                  # evaluations per controller
+  budget_per_parameter: 40     # evaluations per tuned parameter and restart (PID 6 → 240,
+                               # AMPC 16 → 640): the same effort per dimension; 0: `budget`
+  budget: 500                  # evaluations per controller and restart when budget_per_parameter is 0
   global: direct_l             # deterministic: no random numbers
   local: bobyqa
   global_share: 0.5
@@ -68,6 +70,22 @@ tuning:
   w_u: 0.01                    # per N²·m²·s
   fall_penalty: 1000
   seed: 1                      # for the stochastic global algorithms (crs2, esch, isres)
+  restarts: 2                  # independent searches per controller (k >= 1: without the
+                               # hand-tuned point, the global stage randomized, seed + k)
+  restart_margin: 0.02         # restarts' tuned costs further apart than 2 %: "not converged"
+  bound_tolerance: 0.01        # within 1 % of the box of a bound: reported "at bound"
+  widen: 1                     # > 1: study fair re-tunes at-bound parameters in a box widened so
+  evaluation_seeds: [2, 3, 4, 5, 6]  # study fair's evaluation seeds (disjoint from seeds)
+
+# The held-out scenario of `ampc study fair`. Every field of `scenario:` may be given here;
+# those not given are derived from the scenario above (docs/tuning-and-sweeps.md): duration
+# 0.75·T, references 0, −A/2 at T/40, 1.5·A at 0.225·T, 0 at 0.55·T (A the largest |x_ref|),
+# payload 0.75·P at 0.4·T and 0.25·P at 0.475·T (P the largest payload), the first initial
+# angle × 1.5; ts, plant, noise and torque limit as the scenario's. Here: 150 s, references
+# [[0, 0], [5, -0.5], [45, 1.5], [110, 0]], payload [[0, 0], [80, 0.15], [95, 0.05]],
+# initial_deg [-15, 10, 10, 10].
+held_out:
+  seeds: [101, 102, 103, 104, 105]   # evaluation noise seeds (disjoint from tuning.seeds)
 
 # PID/PID (paper §IV): inner loop in rad and N·m, the outer loop's output read in degrees
 # (θ_ref = π/180 · PID_x output), as docs/paper-study.md notes. Derivative filters

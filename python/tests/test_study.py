@@ -154,13 +154,13 @@ def test_tuning_cost_and_autotune(tmp_path):
 scenario: {duration: 5, plant: rigid, initial_deg: [-5, 10, 10, 10], reference: [[0, 0], [1, 0.2]],
            payload: [[0, 0]]}
 controllers: [pid_pid]
-tuning: {budget: 6, plant: rigid}
+tuning: {budget: 28, plant: rigid}
 """, "tune.yaml")
     hand = config.settings("pid_pid")
     cost = ampc.tuning_cost(config, hand)
     assert np.isfinite(cost) and cost > 0
     result = ampc.autotune(config, "pid_pid", str(tmp_path / "log.csv"))
-    assert result["evaluations"] <= 6
+    assert result["evaluations"] <= 28
     assert result["hand_cost"] == pytest.approx(cost, rel=1e-12)
     assert result["tuned_cost"] <= result["hand_cost"]
     assert (tmp_path / "log.csv").exists()

@@ -148,14 +148,16 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action) {
       sub, &o->config,
       "Study configuration: scenario, plant, the hand-tuned section to start "
       "from, and the tuning: section (budget, algorithms, cost weights, seeds)");
-  sub->add_option("--budget", o->budget,
-                  "Evaluations (overrides tuning.budget and tuning.budget_per_parameter)");
+  sub->add_option(
+      "--budget", o->budget,
+      "Evaluations (overrides tuning.budget and tuning.budget_per_parameter)");
   sub->add_option("--budget-per-parameter", o->budget_per_parameter,
                   "Evaluations per tuned parameter (overrides "
-                  "tuning.budget_per_parameter; default 20)");
-  sub->add_option("--restart", o->restart,
-                  "Which independent restart to run (0: from the hand-tuned point; k >= 1: "
-                  "randomized global stage, seed tuning.seed + k)")
+                  "tuning.budget_per_parameter; default 40)");
+  sub->add_option(
+         "--restart", o->restart,
+         "Which independent restart to run (0: from the hand-tuned point; k >= 1: "
+         "randomized global stage, seed tuning.seed + k)")
       ->capture_default_str();
   sub->add_option("--seed", o->seed,
                   "Seed of the stochastic global algorithms (overrides tuning.seed)");

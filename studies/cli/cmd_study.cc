@@ -189,9 +189,10 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
                    "(overrides tuning.budget and tuning.budget_per_parameter)");
   fair->add_option("--budget-per-parameter", f->budget_per_parameter,
                    "Evaluations per tuned parameter and restart (overrides "
-                   "tuning.budget_per_parameter; default 20)");
-  fair->add_option("--restarts", f->restarts,
-                   "Independent searches per cascade (overrides tuning.restarts; default 2)");
+                   "tuning.budget_per_parameter; default 40)");
+  fair->add_option(
+      "--restarts", f->restarts,
+      "Independent searches per cascade (overrides tuning.restarts; default 2)");
   fair->add_option("--widen-at-bound", f->widen,
                    "Re-tune cascades whose parameters end at a search bound in a box "
                    "widened by FACTOR on those sides (overrides tuning.widen)");
@@ -224,7 +225,8 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       }
       if (f->budget_per_parameter) {
         if (f->budget) {
-          throw InputError("", "--budget-per-parameter", "give --budget or this, not both");
+          throw InputError("", "--budget-per-parameter",
+                           "give --budget or this, not both");
         }
         if (*f->budget_per_parameter < 1) {
           throw InputError("", "--budget-per-parameter", "must be >= 1");

@@ -33,7 +33,7 @@ struct TuningSettings {
   /// Evaluations per tuned parameter and restart (the same effort per dimension for
   /// every controller); 0: `budget` for every controller. Wins over `budget` when > 0;
   /// a file that sets `budget` alone sets it to 0.
-  int budget_per_parameter = 20;
+  int budget_per_parameter = 40;
   std::string global = "direct_l";         ///< direct_l, crs2, esch, isres or none.
   std::string local = "bobyqa";            ///< bobyqa, sbplx, neldermead or none.
   double global_share = 0.5;               ///< Share of the budget for the global stage.

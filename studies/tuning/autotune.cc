@@ -379,7 +379,10 @@ AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& option
   if (k == 0) {
     hand_cost = evaluator(start);
   } else {
-    hand_cost = TuningCostOf(config, hand, *runner);
+    // As restart 0 scores it: through the unit coordinates of the box.
+    ControllerSettings h = hand;
+    h.SetParameters(evaluator.space_names(), space.FromUnit(u0));
+    hand_cost = TuningCostOf(config, h, *runner);
     start = SeededPoint(space.size(), seed);
   }
   int global_evals = 0;

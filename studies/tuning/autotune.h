@@ -122,18 +122,18 @@ struct AutotuneOptions {
 
 /// Result of Autotune.
 struct AutotuneResult {
-  ControllerSettings hand;              ///< The starting (hand-tuned) section.
-  ControllerSettings tuned;             ///< The best section found.
-  double hand_cost = 0.0;               ///< Cost of the starting section.
-  double tuned_cost = 0.0;              ///< Cost of the best section found.
-  int evaluations = 0;                  ///< Of the budget.
-  int reused = 0;                       ///< Taken from the log of an interrupted run.
+  ControllerSettings hand;                ///< The starting (hand-tuned) section.
+  ControllerSettings tuned;               ///< The best section found.
+  double hand_cost = 0.0;                 ///< Cost of the starting section.
+  double tuned_cost = 0.0;                ///< Cost of the best section found.
+  int evaluations = 0;                    ///< Of the budget.
+  int reused = 0;                         ///< Taken from the log of an interrupted run.
   std::vector<std::string> parameters{};  ///< The names searched.
-  int restart = 0;                      ///< Which restart (AutotuneOptions::restart).
-  int budget = 0;                       ///< Its budget (TuningBudget).
+  int restart = 0;                        ///< Which restart (AutotuneOptions::restart).
+  int budget = 0;                         ///< Its budget (TuningBudget).
   /// The lowest cost after each evaluation (best_so_far[i]: after evaluation i + 1).
   std::vector<double> best_so_far{};
-  int last_improvement = 0;         ///< The evaluation that found tuned_cost (1-based).
+  int last_improvement = 0;           ///< The evaluation that found tuned_cost (1-based).
   std::vector<double> local_start{};  ///< Unit coordinates the local stage started from.
   ParameterSpace space{};             ///< The box searched.
   /// Tuned parameters at a bound (tuning.bound_tolerance).

@@ -301,7 +301,7 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
   // search, the log and the tuned file of 2 threads.
   const fs::path tune = Scratch("tune.yaml");
   std::ofstream(tune) << "scenario: {duration: 3, reference: [[0, 0], [1, 0.5]]}\n"
-                         "tuning: {budget: 10, seeds: [1, 2, 3]}\n";
+                         "tuning: {budget: 60, seeds: [1, 2, 3]}\n";
   const fs::path ta = Scratch("tuned_threads.yaml"), tm = Scratch("tuned_mpi.yaml");
   for (const fs::path& p : {ta, tm}) {
     fs::remove(p);

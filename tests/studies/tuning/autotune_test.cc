@@ -25,12 +25,13 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
-// A short tuning problem: 8 s with a position step, two noise seeds, a small budget.
+// A short tuning problem: 8 s with a position step, two noise seeds, a small budget
+// (the smallest that holds the local stage of lqg_lqg's 14 parameters: 59).
 StudyConfig SmallConfig() {
   return ParseStudyConfig(
       "scenario: {duration: 8, reference: [[0, 0], [2, 0.5]], payload: [[0, 0], [5, "
       "0.2]]}\n"
-      "tuning: {budget: 24, seeds: [1, 2]}\n",
+      "tuning: {budget: 60, seeds: [1, 2]}\n",
       "small.yaml");
 }
 
@@ -124,7 +125,7 @@ TEST(AutotuneTest, AResumedRunEndsWhereAnUninterruptedOneWould) {
 TEST(AutotuneTest, KilledAndResumedCommandWritesTheSameFile) {
   const fs::path cfg = Scratch("kill.yaml");
   std::ofstream(cfg) << "scenario: {duration: 8, reference: [[0, 0], [2, 0.5]]}\n"
-                        "tuning: {budget: 40}\n";
+                        "tuning: {budget: 52}\n";
   const fs::path a = Scratch("kill_a.yaml"), b = Scratch("kill_b.yaml");
   for (const fs::path& p : {a, b}) {
     fs::remove(p);
@@ -154,8 +155,8 @@ TEST(FairStudyTest, TunesEveryCascadeAndReportsBothSets) {
   const fs::path dir = Scratch("fair");
   fs::remove_all(dir);
   const std::string args =
-      "study fair --quiet --budget 8 --seeds 1..2 --held-out-seeds 7 "
-      "--threads 2 --config " +
+      "study fair --quiet --budget-per-parameter 5 --seeds 2..3 --held-out-seeds 7 "
+      "--no-figures --threads 2 --config " +
       cfg.string() + " --out " + dir.string();
   std::string out;
   ASSERT_EQ(ampc::testing::RunAmpcExe(args, &out), 0) << out;
