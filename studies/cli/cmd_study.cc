@@ -179,6 +179,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     bool resume = false;
     bool quiet = false;
     bool no_figures = false;
+    bool check_budget = false;
   };
   auto f = std::make_shared<FairCli>();
   AddConfigOption(fair, &f->config,
@@ -208,6 +209,9 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   fair->add_flag("--resume", f->resume,
                  "Continue an interrupted run in DIR from its evaluation logs");
+  fair->add_flag("--check-budget", f->check_budget,
+                 "Also run the study at twice the budget (DIR/budget_2x) and mark every "
+                 "tuned verdict that changes 'not converged'");
   fair->add_flag("--no-figures", f->no_figures,
                  "Do not render figures/tuning_curves.png");
   AddOutOption(fair, &f->out,
@@ -255,6 +259,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       options.threads = f->threads;
       options.resume = f->resume;
       options.figures = !f->no_figures;
+      options.check_budget = f->check_budget;
       const bool quiet = f->quiet;
       options.progress = [quiet](const std::string& line) { Note(quiet, line); };
       const FairStudyResult r = RunFairStudy(config, options);

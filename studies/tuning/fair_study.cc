@@ -356,6 +356,22 @@ std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
          << ToString(x.claim.verdict) << "** | " << x.claim.observed << " |\n";
     }
   }
+  if (!r.budget_check.empty()) {
+    std::size_t changed = 0;
+    for (const BudgetCheck& b : r.budget_check) changed += b.same() ? 0 : 1;
+    md << "\n## Verdicts at budgets B and 2B\n\n"
+       << "The whole study run again with twice the budget (budget_2x/): "
+       << (changed == 0 ? std::string("every verdict of the tuned sets is the same.")
+                        : std::to_string(changed) +
+                              " verdict(s) change and are **not converged**: the "
+                              "tuning, not the controllers, decides them.")
+       << "\n\n| scenario | claim | at B | at 2B | |\n|---|---|---|---|---|\n";
+    for (const BudgetCheck& b : r.budget_check) {
+      md << "| " << b.where << " | " << b.claim << " | " << ToString(b.at_b) << " | "
+         << ToString(b.at_2b) << " | " << (b.same() ? "same" : "**not converged**")
+         << " |\n";
+    }
+  }
   md << "\n## Over seeds, tuning scenario: hand-tuned\n" << StatisticsMarkdown(r.hand);
   md << "\n## Over seeds, tuning scenario: autotuned\n" << StatisticsMarkdown(r.tuned);
   md << "\n## Over seeds, held-out scenario: hand-tuned\n"
@@ -377,8 +393,21 @@ std::vector<TuningRestarts> TuneAll(
     const std::vector<std::optional<ParameterSpace>>& spaces,
     const std::vector<std::filesystem::path>& logs, const FairStudyOptions& o) {
   const std::size_t restarts = static_cast<std::size_t>(configs.front().tuning.restarts);
-  const std::vector<AutotuneResult> all =
-      RunJobs<AutotuneResult>(names.size() * restarts, o.threads, [&](std::size_t j) {
+  // The longest searches first (most parameters), so that the threads end together; the
+  // results do not depend on the order.
+  std::vector<std::size_t> order(names.size() * restarts), size(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    size[i] = spaces[i]
+                  ? spaces[i]->size()
+                  : configs[i].Settings(names[i]).definition().parameter_space().size();
+  }
+  for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return size[a / restarts] > size[b / restarts];
+  });
+  const std::vector<AutotuneResult> ran =
+      RunJobs<AutotuneResult>(order.size(), o.threads, [&](std::size_t q) {
+        const std::size_t j = order[q];
         const std::size_t i = j / restarts;
         AutotuneOptions a;
         a.controller = names[i];
@@ -398,6 +427,8 @@ std::vector<TuningRestarts> TuneAll(
         }
         return r;
       });
+  std::vector<AutotuneResult> all(ran.size(), ran.front());
+  for (std::size_t q = 0; q < ran.size(); ++q) all[order[q]] = ran[q];
   std::vector<TuningRestarts> out;
   for (std::size_t i = 0; i < names.size(); ++i) {
     out.push_back(
@@ -549,6 +580,36 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
     }
   }
 
+  if (o.check_budget) {
+    StudyConfig twice = config;
+    if (twice.tuning.budget_per_parameter > 0) {
+      twice.tuning.budget_per_parameter *= 2;
+    } else {
+      twice.tuning.budget *= 2;
+    }
+    FairStudyOptions o2 = o;
+    o2.out_dir = o.out_dir / "budget_2x";
+    o2.check_budget = false;
+    o2.figures = false;
+    if (o.progress) {
+      o2.progress = [&](const std::string& line) { o.progress("(2B) " + line); };
+    }
+    const FairStudyResult r2 = RunFairStudy(twice, o2);
+    const auto compare = [&](const std::string& where, const std::vector<ClaimCheck>& a,
+                             const std::vector<ClaimCheck>& b) {
+      for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+        r.budget_check.push_back({where, a[i].claim, a[i].verdict, b[i].verdict});
+      }
+    };
+    compare("tuning", r.tuned_claims, r2.tuned_claims);
+    compare("held_out", r.tuned_claims_held_out, r2.tuned_claims_held_out);
+    for (std::size_t i = 0; i < r.cross_tuned.size() && i < r2.cross_tuned.size(); ++i) {
+      const CrossTunedComparison& x = r.cross_tuned[i];
+      compare("same parameters: " + ControllerLabel(x.parameters) + ", " + x.scenario,
+              {x.claim}, {r2.cross_tuned[i].claim});
+    }
+  }
+
   Json cascades = Json::object();
   for (const FairCascade& c : r.cascades) {
     cascades[c.name] = {
@@ -600,6 +661,15 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
                     {"hand_held_out", ClaimsJson(r.hand_claims_held_out)},
                     {"tuned_held_out", ClaimsJson(r.tuned_claims_held_out)}};
   root["adaptation_same_parameters"] = cross;
+  Json checks = Json::array();
+  for (const BudgetCheck& b : r.budget_check) {
+    checks.push_back({{"scenario", b.where},
+                      {"claim", b.claim},
+                      {"at_b", ToString(b.at_b)},
+                      {"at_2b", ToString(b.at_2b)},
+                      {"converged", b.same()}});
+  }
+  root["budget_check"] = checks;
   WriteFileAtomically(o.out_dir / "fair.json",
                       [&](std::ostream& out) { out << root.dump(2) << "\n"; });
   std::vector<std::string> figures;

@@ -46,6 +46,9 @@ struct FairStudyOptions {
   std::string held_out_seeds_field = "held_out.seeds";
   ///@}
   std::string budget_field;  ///< Where the budget came from ("": the tuning: fields).
+  /// Also run the whole study at twice the budget (in DIR/budget_2x) and compare every
+  /// verdict of the tuned sets: a claim whose verdict changes is "not converged".
+  bool check_budget = false;
   std::function<void(const std::string&)> progress;  ///< One line per finished step.
 };
 
@@ -87,6 +90,16 @@ ClaimCheck JudgeAdaptation(const ControllerSamples& ampc, const ControllerSample
 ControllerSettings WithSharedFields(ControllerSettings target,
                                     const ControllerSettings& source);
 
+/// One verdict of the tuned sets at the budget B and at 2B
+/// (FairStudyOptions::check_budget).
+struct BudgetCheck {
+  std::string where;  ///< "tuning", "held_out" or "same parameters: NAME, SCENARIO".
+  std::string claim;  ///< The claim.
+  Verdict at_b = Verdict::kNotComparable;      ///< At the budget B.
+  Verdict at_2b = Verdict::kNotComparable;     ///< At 2B.
+  bool same() const { return at_b == at_2b; }  ///< Else: not converged.
+};
+
 /// Result of RunFairStudy.
 struct FairStudyResult {
   std::vector<FairCascade> cascades;  ///< One per controller, in configured order.
@@ -104,6 +117,8 @@ struct FairStudyResult {
   /// on both scenarios (empty otherwise).
   std::vector<CrossTunedComparison> cross_tuned;
   Scenario held_out;  ///< The held-out scenario evaluated (HeldOutScenarioOf).
+  /// With FairStudyOptions::check_budget: every tuned verdict at B and 2B.
+  std::vector<BudgetCheck> budget_check;
 };
 
 /// Runs the fair comparison of `config`'s controllers and writes DIR/tuned/NAME.yaml

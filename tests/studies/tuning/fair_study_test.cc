@@ -351,3 +351,46 @@ TEST(FairStudyTest, ReportsRestartsHeldOutScenarioAndAdaptationUnderTheSameParam
 
 }  // namespace
 }  // namespace ampc
+
+namespace ampc {
+namespace {
+
+// --check-budget: the study again at 2B, every tuned verdict compared; a changed one
+// reads "not converged".
+TEST(FairStudyTest, CheckBudgetComparesEveryTunedVerdictAtTwiceTheBudget) {
+  const fs::path cfg = FairScratch("fair2b.yaml");
+  std::ofstream(cfg)
+      << "scenario: {duration: 6, plant: rigid, reference: [[0, 0], [1, 0.3]],"
+         " payload: [[0, 0], [3, 0.2]]}\n"
+         "controllers: [ampc_lqg, mpc_lqg]\n"
+         "tuning: {budget_per_parameter: 5, restarts: 1}\n";
+  const fs::path dir = FairScratch("fair2b");
+  fs::remove_all(dir);
+  std::string out;
+  ASSERT_EQ(
+      ampc::testing::RunAmpcExe("study fair --quiet --seeds 2..3 --held-out-seeds 8,9 "
+                                "--no-figures --check-budget --threads 2 --config " +
+                                    cfg.string() + " --out " + dir.string(),
+                                &out),
+      0)
+      << out;
+  const nlohmann::json b = nlohmann::json::parse(FairSlurp(dir / "fair.json"));
+  const nlohmann::json b2 =
+      nlohmann::json::parse(FairSlurp(dir / "budget_2x" / "fair.json"));
+  EXPECT_EQ(b2["cascades"]["ampc_lqg"]["search"]["budget"], 160);
+  EXPECT_EQ(b["cascades"]["ampc_lqg"]["search"]["budget"], 80);
+  const nlohmann::json& checks = b["budget_check"];
+  // 5 claims on each scenario, and the 4 comparisons under the same parameters.
+  ASSERT_EQ(checks.size(), 14u);
+  const std::string report = FairSlurp(dir / "report.md");
+  EXPECT_NE(report.find("## Verdicts at budgets B and 2B"), std::string::npos);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(checks[i]["at_b"], b["claims"]["tuned"][i]["verdict"]);
+    EXPECT_EQ(checks[i]["at_2b"], b2["claims"]["tuned"][i]["verdict"]);
+    EXPECT_EQ(checks[i]["converged"], checks[i]["at_b"] == checks[i]["at_2b"]);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ampc
