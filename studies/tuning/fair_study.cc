@@ -347,13 +347,15 @@ std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
           "adaptation (horizons, weights, noise model). Here both run with the same "
           "tuned parameters (every field the two sections share), once with AMPC/LQG's "
           "and once with MPC/LQG's, paired by noise seed: AMPC − MPC, mean and 95 % "
-          "interval (negative: adaptation helps).\n\n"
+          "interval, and in percent of MPC/LQG's payload IAE_x (negative: adaptation "
+          "helps).\n\n"
           "| parameters of | scenario | payload IAE_x AMPC − MPC (m·s) | J AMPC − MPC "
           "(m·s) | verdict | measured |\n|---|---|---|---|---|---|\n";
     for (const CrossTunedComparison& x : r.cross_tuned) {
       md << "| " << ControllerLabel(x.parameters) << " | " << x.scenario << " | "
-         << Interval(x.payload_iae_x) << " | " << Interval(x.cost) << " | **"
-         << ToString(x.claim.verdict) << "** | " << x.claim.observed << " |\n";
+         << Interval(x.payload_iae_x) << " (" << Sig(x.payload_iae_x_percent) << " %) | "
+         << Interval(x.cost) << " | **" << ToString(x.claim.verdict) << "** | "
+         << x.claim.observed << " |\n";
     }
   }
   if (!r.budget_check.empty()) {
@@ -574,6 +576,15 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
         x.cost = Paired(x.ampc, x.mpc, [&](const RunMetrics& m) {
           return ScenarioCost(m, duration, config.tuning);
         });
+        std::vector<double> base;
+        for (std::size_t k = 0; k < x.ampc.runs.size() && k < x.mpc.runs.size(); ++k) {
+          if (x.ampc.runs[k].error.empty() && x.mpc.runs[k].error.empty()) {
+            base.push_back(x.mpc.runs[k].payload_iae_x);
+          }
+        }
+        const double mpc_mean = ComputeStats(base).mean;
+        x.payload_iae_x_percent =
+            mpc_mean != 0.0 ? 100.0 * x.payload_iae_x.mean / mpc_mean : 0.0;
         x.claim = JudgeAdaptation(x.ampc, x.mpc);
         r.cross_tuned.push_back(std::move(x));
       }
@@ -634,6 +645,7 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
     cross.push_back({{"parameters", x.parameters},
                      {"scenario", x.scenario},
                      {"payload_iae_x_difference", StatsJson(x.payload_iae_x)},
+                     {"payload_iae_x_difference_percent", x.payload_iae_x_percent},
                      {"cost_difference", StatsJson(x.cost)},
                      {"verdict", ToString(x.claim.verdict)},
                      {"observed", x.claim.observed}});

@@ -78,6 +78,8 @@ struct CrossTunedComparison {
   ///@{
   SampleStats payload_iae_x, cost;
   ///@}
+  /// payload_iae_x's mean in percent of MPC/LQG's mean payload IAE_x over those seeds.
+  double payload_iae_x_percent = 0.0;
   ClaimCheck claim;  ///< The adaptation claim judged on these runs (JudgeAdaptation).
 };
 
