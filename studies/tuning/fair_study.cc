@@ -144,6 +144,15 @@ Json BoundsJson(const std::vector<BoundHit>& hits) {
   return a;
 }
 
+// Whether a restart found its best in the last 5 % of its budget: the cost was still
+// falling when the budget ran out.
+bool StillImproving(const TuningRestarts& r) {
+  for (const AutotuneResult& a : r.restarts) {
+    if (a.evaluations > 0 && a.last_improvement > 0.95 * a.evaluations) return true;
+  }
+  return false;
+}
+
 Json RestartsJson(const TuningRestarts& r) {
   Json list = Json::array();
   for (const AutotuneResult& a : r.restarts) {
@@ -165,6 +174,7 @@ Json RestartsJson(const TuningRestarts& r) {
       {"best_restart", r.best},
       {"spread", r.spread},
       {"converged", r.converged},
+      {"still_improving", StillImproving(r)},
       {"at_bound", r.restarts.empty() ? Json::array() : BoundsJson(r.Best().at_bound)},
       {"box", box},
       {"restarts", list}};
@@ -290,7 +300,11 @@ std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
         "with the evaluation that found it (the last improvement), their spread "
         "(max − min)/min, and the parameters of the best set within "
      << NumberText(t.bound_tolerance * 100.0)
-     << " % of the search box of a bound. Restarts that disagree by more than "
+     << " % of the search box of a bound. A search that found its best in the last 5 % "
+        "of "
+        "its budget is marked (still improving): the restarts' agreement does not show "
+        "that a larger budget would not find a lower cost (`--check-budget` runs the "
+        "study at 2B). Restarts that disagree by more than "
      << NumberText(t.restart_margin * 100.0)
      << " % mark the cascade **not converged**: its tuned set, and every claim about it, "
         "depends on the search.\n\n";
@@ -302,7 +316,8 @@ std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
       md << "| " << label << " | " << rs.Best().parameters.size() << " | "
          << rs.Best().budget << " | " << RestartCosts(rs) << " | "
          << Sig(rs.spread * 100.0) << " % | "
-         << (rs.converged ? "yes" : "**not converged**") << " | "
+         << (rs.converged ? "yes" : "**not converged**")
+         << (StillImproving(rs) ? " (still improving)" : "") << " | "
          << BoundsText(rs.Best().at_bound) << " |\n";
     };
     row(c.restarts, ControllerLabel(c.name));
