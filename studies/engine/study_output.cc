@@ -66,10 +66,18 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
 }
 
 std::vector<std::string> StudyOutputNames() {
-  return {"metrics.json",    "timing.json",     "config.yaml",
-          "statistics.json", "per_seed.csv",    "report.md",
-          "traces",          "figures",         "departures.json",
-          "claims.json",     "metrics_noise_free.json", "model_error.csv",
+  return {"metrics.json",
+          "timing.json",
+          "config.yaml",
+          "statistics.json",
+          "per_seed.csv",
+          "report.md",
+          "traces",
+          "figures",
+          "departures.json",
+          "claims.json",
+          "metrics_noise_free.json",
+          "model_error.csv",
           "plant_draws.csv"};
 }
 
@@ -233,10 +241,10 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
     quiet.noise.sigma_theta = 0.0;
     WriteText(dir / "metrics_noise_free.json", MetricsJson(quiet, options.noise_free));
   }
-  std::string report =
-      ReportMarkdown(config.scenario, config.source, runs, figures,
-                     with_seeds ? &options.seed_runs : nullptr, margins,
-                     with_noise_free ? &options.noise_free : nullptr, &config.uncertainty);
+  std::string report = ReportMarkdown(config.scenario, config.source, runs, figures,
+                                      with_seeds ? &options.seed_runs : nullptr, margins,
+                                      with_noise_free ? &options.noise_free : nullptr,
+                                      &config.uncertainty);
   // The model-error section goes before the figures (at the end without them).
   const std::size_t figures_at = report.find("\n## Figures\n");
   report.insert(figures_at == std::string::npos ? report.size() : figures_at,

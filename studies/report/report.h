@@ -34,7 +34,8 @@ std::string MetricsJson(const Scenario& scenario, const std::vector<StudyRun>& r
 /// 95 % confidence interval over the runs that completed; and the paired differences of
 /// every two controllers (same noise sequences) on every metric the claims use (iae_x,
 /// ise_x, payload_iae_x, isci), over the seeds both completed, with the second's mean
-/// there and the difference in percent of it. With `uncertainty`, also what the intervals cover
+/// there and the difference in percent of it. With `uncertainty`, also what the intervals
+/// cover
 /// ("uncertainty": the sensor noise, the plant spread per parameter and its text).
 std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
                            const std::vector<ControllerSamples>& samples,
