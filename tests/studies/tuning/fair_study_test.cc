@@ -380,14 +380,21 @@ TEST(FairStudyTest, CheckBudgetComparesEveryTunedVerdictAtTwiceTheBudget) {
   EXPECT_EQ(b2["cascades"]["ampc_lqg"]["search"]["budget"], 160);
   EXPECT_EQ(b["cascades"]["ampc_lqg"]["search"]["budget"], 80);
   const nlohmann::json& checks = b["budget_check"];
-  // 5 claims on each scenario, and the 4 comparisons under the same parameters.
-  ASSERT_EQ(checks.size(), 14u);
+  // The paper's 4 claims and the toolkit's 2 on each scenario, and the 4 comparisons
+  // under the same parameters.
+  ASSERT_EQ(checks.size(), 16u);
   const std::string report = FairSlurp(dir / "report.md");
   EXPECT_NE(report.find("## Verdicts at budgets B and 2B"), std::string::npos);
-  for (std::size_t i = 0; i < 5; ++i) {
+  for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(checks[i]["at_b"], b["claims"]["tuned"][i]["verdict"]);
     EXPECT_EQ(checks[i]["at_2b"], b2["claims"]["tuned"][i]["verdict"]);
     EXPECT_EQ(checks[i]["converged"], checks[i]["at_b"] == checks[i]["at_2b"]);
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(checks[8 + i]["at_b"],
+              b["claims_beyond_the_paper"]["tuned"][i]["verdict"]);
+    EXPECT_EQ(checks[8 + i]["at_2b"],
+              b2["claims_beyond_the_paper"]["tuned"][i]["verdict"]);
   }
   fs::remove_all(dir);
 }
