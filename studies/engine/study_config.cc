@@ -588,17 +588,25 @@ std::string StudyConfigYaml(const StudyConfig& c) {
     }
     return t + "]";
   };
-  std::string out = "scenario:\n";
-  out += "  duration: " + NumberText(s.duration) + "\n";
-  out += "  ts: " + NumberText(s.ts) + "\n";
-  out += "  plant: " + s.plant + "\n";
-  out += "  initial_deg: " + NumberListText(s.initial_deg) + "\n";
-  out += "  reference: " + pairs(s.reference) + "\n";
-  out += "  payload: " + pairs(s.payload) + "\n";
-  out += "  noise: {seed: " + std::to_string(s.noise.seed) +
-         ", sigma_x: " + NumberText(s.noise.sigma_x) +
-         ", sigma_theta: " + NumberText(s.noise.sigma_theta) + "}\n";
-  out += "  torque_limit: " + NumberText(s.torque_limit) + "\n";
+  // The fields of a scenario, as `scenario:` and `held_out:` hold them.
+  const auto scenario_fields = [&](const Scenario& sc) {
+    return "  duration: " + NumberText(sc.duration) + "\n  ts: " + NumberText(sc.ts) +
+           "\n  plant: " + sc.plant +
+           "\n  initial_deg: " + NumberListText(sc.initial_deg) +
+           "\n  reference: " + pairs(sc.reference) + "\n  payload: " + pairs(sc.payload) +
+           "\n  noise: {seed: " + std::to_string(sc.noise.seed) +
+           ", sigma_x: " + NumberText(sc.noise.sigma_x) +
+           ", sigma_theta: " + NumberText(sc.noise.sigma_theta) +
+           "}\n  torque_limit: " + NumberText(sc.torque_limit) + "\n";
+  };
+  const auto seed_list = [](const std::vector<std::uint64_t>& seeds) {
+    std::string l = "[";
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      l += (i ? ", " : "") + std::to_string(seeds[i]);
+    }
+    return l + "]";
+  };
+  std::string out = "scenario:\n" + scenario_fields(s);
   out += "plant:\n";
   std::istringstream plant(PlantParametersYaml(c.plant));
   for (std::string line; std::getline(plant, line);) out += "  " + line + "\n";
@@ -609,11 +617,7 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  global: " + t.global + "\n";
   out += "  local: " + t.local + "\n";
   out += "  global_share: " + NumberText(t.global_share) + "\n";
-  out += "  seeds: [";
-  for (std::size_t i = 0; i < t.seeds.size(); ++i) {
-    out += (i ? ", " : "") + std::to_string(t.seeds[i]);
-  }
-  out += "]\n";
+  out += "  seeds: " + seed_list(t.seeds) + "\n";
   out += "  payloads: [";
   for (std::size_t i = 0; i < t.payloads.size(); ++i)
     out += (i ? ", " : "") + pairs(t.payloads[i]);
@@ -623,13 +627,6 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  w_u: " + NumberText(t.w_u) + "\n";
   out += "  fall_penalty: " + NumberText(t.fall_penalty) + "\n";
   out += "  seed: " + std::to_string(t.seed) + "\n";
-  const auto seed_list = [](const std::vector<std::uint64_t>& seeds) {
-    std::string l = "[";
-    for (std::size_t i = 0; i < seeds.size(); ++i) {
-      l += (i ? ", " : "") + std::to_string(seeds[i]);
-    }
-    return l + "]";
-  };
   out += "  budget_per_parameter: " + std::to_string(t.budget_per_parameter) + "\n";
   out += "  restarts: " + std::to_string(t.restarts) + "\n";
   out += "  restart_margin: " + NumberText(t.restart_margin) + "\n";
@@ -637,17 +634,7 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += "  widen: " + NumberText(t.widen) + "\n";
   out += "  evaluation_seeds: " + seed_list(t.evaluation_seeds) + "\n";
   const Scenario h = HeldOutScenarioOf(c);
-  out += "held_out:\n";
-  out += "  duration: " + NumberText(h.duration) + "\n";
-  out += "  ts: " + NumberText(h.ts) + "\n";
-  out += "  plant: " + h.plant + "\n";
-  out += "  initial_deg: " + NumberListText(h.initial_deg) + "\n";
-  out += "  reference: " + pairs(h.reference) + "\n";
-  out += "  payload: " + pairs(h.payload) + "\n";
-  out += "  noise: {seed: " + std::to_string(h.noise.seed) +
-         ", sigma_x: " + NumberText(h.noise.sigma_x) +
-         ", sigma_theta: " + NumberText(h.noise.sigma_theta) + "}\n";
-  out += "  torque_limit: " + NumberText(h.torque_limit) + "\n";
+  out += "held_out:\n" + scenario_fields(h);
   out += "  seeds: " + seed_list(c.held_out.seeds) + "\n";
   const ClaimMargins& cm = c.claims.margins;
   out += "claims:\n  margins: {iae_x: " + NumberText(cm.iae_x) +

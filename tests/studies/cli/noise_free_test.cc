@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace ampc {
@@ -19,12 +20,7 @@ namespace noise_free {  // its own names in the unity build of the test program
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 TEST(NoiseFreeEffortTest, StudyPaperReportsTheEffortWithoutSensorNoise) {
   const fs::path dir = fs::path(::testing::TempDir()) / "noise_free_study";

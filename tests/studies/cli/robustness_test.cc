@@ -32,6 +32,7 @@
 #include "ampc/studies/engine/scenario.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/tuning/autotune.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 extern char** environ;
@@ -221,12 +222,7 @@ int WaitExit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -100 - WTERMSIG(status);
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 // Entries of `dir` whose names hold `part` (staging folders, temporary files).
 int CountNamed(const fs::path& dir, const std::string& part) {
@@ -253,8 +249,8 @@ TEST(RobustnessTest, AnInterruptedStudyLeavesThePreviousOutputInPlace) {
       << out;
   // A complete previous study; the next run is long (the paper's 200 s, three
   // controllers) and stopped a second and a half in.
-  const std::string metrics = Slurp(study / "metrics.json");
-  const std::string report = Slurp(study / "report.md");
+  const std::string metrics = ReadText(study / "metrics.json");
+  const std::string report = ReadText(study / "report.md");
   ASSERT_FALSE(metrics.empty());
   for (const int sig : {SIGINT, SIGTERM}) {
     const fs::path err = root / "stderr.txt";
@@ -264,16 +260,16 @@ TEST(RobustnessTest, AnInterruptedStudyLeavesThePreviousOutputInPlace) {
     ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     ::kill(pid, sig);
-    EXPECT_EQ(WaitExit(pid), 128 + sig) << Slurp(err);
-    const std::string message = Slurp(err);
+    EXPECT_EQ(WaitExit(pid), 128 + sig) << ReadText(err);
+    const std::string message = ReadText(err);
     EXPECT_NE(
         message.find(sig == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"),
         std::string::npos)
         << message;
     EXPECT_NE(message.find("rerun"), std::string::npos) << message;
     EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
-    EXPECT_EQ(Slurp(study / "metrics.json"), metrics);
-    EXPECT_EQ(Slurp(study / "report.md"), report);
+    EXPECT_EQ(ReadText(study / "metrics.json"), metrics);
+    EXPECT_EQ(ReadText(study / "report.md"), report);
     EXPECT_EQ(CountNamed(root, ".partial."), 0);
     EXPECT_EQ(CountNamed(root, ".tmp."), 0);
   }
@@ -292,17 +288,17 @@ TEST(RobustnessTest, AnInterruptedTuningKeepsItsLogAndSaysHowToResume) {
   // Until the log holds a few evaluations (the hand-tuned point first).
   const fs::path log = root / "tuned.yaml.evaluations.csv";
   for (int i = 0; i < 600; ++i) {
-    const std::string text = Slurp(log);
+    const std::string text = ReadText(log);
     if (std::count(text.begin(), text.end(), '\n') >= 6) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   ::kill(pid, SIGTERM);
-  EXPECT_EQ(WaitExit(pid), 143) << Slurp(err);
-  const std::string message = Slurp(err);
+  EXPECT_EQ(WaitExit(pid), 143) << ReadText(err);
+  const std::string message = ReadText(err);
   EXPECT_NE(message.find("--resume"), std::string::npos) << message;
   EXPECT_NE(message.find(log.string()), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(tuned));  // nothing half-done in place of the result
-  const std::string text = Slurp(log);
+  const std::string text = ReadText(log);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');  // whole evaluations only
   EXPECT_GE(std::count(text.begin(), text.end(), '\n'), 5);
@@ -319,7 +315,7 @@ TEST(RobustnessTest, InputsTheFuzzersFoundAreAnsweredAsBadInput) {
     for (const fs::directory_entry& input : fs::directory_iterator(target.path())) {
       SCOPED_TRACE(input.path().string());
       ++inputs;
-      const std::string text = Slurp(input.path());
+      const std::string text = ReadText(input.path());
       try {
         if (name == "study_config") {
           ParseStudyConfig(text, input.path().string());

@@ -18,6 +18,7 @@
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/report/report.h"
+#include "support/read_text.h"
 
 namespace ampc {
 namespace {
@@ -125,12 +126,7 @@ int RunAmpcInProcess(std::vector<std::string> args) {
   return RunAmpc(static_cast<int>(argv.size()), argv.data());
 }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 // The command: every output written, the report listing the failed runs, exit 1.
 TEST(FailedRunTest, AStudyWithAFailedRunWritesItsOutputsAndExitsOne) {

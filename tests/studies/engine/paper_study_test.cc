@@ -11,6 +11,7 @@
 #include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_output.h"
+#include "support/read_text.h"
 
 namespace ampc {
 namespace {
@@ -89,12 +90,7 @@ TEST(PaperStudyTest, AmpcMovesAgreeAcrossFormulationsAndBackends) {
   EXPECT_LE(MaxDifference(reference, AmpcTorques("admm", "condensed")), 1e-6);
 }
 
-std::string ReadFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   StudyConfig config;
@@ -110,16 +106,16 @@ TEST(PaperStudyTest, SameSeedGivesByteIdenticalMetrics) {
   WriteStudyOutputs(config, RunStudy(config), options);
   options.out_dir = dir / "b";  // the controllers in parallel: the same bytes
   WriteStudyOutputs(config, RunStudy(config, {}, 2), options);
-  const std::string a = ReadFile(dir / "a" / "metrics.json");
+  const std::string a = ReadText(dir / "a" / "metrics.json");
   EXPECT_GT(a.size(), 100u);
-  EXPECT_EQ(a, ReadFile(dir / "b" / "metrics.json"));
+  EXPECT_EQ(a, ReadText(dir / "b" / "metrics.json"));
   EXPECT_TRUE(std::filesystem::exists(dir / "a" / "traces" / "ampc_lqg.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "a" / "report.md"));
   // Another seed gives other numbers.
   config.scenario.noise.seed = 2;
   options.out_dir = dir / "c";
   WriteStudyOutputs(config, RunStudy(config), options);
-  EXPECT_NE(a, ReadFile(dir / "c" / "metrics.json"));
+  EXPECT_NE(a, ReadText(dir / "c" / "metrics.json"));
   std::filesystem::remove_all(dir);
 }
 

@@ -22,6 +22,7 @@
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/report/report.h"
 #include "ampc/studies/sweeps/sweep.h"
+#include "support/read_text.h"
 
 namespace ampc {
 namespace {
@@ -41,12 +42,7 @@ StudyConfig ShortStudy() {
   return config;
 }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 TEST(PlantUncertaintyTest, TheSameSeedDrawsTheSamePlantAndAnotherSeedAnother) {
   const PlantParameters nominal;

@@ -19,6 +19,7 @@
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/report/paper_settings.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace ampc {
@@ -27,12 +28,7 @@ namespace departures_test {  // its own names in the unity build of the test pro
 
 namespace fs = std::filesystem;
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 // 10 s: long enough for LQG/LQG's paper weights to fall (at 4.5 s on the paper scenario).
 StudyConfig ShortStudy(std::vector<std::string> controllers) {

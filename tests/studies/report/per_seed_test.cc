@@ -19,6 +19,7 @@
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/report/report.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace ampc {
@@ -28,12 +29,7 @@ namespace per_seed {  // its own names in the unity build of the test program
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 StudyConfig ShortStudy() {
   StudyConfig config;

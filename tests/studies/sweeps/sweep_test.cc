@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ampc/common/input_error.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace {
@@ -24,12 +25,7 @@ fs::path Scratch(const std::string& name) {
   return fs::path(::testing::TempDir()) / ("ampc_sweep_" + name);
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ampc::testing::ReadText;
 
 // A small sweep: 2 s on the rigid plant, two cascades, a 2 × 2 grid whose −40° cells
 // fall, and 3 Monte Carlo draws.
@@ -170,12 +166,12 @@ TEST(SweepTest, ResultsDoNotDependOnThreadsOrInterruption) {
   EXPECT_EQ(ampc::RunSweep(spec, *one, o).runs, 24u);
   o.out = b;
   ampc::RunSweep(spec, *two, o);
-  EXPECT_EQ(Slurp(a / "results.csv"), Slurp(b / "results.csv"));
-  EXPECT_EQ(Slurp(a / "summary.json"), Slurp(b / "summary.json"));
+  EXPECT_EQ(ReadText(a / "results.csv"), ReadText(b / "results.csv"));
+  EXPECT_EQ(ReadText(a / "summary.json"), ReadText(b / "summary.json"));
   EXPECT_FALSE(fs::exists(b.string() + ".partial"));
   // An interrupted run: the folder as a kill leaves it, some rows (out of order) and a
   // cut line.
-  const std::string all = Slurp(a / "results.csv");
+  const std::string all = ReadText(a / "results.csv");
   std::istringstream lines(all);
   std::vector<std::string> rows;
   for (std::string line; std::getline(lines, line);) rows.push_back(line);
@@ -192,8 +188,8 @@ TEST(SweepTest, ResultsDoNotDependOnThreadsOrInterruption) {
   o.resume = true;
   const ampc::SweepOutcome r = ampc::RunSweep(spec, *two, o);
   EXPECT_EQ(r.reused, 2u);
-  EXPECT_EQ(Slurp(c / "results.csv"), all);
-  EXPECT_EQ(Slurp(c / "summary.json"), Slurp(a / "summary.json"));
+  EXPECT_EQ(ReadText(c / "results.csv"), all);
+  EXPECT_EQ(ReadText(c / "summary.json"), ReadText(a / "summary.json"));
   // A finished folder is never written into.
   EXPECT_THROW(ampc::RunSweep(spec, *two, o), InputError);
   o.resume = false;
@@ -242,8 +238,8 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
   ASSERT_EQ(ampc::testing::RunAmpcExe(long_args + " --resume --out " + b.string(), &out),
             0)
       << out;
-  EXPECT_EQ(Slurp(a.string() + "_long/results.csv"), Slurp(b / "results.csv"));
-  EXPECT_EQ(Slurp(a.string() + "_long/summary.json"), Slurp(b / "summary.json"));
+  EXPECT_EQ(ReadText(a.string() + "_long/results.csv"), ReadText(b / "results.csv"));
+  EXPECT_EQ(ReadText(a.string() + "_long/summary.json"), ReadText(b / "summary.json"));
   // SIGTERM part-way: exit 143, the finished rows kept, told how to continue; resumed,
   // the same table again.
   fs::remove_all(b);
@@ -263,7 +259,7 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
   ASSERT_EQ(ampc::testing::RunAmpcExe(long_args + " --resume --out " + b.string(), &out),
             0)
       << out;
-  EXPECT_EQ(Slurp(a.string() + "_long/results.csv"), Slurp(b / "results.csv"));
+  EXPECT_EQ(ReadText(a.string() + "_long/results.csv"), ReadText(b / "results.csv"));
 
   const fs::path bad = Scratch("bad.yaml");
   std::ofstream(bad) << "grid: {scenario.torque_limti: [1]}\n";
@@ -294,8 +290,8 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
   out.clear();
   while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   ASSERT_EQ(pclose(pipe), 0) << out;
-  EXPECT_EQ(Slurp(a / "results.csv"), Slurp(m / "results.csv"));
-  EXPECT_EQ(Slurp(a / "summary.json"), Slurp(m / "summary.json"));
+  EXPECT_EQ(ReadText(a / "results.csv"), ReadText(m / "results.csv"));
+  EXPECT_EQ(ReadText(a / "summary.json"), ReadText(m / "summary.json"));
 
   // The autotuner on the same machinery: its candidates' runs over 2 ranks give the
   // search, the log and the tuned file of 2 threads.
@@ -316,9 +312,9 @@ TEST(SweepCliTest, KilledResumedAndMpiRunsGiveTheSameTable) {
                            std::string(AMPC_EXE) + " " + targs + " --out " + tm.string() +
                            " > /dev/null 2>&1";
   ASSERT_EQ(std::system(tmpi.c_str()), 0);
-  EXPECT_EQ(Slurp(ta), Slurp(tm));
-  EXPECT_EQ(Slurp(ta.string() + ".evaluations.csv"),
-            Slurp(tm.string() + ".evaluations.csv"));
+  EXPECT_EQ(ReadText(ta), ReadText(tm));
+  EXPECT_EQ(ReadText(ta.string() + ".evaluations.csv"),
+            ReadText(tm.string() + ".evaluations.csv"));
 }
 
 }  // namespace

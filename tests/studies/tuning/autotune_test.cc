@@ -11,6 +11,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/studies/engine/study_config.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace ampc {
@@ -18,12 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 // A short tuning problem: 8 s with a position step, two noise seeds, a small budget
 // (the smallest that holds the local stage of lqg_lqg's 14 parameters: 59).
@@ -87,7 +83,7 @@ TEST(AutotuneTest, AResumedRunEndsWhereAnUninterruptedOneWould) {
   fs::remove(o.log);
   const std::string whole = TunedConfigYaml(config, Autotune(config, o));
   // Interrupted after 10 evaluations, in the middle of writing the 11th line.
-  std::istringstream lines(Slurp(o.log));
+  std::istringstream lines(ReadText(o.log));
   std::string kept, line;
   for (int i = 0; i < 4 + 10 && std::getline(lines, line); ++i) kept += line + "\n";
   std::getline(lines, line);
@@ -99,7 +95,7 @@ TEST(AutotuneTest, AResumedRunEndsWhereAnUninterruptedOneWould) {
   EXPECT_EQ(TunedConfigYaml(config, resumed), whole);
   // A cost that is not a number is refused (it once read as 0), naming line and column.
   {
-    std::istringstream all(Slurp(o.log));
+    std::istringstream all(ReadText(o.log));
     std::string text;
     for (int i = 0; i < 5 && std::getline(all, line); ++i) text += line + "\n";
     const std::size_t a = text.rfind('\n', text.size() - 2) + 1;  // the 5th line
@@ -141,7 +137,7 @@ TEST(AutotuneTest, KilledAndResumedCommandWritesTheSameFile) {
   (void)status;  // killed (137) or, on a fast machine, done
   ASSERT_EQ(ampc::testing::RunAmpcExe(args + " --resume --out " + b.string(), &out), 0)
       << out;
-  EXPECT_EQ(Slurp(a), Slurp(b));
+  EXPECT_EQ(ReadText(a), ReadText(b));
   EXPECT_EQ(ampc::testing::RunAmpcExe(args + " --budget 1 --out " + b.string(), &out), 2);
   EXPECT_NE(out.find("--budget"), std::string::npos) << out;
 }
@@ -160,7 +156,7 @@ TEST(FairStudyTest, TunesEveryCascadeAndReportsBothSets) {
       cfg.string() + " --out " + dir.string();
   std::string out;
   ASSERT_EQ(ampc::testing::RunAmpcExe(args, &out), 0) << out;
-  const std::string report = Slurp(dir / "report.md");
+  const std::string report = ReadText(dir / "report.md");
   EXPECT_NE(report.find("every cascade autotuned"), std::string::npos);
   EXPECT_NE(report.find("Held-out scenario"), std::string::npos);
   for (const char* name : {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"}) {

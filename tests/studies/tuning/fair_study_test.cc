@@ -10,6 +10,7 @@
 #include "ampc/common/input_error.h"
 #include "ampc/studies/engine/study_config.h"
 #include "ampc/studies/tuning/autotune.h"
+#include "support/read_text.h"
 #include "support/run_ampc.h"
 
 namespace ampc {
@@ -23,12 +24,7 @@ fs::path FairScratch(const std::string& name) {
   return dir / name;
 }
 
-std::string FairSlurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ampc::testing::ReadText;
 
 TEST(HeldOutTest, DefaultsAreThePaperHeldOutScenario) {
   const Scenario h = HeldOutScenarioOf(StudyConfig{});
@@ -260,7 +256,7 @@ TEST(RestartsTest, RestartsSearchFromDifferentPointsAndReportTheirSpread) {
   EXPECT_EQ(RestartLog(o.log, 1), FairScratch("restarts.restart1.csv"));
   // The logs: restart 1 evaluates another sequence of points than restart 0.
   const auto rows = [](const fs::path& p) {
-    std::istringstream in(FairSlurp(p));
+    std::istringstream in(ReadText(p));
     std::vector<std::string> v;
     std::string line;
     for (int i = 0; std::getline(in, line); ++i) {
@@ -319,13 +315,13 @@ TEST(FairStudyTest, ReportsRestartsHeldOutScenarioAndAdaptationUnderTheSameParam
                                       &out),
             0)
       << out;
-  const std::string report = FairSlurp(dir / "report.md");
+  const std::string report = ReadText(dir / "report.md");
   for (const char* s : {"## Did the tuning converge?", "## The held-out scenario",
                         "| duration | 6 s | 4.5 s |", "| noise seeds | 2, 3 | 9 |",
                         "## Adaptation under the same parameters", "best at "}) {
     EXPECT_NE(report.find(s), std::string::npos) << s << "\n" << report;
   }
-  const nlohmann::json j = nlohmann::json::parse(FairSlurp(dir / "fair.json"));
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "fair.json"));
   EXPECT_EQ(j["held_out_scenario"]["duration"], 4.5);
   EXPECT_EQ(j["held_out_scenario"]["seeds"], nlohmann::json::array({9}));
   EXPECT_EQ(j["tuning"]["restarts"], 2);
@@ -374,16 +370,16 @@ TEST(FairStudyTest, CheckBudgetComparesEveryTunedVerdictAtTwiceTheBudget) {
                                 &out),
       0)
       << out;
-  const nlohmann::json b = nlohmann::json::parse(FairSlurp(dir / "fair.json"));
+  const nlohmann::json b = nlohmann::json::parse(ReadText(dir / "fair.json"));
   const nlohmann::json b2 =
-      nlohmann::json::parse(FairSlurp(dir / "budget_2x" / "fair.json"));
+      nlohmann::json::parse(ReadText(dir / "budget_2x" / "fair.json"));
   EXPECT_EQ(b2["cascades"]["ampc_lqg"]["search"]["budget"], 160);
   EXPECT_EQ(b["cascades"]["ampc_lqg"]["search"]["budget"], 80);
   const nlohmann::json& checks = b["budget_check"];
   // The paper's 4 claims and the toolkit's 2 on each scenario, and the 4 comparisons
   // under the same parameters.
   ASSERT_EQ(checks.size(), 16u);
-  const std::string report = FairSlurp(dir / "report.md");
+  const std::string report = ReadText(dir / "report.md");
   EXPECT_NE(report.find("## Verdicts at budgets B and 2B"), std::string::npos);
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(checks[i]["at_b"], b["claims"]["tuned"][i]["verdict"]);
@@ -391,8 +387,7 @@ TEST(FairStudyTest, CheckBudgetComparesEveryTunedVerdictAtTwiceTheBudget) {
     EXPECT_EQ(checks[i]["converged"], checks[i]["at_b"] == checks[i]["at_2b"]);
   }
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(checks[8 + i]["at_b"],
-              b["claims_beyond_the_paper"]["tuned"][i]["verdict"]);
+    EXPECT_EQ(checks[8 + i]["at_b"], b["claims_beyond_the_paper"]["tuned"][i]["verdict"]);
     EXPECT_EQ(checks[8 + i]["at_2b"],
               b2["claims_beyond_the_paper"]["tuned"][i]["verdict"]);
   }
