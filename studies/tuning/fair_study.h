@@ -73,7 +73,10 @@ struct FairCascade {
 struct CrossTunedComparison {
   std::string parameters;  ///< Whose tuned parameters both ran with (ampc_lqg, mpc_lqg).
   std::string scenario;    ///< "tuning" or "held_out".
-  ControllerSamples ampc, mpc;  ///< The runs, seed by seed.
+  /// The runs of AMPC/LQG and of the fixed MPC/LQG, seed by seed.
+  ///@{
+  ControllerSamples ampc, mpc;
+  ///@}
   /// AMPC − MPC, paired by seed over the seeds both completed.
   ///@{
   SampleStats payload_iae_x, cost;
