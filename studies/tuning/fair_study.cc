@@ -339,7 +339,9 @@ std::string ReportOf(const StudyConfig& config, const FairStudyResult& r,
 
   md << "\n## The held-out scenario\n\n"
      << "Derived from the configuration's scenario unless its `held_out:` section sets a "
-        "field (docs/file-formats.md); written in config form in tuned/NAME.yaml.\n\n"
+        "field (docs/file-formats.md); written out whole in config.yaml (the "
+        "configuration "
+        "this study ran) and in tuned/NAME.yaml.\n\n"
      << ScenarioTable(config.scenario, t.evaluation_seeds, r.held_out,
                       config.held_out.seeds);
 
@@ -719,6 +721,9 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
   root["budget_check"] = checks;
   WriteFileAtomically(o.out_dir / "fair.json",
                       [&](std::ostream& out) { out << root.dump(2) << "\n"; });
+  // The whole configuration the study ran, its held_out: section included.
+  WriteFileAtomically(o.out_dir / "config.yaml",
+                      [&](std::ostream& out) { out << StudyConfigYaml(config); });
   std::vector<std::string> figures;
   if (o.figures) {
     std::vector<std::string> args = {o.out_dir.string()};

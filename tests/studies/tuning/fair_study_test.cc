@@ -321,6 +321,12 @@ TEST(FairStudyTest, ReportsRestartsHeldOutScenarioAndAdaptationUnderTheSameParam
                         "## Adaptation under the same parameters", "best at "}) {
     EXPECT_NE(report.find(s), std::string::npos) << s << "\n" << report;
   }
+  // config.yaml holds the configuration run, the derived held-out scenario written out.
+  const StudyConfig written = LoadStudyConfig(dir / "config.yaml");
+  EXPECT_EQ(written.held_out.seeds, std::vector<std::uint64_t>({9}));
+  EXPECT_EQ(HeldOutScenarioOf(written).duration, 4.5);
+  EXPECT_NE(ReadText(dir / "config.yaml").find("held_out:\n  duration: 4.5\n"),
+            std::string::npos);
   const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "fair.json"));
   EXPECT_EQ(j["held_out_scenario"]["duration"], 4.5);
   EXPECT_EQ(j["held_out_scenario"]["seeds"], nlohmann::json::array({9}));
