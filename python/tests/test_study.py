@@ -185,3 +185,11 @@ grid:
              tmp_path / "out")
     lines = (tmp_path / "out" / "results.csv").read_text().splitlines()
     assert ampc.run_sweep(sweep, str(tmp_path))["rows"] == lines[1:]
+
+
+def test_thread_counts_outside_their_range_are_refused():
+    # A million threads used to kill the interpreter; 0 and negatives were accepted.
+    config = ampc.StudyConfig()
+    for threads in (0, -5, 257, 200000):
+        with pytest.raises(ValueError, match="threads"):
+            ampc.run_study(config, threads=threads)

@@ -49,7 +49,8 @@ int RunAmpc(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // Bad usage reads as every other refusal: one line, `ampc: ` first, exit 2.
+    std::cerr << "ampc: " << OneLine(e.what()) << " (ampc --help lists the options)\n";
     return 2;
   }
   InterruptHandler on_signal;  // SIGINT/SIGTERM stop the work in order (interrupt.h)

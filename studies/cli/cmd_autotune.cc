@@ -87,7 +87,7 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
   if (o.restart < 0) throw InputError("", "--restart", "must be >= 0");
   if (o.seed) config.tuning.seed = *o.seed;
   if (o.plant) config.tuning.plant = *o.plant;
-  if (o.threads < 1) throw InputError("", "--threads", "must be >= 1");
+  CheckThreadCount(o.threads, "--threads");
   CheckOutputFile(o.out);
   AutotuneOptions options;
   options.controller = o.controller;

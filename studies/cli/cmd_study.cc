@@ -137,12 +137,11 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
       CheckQpDump(opts->dump, config.controllers);
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
-      if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      CheckThreadCount(opts->threads, "--threads");
       StudyOutputOptions options;
       options.out_dir = opts->out;
       options.figures = !opts->no_figures;
       if (!opts->seeds.empty()) {
-        if (opts->threads < 1) throw InputError("", "--threads", "must be >= 1");
         options.seeds = ParseSeeds(opts->seeds, "--seeds");
       }
       try {
@@ -270,7 +269,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         if (!(*f->widen >= 1.0)) throw InputError("", "--widen-at-bound", "must be >= 1");
         config.tuning.widen = *f->widen;
       }
-      if (f->threads < 1) throw InputError("", "--threads", "must be >= 1");
+      CheckThreadCount(f->threads, "--threads");
       options.out_dir = f->out;
       if (!f->seeds.empty()) {
         config.tuning.evaluation_seeds = ParseSeeds(f->seeds, "--seeds");

@@ -31,7 +31,7 @@ struct SweepCliOptions {
 
 int RunSweepCommand(const SweepCliOptions& o) {
   try {
-    if (o.threads < 1) throw InputError("", "--threads", "must be >= 1");
+    CheckThreadCount(o.threads, "--threads");
     const SweepSpec spec = LoadSweepSpec(o.config);
     const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
     const bool talk = runner->root() && !o.quiet;

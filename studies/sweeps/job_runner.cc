@@ -31,9 +31,18 @@
 
 namespace ampc {
 
+void CheckThreadCount(int threads, const std::string& field) {
+  if (threads < 1 || threads > kMaxThreads) {
+    throw InputError("", field,
+                     "is " + std::to_string(threads) + ": must be in 1.." +
+                         std::to_string(kMaxThreads));
+  }
+}
+
 void ForEachJob(std::size_t count, int threads,
                 const std::function<void(std::size_t)>& run) {
-  tbb::task_arena arena(std::max(1, threads));
+  CheckThreadCount(threads, "threads");
+  tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, count, 1),
@@ -54,7 +63,9 @@ void ForEachOnThreads(int threads, const std::vector<std::size_t>& positions,
 
 class ThreadRunner final : public JobRunner {
  public:
-  explicit ThreadRunner(int threads) : threads_(std::max(1, threads)) {}
+  explicit ThreadRunner(int threads) : threads_(threads) {
+    CheckThreadCount(threads, "threads");
+  }
 
   std::vector<std::string> Run(
       const std::vector<std::size_t>& jobs,

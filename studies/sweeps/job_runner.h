@@ -50,12 +50,21 @@ class JobRunner {
   [[noreturn]] virtual void Abort(int status) = 0;
 };
 
+/// The most threads a run may ask for: more than any machine the toolkit targets has
+/// cores, far below where the thread library fails to start them.
+inline constexpr int kMaxThreads = 256;
+
+/// Refuses a thread count outside 1 … kMaxThreads.
+/// @throws InputError naming `field` (e.g. "--threads") and the allowed range.
+void CheckThreadCount(int threads, const std::string& field);
+
 /// Calls run(i) for every i in [0, count) on up to `threads` threads of this process, one
 /// task per job (jobs are long, so the load balances), and returns when all are done.
 /// Each call has its own thread pool, so it may be called from several threads at once
 /// (and from Python with the GIL released). `run` is called from several threads at
 /// once; if it throws, the jobs not yet started are skipped and the exception
 /// propagates.
+/// @throws InputError for a thread count outside 1 … kMaxThreads (CheckThreadCount).
 void ForEachJob(std::size_t count, int threads,
                 const std::function<void(std::size_t)>& run);
 

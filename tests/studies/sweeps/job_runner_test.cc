@@ -9,8 +9,33 @@
 
 #include <gtest/gtest.h>
 
+#include "ampc/common/input_error.h"
+
 namespace ampc {
 namespace {
+
+// A thread count outside 1 … kMaxThreads is bad input, refused before any thread starts
+// (a million threads used to crash the thread library).
+TEST(JobRunnerTest, ThreadCountsOutsideTheirRangeAreRefused) {
+  for (const int threads : {0, -1, -5, kMaxThreads + 1, 1000000}) {
+    int calls = 0;
+    EXPECT_THROW(ForEachJob(3, threads, [&](std::size_t) { ++calls; }), InputError)
+        << threads;
+    EXPECT_EQ(calls, 0) << threads;
+    EXPECT_THROW(MakeThreadRunner(threads), InputError) << threads;
+    EXPECT_THROW(CheckThreadCount(threads, "--threads"), InputError) << threads;
+  }
+  try {
+    CheckThreadCount(1000000, "--threads");
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "--threads");
+    EXPECT_NE(std::string(e.what()).find("1..256"), std::string::npos) << e.what();
+  }
+  for (const int threads : {1, 2, kMaxThreads}) {
+    EXPECT_NO_THROW(CheckThreadCount(threads, "--threads"));
+    EXPECT_EQ(RunJobs<int>(2, threads, [](std::size_t i) { return int(i); }).size(), 2u);
+  }
+}
 
 TEST(JobRunnerTest, RunJobsReturnsTheResultsInIndexOrder) {
   // Later jobs finish first: the order of the results is the index order regardless.
