@@ -95,13 +95,13 @@ ControllerSamples Sample(const std::string& name, std::vector<double> payload_ia
   return s;
 }
 
-const ClaimCheck& Find(const std::vector<ClaimCheck>& checks, const std::string& start) {
+// A copy: the checks are often a temporary (Find(CheckPaperClaims(all), ...)).
+ClaimCheck Find(const std::vector<ClaimCheck>& checks, const std::string& start) {
   for (const ClaimCheck& c : checks) {
     if (c.claim.rfind(start, 0) == 0) return c;
   }
-  static const ClaimCheck none;
   ADD_FAILURE() << "no claim starting with " << start;
-  return none;
+  return {};
 }
 
 TEST(ClaimsTest, EveryoneRecoveringAtOnceIsEquivalentNotAWinForTheFirstName) {
