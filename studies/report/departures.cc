@@ -149,6 +149,8 @@ Departures MeasureDepartures(const StudyConfig& config, const std::vector<StudyR
   d.settings = "ours";
   StudyConfig paper_config = config;
   paper_config.controllers.clear();
+  // On the nominal plant, as the study's single runs it is set beside (no plant draws).
+  paper_config.uncertainty = {};
   for (const std::string& name : config.controllers) {
     if (!HasPaperSettings(name)) continue;
     const ControllerSettings ours = config.Settings(name);
@@ -192,6 +194,7 @@ Departures MeasureDepartures(const StudyConfig& config, const std::vector<StudyR
   for (std::size_t round = 0;; ++round) {
     StudyConfig alone = config;
     alone.controllers.clear();
+    alone.uncertainty = {};
     std::vector<DepartureRow*> probed;
     for (const std::string& name : paper_config.controllers) {
       std::vector<DepartureRow*> mine;

@@ -159,6 +159,20 @@ TEST(DeparturesTest, ASectionWithThePaperValuesHasNoDepartureRow) {
   EXPECT_NE(DeparturesMarkdown(d).find("scenario: payload"), std::string::npos);
 }
 
+// The runs with the paper's values are set beside the study's single runs, which are on
+// the nominal plant: a plant spread for the runs over seeds does not reach them.
+TEST(DeparturesTest, ThePaperValuesRunOnTheNominalPlantWhateverTheSpread) {
+  StudyConfig config = ShortStudy({"pid_pid"});
+  const std::vector<StudyRun> runs = RunStudy(config, {}, 1);
+  const Departures nominal = MeasureDepartures(config, runs, 1);
+  config.uncertainty.plant = {{"link_masses", 0.2}, {"link_lengths", 0.2}};
+  const Departures spread = MeasureDepartures(config, runs, 1);
+  ASSERT_EQ(nominal.runs.size(), 1u);
+  ASSERT_EQ(spread.runs.size(), 1u);
+  EXPECT_EQ(spread.runs[0].paper.iae_x, nominal.runs[0].paper.iae_x);
+  EXPECT_EQ(DeparturesJson(spread), DeparturesJson(nominal));
+}
+
 // `ampc study paper`: report.md opens with the departures table; `--settings paper` runs
 // the paper's values, its report says which cascades fall and config.yaml (which names
 // the settings set in its first line) reads back to what ran.
