@@ -21,6 +21,7 @@
 #include "ampc/studies/controllers/controller_settings.h"
 #include "ampc/studies/controllers/parameter_space.h"
 #include "ampc/studies/controllers/setting_spec.h"
+#include "ampc/studies/controllers/system_controller.h"
 
 namespace ampc {
 
@@ -37,6 +38,12 @@ struct ControllerDefinition {
   std::function<std::unique_ptr<CascadeController>(const ControllerSettings&,
                                                    const ControllerContext&)>
       build;
+  /// Builds the controller for any plant of the plant table (system_controller.h); null
+  /// for a row that runs on the robot's cascade loop only. A row needs `build` or this.
+  /// @throws std::invalid_argument for a design that fails.
+  std::function<std::unique_ptr<SystemController>(const ControllerSettings&,
+                                                  const SystemContext&)>
+      build_system;
 
   /// The tunable numbers of `settings`, in order (a list contributes "key.i" each).
   ParameterSpace parameter_space() const;
