@@ -112,6 +112,7 @@ namespace {
 
 std::vector<PlantDefinition> BuiltInPlants() {
   std::vector<PlantDefinition> rows;
+  rows.push_back(RobotPlantDefinition());
   rows.push_back(CartPolePlantDefinition());
   rows.push_back(PlanarQuadrotorPlantDefinition());
   rows.push_back(QuadrupleTankPlantDefinition());

@@ -61,17 +61,12 @@ Linearization FiniteDifferences(const Plant& plant, const Eigen::VectorXd& x,
 
 TEST(BuiltInPlantsTest, TableOrder) {
   const std::vector<std::string> names = RegisteredPlants();
-  ASSERT_GE(names.size(), 3u);
-  const std::vector<std::string> expected = {"cart_pole", "planar_quadrotor",
-                                             "quadruple_tank"};
-  std::vector<std::string> builtin;
-  for (const std::string& n : names) {
-    if (n == "robot" || n == "cart_pole" || n == "planar_quadrotor" ||
-        n == "quadruple_tank") {
-      if (n != "robot") builtin.push_back(n);
-    }
-  }
-  EXPECT_EQ(builtin, expected);
+  ASSERT_GE(names.size(), 4u);
+  const std::vector<std::string> first(names.begin(), names.begin() + 4);
+  EXPECT_EQ(first, (std::vector<std::string>{"robot", "cart_pole", "planar_quadrotor",
+                                             "quadruple_tank"}));
+  EXPECT_EQ(FindPlant("robot")->fidelities,
+            (std::vector<std::string>{"full", "rigid", "pendulum"}));
 }
 
 TEST(BuiltInPlantsTest, EquilibriumIsStationaryAndAdmissible) {
@@ -127,19 +122,20 @@ TEST(BuiltInPlantsTest, ShootingAgreesWithRk4Step) {
     const auto [x0, u0] = plant->Equilibrium(p);
     Eigen::VectorXd x, u;
     PerturbedPoint(*plant, x0, u0, &x, &u);
-    const auto shooting = plant->Shooting(0.05, 5);
+    // RK4 steps of 1 ms: the full robot's servos are stiff (as PlantSimulator's dt).
+    const auto shooting = plant->Shooting(0.05, 50);
     ASSERT_EQ(shooting->nx(), plant->nx());
     ASSERT_EQ(shooting->nu(), plant->nu());
     Eigen::VectorXd next;
     Eigen::MatrixXd jac;
     shooting->Evaluate(x, u, p, &next, &jac);
-    const Eigen::VectorXd step = StepPlantRk4(*plant, x, u, p, 0.05, 5);
+    const Eigen::VectorXd step = StepPlantRk4(*plant, x, u, p, 0.05, 50);
     EXPECT_LE((next - step).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + step.norm()));
     // The step differs from the start: the point is not an equilibrium.
     EXPECT_GT((step - x).norm(), 1e-6);
     // Its Jacobian against central differences of the RK4 step.
     const auto f = [&](const Eigen::VectorXd& xa, const Eigen::VectorXd& ua) {
-      return StepPlantRk4(*plant, xa, ua, p, 0.05, 5);
+      return StepPlantRk4(*plant, xa, ua, p, 0.05, 50);
     };
     const Linearization fd = LinearizeFiniteDifference(f, x, u);
     const Linearization ad{jac.leftCols(plant->nx()), jac.rightCols(plant->nu()), next};
