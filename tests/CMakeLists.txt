@@ -37,6 +37,12 @@ set_source_files_properties(core/mpc/mpc_alloc_test.cc PROPERTIES
 
 ampc_add_test_suite(models
   DEPS ampc::models)
+# The plant-table tests compile on their own, so that the models batches stay as they
+# were (GCC's -Wmaybe-uninitialized misfires on serial_chain.h when the chain tests
+# share a batch).
+file(GLOB_RECURSE ampc_plant_tests CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/models/plants/*_test.cc")
+set_source_files_properties(${ampc_plant_tests} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 ampc_add_test_suite(identification
   DEPS ampc::identification yaml-cpp)

@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "ampc/common/closest_name.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
 #include "ampc/models/plants/builtin_plants_internal.h"
 
 namespace ampc {
@@ -47,19 +47,6 @@ int Plant::OutputIndex(std::string_view name) const {
 // --- Parameter values ----------------------------------------------------------------
 
 namespace {
-
-std::string NumberText(double v) {
-  // Shortest form that reads back the same.
-  std::string text;
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::ostringstream t;
-    t.precision(digits);
-    t << v;
-    text = t.str();
-    if (std::stod(text) == v) break;
-  }
-  return text;
-}
 
 // Empty when `v` is valid for `spec`, else the problem.
 std::string ParameterProblem(const PlantParameterSpec& spec, double v) {

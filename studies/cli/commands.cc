@@ -20,6 +20,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterIdentifyCommand(app, action);
   RegisterAutotuneCommand(app, action);
   RegisterSweepCommand(app, action);
+  RegisterPlantsCommand(app, action);
 }
 
 void AddPlantOption(CLI::App* sub, std::string* plant) {

@@ -37,6 +37,8 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action);
 void RegisterIdentifyCommand(CLI::App& app, Action* action);
 void RegisterAutotuneCommand(CLI::App& app, Action* action);
 void RegisterSweepCommand(CLI::App& app, Action* action);
+/// `ampc plants` (cmd_plants.cc): the plant table.
+void RegisterPlantsCommand(CLI::App& app, Action* action);
 /// `study identified` (cmd_study_identified.cc), added under `study`.
 void AddIdentifiedStudyCommand(CLI::App* study, Action* action);
 
