@@ -17,7 +17,7 @@ namespace ampc {
 namespace {
 
 template <typename Specs>
-int IndexOfName(const Specs& specs, std::string_view name) {
+int PlantIndexOfName(const Specs& specs, std::string_view name) {
   for (std::size_t i = 0; i < specs.size(); ++i) {
     if (specs[i].name == name) return static_cast<int>(i);
   }
@@ -36,12 +36,16 @@ Eigen::VectorXd Plant::DefaultParameters() const {
 }
 
 int Plant::ParameterIndex(std::string_view name) const {
-  return IndexOfName(parameters(), name);
+  return PlantIndexOfName(parameters(), name);
 }
-int Plant::StateIndex(std::string_view name) const { return IndexOfName(states(), name); }
-int Plant::InputIndex(std::string_view name) const { return IndexOfName(inputs(), name); }
+int Plant::StateIndex(std::string_view name) const {
+  return PlantIndexOfName(states(), name);
+}
+int Plant::InputIndex(std::string_view name) const {
+  return PlantIndexOfName(inputs(), name);
+}
 int Plant::OutputIndex(std::string_view name) const {
-  return IndexOfName(outputs(), name);
+  return PlantIndexOfName(outputs(), name);
 }
 
 // --- Parameter values ----------------------------------------------------------------
@@ -49,7 +53,7 @@ int Plant::OutputIndex(std::string_view name) const {
 namespace {
 
 // Empty when `v` is valid for `spec`, else the problem.
-std::string ParameterProblem(const PlantParameterSpec& spec, double v) {
+std::string PlantParameterProblem(const PlantParameterSpec& spec, double v) {
   if (!std::isfinite(v)) return "must be a finite number";
   if (spec.min_exclusive ? !(v > spec.min) : !(v >= spec.min)) {
     return std::string("must be ") + (spec.min_exclusive ? "> " : ">= ") +
@@ -86,7 +90,7 @@ Eigen::VectorXd PlantParametersFrom(
                            (closest.empty() ? "" : " (did you mean '" + closest + "'?)") +
                            " (known: " + list + ")");
     }
-    const std::string problem = ParameterProblem(specs[i], value);
+    const std::string problem = PlantParameterProblem(specs[i], value);
     if (!problem.empty()) throw InputError(file, field(name), problem);
     p(i) = value;
   }
@@ -97,7 +101,7 @@ Eigen::VectorXd PlantParametersFrom(
 
 namespace {
 
-std::vector<PlantDefinition> BuiltInPlants() {
+std::vector<PlantDefinition> BuiltInPlantRows() {
   std::vector<PlantDefinition> rows;
   rows.push_back(RobotPlantDefinition());
   rows.push_back(CartPolePlantDefinition());
@@ -125,7 +129,7 @@ void CheckPlantDefinition(const PlantDefinition& d) {
 class PlantTable {
  public:
   PlantTable() {
-    for (PlantDefinition& d : BuiltInPlants()) Add(std::move(d));
+    for (PlantDefinition& d : BuiltInPlantRows()) Add(std::move(d));
     builtin_ = rows_.size();
   }
 
@@ -181,7 +185,7 @@ PlantTable& ThePlantTable() {
   return table;
 }
 
-std::string JoinNames(const std::vector<std::string>& names) {
+std::string JoinPlantNames(const std::vector<std::string>& names) {
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
   return list;
@@ -210,17 +214,18 @@ std::shared_ptr<const Plant> GetPlant(std::string_view name, const std::string& 
     throw InputError("", field,
                      "unknown plant '" + std::string(name) + "'" +
                          (closest.empty() ? "" : " (did you mean '" + closest + "'?)") +
-                         " (known: " + JoinNames(known) + ")");
+                         " (known: " + JoinPlantNames(known) + ")");
   }
   if (!fidelity.empty()) {
     bool known = false;
     for (const std::string& f : d->fidelities) known = known || f == fidelity;
     if (!known) {
-      throw InputError(
-          "", field,
-          "plant '" + d->name + "' has no fidelity '" + fidelity + "' (known: " +
-              (d->fidelities.empty() ? std::string("none") : JoinNames(d->fidelities)) +
-              ")");
+      throw InputError("", field,
+                       "plant '" + d->name + "' has no fidelity '" + fidelity +
+                           "' (known: " +
+                           (d->fidelities.empty() ? std::string("none")
+                                                  : JoinPlantNames(d->fidelities)) +
+                           ")");
     }
   }
   std::shared_ptr<const Plant> plant;
