@@ -191,8 +191,11 @@ void Report(const SimulateOptions& o, bool fell, double fell_at, std::size_t row
 int RunClosedLoopSimulate(const SimulateOptions& o) {
   CheckOutputFile(o.out);
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
-  const ControllerSettings controller =
-      config.Settings(GetController(o.controller, "--controller")->name);
+  const ControllerSettings controller = config.Settings([&] {
+    const auto row = GetController(o.controller, "--controller");
+    RequireCascadeController(*row, "", "--controller");
+    return row->name;
+  }());
   if (o.plant == "pendulum") {
     throw InputError("", "--plant",
                      "closed loop runs on the full or rigid plant (the pendulum is the "

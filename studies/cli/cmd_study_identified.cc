@@ -142,8 +142,11 @@ int RunIdentifiedStudy(const IdentifiedStudyOptions& o) {
   const double total = AsWritten(o.duration * static_cast<double>(o.payloads.size()), 12);
   step("experiment on the " + o.plant + " plant (" + SignificantText(total, 6) + " s)");
   {
-    const ControllerSettings stabilizer =
-        config.Settings(GetController(o.stabilizer, "--stabilizer")->name);
+    const ControllerSettings stabilizer = config.Settings([&] {
+      const auto row = GetController(o.stabilizer, "--stabilizer");
+      RequireCascadeController(*row, "", "--stabilizer");
+      return row->name;
+    }());
     const double samples = total / kExperimentTs;
     const long n = std::lround(samples);
     if (n < 1 || std::abs(samples - static_cast<double>(n)) > 1e-6) {

@@ -9,13 +9,18 @@
 
 namespace ampc {
 
-ControllerDefinition PidPidController();      // pid_cascade.cc
-ControllerDefinition LqgLqgController();      // lqg_cascade.cc
-ControllerDefinition FblLqgController();      // fbl_cascade.cc
-ControllerDefinition AmpcLqgController();     // mpc_cascade.cc
-ControllerDefinition MpcLqgController();      // mpc_cascade.cc
-ControllerDefinition AmpcEstLqgController();  // mpc_cascade.cc
-ControllerDefinition NmpcLqgController();     // nmpc_cascade.cc
+ControllerDefinition PidPidController();       // pid_cascade.cc
+ControllerDefinition LqgLqgController();       // lqg_cascade.cc
+ControllerDefinition FblLqgController();       // fbl_cascade.cc
+ControllerDefinition AmpcLqgController();      // mpc_cascade.cc
+ControllerDefinition MpcLqgController();       // mpc_cascade.cc
+ControllerDefinition AmpcEstLqgController();   // mpc_cascade.cc
+ControllerDefinition NmpcLqgController();      // nmpc_cascade.cc
+ControllerDefinition GenericLqgController();   // generic_lqg.cc
+ControllerDefinition GenericMpcController();   // generic_mpc.cc
+ControllerDefinition GenericAmpcController();  // generic_mpc.cc
+ControllerDefinition GenericNmpcController();  // generic_nmpc.cc
+ControllerDefinition GenericPidController();   // generic_pid.cc
 
 /// The default weights of the LQG position loop the LQG-based cascades share
 /// (lqg_cascade.cc).

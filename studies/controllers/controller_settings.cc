@@ -225,8 +225,26 @@ void ControllerSettings::Validate() const {
 std::unique_ptr<CascadeController> ControllerSettings::Build(
     const ControllerContext& context) const {
   Validate();
+  RequireCascadeController(*definition_, "", "controller " + definition_->name);
   try {
     return definition_->build(*this, context);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw DesignError(definition_->name, e.what(), ParametersText());
+  }
+}
+
+std::unique_ptr<SystemController> ControllerSettings::BuildSystem(
+    const SystemContext& context) const {
+  Validate();
+  if (!definition_->build_system) {
+    throw InputError("", "controller " + definition_->name,
+                     "runs on the robot's cascade loop only (it has no controller for "
+                     "other plants)");
+  }
+  try {
+    return definition_->build_system(*this, context);
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {

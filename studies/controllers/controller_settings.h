@@ -18,6 +18,7 @@
 #include "ampc/models/plant_parameters.h"
 #include "ampc/studies/controllers/cascade.h"
 #include "ampc/studies/controllers/setting_spec.h"
+#include "ampc/studies/controllers/system_controller.h"
 
 namespace ampc {
 
@@ -95,6 +96,11 @@ class ControllerSettings {
   /// The controller. @throws InputError for settings that fail Validate, DesignError
   /// when the definition's factory fails (any std::exception of the design).
   std::unique_ptr<CascadeController> Build(const ControllerContext& context) const;
+
+  /// The controller for any plant of the plant table. @throws InputError for settings
+  /// that fail Validate or a row without `build_system`, DesignError when the factory
+  /// fails (any std::exception of the design but an InputError).
+  std::unique_ptr<SystemController> BuildSystem(const SystemContext& context) const;
 
   /// The fields in definition order (the value of field i is
   /// Get(definition().settings[i])).

@@ -15,14 +15,17 @@ namespace {
 
 // The built-in rows, in the order tables and figures list them.
 std::vector<ControllerDefinition> BuiltInControllers() {
-  return {PidPidController(),  LqgLqgController(), FblLqgController(),
-          AmpcLqgController(), MpcLqgController(), AmpcEstLqgController(),
-          NmpcLqgController()};
+  return {PidPidController(),      LqgLqgController(),      FblLqgController(),
+          AmpcLqgController(),     MpcLqgController(),      AmpcEstLqgController(),
+          NmpcLqgController(),     GenericLqgController(),  GenericMpcController(),
+          GenericAmpcController(), GenericNmpcController(), GenericPidController()};
 }
 
 void CheckDefinition(const ControllerDefinition& d) {
   if (d.name.empty()) throw std::invalid_argument("a controller needs a name");
-  if (!d.build) throw std::invalid_argument("controller '" + d.name + "' has no factory");
+  if (!d.build && !d.build_system) {
+    throw std::invalid_argument("controller '" + d.name + "' has no factory");
+  }
   for (std::size_t i = 0; i < d.settings.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (d.settings[i].key == d.settings[j].key) {
@@ -126,6 +129,15 @@ std::vector<std::string> RegisteredControllers() { return TheRegistry().Names();
 std::string ControllerLabel(std::string_view name) {
   const auto d = FindController(name);
   return d ? d->label : std::string(name);
+}
+
+void RequireCascadeController(const ControllerDefinition& definition,
+                              const std::string& file, const std::string& field) {
+  if (definition.build) return;
+  throw InputError(file, field,
+                   "controller '" + definition.name +
+                       "' runs on the plants of the plant table only (ampc study run "
+                       "with a plant: section), not on the robot's cascade loop");
 }
 
 ControllerSettings DefaultSettings(std::string_view name) {

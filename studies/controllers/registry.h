@@ -65,6 +65,12 @@ std::shared_ptr<const ControllerDefinition> GetController(std::string_view name,
 /// Every registered name, built-in ones first, in table order.
 std::vector<std::string> RegisteredControllers();
 
+/// Checks that `definition` has a cascade factory (`build`), for the commands that run
+/// the robot's cascade loop. @throws InputError(file, field, problem) for a row with
+/// only `build_system` (a generic controller: lqg, mpc, ampc, nmpc, pid).
+void RequireCascadeController(const ControllerDefinition& definition,
+                              const std::string& file, const std::string& field);
+
 /// The label of `name` (the name itself for an unregistered one).
 std::string ControllerLabel(std::string_view name);
 

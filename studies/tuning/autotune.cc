@@ -341,8 +341,11 @@ std::vector<double> SeededPoint(std::size_t n, std::uint64_t seed) {
 }  // namespace
 
 AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& options) {
-  const ControllerSettings hand =
-      config.Settings(GetController(options.controller, "--controller")->name);
+  const ControllerSettings hand = config.Settings([&] {
+    const auto row = GetController(options.controller, "--controller");
+    RequireCascadeController(*row, "", "--controller");
+    return row->name;
+  }());
   const ParameterSpace space =
       options.space ? *options.space : hand.definition().parameter_space();
   if (space.size() == 0) {
