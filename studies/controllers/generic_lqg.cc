@@ -41,8 +41,9 @@ class GenericLqg final : public SystemController {
     const Eigen::VectorXd target = d_.target * (r - d_.y_eq);
     Eigen::VectorXd du = target.tail(nu) - K_.leftCols(nx) * (x_hat - target.head(nx));
     if (!integrated_.empty()) du -= K_.rightCols(xi_.size()) * xi_;
-    out_.u = generic::Saturate(d_.u_eq + du, d_.u_min, d_.u_max);
-    const bool saturated = (out_.u - d_.u_eq - du).cwiseAbs().maxCoeff() > 0.0;
+    const Eigen::VectorXd unsaturated = d_.u_eq + du;
+    out_.u = generic::Saturate(unsaturated, d_.u_min, d_.u_max);
+    const bool saturated = (out_.u.array() != unsaturated.array()).any();
     if (!saturated) {
       for (std::size_t i = 0; i < integrated_.size(); ++i) {
         const int j = integrated_[i];
@@ -117,7 +118,7 @@ ControllerDefinition GenericLqgController() {
       NumberSetting("state_weight", 1e-2, "weight added on every state (Q's diagonal)")
           .NonNegative(),
       2));
-  f.push_back(SearchDecades(NumbersSetting("integral_weight", {1.0},
+  f.push_back(SearchDecades(NumbersSetting("integral_weight", {10.0},
                                            "weight on the integral of each integrated "
                                            "output's error; one entry for all")
                                 .NonNegative()

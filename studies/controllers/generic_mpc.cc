@@ -123,9 +123,9 @@ ControllerDefinition GenericMpcRow(bool adaptive) {
   ControllerDefinition d;
   auto& f = d.settings;
   f.push_back(
-      IntegerSetting("prediction_horizon", 20, "p, samples").AtLeast(1).Search(5, 40));
+      IntegerSetting("prediction_horizon", 40, "p, samples").AtLeast(1).Search(10, 80));
   f.push_back(
-      IntegerSetting("control_horizon", 4, "m, samples").AtLeast(1).Search(1, 10));
+      IntegerSetting("control_horizon", 10, "m, samples").AtLeast(1).Search(2, 20));
   f.push_back(SearchDecades(
       NumbersSetting("output_weight", {10.0}, "w^y per output; one entry for all")
           .NonNegative()

@@ -96,9 +96,9 @@ ControllerDefinition GenericNmpcController() {
       "nonlinear MPC by multiple shooting on the plant's own dynamics, EKF with input "
       "disturbance (any plant with a shooting model)";
   auto& f = d.settings;
-  f.push_back(IntegerSetting("horizon", 20, "N, shooting intervals of one sample each")
+  f.push_back(IntegerSetting("horizon", 40, "N, shooting intervals of one sample each")
                   .AtLeast(1)
-                  .Search(5, 40));
+                  .Search(10, 80));
   f.push_back(IntegerSetting("substeps", 2, "RK4 steps per interval").AtLeast(1));
   f.push_back(SearchDecades(NumbersSetting("output_weight", {10.0},
                                            "weight per output (Q = diag(Cᵀ W_y C) + "

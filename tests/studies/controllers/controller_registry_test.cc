@@ -177,7 +177,11 @@ TEST(ControllerRegistryTest, EveryParameterSpaceRoundTrips) {
     s.SetParameters({}, v);
     EXPECT_TRUE(s == defaults);
     ControllerContext context;
-    EXPECT_NE(s.Build(context), nullptr);
+    if (s.definition().build) {
+      EXPECT_NE(s.Build(context), nullptr);
+    } else {  // a generic row (generic_*_test.cc build them on test plants)
+      EXPECT_THROW(s.Build(context), InputError);
+    }
 
     // A point elsewhere in the space goes through the YAML of a study configuration and
     // comes back the same.
