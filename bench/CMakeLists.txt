@@ -44,3 +44,6 @@ add_dependencies(bench_sweep ampc)
 ampc_add_benchmark(bench_mpc_loop SOURCES mpc_loop_bench.cc DEPS ampc::core)
 # nmpc_lqg: per-step solve time of the converged NMPC (Ipopt) and its real-time iteration.
 ampc_add_benchmark(bench_nmpc SOURCES nmpc_bench.cc DEPS ampc::studies)
+# The generic controllers on the cart-pole: one ampc step (active_set, condensed) and one
+# lqg step.
+ampc_add_benchmark(bench_generic SOURCES generic_bench.cc DEPS ampc::studies)

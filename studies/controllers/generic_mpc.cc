@@ -214,9 +214,24 @@ ControllerDefinition GenericMpcRow(bool adaptive) {
       for (std::size_t i = 0; i < specs.size(); ++i) {
         if (specs[i].name == name) pi = static_cast<int>(i);
       }
-      const std::vector<double> grid =
+      std::vector<double> grid =
           ScheduleGrid(specs[static_cast<std::size_t>(pi)], c.parameters(pi),
                        s.Numbers("grid"), s.Flag("grid_absolute"));
+      if (!s.Flag("grid_absolute")) {
+        // The relative grid keeps only values at which the plant has an equilibrium
+        // (a payload beyond the thrust a quadrotor has cannot hover).
+        std::vector<double> kept;
+        for (double v : grid) {
+          Eigen::VectorXd q = c.parameters;
+          q(pi) = v;
+          try {
+            (void)plant.Equilibrium(q);
+            kept.push_back(v);
+          } catch (const std::invalid_argument&) {
+          }
+        }
+        grid = kept;
+      }
       try {
         model = LinearizeOverParameter(plant, c.parameters, name, grid);
       } catch (const std::invalid_argument& e) {

@@ -6,6 +6,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
+#include "ampc/studies/controllers/cascade_system_adapter.h"
 
 namespace ampc {
 
@@ -69,6 +70,8 @@ class Registry {
   }
 
   void Add(ControllerDefinition d) {
+    // A cascade runs on the plant row robot through the any-plant interface too.
+    if (d.build && !d.build_system) d.build_system = BuildCascadeOnRobot;
     CheckDefinition(d);
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& row : rows_) {

@@ -40,6 +40,8 @@ struct ControllerDefinition {
       build;
   /// Builds the controller for any plant of the plant table (system_controller.h); null
   /// for a row that runs on the robot's cascade loop only. A row needs `build` or this.
+  /// RegisterController gives a row with `build` and without this one that runs the
+  /// cascade on the plant row robot (cascade_system_adapter.h).
   /// @throws std::invalid_argument for a design that fails.
   std::function<std::unique_ptr<SystemController>(const ControllerSettings&,
                                                   const SystemContext&)>

@@ -134,6 +134,7 @@ struct TestRun {
   std::vector<double> t;
   std::vector<Eigen::VectorXd> y, u;
   bool failed = false;
+  std::string failure;  // why the run stopped (Plant::Failure), if it did
   double max_abs_output(int i) const {
     double m = 0;
     for (const auto& v : y) m = std::max(m, std::abs(v(i)));
@@ -176,6 +177,7 @@ TestRun RunTestLoop(const Plant& plant, SystemController& controller, double ts,
     }
     if (!plant.Failure(x, p).empty() || !x.allFinite()) {
       run.failed = true;
+      run.failure = "t = " + std::to_string(t) + ": " + plant.Failure(x, p);
       break;
     }
   }
