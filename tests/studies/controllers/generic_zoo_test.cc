@@ -102,15 +102,17 @@ class ZooTankTest : public ::testing::TestWithParam<TankCase> {};
 
 TEST_P(ZooTankTest, FollowsLevelSteps) {
   const TankCase& k = GetParam();
-  const SystemContext c = ZooContext("quadruple_tank", k.fidelity, 1.0);
+  // The MPC samples every 5 s (its horizon, 60 samples, spans 5 min: the slow
+  // non-minimum-phase zero needs it; at 1 s and 120 samples it settles off target), the
+  // PID every second.
+  const double ts = k.controller == "mpc" ? 5.0 : 1.0;
+  const SystemContext c = ZooContext("quadruple_tank", k.fidelity, ts);
   const Plant& plant = *c.plant;
   ControllerSettings s = DefaultSettings(k.controller);
   const bool nmp = k.fidelity == "nonminimum_phase";
   if (k.controller == "mpc") {
-    // Horizons over the tanks' time constants (about a minute; the non-minimum-phase
-    // zero is slower still).
-    s.SetNumber("prediction_horizon", 120);
-    s.SetNumber("control_horizon", 10);
+    s.SetNumber("prediction_horizon", 60);
+    s.SetNumber("control_horizon", 6);
   }
   if (k.controller == "pid") {
     // Johansson's pairing: h1–v1, h2–v2 in the minimum-phase setting; crossed where the
@@ -132,7 +134,8 @@ TEST_P(ZooTankTest, FollowsLevelSteps) {
       plant, *controller, c.ts, duration, c.x_eq, reference,
       [&](double) { return c.parameters; }, SteppingIndices(plant));
   ASSERT_FALSE(run.failed) << run.failure;
-  EXPECT_NEAR(run.y[599](0), y_eq(0) + 1.0, 0.05);
+  // Before the second step (t = 595 s) h1 had settled.
+  EXPECT_NEAR(run.y[static_cast<std::size_t>(595.0 / ts)](0), y_eq(0) + 1.0, 0.05);
   EXPECT_NEAR(run.y.back()(0), y_eq(0) + 1.0, 0.05);
   EXPECT_NEAR(run.y.back()(1), y_eq(1) - 1.0, 0.05);
 }
@@ -140,7 +143,8 @@ TEST_P(ZooTankTest, FollowsLevelSteps) {
 INSTANTIATE_TEST_SUITE_P(Generic, ZooTankTest,
                          ::testing::Values(TankCase{"minimum_phase", "mpc"},
                                            TankCase{"minimum_phase", "pid"},
-                                                                TankCase{"nonminimum_phase", "pid"}),
+                                           TankCase{"nonminimum_phase", "mpc"},
+                                           TankCase{"nonminimum_phase", "pid"}),
                          [](const ::testing::TestParamInfo<TankCase>& info) {
                            return info.param.fidelity + "_" + info.param.controller;
                          });
