@@ -40,6 +40,8 @@ struct ControllerDefinition {
       build;
   /// Builds the controller for any plant of the plant table (system_controller.h); null
   /// for a row that runs on the robot's cascade loop only. A row needs `build` or this.
+  /// RegisterController gives a row with `build` and without this one that runs the
+  /// cascade on the plant row robot (cascade_system_adapter.h).
   /// @throws std::invalid_argument for a design that fails.
   std::function<std::unique_ptr<SystemController>(const ControllerSettings&,
                                                   const SystemContext&)>
@@ -64,6 +66,12 @@ std::shared_ptr<const ControllerDefinition> GetController(std::string_view name,
 
 /// Every registered name, built-in ones first, in table order.
 std::vector<std::string> RegisteredControllers();
+
+/// Checks that `definition` has a cascade factory (`build`), for the commands that run
+/// the robot's cascade loop. @throws InputError(file, field, problem) for a row with
+/// only `build_system` (a generic controller: lqg, mpc, ampc, nmpc, pid).
+void RequireCascadeController(const ControllerDefinition& definition,
+                              const std::string& file, const std::string& field);
 
 /// The label of `name` (the name itself for an unregistered one).
 std::string ControllerLabel(std::string_view name);
