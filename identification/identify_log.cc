@@ -80,9 +80,10 @@ void CheckExcitation(const LogData& log, double tolerance, int min_segment) {
       const Eigen::VectorXd u = log.u.col(j).segment(s.begin, s.samples());
       const double spread = u.maxCoeff() - u.minCoeff();
       if (!(spread > 1e-9 * std::max(1.0, u.cwiseAbs().maxCoeff()))) {
-        char where[120];
-        std::snprintf(where, sizeof where, "t = [%.6g, %.6g] s (rho = %.6g kg)",
-                      log.t(s.begin), log.t(s.end - 1), s.rho);
+        char where[160];
+        std::snprintf(where, sizeof where, "t = [%.6g, %.6g] s (rho = %.6g%s%s)",
+                      log.t(s.begin), log.t(s.end - 1), s.rho,
+                      log.schedule_unit.empty() ? "" : " ", log.schedule_unit.c_str());
         throw InputError(log.file, log.input_names[static_cast<std::size_t>(j)],
                          std::string("is constant on ") + where +
                              ": an excitation too weak to identify");
@@ -190,10 +191,16 @@ LogIdentification IdentifyLog(const LogData& log, const IdentifyLogOptions& opti
         "the grey-box model needs one input (the wheel torque) and two outputs "
         "(position, lean angle)");
   }
-  CheckExcitation(log, settings.rho_tolerance, settings.min_segment_samples);
   LogIdentification r;
+  LogData detrended;
+  if (o.detrend) {
+    detrended = log;
+    r.means = RemoveSegmentMeans(&detrended, settings.rho_tolerance);
+  }
+  const LogData& data = o.detrend ? detrended : log;
+  CheckExcitation(data, settings.rho_tolerance, settings.min_segment_samples);
   r.rho_tolerance = settings.rho_tolerance;
-  r.split = HoldOut(log, o.validation_fraction, settings.rho_tolerance,
+  r.split = HoldOut(data, o.validation_fraction, settings.rho_tolerance,
                     settings.min_segment_samples, o.burn_in + o.k_steps + 10);
   const LogSplit& split = r.split;
   if (grey) {
@@ -209,6 +216,21 @@ LogIdentification IdentifyLog(const LogData& log, const IdentifyLogOptions& opti
                    std::to_string(log.samples() - split.fit.samples()) + " held out)";
   r.validation =
       ValidateLpvFile(&r.file, split, settings.rho_tolerance, o.k_steps, o.burn_in);
+  if (o.detrend) {
+    r.file.source += ", each column's mean over each segment of constant " +
+                     r.file.parameter + " removed";
+    for (LpvFilePoint& p : r.file.points) {
+      if (p.innovation_gain.size() == 0) continue;  // interpolated
+      const Eigen::VectorXd u = OperatingPointAt(r.means, p.rho, r.rho_tolerance, true);
+      const Eigen::VectorXd y = OperatingPointAt(r.means, p.rho, r.rho_tolerance, false);
+      for (Eigen::Index j = 0; j < u.size(); ++j) {
+        p.fit["operating_point." + log.input_names[static_cast<std::size_t>(j)]] = u(j);
+      }
+      for (Eigen::Index j = 0; j < y.size(); ++j) {
+        p.fit["operating_point." + log.output_names[static_cast<std::size_t>(j)]] = y(j);
+      }
+    }
+  }
   for (const LpvFilePoint& p : r.file.points) {
     r.identified_points += p.innovation_gain.size() > 0;
   }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ampc/core/systems/lpv_file.h"
+#include "ampc/identification/detrend.h"
 #include "ampc/identification/greybox_model.h"
 #include "ampc/identification/log_data.h"
 #include "ampc/identification/lpv_identification.h"
@@ -38,6 +39,10 @@ struct IdentifyLogOptions {
   int k_steps = 20;    ///< Horizon of the k-step validation, samples, ≥ 1.
   int burn_in = 100;   ///< Held-out samples not scored at the start, ≥ 0.
   int order_scan = 0;  ///< Black box: also fit orders 1..order_scan (0: no scan).
+  /// Remove every input's and output's mean over each segment of constant ρ before
+  /// fitting (RemoveSegmentMeans): for a log around an operating point away from zero.
+  /// The means go into the identified points' fit maps as "operating_point.NAME".
+  bool detrend = false;
   /// Called before each order of the scan (e.g. to stop on a signal by throwing).
   std::function<void()> checkpoint;
 };
@@ -85,6 +90,7 @@ struct LogIdentification {
   int identified_points = 0;             ///< Grid points identified (not interpolated).
   std::vector<OrderScanRow> order_scan;  ///< Orders 1..order_scan (black box).
   double rho_tolerance = 0.0;  ///< ρ values closer than this are one value, kg (as used).
+  std::vector<SegmentMeans> means;  ///< The means removed (options.detrend), else empty.
 };
 
 /// Checks that every input moves on every segment that is fitted (a constant input

@@ -14,7 +14,8 @@
 namespace ampc {
 
 void LogColumns::Validate() const {
-  std::vector<std::string> all = {time, schedule};
+  std::vector<std::string> all = {time};
+  if (schedule != kNoSchedule) all.push_back(schedule);
   if (inputs.empty()) throw std::invalid_argument("LogColumns: inputs is empty");
   if (outputs.empty()) throw std::invalid_argument("LogColumns: outputs is empty");
   all.insert(all.end(), inputs.begin(), inputs.end());
@@ -60,7 +61,8 @@ LogData ParseLogCsv(std::istream& in, const std::string& name,
   std::vector<std::string> wanted = {columns.time};
   wanted.insert(wanted.end(), columns.inputs.begin(), columns.inputs.end());
   wanted.insert(wanted.end(), columns.outputs.begin(), columns.outputs.end());
-  wanted.push_back(columns.schedule);
+  const bool scheduled = columns.schedule != kNoSchedule;
+  if (scheduled) wanted.push_back(columns.schedule);
   std::vector<int> col;
   for (const std::string& w : wanted) {
     const auto it = index.find(w);
@@ -106,8 +108,11 @@ LogData ParseLogCsv(std::istream& in, const std::string& name,
   for (int j = 0; j < ny; ++j) {
     log.y.col(j) = Eigen::Map<const Eigen::VectorXd>(values[1 + nu + j].data(), n);
   }
-  log.rho = Eigen::Map<const Eigen::VectorXd>(values.back().data(), n).array() +
-            columns.rho_offset;
+  log.rho = scheduled
+                ? Eigen::VectorXd(
+                      Eigen::Map<const Eigen::VectorXd>(values.back().data(), n).array() +
+                      columns.rho_offset)
+                : Eigen::VectorXd::Constant(n, columns.rho_offset);
 
   for (int k = 1; k < n; ++k) {
     if (!(log.t(k) > log.t(k - 1))) {

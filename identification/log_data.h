@@ -13,12 +13,17 @@
 
 namespace ampc {
 
+/// LogColumns::schedule for a log without a scheduling column (ρ constant).
+inline constexpr const char* kNoSchedule = "none";
+
 /// Which columns of a log to read, and how to turn the scheduling column into ρ.
 struct LogColumns {
   std::string time = "t";                   ///< Time column, s.
   std::vector<std::string> inputs = {"u"};  ///< Input columns (≥ 1), e.g. τ_w N·m.
   std::vector<std::string> outputs = {"theta_cog"};  ///< Output columns (≥ 1).
-  std::string schedule = "payload";                  ///< Scheduling column.
+  /// Scheduling column; "none" (kNoSchedule): no column, ρ ≡ rho_offset (one grid
+  /// point, an LTI model).
+  std::string schedule = "payload";
   /// Added to the scheduling column to give ρ: m₃ = 0.2 kg for a `payload` column
   /// (ρ = m₃ + m_p, docs/plant.md), 0 for a column that already holds ρ. Finite.
   double rho_offset = 0.2;
@@ -42,6 +47,7 @@ struct LogData {
   std::vector<std::string> input_names;   ///< nu column names.
   std::vector<std::string> output_names;  ///< ny column names.
   std::string schedule_name;              ///< Scheduling column name.
+  std::string schedule_unit = "kg";       ///< Unit of ρ in messages ("" for none).
 
   int samples() const { return static_cast<int>(t.size()); }  ///< N.
 };

@@ -9,6 +9,14 @@
 #include "ampc/common/number_text.h"
 
 namespace ampc {
+namespace {
+
+// " UNIT" of ρ for messages ("" when it has none).
+std::string Unit(const LogData& log) {
+  return log.schedule_unit.empty() ? "" : " " + log.schedule_unit;
+}
+
+}  // namespace
 
 std::vector<ScheduleSegment> SplitBySchedule(const Eigen::VectorXd& rho,
                                              double tolerance) {
@@ -82,6 +90,7 @@ LogSplit HoldOut(const LogData& log, double fraction, double tolerance, int min_
   f.input_names = log.input_names;
   f.output_names = log.output_names;
   f.schedule_name = log.schedule_name;
+  f.schedule_unit = log.schedule_unit;
   const int n = static_cast<int>(keep.size());
   f.t.resize(n);
   f.u.resize(n, log.u.cols());
@@ -170,10 +179,10 @@ LpvIdentificationResult IdentifyLpvModel(const LogData& log,
       }
       if (grid[i] < lo || grid[i] > hi) {
         throw InputError(log.file, "rho grid",
-                         "value " + SignificantText(grid[i], 10) +
-                             " kg is outside the identified range [" +
+                         "value " + SignificantText(grid[i], 10) + Unit(log) +
+                             " is outside the identified range [" +
                              SignificantText(lo, 10) + ", " + SignificantText(hi, 10) +
-                             "] kg of the log");
+                             "]" + Unit(log) + " of the log");
       }
       IdentifiedPoint p;
       p.rho = grid[i];
