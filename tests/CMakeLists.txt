@@ -40,10 +40,16 @@ ampc_add_test_suite(models
 
 ampc_add_test_suite(identification
   DEPS ampc::identification yaml-cpp)
+# It uses ampc::Plant (the plant table), which lpv_identification_test.cc's helper
+# function Plant would hide in one unity file.
+set_source_files_properties(identification/quadruple_tank_identify_test.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 
 ampc_add_test_suite(studies
   DEPS ampc::studies yaml-cpp)
 target_compile_definitions(ampc_studies_tests PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
+set_source_files_properties(studies/cli/identify_plant_cli_test.cc PROPERTIES
+  SKIP_UNITY_BUILD_INCLUSION ON)
 add_dependencies(ampc_studies_tests ampc)
 
 if(AMPC_TEST_DOWNSTREAM)

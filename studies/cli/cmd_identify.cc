@@ -11,6 +11,7 @@
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/identification/identify_log.h"
 #include "ampc/models/plant_parameters.h"
+#include "ampc/models/plants/plant.h"
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
@@ -38,10 +39,16 @@ struct IdentifyOptions {
   std::string params_file;
   std::string validation_csv;
   std::string out;
+  std::string plant;    // --plant: the row whose names are the defaults
+  std::string detrend;  // none | mean; empty: mean with a --plant other than the robot
+  const CLI::App* app = nullptr;  // to tell the options given from their defaults
 };
 
+// " UNIT" for a scheduling value in the report ("" when it has none).
+std::string UnitText(const std::string& unit) { return unit.empty() ? "" : " " + unit; }
+
 void PrintValidation(std::ostream& os, const std::vector<PointValidation>& vals,
-                     const LpvFile& file, int k_steps) {
+                     const LpvFile& file, int k_steps, const std::string& unit) {
   if (vals.empty()) {
     os << "Validation: no held-out data (segments too short, or "
           "--validation-fraction 0)\n";
@@ -54,11 +61,12 @@ void PrintValidation(std::ostream& os, const std::vector<PointValidation>& vals,
     for (int o = 0; o < file.ny(); ++o) {
       const OutputValidationSummary& s = v.outputs[static_cast<std::size_t>(o)];
       std::snprintf(line, sizeof line,
-                    "  rho = %.6g kg  %-12s one-step %7.3f %%  %d-step %7.3f %%  max |r| "
+                    "  rho = %.6g%s  %-12s one-step %7.3f %%  %d-step %7.3f %%  max |r| "
                     "%.3f (bound %.3f, %d lags outside): %s\n",
-                    v.rho, file.outputs[static_cast<std::size_t>(o)].c_str(),
-                    s.one_step_fit, k_steps, s.k_step_fit, s.max_autocorrelation, s.bound,
-                    s.lags_outside, s.white ? "white" : "NOT white");
+                    v.rho, UnitText(unit).c_str(),
+                    file.outputs[static_cast<std::size_t>(o)].c_str(), s.one_step_fit,
+                    k_steps, s.k_step_fit, s.max_autocorrelation, s.bound, s.lags_outside,
+                    s.white ? "white" : "NOT white");
       os << line;
     }
   }
@@ -69,18 +77,18 @@ void PrintReport(std::ostream& os, const LpvIdentificationResult& r, const LogDa
   os << "Identified LPV model from " << log.file << ": " << log.samples()
      << " samples, Ts = " << log.ts << " s, order " << r.fit_settings.order
      << " per output, predictor " << to_string(r.fit_settings.form) << "\n";
+  const std::string unit = UnitText(log.schedule_unit);
   os << "Segments of constant rho:\n";
   for (const ScheduleSegment& s : r.segments) {
-    std::snprintf(line, sizeof line,
-                  "  t = [%.6g, %.6g] s  rho = %.6g kg  %d samples%s\n", log.t(s.begin),
-                  log.t(s.end - 1), s.rho, s.samples(),
+    std::snprintf(line, sizeof line, "  t = [%.6g, %.6g] s  rho = %.6g%s  %d samples%s\n",
+                  log.t(s.begin), log.t(s.end - 1), s.rho, unit.c_str(), s.samples(),
                   s.used ? "" : "  (too short, not fitted)");
     os << line;
   }
   os << "Grid points:\n";
   for (const IdentifiedPoint& p : r.points) {
-    std::snprintf(line, sizeof line, "  rho = %.6g kg: %s, continuous model %s\n", p.rho,
-                  p.fit ? "identified" : "interpolated",
+    std::snprintf(line, sizeof line, "  rho = %.6g%s: %s, continuous model %s\n", p.rho,
+                  unit.c_str(), p.fit ? "identified" : "interpolated",
                   p.continuous.ok ? "available" : "not available");
     os << line;
     if (!p.continuous.ok) os << "    (" << p.continuous.reason << ")\n";
@@ -148,7 +156,8 @@ std::string IdentifyReport(const LogIdentification& result, int k_steps) {
   } else {
     PrintReport(report, *result.blackbox, result.split.fit);
   }
-  PrintValidation(report, result.validation, result.file, k_steps);
+  PrintValidation(report, result.validation, result.file, k_steps,
+                  result.split.fit.schedule_unit);
   if (result.identified_points == 1) {
     report << "The scheduling value never changes in the log: this is a one-point model "
               "(a controller uses it at every rho, unscheduled).\n";
@@ -169,19 +178,60 @@ int RunIdentify(const IdentifyOptions& o) {
     CheckOutputFile(o.order_scan_csv);
   }
   const bool grey = o.model == "greybox";
+  const auto given = [&o](const char* name) {
+    return o.app != nullptr && o.app->get_option(name)->count() > 0;
+  };
   LogColumns columns;
-  columns.inputs = o.inputs;
-  columns.outputs = !o.outputs.empty() ? o.outputs
-                    : grey             ? std::vector<std::string>{"x", "theta_cog"}
-                                       : std::vector<std::string>{"theta_cog"};
-  columns.schedule = o.schedule;
-  columns.rho_offset = o.schedule == "rho" ? 0.0 : o.m3;
+  std::string unit = "kg";
+  bool detrend = o.detrend == "mean";
+  // The robot's columns (a trace of `ampc simulate`) unless --plant names another row.
+  const bool robot = o.plant.empty() || o.plant == "robot";
+  std::shared_ptr<const Plant> plant;
+  if (robot) {
+    columns.inputs = o.inputs;
+    columns.outputs = !o.outputs.empty() ? o.outputs
+                      : grey             ? std::vector<std::string>{"x", "theta_cog"}
+                                         : std::vector<std::string>{"theta_cog"};
+    columns.schedule = o.schedule;
+    // m₃ turns a payload column into ρ; a column that is not a payload is ρ itself.
+    const bool payload = o.schedule == "payload" || given("--m3");
+    columns.rho_offset = payload ? o.m3 : 0.0;
+    if (!payload && o.schedule != "rho") unit = "";
+  } else {
+    if (grey) {
+      throw InputError("", "--model",
+                       "greybox: the plant '" + o.plant +
+                           "' declares no grey-box structure (only the robot's virtual "
+                           "pendulum has one); use --model blackbox");
+    }
+    plant = GetPlant(o.plant, "", "--plant");
+    const auto names = [](const std::vector<SignalSpec>& signals) {
+      std::vector<std::string> out;
+      for (const SignalSpec& s : signals) out.push_back(s.name);
+      return out;
+    };
+    columns.inputs = given("--input") ? o.inputs : names(plant->inputs());
+    columns.outputs = given("--output") ? o.outputs : names(plant->outputs());
+    columns.schedule = kNoSchedule;
+    for (const PlantParameterSpec& spec : plant->parameters()) {
+      if (spec.steps) {
+        columns.schedule = spec.name;
+        break;
+      }
+    }
+    if (given("--schedule")) columns.schedule = o.schedule;
+    const int index = plant->ParameterIndex(columns.schedule);
+    unit = index >= 0 ? plant->parameters()[static_cast<std::size_t>(index)].unit : "";
+    columns.rho_offset = given("--m3") ? o.m3 : 0.0;
+    detrend = o.detrend != "none";
+  }
   try {
     columns.Validate();
   } catch (const std::invalid_argument& e) {
     throw InputError("", "columns", e.what());
   }
-  const LogData log = ReadLogCsv(o.log, columns);
+  LogData log = ReadLogCsv(o.log, columns);
+  log.schedule_unit = unit;
   if (grey && (columns.inputs.size() != 1 || columns.outputs.size() != 2)) {
     throw InputError("", "--input/--output",
                      "the grey-box model needs one input (the wheel torque) and two "
@@ -209,6 +259,7 @@ int RunIdentify(const IdentifyOptions& o) {
   options.validation_fraction = o.validation_fraction;
   options.k_steps = o.k_steps;
   options.order_scan = grey ? 0 : o.order_scan;
+  options.detrend = detrend;
   options.checkpoint = [] { ThrowIfInterrupted(); };
   if (grey) {
     const PlantParameters params = LoadParamsOption(o.params_file);
@@ -217,7 +268,8 @@ int RunIdentify(const IdentifyOptions& o) {
     options.greybox.fit_friction = !o.no_friction;
     options.greybox.max_iterations = o.max_iterations;
   }
-  const LogIdentification result = IdentifyLog(log, options);
+  LogIdentification result = IdentifyLog(log, options);
+  if (plant && columns.schedule != kNoSchedule) result.file.parameter = columns.schedule;
 
   WriteFileAtomically(o.out, [&](std::ostream& os) { WriteLpvFile(os, result.file); });
   if (!o.validation_csv.empty()) {
@@ -273,18 +325,33 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
          "the log; others "
          "are interpolated)")
       ->delimiter(',');
-  sub->add_option("--input", opts->inputs, "Input column(s)")
+  opts->app = sub;
+  sub->add_option("--plant", opts->plant,
+                  "A row of the plant table (`ampc plants`): its input and output names "
+                  "and its first stepping parameter are the default columns (none: one "
+                  "grid point), the means removed (--detrend mean); blackbox only, "
+                  "except for the robot (its trace columns, as without --plant)");
+  sub->add_option("--detrend", opts->detrend,
+                  "none or mean: remove every input's and output's mean over each "
+                  "segment of constant rho (a log around an operating point; default: "
+                  "mean with a --plant other than the robot, none otherwise)")
+      ->check(CLI::IsMember({"none", "mean"}));
+  sub->add_option("--input,--inputs", opts->inputs, "Input column(s)")
       ->capture_default_str()
       ->delimiter(',');
-  sub->add_option("--output", opts->outputs,
-                  "Output column(s) (default: theta_cog; greybox: x,theta_cog)")
+  sub->add_option("--output,--outputs", opts->outputs,
+                  "Output column(s) (default: theta_cog; greybox: x,theta_cog; with "
+                  "--plant: the row's outputs)")
       ->delimiter(',');
   sub->add_option(
          "--schedule", opts->schedule,
-         "Scheduling column: a payload (rho = mass of the last link + payload) or "
-         "'rho'")
+         "Scheduling column: a payload (rho = mass of the last link + payload), "
+         "'rho', any other column (rho itself), or 'none' (rho constant: one grid "
+         "point); with --plant: its first stepping parameter")
       ->capture_default_str();
-  sub->add_option("--m3", opts->m3, "Mass of the last link added to a payload column, kg")
+  sub->add_option("--m3", opts->m3,
+                  "Mass of the last link added to the scheduling column, kg (default: "
+                  "to a column named payload only)")
       ->capture_default_str();
   sub->add_option("--order", opts->order, "Model order per output")
       ->capture_default_str()
