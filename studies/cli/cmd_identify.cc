@@ -33,6 +33,7 @@ struct IdentifyOptions {
   int min_segment = 50;
   double validation_fraction = 0.3;
   int k_steps = 20;
+  int burn_in = 100;
   int order_scan = 0;
   std::string order_scan_csv;
   bool no_friction = false;
@@ -258,6 +259,7 @@ int RunIdentify(const IdentifyOptions& o) {
   options.model = grey ? IdentifiedModelKind::kGreyBox : IdentifiedModelKind::kBlackBox;
   options.validation_fraction = o.validation_fraction;
   options.k_steps = o.k_steps;
+  options.burn_in = o.burn_in;
   options.order_scan = grey ? 0 : o.order_scan;
   options.detrend = detrend;
   options.checkpoint = [] { ThrowIfInterrupted(); };
@@ -306,6 +308,12 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
   sub->add_option("--k-step", opts->k_steps, "Horizon of the k-step validation, samples")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  sub->add_option("--burn-in", opts->burn_in,
+                  "Held-out samples not scored at the start of each held-out segment "
+                  "(the predictor forgets its unknown initial state; a few of the "
+                  "slowest time constants)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
   sub->add_option("--order-scan", opts->order_scan,
                   "blackbox: also fit orders 1..N and print their held-out fit and "
                   "residual whiteness (order selection)")
