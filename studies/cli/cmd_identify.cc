@@ -185,8 +185,10 @@ int RunIdentify(const IdentifyOptions& o) {
   LogColumns columns;
   std::string unit = "kg";
   bool detrend = o.detrend == "mean";
-  // The robot's columns (a trace of `ampc simulate`) unless --plant names another row.
-  const bool robot = o.plant.empty() || o.plant == "robot";
+  // The robot's columns (a trace of `ampc simulate`) unless --plant names another row
+  // (the robot's fidelities, as `simulate --plant` takes them, name the robot too).
+  const bool robot = o.plant.empty() || o.plant == "robot" || o.plant == "full" ||
+                     o.plant == "rigid" || o.plant == "pendulum";
   std::shared_ptr<const Plant> plant;
   if (robot) {
     columns.inputs = o.inputs;
@@ -338,7 +340,8 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
                   "A row of the plant table (`ampc plants`): its input and output names "
                   "and its first stepping parameter are the default columns (none: one "
                   "grid point), the means removed (--detrend mean); blackbox only, "
-                  "except for the robot (its trace columns, as without --plant)");
+                  "except for the robot (robot, full, rigid, pendulum: its trace "
+                  "columns, as without --plant)");
   sub->add_option("--detrend", opts->detrend,
                   "none or mean: remove every input's and output's mean over each "
                   "segment of constant rho (a log around an operating point; default: "
