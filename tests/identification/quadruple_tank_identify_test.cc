@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "ampc/identification/identify_log.h"
+#include "ampc/identification/tank_greybox.h"
 #include "ampc/models/plants/plant.h"
 #include "ampc/models/plants/plant_simulation.h"
 
@@ -111,6 +112,43 @@ TEST(QuadrupleTankIdentifyTest, MinimumPhasePolesWithinFivePercent) {
 
 TEST(QuadrupleTankIdentifyTest, NonMinimumPhasePolesWithinFivePercent) {
   ExpectPolesWithinFivePercent("nonminimum_phase");
+}
+
+// The grey box from a guess 20 % off in the outlets and 0.05 off in the valve splits:
+// the row's values back within 1 %, their 95 % intervals holding them.
+TEST(QuadrupleTankIdentifyTest, GreyBoxRecoversTheOutletsAndValveSplits) {
+  for (const std::string fidelity : {"minimum_phase", "nonminimum_phase"}) {
+    const auto plant = GetPlant("quadruple_tank", fidelity, "plant");
+    const LogData log = TankLog(*plant, 3000, 1.0, 0.15, 15, 0.01, 3);
+    const Eigen::VectorXd truth = plant->DefaultParameters();
+    Eigen::VectorXd guess = truth;
+    for (const char* name : {"a1", "a2", "a3", "a4"})
+      guess(plant->ParameterIndex(name)) *= 1.2;
+    guess(plant->ParameterIndex("gamma1")) -= 0.05;
+    guess(plant->ParameterIndex("gamma2")) += 0.05;
+    const TankGreyBoxFit fit = FitQuadrupleTankGreyBox(log, *plant, guess);
+    ASSERT_TRUE(fit.covariance_available) << fidelity;
+    ASSERT_EQ(fit.quantities.size(), 6u);
+    for (const EstimatedQuantity& q : fit.quantities) {
+      const double t = truth(plant->ParameterIndex(q.name));
+      std::printf("%s %s: %.5f +- %.5f (true %.5f)\n", fidelity.c_str(), q.name.c_str(),
+                  q.value, 1.96 * q.std, t);
+      EXPECT_NEAR(q.value, t, 0.01 * t) << fidelity << " " << q.name;
+      EXPECT_LE(q.low, t) << q.name;
+      EXPECT_GE(q.high, t) << q.name;
+    }
+    EXPECT_GT(fit.fit_percent(0), 90.0);
+    // The file's model is the row's linearization at the estimates: its poles those of
+    // the row's at the true values within 1 %.
+    ASSERT_EQ(fit.file.points.size(), 1u);
+    const auto [x0, u0] = plant->Equilibrium(truth);
+    Eigen::VectorXd poles = plant->Linearize(x0, u0, truth).A.eigenvalues().real();
+    Eigen::VectorXd found = fit.file.points[0].continuous->A.eigenvalues().real();
+    std::sort(poles.data(), poles.data() + 4);
+    std::sort(found.data(), found.data() + 4);
+    for (int i = 0; i < 4; ++i)
+      EXPECT_NEAR(found(i), poles(i), 0.01 * std::abs(poles(i)));
+  }
 }
 
 }  // namespace
