@@ -186,7 +186,7 @@ TankGreyBoxFit FitQuadrupleTankGreyBox(const LogData& log, const Plant& plant,
   file.inputs = log.input_names;
   file.outputs = log.output_names;
   LpvFilePoint point;
-  point.rho = log.rho.mean();
+  point.rho = log.rho(0);
   point.continuous = cont;
   point.discrete = DiscretizeZoh(cont, log.ts);
   point.x_op = x0;

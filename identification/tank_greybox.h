@@ -41,7 +41,8 @@ struct TankGreyBoxFit {
 
 /// Fits the grey box of the file comment to a log with inputs (v1, v2) and outputs
 /// (h1, h2) in the row's units, from the row's parameters `p` (the initial guess of the
-/// estimated ones). The file holds one point at the log's mean ρ: the row's
+/// estimated ones); the log is one operating point (its ρ, the first sample's, is not
+/// read otherwise). The file holds one point at that ρ: the row's
 /// linearization at the equilibrium of the mean voltages and the estimates
 /// (continuous, and discrete by zero-order hold at the log's ts; states h1…h4), its
 /// operating point in x_op, u_op and the estimates in its fit map.

@@ -10,6 +10,7 @@
 #include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/identification/identify_log.h"
+#include "ampc/identification/tank_greybox.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plants/plant.h"
 #include "ampc/studies/cli/commands_internal.h"
@@ -40,8 +41,9 @@ struct IdentifyOptions {
   std::string params_file;
   std::string validation_csv;
   std::string out;
-  std::string plant;    // --plant: the row whose names are the defaults
-  std::string detrend;  // none | mean; empty: mean with a --plant other than the robot
+  std::string plant;     // --plant: the row whose names are the defaults
+  std::string fidelity;  // --fidelity: the row's fidelity (its parameter defaults)
+  std::string detrend;   // none | mean; empty: mean with a --plant other than the robot
   const CLI::App* app = nullptr;  // to tell the options given from their defaults
 };
 
@@ -169,6 +171,54 @@ std::string IdentifyReport(const LogIdentification& result, int k_steps) {
 
 namespace {
 
+// `--model greybox --plant quadruple_tank`: the outlets and valve splits.
+int RunTankGreyBox(const IdentifyOptions& o, const LogData& log, const Plant& plant) {
+  if (log.u.cols() != 2 || log.y.cols() != 2) {
+    throw InputError("", "--input/--output",
+                     "the quadruple tank's grey box needs two inputs (v1, v2) and two "
+                     "outputs (h1, h2)");
+  }
+  if (o.detrend == "mean") {
+    throw InputError("", "--detrend",
+                     "the quadruple tank's grey box fits absolute levels");
+  }
+  if (log.rho.maxCoeff() - log.rho.minCoeff() > 1e-6) {
+    throw InputError(log.file, log.schedule_name,
+                     "changes in the log: the quadruple tank's grey box fits one valve "
+                     "setting (one log per setting)");
+  }
+  const TankGreyBoxFit fit =
+      FitQuadrupleTankGreyBox(log, plant, plant.DefaultParameters(), o.max_iterations);
+  if (!fit.covariance_available) {
+    throw InputError(log.file, "excitation",
+                     "an excitation too weak to identify the quadruple tank's outlets "
+                     "and valve splits (rank-deficient Jacobian); step both pumps");
+  }
+  WriteFileAtomically(o.out, [&](std::ostream& os) { WriteLpvFile(os, fit.file); });
+  char line[256];
+  std::cout
+      << "Grey-box model (quadruple tank: outlets and valve splits, output error on "
+         "the nonlinear equations) from "
+      << log.file << ": " << log.samples() << " samples, Ts = " << log.ts << " s, "
+      << fit.iterations << " iterations, " << fit.termination << "\n";
+  for (const EstimatedQuantity& q : fit.quantities) {
+    std::snprintf(line, sizeof line, "  %-8s %12.6g %-5s +- %.3g (95 %%: [%.6g, %.6g])\n",
+                  q.name.c_str(), q.value, q.unit.c_str(), 1.96 * q.std, q.low, q.high);
+    std::cout << line;
+  }
+  for (int j = 0; j < 2; ++j) {
+    std::snprintf(line, sizeof line,
+                  "  %-8s simulation fit %7.3f %%  residual RMS %.4g\n",
+                  log.output_names[static_cast<std::size_t>(j)].c_str(),
+                  fit.fit_percent(j), fit.residual_rms(j));
+    std::cout << line;
+  }
+  std::cout << "  (the model file: the linearization at the equilibrium of the mean "
+               "voltages; no held-out validation)\n";
+  std::cout << "Wrote " << o.out << "\n";
+  return 0;
+}
+
 int RunIdentify(const IdentifyOptions& o) {
   CheckOutputFile(o.out);
   if (!o.order_scan_csv.empty()) {
@@ -201,13 +251,14 @@ int RunIdentify(const IdentifyOptions& o) {
     columns.rho_offset = payload ? o.m3 : 0.0;
     if (!payload && o.schedule != "rho") unit = "";
   } else {
-    if (grey) {
+    plant = GetPlant(o.plant, o.fidelity, "--plant");
+    if (grey && plant->name() != "quadruple_tank") {
       throw InputError("", "--model",
                        "greybox: the plant '" + o.plant +
-                           "' declares no grey-box structure (only the robot's virtual "
-                           "pendulum has one); use --model blackbox");
+                           "' declares no grey-box structure (the robot's virtual "
+                           "pendulum and the quadruple tank's outlets and valves have "
+                           "one); use --model blackbox");
     }
-    plant = GetPlant(o.plant, "", "--plant");
     const auto names = [](const std::vector<SignalSpec>& signals) {
       std::vector<std::string> out;
       for (const SignalSpec& s : signals) out.push_back(s.name);
@@ -226,7 +277,7 @@ int RunIdentify(const IdentifyOptions& o) {
     const int index = plant->ParameterIndex(columns.schedule);
     unit = index >= 0 ? plant->parameters()[static_cast<std::size_t>(index)].unit : "";
     columns.rho_offset = given("--m3") ? o.m3 : 0.0;
-    detrend = o.detrend != "none";
+    detrend = !grey && o.detrend != "none";  // the tank's grey box fits absolute levels
   }
   try {
     columns.Validate();
@@ -235,6 +286,7 @@ int RunIdentify(const IdentifyOptions& o) {
   }
   LogData log = ReadLogCsv(o.log, columns);
   log.schedule_unit = unit;
+  if (grey && plant) return RunTankGreyBox(o, log, *plant);
   if (grey && (columns.inputs.size() != 1 || columns.outputs.size() != 2)) {
     throw InputError("", "--input/--output",
                      "the grey-box model needs one input (the wheel torque) and two "
@@ -301,7 +353,8 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
       ->required();
   sub->add_option("--model", opts->model,
                   "blackbox (ARMAX per output, Ceres) or greybox (the virtual pendulum's "
-                  "physical parameters, continuous time; outputs position and lean)")
+                  "physical parameters, continuous time; outputs position and lean; "
+                  "with --plant quadruple_tank: its outlets and valve splits)")
       ->capture_default_str()
       ->check(CLI::IsMember({"blackbox", "greybox"}));
   sub->add_option("--validation-fraction", opts->validation_fraction,
@@ -342,6 +395,9 @@ void RegisterIdentifyCommand(CLI::App& app, Action* action) {
                   "grid point), the means removed (--detrend mean); blackbox only, "
                   "except for the robot (robot, full, rigid, pendulum: its trace "
                   "columns, as without --plant)");
+  sub->add_option("--fidelity", opts->fidelity,
+                  "With --plant: the row's fidelity, whose parameter defaults are the "
+                  "grey box's known values and initial guess (default: the row's first)");
   sub->add_option("--detrend", opts->detrend,
                   "none or mean: remove every input's and output's mean over each "
                   "segment of constant rho (a log around an operating point; default: "

@@ -122,6 +122,26 @@ TEST(IdentifyPlantCliTest, QuadrupleTankPolesWithinFivePercentOfTheLinearization
   }
 }
 
+// The grey box on the same kind of log: the outlets and valve splits of the row.
+TEST(IdentifyPlantCliTest, QuadrupleTankGreyBoxGivesTheRowsOutletsAndValves) {
+  const fs::path dir = fs::path(testing::TempDir()) / "ampc_identify_tank_grey";
+  fs::create_directories(dir);
+  WriteTankLog(dir / "tank.csv", 3000, true);
+  const std::string model = (dir / "grey.yaml").string();
+  std::string out;
+  ASSERT_EQ(RunAmpc("identify --plant quadruple_tank --model greybox --log " +
+                        (dir / "tank.csv").string() + " --out " + model,
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("gamma1"), std::string::npos) << out;
+  const YAML::Node fit = YAML::LoadFile(model)["points"][0]["fit"];
+  EXPECT_NEAR(fit["a1"].as<double>(), 0.071, 0.01 * 0.071) << out;
+  EXPECT_NEAR(fit["a4"].as<double>(), 0.057, 0.01 * 0.057) << out;
+  EXPECT_NEAR(fit["gamma1"].as<double>(), 0.70, 0.01 * 0.70) << out;
+  EXPECT_NEAR(fit["gamma2"].as<double>(), 0.60, 0.01 * 0.60) << out;
+}
+
 TEST(IdentifyPlantCliTest, ColumnsByNameAndErrorsNamingFileAndColumn) {
   const fs::path dir = fs::path(testing::TempDir()) / "ampc_identify_tank_columns";
   fs::create_directories(dir);
@@ -141,7 +161,7 @@ TEST(IdentifyPlantCliTest, ColumnsByNameAndErrorsNamingFileAndColumn) {
                     &out),
             2);
   EXPECT_NE(out.find("nogamma.csv: h3: column missing"), std::string::npos) << out;
-  EXPECT_EQ(RunAmpc("identify --plant quadruple_tank --model greybox --log " + log +
+  EXPECT_EQ(RunAmpc("identify --plant cart_pole --model greybox --log " + log +
                         " --out " + never,
                     &out),
             2);
