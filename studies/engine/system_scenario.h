@@ -9,6 +9,7 @@
 /// instance on the robot's row.
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,22 @@
 #include "ampc/studies/engine/closed_loop.h"
 
 namespace ampc {
+
+/// What SystemScenario::Validate throws: a std::invalid_argument whose what() reads
+/// "FIELD: PROBLEM", with the field ("scenario.references.h3") and the problem apart so
+/// that a file reader can report InputError(file, field, problem).
+class ScenarioFieldError : public std::invalid_argument {
+ public:
+  /// @param field the field in the file's terms; @param problem what is wrong.
+  ScenarioFieldError(const std::string& field, const std::string& problem)
+      : std::invalid_argument(field + ": " + problem), field_(field), problem_(problem) {}
+  const std::string& field() const { return field_; }      ///< The field.
+  const std::string& problem() const { return problem_; }  ///< What is wrong.
+
+ private:
+  std::string field_;
+  std::string problem_;
+};
 
 /// A signal of time given by breakpoints (t, value): held between them (steps) or
 /// interpolated linearly (ramps, piecewise linear); the first value holds before the
