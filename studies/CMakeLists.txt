@@ -23,7 +23,7 @@ install(TARGETS ampc EXPORT ampcTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BIND
 # build tree mirrors that layout: the scripts are copied to build/share/ampc/scripts, which
 # studies/ampc, studies/libampc_studies.so and the test programs reach by the same path.
 set(AMPC_FIGURE_SCRIPTS plot_study.py plot_sweep.py plot_validation.py plot_order_scan.py
-                        plot_fair.py)
+                        plot_fair.py plot_system.py)
 set(_ampc_scripts_dir "${CMAKE_INSTALL_DATADIR}/ampc/scripts")
 file(RELATIVE_PATH _ampc_scripts_from_bin "/prefix/${CMAKE_INSTALL_BINDIR}" "/prefix/${_ampc_scripts_dir}")
 file(RELATIVE_PATH _ampc_scripts_from_lib "/prefix/${CMAKE_INSTALL_LIBDIR}" "/prefix/${_ampc_scripts_dir}")

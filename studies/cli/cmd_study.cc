@@ -35,6 +35,8 @@ void ThrowIfRunsFailed(const std::vector<std::string>& failed,
                            report.string() + "); the first: " + failed.front());
 }
 
+}  // namespace
+
 // "A..B" (inclusive) or "a,b,c": non-negative integers, none repeated.
 std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string& field) {
   std::vector<std::uint64_t> seeds;
@@ -68,13 +70,12 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string
   return seeds;
 }
 
-}  // namespace
-
 void RegisterStudyCommand(CLI::App& app, Action* action) {
   CLI::App* study =
       app.add_subcommand("study", "Run a study of the cascades on a scenario");
   study->require_subcommand(1);
   AddIdentifiedStudyCommand(study, action);
+  AddSystemStudyCommand(study, action);
   CLI::App* paper = study->add_subcommand(
       "paper",
       "The paper's comparison: every configured cascade on the `paper` scenario");

@@ -3,6 +3,7 @@
 // Registration of the `ampc` subcommands; private to the studies module. Each
 // subcommand lives in its own cmd_NAME.cc and adds itself to the app here.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -39,6 +40,11 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action);
 void RegisterSweepCommand(CLI::App& app, Action* action);
 /// `study identified` (cmd_study_identified.cc), added under `study`.
 void AddIdentifiedStudyCommand(CLI::App* study, Action* action);
+/// `study run` (cmd_study_run.cc), added under `study`.
+void AddSystemStudyCommand(CLI::App* study, Action* action);
+/// Noise seeds of the option `field`: "A..B" (inclusive) or "a,b,c", none repeated
+/// (cmd_study.cc). @throws InputError naming `field`.
+std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string& field);
 
 /// Adds the subcommand `name` whose options live in an Options object (returned, for
 /// the caller to declare them on) and whose action is run(options).

@@ -671,4 +671,12 @@ StudyConfig LoadStudyConfig(const std::filesystem::path& path) {
   return FromNode(yaml::LoadFile(path.string()), path.string());
 }
 
+ControllerSettings ParseControllerSection(const std::string& yaml_text,
+                                          const std::string& file,
+                                          const std::string& name) {
+  const YAML::Node node =
+      yaml_text.empty() ? YAML::Node() : yaml::LoadText(yaml_text, file);
+  return ParseSection(node, file, DefaultSettings(name));
+}
+
 }  // namespace ampc

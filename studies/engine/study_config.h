@@ -165,4 +165,11 @@ std::string StudyConfigYaml(const StudyConfig& config);
 /// spaces.
 std::string ControllerSettingsYaml(const ControllerSettings& settings, int indent = 0);
 
+/// The section of controller `name` from YAML text over its defaults (the defaults for
+/// empty or null text), read and validated as a study file's `NAME: {...}` section.
+/// @throws InputError(file, "NAME.KEY", problem) as LoadStudyConfig.
+ControllerSettings ParseControllerSection(const std::string& yaml_text,
+                                          const std::string& file,
+                                          const std::string& name);
+
 }  // namespace ampc

@@ -10,6 +10,7 @@
 
 #include "ampc/common/number_text.h"
 #include "ampc/core/loops/metrics.h"
+#include "ampc/models/plants/plant_simulation.h"
 #include "ampc/studies/engine/interrupt.h"
 
 namespace ampc {
@@ -27,17 +28,6 @@ std::string SystemVectorText(const Eigen::VectorXd& v) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + NumberText(v(i));
   return s + "]";
-}
-
-// One classical RK4 step of ẋ = f(x, u; p) over h, u and p held.
-Eigen::VectorXd SystemRk4Step(const Plant& plant, const Eigen::VectorXd& x,
-                              const Eigen::VectorXd& u, const Eigen::VectorXd& p,
-                              double h) {
-  const Eigen::VectorXd k1 = plant.Derivative(x, u, p);
-  const Eigen::VectorXd k2 = plant.Derivative(x + 0.5 * h * k1, u, p);
-  const Eigen::VectorXd k3 = plant.Derivative(x + 0.5 * h * k2, u, p);
-  const Eigen::VectorXd k4 = plant.Derivative(x + h * k3, u, p);
-  return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
 // Standard normal numbers from one seeded mt19937_64 stream by Box–Muller, as
@@ -183,6 +173,8 @@ SystemRunResult RunSystemLoop(const Plant& plant, const Eigen::VectorXd& p0,
     }
     plant.InputLimits(p, &u_min, &u_max);
     row.u = u.cwiseMax(u_min).cwiseMin(u_max);
+    row.at_limit =
+        ((row.u.array() >= u_max.array()) || (row.u.array() <= u_min.array())).any();
     Eigen::VectorXd u_plant = row.u;
     for (const auto& [i, schedule] : disturbances)
       u_plant(i) += schedule->At(t + 1e-9 * ts);
@@ -200,9 +192,7 @@ SystemRunResult RunSystemLoop(const Plant& plant, const Eigen::VectorXd& p0,
       const double span = t_next - t_now;
       const int steps =
           std::max(1, static_cast<int>(std::ceil(span / scenario.integration.dt - 1e-9)));
-      const double h = span / steps;
-      for (int s = 0; s < steps && x.allFinite(); ++s)
-        x = SystemRk4Step(plant, x, u_plant, p, h);
+      x = StepPlantRk4(plant, x, u_plant, p, span, steps);
       t_now = t_next;
       apply_events_until(t_now);
       if (!x.allFinite()) break;
@@ -255,7 +245,7 @@ SystemMetrics ComputeSystemMetrics(const Plant& plant, const std::vector<SystemR
     const Eigen::VectorXd du = r.u - u_eq;
     m.isci += du.squaredNorm() * ts;
     m.peak_u = std::max(m.peak_u, du.size() ? du.cwiseAbs().maxCoeff() : 0.0);
-    if (r.controller.u.size() == r.u.size() && r.controller.u != r.u) ++saturated;
+    if (r.at_limit) ++saturated;
     if (r.controller.has_qp) {
       ++m.qp_steps;
       qp_times.push_back(r.controller.qp_time_us);

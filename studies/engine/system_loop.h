@@ -28,6 +28,7 @@ struct SystemRow {
   Eigen::VectorXd r;           ///< References (ny).
   Eigen::VectorXd u;           ///< Applied (saturated) input (nu), disturbance excluded.
   Eigen::VectorXd scheduling;  ///< The stepping parameters' values.
+  bool at_limit = false;       ///< Some applied input is at one of its limits.
   SystemControlOutput controller;  ///< What the controller returned (diagnostics).
 };
 

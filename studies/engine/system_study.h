@@ -47,6 +47,25 @@ SystemStudyConfig LoadSystemStudyConfig(const std::string& path);
 SystemStudyConfig ParseSystemStudyConfig(const std::string& text,
                                          const std::string& file);
 
+/// LoadSystemStudyConfig with the plant replaced by the row `plant_override` (`--plant`;
+/// "" keeps the file's): the file's fidelity and plant parameters are kept where the new
+/// row has them (and validly), the rest at the row's defaults; the scenario's names are
+/// then checked against the new row. @throws InputError as LoadSystemStudyConfig.
+SystemStudyConfig LoadSystemStudyConfig(const std::string& path,
+                                        const std::string& plant_override);
+/// ParseSystemStudyConfig with the plant replaced, as the overload above.
+SystemStudyConfig ParseSystemStudyConfig(const std::string& text, const std::string& file,
+                                         const std::string& plant_override);
+
+/// The SystemContext a study's controllers are designed for: its plant and parameters,
+/// scenario.ts, the plant's stepping parameters as scheduling names and the equilibrium
+/// at the parameters. @throws InputError("", "plant", ...) when the row has none there.
+SystemContext MakeSystemContext(const SystemStudyConfig& config);
+
+/// The whole configuration as YAML that ParseSystemStudyConfig reads back to an equal
+/// one (what config.yaml holds): every plant parameter, every field of each section.
+std::string SystemStudyConfigYaml(const SystemStudyConfig& config);
+
 /// One controller over the seeds.
 struct SystemControllerResult {
   std::string controller;             ///< Row name.
@@ -69,5 +88,9 @@ SystemStudyResult RunSystemStudy(const SystemStudyConfig& config, int threads = 
 /// unless `figures` is false) into `out`, atomically (as study paper does).
 void WriteSystemStudy(const SystemStudyResult& result, const std::string& out,
                       bool figures);
+
+/// "CONTROLLER: noise seed S: MESSAGE" of every run that threw (kept as
+/// SystemMetrics::error, no data point), in result order.
+std::vector<std::string> FailedSystemRuns(const SystemStudyResult& result);
 
 }  // namespace ampc
