@@ -1,9 +1,10 @@
 # `ampc study run` on the cart-pole of the plant table (`ampc plants` lists its names):
 # LQG and linear MPC on two cart position steps, the pole starting tilted and a mass
 # added at the pole's tip mid-run, over three noise seeds.
-#   build/release/studies/ampc study run --config examples/studies/cart_pole.yaml --out out/cart_pole
+#   build/release/studies/ampc study run --config examples/studies/cart_pole.yaml --out cart_pole_study
 plant: {model: cart_pole, mass_pole: 0.1, half_length: 0.5}
 controllers: [lqg, mpc]
+mpc: {prediction_horizon: 50, control_horizon: 10}   # 1 s ahead at ts = 0.02 s
 scenario:
   duration: 12
   ts: 0.02
