@@ -691,6 +691,10 @@ void WriteSystemStudy(const SystemStudyResult& result, const std::string& out,
   folder.Publish();
 }
 
+std::string SystemStudyMetricsJson(const SystemStudyResult& result) {
+  return SystemMetricsJson(result);
+}
+
 std::vector<std::string> FailedSystemRuns(const SystemStudyResult& result) {
   std::vector<std::string> failed;
   for (const SystemControllerResult& cr : result.results) {

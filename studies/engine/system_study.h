@@ -89,6 +89,11 @@ SystemStudyResult RunSystemStudy(const SystemStudyConfig& config, int threads = 
 void WriteSystemStudy(const SystemStudyResult& result, const std::string& out,
                       bool figures);
 
+/// The text of metrics.json: the plant, its parameters, the names and units of its
+/// states, inputs, outputs and stepping parameters, and per controller the metrics of
+/// each seed's run (docs/any-plant.md lists the keys).
+std::string SystemStudyMetricsJson(const SystemStudyResult& result);
+
 /// "CONTROLLER: noise seed S: MESSAGE" of every run that threw (kept as
 /// SystemMetrics::error, no data point), in result order.
 std::vector<std::string> FailedSystemRuns(const SystemStudyResult& result);
