@@ -1,10 +1,12 @@
 #include "ampc/studies/engine/system_loop.h"
 
 #include <cmath>
+#include <csignal>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/system_scenario.h"
 #include "support/system_test_plants.h"
 
@@ -252,6 +254,34 @@ TEST(ComputeSystemMetrics, SettlingOfAStepAndTheScale) {
   EXPECT_NEAR(m.iae[0], iae, 1e-9);
   EXPECT_NEAR(m.iae_total, iae / 0.5, 1e-9);
   EXPECT_EQ(m.mae[0], 0.5);
+}
+
+TEST(RunSystemLoop, RampReferenceAndAnInputAtItsLimit) {
+  // A ramp 0 → 1 over [0.2, 0.7] s; the controller asks for exactly the limit 10 (the
+  // way a controller that saturates itself does): counted as at the limit.
+  const auto plant = MakeEngineFirstOrderPlant();
+  SystemScenario s = Short();
+  s.references = {{"x", SignalSchedule{{{0.2, 0.0}, {0.7, 1.0}}, true}}};
+  ProportionalTestController c(Eigen::VectorXd::Zero(1), 0.0, 10.0);
+  const SystemRunResult run =
+      RunSystemLoop(*plant, EngineFirstOrderParameters(0.0, 0.0), s, c);
+  EXPECT_EQ(run.rows[10].r(0), 0.0);
+  EXPECT_NEAR(run.rows[45].r(0), 0.5, 1e-9);
+  EXPECT_EQ(run.rows[90].r(0), 1.0);
+  EXPECT_EQ(run.metrics.saturation_fraction, 1.0);
+  EXPECT_TRUE(run.rows[0].at_limit);
+  EXPECT_TRUE(run.metrics.settling_s.empty());  // a ramp has no step to settle after
+}
+
+TEST(RunSystemLoop, AnInterruptIsNotSwallowed) {
+  ClearInterrupt();
+  InterruptHandler handler;
+  ::raise(SIGTERM);
+  const auto plant = MakeEngineFirstOrderPlant();
+  ProportionalTestController c(Eigen::VectorXd::Zero(1), 1.0);
+  EXPECT_THROW(RunSystemLoop(*plant, EngineFirstOrderParameters(), Short(), c),
+               Interrupted);
+  ClearInterrupt();
 }
 
 }  // namespace
