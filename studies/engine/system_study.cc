@@ -206,6 +206,7 @@ SystemStudyConfig FromSystemNode(const YAML::Node& root, const std::string& file
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
   yaml::RejectUnknownKeys(root, top, file, "");
   SystemStudyConfig c;
+  c.source = file;
   if (!root["plant"]) {
     throw InputError(file, "plant", "missing (plant: {model: NAME, PARAMETER: value})");
   }
@@ -224,17 +225,10 @@ SystemStudyConfig FromSystemNode(const YAML::Node& root, const std::string& file
     const std::string field = "controllers[" + std::to_string(i) + "]";
     const std::string name =
         yaml::As<std::string>(list[i], file, field, "a controller name");
-    std::shared_ptr<const ControllerDefinition> row;
     try {
-      row = GetController(name, field);
+      GetController(name, field);
     } catch (const InputError& e) {
       throw InputError(file, e.field(), e.problem());
-    }
-    if (!row->build_system) {
-      throw InputError(file, field,
-                       "controller '" + name +
-                           "' runs on the robot's cascade loop only (it has no factory "
-                           "for any plant: use `ampc study paper`)");
     }
     if (std::find(names.begin(), names.end(), name) != names.end()) {
       throw InputError(file, "controllers", "controller '" + name + "' is listed twice");
@@ -620,9 +614,23 @@ SystemContext MakeSystemContext(const SystemStudyConfig& config) {
 }
 
 SystemStudyResult RunSystemStudy(const SystemStudyConfig& config, int threads) {
-  const SystemContext context = MakeSystemContext(config);
+  SystemContext context;
+  try {
+    context = MakeSystemContext(config);
+  } catch (const InputError& e) {
+    throw InputError(config.source, e.field(), e.problem());
+  }
   // Each design once before the runs: a design that fails stops the study here.
-  for (const ControllerSettings& s : config.controllers) s.BuildSystem(context);
+  for (const ControllerSettings& s : config.controllers) {
+    try {
+      s.BuildSystem(context);
+    } catch (const DesignError&) {
+      throw;
+    } catch (const InputError& e) {
+      if (!e.file().empty()) throw;
+      throw InputError(config.source, e.field(), e.problem());
+    }
+  }
   const std::size_t n_seeds = config.seeds.size();
   const std::size_t jobs = config.controllers.size() * n_seeds;
   std::vector<SystemRunResult> runs =

@@ -38,6 +38,7 @@ struct SystemStudyConfig {
   std::vector<ControllerSettings> controllers;  ///< In file order.
   SystemScenario scenario;                      ///< Validated against the plant.
   std::vector<std::uint64_t> seeds;             ///< Noise seeds (≥ 1 entry).
+  std::string source;  ///< The file (or origin) it was read from, for errors.
 };
 
 /// Reads a study file. @throws InputError(path, field, problem) for any bad field,
@@ -80,8 +81,8 @@ struct SystemStudyResult {
 
 /// Builds each controller (SystemContext from the config) and runs it over each seed,
 /// on `threads` threads (the same bytes whatever the count).
-/// @throws DesignError for a design that fails; InputError for a controller without
-///         build_system.
+/// @throws DesignError for a design that fails; InputError (naming config.source) for
+///         a controller without build_system or that refuses the plant.
 SystemStudyResult RunSystemStudy(const SystemStudyConfig& config, int threads = 1);
 
 /// Writes metrics.json, report.md, config.yaml, traces/NAME[_seedS].csv (and figures

@@ -148,11 +148,6 @@ TEST(SystemStudyConfig, ErrorsNameTheField) {
   EXPECT_NE(ErrorOf("plant: {model: engine_first_order}\ncontrollers: [nope]")
                 .find("s.yaml: controllers[0]: unknown controller"),
             std::string::npos);
-  // A cascade of the robot has no factory for any plant.
-  EXPECT_NE(ErrorOf("plant: {model: engine_first_order}\ncontrollers: [pid_pid]")
-                .find("s.yaml: controllers[0]: controller 'pid_pid' runs on the robot's "
-                      "cascade loop only"),
-            std::string::npos);
   EXPECT_EQ(ErrorOf("controllers: [engine_test_p]"),
             "s.yaml: plant: missing (plant: {model: NAME, PARAMETER: value})");
   EXPECT_EQ(ErrorOf("plant: {model: engine_first_order}"),
@@ -210,6 +205,20 @@ TEST(RunSystemStudy, SameResultWhateverTheThreadCount) {
     EXPECT_EQ(testing::ReadText(a / f), testing::ReadText(b / f)) << f;
   }
   EXPECT_FALSE(fs::exists(a / "figures"));
+}
+
+TEST(RunSystemStudy, AControllerRefusingThePlantNamesTheFile) {
+  RegisterTestRows();
+  // The robot's cascades run on the robot's row only.
+  const SystemStudyConfig c = ParseSystemStudyConfig(
+      "plant: {model: engine_first_order}\ncontrollers: [pid_pid]", "s.yaml");
+  try {
+    RunSystemStudy(c, 1);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "s.yaml");
+    EXPECT_NE(e.problem().find("pid_pid"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RunSystemStudy, DesignFailureIsADesignError) {
