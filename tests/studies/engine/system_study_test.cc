@@ -38,7 +38,7 @@ void RegisterTestRows() {
     gain.key = "gain";
     gain.doc = "proportional gain";
     gain.number = 5.0;
-    gain.Positive();
+    gain.Positive().Search(0.1, 100.0, true);
     c.settings = {gain};
     c.build_system = [](const ControllerSettings& s, const SystemContext& context) {
       if (s.Number("gain") > 1e6) throw std::invalid_argument("gain too large");
