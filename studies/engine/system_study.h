@@ -38,6 +38,7 @@ struct SystemStudyConfig {
   std::vector<ControllerSettings> controllers;  ///< In file order.
   SystemScenario scenario;                      ///< Validated against the plant.
   std::vector<std::uint64_t> seeds;             ///< Noise seeds (≥ 1 entry).
+  std::string source;  ///< The file (or origin) it was read from, for errors.
 };
 
 /// Reads a study file. @throws InputError(path, field, problem) for any bad field,
@@ -46,6 +47,25 @@ SystemStudyConfig LoadSystemStudyConfig(const std::string& path);
 /// The same from YAML (or JSON) text; `file` names it in errors ("<dict>" from Python).
 SystemStudyConfig ParseSystemStudyConfig(const std::string& text,
                                          const std::string& file);
+
+/// LoadSystemStudyConfig with the plant replaced by the row `plant_override` (`--plant`;
+/// "" keeps the file's): the file's fidelity and plant parameters are kept where the new
+/// row has them (and validly), the rest at the row's defaults; the scenario's names are
+/// then checked against the new row. @throws InputError as LoadSystemStudyConfig.
+SystemStudyConfig LoadSystemStudyConfig(const std::string& path,
+                                        const std::string& plant_override);
+/// ParseSystemStudyConfig with the plant replaced, as the overload above.
+SystemStudyConfig ParseSystemStudyConfig(const std::string& text, const std::string& file,
+                                         const std::string& plant_override);
+
+/// The SystemContext a study's controllers are designed for: its plant and parameters,
+/// scenario.ts, the plant's stepping parameters as scheduling names and the equilibrium
+/// at the parameters. @throws InputError("", "plant", ...) when the row has none there.
+SystemContext MakeSystemContext(const SystemStudyConfig& config);
+
+/// The whole configuration as YAML that ParseSystemStudyConfig reads back to an equal
+/// one (what config.yaml holds): every plant parameter, every field of each section.
+std::string SystemStudyConfigYaml(const SystemStudyConfig& config);
 
 /// One controller over the seeds.
 struct SystemControllerResult {
@@ -61,13 +81,22 @@ struct SystemStudyResult {
 
 /// Builds each controller (SystemContext from the config) and runs it over each seed,
 /// on `threads` threads (the same bytes whatever the count).
-/// @throws DesignError for a design that fails; InputError for a controller without
-///         build_system.
+/// @throws DesignError for a design that fails; InputError (naming config.source) for
+///         a controller without build_system or that refuses the plant.
 SystemStudyResult RunSystemStudy(const SystemStudyConfig& config, int threads = 1);
 
 /// Writes metrics.json, report.md, config.yaml, traces/NAME[_seedS].csv (and figures
 /// unless `figures` is false) into `out`, atomically (as study paper does).
 void WriteSystemStudy(const SystemStudyResult& result, const std::string& out,
                       bool figures);
+
+/// The text of metrics.json: the plant, its parameters, the names and units of its
+/// states, inputs, outputs and stepping parameters, and per controller the metrics of
+/// each seed's run (docs/any-plant.md lists the keys).
+std::string SystemStudyMetricsJson(const SystemStudyResult& result);
+
+/// "CONTROLLER: noise seed S: MESSAGE" of every run that threw (kept as
+/// SystemMetrics::error, no data point), in result order.
+std::vector<std::string> FailedSystemRuns(const SystemStudyResult& result);
 
 }  // namespace ampc
