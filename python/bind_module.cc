@@ -32,4 +32,5 @@ PYBIND11_MODULE(_ampc, m) {
   ampc::python::BindCore(m);
   ampc::python::BindModels(m);
   ampc::python::BindStudies(m);
+  ampc::python::BindSystems(m);  // after BindStudies: run_study's overload on a dict
 }

@@ -63,6 +63,22 @@ class Registry {
  public:
   Registry() {
     for (ControllerDefinition& d : BuiltInControllers()) Add(std::move(d));
+    builtin_count_ = rows_.size();
+  }
+
+  void Replace(ControllerDefinition d) {
+    CheckDefinition(d);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      if (rows_[i]->name != d.name) continue;
+      if (i < builtin_count_) {
+        throw std::invalid_argument("controller '" + d.name +
+                                    "' is built in and cannot be replaced");
+      }
+      rows_[i] = std::make_shared<const ControllerDefinition>(std::move(d));
+      return;
+    }
+    rows_.push_back(std::make_shared<const ControllerDefinition>(std::move(d)));
   }
 
   void Add(ControllerDefinition d) {
@@ -94,6 +110,7 @@ class Registry {
  private:
   mutable std::mutex mutex_;
   std::vector<std::shared_ptr<const ControllerDefinition>> rows_;
+  std::size_t builtin_count_ = 0;
 };
 
 Registry& TheRegistry() {
@@ -105,6 +122,10 @@ Registry& TheRegistry() {
 
 void RegisterController(ControllerDefinition definition) {
   TheRegistry().Add(std::move(definition));
+}
+
+void ReplaceController(ControllerDefinition definition) {
+  TheRegistry().Replace(std::move(definition));
 }
 
 std::shared_ptr<const ControllerDefinition> FindController(std::string_view name) {

@@ -54,6 +54,11 @@ struct ControllerDefinition {
 ///         field whose default is invalid or outside its search bounds.
 void RegisterController(ControllerDefinition definition);
 
+/// Replaces or adds the row `definition.name` (Python's register_controller
+/// re-registers). @throws std::invalid_argument for a built-in name, or as
+/// RegisterController for a bad definition.
+void ReplaceController(ControllerDefinition definition);
+
 /// The row named `name`, or null.
 std::shared_ptr<const ControllerDefinition> FindController(std::string_view name);
 
