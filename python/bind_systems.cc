@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include "ampc/models/plants/plant.h"
+#include "ampc/models/plants/plant_simulation.h"
 #include "ampc/studies/controllers/controller_settings.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/system_study.h"
@@ -461,6 +462,37 @@ void BindSystems(py::module_& m) {
       py::arg("p") = py::none(), py::arg("fidelity") = "",
       "The Jacobians at (x, u; p) (default: the equilibrium): {'A', 'B', 'f0', 'C', "
       "'exact'} (exact: AutoDiff; else central finite differences).");
+
+  m.def(
+      "simulate_plant",
+      [](const std::string& name, const Eigen::VectorXd& x0, const Eigen::MatrixXd& u,
+         double ts, double dt, const py::object& p, const std::string& fidelity) {
+        const auto plant = PlantNamed(name, fidelity);
+        CheckLength(x0, plant->nx(), "x0", *plant, "states");
+        if (u.cols() != plant->nu()) {
+          throw py::value_error("u: " + std::to_string(u.cols()) + " columns, plant '" +
+                                name + "' has " + std::to_string(plant->nu()) +
+                                " inputs (u: one row per sample)");
+        }
+        std::vector<Eigen::VectorXd> held;
+        for (Eigen::Index k = 0; k < u.rows(); ++k) held.emplace_back(u.row(k).transpose());
+        const Eigen::VectorXd pv = ParametersOf(*plant, p);
+        std::vector<Eigen::VectorXd> xs;
+        {
+          py::gil_scoped_release release;  // a Python plant takes it back per call
+          xs = SimulatePlant(*plant, x0, held, pv, ts, dt);
+        }
+        Eigen::MatrixXd out(static_cast<Eigen::Index>(xs.size()), plant->nx());
+        for (std::size_t k = 0; k < xs.size(); ++k) {
+          out.row(static_cast<Eigen::Index>(k)) = xs[k].transpose();
+        }
+        return out;
+      },
+      py::arg("name"), py::arg("x0"), py::arg("u"), py::arg("ts"), py::arg("dt"),
+      py::arg("p") = py::none(), py::arg("fidelity") = "",
+      "The toolkit's RK4 on a held input sequence: u (N x nu), row k held over "
+      "[k ts, (k+1) ts], each sample in ceil(ts/dt) equal steps; returns the states at "
+      "0, ts, ..., N ts ((N+1) x nx).");
 
   // --- Python rows ---
   m.def("register_plant", &RegisterPythonPlant, py::arg("name"), py::arg("plant"),
