@@ -91,11 +91,16 @@ if(AMPC_BUILD_TESTS)
   add_test(NAME python_example_identify_from_log
     COMMAND "${Python_EXECUTABLE}" "${_ampc_examples}/identify_from_log.py"
             --out "${_ampc_example_dir}/identified_lpv.yaml")
+  add_test(NAME python_example_bring_your_own_plant
+    COMMAND "${Python_EXECUTABLE}" "${_ampc_examples}/bring_your_own_plant.py")
+  add_test(NAME python_example_bring_your_own_controller
+    COMMAND "${Python_EXECUTABLE}" "${_ampc_examples}/bring_your_own_controller.py")
   add_test(NAME python_bench_mpc_loop_runs
     COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/bench/mpc_loop.py" --repeat 1)
   set_tests_properties(python_example_compare_qp_backends
     python_example_compare_qp_backends_random python_example_paper_study
-    python_example_identify_from_log python_bench_mpc_loop_runs PROPERTIES
+    python_example_identify_from_log python_example_bring_your_own_plant
+    python_example_bring_your_own_controller python_bench_mpc_loop_runs PROPERTIES
     ENVIRONMENT "${_ampc_py_env}" WORKING_DIRECTORY "${_ampc_example_dir}" TIMEOUT 600
     LABELS python)
 

@@ -137,8 +137,8 @@ py::dict PlantInfo(const std::string& name, const std::string& fidelity) {
 
 SettingSpec SpecOf(const std::string& controller, const std::string& key,
                    const py::handle& value) {
-  const std::string where = "register_controller('" + controller + "'): settings['" +
-                            key + "']";
+  const std::string where =
+      "register_controller('" + controller + "'): settings['" + key + "']";
   if (py::isinstance<py::bool_>(value)) {
     return FlagSetting(key, value.cast<bool>(), "Python setting (flag)");
   }
@@ -160,7 +160,8 @@ SettingSpec SpecOf(const std::string& controller, const std::string& key,
       }
       log_scale = true;
     } else if (n != 3) {
-      throw py::value_error(where + ": a number, or (default, low, high[, \"log\"]), not " +
+      throw py::value_error(where +
+                            ": a number, or (default, low, high[, \"log\"]), not " +
                             py::repr(value).cast<std::string>());
     }
     double d = 0, lo = 0, hi = 0;
@@ -177,7 +178,8 @@ SettingSpec SpecOf(const std::string& controller, const std::string& key,
     if (log_scale && !(lo > 0)) throw py::value_error(where + ": \"log\" needs low > 0");
     return NumberSetting(key, d, "Python setting (tuned)").Search(lo, hi, log_scale);
   }
-  throw py::value_error(where + ": a number, a flag, a word or (default, low, high), not " +
+  throw py::value_error(where +
+                        ": a number, a flag, a word or (default, low, high), not " +
                         py::repr(value).cast<std::string>());
 }
 
@@ -203,7 +205,8 @@ py::dict ContextDict(const SystemContext& c) {
   d["ts"] = c.ts;
   py::dict p;
   for (std::size_t i = 0; i < c.plant->parameters().size(); ++i) {
-    p[py::str(c.plant->parameters()[i].name)] = c.parameters(static_cast<Eigen::Index>(i));
+    p[py::str(c.plant->parameters()[i].name)] =
+        c.parameters(static_cast<Eigen::Index>(i));
   }
   d["parameters"] = p;
   d["scheduling_names"] = c.scheduling_names;
@@ -247,15 +250,11 @@ void RegisterPythonController(const std::string& name, const py::object& factory
       d.settings.push_back(SpecOf(name, key, v));
     }
   }
-  d.build = [name](const ControllerSettings&,
-                   const ControllerContext&) -> std::unique_ptr<CascadeController> {
-    throw std::invalid_argument("controller '" + name +
-                                "' is a Python controller for any plant (a study with "
-                                "a plant: section); it has no robot cascade");
-  };
+  // No `build`: a Python controller runs on the plants of the plant table only.
   const PyHandle held = HoldPython(factory);
-  d.build_system = [name, held](const ControllerSettings& s,
-                                const SystemContext& c) -> std::unique_ptr<SystemController> {
+  d.build_system = [name, held](
+                       const ControllerSettings& s,
+                       const SystemContext& c) -> std::unique_ptr<SystemController> {
     py::gil_scoped_acquire gil;
     py::dict dict;
     for (const SettingSpec& spec : s.definition().settings) {
@@ -475,7 +474,8 @@ void BindSystems(py::module_& m) {
                                 " inputs (u: one row per sample)");
         }
         std::vector<Eigen::VectorXd> held;
-        for (Eigen::Index k = 0; k < u.rows(); ++k) held.emplace_back(u.row(k).transpose());
+        for (Eigen::Index k = 0; k < u.rows(); ++k)
+          held.emplace_back(u.row(k).transpose());
         const Eigen::VectorXd pv = ParametersOf(*plant, p);
         std::vector<Eigen::VectorXd> xs;
         {

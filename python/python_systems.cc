@@ -62,9 +62,10 @@ std::string ShapeText(const py::array& a) {
 
 // `value` (what `call` returned) as a finite vector of `n` numbers; `where` prefixes
 // the messages ("plant 'x': dynamics(x, u, p)"). The GIL is held.
-Eigen::VectorXd ToVector(const py::handle& value, Eigen::Index n, const std::string& where,
-                         const std::string& what = "returned") {
-  if (value.is_none()) Fail(where + " " + what + " None, expected (" + std::to_string(n) + ",)", true);
+Eigen::VectorXd ToVector(const py::handle& value, Eigen::Index n,
+                         const std::string& where, const std::string& what = "returned") {
+  if (value.is_none())
+    Fail(where + " " + what + " None, expected (" + std::to_string(n) + ",)", true);
   py::array_t<double> a;
   try {
     a = py::array_t<double, py::array::forcecast>::ensure(value);
@@ -174,14 +175,15 @@ class PythonShooting final : public ShootingDynamics {
   int substeps_;
 };
 
-class PythonPlant final : public Plant,
-                          public std::enable_shared_from_this<PythonPlant> {
+class PythonPlant final : public Plant, public std::enable_shared_from_this<PythonPlant> {
  public:
   PythonPlant(const std::string& name, const py::object& object)
       : name_(name), where_("plant '" + name + "'") {
     object_ = HoldPython(object);
-    const std::vector<std::string> states = StringList(object, where_, "state_names", false);
-    const std::vector<std::string> inputs = StringList(object, where_, "input_names", false);
+    const std::vector<std::string> states =
+        StringList(object, where_, "state_names", false);
+    const std::vector<std::string> inputs =
+        StringList(object, where_, "input_names", false);
     const std::vector<std::string> outputs =
         StringList(object, where_, "output_names", false);
     py::dict units;
@@ -248,7 +250,8 @@ class PythonPlant final : public Plant,
                  "' is not a state and there is no outputs(x, p) method",
              true);
       }
-      if (it != states.end()) output_states_.push_back(static_cast<int>(it - states.begin()));
+      if (it != states.end())
+        output_states_.push_back(static_cast<int>(it - states.begin()));
       outputs_.push_back({n, it != states.end() ? unit_of(n) : unit_of(n), "output"});
     }
 
@@ -273,8 +276,9 @@ class PythonPlant final : public Plant,
       for (Eigen::Index i = 0; i < nu; ++i) {
         const auto [lo, hi] = pairs[static_cast<std::size_t>(i)];
         if (std::isnan(lo) || std::isnan(hi) || !(lo < hi)) {
-          Fail(where_ + ": input_limits of '" + inputs_[i].name + "' must have low < high",
-               true);
+          Fail(
+              where_ + ": input_limits of '" + inputs_[i].name + "' must have low < high",
+              true);
         }
         u_min_(i) = lo;
         u_max_(i) = hi;
@@ -347,10 +351,12 @@ class PythonPlant final : public Plant,
 
   bool exact_jacobians() const override { return false; }
 
-  Eigen::VectorXd Outputs(const Eigen::VectorXd& x, const Eigen::VectorXd& p) const override {
+  Eigen::VectorXd Outputs(const Eigen::VectorXd& x,
+                          const Eigen::VectorXd& p) const override {
     if (!outputs_fn_) {
       Eigen::VectorXd y(ny());
-      for (int i = 0; i < ny(); ++i) y(i) = x(output_states_[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < ny(); ++i)
+        y(i) = x(output_states_[static_cast<std::size_t>(i)]);
       return y;
     }
     CheckSizes(x, Eigen::VectorXd::Zero(nu()), p, "outputs(x, p)");
@@ -369,7 +375,8 @@ class PythonPlant final : public Plant,
                                  const Eigen::VectorXd& p) const override {
     Eigen::MatrixXd c = Eigen::MatrixXd::Zero(ny(), nx());
     if (!outputs_fn_) {
-      for (int i = 0; i < ny(); ++i) c(i, output_states_[static_cast<std::size_t>(i)]) = 1.0;
+      for (int i = 0; i < ny(); ++i)
+        c(i, output_states_[static_cast<std::size_t>(i)]) = 1.0;
       return c;
     }
     py::gil_scoped_acquire gil;
@@ -462,12 +469,11 @@ class PythonPlant final : public Plant,
                   const Eigen::VectorXd& p, const char* call) const {
     if (x.size() != nx() || u.size() != nu() ||
         p.size() != static_cast<Eigen::Index>(parameters_.size())) {
-      throw std::invalid_argument(where_ + ": " + call + " called with x of " +
-                                  std::to_string(x.size()) + ", u of " +
-                                  std::to_string(u.size()) + ", p of " +
-                                  std::to_string(p.size()) + " (expected " +
-                                  std::to_string(nx()) + ", " + std::to_string(nu()) +
-                                  ", " + std::to_string(parameters_.size()) + ")");
+      throw std::invalid_argument(
+          where_ + ": " + call + " called with x of " + std::to_string(x.size()) +
+          ", u of " + std::to_string(u.size()) + ", p of " + std::to_string(p.size()) +
+          " (expected " + std::to_string(nx()) + ", " + std::to_string(nu()) + ", " +
+          std::to_string(parameters_.size()) + ")");
     }
   }
 
@@ -550,9 +556,8 @@ class PythonController final : public SystemController {
     for (const char* method : {"reset", "step"}) {
       if (!py::hasattr(object, method) || !PyCallable_Check(object.attr(method).ptr())) {
         Fail(where_ + ": the factory's object " + Repr(object) + " has no method " +
-                 method + (std::string(method) == "step"
-                               ? "(t, y, r, scheduling) -> u"
-                               : "()"),
+                 method +
+                 (std::string(method) == "step" ? "(t, y, r, scheduling) -> u" : "()"),
              true);
       }
     }
