@@ -27,9 +27,10 @@ class PI:
 
 ampc.register_controller("py_pi", PI, settings={"kp": (1.0, 0.1, 10.0, "log"),
                                                "ki": (0.05, 0.005, 1.0, "log")})
+h1, h2 = ampc.plant_info("quadruple_tank")["equilibrium"][0][:2]  # the levels at rest
 config = {"plant": {"model": "quadruple_tank"}, "controllers": ["py_pi"],
           "scenario": {"duration": 300.0, "ts": 1.0,
-                       "references": {"h1": [[0, 12.4], [30, 13.4]], "h2": [[0, 12.7], [150, 11.7]]}}}
+                       "references": {"h1": [[0, h1], [30, h1 + 1]], "h2": [[0, h2], [150, h2 - 1]]}}}
 m = ampc.run_study(config)["metrics"]["py_pi"][0]
 print("py_pi: IAE per level", {k: round(v, 2) for k, v in m["iae"].items()})
 assert not m["failed"] and max(m["mae"].values()) < 1.5

@@ -166,7 +166,7 @@ def test_python_plant_row(python_rows):
 
 
 def test_python_plant_and_controller_run_study(python_rows):
-    out = ampc.run_study(study(["py_lqr", "py_passive"], seeds=None), traces=True)
+    out = ampc.run_study(study(["py_lqr", "py_passive"]), traces=True)
     assert out["plant"] == "pendulum_cart"
     lqr = out["metrics"]["py_lqr"][0]
     assert not lqr["failed"] and not lqr["diverged"] and lqr["error"] == ""
