@@ -17,42 +17,60 @@ import ampc
 # --- The built-in plants against scipy -------------------------------------------------
 
 def builtin_plants():
-    return [n for n in ampc.plants() if not ampc.plant_info(n)["python"]]
+    """(name, fidelity) of every built-in row and fidelity."""
+    rows = []
+    for name in ampc.plants():
+        info = ampc.plant_info(name)
+        if not info["python"]:
+            rows += [(name, f) for f in info["fidelities"] or [""]]
+    return rows
 
 
-@pytest.mark.parametrize("name", builtin_plants())
-def test_simulate_plant_matches_solve_ivp(name):
+@pytest.mark.parametrize("name, fidelity", builtin_plants())
+def test_simulate_plant_matches_solve_ivp(name, fidelity):
     """5 s near the equilibrium, a small held input pattern: the toolkit's RK4
     (simulate_plant) against DOP853 at rtol 1e-11 on plant_derivative, sample by sample.
     The perturbation is scaled down by the fastest unstable mode, so that the run stays
-    near the equilibrium; the error is relative to the excursion from it."""
-    info = ampc.plant_info(name)
+    near the equilibrium, and the RK4 step by the fastest mode (the robot's flexible
+    links are stiff); the error is relative to the excursion from the equilibrium."""
+    info = ampc.plant_info(name, fidelity)
     x_eq, u_eq = (np.asarray(v) for v in info["equilibrium"])
-    lin = ampc.plant_linearization(name)
-    growth = max(0.0, np.linalg.eigvals(lin["A"]).real.max())
+    eig = np.linalg.eigvals(ampc.plant_linearization(name, fidelity=fidelity)["A"])
+    growth = max(0.0, eig.real.max())
     eps = 1e-3 * min(1.0, np.exp(-5.0 * growth))
-    ts, dt, n = 0.01, 1e-3, 500
+    ts, n = 0.01, 500
+    dt = min(1e-3, 0.05 / max(np.abs(eig).max(), 1e-9))
     rng = np.random.default_rng(3)
     x0 = x_eq + eps * np.maximum(1.0, np.abs(x_eq)) * rng.uniform(-1, 1, x_eq.size)
     k = np.arange(n)[:, None]
     phase = np.arange(u_eq.size)[None, :]
     u = u_eq + eps * np.maximum(1.0, np.abs(u_eq)) * np.sin(0.05 * k + phase)
 
-    xs = ampc.simulate_plant(name, x0, u, ts, dt)
+    xs = ampc.simulate_plant(name, x0, u, ts, dt, fidelity=fidelity)
     assert xs.shape == (n + 1, x_eq.size)
+
+    # Each sample integrated by scipy from scipy's own previous state (the global error)
+    # and from the toolkit's (the error of one sample). On a strongly unstable row
+    # (e^(5 s * growth) > 1e9: the robot upright) the global difference is rounding
+    # amplified by the unstable mode, not the integrator's: the per-sample check holds.
+    def sample(j, x):
+        sol = scipy.integrate.solve_ivp(
+            lambda t, xx: ampc.plant_derivative(name, xx, u[j], fidelity=fidelity),
+            (0.0, ts), x, method="DOP853", rtol=1e-11, atol=1e-12)
+        assert sol.success
+        return sol.y[:, -1]
 
     ref = [x0]
     for j in range(n):
-        sol = scipy.integrate.solve_ivp(
-            lambda t, x, uj=u[j]: ampc.plant_derivative(name, x, uj),
-            (0.0, ts), ref[-1], method="DOP853", rtol=1e-11, atol=1e-12)
-        assert sol.success
-        ref.append(sol.y[:, -1])
+        ref.append(sample(j, ref[-1]))
     ref = np.array(ref)
     excursion = np.abs(ref - x_eq).max()
     assert excursion > 0
-    error = np.abs(xs - ref).max() / excursion
-    assert error <= 1e-6, f"{name}: relative error {error:.2e}"
+    local = max(np.abs(xs[j + 1] - sample(j, xs[j])).max() for j in range(n)) / excursion
+    assert local <= 1e-6, f"{name} {fidelity}: one sample: relative error {local:.2e}"
+    if 5.0 * growth <= np.log(1e9):
+        error = np.abs(xs - ref).max() / excursion
+        assert error <= 1e-6, f"{name} {fidelity}: relative error {error:.2e}"
 
 
 def test_plant_table_from_python():

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "ampc/models/plants/plant.h"
 #include "ampc/studies/engine/closed_loop.h"
 
 namespace ampc {
