@@ -103,11 +103,10 @@ std::string Key(const std::vector<double>& u) {
 // appended to the log as it is made.
 class Evaluator {
  public:
-  Evaluator(const StudyConfig& config, const ControllerSettings& start,
-            const ParameterSpace& space, const AutotuneOptions& options,
-            JobRunner& runner, int budget)
-      : config_(config),
-        start_(start),
+  Evaluator(const TuningProblem& problem, const ParameterSpace& space,
+            const AutotuneOptions& options, JobRunner& runner, int budget)
+      : problem_(problem),
+        start_(problem.start),
         space_(space),
         options_(options),
         runner_(runner),
@@ -131,7 +130,7 @@ class Evaluator {
     h += "\n# parameters:";
     for (const Parameter& p : space_.parameters()) h += " " + p.name;
     h += "\n# configuration hash: " +
-         std::to_string(std::hash<std::string>{}(StudyConfigYaml(config_))) + "\n" +
+         std::to_string(std::hash<std::string>{}(problem_.configuration)) + "\n" +
          CsvLine(Columns());
     return h + "\n";
   }
@@ -209,11 +208,11 @@ class Evaluator {
         s.SetParameters(space_names(),
                         space_.FromUnit(Eigen::Map<const Eigen::VectorXd>(
                             u.data(), static_cast<Eigen::Index>(u.size()))));
-        cost = TuningCostOf(config_, s, runner_, &failure);
+        cost = problem_.cost(s, runner_, &failure);
       } catch (const Interrupted& e) {  // inside a run: say how to continue
         throw Interrupted(e.signal(), ResumeHint());
       } catch (const InputError& e) {
-        cost = FailedCost(config_.tuning);  // e.g. control_horizon > prediction_horizon
+        cost = problem_.failed_cost;  // e.g. control_horizon > prediction_horizon
         failure = e.what();
       }
       if (!failure.empty() && options_.failed) options_.failed(evaluations_ + 1, failure);
@@ -265,7 +264,7 @@ class Evaluator {
   int last_improvement() const { return last_improvement_; }
 
  private:
-  const StudyConfig& config_;
+  const TuningProblem& problem_;
   const ControllerSettings& start_;
   const ParameterSpace& space_;
   const AutotuneOptions& options_;
@@ -343,13 +342,28 @@ std::vector<double> SeededPoint(std::size_t n, std::uint64_t seed) {
 AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& options) {
   const ControllerSettings hand =
       config.Settings(GetController(options.controller, "--controller")->name);
+  const TuningProblem problem{.start = hand,
+                              .tuning = config.tuning,
+                              .configuration = StudyConfigYaml(config),
+                              .cost =
+                                  [&config](const ControllerSettings& s,
+                                            JobRunner& runner, std::string* failure) {
+                                    return TuningCostOf(config, s, runner, failure);
+                                  },
+                              .failed_cost = FailedCost(config.tuning)};
+  return AutotuneProblem(problem, options);
+}
+
+AutotuneResult AutotuneProblem(const TuningProblem& problem,
+                               const AutotuneOptions& options) {
+  const ControllerSettings& hand = problem.start;
   const ParameterSpace space =
       options.space ? *options.space : hand.definition().parameter_space();
   if (space.size() == 0) {
     throw InputError("", "--controller",
                      "'" + options.controller + "' has nothing to tune");
   }
-  const TuningSettings& t = config.tuning;
+  const TuningSettings& t = problem.tuning;
   // Checked before any evaluation: the names of the algorithms, then the budget.
   const bool has_global = t.global != "none";
   if (has_global) GlobalAlgorithm(t.global);
@@ -364,7 +378,7 @@ AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& option
     own = MakeThreadRunner(options.threads);
     runner = own.get();
   }
-  Evaluator evaluator(config, hand, space, options, *runner, budget);
+  Evaluator evaluator(problem, space, options, *runner, budget);
   evaluator.OpenLog();
 
   // Restart 0: the hand-tuned point first (clamped into the search box), then the global
@@ -382,7 +396,7 @@ AutotuneResult Autotune(const StudyConfig& config, const AutotuneOptions& option
     // As restart 0 scores it: through the unit coordinates of the box.
     ControllerSettings h = hand;
     h.SetParameters(evaluator.space_names(), space.FromUnit(u0));
-    hand_cost = TuningCostOf(config, h, *runner);
+    hand_cost = problem.cost(h, *runner, nullptr);
     start = SeededPoint(space.size(), seed);
   }
   int global_evals = 0;

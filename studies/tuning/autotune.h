@@ -140,6 +140,26 @@ struct AutotuneResult {
   std::vector<BoundHit> at_bound{};
 };
 
+/// A search independent of the plant and the loop: the section it starts from, the
+/// settings that rule it, the text that identifies the run, and the cost of a candidate.
+struct TuningProblem {
+  ControllerSettings start;  ///< The hand-tuned section the search starts from.
+  TuningSettings tuning;     ///< Budget, algorithms, restarts, seeds of the search.
+  /// Text whose hash heads the evaluation log (a resumed log must match it), e.g. the
+  /// configuration as YAML.
+  std::string configuration;
+  /// The cost of a candidate section with its runs on `runner` (the same value whatever
+  /// the runner); `failure`, when given, receives why a candidate failed ("" if not).
+  std::function<double(const ControllerSettings&, JobRunner&, std::string*)> cost;
+  double failed_cost = 0.0;  ///< The cost of a candidate whose settings are invalid.
+};
+
+/// Tunes problem.start's parameters (options.controller names it in messages) against
+/// problem.cost: the NLopt search of Autotune, whatever computes the cost.
+/// @throws as Autotune.
+AutotuneResult AutotuneProblem(const TuningProblem& problem,
+                               const AutotuneOptions& options);
+
 /// Tunes options.controller's section of `config` (the hand-tuned start) with
 /// config.tuning.
 /// @throws InputError for bad settings, or a log that belongs to another run;
