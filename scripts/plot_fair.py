@@ -60,7 +60,7 @@ def main(argv):
         ax.set_title(f"{labels.get(name, name)} ({c['parameters']} parameters)\n"
                      f"spread {spread:.3g} %: {verdict}", fontsize=10)
         ax.set_xlabel("evaluation (count)")
-        ax.set_ylabel("best-so-far J (m·s)")
+        ax.set_ylabel(fair.get("cost_label", "best-so-far J (m·s)"))
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
     for idx in range(len(names), rows * cols):

@@ -14,6 +14,7 @@
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/tuning/autotune.h"
+#include "ampc/studies/tuning/system_tuning.h"
 
 namespace ampc::cli {
 namespace {
@@ -65,13 +66,13 @@ int RunAutotune(const AutotuneCliOptions& o) {
   }
 }
 
-int RunAutotuneOn(const AutotuneCliOptions& o) {
-  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+// The command-line overrides of the tuning settings; the field a budget came from.
+std::string ApplyTuningOverrides(const AutotuneCliOptions& o, TuningSettings* t) {
   std::string budget_field;
   if (o.budget) {
     if (*o.budget < 2) throw InputError("", "--budget", "must be >= 2");
-    config.tuning.budget = *o.budget;
-    config.tuning.budget_per_parameter = 0;
+    t->budget = *o.budget;
+    t->budget_per_parameter = 0;
     budget_field = "--budget";
   }
   if (o.budget_per_parameter) {
@@ -81,11 +82,86 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
     if (*o.budget_per_parameter < 1) {
       throw InputError("", "--budget-per-parameter", "must be >= 1");
     }
-    config.tuning.budget_per_parameter = *o.budget_per_parameter;
+    t->budget_per_parameter = *o.budget_per_parameter;
     budget_field = "--budget-per-parameter";
   }
   if (o.restart < 0) throw InputError("", "--restart", "must be >= 0");
-  if (o.seed) config.tuning.seed = *o.seed;
+  if (o.seed) t->seed = *o.seed;
+  return budget_field;
+}
+
+// Whether the run is on any plant: a file with `plant: {model: ...}`, or --plant naming
+// a row of the plant table (not a fidelity of the robot's tuning).
+bool OnAnyPlant(const AutotuneCliOptions& o) {
+  const bool fidelity = o.plant && (*o.plant == "full" || *o.plant == "rigid");
+  if (!o.config.empty() && IsSystemFile(o.config)) return true;
+  if (o.plant && !fidelity) {
+    if (o.config.empty()) {
+      throw InputError("", "--plant",
+                       "'" + *o.plant +
+                           "' needs --config FILE with plant:, controllers: and "
+                           "scenario: (the any-plant study form); full or rigid choose "
+                           "the robot's tuning fidelity");
+    }
+    throw InputError(o.config, "plant",
+                     "--plant " + *o.plant +
+                         " needs an any-plant file (plant: {model: NAME, ...}); this is "
+                         "a robot study file, whose --plant is full or rigid");
+  }
+  return false;
+}
+
+int RunAutotuneOnSystem(const AutotuneCliOptions& o) {
+  SystemTuningConfig config = LoadSystemTuningConfig(o.config, o.plant.value_or(""));
+  const std::string budget_field = ApplyTuningOverrides(o, &config.tuning);
+  CheckThreadCount(o.threads, "--threads");
+  CheckOutputFile(o.out);
+  AutotuneOptions options;
+  options.controller = o.controller;
+  options.threads = o.threads;
+  options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
+  CheckOutputFile(options.log);
+  options.resume = o.resume;
+  options.restart = o.restart;
+  options.budget_field = budget_field;
+  const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
+  options.runner = runner.get();
+  if (!runner->root()) {
+    AutotuneSystem(config, options);
+    return 0;
+  }
+  if (!o.quiet) {
+    options.failed = [progress = isatty(STDERR_FILENO) != 0](int evaluation,
+                                                             const std::string& why) {
+      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
+                << " scored as failed: " << why << "\n";
+    };
+  }
+  if (!o.quiet && isatty(STDERR_FILENO)) {
+    options.progress = [name = o.controller](const AutotuneProgress& p) {
+      ShowProgress(name, p);
+    };
+  }
+  const AutotuneResult r = AutotuneSystem(config, options);
+  WriteFileAtomically(
+      o.out, [&](std::ostream& out) { out << TunedSystemConfigYaml(config, r); });
+  std::cout << o.controller << " on " << config.study.plant_name << ": hand-tuned cost "
+            << NumberText(r.hand_cost) << ", tuned " << NumberText(r.tuned_cost)
+            << " after " << r.evaluations << " evaluations; wrote " << o.out
+            << " (evaluations in " << options.log.string() << "); best found at "
+            << "evaluation " << r.last_improvement << "\n";
+  for (const BoundHit& h : r.at_bound) {
+    std::cout << o.controller << ": " << h.name << " = " << NumberText(h.value)
+              << " is at its " << (h.upper ? "upper" : "lower") << " search bound "
+              << NumberText(h.bound) << "\n";
+  }
+  return 0;
+}
+
+int RunAutotuneOn(const AutotuneCliOptions& o) {
+  if (OnAnyPlant(o)) return RunAutotuneOnSystem(o);
+  StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
+  const std::string budget_field = ApplyTuningOverrides(o, &config.tuning);
   if (o.plant) config.tuning.plant = *o.plant;
   CheckThreadCount(o.threads, "--threads");
   CheckOutputFile(o.out);
@@ -161,8 +237,10 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--seed", o->seed,
                   "Seed of the stochastic global algorithms (overrides tuning.seed)");
-  sub->add_option("--plant", o->plant, "Fidelity the candidates run on (default rigid)")
-      ->check(CLI::IsMember({"full", "rigid"}));
+  sub->add_option("--plant", o->plant,
+                  "Robot study file: the fidelity the candidates run on (full or rigid, "
+                  "default rigid); any-plant file (plant: {model: ...}): the plant row "
+                  "to tune on instead of the file's");
   sub->add_option("--threads", o->threads,
                   "Threads for the evaluations (the result does not depend on it)")
       ->capture_default_str();

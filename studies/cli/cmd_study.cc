@@ -20,6 +20,8 @@
 #include "ampc/studies/report/paper_settings.h"
 #include "ampc/studies/report/report.h"
 #include "ampc/studies/tuning/fair_study.h"
+#include "ampc/studies/tuning/system_fair_study.h"
+#include "ampc/studies/tuning/system_tuning.h"
 
 namespace ampc::cli {
 
@@ -204,6 +206,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     bool quiet = false;
     bool no_figures = false;
     bool check_budget = false;
+    std::string plant;
   };
   auto f = std::make_shared<FairCli>();
   AddConfigOption(fair, &f->config,
@@ -241,51 +244,82 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
   AddOutOption(fair, &f->out,
                "Output folder (new or empty; with --resume, the interrupted run's)");
   AddQuietFlag(fair, &f->quiet);
+  fair->add_option("--plant", f->plant,
+                   "Any-plant file (plant: {model: ...}): the plant row to run on "
+                   "instead of the file's");
   fair->callback([f, action] {
     *action = [f] {
-      StudyConfig config = f->config.empty() ? StudyConfig{} : LoadStudyConfig(f->config);
+      // The command-line overrides, the same on the robot's file and on any plant's.
       FairStudyOptions options;
-      if (f->budget) {
-        if (*f->budget < 2) throw InputError("", "--budget", "must be >= 2");
-        config.tuning.budget = *f->budget;
-        config.tuning.budget_per_parameter = 0;
-        options.budget_field = "--budget";
-      }
-      if (f->budget_per_parameter) {
+      const auto overrides = [&](TuningSettings* t,
+                                 std::vector<std::uint64_t>* held_out_seeds) {
         if (f->budget) {
-          throw InputError("", "--budget-per-parameter",
-                           "give --budget or this, not both");
+          if (*f->budget < 2) throw InputError("", "--budget", "must be >= 2");
+          t->budget = *f->budget;
+          t->budget_per_parameter = 0;
+          options.budget_field = "--budget";
         }
-        if (*f->budget_per_parameter < 1) {
-          throw InputError("", "--budget-per-parameter", "must be >= 1");
+        if (f->budget_per_parameter) {
+          if (f->budget) {
+            throw InputError("", "--budget-per-parameter",
+                             "give --budget or this, not both");
+          }
+          if (*f->budget_per_parameter < 1) {
+            throw InputError("", "--budget-per-parameter", "must be >= 1");
+          }
+          t->budget_per_parameter = *f->budget_per_parameter;
+          options.budget_field = "--budget-per-parameter";
         }
-        config.tuning.budget_per_parameter = *f->budget_per_parameter;
-        options.budget_field = "--budget-per-parameter";
+        if (f->restarts) {
+          if (*f->restarts < 1) throw InputError("", "--restarts", "must be >= 1");
+          t->restarts = *f->restarts;
+        }
+        if (f->widen) {
+          if (!(*f->widen >= 1.0)) {
+            throw InputError("", "--widen-at-bound", "must be >= 1");
+          }
+          t->widen = *f->widen;
+        }
+        CheckThreadCount(f->threads, "--threads");
+        options.out_dir = f->out;
+        if (!f->seeds.empty()) {
+          t->evaluation_seeds = ParseSeeds(f->seeds, "--seeds");
+          options.seeds_field = "--seeds";
+        }
+        if (!f->held_out_seeds.empty()) {
+          *held_out_seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+          options.held_out_seeds_field = "--held-out-seeds";
+        }
+        options.threads = f->threads;
+        options.resume = f->resume;
+        options.figures = !f->no_figures;
+        options.check_budget = f->check_budget;
+        const bool quiet = f->quiet;
+        options.progress = [quiet](const std::string& line) { Note(quiet, line); };
+      };
+      if ((!f->config.empty() && IsSystemFile(f->config)) || !f->plant.empty()) {
+        if (f->config.empty() || !IsSystemFile(f->config)) {
+          throw InputError(f->config, f->config.empty() ? "--plant" : "plant",
+                           "--plant needs an any-plant file (--config FILE with plant: "
+                           "{model: NAME, ...}, controllers: and scenario:)");
+        }
+        SystemTuningConfig config = LoadSystemTuningConfig(f->config, f->plant);
+        overrides(&config.tuning, &config.held_out_seeds);
+        const SystemFairResult r = RunSystemFairStudy(config, options);
+        std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
+        std::size_t errors = 0;
+        for (const SystemRanking& k : r.rankings) {
+          for (const SystemRankingRow& row : k.rows) errors += row.errors;
+        }
+        if (errors > 0) {
+          throw std::runtime_error(std::to_string(errors) +
+                                   " evaluation run(s) diverged or failed (listed in " +
+                                   (options.out_dir / "report.md").string() + ")");
+        }
+        return 0;
       }
-      if (f->restarts) {
-        if (*f->restarts < 1) throw InputError("", "--restarts", "must be >= 1");
-        config.tuning.restarts = *f->restarts;
-      }
-      if (f->widen) {
-        if (!(*f->widen >= 1.0)) throw InputError("", "--widen-at-bound", "must be >= 1");
-        config.tuning.widen = *f->widen;
-      }
-      CheckThreadCount(f->threads, "--threads");
-      options.out_dir = f->out;
-      if (!f->seeds.empty()) {
-        config.tuning.evaluation_seeds = ParseSeeds(f->seeds, "--seeds");
-        options.seeds_field = "--seeds";
-      }
-      if (!f->held_out_seeds.empty()) {
-        config.held_out.seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
-        options.held_out_seeds_field = "--held-out-seeds";
-      }
-      options.threads = f->threads;
-      options.resume = f->resume;
-      options.figures = !f->no_figures;
-      options.check_budget = f->check_budget;
-      const bool quiet = f->quiet;
-      options.progress = [quiet](const std::string& line) { Note(quiet, line); };
+      StudyConfig config = f->config.empty() ? StudyConfig{} : LoadStudyConfig(f->config);
+      overrides(&config.tuning, &config.held_out.seeds);
       const FairStudyResult r = RunFairStudy(config, options);
       std::cout << "report: " << (options.out_dir / "report.md").string() << "\n";
       std::vector<std::string> failed;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "ampc/common/input_error.h"
@@ -15,6 +16,7 @@
 #include "ampc/studies/cli/commands_internal.h"
 #include "ampc/studies/sweeps/job_runner.h"
 #include "ampc/studies/sweeps/sweep.h"
+#include "ampc/studies/sweeps/system_sweep.h"
 
 namespace ampc::cli {
 namespace {
@@ -27,19 +29,39 @@ struct SweepCliOptions {
   bool mpi = false;
   bool no_figures = false;
   bool quiet = false;
+  std::string plant;
 };
 
 int RunSweepCommand(const SweepCliOptions& o) {
   try {
     CheckThreadCount(o.threads, "--threads");
-    const SweepSpec spec = LoadSweepSpec(o.config);
+    // On any plant: the same runner and result format, the rows of SystemSweepTable.
+    const bool any_plant = IsSystemSweepFile(o.config);
+    if (!any_plant && !o.plant.empty()) {
+      throw InputError(o.config, "plant",
+                       "--plant needs a sweep on any plant (plant: {model: NAME, ...} in "
+                       "the sweep file or its base)");
+    }
+    std::optional<SweepSpec> spec;
+    std::optional<SystemSweepSpec> system_spec;
+    std::optional<SweepTable> system_table;
+    if (any_plant) {
+      system_spec = LoadSystemSweepSpec(o.config, o.plant);
+      system_table = SystemSweepTable(*system_spec);
+    } else {
+      spec = LoadSweepSpec(o.config);
+    }
+    const std::size_t runs = spec ? spec->runs() : system_spec->runs();
+    const std::size_t jobs =
+        spec ? spec->jobs() : system_spec->cells() * system_spec->draws();
+    const std::size_t controllers =
+        spec ? spec->base.controllers.size() : system_spec->base.controllers.size();
     const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
     const bool talk = runner->root() && !o.quiet;
     if (talk) {
-      std::cerr << "sweep: " << spec.runs() << " runs (" << spec.jobs() << " jobs × "
-                << spec.base.controllers.size() << " controllers) on "
-                << runner->processes() << " process(es) × " << runner->threads()
-                << " thread(s)\n";
+      std::cerr << "sweep: " << runs << " runs (" << jobs << " jobs × " << controllers
+                << " controllers) on " << runner->processes() << " process(es) × "
+                << runner->threads() << " thread(s)\n";
     }
     SweepOptions options;
     options.out = o.out;
@@ -57,7 +79,8 @@ int RunSweepCommand(const SweepCliOptions& o) {
       };
     }
     try {
-      const SweepOutcome r = RunSweep(spec, *runner, options);
+      const SweepOutcome r = spec ? RunSweep(*spec, *runner, options)
+                                  : RunSweepTable(*system_table, *runner, options);
       if (talk) {
         std::cerr << "sweep: " << r.runs << " rows"
                   << (r.reused
@@ -94,6 +117,8 @@ void RegisterSweepCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_flag("--resume", opts->resume,
                 "Continue the interrupted sweep in OUT.partial (its finished rows kept)");
+  sub->add_option("--plant", opts->plant,
+                  "Sweep on any plant: the plant row to run on instead of the file's");
   AddMpiFlag(sub, &opts->mpi);
   sub->add_flag("--no-figures", opts->no_figures, "Do not render the PNG figures");
   AddQuietFlag(sub, &opts->quiet);

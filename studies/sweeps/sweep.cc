@@ -554,10 +554,27 @@ std::string SweepSummaryJson(const SweepSpec& spec,
 
 SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
                       const SweepOptions& options) {
+  SweepTable table;
+  table.columns = SweepColumns(spec);
+  table.spec_yaml = SweepSpecYaml(spec);
+  table.runs = spec.runs();
+  table.row = [&spec](std::size_t run) { return SweepRow(spec, run); };
+  table.run_of = [&spec](const std::vector<std::string>& f) { return RunOf(spec, f); };
+  table.summary = [&spec](const std::vector<std::string>& rows) {
+    return SweepSummaryJson(spec, rows);
+  };
+  table.figures = [&spec](const std::filesystem::path& dir) {
+    RenderSweepFigures(dir, spec);
+  };
+  return RunSweepTable(table, runner, options);
+}
+
+SweepOutcome RunSweepTable(const SweepTable& table, JobRunner& runner,
+                           const SweepOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::filesystem::path out = options.out, partial = PartialOf(out);
-  const std::string header = CsvLine(SweepColumns(spec));
-  const std::string spec_yaml = SweepSpecYaml(spec);
+  const std::string header = CsvLine(table.columns);
+  const std::string& spec_yaml = table.spec_yaml;
   std::vector<std::string> kept;  // rows of the interrupted sweep (root)
   std::string problem;            // InputError on the root, for every process
   if (runner.root()) {
@@ -590,7 +607,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
         std::istringstream lines(text);
         CsvReader csv(lines, results);
         std::vector<std::string> fields;
-        if (!csv.Next(&fields) || fields != SweepColumns(spec)) {
+        if (!csv.Next(&fields) || fields != table.columns) {
           throw InputError(results, "", "its header is not this sweep's");
         }
         std::set<std::size_t> seen;
@@ -599,7 +616,7 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
           if (!csv.ended()) break;  // cut by the interruption
           complete = csv.offset();
           const std::string line = CsvLine(fields);
-          const std::optional<std::size_t> run = RunOf(spec, fields);
+          const std::optional<std::size_t> run = table.run_of(fields);
           if (!run) {
             throw InputError(
                 results, csv.where(),
@@ -637,8 +654,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
   std::string todo;
   if (runner.root()) {
     std::set<std::size_t> done;
-    for (const std::string& row : kept) done.insert(*RunOf(spec, SplitCsvLine(row)));
-    for (std::size_t r = 0; r < spec.runs(); ++r) {
+    for (const std::string& row : kept) done.insert(*table.run_of(SplitCsvLine(row)));
+    for (std::size_t r = 0; r < table.runs; ++r) {
       if (!done.count(r)) todo += std::to_string(r) + "\n";
     }
   }
@@ -664,28 +681,28 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
   try {
     ThrowIfInterrupted();
     rows = runner.Run(
-        pending, [&](std::size_t run) { return SweepRow(spec, run); },
+        pending, [&](std::size_t run) { return table.row(run); },
         [&](std::size_t, const std::string& row) {
           log << row << "\n" << std::flush;
           if (!log)
             throw std::runtime_error("cannot write " +
                                      (partial / "results.csv").string());
           ++finished;
-          if (options.progress) options.progress(finished, spec.runs());
+          if (options.progress) options.progress(finished, table.runs);
         });
   } catch (const Interrupted& e) {
     throw interrupted(e);
   }
 
   SweepOutcome outcome;
-  outcome.runs = spec.runs();
+  outcome.runs = table.runs;
   outcome.reused = kept.size();
   outcome.out = out;
   if (runner.root()) {
     log.close();
     std::vector<std::pair<std::size_t, std::string>> all;
     for (const std::string& row : kept)
-      all.emplace_back(*RunOf(spec, SplitCsvLine(row)), row);
+      all.emplace_back(*table.run_of(SplitCsvLine(row)), row);
     for (std::size_t k = 0; k < pending.size(); ++k)
       all.emplace_back(pending[k], rows[k]);
     std::sort(all.begin(), all.end());
@@ -696,8 +713,8 @@ SweepOutcome RunSweep(const SweepSpec& spec, JobRunner& runner,
       for (const std::string& row : ordered) s << row << "\n";
     });
     WriteFileAtomically(partial / "summary.json",
-                        [&](std::ostream& s) { s << SweepSummaryJson(spec, ordered); });
-    if (options.figures) RenderSweepFigures(partial, spec);
+                        [&](std::ostream& s) { s << table.summary(ordered); });
+    if (options.figures && table.figures) table.figures(partial);
     std::filesystem::rename(partial, out);
   }
   outcome.wall_time_s =

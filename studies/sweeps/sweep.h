@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -129,6 +130,25 @@ struct SweepOutcome {
   double wall_time_s = 0;     ///< Of this call.
   std::filesystem::path out;  ///< The result folder.
 };
+
+/// What RunSweepTable needs of a sweep: its columns, its text (sweep.yaml, which a
+/// resumed sweep must match), its rows, and its summary and figures.
+struct SweepTable {
+  std::vector<std::string> columns;             ///< The header of results.csv.
+  std::string spec_yaml;                        ///< sweep.yaml.
+  std::size_t runs = 0;                         ///< Rows.
+  std::function<std::string(std::size_t)> row;  ///< Row `run` as a CSV line.
+  /// The run index of a row's fields, or nullopt for a row of another sweep.
+  std::function<std::optional<std::size_t>(const std::vector<std::string>&)> run_of;
+  /// summary.json from the rows in run order.
+  std::function<std::string(const std::vector<std::string>&)> summary;
+  std::function<void(const std::filesystem::path&)> figures;  ///< Null: none.
+};
+
+/// Runs the rows of `table` as RunSweep does (resume, order, atomic result folder).
+/// @throws as RunSweep.
+SweepOutcome RunSweepTable(const SweepTable& table, JobRunner& runner,
+                           const SweepOptions& options);
 
 /// Runs the sweep: the rows go to OUT.partial/results.csv as they finish (with
 /// sweep.yaml beside them); when all are done the table is written in run order with
