@@ -3,6 +3,8 @@
 // (register_plant, register_controller: rows of the toolkit's tables, python_systems.h),
 // and run_study on a dict of the `ampc study run` file's form.
 
+#include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -11,12 +13,14 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "ampc/models/plants/plant.h"
 #include "ampc/models/plants/plant_simulation.h"
 #include "ampc/studies/controllers/controller_settings.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/system_study.h"
+#include "ampc/studies/tuning/system_tuning.h"
 #include "bindings_internal.h"
 #include "python_systems.h"
 
@@ -355,16 +359,50 @@ py::dict TraceDict(const SystemRunResult& run) {
   throw std::runtime_error(e.what());
 }
 
-py::dict RunStudyDict(const py::dict& config, int threads, bool traces) {
+// The dict as JSON text (YAML's subset that the study files' reader takes).
+std::string ConfigText(const py::dict& config) {
   const py::module_ json = py::module_::import("json");
   const py::cpp_function to_list([](const py::object& o) -> py::object {
     if (py::hasattr(o, "tolist")) return o.attr("tolist")();
     throw py::type_error("run_study: " + py::repr(o).cast<std::string>() +
                          " is not a number, text, list or dict");
   });
-  const std::string text =
-      json.attr("dumps")(config, py::arg("default") = to_list).cast<std::string>();
-  const SystemStudyConfig parsed = ParseSystemStudyConfig(text, "<dict>");
+  return json.attr("dumps")(config, py::arg("default") = to_list).cast<std::string>();
+}
+
+py::dict AutotuneDict(const py::dict& config, const std::string& controller,
+                      const std::filesystem::path& log, int threads, bool resume) {
+  const SystemTuningConfig parsed = ParseSystemTuningConfig(ConfigText(config), "<dict>");
+  AutotuneOptions o;
+  o.controller = controller;
+  o.threads = threads;
+  o.log = log;
+  o.resume = resume;
+  ClearPythonCallErrors();
+  std::optional<AutotuneResult> r;
+  std::string yaml;
+  try {
+    py::gil_scoped_release release;
+    r = AutotuneSystem(parsed, o);
+    yaml = TunedSystemConfigYaml(parsed, *r);
+  } catch (const std::exception&) {
+    if (auto e = FirstPythonCallError()) RaisePythonCallError(*e);
+    throw;
+  }
+  if (auto e = FirstPythonCallError()) RaisePythonCallError(*e);
+  py::dict d;
+  d["hand"] = r->hand;
+  d["tuned"] = r->tuned;
+  d["hand_cost"] = r->hand_cost;
+  d["tuned_cost"] = r->tuned_cost;
+  d["evaluations"] = r->evaluations;
+  d["parameters"] = r->parameters;
+  d["yaml"] = yaml;
+  return d;
+}
+
+py::dict RunStudyDict(const py::dict& config, int threads, bool traces) {
+  const SystemStudyConfig parsed = ParseSystemStudyConfig(ConfigText(config), "<dict>");
   ClearPythonCallErrors();
   SystemStudyResult result;
   try {
@@ -509,6 +547,13 @@ void BindSystems(py::module_& m) {
         "settings: dict key -> default, or (default, low, high[, 'log']) to tune it.");
 
   // --- A study on any plant (after the robot's run_study: an overload on a dict) ---
+  m.def(
+      "autotune", &AutotuneDict, py::arg("config"), py::arg("controller"), py::arg("log"),
+      py::arg("threads") = 1, py::arg("resume") = false,
+      "Autotuning on any plant from a dict of the tuning file's form (a study dict with "
+      "a tuning: section): {'hand', 'tuned' (sections), 'hand_cost', 'tuned_cost', "
+      "'evaluations', 'parameters', 'yaml' (the tuned study)}; every evaluation logged "
+      "to `log` (CSV).");
   m.def("run_study", &RunStudyDict, py::arg("config"), py::arg("threads") = 1,
         py::arg("traces") = false,
         "A study on any plant from a dict of the `ampc study run` file's form (plant, "

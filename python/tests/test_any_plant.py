@@ -218,6 +218,22 @@ def test_python_controller_settings_reach_the_factory(python_rows):
     assert stiff["iae"]["x"] < soft["iae"]["x"]
 
 
+def test_autotune_on_a_python_plant_and_controller(python_rows, tmp_path):
+    """autotune searches the Python controller's declared space on the Python plant: the
+    tuned cost is no worse than the hand-tuned start, every candidate logged."""
+    config = study(["py_lqr"], duration=4.0)
+    config["py_lqr"] = {"q": 1.0, "q_theta": 1.0, "r": 1.0}
+    config["tuning"] = {"budget_per_parameter": 5, "restarts": 1, "seeds": [1],
+                        "evaluation_seeds": [2]}
+    log = tmp_path / "log.csv"
+    r = ampc.autotune(config, "py_lqr", str(log))
+    assert r["parameters"] == ["q", "q_theta", "r"]
+    assert r["evaluations"] >= 3 and r["tuned_cost"] <= r["hand_cost"]
+    assert r["tuned"]["q"] != 1.0 or r["tuned"]["r"] != 1.0
+    assert len(log.read_text().splitlines()) > r["evaluations"] // 2
+    assert "py_lqr" in r["yaml"]
+
+
 def test_reregistering_replaces_and_builtin_names_are_refused(python_rows):
     class Heavier(PendulumCart):
         parameters = dict(PendulumCart.parameters, M=2.0)
