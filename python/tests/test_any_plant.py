@@ -241,6 +241,11 @@ def test_reregistering_replaces_and_builtin_names_are_refused(python_rows):
     ampc.register_plant("pendulum_cart2", Heavier())
     assert ampc.plant_info("pendulum_cart2")["defaults"]["M"] == 2.0
     assert ampc.plants().count("pendulum_cart2") == 1
+    ampc.register_controller("py_twice", Passive, label="first")
+    ampc.register_controller("py_twice", Passive, settings={"k": 2.0}, label="second")
+    assert ampc.controllers().count("py_twice") == 1
+    assert ampc.controller_info("py_twice")["label"] == "second"
+    assert [s["key"] for s in ampc.controller_info("py_twice")["settings"]] == ["k"]
     with pytest.raises(ValueError, match="'cart_pole' is a plant of the toolkit"):
         ampc.register_plant("cart_pole", PendulumCart())
     with pytest.raises(ValueError, match="'pid_pid' is a controller of the toolkit"):
