@@ -16,7 +16,7 @@ scenario:
   events: [[5, payload, 0.2]]          # a payload of 0.2 kg picked up in flight
   noise: {x: 0.002, y: 0.002}         # phi noise-free: its IAE counts in rad·s
 tuning:
-  budget_per_parameter: 20
+  budget_per_parameter: 10
   restarts: 2
   seeds: [1]
   evaluation_seeds: [2, 3, 4, 5, 6]

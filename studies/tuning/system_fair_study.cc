@@ -154,7 +154,7 @@ std::string VerdictWord(const PairComparison& c) {
 std::string RankingMarkdown(const SystemRanking& r, double margin) {
   std::ostringstream md;
   md << "| rank | controller | J: mean [95 % CI] | failed / errors of runs | J − J(#1): "
-        "mean [95 % CI] | % of #1 | #1 is |\n|---|---|---|---|---|---|---|\n";
+        "mean [95 % CI] | in % of its J | #1 is |\n|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     const SystemRankingRow& row = r.rows[i];
     md << "| " << i + 1 << " | " << ControllerLabel(row.name) << " | "

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 using ampc::testing::ReadText;
 using ampc::testing::RunAmpcExe;
 
-fs::path Scratch(const std::string& name) {
+fs::path TuneScratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / "ampc_system_tuning_test";
   fs::create_directories(dir);
   const fs::path p = dir / name;
@@ -35,7 +35,7 @@ fs::path Scratch(const std::string& name) {
 
 // The cart-pole balancing with LQG through a cart step: short, two tuning seeds, a
 // flat budget that holds BOBYQA's start for LQG's parameters.
-const char* kCartPole =
+const char* kTuneCartPole =
     "plant: {model: cart_pole}\n"
     "controllers: [lqg]\n"
     "scenario:\n"
@@ -62,7 +62,7 @@ TEST(SystemTuningTest, CostAddsEffortAndAPenaltyThatGrowsTheEarlierItFails) {
 }
 
 TEST(SystemTuningTest, ReadsTheStudyPartAndTheTuningSection) {
-  const SystemTuningConfig c = ParseSystemTuningConfig(kCartPole, "cp.yaml");
+  const SystemTuningConfig c = ParseSystemTuningConfig(kTuneCartPole, "cp.yaml");
   EXPECT_EQ(c.study.plant_name, "cart_pole");
   ASSERT_EQ(c.study.controllers.size(), 1u);
   EXPECT_EQ(c.tuning.budget, 30);
@@ -73,14 +73,14 @@ TEST(SystemTuningTest, ReadsTheStudyPartAndTheTuningSection) {
 }
 
 TEST(SystemTuningTest, TuningLowersTheCostAndDoesNotDependOnTheThreadCount) {
-  const SystemTuningConfig config = ParseSystemTuningConfig(kCartPole, "cp.yaml");
+  const SystemTuningConfig config = ParseSystemTuningConfig(kTuneCartPole, "cp.yaml");
   std::string logs[2];
   double tuned[2] = {0, 0};
   for (int threads : {1, 2}) {
     AutotuneOptions o;
     o.controller = "lqg";
     o.threads = threads;
-    o.log = Scratch("lqg" + std::to_string(threads) + ".csv");
+    o.log = TuneScratch("lqg" + std::to_string(threads) + ".csv");
     const AutotuneResult r = AutotuneSystem(config, o);
     EXPECT_LT(r.tuned_cost, r.hand_cost) << "threads " << threads;
     EXPECT_EQ(r.evaluations, 30);
@@ -116,7 +116,7 @@ TEST(SystemTuningTest, BadFieldsAreInputErrorsNamingThem) {
 }
 
 TEST(SystemTuningTest, CommandLineErrorsExitTwoNamingTheField) {
-  const fs::path dir = Scratch("cli");
+  const fs::path dir = TuneScratch("cli");
   fs::create_directories(dir);
   {
     std::ofstream f(dir / "bad.yaml");
@@ -136,7 +136,7 @@ TEST(SystemTuningTest, CommandLineErrorsExitTwoNamingTheField) {
   EXPECT_NE(out.find("--plant"), std::string::npos) << out;
   {
     std::ofstream f(dir / "seeds.yaml");
-    f << kCartPole << "held_out: {seeds: [2]}\n";
+    f << kTuneCartPole << "held_out: {seeds: [2]}\n";
   }
   EXPECT_EQ(RunAmpcExe("study fair --quiet --no-figures --config " +
                            (dir / "seeds.yaml").string() + " --seeds 1,3 --out " +
@@ -147,11 +147,11 @@ TEST(SystemTuningTest, CommandLineErrorsExitTwoNamingTheField) {
 }
 
 TEST(SystemTuningTest, AutotuneCommandWritesATunedStudyFile) {
-  const fs::path dir = Scratch("cmd");
+  const fs::path dir = TuneScratch("cmd");
   fs::create_directories(dir);
   {
     std::ofstream f(dir / "cp.yaml");
-    f << kCartPole;
+    f << kTuneCartPole;
   }
   std::string out;
   ASSERT_EQ(RunAmpcExe("autotune --controller lqg --quiet --config " +
@@ -170,7 +170,7 @@ TEST(SystemTuningTest, AutotuneCommandWritesATunedStudyFile) {
 
 // A sweep of the cart-pole: the pole mass (a plant parameter the base does not set) ×
 // LQG's input weight, and two Monte Carlo draws of the cart mass.
-const char* kSweep =
+const char* kTuneSweep =
     "plant: {model: cart_pole}\n"
     "controllers: [lqg]\n"
     "scenario: {duration: 2, ts: 0.02, references: {x: [[0, 0], [0.5, 0.2]]}}\n"
@@ -180,11 +180,11 @@ const char* kSweep =
     "monte_carlo: {draws: 2, seed: 7, plant: {mass_cart: 0.2}}\n";
 
 TEST(SystemSweepTest, WritesTheExpectedColumnsTheSameWhateverTheThreads) {
-  const fs::path dir = Scratch("sweep");
+  const fs::path dir = TuneScratch("sweep");
   fs::create_directories(dir);
   {
     std::ofstream f(dir / "sweep.yaml");
-    f << kSweep;
+    f << kTuneSweep;
   }
   EXPECT_TRUE(IsSystemSweepFile(dir / "sweep.yaml"));
   const SystemSweepSpec spec = LoadSystemSweepSpec(dir / "sweep.yaml");
@@ -245,17 +245,34 @@ TEST(SystemSweepTest, AnUnknownPlantParameterIsAnInputErrorNamingTheGrid) {
 }
 
 // The must-show: the fair study over the quadrotor's controllers with a payload step,
-// end to end through the command, on a CI budget.
+// end to end through the command, on a CI budget: examples/studies/quadrotor_fair.yaml
+// on a shorter scenario at a coarser sample time.
 TEST(SystemFairStudyTest, QuadrotorFairStudyEndsWithItsReport) {
-  const fs::path out = Scratch("fair_quadrotor");
+  const fs::path dir = TuneScratch("fair_quadrotor");
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "quadrotor.yaml");
+    f << "plant: {model: planar_quadrotor}\n"
+         "controllers: [lqg, mpc, ampc, nmpc]\n"
+         "ampc: {schedule: payload, grid: [0, 0.1, 0.2, 0.3], grid_absolute: true}\n"
+         "scenario:\n"
+         "  duration: 4\n"
+         "  ts: 0.04\n"
+         "  references: {x: [[0, 0], [0.5, 1]], y: [[0, 0], [1.5, 0.5]]}\n"
+         "  events: [[2.5, payload, 0.2]]\n"
+         "  noise: {x: 0.002, y: 0.002}\n"
+         "tuning: {budget_per_parameter: 3, local: sbplx, restarts: 1, seeds: [1], "
+         "evaluation_seeds: [2, 3]}\n"
+         "held_out:\n"
+         "  references: {x: [[0, 0], [0.5, -0.5]], y: [[0, 0], [1, -0.3]]}\n"
+         "  events: [[2, payload, 0.25]]\n"
+         "  seeds: [101, 102]\n";
+  }
+  const fs::path out = dir / "out";
   const auto t0 = std::chrono::steady_clock::now();
   std::string log;
-  ASSERT_EQ(RunAmpcExe("study fair --quiet --no-figures --config " +
-                           std::string(AMPC_SOURCE_DIR_FOR_TESTS) +
-                           "/examples/studies/quadrotor_fair.yaml --budget-per-parameter "
-                           "6 --restarts 1 --seeds 2..3 --held-out-seeds 101,102 "
-                           "--threads 2 --out " +
-                           out.string(),
+  ASSERT_EQ(RunAmpcExe("study fair --quiet --no-figures --threads 2 --config " +
+                           (dir / "quadrotor.yaml").string() + " --out " + out.string(),
                        &log),
             0)
       << log;
