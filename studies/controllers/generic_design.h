@@ -21,9 +21,13 @@ namespace ampc::generic {
 struct LinearDesign {
   StateSpace continuous;  ///< A, B, C at (x_eq, u_eq), D = 0.
   StateSpace discrete;    ///< `continuous` ZOH-discretized at the context's ts.
-  Eigen::VectorXd x_eq, u_eq, y_eq;  ///< The operating point.
-  /// The plant's input limits at the nominal parameters, absolute (±∞ for none).
-  Eigen::VectorXd u_min, u_max;
+  Eigen::VectorXd x_eq;  ///< The operating point's state.
+  Eigen::VectorXd u_eq;  ///< The operating point's input.
+  Eigen::VectorXd y_eq;  ///< The operating point's outputs.
+  /// The plant's lower input limits at the nominal parameters (−∞ for none).
+  Eigen::VectorXd u_min;
+  /// The plant's upper input limits at the nominal parameters (+∞ for none).
+  Eigen::VectorXd u_max;
   /// (δx_s, δu_s) = target · (r − y_eq): the least-squares (minimum-norm) solution of
   /// [A B; C 0][δx; δu] = [0; r − y_eq] ((nx + nu) × ny).
   Eigen::MatrixXd target;

@@ -30,8 +30,8 @@ struct SystemContext {
   double ts = 0.01;                    ///< Control sample time, s.
   /// The plant's stepping parameters, in row order: what `scheduling` holds at Step.
   std::vector<std::string> scheduling_names;
-  /// The equilibrium of the design (x, u) at `parameters`.
-  Eigen::VectorXd x_eq, u_eq;
+  Eigen::VectorXd x_eq;  ///< The design's equilibrium state at `parameters`.
+  Eigen::VectorXd u_eq;  ///< The design's equilibrium input at `parameters`.
 };
 
 /// What a system controller returns at each sample.

@@ -160,6 +160,9 @@ TEST(ControllerRegistryTest, ANewControllerNeedsNoStudySourceChange) {
 TEST(ControllerRegistryTest, EveryParameterSpaceRoundTrips) {
   EnsureTestController();
   for (const std::string& name : RegisteredControllers()) {
+    // Rows other tests of this program register for their own ends (one whose design
+    // fails on purpose) are theirs to check; the built-in rows and this test's are ours.
+    if (name != "test_pd" && name.rfind("test_", 0) == 0) continue;
     SCOPED_TRACE(name);
     const ControllerSettings defaults = DefaultSettings(name);
     const ParameterSpace space = defaults.definition().parameter_space();

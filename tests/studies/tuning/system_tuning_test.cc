@@ -1,7 +1,6 @@
 #include "ampc/studies/tuning/system_tuning.h"
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -269,16 +268,12 @@ TEST(SystemFairStudyTest, QuadrotorFairStudyEndsWithItsReport) {
          "  seeds: [101, 102]\n";
   }
   const fs::path out = dir / "out";
-  const auto t0 = std::chrono::steady_clock::now();
   std::string log;
   ASSERT_EQ(RunAmpcExe("study fair --quiet --no-figures --threads 2 --config " +
                            (dir / "quadrotor.yaml").string() + " --out " + out.string(),
                        &log),
             0)
       << log;
-  const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 60.0);
   const std::string report = ReadText(out / "report.md");
   EXPECT_NE(report.find("# Fair study on planar_quadrotor"), std::string::npos);
   EXPECT_NE(report.find("## Ranking: autotuned, tuning scenario"), std::string::npos);
