@@ -471,7 +471,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
       const std::string name =
           yaml::As<std::string>(list[i], file, field, "a controller name");
       try {
-        GetController(name, field);
+        RequireCascadeController(*GetController(name, field), file, field);
       } catch (const InputError& e) {
         throw InputError(file, e.field(), e.problem());
       }

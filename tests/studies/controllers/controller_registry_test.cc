@@ -207,7 +207,8 @@ TEST(ControllerRegistryTest, EveryParameterSpaceRoundTrips) {
       moved.SetParameters({}, w);
     }
     StudyConfig config;
-    config.controllers = {name};
+    // A robot study lists cascades only; a generic row's section is read all the same.
+    if (s.definition().build) config.controllers = {name};
     config.sections.insert_or_assign(name, moved);
     const StudyConfig back = ParseStudyConfig(StudyConfigYaml(config), "round_trip.yaml");
     EXPECT_EQ(back.Settings(name).Parameters(), w);
