@@ -20,6 +20,8 @@
 #include "ampc/studies/controllers/controller_settings.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/system_study.h"
+#include "ampc/studies/sweeps/job_runner.h"
+#include "ampc/studies/sweeps/system_sweep.h"
 #include "ampc/studies/tuning/system_tuning.h"
 #include "bindings_internal.h"
 #include "python_systems.h"
@@ -401,6 +403,30 @@ py::dict AutotuneDict(const py::dict& config, const std::string& controller,
   return d;
 }
 
+py::dict SweepDict(const py::dict& config, const std::filesystem::path& folder,
+                   int threads) {
+  const SystemSweepSpec spec = ParseSystemSweepSpec(ConfigText(config), "<dict>", folder);
+  const SweepTable table = SystemSweepTable(spec);
+  ClearPythonCallErrors();
+  std::vector<std::string> rows;
+  try {
+    py::gil_scoped_release release;
+    std::vector<std::size_t> jobs(table.runs);
+    for (std::size_t i = 0; i < jobs.size(); ++i) jobs[i] = i;
+    rows =
+        MakeThreadRunner(threads)->Run(jobs, [&](std::size_t i) { return table.row(i); });
+  } catch (const std::exception&) {
+    if (auto e = FirstPythonCallError()) RaisePythonCallError(*e);
+    throw;
+  }
+  if (auto e = FirstPythonCallError()) RaisePythonCallError(*e);
+  py::dict d;
+  d["columns"] = table.columns;
+  d["rows"] = rows;
+  d["summary"] = py::module_::import("json").attr("loads")(table.summary(rows));
+  return d;
+}
+
 py::dict RunStudyDict(const py::dict& config, int threads, bool traces) {
   const SystemStudyConfig parsed = ParseSystemStudyConfig(ConfigText(config), "<dict>");
   ClearPythonCallErrors();
@@ -554,6 +580,11 @@ void BindSystems(py::module_& m) {
       "a tuning: section): {'hand', 'tuned' (sections), 'hand_cost', 'tuned_cost', "
       "'evaluations', 'parameters', 'yaml' (the tuned study)}; every evaluation logged "
       "to `log` (CSV).");
+  m.def("run_sweep", &SweepDict, py::arg("config"), py::arg("folder") = "",
+        py::arg("threads") = 1,
+        "A sweep on any plant from a dict of the sweep file's form (an any-plant study "
+        "with grid: and monte_carlo:; `folder` resolves a base: file): {'columns', "
+        "'rows' (results.csv's lines), 'summary'} as run_sweep on the robot returns.");
   m.def("run_study", &RunStudyDict, py::arg("config"), py::arg("threads") = 1,
         py::arg("traces") = false,
         "A study on any plant from a dict of the `ampc study run` file's form (plant, "

@@ -1,6 +1,6 @@
 """Any plant from Python: the plant table against an independent integrator (scipy's
-solve_ivp), a plant and a controller written in Python run through run_study (and
-autotune), and bad Python definitions giving clear errors, never a crash."""
+solve_ivp), a plant and a controller written in Python run through run_study,
+autotune and sweep, and bad Python definitions giving clear errors, never a crash."""
 
 import subprocess
 import sys
@@ -232,6 +232,22 @@ def test_autotune_on_a_python_plant_and_controller(python_rows, tmp_path):
     assert r["tuned"]["q"] != 1.0 or r["tuned"]["r"] != 1.0
     assert len(log.read_text().splitlines()) > r["evaluations"] // 2
     assert "py_lqr" in r["yaml"]
+
+
+def test_sweep_on_a_python_plant_and_controller(python_rows):
+    """run_sweep runs a grid over the Python controller's setting and a parameter of the
+    Python plant: one row per cell in grid order, the same rows on 1 and 2 threads, the
+    stiffer gain tracking better."""
+    config = study(["py_lqr"], duration=4.0)
+    config["grid"] = {"py_lqr.q": [1.0, 100.0], "plant.m": [0.2, 0.3]}
+    sweep = ampc.run_sweep(config, threads=2)
+    rows = ampc.sweep_table(sweep)
+    assert [(float(x["py_lqr.q"]), float(x["plant.m"])) for x in rows] == [
+        (1.0, 0.2), (1.0, 0.3), (100.0, 0.2), (100.0, 0.3)]
+    assert all(x["failed"] == "false" and x["error"] == "" for x in rows)
+    assert float(rows[2]["iae.x"]) < float(rows[0]["iae.x"])
+    strip = lambda rs: [{k: v for k, v in r.items() if "time" not in k} for r in rs]
+    assert strip(ampc.sweep_table(ampc.run_sweep(config, threads=1))) == strip(rows)
 
 
 def test_reregistering_replaces_and_builtin_names_are_refused(python_rows):
