@@ -23,6 +23,7 @@
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/report/report.h"
+#include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
 namespace ampc {
 
@@ -32,49 +33,11 @@ using Json = nlohmann::ordered_json;
 
 // --- Key paths into the configuration's YAML ------------------------------------------
 
-std::vector<std::string> SplitKey(const std::string& key) {
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-  return parts;
-}
-
-std::optional<std::size_t> IndexOf(const std::string& segment) {
-  if (segment.empty() || segment.size() > 6 ||
-      segment.find_first_not_of("0123456789") != std::string::npos) {
-    return std::nullopt;
-  }
-  return static_cast<std::size_t>(std::stoul(segment));
-}
-
-// Sets the node at `key` of `root` to `value`; false when there is no such node.
-bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value) {
-  const std::vector<std::string> parts = SplitKey(key);
-  if (parts.empty()) return false;
-  YAML::Node node = root;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const bool last = i + 1 == parts.size();
-    if (node.IsMap()) {
-      if (!node[parts[i]]) return false;
-      if (last) {
-        node[parts[i]] = value;
-        return true;
-      }
-      node.reset(node[parts[i]]);
-    } else if (node.IsSequence()) {
-      const std::optional<std::size_t> k = IndexOf(parts[i]);
-      if (!k || *k >= node.size()) return false;
-      if (last) {
-        node[*k] = value;
-        return true;
-      }
-      node.reset(node[*k]);
-    } else {
-      return false;
-    }
-  }
-  return false;
-}
+using sweep_internal::AxisValues;
+using sweep_internal::CellValues;
+using sweep_internal::IndexOf;
+using sweep_internal::SetAt;
+using sweep_internal::SplitKey;
 
 // The configuration text of `base` with every (key, value) set.
 std::string ConfigWith(const std::string& base_yaml,
@@ -83,13 +46,6 @@ std::string ConfigWith(const std::string& base_yaml,
   for (const auto& [key, text] : values) SetAt(root, key, YAML::Load(text));
   YAML::Emitter out;
   out << root;
-  return out.c_str();
-}
-
-std::string FlowText(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter out;
-  out << YAML::Flow << node;
   return out.c_str();
 }
 
@@ -169,32 +125,10 @@ std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file
                        "list indices joined by '.', under " +
                            sections + ")");
     }
-    const YAML::Node& values = kv.second;
-    if (!values.IsSequence() || values.size() == 0) {
-      throw InputError(file, field, "expected a non-empty list of values");
-    }
-    for (std::size_t i = 0; i < values.size(); ++i)
-      axis.values.push_back(FlowText(values[i]));
-    std::set<std::string> seen;
-    for (const std::string& v : axis.values) {
-      if (!seen.insert(v).second)
-        throw InputError(file, field, "value " + v + " is listed twice");
-    }
+    axis.values = AxisValues(kv.second, file, field);
     grid.push_back(std::move(axis));
   }
   return grid;
-}
-
-// The (key, value) pairs of grid cell `cell` (the last axis varies fastest).
-std::vector<std::pair<std::string, std::string>> CellValues(const SweepSpec& spec,
-                                                            std::size_t cell) {
-  std::vector<std::pair<std::string, std::string>> values(spec.grid.size());
-  for (std::size_t a = spec.grid.size(); a-- > 0;) {
-    const SweepAxis& axis = spec.grid[a];
-    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
-    cell /= axis.values.size();
-  }
-  return values;
 }
 
 // --- Rows -----------------------------------------------------------------------------
@@ -373,7 +307,7 @@ SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin
     spec.monte_carlo = ParseMonteCarlo(root["monte_carlo"], origin);
   if (spec.runs() > 10000000) throw InputError(origin, "grid", "more than 10⁷ runs");
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {  // every cell, before any run
-    const auto values = CellValues(spec, cell);
+    const auto values = CellValues(spec.grid, cell);
     try {
       ParseStudyConfig(ConfigWith(base_yaml, values), origin);
     } catch (const InputError& e) {
@@ -420,7 +354,7 @@ SweepJob MakeSweepJob(const SweepSpec& spec, std::size_t index) {
   job.index = index;
   job.cell = index / spec.draws();
   job.draw = index % spec.draws();
-  const auto values = CellValues(spec, job.cell);
+  const auto values = CellValues(spec.grid, job.cell);
   for (const auto& [key, value] : values) job.values.push_back(value);
   job.config =
       values.empty()
@@ -469,7 +403,7 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
       error = e.what();
     }
   } catch (const std::exception& e) {  // cannot happen for a checked spec
-    for (const auto& [key, value] : CellValues(spec, index / spec.draws()))
+    for (const auto& [key, value] : CellValues(spec.grid, index / spec.draws()))
       f.push_back(value);
     error = e.what();
   }
@@ -539,7 +473,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
     Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec, cell))
+    for (const auto& [key, value] : CellValues(spec.grid, cell))
       values[key] = ValueJson(value);
     c["values"] = values;
     Json ctl = Json::object();

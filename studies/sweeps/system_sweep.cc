@@ -5,7 +5,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +17,7 @@
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/report/claims.h"
+#include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
 namespace ampc {
 
@@ -31,74 +31,15 @@ std::string YamlText(const YAML::Node& node) {
   return out.c_str();
 }
 
-std::string FlowText(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return out.c_str();
-}
-
-std::vector<std::string> SplitKey(const std::string& key) {
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-  return parts;
-}
-
-std::optional<std::size_t> IndexOf(const std::string& segment) {
-  if (segment.empty() || segment.size() > 6 ||
-      segment.find_first_not_of("0123456789") != std::string::npos) {
-    return std::nullopt;
-  }
-  return static_cast<std::size_t>(std::stoul(segment));
-}
-
-// Sets the node at `key` of `root` to `value`, adding map keys that are missing (the
-// study's parser then judges them); false when a list index is out of range or a path
-// runs through a scalar.
-bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value) {
-  const std::vector<std::string> parts = SplitKey(key);
-  if (parts.empty()) return false;
-  YAML::Node node = root;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const bool last = i + 1 == parts.size();
-    if (node.IsSequence()) {
-      const std::optional<std::size_t> k = IndexOf(parts[i]);
-      if (!k || *k >= node.size()) return false;
-      if (last) {
-        node[*k] = value;
-        return true;
-      }
-      node.reset(node[*k]);
-    } else if (node.IsMap() || node.IsNull()) {
-      if (last) {
-        node[parts[i]] = value;
-        return true;
-      }
-      if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      node.reset(node[parts[i]]);
-    } else {
-      return false;
-    }
-  }
-  return false;
-}
-
-std::vector<std::pair<std::string, std::string>> CellValues(const SystemSweepSpec& spec,
-                                                            std::size_t cell) {
-  std::vector<std::pair<std::string, std::string>> values(spec.grid.size());
-  for (std::size_t a = spec.grid.size(); a-- > 0;) {
-    const SweepAxis& axis = spec.grid[a];
-    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
-    cell /= axis.values.size();
-  }
-  return values;
-}
+using sweep_internal::AxisValues;
+using sweep_internal::CellValues;
+using sweep_internal::IndexOf;
+using sweep_internal::SetAt;
 
 std::string CellYaml(const SystemSweepSpec& spec, std::size_t cell) {
   YAML::Node root = YAML::Load(spec.base_yaml);
-  for (const auto& [key, text] : CellValues(spec, cell)) {
-    SetAt(root, key, YAML::Load(text));
+  for (const auto& [key, text] : CellValues(spec.grid, cell)) {
+    SetAt(root, key, YAML::Load(text), sweep_internal::MissingKeys::kAdd);
   }
   return YamlText(root);
 }
@@ -240,7 +181,7 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
     Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec, cell))
+    for (const auto& [key, value] : CellValues(spec.grid, cell))
       values[key] = value_json(value);
     c["values"] = values;
     Json ctl = Json::object();
@@ -348,23 +289,13 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
                          "the controllers are the rows of a sweep, not an axis");
       }
       YAML::Node probe = YAML::Clone(base);
-      if (!ssi::SetAt(probe, axis.key, YAML::Node(0))) {
+      if (!ssi::SetAt(probe, axis.key, YAML::Node(0),
+                      sweep_internal::MissingKeys::kAdd)) {
         throw InputError(origin, field,
                          "no such key path in the study (map keys and list indices "
                          "joined by '.')");
       }
-      const YAML::Node& values = kv.second;
-      if (!values.IsSequence() || values.size() == 0) {
-        throw InputError(origin, field, "expected a non-empty list of values");
-      }
-      std::set<std::string> seen;
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        axis.values.push_back(ssi::FlowText(values[i]));
-        if (!seen.insert(axis.values.back()).second) {
-          throw InputError(origin, field,
-                           "value " + axis.values.back() + " is listed twice");
-        }
-      }
+      axis.values = ssi::AxisValues(kv.second, origin, field);
       spec.grid.push_back(std::move(axis));
     }
   }
@@ -414,7 +345,7 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
       ParseSystemStudyConfig(ssi::CellYaml(spec, cell), origin);
     } catch (const InputError& e) {
       std::string at;
-      for (const auto& [k, v] : ssi::CellValues(spec, cell)) {
+      for (const auto& [k, v] : ssi::CellValues(spec.grid, cell)) {
         at += (at.empty() ? "" : ", ") + k + " = " + v;
       }
       throw InputError(
@@ -468,7 +399,7 @@ std::string SystemSweepRow(const SystemSweepSpec& spec, std::size_t run) {
   const std::size_t cell = index / spec.draws(), draw = index % spec.draws();
   const std::string name = spec.base.controllers[run % nc].name();
   std::vector<std::string> f = {std::to_string(index)};
-  for (const auto& [key, value] : ssi::CellValues(spec, cell)) f.push_back(value);
+  for (const auto& [key, value] : ssi::CellValues(spec.grid, cell)) f.push_back(value);
   f.push_back(std::to_string(draw));
   f.push_back(name);
   const std::size_t ny = static_cast<std::size_t>(spec.base.plant->ny());

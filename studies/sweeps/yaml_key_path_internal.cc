@@ -1,0 +1,91 @@
+#include "ampc/studies/sweeps/yaml_key_path_internal.h"
+
+#include <set>
+#include <sstream>
+
+#include "ampc/common/input_error.h"
+
+namespace ampc::sweep_internal {
+
+std::vector<std::string> SplitKey(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  return parts;
+}
+
+std::optional<std::size_t> IndexOf(const std::string& segment) {
+  if (segment.empty() || segment.size() > 6 ||
+      segment.find_first_not_of("0123456789") != std::string::npos) {
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(std::stoul(segment));
+}
+
+bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value,
+           MissingKeys missing) {
+  const bool add = missing == MissingKeys::kAdd;
+  const std::vector<std::string> parts = SplitKey(key);
+  if (parts.empty()) return false;
+  YAML::Node node = root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const bool last = i + 1 == parts.size();
+    if (node.IsMap() || (add && node.IsNull())) {
+      if (!add && !node[parts[i]]) return false;
+      if (last) {
+        node[parts[i]] = value;
+        return true;
+      }
+      // The study's parser judges the keys that kAdd adds.
+      if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      node.reset(node[parts[i]]);
+    } else if (node.IsSequence()) {
+      const std::optional<std::size_t> k = IndexOf(parts[i]);
+      if (!k || *k >= node.size()) return false;
+      if (last) {
+        node[*k] = value;
+        return true;
+      }
+      node.reset(node[*k]);
+    } else {
+      return false;
+    }
+  }
+  return false;
+}
+
+std::string FlowText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
+std::vector<std::pair<std::string, std::string>> CellValues(
+    const std::vector<SweepAxis>& grid, std::size_t cell) {
+  std::vector<std::pair<std::string, std::string>> values(grid.size());
+  for (std::size_t a = grid.size(); a-- > 0;) {
+    const SweepAxis& axis = grid[a];
+    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
+    cell /= axis.values.size();
+  }
+  return values;
+}
+
+std::vector<std::string> AxisValues(const YAML::Node& values, const std::string& file,
+                                    const std::string& field) {
+  if (!values.IsSequence() || values.size() == 0) {
+    throw InputError(file, field, "expected a non-empty list of values");
+  }
+  std::vector<std::string> texts;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    texts.push_back(FlowText(values[i]));
+    if (!seen.insert(texts.back()).second) {
+      throw InputError(file, field, "value " + texts.back() + " is listed twice");
+    }
+  }
+  return texts;
+}
+
+}  // namespace ampc::sweep_internal
