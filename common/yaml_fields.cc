@@ -103,4 +103,20 @@ void RejectUnknownKeys(const YAML::Node& map, const std::vector<std::string>& kn
   }
 }
 
+std::vector<std::uint64_t> SeedList(const YAML::Node& node, const std::string& file,
+                                    const std::string& field) {
+  if (!node.IsSequence() || node.size() == 0) {
+    throw InputError(file, field, "expected a non-empty list of noise seeds");
+  }
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const auto seed = As<std::uint64_t>(node[i], file, field, "non-negative integers");
+    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
+      throw InputError(file, field, "seed " + std::to_string(seed) + " is repeated");
+    }
+    seeds.push_back(seed);
+  }
+  return seeds;
+}
+
 }  // namespace ampc::yaml

@@ -5,6 +5,7 @@
 // parameters and the LPV model files read with. Private to ampc's modules (not
 // installed: ampc's public headers do not include yaml-cpp).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ YAML::Node Required(const YAML::Node& parent, const std::string& key,
 std::vector<std::pair<double, double>> Pairs(const YAML::Node& node,
                                              const std::string& file,
                                              const std::string& field);
+
+/// A non-empty list of distinct noise seeds at `field`.
+std::vector<std::uint64_t> SeedList(const YAML::Node& node, const std::string& file,
+                                    const std::string& field);
 
 /// Throws InputError for any key of `map` not in `known` (a typo is not silently
 /// ignored).

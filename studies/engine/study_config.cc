@@ -8,6 +8,7 @@
 
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
+#include "ampc/studies/engine/controller_list_internal.h"
 
 namespace ampc {
 
@@ -67,23 +68,6 @@ void ParseScenario(const YAML::Node& node, const std::string& file, Scenario* s)
   }
 }
 
-// A list of distinct noise seeds at `field`.
-std::vector<std::uint64_t> SeedList(const YAML::Node& s, const std::string& file,
-                                    const std::string& field) {
-  if (!s.IsSequence() || s.size() == 0) {
-    throw InputError(file, field, "expected a non-empty list of noise seeds");
-  }
-  std::vector<std::uint64_t> seeds;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto seed = yaml::As<std::uint64_t>(s[i], file, field, "non-negative integers");
-    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
-      throw InputError(file, field, "seed " + std::to_string(seed) + " is repeated");
-    }
-    seeds.push_back(seed);
-  }
-  return seeds;
-}
-
 // The budget rule, the restarts, the at-bound and widening settings of `tuning`.
 void ParseTuningRestarts(const YAML::Node& node, const std::string& file,
                          TuningSettings* t) {
@@ -112,7 +96,7 @@ void ParseTuningRestarts(const YAML::Node& node, const std::string& file,
   number("widen", &t->widen, 1.0, 1e6);
   if (node["evaluation_seeds"]) {
     t->evaluation_seeds =
-        SeedList(node["evaluation_seeds"], file, "tuning.evaluation_seeds");
+        yaml::SeedList(node["evaluation_seeds"], file, "tuning.evaluation_seeds");
   }
 }
 
@@ -167,7 +151,7 @@ void ParseHeldOut(const YAML::Node& node, const std::string& file, StudyConfig* 
     }
     h.noise = noise;
   }
-  if (node["seeds"]) h.seeds = SeedList(node["seeds"], file, "held_out.seeds");
+  if (node["seeds"]) h.seeds = yaml::SeedList(node["seeds"], file, "held_out.seeds");
   try {
     HeldOutScenarioOf(*config).Validate();
   } catch (const std::invalid_argument& e) {
@@ -460,28 +444,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
     ParseUncertainty(root["uncertainty"], file, &config.uncertainty);
   }
   if (root["controllers"]) {
-    const YAML::Node& list = root["controllers"];
-    if (!list.IsSequence() || list.size() == 0) {
-      throw InputError(file, "controllers",
-                       "expected a non-empty list of controller names");
-    }
-    config.controllers.clear();
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string field = "controllers[" + std::to_string(i) + "]";
-      const std::string name =
-          yaml::As<std::string>(list[i], file, field, "a controller name");
-      try {
-        GetController(name, field);
-      } catch (const InputError& e) {
-        throw InputError(file, e.field(), e.problem());
-      }
-      if (std::find(config.controllers.begin(), config.controllers.end(), name) !=
-          config.controllers.end()) {
-        throw InputError(file, "controllers",
-                         "controller '" + name + "' is listed twice");
-      }
-      config.controllers.push_back(name);
-    }
+    config.controllers = ParseControllerList(root["controllers"], file);
   }
   for (const std::string& name : RegisteredControllers()) {
     if (root[name]) {

@@ -15,6 +15,7 @@
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/controller_list_internal.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_config.h"
@@ -215,26 +216,7 @@ SystemStudyConfig FromSystemNode(const YAML::Node& root, const std::string& file
   if (!root["controllers"]) {
     throw InputError(file, "controllers", "missing (a list of controller names)");
   }
-  const YAML::Node& list = root["controllers"];
-  if (!list.IsSequence() || list.size() == 0) {
-    throw InputError(file, "controllers",
-                     "expected a non-empty list of controller names");
-  }
-  std::vector<std::string> names;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string field = "controllers[" + std::to_string(i) + "]";
-    const std::string name =
-        yaml::As<std::string>(list[i], file, field, "a controller name");
-    try {
-      GetController(name, field);
-    } catch (const InputError& e) {
-      throw InputError(file, e.field(), e.problem());
-    }
-    if (std::find(names.begin(), names.end(), name) != names.end()) {
-      throw InputError(file, "controllers", "controller '" + name + "' is listed twice");
-    }
-    names.push_back(name);
-  }
+  const std::vector<std::string> names = ParseControllerList(root["controllers"], file);
   for (const std::string& name : names) {
     c.controllers.push_back(ParseControllerSection(
         root[name] ? YAML::Dump(root[name]) : std::string(), file, name));

@@ -67,22 +67,6 @@ TuningSettings ParseTuning(const YAML::Node& node, const std::string& file) {
   return ParseStudyConfig(YamlText(wrapper), file).tuning;
 }
 
-std::vector<std::uint64_t> Seeds(const YAML::Node& s, const std::string& file,
-                                 const std::string& field) {
-  if (!s.IsSequence() || s.size() == 0) {
-    throw InputError(file, field, "expected a non-empty list of noise seeds");
-  }
-  std::vector<std::uint64_t> seeds;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto seed = yaml::As<std::uint64_t>(s[i], file, field, "non-negative integers");
-    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
-      throw InputError(file, field, "seed " + std::to_string(seed) + " is repeated");
-    }
-    seeds.push_back(seed);
-  }
-  return seeds;
-}
-
 }  // namespace system_tuning_internal
 
 namespace sti = system_tuning_internal;
@@ -130,7 +114,7 @@ SystemTuningConfig ParseSystemTuningConfig(const std::string& text,
       scenario[key] = YAML::Clone(kv.second);
       any = true;
     }
-    if (h["seeds"]) c.held_out_seeds = sti::Seeds(h["seeds"], file, "held_out.seeds");
+    if (h["seeds"]) c.held_out_seeds = yaml::SeedList(h["seeds"], file, "held_out.seeds");
     if (any) {
       YAML::Node held = YAML::Clone(study);
       held["scenario"] = scenario;
