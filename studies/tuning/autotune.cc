@@ -18,6 +18,7 @@
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/tuning/tuning_common_internal.h"
 
 namespace ampc {
 
@@ -554,26 +555,43 @@ TuningRestarts JudgeRestarts(std::vector<AutotuneResult> restarts, double margin
 
 TuningRestarts AutotuneRestarts(const StudyConfig& config,
                                 const AutotuneOptions& options) {
-  std::vector<AutotuneResult> results;
-  for (int k = 0; k < config.tuning.restarts; ++k) {
-    AutotuneOptions o = options;
-    o.restart = k;
-    o.log = RestartLog(options.log, k);
-    results.push_back(Autotune(config, o));
-  }
-  return JudgeRestarts(std::move(results), config.tuning.restart_margin);
+  return tuning_internal::RunRestarts(
+      config.tuning.restarts, config.tuning.restart_margin, options,
+      [&config](const AutotuneOptions& o) { return Autotune(config, o); });
 }
 
 std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& result) {
   StudyConfig tuned = config;
   tuned.sections.insert_or_assign(result.tuned.name(), result.tuned);
   const TuningSettings& t = config.tuning;
+  return tuning_internal::TunedHeader(result, t, "the " + t.plant + " plant",
+                                      "IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
+                                          NumberText(t.w_u) + "·ISCI (+ fall penalty)") +
+         StudyConfigYaml(tuned);
+}
+
+namespace tuning_internal {
+
+TuningRestarts RunRestarts(
+    int restarts, double margin, const AutotuneOptions& options,
+    const std::function<AutotuneResult(const AutotuneOptions&)>& run) {
+  std::vector<AutotuneResult> results;
+  for (int k = 0; k < restarts; ++k) {
+    AutotuneOptions o = options;
+    o.restart = k;
+    o.log = RestartLog(options.log, k);
+    results.push_back(run(o));
+  }
+  return JudgeRestarts(std::move(results), margin);
+}
+
+std::string TunedHeader(const AutotuneResult& result, const TuningSettings& t,
+                        const std::string& on, const std::string& cost) {
   std::string head = "# Tuned by `ampc autotune --controller " + result.tuned.name() +
                      "`: " + std::to_string(result.evaluations) +
                      " evaluations (budget " + std::to_string(result.budget) + ", " +
-                     t.global + " then " + t.local + ") on the " + t.plant + " plant.\n";
-  head += "# Cost J = IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
-          NumberText(t.w_u) + "·ISCI (+ fall penalty), " + t.robust + " over " +
+                     t.global + " then " + t.local + ") on " + on + ".\n";
+  head += "# Cost J = " + cost + ", " + t.robust + " over " +
           std::to_string(t.seeds.size()) + " noise seed(s):\n";
   head +=
       "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
@@ -586,7 +604,9 @@ std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& res
     head += "#   at its " + std::string(h.upper ? "upper" : "lower") +
             " search bound: " + h.name + " = " + NumberText(h.value) + "\n";
   }
-  return head + StudyConfigYaml(tuned);
+  return head;
 }
+
+}  // namespace tuning_internal
 
 }  // namespace ampc

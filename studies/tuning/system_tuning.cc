@@ -16,6 +16,7 @@
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/tuning/tuning_common_internal.h"
 
 namespace ampc {
 
@@ -237,14 +238,9 @@ AutotuneResult AutotuneSystem(const SystemTuningConfig& config,
 
 TuningRestarts AutotuneSystemRestarts(const SystemTuningConfig& config,
                                       const AutotuneOptions& options) {
-  std::vector<AutotuneResult> results;
-  for (int k = 0; k < config.tuning.restarts; ++k) {
-    AutotuneOptions o = options;
-    o.restart = k;
-    o.log = RestartLog(options.log, k);
-    results.push_back(AutotuneSystem(config, o));
-  }
-  return JudgeRestarts(std::move(results), config.tuning.restart_margin);
+  return tuning_internal::RunRestarts(
+      config.tuning.restarts, config.tuning.restart_margin, options,
+      [&config](const AutotuneOptions& o) { return AutotuneSystem(config, o); });
 }
 
 std::string TunedSystemConfigYaml(const SystemTuningConfig& config,
@@ -260,25 +256,10 @@ std::string TunedSystemConfigYaml(const SystemTuningConfig& config,
   }
   if (!listed) study.controllers.push_back(result.tuned);
   const TuningSettings& t = config.tuning;
-  std::string head = "# Tuned by `ampc autotune --controller " + name +
-                     "`: " + std::to_string(result.evaluations) +
-                     " evaluations (budget " + std::to_string(result.budget) + ", " +
-                     t.global + " then " + t.local + ") on the plant " +
-                     config.study.plant_name + ".\n";
-  head += "# Cost J = iae_total + " + NumberText(t.w_u) + "·ISCI (+ failure penalty), " +
-          t.robust + " over " + std::to_string(t.seeds.size()) + " noise seed(s):\n";
-  head +=
-      "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
-      NumberText(result.hand_cost) + "; best found at evaluation " +
-      std::to_string(result.last_improvement) + " of " +
-      std::to_string(result.evaluations) +
-      (result.restart != 0 ? " (restart " + std::to_string(result.restart) + ")" : "") +
-      "\n";
-  for (const BoundHit& h : result.at_bound) {
-    head += "#   at its " + std::string(h.upper ? "upper" : "lower") +
-            " search bound: " + h.name + " = " + NumberText(h.value) + "\n";
-  }
-  return head + SystemStudyConfigYaml(study);
+  return tuning_internal::TunedHeader(
+             result, t, "the plant " + config.study.plant_name,
+             "iae_total + " + NumberText(t.w_u) + "·ISCI (+ failure penalty)") +
+         SystemStudyConfigYaml(study);
 }
 
 }  // namespace ampc

@@ -1,0 +1,25 @@
+#pragma once
+
+// What the robot's autotune and the any plant autotune share: running the restarts and
+// the comment block above a tuned study file. Private to the studies module (not
+// installed).
+
+#include <functional>
+#include <string>
+
+#include "ampc/studies/tuning/autotune.h"
+
+namespace ampc::tuning_internal {
+
+/// Runs `run` once per restart k < `restarts` (its log at RestartLog(options.log, k)) and
+/// judges the results' agreement within `margin`.
+TuningRestarts RunRestarts(
+    int restarts, double margin, const AutotuneOptions& options,
+    const std::function<AutotuneResult(const AutotuneOptions&)>& run);
+
+/// The comment lines above a tuned study file: the run (`on`: where it ran), the cost
+/// (`cost`: its formula), the result and the parameters at a search bound.
+std::string TunedHeader(const AutotuneResult& result, const TuningSettings& t,
+                        const std::string& on, const std::string& cost);
+
+}  // namespace ampc::tuning_internal
