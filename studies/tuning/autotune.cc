@@ -63,17 +63,7 @@ double TuningCostOf(const StudyConfig& config, const ControllerSettings& control
     }
     return NumberText(cost) + "\n" + why;
   });
-  std::vector<double> costs;
-  if (failure != nullptr) failure->clear();
-  for (const std::string& text : texts) {
-    const std::size_t nl = text.find('\n');
-    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
-    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
-  }
-  if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
-  double sum = 0.0;
-  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
-  return sum / static_cast<double>(costs.size());
+  return tuning_internal::CombineCosts(texts, t.robust, failure);
 }
 
 namespace {
@@ -571,6 +561,21 @@ std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& res
 }
 
 namespace tuning_internal {
+
+double CombineCosts(const std::vector<std::string>& texts, const std::string& robust,
+                    std::string* failure) {
+  std::vector<double> costs;
+  if (failure != nullptr) failure->clear();
+  for (const std::string& text : texts) {
+    const std::size_t nl = text.find('\n');
+    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
+    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
+  }
+  if (robust == "worst") return *std::max_element(costs.begin(), costs.end());
+  double sum = 0.0;
+  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
+  return sum / static_cast<double>(costs.size());
+}
 
 TuningRestarts RunRestarts(
     int restarts, double margin, const AutotuneOptions& options,

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "ampc/studies/tuning/autotune.h"
 
@@ -16,6 +17,11 @@ namespace ampc::tuning_internal {
 TuningRestarts RunRestarts(
     int restarts, double margin, const AutotuneOptions& options,
     const std::function<AutotuneResult(const AutotuneOptions&)>& run);
+
+/// The cost over the seeds from their "cost\nwhy" texts: the worst or the mean as
+/// `robust` says; `failure` (when given) gets the first reason that is not empty.
+double CombineCosts(const std::vector<std::string>& texts, const std::string& robust,
+                    std::string* failure);
 
 /// The comment lines above a tuned study file: the run (`on`: where it ran), the cost
 /// (`cost`: its formula), the result and the parameters at a search bound.
