@@ -78,22 +78,8 @@ StudyConfig LoadBase(const YAML::Node& node, const std::string& file,
 }
 
 MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& file) {
-  yaml::RejectUnknownKeys(node, {"draws", "seed", "noise_seeds", "plant"}, file,
-                          "monte_carlo");
   MonteCarloSettings mc;
-  if (!node["draws"]) throw InputError(file, "monte_carlo.draws", "missing");
-  mc.draws = yaml::As<int>(node["draws"], file, "monte_carlo.draws", "an integer");
-  if (mc.draws < 1 || mc.draws > 1000000) {
-    throw InputError(file, "monte_carlo.draws", "must be in 1 … 1000000");
-  }
-  if (node["seed"]) {
-    mc.seed = yaml::As<std::uint64_t>(node["seed"], file, "monte_carlo.seed",
-                                      "a non-negative integer");
-  }
-  if (node["noise_seeds"]) {
-    mc.noise_seeds = yaml::As<bool>(node["noise_seeds"], file, "monte_carlo.noise_seeds",
-                                    "true or false");
-  }
+  sweep_internal::ParseDraws(node, file, &mc);
   if (node["plant"])
     mc.plant = ParsePlantSpread(node["plant"], file, "monte_carlo.plant");
   return mc;
@@ -219,27 +205,8 @@ Json TallyJson(const Tally& t) {
       t.runs > 0
           ? Json(static_cast<double>(t.falls + t.failed) / static_cast<double>(t.runs))
           : Json(nullptr);
-  Json m = Json::object();
-  for (const std::string& name : SummaryMetrics()) {
-    const auto it = t.metrics.find(name);
-    if (it == t.metrics.end() || it->second.empty()) {
-      m[name] = nullptr;
-      continue;
-    }
-    const SampleStats s = ComputeStats(it->second);
-    m[name] = {{"n", s.n},
-               {"mean", s.mean},
-               {"std", s.std},
-               {"ci_low", s.ci_low},
-               {"ci_high", s.ci_high}};
-  }
-  j["metrics"] = m;
+  j["metrics"] = sweep_internal::MetricStatsJson(t.metrics, SummaryMetrics());
   return j;
-}
-
-Json ValueJson(const std::string& text) {
-  if (const std::optional<double> v = ParseFiniteNumber(text)) return *v;
-  return text;
 }
 
 // --- The result folder ----------------------------------------------------------------
@@ -454,13 +421,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   root["jobs"] = spec.jobs();
   root["draws"] = spec.draws();
   root["controllers"] = spec.base.controllers;
-  Json grid = Json::array();
-  for (const SweepAxis& a : spec.grid) {
-    Json values = Json::array();
-    for (const std::string& v : a.values) values.push_back(ValueJson(v));
-    grid.push_back({{"key", a.key}, {"values", values}});
-  }
-  root["grid"] = grid;
+  root["grid"] = sweep_internal::GridJson(spec.grid);
   root["definitions"] =
       "fall_rate: share of the runs in which the robot fell or the run failed (its error "
       "in results.csv); metrics: mean, standard deviation and 95 % confidence interval "
@@ -472,10 +433,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   Json cell_list = Json::array();
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
-    Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec.grid, cell))
-      values[key] = ValueJson(value);
-    c["values"] = values;
+    c["values"] = sweep_internal::CellValuesJson(spec.grid, cell);
     Json ctl = Json::object();
     for (const std::string& name : spec.base.controllers)
       ctl[name] = TallyJson(cells[{cell, name}]);

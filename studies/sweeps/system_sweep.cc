@@ -134,26 +134,8 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
     j["failure_rate"] = t.runs > 0 ? Json(static_cast<double>(t.failures + t.errors) /
                                           static_cast<double>(t.runs))
                                    : Json(nullptr);
-    Json m = Json::object();
-    for (const std::string& name : summarized) {
-      const auto it = t.metrics.find(name);
-      if (it == t.metrics.end() || it->second.empty()) {
-        m[name] = nullptr;
-        continue;
-      }
-      const SampleStats s = ComputeStats(it->second);
-      m[name] = {{"n", s.n},
-                 {"mean", s.mean},
-                 {"std", s.std},
-                 {"ci_low", s.ci_low},
-                 {"ci_high", s.ci_high}};
-    }
-    j["metrics"] = m;
+    j["metrics"] = sweep_internal::MetricStatsJson(t.metrics, summarized);
     return j;
-  };
-  const auto value_json = [](const std::string& text) {
-    if (const auto v = ParseFiniteNumber(text)) return Json(*v);
-    return Json(text);
   };
   std::vector<std::string> names;
   for (const ControllerSettings& s : spec.base.controllers) names.push_back(s.name());
@@ -163,13 +145,7 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
   root["jobs"] = spec.cells() * spec.draws();
   root["draws"] = spec.draws();
   root["controllers"] = names;
-  Json grid = Json::array();
-  for (const SweepAxis& a : spec.grid) {
-    Json values = Json::array();
-    for (const std::string& v : a.values) values.push_back(value_json(v));
-    grid.push_back({{"key", a.key}, {"values", values}});
-  }
-  root["grid"] = grid;
+  root["grid"] = sweep_internal::GridJson(spec.grid);
   root["definitions"] =
       "failure_rate: share of the runs that the plant's failure predicate ended or that "
       "diverged or threw (their error in results.csv); metrics: mean, standard deviation "
@@ -180,10 +156,7 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
   Json cell_list = Json::array();
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
-    Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec.grid, cell))
-      values[key] = value_json(value);
-    c["values"] = values;
+    c["values"] = sweep_internal::CellValuesJson(spec.grid, cell);
     Json ctl = Json::object();
     for (const std::string& name : names) ctl[name] = tally_json(cells[{cell, name}]);
     c["controllers"] = ctl;
@@ -300,22 +273,8 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
     }
   }
   if (const YAML::Node m = root["monte_carlo"]) {
-    yaml::RejectUnknownKeys(m, {"draws", "seed", "noise_seeds", "plant"}, origin,
-                            "monte_carlo");
     SystemMonteCarlo& mc = spec.monte_carlo;
-    if (!m["draws"]) throw InputError(origin, "monte_carlo.draws", "missing");
-    mc.draws = yaml::As<int>(m["draws"], origin, "monte_carlo.draws", "an integer");
-    if (mc.draws < 1 || mc.draws > 1000000) {
-      throw InputError(origin, "monte_carlo.draws", "must be in 1 … 1000000");
-    }
-    if (m["seed"]) {
-      mc.seed = yaml::As<std::uint64_t>(m["seed"], origin, "monte_carlo.seed",
-                                        "a non-negative integer");
-    }
-    if (m["noise_seeds"]) {
-      mc.noise_seeds = yaml::As<bool>(m["noise_seeds"], origin, "monte_carlo.noise_seeds",
-                                      "true or false");
-    }
+    sweep_internal::ParseDraws(m, origin, &mc);
     if (const YAML::Node p = m["plant"]) {
       if (!p.IsMap()) {
         throw InputError(origin, "monte_carlo.plant",

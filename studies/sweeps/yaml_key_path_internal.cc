@@ -4,6 +4,8 @@
 #include <sstream>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/number_text.h"
+#include "ampc/studies/report/claims.h"
 
 namespace ampc::sweep_internal {
 
@@ -86,6 +88,48 @@ std::vector<std::string> AxisValues(const YAML::Node& values, const std::string&
     }
   }
   return texts;
+}
+
+nlohmann::ordered_json ValueJson(const std::string& text) {
+  if (const std::optional<double> v = ParseFiniteNumber(text)) return *v;
+  return text;
+}
+
+nlohmann::ordered_json GridJson(const std::vector<SweepAxis>& grid) {
+  nlohmann::ordered_json json = nlohmann::ordered_json::array();
+  for (const SweepAxis& a : grid) {
+    nlohmann::ordered_json values = nlohmann::ordered_json::array();
+    for (const std::string& v : a.values) values.push_back(ValueJson(v));
+    json.push_back({{"key", a.key}, {"values", values}});
+  }
+  return json;
+}
+
+nlohmann::ordered_json CellValuesJson(const std::vector<SweepAxis>& grid,
+                                      std::size_t cell) {
+  nlohmann::ordered_json values = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : CellValues(grid, cell)) values[key] = ValueJson(value);
+  return values;
+}
+
+nlohmann::ordered_json MetricStatsJson(
+    const std::map<std::string, std::vector<double>>& metrics,
+    const std::vector<std::string>& names) {
+  nlohmann::ordered_json m = nlohmann::ordered_json::object();
+  for (const std::string& name : names) {
+    const auto it = metrics.find(name);
+    if (it == metrics.end() || it->second.empty()) {
+      m[name] = nullptr;
+      continue;
+    }
+    const SampleStats s = ComputeStats(it->second);
+    m[name] = {{"n", s.n},
+               {"mean", s.mean},
+               {"std", s.std},
+               {"ci_low", s.ci_low},
+               {"ci_high", s.ci_high}};
+  }
+  return m;
 }
 
 }  // namespace ampc::sweep_internal
