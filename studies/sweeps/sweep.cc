@@ -33,11 +33,9 @@ using Json = nlohmann::ordered_json;
 
 // --- Key paths into the configuration's YAML ------------------------------------------
 
-using sweep_internal::AxisValues;
 using sweep_internal::CellValues;
 using sweep_internal::IndexOf;
 using sweep_internal::SetAt;
-using sweep_internal::SplitKey;
 
 // The configuration text of `base` with every (key, value) set.
 std::string ConfigWith(const std::string& base_yaml,
@@ -87,34 +85,15 @@ MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& fi
 
 std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,
                                  const std::string& base_yaml) {
-  if (!node.IsMap() || node.size() == 0) {
-    throw InputError(file, "grid", "expected a mapping of key paths to lists of values");
-  }
   const YAML::Node full = YAML::Load(base_yaml);
-  std::vector<SweepAxis> grid;
-  for (const auto& kv : node) {
-    SweepAxis axis;
-    axis.key = kv.first.as<std::string>();
-    const std::string field = "grid." + axis.key;
-    if (axis.key.rfind("controllers", 0) == 0) {
-      throw InputError(file, field,
-                       "the controllers are the rows of a sweep, not an axis");
-    }
-    YAML::Node probe = YAML::Clone(full);
-    if (!SetAt(probe, axis.key, YAML::Node(0))) {
-      const std::vector<std::string> parts = SplitKey(axis.key);
-      std::string sections;
-      for (const auto& top : full)
-        sections += (sections.empty() ? "" : ", ") + top.first.as<std::string>();
-      throw InputError(file, field,
-                       "no such key in the study configuration (paths are map keys and "
-                       "list indices joined by '.', under " +
-                           sections + ")");
-    }
-    axis.values = AxisValues(kv.second, file, field);
-    grid.push_back(std::move(axis));
-  }
-  return grid;
+  std::string sections;
+  for (const auto& top : full)
+    sections += (sections.empty() ? "" : ", ") + top.first.as<std::string>();
+  return sweep_internal::ParseGrid(
+      node, file, full, sweep_internal::MissingKeys::kRefuse,
+      "no such key in the study configuration (paths are map keys and list indices "
+      "joined by '.', under " +
+          sections + ")");
 }
 
 // --- Rows -----------------------------------------------------------------------------

@@ -31,7 +31,6 @@ std::string YamlText(const YAML::Node& node) {
   return out.c_str();
 }
 
-using sweep_internal::AxisValues;
 using sweep_internal::CellValues;
 using sweep_internal::IndexOf;
 using sweep_internal::SetAt;
@@ -249,28 +248,9 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
   spec.base_yaml = SystemStudyConfigYaml(spec.base);
   base = YAML::Load(spec.base_yaml);
   if (const YAML::Node g = root["grid"]) {
-    if (!g.IsMap() || g.size() == 0) {
-      throw InputError(origin, "grid",
-                       "expected a mapping of key paths to lists of values");
-    }
-    for (const auto& kv : g) {
-      SweepAxis axis;
-      axis.key = kv.first.as<std::string>();
-      const std::string field = "grid." + axis.key;
-      if (axis.key.rfind("controllers", 0) == 0) {
-        throw InputError(origin, field,
-                         "the controllers are the rows of a sweep, not an axis");
-      }
-      YAML::Node probe = YAML::Clone(base);
-      if (!ssi::SetAt(probe, axis.key, YAML::Node(0),
-                      sweep_internal::MissingKeys::kAdd)) {
-        throw InputError(origin, field,
-                         "no such key path in the study (map keys and list indices "
-                         "joined by '.')");
-      }
-      axis.values = ssi::AxisValues(kv.second, origin, field);
-      spec.grid.push_back(std::move(axis));
-    }
+    spec.grid = sweep_internal::ParseGrid(
+        g, origin, base, sweep_internal::MissingKeys::kAdd,
+        "no such key path in the study (map keys and list indices joined by '.')");
   }
   if (const YAML::Node m = root["monte_carlo"]) {
     SystemMonteCarlo& mc = spec.monte_carlo;

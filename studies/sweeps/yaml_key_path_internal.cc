@@ -90,6 +90,31 @@ std::vector<std::string> AxisValues(const YAML::Node& values, const std::string&
   return texts;
 }
 
+std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,
+                                 const YAML::Node& full, MissingKeys missing,
+                                 const std::string& no_such_key) {
+  if (!node.IsMap() || node.size() == 0) {
+    throw InputError(file, "grid", "expected a mapping of key paths to lists of values");
+  }
+  std::vector<SweepAxis> grid;
+  for (const auto& kv : node) {
+    SweepAxis axis;
+    axis.key = kv.first.as<std::string>();
+    const std::string field = "grid." + axis.key;
+    if (axis.key.rfind("controllers", 0) == 0) {
+      throw InputError(file, field,
+                       "the controllers are the rows of a sweep, not an axis");
+    }
+    YAML::Node probe = YAML::Clone(full);
+    if (!SetAt(probe, axis.key, YAML::Node(0), missing)) {
+      throw InputError(file, field, no_such_key);
+    }
+    axis.values = AxisValues(kv.second, file, field);
+    grid.push_back(std::move(axis));
+  }
+  return grid;
+}
+
 nlohmann::ordered_json ValueJson(const std::string& text) {
   if (const std::optional<double> v = ParseFiniteNumber(text)) return *v;
   return text;

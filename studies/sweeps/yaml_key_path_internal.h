@@ -48,6 +48,12 @@ std::vector<std::pair<std::string, std::string>> CellValues(
 std::vector<std::string> AxisValues(const YAML::Node& values, const std::string& file,
                                     const std::string& field);
 
+/// The axes of a sweep's `grid` section over the study `full`; InputError (with
+/// `no_such_key` as the problem when SetAt with `missing` cannot reach a key path).
+std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,
+                                 const YAML::Node& full, MissingKeys missing,
+                                 const std::string& no_such_key);
+
 /// A grid value in summary.json: a number when the text is one, else the text.
 nlohmann::ordered_json ValueJson(const std::string& text);
 
