@@ -23,6 +23,7 @@
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/report/report.h"
+#include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
 namespace ampc {
 
@@ -32,49 +33,9 @@ using Json = nlohmann::ordered_json;
 
 // --- Key paths into the configuration's YAML ------------------------------------------
 
-std::vector<std::string> SplitKey(const std::string& key) {
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-  return parts;
-}
-
-std::optional<std::size_t> IndexOf(const std::string& segment) {
-  if (segment.empty() || segment.size() > 6 ||
-      segment.find_first_not_of("0123456789") != std::string::npos) {
-    return std::nullopt;
-  }
-  return static_cast<std::size_t>(std::stoul(segment));
-}
-
-// Sets the node at `key` of `root` to `value`; false when there is no such node.
-bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value) {
-  const std::vector<std::string> parts = SplitKey(key);
-  if (parts.empty()) return false;
-  YAML::Node node = root;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const bool last = i + 1 == parts.size();
-    if (node.IsMap()) {
-      if (!node[parts[i]]) return false;
-      if (last) {
-        node[parts[i]] = value;
-        return true;
-      }
-      node.reset(node[parts[i]]);
-    } else if (node.IsSequence()) {
-      const std::optional<std::size_t> k = IndexOf(parts[i]);
-      if (!k || *k >= node.size()) return false;
-      if (last) {
-        node[*k] = value;
-        return true;
-      }
-      node.reset(node[*k]);
-    } else {
-      return false;
-    }
-  }
-  return false;
-}
+using sweep_internal::CellValues;
+using sweep_internal::IndexOf;
+using sweep_internal::SetAt;
 
 // The configuration text of `base` with every (key, value) set.
 std::string ConfigWith(const std::string& base_yaml,
@@ -83,13 +44,6 @@ std::string ConfigWith(const std::string& base_yaml,
   for (const auto& [key, text] : values) SetAt(root, key, YAML::Load(text));
   YAML::Emitter out;
   out << root;
-  return out.c_str();
-}
-
-std::string FlowText(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter out;
-  out << YAML::Flow << node;
   return out.c_str();
 }
 
@@ -122,22 +76,8 @@ StudyConfig LoadBase(const YAML::Node& node, const std::string& file,
 }
 
 MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& file) {
-  yaml::RejectUnknownKeys(node, {"draws", "seed", "noise_seeds", "plant"}, file,
-                          "monte_carlo");
   MonteCarloSettings mc;
-  if (!node["draws"]) throw InputError(file, "monte_carlo.draws", "missing");
-  mc.draws = yaml::As<int>(node["draws"], file, "monte_carlo.draws", "an integer");
-  if (mc.draws < 1 || mc.draws > 1000000) {
-    throw InputError(file, "monte_carlo.draws", "must be in 1 … 1000000");
-  }
-  if (node["seed"]) {
-    mc.seed = yaml::As<std::uint64_t>(node["seed"], file, "monte_carlo.seed",
-                                      "a non-negative integer");
-  }
-  if (node["noise_seeds"]) {
-    mc.noise_seeds = yaml::As<bool>(node["noise_seeds"], file, "monte_carlo.noise_seeds",
-                                    "true or false");
-  }
+  sweep_internal::ParseDraws(node, file, &mc);
   if (node["plant"])
     mc.plant = ParsePlantSpread(node["plant"], file, "monte_carlo.plant");
   return mc;
@@ -145,56 +85,15 @@ MonteCarloSettings ParseMonteCarlo(const YAML::Node& node, const std::string& fi
 
 std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,
                                  const std::string& base_yaml) {
-  if (!node.IsMap() || node.size() == 0) {
-    throw InputError(file, "grid", "expected a mapping of key paths to lists of values");
-  }
   const YAML::Node full = YAML::Load(base_yaml);
-  std::vector<SweepAxis> grid;
-  for (const auto& kv : node) {
-    SweepAxis axis;
-    axis.key = kv.first.as<std::string>();
-    const std::string field = "grid." + axis.key;
-    if (axis.key.rfind("controllers", 0) == 0) {
-      throw InputError(file, field,
-                       "the controllers are the rows of a sweep, not an axis");
-    }
-    YAML::Node probe = YAML::Clone(full);
-    if (!SetAt(probe, axis.key, YAML::Node(0))) {
-      const std::vector<std::string> parts = SplitKey(axis.key);
-      std::string sections;
-      for (const auto& top : full)
-        sections += (sections.empty() ? "" : ", ") + top.first.as<std::string>();
-      throw InputError(file, field,
-                       "no such key in the study configuration (paths are map keys and "
-                       "list indices joined by '.', under " +
-                           sections + ")");
-    }
-    const YAML::Node& values = kv.second;
-    if (!values.IsSequence() || values.size() == 0) {
-      throw InputError(file, field, "expected a non-empty list of values");
-    }
-    for (std::size_t i = 0; i < values.size(); ++i)
-      axis.values.push_back(FlowText(values[i]));
-    std::set<std::string> seen;
-    for (const std::string& v : axis.values) {
-      if (!seen.insert(v).second)
-        throw InputError(file, field, "value " + v + " is listed twice");
-    }
-    grid.push_back(std::move(axis));
-  }
-  return grid;
-}
-
-// The (key, value) pairs of grid cell `cell` (the last axis varies fastest).
-std::vector<std::pair<std::string, std::string>> CellValues(const SweepSpec& spec,
-                                                            std::size_t cell) {
-  std::vector<std::pair<std::string, std::string>> values(spec.grid.size());
-  for (std::size_t a = spec.grid.size(); a-- > 0;) {
-    const SweepAxis& axis = spec.grid[a];
-    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
-    cell /= axis.values.size();
-  }
-  return values;
+  std::string sections;
+  for (const auto& top : full)
+    sections += (sections.empty() ? "" : ", ") + top.first.as<std::string>();
+  return sweep_internal::ParseGrid(
+      node, file, full, sweep_internal::MissingKeys::kRefuse,
+      "no such key in the study configuration (paths are map keys and list indices "
+      "joined by '.', under " +
+          sections + ")");
 }
 
 // --- Rows -----------------------------------------------------------------------------
@@ -285,27 +184,8 @@ Json TallyJson(const Tally& t) {
       t.runs > 0
           ? Json(static_cast<double>(t.falls + t.failed) / static_cast<double>(t.runs))
           : Json(nullptr);
-  Json m = Json::object();
-  for (const std::string& name : SummaryMetrics()) {
-    const auto it = t.metrics.find(name);
-    if (it == t.metrics.end() || it->second.empty()) {
-      m[name] = nullptr;
-      continue;
-    }
-    const SampleStats s = ComputeStats(it->second);
-    m[name] = {{"n", s.n},
-               {"mean", s.mean},
-               {"std", s.std},
-               {"ci_low", s.ci_low},
-               {"ci_high", s.ci_high}};
-  }
-  j["metrics"] = m;
+  j["metrics"] = sweep_internal::MetricStatsJson(t.metrics, SummaryMetrics());
   return j;
-}
-
-Json ValueJson(const std::string& text) {
-  if (const std::optional<double> v = ParseFiniteNumber(text)) return *v;
-  return text;
 }
 
 // --- The result folder ----------------------------------------------------------------
@@ -373,7 +253,7 @@ SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin
     spec.monte_carlo = ParseMonteCarlo(root["monte_carlo"], origin);
   if (spec.runs() > 10000000) throw InputError(origin, "grid", "more than 10⁷ runs");
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {  // every cell, before any run
-    const auto values = CellValues(spec, cell);
+    const auto values = CellValues(spec.grid, cell);
     try {
       ParseStudyConfig(ConfigWith(base_yaml, values), origin);
     } catch (const InputError& e) {
@@ -420,7 +300,7 @@ SweepJob MakeSweepJob(const SweepSpec& spec, std::size_t index) {
   job.index = index;
   job.cell = index / spec.draws();
   job.draw = index % spec.draws();
-  const auto values = CellValues(spec, job.cell);
+  const auto values = CellValues(spec.grid, job.cell);
   for (const auto& [key, value] : values) job.values.push_back(value);
   job.config =
       values.empty()
@@ -469,7 +349,7 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
       error = e.what();
     }
   } catch (const std::exception& e) {  // cannot happen for a checked spec
-    for (const auto& [key, value] : CellValues(spec, index / spec.draws()))
+    for (const auto& [key, value] : CellValues(spec.grid, index / spec.draws()))
       f.push_back(value);
     error = e.what();
   }
@@ -520,13 +400,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   root["jobs"] = spec.jobs();
   root["draws"] = spec.draws();
   root["controllers"] = spec.base.controllers;
-  Json grid = Json::array();
-  for (const SweepAxis& a : spec.grid) {
-    Json values = Json::array();
-    for (const std::string& v : a.values) values.push_back(ValueJson(v));
-    grid.push_back({{"key", a.key}, {"values", values}});
-  }
-  root["grid"] = grid;
+  root["grid"] = sweep_internal::GridJson(spec.grid);
   root["definitions"] =
       "fall_rate: share of the runs in which the robot fell or the run failed (its error "
       "in results.csv); metrics: mean, standard deviation and 95 % confidence interval "
@@ -538,10 +412,7 @@ std::string SweepSummaryJson(const SweepSpec& spec,
   Json cell_list = Json::array();
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
-    Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec, cell))
-      values[key] = ValueJson(value);
-    c["values"] = values;
+    c["values"] = sweep_internal::CellValuesJson(spec.grid, cell);
     Json ctl = Json::object();
     for (const std::string& name : spec.base.controllers)
       ctl[name] = TallyJson(cells[{cell, name}]);

@@ -5,7 +5,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +17,7 @@
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/report/claims.h"
+#include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
 namespace ampc {
 
@@ -31,74 +31,14 @@ std::string YamlText(const YAML::Node& node) {
   return out.c_str();
 }
 
-std::string FlowText(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter out;
-  out << YAML::Flow << node;
-  return out.c_str();
-}
-
-std::vector<std::string> SplitKey(const std::string& key) {
-  std::vector<std::string> parts;
-  std::stringstream ss(key);
-  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-  return parts;
-}
-
-std::optional<std::size_t> IndexOf(const std::string& segment) {
-  if (segment.empty() || segment.size() > 6 ||
-      segment.find_first_not_of("0123456789") != std::string::npos) {
-    return std::nullopt;
-  }
-  return static_cast<std::size_t>(std::stoul(segment));
-}
-
-// Sets the node at `key` of `root` to `value`, adding map keys that are missing (the
-// study's parser then judges them); false when a list index is out of range or a path
-// runs through a scalar.
-bool SetAt(YAML::Node root, const std::string& key, const YAML::Node& value) {
-  const std::vector<std::string> parts = SplitKey(key);
-  if (parts.empty()) return false;
-  YAML::Node node = root;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const bool last = i + 1 == parts.size();
-    if (node.IsSequence()) {
-      const std::optional<std::size_t> k = IndexOf(parts[i]);
-      if (!k || *k >= node.size()) return false;
-      if (last) {
-        node[*k] = value;
-        return true;
-      }
-      node.reset(node[*k]);
-    } else if (node.IsMap() || node.IsNull()) {
-      if (last) {
-        node[parts[i]] = value;
-        return true;
-      }
-      if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
-      node.reset(node[parts[i]]);
-    } else {
-      return false;
-    }
-  }
-  return false;
-}
-
-std::vector<std::pair<std::string, std::string>> CellValues(const SystemSweepSpec& spec,
-                                                            std::size_t cell) {
-  std::vector<std::pair<std::string, std::string>> values(spec.grid.size());
-  for (std::size_t a = spec.grid.size(); a-- > 0;) {
-    const SweepAxis& axis = spec.grid[a];
-    values[a] = {axis.key, axis.values[cell % axis.values.size()]};
-    cell /= axis.values.size();
-  }
-  return values;
-}
+using sweep_internal::CellValues;
+using sweep_internal::IndexOf;
+using sweep_internal::SetAt;
 
 std::string CellYaml(const SystemSweepSpec& spec, std::size_t cell) {
   YAML::Node root = YAML::Load(spec.base_yaml);
-  for (const auto& [key, text] : CellValues(spec, cell)) {
-    SetAt(root, key, YAML::Load(text));
+  for (const auto& [key, text] : CellValues(spec.grid, cell)) {
+    SetAt(root, key, YAML::Load(text), sweep_internal::MissingKeys::kAdd);
   }
   return YamlText(root);
 }
@@ -193,26 +133,8 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
     j["failure_rate"] = t.runs > 0 ? Json(static_cast<double>(t.failures + t.errors) /
                                           static_cast<double>(t.runs))
                                    : Json(nullptr);
-    Json m = Json::object();
-    for (const std::string& name : summarized) {
-      const auto it = t.metrics.find(name);
-      if (it == t.metrics.end() || it->second.empty()) {
-        m[name] = nullptr;
-        continue;
-      }
-      const SampleStats s = ComputeStats(it->second);
-      m[name] = {{"n", s.n},
-                 {"mean", s.mean},
-                 {"std", s.std},
-                 {"ci_low", s.ci_low},
-                 {"ci_high", s.ci_high}};
-    }
-    j["metrics"] = m;
+    j["metrics"] = sweep_internal::MetricStatsJson(t.metrics, summarized);
     return j;
-  };
-  const auto value_json = [](const std::string& text) {
-    if (const auto v = ParseFiniteNumber(text)) return Json(*v);
-    return Json(text);
   };
   std::vector<std::string> names;
   for (const ControllerSettings& s : spec.base.controllers) names.push_back(s.name());
@@ -222,13 +144,7 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
   root["jobs"] = spec.cells() * spec.draws();
   root["draws"] = spec.draws();
   root["controllers"] = names;
-  Json grid = Json::array();
-  for (const SweepAxis& a : spec.grid) {
-    Json values = Json::array();
-    for (const std::string& v : a.values) values.push_back(value_json(v));
-    grid.push_back({{"key", a.key}, {"values", values}});
-  }
-  root["grid"] = grid;
+  root["grid"] = sweep_internal::GridJson(spec.grid);
   root["definitions"] =
       "failure_rate: share of the runs that the plant's failure predicate ended or that "
       "diverged or threw (their error in results.csv); metrics: mean, standard deviation "
@@ -239,10 +155,7 @@ std::string Summary(const SystemSweepSpec& spec, const std::vector<std::string>&
   Json cell_list = Json::array();
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {
     Json c;
-    Json values = Json::object();
-    for (const auto& [key, value] : CellValues(spec, cell))
-      values[key] = value_json(value);
-    c["values"] = values;
+    c["values"] = sweep_internal::CellValuesJson(spec.grid, cell);
     Json ctl = Json::object();
     for (const std::string& name : names) ctl[name] = tally_json(cells[{cell, name}]);
     c["controllers"] = ctl;
@@ -335,56 +248,13 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
   spec.base_yaml = SystemStudyConfigYaml(spec.base);
   base = YAML::Load(spec.base_yaml);
   if (const YAML::Node g = root["grid"]) {
-    if (!g.IsMap() || g.size() == 0) {
-      throw InputError(origin, "grid",
-                       "expected a mapping of key paths to lists of values");
-    }
-    for (const auto& kv : g) {
-      SweepAxis axis;
-      axis.key = kv.first.as<std::string>();
-      const std::string field = "grid." + axis.key;
-      if (axis.key.rfind("controllers", 0) == 0) {
-        throw InputError(origin, field,
-                         "the controllers are the rows of a sweep, not an axis");
-      }
-      YAML::Node probe = YAML::Clone(base);
-      if (!ssi::SetAt(probe, axis.key, YAML::Node(0))) {
-        throw InputError(origin, field,
-                         "no such key path in the study (map keys and list indices "
-                         "joined by '.')");
-      }
-      const YAML::Node& values = kv.second;
-      if (!values.IsSequence() || values.size() == 0) {
-        throw InputError(origin, field, "expected a non-empty list of values");
-      }
-      std::set<std::string> seen;
-      for (std::size_t i = 0; i < values.size(); ++i) {
-        axis.values.push_back(ssi::FlowText(values[i]));
-        if (!seen.insert(axis.values.back()).second) {
-          throw InputError(origin, field,
-                           "value " + axis.values.back() + " is listed twice");
-        }
-      }
-      spec.grid.push_back(std::move(axis));
-    }
+    spec.grid = sweep_internal::ParseGrid(
+        g, origin, base, sweep_internal::MissingKeys::kAdd,
+        "no such key path in the study (map keys and list indices joined by '.')");
   }
   if (const YAML::Node m = root["monte_carlo"]) {
-    yaml::RejectUnknownKeys(m, {"draws", "seed", "noise_seeds", "plant"}, origin,
-                            "monte_carlo");
     SystemMonteCarlo& mc = spec.monte_carlo;
-    if (!m["draws"]) throw InputError(origin, "monte_carlo.draws", "missing");
-    mc.draws = yaml::As<int>(m["draws"], origin, "monte_carlo.draws", "an integer");
-    if (mc.draws < 1 || mc.draws > 1000000) {
-      throw InputError(origin, "monte_carlo.draws", "must be in 1 … 1000000");
-    }
-    if (m["seed"]) {
-      mc.seed = yaml::As<std::uint64_t>(m["seed"], origin, "monte_carlo.seed",
-                                        "a non-negative integer");
-    }
-    if (m["noise_seeds"]) {
-      mc.noise_seeds = yaml::As<bool>(m["noise_seeds"], origin, "monte_carlo.noise_seeds",
-                                      "true or false");
-    }
+    sweep_internal::ParseDraws(m, origin, &mc);
     if (const YAML::Node p = m["plant"]) {
       if (!p.IsMap()) {
         throw InputError(origin, "monte_carlo.plant",
@@ -414,7 +284,7 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
       ParseSystemStudyConfig(ssi::CellYaml(spec, cell), origin);
     } catch (const InputError& e) {
       std::string at;
-      for (const auto& [k, v] : ssi::CellValues(spec, cell)) {
+      for (const auto& [k, v] : ssi::CellValues(spec.grid, cell)) {
         at += (at.empty() ? "" : ", ") + k + " = " + v;
       }
       throw InputError(
@@ -468,7 +338,7 @@ std::string SystemSweepRow(const SystemSweepSpec& spec, std::size_t run) {
   const std::size_t cell = index / spec.draws(), draw = index % spec.draws();
   const std::string name = spec.base.controllers[run % nc].name();
   std::vector<std::string> f = {std::to_string(index)};
-  for (const auto& [key, value] : ssi::CellValues(spec, cell)) f.push_back(value);
+  for (const auto& [key, value] : ssi::CellValues(spec.grid, cell)) f.push_back(value);
   f.push_back(std::to_string(draw));
   f.push_back(name);
   const std::size_t ny = static_cast<std::size_t>(spec.base.plant->ny());

@@ -18,6 +18,7 @@
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_engine.h"
+#include "ampc/studies/tuning/tuning_common_internal.h"
 
 namespace ampc {
 
@@ -62,17 +63,7 @@ double TuningCostOf(const StudyConfig& config, const ControllerSettings& control
     }
     return NumberText(cost) + "\n" + why;
   });
-  std::vector<double> costs;
-  if (failure != nullptr) failure->clear();
-  for (const std::string& text : texts) {
-    const std::size_t nl = text.find('\n');
-    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
-    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
-  }
-  if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
-  double sum = 0.0;
-  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
-  return sum / static_cast<double>(costs.size());
+  return tuning_internal::CombineCosts(texts, t.robust, failure);
 }
 
 namespace {
@@ -554,26 +545,58 @@ TuningRestarts JudgeRestarts(std::vector<AutotuneResult> restarts, double margin
 
 TuningRestarts AutotuneRestarts(const StudyConfig& config,
                                 const AutotuneOptions& options) {
-  std::vector<AutotuneResult> results;
-  for (int k = 0; k < config.tuning.restarts; ++k) {
-    AutotuneOptions o = options;
-    o.restart = k;
-    o.log = RestartLog(options.log, k);
-    results.push_back(Autotune(config, o));
-  }
-  return JudgeRestarts(std::move(results), config.tuning.restart_margin);
+  return tuning_internal::RunRestarts(
+      config.tuning.restarts, config.tuning.restart_margin, options,
+      [&config](const AutotuneOptions& o) { return Autotune(config, o); });
 }
 
 std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& result) {
   StudyConfig tuned = config;
   tuned.sections.insert_or_assign(result.tuned.name(), result.tuned);
   const TuningSettings& t = config.tuning;
+  return tuning_internal::TunedHeader(result, t, "the " + t.plant + " plant",
+                                      "IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
+                                          NumberText(t.w_u) + "·ISCI (+ fall penalty)") +
+         StudyConfigYaml(tuned);
+}
+
+namespace tuning_internal {
+
+double CombineCosts(const std::vector<std::string>& texts, const std::string& robust,
+                    std::string* failure) {
+  std::vector<double> costs;
+  if (failure != nullptr) failure->clear();
+  for (const std::string& text : texts) {
+    const std::size_t nl = text.find('\n');
+    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
+    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
+  }
+  if (robust == "worst") return *std::max_element(costs.begin(), costs.end());
+  double sum = 0.0;
+  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
+  return sum / static_cast<double>(costs.size());
+}
+
+TuningRestarts RunRestarts(
+    int restarts, double margin, const AutotuneOptions& options,
+    const std::function<AutotuneResult(const AutotuneOptions&)>& run) {
+  std::vector<AutotuneResult> results;
+  for (int k = 0; k < restarts; ++k) {
+    AutotuneOptions o = options;
+    o.restart = k;
+    o.log = RestartLog(options.log, k);
+    results.push_back(run(o));
+  }
+  return JudgeRestarts(std::move(results), margin);
+}
+
+std::string TunedHeader(const AutotuneResult& result, const TuningSettings& t,
+                        const std::string& on, const std::string& cost) {
   std::string head = "# Tuned by `ampc autotune --controller " + result.tuned.name() +
                      "`: " + std::to_string(result.evaluations) +
                      " evaluations (budget " + std::to_string(result.budget) + ", " +
-                     t.global + " then " + t.local + ") on the " + t.plant + " plant.\n";
-  head += "# Cost J = IAE_x + " + NumberText(t.w_theta) + "·IAE_θ + " +
-          NumberText(t.w_u) + "·ISCI (+ fall penalty), " + t.robust + " over " +
+                     t.global + " then " + t.local + ") on " + on + ".\n";
+  head += "# Cost J = " + cost + ", " + t.robust + " over " +
           std::to_string(t.seeds.size()) + " noise seed(s):\n";
   head +=
       "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
@@ -586,7 +609,9 @@ std::string TunedConfigYaml(const StudyConfig& config, const AutotuneResult& res
     head += "#   at its " + std::string(h.upper ? "upper" : "lower") +
             " search bound: " + h.name + " = " + NumberText(h.value) + "\n";
   }
-  return head + StudyConfigYaml(tuned);
+  return head;
 }
+
+}  // namespace tuning_internal
 
 }  // namespace ampc

@@ -16,6 +16,7 @@
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
 #include "ampc/studies/engine/interrupt.h"
+#include "ampc/studies/tuning/tuning_common_internal.h"
 
 namespace ampc {
 
@@ -67,22 +68,6 @@ TuningSettings ParseTuning(const YAML::Node& node, const std::string& file) {
   return ParseStudyConfig(YamlText(wrapper), file).tuning;
 }
 
-std::vector<std::uint64_t> Seeds(const YAML::Node& s, const std::string& file,
-                                 const std::string& field) {
-  if (!s.IsSequence() || s.size() == 0) {
-    throw InputError(file, field, "expected a non-empty list of noise seeds");
-  }
-  std::vector<std::uint64_t> seeds;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto seed = yaml::As<std::uint64_t>(s[i], file, field, "non-negative integers");
-    if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) {
-      throw InputError(file, field, "seed " + std::to_string(seed) + " is repeated");
-    }
-    seeds.push_back(seed);
-  }
-  return seeds;
-}
-
 }  // namespace system_tuning_internal
 
 namespace sti = system_tuning_internal;
@@ -130,7 +115,7 @@ SystemTuningConfig ParseSystemTuningConfig(const std::string& text,
       scenario[key] = YAML::Clone(kv.second);
       any = true;
     }
-    if (h["seeds"]) c.held_out_seeds = sti::Seeds(h["seeds"], file, "held_out.seeds");
+    if (h["seeds"]) c.held_out_seeds = yaml::SeedList(h["seeds"], file, "held_out.seeds");
     if (any) {
       YAML::Node held = YAML::Clone(study);
       held["scenario"] = scenario;
@@ -209,17 +194,7 @@ double SystemTuningCostOf(const SystemTuningConfig& config,
     }
     return NumberText(cost) + "\n" + why;
   });
-  std::vector<double> costs;
-  if (failure != nullptr) failure->clear();
-  for (const std::string& text : texts) {
-    const std::size_t nl = text.find('\n');
-    costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
-    if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
-  }
-  if (t.robust == "worst") return *std::max_element(costs.begin(), costs.end());
-  double sum = 0.0;
-  for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
-  return sum / static_cast<double>(costs.size());
+  return tuning_internal::CombineCosts(texts, t.robust, failure);
 }
 
 AutotuneResult AutotuneSystem(const SystemTuningConfig& config,
@@ -253,14 +228,9 @@ AutotuneResult AutotuneSystem(const SystemTuningConfig& config,
 
 TuningRestarts AutotuneSystemRestarts(const SystemTuningConfig& config,
                                       const AutotuneOptions& options) {
-  std::vector<AutotuneResult> results;
-  for (int k = 0; k < config.tuning.restarts; ++k) {
-    AutotuneOptions o = options;
-    o.restart = k;
-    o.log = RestartLog(options.log, k);
-    results.push_back(AutotuneSystem(config, o));
-  }
-  return JudgeRestarts(std::move(results), config.tuning.restart_margin);
+  return tuning_internal::RunRestarts(
+      config.tuning.restarts, config.tuning.restart_margin, options,
+      [&config](const AutotuneOptions& o) { return AutotuneSystem(config, o); });
 }
 
 std::string TunedSystemConfigYaml(const SystemTuningConfig& config,
@@ -276,25 +246,10 @@ std::string TunedSystemConfigYaml(const SystemTuningConfig& config,
   }
   if (!listed) study.controllers.push_back(result.tuned);
   const TuningSettings& t = config.tuning;
-  std::string head = "# Tuned by `ampc autotune --controller " + name +
-                     "`: " + std::to_string(result.evaluations) +
-                     " evaluations (budget " + std::to_string(result.budget) + ", " +
-                     t.global + " then " + t.local + ") on the plant " +
-                     config.study.plant_name + ".\n";
-  head += "# Cost J = iae_total + " + NumberText(t.w_u) + "·ISCI (+ failure penalty), " +
-          t.robust + " over " + std::to_string(t.seeds.size()) + " noise seed(s):\n";
-  head +=
-      "#   tuned " + NumberText(result.tuned_cost) + ", hand-tuned " +
-      NumberText(result.hand_cost) + "; best found at evaluation " +
-      std::to_string(result.last_improvement) + " of " +
-      std::to_string(result.evaluations) +
-      (result.restart != 0 ? " (restart " + std::to_string(result.restart) + ")" : "") +
-      "\n";
-  for (const BoundHit& h : result.at_bound) {
-    head += "#   at its " + std::string(h.upper ? "upper" : "lower") +
-            " search bound: " + h.name + " = " + NumberText(h.value) + "\n";
-  }
-  return head + SystemStudyConfigYaml(study);
+  return tuning_internal::TunedHeader(
+             result, t, "the plant " + config.study.plant_name,
+             "iae_total + " + NumberText(t.w_u) + "·ISCI (+ failure penalty)") +
+         SystemStudyConfigYaml(study);
 }
 
 }  // namespace ampc
