@@ -12,6 +12,7 @@
 #include "ampc/studies/engine/study_engine.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/sweeps/job_runner.h"
+#include "ampc/studies/tuning/fair_report_internal.h"
 
 namespace ampc {
 
@@ -19,20 +20,10 @@ Scenario HeldOutScenario() { return HeldOutScenarioOf(StudyConfig{}); }
 
 void CheckFairSeeds(const StudyConfig& config, const std::string& seeds_field,
                     const std::string& held_out_field) {
-  const std::vector<std::uint64_t>& tuning = config.tuning.seeds;
-  const auto check = [&](const std::vector<std::uint64_t>& seeds,
-                         const std::string& field) {
-    for (std::uint64_t s : seeds) {
-      if (std::find(tuning.begin(), tuning.end(), s) != tuning.end()) {
-        throw InputError(field.rfind("--", 0) == 0 ? "" : config.source, field,
-                         "seed " + std::to_string(s) +
-                             " is also a tuning seed (tuning.seeds): the evaluation "
-                             "seeds must be disjoint from them");
-      }
-    }
-  };
-  check(config.tuning.evaluation_seeds, seeds_field);
-  check(config.held_out.seeds, held_out_field);
+  fair_internal::CheckDisjointSeeds(config.tuning.seeds, config.tuning.evaluation_seeds,
+                                    seeds_field, config.source);
+  fair_internal::CheckDisjointSeeds(config.tuning.seeds, config.held_out.seeds,
+                                    held_out_field, config.source);
 }
 
 ControllerSettings WithSharedFields(ControllerSettings target,
@@ -78,7 +69,11 @@ ClaimCheck JudgeAdaptation(const ControllerSamples& ampc, const ControllerSample
 
 namespace {
 
-using Json = nlohmann::ordered_json;
+using fair_internal::BoundsJson;
+using fair_internal::Json;
+using fair_internal::SeedsText;
+using fair_internal::Sig;
+using fair_internal::StatsJson;
 
 std::vector<double> Costs(const ControllerSamples& s, const Scenario& scenario,
                           const TuningSettings& t) {
@@ -99,11 +94,6 @@ SampleStats Paired(const ControllerSamples& a, const ControllerSamples& b,
     }
   }
   return ComputeStats(d);
-}
-
-Json StatsJson(const SampleStats& s) {
-  return Json{
-      {"n", s.n}, {"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_low, s.ci_high}}};
 }
 
 Json ClaimsJson(const std::vector<ClaimCheck>& checks) {
@@ -132,17 +122,6 @@ Json ScenarioJson(const Scenario& s, const std::vector<std::uint64_t>& seeds) {
       {"noise", {{"sigma_x", s.noise.sigma_x}, {"sigma_theta", s.noise.sigma_theta}}},
       {"torque_limit", s.torque_limit},
       {"seeds", seeds}};
-}
-
-Json BoundsJson(const std::vector<BoundHit>& hits) {
-  Json a = Json::array();
-  for (const BoundHit& h : hits) {
-    a.push_back({{"parameter", h.name},
-                 {"bound", h.upper ? "upper" : "lower"},
-                 {"value", h.value},
-                 {"limit", h.bound}});
-  }
-  return a;
 }
 
 // Whether a restart found its best in the last 5 % of its budget: the cost was still
@@ -184,14 +163,6 @@ Json RestartsJson(const TuningRestarts& r) {
 // Rounded to 3 decimals, for tables.
 std::string Short(double v) { return NumberText(std::round(v * 1000.0) / 1000.0); }
 
-// Rounded to 4 significant digits.
-std::string Sig(double v) {
-  if (v == 0.0 || !std::isfinite(v)) return NumberText(v);
-  const double scale =
-      std::pow(10.0, 3 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
-  return NumberText(std::round(v * scale) / scale);
-}
-
 std::string Mean(const SampleStats& s) {
   if (s.n < 2) return Short(s.mean);
   return Short(s.mean) + " ± " + Short(s.ci_high - s.mean);
@@ -208,12 +179,6 @@ std::string Pairs(const HeldSchedule& h) {
     t += (t.empty() ? "" : ", ") + std::string("(") + NumberText(time) + " s, " +
          NumberText(v) + ")";
   }
-  return t;
-}
-
-std::string SeedsText(const std::vector<std::uint64_t>& seeds) {
-  std::string t;
-  for (std::uint64_t s : seeds) t += (t.empty() ? "" : ", ") + std::to_string(s);
   return t;
 }
 
@@ -431,39 +396,11 @@ std::vector<TuningRestarts> TuneAll(
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return size[a / restarts] > size[b / restarts];
   });
-  const std::vector<AutotuneResult> ran =
-      RunJobs<AutotuneResult>(order.size(), o.threads, [&](std::size_t q) {
-        const std::size_t j = order[q];
-        const std::size_t i = j / restarts;
-        AutotuneOptions a;
-        a.controller = names[i];
-        a.threads = 1;
-        a.restart = static_cast<int>(j % restarts);
-        a.log = RestartLog(logs[i], a.restart);
-        a.resume = o.resume;
-        a.space = spaces[i];
-        a.budget_field = o.budget_field;
-        AutotuneResult r = Autotune(configs[i], a);
-        if (o.progress) {
-          o.progress("study fair: " + names[i] + " restart " + std::to_string(a.restart) +
-                     " tuned, J " + NumberText(r.hand_cost) + " → " +
-                     NumberText(r.tuned_cost) + " (best at evaluation " +
-                     std::to_string(r.last_improvement) + " of " +
-                     std::to_string(r.evaluations) + ")");
-        }
-        return r;
-      });
-  std::vector<AutotuneResult> all(ran.size(), ran.front());
-  for (std::size_t q = 0; q < ran.size(); ++q) all[order[q]] = ran[q];
-  std::vector<TuningRestarts> out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    out.push_back(
-        JudgeRestarts(std::vector<AutotuneResult>(
-                          all.begin() + static_cast<std::ptrdiff_t>(i * restarts),
-                          all.begin() + static_cast<std::ptrdiff_t>((i + 1) * restarts)),
-                      configs[i].tuning.restart_margin));
-  }
-  return out;
+  std::vector<double> margins;
+  for (const StudyConfig& c : configs) margins.push_back(c.tuning.restart_margin);
+  return fair_internal::TuneRestarts(
+      names, restarts, spaces, logs, margins, order, o,
+      [&](std::size_t i, const AutotuneOptions& a) { return Autotune(configs[i], a); });
 }
 
 }  // namespace
@@ -471,15 +408,7 @@ std::vector<TuningRestarts> TuneAll(
 FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& o) {
   namespace fs = std::filesystem;
   const fs::path tuned_dir = o.out_dir / "tuned";
-  if (!o.resume) {
-    try {
-      OutputFolder::Check(o.out_dir, {});  // new or empty: a fresh run mixes with nothing
-    } catch (const InputError& e) {
-      throw InputError(
-          e.file(), "",
-          e.problem() + "; to continue an interrupted run there, add --resume");
-    }
-  }
+  fair_internal::CheckFreshOutput(o);
   // Every input checked before minutes of work.
   CheckFairSeeds(config, o.seeds_field, o.held_out_seeds_field);
   for (const std::string& name : config.controllers) {
@@ -530,12 +459,7 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
         c.widened = again[j];
         // The widened search started from the first one's best: keep the hand-tuned
         // start and cost of the first, the tuned set of whichever is lower.
-        if (again[j].Best().tuned_cost < c.tuning.tuned_cost) {
-          const AutotuneResult original = c.tuning;
-          c.tuning = again[j].Best();
-          c.tuning.hand = original.hand;
-          c.tuning.hand_cost = original.hand_cost;
-        }
+        fair_internal::KeepBetterWidened(c.tuning, again[j]);
       }
     }
   }

@@ -12,47 +12,22 @@
 #include "ampc/studies/engine/output_file.h"
 #include "ampc/studies/engine/study_output.h"
 #include "ampc/studies/sweeps/job_runner.h"
+#include "ampc/studies/tuning/fair_report_internal.h"
 
 namespace ampc {
 
 namespace system_fair_internal {
 
-using Json = nlohmann::ordered_json;
-
-// Rounded to 4 significant digits.
-std::string Sig(double v) {
-  if (v == 0.0 || !std::isfinite(v)) return NumberText(v);
-  const double scale =
-      std::pow(10.0, 3 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
-  return NumberText(std::round(v * scale) / scale);
-}
+using fair_internal::BoundsJson;
+using fair_internal::Json;
+using fair_internal::SeedsText;
+using fair_internal::Sig;
+using fair_internal::StatsJson;
 
 std::string Interval(const SampleStats& s) {
   if (s.n == 0) return "—";
   if (s.n < 2) return Sig(s.mean) + " (n = 1)";
   return Sig(s.mean) + " [" + Sig(s.ci_low) + ", " + Sig(s.ci_high) + "]";
-}
-
-std::string SeedsText(const std::vector<std::uint64_t>& seeds) {
-  std::string t;
-  for (std::uint64_t s : seeds) t += (t.empty() ? "" : ", ") + std::to_string(s);
-  return t;
-}
-
-Json StatsJson(const SampleStats& s) {
-  return Json{
-      {"n", s.n}, {"mean", s.mean}, {"std", s.std}, {"ci95", {s.ci_low, s.ci_high}}};
-}
-
-Json BoundsJson(const std::vector<BoundHit>& hits) {
-  Json a = Json::array();
-  for (const BoundHit& h : hits) {
-    a.push_back({{"parameter", h.name},
-                 {"bound", h.upper ? "upper" : "lower"},
-                 {"value", h.value},
-                 {"limit", h.bound}});
-  }
-  return a;
 }
 
 // The search as fair.json holds it (the keys scripts/plot_fair.py reads).
@@ -80,36 +55,12 @@ std::vector<TuningRestarts> TuneAll(
     const std::vector<std::optional<ParameterSpace>>& spaces,
     const std::vector<std::filesystem::path>& logs, const FairStudyOptions& o) {
   const auto restarts = static_cast<std::size_t>(configs.front().tuning.restarts);
-  const std::vector<AutotuneResult> all =
-      RunJobs<AutotuneResult>(names.size() * restarts, o.threads, [&](std::size_t j) {
-        const std::size_t i = j / restarts;
-        AutotuneOptions a;
-        a.controller = names[i];
-        a.threads = 1;
-        a.restart = static_cast<int>(j % restarts);
-        a.log = RestartLog(logs[i], a.restart);
-        a.resume = o.resume;
-        a.space = spaces[i];
-        a.budget_field = o.budget_field;
-        AutotuneResult r = AutotuneSystem(configs[i], a);
-        if (o.progress) {
-          o.progress("study fair: " + names[i] + " restart " + std::to_string(a.restart) +
-                     " tuned, J " + NumberText(r.hand_cost) + " → " +
-                     NumberText(r.tuned_cost) + " (best at evaluation " +
-                     std::to_string(r.last_improvement) + " of " +
-                     std::to_string(r.evaluations) + ")");
-        }
-        return r;
-      });
-  std::vector<TuningRestarts> out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    out.push_back(
-        JudgeRestarts(std::vector<AutotuneResult>(
-                          all.begin() + static_cast<std::ptrdiff_t>(i * restarts),
-                          all.begin() + static_cast<std::ptrdiff_t>((i + 1) * restarts)),
-                      configs[i].tuning.restart_margin));
-  }
-  return out;
+  std::vector<double> margins;
+  for (const SystemTuningConfig& c : configs) margins.push_back(c.tuning.restart_margin);
+  return fair_internal::TuneRestarts(names, restarts, spaces, logs, margins, {}, o,
+                                     [&](std::size_t i, const AutotuneOptions& a) {
+                                       return AutotuneSystem(configs[i], a);
+                                     });
 }
 
 // The metrics of each (controller, seed) run of `sections` on `scenario`.
@@ -274,33 +225,18 @@ SystemFairResult RunSystemFairStudy(const SystemTuningConfig& config,
   namespace fs = std::filesystem;
   using sfi::Json;
   const fs::path tuned_dir = o.out_dir / "tuned";
-  if (!o.resume) {
-    try {
-      OutputFolder::Check(o.out_dir, {});
-    } catch (const InputError& e) {
-      throw InputError(
-          e.file(), "",
-          e.problem() + "; to continue an interrupted run there, add --resume");
-    }
-  }
+  fair_internal::CheckFreshOutput(o);
   if (o.check_budget) {
     throw InputError("", "--check-budget", "is not supported on any plant yet");
   }
   const TuningSettings& t = config.tuning;
   // Every input checked before minutes of work.
-  const auto disjoint = [&](const std::vector<std::uint64_t>& seeds,
-                            const std::string& field) {
-    for (std::uint64_t s : seeds) {
-      if (std::find(t.seeds.begin(), t.seeds.end(), s) != t.seeds.end()) {
-        throw InputError(field.rfind("--", 0) == 0 ? "" : config.source, field,
-                         "seed " + std::to_string(s) +
-                             " is also a tuning seed (tuning.seeds): the evaluation "
-                             "seeds must be disjoint from them");
-      }
-    }
-  };
-  disjoint(t.evaluation_seeds, o.seeds_field);
-  if (config.held_out) disjoint(config.held_out_seeds, o.held_out_seeds_field);
+  fair_internal::CheckDisjointSeeds(t.seeds, t.evaluation_seeds, o.seeds_field,
+                                    config.source);
+  if (config.held_out) {
+    fair_internal::CheckDisjointSeeds(t.seeds, config.held_out_seeds,
+                                      o.held_out_seeds_field, config.source);
+  }
   std::vector<std::string> names;
   std::vector<ControllerSettings> hand;
   for (const ControllerSettings& s : config.study.controllers) {
@@ -353,12 +289,7 @@ SystemFairResult RunSystemFairStudy(const SystemTuningConfig& config,
       for (std::size_t j = 0; j < which.size(); ++j) {
         SystemFairController& c = r.controllers[which[j]];
         c.widened = again[j];
-        if (again[j].Best().tuned_cost < c.tuning.tuned_cost) {
-          const AutotuneResult original = c.tuning;
-          c.tuning = again[j].Best();
-          c.tuning.hand = original.hand;
-          c.tuning.hand_cost = original.hand_cost;
-        }
+        fair_internal::KeepBetterWidened(c.tuning, again[j]);
       }
     }
   }
