@@ -1,12 +1,12 @@
 #include "ampc/models/plants/plant.h"
 
 #include <cmath>
-#include <mutex>
 #include <stdexcept>
 #include <utility>
 
 #include "ampc/common/closest_name.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/name_table.h"
 #include "ampc/common/number_text.h"
 #include "ampc/models/plants/builtin_plants_internal.h"
 
@@ -79,16 +79,12 @@ Eigen::VectorXd PlantParametersFrom(
     const int i = plant.ParameterIndex(name);
     if (i < 0) {
       std::vector<std::string> known;
-      std::string list;
-      for (const PlantParameterSpec& s : specs) {
-        known.push_back(s.name);
-        list += (list.empty() ? "" : ", ") + s.name;
-      }
+      for (const PlantParameterSpec& s : specs) known.push_back(s.name);
       const std::string closest = ClosestName(name, known);
       throw InputError(file, field(name),
                        "unknown parameter of plant '" + plant.name() + "'" +
                            (closest.empty() ? "" : " (did you mean '" + closest + "'?)") +
-                           " (known: " + list + ")");
+                           " (known: " + JoinNames(known) + ")");
     }
     const std::string problem = PlantParameterProblem(specs[i], value);
     if (!problem.empty()) throw InputError(file, field(name), problem);
@@ -126,69 +122,11 @@ void CheckPlantDefinition(const PlantDefinition& d) {
   }
 }
 
-class PlantTable {
- public:
-  PlantTable() {
-    for (PlantDefinition& d : BuiltInPlantRows()) Add(std::move(d));
-    builtin_ = rows_.size();
-  }
-
-  void Add(PlantDefinition d) {
-    CheckPlantDefinition(d);
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& row : rows_) {
-      if (row->name == d.name) {
-        throw std::invalid_argument("plant '" + d.name + "' is already registered");
-      }
-    }
-    rows_.push_back(std::make_shared<const PlantDefinition>(std::move(d)));
-  }
-
-  void Replace(PlantDefinition d) {
-    CheckPlantDefinition(d);
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (rows_[i]->name != d.name) continue;
-      if (i < builtin_) {
-        throw std::invalid_argument("plant '" + d.name +
-                                    "' is built in and cannot be replaced");
-      }
-      rows_[i] = std::make_shared<const PlantDefinition>(std::move(d));
-      return;
-    }
-    rows_.push_back(std::make_shared<const PlantDefinition>(std::move(d)));
-  }
-
-  std::shared_ptr<const PlantDefinition> Find(std::string_view name) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& row : rows_) {
-      if (row->name == name) return row;
-    }
-    return nullptr;
-  }
-
-  std::vector<std::string> Names() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::vector<std::string> names;
-    for (const auto& row : rows_) names.push_back(row->name);
-    return names;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<std::shared_ptr<const PlantDefinition>> rows_;
-  std::size_t builtin_ = 0;
-};
+using PlantTable = NameTable<PlantDefinition>;
 
 PlantTable& ThePlantTable() {
-  static PlantTable table;
+  static PlantTable table("plant", CheckPlantDefinition, BuiltInPlantRows());
   return table;
-}
-
-std::string JoinPlantNames(const std::vector<std::string>& names) {
-  std::string list;
-  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-  return list;
 }
 
 }  // namespace
@@ -209,23 +147,19 @@ std::shared_ptr<const Plant> GetPlant(std::string_view name, const std::string& 
                                       const std::string& field) {
   const auto d = FindPlant(name);
   if (!d) {
-    const std::vector<std::string> known = RegisteredPlants();
-    const std::string closest = ClosestName(std::string(name), known);
     throw InputError("", field,
-                     "unknown plant '" + std::string(name) + "'" +
-                         (closest.empty() ? "" : " (did you mean '" + closest + "'?)") +
-                         " (known: " + JoinPlantNames(known) + ")");
+                     UnknownNameText("plant", std::string(name), RegisteredPlants(),
+                                     /*suggest=*/true));
   }
   if (!fidelity.empty()) {
     bool known = false;
     for (const std::string& f : d->fidelities) known = known || f == fidelity;
     if (!known) {
-      throw InputError("", field,
-                       "plant '" + d->name + "' has no fidelity '" + fidelity +
-                           "' (known: " +
-                           (d->fidelities.empty() ? std::string("none")
-                                                  : JoinPlantNames(d->fidelities)) +
-                           ")");
+      throw InputError(
+          "", field,
+          "plant '" + d->name + "' has no fidelity '" + fidelity + "' (known: " +
+              (d->fidelities.empty() ? std::string("none") : JoinNames(d->fidelities)) +
+              ")");
     }
   }
   std::shared_ptr<const Plant> plant;

@@ -1,10 +1,10 @@
 #include "ampc/studies/controllers/registry.h"
 
-#include <mutex>
 #include <stdexcept>
 #include <utility>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/name_table.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
 #include "ampc/studies/controllers/cascade_system_adapter.h"
 
@@ -63,71 +63,29 @@ void CheckDefinition(const ControllerDefinition& d) {
   }
 }
 
-class Registry {
- public:
-  Registry() {
-    for (ControllerDefinition& d : BuiltInControllers()) Add(std::move(d));
-    builtin_count_ = rows_.size();
-  }
+// A cascade runs on the plant row robot through the any-plant interface too.
+ControllerDefinition WithSystemForm(ControllerDefinition d) {
+  if (d.build && !d.build_system) d.build_system = BuildCascadeOnRobot;
+  return d;
+}
 
-  void Replace(ControllerDefinition d) {
-    CheckDefinition(d);
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (rows_[i]->name != d.name) continue;
-      if (i < builtin_count_) {
-        throw std::invalid_argument("controller '" + d.name +
-                                    "' is built in and cannot be replaced");
-      }
-      rows_[i] = std::make_shared<const ControllerDefinition>(std::move(d));
-      return;
-    }
-    rows_.push_back(std::make_shared<const ControllerDefinition>(std::move(d)));
-  }
-
-  void Add(ControllerDefinition d) {
-    // A cascade runs on the plant row robot through the any-plant interface too.
-    if (d.build && !d.build_system) d.build_system = BuildCascadeOnRobot;
-    CheckDefinition(d);
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& row : rows_) {
-      if (row->name == d.name) {
-        throw std::invalid_argument("controller '" + d.name + "' is already registered");
-      }
-    }
-    rows_.push_back(std::make_shared<const ControllerDefinition>(std::move(d)));
-  }
-
-  std::shared_ptr<const ControllerDefinition> Find(std::string_view name) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& row : rows_) {
-      if (row->name == name) return row;
-    }
-    return nullptr;
-  }
-
-  std::vector<std::string> Names() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::vector<std::string> names;
-    for (const auto& row : rows_) names.push_back(row->name);
-    return names;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<std::shared_ptr<const ControllerDefinition>> rows_;
-  std::size_t builtin_count_ = 0;
-};
+using Registry = NameTable<ControllerDefinition>;
 
 Registry& TheRegistry() {
-  static Registry registry;
+  static Registry registry("controller", CheckDefinition, [] {
+    std::vector<ControllerDefinition> rows;
+    for (ControllerDefinition& d : BuiltInControllers()) {
+      rows.push_back(WithSystemForm(std::move(d)));
+    }
+    return rows;
+  }());
   return registry;
 }
 
 }  // namespace
 
 void RegisterController(ControllerDefinition definition) {
-  TheRegistry().Add(std::move(definition));
+  TheRegistry().Add(WithSystemForm(std::move(definition)));
 }
 
 void ReplaceController(ControllerDefinition definition) {
@@ -141,11 +99,9 @@ std::shared_ptr<const ControllerDefinition> FindController(std::string_view name
 std::shared_ptr<const ControllerDefinition> GetController(std::string_view name,
                                                           const std::string& field) {
   if (auto d = FindController(name)) return d;
-  std::string known;
-  for (const std::string& n : RegisteredControllers())
-    known += (known.empty() ? "" : ", ") + n;
-  throw InputError(
-      "", field, "unknown controller '" + std::string(name) + "' (known: " + known + ")");
+  throw InputError("", field,
+                   UnknownNameText("controller", std::string(name),
+                                   RegisteredControllers(), /*suggest=*/false));
 }
 
 std::vector<std::string> RegisteredControllers() { return TheRegistry().Names(); }
