@@ -111,9 +111,9 @@ bool OnAnyPlant(const AutotuneCliOptions& o) {
   return false;
 }
 
-int RunAutotuneOnSystem(const AutotuneCliOptions& o) {
-  SystemTuningConfig config = LoadSystemTuningConfig(o.config, o.plant.value_or(""));
-  const std::string budget_field = ApplyTuningOverrides(o, &config.tuning);
+// The search options of the command line, its output files checked first.
+AutotuneOptions CliAutotuneOptions(const AutotuneCliOptions& o,
+                                   const std::string& budget_field) {
   CheckThreadCount(o.threads, "--threads");
   CheckOutputFile(o.out);
   AutotuneOptions options;
@@ -124,24 +124,45 @@ int RunAutotuneOnSystem(const AutotuneCliOptions& o) {
   options.resume = o.resume;
   options.restart = o.restart;
   options.budget_field = budget_field;
+  return options;
+}
+
+// The failed candidates and the progress bar on stderr, unless --quiet.
+void AddCliReporting(const AutotuneCliOptions& o, AutotuneOptions* options) {
+  if (!o.quiet) {
+    options->failed = [progress = isatty(STDERR_FILENO) != 0](int evaluation,
+                                                              const std::string& why) {
+      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
+                << " scored as failed: " << why << "\n";
+    };
+  }
+  if (!o.quiet && isatty(STDERR_FILENO)) {
+    options->progress = [name = o.controller](const AutotuneProgress& p) {
+      ShowProgress(name, p);
+    };
+  }
+}
+
+// One line per tuned parameter at a bound of its search box.
+void PrintBoundHits(const std::string& controller, const std::vector<BoundHit>& hits) {
+  for (const BoundHit& h : hits) {
+    std::cout << controller << ": " << h.name << " = " << NumberText(h.value)
+              << " is at its " << (h.upper ? "upper" : "lower") << " search bound "
+              << NumberText(h.bound) << "\n";
+  }
+}
+
+int RunAutotuneOnSystem(const AutotuneCliOptions& o) {
+  SystemTuningConfig config = LoadSystemTuningConfig(o.config, o.plant.value_or(""));
+  const std::string budget_field = ApplyTuningOverrides(o, &config.tuning);
+  AutotuneOptions options = CliAutotuneOptions(o, budget_field);
   const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
   options.runner = runner.get();
   if (!runner->root()) {
     AutotuneSystem(config, options);
     return 0;
   }
-  if (!o.quiet) {
-    options.failed = [progress = isatty(STDERR_FILENO) != 0](int evaluation,
-                                                             const std::string& why) {
-      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
-                << " scored as failed: " << why << "\n";
-    };
-  }
-  if (!o.quiet && isatty(STDERR_FILENO)) {
-    options.progress = [name = o.controller](const AutotuneProgress& p) {
-      ShowProgress(name, p);
-    };
-  }
+  AddCliReporting(o, &options);
   const AutotuneResult r = AutotuneSystem(config, options);
   WriteFileAtomically(
       o.out, [&](std::ostream& out) { out << TunedSystemConfigYaml(config, r); });
@@ -150,11 +171,7 @@ int RunAutotuneOnSystem(const AutotuneCliOptions& o) {
             << " after " << r.evaluations << " evaluations; wrote " << o.out
             << " (evaluations in " << options.log.string() << "); best found at "
             << "evaluation " << r.last_improvement << "\n";
-  for (const BoundHit& h : r.at_bound) {
-    std::cout << o.controller << ": " << h.name << " = " << NumberText(h.value)
-              << " is at its " << (h.upper ? "upper" : "lower") << " search bound "
-              << NumberText(h.bound) << "\n";
-  }
+  PrintBoundHits(o.controller, r.at_bound);
   return 0;
 }
 
@@ -163,34 +180,14 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
   const std::string budget_field = ApplyTuningOverrides(o, &config.tuning);
   if (o.plant) config.tuning.plant = *o.plant;
-  CheckThreadCount(o.threads, "--threads");
-  CheckOutputFile(o.out);
-  AutotuneOptions options;
-  options.controller = o.controller;
-  options.threads = o.threads;
-  options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
-  CheckOutputFile(options.log);
-  options.resume = o.resume;
-  options.restart = o.restart;
-  options.budget_field = budget_field;
+  AutotuneOptions options = CliAutotuneOptions(o, budget_field);
   const std::unique_ptr<JobRunner> runner = MakeRunner(o.mpi, o.threads);
   options.runner = runner.get();
   if (!runner->root()) {  // a helper rank: the same search, no files, no words
     Autotune(config, options);
     return 0;
   }
-  if (!o.quiet) {
-    options.failed = [progress = !o.quiet && isatty(STDERR_FILENO)](
-                         int evaluation, const std::string& why) {
-      std::cerr << (progress ? "\n" : "") << "autotune: candidate " << evaluation
-                << " scored as failed: " << why << "\n";
-    };
-  }
-  if (!o.quiet && isatty(STDERR_FILENO)) {
-    options.progress = [name = o.controller](const AutotuneProgress& p) {
-      ShowProgress(name, p);
-    };
-  }
+  AddCliReporting(o, &options);
   const AutotuneResult r = Autotune(config, options);
   WriteFileAtomically(o.out,
                       [&](std::ostream& out) { out << TunedConfigYaml(config, r); });
@@ -202,11 +199,7 @@ int RunAutotuneOn(const AutotuneCliOptions& o) {
          "wrote "
       << o.out << " (evaluations in " << options.log.string() << "); best found at "
       << "evaluation " << r.last_improvement << "\n";
-  for (const BoundHit& h : r.at_bound) {
-    std::cout << o.controller << ": " << h.name << " = " << NumberText(h.value)
-              << " is at its " << (h.upper ? "upper" : "lower") << " search bound "
-              << NumberText(h.bound) << "\n";
-  }
+  PrintBoundHits(o.controller, r.at_bound);
   return 0;
 }
 
