@@ -41,6 +41,14 @@ Json BoundsJson(const std::vector<BoundHit>& hits) {
   return a;
 }
 
+Json TuningJson(const AutotuneResult& a) {
+  return Json{{"hand", a.hand_cost},
+              {"tuned", a.tuned_cost},
+              {"evaluations", a.evaluations},
+              {"restart", a.restart},
+              {"last_improvement", a.last_improvement}};
+}
+
 void CheckFreshOutput(const FairStudyOptions& o) {
   if (o.resume) return;
   try {

@@ -33,6 +33,10 @@ Json StatsJson(const SampleStats& s);
 /// The parameters at a bound as fair.json holds them.
 Json BoundsJson(const std::vector<BoundHit>& hits);
 
+/// The hand-tuned and tuned cost of a search and where it found its best, as fair.json
+/// holds them.
+Json TuningJson(const AutotuneResult& a);
+
 /// Throws unless `o.out_dir` is new or empty, or `o.resume` is set.
 void CheckFreshOutput(const FairStudyOptions& o);
 

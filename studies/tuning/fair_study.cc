@@ -581,12 +581,7 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
   for (const FairCascade& c : r.cascades) {
     cascades[c.name] = {
         {"parameters", c.tuning.parameters.size()},
-        {"tuning_plant",
-         {{"hand", c.tuning.hand_cost},
-          {"tuned", c.tuning.tuned_cost},
-          {"evaluations", c.tuning.evaluations},
-          {"restart", c.tuning.restart},
-          {"last_improvement", c.tuning.last_improvement}}},
+        {"tuning_plant", fair_internal::TuningJson(c.tuning)},
         {"search", RestartsJson(c.restarts)},
         {"widened", c.widened ? RestartsJson(*c.widened) : Json(nullptr)},
         {"converged", c.Final().converged},

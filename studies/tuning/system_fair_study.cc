@@ -344,12 +344,7 @@ SystemFairResult RunSystemFairStudy(const SystemTuningConfig& config,
   for (const SystemFairController& c : r.controllers) {
     controllers[c.name] = {
         {"parameters", c.tuning.parameters.size()},
-        {"tuning",
-         {{"hand", c.tuning.hand_cost},
-          {"tuned", c.tuning.tuned_cost},
-          {"evaluations", c.tuning.evaluations},
-          {"restart", c.tuning.restart},
-          {"last_improvement", c.tuning.last_improvement}}},
+        {"tuning", fair_internal::TuningJson(c.tuning)},
         {"search", sfi::RestartsJson(c.restarts)},
         {"widened", c.widened ? sfi::RestartsJson(*c.widened) : Json(nullptr)},
         {"converged", c.Final().converged},
