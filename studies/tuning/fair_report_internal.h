@@ -59,5 +59,34 @@ std::vector<TuningRestarts> TuneRestarts(
 /// search's hand-tuned start and cost.
 void KeepBetterWidened(AutotuneResult& tuning, const TuningRestarts& widened);
 
+/// The searches again, in a box widened `widen` times on the sides where the best of
+/// `first` ended at a bound, from that best (`config_of(i, best)`), run by `tune_all`
+/// (configs, names, spaces, logs); one entry per controller, empty where none ran.
+template <typename Config, typename ConfigOf, typename TuneAll>
+std::vector<std::optional<TuningRestarts>> WidenedSearches(
+    const std::vector<std::string>& names, const std::vector<TuningRestarts>& first,
+    double widen, const std::filesystem::path& tuned_dir, const ConfigOf& config_of,
+    const TuneAll& tune_all) {
+  std::vector<std::optional<TuningRestarts>> out(names.size());
+  std::vector<Config> configs;
+  std::vector<std::string> wnames;
+  std::vector<std::optional<ParameterSpace>> spaces;
+  std::vector<std::filesystem::path> wlogs;
+  std::vector<std::size_t> which;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const AutotuneResult& best = first[i].Best();
+    if (best.at_bound.empty()) continue;
+    configs.push_back(config_of(i, best));
+    wnames.push_back(names[i]);
+    spaces.emplace_back(WidenedSpace(best.space, best.at_bound, widen));
+    wlogs.push_back(tuned_dir / (names[i] + ".widened.yaml.evaluations.csv"));
+    which.push_back(i);
+  }
+  if (wnames.empty()) return out;
+  const std::vector<TuningRestarts> again = tune_all(configs, wnames, spaces, wlogs);
+  for (std::size_t j = 0; j < which.size(); ++j) out[which[j]] = again[j];
+  return out;
+}
+
 }  // namespace fair_internal
 }  // namespace ampc

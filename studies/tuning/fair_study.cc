@@ -435,32 +435,22 @@ FairStudyResult RunFairStudy(const StudyConfig& config, const FairStudyOptions& 
   // Parameters at a bound: the search again in a box widened on those sides, from the
   // best set found.
   if (config.tuning.widen > 1.0) {
-    std::vector<StudyConfig> configs;
-    std::vector<std::string> names;
-    std::vector<std::optional<ParameterSpace>> spaces;
-    std::vector<fs::path> wlogs;
-    std::vector<std::size_t> which;
+    const auto widened = fair_internal::WidenedSearches<StudyConfig>(
+        config.controllers, first, config.tuning.widen, tuned_dir,
+        [&](std::size_t, const AutotuneResult& best) {
+          StudyConfig c = config;
+          c.sections.insert_or_assign(best.tuned.name(), best.tuned);
+          return c;
+        },
+        [&](const auto& configs, const auto& names, const auto& spaces,
+            const auto& wlogs) { return TuneAll(configs, names, spaces, wlogs, o); });
     for (std::size_t i = 0; i < n; ++i) {
-      const AutotuneResult& best = first[i].Best();
-      if (best.at_bound.empty()) continue;
-      StudyConfig c = config;
-      c.sections.insert_or_assign(best.tuned.name(), best.tuned);
-      configs.push_back(c);
-      names.push_back(config.controllers[i]);
-      spaces.emplace_back(WidenedSpace(best.space, best.at_bound, config.tuning.widen));
-      wlogs.push_back(tuned_dir /
-                      (config.controllers[i] + ".widened.yaml.evaluations.csv"));
-      which.push_back(i);
-    }
-    if (!names.empty()) {
-      const std::vector<TuningRestarts> again = TuneAll(configs, names, spaces, wlogs, o);
-      for (std::size_t j = 0; j < which.size(); ++j) {
-        FairCascade& c = r.cascades[which[j]];
-        c.widened = again[j];
-        // The widened search started from the first one's best: keep the hand-tuned
-        // start and cost of the first, the tuned set of whichever is lower.
-        fair_internal::KeepBetterWidened(c.tuning, again[j]);
-      }
+      if (!widened[i]) continue;
+      FairCascade& c = r.cascades[i];
+      c.widened = widened[i];
+      // The widened search started from the first one's best: keep the hand-tuned
+      // start and cost of the first, the tuned set of whichever is lower.
+      fair_internal::KeepBetterWidened(c.tuning, *widened[i]);
     }
   }
   for (const FairCascade& c : r.cascades) {

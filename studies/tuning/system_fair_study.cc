@@ -265,32 +265,24 @@ SystemFairResult RunSystemFairStudy(const SystemTuningConfig& config,
         names[i], first[i].Best(), first[i], std::nullopt, {}, {}, {}, {}});
   }
   if (t.widen > 1.0) {  // parameters at a bound: again in a widened box, from the best
-    std::vector<SystemTuningConfig> configs;
-    std::vector<std::string> wnames;
-    std::vector<std::optional<ParameterSpace>> spaces;
-    std::vector<fs::path> wlogs;
-    std::vector<std::size_t> which;
+    const auto widened = fair_internal::WidenedSearches<SystemTuningConfig>(
+        names, first, t.widen, tuned_dir,
+        [&](std::size_t i, const AutotuneResult& best) {
+          SystemTuningConfig c = config;
+          for (ControllerSettings& s : c.study.controllers) {
+            if (s.name() == names[i]) s = best.tuned;
+          }
+          return c;
+        },
+        [&](const auto& configs, const auto& wnames, const auto& spaces,
+            const auto& wlogs) {
+          return sfi::TuneAll(configs, wnames, spaces, wlogs, o);
+        });
     for (std::size_t i = 0; i < n; ++i) {
-      const AutotuneResult& best = first[i].Best();
-      if (best.at_bound.empty()) continue;
-      SystemTuningConfig c = config;
-      for (ControllerSettings& s : c.study.controllers) {
-        if (s.name() == names[i]) s = best.tuned;
-      }
-      configs.push_back(c);
-      wnames.push_back(names[i]);
-      spaces.emplace_back(WidenedSpace(best.space, best.at_bound, t.widen));
-      wlogs.push_back(tuned_dir / (names[i] + ".widened.yaml.evaluations.csv"));
-      which.push_back(i);
-    }
-    if (!wnames.empty()) {
-      const std::vector<TuningRestarts> again =
-          sfi::TuneAll(configs, wnames, spaces, wlogs, o);
-      for (std::size_t j = 0; j < which.size(); ++j) {
-        SystemFairController& c = r.controllers[which[j]];
-        c.widened = again[j];
-        fair_internal::KeepBetterWidened(c.tuning, again[j]);
-      }
+      if (!widened[i]) continue;
+      SystemFairController& c = r.controllers[i];
+      c.widened = widened[i];
+      fair_internal::KeepBetterWidened(c.tuning, *widened[i]);
     }
   }
   std::vector<ControllerSettings> tuned;
