@@ -12,7 +12,8 @@ void BindQp(py::module_& m);       // solvers/: QP problem, settings, backends
 void BindCore(py::module_& m);     // core/: state space, LPV models, MPC
 void BindModels(py::module_& m);   // models/: plant parameters, simulation, linearization
 void BindStudies(py::module_& m);  // studies/, identification/: controllers, studies
-void BindSystems(py::module_& m);  // any plant: the plant table, Python plants, controllers
+void BindSystems(
+    py::module_& m);  // any plant: the plant table, Python plants, controllers
 
 // Long C++ work runs without the GIL, so that Python threads can run it in parallel.
 using ReleaseGil = py::call_guard<py::gil_scoped_release>;

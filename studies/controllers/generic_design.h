@@ -21,9 +21,9 @@ namespace ampc::generic {
 struct LinearDesign {
   StateSpace continuous;  ///< A, B, C at (x_eq, u_eq), D = 0.
   StateSpace discrete;    ///< `continuous` ZOH-discretized at the context's ts.
-  Eigen::VectorXd x_eq;  ///< The operating point's state.
-  Eigen::VectorXd u_eq;  ///< The operating point's input.
-  Eigen::VectorXd y_eq;  ///< The operating point's outputs.
+  Eigen::VectorXd x_eq;   ///< The operating point's state.
+  Eigen::VectorXd u_eq;   ///< The operating point's input.
+  Eigen::VectorXd y_eq;   ///< The operating point's outputs.
   /// The plant's lower input limits at the nominal parameters (−∞ for none).
   Eigen::VectorXd u_min;
   /// The plant's upper input limits at the nominal parameters (+∞ for none).
