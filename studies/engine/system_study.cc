@@ -479,9 +479,10 @@ std::string ReportMarkdownOf(const SystemStudyResult& r,
   for (const SignalSpec& o : plant.outputs()) {
     md << " | IAE " << o.name << (o.unit.empty() ? "" : " (" + o.unit + "·s)");
   }
-  md << " | IAE total | ISCI | peak |u − u_eq| | saturated | failed | QP median µs | QP "
-        "p99 µs | QP max µs |\n|---";
-  for (int i = 0; i < plant.ny() + 10; ++i) md << "|---";
+  // A cell's own bars escaped: the table has 1 + ny + 8 columns.
+  md << " | IAE total | ISCI | peak \\|u − u_eq\\| | saturated | failed | QP median µs | "
+        "QP p99 µs | QP max µs |\n|---";
+  for (int i = 0; i < plant.ny() + 8; ++i) md << "|---";
   md << "|\n";
   std::vector<std::string> errors;
   for (const SystemControllerResult& cr : r.results) {

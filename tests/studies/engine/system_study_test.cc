@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -276,6 +277,24 @@ seeds: [1, 2]
   const std::string report = testing::ReadText(out / "report.md");
   EXPECT_NE(report.find("IAE theta (rad·s)"), std::string::npos);
   EXPECT_NE(report.find("| LQG |"), std::string::npos);
+  // Every table of the report has as many cells in each line as in its header (a bar
+  // inside a cell is escaped).
+  {
+    std::istringstream lines(report);
+    std::size_t header_cells = 0;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.empty() || line.front() != '|') {
+        header_cells = 0;
+        continue;
+      }
+      std::size_t bars = 0;
+      for (std::size_t i = 0; i < line.size(); ++i) {
+        if (line[i] == '|' && (i == 0 || line[i - 1] != '\\')) ++bars;
+      }
+      if (header_cells == 0) header_cells = bars;
+      EXPECT_EQ(bars, header_cells) << line;
+    }
+  }
 
   // A second run replaces the folder; a bad file exits 2 with one line and leaves it.
   std::ofstream(config) << "plant: {model: cart_pole}\ncontrollers: [lqg]\n"
