@@ -322,31 +322,7 @@ class PythonPlant final : public Plant, public std::enable_shared_from_this<Pyth
     const auto f = [&](const Eigen::VectorXd& xa, const Eigen::VectorXd& ua) {
       return Derivative(xa, ua, p);
     };
-    Linearization lin;
-    lin.f0 = f(x, u);
-    lin.A.resize(nx(), x.size());
-    lin.B.resize(nx(), u.size());
-    Eigen::VectorXd xp = x;
-    for (Eigen::Index i = 0; i < x.size(); ++i) {
-      const double h = FdStep(x(i));
-      xp(i) = x(i) + h;
-      const Eigen::VectorXd fp = f(xp, u);
-      xp(i) = x(i) - h;
-      const Eigen::VectorXd fm = f(xp, u);
-      xp(i) = x(i);
-      lin.A.col(i) = (fp - fm) / (2.0 * h);
-    }
-    Eigen::VectorXd up = u;
-    for (Eigen::Index i = 0; i < u.size(); ++i) {
-      const double h = FdStep(u(i));
-      up(i) = u(i) + h;
-      const Eigen::VectorXd fp = f(x, up);
-      up(i) = u(i) - h;
-      const Eigen::VectorXd fm = f(x, up);
-      up(i) = u(i);
-      lin.B.col(i) = (fp - fm) / (2.0 * h);
-    }
-    return lin;
+    return LinearizeFiniteDifference(f, x, u, kFdStep);
   }
 
   bool exact_jacobians() const override { return false; }
