@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ampc/common/closest_name.h"
+#include "ampc/common/input_file.h"
 
 namespace ampc::yaml {
 
@@ -19,13 +20,8 @@ InputError NotYaml(const std::string& origin, const YAML::ParserException& e) {
 }  // namespace
 
 YAML::Node LoadFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path, "", "cannot be read");
-  } catch (const YAML::ParserException& e) {
-    throw NotYaml(path, e);
-  }
+  // A regular file under the size cap only: a FIFO or device is never waited on.
+  return LoadText(ReadInputFile(path), path);
 }
 
 YAML::Node LoadText(const std::string& text, const std::string& origin) {

@@ -5,10 +5,12 @@
 #include <fstream>
 #include <istream>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 
 namespace ampc {
@@ -39,8 +41,7 @@ void LogColumns::Validate() const {
 }
 
 LogData ReadLogCsv(const std::string& path, const LogColumns& columns) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the log file");
+  std::istringstream in(ReadInputFile(path));
   return ParseLogCsv(in, path, columns);
 }
 

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 
@@ -157,11 +158,7 @@ std::string PlantParametersYaml(const PlantParameters& p) {
 }
 
 PlantParameters LoadPlantParameters(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParsePlantParameters(ss.str(), path);
+  return ParsePlantParameters(ReadInputFile(path), path);
 }
 
 }  // namespace ampc

@@ -89,3 +89,9 @@ target_compile_definitions(ampc_studies_tests PRIVATE AMPC_SOURCE_DIR_FOR_TESTS=
 add_test(NAME bad_inputs
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/bad-inputs $<TARGET_FILE:ampc>)
 set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600 LABELS cli)
+
+# Every file option of every command given a FIFO, /dev/zero, a device node, a socket or a
+# folder (scripts/special-files): refused at once, nothing left, nothing replaced.
+add_test(NAME special_files
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/special-files $<TARGET_FILE:ampc>)
+set_tests_properties(special_files PROPERTIES TIMEOUT 120 LABELS cli)

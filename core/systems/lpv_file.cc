@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/core/systems/discretize.h"
@@ -439,11 +440,7 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
 }
 
 LpvFile ReadLpvFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseLpvFile(ss.str(), path);
+  return ParseLpvFile(ReadInputFile(path), path);
 }
 
 }  // namespace ampc

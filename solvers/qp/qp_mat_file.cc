@@ -14,6 +14,7 @@
 #include <zlib.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 
 namespace ampc {
 
@@ -221,6 +222,7 @@ class Reader {
     }();
     (void)log_init;
     std::error_code ec;
+    if (std::filesystem::exists(path, ec)) CheckInputFile(path, std::size_t{1} << 30);
     if (!std::filesystem::is_regular_file(path, ec)) {
       throw InputError(file_, "", "no such file");
     }

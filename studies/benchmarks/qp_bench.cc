@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/solvers/qp/qp_mat_file.h"
 #include "ampc/studies/engine/interrupt.h"
@@ -21,10 +22,9 @@ namespace ampc {
 namespace {
 
 nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "", "cannot be opened");
+  const std::string text = ReadInputFile(path);
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path.string(), "", std::string("malformed JSON: ") + e.what());
   }
@@ -144,7 +144,9 @@ std::vector<std::filesystem::path> SelectQpBenchProblems(const QpBenchOptions& o
   }
   std::map<std::string, std::filesystem::path> all;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".mat") {
+    if (entry.path().extension() == ".mat") {
+      // A FIFO, device or folder named *.mat is refused, not skipped or waited on.
+      CheckInputFile(entry.path(), std::size_t{1} << 30);
       all[entry.path().stem().string()] = entry.path();
     }
   }

@@ -115,12 +115,12 @@ bool OnAnyPlant(const AutotuneCliOptions& o) {
 AutotuneOptions CliAutotuneOptions(const AutotuneCliOptions& o,
                                    const std::string& budget_field) {
   CheckThreadCount(o.threads, "--threads");
-  CheckOutputFile(o.out);
+  CheckOutputFile(o.out, {o.config});
   AutotuneOptions options;
   options.controller = o.controller;
   options.threads = o.threads;
   options.log = o.log.empty() ? o.out + ".evaluations.csv" : o.log;
-  CheckOutputFile(options.log);
+  CheckOutputFile(options.log, {o.config, o.out});
   options.resume = o.resume;
   options.restart = o.restart;
   options.budget_field = budget_field;

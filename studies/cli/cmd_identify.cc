@@ -7,6 +7,7 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/core/systems/lpv_file.h"
 #include "ampc/identification/identify_log.h"
@@ -220,13 +221,19 @@ int RunTankGreyBox(const IdentifyOptions& o, const LogData& log, const Plant& pl
 }
 
 int RunIdentify(const IdentifyOptions& o) {
-  CheckOutputFile(o.out);
+  // Every output a regular file (or new), none the same file as an input or another.
+  CheckInputFile(o.log);
+  if (!o.params_file.empty()) CheckInputFile(o.params_file);
+  CheckOutputFile(o.out, {o.log, o.params_file, o.order_scan_csv, o.validation_csv});
   if (!o.order_scan_csv.empty()) {
     if (o.model != "blackbox" || o.order_scan < 1) {
       throw InputError("", "--order-scan-csv",
                        "needs --model blackbox and --order-scan N");
     }
-    CheckOutputFile(o.order_scan_csv);
+    CheckOutputFile(o.order_scan_csv, {o.log, o.params_file, o.validation_csv});
+  }
+  if (!o.validation_csv.empty()) {
+    CheckOutputFile(o.validation_csv, {o.log, o.params_file});
   }
   const bool grey = o.model == "greybox";
   const auto given = [&o](const char* name) {

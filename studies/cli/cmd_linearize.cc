@@ -42,7 +42,7 @@ struct LinearizeOptions {
 };
 
 int RunLinearize(const LinearizeOptions& o) {
-  CheckOutputFile(o.out);
+  CheckOutputFile(o.out, {o.params_file});
   const PlantParameters params = LoadParamsOption(o.params_file);
   if (!(std::isfinite(o.ts) && o.ts > 0.0)) throw InputError("", "--ts", "must be > 0");
   CheckRhoGridOption(o.rho, params);

@@ -12,6 +12,7 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
 #include "ampc/studies/cli/commands_internal.h"
@@ -92,8 +93,7 @@ struct TorqueTable {
 };
 
 TorqueTable ReadTorqueTable(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the file");
+  std::istringstream in(ReadInputFile(path));
   CsvReader csv(in, path);
   std::vector<std::string> header;
   if (!csv.Next(&header)) throw InputError(path, "", "is empty (expected a t,u header)");
@@ -189,7 +189,8 @@ void Report(const SimulateOptions& o, bool fell, double fell_at, std::size_t row
 // scenario (reference, payload schedule, noise) with the duration, plant fidelity,
 // payload, initial posture, integrator and plant parameters of the command line.
 int RunClosedLoopSimulate(const SimulateOptions& o) {
-  CheckOutputFile(o.out);
+  CheckOutputFile(o.out, {o.config, o.params_file, o.torque_file});
+  CheckInputsOutsideFolder(o.dump.dir, {o.config, o.params_file, o.out});
   StudyConfig config = o.config.empty() ? StudyConfig{} : LoadStudyConfig(o.config);
   const ControllerSettings controller = config.Settings([&] {
     const auto row = GetController(o.controller, "--controller");
@@ -203,6 +204,8 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
   }
   CheckTiming(o);
   CheckQpDump(o.dump, {controller.name()});
+  std::optional<FolderLock> dump_lock;  // no other run writes the folder meanwhile
+  if (!o.dump.dir.empty()) dump_lock.emplace(o.dump.dir);
   PlantParameters params =
       o.params_file.empty() ? config.plant : LoadPlantParameters(o.params_file);
   Scenario& s = config.scenario;
@@ -248,7 +251,7 @@ int RunSimulate(const SimulateOptions& o) {
   if (!o.dump.dir.empty()) {
     throw InputError("", "--dump-qps", "needs a closed loop with an MPC (--controller)");
   }
-  CheckOutputFile(o.out);
+  CheckOutputFile(o.out, {o.config, o.params_file, o.torque_file});
   if (o.excitation != "none") {
     throw InputError("", "--excitation",
                      "needs a closed loop (--controller NAME): the plant is unstable, "

@@ -139,6 +139,11 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       if (paper_settings) ApplyPaperSettings(&config);
       OutputFolder::Check(opts->out, StudyOutputNames());  // before minutes of work
       CheckQpDump(opts->dump, config.controllers);
+      CheckInputsOutsideFolder(opts->out, {opts->config, opts->dump.dir});
+      CheckInputsOutsideFolder(opts->dump.dir, {opts->config, opts->out});
+      const FolderLock lock(opts->out);  // no other run writes this folder meanwhile
+      std::optional<FolderLock> dump_lock;
+      if (!opts->dump.dir.empty()) dump_lock.emplace(opts->dump.dir);
       const bool progress = !opts->quiet && isatty(STDERR_FILENO);
       CheckThreadCount(opts->threads, "--threads");
       StudyOutputOptions options;
@@ -251,6 +256,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     *action = [f] {
       // The command-line overrides, the same on the robot's file and on any plant's.
       FairStudyOptions options;
+      std::optional<FolderLock> lock;  // no other run writes the folder meanwhile
       const auto overrides = [&](TuningSettings* t,
                                  std::vector<std::uint64_t>* held_out_seeds) {
         if (f->budget) {
@@ -282,6 +288,8 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         }
         CheckThreadCount(f->threads, "--threads");
         options.out_dir = f->out;
+        CheckInputsOutsideFolder(f->out, {f->config});
+        lock.emplace(f->out);
         if (!f->seeds.empty()) {
           t->evaluation_seeds = ParseSeeds(f->seeds, "--seeds");
           options.seeds_field = "--seeds";

@@ -35,6 +35,8 @@ int RunSystemStudyCommand(const SystemStudyOptions& o) {
   // Before the runs: the folder must be usable (as study paper checks it).
   OutputFolder::Check(o.out,
                       {"metrics.json", "config.yaml", "report.md", "traces", "figures"});
+  CheckInputsOutsideFolder(o.out, {o.config});
+  const FolderLock lock(o.out);  // no other run writes this folder meanwhile
   const bool progress = !o.quiet && isatty(STDERR_FILENO);
   if (progress) {
     std::cerr << "ampc study run: " << config.controllers.size() << " controller(s) × "

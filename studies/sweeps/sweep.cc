@@ -15,6 +15,7 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/engine/interrupt.h"
@@ -194,13 +195,7 @@ std::filesystem::path PartialOf(const std::filesystem::path& out) {
   return out.string() + ".partial";
 }
 
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadText(const std::filesystem::path& path) { return ReadInputFile(path); }
 
 // Runs python3 scripts/plot_sweep.py; the figures it wrote.
 void RenderSweepFigures(const std::filesystem::path& dir, const SweepSpec& spec) {
@@ -268,9 +263,6 @@ SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin
 }
 
 SweepSpec LoadSweepSpec(const std::filesystem::path& path) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw InputError(path.string(), "", "no such file");
-  }
   return ParseSweepSpec(ReadText(path), path.string(), path.parent_path());
 }
 
@@ -448,9 +440,15 @@ SweepOutcome RunSweepTable(const SweepTable& table, JobRunner& runner,
   const std::string& spec_yaml = table.spec_yaml;
   std::vector<std::string> kept;  // rows of the interrupted sweep (root)
   std::string problem;            // InputError on the root, for every process
+  // On the root, for the whole run: a second sweep (or --resume) on this folder stops.
+  std::optional<FolderLock> lock;
   if (runner.root()) {
     try {
       const std::string o = out.string(), p = partial.string();
+      CheckFileNameLength(partial);
+      const std::filesystem::path parent_folder =
+          out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+      if (std::filesystem::is_directory(parent_folder)) lock.emplace(out);
       if (std::filesystem::exists(out)) {
         throw InputError(o, "",
                          options.resume ? "holds a complete sweep: nothing to resume"

@@ -13,6 +13,7 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
@@ -206,7 +207,7 @@ std::size_t SystemSweepSpec::draws() const {
 
 bool IsSystemSweepFile(const std::filesystem::path& path) {
   try {
-    const YAML::Node root = YAML::LoadFile(path.string());
+    const YAML::Node root = yaml::LoadFile(path.string());
     if (!root.IsMap()) return false;
     const auto any_plant = [](const YAML::Node& n) {
       return n.IsMap() && n["plant"] && n["plant"].IsMap() && n["plant"]["model"];
@@ -297,11 +298,8 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
 
 SystemSweepSpec LoadSystemSweepSpec(const std::filesystem::path& path,
                                     const std::string& plant) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "no such file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseSystemSweepSpec(text.str(), path.string(), path.parent_path(), plant);
+  return ParseSystemSweepSpec(ReadInputFile(path), path.string(), path.parent_path(),
+                              plant);
 }
 
 std::vector<std::string> SystemSweepColumns(const SystemSweepSpec& spec) {

@@ -14,6 +14,7 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/engine/output_file.h"
@@ -144,10 +145,7 @@ class Evaluator {
     // cache and make the same search.
     std::string text;
     if (runner_.root() && options_.resume && std::filesystem::exists(options_.log)) {
-      std::ifstream in(options_.log, std::ios::binary);
-      std::stringstream all;
-      all << in.rdbuf();
-      text = all.str();
+      text = ReadInputFile(options_.log);
     }
     text = runner_.Broadcast(text);
     if (!text.empty()) {

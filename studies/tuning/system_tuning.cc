@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/input_file.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
@@ -82,7 +83,7 @@ ControllerSettings SystemTuningConfig::Settings(const std::string& name,
 
 bool IsSystemFile(const std::filesystem::path& path) {
   try {
-    const YAML::Node root = YAML::LoadFile(path.string());
+    const YAML::Node root = yaml::LoadFile(path.string());
     return root.IsMap() && root["plant"] && root["plant"].IsMap() &&
            root["plant"]["model"];
   } catch (const std::exception&) {
@@ -140,11 +141,7 @@ SystemTuningConfig ParseSystemTuningConfig(const std::string& text,
 
 SystemTuningConfig LoadSystemTuningConfig(const std::filesystem::path& path,
                                           const std::string& plant) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseSystemTuningConfig(text.str(), path.string(), plant);
+  return ParseSystemTuningConfig(ReadInputFile(path), path.string(), plant);
 }
 
 double SystemScenarioCost(const SystemMetrics& m, double duration,
