@@ -19,21 +19,42 @@
 #include "bindings_internal.h"
 
 namespace ampc::python {
+namespace {
+
+// A matrix field as a property: read as a view of the C++ member, assigned through the
+// array checks (type, finite values; the sizes at validate() or use).
+template <typename Class>
+void MatrixField(py::class_<Class>& c, const char* name, Eigen::MatrixXd Class::*member) {
+  const std::string field = name;
+  c.def_property(
+      name, [member](const Class& o) -> const Eigen::MatrixXd& { return o.*member; },
+      [member, field](Class& o, const py::object& v) { o.*member = ArgMatrix(v, field); },
+      py::return_value_policy::reference_internal);
+}
+
+}  // namespace
 
 void BindCore(py::module_& m) {
-  py::class_<StateSpace>(m, "StateSpace",
-                         "x' = Ax + Bu, y = Cx + Du (ts = 0), or sampled at ts > 0 s.")
-      .def(py::init([](Eigen::MatrixXd A, Eigen::MatrixXd B, Eigen::MatrixXd C,
-                       std::optional<Eigen::MatrixXd> D, double ts) {
-             return MakeStateSpace(std::move(A), std::move(B), std::move(C),
-                                   D.value_or(Eigen::MatrixXd()), ts);
+  py::class_<StateSpace> state_space(
+      m, "StateSpace", "x' = Ax + Bu, y = Cx + Du (ts = 0), or sampled at ts > 0 s.");
+  state_space
+      .def(py::init([](const py::object& A, const py::object& B, const py::object& C,
+                       const py::object& D, double ts) {
+             Eigen::MatrixXd a = ArgMatrix(A, "A");
+             const Eigen::Index n = a.rows();
+             if (a.cols() != n) {
+               throw py::value_error("A: shape (" + std::to_string(a.rows()) + ", " +
+                                     std::to_string(a.cols()) + "), expected square");
+             }
+             Eigen::MatrixXd b = ArgMatrix(B, "B", n);
+             Eigen::MatrixXd c = ArgMatrix(C, "C", kAnySize, n);
+             Eigen::MatrixXd d =
+                 D.is_none() ? Eigen::MatrixXd() : ArgMatrix(D, "D", c.rows(), b.cols());
+             return MakeStateSpace(std::move(a), std::move(b), std::move(c), std::move(d),
+                                   ArgFinite(ts, "ts"));
            }),
            py::arg("A"), py::arg("B"), py::arg("C"), py::arg("D") = py::none(),
            py::arg("ts") = 0.0)
-      .def_readwrite("A", &StateSpace::A)
-      .def_readwrite("B", &StateSpace::B)
-      .def_readwrite("C", &StateSpace::C)
-      .def_readwrite("D", &StateSpace::D)
       .def_readwrite("ts", &StateSpace::ts)
       .def_property_readonly("nx", &StateSpace::nx)
       .def_property_readonly("nu", &StateSpace::nu)
@@ -45,6 +66,10 @@ void BindCore(py::module_& m) {
                ", nu=" + std::to_string(s.nu()) + ", ny=" + std::to_string(s.ny()) +
                ", ts=" + std::to_string(s.ts) + ")";
       });
+  MatrixField(state_space, "A", &StateSpace::A);
+  MatrixField(state_space, "B", &StateSpace::B);
+  MatrixField(state_space, "C", &StateSpace::C);
+  MatrixField(state_space, "D", &StateSpace::D);
   m.def("discretize_zoh", &DiscretizeZoh, py::arg("sys"), py::arg("ts"));
   m.def("discretize_tustin", &DiscretizeTustin, py::arg("sys"), py::arg("ts"));
 
@@ -54,9 +79,19 @@ void BindCore(py::module_& m) {
       .def_readonly("closed_loop_poles", &LqrResult::closed_loop_poles);
   m.def(
       "lqr",
-      [](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-         const Eigen::MatrixXd& R,
-         bool discrete) { return discrete ? Dlqr(A, B, Q, R) : Lqr(A, B, Q, R); },
+      [](const py::object& A, const py::object& B, const py::object& Q,
+         const py::object& R, bool discrete) {
+        const Eigen::MatrixXd a = ArgMatrix(A, "A");
+        const Eigen::Index n = a.rows();
+        const Eigen::MatrixXd b = ArgMatrix(B, "B", n);
+        const Eigen::MatrixXd q = ArgMatrix(Q, "Q", n, n);
+        const Eigen::MatrixXd r = ArgMatrix(R, "R", b.cols(), b.cols());
+        if (a.cols() != n) {
+          throw py::value_error("A: shape (" + std::to_string(n) + ", " +
+                                std::to_string(a.cols()) + "), expected square");
+        }
+        return discrete ? Dlqr(a, b, q, r) : Lqr(a, b, q, r);
+      },
       py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("discrete") = false,
       "LQR gain K (u = −Kx), Riccati solution S and closed-loop poles.");
 
@@ -66,10 +101,14 @@ void BindCore(py::module_& m) {
       .value("linear", Extrapolation::kLinear);
 
   py::class_<LpvPoint>(m, "LpvPoint")
-      .def(py::init([](double rho, StateSpace model, std::optional<Eigen::VectorXd> x_op,
-                       std::optional<Eigen::VectorXd> u_op) {
-             return LpvPoint{rho, std::move(model), x_op.value_or(Eigen::VectorXd()),
-                             u_op.value_or(Eigen::VectorXd())};
+      .def(py::init([](double rho, StateSpace model, const py::object& x_op,
+                       const py::object& u_op) {
+             Eigen::VectorXd x =
+                 x_op.is_none() ? Eigen::VectorXd() : ArgVector(x_op, "x_op", model.nx());
+             Eigen::VectorXd u =
+                 u_op.is_none() ? Eigen::VectorXd() : ArgVector(u_op, "u_op", model.nu());
+             return LpvPoint{ArgFinite(rho, "rho"), std::move(model), std::move(x),
+                             std::move(u)};
            }),
            py::arg("rho"), py::arg("model"), py::arg("x_op") = py::none(),
            py::arg("u_op") = py::none())
@@ -156,26 +195,30 @@ void BindCore(py::module_& m) {
       .def_readwrite("slack_linear_weight", &MpcProblem::slack_linear_weight)
       .def("validate", &MpcProblem::Validate);
 
-  py::class_<MpcStageModel>(m, "MpcStageModel")
-      .def(py::init([](Eigen::MatrixXd A, Eigen::MatrixXd Bu, Eigen::MatrixXd C,
-                       py::object Bv, py::object Dv) {
-             MpcStageModel s;
-             s.A = std::move(A);
-             s.Bu = std::move(Bu);
-             s.C = std::move(C);
-             s.Bv = Bv.is_none() ? Eigen::MatrixXd(s.A.rows(), 0)
-                                 : Bv.cast<Eigen::MatrixXd>();
-             s.Dv = Dv.is_none() ? Eigen::MatrixXd(s.C.rows(), 0)
-                                 : Dv.cast<Eigen::MatrixXd>();
-             return s;
-           }),
-           py::arg("A"), py::arg("Bu"), py::arg("C"), py::arg("Bv") = py::none(),
-           py::arg("Dv") = py::none())
-      .def_readwrite("A", &MpcStageModel::A)
-      .def_readwrite("Bu", &MpcStageModel::Bu)
-      .def_readwrite("Bv", &MpcStageModel::Bv)
-      .def_readwrite("C", &MpcStageModel::C)
-      .def_readwrite("Dv", &MpcStageModel::Dv);
+  py::class_<MpcStageModel> stage(m, "MpcStageModel");
+  stage.def(py::init([](const py::object& A, const py::object& Bu, const py::object& C,
+                        const py::object& Bv, const py::object& Dv) {
+              MpcStageModel s;
+              s.A = ArgMatrix(A, "A");
+              const Eigen::Index n = s.A.rows();
+              if (s.A.cols() != n) {
+                throw py::value_error("A: shape (" + std::to_string(n) + ", " +
+                                      std::to_string(s.A.cols()) + "), expected square");
+              }
+              s.Bu = ArgMatrix(Bu, "Bu", n);
+              s.C = ArgMatrix(C, "C", kAnySize, n);
+              s.Bv = Bv.is_none() ? Eigen::MatrixXd(n, 0) : ArgMatrix(Bv, "Bv", n);
+              s.Dv = Dv.is_none() ? Eigen::MatrixXd(s.C.rows(), 0)
+                                  : ArgMatrix(Dv, "Dv", s.C.rows(), s.Bv.cols());
+              return s;
+            }),
+            py::arg("A"), py::arg("Bu"), py::arg("C"), py::arg("Bv") = py::none(),
+            py::arg("Dv") = py::none());
+  MatrixField(stage, "A", &MpcStageModel::A);
+  MatrixField(stage, "Bu", &MpcStageModel::Bu);
+  MatrixField(stage, "Bv", &MpcStageModel::Bv);
+  MatrixField(stage, "C", &MpcStageModel::C);
+  MatrixField(stage, "Dv", &MpcStageModel::Dv);
 
   py::class_<MpcStepData>(m, "MpcStepData", "What changes at every sample.")
       .def(py::init<>())
@@ -247,13 +290,22 @@ void BindCore(py::module_& m) {
       .def(py::init<const LpvModel&, AdaptiveMpcSettings>(), py::arg("model"),
            py::arg("settings"))
       // The report is the controller's own (a view, valid until the next step).
-      .def("step", &AdaptiveMpcController::Step, py::arg("y"), py::arg("rho"),
-           py::arg("reference"), py::return_value_policy::reference_internal)
+      // A non-finite y, ρ or reference raises ValueError naming it; the controller is
+      // left as it was (the C++ Step refuses them too, before the estimate changes).
+      .def(
+          "step",
+          [](AdaptiveMpcController& c, const py::object& y, double rho,
+             const py::object& reference) -> const MpcStepReport& {
+            return c.Step(ArgVector(y, "y"), ArgFinite(rho, "rho"),
+                          ArgMatrix(reference, "reference"));
+          },
+          py::arg("y"), py::arg("rho"), py::arg("reference"),
+          py::return_value_policy::reference_internal)
       .def(
           "reset",
-          [](AdaptiveMpcController& c, std::optional<Eigen::VectorXd> x0,
-             std::optional<Eigen::VectorXd> u_prev) {
-            c.Reset(x0.value_or(Eigen::VectorXd()), u_prev.value_or(Eigen::VectorXd()));
+          [](AdaptiveMpcController& c, const py::object& x0, const py::object& u_prev) {
+            c.Reset(x0.is_none() ? Eigen::VectorXd() : ArgVector(x0, "x0"),
+                    u_prev.is_none() ? Eigen::VectorXd() : ArgVector(u_prev, "u_prev"));
           },
           py::arg("x0") = py::none(), py::arg("u_prev") = py::none())
       .def_property_readonly("state_estimate", &AdaptiveMpcController::state_estimate,

@@ -20,20 +20,25 @@
 namespace ampc::python {
 namespace {
 
-// [[t, value], ...] (held between points) or a single number (constant).
-HeldSchedule ToSchedule(const py::object& o) {
+// [[t, value], ...] (held between points) or a single number (constant), finite; the
+// errors name the argument `name`.
+HeldSchedule ToSchedule(const py::object& o, const std::string& name) {
   if (py::isinstance<py::float_>(o) || py::isinstance<py::int_>(o)) {
-    return HeldSchedule::Constant(o.cast<double>());
+    return HeldSchedule::Constant(ArgFinite(o.cast<double>(), name));
+  }
+  if (o.is_none() || py::isinstance<py::str>(o) || !py::isinstance<py::iterable>(o)) {
+    throw py::type_error(name + ": a number or a list of [t, value] pairs, not " +
+                         py::repr(o).cast<std::string>());
   }
   HeldSchedule s;
   for (const py::handle& p : o) {
-    const auto pair = p.cast<std::vector<double>>();
+    const Eigen::VectorXd pair = ArgVector(p, name + " (a [t, value] pair)");
     if (pair.size() != 2) {
-      throw py::value_error("a schedule is a number or a list of [t, value] pairs");
+      throw py::value_error(name + ": a number or a list of [t, value] pairs");
     }
-    s.points.emplace_back(pair[0], pair[1]);
+    s.points.emplace_back(pair(0), pair(1));
   }
-  s.Validate("schedule");
+  s.Validate(name);
   return s;
 }
 
@@ -46,7 +51,9 @@ JointState InitialState(const PlantParameters& p,
     throw py::value_error("initial_deg: " + std::to_string(initial_deg.size()) +
                           " angles given, the plant has " + std::to_string(n) + " links");
   }
-  for (int i = 0; i < n; ++i) s.q(1 + i) = initial_deg[i] * M_PI / 180.0;
+  for (int i = 0; i < n; ++i) {
+    s.q(1 + i) = ArgFinite(initial_deg[i], "initial_deg") * M_PI / 180.0;
+  }
   return s;
 }
 
@@ -73,12 +80,14 @@ py::dict Simulate(const std::string& plant, const PlantParameters& params,
   settings.dt = dt;
   settings.noise.sigma_x = 0.0;
   settings.noise.sigma_theta = 0.0;
-  const HeldSchedule torque_schedule = ToSchedule(torque);
-  const HeldSchedule payload_schedule = ToSchedule(payload);
-  const long samples = std::lround(duration / ts);
-  if (!(duration > 0.0) || samples < 1) {
+  const HeldSchedule torque_schedule = ToSchedule(torque, "torque");
+  const HeldSchedule payload_schedule = ToSchedule(payload, "payload");
+  ArgFinite(ts, "ts");
+  if (!(duration > 0.0) || !std::isfinite(duration) || !(ts > 0.0) ||
+      std::lround(duration / ts) < 1) {
     throw py::value_error("duration: must be > 0 and at least one sample (ts)");
   }
+  const long samples = std::lround(duration / ts);
   const int n = params.num_links();
   std::vector<double> t, theta_cog, load, u;
   std::vector<Eigen::VectorXd> q, qd;
@@ -174,14 +183,21 @@ void BindModels(py::module_& m) {
              s.dt = dt;
              s.noise = {noise_seed, sigma_x, sigma_theta};
              return PlantSimulator(params, s, InitialState(params, initial_deg),
-                                   ToSchedule(payload));
+                                   ToSchedule(payload, "payload"));
            }),
            py::arg("plant") = "full", py::arg("params") = PlantParameters(),
            py::arg("initial_deg") = std::vector<double>(),
            py::arg("payload") = py::float_(0.0), py::arg("ts") = 0.01,
            py::arg("dt") = 1e-3, py::arg("integrator") = "rk4", py::arg("noise_seed") = 1,
            py::arg("sigma_x") = 1e-4, py::arg("sigma_theta") = 1e-3)
-      .def("step", &PlantSimulator::Step, py::arg("torque"), ReleaseGil())
+      .def(
+          "step",
+          [](PlantSimulator& s, double torque) {
+            ArgFinite(torque, "torque");
+            py::gil_scoped_release release;
+            s.Step(torque);
+          },
+          py::arg("torque"))
       .def(
           "measure",
           [](PlantSimulator& s) {

@@ -15,13 +15,12 @@
 namespace ampc::python {
 namespace {
 
-// A numpy array (dense) or a scipy.sparse matrix (kept sparse, as CSC).
-QpMatrix ToQpMatrix(const py::object& m) {
-  if (m.is_none()) return QpMatrix(Eigen::MatrixXd());
-  if (py::hasattr(m, "tocsc")) {
-    return QpMatrix(m.attr("tocsc")().attr("astype")("float64").cast<SparseMatrixd>());
-  }
-  return QpMatrix(m.cast<Eigen::MatrixXd>());
+// A numpy array (dense) or a scipy.sparse matrix (kept sparse, as CSC), checked (type,
+// shape, finite values) and named `name` in the errors.
+QpMatrix ToQpMatrix(const py::object& m, const std::string& name, Eigen::Index rows,
+                    Eigen::Index cols) {
+  if (ArgIsSparse(m)) return QpMatrix(ArgSparse(m, name, rows, cols));
+  return QpMatrix(ArgMatrix(m, name, rows, cols));
 }
 
 py::object FromQpMatrix(const QpMatrix& m) {
@@ -29,19 +28,25 @@ py::object FromQpMatrix(const QpMatrix& m) {
   return py::cast(m.sparse());
 }
 
-QpProblem MakeProblem(const py::object& P, const Eigen::VectorXd& q, const py::object& A,
+// Every argument checked here, so that a wrong one is refused at construction (naming
+// it), not at solve time: q first (it gives n), P n × n, A m × n, l and u m entries (±inf
+// allowed, NaN not), r finite.
+QpProblem MakeProblem(const py::object& P, const py::object& q, const py::object& A,
                       const py::object& l, const py::object& u, double r,
                       const std::string& name) {
   QpProblem p;
   p.name = name;
-  p.P = ToQpMatrix(P);
-  p.q = q;
-  p.r = r;
-  p.A = A.is_none() ? QpMatrix(Eigen::MatrixXd(0, q.size())) : ToQpMatrix(A);
+  p.q = ArgVector(q, "q");
+  const Eigen::Index n = p.q.size();
+  p.P = ToQpMatrix(P, "P", n, n);
+  p.r = ArgFinite(r, "r");
+  p.A = A.is_none() ? QpMatrix(Eigen::MatrixXd(0, n)) : ToQpMatrix(A, "A", kAnySize, n);
   const Eigen::Index m = p.A.rows();
   const double inf = std::numeric_limits<double>::infinity();
-  p.l = l.is_none() ? Eigen::VectorXd::Constant(m, -inf) : l.cast<Eigen::VectorXd>();
-  p.u = u.is_none() ? Eigen::VectorXd::Constant(m, inf) : u.cast<Eigen::VectorXd>();
+  p.l = l.is_none() ? Eigen::VectorXd::Constant(m, -inf)
+                    : ArgVector(l, "l", m, Values::kNoNan);
+  p.u = u.is_none() ? Eigen::VectorXd::Constant(m, inf)
+                    : ArgVector(u, "u", m, Values::kNoNan);
   return p;
 }
 
@@ -153,28 +158,55 @@ void BindQp(py::module_& m) {
            py::arg("l") = py::none(), py::arg("u") = py::none(), py::arg("r") = 0.0,
            py::arg("name") = "")
       .def_readwrite("name", &QpProblem::name)
-      .def_readwrite("q", &QpProblem::q)
-      .def_readwrite("r", &QpProblem::r)
-      .def_readwrite("l", &QpProblem::l)
-      .def_readwrite("u", &QpProblem::u)
+      // Assignments are checked for type and values; their sizes against the rest
+      // at solve time (validate()), so that a problem may be resized field by field.
+      .def_property(
+          "q", [](const QpProblem& p) -> const Eigen::VectorXd& { return p.q; },
+          [](QpProblem& p, const py::object& v) { p.q = ArgVector(v, "q"); },
+          py::return_value_policy::reference_internal)
+      .def_property(
+          "r", [](const QpProblem& p) { return p.r; },
+          [](QpProblem& p, double v) { p.r = ArgFinite(v, "r"); })
+      .def_property(
+          "l", [](const QpProblem& p) -> const Eigen::VectorXd& { return p.l; },
+          [](QpProblem& p, const py::object& v) {
+            p.l = ArgVector(v, "l", kAnySize, Values::kNoNan);
+          },
+          py::return_value_policy::reference_internal)
+      .def_property(
+          "u", [](const QpProblem& p) -> const Eigen::VectorXd& { return p.u; },
+          [](QpProblem& p, const py::object& v) {
+            p.u = ArgVector(v, "u", kAnySize, Values::kNoNan);
+          },
+          py::return_value_policy::reference_internal)
       .def_property(
           "P", [](const QpProblem& p) { return FromQpMatrix(p.P); },
-          [](QpProblem& p, const py::object& v) { p.P = ToQpMatrix(v); })
+          [](QpProblem& p, const py::object& v) {
+            p.P = ToQpMatrix(v, "P", kAnySize, kAnySize);
+          })
       .def_property(
           "A", [](const QpProblem& p) { return FromQpMatrix(p.A); },
-          [](QpProblem& p, const py::object& v) { p.A = ToQpMatrix(v); })
+          [](QpProblem& p, const py::object& v) {
+            p.A = ToQpMatrix(v, "A", kAnySize, kAnySize);
+          })
       .def_property_readonly("n", &QpProblem::n)
       .def_property_readonly("m", &QpProblem::m)
       .def_property_readonly("is_sparse",
                              [](const QpProblem& p) { return !p.P.is_dense(); })
-      .def("objective", &QpProblem::Objective, py::arg("x"))
+      .def(
+          "objective",
+          [](const QpProblem& p, const py::object& x) {
+            return p.Objective(ArgVector(x, "x", p.n()));
+          },
+          py::arg("x"))
       .def("validate", &ValidateQpProblem,
            "The reason the data are refused (sizes, NaN, l > u, asymmetry, P not "
            "positive semidefinite), or '' when valid.")
       .def(
           "residuals",
-          [](const QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
-            const QpResiduals r = ComputeQpResiduals(p, x, y);
+          [](const QpProblem& p, const py::object& x, const py::object& y) {
+            const QpResiduals r =
+                ComputeQpResiduals(p, ArgVector(x, "x", p.n()), ArgVector(y, "y", p.m()));
             py::dict d;
             d["primal"] = r.primal;
             d["dual"] = r.dual;
@@ -212,17 +244,30 @@ void BindQp(py::module_& m) {
            })
       .def("setup", &QpSolver::Setup, py::arg("problem"),
            py::arg("settings") = QpSettings(), ReleaseGil())
-      .def("update_vectors", &QpSolver::UpdateVectors, py::arg("q"), py::arg("l"),
-           py::arg("u"))
+      .def(
+          "update_vectors",
+          [](QpSolver& s, const py::object& q, const py::object& l, const py::object& u) {
+            s.UpdateVectors(ArgVector(q, "q"),
+                            ArgVector(l, "l", kAnySize, Values::kNoNan),
+                            ArgVector(u, "u", kAnySize, Values::kNoNan));
+          },
+          py::arg("q"), py::arg("l"), py::arg("u"))
       .def(
           "update_matrices",
           [](QpSolver& s, const py::object& P, const py::object& A) {
-            const QpMatrix p = P.is_none() ? QpMatrix() : ToQpMatrix(P);
-            const QpMatrix a = A.is_none() ? QpMatrix() : ToQpMatrix(A);
+            const QpMatrix p =
+                P.is_none() ? QpMatrix() : ToQpMatrix(P, "P", kAnySize, kAnySize);
+            const QpMatrix a =
+                A.is_none() ? QpMatrix() : ToQpMatrix(A, "A", kAnySize, kAnySize);
             s.UpdateMatrices(p, a);
           },
           py::arg("P") = py::none(), py::arg("A") = py::none())
-      .def("warm_start", &QpSolver::WarmStart, py::arg("x"), py::arg("y"))
+      .def(
+          "warm_start",
+          [](QpSolver& s, const py::object& x, const py::object& y) {
+            s.WarmStart(ArgVector(x, "x"), ArgVector(y, "y"));
+          },
+          py::arg("x"), py::arg("y"))
       .def("solve",
            [](QpSolver& s) {
              py::gil_scoped_release release;

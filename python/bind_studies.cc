@@ -192,7 +192,7 @@ class PyCascade {
  public:
   explicit PyCascade(std::unique_ptr<CascadeController> c) : c_(std::move(c)) {}
   py::dict Step(double t, double x_ref, double x, double theta, double rho) {
-    const CascadeOutput o = c_->Step({t, x_ref, x, theta, rho});
+    const CascadeOutput o = c_->Step(Measurement(t, x_ref, x, theta, rho));
     py::dict d;
     d["torque"] = o.torque;
     d["theta_ref"] = o.theta_ref;
@@ -207,12 +207,20 @@ class PyCascade {
     return d;
   }
   double Torque(double t, double x_ref, double x, double theta, double rho) {
-    return c_->Step({t, x_ref, x, theta, rho}).torque;
+    return c_->Step(Measurement(t, x_ref, x, theta, rho)).torque;
   }
   void Reset() { c_->Reset(); }
   std::string Name() const { return std::string(c_->name()); }
 
  private:
+  // A non-finite measurement would enter the controller's state (integrators, the
+  // estimate) for good: ValueError naming it, the controller left as it was.
+  static CascadeMeasurement Measurement(double t, double x_ref, double x, double theta,
+                                        double rho) {
+    return {ArgFinite(t, "t"), ArgFinite(x_ref, "x_ref"), ArgFinite(x, "x"),
+            ArgFinite(theta, "theta"), ArgFinite(rho, "rho")};
+  }
+
   std::unique_ptr<CascadeController> c_;
 };
 
@@ -261,12 +269,16 @@ LogData LogFromArrays(const Eigen::VectorXd& t, const Eigen::MatrixXd& u,
   return log;
 }
 
-py::dict IdentifyFromArrays(const Eigen::VectorXd& t, const Eigen::MatrixXd& u,
-                            const Eigen::MatrixXd& y, const Eigen::VectorXd& rho,
-                            int order, const std::vector<double>& rho_grid,
-                            int min_segment_samples,
+py::dict IdentifyFromArrays(const py::object& t_in, const py::object& u_in,
+                            const py::object& y_in, const py::object& rho_in, int order,
+                            const std::vector<double>& rho_grid, int min_segment_samples,
                             const std::vector<std::string>& inputs,
                             const std::vector<std::string>& outputs) {
+  const Eigen::VectorXd t = ArgVector(t_in, "t");
+  const Eigen::MatrixXd u = ArgMatrix(u_in, "u", t.size());
+  const Eigen::MatrixXd y = ArgMatrix(y_in, "y", t.size());
+  const Eigen::VectorXd rho = ArgVector(rho_in, "rho", t.size());
+  for (const double r : rho_grid) ArgFinite(r, "rho_grid");
   const LogData log = LogFromArrays(t, u, y, rho, inputs, outputs, "<arrays>");
   LpvIdentificationSettings s;
   s.fit.order = order;
@@ -450,7 +462,8 @@ void BindStudies(py::module_& m) {
       "{'metrics': {...as metrics.json}, 'trace': {column: array}, 'wall_time_s'}.");
   m.def(
       "run_study",
-      [](const StudyConfig& config, int threads, bool traces) {
+      [](const StudyConfig& config, long long threads_in, bool traces) {
+        const int threads = ArgThreads(threads_in);
         std::vector<StudyRun> runs;
         {
           py::gil_scoped_release release;
@@ -472,8 +485,9 @@ void BindStudies(py::module_& m) {
       "array}}}.");
   m.def(
       "write_study",
-      [](const StudyConfig& config, const std::filesystem::path& out, int threads,
-         bool figures) {
+      [](const StudyConfig& config, const std::filesystem::path& out,
+         long long threads_in, bool figures) {
+        const int threads = ArgThreads(threads_in);
         py::gil_scoped_release release;
         const std::vector<StudyRun> runs = RunStudy(config, {}, threads);
         StudyOutputOptions o;
@@ -488,7 +502,9 @@ void BindStudies(py::module_& m) {
   // --- Tuning and sweeps ---
   m.def(
       "tuning_cost",
-      [](const StudyConfig& config, const ControllerSettings& settings, int threads) {
+      [](const StudyConfig& config, const ControllerSettings& settings,
+         long long threads_in) {
+        const int threads = ArgThreads(threads_in);
         py::gil_scoped_release release;
         return TuningCostOf(config, settings, threads);
       },
@@ -497,7 +513,8 @@ void BindStudies(py::module_& m) {
   m.def(
       "autotune",
       [](const StudyConfig& config, const std::string& controller,
-         const std::filesystem::path& log, int threads, bool resume) {
+         const std::filesystem::path& log, long long threads_in, bool resume) {
+        const int threads = ArgThreads(threads_in);
         AutotuneOptions o;
         o.controller = controller;
         o.threads = threads;
@@ -527,7 +544,9 @@ void BindStudies(py::module_& m) {
       "logged to `log` (CSV); returns costs, the tuned section and the tuned YAML.");
   m.def(
       "run_sweep",
-      [](const std::string& yaml_text, const std::filesystem::path& folder, int threads) {
+      [](const std::string& yaml_text, const std::filesystem::path& folder,
+         long long threads_in) {
+        const int threads = ArgThreads(threads_in);
         const SweepSpec spec = ParseSweepSpec(yaml_text, "<sweep>", folder);
         std::vector<std::string> rows;
         {

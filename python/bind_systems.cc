@@ -373,7 +373,9 @@ std::string ConfigText(const py::dict& config) {
 }
 
 py::dict AutotuneDict(const py::dict& config, const std::string& controller,
-                      const std::filesystem::path& log, int threads, bool resume) {
+                      const std::filesystem::path& log, long long threads_in,
+                      bool resume) {
+  const int threads = ArgThreads(threads_in);
   const SystemTuningConfig parsed = ParseSystemTuningConfig(ConfigText(config), "<dict>");
   AutotuneOptions o;
   o.controller = controller;
@@ -404,7 +406,8 @@ py::dict AutotuneDict(const py::dict& config, const std::string& controller,
 }
 
 py::dict SweepDict(const py::dict& config, const std::filesystem::path& folder,
-                   int threads) {
+                   long long threads_in) {
+  const int threads = ArgThreads(threads_in);
   const SystemSweepSpec spec = ParseSystemSweepSpec(ConfigText(config), "<dict>", folder);
   const SweepTable table = SystemSweepTable(spec);
   ClearPythonCallErrors();
@@ -427,7 +430,8 @@ py::dict SweepDict(const py::dict& config, const std::filesystem::path& folder,
   return d;
 }
 
-py::dict RunStudyDict(const py::dict& config, int threads, bool traces) {
+py::dict RunStudyDict(const py::dict& config, long long threads_in, bool traces) {
+  const int threads = ArgThreads(threads_in);
   const SystemStudyConfig parsed = ParseSystemStudyConfig(ConfigText(config), "<dict>");
   ClearPythonCallErrors();
   SystemStudyResult result;
@@ -481,9 +485,11 @@ void BindSystems(py::module_& m) {
         "(name -> value), input limits, the equilibrium at the defaults (x, u) or None.");
   m.def(
       "plant_derivative",
-      [](const std::string& name, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+      [](const std::string& name, const py::object& x_in, const py::object& u_in,
          const py::object& p, const std::string& fidelity) {
         const auto plant = PlantNamed(name, fidelity);
+        const Eigen::VectorXd x = ArgVector(x_in, "x");
+        const Eigen::VectorXd u = ArgVector(u_in, "u");
         CheckLength(x, plant->nx(), "x", *plant, "states");
         CheckLength(u, plant->nu(), "u", *plant, "inputs");
         return Eigen::VectorXd(plant->Derivative(x, u, ParametersOf(*plant, p)));
@@ -508,8 +514,8 @@ void BindSystems(py::module_& m) {
         const Eigen::VectorXd pv = ParametersOf(*plant, p);
         Eigen::VectorXd xv, uv;
         if (x.is_none() || u.is_none()) std::tie(xv, uv) = plant->Equilibrium(pv);
-        if (!x.is_none()) xv = x.cast<Eigen::VectorXd>();
-        if (!u.is_none()) uv = u.cast<Eigen::VectorXd>();
+        if (!x.is_none()) xv = ArgVector(x, "x");
+        if (!u.is_none()) uv = ArgVector(u, "u");
         CheckLength(xv, plant->nx(), "x", *plant, "states");
         CheckLength(uv, plant->nu(), "u", *plant, "inputs");
         const Linearization lin = plant->Linearize(xv, uv, pv);
@@ -528,9 +534,13 @@ void BindSystems(py::module_& m) {
 
   m.def(
       "simulate_plant",
-      [](const std::string& name, const Eigen::VectorXd& x0, const Eigen::MatrixXd& u,
+      [](const std::string& name, const py::object& x0_in, const py::object& u_in,
          double ts, double dt, const py::object& p, const std::string& fidelity) {
         const auto plant = PlantNamed(name, fidelity);
+        const Eigen::VectorXd x0 = ArgVector(x0_in, "x0");
+        const Eigen::MatrixXd u = ArgMatrix(u_in, "u");
+        ArgFinite(ts, "ts");
+        ArgFinite(dt, "dt");
         CheckLength(x0, plant->nx(), "x0", *plant, "states");
         if (u.cols() != plant->nu()) {
           throw py::value_error("u: " + std::to_string(u.cols()) + " columns, plant '" +

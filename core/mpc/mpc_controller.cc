@@ -315,6 +315,17 @@ void AdaptiveMpcController::Reset(const Eigen::VectorXd& x0,
 
 const MpcStepReport& AdaptiveMpcController::Step(const Eigen::VectorXd& y, double rho,
                                                  const Eigen::MatrixXd& reference) {
+  // A non-finite y would enter the estimate and stay there (every later x̂ and u NaN):
+  // refused, like a non-finite ρ or reference, before anything changes.
+  if (!y.allFinite()) {
+    throw std::invalid_argument("AdaptiveMpcController::Step: y: not finite");
+  }
+  if (!std::isfinite(rho)) {
+    throw std::invalid_argument("AdaptiveMpcController::Step: rho: not finite");
+  }
+  if (!reference.allFinite()) {
+    throw std::invalid_argument("AdaptiveMpcController::Step: reference: not finite");
+  }
   if (continuous_.empty()) {
     augmented_.AtInto(rho, &model_, settings_.extrapolation);
   } else {

@@ -191,7 +191,8 @@ class AdaptiveMpcController {
 
   /// One sample: y (ny) measured at k, ρ(k), the output reference r(k+1 … k+p)
   /// (ny × p, or ny × 1 held). Returns the report; report().u is u(k).
-  /// @throws std::invalid_argument on size mismatch; std::out_of_range as LpvModel::At
+  /// @throws std::invalid_argument on size mismatch or a non-finite y, ρ or reference
+  ///         (refused before the estimate changes); std::out_of_range as LpvModel::At
   ///         when ρ is off the grid and extrapolation is kError.
   const MpcStepReport& Step(const Eigen::VectorXd& y, double rho,
                             const Eigen::MatrixXd& reference);

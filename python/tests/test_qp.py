@@ -76,10 +76,13 @@ def test_infeasible_is_a_status_not_an_exception():
 def test_bad_input_is_a_value_error_with_the_message():
     with pytest.raises(ValueError, match="unknown"):
         ampc.make_solver("no_such_backend")
-    problem = ampc.QpProblem(np.eye(2), np.zeros(3))
+    # Sizes are checked at construction (test_argument_checks.py); what only the whole
+    # problem shows (l > u) is the backend's invalid_input.
+    with pytest.raises(ValueError, match=r"P: shape \(2, 2\), expected \(3, 3\)"):
+        ampc.QpProblem(np.eye(2), np.zeros(3))
+    problem = ampc.QpProblem(np.eye(1), np.zeros(1), np.eye(1), np.ones(1), np.zeros(1))
     result = ampc.solve_qp(problem, "active_set")
     assert result.status == ampc.QpStatus.invalid_input
-    assert "P is 2×2, expected 3×3" in result.message
     s = ampc.QpSettings()
     s.eps_abs = -1.0
     with pytest.raises(ValueError, match="eps_abs"):

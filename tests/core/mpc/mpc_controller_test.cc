@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -465,6 +466,31 @@ TEST(AdaptiveMpc, TracksReferenceWhileMassChanges) {
   EXPECT_NEAR(x(1), 0.5, 1e-6) << "offset-free despite the disturbance force";
   EXPECT_LT(max_error_ramp, 1e-9) << "tracking kept while the mass changes";
   EXPECT_LT(max_cost_late, 1e-9) << "cost converges to zero (paper Figure 24)";
+}
+
+// A non-finite measurement, ρ or reference is refused before anything changes: the next
+// good sample gives what a controller that never saw it gives (a NaN y would otherwise
+// enter the estimate for good and every later move).
+TEST(AdaptiveMpc, NonFiniteMeasurementIsRefusedAndLeavesTheStateAsItWas) {
+  const AdaptiveMpcSettings s = TwoMassSettings();
+  AdaptiveMpcController fresh(TwoMassLpv(), s);
+  AdaptiveMpcController tested(TwoMassLpv(), s);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 0.1);
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  fresh.Step(y, 0.5, r);
+  tested.Step(y, 0.5, r);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(tested.Step(Eigen::VectorXd::Constant(1, nan), 0.5, r),
+               std::invalid_argument);
+  EXPECT_THROW(tested.Step(Eigen::VectorXd::Constant(1, inf), 0.5, r),
+               std::invalid_argument);
+  EXPECT_THROW(tested.Step(y, nan, r), std::invalid_argument);
+  EXPECT_THROW(tested.Step(y, 0.5, Eigen::MatrixXd::Constant(1, 1, nan)),
+               std::invalid_argument);
+  const Eigen::VectorXd expected = fresh.Step(y, 0.5, r).u;
+  EXPECT_EQ(tested.Step(y, 0.5, r).u, expected);
+  EXPECT_EQ(tested.state_estimate(), fresh.state_estimate());
 }
 
 // The fast path of a model change (values-only update at the seam, active_set
