@@ -9,6 +9,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "ampc/core/systems/discretize.h"
+#include "ceres_log_internal.h"
 
 namespace ampc {
 namespace {
@@ -136,6 +137,7 @@ OutputFit FitOneOutput(const std::vector<Eigen::MatrixXd>& us,
   options.minimizer_progress_to_stdout = false;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
+  identification_internal::QuietCeresLog();
   ceres::Solve(options, &problem, &summary);
 
   OutputFit fit;

@@ -12,6 +12,7 @@
 #include "ampc/common/input_error.h"
 #include "ampc/core/estimation/kalman.h"
 #include "ampc/core/systems/discretize.h"
+#include "ceres_log_internal.h"
 
 namespace ampc {
 namespace {
@@ -262,6 +263,7 @@ GreyBoxFit FitGreyBoxModel(const std::vector<IoSegment>& segments, double ts,
     options.gradient_tolerance = 1e-14;
     options.logging_type = ceres::SILENT;
     options.num_threads = 1;
+    identification_internal::QuietCeresLog();
     ceres::Solve(options, problem.get(), &summary);
     fit.iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
     // Re-weight by the residual RMS of each output (unit-variance weighted errors).

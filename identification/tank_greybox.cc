@@ -7,6 +7,7 @@
 #include <ceres/ceres.h>
 
 #include "ampc/core/systems/discretize.h"
+#include "ceres_log_internal.h"
 
 namespace ampc {
 namespace {
@@ -123,6 +124,7 @@ TankGreyBoxFit FitQuadrupleTankGreyBox(const LogData& log, const Plant& plant,
   options.logging_type = ceres::SILENT;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
+  identification_internal::QuietCeresLog();
   ceres::Solve(options, &problem, &summary);
 
   TankGreyBoxFit fit;

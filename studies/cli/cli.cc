@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -32,6 +33,34 @@ std::string OneLine(const std::string& text) {
   return s;
 }
 
+// The first argument of argv that is neither a command of `app` nor a long option of the
+// commands chosen (a typo CLI11 reports as a missing required option instead), or "".
+std::string UnknownArgument(CLI::App& app, int argc, char** argv) {
+  std::vector<CLI::App*> chain{&app};
+  while (!chain.back()->get_subcommands().empty()) {
+    chain.push_back(chain.back()->get_subcommands().front());
+  }
+  const auto known_option = [&](const std::string& name) {
+    for (CLI::App* a : chain) {
+      if (a->get_option_no_throw(name) != nullptr) return true;
+    }
+    return false;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (arg.rfind("--", 0) == 0) {
+      if (!known_option(arg.substr(0, arg.find('='))))
+        return arg.substr(0, arg.find('='));
+    } else if (i == 1 && arg.rfind("-", 0) != 0 && chain.size() == 1 &&
+               app.get_subcommands([&](CLI::App* c) { return c->check_name(arg); })
+                   .empty()) {
+      return arg;  // not a command
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 int RunAmpc(int argc, char** argv) {
@@ -49,8 +78,17 @@ int RunAmpc(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // Bad usage reads as every other refusal: one line, `ampc: ` first, exit 2.
-    std::cerr << "ampc: " << OneLine(e.what()) << " (ampc --help lists the options)\n";
+    // Bad usage reads as every other refusal: one line, `ampc: ` first, exit 2. CLI11
+    // checks required options before unknown arguments; a typo is the likelier cause
+    // (`--ot DIR` reads as "--out is required"), so it is named instead.
+    std::string message = e.what();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr) {
+      if (const std::string unknown = UnknownArgument(app, argc, argv);
+          !unknown.empty()) {
+        message = "The following argument was not expected: " + unknown;
+      }
+    }
+    std::cerr << "ampc: " << OneLine(message) << " (ampc --help lists the options)\n";
     return 2;
   }
   InterruptHandler on_signal;  // SIGINT/SIGTERM stop the work in order (interrupt.h)

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include <tbb/blocked_range.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
@@ -42,7 +43,10 @@ void CheckThreadCount(int threads, const std::string& field) {
 void ForEachJob(std::size_t count, int threads,
                 const std::function<void(std::size_t)>& run) {
   CheckThreadCount(threads, "threads");
-  tbb::task_arena arena(threads);
+  // TBB never runs more threads than its default concurrency (the cores this process
+  // may use) and asked for more prints a "TBB Warning" on stderr, --quiet or not: the
+  // arena asks for no more than it would get.
+  tbb::task_arena arena(std::min(threads, tbb::info::default_concurrency()));
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, count, 1),
