@@ -87,6 +87,7 @@ Float64Array AsFloat64(const py::array& a) {
 
 // The first value refused by `values` among data[0 … n), or -1.
 py::ssize_t FirstBad(const double* data, py::ssize_t n, Values values) {
+  if (values == Values::kAny) return -1;
   for (py::ssize_t i = 0; i < n; ++i) {
     const double v = data[i];
     if (values == Values::kFinite ? !std::isfinite(v) : std::isnan(v)) return i;

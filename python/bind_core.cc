@@ -24,11 +24,27 @@ namespace {
 // A matrix field as a property: read as a view of the C++ member, assigned through the
 // array checks (type, finite values; the sizes at validate() or use).
 template <typename Class>
-void MatrixField(py::class_<Class>& c, const char* name, Eigen::MatrixXd Class::*member) {
+void MatrixField(py::class_<Class>& c, const char* name, Eigen::MatrixXd Class::*member,
+                 Values values = Values::kFinite) {
   const std::string field = name;
   c.def_property(
       name, [member](const Class& o) -> const Eigen::MatrixXd& { return o.*member; },
-      [member, field](Class& o, const py::object& v) { o.*member = ArgMatrix(v, field); },
+      [member, field, values](Class& o, const py::object& v) {
+        o.*member = ArgMatrix(v, field, kAnySize, kAnySize, values);
+      },
+      py::return_value_policy::reference_internal);
+}
+
+// A vector field as a property, as MatrixField.
+template <typename Class>
+void VectorField(py::class_<Class>& c, const char* name, Eigen::VectorXd Class::*member,
+                 Values values = Values::kFinite) {
+  const std::string field = name;
+  c.def_property(
+      name, [member](const Class& o) -> const Eigen::VectorXd& { return o.*member; },
+      [member, field, values](Class& o, const py::object& v) {
+        o.*member = ArgVector(v, field, kAnySize, values);
+      },
       py::return_value_policy::reference_internal);
 }
 
@@ -100,7 +116,8 @@ void BindCore(py::module_& m) {
       .value("clamp", Extrapolation::kClamp)
       .value("linear", Extrapolation::kLinear);
 
-  py::class_<LpvPoint>(m, "LpvPoint")
+  py::class_<LpvPoint> lpv_point(m, "LpvPoint");
+  lpv_point
       .def(py::init([](double rho, StateSpace model, const py::object& x_op,
                        const py::object& u_op) {
              Eigen::VectorXd x =
@@ -113,9 +130,10 @@ void BindCore(py::module_& m) {
            py::arg("rho"), py::arg("model"), py::arg("x_op") = py::none(),
            py::arg("u_op") = py::none())
       .def_readwrite("rho", &LpvPoint::rho)
-      .def_readwrite("model", &LpvPoint::model)
-      .def_readwrite("x_op", &LpvPoint::x_op)
-      .def_readwrite("u_op", &LpvPoint::u_op);
+      .def_readwrite("model", &LpvPoint::model);
+
+  VectorField(lpv_point, "x_op", &LpvPoint::x_op, Values::kFinite);
+  VectorField(lpv_point, "u_op", &LpvPoint::u_op, Values::kFinite);
 
   py::class_<LpvModel>(m, "LpvModel",
                        "Local linear models on a grid of ρ, interpolated linearly.")
@@ -169,9 +187,9 @@ void BindCore(py::module_& m) {
       .value("shifted_plan", MpcFallback::kShiftedPlan)
       .value("hold_input", MpcFallback::kHoldInput);
 
-  py::class_<MpcProblem>(
-      m, "MpcProblem", "Horizons, weights and bounds of a linear MPC (paper eq. 18–25).")
-      .def(py::init<>())
+  py::class_<MpcProblem> mpc_problem(
+      m, "MpcProblem", "Horizons, weights and bounds of a linear MPC (paper eq. 18–25).");
+  mpc_problem.def(py::init<>())
       .def_readwrite("nx", &MpcProblem::nx)
       .def_readwrite("nu", &MpcProblem::nu)
       .def_readwrite("nv", &MpcProblem::nv)
@@ -179,21 +197,23 @@ void BindCore(py::module_& m) {
       .def_readwrite("prediction_horizon", &MpcProblem::prediction_horizon)
       .def_readwrite("control_horizon", &MpcProblem::control_horizon)
       .def_readwrite("move_blocks", &MpcProblem::move_blocks)
-      .def_readwrite("output_weight", &MpcProblem::output_weight)
-      .def_readwrite("input_weight", &MpcProblem::input_weight)
-      .def_readwrite("input_rate_weight", &MpcProblem::input_rate_weight)
-      .def_readwrite("u_min", &MpcProblem::u_min)
-      .def_readwrite("u_max", &MpcProblem::u_max)
-      .def_readwrite("du_min", &MpcProblem::du_min)
-      .def_readwrite("du_max", &MpcProblem::du_max)
-      .def_readwrite("y_min", &MpcProblem::y_min)
-      .def_readwrite("y_max", &MpcProblem::y_max)
       .def_readwrite("y_min_soft", &MpcProblem::y_min_soft)
       .def_readwrite("y_max_soft", &MpcProblem::y_max_soft)
       .def_readwrite("slack_mode", &MpcProblem::slack_mode)
       .def_readwrite("slack_weight", &MpcProblem::slack_weight)
       .def_readwrite("slack_linear_weight", &MpcProblem::slack_linear_weight)
       .def("validate", &MpcProblem::Validate);
+
+  MatrixField(mpc_problem, "output_weight", &MpcProblem::output_weight, Values::kNoNan);
+  MatrixField(mpc_problem, "input_weight", &MpcProblem::input_weight, Values::kNoNan);
+  MatrixField(mpc_problem, "input_rate_weight", &MpcProblem::input_rate_weight,
+              Values::kNoNan);
+  VectorField(mpc_problem, "u_min", &MpcProblem::u_min, Values::kNoNan);
+  VectorField(mpc_problem, "u_max", &MpcProblem::u_max, Values::kNoNan);
+  VectorField(mpc_problem, "du_min", &MpcProblem::du_min, Values::kNoNan);
+  VectorField(mpc_problem, "du_max", &MpcProblem::du_max, Values::kNoNan);
+  VectorField(mpc_problem, "y_min", &MpcProblem::y_min, Values::kNoNan);
+  VectorField(mpc_problem, "y_max", &MpcProblem::y_max, Values::kNoNan);
 
   py::class_<MpcStageModel> stage(m, "MpcStageModel");
   stage.def(py::init([](const py::object& A, const py::object& Bu, const py::object& C,
@@ -220,14 +240,15 @@ void BindCore(py::module_& m) {
   MatrixField(stage, "C", &MpcStageModel::C);
   MatrixField(stage, "Dv", &MpcStageModel::Dv);
 
-  py::class_<MpcStepData>(m, "MpcStepData", "What changes at every sample.")
-      .def(py::init<>())
-      .def_readwrite("models", &MpcStepData::models)
-      .def_readwrite("x0", &MpcStepData::x0)
-      .def_readwrite("u_prev", &MpcStepData::u_prev)
-      .def_readwrite("y_ref", &MpcStepData::y_ref)
-      .def_readwrite("u_ref", &MpcStepData::u_ref)
-      .def_readwrite("v", &MpcStepData::v);
+  // Non-finite data is the solver's answer (invalid_input with the fallback), as in C++.
+  py::class_<MpcStepData> step_data(m, "MpcStepData", "What changes at every sample.");
+  step_data.def(py::init<>()).def_readwrite("models", &MpcStepData::models);
+
+  VectorField(step_data, "x0", &MpcStepData::x0, Values::kAny);
+  VectorField(step_data, "u_prev", &MpcStepData::u_prev, Values::kAny);
+  MatrixField(step_data, "y_ref", &MpcStepData::y_ref, Values::kAny);
+  MatrixField(step_data, "u_ref", &MpcStepData::u_ref, Values::kAny);
+  MatrixField(step_data, "v", &MpcStepData::v, Values::kAny);
 
   py::class_<MpcPlan>(m, "MpcPlan")
       .def_readonly("u", &MpcPlan::u)
@@ -270,19 +291,23 @@ void BindCore(py::module_& m) {
                              py::return_value_policy::reference_internal)
       .def_property_readonly("qp", [](const MpcSolver& s) { return s.builder().qp(); });
 
-  py::class_<AdaptiveMpcSettings>(m, "AdaptiveMpcSettings")
-      .def(py::init<>())
+  py::class_<AdaptiveMpcSettings> adaptive_settings(m, "AdaptiveMpcSettings");
+  adaptive_settings.def(py::init<>())
       .def_readwrite("ts", &AdaptiveMpcSettings::ts)
       .def_readwrite("mpc", &AdaptiveMpcSettings::mpc)
       .def_readwrite("disturbance_inputs", &AdaptiveMpcSettings::disturbance_inputs)
-      .def_readwrite("state_noise", &AdaptiveMpcSettings::state_noise)
-      .def_readwrite("disturbance_noise", &AdaptiveMpcSettings::disturbance_noise)
-      .def_readwrite("measurement_noise", &AdaptiveMpcSettings::measurement_noise)
       .def_readwrite("initial_covariance", &AdaptiveMpcSettings::initial_covariance)
       .def_readwrite("extrapolation", &AdaptiveMpcSettings::extrapolation)
       .def_readwrite("solver", &AdaptiveMpcSettings::solver)
       .def("validate", &AdaptiveMpcSettings::Validate)
       .def_static("paper_table8", &AdaptiveMpcSettings::PaperTable8);
+
+  MatrixField(adaptive_settings, "state_noise", &AdaptiveMpcSettings::state_noise,
+              Values::kNoNan);
+  MatrixField(adaptive_settings, "disturbance_noise",
+              &AdaptiveMpcSettings::disturbance_noise, Values::kNoNan);
+  MatrixField(adaptive_settings, "measurement_noise",
+              &AdaptiveMpcSettings::measurement_noise, Values::kNoNan);
 
   py::class_<AdaptiveMpcController>(
       m, "AdaptiveMpcController",

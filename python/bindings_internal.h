@@ -32,6 +32,7 @@ using ReleaseGil = py::call_guard<py::gil_scoped_release>;
 enum class Values {
   kFinite,  ///< Finite numbers only.
   kNoNan,   ///< Finite or ±inf (bounds: l, u); never NaN.
+  kAny,     ///< Any number, NaN included (data whose NaN is an answer, not an error).
 };
 
 /// A shape not checked (any number of rows or columns).

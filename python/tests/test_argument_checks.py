@@ -116,6 +116,16 @@ def test_linear_systems_and_mpc_arguments():
     with raises(ValueError, "B"):
         model.B = np.full((2, 1), np.nan)
     np.testing.assert_array_equal(model.A, np.eye(2))  # unchanged by the refusals
+    problem = ampc.MpcProblem()
+    with raises(TypeError, "u_min"):
+        problem.u_min = np.array([1j])
+    with raises(ValueError, "output_weight"):
+        problem.output_weight = np.array([[np.nan]])
+    problem.u_max = np.array([np.inf])  # a bound may be infinite
+    data = ampc.MpcStepData()
+    data.x0 = np.array([np.nan])  # non-finite data: the solver's status, not an error
+    with raises(TypeError, "x0"):
+        data.x0 = None
 
 
 def test_plants_simulation_and_identification_arguments():
