@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "ampc/common/interrupt.h"
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/linearize.h"
 
@@ -131,6 +132,7 @@ RobotLpvGrid BuildLpvGrid(PlantFidelity plant, const PlantParameters& p,
   std::vector<LpvPoint> cont;
   std::vector<LpvPoint> disc;
   for (size_t i = 0; i < rho_grid.size(); ++i) {
+    ThrowIfInterrupted();  // a linearization per grid point
     const double rho = rho_grid[i];
     if (i > 0 && !(rho > rho_grid[i - 1])) {
       throw std::invalid_argument("BuildLpvGrid: rho grid must be strictly increasing");

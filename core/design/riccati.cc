@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "ampc/common/interrupt.h"
 #include "ampc/core/systems/analysis_internal.h"
 #include "ampc/core/systems/state_space.h"
 
@@ -198,6 +199,7 @@ Eigen::MatrixXd Doubling(Eigen::MatrixXd a, Eigen::MatrixXd g, Eigen::MatrixXd h
   const Eigen::Index n = a.rows();
   const Eigen::MatrixXd eye = Eigen::MatrixXd::Identity(n, n);
   for (int k = 0; k < kMaxDoublingIterations; ++k) {
+    ThrowIfInterrupted();  // O(n³) an iteration: a large model stops promptly
     Eigen::PartialPivLU<Eigen::MatrixXd> lu(eye + g * h);
     const Eigen::MatrixXd w_a = lu.solve(a);  // (I + G H)⁻¹ A
     const Eigen::MatrixXd w_g = lu.solve(g);  // (I + G H)⁻¹ G
@@ -236,6 +238,7 @@ RiccatiResult Refine(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   for (int step = 0;
        step < kMaxNewtonSteps && e.relative > 1e-15 && std::isfinite(e.relative);
        ++step) {
+    ThrowIfInterrupted();
     if (StabilityMargin(e.closed_loop, discrete) >= 0.0) break;
     const Eigen::MatrixXd d =
         SolveLinearMatrixEquation(e.closed_loop, -e.residual, discrete);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "ampc/common/interrupt.h"
+
 namespace ampc {
 
 using mpc_internal::MutableDense;
@@ -52,6 +54,7 @@ void CondensedMpcBuilder::Build() {
   // Constant Hessian part: Σ_i T_iᵀ W_u,i² T_i + W_Δu² on the blocks' first moves.
   hc_.setZero(nd_, nd_);
   for (int b = 0; b < nb; ++b) {
+    ThrowIfInterrupted();  // O(m² p) over the horizons: polled once per block row
     for (int c = 0; c < nb; ++c) {
       for (int j = 0; j < nu; ++j) {
         double h = 0.0;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "ampc/common/interrupt.h"
 #include "ampc/core/systems/discretize.h"
 
 namespace ampc {
@@ -217,6 +218,7 @@ AdaptiveMpcController::AdaptiveMpcController(const LpvModel& model,
   std::vector<LpvPoint> points;
   DisturbanceAugmentedModel aug;
   for (const LpvPoint& pt : model.points()) {
+    ThrowIfInterrupted();  // a design per grid point: a large grid stops promptly
     StateSpace d = pt.model;
     if (!d.IsDiscrete()) {
       d = DiscretizeZoh(d, settings_.ts);

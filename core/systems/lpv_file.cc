@@ -9,6 +9,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/interrupt.h"
+#include "ampc/common/limits.h"
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/core/systems/discretize.h"
@@ -92,14 +94,26 @@ class Reader {
                                              static_cast<Eigen::Index>(v.size()));
   }
 
+  // Refuses a matrix dimension above kMaxLpvDimension before anything is allocated.
+  void CheckDimension(const std::string& field, const char* what, size_t count) const {
+    if (count > kMaxLpvDimension) {
+      Fail(field, "has " + std::to_string(count) + " " + what + ": at most " +
+                      std::to_string(kMaxLpvDimension) + " (the LPV size limit)");
+    }
+  }
+
   Eigen::MatrixXd Matrix(const YAML::Node& n, const std::string& field) const {
     if (!n.IsSequence()) Fail(field, "must be a list of rows");
     const size_t rows = n.size();
+    CheckDimension(field, "rows", rows);
     size_t cols = 0;
     for (size_t r = 0; r < rows; ++r) {
       const std::string f = field + "[" + std::to_string(r) + "]";
       if (!n[r].IsSequence()) Fail(f, "must be a row (a list of numbers)");
-      if (r == 0) cols = n[r].size();
+      if (r == 0) {
+        cols = n[r].size();
+        CheckDimension(field, "columns", cols);
+      }
       if (n[r].size() != cols) {
         Fail(f, "has " + std::to_string(n[r].size()) + " entries, row 0 has " +
                     std::to_string(cols));
@@ -275,6 +289,14 @@ void WriteLpvFile(std::ostream& out, const LpvFile& file) { out << LpvFileToYaml
 
 namespace {
 
+// Refuses more grid points than kMaxLpvPoints before any is read.
+void CheckPointCount(const Reader& rd, size_t count) {
+  if (count > kMaxLpvPoints) {
+    rd.Fail("points", "has " + std::to_string(count) + " grid points: at most " +
+                          std::to_string(kMaxLpvPoints) + " (the LPV size limit)");
+  }
+}
+
 // Validate() as an InputError of `rd`'s file.
 void ValidateRead(const Reader& rd, const LpvFile& f) {
   try {
@@ -308,7 +330,9 @@ LpvFile ParseLegacyIdentifyFile(const YAML::Node& root, const Reader& rd) {
   f.outputs = rd.Strings(root["outputs"], "outputs");
   const YAML::Node points = rd.Required(root, "points", "points");
   if (!points.IsSequence()) rd.Fail("points", "must be a list of grid points");
+  CheckPointCount(rd, points.size());
   for (size_t i = 0; i < points.size(); ++i) {
+    ThrowIfInterrupted();  // a large file stops promptly
     const std::string field = "points[" + std::to_string(i) + "]";
     const YAML::Node n = points[i];
     if (!n.IsMap()) rd.Fail(field, "must be a map");
@@ -390,7 +414,9 @@ LpvFile ParseLpvFile(const std::string& yaml_text, const std::string& source) {
   f.outputs = rd.Strings(root["outputs"], "outputs");
   const YAML::Node points = rd.Required(root, "points", "points");
   if (!points.IsSequence()) rd.Fail("points", "must be a list of grid points");
+  CheckPointCount(rd, points.size());
   for (size_t i = 0; i < points.size(); ++i) {
+    ThrowIfInterrupted();  // a large file stops promptly
     const std::string field = "points[" + std::to_string(i) + "]";
     const YAML::Node n = points[i];
     if (!n.IsMap()) rd.Fail(field, "must be a map");

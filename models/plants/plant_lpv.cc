@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "ampc/common/interrupt.h"
+
 namespace ampc {
 
 LpvPoint LinearizeAtEquilibrium(const Plant& plant, const Eigen::VectorXd& p,
@@ -38,6 +40,7 @@ LpvModel LinearizeOverParameter(const Plant& plant, const Eigen::VectorXd& p,
   std::vector<LpvPoint> points;
   points.reserve(grid.size());
   for (double value : grid) {
+    ThrowIfInterrupted();  // a linearization per grid point
     Eigen::VectorXd q = p;
     q(index) = value;
     points.push_back(LinearizeAtEquilibrium(plant, q, value));

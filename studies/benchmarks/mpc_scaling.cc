@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
+#include "ampc/common/number_text.h"
 #include "ampc/core/systems/discretize.h"
 #include "ampc/studies/benchmarks/qp_bench.h"
 #include "ampc/studies/engine/interrupt.h"
@@ -42,13 +44,17 @@ std::string CpuModel() {
   return "unknown";
 }
 
-void CheckList(const char* option, const std::vector<int>& values, bool even) {
+void CheckList(const char* option, const std::vector<int>& values, bool even, int most) {
   if (values.empty()) throw InputError(option, "", "needs at least one value");
   for (int v : values) {
     if (v < (even ? 2 : 1) || (even && v % 2 != 0)) {
       throw InputError(
           option, std::to_string(v),
           even ? "must be an even number ≥ 2 (nx = 2 · masses)" : "must be ≥ 1");
+    }
+    if (v > most) {
+      throw InputError(option, std::to_string(v),
+                       "must be ≤ " + std::to_string(most) + " (the size limit)");
     }
   }
 }
@@ -218,9 +224,19 @@ MassChainMpc MakeMassChainMpc(int nx, int nu, int p) {
 }
 
 void MpcScalingOptions::Validate() const {
-  CheckList("--nx", nx, true);
-  CheckList("--nu", nu, false);
-  CheckList("--p", p, false);
+  CheckList("--nx", nx, true, kMaxBenchDimension);
+  CheckList("--nu", nu, false, kMaxBenchDimension);
+  CheckList("--p", p, false, kMaxHorizon);
+  // The largest grid point's QP, before any is built (the grid is their product).
+  const double most =
+      static_cast<double>(*std::max_element(p.begin(), p.end())) *
+      (*std::max_element(nx.begin(), nx.end()) + *std::max_element(nu.begin(), nu.end()));
+  if (most > kMaxBenchVariables) {
+    throw InputError("--p", "",
+                     "the largest grid point has p · (nx + nu) = " + RoundTripText(most) +
+                         " QP variables: at most " + RoundTripText(kMaxBenchVariables) +
+                         " (the size limit)");
+  }
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
     throw InputError("--tol", "", "must be a finite number > 0");
   }

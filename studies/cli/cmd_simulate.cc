@@ -12,6 +12,8 @@
 
 #include "ampc/common/csv.h"
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
+#include "ampc/common/number_text.h"
 #include "ampc/models/plant_parameters.h"
 #include "ampc/models/plant_simulator.h"
 #include "ampc/studies/cli/commands_internal.h"
@@ -136,6 +138,11 @@ void CheckTiming(const SimulateOptions& o) {
   if (!(std::isfinite(o.rtol) && o.rtol > 0.0))
     throw InputError("", "--rtol", "must be > 0");
   const double samples = o.duration / o.ts;
+  if (samples > kMaxScenarioSamples) {  // before lround, which would overflow
+    throw InputError("", "--duration",
+                     "is " + RoundTripText(samples) + " samples of --ts: at most " +
+                         RoundTripText(kMaxScenarioSamples) + " (the samples limit)");
+  }
   const long n = std::lround(samples);
   if (!(std::isfinite(o.duration) && o.duration > 0.0) || n < 1 ||
       std::abs(samples - static_cast<double>(n)) > 1e-6) {

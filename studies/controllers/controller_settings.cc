@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/controllers/registry.h"
 
@@ -145,6 +146,11 @@ void ControllerSettings::SetNumbers(std::string_view key,
     v.assign(f.numbers.size(), value.front());  // one value for every entry
   }
   if (v.empty()) throw InputError("", std::string(key), "must not be empty");
+  if (v.size() > kMaxSettingListLength) {
+    throw InputError("", std::string(key),
+                     "has " + std::to_string(v.size()) + " numbers: at most " +
+                         std::to_string(kMaxSettingListLength) + " (the list limit)");
+  }
   if (f.fixed_length && v.size() != f.numbers.size()) {
     throw InputError(
         "", std::string(key),

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/core/mpc/mpc_controller.h"
 #include "ampc/models/plants/plant_lpv.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
@@ -122,10 +123,14 @@ LpvModel WithInputDisturbances(const LpvModel& model, int nd) {
 ControllerDefinition GenericMpcRow(bool adaptive) {
   ControllerDefinition d;
   auto& f = d.settings;
-  f.push_back(
-      IntegerSetting("prediction_horizon", 40, "p, samples").AtLeast(1).Search(10, 80));
-  f.push_back(
-      IntegerSetting("control_horizon", 10, "m, samples").AtLeast(1).Search(2, 20));
+  f.push_back(IntegerSetting("prediction_horizon", 40, "p, samples")
+                  .AtLeast(1)
+                  .AtMost(kMaxHorizon)
+                  .Search(10, 80));
+  f.push_back(IntegerSetting("control_horizon", 10, "m, samples")
+                  .AtLeast(1)
+                  .AtMost(kMaxHorizon)
+                  .Search(2, 20));
   f.push_back(SearchDecades(
       NumbersSetting("output_weight", {10.0}, "w^y per output; one entry for all")
           .NonNegative()

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/core/estimation/extended_kalman_filter.h"
 #include "ampc/core/mpc/nmpc.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
@@ -98,8 +99,11 @@ ControllerDefinition GenericNmpcController() {
   auto& f = d.settings;
   f.push_back(IntegerSetting("horizon", 40, "N, shooting intervals of one sample each")
                   .AtLeast(1)
+                  .AtMost(kMaxHorizon)
                   .Search(10, 80));
-  f.push_back(IntegerSetting("substeps", 2, "RK4 steps per interval").AtLeast(1));
+  f.push_back(IntegerSetting("substeps", 2, "RK4 steps per interval")
+                  .AtLeast(1)
+                  .AtMost(kMaxSubsteps));
   f.push_back(SearchDecades(NumbersSetting("output_weight", {10.0},
                                            "weight per output (Q = diag(Cᵀ W_y C) + "
                                            "state_weight); one entry for all")
@@ -128,8 +132,9 @@ ControllerDefinition GenericNmpcController() {
   f.push_back(TextSetting("backend", "active_set", generic::AvailableQpBackends(),
                           "QP backend of the real-time iteration"));
   f.push_back(NumberSetting("tolerance", 1e-6, "Ipopt tolerance (tol)").Positive());
-  f.push_back(
-      IntegerSetting("max_iterations", 100, "Ipopt iterations per sample").AtLeast(1));
+  f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample")
+                  .AtLeast(1)
+                  .AtMost(kMaxSolverIterations));
   f.push_back(
       NumberSetting("time_limit", 1.0, "wall-time limit per solve, s").Positive());
   f.push_back(SearchDecades(

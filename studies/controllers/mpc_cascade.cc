@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/models/cog.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
 #include "ampc/studies/controllers/cascade_design.h"
@@ -105,9 +106,14 @@ namespace {
 ControllerDefinition MpcRow(bool adaptive, bool estimate = false) {
   ControllerDefinition d;
   auto& f = d.settings;
-  f.push_back(
-      IntegerSetting("prediction_horizon", 10, "p, samples").AtLeast(1).Search(4, 20));
-  f.push_back(IntegerSetting("control_horizon", 2, "m, samples").AtLeast(1).Search(1, 5));
+  f.push_back(IntegerSetting("prediction_horizon", 10, "p, samples")
+                  .AtLeast(1)
+                  .AtMost(kMaxHorizon)
+                  .Search(4, 20));
+  f.push_back(IntegerSetting("control_horizon", 2, "m, samples")
+                  .AtLeast(1)
+                  .AtMost(kMaxHorizon)
+                  .Search(1, 5));
   f.push_back(SearchDecades(
       NumberSetting("output_weight", 100.0, "w^y on θ (rad)").NonNegative(), 3));
   f.push_back(SearchDecades(

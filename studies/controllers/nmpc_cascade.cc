@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/models/cog.h"
 #include "ampc/models/robot_models.h"
 #include "ampc/studies/controllers/builtin_controllers_internal.h"
@@ -109,9 +110,12 @@ ControllerDefinition NmpcRow() {
   f.push_back(
       IntegerSetting("horizon", 20, "N, shooting intervals (N·h = 0.8 s by default)")
           .AtLeast(1)
+          .AtMost(kMaxHorizon)
           .Search(5, 60));
   f.push_back(NumberSetting("interval", 0.04, "shooting interval h, s").Positive());
-  f.push_back(IntegerSetting("substeps", 1, "RK4 steps per interval").AtLeast(1));
+  f.push_back(IntegerSetting("substeps", 1, "RK4 steps per interval")
+                  .AtLeast(1)
+                  .AtMost(kMaxSubsteps));
   f.push_back(SearchDecades(
       NumberSetting("theta_weight", 200.0, "Q on θ − θ_ref per interval (rad)")
           .NonNegative(),
@@ -148,8 +152,9 @@ ControllerDefinition NmpcRow() {
   f.push_back(TextSetting("rti_backend", "active_set", backends,
                           "QP backend of the real-time iteration (ampc solvers)"));
   f.push_back(NumberSetting("tolerance", 1e-6, "Ipopt tolerance (tol)").Positive());
-  f.push_back(
-      IntegerSetting("max_iterations", 100, "Ipopt iterations per sample").AtLeast(1));
+  f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample")
+                  .AtLeast(1)
+                  .AtMost(kMaxSolverIterations));
   f.push_back(NumberSetting("time_limit", 1.0,
                             "wall-time limit per solve, s (then the fallback: shifted "
                             "plan, then hold); results depend on the machine when it "

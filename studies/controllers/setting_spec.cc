@@ -29,6 +29,11 @@ SettingSpec& SettingSpec::AtLeast(double lowest) {
   return *this;
 }
 
+SettingSpec& SettingSpec::AtMost(double highest) {
+  max = highest;
+  return *this;
+}
+
 SettingSpec& SettingSpec::AnyLength() {
   fixed_length = false;
   return *this;

@@ -54,6 +54,7 @@ struct SettingSpec {
   SettingSpec& Positive();              ///< Valid when > 0.
   SettingSpec& NonNegative();           ///< Valid when ≥ 0.
   SettingSpec& AtLeast(double lowest);  ///< Valid when ≥ lowest.
+  SettingSpec& AtMost(double highest);  ///< Valid when ≤ highest (a resource limit).
   SettingSpec& AnyLength();             ///< kNumbers: any non-empty length.
   SettingSpec& MayBeEmpty();            ///< kText: "" is valid (the option is unset).
   SettingSpec& FilePath();              ///< kText: a file path (see is_path).

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ampc/common/limits.h"
+#include "ampc/common/number_text.h"
+
 namespace ampc {
 
 std::size_t Scenario::samples() const {
@@ -15,6 +18,12 @@ void Scenario::Validate() const {
   }
   if (!(ts > 0.0) || !std::isfinite(ts))
     throw std::invalid_argument("scenario.ts must be > 0");
+  if (duration / ts > kMaxScenarioSamples) {
+    throw std::invalid_argument("scenario.duration is " + RoundTripText(duration / ts) +
+                                " samples of ts: at most " +
+                                RoundTripText(kMaxScenarioSamples) +
+                                " (the samples limit)");
+  }
   if (std::abs(static_cast<double>(samples()) * ts - duration) > 1e-9 * duration) {
     throw std::invalid_argument("scenario.duration must be a whole number of samples ts");
   }

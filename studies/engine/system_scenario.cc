@@ -5,6 +5,7 @@
 #include <iterator>
 #include <set>
 
+#include "ampc/common/limits.h"
 #include "ampc/common/number_text.h"
 
 namespace ampc {
@@ -73,6 +74,12 @@ void SystemScenario::Validate(const Plant& plant) const {
   }
   if (!(ts > 0.0) || !std::isfinite(ts)) {
     throw ScenarioFieldError("scenario.ts", "must be > 0");
+  }
+  if (duration / ts > kMaxScenarioSamples) {
+    throw ScenarioFieldError("scenario.duration", "is " + RoundTripText(duration / ts) +
+                                                      " samples of ts: at most " +
+                                                      RoundTripText(kMaxScenarioSamples) +
+                                                      " (the samples limit)");
   }
   if (samples() == 0 ||
       std::abs(static_cast<double>(samples()) * ts - duration) > 1e-9 * duration) {

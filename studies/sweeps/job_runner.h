@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "ampc/common/limits.h"  // kMaxThreads
+
 namespace ampc {
 
 /// Computes jobs where it was made to: one process with a pool of threads, or every rank
@@ -49,10 +51,6 @@ class JobRunner {
   /// Ends the job on every process with `status` (MPI_Abort); exits for threads.
   [[noreturn]] virtual void Abort(int status) = 0;
 };
-
-/// The most threads a run may ask for: more than any machine the toolkit targets has
-/// cores, far below where the thread library fails to start them.
-inline constexpr int kMaxThreads = 256;
 
 /// Refuses a thread count outside 1 … kMaxThreads.
 /// @throws InputError naming `field` (e.g. "--threads") and the allowed range.

@@ -34,8 +34,10 @@ using Json = nlohmann::ordered_json;
 // --- Key paths into the configuration's YAML ------------------------------------------
 
 using sweep_internal::CellValues;
+using sweep_internal::CheckSweepRuns;
 using sweep_internal::IndexOf;
 using sweep_internal::SetAt;
+using sweep_internal::SweepCells;
 
 // The configuration text of `base` with every (key, value) set.
 std::string ConfigWith(const std::string& base_yaml,
@@ -214,11 +216,7 @@ void RenderSweepFigures(const std::filesystem::path& dir, const SweepSpec& spec)
 
 std::vector<std::string> MonteCarloParameters() { return PlantSpreadParameters(); }
 
-std::size_t SweepSpec::cells() const {
-  std::size_t n = 1;
-  for (const SweepAxis& a : grid) n *= a.values.size();
-  return n;
-}
+std::size_t SweepSpec::cells() const { return SweepCells(grid); }
 
 std::size_t SweepSpec::draws() const {
   return monte_carlo.draws > 0 ? static_cast<std::size_t>(monte_carlo.draws) : 1;
@@ -251,8 +249,9 @@ SweepSpec ParseSweepSpec(const std::string& yaml_text, const std::string& origin
   if (root["grid"]) spec.grid = ParseGrid(root["grid"], origin, base_yaml);
   if (root["monte_carlo"])
     spec.monte_carlo = ParseMonteCarlo(root["monte_carlo"], origin);
-  if (spec.runs() > 10000000) throw InputError(origin, "grid", "more than 10⁷ runs");
+  CheckSweepRuns(spec.cells(), spec.draws(), spec.base.controllers.size(), origin);
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {  // every cell, before any run
+    ThrowIfInterrupted();
     const auto values = CellValues(spec.grid, cell);
     try {
       ParseStudyConfig(ConfigWith(base_yaml, values), origin);

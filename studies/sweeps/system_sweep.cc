@@ -16,6 +16,7 @@
 #include "ampc/common/number_text.h"
 #include "ampc/common/yaml_fields_internal.h"
 #include "ampc/studies/controllers/registry.h"
+#include "ampc/studies/engine/interrupt.h"
 #include "ampc/studies/report/claims.h"
 #include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
@@ -194,11 +195,7 @@ std::string SpecYaml(const SystemSweepSpec& spec) {
 
 namespace ssi = system_sweep_internal;
 
-std::size_t SystemSweepSpec::cells() const {
-  std::size_t n = 1;
-  for (const SweepAxis& a : grid) n *= a.values.size();
-  return n;
-}
+std::size_t SystemSweepSpec::cells() const { return sweep_internal::SweepCells(grid); }
 
 std::size_t SystemSweepSpec::draws() const {
   return monte_carlo.draws > 0 ? static_cast<std::size_t>(monte_carlo.draws) : 1;
@@ -278,8 +275,10 @@ SystemSweepSpec ParseSystemSweepSpec(const std::string& text, const std::string&
       }
     }
   }
-  if (spec.runs() > 10000000) throw InputError(origin, "grid", "more than 10⁷ runs");
+  sweep_internal::CheckSweepRuns(spec.cells(), spec.draws(), spec.base.controllers.size(),
+                                 origin);
   for (std::size_t cell = 0; cell < spec.cells(); ++cell) {  // every cell, before any run
+    ThrowIfInterrupted();
     try {
       ParseSystemStudyConfig(ssi::CellYaml(spec, cell), origin);
     } catch (const InputError& e) {

@@ -1,9 +1,11 @@
 #include "ampc/studies/sweeps/yaml_key_path_internal.h"
 
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "ampc/common/input_error.h"
+#include "ampc/common/limits.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/report/claims.h"
 
@@ -88,6 +90,30 @@ std::vector<std::string> AxisValues(const YAML::Node& values, const std::string&
     }
   }
   return texts;
+}
+
+std::size_t SweepCells(const std::vector<SweepAxis>& grid) {
+  std::size_t n = 1;
+  for (const SweepAxis& a : grid) {
+    const std::size_t k = a.values.size();
+    if (k != 0 && n > std::numeric_limits<std::size_t>::max() / k) {
+      return std::numeric_limits<std::size_t>::max();
+    }
+    n *= k;
+  }
+  return n;
+}
+
+void CheckSweepRuns(std::size_t cells, std::size_t draws, std::size_t controllers,
+                    const std::string& file) {
+  const double runs = static_cast<double>(cells) * static_cast<double>(draws) *
+                      static_cast<double>(controllers);
+  if (runs > kMaxSweepRuns) {
+    throw InputError(file, "grid",
+                     "is " + RoundTripText(runs) +
+                         " runs (cells × draws × controllers): " + "at most " +
+                         RoundTripText(kMaxSweepRuns) + " (the sweep limit)");
+  }
 }
 
 std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file,

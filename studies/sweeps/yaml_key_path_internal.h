@@ -43,6 +43,15 @@ std::string FlowText(const YAML::Node& node);
 std::vector<std::pair<std::string, std::string>> CellValues(
     const std::vector<SweepAxis>& grid, std::size_t cell);
 
+/// The cells of `grid` (the product of its axes' value counts), saturated at the largest
+/// std::size_t instead of wrapping.
+std::size_t SweepCells(const std::vector<SweepAxis>& grid);
+
+/// Refuses a sweep of more than kMaxSweepRuns runs (cells × draws × controllers).
+/// @throws InputError naming `file` and the field "grid".
+void CheckSweepRuns(std::size_t cells, std::size_t draws, std::size_t controllers,
+                    const std::string& file);
+
 /// The values of grid axis `field` as flow text; InputError when `values` is not a
 /// non-empty list or lists a value twice.
 std::vector<std::string> AxisValues(const YAML::Node& values, const std::string& file,

@@ -1,4 +1,4 @@
-#include "ampc/studies/engine/interrupt.h"
+#include "ampc/common/interrupt.h"
 
 #include <atomic>
 #include <csignal>
