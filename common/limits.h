@@ -34,7 +34,7 @@ inline constexpr double kMaxScenarioSamples = 1e6;
 inline constexpr double kMaxSweepRuns = 1e7;
 
 /// The most numbers in a controller setting's list (an LPV grid of ρ, a weight per
-/// output): a design per grid point, so about a second per thousand points.
+/// output): a linearization and a design per grid point, a few seconds at the limit.
 inline constexpr std::size_t kMaxSettingListLength = 10000;
 
 /// The most states, inputs or outputs of an LPV file's grid point.
