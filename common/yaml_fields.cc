@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <vector>
+
+#include <yaml-cpp/eventhandler.h>
 
 #include "ampc/common/closest_name.h"
 
@@ -16,11 +21,112 @@ InputError NotYaml(const std::string& origin, const YAML::ParserException& e) {
       "is not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
 }
 
+// What yaml-cpp's node API accepts silently, found on the parser's events (an alias is
+// one event, never a copy, so an alias bomb costs nothing here): a key given twice in one
+// mapping (the node keeps both pairs and a lookup finds the first, so the second value is
+// never checked) and a second document (YAML::Load reads the first only).
+class StructureCheck : public YAML::EventHandler {
+ public:
+  explicit StructureCheck(const std::string& origin) : origin_(origin) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      throw InputError(origin_, "",
+                       "holds a second YAML document (line " +
+                           std::to_string(mark.line + 1) + "): one document per file");
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override {
+    static const std::string kNull = "~";
+    Node(mark, &kNull);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    Node(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Open(false);
+  }
+  void OnSequenceEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Open(true);
+  }
+  void OnMapEnd() override { frames_.pop_back(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    std::string path;                  // the field this collection is, "a.b[2]"
+    std::size_t items = 0;             // nodes seen so far (keys and values in a map)
+    std::string key;                   // a map's current key, once its value is due
+    std::map<std::string, int> lines;  // a map's scalar keys, with their lines
+  };
+
+  // The field a node at the current position is.
+  std::string Here() const {
+    if (frames_.empty()) return "";
+    const Frame& f = frames_.back();
+    if (!f.map) return f.path + "[" + std::to_string(f.items) + "]";
+    return f.path.empty() ? f.key : f.path + "." + f.key;
+  }
+
+  // A scalar (`value`), null ("~") or alias (nullptr) at the current position.
+  void Node(const YAML::Mark& mark, const std::string* value) {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (f.map && f.items % 2 == 0) {
+      f.key = value != nullptr ? *value : "*";
+      if (value != nullptr) {
+        const auto [at, fresh] = f.lines.emplace(*value, mark.line + 1);
+        if (!fresh) {
+          throw InputError(origin_, Here(),
+                           "key given twice (lines " + std::to_string(at->second) +
+                               " and " + std::to_string(mark.line + 1) + ")");
+        }
+      }
+    }
+    ++f.items;
+  }
+
+  void Open(bool map) {
+    std::string path;
+    if (!frames_.empty()) {
+      Frame& f = frames_.back();
+      if (f.map && f.items % 2 == 0) f.key = "?";  // a collection as a key
+      path = Here();
+      ++f.items;
+    }
+    Frame frame;
+    frame.map = map;
+    frame.path = std::move(path);
+    frames_.push_back(std::move(frame));
+  }
+
+  const std::string& origin_;
+  int documents_ = 0;
+  std::vector<Frame> frames_;
+};
+
+// One document, no key twice in a mapping: InputError naming `origin` otherwise.
+void CheckStructure(std::istream& in, const std::string& origin) {
+  StructureCheck check(origin);
+  YAML::Parser parser(in);
+  while (parser.HandleNextDocument(check)) {
+  }
+}
+
 }  // namespace
 
 YAML::Node LoadFile(const std::string& path) {
   try {
-    return YAML::LoadFile(path);
+    YAML::Node node = YAML::LoadFile(path);
+    std::ifstream in(path, std::ios::binary);
+    CheckStructure(in, path);
+    return node;
   } catch (const YAML::BadFile&) {
     throw InputError(path, "", "cannot be read");
   } catch (const YAML::ParserException& e) {
@@ -30,7 +136,10 @@ YAML::Node LoadFile(const std::string& path) {
 
 YAML::Node LoadText(const std::string& text, const std::string& origin) {
   try {
-    return YAML::Load(text);
+    YAML::Node node = YAML::Load(text);
+    std::istringstream in(text);
+    CheckStructure(in, origin);
+    return node;
   } catch (const YAML::ParserException& e) {
     throw NotYaml(origin, e);
   }

@@ -23,10 +23,18 @@ function(ampc_add_test_suite module)
 endfunction()
 
 ampc_add_test_suite(common
-  DEPS ampc::common)
+  DEPS ampc::common yaml-cpp)
 
 ampc_add_test_suite(solvers
   DEPS ampc::solvers)
+# qp_mat_scipy_test.cc writes its files with scipy (python3-scipy, scripts/bootstrap);
+# Debian's interpreter carries it, one on PATH may not.
+if(EXISTS /usr/bin/python3)
+  set(ampc_test_python /usr/bin/python3)
+else()
+  find_program(ampc_test_python python3 REQUIRED)
+endif()
+target_compile_definitions(ampc_solvers_tests PRIVATE AMPC_TEST_PYTHON="${ampc_test_python}")
 
 ampc_add_test_suite(core
   DEPS ampc::core)

@@ -99,8 +99,11 @@ class Mat5Check {
       }
       if (index == 2 && (type & 0xffff) != 1) Fail("corrupt variable (name)");
       // A sparse array then holds its row indices and column pointers (miINT32 or
-      // miUINT32): matio reads past the variable for ones it lacks.
-      if (sparse && (index == 3 || index == 4) && (small || (type != 5 && type != 6))) {
+      // miUINT32, a small data element when they fit in 4 bytes: the one row index of
+      // a matrix with one nonzero, as scipy and MATLAB write it): matio reads past the
+      // variable for ones it lacks.
+      if (sparse && (index == 3 || index == 4) && (type & 0xffff) != 5 &&
+          (type & 0xffff) != 6) {
         Fail("corrupt sparse variable (row indices or column pointers)");
       }
       if (index == 0) {  // the class in the low byte of the first word
@@ -271,6 +274,21 @@ class Reader {
         }
         throw InputError(file_, name, "corrupt sparse matrix (column pointers)");
       }
+      // The compressed-column structure itself: pointers from 0, monotone, ending at
+      // no more entries than stored (a writer may store more, MATLAB's nzmax), row
+      // indices in range and strictly increasing within each column.
+      if (sp->jc[0] != 0) {
+        throw InputError(file_, name,
+                         "corrupt sparse matrix (the first column pointer is " +
+                             std::to_string(sp->jc[0]) + ", not 0)");
+      }
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        if (sp->jc[j] > sp->jc[j + 1]) {
+          throw InputError(file_, name,
+                           "corrupt sparse matrix (decreasing column pointer at column " +
+                               std::to_string(j + 1) + ")");
+        }
+      }
       const mat_uint32_t nnz = sp->jc[cols];
       if (nnz > sp->nir || nnz > sp->ndata) {
         throw InputError(file_, name, "corrupt sparse matrix (more entries than stored)");
@@ -280,14 +298,16 @@ class Reader {
       std::vector<Eigen::Triplet<double>> triplets;
       triplets.reserve(nnz);
       for (Eigen::Index j = 0; j < cols; ++j) {
-        if (sp->jc[j] > sp->jc[j + 1]) {
-          throw InputError(file_, name,
-                           "corrupt sparse matrix (decreasing column pointer)");
-        }
         for (mat_uint32_t k = sp->jc[j]; k < sp->jc[j + 1]; ++k) {
           if (static_cast<Eigen::Index>(sp->ir[k]) >= rows) {
             throw InputError(file_, name,
                              "corrupt sparse matrix (row index out of range)");
+          }
+          if (k > sp->jc[j] && sp->ir[k] <= sp->ir[k - 1]) {
+            throw InputError(file_, name,
+                             "corrupt sparse matrix (row indices not increasing in "
+                             "column " +
+                                 std::to_string(j) + ")");
           }
           triplets.emplace_back(static_cast<int>(sp->ir[k]), static_cast<int>(j),
                                 values[k]);

@@ -190,6 +190,12 @@ std::vector<std::filesystem::path> SelectQpBenchProblems(const QpBenchOptions& o
     }
     chosen = named;
   }
+  if (chosen.empty()) {
+    throw InputError("--suite", "",
+                     options.subset.empty() ? dir.string() + " holds no .mat problem file"
+                                            : "subset " + options.subset + " of " +
+                                                  dir.string() + " names no problem");
+  }
   std::vector<std::filesystem::path> files;
   for (const std::string& name : chosen) files.push_back(all.at(name));
   return files;

@@ -119,8 +119,8 @@ double ShiftedGeometricMean(const std::vector<double>& times, double shift);
 double Median(std::vector<double> values);
 
 /// The problem files the options select, sorted by name.
-/// @throws InputError for a missing folder, an unknown problem or subset, or a bad
-///         subsets.json.
+/// @throws InputError for a missing folder, one without a .mat file, an unknown or empty
+///         problem subset, or a bad subsets.json.
 std::vector<std::filesystem::path> SelectQpBenchProblems(const QpBenchOptions& options);
 
 /// f* by problem name from DIR/optimal_objectives.json; empty when there is none.

@@ -101,6 +101,9 @@ std::vector<SweepAxis> ParseGrid(const YAML::Node& node, const std::string& file
     SweepAxis axis;
     axis.key = kv.first.as<std::string>();
     const std::string field = "grid." + axis.key;
+    for (const SweepAxis& other : grid) {  // one column per key in results.csv
+      if (other.key == axis.key) throw InputError(file, field, "key given twice");
+    }
     if (axis.key.rfind("controllers", 0) == 0) {
       throw InputError(file, field,
                        "the controllers are the rows of a sweep, not an axis");

@@ -110,6 +110,18 @@ TEST(QpBenchTest, SelectionIsSortedAndChecked) {
   o.subset.clear();
   o.suite_dir = kData / "no_such_folder";
   EXPECT_THROW(SelectQpBenchProblems(o), InputError);
+  // A folder without a .mat file is no suite.
+  o.suite_dir = std::filesystem::path(::testing::TempDir()) / "qp_bench_empty_suite";
+  std::filesystem::create_directories(o.suite_dir);
+  std::ofstream(o.suite_dir / "notes.txt") << "no problems here\n";
+  try {
+    SelectQpBenchProblems(o);
+    ADD_FAILURE() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "--suite");
+    EXPECT_NE(e.problem().find("holds no .mat problem file"), std::string::npos);
+  }
+  std::filesystem::remove_all(o.suite_dir);
   o.suite_dir = kMaros;
   o.tolerance = -1.0;
   EXPECT_THROW(o.Validate(), InputError);
