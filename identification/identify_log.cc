@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -76,21 +77,77 @@ void CheckExcitation(const LogData& log, double tolerance, int min_segment) {
   GroupBySchedule(&segments, tolerance, min_segment);
   for (const ScheduleSegment& s : segments) {
     if (!s.used) continue;
+    char where[160];
+    std::snprintf(where, sizeof where, "t = [%.6g, %.6g] s (rho = %.6g%s%s)",
+                  log.t(s.begin), log.t(s.end - 1), s.rho,
+                  log.schedule_unit.empty() ? "" : " ", log.schedule_unit.c_str());
+    // A column the fit's squared errors cannot hold (|value| near 1e154 and above): the
+    // cost overflows before any iteration.
+    const auto check_size = [&](const Eigen::VectorXd& v, const std::string& name) {
+      if (!std::isfinite(v.squaredNorm())) {
+        throw InputError(log.file, name,
+                         std::string("values too large on ") + where + " (up to " +
+                             SignificantText(v.cwiseAbs().maxCoeff(), 6) +
+                             "): their squares overflow; rescale the column");
+      }
+    };
     for (int j = 0; j < log.u.cols(); ++j) {
       const Eigen::VectorXd u = log.u.col(j).segment(s.begin, s.samples());
+      const std::string& name = log.input_names[static_cast<std::size_t>(j)];
+      check_size(u, name);
       const double spread = u.maxCoeff() - u.minCoeff();
       if (!(spread > 1e-9 * std::max(1.0, u.cwiseAbs().maxCoeff()))) {
-        char where[160];
-        std::snprintf(where, sizeof where, "t = [%.6g, %.6g] s (rho = %.6g%s%s)",
-                      log.t(s.begin), log.t(s.end - 1), s.rho,
-                      log.schedule_unit.empty() ? "" : " ", log.schedule_unit.c_str());
-        throw InputError(log.file, log.input_names[static_cast<std::size_t>(j)],
+        throw InputError(log.file, name,
                          std::string("is constant on ") + where +
                              ": an excitation too weak to identify");
       }
     }
+    // A constant output answers nothing (its fit would be 0 % or a meaningless 100 %).
+    for (int j = 0; j < log.y.cols(); ++j) {
+      const Eigen::VectorXd y = log.y.col(j).segment(s.begin, s.samples());
+      const std::string& name = log.output_names[static_cast<std::size_t>(j)];
+      check_size(y, name);
+      const double spread = y.maxCoeff() - y.minCoeff();
+      if (!(spread > 1e-12 * std::max(1.0, y.cwiseAbs().maxCoeff()))) {
+        throw InputError(log.file, name,
+                         std::string("is constant on ") + where +
+                             ": the output does not respond, nothing to identify");
+      }
+    }
   }
 }
+
+namespace {
+
+// A model or figure that overflowed (data too large or too ill-scaled for the fit's
+// arithmetic) is refused, never written.
+void CheckFiniteFit(const LpvFile& file, const std::string& log_file) {
+  for (const LpvFilePoint& p : file.points) {
+    std::string bad;
+    const auto matrix = [&](const Eigen::MatrixXd& m, const char* name) {
+      if (bad.empty() && !m.allFinite()) bad = name;
+    };
+    for (const std::optional<StateSpace>* ss : {&p.discrete, &p.continuous}) {
+      if (!*ss) continue;
+      matrix((*ss)->A, "A");
+      matrix((*ss)->B, "B");
+      matrix((*ss)->C, "C");
+      matrix((*ss)->D, "D");
+    }
+    matrix(p.innovation_gain, "K");
+    for (const auto& [name, value] : p.fit) {
+      if (bad.empty() && std::isnan(value)) bad = name;
+    }
+    if (!bad.empty()) {
+      throw InputError(log_file, "",
+                       "the fit at " + file.parameter + " = " +
+                           SignificantText(p.rho, 6) + " is not finite (" + bad +
+                           "): the data overflow its arithmetic; rescale the columns");
+    }
+  }
+}
+
+}  // namespace
 
 std::vector<PointValidation> ValidateLpvFile(LpvFile* file, const LogSplit& split,
                                              double tolerance, int k_steps, int burn_in) {
@@ -216,6 +273,7 @@ LogIdentification IdentifyLog(const LogData& log, const IdentifyLogOptions& opti
                    std::to_string(log.samples() - split.fit.samples()) + " held out)";
   r.validation =
       ValidateLpvFile(&r.file, split, settings.rho_tolerance, o.k_steps, o.burn_in);
+  CheckFiniteFit(r.file, log.file);
   if (o.detrend) {
     r.file.source += ", each column's mean over each segment of constant " +
                      r.file.parameter + " removed";

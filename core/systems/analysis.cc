@@ -61,6 +61,12 @@ bool PbhModesControllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, do
   for (Eigen::Index i = 0; i < eig.size(); ++i) {
     const std::complex<double> l = eig(i);
     if (mode_filter == 1 && !IsUnstableMode(l, discrete)) continue;
+    // A defective eigenvalue on the boundary (an integrator chain) is computed only to
+    // about eps^(1/k) for a block of size k: growing means beyond 1e-5.
+    if (mode_filter == 3 &&
+        !(discrete ? std::abs(l) > 1.0 + 1e-5 : l.real() > 1e-5 * (1.0 + std::abs(l)))) {
+      continue;
+    }
     if (mode_filter == 2) {
       const bool on_boundary = discrete
                                    ? std::abs(std::abs(l) - 1.0) <= 1e-8
@@ -113,6 +119,12 @@ bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool dis
 bool IsDetectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, bool discrete) {
   CheckPair(A, C, false, "IsDetectable");
   return internal::PbhModesControllable(A.transpose(), C.transpose(), 1e-9, 1, discrete);
+}
+
+bool GrowingModesObservable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
+                            bool discrete) {
+  CheckPair(A, C, false, "GrowingModesObservable");
+  return internal::PbhModesControllable(A.transpose(), C.transpose(), 1e-9, 3, discrete);
 }
 
 Eigen::VectorXcd Poles(const StateSpace& sys) {

@@ -51,6 +51,14 @@ bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool dis
 /// @throws std::invalid_argument on size mismatch.
 bool IsDetectable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, bool discrete);
 
+/// True when every growing mode of A (|λ| > 1 + 1e-5 discrete, Re λ > 1e-5 (1 + |λ|)
+/// continuous) is observable through C: IsDetectable without the modes on the stability
+/// boundary (an integrator such as a position the output does not show).
+/// @param A nx × nx. @param C ny × nx. @param discrete unit circle (true) or imaginary
+/// axis. @throws std::invalid_argument on size mismatch.
+bool GrowingModesObservable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
+                            bool discrete);
+
 /// Eigenvalues of sys.A (continuous or discrete). @throws std::invalid_argument if
 /// invalid.
 Eigen::VectorXcd Poles(const StateSpace& sys);

@@ -232,6 +232,11 @@ int RunIdentify(const IdentifyOptions& o) {
   const auto given = [&o](const char* name) {
     return o.app != nullptr && o.app->get_option(name)->count() > 0;
   };
+  // The physical options, before the log is read: a mass is finite and not negative.
+  if (!(std::isfinite(o.m3) && o.m3 >= 0.0)) {
+    throw InputError("", "--m3",
+                     "is " + NumberText(o.m3) + ": a mass (kg) must be finite and >= 0");
+  }
   LogColumns columns;
   std::string unit = "kg";
   bool detrend = o.detrend == "mean";
@@ -286,6 +291,20 @@ int RunIdentify(const IdentifyOptions& o) {
   }
   LogData log = ReadLogCsv(o.log, columns);
   log.schedule_unit = unit;
+  // The robot's rho is a mass (the last link's and the payload): positive.
+  if (robot && unit == "kg") {
+    for (double r : o.rho_grid) {
+      if (!(r > 0.0)) {
+        throw InputError("", "--rho-grid",
+                         "holds " + NumberText(r) + ": rho is a mass (kg), > 0");
+      }
+    }
+    if (log.rho.size() > 0 && !(log.rho.minCoeff() > 0.0)) {
+      throw InputError(log.file, log.schedule_name,
+                       "gives rho = " + NumberText(log.rho.minCoeff()) +
+                           " kg: rho (the last link's mass + payload) must be > 0");
+    }
+  }
   if (grey && plant) return RunTankGreyBox(o, log, *plant);
   if (grey && (columns.inputs.size() != 1 || columns.outputs.size() != 2)) {
     throw InputError("", "--input/--output",

@@ -59,6 +59,10 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text, const std::string
     for (std::uint64_t s = a; s <= b; ++s) seeds.push_back(s);
     return seeds;
   }
+  if (text.empty()) throw InputError("", field, "is empty (expected A..B or a,b,c)");
+  if (text.back() == ',') {
+    throw InputError("", field, "'" + text + "' ends with a comma (expected a,b,c)");
+  }
   std::stringstream ss(text);
   for (std::string item; std::getline(ss, item, ',');) {
     const std::uint64_t seed = number(item);
@@ -87,7 +91,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     std::vector<std::string> controllers;
     bool quiet = false;
     bool no_figures = false;
-    std::string seeds;
+    std::optional<std::string> seeds;  // given, even as '': checked
     int threads = 1;
     std::string settings = "ours";
     QpDumpOptions dump;
@@ -144,9 +148,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
       StudyOutputOptions options;
       options.out_dir = opts->out;
       options.figures = !opts->no_figures;
-      if (!opts->seeds.empty()) {
-        options.seeds = ParseSeeds(opts->seeds, "--seeds");
-      }
+      if (opts->seeds) options.seeds = ParseSeeds(*opts->seeds, "--seeds");
       try {
         const std::vector<StudyRun> runs = RunStudy(
             config,
@@ -199,8 +201,8 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
     std::optional<int> budget_per_parameter;
     std::optional<int> restarts;
     std::optional<double> widen;
-    std::string seeds;
-    std::string held_out_seeds;
+    std::optional<std::string> seeds;  // given, even as '': checked
+    std::optional<std::string> held_out_seeds;
     int threads = 1;
     bool resume = false;
     bool quiet = false;
@@ -282,12 +284,12 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
         }
         CheckThreadCount(f->threads, "--threads");
         options.out_dir = f->out;
-        if (!f->seeds.empty()) {
-          t->evaluation_seeds = ParseSeeds(f->seeds, "--seeds");
+        if (f->seeds) {
+          t->evaluation_seeds = ParseSeeds(*f->seeds, "--seeds");
           options.seeds_field = "--seeds";
         }
-        if (!f->held_out_seeds.empty()) {
-          *held_out_seeds = ParseSeeds(f->held_out_seeds, "--held-out-seeds");
+        if (f->held_out_seeds) {
+          *held_out_seeds = ParseSeeds(*f->held_out_seeds, "--held-out-seeds");
           options.held_out_seeds_field = "--held-out-seeds";
         }
         options.threads = f->threads;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,7 +23,7 @@ struct SystemStudyOptions {
   std::string config;
   std::string out;
   std::string plant;
-  std::string seeds;
+  std::optional<std::string> seeds;  // given, even as '': checked
   int threads = 1;
   bool no_figures = false;
   bool quiet = false;
@@ -30,7 +31,7 @@ struct SystemStudyOptions {
 
 int RunSystemStudyCommand(const SystemStudyOptions& o) {
   SystemStudyConfig config = LoadSystemStudyConfig(o.config, o.plant);
-  if (!o.seeds.empty()) config.seeds = ParseSeeds(o.seeds, "--seeds");
+  if (o.seeds) config.seeds = ParseSeeds(*o.seeds, "--seeds");
   CheckThreadCount(o.threads, "--threads");
   // Before the runs: the folder must be usable (as study paper checks it).
   OutputFolder::Check(o.out,

@@ -6,6 +6,7 @@
 
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
+#include "ampc/core/systems/analysis.h"
 #include "ampc/core/systems/lpv_file.h"
 
 #include "ampc/models/cog.h"
@@ -187,6 +188,26 @@ LpvModel MpcPredictionModelFromFile(const std::string& path, double ts) {
           path,
           "points[" + std::to_string(i) + (discrete ? "].discrete.D" : "].continuous.D"),
           "the torque feeds through to theta_cog; the MPC needs D = 0");
+    }
+    // What the controller needs of each model: every mode that is not stable reached
+    // by the torque (its MPC), every growing one seen in theta_cog (its estimator). An
+    // unstable point is fine (the robot's are).
+    const std::string at = "points[" + std::to_string(i) + "]";
+    const std::string rho_text = "the model at rho = " + SignificantText(p.rho, 6) + " ";
+    if (!IsStabilizable(m.A, m.B, discrete)) {
+      throw InputError(path, at,
+                       rho_text +
+                           "is not stabilizable: a mode that is not stable is not "
+                           "reached by the torque, so no controller stabilizes it");
+    }
+    // A mode on the boundary theta_cog does not show (the position's double
+    // integrator: the outer loop's) is not the MPC's; a growing one would leave its
+    // state estimate growing unseen.
+    if (!GrowingModesObservable(m.A, m.C.row(row), discrete)) {
+      throw InputError(path, at,
+                       rho_text +
+                           "is not detectable: an unstable mode does not show in "
+                           "theta_cog, so no estimator tracks it");
     }
     Eigen::MatrixXd b(m.nx(), 2);
     b << m.B, m.B;  // the unmeasured disturbance enters like the torque

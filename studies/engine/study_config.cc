@@ -197,6 +197,10 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
   number("w_theta", &t->w_theta, 0.0);
   number("w_u", &t->w_u, 0.0);
   number("fall_penalty", &t->fall_penalty, 0.0);
+  if (!std::isfinite(3.0 * t->fall_penalty)) {  // a failed run's cost, FailedCost
+    throw InputError(file, "tuning.fall_penalty",
+                     "is so large that a failed run's cost (3 × fall_penalty) overflows");
+  }
   if (node["seed"]) {
     t->seed = yaml::As<std::uint64_t>(node["seed"], file, "tuning.seed",
                                       "a non-negative integer");
@@ -221,17 +225,8 @@ void ParseTuning(const YAML::Node& node, const std::string& file, TuningSettings
       t->payloads.push_back(h);
     }
   }
-  if (node["seeds"]) {
-    const YAML::Node& s = node["seeds"];
-    if (!s.IsSequence() || s.size() == 0) {
-      throw InputError(file, "tuning.seeds", "expected a non-empty list of noise seeds");
-    }
-    t->seeds.clear();
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      t->seeds.push_back(
-          yaml::As<std::uint64_t>(s[i], file, "tuning.seeds", "non-negative integers"));
-    }
-  }
+  // A repeated seed would weigh one noise realization twice in the tuning cost.
+  if (node["seeds"]) t->seeds = yaml::SeedList(node["seeds"], file, "tuning.seeds");
   ParseTuningRestarts(node, file, t);
 }
 

@@ -138,6 +138,7 @@ class Evaluator {
 
   // Opens the log: fresh, or (resume) read back and continued.
   void OpenLog() {
+    created_log_ = runner_.root() && !std::filesystem::exists(options_.log);
     const std::string header = Header();
     std::string kept = header;
     // The root reads the log; every process replays it, so that all hold the same
@@ -202,6 +203,15 @@ class Evaluator {
         cost = problem_.cost(s, runner_, &failure);
       } catch (const Interrupted& e) {  // inside a run: say how to continue
         throw Interrupted(e.signal(), ResumeHint());
+      } catch (const tuning_internal::CostOverflow&) {
+        // No candidate can be ranked: the run is refused, its log (when it made one and
+        // it holds no evaluation) not left behind.
+        if (created_log_ && cache_.empty()) {
+          log_.close();
+          std::error_code ec;
+          std::filesystem::remove(options_.log, ec);
+        }
+        throw;
       } catch (const InputError& e) {
         cost = problem_.failed_cost;  // e.g. control_horizon > prediction_horizon
         failure = e.what();
@@ -266,6 +276,7 @@ class Evaluator {
   int last_improvement_ = 0;
   std::map<std::string, double> cache_;
   std::ofstream log_;
+  bool created_log_ = false;  // the log did not exist before this run
   int evaluations_ = 0;
   int reused_ = 0;
   std::vector<double> best_;
@@ -571,9 +582,22 @@ double CombineCosts(const std::vector<std::string>& texts, const std::string& ro
     costs.push_back(std::strtod(text.substr(0, nl).c_str(), nullptr));
     if (failure != nullptr && failure->empty()) *failure = text.substr(nl + 1);
   }
+  // Finite metrics give an infinite cost only through weights too large for them: no
+  // search can rank candidates by it ("tuned inf"), so the run is refused.
+  const auto overflow = [](double cost) {
+    return tuning_internal::CostOverflow(
+        "", "tuning",
+        "a run's cost J is " + NumberText(cost) +
+            ": the weights (w_theta, w_u, fall_penalty) are too large, the "
+            "cost overflows");
+  };
+  for (double c : costs) {
+    if (!std::isfinite(c)) throw overflow(c);
+  }
   if (robust == "worst") return *std::max_element(costs.begin(), costs.end());
   double sum = 0.0;
   for (double c : costs) sum += c;  // in seed order: the same sum for any thread count
+  if (!std::isfinite(sum)) throw overflow(sum);
   return sum / static_cast<double>(costs.size());
 }
 

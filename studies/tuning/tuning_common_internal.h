@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ampc/common/input_error.h"
 #include "ampc/studies/tuning/autotune.h"
 
 namespace ampc::tuning_internal {
@@ -18,8 +19,16 @@ TuningRestarts RunRestarts(
     int restarts, double margin, const AutotuneOptions& options,
     const std::function<AutotuneResult(const AutotuneOptions&)>& run);
 
+/// A cost that overflows (weights too large for the metrics): bad input for the whole
+/// run, never one failed candidate.
+class CostOverflow : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 /// The cost over the seeds from their "cost\nwhy" texts: the worst or the mean as
 /// `robust` says; `failure` (when given) gets the first reason that is not empty.
+/// @throws CostOverflow when a run's cost or their sum is not finite.
 double CombineCosts(const std::vector<std::string>& texts, const std::string& robust,
                     std::string* failure);
 

@@ -119,6 +119,32 @@ TEST(IdentifyLogTest, AConstantInputIsAnExcitationTooWeak) {
   }
 }
 
+TEST(IdentifyLogTest, AConstantOutputHasNothingToIdentify) {
+  LogData log = NoisyTwoSegmentLog(300);
+  log.y.topRows(300).setConstant(0.25);
+  try {
+    IdentifyLog(log, {});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "two.csv");
+    EXPECT_EQ(e.field(), log.output_names[0]);
+    EXPECT_NE(e.problem().find("is constant on t = [0, 2.99] s"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(IdentifyLogTest, ValuesWhoseSquaresOverflowAreRefusedBeforeTheFit) {
+  LogData log = NoisyTwoSegmentLog(300);
+  log.y(10, 0) = 1e308;
+  try {
+    IdentifyLog(log, {});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), log.output_names[0]);
+    EXPECT_NE(e.problem().find("their squares overflow"), std::string::npos) << e.what();
+  }
+}
+
 TEST(IdentifyLogTest, RejectsInvalidOptions) {
   const LogData log = NoisyTwoSegmentLog(300);
   IdentifyLogOptions o;

@@ -63,6 +63,21 @@ TEST(PbhTest, ControllabilityObservabilityStabilizabilityDetectability) {
   EXPECT_TRUE(IsDetectable(Ad, C, true));
   C << 1, 0;
   EXPECT_TRUE(IsObservable(A, C));
+  // Growing modes only: a double integrator C does not show is on the boundary, not
+  // growing; an unstable mode it does not show is.
+  Eigen::MatrixXd Ai(3, 3), Ci(1, 3);
+  Ai << 0, 1, 0, 0, 0, 0, 0, 0, 2;
+  Ci << 0, 0, 1;
+  EXPECT_FALSE(IsDetectable(Ai, Ci, false));
+  EXPECT_TRUE(GrowingModesObservable(Ai, Ci, false));
+  Ci << 1, 0, 0;
+  EXPECT_FALSE(GrowingModesObservable(Ai, Ci, false));
+  Eigen::MatrixXd Aid = Eigen::MatrixXd::Identity(3, 3) + 0.01 * Ai;  // discrete
+  Aid(0, 1) = 0.01;
+  Ci << 0, 0, 1;
+  EXPECT_TRUE(GrowingModesObservable(Aid, Ci, true));
+  Ci << 1, 0, 0;
+  EXPECT_FALSE(GrowingModesObservable(Aid, Ci, true));
   // Unit scaling of the inputs does not change the answer.
   Eigen::MatrixXd Bs(2, 1);
   Bs << 1e-9, 1e-9;

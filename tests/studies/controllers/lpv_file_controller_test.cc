@@ -180,6 +180,26 @@ TEST(LpvFileControllerTest, MismatchesNameTheFileAndTheField) {
   EXPECT_THROW(s.Build(ControllerContext{}), InputError);
 }
 
+// Each point's model is checked for the controller's use: the robot's (unstable, its
+// position unseen in theta_cog) is accepted; one the torque cannot stabilize, or whose
+// growing mode theta_cog does not show, names the point.
+TEST(LpvFileControllerTest, UnstabilizableOrUndetectablePointsAreRefused) {
+  const LpvFile good = PendulumFile();
+  EXPECT_EQ(MismatchField(good, "robot.yaml"), "<no error>");
+
+  LpvFile f = good;  // the torque reaches nothing at the second point
+  for (auto* m : {&f.points[1].continuous, &f.points[1].discrete}) {
+    (*m)->B.setZero();
+  }
+  EXPECT_EQ(MismatchField(f, "unstabilizable.yaml"), "points[1]");
+
+  f = good;  // theta_cog shows nothing at the first point
+  for (auto* m : {&f.points[0].continuous, &f.points[0].discrete}) {
+    (*m)->C.row(1).setZero();
+  }
+  EXPECT_EQ(MismatchField(f, "undetectable.yaml"), "points[0]");
+}
+
 // A log whose payload never changed gives a one-point model: the AMPC uses it whatever
 // ρ (not scheduled, so a ρ off its single point is no error, and not clamped): stepped
 // with ρ sweeping far beyond the point, it moves as one told the point's own ρ.
