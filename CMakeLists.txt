@@ -53,7 +53,7 @@ endif()
 # links makes that spelling work without moving the sources.
 set(AMPC_BUILD_INCLUDE_DIR "${CMAKE_CURRENT_BINARY_DIR}/include")
 file(MAKE_DIRECTORY "${AMPC_BUILD_INCLUDE_DIR}/ampc")
-foreach(module common solvers core models identification studies)
+foreach(module common solvers core models identification codegen studies)
   if(NOT EXISTS "${AMPC_BUILD_INCLUDE_DIR}/ampc/${module}")
     file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/${module}"
          "${AMPC_BUILD_INCLUDE_DIR}/ampc/${module}" SYMBOLIC)
@@ -67,6 +67,7 @@ add_subdirectory(solvers)
 add_subdirectory(core)
 add_subdirectory(models)
 add_subdirectory(identification)
+add_subdirectory(codegen)
 add_subdirectory(studies)
 
 if(AMPC_BUILD_TESTS)

@@ -1,10 +1,16 @@
 # ampc_add_module(NAME [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [EXCLUDE file.cc ...]
-#                 [NO_UNITY file.cc ...])
+#                 [NO_UNITY file.cc ...] [UNINSTALLED_DIRS folder ...])
 # One library per top-level folder, exported as ampc::NAME, built from every .cc of the
 # folder and its sub-folders (but EXCLUDE, paths relative to the folder), with its headers installed under include/ampc/NAME. NO_UNITY
 # files are compiled on their own in a unity build (file-local names that would clash).
+# UNINSTALLED_DIRS: sub-folders whose headers are not C++ headers of the module (the C
+# runtime that `ampc export` copies), left out of the installed include tree.
 function(ampc_add_module name)
-  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE;NO_UNITY" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "PUBLIC_DEPS;PRIVATE_DEPS;EXCLUDE;NO_UNITY;UNINSTALLED_DIRS" ${ARGN})
+  set(_uninstalled)
+  foreach(d ${ARG_UNINSTALLED_DIRS})
+    list(APPEND _uninstalled PATTERN "${d}" EXCLUDE)
+  endforeach()
   file(GLOB_RECURSE ARG_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cc")
   foreach(x ${ARG_EXCLUDE})
     list(REMOVE_ITEM ARG_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
@@ -47,7 +53,7 @@ function(ampc_add_module name)
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/"
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ampc/${name}
-    FILES_MATCHING PATTERN "*.h" PATTERN "*_internal.h" EXCLUDE)
+    FILES_MATCHING PATTERN "*.h" PATTERN "*_internal.h" EXCLUDE ${_uninstalled})
 endfunction()
 
 function(ampc_target_warnings target)

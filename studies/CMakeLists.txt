@@ -5,8 +5,8 @@ endif()
 ampc_add_module(studies
   NO_UNITY report/report.cc report/claims.cc sweeps/job_runner.cc
   EXCLUDE cli/ampc_main.cc
-  PUBLIC_DEPS ampc::identification ampc::models ampc::core ampc::solvers Eigen3::Eigen
-  PRIVATE_DEPS CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt TBB::tbb
+  PUBLIC_DEPS ampc::codegen ampc::identification ampc::models ampc::core ampc::solvers Eigen3::Eigen
+  PRIVATE_DEPS ${CMAKE_DL_LIBS} CLI11::CLI11 yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt TBB::tbb
                ${_ampc_studies_mpi})
 if(MPI_CXX_FOUND)
   set_source_files_properties(sweeps/job_runner.cc PROPERTIES COMPILE_DEFINITIONS AMPC_HAVE_MPI=1)

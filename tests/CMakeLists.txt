@@ -58,6 +58,13 @@ set_source_files_properties(studies/cli/identify_plant_cli_test.cc PROPERTIES
   SKIP_UNITY_BUILD_INCLUSION ON)
 add_dependencies(ampc_studies_tests ampc)
 
+# The C export (codegen/, studies/export/, the `exported` controller) end to end, in a
+# program of its own so that it builds without the studies suite.
+ampc_add_test_suite(codegen
+  DEPS ampc::studies)
+target_compile_definitions(ampc_codegen_tests PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
+add_dependencies(ampc_codegen_tests ampc)
+
 if(AMPC_TEST_DOWNSTREAM)
   # Installs this build into a scratch prefix and builds tests/downstream against it with
   # nothing but find_package(ampc): the package works and every public header compiles

@@ -57,6 +57,8 @@ class LqgLoop {
   const LqrResult& lqr() const { return lqr_; }  ///< The feedback design.
   const SteadyStateKalmanFilter& filter() const { return filter_; }  ///< The estimator.
   const StateSpace& discrete_model() const { return discrete_; }     ///< Model at ts.
+  const LqgLoopSettings& settings() const { return settings_; }      ///< As constructed.
+  double ts() const { return ts_; }                                  ///< Sample time, s.
 
  private:
   StateSpace discrete_;

@@ -21,6 +21,7 @@ void RegisterCommands(CLI::App& app, Action* action) {
   RegisterAutotuneCommand(app, action);
   RegisterSweepCommand(app, action);
   RegisterPlantsCommand(app, action);
+  RegisterExportCommand(app, action);
 }
 
 void AddPlantOption(CLI::App* sub, std::string* plant) {

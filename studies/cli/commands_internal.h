@@ -40,6 +40,8 @@ void RegisterAutotuneCommand(CLI::App& app, Action* action);
 void RegisterSweepCommand(CLI::App& app, Action* action);
 /// `ampc plants` (cmd_plants.cc): the plant table.
 void RegisterPlantsCommand(CLI::App& app, Action* action);
+/// `ampc export` (cmd_export.cc): a controller as C99 sources.
+void RegisterExportCommand(CLI::App& app, Action* action);
 /// `study identified` (cmd_study_identified.cc), added under `study`.
 void AddIdentifiedStudyCommand(CLI::App* study, Action* action);
 /// `study run` (cmd_study_run.cc), added under `study`.

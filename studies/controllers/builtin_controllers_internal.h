@@ -22,6 +22,9 @@ ControllerDefinition GenericAmpcController();  // generic_mpc.cc
 ControllerDefinition GenericNmpcController();  // generic_nmpc.cc
 ControllerDefinition GenericPidController();   // generic_pid.cc
 
+/// The row of `exported`: an `ampc export` folder compiled and run (exported_cascade.cc).
+ControllerDefinition ExportedCascadeController();
+
 /// The default weights of the LQG position loop the LQG-based cascades share
 /// (lqg_cascade.cc).
 LqgLoopSettings DefaultLqgPositionLoop();

@@ -40,6 +40,10 @@ class PidCascade final : public CascadeController {
   CascadeOutput Step(const CascadeMeasurement& measurement) override;
   void Reset() override;
 
+  const PidCascadeSettings& settings() const { return settings_; }  ///< As constructed.
+  const PidController& outer() const { return outer_; }  ///< Position loop (with limits).
+  const PidController& inner() const { return inner_; }  ///< Lean loop (with limits).
+
  private:
   PidCascadeSettings settings_;
   PidController outer_;

@@ -16,10 +16,13 @@ namespace {
 
 // The built-in rows, in the order tables and figures list them.
 std::vector<ControllerDefinition> BuiltInControllers() {
-  return {PidPidController(),      LqgLqgController(),      FblLqgController(),
-          AmpcLqgController(),     MpcLqgController(),      AmpcEstLqgController(),
-          NmpcLqgController(),     GenericLqgController(),  GenericMpcController(),
-          GenericAmpcController(), GenericNmpcController(), GenericPidController()};
+  std::vector<ControllerDefinition> rows = {
+      PidPidController(),      LqgLqgController(),      FblLqgController(),
+      AmpcLqgController(),     MpcLqgController(),      AmpcEstLqgController(),
+      NmpcLqgController(),     GenericLqgController(),  GenericMpcController(),
+      GenericAmpcController(), GenericNmpcController(), GenericPidController()};
+  rows.push_back(ExportedCascadeController());  // runs an `ampc export` folder
+  return rows;
 }
 
 void CheckDefinition(const ControllerDefinition& d) {

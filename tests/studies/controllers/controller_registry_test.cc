@@ -163,6 +163,9 @@ TEST(ControllerRegistryTest, EveryParameterSpaceRoundTrips) {
     // Rows other tests of this program register for their own ends (one whose design
     // fails on purpose) are theirs to check; the built-in rows and this test's are ours.
     if (name != "test_pd" && name.rfind("test_", 0) == 0) continue;
+    // `exported` runs an export folder: no tunable numbers, and no build without one
+    // (tests/codegen/exported_controller_test.cc builds it).
+    if (name == "exported") continue;
     SCOPED_TRACE(name);
     const ControllerSettings defaults = DefaultSettings(name);
     const ParameterSpace space = defaults.definition().parameter_space();
