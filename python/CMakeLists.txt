@@ -35,7 +35,7 @@ set(package_dir "${CMAKE_CURRENT_BINARY_DIR}/ampc")
 
 pybind11_add_module(ampc_python MODULE
   bind_module.cc bind_qp.cc bind_core.cc bind_models.cc bind_studies.cc
-  bind_systems.cc python_systems.cc)
+  bind_systems.cc bind_export.cc python_systems.cc)
 target_link_libraries(ampc_python PRIVATE ampc::studies ampc::identification)
 set_target_properties(ampc_python PROPERTIES
   OUTPUT_NAME _ampc

@@ -33,4 +33,5 @@ PYBIND11_MODULE(_ampc, m) {
   ampc::python::BindModels(m);
   ampc::python::BindStudies(m);
   ampc::python::BindSystems(m);  // after BindStudies: run_study's overload on a dict
+  ampc::python::BindExport(m);
 }

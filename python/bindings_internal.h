@@ -14,6 +14,7 @@ void BindModels(py::module_& m);   // models/: plant parameters, simulation, lin
 void BindStudies(py::module_& m);  // studies/, identification/: controllers, studies
 void BindSystems(
     py::module_& m);  // any plant: the plant table, Python plants, controllers
+void BindExport(py::module_& m);  // studies/export/: ampc.export (bind_export.cc)
 
 // Long C++ work runs without the GIL, so that Python threads can run it in parallel.
 using ReleaseGil = py::call_guard<py::gil_scoped_release>;

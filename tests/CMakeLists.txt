@@ -64,6 +64,11 @@ ampc_add_test_suite(codegen
   DEPS ampc::studies)
 target_compile_definitions(ampc_codegen_tests PRIVATE AMPC_EXE="$<TARGET_FILE:ampc>")
 add_dependencies(ampc_codegen_tests ampc)
+# The exports on the ARM targets (sizes, symbols) and under qemu-aarch64 (scripts/bootstrap
+# installs the toolchains; skipped without them).
+add_test(NAME export_targets
+         COMMAND "${PROJECT_SOURCE_DIR}/scripts/export-targets" --ampc $<TARGET_FILE:ampc>)
+set_tests_properties(export_targets PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 if(AMPC_TEST_DOWNSTREAM)
   # Installs this build into a scratch prefix and builds tests/downstream against it with

@@ -39,8 +39,9 @@ void ampc_reset(ampc_controller* c) {
 
 void ampc_init(ampc_controller* c) { ampc_reset(c); }
 
-int ampc_step(ampc_controller* c, const ampc_real* measurement, const ampc_real* reference,
-              const ampc_real* scheduling, ampc_real* output) {
+int ampc_step(ampc_controller* c, const ampc_real* measurement,
+              const ampc_real* reference, const ampc_real* scheduling,
+              ampc_real* output) {
   const ampc_real x = measurement[AMPC_MEASUREMENT_X];
   const ampc_real theta = measurement[AMPC_MEASUREMENT_THETA];
   const int finite = ampc_all_finite(measurement, AMPC_N_MEASUREMENT) &&

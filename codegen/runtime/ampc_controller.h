@@ -39,12 +39,13 @@
 #include "ampc_real.h"
 
 /* The signals of ampc_step, by index. */
-#define AMPC_N_MEASUREMENT 2 /* measurement[]: */
+#define AMPC_N_MEASUREMENT 2     /* measurement[]: */
 #define AMPC_MEASUREMENT_X 0     /* position x, m */
 #define AMPC_MEASUREMENT_THETA 1 /* lean angle theta, rad */
-#define AMPC_N_REFERENCE 1  /* reference[0]: position reference x_ref, m */
-#define AMPC_N_SCHEDULING 1 /* scheduling[0]: rho, kg (the MPC lean loop's; else unused) */
-#define AMPC_N_OUTPUT 1     /* output[0]: wheel torque, N*m, within the torque limit */
+#define AMPC_N_REFERENCE 1       /* reference[0]: position reference x_ref, m */
+#define AMPC_N_SCHEDULING \
+  1                     /* scheduling[0]: rho, kg (the MPC lean loop's; else unused) */
+#define AMPC_N_OUTPUT 1 /* output[0]: wheel torque, N*m, within the torque limit */
 
 #if AMPC_OUTER_LOOP == AMPC_LOOP_PID || AMPC_INNER_LOOP == AMPC_LOOP_PID
 #include "ampc_pid.h"
@@ -97,8 +98,8 @@ void ampc_reset(ampc_controller* c);
 /* One control sample: measurement[AMPC_N_MEASUREMENT], reference[AMPC_N_REFERENCE],
  * scheduling[AMPC_N_SCHEDULING] in, output[AMPC_N_OUTPUT] out. Returns 0, or 1 when an
  * input was not finite (the output is then what the loops computed from it). */
-int ampc_step(ampc_controller* c, const ampc_real* measurement, const ampc_real* reference,
-              const ampc_real* scheduling, ampc_real* output);
+int ampc_step(ampc_controller* c, const ampc_real* measurement,
+              const ampc_real* reference, const ampc_real* scheduling, ampc_real* output);
 
 /* What the last ampc_step did. */
 const ampc_diagnostics* ampc_get_diagnostics(const ampc_controller* c);

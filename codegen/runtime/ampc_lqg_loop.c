@@ -5,10 +5,10 @@
 void ampc_lqg_loop_reset(ampc_lqg_loop_state* s, const ampc_lqg_loop_data* d) {
   int i;
   for (i = 0; i < AMPC_LQG_MAX_NX; ++i) {
-    s->x_predicted[i] = AMPC_R(0.0);
-    s->x_filtered[i] = AMPC_R(0.0);
+    s->x[0][i] = AMPC_R(0.0);
+    s->x[1][i] = AMPC_R(0.0);
   }
-  s->innovation = AMPC_R(0.0);
+  s->current = 0;
   s->integral = AMPC_R(0.0);
   (void)d;
 }
@@ -16,15 +16,18 @@ void ampc_lqg_loop_reset(ampc_lqg_loop_state* s, const ampc_lqg_loop_data* d) {
 ampc_real ampc_lqg_loop_step(ampc_lqg_loop_state* s, const ampc_lqg_loop_data* d,
                              ampc_real reference, ampc_real measurement) {
   const int n = d->nx;
+  const ampc_real* x_predicted = s->x[s->current];
+  ampc_real* x_next = s->x[1 - s->current];
+  ampc_real x_filtered[AMPC_LQG_MAX_NX];
   ampc_real cx = AMPC_R(0.0), kx = AMPC_R(0.0);
-  ampc_real unsaturated, u, error, du_dz, next[AMPC_LQG_MAX_NX];
+  ampc_real innovation, unsaturated, u, error, du_dz;
   int saturated_high, saturated_low, i, j;
   /* Correct: e = y - C x_{k|k-1}, x_{k|k} = x_{k|k-1} + M e. */
-  for (j = 0; j < n; ++j) cx += d->C[j] * s->x_predicted[j];
-  s->innovation = measurement - cx;
-  for (i = 0; i < n; ++i) s->x_filtered[i] = s->x_predicted[i] + d->M[i] * s->innovation;
+  for (j = 0; j < n; ++j) cx += d->C[j] * x_predicted[j];
+  innovation = measurement - cx;
+  for (i = 0; i < n; ++i) x_filtered[i] = x_predicted[i] + d->M[i] * innovation;
   /* Feedback u = sat(-K [x_{k|k}; z_k]). */
-  for (j = 0; j < n; ++j) kx += d->K[j] * s->x_filtered[j];
+  for (j = 0; j < n; ++j) kx += d->K[j] * x_filtered[j];
   unsaturated = -kx - d->K[n] * s->integral;
   u = AMPC_CLAMP(unsaturated, -d->limit, d->limit);
   /* Conditional integration: not while that pushes further into saturation. */
@@ -36,14 +39,10 @@ ampc_real ampc_lqg_loop_step(ampc_lqg_loop_state* s, const ampc_lqg_loop_data* d
   /* Predict: x_{k+1|k} = A x_{k|k-1} + B u + L e. */
   for (i = 0; i < n; ++i) {
     ampc_real ax = AMPC_R(0.0);
-    for (j = 0; j < n; ++j) ax += d->A[i * n + j] * s->x_predicted[j];
-    next[i] = ax + d->B[i] * u;
-    next[i] += d->L[i] * s->innovation;
+    for (j = 0; j < n; ++j) ax += d->A[i * n + j] * x_predicted[j];
+    x_next[i] = ax + d->B[i] * u;
+    x_next[i] += d->L[i] * innovation;
   }
-  for (i = 0; i < n; ++i) {
-    s->x_predicted[i] = next[i];
-    s->x_filtered[i] = next[i];
-  }
-  s->innovation = AMPC_R(0.0);
+  s->current = 1 - s->current;
   return u;
 }

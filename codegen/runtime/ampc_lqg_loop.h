@@ -26,12 +26,12 @@ typedef struct {
   ampc_real limit;    /* |u| bound (> 0; INFINITY for none) */
 } ampc_lqg_loop_data;
 
-/* The state of one LQG loop. */
+/* The state of one LQG loop: x_{k|k-1} is x[current]; each step writes x_{k+1|k} into the
+ * other row and flips current (no copy, which compilers may turn into a memcpy call). */
 typedef struct {
-  ampc_real x_predicted[AMPC_LQG_MAX_NX]; /* x_{k|k-1} */
-  ampc_real x_filtered[AMPC_LQG_MAX_NX];  /* x_{k|k} */
-  ampc_real innovation;                   /* e_k of the last correction */
-  ampc_real integral;                     /* z_k */
+  ampc_real x[2][AMPC_LQG_MAX_NX]; /* x_{k|k-1} in row `current` */
+  int current;                     /* 0 or 1 */
+  ampc_real integral;              /* z_k */
 } ampc_lqg_loop_state;
 
 /* Estimate and integrator back to zero. */

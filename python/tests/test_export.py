@@ -1,0 +1,33 @@
+"""ampc.export: the C export from Python, and its refusals (docs/export.md)."""
+
+import os
+
+import pytest
+
+import ampc
+
+
+def test_export_writes_the_sources_and_the_exported_controller_runs_them(tmp_path):
+    config = ampc.StudyConfig()
+    config.scenario.plant = "rigid"
+    config.scenario.duration = 20.0
+    out = tmp_path / "c"
+    files = ampc.export(config, "lqg_lqg", str(out), precision="double")
+    assert "ampc_controller.h" in files and "ampc_data.c" in files
+    assert sorted(os.listdir(out)) == sorted(files)
+    exported = ampc.ControllerSettings("exported")
+    exported["controller"] = "lqg_lqg"
+    exported["source"] = str(out)
+    config.set_settings(exported)
+    mine = ampc.run_controller(config.settings("lqg_lqg"), config.scenario, config.plant)
+    theirs = ampc.run_controller(exported, config.scenario, config.plant)
+    assert list(theirs["trace"]["u"]) == list(mine["trace"]["u"])
+    assert theirs["metrics"]["iae_x"] == mine["metrics"]["iae_x"]
+
+
+def test_export_refuses_a_controller_it_cannot_export(tmp_path):
+    with pytest.raises(ValueError, match="not yet exportable"):
+        ampc.export(ampc.StudyConfig(), "ampc_lqg", str(tmp_path / "c"))
+    with pytest.raises(ValueError, match="double or float"):
+        ampc.export(ampc.StudyConfig(), "lqg_lqg", str(tmp_path / "c"), precision="half")
+    assert not (tmp_path / "c").exists()
