@@ -61,6 +61,8 @@ int ampc_step(ampc_controller* c, const ampc_real* measurement,
   output[0] = ampc_lqg_loop_step(&c->inner, &ampc_inner_data, theta_ref, theta);
   (void)scheduling;
 #else
+  /* The MPC lean loop (ampc_mpc.h): the torque from theta_ref, theta and rho; it fills
+   * the QP fields of the diagnostics. */
   output[0] = ampc_mpc_step(&c->inner, &ampc_inner_data, theta_ref, theta, scheduling[0],
                             &c->diagnostics);
 #endif

@@ -43,9 +43,19 @@
 #define AMPC_MEASUREMENT_X 0     /* position x, m */
 #define AMPC_MEASUREMENT_THETA 1 /* lean angle theta, rad */
 #define AMPC_N_REFERENCE 1       /* reference[0]: position reference x_ref, m */
-#define AMPC_N_SCHEDULING \
-  1                     /* scheduling[0]: rho, kg (the MPC lean loop's; else unused) */
-#define AMPC_N_OUTPUT 1 /* output[0]: wheel torque, N*m, within the torque limit */
+#define AMPC_N_SCHEDULING 1      /* scheduling[0]: rho, kg (MPC lean loop; else unused) */
+#define AMPC_N_OUTPUT 1          /* output[0]: wheel torque, N*m, within the limit */
+
+/* What the last ampc_step did (before the loop units: an MPC unit fills it). */
+typedef struct {
+  ampc_real theta_ref; /* lean reference the position loop made, rad */
+  int qp_status;       /* AMPC_QP_*; AMPC_QP_NOT_SOLVED for loops without a QP */
+  int qp_iterations;   /* active-set iterations of the QP (0 without one) */
+  ampc_real slack;     /* largest output-constraint slack (0 without a QP) */
+  int fallback;        /* 1: the QP failed and the fallback torque was applied */
+  int rho_clamped;     /* 1: the scheduling rho was clamped to the model's grid */
+  int steps;           /* samples since the last reset */
+} ampc_diagnostics;
 
 #if AMPC_OUTER_LOOP == AMPC_LOOP_PID || AMPC_INNER_LOOP == AMPC_LOOP_PID
 #include "ampc_pid.h"
@@ -56,17 +66,6 @@
 #if AMPC_INNER_LOOP == AMPC_LOOP_MPC
 #include "ampc_mpc.h"
 #endif
-
-/* What the last ampc_step did. */
-typedef struct {
-  ampc_real theta_ref; /* lean reference the position loop made, rad */
-  int qp_status;       /* AMPC_QP_*; AMPC_QP_NOT_SOLVED for loops without a QP */
-  int qp_iterations;   /* active-set iterations of the QP (0 without one) */
-  ampc_real slack;     /* largest output-constraint slack (0 without a QP) */
-  int fallback;        /* 1: the QP failed and the fallback torque was applied */
-  int rho_clamped;     /* 1: the scheduling rho was clamped to the model's grid */
-  int steps;           /* samples since the last reset */
-} ampc_diagnostics;
 
 /* The controller's whole state (the caller allocates it; no other memory is used). */
 typedef struct {

@@ -31,3 +31,21 @@ def test_export_refuses_a_controller_it_cannot_export(tmp_path):
     with pytest.raises(ValueError, match="double or float"):
         ampc.export(ampc.StudyConfig(), "lqg_lqg", str(tmp_path / "c"), precision="half")
     assert not (tmp_path / "c").exists()
+
+
+class _Passive:
+    def __init__(self, plant_name, settings):
+        self.nu = len(ampc.plant_info(plant_name)["input_names"])
+
+    def reset(self):
+        pass
+
+    def step(self, t, y, r, scheduling):
+        return [0.0] * self.nu
+
+
+def test_export_refuses_a_python_controller(tmp_path):
+    ampc.register_controller("py_export_probe", _Passive, label="probe")
+    with pytest.raises(ValueError, match="Python-registered"):
+        ampc.export(ampc.StudyConfig(), "py_export_probe", str(tmp_path / "c"))
+    assert not (tmp_path / "c").exists()
