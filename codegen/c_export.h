@@ -78,7 +78,9 @@ struct ExportedCascade {
   ExportedLoop inner;  ///< Lean loop: θ_ref, θ → torque.
   double outer_output_scale = 1.0;  ///< rad per outer-loop output unit.
   double ts = 0.01;                 ///< Sample time, s.
-  double torque_limit = 15.0;       ///< |torque| bound, N·m (documentation; in inner).
+  /// |torque| bound, N·m: the inner loop's limit, AMPC_TORQUE_LIMIT (the `exported`
+  /// controller refuses a scenario with another).
+  double torque_limit = 15.0;
   /// Comment lines for the head of ampc_config.h (where the controller came from).
   std::vector<std::string> provenance;
 };
