@@ -47,3 +47,5 @@ ampc_add_benchmark(bench_nmpc SOURCES nmpc_bench.cc DEPS ampc::studies)
 # The generic controllers on the cart-pole: one ampc step (active_set, condensed) and one
 # lqg step.
 ampc_add_benchmark(bench_generic SOURCES generic_bench.cc DEPS ampc::studies)
+# The exported C controllers (ampc export) beside the toolkit's: one step, mean, median, max.
+ampc_add_benchmark(bench_export SOURCES export_bench.cc DEPS ampc::studies)
