@@ -89,3 +89,32 @@ target_compile_definitions(ampc_studies_tests PRIVATE AMPC_SOURCE_DIR_FOR_TESTS=
 add_test(NAME bad_inputs
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/bad-inputs $<TARGET_FILE:ampc>)
 set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600 LABELS cli)
+
+# The exported adaptive MPC's C runtime (codegen/runtime/ampc_mpc.c, ampc_qp_dense.c),
+# compiled as strict C99 for the paper's sizes (tests/codegen/paper/ampc_mpc_config.h),
+# once in double and once with AMPC_REAL=float. ampc_codegen_tests holds every test of
+# tests/codegen in double; ampc_codegen_float_tests runs the MPC comparison in float.
+enable_language(C)
+foreach(precision double float)
+  add_library(ampc_mpc_runtime_${precision} STATIC
+    "${PROJECT_SOURCE_DIR}/codegen/runtime/ampc_mpc.c"
+    "${PROJECT_SOURCE_DIR}/codegen/runtime/ampc_qp_dense.c")
+  target_include_directories(ampc_mpc_runtime_${precision} PUBLIC
+    "${PROJECT_SOURCE_DIR}/codegen/runtime" "${CMAKE_CURRENT_SOURCE_DIR}/codegen/paper")
+  set_target_properties(ampc_mpc_runtime_${precision} PROPERTIES
+    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_compile_options(ampc_mpc_runtime_${precision} PRIVATE
+    -Wall -Wextra -Werror -pedantic)
+  target_link_libraries(ampc_mpc_runtime_${precision} PUBLIC m)
+endforeach()
+target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
+
+ampc_add_test_suite(codegen
+  DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double)
+
+add_executable(ampc_codegen_float_tests codegen/mpc_runtime_test.cc)
+target_link_libraries(ampc_codegen_float_tests PRIVATE
+  ampc::studies ampc_mpc_runtime_float GTest::gtest GTest::gtest_main)
+target_include_directories(ampc_codegen_float_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+ampc_target_warnings(ampc_codegen_float_tests)
+gtest_discover_tests(ampc_codegen_float_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)

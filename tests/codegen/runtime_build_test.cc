@@ -1,0 +1,87 @@
+// The runtime's C sources compile on their own as strict C99 with the host's cc
+// (-std=c99 -Wall -Wextra -Werror -pedantic, in double and in float), and the objects
+// need nothing from outside but libm: their undefined symbols (nm -u) are checked
+// against libm's names (no malloc, free, printf, ...).
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kRuntime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
+const fs::path kConfig = fs::path(AMPC_TEST_DATA_DIR) / "codegen" / "paper";
+
+// Runs `command`, returning its exit status and its standard output.
+int RunCommand(const std::string& command, std::string* out) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return -1;
+  std::array<char, 512> buffer{};
+  out->clear();
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) *out += buffer.data();
+  return pclose(pipe);
+}
+
+// libm's functions the runtime may call (tgmath.h picks the f-suffixed ones in float).
+const std::set<std::string> kLibm = {"sqrt", "sqrtf", "hypot", "hypotf", "fabs", "fabsf"};
+// What GCC may emit calls to for plain loops at -O2 (its freestanding contract: memcpy,
+// memmove, memset, memcmp), unless -fno-tree-loop-distribute-patterns.
+const std::set<std::string> kGccRuntime = {"memcpy", "memmove", "memset", "memcmp"};
+
+// The undefined symbols of the runtime's two objects linked together (ld -r).
+std::set<std::string> UndefinedSymbols(const fs::path& dir, const std::string& flags) {
+  std::string log;
+  std::string objects;
+  for (const char* source : {"ampc_mpc", "ampc_qp_dense"}) {
+    const fs::path object = dir / (std::string(source) + ".o");
+    const std::string cc = "cc -std=c99 -Wall -Wextra -Werror -pedantic " + flags + " -I" +
+                           kRuntime.string() + " -I" + kConfig.string() + " -c " +
+                           (kRuntime / (std::string(source) + ".c")).string() + " -o " +
+                           object.string();
+    EXPECT_EQ(RunCommand(cc, &log), 0) << cc << "\n" << log;
+    EXPECT_EQ(log, "") << cc;  // not even a note
+    objects += " " + object.string();
+  }
+  const fs::path both = dir / "runtime.o";
+  EXPECT_EQ(RunCommand("ld -r" + objects + " -o " + both.string(), &log), 0) << log;
+  std::string listing;
+  EXPECT_EQ(RunCommand("nm -u " + both.string(), &listing), 0) << listing;
+  std::set<std::string> names;
+  std::istringstream lines(listing);
+  std::string kind, name;
+  while (lines >> kind >> name) names.insert(name);
+  return names;
+}
+
+TEST(RuntimeBuildTest, CompilesAsStrictC99AndNeedsOnlyLibm) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("ampc_runtime_build_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const std::string precision : {"", " -DAMPC_REAL=float"}) {
+    for (const std::string opt : {"-O0", "-O2", "-Os", "-O3"}) {
+      // Loop distribution off: libm only.
+      for (const std::string& name :
+           UndefinedSymbols(dir, opt + " -fno-tree-loop-distribute-patterns" + precision)) {
+        EXPECT_EQ(kLibm.count(name), 1u) << opt << precision << " needs " << name;
+      }
+      // GCC's defaults: libm and what GCC's own code generation may call.
+      for (const std::string& name : UndefinedSymbols(dir, opt + precision)) {
+        EXPECT_EQ(kLibm.count(name) + kGccRuntime.count(name), 1u)
+            << opt << precision << " needs " << name;
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
