@@ -28,6 +28,8 @@ struct Comparison {
   int max_du_sample = -1;
   int status_mismatches = 0, fallback_mismatches = 0, iteration_mismatches = 0;
   int fallbacks = 0, clamped = 0;
+  int active_samples = 0;  // samples whose final working set is not empty
+  double max_slack = 0.0;
   double max_slack_diff = 0.0, max_cost_rel_diff = 0.0;
   int total_iterations_c = 0, max_iterations_c = 0;
 };
@@ -73,6 +75,10 @@ class ShadowCascade final : public CascadeController {
           std::max(o.max_cost_rel_diff, std::abs(static_cast<double>(d.cost) - report.cost) /
                                             std::max(1.0, std::abs(report.cost)));
     }
+    o.active_samples += c_.qp.nact > 0;
+    if (d.fallback == AMPC_MPC_FALLBACK_NONE) {
+      o.max_slack = std::max(o.max_slack, static_cast<double>(d.slack));
+    }
     o.total_iterations_c += d.iterations;
     o.max_iterations_c = std::max(o.max_iterations_c, d.iterations);
     ++o.samples;
@@ -104,10 +110,12 @@ void Print(const char* what, const Comparison& c) {
   std::printf(
       "%s (%s): %d samples, max |u_C - u_toolkit| = %.3g N·m (sample %d), max slack diff "
       "%.3g, max rel cost diff %.3g, fallbacks %d, rho clamped %d, QP status mismatches %d, "
-      "iteration-count mismatches %d, C iterations: total %d, max %d\n",
+      "iteration-count mismatches %d, C iterations: total %d, max %d; samples with active "
+      "constraints %d, max slack %.3g\n",
       what, kFloat ? "float" : "double", c.samples, c.max_du, c.max_du_sample,
       c.max_slack_diff, c.max_cost_rel_diff, c.fallbacks, c.clamped, c.status_mismatches,
-      c.iteration_mismatches, c.total_iterations_c, c.max_iterations_c);
+      c.iteration_mismatches, c.total_iterations_c, c.max_iterations_c, c.active_samples,
+      c.max_slack);
 }
 
 TEST(MpcRuntimeTest, SizesOfTheExportedPaperController) {
@@ -138,18 +146,19 @@ TEST(MpcRuntimeTest, FollowsTheToolkitMpcOverThePaperScenario) {
   }
 }
 
-// Saturating cases: a larger initial tilt and a low torque limit drive the torque and
-// the soft θ bound into their constraints.
+// Active constraints: position steps with a low torque limit (5 N·m) and a tight soft θ
+// bound (0.03 rad) that the steps violate, over 20 s on the rigid plant with a payload
+// step: torque bounds and slacks in the working set.
 TEST(MpcRuntimeTest, FollowsTheToolkitMpcWithActiveConstraints) {
   StudyConfig config;
   Scenario s = config.scenario;
   s.duration = 20.0;
   s.plant = "rigid";
-  s.torque_limit = 6.0;
-  s.initial_deg = {-25.0, 10.0, 10.0, 10.0};
+  s.torque_limit = 5.0;
+  s.reference.points = {{0, 0}, {1, 1}, {8, -0.5}, {14, 0}};
   s.payload.points = {{0, 0}, {5, 0.2}};
   ampc::ControllerSettings settings = config.Settings("ampc_lqg");
-  settings.SetNumber("theta_bound", 0.2);
+  settings.SetNumber("theta_bound", 0.03);
   config.sections.insert_or_assign("ampc_lqg", settings);
   const Comparison c = RunShadow(config, s);
   Print("active constraints", c);
