@@ -91,30 +91,37 @@ add_test(NAME bad_inputs
 set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600 LABELS cli)
 
 # The exported adaptive MPC's C runtime (codegen/runtime/ampc_mpc.c, ampc_qp_dense.c),
-# compiled as strict C99 for the paper's sizes (tests/codegen/paper/ampc_mpc_config.h),
-# once in double and once with AMPC_REAL=float. ampc_codegen_tests holds every test of
-# tests/codegen in double; ampc_codegen_float_tests runs the MPC comparison in float.
+# compiled as strict C99 for the sizes of a test configuration header: ampc_lqg's
+# (tests/codegen/paper) in double and with AMPC_REAL=float, mpc_lqg's
+# (tests/codegen/paper_fixed) in double. ampc_codegen_tests holds every test of
+# tests/codegen (ampc_lqg, double); the float and the fixed-model builds run the MPC
+# comparison (mpc_runtime_test.cc) again.
 enable_language(C)
-foreach(precision double float)
-  add_library(ampc_mpc_runtime_${precision} STATIC
+function(ampc_add_mpc_runtime name config)
+  add_library(${name} STATIC
     "${PROJECT_SOURCE_DIR}/codegen/runtime/ampc_mpc.c"
     "${PROJECT_SOURCE_DIR}/codegen/runtime/ampc_qp_dense.c")
-  target_include_directories(ampc_mpc_runtime_${precision} PUBLIC
-    "${PROJECT_SOURCE_DIR}/codegen/runtime" "${CMAKE_CURRENT_SOURCE_DIR}/codegen/paper")
-  set_target_properties(ampc_mpc_runtime_${precision} PROPERTIES
+  target_include_directories(${name} PUBLIC
+    "${PROJECT_SOURCE_DIR}/codegen/runtime" "${CMAKE_CURRENT_SOURCE_DIR}/codegen/${config}")
+  set_target_properties(${name} PROPERTIES
     C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_compile_options(ampc_mpc_runtime_${precision} PRIVATE
-    -Wall -Wextra -Werror -pedantic)
-  target_link_libraries(ampc_mpc_runtime_${precision} PUBLIC m)
-endforeach()
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Werror -pedantic)
+  target_link_libraries(${name} PUBLIC m)
+endfunction()
+function(ampc_add_mpc_runtime_test name runtime)
+  add_executable(${name} codegen/mpc_runtime_test.cc)
+  target_link_libraries(${name} PRIVATE
+    ampc::studies ${runtime} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  ampc_target_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+endfunction()
+ampc_add_mpc_runtime(ampc_mpc_runtime_double paper)
+ampc_add_mpc_runtime(ampc_mpc_runtime_float paper)
 target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
+ampc_add_mpc_runtime(ampc_mpc_runtime_fixed paper_fixed)
 
 ampc_add_test_suite(codegen
   DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double)
-
-add_executable(ampc_codegen_float_tests codegen/mpc_runtime_test.cc)
-target_link_libraries(ampc_codegen_float_tests PRIVATE
-  ampc::studies ampc_mpc_runtime_float GTest::gtest GTest::gtest_main)
-target_include_directories(ampc_codegen_float_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-ampc_target_warnings(ampc_codegen_float_tests)
-gtest_discover_tests(ampc_codegen_float_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+ampc_add_mpc_runtime_test(ampc_codegen_float_tests ampc_mpc_runtime_float)
+ampc_add_mpc_runtime_test(ampc_codegen_fixed_tests ampc_mpc_runtime_fixed)

@@ -19,6 +19,7 @@ static ampc_real nan_value(void) { return (ampc_real)NAN; }
 
 void ampc_mpc_init(ampc_mpc* c, const ampc_mpc_data* data) {
   c->data = data;
+  ampc_qp_init(&c->qp);
   ampc_mpc_reset(c);
 }
 
@@ -31,7 +32,8 @@ void ampc_mpc_reset(ampc_mpc* c) {
   }
   for (i = 0; i < NY; ++i) c->e[i] = RL(0);
   for (i = 0; i < NU; ++i) c->u_prev[i] = RL(0);
-  ampc_qp_init(&c->qp);
+  /* The QP keeps its last working set as the next start, as the toolkit's backend does
+   * across MpcSolver::Reset (the solution does not depend on it, the iterations do). */
   c->qp.n = NV;
   c->qp.m = NC;
   c->qp.eps_abs = c->data->qp_eps_abs;

@@ -39,9 +39,9 @@
 
 #include "ampc_qp_dense.h"
 
-#define AMPC_MPC_ND (AMPC_MPC_NB * AMPC_MPC_NU)          /**< Move variables. */
-#define AMPC_MPC_NV (AMPC_MPC_ND + AMPC_MPC_NS)          /**< QP variables. */
-#define AMPC_MPC_NPY (AMPC_MPC_P * AMPC_MPC_NY)          /**< Stacked predictions. */
+#define AMPC_MPC_ND (AMPC_MPC_NB * AMPC_MPC_NU) /**< Move variables. */
+#define AMPC_MPC_NV (AMPC_MPC_ND + AMPC_MPC_NS) /**< QP variables. */
+#define AMPC_MPC_NPY (AMPC_MPC_P * AMPC_MPC_NY) /**< Stacked predictions. */
 
 #ifdef __cplusplus
 extern "C" {
@@ -49,37 +49,42 @@ extern "C" {
 
 /** Kinds of QP rows in ampc_mpc_data::row_kind. */
 enum {
-  AMPC_MPC_ROW_U = 0,     /**< u_min <= u <= u_max on block row_a, channel row_b. */
-  AMPC_MPC_ROW_DU = 1,    /**< du_min <= du <= du_max on block row_a, channel row_b. */
-  AMPC_MPC_ROW_Y = 2,     /**< y bound on stage row_a, output row_b (row_upper, row_slack). */
-  AMPC_MPC_ROW_SLACK = 3  /**< eps_row_a >= 0. */
+  AMPC_MPC_ROW_U = 0,  /**< u_min <= u <= u_max on block row_a, channel row_b. */
+  AMPC_MPC_ROW_DU = 1, /**< du_min <= du <= du_max on block row_a, channel row_b. */
+  AMPC_MPC_ROW_Y = 2, /**< y bound on stage row_a, output row_b (row_upper, row_slack). */
+  AMPC_MPC_ROW_SLACK = 3 /**< eps_row_a >= 0. */
 };
 
 /** What was applied at a sample (the toolkit's MpcFallback). */
 enum {
-  AMPC_MPC_FALLBACK_NONE = 0,     /**< The QP solved: the first move of the new plan. */
-  AMPC_MPC_FALLBACK_SHIFTED = 1,  /**< The next input of the last successful plan. */
-  AMPC_MPC_FALLBACK_HOLD = 2      /**< u(k) = u(k-1). */
+  AMPC_MPC_FALLBACK_NONE = 0,    /**< The QP solved: the first move of the new plan. */
+  AMPC_MPC_FALLBACK_SHIFTED = 1, /**< The next input of the last successful plan. */
+  AMPC_MPC_FALLBACK_HOLD = 2     /**< u(k) = u(k-1). */
 };
 
 /** Return codes of ampc_mpc_step. */
 enum {
-  AMPC_MPC_OK = 0,           /**< A move was computed (a QP fallback is in the diagnostics). */
-  AMPC_MPC_RHO_OUTSIDE = 1,  /**< rho off the grid with clamp = 0: the end point was used. */
-  AMPC_MPC_BAD_RHO = 2       /**< rho not finite: u(k-1) held, the state not advanced. */
+  AMPC_MPC_OK = 0, /**< A move was computed (a QP fallback is in the diagnostics). */
+  AMPC_MPC_RHO_OUTSIDE =
+      1,               /**< rho off the grid with clamp = 0: the end point was used. */
+  AMPC_MPC_BAD_RHO = 2 /**< rho not finite: u(k-1) held, the state not advanced. */
 };
 
-/** The constant description of one exported adaptive MPC (sizes from ampc_mpc_config.h). */
+/** The constant description of one exported adaptive MPC (sizes from ampc_mpc_config.h).
+ */
 typedef struct {
-  ampc_real rho[AMPC_MPC_NGRID];                         /**< Grid, strictly increasing. */
+  ampc_real rho[AMPC_MPC_NGRID]; /**< Grid, strictly increasing. */
   ampc_real A[AMPC_MPC_NGRID][AMPC_MPC_NX][AMPC_MPC_NX]; /**< Augmented discrete A_i. */
   ampc_real B[AMPC_MPC_NGRID][AMPC_MPC_NX][AMPC_MPC_NU]; /**< Manipulated-input B_i. */
   ampc_real C[AMPC_MPC_NGRID][AMPC_MPC_NY][AMPC_MPC_NX]; /**< Output C_i. */
-  int clamp; /**< 1: rho off the grid is clamped silently (counted); 0: also AMPC_MPC_RHO_OUTSIDE. */
+  int clamp; /**< 1: rho off the grid is clamped silently (counted); 0: also
+                AMPC_MPC_RHO_OUTSIDE. */
 
-  ampc_real Q[AMPC_MPC_NX][AMPC_MPC_NX]; /**< Process covariance on [x; x_d], symmetric. */
-  ampc_real R[AMPC_MPC_NY][AMPC_MPC_NY]; /**< Measurement covariance, positive definite. */
-  ampc_real p0;                          /**< P(0|-1) = p0 I, > 0. */
+  ampc_real Q[AMPC_MPC_NX]
+             [AMPC_MPC_NX]; /**< Process covariance on [x; x_d], symmetric. */
+  ampc_real R[AMPC_MPC_NY]
+             [AMPC_MPC_NY]; /**< Measurement covariance, positive definite. */
+  ampc_real p0;             /**< P(0|-1) = p0 I, > 0. */
 
   ampc_real wy[AMPC_MPC_P][AMPC_MPC_NY];  /**< w^y of stage i, output j. */
   ampc_real wu[AMPC_MPC_P][AMPC_MPC_NU];  /**< w^u of stage i, input j. */
@@ -98,15 +103,17 @@ typedef struct {
   signed char row_kind[AMPC_MPC_NC];  /**< AMPC_MPC_ROW_* of each QP row. */
   int row_a[AMPC_MPC_NC];             /**< Block, stage or slack of the row. */
   int row_b[AMPC_MPC_NC];             /**< Channel or output of the row. */
-  signed char row_upper[AMPC_MPC_NC]; /**< y rows: 1 for y <= y_max (+eps), 0 for y >= y_min (-eps). */
-  int row_slack[AMPC_MPC_NC];         /**< y rows: slack softening the row, or -1 (hard). */
-  int var_shift[AMPC_MPC_NV];         /**< Warm start: z_next(k) = z(var_shift[k]), -1: 0. */
-  int row_shift[AMPC_MPC_NC];         /**< Warm start: y_next(k) = y(row_shift[k]). */
+  signed char row_upper[AMPC_MPC_NC]; /**< y rows: 1 for y <= y_max (+eps), 0 for y >=
+                                         y_min (-eps). */
+  int row_slack[AMPC_MPC_NC]; /**< y rows: slack softening the row, or -1 (hard). */
+  int var_shift[AMPC_MPC_NV]; /**< Warm start: z_next(k) = z(var_shift[k]), -1: 0. */
+  int row_shift[AMPC_MPC_NC]; /**< Warm start: y_next(k) = y(row_shift[k]). */
 
   ampc_real qp_eps_abs;  /**< QP residual tolerance (the toolkit's qp_tolerance). */
   int qp_max_iterations; /**< Worst-case bound on working-set changes per solve. */
   int warm_start;        /**< 1: warm-start every solve from the shifted solution. */
-  int accept_inaccurate; /**< 1: AMPC_QP_SOLVED_INACCURATE is applied (else a fallback). */
+  int accept_inaccurate; /**< 1: AMPC_QP_SOLVED_INACCURATE is applied (else a fallback).
+                          */
 } ampc_mpc_data;
 
 /** What one sample reports (the toolkit's MpcStepReport). */
@@ -143,37 +150,42 @@ typedef struct {
   ampc_real u_prev[AMPC_MPC_NU];            /**< u(k-1). */
 
   /* Condensed prediction. */
-  ampc_real ca[2][AMPC_MPC_NY][AMPC_MPC_NX];           /**< C A^i (two buffers). */
-  ampc_real markov[AMPC_MPC_P + 1][AMPC_MPC_NY][AMPC_MPC_NU]; /**< G_k = sum_{l<k} C A^l B. */
-  ampc_real sx[AMPC_MPC_NPY][AMPC_MPC_NX];             /**< S_x. */
-  ampc_real su1[AMPC_MPC_NPY][AMPC_MPC_NU];            /**< S_u-1. */
-  ampc_real su[AMPC_MPC_NPY][AMPC_MPC_ND];             /**< S_u on the blocks' moves. */
-  ampc_real wsu[AMPC_MPC_NPY][AMPC_MPC_ND];            /**< W_y^2 S_u. */
-  ampc_real y_free[AMPC_MPC_NPY];                      /**< Free response. */
-  ampc_real err[AMPC_MPC_NPY];                         /**< Free response - reference. */
-  ampc_real r_const;                                   /**< J at zero moves. */
+  ampc_real ca[2][AMPC_MPC_NY][AMPC_MPC_NX]; /**< C A^i (two buffers). */
+  ampc_real markov[AMPC_MPC_P + 1][AMPC_MPC_NY]
+                  [AMPC_MPC_NU];            /**< G_k = sum_{l<k} C A^l B. */
+  ampc_real sx[AMPC_MPC_NPY][AMPC_MPC_NX];  /**< S_x. */
+  ampc_real su1[AMPC_MPC_NPY][AMPC_MPC_NU]; /**< S_u-1. */
+  ampc_real su[AMPC_MPC_NPY][AMPC_MPC_ND];  /**< S_u on the blocks' moves. */
+  ampc_real wsu[AMPC_MPC_NPY][AMPC_MPC_ND]; /**< W_y^2 S_u. */
+  ampc_real y_free[AMPC_MPC_NPY];           /**< Free response. */
+  ampc_real err[AMPC_MPC_NPY];              /**< Free response - reference. */
+  ampc_real r_const;                        /**< J at zero moves. */
 
   /* QP and MpcSolver state. */
-  ampc_qp qp;                               /**< The dense QP and its solver. */
+  ampc_qp qp;                                /**< The dense QP and its solver. */
   ampc_real plan_u[AMPC_MPC_P][AMPC_MPC_NU]; /**< Inputs of the last successful plan. */
-  int have_plan;                            /**< plan_u is valid. */
-  int plan_age;                             /**< Samples since that plan. */
-  int have_warm;                            /**< z_prev, y_prev hold a solution. */
-  int solved_once;                          /**< A QP was built (warm start possible). */
-  ampc_real z_prev[AMPC_MPC_NV];            /**< Last solution (shifted on fallbacks). */
-  ampc_real y_prev[AMPC_MPC_NC];            /**< Its multipliers. */
-  ampc_real z_warm[AMPC_MPC_NV];            /**< Shift workspace. */
-  ampc_real y_warm[AMPC_MPC_NC];            /**< Shift workspace. */
-  ampc_mpc_diagnostics diag;                /**< The last step's report. */
+  int have_plan;                             /**< plan_u is valid. */
+  int plan_age;                              /**< Samples since that plan. */
+  int have_warm;                             /**< z_prev, y_prev hold a solution. */
+  int solved_once;                           /**< A QP was built (warm start possible). */
+  ampc_real z_prev[AMPC_MPC_NV];             /**< Last solution (shifted on fallbacks). */
+  ampc_real y_prev[AMPC_MPC_NC];             /**< Its multipliers. */
+  ampc_real z_warm[AMPC_MPC_NV];             /**< Shift workspace. */
+  ampc_real y_warm[AMPC_MPC_NC];             /**< Shift workspace. */
+  ampc_mpc_diagnostics diag;                 /**< The last step's report. */
 } ampc_mpc;
 
-/** Binds the controller to its data and resets it (ampc_mpc_reset). */
+/** Binds the controller to its data, empties the QP's working set and resets it
+ * (ampc_mpc_reset). */
 void ampc_mpc_init(ampc_mpc* c, const ampc_mpc_data* data);
 
-/** Restarts the estimator at x(0|-1) = 0, P(0|-1) = p0 I, u(-1) = 0, and forgets the plan, the warm start and the counters. */
+/** Restarts the estimator at x(0|-1) = 0, P(0|-1) = p0 I, u(-1) = 0, and forgets the
+ * plan, the shifted warm start and the counters (the QP's last working set stays its next
+ * start, as in the toolkit). */
 void ampc_mpc_reset(ampc_mpc* c);
 
-/** One sample: y (NY) measured at k, the reference r (NY, held over the horizon), rho(k); writes u(k) (NU) and returns an AMPC_MPC_* code. */
+/** One sample: y (NY) measured at k, the reference r (NY, held over the horizon), rho(k);
+ * writes u(k) (NU) and returns an AMPC_MPC_* code. */
 int ampc_mpc_step(ampc_mpc* c, const ampc_real* y, const ampc_real* reference,
                   ampc_real rho, ampc_real* u);
 

@@ -54,54 +54,54 @@ typedef AMPC_REAL ampc_real;
 
 /** The outcome of ampc_qp_solve (the toolkit's QpStatus names). */
 typedef enum {
-  AMPC_QP_NOT_SOLVED = 0,         /**< No solve yet. */
-  AMPC_QP_SOLVED = 1,             /**< Residuals within eps_abs. */
-  AMPC_QP_SOLVED_INACCURATE = 2,  /**< Residuals within 1000 eps_abs only. */
-  AMPC_QP_PRIMAL_INFEASIBLE = 3,  /**< A violated row can be neither added nor made room for. */
-  AMPC_QP_MAX_ITERATIONS = 4,     /**< max_iterations working-set changes. */
-  AMPC_QP_NUMERICAL_ERROR = 5,    /**< P not (well) positive definite, or residuals off. */
-  AMPC_QP_INVALID_INPUT = 6       /**< Sizes out of range or a NaN in the data. */
+  AMPC_QP_NOT_SOLVED = 0,        /**< No solve yet. */
+  AMPC_QP_SOLVED = 1,            /**< Residuals within eps_abs. */
+  AMPC_QP_SOLVED_INACCURATE = 2, /**< Residuals within 1000 eps_abs only. */
+  AMPC_QP_PRIMAL_INFEASIBLE = 3, /**< A violated row cannot be made to hold. */
+  AMPC_QP_MAX_ITERATIONS = 4,    /**< max_iterations working-set changes. */
+  AMPC_QP_NUMERICAL_ERROR = 5,   /**< P not (well) positive definite, or residuals off. */
+  AMPC_QP_INVALID_INPUT = 6      /**< Sizes out of range or a NaN in the data. */
 } ampc_qp_status;
 
 /** The problem, the factors, the working set and the workspace of one dense QP. */
 typedef struct {
   /* Problem: the caller writes n, m, P, q, A, l, u (P and A then need ampc_qp_factor). */
-  int n;                                   /**< Variables, 1 <= n <= AMPC_QP_NV. */
-  int m;                                   /**< Rows, 0 <= m <= AMPC_QP_NC. */
-  ampc_real P[AMPC_QP_NV][AMPC_QP_NV];     /**< Hessian, symmetric positive definite. */
-  ampc_real q[AMPC_QP_NV];                 /**< Linear term. */
-  ampc_real A[AMPC_QP_NC][AMPC_QP_NV];     /**< Constraint rows. */
-  ampc_real l[AMPC_QP_NC];                 /**< Lower bounds (<= -AMPC_QP_INF: none). */
-  ampc_real u[AMPC_QP_NC];                 /**< Upper bounds (>= AMPC_QP_INF: none). */
-  ampc_real eps_abs;                       /**< Residual tolerance, > 0. */
-  int max_iterations;                      /**< Bound on working-set changes, >= 1. */
+  int n;                               /**< Variables, 1 <= n <= AMPC_QP_NV. */
+  int m;                               /**< Rows, 0 <= m <= AMPC_QP_NC. */
+  ampc_real P[AMPC_QP_NV][AMPC_QP_NV]; /**< Hessian, symmetric positive definite. */
+  ampc_real q[AMPC_QP_NV];             /**< Linear term. */
+  ampc_real A[AMPC_QP_NC][AMPC_QP_NV]; /**< Constraint rows. */
+  ampc_real l[AMPC_QP_NC];             /**< Lower bounds (<= -AMPC_QP_INF: none). */
+  ampc_real u[AMPC_QP_NC];             /**< Upper bounds (>= AMPC_QP_INF: none). */
+  ampc_real eps_abs;                   /**< Residual tolerance, > 0. */
+  int max_iterations;                  /**< Bound on working-set changes, >= 1. */
 
   /* Solution of the last ampc_qp_solve. */
-  ampc_real x[AMPC_QP_NV];  /**< Primal solution. */
-  ampc_real y[AMPC_QP_NC];  /**< Multipliers, toolkit sign: > 0 upper active, < 0 lower. */
-  int status;               /**< An ampc_qp_status. */
-  int iterations;           /**< Working-set changes of the last solve. */
+  ampc_real x[AMPC_QP_NV]; /**< Primal solution. */
+  ampc_real y[AMPC_QP_NC]; /**< Multipliers, toolkit sign: > 0 upper active, < 0 lower. */
+  int status;              /**< An ampc_qp_status. */
+  int iterations;          /**< Working-set changes of the last solve. */
   ampc_real primal_residual; /**< max(Ax - u, l - Ax, 0) at x. */
   ampc_real dual_residual;   /**< |Px + q + A'y|_inf at (x, y). */
 
   /* Factors and working set (internal). */
-  int factor_ok;                        /**< P factored and L^-T finite. */
-  ampc_real G[AMPC_QP_NV][AMPC_QP_NV];  /**< Lower Cholesky factor L of P. */
-  ampc_real J[AMPC_QP_NV][AMPC_QP_NV];  /**< L^-T Q. */
-  ampc_real R[AMPC_QP_NV][AMPC_QP_NV];  /**< Upper triangular, q x q in the corner. */
-  ampc_real row_norm[AMPC_QP_NC];       /**< |a_i|_2. */
-  ampc_real row_norm1[AMPC_QP_NC];      /**< |a_i|_1. */
-  signed char row_kind[AMPC_QP_NC];     /**< 0 ignored, 1 inequality, 2 equality. */
-  signed char set_aside[AMPC_QP_NC];    /**< Skipped for the rest of an inner solve. */
-  int position[AMPC_QP_NC];             /**< Place in the working set, or -1. */
-  int nact;                             /**< Size of the working set. */
-  int active_row[AMPC_QP_NV];           /**< Rows of the working set. */
-  signed char active_sign[AMPC_QP_NV];  /**< +1: a_i x >= l_i, -1: a_i x <= u_i. */
-  signed char active_eq[AMPC_QP_NV];    /**< 1 for equalities (never dropped). */
-  ampc_real mult[AMPC_QP_NV];           /**< Working-set multipliers (>= 0 ineq). */
-  int nwarm;                            /**< Rows of the next warm start. */
-  int warm_row[AMPC_QP_NC];             /**< Warm-start rows, in order. */
-  signed char warm_sign[AMPC_QP_NC];    /**< Their signs. */
+  int factor_ok;                       /**< P factored and L^-T finite. */
+  ampc_real G[AMPC_QP_NV][AMPC_QP_NV]; /**< Lower Cholesky factor L of P. */
+  ampc_real J[AMPC_QP_NV][AMPC_QP_NV]; /**< L^-T Q. */
+  ampc_real R[AMPC_QP_NV][AMPC_QP_NV]; /**< Upper triangular, q x q in the corner. */
+  ampc_real row_norm[AMPC_QP_NC];      /**< |a_i|_2. */
+  ampc_real row_norm1[AMPC_QP_NC];     /**< |a_i|_1. */
+  signed char row_kind[AMPC_QP_NC];    /**< 0 ignored, 1 inequality, 2 equality. */
+  signed char set_aside[AMPC_QP_NC];   /**< Skipped for the rest of an inner solve. */
+  int position[AMPC_QP_NC];            /**< Place in the working set, or -1. */
+  int nact;                            /**< Size of the working set. */
+  int active_row[AMPC_QP_NV];          /**< Rows of the working set. */
+  signed char active_sign[AMPC_QP_NV]; /**< +1: a_i x >= l_i, -1: a_i x <= u_i. */
+  signed char active_eq[AMPC_QP_NV];   /**< 1 for equalities (never dropped). */
+  ampc_real mult[AMPC_QP_NV];          /**< Working-set multipliers (>= 0 ineq). */
+  int nwarm;                           /**< Rows of the next warm start. */
+  int warm_row[AMPC_QP_NC];            /**< Warm-start rows, in order. */
+  signed char warm_sign[AMPC_QP_NC];   /**< Their signs. */
 
   /* Workspace. */
   ampc_real d[AMPC_QP_NV];
@@ -112,16 +112,21 @@ typedef struct {
   ampc_real ax[AMPC_QP_NC];
 } ampc_qp;
 
-/** Empties the working set and the warm start, and sets eps_abs 1e-6 and max_iterations 500 (QpSettings::ForMpc). */
+/** Empties the working set and the warm start, and sets eps_abs 1e-6 and max_iterations
+ * 500 (QpSettings::ForMpc). */
 void ampc_qp_init(ampc_qp* qp);
 
-/** Factors P (exact mode test, L^-T finite) and takes the row norms of A; call after P, A, n or m change; returns an ampc_qp_status (AMPC_QP_NOT_SOLVED when ready). */
+/** Factors P (exact mode test, L^-T finite) and takes the row norms of A; call after P,
+ * A, n or m change; returns an ampc_qp_status (AMPC_QP_NOT_SOLVED when ready). */
 int ampc_qp_factor(ampc_qp* qp);
 
-/** Sets the next solve's initial working set from multipliers y (m, toolkit sign), as the toolkit's WarmStart: y_i > 0 with a finite u_i: upper side, y_i < 0 with a finite l_i: lower side. */
+/** Sets the next solve's initial working set from multipliers y (m, toolkit sign), as the
+ * toolkit's WarmStart: y_i > 0 with a finite u_i: upper side, y_i < 0 with a finite l_i:
+ * lower side. */
 void ampc_qp_warm_start(ampc_qp* qp, const ampc_real* y);
 
-/** Solves the QP from the warm-start working set (by default the final working set of the previous solve) and returns qp->status; x, y, iterations and the residuals are set. */
+/** Solves the QP from the warm-start working set (by default the final working set of the
+ * previous solve) and returns qp->status; x, y, iterations and the residuals are set. */
 int ampc_qp_solve(ampc_qp* qp);
 
 #ifdef __cplusplus

@@ -43,7 +43,7 @@ inline MpcRuntimeSizes MpcRuntimeSizesOf(const AdaptiveMpcController& controller
 
 // The sizes this translation unit's ampc_mpc_config.h defines.
 inline MpcRuntimeSizes CompiledMpcRuntimeSizes() {
-  return {AMPC_MPC_NX, AMPC_MPC_NU, AMPC_MPC_NY,    AMPC_MPC_P,
+  return {AMPC_MPC_NX, AMPC_MPC_NU,    AMPC_MPC_NY, AMPC_MPC_P,
           AMPC_MPC_NB, AMPC_MPC_NGRID, AMPC_MPC_NS, AMPC_MPC_NC};
 }
 

@@ -55,7 +55,8 @@ TEST(QpDenseTest, MatchesTheActiveSetBackendOnRandomStrictlyConvexQps) {
   double worst = 0.0;
   int solved = 0;
   for (unsigned seed = 1; seed <= 200; ++seed) {
-    const testing::ManufacturedQp mq = StrictlyConvex(testing::MakeRandomQp(Options(seed)));
+    const testing::ManufacturedQp mq =
+        StrictlyConvex(testing::MakeRandomQp(Options(seed)));
     ASSERT_LE(mq.problem.n(), AMPC_QP_NV);
     ASSERT_LE(mq.problem.m(), AMPC_QP_NC);
     QpSettings settings = QpSettings::ForMpc();
@@ -90,7 +91,8 @@ TEST(QpDenseTest, MatchesTheActiveSetBackendOnRandomStrictlyConvexQps) {
   }
   EXPECT_EQ(solved, 200);
   RecordProperty("max_abs_x_difference", std::to_string(worst));
-  std::printf("C solver vs active_set over 200 QPs: max |x_C - x_toolkit| = %.3g\n", worst);
+  std::printf("C solver vs active_set over 200 QPs: max |x_C - x_toolkit| = %.3g\n",
+              worst);
 }
 
 TEST(QpDenseTest, ReportsInfeasibilityAndTheIterationBound) {

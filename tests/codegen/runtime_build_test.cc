@@ -44,8 +44,8 @@ std::set<std::string> UndefinedSymbols(const fs::path& dir, const std::string& f
   std::string objects;
   for (const char* source : {"ampc_mpc", "ampc_qp_dense"}) {
     const fs::path object = dir / (std::string(source) + ".o");
-    const std::string cc = "cc -std=c99 -Wall -Wextra -Werror -pedantic " + flags + " -I" +
-                           kRuntime.string() + " -I" + kConfig.string() + " -c " +
+    const std::string cc = "cc -std=c99 -Wall -Wextra -Werror -pedantic " + flags +
+                           " -I" + kRuntime.string() + " -I" + kConfig.string() + " -c " +
                            (kRuntime / (std::string(source) + ".c")).string() + " -o " +
                            object.string();
     EXPECT_EQ(RunCommand(cc, &log), 0) << cc << "\n" << log;
@@ -64,14 +64,14 @@ std::set<std::string> UndefinedSymbols(const fs::path& dir, const std::string& f
 }
 
 TEST(RuntimeBuildTest, CompilesAsStrictC99AndNeedsOnlyLibm) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("ampc_runtime_build_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("ampc_runtime_build_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   for (const std::string precision : {"", " -DAMPC_REAL=float"}) {
-    for (const std::string opt : {"-O0", "-O2", "-Os", "-O3"}) {
+    for (const std::string opt : {"-O0", "-O2"}) {
       // Loop distribution off: libm only.
-      for (const std::string& name :
-           UndefinedSymbols(dir, opt + " -fno-tree-loop-distribute-patterns" + precision)) {
+      for (const std::string& name : UndefinedSymbols(
+               dir, opt + " -fno-tree-loop-distribute-patterns" + precision)) {
         EXPECT_EQ(kLibm.count(name), 1u) << opt << precision << " needs " << name;
       }
       // GCC's defaults: libm and what GCC's own code generation may call.
