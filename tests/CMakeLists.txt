@@ -111,8 +111,9 @@ endfunction()
 function(ampc_add_mpc_runtime_test name runtime)
   add_executable(${name} codegen/mpc_runtime_test.cc)
   target_link_libraries(${name} PRIVATE
-    ampc::studies ${runtime} GTest::gtest GTest::gtest_main)
+    ampc::studies ${runtime} ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   ampc_target_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -122,6 +123,6 @@ target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
 ampc_add_mpc_runtime(ampc_mpc_runtime_fixed paper_fixed)
 
 ampc_add_test_suite(codegen
-  DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double)
+  DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double ${CMAKE_DL_LIBS})
 ampc_add_mpc_runtime_test(ampc_codegen_float_tests ampc_mpc_runtime_float)
 ampc_add_mpc_runtime_test(ampc_codegen_fixed_tests ampc_mpc_runtime_fixed)

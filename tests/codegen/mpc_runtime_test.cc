@@ -9,7 +9,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+
+#include <dlfcn.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -18,6 +24,7 @@
 #include "ampc/studies/engine/closed_loop.h"
 #include "ampc/studies/engine/study_config.h"
 #include "mpc_runtime_data.h"
+#include "run_command.h"
 
 namespace ampc {
 namespace {
@@ -323,6 +330,73 @@ TEST(MpcRuntimeTest, ReplaysWithClampingFallbacksAndReset) {
     EXPECT_LE(max_du, 1e-9);
     EXPECT_EQ(mismatched_fallbacks, 0);
   }
+}
+
+// What an exporter writes (MpcRuntimeSourcesOf: the config header and the data as a C
+// initializer) compiles with the runtime as strict C99 into a shared library, holds the
+// same bytes as the data filled in memory, and its runtime (dlopen) gives the same moves
+// as the one linked here on the recorded paper-scenario sequence.
+TEST(MpcRuntimeTest, GeneratedSourcesCompileAndRunAsTheFilledData) {
+  if constexpr (kFloat) GTEST_SKIP() << "the layout compiled here is double's";
+  namespace fs = std::filesystem;
+  const StudyConfig config;
+  ControllerContext context;
+  context.plant = config.plant;
+  const std::unique_ptr<CascadeController> built =
+      config.Settings(kController).Build(context);
+  const AdaptiveMpcController& mpc = dynamic_cast<const MpcCascade&>(*built).mpc();
+  const testing::MpcRuntimeSources src =
+      testing::MpcRuntimeSourcesOf(mpc, "ampc_generated");
+  const fs::path dir =
+      fs::temp_directory_path() / ("ampc_generated_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "ampc_mpc_config.h") << src.config_h;
+  std::ofstream(dir / "ampc_mpc_data.c") << src.data_c;
+  const fs::path runtime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
+  std::string log;
+  for (const char* precision : {"", " -DAMPC_REAL=float"}) {
+    const std::string cc =
+        "cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -fPIC -shared" +
+        std::string(precision) + " -I" + dir.string() + " -I" + runtime.string() + " " +
+        (dir / "ampc_mpc_data.c").string() + " " + (runtime / "ampc_mpc.c").string() +
+        " " + (runtime / "ampc_qp_dense.c").string() + " -lm -o " +
+        (dir / (*precision ? "libfloat.so" : "libdouble.so")).string();
+    ASSERT_EQ(testing::RunCommand(cc, &log), 0) << cc << "\n" << log;
+    EXPECT_EQ(log, "") << cc;
+  }
+  void* lib = dlopen((dir / "libdouble.so").c_str(), RTLD_NOW | RTLD_LOCAL);
+  ASSERT_NE(lib, nullptr) << dlerror();
+  const auto* generated = static_cast<const ampc_mpc_data*>(dlsym(lib, "ampc_generated"));
+  const auto init = reinterpret_cast<void (*)(ampc_mpc*, const ampc_mpc_data*)>(
+      dlsym(lib, "ampc_mpc_init"));
+  const auto step =
+      reinterpret_cast<int (*)(ampc_mpc*, const ampc_real*, const ampc_real*, ampc_real,
+                               ampc_real*)>(dlsym(lib, "ampc_mpc_step"));
+  ASSERT_TRUE(generated != nullptr && init != nullptr && step != nullptr);
+  static ampc_mpc_data filled;  // static: zeroed padding, as the compiled constant's
+  testing::FillMpcRuntimeData(mpc, &filled);
+  EXPECT_EQ(std::memcmp(generated, &filled, sizeof filled), 0);
+
+  const std::vector<MpcInput> inputs = RunShadow(config, config.scenario).inputs;
+  static ampc_mpc from_library, linked;
+  init(&from_library, generated);
+  ampc_mpc_init(&linked, &filled);
+  double max_du = 0.0;
+  for (const MpcInput& in : inputs) {
+    const ampc_real y = static_cast<ampc_real>(in.y);
+    const ampc_real r = static_cast<ampc_real>(in.reference);
+    const ampc_real rho = static_cast<ampc_real>(in.rho);
+    ampc_real u1 = 0, u2 = 0;
+    step(&from_library, &y, &r, rho, &u1);
+    ampc_mpc_step(&linked, &y, &r, rho, &u2);
+    max_du = std::max(max_du, static_cast<double>(std::abs(u1 - u2)));
+  }
+  std::printf(
+      "%s generated sources: %zu samples, max |u_library - u_linked| = %.3g N·m\n",
+      kController, inputs.size(), max_du);
+  EXPECT_LE(max_du, 1e-12);
+  dlclose(lib);
+  fs::remove_all(dir);
 }
 
 }  // namespace

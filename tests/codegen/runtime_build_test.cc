@@ -3,9 +3,6 @@
 // need nothing from outside but libm: their undefined symbols (nm -u) are checked
 // against libm's names (no malloc, free, printf, ...).
 
-#include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -15,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,15 +21,7 @@ namespace fs = std::filesystem;
 const fs::path kRuntime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
 const fs::path kConfig = fs::path(AMPC_TEST_DATA_DIR) / "codegen" / "paper";
 
-// Runs `command`, returning its exit status and its standard output.
-int RunCommand(const std::string& command, std::string* out) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 512> buffer{};
-  out->clear();
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) *out += buffer.data();
-  return pclose(pipe);
-}
+using ampc::testing::RunCommand;
 
 // libm's functions the runtime may call (tgmath.h picks the f-suffixed ones in float).
 const std::set<std::string> kLibm = {"sqrt", "sqrtf", "hypot", "hypotf", "fabs", "fabsf"};
