@@ -291,12 +291,12 @@ static void build_model_parts(ampc_mpc* c) {
         break;
       case AMPC_MPC_ROW_Y:
         for (k = 0; k < ND; ++k) qp->A[r][k] = c->su[a * NY + ch][k];
-        if (d->row_slack[r] >= 0) {
+        if (NS > 0 && d->row_slack[r] >= 0) {
           qp->A[r][ND + d->row_slack[r]] = d->row_upper[r] ? -RL(1) : RL(1);
         }
         break;
-      default:
-        qp->A[r][ND + a] = RL(1);
+      default: /* eps_a >= 0 (only with slacks) */
+        if (NS > 0) qp->A[r][ND + a] = RL(1);
         break;
     }
   }
