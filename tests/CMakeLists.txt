@@ -93,9 +93,9 @@ set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600 LABELS cli)
 # The exported adaptive MPC's C runtime (codegen/runtime/ampc_mpc.c, ampc_qp_dense.c),
 # compiled as strict C99 for the sizes of a test configuration header: ampc_lqg's
 # (tests/codegen/paper) in double and with AMPC_REAL=float, mpc_lqg's
-# (tests/codegen/paper_fixed) in double. ampc_codegen_tests holds every test of
-# tests/codegen (ampc_lqg, double); the float and the fixed-model builds run the MPC
-# comparison (mpc_runtime_test.cc) again.
+# (tests/codegen/paper_fixed) in double, and a MIMO problem's (tests/codegen/mimo).
+# ampc_codegen_tests holds every *_test.cc of tests/codegen (ampc_lqg, double); the float
+# and the fixed-model builds run the MPC comparison (mpc_runtime_test.cc) again.
 enable_language(C)
 function(ampc_add_mpc_runtime name config)
   add_library(${name} STATIC
@@ -108,21 +108,29 @@ function(ampc_add_mpc_runtime name config)
   target_compile_options(${name} PRIVATE -Wall -Wextra -Werror -pedantic)
   target_link_libraries(${name} PUBLIC m)
 endfunction()
-function(ampc_add_mpc_runtime_test name runtime)
-  add_executable(${name} codegen/mpc_runtime_test.cc)
+function(ampc_add_mpc_runtime_test name runtime source)
+  add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE
     ampc::studies ${runtime} ${CMAKE_DL_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE AMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   ampc_target_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    TEST_PREFIX "${name}.")
 endfunction()
 ampc_add_mpc_runtime(ampc_mpc_runtime_double paper)
 ampc_add_mpc_runtime(ampc_mpc_runtime_float paper)
 target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
 ampc_add_mpc_runtime(ampc_mpc_runtime_fixed paper_fixed)
+ampc_add_mpc_runtime(ampc_mpc_runtime_mimo mimo)
 
 ampc_add_test_suite(codegen
   DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double ${CMAKE_DL_LIBS})
-ampc_add_mpc_runtime_test(ampc_codegen_float_tests ampc_mpc_runtime_float)
-ampc_add_mpc_runtime_test(ampc_codegen_fixed_tests ampc_mpc_runtime_fixed)
+ampc_add_mpc_runtime_test(ampc_codegen_float_tests ampc_mpc_runtime_float
+  codegen/mpc_runtime_test.cc)
+ampc_add_mpc_runtime_test(ampc_codegen_fixed_tests ampc_mpc_runtime_fixed
+  codegen/mpc_runtime_test.cc)
+# Two inputs, two outputs, Δu bounds, move blocks, per-stage weights, kPerOutput slacks:
+# the problem features the cascades leave unused (not a *_test.cc: its own sizes).
+ampc_add_mpc_runtime_test(ampc_codegen_mimo_tests ampc_mpc_runtime_mimo
+  codegen/mimo/mimo_runtime_check.cc)
