@@ -30,9 +30,30 @@
  * -DAMPC_REAL=float). The QP has AMPC_MPC_NV = NB NU + NS variables.
  *
  * Data: an ampc_mpc_data (constant; may live in flash) that the exporter fills from
- * the toolkit's controller: the grid, the Kalman covariances, the weights per stage,
- * the bounds and the QP row layout with its warm-start shift maps. State and
- * workspace: an ampc_mpc, which the caller owns (static or on its stack).
+ * the toolkit's controller: the grid of augmented discrete models, the Kalman
+ * covariances, the weights per stage, the bounds, and the QP row layout with its
+ * warm-start shift maps (rows in the condensed builder's order: u bounds, du bounds,
+ * output bounds, eps >= 0). State and workspace: an ampc_mpc, which the caller owns
+ * (static or on its stack); the runtime keeps no static state, so several controllers
+ * of the same sizes may run side by side.
+ *
+ * Where it differs from the toolkit's controller:
+ * - the QP solver has the exact mode only (ampc_qp_dense.h): a Hessian that is not
+ *   well positive definite is AMPC_QP_NUMERICAL_ERROR and takes the fallback, where
+ *   the toolkit's backend would continue in its proximal loop; there is no time limit;
+ * - rho off the grid is always clamped (and flagged); with clamp = 0, where the
+ *   toolkit would throw, the step also returns AMPC_MPC_RHO_OUTSIDE; a non-finite rho
+ *   returns AMPC_MPC_BAD_RHO with u(k-1) held;
+ * - an innovation covariance that is not positive definite (the toolkit throws) makes
+ *   the estimate NaN, so the MPC takes its fallback until ampc_mpc_reset;
+ * - the reference is held over the horizon, u^r = 0, no measured disturbances, one
+ *   frozen model for all stages (as AdaptiveMpcController uses the MPC).
+ *
+ * Compilation: IEEE arithmetic is assumed (no -ffast-math: NaN tests and infinite
+ * bounds). At -O2 GCC may turn plain loops into calls of memset, memcpy or memmove;
+ * -fno-tree-loop-distribute-patterns keeps the objects' undefined symbols to libm's.
+ * In float the QP tolerance (qp_eps_abs) must suit single precision, about 1e-4 for
+ * the paper's problem, whose Hessian carries 2 rho_eps = 2e5 on its slack diagonal.
  */
 #ifndef AMPC_MPC_H_
 #define AMPC_MPC_H_

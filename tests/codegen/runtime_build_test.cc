@@ -4,6 +4,9 @@
 // against libm's names (no malloc, free, printf, ...).
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -71,6 +74,64 @@ TEST(RuntimeBuildTest, CompilesAsStrictC99AndNeedsOnlyLibm) {
             << opt << precision << " needs " << name;
       }
     }
+  }
+  fs::remove_all(dir);
+}
+
+// No recursion: the call graph GCC reports at -O0 (-fcallgraph-info, every call kept, the
+// static functions included) has no cycle.
+TEST(RuntimeBuildTest, CallGraphHasNoCycle) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("ampc_runtime_callgraph_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::map<std::string, std::vector<std::string>> calls;
+  int edges = 0;
+  for (const char* source : {"ampc_mpc", "ampc_qp_dense"}) {
+    std::string log;
+    const std::string cc = "cc -std=c99 -O0 -fcallgraph-info -I" + kRuntime.string() +
+                           " -I" + kConfig.string() + " -c " +
+                           (kRuntime / (std::string(source) + ".c")).string() + " -o " +
+                           (dir / (std::string(source) + ".o")).string();
+    ASSERT_EQ(RunCommand(cc, &log), 0) << cc << "\n" << log;
+    std::ifstream ci(dir / (std::string(source) + ".ci"));
+    ASSERT_TRUE(ci.good()) << "no call graph for " << source;
+    std::string line;
+    while (std::getline(ci, line)) {
+      // edge: { sourcename: "a" targetname: "b" label: "..." }
+      const auto field = [&line](const std::string& key) {
+        const std::size_t at = line.find(key + ": \"");
+        if (at == std::string::npos) return std::string();
+        const std::size_t from = at + key.size() + 3;
+        return line.substr(from, line.find('"', from) - from);
+      };
+      if (line.rfind("edge:", 0) != 0) continue;
+      // A static function is "FILE:name": the same name in either file is one node.
+      const auto node = [](std::string n) { return n.substr(n.rfind(':') + 1); };
+      calls[node(field("sourcename"))].push_back(node(field("targetname")));
+      ++edges;
+    }
+  }
+  EXPECT_GT(edges, 20);
+  std::map<std::string, int> state;  // 0 new, 1 on the path, 2 done
+  std::vector<std::string> path;
+  std::function<bool(const std::string&)> cycle = [&](const std::string& f) {
+    if (state[f] == 1) return true;
+    if (state[f] == 2) return false;
+    state[f] = 1;
+    path.push_back(f);
+    for (const std::string& g : calls[f]) {
+      if (cycle(g)) return true;
+    }
+    path.pop_back();
+    state[f] = 2;
+    return false;
+  };
+  for (const auto& [f, unused] : calls) {
+    std::string where;
+    if (cycle(f)) {
+      for (const std::string& p : path) where += p + " -> ";
+    }
+    EXPECT_EQ(where, "") << "recursion";
   }
   fs::remove_all(dir);
 }
