@@ -17,13 +17,13 @@ static int is_finite(ampc_real v) { return v == v && v - v == v - v; }
 
 static ampc_real nan_value(void) { return (ampc_real)NAN; }
 
-void ampc_mpc_init(ampc_mpc* c, const ampc_mpc_data* data) {
+void ampc_mpc_init(ampc_mpc_state* c, const ampc_mpc_data* data) {
   c->data = data;
   ampc_qp_init(&c->qp);
   ampc_mpc_reset(c);
 }
 
-void ampc_mpc_reset(ampc_mpc* c) {
+void ampc_mpc_reset(ampc_mpc_state* c) {
   int i, j;
   for (i = 0; i < NX; ++i) {
     c->x_pred[i] = RL(0);
@@ -54,10 +54,10 @@ void ampc_mpc_reset(ampc_mpc* c) {
   c->diag.rho_clamped_count = 0;
 }
 
-const ampc_mpc_diagnostics* ampc_mpc_diag(const ampc_mpc* c) { return &c->diag; }
+const ampc_mpc_diagnostics* ampc_mpc_diag(const ampc_mpc_state* c) { return &c->diag; }
 
 /* The model at rho (LpvModel::AtInto with clamping); returns whether rho was clamped. */
-static int interpolate(ampc_mpc* c, ampc_real rho) {
+static int interpolate(ampc_mpc_state* c, ampc_real rho) {
   const ampc_mpc_data* d = c->data;
   int i = 0, r, k, clamped;
   ampc_real s;
@@ -94,7 +94,7 @@ static int interpolate(ampc_mpc* c, ampc_real rho) {
 
 /* L = A P C' S^-1, M = P C' S^-1 with S = C P C' + R (ComputeGains); 0 when S is not
  * positive definite. */
-static int kalman_gains(ampc_mpc* c) {
+static int kalman_gains(ampc_mpc_state* c) {
   int i, j, k;
   for (i = 0; i < NX; ++i) {
     for (j = 0; j < NY; ++j) {
@@ -155,7 +155,7 @@ static int kalman_gains(ampc_mpc* c) {
 }
 
 /* x(k|k) from y (TimeVaryingKalmanFilter::Correct, gains already computed). */
-static void kalman_correct(ampc_mpc* c, const ampc_real* y) {
+static void kalman_correct(ampc_mpc_state* c, const ampc_real* y) {
   int i, k;
   for (i = 0; i < NY; ++i) {
     ampc_real s = y[i];
@@ -170,7 +170,7 @@ static void kalman_correct(ampc_mpc* c, const ampc_real* y) {
 }
 
 /* x(k+1|k) and P(k+1|k) (TimeVaryingKalmanFilter::Predict). */
-static void kalman_predict(ampc_mpc* c, const ampc_real* u) {
+static void kalman_predict(ampc_mpc_state* c, const ampc_real* u) {
   ampc_real ap[NX][NX], pn[NX][NX];
   int i, j, k;
   for (i = 0; i < NX; ++i) {
@@ -205,7 +205,7 @@ static void kalman_predict(ampc_mpc* c, const ampc_real* u) {
 
 /* S_x, S_u-1, S_u from one model for all stages, then P and the model rows of A
  * (CondensedMpcBuilder::UpdateModelParts). */
-static void build_model_parts(ampc_mpc* c) {
+static void build_model_parts(ampc_mpc_state* c) {
   const ampc_mpc_data* d = c->data;
   ampc_qp* qp = &c->qp;
   int i, r, k, col, b, j, cur = 0;
@@ -304,7 +304,7 @@ static void build_model_parts(ampc_mpc* c) {
 
 /* q, the constant r and the bounds for x(k|k), u(k-1) and the reference
  * (CondensedMpcBuilder::UpdateVectorParts). */
-static void build_vector_parts(ampc_mpc* c, const ampc_real* reference) {
+static void build_vector_parts(ampc_mpc_state* c, const ampc_real* reference) {
   const ampc_mpc_data* d = c->data;
   ampc_qp* qp = &c->qp;
   ampc_real r = RL(0);
@@ -366,7 +366,7 @@ static void build_vector_parts(ampc_mpc* c, const ampc_real* reference) {
 }
 
 /* The shifted warm start (MpcQpBuilder::ShiftSolution). */
-static void shift_solution(ampc_mpc* c) {
+static void shift_solution(ampc_mpc_state* c) {
   const ampc_mpc_data* d = c->data;
   int k;
   for (k = 0; k < NV; ++k) {
@@ -376,7 +376,7 @@ static void shift_solution(ampc_mpc* c) {
 }
 
 /* The plan from z: inputs, largest slack and cost (ExtractPlan). */
-static void extract_plan(ampc_mpc* c) {
+static void extract_plan(ampc_mpc_state* c) {
   const ampc_mpc_data* d = c->data;
   const ampc_qp* qp = &c->qp;
   ampc_real du[NP][NU];
@@ -406,7 +406,7 @@ static void extract_plan(ampc_mpc* c) {
 }
 
 /* MpcSolver::Fallback. */
-static void fallback(ampc_mpc* c, ampc_real* u) {
+static void fallback(ampc_mpc_state* c, ampc_real* u) {
   int j;
   ++c->diag.fallback_count;
   c->diag.slack = nan_value();
@@ -422,7 +422,7 @@ static void fallback(ampc_mpc* c, ampc_real* u) {
   }
 }
 
-static int all_finite(const ampc_mpc* c, const ampc_real* reference) {
+static int all_finite(const ampc_mpc_state* c, const ampc_real* reference) {
   int i, k;
   for (i = 0; i < NX; ++i) {
     if (!is_finite(c->x_filt[i])) return 0;
@@ -446,7 +446,7 @@ static int all_finite(const ampc_mpc* c, const ampc_real* reference) {
 }
 
 /* MpcSolver::Solve for this sample's model and vectors; writes u(k). */
-static void solve_mpc(ampc_mpc* c, const ampc_real* reference, ampc_real* u) {
+static void solve_mpc(ampc_mpc_state* c, const ampc_real* reference, ampc_real* u) {
   const ampc_mpc_data* d = c->data;
   ampc_qp* qp = &c->qp;
   int ok, k, finite_y;
@@ -491,7 +491,7 @@ static void solve_mpc(ampc_mpc* c, const ampc_real* reference, ampc_real* u) {
   }
 }
 
-int ampc_mpc_step(ampc_mpc* c, const ampc_real* y, const ampc_real* reference,
+int ampc_mpc_step(ampc_mpc_state* c, const ampc_real* y, const ampc_real* reference,
                   ampc_real rho, ampc_real* u) {
   int clamped, k, code = AMPC_MPC_OK;
   if (!is_finite(rho)) {

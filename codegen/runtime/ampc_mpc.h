@@ -16,7 +16,7 @@
  * the next input of the last successful plan while it has inputs left, else u(k-1);
  * (6) the filter's time update with the input applied.
  *
- * Configuration: ampc_mpc.h includes "ampc_mpc_config.h", which a generated export
+ * Configuration: ampc_mpc.h includes "ampc_config.h", which a generated export
  * (or a test) supplies; it must define the sizes
  *   AMPC_MPC_NX     states of the augmented model (plant states + disturbances)
  *   AMPC_MPC_NU     manipulated inputs
@@ -33,7 +33,7 @@
  * the toolkit's controller: the grid of augmented discrete models, the Kalman
  * covariances, the weights per stage, the bounds, and the QP row layout with its
  * warm-start shift maps (rows in the condensed builder's order: u bounds, du bounds,
- * output bounds, eps >= 0). State and workspace: an ampc_mpc, which the caller owns
+ * output bounds, eps >= 0). State and workspace: an ampc_mpc_state, which the caller owns
  * (static or on its stack); the runtime keeps no static state, so several controllers
  * of the same sizes may run side by side.
  *
@@ -91,7 +91,7 @@ enum {
   AMPC_MPC_BAD_RHO = 2 /**< rho not finite: u(k-1) held, the state not advanced. */
 };
 
-/** The constant description of one exported adaptive MPC (sizes from ampc_mpc_config.h).
+/** The constant description of one exported adaptive MPC (sizes from ampc_config.h).
  */
 typedef struct {
   ampc_real rho[AMPC_MPC_NGRID]; /**< Grid, strictly increasing. */
@@ -139,7 +139,7 @@ typedef struct {
 
 /** What one sample reports (the toolkit's MpcStepReport). */
 typedef struct {
-  int qp_status;         /**< ampc_qp_status of this sample's solve. */
+  int qp_status;         /**< AMPC_QP_* outcome of this sample's solve. */
   int iterations;        /**< Working-set changes of this sample's solve. */
   ampc_real slack;       /**< Largest slack of the plan applied (NaN on a fallback). */
   ampc_real cost;        /**< J of eq. 23 at the new plan (NaN on a fallback). */
@@ -194,24 +194,24 @@ typedef struct {
   ampc_real z_warm[AMPC_MPC_NV];             /**< Shift workspace. */
   ampc_real y_warm[AMPC_MPC_NC];             /**< Shift workspace. */
   ampc_mpc_diagnostics diag;                 /**< The last step's report. */
-} ampc_mpc;
+} ampc_mpc_state;
 
 /** Binds the controller to its data, empties the QP's working set and resets it
  * (ampc_mpc_reset). */
-void ampc_mpc_init(ampc_mpc* c, const ampc_mpc_data* data);
+void ampc_mpc_init(ampc_mpc_state* c, const ampc_mpc_data* data);
 
 /** Restarts the estimator at x(0|-1) = 0, P(0|-1) = p0 I, u(-1) = 0, and forgets the
  * plan, the shifted warm start and the counters (the QP's last working set stays its next
  * start, as in the toolkit). */
-void ampc_mpc_reset(ampc_mpc* c);
+void ampc_mpc_reset(ampc_mpc_state* c);
 
 /** One sample: y (NY) measured at k, the reference r (NY, held over the horizon), rho(k);
  * writes u(k) (NU) and returns an AMPC_MPC_* code. */
-int ampc_mpc_step(ampc_mpc* c, const ampc_real* y, const ampc_real* reference,
+int ampc_mpc_step(ampc_mpc_state* c, const ampc_real* y, const ampc_real* reference,
                   ampc_real rho, ampc_real* u);
 
 /** The last step's diagnostics. */
-const ampc_mpc_diagnostics* ampc_mpc_diag(const ampc_mpc* c);
+const ampc_mpc_diagnostics* ampc_mpc_diag(const ampc_mpc_state* c);
 
 #ifdef __cplusplus
 }

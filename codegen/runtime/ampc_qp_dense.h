@@ -21,7 +21,7 @@
  *
  * Sizes: the arrays are fixed at AMPC_QP_NV variables and AMPC_QP_NC constraints
  * (compile-time constants, by default the MPC's NB NU + NS and NC of
- * ampc_mpc_config.h); a problem may use n <= AMPC_QP_NV and m <= AMPC_QP_NC of them.
+ * ampc_config.h); a problem may use n <= AMPC_QP_NV and m <= AMPC_QP_NC of them.
  *
  * Precision: every number is an AMPC_REAL (double unless the configuration header or
  * the compiler command line defines it, e.g. -DAMPC_REAL=float).
@@ -29,7 +29,7 @@
 #ifndef AMPC_QP_DENSE_H_
 #define AMPC_QP_DENSE_H_
 
-#include "ampc_mpc_config.h"
+#include "ampc_config.h"
 
 #ifndef AMPC_REAL
 #define AMPC_REAL double /**< The arithmetic type: double or float. */
@@ -49,19 +49,25 @@
 extern "C" {
 #endif
 
+#ifndef AMPC_REAL_H /* the export's ampc_real.h, included first, has declared it */
 /** The arithmetic type of the runtime (AMPC_REAL). */
 typedef AMPC_REAL ampc_real;
+#endif
 
-/** The outcome of ampc_qp_solve (the toolkit's QpStatus names). */
-typedef enum {
-  AMPC_QP_NOT_SOLVED = 0,        /**< No solve yet. */
-  AMPC_QP_SOLVED = 1,            /**< Residuals within eps_abs. */
-  AMPC_QP_SOLVED_INACCURATE = 2, /**< Residuals within 1000 eps_abs only. */
-  AMPC_QP_PRIMAL_INFEASIBLE = 3, /**< A violated row cannot be made to hold. */
-  AMPC_QP_MAX_ITERATIONS = 4,    /**< max_iterations working-set changes. */
-  AMPC_QP_NUMERICAL_ERROR = 5,   /**< P not (well) positive definite, or residuals off. */
-  AMPC_QP_INVALID_INPUT = 6      /**< Sizes out of range or a NaN in the data. */
-} ampc_qp_status;
+/* Outcomes of ampc_qp_solve: the values of the toolkit's QpStatus (in its order), the
+ * same macros as the exported controller's ampc_controller.h (a repeated identical
+ * definition is allowed; a different one is an error). AMPC_QP_DUAL_INFEASIBLE and
+ * AMPC_QP_TIME_LIMIT are never returned here. */
+#define AMPC_QP_NOT_SOLVED 0        /**< No solve yet. */
+#define AMPC_QP_SOLVED 1            /**< Residuals within eps_abs. */
+#define AMPC_QP_SOLVED_INACCURATE 2 /**< Residuals within 1000 eps_abs only. */
+#define AMPC_QP_PRIMAL_INFEASIBLE 3 /**< A violated row cannot be made to hold. */
+#define AMPC_QP_DUAL_INFEASIBLE 4   /**< (Unbounded: impossible with P > 0.) */
+#define AMPC_QP_MAX_ITERATIONS 5    /**< max_iterations working-set changes. */
+#define AMPC_QP_TIME_LIMIT 6        /**< (No time limit here.) */
+#define AMPC_QP_NUMERICAL_ERROR \
+  7                             /**< P not (well) positive definite, or residuals off. */
+#define AMPC_QP_INVALID_INPUT 8 /**< Sizes out of range or a NaN in the data. */
 
 /** The problem, the factors, the working set and the workspace of one dense QP. */
 typedef struct {
@@ -79,7 +85,7 @@ typedef struct {
   /* Solution of the last ampc_qp_solve. */
   ampc_real x[AMPC_QP_NV]; /**< Primal solution. */
   ampc_real y[AMPC_QP_NC]; /**< Multipliers, toolkit sign: > 0 upper active, < 0 lower. */
-  int status;              /**< An ampc_qp_status. */
+  int status;              /**< An AMPC_QP_* outcome. */
   int iterations;          /**< Working-set changes of the last solve. */
   ampc_real primal_residual; /**< max(Ax - u, l - Ax, 0) at x. */
   ampc_real dual_residual;   /**< |Px + q + A'y|_inf at (x, y). */
@@ -117,7 +123,7 @@ typedef struct {
 void ampc_qp_init(ampc_qp* qp);
 
 /** Factors P (exact mode test, L^-T finite) and takes the row norms of A; call after P,
- * A, n or m change; returns an ampc_qp_status (AMPC_QP_NOT_SOLVED when ready). */
+ * A, n or m change; returns AMPC_QP_NOT_SOLVED when ready, else the AMPC_QP_* failure. */
 int ampc_qp_factor(ampc_qp* qp);
 
 /** Sets the next solve's initial working set from multipliers y (m, toolkit sign), as the

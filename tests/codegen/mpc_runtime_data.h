@@ -3,7 +3,7 @@
 // The C runtime's data (codegen/runtime/ampc_mpc.h) from a toolkit AdaptiveMpcController:
 // MpcRuntimeTablesOf takes every number the runtime needs from the controller, once;
 // FillMpcRuntimeData copies them into an ampc_mpc_data of this translation unit's
-// ampc_mpc_config.h, and MpcRuntimeSourcesOf writes them as C99 (the config header and a
+// ampc_config.h, and MpcRuntimeSourcesOf writes them as C99 (the config header and a
 // const ampc_mpc_data initializer), as an exporter does. Test helper, header only.
 
 #include <algorithm>
@@ -23,7 +23,7 @@
 
 namespace ampc::testing {
 
-// The macros of ampc_mpc_config.h for a controller.
+// The macros of ampc_config.h for a controller.
 struct MpcRuntimeSizes {
   int nx = 0, nu = 0, ny = 0, p = 0, nb = 0, ngrid = 0, ns = 0, nc = 0;
   bool operator==(const MpcRuntimeSizes&) const = default;
@@ -159,7 +159,7 @@ inline MpcRuntimeSizes MpcRuntimeSizesOf(const AdaptiveMpcController& controller
   return MpcRuntimeTablesOf(controller).sizes;
 }
 
-// The sizes this translation unit's ampc_mpc_config.h defines.
+// The sizes this translation unit's ampc_config.h defines.
 inline MpcRuntimeSizes CompiledMpcRuntimeSizes() {
   return {AMPC_MPC_NX, AMPC_MPC_NU,    AMPC_MPC_NY, AMPC_MPC_P,
           AMPC_MPC_NB, AMPC_MPC_NGRID, AMPC_MPC_NS, AMPC_MPC_NC};
@@ -173,7 +173,7 @@ inline void FillMpcRuntimeData(const AdaptiveMpcController& controller,
   const MpcRuntimeSizes& s = t.sizes;
   if (!(s == CompiledMpcRuntimeSizes())) {
     throw std::invalid_argument(
-        "FillMpcRuntimeData: ampc_mpc_config.h does not match the controller (nx " +
+        "FillMpcRuntimeData: ampc_config.h does not match the controller (nx " +
         std::to_string(s.nx) + ", nu " + std::to_string(s.nu) + ", ny " +
         std::to_string(s.ny) + ", p " + std::to_string(s.p) + ", nb " +
         std::to_string(s.nb) + ", grid " + std::to_string(s.ngrid) + ", ns " +
@@ -219,7 +219,7 @@ inline void FillMpcRuntimeData(const AdaptiveMpcController& controller,
 
 // A generated export's two files for the runtime.
 struct MpcRuntimeSources {
-  std::string config_h;  // ampc_mpc_config.h: the sizes
+  std::string config_h;  // ampc_config.h: the sizes
   std::string data_c;    // `const ampc_mpc_data SYMBOL = {...};`
 };
 
@@ -269,7 +269,7 @@ inline MpcRuntimeSources MpcRuntimeSourcesOf(const AdaptiveMpcController& contro
   MpcRuntimeSources out;
   std::ostringstream h;
   h << "/* Sizes of the exported adaptive MPC (generated). */\n"
-    << "#ifndef AMPC_MPC_CONFIG_H_\n#define AMPC_MPC_CONFIG_H_\n"
+    << "#ifndef AMPC_CONFIG_H_\n#define AMPC_CONFIG_H_\n"
     << "#define AMPC_MPC_NX " << s.nx << "\n#define AMPC_MPC_NU " << s.nu
     << "\n#define AMPC_MPC_NY " << s.ny << "\n#define AMPC_MPC_P " << s.p
     << "\n#define AMPC_MPC_NB " << s.nb << "\n#define AMPC_MPC_NGRID " << s.ngrid

@@ -122,7 +122,7 @@ class ShadowCascade final : public CascadeController {
   bool drive_;
   double torque_limit_;
   ampc_mpc_data data_{};
-  ampc_mpc c_{};
+  ampc_mpc_state c_{};
 };
 
 Comparison RunShadow(const StudyConfig& config, const Scenario& scenario,
@@ -165,13 +165,13 @@ TEST(MpcRuntimeTest, SizesOfTheExportedPaperController) {
   const auto& mpc = dynamic_cast<const MpcCascade&>(*c).mpc();
   EXPECT_TRUE(testing::MpcRuntimeSizesOf(mpc) == testing::CompiledMpcRuntimeSizes());
   std::printf(
-      "%s sizeof (%s): ampc_mpc_data %zu B (constant), ampc_mpc %zu B (state + "
+      "%s sizeof (%s): ampc_mpc_data %zu B (constant), ampc_mpc_state %zu B (state + "
       "workspace, "
       "of "
       "which ampc_qp %zu B)\n",
-      kController, kFloat ? "float" : "double", sizeof(ampc_mpc_data), sizeof(ampc_mpc),
-      sizeof(ampc_qp));
-  EXPECT_LE(sizeof(ampc_mpc_data) + sizeof(ampc_mpc), 16u * 1024u);
+      kController, kFloat ? "float" : "double", sizeof(ampc_mpc_data),
+      sizeof(ampc_mpc_state), sizeof(ampc_qp));
+  EXPECT_LE(sizeof(ampc_mpc_data) + sizeof(ampc_mpc_state), 16u * 1024u);
 }
 
 // The paper scenario (200 s, full plant, payload step at 100 s) as the study runs it.
@@ -277,7 +277,7 @@ TEST(MpcRuntimeTest, ReplaysWithClampingFallbacksAndReset) {
                                                : std::vector<double>{config.plant.rho()}),
       st);
   static ampc_mpc_data data;
-  static ampc_mpc c;
+  static ampc_mpc_state c;
   testing::FillMpcRuntimeData(toolkit, &data);
   ASSERT_EQ(data.clamp, kAdaptive ? 1 : 0);
   ASSERT_EQ(data.qp_max_iterations, 2);
@@ -350,7 +350,7 @@ TEST(MpcRuntimeTest, GeneratedSourcesCompileAndRunAsTheFilledData) {
   const fs::path dir =
       fs::temp_directory_path() / ("ampc_generated_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::ofstream(dir / "ampc_mpc_config.h") << src.config_h;
+  std::ofstream(dir / "ampc_config.h") << src.config_h;
   std::ofstream(dir / "ampc_mpc_data.c") << src.data_c;
   const fs::path runtime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
   std::string log;
@@ -367,18 +367,18 @@ TEST(MpcRuntimeTest, GeneratedSourcesCompileAndRunAsTheFilledData) {
   void* lib = dlopen((dir / "libdouble.so").c_str(), RTLD_NOW | RTLD_LOCAL);
   ASSERT_NE(lib, nullptr) << dlerror();
   const auto* generated = static_cast<const ampc_mpc_data*>(dlsym(lib, "ampc_generated"));
-  const auto init = reinterpret_cast<void (*)(ampc_mpc*, const ampc_mpc_data*)>(
+  const auto init = reinterpret_cast<void (*)(ampc_mpc_state*, const ampc_mpc_data*)>(
       dlsym(lib, "ampc_mpc_init"));
   const auto step =
-      reinterpret_cast<int (*)(ampc_mpc*, const ampc_real*, const ampc_real*, ampc_real,
-                               ampc_real*)>(dlsym(lib, "ampc_mpc_step"));
+      reinterpret_cast<int (*)(ampc_mpc_state*, const ampc_real*, const ampc_real*,
+                               ampc_real, ampc_real*)>(dlsym(lib, "ampc_mpc_step"));
   ASSERT_TRUE(generated != nullptr && init != nullptr && step != nullptr);
   static ampc_mpc_data filled;  // static: zeroed padding, as the compiled constant's
   testing::FillMpcRuntimeData(mpc, &filled);
   EXPECT_EQ(std::memcmp(generated, &filled, sizeof filled), 0);
 
   const std::vector<MpcInput> inputs = RunShadow(config, config.scenario).inputs;
-  static ampc_mpc from_library, linked;
+  static ampc_mpc_state from_library, linked;
   init(&from_library, generated);
   ampc_mpc_init(&linked, &filled);
   double max_du = 0.0;

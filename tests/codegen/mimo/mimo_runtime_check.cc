@@ -3,7 +3,7 @@
 // move blocks, per-stage weights and an input weight, a soft output bound with one slack
 // for all stages (kPerOutput) and a hard one, on a seeded random discrete LPV model fed
 // seeded random measurements, references and ρ (beyond the grid, clamped). Built with
-// tests/codegen/mimo/ampc_mpc_config.h (ampc_codegen_mimo_tests).
+// tests/codegen/mimo/ampc_config.h (ampc_codegen_mimo_tests).
 
 #include <algorithm>
 #include <cmath>
@@ -76,7 +76,7 @@ TEST(MimoRuntimeTest, FollowsAdaptiveMpcControllerOnARandomLpvModel) {
                                {1.0, RandomModel(&rng, 0.8), {}, {}}});
   AdaptiveMpcController toolkit(model, Settings());
   static ampc_mpc_data data;
-  static ampc_mpc c;
+  static ampc_mpc_state c;
   testing::FillMpcRuntimeData(toolkit, &data);
   ampc_mpc_init(&c, &data);
 

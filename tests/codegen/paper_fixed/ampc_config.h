@@ -1,10 +1,10 @@
 /*
- * ampc_mpc_config.h for the tests: the sizes of the paper's MPC/LQG inner loop
- * (mpc_lqg's defaults: as ampc_lqg's in tests/codegen/paper/ampc_mpc_config.h, but one
+ * ampc_config.h for the tests: the sizes of the paper's MPC/LQG inner loop
+ * (mpc_lqg's defaults: as ampc_lqg's in tests/codegen/paper/ampc_config.h, but one
  * model at the nominal rho, not scheduled).
  */
-#ifndef AMPC_MPC_CONFIG_H_
-#define AMPC_MPC_CONFIG_H_
+#ifndef AMPC_CONFIG_H_
+#define AMPC_CONFIG_H_
 
 #define AMPC_MPC_NX 5
 #define AMPC_MPC_NU 1
@@ -15,4 +15,4 @@
 #define AMPC_MPC_NS 10
 #define AMPC_MPC_NC 32 /* 2 torque rows, 20 theta rows, 10 slack rows */
 
-#endif /* AMPC_MPC_CONFIG_H_ */
+#endif /* AMPC_CONFIG_H_ */

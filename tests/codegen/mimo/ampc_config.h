@@ -1,11 +1,11 @@
 /*
- * ampc_mpc_config.h for the MIMO check (tests/codegen/mimo/mimo_runtime_check.cc): two
+ * ampc_config.h for the MIMO check (tests/codegen/mimo/mimo_runtime_check.cc): two
  * manipulated inputs and one disturbance on three plant states, two outputs, p = 8,
  * move blocks {1, 2, 5}, two grid points; u and du bounds on both inputs, output 0 soft
  * on both sides with one slack for all stages, output 1 hard above.
  */
-#ifndef AMPC_MPC_CONFIG_H_
-#define AMPC_MPC_CONFIG_H_
+#ifndef AMPC_CONFIG_H_
+#define AMPC_CONFIG_H_
 
 #define AMPC_MPC_NX 4
 #define AMPC_MPC_NU 2
@@ -16,4 +16,4 @@
 #define AMPC_MPC_NS 1
 #define AMPC_MPC_NC 37 /* 6 u rows, 6 du rows, 24 output rows, 1 slack row */
 
-#endif /* AMPC_MPC_CONFIG_H_ */
+#endif /* AMPC_CONFIG_H_ */
