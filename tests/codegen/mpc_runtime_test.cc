@@ -39,7 +39,7 @@ struct MpcInput {
   double y = 0.0, reference = 0.0, rho = 0.0;
 };
 
-struct Comparison {
+struct RuntimeComparison {
   std::vector<MpcInput> inputs;  // what the toolkit's MPC was fed
   int samples = 0;
   double max_du = 0.0;  // max |u_C − u_toolkit|, N·m
@@ -57,8 +57,8 @@ class ShadowCascade final : public CascadeController {
  public:
   // With `drive`, the C runtime's move (clamped to the torque limit) is applied instead
   // of the toolkit's: the closed loop runs on the exported controller.
-  ShadowCascade(std::unique_ptr<CascadeController> inner, Comparison* out, bool drive,
-                double torque_limit)
+  ShadowCascade(std::unique_ptr<CascadeController> inner, RuntimeComparison* out,
+                bool drive, double torque_limit)
       : inner_(std::move(inner)),
         cascade_(dynamic_cast<MpcCascade&>(*inner_)),
         out_(out),
@@ -82,7 +82,7 @@ class ShadowCascade final : public CascadeController {
     ampc_real u = 0;
     EXPECT_EQ(ampc_mpc_step(&c_, &y, &r, static_cast<ampc_real>(m.rho), &u), AMPC_MPC_OK);
     const ampc_mpc_diagnostics& d = *ampc_mpc_diag(&c_);
-    Comparison& o = *out_;
+    RuntimeComparison& o = *out_;
     const double du = std::abs(static_cast<double>(u) - report.u(0));
     if (du > o.max_du) {
       o.max_du = du;
@@ -118,20 +118,20 @@ class ShadowCascade final : public CascadeController {
  private:
   std::unique_ptr<CascadeController> inner_;
   MpcCascade& cascade_;
-  Comparison* out_;
+  RuntimeComparison* out_;
   bool drive_;
   double torque_limit_;
   ampc_mpc_data data_{};
   ampc_mpc_state c_{};
 };
 
-Comparison RunShadow(const StudyConfig& config, const Scenario& scenario,
-                     bool drive = false, ClosedLoopResult* result = nullptr) {
+RuntimeComparison RunShadow(const StudyConfig& config, const Scenario& scenario,
+                            bool drive = false, ClosedLoopResult* result = nullptr) {
   ControllerContext context;
   context.plant = config.plant;
   context.ts = scenario.ts;
   context.torque_limit = scenario.torque_limit;
-  Comparison cmp;
+  RuntimeComparison cmp;
   ShadowCascade shadow(config.Settings(kController).Build(context), &cmp, drive,
                        scenario.torque_limit);
   ClosedLoopResult r = RunClosedLoop(config.plant, scenario, shadow, config.integration);
@@ -141,7 +141,7 @@ Comparison RunShadow(const StudyConfig& config, const Scenario& scenario,
   return cmp;
 }
 
-void Print(const char* what, const Comparison& c) {
+void Print(const char* what, const RuntimeComparison& c) {
   std::printf(
       "%s %s (%s): %d samples, max |u_C - u_toolkit| = %.3g N·m (sample %d), max slack "
       "diff "
@@ -177,7 +177,7 @@ TEST(MpcRuntimeTest, SizesOfTheExportedPaperController) {
 // The paper scenario (200 s, full plant, payload step at 100 s) as the study runs it.
 TEST(MpcRuntimeTest, FollowsTheToolkitMpcOverThePaperScenario) {
   const StudyConfig config;
-  const Comparison c = RunShadow(config, config.scenario);
+  const RuntimeComparison c = RunShadow(config, config.scenario);
   Print("paper scenario", c);
   if constexpr (kFloat) {
     EXPECT_LE(c.max_du, 0.05);  // float: stated, bounded loosely
@@ -202,7 +202,7 @@ TEST(MpcRuntimeTest, FollowsTheToolkitMpcWithActiveConstraints) {
   ampc::ControllerSettings settings = config.Settings(kController);
   settings.SetNumber("theta_bound", 0.03);
   config.sections.insert_or_assign(kController, settings);
-  const Comparison c = RunShadow(config, s);
+  const RuntimeComparison c = RunShadow(config, s);
   Print("active constraints", c);
   if constexpr (kFloat) {
     EXPECT_LE(c.max_du, 0.05);
