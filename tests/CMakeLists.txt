@@ -124,8 +124,13 @@ target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
 ampc_add_mpc_runtime(ampc_mpc_runtime_fixed paper_fixed)
 ampc_add_mpc_runtime(ampc_mpc_runtime_mimo mimo)
 
-ampc_add_test_suite(codegen
-  DEPS ampc::studies yaml-cpp ampc_mpc_runtime_double ${CMAKE_DL_LIBS})
+# The codegen suite may be declared above already (the export's tests): then the
+# runtime's tests, in the same folder, join it with what they link.
+if(NOT TARGET ampc_codegen_tests)
+  ampc_add_test_suite(codegen DEPS ampc::studies)
+endif()
+target_link_libraries(ampc_codegen_tests PRIVATE
+  yaml-cpp ampc_mpc_runtime_double ${CMAKE_DL_LIBS})
 ampc_add_mpc_runtime_test(ampc_codegen_float_tests ampc_mpc_runtime_float
   codegen/mpc_runtime_test.cc)
 ampc_add_mpc_runtime_test(ampc_codegen_fixed_tests ampc_mpc_runtime_fixed
