@@ -149,9 +149,14 @@ std::shared_ptr<const ExportedCode> ExportedCode::Load(
   TempFolder temp;
   const std::filesystem::path library = temp.path() / "libampc_exported.so";
   const std::filesystem::path log = temp.path() / "cc.log";
-  std::vector<std::string> argv = {
-      "cc", "-std=c99",      "-O2", "-fPIC",         "-shared",
-      "-I", source.string(), "-o",  library.string()};
+  // -Bsymbolic: the library's own calls bind inside it, whatever else the process
+  // defines.
+  std::vector<std::string> argv = {"cc",    "-std=c99", "-O2",
+                                   "-fPIC", "-shared",  "-Wl,-Bsymbolic"};
+  for (const std::string& a :
+       {std::string("-I"), source.string(), std::string("-o"), library.string()}) {
+    argv.push_back(a);
+  }
   int c_files = 0;
   for (const auto& p : sources) {
     if (p.extension() == ".c") {
