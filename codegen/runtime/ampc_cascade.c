@@ -26,7 +26,7 @@ void ampc_reset(ampc_controller* c) {
 #elif AMPC_INNER_LOOP == AMPC_LOOP_LQG
   ampc_lqg_loop_reset(&c->inner, &ampc_inner_data);
 #else
-  ampc_mpc_reset(&c->inner, &ampc_inner_data);
+  ampc_mpc_reset(&c->inner);
 #endif
   c->diagnostics.theta_ref = AMPC_R(0.0);
   c->diagnostics.qp_status = AMPC_QP_NOT_SOLVED;
@@ -37,7 +37,12 @@ void ampc_reset(ampc_controller* c) {
   c->diagnostics.steps = 0;
 }
 
-void ampc_init(ampc_controller* c) { ampc_reset(c); }
+void ampc_init(ampc_controller* c) {
+#if AMPC_INNER_LOOP == AMPC_LOOP_MPC
+  ampc_mpc_init(&c->inner, &ampc_inner_data); /* binds the data, then resets */
+#endif
+  ampc_reset(c);
+}
 
 int ampc_step(ampc_controller* c, const ampc_real* measurement,
               const ampc_real* reference, const ampc_real* scheduling,
@@ -61,10 +66,18 @@ int ampc_step(ampc_controller* c, const ampc_real* measurement,
   output[0] = ampc_lqg_loop_step(&c->inner, &ampc_inner_data, theta_ref, theta);
   (void)scheduling;
 #else
-  /* The MPC lean loop (ampc_mpc.h): the torque from theta_ref, theta and rho; it fills
-   * the QP fields of the diagnostics. */
-  output[0] = ampc_mpc_step(&c->inner, &ampc_inner_data, theta_ref, theta, scheduling[0],
-                            &c->diagnostics);
+  {
+    /* The MPC lean loop (ampc_mpc.h): the torque from theta, theta_ref (held over the
+     * horizon) and rho, and its report. */
+    const ampc_mpc_diagnostics* d;
+    ampc_mpc_step(&c->inner, &theta, &theta_ref, scheduling[0], output);
+    d = ampc_mpc_diag(&c->inner);
+    c->diagnostics.qp_status = d->qp_status;
+    c->diagnostics.qp_iterations = d->iterations;
+    c->diagnostics.slack = d->slack;
+    c->diagnostics.fallback = d->fallback != 0;
+    c->diagnostics.rho_clamped = d->rho_clamped;
+  }
 #endif
   c->diagnostics.theta_ref = theta_ref;
   ++c->diagnostics.steps;
