@@ -246,6 +246,38 @@ TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
   }
 }
 
+// The cascade's MPC lean-loop branch (not emitted by the exporter yet) compiles strictly
+// against the MPC runtime with the paper's AMPC/LQG sizes, in double and float.
+TEST(ExportTest, TheMpcLeanLoopBranchCompilesAgainstTheMpcRuntime) {
+  ScratchFolder dir("mpc_branch");
+  const fs::path runtime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
+  {
+    std::ofstream(dir.path() / "ampc_config.h")
+        << "#ifndef AMPC_CONFIG_H\n#define AMPC_CONFIG_H\n"
+           "#define AMPC_CONTROLLER_NAME \"ampc_lqg\"\n"
+           "#define AMPC_CONTROLLER_KIND AMPC_KIND_AMPC_LQG\n"
+           "#define AMPC_OUTER_LOOP AMPC_LOOP_LQG\n#define AMPC_INNER_LOOP "
+           "AMPC_LOOP_MPC\n"
+           "#define AMPC_TS 0.01\n#define AMPC_TORQUE_LIMIT 15\n"
+           "#define AMPC_OUTER_OUTPUT_SCALE 1\n#define AMPC_LQG_MAX_NX 2\n"
+           "#define AMPC_MPC_NX 5\n#define AMPC_MPC_NU 1\n#define AMPC_MPC_NY 1\n"
+           "#define AMPC_MPC_P 10\n#define AMPC_MPC_NB 2\n#define AMPC_MPC_NGRID 3\n"
+           "#define AMPC_MPC_NS 10\n#define AMPC_MPC_NC 32\n#endif\n";
+  }
+  std::string log;
+  for (const char* real : {"double", "float"}) {
+    for (const char* unit : {"ampc_cascade.c", "ampc_mpc.c", "ampc_qp_dense.c"}) {
+      EXPECT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -DAMPC_REAL=" +
+                          std::string(real) + " -I " + dir.path().string() + " -I " +
+                          runtime.string() + " -c " + (runtime / unit).string() + " -o " +
+                          (dir.path() / "unit.o").string(),
+                      &log),
+                0)
+          << real << " " << unit << ": " << log;
+    }
+  }
+}
+
 TEST(ExportTest, RefusesWhatItCannotExportAndWritesNothing) {
   ScratchFolder dir("refuse");
   const fs::path out = dir.path() / "c";
