@@ -146,7 +146,7 @@ function(ampc_add_mpc_runtime_test name runtime source)
 endfunction()
 ampc_add_mpc_runtime(ampc_mpc_runtime_double paper)
 ampc_add_mpc_runtime(ampc_mpc_runtime_float paper)
-target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float)
+target_compile_definitions(ampc_mpc_runtime_float PUBLIC AMPC_REAL=float AMPC_RUNTIME_FLOAT=1)
 ampc_add_mpc_runtime(ampc_mpc_runtime_fixed paper_fixed)
 ampc_add_mpc_runtime(ampc_mpc_runtime_mimo mimo)
 

@@ -332,12 +332,12 @@ TEST(MpcRuntimeTest, ReplaysWithClampingFallbacksAndReset) {
   }
 }
 
+#if !defined(AMPC_RUNTIME_FLOAT)  // the layout this test writes is double's
 // What an exporter writes (MpcRuntimeSourcesOf: the config header and the data as a C
 // initializer) compiles with the runtime as strict C99 into a shared library, holds the
 // same bytes as the data filled in memory, and its runtime (dlopen) gives the same moves
 // as the one linked here on the recorded paper-scenario sequence.
 TEST(MpcRuntimeTest, GeneratedSourcesCompileAndRunAsTheFilledData) {
-  if constexpr (kFloat) GTEST_SKIP() << "the layout compiled here is double's";
   namespace fs = std::filesystem;
   const StudyConfig config;
   ControllerContext context;
@@ -398,6 +398,7 @@ TEST(MpcRuntimeTest, GeneratedSourcesCompileAndRunAsTheFilledData) {
   dlclose(lib);
   fs::remove_all(dir);
 }
+#endif  // !AMPC_RUNTIME_FLOAT
 
 }  // namespace
 }  // namespace ampc
