@@ -4,7 +4,8 @@
 # folder to export.
 set(_ampc_runtime_files
   ampc_real.h ampc_controller.h ampc_cascade_data.h ampc_cascade.c
-  ampc_pid.h ampc_pid.c ampc_lqg_loop.h ampc_lqg_loop.c)
+  ampc_pid.h ampc_pid.c ampc_lqg_loop.h ampc_lqg_loop.c
+  ampc_qp_dense.h ampc_qp_dense.c ampc_mpc.h ampc_mpc.c)
 set(_ampc_runtime_entries "")
 foreach(f IN LISTS _ampc_runtime_files)
   set(_path "${CMAKE_CURRENT_SOURCE_DIR}/runtime/${f}")

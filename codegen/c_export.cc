@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ampc/codegen/mpc_export_internal.h"
 #include "ampc/codegen/runtime_sources_internal.h"
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
@@ -53,16 +54,51 @@ void CheckLqg(const ExportedLqgLoop& l, const char* which) {
 }
 
 const char* LoopMacro(ExportedLoopKind k) {
-  return k == ExportedLoopKind::kPid ? "AMPC_LOOP_PID" : "AMPC_LOOP_LQG";
+  switch (k) {
+    case ExportedLoopKind::kPid:
+      return "AMPC_LOOP_PID";
+    case ExportedLoopKind::kLqg:
+      return "AMPC_LOOP_LQG";
+    case ExportedLoopKind::kMpc:
+      return "AMPC_LOOP_MPC";
+  }
+  return "";
 }
 
 const char* KindMacro(ExportedCascadeKind k) {
-  return k == ExportedCascadeKind::kPidPid ? "AMPC_KIND_PID_PID" : "AMPC_KIND_LQG_LQG";
+  switch (k) {
+    case ExportedCascadeKind::kPidPid:
+      return "AMPC_KIND_PID_PID";
+    case ExportedCascadeKind::kLqgLqg:
+      return "AMPC_KIND_LQG_LQG";
+    case ExportedCascadeKind::kAmpcLqg:
+      return "AMPC_KIND_AMPC_LQG";
+    case ExportedCascadeKind::kMpcLqg:
+      return "AMPC_KIND_MPC_LQG";
+  }
+  return "";
 }
 
-std::string LoopData(const ExportedLoop& loop, const std::string& which) {
+const MpcRuntimeTables& MpcOf(const ExportedLoop& loop, const std::string& which) {
+  if (!loop.mpc) {
+    throw std::invalid_argument("GenerateCSources: the " + which +
+                                " MPC loop has no tables");
+  }
+  return *loop.mpc;
+}
+
+std::string LoopData(const ExportedLoop& loop, const std::string& which,
+                     CPrecision precision) {
   std::ostringstream out;
   const std::string prefix = "ampc_" + which;
+  if (loop.kind == ExportedLoopKind::kMpc) {
+    const MpcRuntimeTables& t = MpcOf(loop, which);
+    // float: the looser QP tolerance single precision needs (ampc_mpc.h).
+    const double eps = precision == CPrecision::kFloat
+                           ? std::max(t.qp_eps_abs, kFloatQpEpsAbs)
+                           : t.qp_eps_abs;
+    return MpcDataInitializer(t, prefix + "_data", eps);
+  }
   if (loop.kind == ExportedLoopKind::kPid) {
     const PidSettings& s = loop.pid;
     const double kt = s.anti_windup_gain > 0.0 ? s.anti_windup_gain : 0.5 / s.ts;
@@ -118,6 +154,10 @@ std::string ConfigHeader(const ExportedCascade& c, CPrecision precision) {
     out << "#define AMPC_LQG_MAX_NX " << max_nx
         << " /* largest LQG design-model order */\n";
   }
+  if (c.inner.kind == ExportedLoopKind::kMpc) {
+    out << "\n/* The MPC lean loop's sizes (ampc_mpc.h). */\n"
+        << MpcConfigMacros(MpcOf(c.inner, "inner"));
+  }
   out << "\n#endif /* AMPC_CONFIG_H */\n";
   return out.str();
 }
@@ -152,6 +192,41 @@ ExportedLqgLoop ExportLqgLoop(const LqgLoop& loop) {
   return l;
 }
 
+ExportedLoop ExportMpcLoop(const AdaptiveMpcController& controller) {
+  ExportedLoop l;
+  l.kind = ExportedLoopKind::kMpc;
+  l.mpc = std::make_shared<const MpcRuntimeTables>(MpcRuntimeTablesOf(controller));
+  return l;
+}
+
+ExportedMemory ExportMemoryOf(const ExportedCascade& cascade, CPrecision precision) {
+  const std::size_t r = precision == CPrecision::kFloat ? 4 : 8;
+  ExportedMemory m;
+  for (const ExportedLoop* l : {&cascade.outer, &cascade.inner}) {
+    switch (l->kind) {
+      case ExportedLoopKind::kPid:
+        m.data += 8 * r + 4;
+        m.state += 4 * r + 4;
+        break;
+      case ExportedLoopKind::kLqg: {
+        const std::size_t n = static_cast<std::size_t>(l->lqg.A.rows());
+        m.data += r * (n * n + 5 * n + 1 + 2) + 4 + 6 * 8;
+        m.state += r * (2 * n + 4) + 8;
+        break;
+      }
+      case ExportedLoopKind::kMpc: {
+        const MpcRuntimeMemory mm =
+            MpcRuntimeMemoryOf(MpcOf(*l, "inner").sizes, static_cast<int>(r));
+        m.data += mm.data;
+        m.state += mm.state;
+        break;
+      }
+    }
+  }
+  m.state += 4 * r + 6 * 4;  // ampc_diagnostics
+  return m;
+}
+
 std::vector<ExportedFile> GenerateCSources(const ExportedCascade& cascade,
                                            CPrecision precision) {
   std::set<std::string> wanted = {"ampc_real.h", "ampc_controller.h",
@@ -159,6 +234,8 @@ std::vector<ExportedFile> GenerateCSources(const ExportedCascade& cascade,
   for (const ExportedLoop* l : {&cascade.outer, &cascade.inner}) {
     if (l->kind == ExportedLoopKind::kPid) {
       wanted.insert({"ampc_pid.h", "ampc_pid.c"});
+    } else if (l->kind == ExportedLoopKind::kMpc) {
+      wanted.insert({"ampc_mpc.h", "ampc_mpc.c", "ampc_qp_dense.h", "ampc_qp_dense.c"});
     } else {
       wanted.insert({"ampc_lqg_loop.h", "ampc_lqg_loop.c"});
     }
@@ -173,8 +250,8 @@ std::vector<ExportedFile> GenerateCSources(const ExportedCascade& cascade,
        << " (written by `ampc export`; do not edit). */\n"
        << "#include <math.h>\n\n#include \"ampc_cascade_data.h\"\n\n"
        << "/* Position loop. */\n"
-       << LoopData(cascade.outer, "outer") << "\n/* Lean loop. */\n"
-       << LoopData(cascade.inner, "inner");
+       << LoopData(cascade.outer, "outer", precision) << "\n/* Lean loop. */\n"
+       << LoopData(cascade.inner, "inner", precision);
   files.push_back({"ampc_data.c", data.str()});
   return files;
 }

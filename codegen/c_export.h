@@ -10,6 +10,8 @@
 /// studies module builds the description from a study configuration
 /// (studies/export/export_controller.h) and writes the folder.
 
+#include <cstddef>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,8 +20,11 @@
 
 #include "ampc/core/loops/lqg_loop.h"
 #include "ampc/core/loops/pid.h"
+#include "ampc/core/mpc/mpc_controller.h"
 
 namespace ampc {
+
+struct MpcRuntimeTables;
 
 /// The number type of the exported C (the macro AMPC_REAL).
 enum class CPrecision {
@@ -38,6 +43,7 @@ CPrecision ParseCPrecision(std::string_view text, const std::string& field);
 enum class ExportedLoopKind {
   kPid,  ///< ampc_pid.{h,c}: PidController.
   kLqg,  ///< ampc_lqg_loop.{h,c}: LqgLoop.
+  kMpc,  ///< ampc_mpc.{h,c} + ampc_qp_dense.{h,c}: AdaptiveMpcController (lean loop).
 };
 
 /// The constant data of an LqgLoop as ampc_lqg_loop.c runs it: the discrete model, the
@@ -61,12 +67,18 @@ struct ExportedLoop {
   ExportedLoopKind kind = ExportedLoopKind::kPid;  ///< Which of the two below is used.
   PidSettings pid;      ///< kPid: the settings with the limits and ts in force.
   ExportedLqgLoop lqg;  ///< kLqg: the loop's data.
+  std::shared_ptr<const MpcRuntimeTables> mpc;  ///< kMpc: the MPC's tables.
 };
+
+/// The MPC lean loop of `controller` (every number of its C runtime).
+ExportedLoop ExportMpcLoop(const AdaptiveMpcController& controller);
 
 /// The controller kinds of AMPC_CONTROLLER_KIND (the values of ampc_controller.h).
 enum class ExportedCascadeKind {
-  kPidPid = 1,  ///< PID position loop, PID lean loop.
-  kLqgLqg = 2,  ///< LQG position loop, LQG lean loop.
+  kPidPid = 1,   ///< PID position loop, PID lean loop.
+  kLqgLqg = 2,   ///< LQG position loop, LQG lean loop.
+  kAmpcLqg = 3,  ///< LQG position loop, adaptive (LPV) MPC lean loop.
+  kMpcLqg = 4,   ///< LQG position loop, fixed-model MPC lean loop.
 };
 
 /// A cascade as the C runtime runs it: θ_ref = outer_output_scale · outer(x_ref, x),
@@ -84,6 +96,20 @@ struct ExportedCascade {
   /// Comment lines for the head of ampc_config.h (where the controller came from).
   std::vector<std::string> provenance;
 };
+
+/// The RAM budget of an export, bytes (16 KiB, the target for the M4F/M7):
+/// a cascade whose loops' constant data and state exceed it is refused.
+inline constexpr std::size_t kExportRamBudgetBytes = 16 * 1024;
+
+/// The memory of an exported cascade's loops (estimated from the sizes, to within
+/// padding; the MPC's dominate).
+struct ExportedMemory {
+  std::size_t data = 0;   ///< Constant data, bytes.
+  std::size_t state = 0;  ///< State and workspace (sizeof(ampc_controller)), bytes.
+};
+
+/// The memory of `cascade` in `precision`.
+ExportedMemory ExportMemoryOf(const ExportedCascade& cascade, CPrecision precision);
 
 /// One file of an export: its name in the folder and its contents.
 struct ExportedFile {

@@ -47,6 +47,7 @@ class MpcCascade final : public CascadeController {
   const QpProblem* last_qp() const override;
 
   const AdaptiveMpcController& mpc() const { return *mpc_; }  ///< The inner MPC.
+  const LqgLoop& outer() const { return outer_; }             ///< The position loop.
   /// The payload estimator, or null when the measured ρ is used.
   const PayloadEstimator* estimator() const {
     return estimator_ ? &*estimator_ : nullptr;

@@ -7,6 +7,7 @@
 #include "ampc/common/input_error.h"
 #include "ampc/common/number_text.h"
 #include "ampc/studies/controllers/lqg_cascade.h"
+#include "ampc/studies/controllers/mpc_cascade.h"
 #include "ampc/studies/controllers/pid_cascade.h"
 #include "ampc/studies/engine/output_file.h"
 
@@ -16,13 +17,14 @@ namespace {
 
 // Why `name` cannot be exported ("" when it can).
 std::string NotExportable(const std::string& name) {
-  if (name == "pid_pid" || name == "lqg_lqg") return "";
-  const std::string can = " (exportable: pid_pid, lqg_lqg)";
-  if (name == "ampc_lqg" || name == "mpc_lqg" || name == "ampc_est_lqg") {
-    return "controller '" + name +
-           "' is not yet exportable: the C runtime of the MPC lean loop (LPV tables, "
-           "Kalman filter, condensed QP, dense active-set solver) is not wired into the "
-           "exporter yet" +
+  if (name == "pid_pid" || name == "lqg_lqg" || name == "ampc_lqg" || name == "mpc_lqg") {
+    return "";
+  }
+  const std::string can = " (exportable: pid_pid, lqg_lqg, ampc_lqg, mpc_lqg)";
+  if (name == "ampc_est_lqg") {
+    return "controller 'ampc_est_lqg' is not exportable: it schedules its MPC on a "
+           "payload estimator, which the C runtime does not carry (ampc_lqg schedules "
+           "on the measured rho)" +
            can;
   }
   if (name == "nmpc_lqg" || name == "nmpc") {
@@ -63,7 +65,9 @@ ExportedLoop LqgLoopOf(const LqgLoop& c) {
 
 }  // namespace
 
-std::vector<std::string> ExportableControllers() { return {"pid_pid", "lqg_lqg"}; }
+std::vector<std::string> ExportableControllers() {
+  return {"pid_pid", "lqg_lqg", "ampc_lqg", "mpc_lqg"};
+}
 
 ExportedCascade DescribeCascadeForExport(const StudyConfig& config,
                                          const std::string& name) {
@@ -88,6 +92,17 @@ ExportedCascade DescribeCascadeForExport(const StudyConfig& config,
     e.kind = ExportedCascadeKind::kLqgLqg;
     e.outer = LqgLoopOf(lqg->outer());
     e.inner = LqgLoopOf(lqg->inner());
+  } else if (const auto* mpc = dynamic_cast<const MpcCascade*>(built.get())) {
+    if (mpc->estimator() != nullptr) {
+      throw InputError(config.source, "--controller",
+                       "controller '" + name +
+                           "' schedules on a payload estimator, which the C runtime "
+                           "does not carry");
+    }
+    e.kind =
+        name == "mpc_lqg" ? ExportedCascadeKind::kMpcLqg : ExportedCascadeKind::kAmpcLqg;
+    e.outer = LqgLoopOf(mpc->outer());
+    e.inner = ExportMpcLoop(mpc->mpc());
   } else {
     throw InputError(config.source, "--controller",
                      "controller '" + name + "' did not build as the built-in cascade");
@@ -104,8 +119,18 @@ std::vector<std::string> ExportController(const StudyConfig& config,
                                           const std::string& name, CPrecision precision,
                                           const std::filesystem::path& out) {
   OutputFolder::Check(out, ExportFileNames());
-  const std::vector<ExportedFile> files =
-      GenerateCSources(DescribeCascadeForExport(config, name), precision);
+  const ExportedCascade cascade = DescribeCascadeForExport(config, name);
+  const ExportedMemory memory = ExportMemoryOf(cascade, precision);
+  if (memory.data + memory.state > kExportRamBudgetBytes) {
+    throw InputError(config.source, "--controller",
+                     "controller '" + name + "' in " + std::string(to_string(precision)) +
+                         " needs about " + std::to_string(memory.data) +
+                         " B of constant data + " + std::to_string(memory.state) +
+                         " B of state, over the export's memory budget of " +
+                         std::to_string(kExportRamBudgetBytes) +
+                         " B (16 KiB RAM); shrink the grid, horizon or move blocks");
+  }
+  const std::vector<ExportedFile> files = GenerateCSources(cascade, precision);
   OutputFolder folder(out, ExportFileNames());
   std::vector<std::string> names;
   for (const ExportedFile& f : files) {

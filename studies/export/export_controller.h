@@ -14,13 +14,13 @@
 
 namespace ampc {
 
-/// The controllers `ampc export` writes: pid_pid and lqg_lqg.
+/// The controllers `ampc export` writes: pid_pid, lqg_lqg, ampc_lqg and mpc_lqg.
 std::vector<std::string> ExportableControllers();
 
 /// The cascade `name` of `config`, built as a study run builds it (design plant
 /// config.plant, the scenario's sample time and torque limit), as the C runtime runs it.
 /// @throws InputError(config.source, "--controller", why) for a controller that cannot
-///         be exported (NMPC, FBL, the MPC cascades for now, a Python or generic one),
+///         be exported (NMPC, FBL, ampc_est_lqg, a Python or generic one),
 ///         or as ControllerSettings::Build for a design that fails.
 ExportedCascade DescribeCascadeForExport(const StudyConfig& config,
                                          const std::string& name);

@@ -164,6 +164,60 @@ TEST(ExportTest, LqgLqgOnTheFullPlantGivesTheToolkitsTorques) {
   ExpectExportMatches(StudyConfig{}, "lqg_lqg", "lqg_full");
 }
 
+// The adaptive MPC cascade over the paper scenario on the study's (full) plant: the
+// exported C (condensed QP, dense active-set solver, time-varying Kalman filter) gives
+// the toolkit's torques to 1e-9 N·m at every sample.
+TEST(ExportTest, AmpcLqgOnThePaperScenarioGivesTheToolkitsTorques) {
+  ExpectExportMatches(StudyConfig{}, "ampc_lqg", "ampc_full");
+}
+
+TEST(ExportTest, MpcLqgOnThePaperScenarioGivesTheToolkitsTorques) {
+  ExpectExportMatches(StudyConfig{}, "mpc_lqg", "mpc_full");
+}
+
+// float (QP tolerance kFloatQpEpsAbs = 1e-4): balances, metrics within 1 %.
+TEST(ExportTest, AmpcLqgInFloatBalancesWithinOnePercent) {
+  ExpectFloatWithinOnePercent(StudyConfig{}, "ampc_lqg", "ampc_float");
+}
+
+TEST(ExportTest, MpcLqgInFloatBalancesWithinOnePercent) {
+  ExpectFloatWithinOnePercent(StudyConfig{}, "mpc_lqg", "mpc_float");
+}
+
+int Shell(const std::string& command, std::string* out);
+
+// The export's memory estimate (the budget's) against the C compiler's sizeof.
+TEST(ExportTest, TheMemoryEstimateOfTheAmpcMatchesTheCompiler) {
+  ScratchFolder dir("memory");
+  const fs::path out = dir.path() / "c";
+  ExportController(StudyConfig{}, "ampc_lqg", CPrecision::kDouble, out);
+  const ExportedMemory m = ExportMemoryOf(
+      DescribeCascadeForExport(StudyConfig{}, "ampc_lqg"), CPrecision::kDouble);
+  {
+    std::ofstream(out / "size.c")
+        << "#include <stdio.h>\n#include \"ampc_cascade_data.h\"\n"
+           "int main(void) { printf(\"%zu %zu\", sizeof(ampc_inner_data) + "
+           "sizeof(ampc_outer_data), sizeof(ampc_controller)); return 0; }\n";
+  }
+  std::string log;
+  ASSERT_EQ(
+      Shell("cc -std=c99 -O2 -o " + (dir.path() / "size").string() + " " +
+                (out / "size.c").string() + " " + (out / "ampc_data.c").string() + " -lm",
+            &log),
+      0)
+      << log;
+  ASSERT_EQ(Shell((dir.path() / "size").string(), &log), 0) << log;
+  std::size_t data = 0, state = 0;
+  std::istringstream(log) >> data >> state;
+  std::printf(
+      "[ figures ] ampc_lqg double: data %zu B (estimate %zu), state %zu B "
+      "(estimate %zu)\n",
+      data, m.data, state, m.state);
+  EXPECT_NEAR(static_cast<double>(m.data), static_cast<double>(data), 0.05 * data);
+  EXPECT_NEAR(static_cast<double>(m.state), static_cast<double>(state), 0.05 * state);
+  EXPECT_LE(m.data + m.state, kExportRamBudgetBytes);
+}
+
 TEST(ExportTest, LqgLqgInFloatBalancesWithinOnePercent) {
   ExpectFloatWithinOnePercent(PaperOnRigid(), "lqg_lqg", "lqg_float");
 }
@@ -214,9 +268,10 @@ int Shell(const std::string& command, std::string* out) {
 
 // Strict C99 and no call but libm's: every object's undefined symbols (nm -u).
 TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
-  const std::set<std::string> libm = {"sqrt", "sqrtf", "fabs",   "fabsf", "exp",
-                                      "expf", "floor", "floorf", "ceil",  "ceilf"};
-  for (const char* name : {"pid_pid", "lqg_lqg"}) {
+  const std::set<std::string> libm = {"sqrt", "sqrtf", "fabs",  "fabsf",
+                                      "exp",  "expf",  "floor", "floorf",
+                                      "ceil", "ceilf", "hypot", "hypotf"};
+  for (const char* name : {"pid_pid", "lqg_lqg", "ampc_lqg", "mpc_lqg"}) {
     for (CPrecision p : {CPrecision::kDouble, CPrecision::kFloat}) {
       SCOPED_TRACE(std::string(name) + " " + std::string(to_string(p)));
       ScratchFolder dir(std::string("strict_") + name);
@@ -226,7 +281,10 @@ TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
       for (const auto& entry : fs::directory_iterator(out)) {
         if (entry.path().extension() != ".c") continue;
         const fs::path object = dir.path() / (entry.path().stem().string() + ".o");
-        ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -c " +
+        // -fno-tree-loop-distribute-patterns: GCC would otherwise turn the MPC's plain
+        // loops into memset/memcpy calls (ampc_mpc.h, docs/export.md).
+        ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
+                        "-fno-tree-loop-distribute-patterns -c " +
                             entry.path().string() + " -o " + object.string(),
                         &log),
                   0)
@@ -281,8 +339,7 @@ TEST(ExportTest, TheMpcLeanLoopBranchCompilesAgainstTheMpcRuntime) {
 TEST(ExportTest, RefusesWhatItCannotExportAndWritesNothing) {
   ScratchFolder dir("refuse");
   const fs::path out = dir.path() / "c";
-  for (const char* name :
-       {"nmpc_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg", "exported", "lqg"}) {
+  for (const char* name : {"nmpc_lqg", "fbl_lqg", "ampc_est_lqg", "exported", "lqg"}) {
     SCOPED_TRACE(name);
     try {
       ExportController(StudyConfig{}, name, CPrecision::kDouble, out);
@@ -293,10 +350,19 @@ TEST(ExportTest, RefusesWhatItCannotExportAndWritesNothing) {
     }
     EXPECT_FALSE(fs::exists(out));
   }
+  // A grid too large for the memory budget (kExportRamBudgetBytes): refused, naming it.
+  StudyConfig big;
+  ControllerSettings s = big.Settings("ampc_lqg");
+  std::vector<double> grid;
+  for (int i = 0; i < 60; ++i) grid.push_back(0.2 + 0.005 * i);
+  s.SetNumbers("rho_grid", grid);
+  big.sections.insert_or_assign("ampc_lqg", s);
   try {
-    ExportController(StudyConfig{}, "ampc_lqg", CPrecision::kDouble, out);
+    ExportController(big, "ampc_lqg", CPrecision::kDouble, out);
+    ADD_FAILURE() << "exported a 60-point grid";
   } catch (const InputError& e) {
-    EXPECT_NE(e.problem().find("not yet exportable"), std::string::npos) << e.what();
+    EXPECT_EQ(e.field(), "--controller");
+    EXPECT_NE(e.problem().find("memory budget"), std::string::npos) << e.what();
   }
   EXPECT_EQ(fs::directory_iterator(dir.path()), fs::directory_iterator());
 }
