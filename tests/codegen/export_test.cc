@@ -226,33 +226,44 @@ TEST(ExportTest, PidPidInFloatBalancesWithinOnePercent) {
   ExpectFloatWithinOnePercent(PaperOnRigid(), "pid_pid", "pid_float");
 }
 
-// A file `ampc autotune` wrote (a short budget) exports the tuned section.
-TEST(ExportTest, ATunedFileExportsTheTunedController) {
-  ScratchFolder dir("tuned");
+// A file `ampc autotune` wrote (a short budget) exports the tuned section: the tuned
+// numbers are in the data and the closed loops agree.
+void ExpectTunedExportMatches(const std::string& name, const std::string& key,
+                              int budget) {
+  ScratchFolder dir("tuned_" + name);
   StudyConfig config = ParseStudyConfig(
       "scenario: {plant: rigid, duration: 20, reference: [[0, 0], [2, 0.5]],\n"
       "           payload: [[0, 0]]}\n"
-      "tuning: {plant: rigid, budget: 30, restarts: 1, global: none}\n",
+      "tuning: {plant: rigid, budget: " +
+          std::to_string(budget) + ", restarts: 1, global: none}\n",
       "tuning.yaml");
   AutotuneOptions o;
-  o.controller = "pid_pid";
+  o.controller = name;
   o.log = dir.path() / "tuned.yaml.evaluations.csv";
   const AutotuneResult r = Autotune(config, o);
   ASSERT_FALSE(r.tuned == r.hand) << "the search moved nothing";
   { std::ofstream(dir.path() / "tuned.yaml") << TunedConfigYaml(config, r); }
   const StudyConfig tuned = LoadStudyConfig(dir.path() / "tuned.yaml");
-  ASSERT_TRUE(tuned.Settings("pid_pid") == r.tuned);
+  ASSERT_TRUE(tuned.Settings(name) == r.tuned);
   const fs::path out = dir.path() / "c";
-  ExportController(tuned, "pid_pid", CPrecision::kDouble, out);
-  // The tuned gains are in the data, and the closed loops agree.
-  const std::string data = testing::ReadText(out / "ampc_data.c");
-  EXPECT_NE(data.find(NumberText(r.tuned.Number("inner.kp"))), std::string::npos);
-  const StudyConfig with = WithExported(tuned, "pid_pid", out);
-  const Comparison c =
-      CompareTorques(RunNamed(with, "pid_pid"), RunNamed(with, "exported"));
-  std::printf("[ figures ] tuned pid_pid double: max |Δτ| = %.3g N·m\n",
+  ExportController(tuned, name, CPrecision::kDouble, out);
+  if (!key.empty()) {
+    const std::string data = testing::ReadText(out / "ampc_data.c");
+    EXPECT_NE(data.find(NumberText(r.tuned.Number(key))), std::string::npos) << key;
+  }
+  const StudyConfig with = WithExported(tuned, name, out);
+  const Comparison c = CompareTorques(RunNamed(with, name), RunNamed(with, "exported"));
+  std::printf("[ figures ] tuned %s double: max |Δτ| = %.3g N·m\n", name.c_str(),
               c.max_torque_difference);
   EXPECT_LE(c.max_torque_difference, 1e-9);
+}
+
+TEST(ExportTest, ATunedFileExportsTheTunedController) {
+  ExpectTunedExportMatches("pid_pid", "inner.kp", 30);
+}
+
+TEST(ExportTest, ATunedAmpcLqgFileExportsTheTunedController) {
+  ExpectTunedExportMatches("ampc_lqg", "", 36);
 }
 
 // Runs `command`; its exit status, its output in *out.
