@@ -42,7 +42,7 @@ void RegisterExportCommand(CLI::App& app, Action* action) {
                   "Study configuration whose controller section (tuned files included) "
                   "is exported (default: the built-in study)");
   sub->add_option("--controller", o->controller,
-                  "The controller to export (pid_pid, lqg_lqg)")
+                  "The controller to export (pid_pid, lqg_lqg, ampc_lqg, mpc_lqg)")
       ->required();
   sub->add_option("--precision", o->precision,
                   "Number type of the C code: double or float")

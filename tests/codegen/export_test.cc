@@ -418,6 +418,21 @@ TEST(ExportTest, TheCommandWritesTheFolderAndRefusesBadInput) {
           "export --controller lqg_lqg --precision half --out " + other.string(), &text),
       2)
       << text;
+  // A grid too large for the memory budget: exit 2, one line naming it.
+  {
+    std::ofstream big(dir.path() / "big.yaml");
+    big << "ampc_lqg: {rho_grid: [";
+    for (int i = 0; i < 60; ++i) big << (i ? ", " : "") << NumberText(0.2 + 0.005 * i);
+    big << "]}\n";
+  }
+  EXPECT_EQ(testing::RunAmpcExe("export --controller ampc_lqg --config " +
+                                    (dir.path() / "big.yaml").string() + " --out " +
+                                    other.string(),
+                                &text),
+            2)
+      << text;
+  EXPECT_NE(text.find("memory budget"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
   EXPECT_FALSE(fs::exists(other));
 }
 
