@@ -70,7 +70,14 @@ int ampc_step(ampc_controller* c, const ampc_real* measurement,
     /* The MPC lean loop (ampc_mpc.h): the torque from theta, theta_ref (held over the
      * horizon) and rho, and its report. */
     const ampc_mpc_diagnostics* d;
+#if AMPC_CONTROLLER_KIND == AMPC_KIND_MPC_LQG
+    /* The fixed-model MPC runs on its one grid point whatever rho is (as the toolkit's
+     * mpc_lqg): never clamped. */
+    (void)scheduling;
+    ampc_mpc_step(&c->inner, &theta, &theta_ref, ampc_inner_data.rho[0], output);
+#else
     ampc_mpc_step(&c->inner, &theta, &theta_ref, scheduling[0], output);
+#endif
     d = ampc_mpc_diag(&c->inner);
     c->diagnostics.qp_status = d->qp_status;
     c->diagnostics.qp_iterations = d->iterations;

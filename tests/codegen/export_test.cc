@@ -124,6 +124,9 @@ void ExpectExportMatches(const StudyConfig& config, const std::string& name,
     EXPECT_NEAR(value, other, 1e-9 * std::max(1.0, std::abs(value))) << metric;
   }
   EXPECT_EQ(exported.metrics.fell, toolkit.metrics.fell);
+  // The MPC's report: the same fallbacks and clamped samples.
+  EXPECT_EQ(exported.metrics.fallbacks, toolkit.metrics.fallbacks);
+  EXPECT_EQ(exported.metrics.rho_clamped_samples, toolkit.metrics.rho_clamped_samples);
 }
 
 void ExpectFloatWithinOnePercent(const StudyConfig& config, const std::string& name,
@@ -315,8 +318,8 @@ TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
   }
 }
 
-// The cascade's MPC lean-loop branch (not emitted by the exporter yet) compiles strictly
-// against the MPC runtime with the paper's AMPC/LQG sizes, in double and float.
+// The cascade's MPC lean-loop branch compiles strictly against the MPC runtime with the
+// paper's AMPC/LQG sizes given by hand, in double and float.
 TEST(ExportTest, TheMpcLeanLoopBranchCompilesAgainstTheMpcRuntime) {
   ScratchFolder dir("mpc_branch");
   const fs::path runtime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
