@@ -124,6 +124,9 @@ void ExpectExportMatches(const StudyConfig& config, const std::string& name,
     EXPECT_NEAR(value, other, 1e-9 * std::max(1.0, std::abs(value))) << metric;
   }
   EXPECT_EQ(exported.metrics.fell, toolkit.metrics.fell);
+  // The MPC's report: the same fallbacks and clamped samples.
+  EXPECT_EQ(exported.metrics.fallbacks, toolkit.metrics.fallbacks);
+  EXPECT_EQ(exported.metrics.rho_clamped_samples, toolkit.metrics.rho_clamped_samples);
 }
 
 void ExpectFloatWithinOnePercent(const StudyConfig& config, const std::string& name,
@@ -164,6 +167,60 @@ TEST(ExportTest, LqgLqgOnTheFullPlantGivesTheToolkitsTorques) {
   ExpectExportMatches(StudyConfig{}, "lqg_lqg", "lqg_full");
 }
 
+// The adaptive MPC cascade over the paper scenario on the study's (full) plant: the
+// exported C (condensed QP, dense active-set solver, time-varying Kalman filter) gives
+// the toolkit's torques to 1e-9 N·m at every sample.
+TEST(ExportTest, AmpcLqgOnThePaperScenarioGivesTheToolkitsTorques) {
+  ExpectExportMatches(StudyConfig{}, "ampc_lqg", "ampc_full");
+}
+
+TEST(ExportTest, MpcLqgOnThePaperScenarioGivesTheToolkitsTorques) {
+  ExpectExportMatches(StudyConfig{}, "mpc_lqg", "mpc_full");
+}
+
+// float (QP tolerance kFloatQpEpsAbs = 1e-4): balances, metrics within 1 %.
+TEST(ExportTest, AmpcLqgInFloatBalancesWithinOnePercent) {
+  ExpectFloatWithinOnePercent(StudyConfig{}, "ampc_lqg", "ampc_float");
+}
+
+TEST(ExportTest, MpcLqgInFloatBalancesWithinOnePercent) {
+  ExpectFloatWithinOnePercent(StudyConfig{}, "mpc_lqg", "mpc_float");
+}
+
+int Shell(const std::string& command, std::string* out);
+
+// The export's memory estimate (the budget's) against the C compiler's sizeof.
+TEST(ExportTest, TheMemoryEstimateOfTheAmpcMatchesTheCompiler) {
+  ScratchFolder dir("memory");
+  const fs::path out = dir.path() / "c";
+  ExportController(StudyConfig{}, "ampc_lqg", CPrecision::kDouble, out);
+  const ExportedMemory m = ExportMemoryOf(
+      DescribeCascadeForExport(StudyConfig{}, "ampc_lqg"), CPrecision::kDouble);
+  {
+    std::ofstream(out / "size.c")
+        << "#include <stdio.h>\n#include \"ampc_cascade_data.h\"\n"
+           "int main(void) { printf(\"%zu %zu\", sizeof(ampc_inner_data) + "
+           "sizeof(ampc_outer_data), sizeof(ampc_controller)); return 0; }\n";
+  }
+  std::string log;
+  ASSERT_EQ(
+      Shell("cc -std=c99 -O2 -o " + (dir.path() / "size").string() + " " +
+                (out / "size.c").string() + " " + (out / "ampc_data.c").string() + " -lm",
+            &log),
+      0)
+      << log;
+  ASSERT_EQ(Shell((dir.path() / "size").string(), &log), 0) << log;
+  std::size_t data = 0, state = 0;
+  std::istringstream(log) >> data >> state;
+  std::printf(
+      "[ figures ] ampc_lqg double: data %zu B (estimate %zu), state %zu B "
+      "(estimate %zu)\n",
+      data, m.data, state, m.state);
+  EXPECT_NEAR(static_cast<double>(m.data), static_cast<double>(data), 0.05 * data);
+  EXPECT_NEAR(static_cast<double>(m.state), static_cast<double>(state), 0.05 * state);
+  EXPECT_LE(m.data + m.state, kExportRamBudgetBytes);
+}
+
 TEST(ExportTest, LqgLqgInFloatBalancesWithinOnePercent) {
   ExpectFloatWithinOnePercent(PaperOnRigid(), "lqg_lqg", "lqg_float");
 }
@@ -172,33 +229,44 @@ TEST(ExportTest, PidPidInFloatBalancesWithinOnePercent) {
   ExpectFloatWithinOnePercent(PaperOnRigid(), "pid_pid", "pid_float");
 }
 
-// A file `ampc autotune` wrote (a short budget) exports the tuned section.
-TEST(ExportTest, ATunedFileExportsTheTunedController) {
-  ScratchFolder dir("tuned");
+// A file `ampc autotune` wrote (a short budget) exports the tuned section: the tuned
+// numbers are in the data and the closed loops agree.
+void ExpectTunedExportMatches(const std::string& name, const std::string& key,
+                              int budget) {
+  ScratchFolder dir("tuned_" + name);
   StudyConfig config = ParseStudyConfig(
       "scenario: {plant: rigid, duration: 20, reference: [[0, 0], [2, 0.5]],\n"
       "           payload: [[0, 0]]}\n"
-      "tuning: {plant: rigid, budget: 30, restarts: 1, global: none}\n",
+      "tuning: {plant: rigid, budget: " +
+          std::to_string(budget) + ", restarts: 1, global: none}\n",
       "tuning.yaml");
   AutotuneOptions o;
-  o.controller = "pid_pid";
+  o.controller = name;
   o.log = dir.path() / "tuned.yaml.evaluations.csv";
   const AutotuneResult r = Autotune(config, o);
   ASSERT_FALSE(r.tuned == r.hand) << "the search moved nothing";
   { std::ofstream(dir.path() / "tuned.yaml") << TunedConfigYaml(config, r); }
   const StudyConfig tuned = LoadStudyConfig(dir.path() / "tuned.yaml");
-  ASSERT_TRUE(tuned.Settings("pid_pid") == r.tuned);
+  ASSERT_TRUE(tuned.Settings(name) == r.tuned);
   const fs::path out = dir.path() / "c";
-  ExportController(tuned, "pid_pid", CPrecision::kDouble, out);
-  // The tuned gains are in the data, and the closed loops agree.
-  const std::string data = testing::ReadText(out / "ampc_data.c");
-  EXPECT_NE(data.find(NumberText(r.tuned.Number("inner.kp"))), std::string::npos);
-  const StudyConfig with = WithExported(tuned, "pid_pid", out);
-  const Comparison c =
-      CompareTorques(RunNamed(with, "pid_pid"), RunNamed(with, "exported"));
-  std::printf("[ figures ] tuned pid_pid double: max |Δτ| = %.3g N·m\n",
+  ExportController(tuned, name, CPrecision::kDouble, out);
+  if (!key.empty()) {
+    const std::string data = testing::ReadText(out / "ampc_data.c");
+    EXPECT_NE(data.find(NumberText(r.tuned.Number(key))), std::string::npos) << key;
+  }
+  const StudyConfig with = WithExported(tuned, name, out);
+  const Comparison c = CompareTorques(RunNamed(with, name), RunNamed(with, "exported"));
+  std::printf("[ figures ] tuned %s double: max |Δτ| = %.3g N·m\n", name.c_str(),
               c.max_torque_difference);
   EXPECT_LE(c.max_torque_difference, 1e-9);
+}
+
+TEST(ExportTest, ATunedFileExportsTheTunedController) {
+  ExpectTunedExportMatches("pid_pid", "inner.kp", 30);
+}
+
+TEST(ExportTest, ATunedAmpcLqgFileExportsTheTunedController) {
+  ExpectTunedExportMatches("ampc_lqg", "", 36);
 }
 
 // Runs `command`; its exit status, its output in *out.
@@ -214,9 +282,10 @@ int Shell(const std::string& command, std::string* out) {
 
 // Strict C99 and no call but libm's: every object's undefined symbols (nm -u).
 TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
-  const std::set<std::string> libm = {"sqrt", "sqrtf", "fabs",   "fabsf", "exp",
-                                      "expf", "floor", "floorf", "ceil",  "ceilf"};
-  for (const char* name : {"pid_pid", "lqg_lqg"}) {
+  const std::set<std::string> libm = {"sqrt", "sqrtf", "fabs",  "fabsf",
+                                      "exp",  "expf",  "floor", "floorf",
+                                      "ceil", "ceilf", "hypot", "hypotf"};
+  for (const char* name : {"pid_pid", "lqg_lqg", "ampc_lqg", "mpc_lqg"}) {
     for (CPrecision p : {CPrecision::kDouble, CPrecision::kFloat}) {
       SCOPED_TRACE(std::string(name) + " " + std::string(to_string(p)));
       ScratchFolder dir(std::string("strict_") + name);
@@ -226,7 +295,10 @@ TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
       for (const auto& entry : fs::directory_iterator(out)) {
         if (entry.path().extension() != ".c") continue;
         const fs::path object = dir.path() / (entry.path().stem().string() + ".o");
-        ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -c " +
+        // -fno-tree-loop-distribute-patterns: GCC would otherwise turn the MPC's plain
+        // loops into memset/memcpy calls (ampc_mpc.h, docs/export.md).
+        ASSERT_EQ(Shell("cc -std=c99 -Wall -Wextra -Werror -pedantic -O2 "
+                        "-fno-tree-loop-distribute-patterns -c " +
                             entry.path().string() + " -o " + object.string(),
                         &log),
                   0)
@@ -246,8 +318,8 @@ TEST(ExportTest, SourcesAreStrictC99AndCallOnlyLibm) {
   }
 }
 
-// The cascade's MPC lean-loop branch (not emitted by the exporter yet) compiles strictly
-// against the MPC runtime with the paper's AMPC/LQG sizes, in double and float.
+// The cascade's MPC lean-loop branch compiles strictly against the MPC runtime with the
+// paper's AMPC/LQG sizes given by hand, in double and float.
 TEST(ExportTest, TheMpcLeanLoopBranchCompilesAgainstTheMpcRuntime) {
   ScratchFolder dir("mpc_branch");
   const fs::path runtime = fs::path(AMPC_TEST_DATA_DIR) / ".." / "codegen" / "runtime";
@@ -281,8 +353,7 @@ TEST(ExportTest, TheMpcLeanLoopBranchCompilesAgainstTheMpcRuntime) {
 TEST(ExportTest, RefusesWhatItCannotExportAndWritesNothing) {
   ScratchFolder dir("refuse");
   const fs::path out = dir.path() / "c";
-  for (const char* name :
-       {"nmpc_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg", "exported", "lqg"}) {
+  for (const char* name : {"nmpc_lqg", "fbl_lqg", "ampc_est_lqg", "exported", "lqg"}) {
     SCOPED_TRACE(name);
     try {
       ExportController(StudyConfig{}, name, CPrecision::kDouble, out);
@@ -293,10 +364,19 @@ TEST(ExportTest, RefusesWhatItCannotExportAndWritesNothing) {
     }
     EXPECT_FALSE(fs::exists(out));
   }
+  // A grid too large for the memory budget (kExportRamBudgetBytes): refused, naming it.
+  StudyConfig big;
+  ControllerSettings s = big.Settings("ampc_lqg");
+  std::vector<double> grid;
+  for (int i = 0; i < 60; ++i) grid.push_back(0.2 + 0.005 * i);
+  s.SetNumbers("rho_grid", grid);
+  big.sections.insert_or_assign("ampc_lqg", s);
   try {
-    ExportController(StudyConfig{}, "ampc_lqg", CPrecision::kDouble, out);
+    ExportController(big, "ampc_lqg", CPrecision::kDouble, out);
+    ADD_FAILURE() << "exported a 60-point grid";
   } catch (const InputError& e) {
-    EXPECT_NE(e.problem().find("not yet exportable"), std::string::npos) << e.what();
+    EXPECT_EQ(e.field(), "--controller");
+    EXPECT_NE(e.problem().find("memory budget"), std::string::npos) << e.what();
   }
   EXPECT_EQ(fs::directory_iterator(dir.path()), fs::directory_iterator());
 }
@@ -341,6 +421,21 @@ TEST(ExportTest, TheCommandWritesTheFolderAndRefusesBadInput) {
           "export --controller lqg_lqg --precision half --out " + other.string(), &text),
       2)
       << text;
+  // A grid too large for the memory budget: exit 2, one line naming it.
+  {
+    std::ofstream big(dir.path() / "big.yaml");
+    big << "ampc_lqg: {rho_grid: [";
+    for (int i = 0; i < 60; ++i) big << (i ? ", " : "") << NumberText(0.2 + 0.005 * i);
+    big << "]}\n";
+  }
+  EXPECT_EQ(testing::RunAmpcExe("export --controller ampc_lqg --config " +
+                                    (dir.path() / "big.yaml").string() + " --out " +
+                                    other.string(),
+                                &text),
+            2)
+      << text;
+  EXPECT_NE(text.find("memory budget"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
   EXPECT_FALSE(fs::exists(other));
 }
 
