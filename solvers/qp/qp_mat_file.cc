@@ -527,7 +527,21 @@ QpProblem ReadQpMatFile(const std::filesystem::path& path) {
   p.q = reader.Vector(*q, "q");
   const Eigen::Index n = p.q.size();
 
+  // A matrix's size is checked against q's and l's before it is built: a sparse matrix
+  // claiming 10^9 rows with a few entries stored would otherwise allocate gigabytes.
+  const auto require_size = [&file](const matvar_t& var, const char* name,
+                                    Eigen::Index rows, Eigen::Index cols,
+                                    const char* from) {
+    const auto r = static_cast<Eigen::Index>(var.dims[0]);
+    const auto c = static_cast<Eigen::Index>(var.dims[1]);
+    if (r != rows || c != cols) {
+      throw InputError(file, name,
+                       "is " + SizeText(r, c) + ", expected " + SizeText(rows, cols) +
+                           " (" + from + ")");
+    }
+  };
   const VarPtr P = reader.Read("P", true);
+  require_size(*P, "P", n, n, "from q");
   SparseMatrixd Pm = reader.Matrix(*P, "P");
   if (Pm.rows() != n || Pm.cols() != n) {
     throw InputError(file, "P",
@@ -548,6 +562,7 @@ QpProblem ReadQpMatFile(const std::filesystem::path& path) {
   }
 
   const VarPtr A = reader.Read("A", m > 0);
+  if (A && !(m == 0 && A->dims[0] == 0)) require_size(*A, "A", m, n, "from l and q");
   SparseMatrixd Am = A ? reader.Matrix(*A, "A") : SparseMatrixd(0, n);
   if (m == 0 && Am.rows() == 0) Am.resize(0, n);
   if (Am.rows() != m || Am.cols() != n) {
