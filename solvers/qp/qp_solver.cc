@@ -36,6 +36,18 @@ IpmEngine ParseIpmEngine(std::string_view name) {
                               "' (expected auto, kkt, normal, dense or riccati)");
 }
 
+std::string_view to_string(IpmMode mode) {
+  return mode == IpmMode::kSpeed ? "speed" : "robust";
+}
+
+IpmMode ParseIpmMode(std::string_view name) {
+  for (IpmMode m : {IpmMode::kRobust, IpmMode::kSpeed}) {
+    if (name == to_string(m)) return m;
+  }
+  throw std::invalid_argument("settings.ipm.mode: unknown mode '" + std::string(name) +
+                              "' (expected robust or speed)");
+}
+
 std::string_view to_string(QpStatus status) {
   switch (status) {
     case QpStatus::kNotSolved:

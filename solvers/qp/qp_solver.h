@@ -69,6 +69,23 @@ struct AdmmSettings {
   void Validate() const;
 };
 
+/// What the "ipm" backend's iteration spends its work on, in the manner of HPIPM's
+/// modes (Frison and Diehl 2020): kRobust refines every solve and checks every
+/// safeguard; kSpeed does only what the iterate needs (ipm_solver.h says what each
+/// mode does).
+enum class IpmMode {
+  kRobust,  ///< Refinement and safeguards on every iteration.
+  kSpeed,   ///< Fewer refinements and checks per iteration, for MPC-sized problems.
+};
+
+/// The configuration name of a mode: "robust" or "speed".
+std::string_view to_string(IpmMode mode);
+
+/// The mode named `name` (as to_string gives it), for configuration files and command
+/// lines.
+/// @throws std::invalid_argument naming the value and the modes there are.
+IpmMode ParseIpmMode(std::string_view name);
+
 /// Which copy of the dense kernels the "ipm" backend's Riccati engine runs: an AVX2 +
 /// FMA one and an SSE2 one, which round differently (each the same way on every run).
 enum class IpmDenseKernels {
@@ -82,6 +99,7 @@ enum class IpmDenseKernels {
 /// the scaled problem.
 struct IpmSettings {
   IpmEngine engine = IpmEngine::kAuto;  ///< The Newton-system engine.
+  IpmMode mode = IpmMode::kRobust;      ///< What each iteration computes.
   int scaling_iterations = 10;          ///< Ruiz equilibration passes, ≥ 0.
   double rho_init = 1e-6;    ///< Primal proximal weight ρ at a cold start, > 0.
   double delta_init = 1e-4;  ///< Dual proximal weight δ at a cold start, > 0.

@@ -517,6 +517,21 @@ TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
   }
 }
 
+TEST(IpmModes, NamesRoundTripAndBadNamesAreRefused) {
+  for (IpmMode m : {IpmMode::kRobust, IpmMode::kSpeed}) {
+    EXPECT_EQ(ParseIpmMode(to_string(m)), m);
+  }
+  EXPECT_EQ(to_string(IpmMode::kSpeed), "speed");
+  try {
+    ParseIpmMode("fast");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("settings.ipm.mode: unknown mode 'fast'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(IpmEngines, DenseRefusesLargeProblems) {
   QpProblem p;
   const int n = 1001;
