@@ -100,17 +100,29 @@ void PlantSimulator::Advance(double t0, double t1, double u) {
 }
 
 void PlantSimulator::Step(double torque_command) {
+  Step(torque_command, 0.0, torque_command);
+}
+
+void PlantSimulator::Step(double held_torque, double switch_offset,
+                          double torque_command) {
   if (fallen_) throw std::logic_error("PlantSimulator::Step: the robot has fallen");
-  const double u = Saturate(torque_command);
+  const double held = Saturate(held_torque);
+  const double u_new = Saturate(torque_command);
   const double t_end = static_cast<double>(sample_index_ + 1) * settings_.ts;
   double t = t_;
-  // Split at every payload change inside (t, t_end].
+  // The switch instant, when it falls strictly inside the sample.
+  const double t_switch = t_ + switch_offset;
+  const bool splits = switch_offset > 0.0 && t_switch < t_end;
+  const bool held_all = switch_offset > 0.0 && !splits;
+  // Split at every payload change inside (t, t_end], and at the switch.
   while (t < t_end) {
     double next = t_end;
     for (std::size_t i = 1; i < schedule_.points.size(); ++i) {
       const double tc = schedule_.points[i].first;
       if (tc > t && tc < next) next = tc;
     }
+    if (splits && t_switch > t && t_switch < next) next = t_switch;
+    const double u = held_all || (splits && next <= t_switch) ? held : u_new;
     switch (settings_.plant) {
       case PlantFidelity::kFull:
         Advance<FullModel>(t, next, u);
@@ -127,6 +139,8 @@ void PlantSimulator::Step(double torque_command) {
     if (m != params_.payload) {
       params_.payload = m;
       dopri_.Reset();  // A discontinuity in f: start the step control afresh.
+    } else if (splits && t == t_switch && held != u_new) {
+      dopri_.Reset();  // The torque steps here: the same.
     }
   }
   ++sample_index_;

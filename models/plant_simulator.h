@@ -98,6 +98,14 @@ class PlantSimulator {
   ///         std::runtime_error when the integrator fails.
   void Step(double torque_command);
 
+  /// The same with a torque change inside the sample: u = clamp(held_torque) over
+  /// [t, t + switch_offset), then clamp(torque_command) to t + Ts (a move that reaches
+  /// the plant late). The integration is split at t + switch_offset, exact on the RK4
+  /// grid when the offset is a multiple of its step; rk45 restarts its step control
+  /// there. switch_offset ≤ 0 is Step(torque_command), ≥ Ts is Step(held_torque).
+  /// @throws as Step.
+  void Step(double held_torque, double switch_offset, double torque_command);
+
   /// Noisy readings of x and θ_cog now; advances the noise stream by two draws.
   PlantMeasurement Measure();
 

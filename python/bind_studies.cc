@@ -388,7 +388,19 @@ void BindStudies(py::module_& m) {
             p.integrator = ParseIntegratorKind(v);
           })
       .def_readwrite("dt", &PlantIntegration::dt)
-      .def_readwrite("rtol", &PlantIntegration::rtol);
+      .def_readwrite("rtol", &PlantIntegration::rtol)
+      .def_property(
+          "compute", [](const PlantIntegration& p) { return ToString(p.compute.mode); },
+          [](PlantIntegration& p, const std::string& v) {
+            p.compute.mode = ParseComputeMode(v);
+          },
+          "Computation charged as delay: none, measured or model.")
+      .def_property(
+          "compute_time", [](const PlantIntegration& p) { return p.compute.times; },
+          [](PlantIntegration& p, const std::map<std::string, double>& v) {
+            p.compute.times = v;
+          },
+          "Model time per step, s, by controller name ('default' for the rest).");
 
   py::class_<Scenario>(m, "Scenario", "Duration, Ts, plant, initial posture, schedules.")
       .def(py::init<>())

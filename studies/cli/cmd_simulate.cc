@@ -240,8 +240,10 @@ int RunClosedLoopSimulate(const SimulateOptions& o) {
     throw InputError("", "--duration/--ts/--payload", e.what());
   }
   if (on_torque) excitation.torque = ExcitationOf(o, false);
+  PlantIntegration integration = Integration(o);
+  integration.compute = config.integration.compute;  // computation charged: --config's
   const ClosedLoopResult run = RunExcitationExperiment(controller, s, params, excitation,
-                                                       Integration(o), o.dump.Capture());
+                                                       integration, o.dump.Capture());
   const Trace trace = ClosedLoopTrace(run);
   WriteFileAtomically(o.out, [&trace](std::ostream& out) { WriteTraceCsv(out, trace); });
   Report(o, run.metrics.fell, run.metrics.fell_at.value_or(0.0), trace.rows.size());

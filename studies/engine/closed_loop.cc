@@ -26,7 +26,39 @@ std::string Divergence(std::size_t k, const PlantSample& s, const std::string& w
          "; state q = " + VectorText(s.joints.q) + ", q_dot = " + VectorText(s.joints.qd);
 }
 
+// The q-quantile of `values`, 0 for none.
+double QuantileOf(const std::vector<double>& values, double q) {
+  return values.empty() ? 0.0 : Quantile(values, q);
+}
+
 }  // namespace
+
+const char* ToString(ComputeMode mode) {
+  switch (mode) {
+    case ComputeMode::kNone:
+      return "none";
+    case ComputeMode::kMeasured:
+      return "measured";
+    case ComputeMode::kModel:
+      return "model";
+  }
+  return "none";
+}
+
+ComputeMode ParseComputeMode(const std::string& name) {
+  if (name == "none") return ComputeMode::kNone;
+  if (name == "measured") return ComputeMode::kMeasured;
+  if (name == "model") return ComputeMode::kModel;
+  throw std::invalid_argument("unknown compute mode '" + name +
+                              "' (expected none, measured or model)");
+}
+
+double ComputeSettings::TimeOf(const std::string& controller) const {
+  if (auto it = times.find(controller); it != times.end()) return it->second;
+  if (auto it = times.find("default"); it != times.end()) return it->second;
+  throw std::invalid_argument("simulation.compute_time: no time for controller '" +
+                              controller + "' and no default");
+}
 
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
@@ -64,6 +96,16 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
         scenario.initial_deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
   }
   PlantSimulator sim(p, settings, initial, scenario.payload);
+  const ComputeMode mode = integration.compute.mode;
+  const double model_time =
+      mode == ComputeMode::kModel
+          ? integration.compute.TimeOf(std::string(controller.name()))
+          : 0.0;
+  // The grid the delay is rounded up to: the RK4 step (rk45: the same grid of dt).
+  const double steps_per_sample =
+      std::max(1.0, std::ceil(scenario.ts / integration.dt - 1e-9));
+  const double grid = scenario.ts / steps_per_sample;
+  double applied = 0.0;  // The torque the plant holds (the motor starts at none).
   controller.Reset();
 
   ClosedLoopResult result;
@@ -85,7 +127,11 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     cm.theta = m.theta_cog;
     cm.rho = p.rho();
     ClosedLoopRow row;
+    const auto step_start = std::chrono::steady_clock::now();
     row.controller = controller.Step(cm);
+    row.step_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start)
+            .count();
     if (row.controller.has_qp && k % static_cast<std::size_t>(capture.every) == 0 &&
         result.qps.size() < static_cast<std::size_t>(capture.steps)) {
       if (const QpProblem* qp = controller.last_qp()) {
@@ -99,6 +145,16 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     row.payload = s.payload;
     row.rho = cm.rho;
     row.u = sim.Saturate(row.controller.torque);
+    // The step's charged delay, in integrator steps (none: 0).
+    double delay_steps = 0.0;
+    if (mode != ComputeMode::kNone) {
+      row.compute_s = mode == ComputeMode::kModel ? model_time : row.step_wall_s;
+      delay_steps = std::max(0.0, std::ceil(row.compute_s / grid - 1e-9));
+      row.delay_s = delay_steps >= steps_per_sample
+                        ? std::numeric_limits<double>::quiet_NaN()
+                        : delay_steps * grid;
+      if (delay_steps > 0.0) row.u = applied;  // The new move comes later (or never).
+    }
     row.x_ref = cm.x_ref;
     row.theta_ref = row.controller.theta_ref;
     row.x_meas = m.x;
@@ -114,7 +170,15 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
     result.rows.push_back(std::move(row));
     if (sim.fallen()) break;
     try {
-      sim.Step(torque);
+      if (delay_steps == 0.0) {
+        sim.Step(torque);
+        applied = sim.Saturate(torque);
+      } else if (delay_steps >= steps_per_sample) {
+        sim.Step(applied);  // Late: the move is dropped, the previous torque held.
+      } else {
+        sim.Step(applied, delay_steps * grid, torque);
+        applied = sim.Saturate(torque);
+      }
     } catch (const std::runtime_error& e) {  // the integrator met a non-finite state
       divergence = Divergence(k, s, e.what());
       diverged_at = t;
@@ -128,6 +192,29 @@ ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& sc
   result.metrics.diverged = diverged_at.has_value();
   result.metrics.diverged_at = diverged_at;
   result.metrics.divergence = divergence;
+  std::vector<double> wall, charged, delays;
+  for (const ClosedLoopRow& r : result.rows) {
+    wall.push_back(r.step_wall_s * 1e6);
+    charged.push_back(r.compute_s * 1e6);
+    if (std::isnan(r.delay_s)) {
+      ++result.metrics.deadline_misses;
+    } else {
+      delays.push_back(r.delay_s * 1e6);
+    }
+  }
+  RunMetrics& m = result.metrics;
+  m.step_wall_median_us = QuantileOf(wall, 0.5);
+  m.step_wall_p99_us = QuantileOf(wall, 0.99);
+  m.step_wall_max_us = QuantileOf(wall, 1.0);
+  if (mode != ComputeMode::kNone) {
+    m.compute_charged = true;
+    m.compute_median_us = QuantileOf(charged, 0.5);
+    m.compute_p99_us = QuantileOf(charged, 0.99);
+    m.compute_max_us = QuantileOf(charged, 1.0);
+    m.delay_median_us = QuantileOf(delays, 0.5);
+    m.delay_p99_us = QuantileOf(delays, 0.99);
+    m.delay_max_us = QuantileOf(delays, 1.0);
+  }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

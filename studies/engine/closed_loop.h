@@ -6,6 +6,7 @@
 /// metrics of docs/paper-study.md ("Metrics") computed from the true plant signals.
 
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +35,15 @@ struct ClosedLoopRow {
   double x_meas = 0.0;       ///< m.
   double theta_meas = 0.0;   ///< rad.
   CascadeOutput controller;  ///< What the controller returned (QP diagnostics).
+  /// Computation charged (simulation.compute ≠ none): the step's computation time, s
+  /// (measured wall time or the stated model time), and the delay after t at which its
+  /// move reached the plant, s (the time rounded up to the integrator's step; NaN for a
+  /// late move, dropped). Both 0 when computation is not charged.
+  ///@{
+  double compute_s = 0.0, delay_s = 0.0;
+  ///@}
+  /// Wall time of the controller's step, s (measured in every mode; not deterministic).
+  double step_wall_s = 0.0;
 
   double x() const { return q(0); }  ///< Position, m.
 };
@@ -101,6 +111,26 @@ struct RunMetrics {
   ///@{
   double qp_time_median_us = 0, qp_time_p99_us = 0, qp_time_max_us = 0;
   ///@}
+  /// Computation charged as delay (simulation.compute ≠ none); the fields below are 0
+  /// otherwise.
+  bool compute_charged = false;
+  /// Samples whose move came at or after the next sample (held previous torque).
+  std::size_t deadline_misses = 0;
+  /// Median, 99th percentile and largest computation time charged per step, µs (the
+  /// measured wall times with `measured`, the stated time with `model`).
+  ///@{
+  double compute_median_us = 0, compute_p99_us = 0, compute_max_us = 0;
+  ///@}
+  /// Median, 99th percentile and largest delay of the moves applied, µs (the charged
+  /// time rounded up to the integrator's step; late moves left out).
+  ///@{
+  double delay_median_us = 0, delay_p99_us = 0, delay_max_us = 0;
+  ///@}
+  /// Median, 99th percentile and largest wall time of the controller's step, µs, in
+  /// every mode (machine-dependent: the report and timing.json, never metrics.json).
+  ///@{
+  double step_wall_median_us = 0, step_wall_p99_us = 0, step_wall_max_us = 0;
+  ///@}
   /// Empty for a run that completed. A run of RunStudyOverSeeds that threw is kept as
   /// an error instead: "noise seed S: MESSAGE", every other field left at its default;
   /// it is no data point (the statistics and claims leave it out and count it).
@@ -130,26 +160,62 @@ struct ClosedLoopResult {
   double wall_time_s = 0.0;         ///< Wall time of the run.
 };
 
+/// How a controller's computation is charged in the closed loop (`simulation.compute`).
+enum class ComputeMode {
+  kNone,      ///< Not charged: each move is applied at its sample instant.
+  kMeasured,  ///< Each move after the measured wall time of its step.
+  kModel,     ///< Each move after a stated time per step (ComputeSettings::times).
+};
+
+/// "none", "measured" or "model".
+const char* ToString(ComputeMode mode);
+
+/// Parses "none", "measured" or "model". @throws std::invalid_argument for another name.
+ComputeMode ParseComputeMode(const std::string& name);
+
+/// Section `simulation`'s `compute` and `compute_time`: what a controller's step costs.
+struct ComputeSettings {
+  ComputeMode mode = ComputeMode::kNone;  ///< `compute`.
+  /// `compute_time` (model only): the time of a controller's step, s, ≥ 0, by
+  /// controller name; "default" for every controller without an entry of its own.
+  std::map<std::string, double> times;
+
+  /// The model time of `controller`'s step, s: its entry, else "default".
+  /// @throws std::invalid_argument when it has neither.
+  double TimeOf(const std::string& controller) const;
+
+  bool operator==(const ComputeSettings&) const = default;  ///< Field by field.
+};
+
 /// How the plant is integrated.
 struct PlantIntegration {
   IntegratorKind integrator = IntegratorKind::kRk4;  ///< rk4 (fixed step) or rk45.
-  double dt = 1e-3;    ///< RK4 step (rk45: largest step), s, in (0, ts].
-  double rtol = 1e-9;  ///< rk45 relative tolerance (absolute: rtol / 1000).
+  double dt = 1e-3;         ///< RK4 step (rk45: largest step), s, in (0, ts].
+  double rtol = 1e-9;       ///< rk45 relative tolerance (absolute: rtol / 1000).
+  ComputeSettings compute;  ///< Computation charged as delay (none by default).
 
   bool operator==(const PlantIntegration&) const = default;  ///< Field by field.
 };
 
 /// Runs `controller` on the plant of `scenario` from its initial state. The controller is
-/// Reset first. The run stops early (as data, not an error) when the robot falls or the
-/// simulation diverges (RunMetrics::diverged). Polls ThrowIfInterrupted every sample.
+/// Reset first. With integration.compute charged, the move of the sample at t reaches
+/// the plant at t + d, d the step's time (measured or integration.compute.TimeOf the
+/// controller's name) rounded up to the integrator's step Ts/⌈Ts/dt⌉; the torque applied
+/// before (0 at the start) holds over [t, t + d). A move with d ≥ Ts is late: dropped,
+/// the previous torque held over the whole sample, a deadline miss counted; the next
+/// sample starts at t + Ts all the same (a loop that skips an overrun move). A row's u
+/// is the torque applied at its sample's start. The run stops early (as data, not an
+/// error) when the robot falls or the simulation diverges (RunMetrics::diverged). Polls
+/// ThrowIfInterrupted every sample.
 /// @param params plant parameters (payload taken from the scenario's schedule, torque
 ///        limit from the scenario).
 /// @param scenario what is run (validated here).
 /// @param controller the cascade, Reset first.
-/// @param integration how the plant is integrated.
+/// @param integration how the plant is integrated and computation charged.
 /// @param capture which of the controller's QPs to keep in ClosedLoopResult::qps.
-/// @throws std::invalid_argument for an invalid scenario, or initial angles that are
-///         not one per link of the plant; Interrupted on SIGINT/SIGTERM.
+/// @throws std::invalid_argument for an invalid scenario, initial angles that are
+///         not one per link of the plant, or a model compute time missing for the
+///         controller; Interrupted on SIGINT/SIGTERM.
 ClosedLoopResult RunClosedLoop(const PlantParameters& params, const Scenario& scenario,
                                CascadeController& controller,
                                const PlantIntegration& integration = {},

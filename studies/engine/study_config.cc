@@ -250,9 +250,37 @@ void ParseClaims(const YAML::Node& node, const std::string& file, ClaimSettings*
   margin("isci", &c->margins.isci);
 }
 
+void ParseComputeTime(const YAML::Node& node, const std::string& file,
+                      ComputeSettings* c) {
+  const auto time = [&](const YAML::Node& v, const std::string& field) {
+    const double t = Number(v, file, field);
+    if (!(std::isfinite(t) && t >= 0.0)) {
+      throw InputError(file, field, "must be a finite time >= 0 (s)");
+    }
+    return t;
+  };
+  c->times.clear();
+  if (node.IsScalar()) {
+    c->times["default"] = time(node, "simulation.compute_time");
+    return;
+  }
+  if (!node.IsMap()) {
+    throw InputError(file, "simulation.compute_time",
+                     "expected a time (s) or a mapping {default: s, CONTROLLER: s}");
+  }
+  std::vector<std::string> keys = RegisteredControllers();
+  keys.emplace_back("default");
+  yaml::RejectUnknownKeys(node, keys, file, "simulation.compute_time");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    c->times[key] = time(kv.second, "simulation.compute_time." + key);
+  }
+}
+
 void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
                      PlantIntegration* i) {
-  yaml::RejectUnknownKeys(node, {"integrator", "dt", "rtol"}, file, "simulation");
+  yaml::RejectUnknownKeys(node, {"integrator", "dt", "rtol", "compute", "compute_time"},
+                          file, "simulation");
   if (node["integrator"]) {
     const std::string name = yaml::As<std::string>(
         node["integrator"], file, "simulation.integrator", "rk4 or rk45");
@@ -270,6 +298,25 @@ void ParseSimulation(const YAML::Node& node, const std::string& file, double ts,
   if (node["rtol"]) i->rtol = Number(node["rtol"], file, "simulation.rtol");
   if (!(i->rtol > 0.0 && i->rtol < 1.0)) {
     throw InputError(file, "simulation.rtol", "must be in (0, 1)");
+  }
+  if (node["compute"]) {
+    const std::string name = yaml::As<std::string>(
+        node["compute"], file, "simulation.compute", "none, measured or model");
+    try {
+      i->compute.mode = ParseComputeMode(name);
+    } catch (const std::invalid_argument&) {
+      throw InputError(file, "simulation.compute",
+                       "'" + name + "' is not none, measured or model");
+    }
+  }
+  if (node["compute_time"]) {
+    if (i->compute.mode != ComputeMode::kModel) {
+      throw InputError(file, "simulation.compute_time",
+                       "is only read with compute: model");
+    }
+    ParseComputeTime(node["compute_time"], file, &i->compute);
+  } else if (i->compute.mode != ComputeMode::kModel) {
+    i->compute.times.clear();
   }
 }
 
@@ -455,6 +502,16 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
                          " angles (one per link of the plant), got " +
                          std::to_string(config.scenario.initial_deg.size()));
   }
+  if (config.integration.compute.mode == ComputeMode::kModel) {
+    for (const std::string& name : config.controllers) {
+      try {
+        config.integration.compute.TimeOf(name);
+      } catch (const std::invalid_argument&) {
+        throw InputError(file, "simulation.compute_time",
+                         "no time for controller " + name + " and no default");
+      }
+    }
+  }
   if (root["held_out"]) ParseHeldOut(root["held_out"], file, &config);
   if (HeldOutScenarioOf(config).initial_deg.size() != links) {
     throw InputError(
@@ -604,6 +661,16 @@ std::string StudyConfigYaml(const StudyConfig& c) {
   out += std::string("  integrator: ") + ToString(c.integration.integrator) + "\n";
   out += "  dt: " + NumberText(c.integration.dt) + "\n";
   out += "  rtol: " + NumberText(c.integration.rtol) + "\n";
+  out += std::string("  compute: ") + ToString(c.integration.compute.mode) + "\n";
+  if (c.integration.compute.mode == ComputeMode::kModel) {
+    out += "  compute_time: {";
+    bool first = true;
+    for (const auto& [name, t] : c.integration.compute.times) {
+      out += (first ? "" : ", ") + name + ": " + NumberText(t);
+      first = false;
+    }
+    out += "}\n";
+  }
   out += "uncertainty:\n";
   out += "  plant: " + PlantSpreadYaml(c.uncertainty.plant) + "\n";
   out += "controllers: [";

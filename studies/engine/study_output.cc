@@ -38,6 +38,11 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
     trace.extra_columns.emplace_back("rho");
     trace.extra_columns.emplace_back("rho_hat");
   }
+  const bool charged = run.metrics.compute_charged;
+  if (charged) {
+    trace.extra_columns.emplace_back("compute_us");
+    trace.extra_columns.emplace_back("delay_us");
+  }
   trace.rows.reserve(run.rows.size());
   for (const ClosedLoopRow& r : run.rows) {
     TraceRow row;
@@ -59,6 +64,10 @@ Trace ClosedLoopTrace(const ClosedLoopResult& run) {
     if (with_rho_hat) {
       row.extra.push_back(r.rho);
       row.extra.push_back(r.controller.rho_hat);
+    }
+    if (charged) {
+      row.extra.push_back(r.compute_s * 1e6);
+      row.extra.push_back(r.delay_s * 1e6);
     }
     trace.rows.push_back(std::move(row));
   }
@@ -244,7 +253,7 @@ void WriteStudyOutputs(const StudyConfig& config, const std::vector<StudyRun>& r
   std::string report = ReportMarkdown(config.scenario, config.source, runs, figures,
                                       with_seeds ? &options.seed_runs : nullptr, margins,
                                       with_noise_free ? &options.noise_free : nullptr,
-                                      &config.uncertainty);
+                                      &config.uncertainty, config.integration.compute);
   // The model-error section goes before the figures (at the end without them).
   const std::size_t figures_at = report.find("\n## Figures\n");
   report.insert(figures_at == std::string::npos ? report.size() : figures_at,

@@ -24,7 +24,9 @@ namespace ampc {
 /// The trace CSV of a closed-loop run: the columns of the trace format, then x_ref,
 /// theta_ref, x_meas, theta_meas and, when the controller solved QPs, qp_status (the
 /// QpStatus enum value), qp_iterations, qp_time_us, mpc_cost, slack, fallback, and,
-/// when the controller estimates ρ, rho (the true ρ) and rho_hat (its estimate), kg.
+/// when the controller estimates ρ, rho (the true ρ) and rho_hat (its estimate), kg,
+/// and, when computation is charged, compute_us (the step's charged time) and delay_us
+/// (when its move reached the plant after the row's t; NaN for a late move, dropped).
 Trace ClosedLoopTrace(const ClosedLoopResult& run);
 
 /// What a study folder holds (the names OutputFolder may replace).

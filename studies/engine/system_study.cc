@@ -205,6 +205,13 @@ SystemStudyConfig FromSystemNode(const YAML::Node& root, const std::string& file
   }
   std::vector<std::string> top = {"plant", "controllers", "scenario", "seeds"};
   for (const std::string& c : RegisteredControllers()) top.push_back(c);
+  if (root["simulation"]) {
+    // The robot study's section (computation charged as delay, the integrator) has no
+    // counterpart in the loop of another plant yet: refused, not ignored.
+    throw InputError(file, "simulation",
+                     "not read by a study on any plant (computation is not charged "
+                     "here; set the integration step in scenario.integration)");
+  }
   yaml::RejectUnknownKeys(root, top, file, "");
   SystemStudyConfig c;
   c.source = file;

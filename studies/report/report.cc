@@ -58,6 +58,8 @@ struct MetricField {
 
 bool HasQp(const RunMetrics& m) { return m.qp_steps > 0; }
 
+bool Charged(const RunMetrics& m) { return m.compute_charged; }
+
 const std::vector<MetricField>& MetricFields() {
   static const std::vector<MetricField> fields = {
       {"iae_x", true, [](const RunMetrics& m) { return Json(m.iae_x); }},
@@ -115,6 +117,20 @@ const std::vector<MetricField>& MetricFields() {
        HasQp},
       {"rho_clamped_samples", true,
        [](const RunMetrics& m) { return Json(m.rho_clamped_samples); }, HasQp},
+      {"deadline_misses", true,
+       [](const RunMetrics& m) { return Json(m.deadline_misses); }, Charged},
+      {"compute_median_us", true,
+       [](const RunMetrics& m) { return Json(m.compute_median_us); }, Charged},
+      {"compute_p99_us", true, [](const RunMetrics& m) { return Json(m.compute_p99_us); },
+       Charged},
+      {"compute_max_us", true, [](const RunMetrics& m) { return Json(m.compute_max_us); },
+       Charged},
+      {"delay_median_us", true,
+       [](const RunMetrics& m) { return Json(m.delay_median_us); }, Charged},
+      {"delay_p99_us", true, [](const RunMetrics& m) { return Json(m.delay_p99_us); },
+       Charged},
+      {"delay_max_us", true, [](const RunMetrics& m) { return Json(m.delay_max_us); },
+       Charged},
   };
   return fields;
 }
@@ -352,9 +368,18 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
 
 std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
                        const std::vector<ControllerSamples>& samples) {
+  // The computation columns only for a study that charges it (per_seed.csv of other
+  // studies as before).
+  bool charged = false;
+  for (const ControllerSamples& s : samples) {
+    for (const RunMetrics& m : s.runs) charged = charged || m.compute_charged;
+  }
+  const auto column = [charged](const MetricField& f) {
+    return f.scalar && (charged || f.shown != Charged);
+  };
   std::vector<std::string> header = {"controller", "seed"};
   for (const MetricField& f : MetricFields()) {
-    if (f.scalar) header.emplace_back(f.key);
+    if (column(f)) header.emplace_back(f.key);
   }
   header.emplace_back("error");
   std::string csv = CsvLine(header) + "\n";
@@ -364,7 +389,7 @@ std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
       std::vector<std::string> row = {
           s.name, k < seeds.size() ? std::to_string(seeds[k]) : std::string()};
       for (const MetricField& f : MetricFields()) {
-        if (!f.scalar) continue;
+        if (!column(f)) continue;
         // A failed run has no data: empty cells, the message in `error`.
         const bool has = m.error.empty() && (f.shown == nullptr || f.shown(m));
         row.push_back(has ? CsvCell(f.value(m)) : std::string());
@@ -381,6 +406,9 @@ std::string TimingJson(const std::vector<StudyRun>& runs) {
   for (const StudyRun& r : runs) {
     Json c;
     c["wall_time_s"] = r.result.wall_time_s;
+    c["step_time_median_us"] = r.result.metrics.step_wall_median_us;
+    c["step_time_p99_us"] = r.result.metrics.step_wall_p99_us;
+    c["step_time_max_us"] = r.result.metrics.step_wall_max_us;
     if (r.result.metrics.qp_steps > 0) {
       c["qp_time_median_us"] = r.result.metrics.qp_time_median_us;
       c["qp_time_p99_us"] = r.result.metrics.qp_time_p99_us;
@@ -424,13 +452,71 @@ std::string NoiseFreeEffortMarkdown(const std::vector<ControllerSamples>& noisy,
   return md.str();
 }
 
+std::string ComputeMarkdown(const ComputeSettings& compute,
+                            const std::vector<StudyRun>& runs) {
+  std::ostringstream md;
+  md << "\n## Computation in the loop\n\n";
+  const auto three = [](double a, double b, double c) {
+    return TableNumberText(a) + " / " + TableNumberText(b) + " / " + TableNumberText(c);
+  };
+  if (compute.mode == ComputeMode::kNone) {
+    md << "Computation is not charged (`simulation.compute: none`): each move is applied "
+          "at its own sample instant, as if the controller took no time. The wall time "
+          "of each controller's step on the machine that ran the study (median / p99 / "
+          "max, µs; also in timing.json):\n\n";
+    md << "| | step wall time (µs) |\n|---|---|\n";
+    for (const StudyRun& r : runs) {
+      const RunMetrics& m = r.result.metrics;
+      md << "| " << Label(r.name) << " | "
+         << three(m.step_wall_median_us, m.step_wall_p99_us, m.step_wall_max_us)
+         << " |\n";
+    }
+    return md.str();
+  }
+  if (compute.mode == ComputeMode::kModel) {
+    md << "Computation is charged by a stated time per step (`simulation.compute: "
+          "model`, `compute_time`): the same on every machine.";
+  } else {
+    md << "Computation is charged by the measured wall time of each step "
+          "(`simulation.compute: measured`): **these results depend on the machine "
+          "and its load**, and differ from run to run.";
+  }
+  md << " The move of the sample at t reaches the plant at t + d, d the step's time "
+        "rounded up to the integrator's step; the torque applied before holds until "
+        "then. A move with d ≥ Ts is late: it is dropped, the previous torque is held "
+        "over the whole sample and a deadline miss is counted; the next sample starts "
+        "on time. The trace's u is the torque at each sample's start (compute_us and "
+        "delay_us beside it).\n\n";
+  md << "| | charged time per step (µs): median / p99 / max | delay of the moves applied "
+        "(µs): median / p99 / max | deadline misses | step wall time, measured (µs): "
+        "median / p99 / max |\n";
+  md << "|---|---|---|---|---|\n";
+  for (const StudyRun& r : runs) {
+    const RunMetrics& m = r.result.metrics;
+    md << "| " << Label(r.name) << " | "
+       << three(m.compute_median_us, m.compute_p99_us, m.compute_max_us) << " | "
+       << (m.deadline_misses == m.samples
+               ? std::string("none applied")
+               : three(m.delay_median_us, m.delay_p99_us, m.delay_max_us))
+       << " | " << m.deadline_misses << " of " << m.samples << " | "
+       << three(m.step_wall_median_us, m.step_wall_p99_us, m.step_wall_max_us) << " |\n";
+  }
+  md << "\nThe measured wall times are of this machine and run";
+  md << (compute.mode == ComputeMode::kModel
+             ? " (timing.json), not charged; metrics.json holds the charged figures "
+               "only.\n"
+             : "; they are the charged times here.\n");
+  return md.str();
+}
+
 std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
                            const std::vector<ControllerSamples>* seeds,
                            const ClaimMargins& margins,
                            const std::vector<StudyRun>* noise_free,
-                           const UncertaintySettings* uncertainty) {
+                           const UncertaintySettings* uncertainty,
+                           const ComputeSettings& compute) {
   std::ostringstream md;
   md << "# ampc study: the paper's comparison on the " << s.plant << " plant\n\n";
   md << "Scenario: " << TableNumberText(s.duration)
@@ -541,6 +627,8 @@ std::string ReportMarkdown(const Scenario& s, const std::string& config_source,
     md << "\nSolve times are wall-clock on the machine that ran the study (also in "
           "timing.json; metrics.json holds only deterministic figures).\n";
   }
+
+  md << ComputeMarkdown(compute, runs);
 
   bool any_estimate = false;
   for (const StudyRun& r : runs) {

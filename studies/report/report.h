@@ -49,21 +49,31 @@ std::string StatisticsJson(const std::vector<std::uint64_t>& seeds,
 std::string PerSeedCsv(const std::vector<std::uint64_t>& seeds,
                        const std::vector<ControllerSamples>& samples);
 
-/// timing.json: per controller the run's wall time and the QP solve times.
+/// timing.json: per controller the run's wall time, its step times (median, p99, max of
+/// the controller's Step, µs) and the QP solve times.
 std::string TimingJson(const std::vector<StudyRun>& runs);
 
 /// report.md text. `figures` are file names relative to the report's folder; `seeds`,
 /// when given, the runs over noise seeds the statistics and claims are judged on, with
 /// `uncertainty` what they draw (StatisticsMarkdown); `margins` the claims' margins of
 /// practical equivalence; `noise_free`, when given, one run per controller with the
-/// sensor noise off, shown beside the control effort.
+/// sensor noise off, shown beside the control effort; `compute` how computation was
+/// charged (ComputeMarkdown).
 std::string ReportMarkdown(const Scenario& scenario, const std::string& config_source,
                            const std::vector<StudyRun>& runs,
                            const std::vector<std::string>& figures,
                            const std::vector<ControllerSamples>* seeds = nullptr,
                            const ClaimMargins& margins = {},
                            const std::vector<StudyRun>* noise_free = nullptr,
-                           const UncertaintySettings* uncertainty = nullptr);
+                           const UncertaintySettings* uncertainty = nullptr,
+                           const ComputeSettings& compute = {});
+
+/// The report's section on computation in the loop: with `compute` none, that it is
+/// not charged and each controller's measured step time; else per controller the
+/// charged time, the delay of the moves applied, the deadline misses and the measured
+/// step time (marked machine-dependent).
+std::string ComputeMarkdown(const ComputeSettings& compute,
+                            const std::vector<StudyRun>& runs);
 
 /// The report's section on the control effort without sensor noise: per controller the
 /// ISCI of the configured runs (their mean over seeds), of the noise-free run, and the

@@ -125,6 +125,23 @@ const std::vector<std::string>& MetricColumns() {
   return columns;
 }
 
+// The columns of a sweep that charges computation, after MetricColumns.
+const std::vector<std::string>& ComputeColumns() {
+  static const std::vector<std::string> columns = {"deadline_misses", "compute_median_us",
+                                                   "compute_p99_us", "compute_max_us"};
+  return columns;
+}
+
+// Whether the sweep's runs may charge computation (its base, or an axis on it): then
+// results.csv has ComputeColumns.
+bool ChargesCompute(const SweepSpec& spec) {
+  if (spec.base.integration.compute.mode != ComputeMode::kNone) return true;
+  for (const SweepAxis& a : spec.grid) {
+    if (a.key.rfind("simulation.compute", 0) == 0) return true;
+  }
+  return false;
+}
+
 // The metrics summarized in summary.json (over the runs that completed).
 const std::vector<std::string>& SummaryMetrics() {
   static const std::vector<std::string> m = {
@@ -313,6 +330,9 @@ std::vector<std::string> SweepColumns(const SweepSpec& spec) {
   c.push_back("draw");
   c.push_back("controller");
   for (const std::string& m : MetricColumns()) c.push_back(m);
+  if (ChargesCompute(spec)) {
+    for (const std::string& m : ComputeColumns()) c.push_back(m);
+  }
   c.push_back("noise_seed");
   c.push_back("error");
   return c;
@@ -324,7 +344,9 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
   const std::string& name = spec.base.controllers[run % nc];
   std::vector<std::string> f = {std::to_string(index)};
   std::string error;
-  std::vector<std::string> metrics(MetricColumns().size());
+  const bool charges = ChargesCompute(spec);
+  std::vector<std::string> metrics(MetricColumns().size() +
+                                   (charges ? ComputeColumns().size() : 0));
   std::uint64_t noise_seed = 0;
   try {
     const SweepJob job = MakeSweepJob(spec, index);
@@ -335,6 +357,12 @@ std::string SweepRow(const SweepSpec& spec, std::size_t run) {
           RunController(job.config.Settings(name), job.config.scenario, job.config.plant,
                         job.simulated, job.config.integration);
       metrics = MetricFields(r.metrics);
+      if (charges) {
+        metrics.push_back(std::to_string(r.metrics.deadline_misses));
+        metrics.push_back(NumberText(r.metrics.compute_median_us));
+        metrics.push_back(NumberText(r.metrics.compute_p99_us));
+        metrics.push_back(NumberText(r.metrics.compute_max_us));
+      }
       if (r.metrics.diverged) error = "the simulation diverged: " + r.metrics.divergence;
     } catch (const std::exception& e) {
       error = e.what();

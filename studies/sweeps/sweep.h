@@ -99,7 +99,8 @@ struct SweepJob {
 SweepJob MakeSweepJob(const SweepSpec& spec, std::size_t index);
 
 /// The header of results.csv: job, one column per grid key, draw, controller, the
-/// metrics (as metrics.json names them), noise_seed, error.
+/// metrics (as metrics.json names them; deadline_misses and compute_median_us, _p99_us,
+/// _max_us too when the base or an axis sets simulation.compute), noise_seed, error.
 std::vector<std::string> SweepColumns(const SweepSpec& spec);
 
 /// Runs row `run` (job run / controllers, controller run % controllers) and returns its
