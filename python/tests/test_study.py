@@ -76,6 +76,23 @@ def test_run_controller_in_memory():
     assert np.max(np.abs(trace["u"])) == pytest.approx(m["peak_u"], rel=1e-12)
 
 
+def test_run_controller_charged_for_its_computation():
+    scenario = ampc.Scenario.paper()
+    scenario.duration = 1.0
+    scenario.plant = "rigid"
+    integration = ampc.PlantIntegration()
+    assert integration.compute == "none"
+    integration.compute = "model"
+    integration.compute_time = {"default": 2.5e-3}
+    m = ampc.run_controller("lqg_lqg", scenario, integration=integration)["metrics"]
+    assert m["deadline_misses"] == 0 and m["delay_max_us"] == pytest.approx(3000.0)
+    integration.compute_time = {"default": 0.02}
+    late = ampc.run_controller("lqg_lqg", scenario, integration=integration)["metrics"]
+    assert late["deadline_misses"] == late["samples"]
+    with pytest.raises(ValueError):
+        integration.compute = "bogus"
+
+
 def test_study_equals_ampc_study_paper(ampc_cli, tmp_path):
     config_file = tmp_path / "short.yaml"
     config_file.write_text(SHORT)

@@ -138,6 +138,7 @@ void RegisterStudyCommand(CLI::App& app, Action* action) {
           list += (i ? ", " : "") + opts->controllers[i];
         }
         config.controllers = ParseStudyConfig(list + "]", "--controllers").controllers;
+        CheckComputeTimes(config, opts->config);
       }
       const bool paper_settings = opts->settings == "paper";
       if (paper_settings) ApplyPaperSettings(&config);

@@ -502,16 +502,7 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
                          " angles (one per link of the plant), got " +
                          std::to_string(config.scenario.initial_deg.size()));
   }
-  if (config.integration.compute.mode == ComputeMode::kModel) {
-    for (const std::string& name : config.controllers) {
-      try {
-        config.integration.compute.TimeOf(name);
-      } catch (const std::invalid_argument&) {
-        throw InputError(file, "simulation.compute_time",
-                         "no time for controller " + name + " and no default");
-      }
-    }
-  }
+  CheckComputeTimes(config, file);
   if (root["held_out"]) ParseHeldOut(root["held_out"], file, &config);
   if (HeldOutScenarioOf(config).initial_deg.size() != links) {
     throw InputError(
@@ -522,6 +513,18 @@ StudyConfig FromNode(const YAML::Node& root, const std::string& file) {
 }
 
 }  // namespace
+
+void CheckComputeTimes(const StudyConfig& config, const std::string& file) {
+  if (config.integration.compute.mode != ComputeMode::kModel) return;
+  for (const std::string& name : config.controllers) {
+    try {
+      config.integration.compute.TimeOf(name);
+    } catch (const std::invalid_argument&) {
+      throw InputError(file, "simulation.compute_time",
+                       "no time for controller " + name + " and no default");
+    }
+  }
+}
 
 std::vector<std::string> PaperControllers() {
   return {"pid_pid", "lqg_lqg", "fbl_lqg", "ampc_lqg", "mpc_lqg"};

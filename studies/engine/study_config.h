@@ -147,6 +147,11 @@ struct StudyConfig {
 /// 0.15], [95, 0.05]], θ₀ = −15°.
 Scenario HeldOutScenarioOf(const StudyConfig& config);
 
+/// Checks that with `simulation: {compute: model}` every configured controller has a
+/// time (its entry or `default`).
+/// @throws InputError(file, "simulation.compute_time", naming the controller).
+void CheckComputeTimes(const StudyConfig& config, const std::string& file);
+
 /// Reads a study configuration file over the defaults.
 /// @throws InputError naming the file, the field and the problem (unknown keys
 ///         included), for a file that cannot be read or holds bad values.
