@@ -29,8 +29,10 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeIpoptApplication(int print_level,
 
 // Sets the options of a warm (or, with `warm` false, a cold) start on an application
 // that persists across solves: a warm start begins at the given primal-dual point with
-// small bound pushes and a small initial barrier; a cold one puts Ipopt's defaults back.
-void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm);
+// small bound pushes and the initial barrier `warm_mu_init`; a cold one puts Ipopt's
+// defaults back.
+void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm,
+                          double warm_mu_init = 1e-4);
 
 // The QpStatus for an Ipopt return code. `time_up` tells that a user stop came from the
 // wall-time check of the intermediate callback. A one-line reason goes to *message.

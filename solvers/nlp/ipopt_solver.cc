@@ -35,7 +35,7 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeIpoptApplication(int print_level,
   return app;
 }
 
-void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm) {
+void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm, double warm_mu_init) {
   Ipopt::OptionsList& o = *options;
   if (warm) {
     o.SetStringValue("warm_start_init_point", "yes");
@@ -44,7 +44,7 @@ void SetIpoptStartOptions(Ipopt::OptionsList* options, bool warm) {
     o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
     o.SetNumericValue("warm_start_slack_bound_frac", 1e-6);
     o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-    o.SetNumericValue("mu_init", 1e-4);
+    o.SetNumericValue("mu_init", warm_mu_init);
   } else {
     // Every option a warm start sets that a cold one reads goes back to Ipopt's default.
     o.SetStringValue("warm_start_init_point", "no");

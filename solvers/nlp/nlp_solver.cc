@@ -22,6 +22,9 @@ void NlpSettings::Validate() const {
     fail("constraint_tolerance must be > 0");
   }
   if (max_iterations < 1) fail("max_iterations must be >= 1");
+  if (!(warm_start_mu_init > 0.0) || !std::isfinite(warm_start_mu_init)) {
+    fail("warm_start_mu_init must be > 0");
+  }
   if (!(time_limit_s > 0.0)) fail("time_limit_s must be > 0");
 }
 
@@ -327,7 +330,7 @@ class IpoptNlpSolver final : public NlpSolver {
     o.SetNumericValue("max_cpu_time",
                       std::isfinite(settings.time_limit_s) ? settings.time_limit_s : 1e6);
     o.SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
-    internal::SetIpoptStartOptions(&o, warm != nullptr);
+    internal::SetIpoptStartOptions(&o, warm != nullptr, settings.warm_start_mu_init);
     Ipopt::SmartPtr<NlpTnlp> tnlp =
         new NlpTnlp(problem, exact, settings.time_limit_s, warm, result);
     const Ipopt::ApplicationReturnStatus status =

@@ -26,6 +26,9 @@ struct NlpSettings {
   double constraint_tolerance = 1e-8;
   int max_iterations = 3000;  ///< Iteration limit, ≥ 1.
   double time_limit_s = std::numeric_limits<double>::infinity();  ///< Wall time, s, > 0.
+  /// Initial barrier parameter (Ipopt's mu_init) of a warm-started solve, > 0; a cold
+  /// solve starts at Ipopt's default 0.1.
+  double warm_start_mu_init = 1e-4;
   /// Use the quasi-Newton approximation even when the problem has a Hessian.
   bool quasi_newton = false;
   bool verbose = false;  ///< Backend prints its progress.

@@ -155,6 +155,10 @@ ControllerDefinition NmpcRow() {
   f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample")
                   .AtLeast(1)
                   .AtMost(kMaxSolverIterations));
+  f.push_back(NumberSetting("warm_mu_init", 1e-6,
+                            "Ipopt's initial barrier parameter (mu_init) of the "
+                            "warm-started solves (every sample but the first)")
+                  .Positive());
   f.push_back(NumberSetting("time_limit", 1.0,
                             "wall-time limit per solve, s (then the fallback: shifted "
                             "plan, then hold); results depend on the machine when it "
@@ -202,6 +206,7 @@ ControllerDefinition NmpcRow() {
     n.nlp.constraint_tolerance = s.Number("tolerance");
     n.nlp.max_iterations = s.Integer("max_iterations");
     n.nlp.time_limit_s = s.Number("time_limit");
+    n.nlp.warm_start_mu_init = s.Number("warm_mu_init");
     EkfSettings& e = m.ekf;
     e.C = Eigen::MatrixXd::Zero(2, 4);
     e.C(0, 0) = 1.0;
