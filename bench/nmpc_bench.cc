@@ -3,11 +3,13 @@
 // benchmark iteration one closed-loop run of the paper scenario's first `duration`
 // seconds (the start from −10°, the first 1 m position step at 10 s). The counters are
 // the solve time per sample over the run (what the traces record as qp_time_us): median,
-// 99th percentile and maximum, µs, and the Ipopt/QP iterations per sample (mean).
+// 99th percentile and maximum, µs, the Ipopt/QP iterations per sample (mean) and the
+// most iterations of a warm-started sample (every sample but the first).
 //
 // Run: build/release/bench/bench_nmpc --benchmark_repetitions=3
 //        --benchmark_report_aggregates_only=true   (quote the _median rows)
 
+#include <algorithm>
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -28,11 +30,19 @@ void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int hori
   scenario.duration = static_cast<double>(state.range(0));
   RunMetrics m;
   double iterations = 0.0;
+  int max_iterations = 0;
   for (auto _ : state) {
     const ClosedLoopResult r = RunController(settings, scenario, PlantParameters{});
     m = r.metrics;
     double sum = 0.0;
-    for (const ClosedLoopRow& row : r.rows) sum += row.controller.qp_iterations;
+    max_iterations = 0;
+    for (const ClosedLoopRow& row : r.rows) {
+      sum += row.controller.qp_iterations;
+      // The first sample is a cold start; the rest are warm-started.
+      if (&row != &r.rows.front()) {
+        max_iterations = std::max(max_iterations, row.controller.qp_iterations);
+      }
+    }
     iterations = sum / static_cast<double>(r.rows.size());
     benchmark::DoNotOptimize(m.iae_x);
   }
@@ -40,6 +50,7 @@ void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int hori
   state.counters["p99_us"] = m.qp_time_p99_us;
   state.counters["max_us"] = m.qp_time_max_us;
   state.counters["iterations"] = iterations;
+  state.counters["max_warm_iterations"] = max_iterations;
   state.counters["fell"] = m.fell ? 1.0 : 0.0;
   state.counters["fallbacks"] = static_cast<double>(m.fallbacks);
 }
