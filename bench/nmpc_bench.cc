@@ -4,10 +4,13 @@
 // seconds (the start from −10°, the first 1 m position step at 10 s). The counters are
 // the solve time per sample over the run (what the traces record as qp_time_us): median,
 // 99th percentile and maximum, µs, the Ipopt/QP iterations per sample (mean) and the
-// most iterations of a warm-started sample (every sample but the first).
+// most iterations of a warm-started sample (every sample but the first), and the CPU
+// time of the whole closed loop (plant, estimator and controller) per sample, µs.
 //
 // Run: build/release/bench/bench_nmpc --benchmark_repetitions=3
 //        --benchmark_report_aggregates_only=true   (quote the _median rows)
+
+#include <time.h>
 
 #include <algorithm>
 #include <string>
@@ -22,6 +25,13 @@
 namespace ampc {
 namespace {
 
+// CPU time of the calling thread, s (less sensitive than wall time to a shared machine).
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int horizon) {
   ControllerSettings settings = DefaultSettings("nmpc_lqg");
   settings.SetText("solver", solver);
@@ -31,8 +41,11 @@ void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int hori
   RunMetrics m;
   double iterations = 0.0;
   int max_iterations = 0;
+  double cpu_us = 0.0;
   for (auto _ : state) {
+    const double cpu_start = ThreadCpuSeconds();
     const ClosedLoopResult r = RunController(settings, scenario, PlantParameters{});
+    cpu_us = 1e6 * (ThreadCpuSeconds() - cpu_start) / static_cast<double>(r.rows.size());
     m = r.metrics;
     double sum = 0.0;
     max_iterations = 0;
@@ -51,6 +64,7 @@ void NmpcClosedLoop(benchmark::State& state, const std::string& solver, int hori
   state.counters["max_us"] = m.qp_time_max_us;
   state.counters["iterations"] = iterations;
   state.counters["max_warm_iterations"] = max_iterations;
+  state.counters["cpu_us_per_sample"] = cpu_us;
   state.counters["fell"] = m.fell ? 1.0 : 0.0;
   state.counters["fallbacks"] = static_cast<double>(m.fallbacks);
 }
