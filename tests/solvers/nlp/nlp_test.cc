@@ -253,6 +253,27 @@ TEST(NlpSolverTest, APersistentSolverReSolvesAndWarmStarts) {
   EXPECT_EQ(cold2.x, cold.x);
 }
 
+// The warm start's initial barrier parameter is a setting: from a slightly perturbed
+// optimum, a smaller one reaches the same point in no more iterations.
+TEST(NlpSolverTest, TheWarmStartBarrierIsASetting) {
+  const Hs071 problem;
+  NlpSettings s;
+  std::unique_ptr<NlpSolver> solver = MakeIpoptNlpSolver();
+  const NlpResult cold = solver->Solve(problem, s);
+  ASSERT_EQ(cold.status, QpStatus::kSolved) << cold.message;
+  NlpWarmStart warm{cold.x, cold.lambda, cold.z};
+  warm.x += Eigen::Vector4d(0.01, -0.02, 0.01, 0.02);
+  s.warm_start_mu_init = 1e-1;
+  const NlpResult large = solver->Solve(problem, s, warm);
+  s.warm_start_mu_init = 1e-6;
+  const NlpResult small = solver->Solve(problem, s, warm);
+  ASSERT_EQ(large.status, QpStatus::kSolved) << large.message;
+  ASSERT_EQ(small.status, QpStatus::kSolved) << small.message;
+  EXPECT_LE((small.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((large.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LT(small.iterations, large.iterations);
+}
+
 TEST(NlpSolverTest, AWarmStartOfTheWrongSizeIsInvalidInput) {
   const Hs071 problem;
   NlpWarmStart warm{Eigen::VectorXd::Ones(4), Eigen::VectorXd::Zero(3),
@@ -294,6 +315,9 @@ TEST(NlpSolverTest, InvalidProblemAndSettings) {
   EXPECT_THROW(MakeIpoptNlpSolver()->Solve(Rosenbrock(true), bad), std::invalid_argument);
   bad = NlpSettings();
   bad.max_iterations = 0;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+  bad = NlpSettings();
+  bad.warm_start_mu_init = 0.0;
   EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
