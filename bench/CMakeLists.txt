@@ -49,3 +49,7 @@ ampc_add_benchmark(bench_nmpc SOURCES nmpc_bench.cc DEPS ampc::studies)
 ampc_add_benchmark(bench_generic SOURCES generic_bench.cc DEPS ampc::studies)
 # The exported C controllers (ampc export) beside the toolkit's: one step, mean, median, max.
 ampc_add_benchmark(bench_export SOURCES export_bench.cc DEPS ampc::studies)
+# nmpc_lqg's real-time iteration: the stage-wise QP on each backend (ipm's engines each,
+# Riccati included) beside the sparse QP of the NLP's Jacobian, at N = 20 and 40.
+ampc_add_benchmark(bench_nmpc_rti SOURCES nmpc_rti_bench.cc alloc_counter.cc
+  DEPS ampc::studies)

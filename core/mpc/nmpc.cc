@@ -329,6 +329,7 @@ void NonlinearMpc::set_nlp_settings(const NlpSettings& nlp) {
 }
 
 void NonlinearMpc::Reset() {
+  rti_qp_.reset();  // A new run sets the stage-wise QP up again (no warm start carried).
   plan_.resize(0);
   plan_lambda_.resize(0);
   plan_z_.resize(0);
@@ -460,78 +461,6 @@ void NonlinearMpc::SolveIpopt() {
   solution_ = std::move(r.x);
   solution_lambda_ = std::move(r.lambda);
   solution_z_ = std::move(r.z);
-}
-
-void NonlinearMpc::SolveRti() {
-  const auto start = std::chrono::steady_clock::now();
-  const MultipleShootingNlp& p = problem_;
-  const int n = p.num_variables(), m = p.num_constraints();
-  const Eigen::VectorXd& w = guess_;
-  // The QP of one Gauss–Newton SQP step in Δw: the cost is quadratic, so its Hessian is
-  // the Gauss–Newton one (the constraints' curvature is dropped: λ = 0).
-  Eigen::VectorXd xl(n), xu(n), gl(m), gu(m);
-  p.Bounds(xl, xu, gl, gu);
-  Eigen::VectorXd g(m), grad(n);
-  p.Constraints(w, g);
-  p.Gradient(w, grad);
-  const NlpSparsity hs = p.HessianStructure();
-  Eigen::VectorXd hv(hs.nonzeros());
-  p.HessianValues(w, 1.0, Eigen::VectorXd::Zero(m), hv);
-  const NlpSparsity js = p.JacobianStructure();
-  Eigen::VectorXd jv(js.nonzeros());
-  p.JacobianValues(w, jv);
-  std::vector<Eigen::Triplet<double>> pt, at;
-  for (int i = 0; i < hs.nonzeros(); ++i) {
-    pt.emplace_back(hs.rows[i], hs.cols[i], hv(i));
-    if (hs.rows[i] != hs.cols[i]) pt.emplace_back(hs.cols[i], hs.rows[i], hv(i));
-  }
-  for (int i = 0; i < js.nonzeros(); ++i) at.emplace_back(js.rows[i], js.cols[i], jv(i));
-  std::vector<int> bounded;
-  for (int i = 0; i < n; ++i) {
-    if (std::isfinite(xl(i)) || std::isfinite(xu(i))) bounded.push_back(i);
-  }
-  const int rows = m + static_cast<int>(bounded.size());
-  Eigen::VectorXd l(rows), u(rows);
-  l.head(m) = gl - g;
-  u.head(m) = gu - g;
-  for (std::size_t b = 0; b < bounded.size(); ++b) {
-    const int i = bounded[b];
-    const int r = m + static_cast<int>(b);
-    at.emplace_back(r, i, 1.0);
-    l(r) = xl(i) - w(i);
-    u(r) = xu(i) - w(i);
-  }
-  const auto clip = [](Eigen::VectorXd* v) {
-    for (Eigen::Index i = 0; i < v->size(); ++i) {
-      (*v)(i) = std::clamp((*v)(i), -kQpInfinity, kQpInfinity);
-    }
-  };
-  clip(&l);
-  clip(&u);
-  SparseMatrixd P(n, n), A(rows, n);
-  P.setFromTriplets(pt.begin(), pt.end());
-  A.setFromTriplets(at.begin(), at.end());
-  qp_.name = "nmpc_rti";
-  qp_.P = QpMatrix(std::move(P));
-  qp_.A = QpMatrix(std::move(A));
-  qp_.q = grad;
-  qp_.r = 0.0;
-  qp_.l = std::move(l);
-  qp_.u = std::move(u);
-  QpResult r = qp_solver_->Solve(qp_, settings_.qp);
-  report_.status = r.status;
-  report_.iterations = r.iterations;
-  if (r.x.size() == n) {
-    solution_ = w + r.x;
-    solution_lambda_ =
-        r.y.size() >= m ? Eigen::VectorXd(r.y.head(m)) : Eigen::VectorXd::Zero(m);
-    solution_z_ = Eigen::VectorXd::Zero(n);
-    report_.cost = p.Objective(solution_);
-  } else {
-    solution_.resize(0);
-  }
-  report_.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace ampc

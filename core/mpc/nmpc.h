@@ -35,13 +35,30 @@
 
 namespace ampc {
 
+class RtiStagewiseQp;  // nmpc_rti.h
+
 /// How NonlinearMpc solves at each sample.
 enum class NmpcMode {
   kIpopt,  ///< The NLP solved to convergence by Ipopt (persistent, warm-started).
   /// Real-time iteration: one Gauss–Newton SQP step from the shifted previous solution,
-  /// its QP (sparse, built from the NLP's Jacobian) solved by a QP backend.
+  /// its QP (NmpcSettings::rti_qp) solved by a QP backend.
   kRealTimeIteration,
 };
+
+/// Which QP the real-time iteration builds (nmpc_rti.h).
+enum class NmpcRtiQp {
+  /// The stage-wise QP (RtiStagewiseQp): set up once, values-only updates, fit for ipm's
+  /// Riccati engine.
+  kStagewise,
+  /// The QP in Δw built sparse from the NLP's own Jacobian and Hessian, set up anew every
+  /// sample.
+  kSparse,
+};
+
+/// "stagewise" or "sparse".
+/// @param form the QP form.
+/// @return its name.
+std::string_view to_string(NmpcRtiQp form);
 
 /// "ipopt" or "rti".
 /// @param mode the mode.
@@ -64,8 +81,9 @@ struct NmpcSettings {
   double slack_linear_weight = 0.0;  ///< ρ₁ ≥ 0, linear slack weight.
   NmpcMode mode = NmpcMode::kIpopt;  ///< Converged NLP or real-time iteration.
   NlpSettings nlp;                   ///< Ipopt: tolerance, iterations, wall-time limit.
-  std::string qp_backend = "active_set";  ///< RTI: the QP backend (MakeQpSolver id).
-  QpSettings qp = QpSettings::ForMpc();   ///< RTI: the QP settings (its time limit too).
+  std::string qp_backend = "active_set";     ///< RTI: the QP backend (MakeQpSolver id).
+  NmpcRtiQp rti_qp = NmpcRtiQp::kStagewise;  ///< RTI: the QP's form.
+  QpSettings qp = QpSettings::ForMpc();  ///< RTI: the QP settings (its time limit too).
 
   /// @param nx number of states.
   /// @param nu number of inputs.
@@ -134,6 +152,19 @@ class MultipleShootingNlp final : public NlpProblem {
   /// @return the row.
   int DynamicsRow(int k) const { return nx_ + k * nx_; }
   int horizon() const { return n_; }  ///< N.
+  /// The settings the problem was built with.
+  /// @return the settings.
+  const NmpcSettings& settings() const { return settings_; }
+  /// The dynamics F.
+  /// @return F.
+  const ShootingDynamics& dynamics() const { return f_; }
+  /// The data of SetData: ŝ (nx), s^ref (nx), u_{−1} (nu) and the parameters p.
+  ///@{
+  const Eigen::VectorXd& initial_state() const { return s0_; }
+  const Eigen::VectorXd& reference() const { return s_ref_; }
+  const Eigen::VectorXd& previous_input() const { return u_prev_; }
+  const Eigen::VectorXd& parameters() const { return p_; }
+  ///@}
 
  private:
   const ShootingDynamics& f_;
@@ -170,6 +201,9 @@ class NonlinearMpc {
   /// @throws std::invalid_argument for invalid settings or an unknown QP backend.
   NonlinearMpc(std::shared_ptr<const ShootingDynamics> dynamics,
                const NmpcSettings& settings, double ts);
+  ~NonlinearMpc();  ///< Defined where RtiStagewiseQp is complete (nmpc_rti.cc).
+  NonlinearMpc(const NonlinearMpc&) = delete;             ///< Not copyable.
+  NonlinearMpc& operator=(const NonlinearMpc&) = delete;  ///< Not copyable.
 
   /// One sample.
   /// @param s0 the estimated state (nx).
@@ -208,6 +242,12 @@ class NonlinearMpc {
   /// @param nlp the new settings.
   /// @throws std::invalid_argument as NlpSettings::Validate.
   void set_nlp_settings(const NlpSettings& nlp);
+  /// The RTI's QP backend (null in the Ipopt mode).
+  /// @return the backend.
+  const QpSolver* rti_qp_solver() const { return qp_solver_.get(); }
+  /// The RTI's stage-wise QP (null before the first RTI sample or with rti_qp sparse).
+  /// @return the QP builder.
+  const RtiStagewiseQp* rti_stagewise_qp() const { return rti_qp_.get(); }
 
  private:
   // w shifted by `samples` samples (interpolated on the grid).
@@ -215,7 +255,9 @@ class NonlinearMpc {
   Eigen::VectorXd ShiftStages(const Eigen::VectorXd& v, int samples,
                               bool constraints) const;
   void SolveIpopt();
-  void SolveRti();
+  void SolveRti();  // nmpc_rti.cc, with the two below
+  void SolveRtiSparse();
+  void SolveRtiStagewise();
 
   std::shared_ptr<const ShootingDynamics> dynamics_;
   NmpcSettings settings_;
@@ -223,7 +265,8 @@ class NonlinearMpc {
   MultipleShootingNlp problem_;
   std::unique_ptr<NlpSolver> nlp_solver_;
   std::unique_ptr<QpSolver> qp_solver_;
-  QpProblem qp_;
+  QpProblem qp_;                            // RTI, sparse form
+  std::unique_ptr<RtiStagewiseQp> rti_qp_;  // RTI, stage-wise form
   NmpcStepReport report_;
   Eigen::VectorXd plan_, plan_lambda_, plan_z_;  // last successful solution
   int age_ = 0;

@@ -151,6 +151,14 @@ ControllerDefinition NmpcRow() {
   }
   f.push_back(TextSetting("rti_backend", "active_set", backends,
                           "QP backend of the real-time iteration (ampc solvers)"));
+  f.push_back(
+      TextSetting("rti_qp", "stagewise", {"stagewise", "sparse"},
+                  "QP of the real-time iteration: stagewise (set up once, values "
+                  "only after; ipm's Riccati engine can take it) or sparse (built "
+                  "from the NLP's Jacobian every sample)"));
+  f.push_back(
+      TextSetting("rti_ipm_engine", "auto", {"auto", "kkt", "normal", "dense", "riccati"},
+                  "engine of rti_backend ipm (auto: Riccati on the stagewise QP)"));
   f.push_back(NumberSetting("tolerance", 1e-6, "Ipopt tolerance (tol)").Positive());
   f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample")
                   .AtLeast(1)
@@ -197,6 +205,13 @@ ControllerDefinition NmpcRow() {
     n.slack_weight = s.Number("slack_weight");
     n.mode = s.Text("solver") == "rti" ? NmpcMode::kRealTimeIteration : NmpcMode::kIpopt;
     n.qp_backend = s.Text("rti_backend");
+    n.rti_qp = s.Text("rti_qp") == "sparse" ? NmpcRtiQp::kSparse : NmpcRtiQp::kStagewise;
+    n.qp.ipm.engine = ParseIpmEngine(s.Text("rti_ipm_engine"));
+    if (n.mode == NmpcMode::kRealTimeIteration && n.qp_backend == "ipm" &&
+        n.rti_qp == NmpcRtiQp::kSparse && n.qp.ipm.engine == IpmEngine::kRiccati) {
+      throw InputError("", "rti_ipm_engine",
+                       "riccati needs rti_qp: stagewise (the sparse QP has no stages)");
+    }
     n.qp.time_limit_s = s.Number("time_limit");
     n.nlp.tolerance = s.Number("tolerance");
     n.nlp.constraint_tolerance = s.Number("tolerance");

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <random>
 #include <vector>
 
@@ -16,10 +17,12 @@
 #include "ampc/core/mpc/mpc_controller.h"
 #include "ampc/core/mpc/mpc_problem.h"
 #include "ampc/core/mpc/mpc_sparse.h"
+#include "ampc/core/mpc/nmpc_rti.h"
 #include "ampc/core/systems/discretize.h"
 #include "ampc/core/systems/lpv_model.h"
 #include "ampc/solvers/ipm/ipm_solver.h"
 #include "support/mpc_test_util.h"
+#include "support/nmpc_cart_pole.h"
 #include "support/two_mass.h"
 
 namespace {
@@ -274,6 +277,87 @@ TEST(MpcAllocation, IpmRiccatiSolveDoesNotAllocateAfterSetupOrAnUpdate) {
     EXPECT_NEAR(ipm.result().objective, ref.objective,
                 1e-6 * (1.0 + std::abs(ref.objective)))
         << "step " << step;
+  }
+}
+
+// The real-time iteration's stage-wise QP (nmpc_rti.h) sample by sample, a new
+// linearization point every sample (so the matrices change every time): the QP's values,
+// the step back to Δw and the objective allocate nothing; nor do the backend's solve
+// (active_set, ipm's Riccati engine) and active_set's values-only updates. ipm's
+// UpdateMatrices allocates (in solvers/ipm): its count is printed, not held.
+TEST(MpcAllocation, RtiStagewiseSampleDoesNotAllocate) {
+  if (!kCanCount) GTEST_SKIP() << "malloc cannot be interposed under AddressSanitizer";
+  const testing::NmpcCartPoleDynamics f(testing::NmpcCartPole{}, 0.05, 1);
+  NmpcSettings settings = testing::NmpcCartPoleSettings(20);
+  MultipleShootingNlp nlp(f, settings);
+  const Eigen::VectorXd p = testing::NmpcCartPoleParams(0.1);
+  const Eigen::VectorXd s0 = Eigen::Vector4d(0.0, 0.25, 0.0, 0.0);
+  const Eigen::VectorXd ref = Eigen::Vector4d::Zero();
+  const Eigen::VectorXd u_prev = Eigen::VectorXd::Constant(1, 0.5);
+  nlp.SetData(s0, ref, u_prev, p);
+  // Linearization points: the crude guess moved a little every sample.
+  std::vector<Eigen::VectorXd> points;
+  for (int k = 0; k < 8; ++k) {
+    Eigen::VectorXd w = nlp.InitialGuess();
+    for (int j = 4; j < w.size(); ++j) w(j) += 0.01 * std::sin(0.7 * j + k);
+    for (int i = 0; i <= settings.horizon; ++i) w(nlp.SlackIndex(i)) = 0.0;
+    points.push_back(w);
+  }
+  for (const bool riccati : {false, true}) {
+    SCOPED_TRACE(riccati ? "ipm riccati" : "active_set");
+    QpSettings qs = QpSettings::ForMpc();
+    qs.ipm.engine = IpmEngine::kRiccati;
+    std::unique_ptr<QpSolver> solver = MakeQpSolver(riccati ? "ipm" : "active_set");
+    RtiStagewiseQp qp(nlp);
+    qp.Update(points[0]);
+    ASSERT_EQ(solver->Setup(qp.qp(), qs), QpStatus::kNotSolved)
+        << solver->result().message;
+    Eigen::VectorXd dw(nlp.num_variables()), lambda(nlp.num_constraints());
+    double cost = 0.0;
+    int solved = 0;
+    // Allocations of the three parts of a sample: the QP's values, step and objective
+    // (nmpc_rti.cc); the backend's values-only updates; its solve.
+    long ours = 0, updates = 0, solves = 0;
+    const auto counted = [](long* total, const auto& part) {
+      AllocationCounter counter;
+      part();
+      *total += counter.count();
+    };
+    const auto sample = [&](const Eigen::VectorXd& w) {
+      counted(&ours, [&] { qp.Update(w); });
+      counted(&updates, [&] {
+        solver->UpdateMatrices(qp.qp().P, qp.qp().A);
+        solver->UpdateVectors(qp.qp().q, qp.qp().l, qp.qp().u);
+      });
+      counted(&solves, [&] { solver->Solve(); });
+      const QpResult& r = solver->result();
+      solved += r.status == QpStatus::kSolved ? 1 : 0;
+      counted(&ours, [&] {
+        qp.Step(r.x, &dw);
+        qp.Multipliers(r.y, &lambda);
+        dw += w;
+        cost += qp.Objective(dw);
+      });
+    };
+    sample(points[1]);  // the first solve after Setup sizes what the backend keeps
+    solved = 0;
+    ours = updates = solves = 0;
+    for (std::size_t k = 2; k < points.size(); ++k) sample(points[k]);
+    EXPECT_EQ(ours, 0);
+    EXPECT_EQ(solves, 0);
+    if (riccati) {
+      // ipm's UpdateMatrices allocates (solvers/ipm, not this path): measured, not held.
+      std::cout << "[ measured ] ipm (riccati) UpdateMatrices + UpdateVectors: "
+                << updates / static_cast<long>(points.size() - 2)
+                << " allocations per sample\n";
+    } else {
+      EXPECT_EQ(updates, 0);
+    }
+    EXPECT_EQ(solved, static_cast<int>(points.size()) - 2);
+    EXPECT_TRUE(std::isfinite(cost));
+    if (riccati) {
+      EXPECT_TRUE(dynamic_cast<const IpmSolver&>(*solver).uses_riccati());
+    }
   }
 }
 
