@@ -159,6 +159,9 @@ ControllerDefinition NmpcRow() {
   f.push_back(
       TextSetting("rti_ipm_engine", "auto", {"auto", "kkt", "normal", "dense", "riccati"},
                   "engine of rti_backend ipm (auto: Riccati on the stagewise QP)"));
+  f.push_back(
+      NumberSetting("rti_tolerance", 1e-6, "absolute tolerance (eps_abs) of the RTI's QP")
+          .Positive());
   f.push_back(NumberSetting("tolerance", 1e-6, "Ipopt tolerance (tol)").Positive());
   f.push_back(IntegerSetting("max_iterations", 100, "Ipopt iterations per sample")
                   .AtLeast(1)
@@ -207,6 +210,7 @@ ControllerDefinition NmpcRow() {
     n.qp_backend = s.Text("rti_backend");
     n.rti_qp = s.Text("rti_qp") == "sparse" ? NmpcRtiQp::kSparse : NmpcRtiQp::kStagewise;
     n.qp.ipm.engine = ParseIpmEngine(s.Text("rti_ipm_engine"));
+    n.qp.eps_abs = s.Number("rti_tolerance");
     if (n.mode == NmpcMode::kRealTimeIteration && n.qp_backend == "ipm" &&
         n.rti_qp == NmpcRtiQp::kSparse && n.qp.ipm.engine == IpmEngine::kRiccati) {
       throw InputError("", "rti_ipm_engine",

@@ -22,14 +22,18 @@ namespace ampc {
 namespace {
 
 // The paper scenario's first 3 s (the recovery from the −10° start: the run's largest
-// moves, the torque up to ~6 N·m), closed loop each: the stage-wise RTI's torque within
-// 1e-6 N·m of the sparse form's on active_set at every sample.
+// moves, the torque up to ~6 N·m), closed loop each, the QPs solved to 1e-9: the
+// stage-wise RTI's torque within 1e-6 N·m of the sparse form's on active_set at every
+// sample. (At the default rti_tolerance 1e-6 both forms are solutions to that
+// tolerance and differ by up to ~1e-5 N·m, the sparse form on active_set from itself on
+// the other backends by as much; bench/RESULTS.md.)
 TEST(NmpcCascadeRtiTest, StagewiseMovesAreThoseOfTheSparseRtiOnEveryBackend) {
   Scenario scenario = PaperScenario();
   scenario.duration = 3.0;
   ControllerSettings sparse = DefaultSettings("nmpc_lqg");
   sparse.SetText("solver", "rti");
   sparse.SetText("rti_qp", "sparse");
+  sparse.SetNumber("rti_tolerance", 1e-9);
   const ClosedLoopResult a = RunController(sparse, scenario, PlantParameters{});
   ASSERT_FALSE(a.metrics.fell);
   double peak = 0.0;
@@ -52,6 +56,7 @@ TEST(NmpcCascadeRtiTest, StagewiseMovesAreThoseOfTheSparseRtiOnEveryBackend) {
     stage.SetText("solver", "rti");
     stage.SetText("rti_backend", backend);
     stage.SetText("rti_ipm_engine", engine);
+    stage.SetNumber("rti_tolerance", 1e-9);
     const ClosedLoopResult b = RunController(stage, scenario, PlantParameters{});
     ASSERT_FALSE(b.metrics.fell);
     ASSERT_EQ(a.rows.size(), b.rows.size());
