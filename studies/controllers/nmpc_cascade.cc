@@ -213,7 +213,7 @@ ControllerDefinition NmpcRow() {
     n.qp.eps_abs = s.Number("rti_tolerance");
     if (n.mode == NmpcMode::kRealTimeIteration && n.qp_backend == "ipm" &&
         n.rti_qp == NmpcRtiQp::kSparse && n.qp.ipm.engine == IpmEngine::kRiccati) {
-      throw InputError("", "rti_ipm_engine",
+      throw InputError("", "nmpc_lqg.rti_ipm_engine",
                        "riccati needs rti_qp: stagewise (the sparse QP has no stages)");
     }
     n.qp.time_limit_s = s.Number("time_limit");
