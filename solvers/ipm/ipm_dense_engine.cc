@@ -55,6 +55,7 @@ bool DenseEngine::CheckConvex(double shift) {
 
 bool DenseEngine::Factor(const IpmNewton& nt) {
   const IpmRows& rows = data_.rows;
+  IpmPhase phase(IpmProfile::kAssembly);
   N_ = Pd_;
   N_.diagonal().array() += nt.rho;
   for (int i = 0; i < data_.m; ++i) {
@@ -69,11 +70,14 @@ bool DenseEngine::Factor(const IpmNewton& nt) {
     B_.row(static_cast<Eigen::Index>(r)) = std::sqrt(w) * Ad_.row(i);
   }
   if (!dense_rows_.empty()) N_.selfadjointView<Eigen::Lower>().rankUpdate(B_.transpose());
+  const IpmPhase factor(IpmProfile::kFactorization);
   llt_.compute(N_);
   return llt_.info() == Eigen::Success;
 }
 
 void DenseEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  if (IpmProfile* profile = CurrentIpmProfile()) ++profile->solves;
   IpmNormalRhs(data_, *nt, &t_m_, &nt->dx);
   llt_.solveInPlace(nt->dx);
   IpmNormalRowSteps(data_, nt);

@@ -1,6 +1,7 @@
 // The ipm backend's engine factory and what the engines share (ipm_engine_internal.h).
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -15,7 +16,7 @@ namespace {
 
 // The normal matrix's analysis, at the method's starting weights.
 std::unique_ptr<IpmLinearEngine> MakeNormal(const IpmData& d, const IpmSettings& s) {
-  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min));
+  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min), s.mode);
 }
 
 // Whether kAuto takes the sparse normal equations (CHOLMOD supernodal) over the KKT
@@ -87,7 +88,7 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
       return nullptr;
     }
   } else {
-    engine = MakeIpmKktEngine(data, request.settings.refinements);
+    engine = MakeIpmKktEngine(data, request.settings.refinements, request.settings.mode);
     if (engine == nullptr) {
       *error = "AMD ordering of the KKT matrix failed";
       return nullptr;
@@ -174,6 +175,69 @@ void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt) {
       nt->dyw[i] = 0.0;
     }
   }
+}
+
+}  // namespace ampc::internal
+
+// --- issue 43: the per-phase profile ---
+namespace ampc::internal {
+
+namespace {
+
+// The current profile of this thread and where its clock stands.
+struct ProfileState {
+  IpmProfile* profile = nullptr;
+  bool timed = false;
+  int phase = IpmProfile::kOther;
+  std::chrono::steady_clock::time_point last;
+};
+thread_local ProfileState profile_state;
+
+// Charges the time since the last mark to the current phase.
+void ChargeElapsed(ProfileState& s) {
+  const auto now = std::chrono::steady_clock::now();
+  s.profile->seconds[s.phase] += std::chrono::duration<double>(now - s.last).count();
+  s.last = now;
+}
+
+}  // namespace
+
+IpmProfile* CurrentIpmProfile() { return profile_state.profile; }
+
+IpmProfileScope::IpmProfileScope(IpmProfile* profile, bool timed)
+    : previous_(profile_state.profile),
+      previous_timed_(profile_state.timed),
+      previous_phase_(profile_state.phase) {
+  ProfileState& s = profile_state;
+  if (s.profile != nullptr && s.timed) ChargeElapsed(s);
+  s.profile = profile;
+  s.timed = timed && profile != nullptr;
+  s.phase = IpmProfile::kOther;
+  if (s.timed) s.last = std::chrono::steady_clock::now();
+}
+
+IpmProfileScope::~IpmProfileScope() {
+  ProfileState& s = profile_state;
+  if (s.timed) ChargeElapsed(s);
+  s.profile = previous_;
+  s.timed = previous_timed_;
+  s.phase = previous_phase_;
+  if (s.timed) s.last = std::chrono::steady_clock::now();
+}
+
+IpmPhase::IpmPhase(IpmProfile::Phase phase) {
+  ProfileState& s = profile_state;
+  if (!s.timed) return;
+  ChargeElapsed(s);
+  outer_ = s.phase;
+  s.phase = phase;
+}
+
+IpmPhase::~IpmPhase() {
+  if (outer_ < 0) return;
+  ProfileState& s = profile_state;
+  ChargeElapsed(s);
+  s.phase = outer_;
 }
 
 }  // namespace ampc::internal

@@ -215,3 +215,54 @@ void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt);
 
 }  // namespace internal
 }  // namespace ampc
+
+// --- issue 43: the per-phase profile (IpmProfile, ipm_solver.h) ---
+#include "ampc/solvers/ipm/ipm_solver.h"
+
+namespace ampc::internal {
+
+// The profile that the method of the IpmSolver running on this thread fills (null
+// outside its Setup and Solve): the engines count their solves and refinement steps
+// into it and mark their phases with IpmPhase.
+IpmProfile* CurrentIpmProfile();
+
+// Makes `profile` current on this thread for its lifetime (the method's Setup and
+// Solve), timed when `timed`; charges what no phase marks to IpmProfile::kOther.
+class IpmProfileScope {
+ public:
+  IpmProfileScope(IpmProfile* profile, bool timed);
+  ~IpmProfileScope();
+  IpmProfileScope(const IpmProfileScope&) = delete;
+  IpmProfileScope& operator=(const IpmProfileScope&) = delete;
+
+ private:
+  IpmProfile* previous_;
+  bool previous_timed_;
+  int previous_phase_;
+};
+
+// The sparse KKT engine in `mode` (kSpeed: no refinement of the first solve after a
+// factorization, the others refined only while the residual exceeds 1e-10 of b).
+// @return nullptr when AMD refuses K's pattern.
+std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements,
+                                                  IpmMode mode);
+
+// The sparse normal-equations engine in `mode` (refinement as the KKT engine's).
+// @return nullptr when CHOLMOD's analysis fails.
+std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
+                                                     double delta_eq, IpmMode mode);
+
+// Charges the time of its scope to `phase`, the time of a phase nested in it to that
+// one alone; costs a test of a thread-local flag when the profile is not timed.
+class IpmPhase {
+ public:
+  explicit IpmPhase(IpmProfile::Phase phase);
+  ~IpmPhase();
+  IpmPhase(const IpmPhase&) = delete;
+  IpmPhase& operator=(const IpmPhase&) = delete;
+
+ private:
+  int outer_ = -1;  // The phase it interrupted; −1: not timed.
+};
+
+}  // namespace ampc::internal

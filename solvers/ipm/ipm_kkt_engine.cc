@@ -25,8 +25,8 @@ int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, i
 
 class KktEngine final : public IpmLinearEngine {
  public:
-  KktEngine(const IpmData& data, int refinements)
-      : IpmLinearEngine(data), refinements_(refinements) {}
+  KktEngine(const IpmData& data, int refinements, IpmMode mode)
+      : IpmLinearEngine(data), refinements_(refinements), mode_(mode) {}
 
   // K's pattern (kp, ki, the value positions) and its analysis; false when AMD refuses.
   bool Analyze();
@@ -43,6 +43,8 @@ class KktEngine final : public IpmLinearEngine {
   void FillKkt(const IpmNewton& nt);  // kx: the values of K.
 
   const int refinements_;  // Iterative refinement steps at most.
+  const IpmMode mode_;     // kSpeed: refinement only where the residual needs it.
+  int solves_since_factor_ = 0;
   std::vector<int> kidx_;  // Per row of A: its KKT index, or −1.
   int nk_ = 0;
   std::vector<int> kp_, ki_;
@@ -114,7 +116,12 @@ bool KktEngine::CheckConvex(double shift) {
 }
 
 bool KktEngine::Factor(const IpmNewton& nt) {
-  FillKkt(nt);
+  {
+    const IpmPhase phase(IpmProfile::kAssembly);
+    FillKkt(nt);
+  }
+  const IpmPhase phase(IpmProfile::kFactorization);
+  solves_since_factor_ = 0;
   if (!ldl_.Numeric(kp_, ki_, kx_, &factor_)) return false;
   return factor_.PositivePivots() == data_.n;  // Quasi-definite: n positive pivots.
 }
@@ -143,22 +150,36 @@ void KktEngine::FillKkt(const IpmNewton& nt) {
 }
 
 void KktEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  IpmProfile* profile = CurrentIpmProfile();
+  if (profile != nullptr) ++profile->solves;
   Eigen::VectorXd& b = b_;
   IpmKktRhs(data_, kidx_, *nt, &b);
   sol_ = b;
   ldl_.Solve(factor_, sol_.data());
-  // Iterative refinement against K itself (rounding of the factorization).
-  Eigen::VectorXd& r = ref_;
-  for (int it = 0; it < refinements_; ++it) {
-    r = b;
-    for (int j = 0; j < nk_; ++j) {
-      const double sj = sol_[j];
-      for (int k = kp_[j]; k < kp_[j + 1]; ++k) r[ki_[k]] -= kx_[k] * sj;
+  // Iterative refinement against K itself (rounding of the factorization). kSpeed:
+  // none on the first solve after a factorization (the predictor, which only sets the
+  // centring), and on the others only while the residual exceeds 1e-10 of b (kRobust:
+  // 1e-14), as HPIPM's speed mode refines the corrector alone.
+  const bool speed = mode_ == IpmMode::kSpeed;
+  const int steps = speed && solves_since_factor_ == 0 ? 0 : refinements_;
+  const double tol = speed ? 1e-10 : 1e-14;
+  ++solves_since_factor_;
+  if (steps > 0) {
+    const IpmPhase refine(IpmProfile::kRefinement);
+    Eigen::VectorXd& r = ref_;
+    for (int it = 0; it < steps; ++it) {
+      r = b;
+      for (int j = 0; j < nk_; ++j) {
+        const double sj = sol_[j];
+        for (int k = kp_[j]; k < kp_[j + 1]; ++k) r[ki_[k]] -= kx_[k] * sj;
+      }
+      const double rn = r.lpNorm<Eigen::Infinity>();
+      if (!(rn > tol * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+      if (profile != nullptr) ++profile->refinements;
+      ldl_.Solve(factor_, r.data());
+      sol_ += r;
     }
-    const double rn = r.lpNorm<Eigen::Infinity>();
-    if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    ldl_.Solve(factor_, r.data());
-    sol_ += r;
   }
   nt->dx = sol_.head(data_.n);
   Multiply(data_.A, nt->dx, &nt->adx);
@@ -168,7 +189,12 @@ void KktEngine::Solve(IpmNewton* nt) {
 }  // namespace
 
 std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements) {
-  auto engine = std::make_unique<KktEngine>(data, refinements);
+  return MakeIpmKktEngine(data, refinements, IpmMode::kRobust);
+}
+
+std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements,
+                                                  IpmMode mode) {
+  auto engine = std::make_unique<KktEngine>(data, refinements, mode);
   if (!engine->Analyze()) return nullptr;
   return engine;
 }

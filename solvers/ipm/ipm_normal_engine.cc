@@ -17,7 +17,7 @@ namespace {
 
 class NormalEngine final : public IpmLinearEngine {
  public:
-  explicit NormalEngine(const IpmData& data) : IpmLinearEngine(data) {}
+  NormalEngine(const IpmData& data, IpmMode mode) : IpmLinearEngine(data), mode_(mode) {}
 
   // The normal matrix's pattern and its analysis at ρ, δ_eq and Θ = 1; false when
   // CHOLMOD fails.
@@ -34,6 +34,8 @@ class NormalEngine final : public IpmLinearEngine {
   // Ns = P + diag + Bᵀ W B at ρ, δ_eq and Θ.
   void Assemble(double rho, double delta_eq, const Eigen::VectorXd& theta);
 
+  const IpmMode mode_;  // kSpeed: refinement only where the residual needs it.
+  int solves_since_factor_ = 0;
   std::vector<int> rows_;  // Equality and general rows.
   double flops_ = 0.0;     // Of the normal matrix's factor.
   // The rows as a sparse matrix, weighted, the diagonal and the normal matrix.
@@ -106,20 +108,35 @@ bool NormalEngine::CheckConvex(double shift) {
 }
 
 bool NormalEngine::Factor(const IpmNewton& nt) {
-  Assemble(nt.rho, nt.delta_eq, nt.theta);
+  {
+    const IpmPhase phase(IpmProfile::kAssembly);
+    Assemble(nt.rho, nt.delta_eq, nt.theta);
+  }
+  const IpmPhase phase(IpmProfile::kFactorization);
+  solves_since_factor_ = 0;
   chol_.factorize(Ns_);
   return chol_.info() == Eigen::Success;
 }
 
 void NormalEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  IpmProfile* profile = CurrentIpmProfile();
+  if (profile != nullptr) ++profile->solves;
   Eigen::VectorXd& dx = nt->dx;
   IpmNormalRhs(data_, *nt, &t_m_, &dx);
   const Eigen::VectorXd b = dx;
   dx = chol_.solve(b);
-  for (int it = 0; it < 2; ++it) {  // Refinement on the normal equations.
+  // Refinement on the normal equations; kSpeed as the KKT engine's (none on the first
+  // solve after a factorization, 1e-10 of b on the others).
+  const bool speed = mode_ == IpmMode::kSpeed;
+  const int steps = speed && solves_since_factor_ == 0 ? 0 : 2;
+  const double tol = speed ? 1e-10 : 1e-14;
+  ++solves_since_factor_;
+  const IpmPhase refine(IpmProfile::kRefinement);
+  for (int it = 0; it < steps; ++it) {
     const Eigen::VectorXd r = b - Ns_ * dx;
-    if (!(r.lpNorm<Eigen::Infinity>() > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>())))
-      break;
+    if (!(r.lpNorm<Eigen::Infinity>() > tol * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+    if (profile != nullptr) ++profile->refinements;
     dx += chol_.solve(r);
   }
   IpmNormalRowSteps(data_, nt);
@@ -129,7 +146,12 @@ void NormalEngine::Solve(IpmNewton* nt) {
 
 std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
                                                      double delta_eq) {
-  auto engine = std::make_unique<NormalEngine>(data);
+  return MakeIpmNormalEngine(data, rho, delta_eq, IpmMode::kRobust);
+}
+
+std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
+                                                     double delta_eq, IpmMode mode) {
+  auto engine = std::make_unique<NormalEngine>(data, mode);
   if (!engine->Analyze(rho, delta_eq)) return nullptr;
   return engine;
 }

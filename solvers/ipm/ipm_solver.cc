@@ -25,6 +25,7 @@ namespace ampc {
 namespace {
 
 using internal::IpmEngineMatrix;
+using internal::IpmPhase;
 using internal::IpmRows;
 using internal::IpmStageMap;
 using internal::kEqualityRow;
@@ -102,6 +103,8 @@ struct IpmSolver::Workspace {
   double DeltaEq() const { return std::max(delta, opt.reg_min); }
 
   internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
+  IpmProfile profile;        // Of the last Setup and Solve (IpmSolver::profile).
+  bool profiling = false;    // Whether the phases are timed (set_profiling).
 
   void Scale(int iterations);
   void ScaleVectors(const QpProblem& p);
@@ -174,6 +177,7 @@ void IpmSolver::Workspace::Allocate() {
 
 bool IpmSolver::Workspace::Factor() {
   ++factorizations;
+  ++profile.factorizations;
   nt.rho = rho;
   nt.delta_eq = DeltaEq();
   return engine->Factor(nt);
@@ -693,6 +697,15 @@ bool IpmSolver::uses_riccati() const {
   return w_->ok && EngineIs(w_->engine, IpmEngine::kRiccati);
 }
 int IpmSolver::factorizations() const { return w_->factorizations; }
+const IpmProfile& IpmSolver::profile() const { return w_->profile; }
+void IpmSolver::set_profiling(bool on) { w_->profiling = on; }
+
+std::string_view IpmProfile::name(Phase phase) {
+  static constexpr std::array<std::string_view, kPhaseCount> kNames = {
+      "scaling",       "analysis", "convexity",  "start", "residuals",    "assembly",
+      "factorization", "solve",    "refinement", "step",  "certificates", "other"};
+  return phase >= 0 && phase < kPhaseCount ? kNames[phase] : "?";
+}
 
 QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
   // A call on the solver's own copy of the problem (Setup's, whose DoSetup comes next)
@@ -740,6 +753,8 @@ void IpmSolver::DoSetup() {
   internal::IpmData& d = w.d;
   const QpProblem& p = problem();
   w.opt = settings().ipm;
+  w.profile = IpmProfile{};
+  const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   const IpmEngine engine = w.opt.engine;
   w.engine.reset();
   w.ok = false;
@@ -759,12 +774,16 @@ void IpmSolver::DoSetup() {
     w.checked = false;
     stage_why.clear();
   } else {
+    const IpmPhase phase(IpmProfile::kAnalysis);
     d.P0 = IpmEngineMatrix(p.P);
     d.A0 = IpmEngineMatrix(p.A);
     if (p.stages && (engine == IpmEngine::kAuto || engine == IpmEngine::kRiccati))
       stage_why = internal::CheckIpmStages(*p.stages, d.P0, d.A0, p.l, p.u, &d.stage_map);
   }
-  d.rows.Classify(d.A0, p.l, p.u);
+  {
+    const IpmPhase phase(IpmProfile::kAnalysis);
+    d.rows.Classify(d.A0, p.l, p.u);
+  }
   if (engine == IpmEngine::kRiccati && !stage_why.empty()) {
     // Only after UpdateVectors turned a dynamics row into an inequality (DoCanSolve
     // checked the rest).
@@ -774,8 +793,11 @@ void IpmSolver::DoSetup() {
   d.q = p.q;
   d.l.resize(d.m);
   d.u.resize(d.m);
-  w.Scale(w.opt.scaling_iterations);
-  w.ScaleVectors(p);
+  {
+    const IpmPhase phase(IpmProfile::kScaling);
+    w.Scale(w.opt.scaling_iterations);
+    w.ScaleVectors(p);
+  }
   w.Allocate();
   internal::IpmEngineRequest request;
   request.engine = engine;
@@ -784,7 +806,10 @@ void IpmSolver::DoSetup() {
   request.dense_storage = p.P.is_dense() && p.A.is_dense();
   request.verbose = settings().verbose;
   request.settings = w.opt;
-  w.engine = internal::MakeIpmLinearEngine(request, d, &w.error);
+  {
+    const IpmPhase phase(IpmProfile::kAnalysis);
+    w.engine = internal::MakeIpmLinearEngine(request, d, &w.error);
+  }
   if (w.engine == nullptr) return;
   FinishSetup();
 }
@@ -815,8 +840,13 @@ void IpmSolver::DoUpdateMatrices() {
   w.ws.Forget();
   w.factorizations = 0;
   d.q = p.q;
-  w.Scale(w.opt.scaling_iterations);
-  w.ScaleVectors(p);
+  w.profile = IpmProfile{};
+  const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
+  {
+    const IpmPhase phase(IpmProfile::kScaling);
+    w.Scale(w.opt.scaling_iterations);
+    w.ScaleVectors(p);
+  }
   w.engine->UpdateValues();
   w.ok = false;
   FinishSetup();
@@ -847,6 +877,7 @@ void IpmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) 
 // The convexity test (a P it refuses is rejected), then the solver is ready.
 void IpmSolver::FinishSetup() {
   Workspace& w = *w_;
+  const IpmPhase phase(IpmProfile::kConvexity);
   if (!w.engine->CheckConvex(ConvexityShift(QpMatrix(w.d.P0)))) {
     RejectProblem(NotConvexMessage(problem().P));
     return;
@@ -865,28 +896,39 @@ void IpmSolver::DoSolve(QpResult* result) {
   if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
   const internal::QpSolveClock clock(s.time_limit_s);
   w.factorizations = 0;
+  // The solve's phases and counts start afresh; the set-up's are kept.
+  for (int ph = IpmProfile::kStart; ph < IpmProfile::kPhaseCount; ++ph)
+    w.profile.seconds[ph] = 0.0;
+  w.profile.factorizations = w.profile.solves = w.profile.refinements = 0;
+  const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   w.rho = w.opt.rho_init;
   w.delta = w.opt.delta_init;
 
-  if (w.ws.Warm(s.warm_start)) {
-    w.WarmStartPoint(w.ws.x, &w.ws.y);
-    // Closer to the solution: start with smaller regularization.
-    w.rho = std::max(w.opt.reg_min, 1e-2 * w.opt.rho_init);
-    w.delta = std::max(w.opt.delta_min, 1e-2 * w.opt.delta_init);
-  } else {
-    w.ColdStart();
+  {
+    const IpmPhase phase(IpmProfile::kStart);
+    if (w.ws.Warm(s.warm_start)) {
+      w.WarmStartPoint(w.ws.x, &w.ws.y);
+      // Closer to the solution: start with smaller regularization.
+      w.rho = std::max(w.opt.reg_min, 1e-2 * w.opt.rho_init);
+      w.delta = std::max(w.opt.delta_min, 1e-2 * w.opt.delta_init);
+    } else {
+      w.ColdStart();
+    }
+    w.ws.Consumed();
+    w.ZeroOffRows();
   }
-  w.ws.Consumed();
-  w.ZeroOffRows();
 
   Iteration it;
   it.mu_floor = 0.1 * s.eps_abs;
   it.delta_floor = w.opt.reg_min;
   for (it.iter = 0; it.iter <= s.max_iterations; ++it.iter) {
-    w.ComputeResiduals();
-    w.Measure(s, p, &it);
-    if (w.Converged(s, &it, result)) break;
-    w.AdaptToStalls(&it);
+    {
+      const IpmPhase phase(IpmProfile::kResiduals);
+      w.ComputeResiduals();
+      w.Measure(s, p, &it);
+      if (w.Converged(s, &it, result)) break;
+      w.AdaptToStalls(&it);
+    }
     if (it.primal_inf >= w.opt.infeasible_iterations) {
       it.status = QpStatus::kPrimalInfeasible;
       break;
@@ -906,6 +948,7 @@ void IpmSolver::DoSolve(QpResult* result) {
     }
     it.iteration_start = now;
 
+    const IpmPhase step_phase(IpmProfile::kStep);
     if (!w.FactorNewtonMatrix()) {
       it.status = QpStatus::kNumericalError;
       result->message = "the regularized KKT matrix could not be factored";
@@ -918,7 +961,10 @@ void IpmSolver::DoSolve(QpResult* result) {
       result->message = "the Newton step is not finite";
       break;
     }
-    w.UpdateCertificates(&it);
+    {
+      const IpmPhase phase(IpmProfile::kCertificates);
+      w.UpdateCertificates(&it);
+    }
     it.iteration_time = clock.elapsed() - it.iteration_start;
 
     it.last_ap = alpha_p;

@@ -91,13 +91,45 @@
 /// The numbers above (1e-9, 1e-12, 0.99, 1e-6, 3, 1e-3, 1000, …) are the defaults of
 /// settings().ipm (IpmSettings), where each is a documented field.
 
+#include <array>
 #include <memory>
+#include <string_view>
 
 #include <Eigen/Dense>
 
 #include "ampc/solvers/qp/qp_solver.h"
 
 namespace ampc {
+
+/// Where the last Setup and Solve of an IpmSolver spent their time, per phase (when
+/// IpmSolver::set_profiling is on; else every time is 0 and no clock is read), and what
+/// they counted (always).
+struct IpmProfile {
+  /// The phases: every moment of Setup and Solve is charged to exactly one (a phase
+  /// inside another, as the engine's factorization inside the starting point's, is
+  /// charged to the inner one alone).
+  enum Phase : int {
+    kScaling,        ///< Ruiz equilibration and the scaled vectors (set-up).
+    kAnalysis,       ///< The engine's choice and symbolic analysis (set-up).
+    kConvexity,      ///< The convexity test (set-up).
+    kStart,          ///< The starting point, besides its factorization and solve.
+    kResiduals,      ///< Residuals, their norms, the termination and stall checks.
+    kAssembly,       ///< The Newton matrix's values (KKT or normal matrix).
+    kFactorization,  ///< Its numeric factorization.
+    kSolve,          ///< The Newton systems' right-hand sides and solves.
+    kRefinement,     ///< Iterative refinement: residuals of K and correction solves.
+    kStep,           ///< Weights, step recovery, step lengths and the update.
+    kCertificates,   ///< The infeasibility certificates.
+    kOther,          ///< The rest (copies, the seam's own work inside the calls).
+    kPhaseCount,     ///< The number of phases.
+  };
+  std::array<double, kPhaseCount> seconds{};  ///< Time per phase, s.
+  int factorizations = 0;  ///< Numeric factorizations of the Newton matrix (Solve).
+  int solves = 0;          ///< Solves with a factor, refinement steps not counted.
+  int refinements = 0;     ///< Iterative refinement steps (a correction solve each).
+  /// The phase's name ("factorization").
+  static std::string_view name(Phase phase);
+};
 
 /// The proximal interior-point backend (id "ipm"); takes dense or sparse storage.
 class IpmSolver : public QpSolver {
@@ -121,6 +153,12 @@ class IpmSolver : public QpSolver {
   /// Number of numeric factorizations in the last Solve.
   /// @return 0 before the first Solve.
   int factorizations() const;
+  /// Whether the next Setups and Solves time their phases (profile()); off by default,
+  /// when no clock is read.
+  void set_profiling(bool on);
+  /// Phase times (set_profiling) and counts of the last Setup and Solve: the
+  /// set-up phases are reset by Setup and the matrix update, the others by Solve.
+  const IpmProfile& profile() const;
 
  protected:
   /// Refuses (kUnsupported) a forced settings().ipm.engine the problem cannot take:
