@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "ampc/solvers/ipm/ipm_engine_internal.h"
+#include "ampc/solvers/linalg/csc_kernels_internal.h"
 
 namespace ampc::internal {
 
@@ -15,15 +16,18 @@ namespace {
 
 class DenseEngine final : public IpmLinearEngine {
  public:
-  explicit DenseEngine(const IpmData& data);
+  DenseEngine(const IpmData& data, bool dense_products);
 
   IpmEngine kind() const override { return IpmEngine::kDense; }
   int order() const override { return data_.n; }
   bool CheckConvex(double shift) override;
   bool Factor(const IpmNewton& nt) override;
   void Solve(IpmNewton* nt) override;
+  void Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yfull,
+                Eigen::VectorXd* ax, Eigen::VectorXd* px, Eigen::VectorXd* aty) override;
 
  private:
+  const bool dense_products_;  // P x by the dense copy (kSpeed), else the sparse P.
   // The scaled dense P and A, the rows of A in the normal matrix (equality and general
   // rows) weighted, the normal matrix and its factor.
   Eigen::MatrixXd Pd_, Ad_, B_, N_;
@@ -32,7 +36,8 @@ class DenseEngine final : public IpmLinearEngine {
   Eigen::VectorXd t_m_;  // m: scratch of the right-hand side.
 };
 
-DenseEngine::DenseEngine(const IpmData& d) : IpmLinearEngine(d) {
+DenseEngine::DenseEngine(const IpmData& d, bool dense_products)
+    : IpmLinearEngine(d), dense_products_(dense_products) {
   Pd_ = Eigen::MatrixXd(d.P);
   Ad_ = Eigen::MatrixXd(d.A);
   for (int i = 0; i < d.m; ++i) {
@@ -75,6 +80,18 @@ bool DenseEngine::Factor(const IpmNewton& nt) {
   return llt_.info() == Eigen::Success;
 }
 
+void DenseEngine::Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yfull,
+                           Eigen::VectorXd* ax, Eigen::VectorXd* px,
+                           Eigen::VectorXd* aty) {
+  if (!dense_products_) {
+    IpmLinearEngine::Products(x, yfull, ax, px, aty);
+    return;
+  }
+  Multiply(data_.A, x, ax);
+  px->noalias() = Pd_ * x;
+  MultiplyTransposed(data_.A, yfull, aty);
+}
+
 void DenseEngine::Solve(IpmNewton* nt) {
   const IpmPhase phase(IpmProfile::kSolve);
   if (IpmProfile* profile = CurrentIpmProfile()) ++profile->solves;
@@ -86,7 +103,12 @@ void DenseEngine::Solve(IpmNewton* nt) {
 }  // namespace
 
 std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data) {
-  return std::make_unique<DenseEngine>(data);
+  return std::make_unique<DenseEngine>(data, false);
+}
+
+std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data,
+                                                    bool dense_products) {
+  return std::make_unique<DenseEngine>(data, dense_products);
 }
 
 }  // namespace ampc::internal

@@ -16,7 +16,7 @@ namespace {
 
 // The normal matrix's analysis, at the method's starting weights.
 std::unique_ptr<IpmLinearEngine> MakeNormal(const IpmData& d, const IpmSettings& s) {
-  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min), s.mode);
+  return MakeIpmNormalEngine(d, s.rho_init, std::max(s.delta_init, s.reg_min));
 }
 
 // Whether kAuto takes the sparse normal equations (CHOLMOD supernodal) over the KKT
@@ -40,7 +40,40 @@ bool PreferNormal(const IpmData& d, const IpmSettings& s, double kkt_flops,
   return *normal != nullptr && (*normal)->FactorFlops() < s.normal_flop_ratio * kkt_flops;
 }
 
+// kSpeed under kAuto: whether the dense engine (dense Cholesky of the normal matrix)
+// takes over from the sparse KKT LDLᵀ of kkt_flops: no equality rows (their weight 1/δ
+// is 1e9 in the normal matrix), n ≤ dense_max_n, its dense copy of A
+// small (m·n ≤ 4e6 entries), and its factorization's flops, n³/3 for the Cholesky and
+// r·n² for the rank update of the r general rows, below 3 times the
+// LDLᵀ's: the dense kernels do several times more flops per second than the sparse
+// up-looking LDLᵀ (bench/RESULTS.md).
+bool PreferDense(const IpmData& d, const IpmSettings& s, double kkt_flops) {
+  if (d.n > s.dense_max_n || static_cast<double>(d.m) * d.n > 4e6) return false;
+  double r = 0.0;
+  for (int i = 0; i < d.m; ++i) {
+    if (d.rows.kind[i] == kEqualityRow) return false;  // 1/δ in N: kept sparse.
+    if (d.rows.kind[i] == kGeneralRow) ++r;
+  }
+  const double n = d.n;
+  return n * n * n / 3.0 + r * n * n <= 3.0 * kkt_flops;
+}
+
 }  // namespace
+
+// kSpeed under kAuto, before any analysis: the dense engine outright where P fills a
+// quarter of its n × n or more (the KKT factor is at least as dense), with at most n
+// general rows and no equality rows, within PreferDense's sizes (the MPC set's QPs:
+// n = 16 … 50 with a full P). On P0: the method asks before it scales.
+bool IpmClearlyDense(const IpmData& d, const IpmSettings& s) {
+  if (d.n > s.dense_max_n || static_cast<double>(d.m) * d.n > 4e6) return false;
+  int r = 0;
+  for (int i = 0; i < d.m; ++i) {
+    if (d.rows.kind[i] == kEqualityRow) return false;  // 1/δ in N: kept sparse.
+    if (d.rows.kind[i] == kGeneralRow) ++r;
+  }
+  const double n = d.n;
+  return r <= d.n && static_cast<double>(d.P0.nonZeros()) >= 0.25 * n * n;
+}
 
 SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
   SparseMatrixd s = matrix.ToSparse();
@@ -78,9 +111,12 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
                                   kernels);
   } else if (request.engine == IpmEngine::kDense ||
              (request.engine == IpmEngine::kAuto && request.dense_storage &&
-              data.n <= request.settings.dense_max_n)) {
+              data.n <= request.settings.dense_max_n) ||
+             (request.engine == IpmEngine::kAuto &&
+              request.settings.mode == IpmMode::kSpeed &&
+              IpmClearlyDense(data, request.settings))) {
     // Forced, sparse storage is converted (n ≤ dense_max_n: DoCanSolve).
-    return MakeIpmDenseEngine(data);
+    return MakeIpmDenseEngine(data, request.settings.mode == IpmMode::kSpeed);
   } else if (request.engine == IpmEngine::kNormal) {
     engine = MakeNormal(data, request.settings);
     if (engine == nullptr) {
@@ -88,14 +124,18 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
       return nullptr;
     }
   } else {
-    engine = MakeIpmKktEngine(data, request.settings.refinements, request.settings.mode);
+    engine = MakeIpmKktEngine(data, request.settings.refinements);
     if (engine == nullptr) {
       *error = "AMD ordering of the KKT matrix failed";
       return nullptr;
     }
     kkt_flops = engine->FactorFlops();
+    if (request.engine == IpmEngine::kAuto && request.settings.mode == IpmMode::kSpeed &&
+        PreferDense(data, request.settings, kkt_flops)) {
+      engine = MakeIpmDenseEngine(data, true);
+    }
     std::unique_ptr<IpmLinearEngine> normal;
-    if (request.engine == IpmEngine::kAuto &&
+    if (request.engine == IpmEngine::kAuto && engine->kind() == IpmEngine::kKkt &&
         PreferNormal(data, request.settings, kkt_flops, &normal)) {
       engine = std::move(normal);
     }
@@ -108,6 +148,7 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
                  kkt_flops, kind == IpmEngine::kNormal ? engine->FactorFlops() : 0.0,
                  kind == IpmEngine::kRiccati  ? "Riccati"
                  : kind == IpmEngine::kNormal ? "normal equations"
+                 : kind == IpmEngine::kDense  ? "dense"
                                               : "KKT");
   }
   return engine;

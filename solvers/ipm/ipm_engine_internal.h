@@ -241,16 +241,15 @@ class IpmProfileScope {
   int previous_phase_;
 };
 
-// The sparse KKT engine in `mode` (kSpeed: no refinement of the first solve after a
-// factorization, the others refined only while the residual exceeds 1e-10 of b).
-// @return nullptr when AMD refuses K's pattern.
-std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements,
-                                                  IpmMode mode);
+// The dense engine; with `dense_products` (kSpeed) the residuals' P x is taken from its
+// dense copy of P (a dense product, rounded otherwise than the sparse one).
+std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data,
+                                                    bool dense_products);
 
-// The sparse normal-equations engine in `mode` (refinement as the KKT engine's).
-// @return nullptr when CHOLMOD's analysis fails.
-std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
-                                                     double delta_eq, IpmMode mode);
+// Whether kSpeed under kAuto takes the dense engine before any analysis (P0 fills a
+// quarter of n × n or more, at most n general rows, no equality rows, n ≤ dense_max_n,
+// m·n ≤ 4e6): the method also scales such a QP with fewer Ruiz passes (at most 5).
+bool IpmClearlyDense(const IpmData& data, const IpmSettings& settings);
 
 // Charges the time of its scope to `phase`, the time of a phase nested in it to that
 // one alone; costs a test of a thread-local flag when the profile is not timed.

@@ -25,8 +25,8 @@ int FindEntry(const std::vector<int>& ap, const std::vector<int>& ai, int row, i
 
 class KktEngine final : public IpmLinearEngine {
  public:
-  KktEngine(const IpmData& data, int refinements, IpmMode mode)
-      : IpmLinearEngine(data), refinements_(refinements), mode_(mode) {}
+  KktEngine(const IpmData& data, int refinements)
+      : IpmLinearEngine(data), refinements_(refinements) {}
 
   // K's pattern (kp, ki, the value positions) and its analysis; false when AMD refuses.
   bool Analyze();
@@ -43,8 +43,6 @@ class KktEngine final : public IpmLinearEngine {
   void FillKkt(const IpmNewton& nt);  // kx: the values of K.
 
   const int refinements_;  // Iterative refinement steps at most.
-  const IpmMode mode_;     // kSpeed: refinement only where the residual needs it.
-  int solves_since_factor_ = 0;
   std::vector<int> kidx_;  // Per row of A: its KKT index, or −1.
   int nk_ = 0;
   std::vector<int> kp_, ki_;
@@ -121,7 +119,6 @@ bool KktEngine::Factor(const IpmNewton& nt) {
     FillKkt(nt);
   }
   const IpmPhase phase(IpmProfile::kFactorization);
-  solves_since_factor_ = 0;
   if (!ldl_.Numeric(kp_, ki_, kx_, &factor_)) return false;
   return factor_.PositivePivots() == data_.n;  // Quasi-definite: n positive pivots.
 }
@@ -157,14 +154,11 @@ void KktEngine::Solve(IpmNewton* nt) {
   IpmKktRhs(data_, kidx_, *nt, &b);
   sol_ = b;
   ldl_.Solve(factor_, sol_.data());
-  // Iterative refinement against K itself (rounding of the factorization). kSpeed:
-  // none on the first solve after a factorization (the predictor, which only sets the
-  // centring), and on the others only while the residual exceeds 1e-10 of b (kRobust:
-  // 1e-14), as HPIPM's speed mode refines the corrector alone.
-  const bool speed = mode_ == IpmMode::kSpeed;
-  const int steps = speed && solves_since_factor_ == 0 ? 0 : refinements_;
-  const double tol = speed ? 1e-10 : 1e-14;
-  ++solves_since_factor_;
+  // Iterative refinement against K itself (rounding of the factorization), the same in
+  // both modes: a looser stop, or none on the predictor's solve, costs the sparse
+  // benchmark problems many more iterations than it saves (bench/RESULTS.md).
+  const int steps = refinements_;
+  const double tol = 1e-14;
   if (steps > 0) {
     const IpmPhase refine(IpmProfile::kRefinement);
     Eigen::VectorXd& r = ref_;
@@ -189,12 +183,7 @@ void KktEngine::Solve(IpmNewton* nt) {
 }  // namespace
 
 std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements) {
-  return MakeIpmKktEngine(data, refinements, IpmMode::kRobust);
-}
-
-std::unique_ptr<IpmLinearEngine> MakeIpmKktEngine(const IpmData& data, int refinements,
-                                                  IpmMode mode) {
-  auto engine = std::make_unique<KktEngine>(data, refinements, mode);
+  auto engine = std::make_unique<KktEngine>(data, refinements);
   if (!engine->Analyze()) return nullptr;
   return engine;
 }

@@ -17,7 +17,7 @@ namespace {
 
 class NormalEngine final : public IpmLinearEngine {
  public:
-  NormalEngine(const IpmData& data, IpmMode mode) : IpmLinearEngine(data), mode_(mode) {}
+  explicit NormalEngine(const IpmData& data) : IpmLinearEngine(data) {}
 
   // The normal matrix's pattern and its analysis at ρ, δ_eq and Θ = 1; false when
   // CHOLMOD fails.
@@ -34,8 +34,6 @@ class NormalEngine final : public IpmLinearEngine {
   // Ns = P + diag + Bᵀ W B at ρ, δ_eq and Θ.
   void Assemble(double rho, double delta_eq, const Eigen::VectorXd& theta);
 
-  const IpmMode mode_;  // kSpeed: refinement only where the residual needs it.
-  int solves_since_factor_ = 0;
   std::vector<int> rows_;  // Equality and general rows.
   double flops_ = 0.0;     // Of the normal matrix's factor.
   // The rows as a sparse matrix, weighted, the diagonal and the normal matrix.
@@ -113,7 +111,6 @@ bool NormalEngine::Factor(const IpmNewton& nt) {
     Assemble(nt.rho, nt.delta_eq, nt.theta);
   }
   const IpmPhase phase(IpmProfile::kFactorization);
-  solves_since_factor_ = 0;
   chol_.factorize(Ns_);
   return chol_.info() == Eigen::Success;
 }
@@ -126,18 +123,18 @@ void NormalEngine::Solve(IpmNewton* nt) {
   IpmNormalRhs(data_, *nt, &t_m_, &dx);
   const Eigen::VectorXd b = dx;
   dx = chol_.solve(b);
-  // Refinement on the normal equations; kSpeed as the KKT engine's (none on the first
-  // solve after a factorization, 1e-10 of b on the others).
-  const bool speed = mode_ == IpmMode::kSpeed;
-  const int steps = speed && solves_since_factor_ == 0 ? 0 : 2;
-  const double tol = speed ? 1e-10 : 1e-14;
-  ++solves_since_factor_;
-  const IpmPhase refine(IpmProfile::kRefinement);
-  for (int it = 0; it < steps; ++it) {
-    const Eigen::VectorXd r = b - Ns_ * dx;
-    if (!(r.lpNorm<Eigen::Infinity>() > tol * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    if (profile != nullptr) ++profile->refinements;
-    dx += chol_.solve(r);
+  // Refinement on the normal equations (in both modes, as the KKT engine's).
+  const int steps = 2;
+  const double tol = 1e-14;
+  {
+    const IpmPhase refine(IpmProfile::kRefinement);
+    for (int it = 0; it < steps; ++it) {
+      const Eigen::VectorXd r = b - Ns_ * dx;
+      if (!(r.lpNorm<Eigen::Infinity>() > tol * (1.0 + b.lpNorm<Eigen::Infinity>())))
+        break;
+      if (profile != nullptr) ++profile->refinements;
+      dx += chol_.solve(r);
+    }
   }
   IpmNormalRowSteps(data_, nt);
 }
@@ -146,12 +143,7 @@ void NormalEngine::Solve(IpmNewton* nt) {
 
 std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
                                                      double delta_eq) {
-  return MakeIpmNormalEngine(data, rho, delta_eq, IpmMode::kRobust);
-}
-
-std::unique_ptr<IpmLinearEngine> MakeIpmNormalEngine(const IpmData& data, double rho,
-                                                     double delta_eq, IpmMode mode) {
-  auto engine = std::make_unique<NormalEngine>(data, mode);
+  auto engine = std::make_unique<NormalEngine>(data);
   if (!engine->Analyze(rho, delta_eq)) return nullptr;
   return engine;
 }

@@ -795,7 +795,13 @@ void IpmSolver::DoSetup() {
   d.u.resize(d.m);
   {
     const IpmPhase phase(IpmProfile::kScaling);
-    w.Scale(w.opt.scaling_iterations);
+    // kSpeed: a QP that goes to the dense engine at once (MPC-sized, full P) takes at
+    // most 5 Ruiz passes (the MPC benchmark set: the same iterations as with 10).
+    const bool fewer_passes = w.opt.mode == IpmMode::kSpeed &&
+                              engine == IpmEngine::kAuto && !stage_why.empty() &&
+                              internal::IpmClearlyDense(d, w.opt);
+    w.Scale(fewer_passes ? std::min(w.opt.scaling_iterations, 5)
+                         : w.opt.scaling_iterations);
     w.ScaleVectors(p);
   }
   w.Allocate();

@@ -1,6 +1,7 @@
 #include "ampc/studies/benchmarks/qp_bench.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -41,6 +42,9 @@ std::string KnownSolvers() {
 }  // namespace
 
 void QpBenchOptions::Validate() const {
+  if (!ipm_mode.empty() && ipm_mode != "robust" && ipm_mode != "speed") {
+    throw InputError("--ipm-mode", ipm_mode, "must be robust or speed");
+  }
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
     throw InputError("--tol", "",
                      "must be a finite number > 0, got " + SignificantText(tolerance, 3));
@@ -266,6 +270,7 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
       settings.time_limit_s = options.time_limit_s;
       settings.max_iterations = options.max_iterations;
       settings.warm_start = false;
+      if (!options.ipm_mode.empty()) settings.ipm.mode = ParseIpmMode(options.ipm_mode);
       QpResult result;
       // The runner's own clock, around set-up (with the seam's validation) and solve:
       // a backend's deadline may cover its solve only, the limit covers both. With
@@ -276,7 +281,11 @@ QpBenchReport RunQpBench(const QpBenchOptions& options,
         const auto start = std::chrono::steady_clock::now();
         try {
           std::unique_ptr<QpSolver> solver = MakeQpSolver(id);
+          auto* ipm =
+              options.ipm_profile ? dynamic_cast<IpmSolver*>(solver.get()) : nullptr;
+          if (ipm != nullptr) ipm->set_profiling(true);
           result = solver->Solve(problem, settings);
+          if (ipm != nullptr) rec.ipm_profile = ipm->profile();
         } catch (const std::exception& e) {
           result = QpResult{};
           result.status = QpStatus::kNumericalError;
@@ -388,6 +397,17 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
     e["setup_time_s"] = r.setup_time_s;
     e["solve_time_s"] = r.solve_time_s;
     if (!r.message.empty()) e["message"] = r.message;
+    if (r.ipm_profile) {
+      nlohmann::ordered_json phases = nlohmann::ordered_json::object();
+      for (int ph = 0; ph < IpmProfile::kPhaseCount; ++ph) {
+        phases[std::string(IpmProfile::name(static_cast<IpmProfile::Phase>(ph)))] =
+            r.ipm_profile->seconds[ph];
+      }
+      e["ipm_profile"] = {{"seconds", std::move(phases)},
+                          {"factorizations", r.ipm_profile->factorizations},
+                          {"solves", r.ipm_profile->solves},
+                          {"refinements", r.ipm_profile->refinements}};
+    }
     results.push_back(std::move(e));
   }
   j["results"] = std::move(results);
@@ -414,6 +434,51 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
   out << j.dump(1) << "\n";
 }
 
+namespace {
+
+// The ipm profile's table (QpBenchOptions::ipm_profile): per phase its share of the
+// time summed over all problems and over the solved ones, and per iteration.
+void WriteIpmProfileMarkdown(const QpBenchReport& report, std::ostream& out) {
+  std::array<double, IpmProfile::kPhaseCount> all{}, solved{};
+  double all_total = 0.0, solved_total = 0.0;
+  std::vector<double> per_iteration;
+  std::vector<double> iterations;
+  long solves = 0, refinements = 0;
+  for (const QpBenchRecord& r : report.results) {
+    if (!r.ipm_profile) continue;
+    double total = 0.0;
+    for (int ph = 0; ph < IpmProfile::kPhaseCount; ++ph) {
+      all[ph] += r.ipm_profile->seconds[ph];
+      all_total += r.ipm_profile->seconds[ph];
+      total += r.ipm_profile->seconds[ph];
+      if (r.solved) {
+        solved[ph] += r.ipm_profile->seconds[ph];
+        solved_total += r.ipm_profile->seconds[ph];
+      }
+    }
+    solves += r.ipm_profile->solves;
+    refinements += r.ipm_profile->refinements;
+    if (r.solved) {
+      iterations.push_back(r.iterations);
+      if (r.iterations > 0) per_iteration.push_back(total / r.iterations);
+    }
+  }
+  if (!(all_total > 0.0)) return;
+  out << "\n| ipm phase | share, all problems | share, solved ones |\n|---|---:|---:|\n"
+      << std::fixed << std::setprecision(1);
+  for (int ph = 0; ph < IpmProfile::kPhaseCount; ++ph) {
+    out << "| " << IpmProfile::name(static_cast<IpmProfile::Phase>(ph)) << " | "
+        << 100.0 * all[ph] / all_total << " % | "
+        << (solved_total > 0.0 ? 100.0 * solved[ph] / solved_total : 0.0) << " % |\n";
+  }
+  out << std::defaultfloat << "\nipm, solved problems: median iterations "
+      << Median(iterations) << ", median set-up + solve per iteration "
+      << SignificantText(1e6 * Median(per_iteration), 3) << " µs; refinement steps "
+      << refinements << " over " << solves << " solves (all problems)\n";
+}
+
+}  // namespace
+
 void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out) {
   out << "| solver | solved | total | success rate | shifted geomean (s) | median "
          "set-up + solve (µs) | median set-up (µs) | median solve (µs) |\n"
@@ -431,6 +496,7 @@ void WriteQpBenchMarkdown(const QpBenchReport& report, std::ostream& out) {
   out << "\ntolerance " << report.tolerance << ", time limit " << report.time_limit_s
       << " s per problem; shift 10 s, failures counted at the time limit; medians over "
          "every run, set-up and solve as the backend reports them\n";
+  WriteIpmProfileMarkdown(report, out);
   if (report.solvers.size() > 1) {
     out << "\n"
         << report.disagreements.size()

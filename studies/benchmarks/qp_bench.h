@@ -13,10 +13,12 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include "ampc/solvers/ipm/ipm_solver.h"
 #include "ampc/solvers/qp/qp_problem.h"
 #include "ampc/solvers/qp/qp_solver.h"
 
@@ -36,6 +38,11 @@ struct QpBenchOptions {
   int repeat = 1;
   std::vector<std::string> problems;  ///< Problem names (file stems); empty: all.
   std::string subset;                 ///< A key of DIR/subsets.json, or empty.
+  /// The ipm backend's mode (settings().ipm.mode) as ParseIpmMode reads it; empty: the
+  /// default.
+  std::string ipm_mode;
+  /// Record the ipm backend's per-phase profile (IpmSolver::profile) of each run.
+  bool ipm_profile = false;
 
   /// @throws InputError naming the option out of range.
   void Validate() const;
@@ -65,6 +72,9 @@ struct QpBenchRecord {
   double setup_time_s = 0.0;
   /// The backend's Solve, s (QpResult::solve_time_s); part of time_s.
   double solve_time_s = 0.0;
+  /// The ipm backend's profile of the last run (QpBenchOptions::ipm_profile), else
+  /// empty.
+  std::optional<IpmProfile> ipm_profile;
 };
 
 /// Per solver totals.

@@ -57,6 +57,12 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
   sub->add_option(
       "--subset", options->subset,
       "Only the problems of this key of DIR/subsets.json (e.g. dense_subset)");
+  sub->add_option("--ipm-mode", options->ipm_mode,
+                  "The ipm backend's mode, robust or speed (default: settings' default; "
+                  "see docs/qp-backends.md)");
+  sub->add_flag("--ipm-profile", options->ipm_profile,
+                "Time the ipm backend's phases: per record in the JSON, shares in the "
+                "table");
   AddOutOption(sub, out.get(), "The JSON result file");
   AddQuietFlag(sub, quiet.get());
   sub->callback([action, options, out, quiet, scaling, mpc_scaling, suite, nx, nu, p,
@@ -74,7 +80,8 @@ void RegisterQpBenchCommand(CLI::App& app, Action* action) {
       if (given("--repeat")) scaling->min_repeats = options->repeat;
       scaling->solvers = options->solvers;
       std::string conflict;
-      for (const char* name : {"--suite", "--problems", "--subset", "--max-iterations"}) {
+      for (const char* name : {"--suite", "--problems", "--subset", "--max-iterations",
+                               "--ipm-mode", "--ipm-profile"}) {
         if (conflict.empty() && given(name)) conflict = name;
       }
       *action = [scaling, out, quiet, conflict] {
