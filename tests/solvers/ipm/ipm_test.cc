@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "ampc/solvers/qp/qp_mat_file.h"
 #include "ampc/solvers/qp/qp_solver.h"
@@ -19,12 +20,16 @@
 namespace ampc {
 namespace {
 
-QpSettings IpmTight() {
+QpSettings IpmTight(IpmMode mode = IpmMode::kRobust) {
   QpSettings s;
   s.eps_abs = 1e-9;
   s.max_iterations = 200;
+  s.ipm.mode = mode;
   return s;
 }
+
+// The tests of the method run in both modes (settings().ipm.mode).
+class IpmModes : public ::testing::TestWithParam<IpmMode> {};
 
 void ExpectIpmKkt(const QpProblem& p, const QpResult& r, double tol) {
   ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
@@ -44,14 +49,14 @@ TEST(Ipm, RegisteredAndAvailable) {
 
 // min ½(x₀ + x₁)² − x₀ s.t. 0 ≤ x ≤ 1: P = [1 1; 1 1] is singular; the optimal set is
 // f = ½t² − x₀ with t = x₀ + x₁, minimised at x₀ = 1, x₁ = 0: f* = −½.
-TEST(Ipm, SingularHessian) {
+TEST_P(IpmModes, SingularHessian) {
   QpProblem p;
   p.P = Eigen::MatrixXd(Eigen::MatrixXd::Ones(2, 2));
   p.q = Eigen::Vector2d(-1.0, 0.0);
   p.A = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
   p.l = Eigen::Vector2d::Zero();
   p.u = Eigen::Vector2d::Ones();
-  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
   ExpectIpmKkt(p, r, 1e-8);
   EXPECT_NEAR(r.objective, -0.5, 1e-8);
   // x₀ is weakly determined (f(1 − ε, 0) = f* + ε²/2): 1e-4 where f is met to 1e-8.
@@ -61,7 +66,7 @@ TEST(Ipm, SingularHessian) {
 
 // A variable that appears in neither P nor A nor q (free, with zero column) and one
 // that appears only in an equality: the proximal term makes K nonsingular.
-TEST(Ipm, FreeVariablesAndZeroColumns) {
+TEST_P(IpmModes, FreeVariablesAndZeroColumns) {
   QpProblem p;
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(3, 3);
   P(0, 0) = 2.0;
@@ -72,7 +77,7 @@ TEST(Ipm, FreeVariablesAndZeroColumns) {
   p.A = SparseMatrixd(A.sparseView());
   p.l = Eigen::VectorXd::Constant(1, 3.0);
   p.u = Eigen::VectorXd::Constant(1, 3.0);
-  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
   ExpectIpmKkt(p, r, 1e-8);
   // f(x₀) = x₀² − 3x₀ + 3, minimum at x₀ = 1.5: f* = 0.75.
   EXPECT_NEAR(r.objective, 0.75, 1e-8);
@@ -81,7 +86,7 @@ TEST(Ipm, FreeVariablesAndZeroColumns) {
 }
 
 // Equality-only: the KKT system [P Aᵀ; A 0] gives the answer in closed form.
-TEST(Ipm, EqualityOnlyMatchesTheKktSolution) {
+TEST_P(IpmModes, EqualityOnlyMatchesTheKktSolution) {
   Eigen::MatrixXd P(3, 3);
   P << 4, 1, 0, 1, 3, 1, 0, 1, 2;
   Eigen::MatrixXd A(2, 3);
@@ -103,7 +108,7 @@ TEST(Ipm, EqualityOnlyMatchesTheKktSolution) {
     Eigen::VectorXd rhs(5);
     rhs << -q, b;
     const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
-    const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+    const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
     ExpectIpmKkt(p, r, 1e-8);
     EXPECT_LE((r.x - sol.head(3)).lpNorm<Eigen::Infinity>(), 1e-7);
     EXPECT_LE((r.y - sol.tail(2)).lpNorm<Eigen::Infinity>(), 1e-6);
@@ -112,7 +117,7 @@ TEST(Ipm, EqualityOnlyMatchesTheKktSolution) {
 
 // Redundant equalities (one row repeated, one a combination of two others) and a
 // degenerate vertex (three constraints active in R²): no special handling needed.
-TEST(Ipm, RedundantAndDegenerateConstraints) {
+TEST_P(IpmModes, RedundantAndDegenerateConstraints) {
   QpProblem p;
   p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
   p.q = Eigen::Vector2d(-2.0, -2.0);
@@ -127,7 +132,7 @@ TEST(Ipm, RedundantAndDegenerateConstraints) {
   p.l = (Eigen::VectorXd(6) << -kQpInfinity, -kQpInfinity, -kQpInfinity, 0, 0, 0)
             .finished();
   p.u = (Eigen::VectorXd(6) << 0.5, 0.5, 1.0, 0, 0, 0).finished();
-  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
   ExpectIpmKkt(p, r, 1e-8);
   EXPECT_NEAR(r.x[0], 0.5, 1e-7);
   EXPECT_NEAR(r.x[1], 0.5, 1e-7);
@@ -136,7 +141,7 @@ TEST(Ipm, RedundantAndDegenerateConstraints) {
 
 // The dense path (dense storage, small n) and the sparse LDLᵀ path reach the same
 // optimum on the same manufactured problem.
-TEST(Ipm, DenseAndSparseEnginesAgree) {
+TEST_P(IpmModes, DenseAndSparseEnginesAgree) {
   testing::RandomQpOptions o;
   o.seed = 5;
   o.dense = true;
@@ -145,8 +150,8 @@ TEST(Ipm, DenseAndSparseEnginesAgree) {
   sparse.P = mqp.problem.P.ToSparse();
   sparse.A = mqp.problem.A.ToSparse();
   IpmSolver dense_solver, sparse_solver;
-  ASSERT_EQ(dense_solver.Setup(mqp.problem, IpmTight()), QpStatus::kNotSolved);
-  ASSERT_EQ(sparse_solver.Setup(sparse, IpmTight()), QpStatus::kNotSolved);
+  ASSERT_EQ(dense_solver.Setup(mqp.problem, IpmTight(GetParam())), QpStatus::kNotSolved);
+  ASSERT_EQ(sparse_solver.Setup(sparse, IpmTight(GetParam())), QpStatus::kNotSolved);
   EXPECT_TRUE(dense_solver.uses_dense_path());
   EXPECT_FALSE(sparse_solver.uses_dense_path());
   const QpResult a = dense_solver.Solve();
@@ -159,7 +164,7 @@ TEST(Ipm, DenseAndSparseEnginesAgree) {
 }
 
 // x ≥ 1 and x ≤ 0 on the same variable (two bound rows): primal infeasible.
-TEST(Ipm, ContradictoryBoundsAreInfeasible) {
+TEST_P(IpmModes, ContradictoryBoundsAreInfeasible) {
   QpProblem p;
   p.P = Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2));
   p.q = Eigen::Vector2d(0.0, 0.0);
@@ -168,12 +173,12 @@ TEST(Ipm, ContradictoryBoundsAreInfeasible) {
   p.A = SparseMatrixd(A.sparseView());
   p.l = Eigen::Vector3d(1.0, -kQpInfinity, -1.0);
   p.u = Eigen::Vector3d(kQpInfinity, 0.0, 1.0);
-  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
   EXPECT_EQ(r.status, QpStatus::kPrimalInfeasible) << r.message;
 }
 
 // min −x₀ + x₁² with x₀ ≥ 0 only: the objective decreases without bound along x₀.
-TEST(Ipm, UnboundedLinearDirectionIsDualInfeasible) {
+TEST_P(IpmModes, UnboundedLinearDirectionIsDualInfeasible) {
   QpProblem p;
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, 2);
   P(1, 1) = 2.0;
@@ -184,20 +189,20 @@ TEST(Ipm, UnboundedLinearDirectionIsDualInfeasible) {
   p.A = SparseMatrixd(A.sparseView());
   p.l = Eigen::VectorXd::Constant(1, 0.0);
   p.u = Eigen::VectorXd::Constant(1, kQpInfinity);
-  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight());
+  const QpResult r = MakeQpSolver("ipm")->Solve(p, IpmTight(GetParam()));
   EXPECT_EQ(r.status, QpStatus::kDualInfeasible) << r.message;
 }
 
 // A warm start from the previous solution after a small change of q takes fewer
 // iterations than a cold start and reaches the same objective.
-TEST(Ipm, WarmStartAfterSmallChange) {
+TEST_P(IpmModes, WarmStartAfterSmallChange) {
   testing::RandomQpOptions o;
   o.seed = 9;
   o.dense = false;
   o.weakly_active = 0;
   o.duplicated = 0;
   const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
-  QpSettings s = IpmTight();
+  QpSettings s = IpmTight(GetParam());
   s.eps_abs = 1e-7;
   IpmSolver warm;
   ASSERT_EQ(warm.Setup(mqp.problem, s), QpStatus::kNotSolved);
@@ -217,11 +222,11 @@ TEST(Ipm, WarmStartAfterSmallChange) {
 }
 
 // Too few iterations: an honest iteration-limit status, never "solved".
-TEST(Ipm, IterationLimitIsReported) {
+TEST_P(IpmModes, IterationLimitIsReported) {
   testing::RandomQpOptions o;
   o.seed = 3;
   const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
-  QpSettings s = IpmTight();
+  QpSettings s = IpmTight(GetParam());
   s.max_iterations = 2;
   const QpResult r = MakeQpSolver("ipm")->Solve(mqp.problem, s);
   EXPECT_EQ(r.status, QpStatus::kMaxIterations);
@@ -232,18 +237,90 @@ TEST(Ipm, IterationLimitIsReported) {
 // constraints, n = 10002): once δ is at its floor the primal residual stalls near its
 // tolerance and the method of multipliers creeps (996 iterations before δ went lower on
 // a stalled primal residual, 128 after). f* is the suite's published optimum.
-TEST(Ipm, StalledPrimalResidualLowersTheDualRegularization) {
+TEST_P(IpmModes, StalledPrimalResidualLowersTheDualRegularization) {
   const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
                                     "maros_meszaros" / "LISWET11.mat");
   QpSettings s;
   s.eps_abs = 1e-6;
   s.max_iterations = 400;
+  s.ipm.mode = GetParam();
   const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
   ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
   const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
   EXPECT_LE(res.primal, 1e-6);
   EXPECT_LE(res.dual, 1e-6);
   EXPECT_NEAR(r.objective, 49.523957, 1e-6 * 49.523957);  // The runner's criterion.
+}
+
+// The phase profile: off, no time is charged; on, the phases are timed and add up to
+// about the set-up and solve times; the counts are kept either way.
+TEST_P(IpmModes, ProfileTimesThePhasesWhenAsked) {
+  testing::RandomQpOptions o;
+  o.seed = 4;
+  o.dense = false;
+  const testing::ManufacturedQp mqp = testing::MakeRandomQp(o);
+  for (bool timed : {false, true}) {
+    SCOPED_TRACE(timed ? "timed" : "not timed");
+    QpSettings s = IpmTight(GetParam());
+    IpmSolver solver;
+    solver.set_profiling(timed);
+    const QpResult r = solver.Solve(mqp.problem, s);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    const IpmProfile& prof = solver.profile();
+    double total = 0.0;
+    for (double t : prof.seconds) total += t;
+    EXPECT_EQ(prof.factorizations, solver.factorizations());
+    EXPECT_GE(prof.solves, 2 * r.iterations);  // Predictor and corrector.
+    if (!timed) {
+      EXPECT_EQ(total, 0.0);
+      continue;
+    }
+    EXPECT_GT(prof.seconds[IpmProfile::kFactorization], 0.0);
+    EXPECT_GT(prof.seconds[IpmProfile::kScaling], 0.0);
+    EXPECT_GT(prof.seconds[IpmProfile::kResiduals], 0.0);
+    EXPECT_LE(total, r.setup_time_s + r.solve_time_s + 1e-3);
+    EXPECT_GE(total, 0.2 * (r.setup_time_s + r.solve_time_s));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothModes, IpmModes,
+                         ::testing::Values(IpmMode::kRobust, IpmMode::kSpeed),
+                         [](const ::testing::TestParamInfo<IpmMode>& info) {
+                           return std::string(to_string(info.param));
+                         });
+
+// kSpeed takes the dense engine for a small sparse-stored QP with a full P and no
+// equality rows (kRobust: the sparse KKT engine), and reaches the same optimum; with an
+// equality row both modes keep the sparse engine.
+TEST(Ipm, SpeedModeTakesTheDenseEngineForAFullHessian) {
+  const int n = 12;
+  Eigen::MatrixXd M(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) M(i, j) = std::cos(1.0 + 0.7 * i + 1.3 * j);
+  }
+  const Eigen::MatrixXd P = M.transpose() * M + Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd A(n + 2, n);
+  A.topRows(n).setIdentity();
+  A.row(n).setOnes();
+  for (int j = 0; j < n; ++j) A(n + 1, j) = j % 2 == 0 ? 1.0 : -1.0;
+  QpProblem p;
+  p.P = SparseMatrixd(P.sparseView());
+  p.A = SparseMatrixd(A.sparseView());
+  p.q = Eigen::VectorXd::LinSpaced(n, -3.0, 2.0);
+  p.l = Eigen::VectorXd::Constant(n + 2, -0.5);
+  p.u = Eigen::VectorXd::Constant(n + 2, 0.4);
+  for (bool with_equality : {false, true}) {
+    SCOPED_TRACE(with_equality ? "with an equality row" : "inequalities only");
+    if (with_equality) p.l[n + 1] = p.u[n + 1] = 0.1;
+    IpmSolver robust, speed;
+    const QpResult a = robust.Solve(p, IpmTight(IpmMode::kRobust));
+    const QpResult b = speed.Solve(p, IpmTight(IpmMode::kSpeed));
+    ExpectIpmKkt(p, a, 1e-8);
+    ExpectIpmKkt(p, b, 1e-8);
+    EXPECT_FALSE(robust.uses_dense_path());
+    EXPECT_EQ(speed.uses_dense_path(), !with_equality);
+    EXPECT_NEAR(a.objective, b.objective, 1e-8 * (1.0 + std::abs(a.objective)));
+  }
 }
 
 }  // namespace
