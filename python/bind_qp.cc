@@ -88,6 +88,10 @@ void BindQp(py::module_& m) {
       .value("dense", IpmEngine::kDense)
       .value("riccati", IpmEngine::kRiccati);
 
+  py::enum_<IpmMode>(m, "IpmMode", "What each iteration of the ipm backend computes.")
+      .value("robust", IpmMode::kRobust)
+      .value("speed", IpmMode::kSpeed);
+
   py::enum_<IpmDenseKernels>(m, "IpmDenseKernels",
                              "The copy of the dense kernels of ipm's Riccati engine.")
       .value("startup", IpmDenseKernels::kStartup)
@@ -106,6 +110,7 @@ void BindQp(py::module_& m) {
   py::class_<IpmSettings>(m, "IpmSettings", "Settings of the ipm backend.")
       .def(py::init<>())
       .def_readwrite("engine", &IpmSettings::engine)
+      .def_readwrite("mode", &IpmSettings::mode)
       .def_readwrite("scaling_iterations", &IpmSettings::scaling_iterations)
       .def_readwrite("rho_init", &IpmSettings::rho_init)
       .def_readwrite("delta_init", &IpmSettings::delta_init)

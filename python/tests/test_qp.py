@@ -123,6 +123,25 @@ def test_ipm_engines_agree_and_riccati_needs_stages():
     assert "riccati" in r.message
 
 
+def test_ipm_modes_reach_the_same_optimum():
+    """ipm's two modes (settings.ipm.mode) from Python: robust is the default, speed
+    solves the same QP (a full P without equality rows: the dense engine) alike."""
+    M = np.cos(1.0 + 0.7 * np.arange(6)[:, None] + 1.3 * np.arange(6)[None, :])
+    P = sp.csc_matrix(M.T @ M + np.eye(6))
+    A = sp.csc_matrix(np.vstack([np.eye(6), np.ones((1, 6))]))
+    problem = ampc.QpProblem(P, np.linspace(-3.0, 2.0, 6), A, np.full(7, -0.5),
+                             np.full(7, 0.4))
+    settings = ampc.QpSettings.high_accuracy()
+    assert settings.ipm.mode == ampc.IpmMode.robust
+    objectives = []
+    for mode in (ampc.IpmMode.robust, ampc.IpmMode.speed):
+        settings.ipm.mode = mode
+        r = ampc.solve_qp(problem, "ipm", settings)
+        assert r.status == ampc.QpStatus.solved, (mode, r.message)
+        objectives.append(r.objective)
+    assert abs(objectives[0] - objectives[1]) < 1e-8 * (1.0 + abs(objectives[0]))
+
+
 def test_qp_equals_the_cpp_result(ampc_cli, source_dir, tmp_path):
     """Every backend on Maros–Meszaros problems: the result from Python, with the problem
     rebuilt from numpy/scipy.sparse arrays, is the one `ampc qp-bench` reports."""
