@@ -222,6 +222,48 @@ TEST(QpBenchTest, JsonAndMarkdownCarryTheResults) {
   EXPECT_NE(md.str().find("| ipopt | 1 | 1 | 100.0 % |"), std::string::npos) << md.str();
 }
 
+// --ipm-mode reaches ipm (speed: the dense engine for WHLIPBAL0's full P, the same
+// iterations and objective); --ipm-profile records its phases in ipm's records only,
+// into the JSON and a table; a mode other than robust or speed is refused.
+TEST(QpBenchTest, IpmModeAndProfileArePassedOn) {
+  QpBenchOptions o;
+  o.suite_dir = kMpc;
+  o.solvers = {"ipm", "admm"};
+  o.problems = {"WHLIPBAL0"};
+  o.ipm_profile = true;
+  const QpBenchReport robust = RunQpBench(o);
+  o.ipm_mode = "speed";
+  const QpBenchReport speed = RunQpBench(o);
+  ASSERT_EQ(robust.results.size(), 2u);
+  ASSERT_EQ(speed.results.size(), 2u);
+  const QpBenchRecord& a = robust.results[0];
+  const QpBenchRecord& b = speed.results[0];
+  ASSERT_EQ(a.solver, "ipm");
+  EXPECT_TRUE(a.solved) << a.message;
+  EXPECT_TRUE(b.solved) << b.message;
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_NEAR(a.objective, b.objective, 1e-6 * std::max(1.0, std::abs(a.objective)));
+  ASSERT_TRUE(a.ipm_profile.has_value());
+  ASSERT_TRUE(b.ipm_profile.has_value());
+  EXPECT_FALSE(robust.results[1].ipm_profile.has_value());  // admm
+  // The KKT engine refines, the dense one has no refinement phase.
+  EXPECT_GT(a.ipm_profile->seconds[IpmProfile::kRefinement], 0.0);
+  EXPECT_EQ(b.ipm_profile->seconds[IpmProfile::kRefinement], 0.0);
+  EXPECT_GT(b.ipm_profile->seconds[IpmProfile::kFactorization], 0.0);
+  std::stringstream json;
+  WriteQpBenchJson(speed, json);
+  const nlohmann::json j = nlohmann::json::parse(json.str());
+  const nlohmann::json& p = j.at("results").at(0).at("ipm_profile");
+  EXPECT_EQ(p.at("solves").get<int>(), b.ipm_profile->solves);
+  EXPECT_GT(p.at("seconds").at("factorization").get<double>(), 0.0);
+  EXPECT_FALSE(j.at("results").at(1).contains("ipm_profile"));
+  std::stringstream md;
+  WriteQpBenchMarkdown(speed, md);
+  EXPECT_NE(md.str().find("| factorization |"), std::string::npos) << md.str();
+  o.ipm_mode = "fast";
+  EXPECT_THROW(RunQpBench(o), InputError);
+}
+
 TEST(QpBenchTest, DisagreementsAreSolvedPairsWithDifferentObjectives) {
   const auto record = [](const char* solver, bool solved, double f) {
     QpBenchRecord r;
