@@ -1,6 +1,7 @@
 // The ipm backend's engine factory and what the engines share (ipm_engine_internal.h).
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -39,7 +40,40 @@ bool PreferNormal(const IpmData& d, const IpmSettings& s, double kkt_flops,
   return *normal != nullptr && (*normal)->FactorFlops() < s.normal_flop_ratio * kkt_flops;
 }
 
+// kSpeed under kAuto: whether the dense engine (dense Cholesky of the normal matrix)
+// takes over from the sparse KKT LDLᵀ of kkt_flops: no equality rows (their weight 1/δ
+// is 1e9 in the normal matrix), n ≤ dense_max_n, its dense copy of A
+// small (m·n ≤ 4e6 entries), and its factorization's flops, n³/3 for the Cholesky and
+// r·n² for the rank update of the r general rows, below 3 times the
+// LDLᵀ's: the dense kernels do several times more flops per second than the sparse
+// up-looking LDLᵀ (bench/RESULTS.md).
+bool PreferDense(const IpmData& d, const IpmSettings& s, double kkt_flops) {
+  if (d.n > s.dense_max_n || static_cast<double>(d.m) * d.n > 4e6) return false;
+  double r = 0.0;
+  for (int i = 0; i < d.m; ++i) {
+    if (d.rows.kind[i] == kEqualityRow) return false;  // 1/δ in N: kept sparse.
+    if (d.rows.kind[i] == kGeneralRow) ++r;
+  }
+  const double n = d.n;
+  return n * n * n / 3.0 + r * n * n <= 3.0 * kkt_flops;
+}
+
 }  // namespace
+
+// kSpeed under kAuto, before any analysis: the dense engine outright where P fills a
+// quarter of its n × n or more (the KKT factor is at least as dense), with at most n
+// general rows and no equality rows, within PreferDense's sizes (the MPC set's QPs:
+// n = 16 … 50 with a full P). On P0: the method asks before it scales.
+bool IpmClearlyDense(const IpmData& d, const IpmSettings& s) {
+  if (d.n > s.dense_max_n || static_cast<double>(d.m) * d.n > 4e6) return false;
+  int r = 0;
+  for (int i = 0; i < d.m; ++i) {
+    if (d.rows.kind[i] == kEqualityRow) return false;  // 1/δ in N: kept sparse.
+    if (d.rows.kind[i] == kGeneralRow) ++r;
+  }
+  const double n = d.n;
+  return r <= d.n && static_cast<double>(d.P0.nonZeros()) >= 0.25 * n * n;
+}
 
 SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
   SparseMatrixd s = matrix.ToSparse();
@@ -77,9 +111,12 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
                                   kernels);
   } else if (request.engine == IpmEngine::kDense ||
              (request.engine == IpmEngine::kAuto && request.dense_storage &&
-              data.n <= request.settings.dense_max_n)) {
+              data.n <= request.settings.dense_max_n) ||
+             (request.engine == IpmEngine::kAuto &&
+              request.settings.mode == IpmMode::kSpeed &&
+              IpmClearlyDense(data, request.settings))) {
     // Forced, sparse storage is converted (n ≤ dense_max_n: DoCanSolve).
-    return MakeIpmDenseEngine(data);
+    return MakeIpmDenseEngine(data, request.settings.mode == IpmMode::kSpeed);
   } else if (request.engine == IpmEngine::kNormal) {
     engine = MakeNormal(data, request.settings);
     if (engine == nullptr) {
@@ -93,8 +130,12 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
       return nullptr;
     }
     kkt_flops = engine->FactorFlops();
+    if (request.engine == IpmEngine::kAuto && request.settings.mode == IpmMode::kSpeed &&
+        PreferDense(data, request.settings, kkt_flops)) {
+      engine = MakeIpmDenseEngine(data, true);
+    }
     std::unique_ptr<IpmLinearEngine> normal;
-    if (request.engine == IpmEngine::kAuto &&
+    if (request.engine == IpmEngine::kAuto && engine->kind() == IpmEngine::kKkt &&
         PreferNormal(data, request.settings, kkt_flops, &normal)) {
       engine = std::move(normal);
     }
@@ -107,6 +148,7 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
                  kkt_flops, kind == IpmEngine::kNormal ? engine->FactorFlops() : 0.0,
                  kind == IpmEngine::kRiccati  ? "Riccati"
                  : kind == IpmEngine::kNormal ? "normal equations"
+                 : kind == IpmEngine::kDense  ? "dense"
                                               : "KKT");
   }
   return engine;
@@ -174,6 +216,69 @@ void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt) {
       nt->dyw[i] = 0.0;
     }
   }
+}
+
+}  // namespace ampc::internal
+
+// --- issue 43: the per-phase profile ---
+namespace ampc::internal {
+
+namespace {
+
+// The current profile of this thread and where its clock stands.
+struct ProfileState {
+  IpmProfile* profile = nullptr;
+  bool timed = false;
+  int phase = IpmProfile::kOther;
+  std::chrono::steady_clock::time_point last;
+};
+thread_local ProfileState profile_state;
+
+// Charges the time since the last mark to the current phase.
+void ChargeElapsed(ProfileState& s) {
+  const auto now = std::chrono::steady_clock::now();
+  s.profile->seconds[s.phase] += std::chrono::duration<double>(now - s.last).count();
+  s.last = now;
+}
+
+}  // namespace
+
+IpmProfile* CurrentIpmProfile() { return profile_state.profile; }
+
+IpmProfileScope::IpmProfileScope(IpmProfile* profile, bool timed)
+    : previous_(profile_state.profile),
+      previous_timed_(profile_state.timed),
+      previous_phase_(profile_state.phase) {
+  ProfileState& s = profile_state;
+  if (s.profile != nullptr && s.timed) ChargeElapsed(s);
+  s.profile = profile;
+  s.timed = timed && profile != nullptr;
+  s.phase = IpmProfile::kOther;
+  if (s.timed) s.last = std::chrono::steady_clock::now();
+}
+
+IpmProfileScope::~IpmProfileScope() {
+  ProfileState& s = profile_state;
+  if (s.timed) ChargeElapsed(s);
+  s.profile = previous_;
+  s.timed = previous_timed_;
+  s.phase = previous_phase_;
+  if (s.timed) s.last = std::chrono::steady_clock::now();
+}
+
+IpmPhase::IpmPhase(IpmProfile::Phase phase) {
+  ProfileState& s = profile_state;
+  if (!s.timed) return;
+  ChargeElapsed(s);
+  outer_ = s.phase;
+  s.phase = phase;
+}
+
+IpmPhase::~IpmPhase() {
+  if (outer_ < 0) return;
+  ProfileState& s = profile_state;
+  ChargeElapsed(s);
+  s.phase = outer_;
 }
 
 }  // namespace ampc::internal

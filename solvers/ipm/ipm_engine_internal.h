@@ -215,3 +215,53 @@ void IpmNormalRowSteps(const IpmData& data, IpmNewton* nt);
 
 }  // namespace internal
 }  // namespace ampc
+
+// --- issue 43: the per-phase profile (IpmProfile, ipm_solver.h) ---
+#include "ampc/solvers/ipm/ipm_solver.h"
+
+namespace ampc::internal {
+
+// The profile that the method of the IpmSolver running on this thread fills (null
+// outside its Setup and Solve): the engines count their solves and refinement steps
+// into it and mark their phases with IpmPhase.
+IpmProfile* CurrentIpmProfile();
+
+// Makes `profile` current on this thread for its lifetime (the method's Setup and
+// Solve), timed when `timed`; charges what no phase marks to IpmProfile::kOther.
+class IpmProfileScope {
+ public:
+  IpmProfileScope(IpmProfile* profile, bool timed);
+  ~IpmProfileScope();
+  IpmProfileScope(const IpmProfileScope&) = delete;
+  IpmProfileScope& operator=(const IpmProfileScope&) = delete;
+
+ private:
+  IpmProfile* previous_;
+  bool previous_timed_;
+  int previous_phase_;
+};
+
+// The dense engine; with `dense_products` (kSpeed) the residuals' P x is taken from its
+// dense copy of P (a dense product, rounded otherwise than the sparse one).
+std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data,
+                                                    bool dense_products);
+
+// Whether kSpeed under kAuto takes the dense engine before any analysis (P0 fills a
+// quarter of n × n or more, at most n general rows, no equality rows, n ≤ dense_max_n,
+// m·n ≤ 4e6): the method also scales such a QP with fewer Ruiz passes (at most 5).
+bool IpmClearlyDense(const IpmData& data, const IpmSettings& settings);
+
+// Charges the time of its scope to `phase`, the time of a phase nested in it to that
+// one alone; costs a test of a thread-local flag when the profile is not timed.
+class IpmPhase {
+ public:
+  explicit IpmPhase(IpmProfile::Phase phase);
+  ~IpmPhase();
+  IpmPhase(const IpmPhase&) = delete;
+  IpmPhase& operator=(const IpmPhase&) = delete;
+
+ private:
+  int outer_ = -1;  // The phase it interrupted; −1: not timed.
+};
+
+}  // namespace ampc::internal

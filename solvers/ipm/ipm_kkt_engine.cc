@@ -114,7 +114,11 @@ bool KktEngine::CheckConvex(double shift) {
 }
 
 bool KktEngine::Factor(const IpmNewton& nt) {
-  FillKkt(nt);
+  {
+    const IpmPhase phase(IpmProfile::kAssembly);
+    FillKkt(nt);
+  }
+  const IpmPhase phase(IpmProfile::kFactorization);
   if (!ldl_.Numeric(kp_, ki_, kx_, &factor_)) return false;
   return factor_.PositivePivots() == data_.n;  // Quasi-definite: n positive pivots.
 }
@@ -143,22 +147,33 @@ void KktEngine::FillKkt(const IpmNewton& nt) {
 }
 
 void KktEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  IpmProfile* profile = CurrentIpmProfile();
+  if (profile != nullptr) ++profile->solves;
   Eigen::VectorXd& b = b_;
   IpmKktRhs(data_, kidx_, *nt, &b);
   sol_ = b;
   ldl_.Solve(factor_, sol_.data());
-  // Iterative refinement against K itself (rounding of the factorization).
-  Eigen::VectorXd& r = ref_;
-  for (int it = 0; it < refinements_; ++it) {
-    r = b;
-    for (int j = 0; j < nk_; ++j) {
-      const double sj = sol_[j];
-      for (int k = kp_[j]; k < kp_[j + 1]; ++k) r[ki_[k]] -= kx_[k] * sj;
+  // Iterative refinement against K itself (rounding of the factorization), the same in
+  // both modes: a looser stop, or none on the predictor's solve, costs the sparse
+  // benchmark problems many more iterations than it saves (bench/RESULTS.md).
+  const int steps = refinements_;
+  const double tol = 1e-14;
+  if (steps > 0) {
+    const IpmPhase refine(IpmProfile::kRefinement);
+    Eigen::VectorXd& r = ref_;
+    for (int it = 0; it < steps; ++it) {
+      r = b;
+      for (int j = 0; j < nk_; ++j) {
+        const double sj = sol_[j];
+        for (int k = kp_[j]; k < kp_[j + 1]; ++k) r[ki_[k]] -= kx_[k] * sj;
+      }
+      const double rn = r.lpNorm<Eigen::Infinity>();
+      if (!(rn > tol * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+      if (profile != nullptr) ++profile->refinements;
+      ldl_.Solve(factor_, r.data());
+      sol_ += r;
     }
-    const double rn = r.lpNorm<Eigen::Infinity>();
-    if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    ldl_.Solve(factor_, r.data());
-    sol_ += r;
   }
   nt->dx = sol_.head(data_.n);
   Multiply(data_.A, nt->dx, &nt->adx);

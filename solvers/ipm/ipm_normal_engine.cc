@@ -106,21 +106,35 @@ bool NormalEngine::CheckConvex(double shift) {
 }
 
 bool NormalEngine::Factor(const IpmNewton& nt) {
-  Assemble(nt.rho, nt.delta_eq, nt.theta);
+  {
+    const IpmPhase phase(IpmProfile::kAssembly);
+    Assemble(nt.rho, nt.delta_eq, nt.theta);
+  }
+  const IpmPhase phase(IpmProfile::kFactorization);
   chol_.factorize(Ns_);
   return chol_.info() == Eigen::Success;
 }
 
 void NormalEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  IpmProfile* profile = CurrentIpmProfile();
+  if (profile != nullptr) ++profile->solves;
   Eigen::VectorXd& dx = nt->dx;
   IpmNormalRhs(data_, *nt, &t_m_, &dx);
   const Eigen::VectorXd b = dx;
   dx = chol_.solve(b);
-  for (int it = 0; it < 2; ++it) {  // Refinement on the normal equations.
-    const Eigen::VectorXd r = b - Ns_ * dx;
-    if (!(r.lpNorm<Eigen::Infinity>() > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>())))
-      break;
-    dx += chol_.solve(r);
+  // Refinement on the normal equations (in both modes, as the KKT engine's).
+  const int steps = 2;
+  const double tol = 1e-14;
+  {
+    const IpmPhase refine(IpmProfile::kRefinement);
+    for (int it = 0; it < steps; ++it) {
+      const Eigen::VectorXd r = b - Ns_ * dx;
+      if (!(r.lpNorm<Eigen::Infinity>() > tol * (1.0 + b.lpNorm<Eigen::Infinity>())))
+        break;
+      if (profile != nullptr) ++profile->refinements;
+      dx += chol_.solve(r);
+    }
   }
   IpmNormalRowSteps(data_, nt);
 }
