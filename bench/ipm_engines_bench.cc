@@ -12,6 +12,12 @@
 // BM_IpmScalingFamilySetup: Setup alone of the same QP, one per benchmark iteration on
 // one solver (as an adaptive MPC sets up again when its model's pattern moves). Args:
 // {nx, nu, p, engine}.
+//
+// BM_IpmRiccatiModes: set-up + cold solve on a fresh solver per benchmark iteration (as
+// `ampc qp-bench --mpc-scaling` times it) of the same QP at nx = 16, Riccati engine, in
+// the mode IpmSettings::mode (0 = robust, 1 = speed). Counters: ipm_iterations,
+// objective. Args: {nu, p, mode}. Run with --benchmark_enable_random_interleaving=true
+// and --benchmark_repetitions to compare the modes in one run on a shared machine.
 
 #include <memory>
 #include <stdexcept>
@@ -145,5 +151,33 @@ void BM_IpmScalingFamilySetup(benchmark::State& state) {
 BENCHMARK(BM_IpmScalingFamilySetup)
     ->ArgsProduct({{16, 32}, {1, 2, 4}, {50, 100, 200}, {1, 4}})
     ->Unit(benchmark::kMillisecond);
+
+void BM_IpmRiccatiModes(benchmark::State& state) {
+  const ampc::MassChainMpc mc = ampc::MakeMassChainMpc(
+      16, static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const std::unique_ptr<ampc::MpcQpBuilder> builder =
+      ampc::MakeMpcQpBuilder(ampc::MpcFormulation::kStagewise);
+  builder->Setup(mc.problem, mc.data);
+  const ampc::QpProblem& qp = builder->qp();
+  ampc::QpSettings s;
+  s.ipm.engine = ampc::IpmEngine::kRiccati;
+  s.ipm.mode = state.range(2) == 0 ? ampc::IpmMode::kRobust : ampc::IpmMode::kSpeed;
+  s.warm_start = false;
+  int iterations = 0;
+  double objective = 0.0;
+  for (auto _ : state) {
+    ampc::IpmSolver ipm;
+    const ampc::QpResult& r = ipm.Solve(qp, s);
+    if (r.status != ampc::QpStatus::kSolved)
+      throw std::runtime_error(std::string(ampc::to_string(r.status)));
+    iterations = r.iterations;
+    objective = r.objective;
+  }
+  state.counters["ipm_iterations"] = iterations;
+  state.counters["objective"] = objective;
+}
+BENCHMARK(BM_IpmRiccatiModes)
+    ->ArgsProduct({{1, 2, 4}, {50, 100, 200}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -74,7 +74,7 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
                                  : k == IpmDenseKernels::kAvx2  ? DenseKernels::kAvx2
                                                                 : DenseKernels::kBaseline;
     engine = MakeIpmRiccatiEngine(data, *request.stages, request.settings.refinements,
-                                  kernels);
+                                  kernels, request.settings.mode);
   } else if (request.engine == IpmEngine::kDense ||
              (request.engine == IpmEngine::kAuto && request.dense_storage &&
               data.n <= request.settings.dense_max_n)) {

@@ -121,6 +121,9 @@ struct IpmNewton {
   Eigen::VectorXd theta;               // m: Θ of the inequality rows, 0 elsewhere.
   Eigen::VectorXd rhs_x, rhs_e, cvec;  // n, m, m.
   Eigen::VectorXd dx, dyw, adx;        // n, m, m.
+  // Residuals b − Kv the Riccati engine's solves computed for iterative refinement
+  // (counted up by the engine, reset by the method at each Solve).
+  int refinement_residuals = 0;
 };
 
 // One engine of the Newton systems: set up (analysed) by its factory, then factor and
@@ -181,12 +184,14 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
 
 // The engines' factories (MakeIpmLinearEngine calls them).
 std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data);
-// `refinements`: the iterative refinement steps of a solve at most; `kernels`: the copy
-// of the dense kernels it runs.
+// `refinements`: the iterative refinement steps of a solve at most (IpmMode::kRobust);
+// `kernels`: the copy of the dense kernels it runs; `mode`: kSpeed solves without the
+// residual of K and without refinement (HPIPM's speed mode, itref_*_max = 0).
 std::unique_ptr<IpmLinearEngine> MakeIpmRiccatiEngine(const IpmData& data,
                                                       const QpStageStructure& stages,
                                                       int refinements,
-                                                      DenseKernels kernels);
+                                                      DenseKernels kernels,
+                                                      IpmMode mode = IpmMode::kRobust);
 
 // The sparse KKT engine, analysed (AMD ordering, symbolic factorization).
 // @return nullptr when AMD refuses K's pattern.

@@ -113,9 +113,9 @@ namespace {
 class RiccatiEngine final : public IpmLinearEngine {
  public:
   RiccatiEngine(const IpmData& data, const QpStageStructure& stages, int refinements,
-                DenseKernels kernels)
+                DenseKernels kernels, IpmMode mode)
       : IpmLinearEngine(data),
-        refinements_(refinements),
+        refinements_(mode == IpmMode::kSpeed ? 0 : refinements),
         kernels_(kernels),
         n_(data.n),
         m_(data.m),
@@ -210,13 +210,6 @@ class RiccatiEngine final : public IpmLinearEngine {
     // gv[g] = group g's row values · w, w a stage vector in the order [x; u].
     void GroupDots(DenseKernels kernels, const double* w);
   };
-  std::vector<Stage> st;
-  BlockArena stage_blocks;  // Every stage's H, C, Gm, Pk and Wt, stage after stage.
-  // Factor's scratch, sized for the largest stage: a stage's [Cᵀ diag(√weight), V]
-  // (one group a column; V = G_kᵀM_k⁻¹L_{k+1}, L_{k+1} the Cholesky factor of P_{k+1}),
-  // for one rank update H_k += cw cwᵀ.
-  Eigen::MatrixXd cw;
-
   void BuildStages(const QpStageStructure& s);  // The blocks (values too).
   void StageValues();                           // Hb, C, G, M from the scaled P, A.
   void SolveRiccati(Eigen::VectorXd* b);        // K⁻¹b in place (KKT index space).
@@ -227,7 +220,9 @@ class RiccatiEngine final : public IpmLinearEngine {
   // bounds and the stages' rows.
   void RowProducts(const Eigen::VectorXd& dx, Eigen::VectorXd* adx);
 
-  const int refinements_;       // Iterative refinement steps at most.
+  // Iterative refinement steps at most: 0 in speed mode, where Solve computes no
+  // residual of K either (HPIPM's speed mode refines neither predictor nor corrector).
+  const int refinements_;
   const DenseKernels kernels_;  // The copy of the dense kernels this engine runs.
   const int n_, m_;
   const std::vector<signed char>& kind_;
@@ -653,13 +648,14 @@ void RiccatiEngine::Solve(IpmNewton* nt) {
   // right-hand side, and the check costs about a tenth of the solve.
   Eigen::VectorXd& r = ref_;
   const bool first_solve = factor_unused_;
-  const bool check = first_solve || first_solve_refined_;
+  const bool check = refinements_ > 0 && (first_solve || first_solve_refined_);
   if (first_solve) {
     factor_unused_ = false;
     first_solve_refined_ = false;
   }
   for (int it = 0; check && it < refinements_; ++it) {
     RiccatiResidual(sol_, b, &r);
+    ++nt->refinement_residuals;
     const double rn = r.lpNorm<Eigen::Infinity>();
     if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
     if (first_solve) first_solve_refined_ = true;
@@ -676,8 +672,9 @@ void RiccatiEngine::Solve(IpmNewton* nt) {
 std::unique_ptr<IpmLinearEngine> MakeIpmRiccatiEngine(const IpmData& data,
                                                       const QpStageStructure& stages,
                                                       int refinements,
-                                                      DenseKernels kernels) {
-  return std::make_unique<RiccatiEngine>(data, stages, refinements, kernels);
+                                                      DenseKernels kernels,
+                                                      IpmMode mode) {
+  return std::make_unique<RiccatiEngine>(data, stages, refinements, kernels, mode);
 }
 
 }  // namespace ampc::internal

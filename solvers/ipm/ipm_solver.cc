@@ -693,6 +693,7 @@ bool IpmSolver::uses_riccati() const {
   return w_->ok && EngineIs(w_->engine, IpmEngine::kRiccati);
 }
 int IpmSolver::factorizations() const { return w_->factorizations; }
+int IpmSolver::refinement_residuals() const { return w_->nt.refinement_residuals; }
 
 QpCapability IpmSolver::DoCanSolve(const QpProblem& problem) const {
   // A call on the solver's own copy of the problem (Setup's, whose DoSetup comes next)
@@ -746,6 +747,7 @@ void IpmSolver::DoSetup() {
   w.error.clear();
   w.ws.Forget();
   w.factorizations = 0;
+  w.nt.refinement_residuals = 0;
   d.n = p.n();
   d.m = p.m();
   // The engine (see the file comment): Riccati where the stages fit, else as chosen.
@@ -865,6 +867,7 @@ void IpmSolver::DoSolve(QpResult* result) {
   if (!internal::QpSetupSucceeded(w.ok, w.error, result)) return;
   const internal::QpSolveClock clock(s.time_limit_s);
   w.factorizations = 0;
+  w.nt.refinement_residuals = 0;
   w.rho = w.opt.rho_init;
   w.delta = w.opt.delta_init;
 

@@ -121,6 +121,10 @@ class IpmSolver : public QpSolver {
   /// Number of numeric factorizations in the last Solve.
   /// @return 0 before the first Solve.
   int factorizations() const;
+  /// Number of residuals of the Newton matrix the Riccati engine computed for iterative
+  /// refinement in the last Solve (0 in IpmMode::kSpeed, which refines nothing).
+  /// @return 0 before the first Solve and for the other engines.
+  int refinement_residuals() const;
 
  protected:
   /// Refuses (kUnsupported) a forced settings().ipm.engine the problem cannot take:

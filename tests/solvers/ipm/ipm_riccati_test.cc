@@ -517,6 +517,38 @@ TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
   }
 }
 
+// Speed mode (IpmMode::kSpeed) drops the Riccati engine's iterative refinement and the
+// residual of K that decides it: no residual is computed, and the solutions are those of
+// robust mode (which computes at least one residual a factorization) to 1e-9.
+TEST(IpmRiccati, SpeedModeComputesNoResidualAndMatchesRobustMode) {
+  const RiccatiCase cases[] = {{2, 1, 5, 1},  {3, 2, 12, 2}, {4, 3, 20, 3},
+                               {5, 1, 30, 4}, {6, 3, 8, 5},  {9, 2, 40, 7}};
+  for (const RiccatiCase& c : cases) {
+    SCOPED_TRACE("nx " + std::to_string(c.nx) + " nu " + std::to_string(c.nu) + " N " +
+                 std::to_string(c.horizon) + " seed " + std::to_string(c.seed));
+    const QpProblem p = RandomRiccatiQp(c).ToQpProblem();
+    QpResult r[2];
+    int residuals[2] = {0, 0};
+    for (int speed = 0; speed < 2; ++speed) {
+      QpSettings s = Engine(IpmEngine::kRiccati);
+      s.ipm.mode = speed == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      IpmSolver solver;
+      r[speed] = solver.Solve(p, s);
+      ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
+      ASSERT_TRUE(solver.uses_riccati());
+      residuals[speed] = solver.refinement_residuals();
+    }
+    EXPECT_GT(residuals[0], 0);
+    EXPECT_EQ(residuals[1], 0);
+    EXPECT_EQ(r[1].iterations, r[0].iterations);
+    EXPECT_NEAR(r[1].objective, r[0].objective,
+                1e-9 * std::max(1.0, std::abs(r[0].objective)));
+    EXPECT_LE((r[1].x - r[0].x).lpNorm<Eigen::Infinity>(), 1e-9);
+    EXPECT_LE(r[1].primal_residual, 1e-8);
+    EXPECT_LE(r[1].dual_residual, 1e-8);
+  }
+}
+
 TEST(IpmModes, NamesRoundTripAndBadNamesAreRefused) {
   for (IpmMode m : {IpmMode::kRobust, IpmMode::kSpeed}) {
     EXPECT_EQ(ParseIpmMode(to_string(m)), m);

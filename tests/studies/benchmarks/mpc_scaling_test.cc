@@ -19,6 +19,7 @@
 #include "support/run_ampc.h"
 
 #include "ampc/core/mpc/mpc_problem.h"
+#include "ampc/solvers/ipm/ipm_solver.h"
 
 namespace ampc {
 namespace {
@@ -150,6 +151,37 @@ TEST(MpcScalingCommand, BadOptionsExitTwoWithOneLine) {
   EXPECT_EQ(RunAmpcExe("qp-bench --mpc-scaling --nx 4 --solvers nope" + out, &text), 2);
   EXPECT_NE(text.find("nope"), std::string::npos) << text;
   EXPECT_FALSE(std::filesystem::exists("/tmp/ampc_mpc_scaling_never.json"));
+}
+
+// The ipm backend's Riccati engine in speed mode (IpmMode::kSpeed) on the scaling
+// family at nx = 16 (the points of bench/ipm_engines_bench.cc's BM_IpmRiccatiModes,
+// p = 50): no residual of K computed, the iterations and objective of robust mode.
+TEST(MassChainMpc, RiccatiSpeedModeMatchesRobustModeOnTheScalingFamily) {
+  for (int nu : {1, 2, 4}) {
+    SCOPED_TRACE("nu " + std::to_string(nu));
+    const MassChainMpc mc = MakeMassChainMpc(16, nu, 50);
+    const std::unique_ptr<MpcQpBuilder> builder =
+        MakeMpcQpBuilder(MpcFormulation::kStagewise);
+    builder->Setup(mc.problem, mc.data);
+    QpResult r[2];
+    int residuals[2] = {0, 0};
+    for (int speed = 0; speed < 2; ++speed) {
+      QpSettings s;
+      s.warm_start = false;
+      s.ipm.engine = IpmEngine::kRiccati;
+      s.ipm.mode = speed == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      IpmSolver ipm;
+      r[speed] = ipm.Solve(builder->qp(), s);
+      ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
+      ASSERT_TRUE(ipm.uses_riccati());
+      residuals[speed] = ipm.refinement_residuals();
+    }
+    EXPECT_GT(residuals[0], 0);
+    EXPECT_EQ(residuals[1], 0);
+    EXPECT_EQ(r[1].iterations, r[0].iterations);
+    EXPECT_NEAR(r[1].objective, r[0].objective, 1e-9 * std::abs(r[0].objective));
+    EXPECT_LE((r[1].x - r[0].x).lpNorm<Eigen::Infinity>(), 1e-9);
+  }
 }
 
 }  // namespace
