@@ -387,6 +387,7 @@ void RiccatiEngine::Stage::GroupDots(DenseKernels kernels, const double* w) {
 // dynamics k → k+1 eliminated; a factor that is not positive definite means K lost the
 // inertia of the step (as a wrong pivot count of the LDLᵀ).
 bool RiccatiEngine::Factor(const IpmNewton& nt) {
+  const IpmPhase phase(IpmProfile::kFactorization);
   factor_unused_ = true;
   const double de = nt.delta_eq;
   for (Stage& s : st_) s.hd.setConstant(nt.rho);
@@ -638,13 +639,16 @@ bool RiccatiEngine::CheckConvex(double shift) {
 }
 
 void RiccatiEngine::Solve(IpmNewton* nt) {
+  const IpmPhase phase(IpmProfile::kSolve);
+  IpmProfile* profile = CurrentIpmProfile();
+  if (profile != nullptr) ++profile->solves;
   Eigen::VectorXd& b = b_;
   IpmKktRhs(data_, kidx_, *nt, &b);
   sol_ = b;
   SolveRiccati(&sol_);
-  // Iterative refinement against K: the residual of the first solve with a
-  // factorization is checked, and of the later ones (the corrector's) only if the first
-  // needed refinement: the recursion's rounding is the factor's, whatever the
+  // Iterative refinement against K (robust mode): the residual of the first solve with
+  // a factorization is checked, and of the later ones (the corrector's) only if the
+  // first needed refinement: the recursion's rounding is the factor's, whatever the
   // right-hand side, and the check costs about a tenth of the solve.
   Eigen::VectorXd& r = ref_;
   const bool first_solve = factor_unused_;
@@ -653,14 +657,18 @@ void RiccatiEngine::Solve(IpmNewton* nt) {
     factor_unused_ = false;
     first_solve_refined_ = false;
   }
-  for (int it = 0; check && it < refinements_; ++it) {
-    RiccatiResidual(sol_, b, &r);
-    ++nt->refinement_residuals;
-    const double rn = r.lpNorm<Eigen::Infinity>();
-    if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
-    if (first_solve) first_solve_refined_ = true;
-    SolveRiccati(&r);
-    sol_ += r;
+  if (check) {
+    const IpmPhase refine(IpmProfile::kRefinement);
+    for (int it = 0; it < refinements_; ++it) {
+      RiccatiResidual(sol_, b, &r);
+      if (profile != nullptr) ++profile->residuals;
+      const double rn = r.lpNorm<Eigen::Infinity>();
+      if (!(rn > 1e-14 * (1.0 + b.lpNorm<Eigen::Infinity>()))) break;
+      if (first_solve) first_solve_refined_ = true;
+      SolveRiccati(&r);
+      sol_ += r;
+      if (profile != nullptr) ++profile->refinements;
+    }
   }
   nt->dx = sol_.head(n_);
   RowProducts(nt->dx, &nt->adx);

@@ -536,7 +536,7 @@ TEST(IpmRiccati, SpeedModeComputesNoResidualAndMatchesRobustMode) {
       r[speed] = solver.Solve(p, s);
       ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
       ASSERT_TRUE(solver.uses_riccati());
-      residuals[speed] = solver.refinement_residuals();
+      residuals[speed] = solver.profile().residuals;
     }
     EXPECT_GT(residuals[0], 0);
     EXPECT_EQ(residuals[1], 0);

@@ -174,7 +174,7 @@ TEST(MassChainMpc, RiccatiSpeedModeMatchesRobustModeOnTheScalingFamily) {
       r[speed] = ipm.Solve(builder->qp(), s);
       ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
       ASSERT_TRUE(ipm.uses_riccati());
-      residuals[speed] = ipm.refinement_residuals();
+      residuals[speed] = ipm.profile().residuals;
     }
     EXPECT_GT(residuals[0], 0);
     EXPECT_EQ(residuals[1], 0);
