@@ -906,6 +906,7 @@ void IpmSolver::DoSolve(QpResult* result) {
   for (int ph = IpmProfile::kStart; ph < IpmProfile::kPhaseCount; ++ph)
     w.profile.seconds[ph] = 0.0;
   w.profile.factorizations = w.profile.solves = w.profile.refinements = 0;
+  w.profile.residuals = 0;
   const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   w.rho = w.opt.rho_init;
   w.delta = w.opt.delta_init;

@@ -127,6 +127,9 @@ struct IpmProfile {
   int factorizations = 0;  ///< Numeric factorizations of the Newton matrix (Solve).
   int solves = 0;          ///< Solves with a factor, refinement steps not counted.
   int refinements = 0;     ///< Iterative refinement steps (a correction solve each).
+  /// Residuals b − Kv computed to decide on refinement (the Riccati engine's; 0 in
+  /// IpmMode::kSpeed, where it computes none).
+  int residuals = 0;
   /// The phase's name ("factorization").
   static std::string_view name(Phase phase);
 };
