@@ -278,7 +278,8 @@ class Reader {
       }
       // The compressed-column structure itself: pointers from 0, monotone, ending at
       // no more entries than stored (a writer may store more, MATLAB's nzmax), row
-      // indices in range and strictly increasing within each column.
+      // indices in range and none repeated within a column. Their order within a
+      // column is free: 29 files of the Maros–Meszaros set store some unsorted.
       if (sp->jc[0] != 0) {
         throw InputError(file_, name,
                          "corrupt sparse matrix (the first column pointer is " +
@@ -299,20 +300,27 @@ class Reader {
           Convert(sp->data, var.data_type, sp->ndata, name);
       std::vector<Eigen::Triplet<double>> triplets;
       triplets.reserve(nnz);
+      std::vector<mat_uint32_t> column;  // An unsorted column's indices, sorted.
       for (Eigen::Index j = 0; j < cols; ++j) {
+        bool sorted = true;
         for (mat_uint32_t k = sp->jc[j]; k < sp->jc[j + 1]; ++k) {
           if (static_cast<Eigen::Index>(sp->ir[k]) >= rows) {
             throw InputError(file_, name,
                              "corrupt sparse matrix (row index out of range)");
           }
-          if (k > sp->jc[j] && sp->ir[k] <= sp->ir[k - 1]) {
-            throw InputError(file_, name,
-                             "corrupt sparse matrix (row indices not increasing in "
-                             "column " +
-                                 std::to_string(j) + ")");
-          }
+          if (k > sp->jc[j] && sp->ir[k] <= sp->ir[k - 1]) sorted = false;
           triplets.emplace_back(static_cast<int>(sp->ir[k]), static_cast<int>(j),
                                 values[k]);
+        }
+        if (sorted) continue;
+        // setFromTriplets would sum a repeated entry: refuse it instead.
+        column.assign(sp->ir + sp->jc[j], sp->ir + sp->jc[j + 1]);
+        std::sort(column.begin(), column.end());
+        const auto repeat = std::adjacent_find(column.begin(), column.end());
+        if (repeat != column.end()) {
+          throw InputError(file_, name,
+                           "corrupt sparse matrix (row index " + std::to_string(*repeat) +
+                               " repeated in column " + std::to_string(j) + ")");
         }
       }
       SparseMatrixd m(rows, cols);

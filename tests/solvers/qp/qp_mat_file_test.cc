@@ -85,6 +85,26 @@ TEST(QpMatFileTest, MarosMeszarosHs21) {
   EXPECT_DOUBLE_EQ(p.r, -100.0);
 }
 
+// Every file of both benchmark sets reads and holds a valid problem (the reader's checks
+// must not refuse what the sets store, such as row indices out of order in a column).
+TEST(QpMatFileTest, EveryBenchmarkFileReads) {
+  int files = 0;
+  for (const char* set : {"maros_meszaros", "mpc_qpbenchmark"}) {
+    for (const auto& entry : std::filesystem::directory_iterator(kData / set)) {
+      if (entry.path().extension() != ".mat") continue;
+      SCOPED_TRACE(entry.path().string());
+      ++files;
+      try {
+        const QpProblem p = ReadQpMatFile(entry.path());
+        EXPECT_EQ(ValidateQpProblem(p), "");
+      } catch (const InputError& e) {
+        ADD_FAILURE() << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(files, 125 + 62);
+}
+
 TEST(QpMatFileTest, MpcBenchmarkFile) {
   const QpProblem p = ReadQpMatFile(kData / "mpc_qpbenchmark" / "LIPMWALK0.mat");
   EXPECT_EQ(p.n(), 16);

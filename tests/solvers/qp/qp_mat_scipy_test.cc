@@ -102,12 +102,20 @@ TEST_F(QpMatScipyTest, ManyNonzeros) {
   }
 }
 
+// Row indices out of order within a column (as 29 Maros–Meszaros files store them) are
+// read into their places.
+TEST_F(QpMatScipyTest, UnsortedRowIndicesAreRead) {
+  const QpProblem p = ReadQpMatFile(File("ir_not_increasing"));
+  Eigen::Matrix<double, 2, 3> A;
+  A << 2, 0, 0, 1, 0, 3;
+  EXPECT_EQ(p.A.ToDense(), Eigen::MatrixXd(A));
+}
+
 TEST_F(QpMatScipyTest, CorruptColumnStructureRefused) {
   const std::pair<const char*, const char*> cases[] = {
       {"jc_from_1", "first column pointer is 1"},
       {"jc_decreasing", "decreasing column pointer"},
-      {"ir_not_increasing", "row indices not increasing in column 0"},
-      {"ir_repeated", "row indices not increasing in column 0"},
+      {"ir_repeated", "row index 1 repeated in column 0"},
       {"ir_out_of_range", "row index out of range"},
   };
   for (const auto& [name, problem] : cases) {
