@@ -2,7 +2,6 @@
 
 // A pendulum on a cart for the NMPC tests, normalized: s = (x, θ, ẋ, θ̇), input a force
 // u; nonlinear in θ and θ̇, the input gain depends on θ. p = (g/l, d) with d added to u.
-// The same model as tests/core/mpc/nmpc_test.cc's.
 
 #include <cmath>
 
