@@ -347,11 +347,13 @@ std::size_t NonlinearMpc::fallback_count(MpcFallback fallback) const {
   return fallback_counts_[static_cast<std::size_t>(fallback)];
 }
 
-Eigen::VectorXd NonlinearMpc::ShiftPrimal(const Eigen::VectorXd& w, int samples) const {
+void NonlinearMpc::ShiftPrimal(const Eigen::VectorXd& w, int samples,
+                               Eigen::VectorXd* shifted) const {
   const MultipleShootingNlp& p = problem_;
   const int nx = dynamics_->nx(), nu = dynamics_->nu(), n = p.horizon();
   const double shift = samples * ts_ / dynamics_->interval();
-  Eigen::VectorXd out(w.size());
+  Eigen::VectorXd& out = *shifted;
+  out.resize(w.size());
   for (int k = 0; k <= n; ++k) {
     const double tau = k + shift;
     const int lo = std::min(static_cast<int>(std::floor(tau)), n);
@@ -364,7 +366,6 @@ Eigen::VectorXd NonlinearMpc::ShiftPrimal(const Eigen::VectorXd& w, int samples)
       out.segment(p.InputIndex(k), nu) = w.segment(p.InputIndex(std::min(lo, n - 1)), nu);
     }
   }
-  return out;
 }
 
 Eigen::VectorXd NonlinearMpc::ShiftStages(const Eigen::VectorXd& v, int samples,
@@ -395,10 +396,17 @@ const NmpcStepReport& NonlinearMpc::Step(const Eigen::VectorXd& s0,
                                          const Eigen::VectorXd& p) {
   problem_.SetData(s0, s_ref, u_prev, p);
   u_prev_ = u_prev;
-  report_ = NmpcStepReport{};
+  // The report reset field by field: its input keeps its storage (no allocation per
+  // step).
+  report_.status = QpStatus::kNotSolved;
+  report_.iterations = 0;
+  report_.solve_time_s = 0.0;
+  report_.cost = std::numeric_limits<double>::quiet_NaN();
+  report_.slack = 0.0;
+  report_.fallback = MpcFallback::kNone;
   if (plan_.size() > 0) ++age_;
   if (plan_.size() > 0) {
-    guess_ = ShiftPrimal(plan_, age_);
+    ShiftPrimal(plan_, age_, &guess_);
   } else {
     guess_ = problem_.InitialGuess();
   }
@@ -449,7 +457,7 @@ void NonlinearMpc::SolveIpopt() {
     NlpWarmStart warm;
     warm.x = guess_;
     warm.lambda = ShiftStages(plan_lambda_, age_, true);
-    warm.z = ShiftPrimal(plan_z_, age_);
+    ShiftPrimal(plan_z_, age_, &warm.z);
     r = nlp_solver_->Solve(problem_, settings_.nlp, warm);
   } else {
     r = nlp_solver_->Solve(problem_, settings_.nlp);

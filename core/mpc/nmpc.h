@@ -250,8 +250,9 @@ class NonlinearMpc {
   const RtiStagewiseQp* rti_stagewise_qp() const { return rti_qp_.get(); }
 
  private:
-  // w shifted by `samples` samples (interpolated on the grid).
-  Eigen::VectorXd ShiftPrimal(const Eigen::VectorXd& w, int samples) const;
+  // w shifted by `samples` samples (interpolated on the grid) into *out (resized only
+  // when its size differs; out must not alias w).
+  void ShiftPrimal(const Eigen::VectorXd& w, int samples, Eigen::VectorXd* out) const;
   Eigen::VectorXd ShiftStages(const Eigen::VectorXd& v, int samples,
                               bool constraints) const;
   void SolveIpopt();

@@ -59,6 +59,7 @@ struct IpmRows {
     int begin, end;  // Rows begin … end − 1.
   };
   std::vector<RowRun> ineq_runs, eq_runs;
+  std::vector<int> nonzeros;  // Classify's count per row (kept: sized once).
 
   bool IsInequality(int i) const {
     return kind[i] == kBoundRow || kind[i] == kGeneralRow;
@@ -78,6 +79,7 @@ struct IpmStageMap {
   std::vector<int> var_stage, var_local, row_stage;
   std::vector<char> is_dynamics;
   std::vector<int> row_pos;  // A stage's equality or general row: its place in its rows.
+  std::vector<char> has_diagonal;  // CheckIpmStages' per-row scratch (kept: sized once).
 };
 
 // The checks of the Riccati engine (see the file comment of ipm_solver.h) on P, A (CSC,

@@ -68,7 +68,8 @@ std::string CheckIpmStages(const QpStageStructure& st, const SparseMatrixd& P,
       }
     }
   }
-  std::vector<char> has_diagonal(m, 0);
+  map->has_diagonal.assign(m, 0);
+  std::vector<char>& has_diagonal = map->has_diagonal;
   for (int j = 0; j < n; ++j) {
     const int s = map->var_stage[j];
     for (SparseMatrixd::InnerIterator it(A, j); it; ++it) {
@@ -150,8 +151,7 @@ class RiccatiEngine final : public IpmLinearEngine {
   // The x_{k+1} diagonal must stay nonzero (the pattern alone does not say so).
   bool AcceptsValues(const QpProblem& p, const SparseMatrixd& P0,
                      const SparseMatrixd& A0) const override {
-    IpmStageMap map;
-    return CheckIpmStages(*p.stages, P0, A0, p.l, p.u, &map).empty();
+    return CheckIpmStages(*p.stages, P0, A0, p.l, p.u, &accepts_map_).empty();
   }
   void UpdateValues() override { StageValues(); }
 
@@ -243,7 +243,9 @@ class RiccatiEngine final : public IpmLinearEngine {
   // first), and whether the first one that did needed refinement (Solve).
   bool factor_unused_ = true;
   bool first_solve_refined_ = false;
-  Eigen::VectorXd b_, sol_, ref_;  // nk: right-hand side, solution, refinement.
+  Eigen::VectorXd b_, sol_, ref_;     // nk: right-hand side, solution, refinement.
+  std::vector<double> convex_block_;  // CheckConvex's stage block (grown, never shrunk).
+  mutable IpmStageMap accepts_map_;   // AcceptsValues' map (kept: sized once).
 };
 
 void RiccatiEngine::BuildStages(const QpStageStructure& ss) {
@@ -628,7 +630,11 @@ bool RiccatiEngine::CheckConvex(double shift) {
   const SparseMatrixd& P0 = data_.P0;
   for (const Stage& s : st_) {
     if (s.d == 0) continue;
-    Eigen::MatrixXd B0 = Eigen::MatrixXd::Identity(s.d, s.d) * shift;
+    const std::size_t size = static_cast<std::size_t>(s.d) * s.d;
+    if (convex_block_.size() < size) convex_block_.resize(size);
+    Eigen::Map<Eigen::MatrixXd> B0(convex_block_.data(), s.d, s.d);
+    B0.setZero();
+    B0.diagonal().setConstant(shift);
     for (int a = 0; a < s.d; ++a) {
       for (SparseMatrixd::InnerIterator it(P0, s.vars[a]); it; ++it)
         B0(map_.var_local[it.row()], a) += it.value();

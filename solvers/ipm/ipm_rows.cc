@@ -15,7 +15,8 @@ void IpmRows::Classify(const SparseMatrixd& A0, const Eigen::VectorXd& l,
   has_u.assign(m, 0);
   bound_col.assign(m, -1);
   bound_a.assign(m, 0.0);
-  std::vector<int> count(m, 0);
+  nonzeros.assign(m, 0);
+  std::vector<int>& count = nonzeros;
   const int* outer = A0.outerIndexPtr();
   const int* inner = A0.innerIndexPtr();
   for (int j = 0; j < n; ++j) {

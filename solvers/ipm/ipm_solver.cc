@@ -38,10 +38,41 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool SamePattern(const SparseMatrixd& a, const SparseMatrixd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && a.nonZeros() == b.nonZeros() &&
+         a.isCompressed() && b.isCompressed() &&
          std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.cols() + 1,
                     b.outerIndexPtr()) &&
          std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(),
                     b.innerIndexPtr());
+}
+
+// Writes the values of IpmEngineMatrix(m) (m with its exact zeros dropped) into the
+// compressed *out when they have out's pattern, without allocating; false (out's values
+// then partly written) when the pattern differs.
+bool EngineValuesInto(const QpMatrix& m, SparseMatrixd* out) {
+  if (m.rows() != out->rows() || m.cols() != out->cols() || !out->isCompressed())
+    return false;
+  const int* outer = out->outerIndexPtr();
+  const int* inner = out->innerIndexPtr();
+  double* values = out->valuePtr();
+  const Eigen::Index nnz = out->nonZeros();
+  Eigen::Index k = 0;
+  const auto put = [&](Eigen::Index row, double v) {
+    if (v == 0.0) return true;
+    if (k >= nnz || inner[k] != row) return false;
+    values[k++] = v;
+    return true;
+  };
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    if (k != outer[c]) return false;
+    if (m.is_dense()) {
+      for (Eigen::Index r = 0; r < m.rows(); ++r)
+        if (!put(r, m.dense()(r, c))) return false;
+    } else {
+      for (SparseMatrixd::InnerIterator it(m.sparse(), c); it; ++it)
+        if (!put(it.index(), it.value())) return false;
+    }
+  }
+  return k == nnz;
 }
 
 // The state of one Solve's iteration besides the iterate: the measures of the last
@@ -87,6 +118,12 @@ struct IpmSolver::Workspace {
   bool checked = false;
   SparseMatrixd checked_P0, checked_A0;
   IpmStageMap checked_map;
+  // DoUpdateMatrices' new P0 and A0, with d.P0's and d.A0's pattern (swapped with them
+  // on a values-only update, so that the storage is kept); DoUpdateVectors' copy of
+  // the row classes.
+  SparseMatrixd next_P0, next_A0;
+  std::vector<signed char> old_kind;
+  std::vector<char> old_l, old_u;
 
   // Iterate (scaled): x, y (equality rows), slacks and multipliers per side.
   Eigen::VectorXd x, y, sl, su, zl, zu;
@@ -834,9 +871,13 @@ void IpmSolver::DoUpdateMatrices() {
     DoSetup();
     return;
   }
-  SparseMatrixd P0 = IpmEngineMatrix(p.P);
-  SparseMatrixd A0 = IpmEngineMatrix(p.A);
-  if (!SamePattern(P0, d.P0) || !SamePattern(A0, d.A0) ||
+  // The new values go into next_P0 and next_A0, which have d's pattern (a copy of it
+  // the first time): a values-only update of the same pattern allocates nothing.
+  SparseMatrixd& P0 = w.next_P0;
+  SparseMatrixd& A0 = w.next_A0;
+  if (!SamePattern(P0, d.P0)) P0 = d.P0;
+  if (!SamePattern(A0, d.A0)) A0 = d.A0;
+  if (!EngineValuesInto(p.P, &P0) || !EngineValuesInto(p.A, &A0) ||
       !w.engine->AcceptsValues(p, P0, A0)) {
     DoSetup();
     return;
@@ -864,10 +905,11 @@ void IpmSolver::DoUpdateVectors() {
   const QpProblem& p = problem();
   // A row changing between equality, inequality and free changes K: set up again.
   IpmRows& rows = w.d.rows;
-  std::vector<signed char> old_kind = rows.kind;
-  std::vector<char> old_l = rows.has_l, old_u = rows.has_u;
+  w.old_kind = rows.kind;  // sized once: no allocation when the rows stay
+  w.old_l = rows.has_l;
+  w.old_u = rows.has_u;
   rows.Classify(w.d.A0, p.l, p.u);
-  if (rows.kind != old_kind || rows.has_l != old_l || rows.has_u != old_u) {
+  if (rows.kind != w.old_kind || rows.has_l != w.old_l || rows.has_u != w.old_u) {
     const internal::QpWarmStart kept = w.ws;
     DoSetup();
     w.ws.KeepAcrossSetup(kept, w.ok);
@@ -884,7 +926,7 @@ void IpmSolver::DoWarmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y) 
 void IpmSolver::FinishSetup() {
   Workspace& w = *w_;
   const IpmPhase phase(IpmProfile::kConvexity);
-  if (!w.engine->CheckConvex(ConvexityShift(QpMatrix(w.d.P0)))) {
+  if (!w.engine->CheckConvex(ConvexityShift(w.d.P0))) {
     RejectProblem(NotConvexMessage(problem().P));
     return;
   }

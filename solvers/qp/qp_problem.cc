@@ -228,22 +228,23 @@ bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
 }  // namespace
 
 double ConvexityShift(const QpMatrix& p) {
-  const Eigen::Index n = p.rows();
-  if (n == 0) return 0.0;
+  if (!p.is_dense()) return ConvexityShift(p.sparse());
+  if (p.rows() == 0) return 0.0;
+  const double norm_inf = p.dense().cwiseAbs().rowwise().sum().maxCoeff();
+  return 1e-5 * std::max(1.0, norm_inf);
+}
+
+double ConvexityShift(const SparseMatrixd& s) {
+  if (s.rows() == 0) return 0.0;
+  // Both triangles are stored and P is symmetric: row sums are column sums.
   double norm_inf = 0.0;
-  if (p.is_dense()) {
-    norm_inf = p.dense().cwiseAbs().rowwise().sum().maxCoeff();
-  } else {
-    // Both triangles are stored and P is symmetric: row sums are column sums.
-    const SparseMatrixd& s = p.sparse();
-    const int* outer = s.outerIndexPtr();
-    for (int j = 0; j < s.outerSize(); ++j) {
-      const double sum = Eigen::Map<const Eigen::ArrayXd>(s.valuePtr() + outer[j],
-                                                          outer[j + 1] - outer[j])
-                             .abs()
-                             .sum();
-      norm_inf = std::max(norm_inf, sum);
-    }
+  const int* outer = s.outerIndexPtr();
+  for (int j = 0; j < s.outerSize(); ++j) {
+    const double sum =
+        Eigen::Map<const Eigen::ArrayXd>(s.valuePtr() + outer[j], outer[j + 1] - outer[j])
+            .abs()
+            .sum();
+    norm_inf = std::max(norm_inf, sum);
   }
   return 1e-5 * std::max(1.0, norm_inf);
 }

@@ -144,6 +144,8 @@ std::string ValidateQpMatrixValues(const QpProblem& problem);
 /// convex problem stored so (VALUES: λ_min = −1.27e-5 against λ_max = 10.8) must not be
 /// refused. n × n P; 0 for n = 0.
 double ConvexityShift(const QpMatrix& P);
+/// ConvexityShift of a compressed sparse P (both triangles stored), without a copy.
+double ConvexityShift(const SparseMatrixd& P);
 
 /// The explicit convexity test: P + ConvexityShift(P)·I must have a Cholesky factor
 /// (dense LLT for dense storage up to n = 2000, else a sparse LDLᵀ with AMD ordering).

@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <iostream>
 #include <random>
 #include <vector>
 
@@ -303,11 +302,13 @@ TEST(MpcAllocation, RtiStagewiseSampleDoesNotAllocate) {
     for (int i = 0; i <= settings.horizon; ++i) w(nlp.SlackIndex(i)) = 0.0;
     points.push_back(w);
   }
-  for (const bool riccati : {false, true}) {
-    SCOPED_TRACE(riccati ? "ipm riccati" : "active_set");
+  // active_set, ipm's Riccati engine, ipm's KKT engine.
+  for (const int backend : {0, 1, 2}) {
+    const bool riccati = backend == 1;
+    SCOPED_TRACE(backend == 0 ? "active_set" : riccati ? "ipm riccati" : "ipm kkt");
     QpSettings qs = QpSettings::ForMpc();
-    qs.ipm.engine = IpmEngine::kRiccati;
-    std::unique_ptr<QpSolver> solver = MakeQpSolver(riccati ? "ipm" : "active_set");
+    qs.ipm.engine = riccati ? IpmEngine::kRiccati : IpmEngine::kKkt;
+    std::unique_ptr<QpSolver> solver = MakeQpSolver(backend == 0 ? "active_set" : "ipm");
     RtiStagewiseQp qp(nlp);
     qp.Update(points[0]);
     ASSERT_EQ(solver->Setup(qp.qp(), qs), QpStatus::kNotSolved)
@@ -345,18 +346,11 @@ TEST(MpcAllocation, RtiStagewiseSampleDoesNotAllocate) {
     for (std::size_t k = 2; k < points.size(); ++k) sample(points[k]);
     EXPECT_EQ(ours, 0);
     EXPECT_EQ(solves, 0);
-    if (riccati) {
-      // ipm's UpdateMatrices allocates (solvers/ipm, not this path): measured, not held.
-      std::cout << "[ measured ] ipm (riccati) UpdateMatrices + UpdateVectors: "
-                << updates / static_cast<long>(points.size() - 2)
-                << " allocations per sample\n";
-    } else {
-      EXPECT_EQ(updates, 0);
-    }
+    EXPECT_EQ(updates, 0);  // values-only updates of the same pattern, every backend
     EXPECT_EQ(solved, static_cast<int>(points.size()) - 2);
     EXPECT_TRUE(std::isfinite(cost));
-    if (riccati) {
-      EXPECT_TRUE(dynamic_cast<const IpmSolver&>(*solver).uses_riccati());
+    if (backend > 0) {
+      EXPECT_EQ(dynamic_cast<const IpmSolver&>(*solver).uses_riccati(), riccati);
     }
   }
 }
