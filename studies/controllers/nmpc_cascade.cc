@@ -70,17 +70,18 @@ CascadeOutput NmpcCascade::Step(const CascadeMeasurement& m) {
   }
   ekf_.Update(Eigen::Vector2d(m.x, m.theta));
   const Eigen::VectorXd s = ekf_.state();
-  Eigen::VectorXd p = cached_p_;
-  p(5) = ekf_.disturbance()(0);
-  Eigen::VectorXd s_ref = Eigen::VectorXd::Zero(4);
-  s_ref(0) = s(0);  // x is not weighted (the outer loop's job)
-  s_ref(1) = out.theta_ref;
-  s_ref(2) = s(2);
-  const NmpcStepReport& r =
-      nmpc_->Step(s, s_ref, Eigen::VectorXd::Constant(1, last_torque_), p);
+  p_ = cached_p_;
+  p_(5) = ekf_.disturbance()(0);
+  s_ref_.setZero(4);
+  s_ref_(0) = s(0);  // x is not weighted (the outer loop's job)
+  s_ref_(1) = out.theta_ref;
+  s_ref_(2) = s(2);
+  u_.setConstant(1, last_torque_);
+  const NmpcStepReport& r = nmpc_->Step(s, s_ref_, u_, p_);
   out.torque = std::clamp(r.u(0), -settings_.torque_limit, settings_.torque_limit);
   last_torque_ = out.torque;
-  ekf_.Predict(Eigen::VectorXd::Constant(1, out.torque), cached_p_);
+  u_.setConstant(1, out.torque);
+  ekf_.Predict(u_, cached_p_);
   out.has_qp = true;
   out.qp_status = r.status;
   out.qp_iterations = r.iterations;

@@ -128,6 +128,7 @@ class NmpcCascade final : public CascadeController {
   double last_torque_ = 0.0;
   std::optional<double> cached_rho_;
   Eigen::VectorXd cached_p_;
+  Eigen::VectorXd p_, s_ref_, u_;  // Step's parameters, reference and input (kept)
 };
 
 }  // namespace ampc
