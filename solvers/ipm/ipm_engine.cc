@@ -60,10 +60,10 @@ bool PreferDense(const IpmData& d, const IpmSettings& s, double kkt_flops) {
 
 }  // namespace
 
-// kSpeed under kAuto, before any analysis: the dense engine outright where P fills a
+// kAuto in either mode, before any analysis: the dense engine outright where P fills a
 // quarter of its n × n or more (the KKT factor is at least as dense), with at most n
 // general rows and no equality rows, within PreferDense's sizes (the MPC set's QPs:
-// n = 16 … 50 with a full P). On P0: the method asks before it scales.
+// n = 16 … 50 with a full P, stored sparse). On P0: the method asks before it scales.
 bool IpmClearlyDense(const IpmData& d, const IpmSettings& s) {
   if (d.n > s.dense_max_n || static_cast<double>(d.m) * d.n > 4e6) return false;
   int r = 0;
@@ -113,7 +113,6 @@ std::unique_ptr<IpmLinearEngine> MakeIpmLinearEngine(const IpmEngineRequest& req
              (request.engine == IpmEngine::kAuto && request.dense_storage &&
               data.n <= request.settings.dense_max_n) ||
              (request.engine == IpmEngine::kAuto &&
-              request.settings.mode == IpmMode::kSpeed &&
               IpmClearlyDense(data, request.settings))) {
     // Forced, sparse storage is converted (n ≤ dense_max_n: DoCanSolve).
     return MakeIpmDenseEngine(data, request.settings.mode == IpmMode::kSpeed);

@@ -250,9 +250,9 @@ class IpmProfileScope {
 std::unique_ptr<IpmLinearEngine> MakeIpmDenseEngine(const IpmData& data,
                                                     bool dense_products);
 
-// Whether kSpeed under kAuto takes the dense engine before any analysis (P0 fills a
-// quarter of n × n or more, at most n general rows, no equality rows, n ≤ dense_max_n,
-// m·n ≤ 4e6): the method also scales such a QP with fewer Ruiz passes (at most 5).
+// Whether kAuto takes the dense engine before any analysis (P0 fills a quarter of n × n
+// or more, at most n general rows, no equality rows, n ≤ dense_max_n, m·n ≤ 4e6); kSpeed
+// also scales such a QP with fewer Ruiz passes (at most 5).
 bool IpmClearlyDense(const IpmData& data, const IpmSettings& settings);
 
 // Charges the time of its scope to `phase`, the time of a phase nested in it to that

@@ -289,10 +289,10 @@ INSTANTIATE_TEST_SUITE_P(BothModes, IpmModes,
                            return std::string(to_string(info.param));
                          });
 
-// kSpeed takes the dense engine for a small sparse-stored QP with a full P and no
-// equality rows (kRobust: the sparse KKT engine), and reaches the same optimum; with an
-// equality row both modes keep the sparse engine.
-TEST(Ipm, SpeedModeTakesTheDenseEngineForAFullHessian) {
+// auto takes the dense engine in both modes for a small sparse-stored QP with a full P
+// and no equality rows, and both reach the same optimum; with an equality row both keep
+// the sparse engine.
+TEST(Ipm, AutoTakesTheDenseEngineForAFullHessianWithoutEqualities) {
   const int n = 12;
   Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i) {
@@ -317,7 +317,7 @@ TEST(Ipm, SpeedModeTakesTheDenseEngineForAFullHessian) {
     const QpResult b = speed.Solve(p, IpmTight(IpmMode::kSpeed));
     ExpectIpmKkt(p, a, 1e-8);
     ExpectIpmKkt(p, b, 1e-8);
-    EXPECT_FALSE(robust.uses_dense_path());
+    EXPECT_EQ(robust.uses_dense_path(), !with_equality);
     EXPECT_EQ(speed.uses_dense_path(), !with_equality);
     EXPECT_NEAR(a.objective, b.objective, 1e-8 * (1.0 + std::abs(a.objective)));
   }

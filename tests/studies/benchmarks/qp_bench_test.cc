@@ -227,9 +227,11 @@ TEST(QpBenchTest, JsonAndMarkdownCarryTheResults) {
 // into the JSON and a table; a mode other than robust or speed is refused.
 TEST(QpBenchTest, IpmModeAndProfileArePassedOn) {
   QpBenchOptions o;
-  o.suite_dir = kMpc;
+  // KSIP (n = 20, 1001 general rows): robust mode factors its KKT matrix, speed mode its
+  // cheaper dense normal matrix.
+  o.suite_dir = kMaros;
   o.solvers = {"ipm", "admm"};
-  o.problems = {"WHLIPBAL0"};
+  o.problems = {"KSIP"};
   o.ipm_profile = true;
   const QpBenchReport robust = RunQpBench(o);
   o.ipm_mode = "speed";
@@ -241,7 +243,6 @@ TEST(QpBenchTest, IpmModeAndProfileArePassedOn) {
   ASSERT_EQ(a.solver, "ipm");
   EXPECT_TRUE(a.solved) << a.message;
   EXPECT_TRUE(b.solved) << b.message;
-  EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_NEAR(a.objective, b.objective, 1e-6 * std::max(1.0, std::abs(a.objective)));
   ASSERT_TRUE(a.ipm_profile.has_value());
   ASSERT_TRUE(b.ipm_profile.has_value());
