@@ -130,6 +130,7 @@ void BindQp(py::module_& m) {
       .def_readwrite("mu_floor", &IpmSettings::mu_floor)
       .def_readwrite("relative_gap_iterations", &IpmSettings::relative_gap_iterations)
       .def_readwrite("primal_stall_iterations", &IpmSettings::primal_stall_iterations)
+      .def_readwrite("dual_stall_iterations", &IpmSettings::dual_stall_iterations)
       .def_readwrite("dense_kernels", &IpmSettings::dense_kernels)
       .def("validate", &IpmSettings::Validate);
 

@@ -98,6 +98,10 @@ struct Iteration {
   double mu_floor = 0.0;  // Centring floor (unscaled complementarity).
   int stalled = 0;
   double previous_worst = kInf;
+  double rho_floor = 0.0;     // Lower bound of ρ now (reg_min, down to delta_min).
+  double dual_window = kInf;  // The dual residual when its stall count started.
+  int dual_window_iterations = 0;
+  bool rebalance = false;  // A dual stall asks for reg_balance = c (DoSolve).
 };
 
 }  // namespace
@@ -142,6 +146,9 @@ struct IpmSolver::Workspace {
   internal::QpWarmStart ws;  // Warm start (unscaled): previous solution or given.
   IpmProfile profile;        // Of the last Setup and Solve (IpmSolver::profile).
   bool profiling = false;    // Whether the phases are timed (set_profiling).
+  // κ: the Newton matrix takes κρ and δ/κ (1 until a dual stall, then the cost scaling
+  // c < 1): the regularization the problem with its cost unscaled would have, ρδ kept.
+  double reg_balance = 1.0;
 
   void Scale(int iterations);
   void ScaleVectors(const QpProblem& p);
@@ -215,8 +222,8 @@ void IpmSolver::Workspace::Allocate() {
 bool IpmSolver::Workspace::Factor() {
   ++factorizations;
   ++profile.factorizations;
-  nt.rho = rho;
-  nt.delta_eq = DeltaEq();
+  nt.rho = reg_balance * rho;
+  nt.delta_eq = DeltaEq() / reg_balance;
   return engine->Factor(nt);
 }
 
@@ -481,6 +488,32 @@ void IpmSolver::Workspace::AdaptToStalls(Iteration* it) const {
     it->prim_window = prim;
     it->prim_window_iterations = 0;
   }
+  // The dual residual stalls (not halved in dual_stall_iterations) at an iterate
+  // feasible to its tolerance: where neither P nor an active bound curves the
+  // objective (a linear variable away from its bound, QSIERRA; a free one in redundant
+  // equalities, QBEACONF) the step is the proximal one, about −r_d/ρ, and ρ's floor is
+  // set against the scaled cost, 1/c times larger against P and q when the cost
+  // scaling c is small (2e-5 on QSIERRA). So the Newton matrix takes cρ and δ/c from
+  // then on (reg_balance: ρδ, whose product bounds the LDLᵀ's accuracy, kept), and at
+  // a further stall ρ's floor goes a decade lower, to delta_min.
+  if (prim <= eps_p && dual > eps_d &&
+      (it->rho_floor > opt.delta_min || (reg_balance == 1.0 && d.c < 1.0))) {
+    if (dual < 0.5 * it->dual_window) {
+      it->dual_window = dual;
+      it->dual_window_iterations = 0;
+    } else if (++it->dual_window_iterations >= opt.dual_stall_iterations) {
+      if (reg_balance == 1.0 && d.c < 1.0) {
+        it->rebalance = true;
+      } else {
+        it->rho_floor = std::max(opt.delta_min, 1e-1 * it->rho_floor);
+      }
+      it->dual_window = dual;
+      it->dual_window_iterations = 0;
+    }
+  } else {
+    it->dual_window = dual;
+    it->dual_window_iterations = 0;
+  }
   const int sides = d.rows.n_ineq_sides;
   if ((prim > eps_p || dual > eps_d) && it->mu * sides / d.c <= 10.0 * it->mu_floor) {
     const double worst = std::max(prim / eps_p, dual / eps_d);
@@ -498,8 +531,8 @@ void IpmSolver::Workspace::SetSideWeights() {
   const IpmRows& rows = d.rows;
   for (const IpmRows::RowRun& run : rows.ineq_runs) {
     for (int i = run.begin; i < run.end; ++i) {
-      gu[i] = rows.has_u[i] ? 1.0 / (su[i] / zu[i] + delta) : 0.0;
-      gl[i] = rows.has_l[i] ? 1.0 / (sl[i] / zl[i] + delta) : 0.0;
+      gu[i] = rows.has_u[i] ? 1.0 / (su[i] / zu[i] + delta / reg_balance) : 0.0;
+      gl[i] = rows.has_l[i] ? 1.0 / (sl[i] / zl[i] + delta / reg_balance) : 0.0;
       nt.theta[i] = gu[i] + gl[i];
     }
   }
@@ -675,7 +708,7 @@ void IpmSolver::Workspace::FollowBarrier(const Iteration& it) {
   mu_new = sides > 0 ? mu_new / sides : 0.0;
   const double mu = it.mu;
   const double factor = sides > 0 && mu > 0.0 ? std::clamp(mu_new / mu, 0.1, 0.5) : 0.1;
-  rho = std::max(opt.reg_min, factor * rho);
+  rho = std::max(it.rho_floor, factor * rho);
   delta = std::max(it.delta_floor, factor * delta);
 }
 
@@ -952,6 +985,7 @@ void IpmSolver::DoSolve(QpResult* result) {
   const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   w.rho = w.opt.rho_init;
   w.delta = w.opt.delta_init;
+  w.reg_balance = 1.0;
 
   {
     const IpmPhase phase(IpmProfile::kStart);
@@ -970,6 +1004,7 @@ void IpmSolver::DoSolve(QpResult* result) {
   Iteration it;
   it.mu_floor = 0.1 * s.eps_abs;
   it.delta_floor = w.opt.reg_min;
+  it.rho_floor = w.opt.reg_min;
   for (it.iter = 0; it.iter <= s.max_iterations; ++it.iter) {
     {
       const IpmPhase phase(IpmProfile::kResiduals);
@@ -977,6 +1012,10 @@ void IpmSolver::DoSolve(QpResult* result) {
       w.Measure(s, p, &it);
       if (w.Converged(s, &it, result)) break;
       w.AdaptToStalls(&it);
+      if (it.rebalance) {
+        w.reg_balance = w.d.c;
+        it.rebalance = false;
+      }
     }
     if (it.primal_inf >= w.opt.infeasible_iterations) {
       it.status = QpStatus::kPrimalInfeasible;

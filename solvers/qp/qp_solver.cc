@@ -111,6 +111,7 @@ void IpmSettings::Validate() const {
   if (!Positive(mu_floor)) Fail("ipm.mu_floor", "> 0");
   if (relative_gap_iterations < 1) Fail("ipm.relative_gap_iterations", ">= 1");
   if (primal_stall_iterations < 1) Fail("ipm.primal_stall_iterations", ">= 1");
+  if (dual_stall_iterations < 1) Fail("ipm.dual_stall_iterations", ">= 1");
 }
 
 void ActiveSetSettings::Validate() const {

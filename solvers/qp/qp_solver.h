@@ -132,6 +132,10 @@ struct IpmSettings {
   int relative_gap_iterations = 5;
   /// Iterations without halving the primal residual that lower δ's floor, ≥ 1.
   int primal_stall_iterations = 10;
+  /// Iterations without halving the dual residual of a primal-feasible iterate after
+  /// which the Newton matrix takes the regularization of the unscaled cost (cρ, δ/c for
+  /// a cost scaling c < 1), then ρ's floor goes a decade lower (to delta_min), ≥ 1.
+  int dual_stall_iterations = 10;
   /// The Riccati engine's dense kernels.
   IpmDenseKernels dense_kernels = IpmDenseKernels::kStartup;
 

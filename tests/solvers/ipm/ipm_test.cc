@@ -11,7 +11,9 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "ampc/solvers/qp/qp_mat_file.h"
 #include "ampc/solvers/qp/qp_solver.h"
@@ -250,6 +252,34 @@ TEST_P(IpmModes, StalledPrimalResidualLowersTheDualRegularization) {
   EXPECT_LE(res.primal, 1e-6);
   EXPECT_LE(res.dual, 1e-6);
   EXPECT_NEAR(r.objective, 49.523957, 1e-6 * 49.523957);  // The runner's criterion.
+}
+
+// QSIERRA and QBEACONF (Maros–Meszaros; cost scalings c = 2e-5 and 9e-3): feasible
+// within about 25 iterations, then the dual residual stalls while linear variables
+// move by the proximal step −r_d/ρ (QSIERRA: the iteration limit at 10 s, 4305–8840
+// iterations; QBEACONF 731 iterations). After dual_stall_iterations without halving it
+// the Newton matrix takes the unscaled cost's regularization (cρ, δ/c): about 50
+// iterations each. f* are the suite's published optima.
+TEST_P(IpmModes, StalledDualResidualRebalancesTheRegularization) {
+  for (const auto& [name, f_star] :
+       {std::pair{"QSIERRA", 23750458.0}, std::pair{"QBEACONF", 164712.06}}) {
+    SCOPED_TRACE(name);
+    const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
+                                      "maros_meszaros" / (std::string(name) + ".mat"));
+    QpSettings s;
+    s.eps_abs = 1e-6;
+    s.max_iterations = 150;
+    s.ipm.mode = GetParam();
+    const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
+    EXPECT_LE(res.primal, 1e-6);
+    EXPECT_LE(res.dual, 1e-6);
+    EXPECT_NEAR(r.objective, f_star, 1e-6 * f_star);  // The runner's criterion.
+  }
+  QpSettings bad;
+  bad.ipm.dual_stall_iterations = 0;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
 }
 
 // The phase profile: off, no time is charged; on, the phases are timed and add up to
