@@ -25,6 +25,7 @@
 // often sparse: unit vectors), which changes no finite result.
 
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -115,6 +116,18 @@ inline void MulAdd(const Sse2Rows& x, const Sse2Rows& y, Sse2Rows* c) {
   c->hi += x.hi * y.hi;
 }
 inline void MulAdd(const AvxRows& x, const AvxRows& y, AvxRows* c) { c->v += x.v * y.v; }
+// c −= x f.
+inline void MulSubtract(const Sse2Rows& x, double f, Sse2Rows* c) {
+  c->lo -= x.lo * f;
+  c->hi -= x.hi * f;
+}
+inline void MulSubtract(const AvxRows& x, double f, AvxRows* c) { c->v -= x.v * f; }
+// c ← f c.
+inline void Scale(double f, Sse2Rows* c) {
+  c->lo *= f;
+  c->hi *= f;
+}
+inline void Scale(double f, AvxRows* c) { c->v *= f; }
 // c += x.
 inline void Add(const Sse2Rows& x, Sse2Rows* c) {
   c->lo += x.lo;
@@ -156,14 +169,19 @@ void AddGramRows(double* h, int ld, const double* w, int ldw, int k, int a, int 
   }
   for (int t = 0; t < k; ++t) {
     const double* wt = w + t * ldw;
+#pragma GCC unroll 4
     for (int q = 0; q < B; ++q) Load(wt + a + 4 * q, &x[q]);
+#pragma GCC unroll 4
     for (int j = 0; j < 4; ++j) {
       const double f = wt[b + j];
+#pragma GCC unroll 4
       for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][j]);
     }
   }
+#pragma GCC unroll 4
   for (int q = 0; q < B; ++q) {
     const int aq = a + 4 * q;
+#pragma GCC unroll 4
     for (int j = 0; j < 4; ++j) {
       double* hj = h + aq + (b + j) * ld;
       if (b < aq) {
@@ -176,25 +194,60 @@ void AddGramRows(double* h, int ld, const double* w, int ldw, int k, int a, int 
         }
         Store(hv, hj);
       } else {
-        for (int i = j; i < 4; ++i) Apply<kSubtract>(hj + i, Lane(c[q][j], i));
+#pragma GCC unroll 4
+        for (int i = 0; i < 4; ++i) {
+          if (i >= j) Apply<kSubtract>(hj + i, Lane(c[q][j], i));
+        }
       }
     }
   }
 }
 
+// The most blocks of four rows the register-blocked rank update keeps at once: three
+// with AVX registers (12 sums, 3 rows and a multiplier: the 16 registers), two with SSE2
+// ones (each block two registers).
+template <class R>
+constexpr int kGramRowBlocks = std::is_same_v<R, AvxRows> ? 3 : 2;
+
+// The lower triangle of rows and columns a … a + 4B − 1 of h ± W Wᵀ: each block of four
+// columns with the rows from its diagonal down.
+template <int B, bool kSubtract, class R>
+void AddGramDiagonalBlock(double* h, int ld, const double* w, int ldw, int k, int a) {
+  AddGramRows<B, kSubtract, R>(h, ld, w, ldw, k, a, a);
+  if constexpr (B > 1) AddGramDiagonalBlock<B - 1, kSubtract, R>(h, ld, w, ldw, k, a + 4);
+}
+
+// Rows a … a + 4B − 1 of h ± W Wᵀ, columns 0 … a + 4B − 1 (lower triangle): the blocks
+// left of the diagonal B blocks of rows at a time, then the diagonal block.
+template <int B, bool kSubtract, class R>
+void AddGramRowBlock(double* h, int ld, const double* w, int ldw, int k, int a) {
+  for (int b = 0; b < a; b += 4) AddGramRows<B, kSubtract, R>(h, ld, w, ldw, k, a, b);
+  AddGramDiagonalBlock<B, kSubtract, R>(h, ld, w, ldw, k, a);
+}
+
 // The lower triangle of the n × n block h += W Wᵀ (kSubtract: h −= W Wᵀ) for the n × k
-// block w (ld ldw), in register blocks of h (the rank updates of a stage): eight rows a
-// step, then four, then the last n mod 4 rows.
+// block w (ld ldw), in register blocks of h (the rank updates of a stage): blocks of
+// kGramRowBlocks × 4 rows (the first one of fewer, so that the n mod (4 kGramRowBlocks)
+// rows do not fall to blocks of four at the end), then the last n mod 4 rows.
 template <class R, bool kSubtract = false>
 void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k) {
+  constexpr int kB = kGramRowBlocks<R>;
+  const int quads = n / 4;
   int a = 0;
-  for (; a + 8 <= n; a += 8) {
-    for (int b = 0; b <= a; b += 4) AddGramRows<2, kSubtract, R>(h, ld, w, ldw, k, a, b);
-    AddGramRows<1, kSubtract, R>(h, ld, w, ldw, k, a + 4, a + 4);  // Its diagonal block.
+  switch (quads % kB) {
+    case 1:
+      AddGramRowBlock<1, kSubtract, R>(h, ld, w, ldw, k, a);
+      a += 4;
+      break;
+    case 2:
+      AddGramRowBlock<2, kSubtract, R>(h, ld, w, ldw, k, a);
+      a += 8;
+      break;
+    default:
+      break;
   }
-  for (; a + 4 <= n; a += 4) {
-    for (int b = 0; b <= a; b += 4) AddGramRows<1, kSubtract, R>(h, ld, w, ldw, k, a, b);
-  }
+  for (; a + 4 * kB <= n; a += 4 * kB)
+    AddGramRowBlock<kB, kSubtract, R>(h, ld, w, ldw, k, a);
   for (; a < n; ++a) {  // Four columns b … b + 3 at a time.
     int b = 0;
     for (; b + 4 <= a + 1; b += 4) {
@@ -219,14 +272,17 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
 template <int B, class R>
 void MultiplyAddRows(const double* a, int lda, int n, const double* x, double* y) {
   R acc[B], col;
+#pragma GCC unroll 4
   for (int q = 0; q < B; ++q) Load(y + 4 * q, &acc[q]);
   for (int j = 0; j < n; ++j) {
     const double xj = x[j];
+#pragma GCC unroll 4
     for (int q = 0; q < B; ++q) {
       Load(a + 4 * q + j * lda, &col);
       MulAdd(col, xj, &acc[q]);
     }
   }
+#pragma GCC unroll 4
   for (int q = 0; q < B; ++q) Store(acc[q], y + 4 * q);
 }
 
@@ -304,10 +360,11 @@ void ColumnDotsImpl(const double* a, int lda, int m, int n, const double* x, dou
   for (; j < n; ++j) ColumnDotsCols<1, R>(a + j * lda, lda, m, x, xt, y + j);
 }
 
-// Rows 0 … 4B − 1 of v = G L (B = 1 or 2 blocks of four rows) for the block g (ld ldg)
+// Rows 0 … 4B − 1 of v = G L (B = 1 … 3 blocks of four rows) for the block g (ld ldg)
 // and the lower triangular n × n block l (ld ldl), in register blocks of four columns;
 // each multiplier of l read once for the B blocks, a row's sums in the same order for
-// either B.
+// any B. The loops over a block's rows and columns are unrolled (pragmas): with
+// constant indices the sums stay in registers, not on the stack.
 template <int B, class R>
 void MultiplyByLowerRows(const double* g, int ldg, const double* l, int ldl, int n,
                          double* v, int ldv) {
@@ -320,21 +377,32 @@ void MultiplyByLowerRows(const double* g, int ldg, const double* l, int ldl, int
       for (R& cc : cq) SetZero(&cc);
     }
     // Rows j … j + 3 of l: the lower triangle of its diagonal block.
-    for (int i = j; i < j + 4; ++i) {
+#pragma GCC unroll 4
+    for (int di = 0; di < 4; ++di) {
+      const int i = j + di;
+#pragma GCC unroll 4
       for (int q = 0; q < B; ++q) Load(g + 4 * q + i * ldg, &x[q]);
-      for (int cc = 0; cc <= i - j; ++cc) {
+#pragma GCC unroll 4
+      for (int cc = 0; cc < 4; ++cc) {
+        if (cc > di) continue;
         const double f = lj[i + cc * ldl];
+#pragma GCC unroll 4
         for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][cc]);
       }
     }
     for (int i = j + 4; i < n; ++i) {
+#pragma GCC unroll 4
       for (int q = 0; q < B; ++q) Load(g + 4 * q + i * ldg, &x[q]);
+#pragma GCC unroll 4
       for (int cc = 0; cc < 4; ++cc) {
         const double f = lj[i + cc * ldl];
+#pragma GCC unroll 4
         for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][cc]);
       }
     }
+#pragma GCC unroll 4
     for (int q = 0; q < B; ++q) {
+#pragma GCC unroll 4
       for (int cc = 0; cc < 4; ++cc) Store(c[q][cc], v + 4 * q + (j + cc) * ldv);
     }
   }
@@ -343,11 +411,13 @@ void MultiplyByLowerRows(const double* g, int ldg, const double* l, int ldl, int
     for (R& cq : c0) SetZero(&cq);
     for (int i = j; i < n; ++i) {
       const double f = l[i + j * ldl];
+#pragma GCC unroll 4
       for (int q = 0; q < B; ++q) {
         Load(g + 4 * q + i * ldg, &x[q]);
         MulAdd(x[q], f, &c0[q]);
       }
     }
+#pragma GCC unroll 4
     for (int q = 0; q < B; ++q) Store(c0[q], v + 4 * q + j * ldv);
   }
 }
@@ -359,6 +429,10 @@ template <class R>
 void MultiplyByLowerImpl(const double* g, int ldg, int m, const double* l, int ldl, int n,
                          double* v, int ldv) {
   int a = 0;
+  if constexpr (kGramRowBlocks<R> == 3) {
+    for (; a + 12 <= m; a += 12)
+      MultiplyByLowerRows<3, R>(g + a, ldg, l, ldl, n, v + a, ldv);
+  }
   for (; a + 8 <= m; a += 8) MultiplyByLowerRows<2, R>(g + a, ldg, l, ldl, n, v + a, ldv);
   // The last block of four moved up to end at row m − 1 (it recomputes some rows, with
   // the same values: v is written, not accumulated).
@@ -375,34 +449,121 @@ void MultiplyByLowerImpl(const double* g, int ldg, int m, const double* l, int l
   }
 }
 
-// The lower triangle of the n × n block a ← its Cholesky factor L (a = L Lᵀ), by
-// panels of four columns (right-looking): a panel's columns left-looking among
-// themselves (MultiplyAdd's register blocks over at most three columns), then the
-// trailing block less the panel's Gram matrix (AddGramLower's 4 × 4 blocks, the bulk of
-// the arithmetic). @return false at the first pivot that is not positive (a NaN
-// included); the block is then partly overwritten.
+// c[p][q] = a(r + 4p … r + 4p + 3, j + q) − Σ_{t<j} a(r + 4p … r + 4p + 3, t) a(j + q,
+// t), p < B, q = 0 … 3: B tiles of 4 × 4 of column block j of the Cholesky factor before
+// its triangular solve, the sums in registers, each multiplier read once for the B tiles.
+template <int B, class R>
+inline void CholeskyTiles(const double* a, int ld, int r, int j, R (*c)[4]) {
+#pragma GCC unroll 4
+  for (int p = 0; p < B; ++p) {
+#pragma GCC unroll 4
+    for (int q = 0; q < 4; ++q) Load(a + r + 4 * p + (j + q) * ld, &c[p][q]);
+  }
+  for (int t = 0; t < j; ++t) {
+    const double* at = a + t * ld;
+    R x[B];
+#pragma GCC unroll 4
+    for (int p = 0; p < B; ++p) Load(at + r + 4 * p, &x[p]);
+#pragma GCC unroll 4
+    for (int q = 0; q < 4; ++q) {
+      const double f = at[j + q];
+#pragma GCC unroll 4
+      for (int p = 0; p < B; ++p) MulSubtract(x[p], f, &c[p][q]);
+    }
+  }
+}
+
+// Rows r … r + 4B − 1 of column block j of the Cholesky factor: CholeskyTiles, then
+// solved against the block's diagonal factor l (l[q][q2] = L(j + q, j + q2), inv the
+// inverses of its diagonal) and stored, rows from r + first on (first > 0: a tile moved
+// up over rows already stored).
+template <int B, class R>
+inline void CholeskyPanelRows(double* a, int ld, int r, int j, const double (*l)[4],
+                              const double* inv, int first) {
+  R x[B][4];
+  CholeskyTiles<B, R>(a, ld, r, j, x);
+#pragma GCC unroll 4
+  for (int p = 0; p < B; ++p) {
+#pragma GCC unroll 4
+    for (int q = 0; q < 4; ++q) {
+#pragma GCC unroll 4
+      for (int q2 = 0; q2 < 4; ++q2) {
+        if (q2 < q) MulSubtract(x[p][q2], l[q][q2], &x[p][q]);
+      }
+      Scale(inv[q], &x[p][q]);
+    }
+  }
+#pragma GCC unroll 4
+  for (int p = 0; p < B; ++p) {
+#pragma GCC unroll 4
+    for (int q = 0; q < 4; ++q) {
+      double* out = a + r + 4 * p + (j + q) * ld;
+      if (first == 0) {
+        Store(x[p][q], out);
+      } else {
+        for (int i = first; i < 4; ++i) out[i] = Lane(x[p][q], i);
+      }
+    }
+  }
+}
+
+// The lower triangle of the n × n block a ← its Cholesky factor L (a = L Lᵀ),
+// left-looking by blocks of four columns: each block's rows are its entries less the
+// products of the factor's rows with the columns before the block (CholeskyTiles, up to
+// kGramRowBlocks tiles of 4 × 4 at once); the diagonal tile factored in scalars, the
+// tiles below it solved against that factor in registers (the last one moved up to end
+// at row n − 1, only its new rows stored); the last n mod 4 columns by scalar sums.
+// Each entry of L is written once, and no entry of the strict upper triangle is written
+// (the diagonal tile reads some, into lanes it drops). @return false at the first pivot
+// that is not positive (a NaN included); the block is then partly overwritten.
 template <class R>
 bool CholeskyLowerImpl(double* a, int ld, int n) {
-  for (int j = 0; j < n; j += 4) {
-    const int nb = n - j < 4 ? n - j : 4;
-    for (int c = 0; c < nb; ++c) {
-      const int jc = j + c;
-      double* cj = a + jc + jc * ld;  // a(jc:n, jc)
-      const int len = n - jc;
-      double row[3];
-      for (int k = 0; k < c; ++k) row[k] = -a[jc + (j + k) * ld];
-      MultiplyAddImpl<R>(a + jc + j * ld, ld, len, c, row, cj);
-      const double pivot = cj[0];
-      if (!(pivot > 0.0)) return false;
-      const double root = std::sqrt(pivot);
-      cj[0] = root;
-      const double inv = 1.0 / root;
-      for (int i = 1; i < len; ++i) cj[i] *= inv;
+  constexpr int kB = kGramRowBlocks<R>;
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    R c[1][4];
+    CholeskyTiles<1, R>(a, ld, j, j, c);
+    double l[4][4], inv[4];  // l[r][q]: L(j + r, j + q), r ≥ q.
+#pragma GCC unroll 4
+    for (int q = 0; q < 4; ++q) {
+#pragma GCC unroll 4
+      for (int r = 0; r < 4; ++r) l[r][q] = Lane(c[0][q], r);
     }
-    const int rest = n - j - nb;
-    if (rest > 0) {
-      AddGramLowerImpl<R, true>(a + (j + nb) + (j + nb) * ld, ld, rest,
-                                a + (j + nb) + j * ld, ld, nb);
+    for (int q = 0; q < 4; ++q) {
+      if (!(l[q][q] > 0.0)) return false;
+      const double root = std::sqrt(l[q][q]);
+      l[q][q] = root;
+      inv[q] = 1.0 / root;
+      for (int r = q + 1; r < 4; ++r) l[r][q] *= inv[q];
+      for (int q2 = q + 1; q2 < 4; ++q2) {
+        for (int r = q2; r < 4; ++r) l[r][q2] -= l[r][q] * l[q2][q];
+      }
+    }
+    for (int q = 0; q < 4; ++q) {
+      for (int r = q; r < 4; ++r) a[j + r + (j + q) * ld] = l[r][q];
+    }
+    int i = j + 4;
+    if constexpr (kB == 3) {
+      for (; i + 12 <= n; i += 12) CholeskyPanelRows<3, R>(a, ld, i, j, l, inv, 0);
+    }
+    for (; i + 8 <= n; i += 8) CholeskyPanelRows<2, R>(a, ld, i, j, l, inv, 0);
+    for (; i + 4 <= n; i += 4) CholeskyPanelRows<1, R>(a, ld, i, j, l, inv, 0);
+    // The last rows: the tile moved up to end at row n − 1 (n ≥ 4 here).
+    if (i < n) CholeskyPanelRows<1, R>(a, ld, n - 4, j, l, inv, i - (n - 4));
+  }
+  for (; j < n; ++j) {  // Fewer than four rows left: scalar sums, the pivot first.
+    double inv = 0.0;
+    for (int i = j; i < n; ++i) {
+      double sum = a[i + j * ld];
+      for (int t = 0; t < j; ++t) sum -= a[i + t * ld] * a[j + t * ld];
+      if (i == j) {
+        if (!(sum > 0.0)) return false;
+        const double root = std::sqrt(sum);
+        a[j + j * ld] = root;
+        inv = 1.0 / root;
+      } else {
+        a[i + j * ld] = sum * inv;
+      }
     }
   }
   return true;
