@@ -267,7 +267,7 @@ void AddGramLowerImpl(double* h, int ld, int n, const double* w, int ldw, int k)
   }
 }
 
-// y(0 … 4B − 1) += A x for the 4B × n block a (ld lda), B = 1 or 2 blocks of four rows in
+// y(0 … 4B − 1) += A x for the 4B × n block a (ld lda), B = 1 … 3 blocks of four rows in
 // registers over the columns; each column's multiplier read once for the B blocks.
 template <int B, class R>
 void MultiplyAddRows(const double* a, int lda, int n, const double* x, double* y) {
@@ -286,11 +286,18 @@ void MultiplyAddRows(const double* a, int lda, int n, const double* x, double* y
   for (int q = 0; q < B; ++q) Store(acc[q], y + 4 * q);
 }
 
-// y += A x for the m × n block a (ld lda): eight, then four rows of y in registers over
-// the columns (not an axpy per column, which loads and stores all of y for each).
+// y += A x for the m × n block a (ld lda): twelve (AVX2) or eight, then four rows of y in
+// registers over the columns (not an axpy per column, which loads and stores all of y for
+// each).
 template <class R>
 void MultiplyAddImpl(const double* a, int lda, int m, int n, const double* x, double* y) {
   int i = 0;
+  if constexpr (kGramRowBlocks<R> == 3) {
+    // Twelve rows where what is left splits into blocks of eight (18 rows: 8 + 8 and the
+    // last two, fewer passes than 12 + 4 and two).
+    for (; m - i == 12 || m - i >= 20; i += 12)
+      MultiplyAddRows<3, R>(a + i, lda, n, x, y + i);
+  }
   for (; i + 8 <= m; i += 8) MultiplyAddRows<2, R>(a + i, lda, n, x, y + i);
   for (; i + 4 <= m; i += 4) MultiplyAddRows<1, R>(a + i, lda, n, x, y + i);
   // The last m mod 4 rows: the block of rows m − 4 … m − 1 from 0 (its first rows are
