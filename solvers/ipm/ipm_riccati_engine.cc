@@ -111,6 +111,36 @@ std::string CheckIpmStages(const QpStageStructure& st, const SparseMatrixd& P,
 
 namespace {
 
+// v[0] where v[i] = v[0] + i for every i (v not empty), else −1.
+int Consecutive(const std::vector<int>& v) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (v[i] != v[0] + static_cast<int>(i)) return -1;
+  }
+  return v.empty() ? -1 : v[0];
+}
+
+// to[i] = from[index[i]] for i < n, from one block from[start …] where start ≥ 0.
+inline void Gather(const double* from, const std::vector<int>& index, int start, int n,
+                   double* to) {
+  if (start >= 0) {  // Eigen's packets, not a call of memcpy for a stage's entries.
+    Eigen::Map<Eigen::VectorXd>(to, n) =
+        Eigen::Map<const Eigen::VectorXd>(from + start, n);
+  } else {
+    for (int i = 0; i < n; ++i) to[i] = from[index[i]];
+  }
+}
+
+// to[index[i]] = from[i] for i < n, into one block to[start …] where start ≥ 0.
+inline void Scatter(const double* from, const std::vector<int>& index, int start, int n,
+                    double* to) {
+  if (start >= 0) {
+    Eigen::Map<Eigen::VectorXd>(to + start, n) =
+        Eigen::Map<const Eigen::VectorXd>(from, n);
+  } else {
+    for (int i = 0; i < n; ++i) to[index[i]] = from[i];
+  }
+}
+
 class RiccatiEngine final : public IpmLinearEngine {
  public:
   RiccatiEngine(const IpmData& data, const QpStageStructure& stages, int refinements,
@@ -165,7 +195,11 @@ class RiccatiEngine final : public IpmLinearEngine {
   struct Stage {
     int nx = 0, nu = 0, d = 0;  // d = nx + nu; the stage's local order is [x; u].
     std::vector<int> vars;      // Local index → variable.
-    std::vector<int> rows;      // Its equality and general rows (not dynamics).
+    // vars[0] where vars[a] = vars[0] + a for every a (the stage-wise builders' order),
+    // else −1; dyn0 the same of dyn_kkt. Where set, the solves copy the stage's entries
+    // as one contiguous block instead of gathering them by index.
+    int var0 = -1, dyn0 = -1;
+    std::vector<int> rows;  // Its equality and general rows (not dynamics).
     // Scaled P block, as its entries (both triangles, column by column: local row,
     // local column, value): the stage-wise builders' Q, S, R are mostly zeros (16 of the
     // 400 entries of a stage on the scaling family's nx = 16, nu = 2 QP), and the
@@ -280,6 +314,8 @@ void RiccatiEngine::BuildStages(const QpStageStructure& ss) {
       s.ndyn = ss.nx[k + 1];
       for (int i = 0; i < s.ndyn; ++i) s.dyn_kkt.push_back(kidx_[s.dyn_row + i]);
     }
+    s.var0 = Consecutive(s.vars);
+    s.dyn0 = Consecutive(s.dyn_kkt);
     s.M.setZero(s.ndyn);
     for (Eigen::VectorXd* v : {&s.r, &s.wv, &s.hd, &s.rv, &s.rk}) v->setZero(s.d);
     s.p.setZero(s.nx);
@@ -472,7 +508,7 @@ void RiccatiEngine::SolveRiccati(Eigen::VectorXd* bp) {
     Stage& s = st_[k];
     const int nx = s.nx, nu = s.nu, d = s.d;
     const double* h = s.H.data();
-    for (int a = 0; a < d; ++a) s.r[a] = b[s.vars[a]];
+    Gather(b.data(), s.vars, s.var0, d, s.r.data());
     const int ng = static_cast<int>(s.reps.size());
     s.gv.head(ng).setZero();
     for (size_t e = 0; e < s.rows.size(); ++e) {
@@ -481,7 +517,8 @@ void RiccatiEngine::SolveRiccati(Eigen::VectorXd* bp) {
     MultiplyAdd(kernels_, s.C.data(), d, d, ng, s.gv.data(), s.r.data());
     if (s.ndyn > 0) {  // r_k −= G_kᵀM_k⁻¹(p_{k+1} − P_{k+1}c), c = M_k⁻¹e_k.
       const Stage& next = st_[k + 1];
-      for (int i = 0; i < s.ndyn; ++i) s.c[i] = b[s.dyn_kkt[i]] / s.M[i];
+      Gather(b.data(), s.dyn_kkt, s.dyn0, s.ndyn, s.c.data());
+      s.c.array() /= s.M.array();
       s.t = -next.p;
       MultiplyAdd(kernels_, next.Pk.data(), s.ndyn, s.ndyn, s.ndyn, s.c.data(),
                   s.t.data());
@@ -519,8 +556,8 @@ void RiccatiEngine::SolveRiccati(Eigen::VectorXd* bp) {
       s.lam = (next.p - s.lam).cwiseQuotient(s.M);
     }
     // Stage k is final: its x_k, u_k, λ_k and the multipliers of its rows.
-    for (int a = 0; a < d; ++a) b[s.vars[a]] = s.wv[a];
-    for (int i = 0; i < s.ndyn; ++i) b[s.dyn_kkt[i]] = s.lam[i];
+    Scatter(s.wv.data(), s.vars, s.var0, d, b.data());
+    Scatter(s.lam.data(), s.dyn_kkt, s.dyn0, s.ndyn, b.data());
     s.GroupDots(kernels_, s.wv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) {
       double& v = b[kidx_[s.rows[e]]];
@@ -539,7 +576,7 @@ void RiccatiEngine::RiccatiResidual(const Eigen::VectorXd& v, const Eigen::Vecto
   for (size_t k = 0; k < st_.size(); ++k) {
     Stage& s = st_[k];
     const int d = s.d;
-    for (int a = 0; a < d; ++a) s.rv[a] = v[s.vars[a]];
+    Gather(v.data(), s.vars, s.var0, d, s.rv.data());
     s.rk = s.hd.cwiseProduct(s.rv);
     s.HbMultiplyAdd(s.rv.data(), s.rk.data());
     const int ng = static_cast<int>(s.reps.size());
@@ -574,7 +611,7 @@ void RiccatiEngine::RowProducts(const Eigen::VectorXd& dx, Eigen::VectorXd* adxp
     if (kind_[i] == kBoundRow) adx[i] = bound_a_[i] * dx[bound_col_[i]];
   }
   for (Stage& s : st_) {
-    for (int a = 0; a < s.d; ++a) s.rv[a] = dx[s.vars[a]];
+    Gather(dx.data(), s.vars, s.var0, s.d, s.rv.data());
     s.GroupDots(kernels_, s.rv.data());
     for (size_t e = 0; e < s.rows.size(); ++e) adx[s.rows[e]] = s.gv[s.group[e]];
   }
@@ -596,10 +633,10 @@ void RiccatiEngine::Products(const Eigen::VectorXd& x, const Eigen::VectorXd& yf
   for (size_t k = 0; k < st_.size(); ++k) {
     Stage& s = st_[k];
     const int d = s.d;
-    for (int a = 0; a < d; ++a) s.rv[a] = x[s.vars[a]];
+    Gather(x.data(), s.vars, s.var0, d, s.rv.data());
     s.rk.setZero();
     s.HbMultiplyAdd(s.rv.data(), s.rk.data());
-    for (int a = 0; a < d; ++a) px[s.vars[a]] = s.rk[a];
+    Scatter(s.rk.data(), s.vars, s.var0, d, px.data());
     const int ng = static_cast<int>(s.reps.size());
     s.GroupDots(kernels_, s.rv.data());
     s.gr.head(ng).setZero();
