@@ -11,18 +11,19 @@
 // - the triangular solves with one vector, column by column on contiguous memory (axpys
 //   the compiler vectorizes, Eigen's dot products);
 // - register-blocked kernels, which keep blocks of four rows of the result in registers
-//   (two such blocks at a time where there are eight rows, sharing each multiplier): the
+//   (two such blocks at a time, three in the AVX2 copy, sharing each multiplier): the
 //   rank updates of a stage (h ± W Wᵀ), the product with a lower triangular block, a
-//   matrix-vector product, column dot products and the Cholesky factor (by panels of
-//   four columns, the trailing block's update as a rank update). The last m mod 4 rows
-//   of a product or of the dot products, and the dot products' last columns, run in
-//   registers too. Each in an SSE2 and an AVX2 + FMA copy, the second where the CPU has
-//   it (see Sse2Rows below).
+//   matrix-vector product, column dot products and the Cholesky factor (left-looking by
+//   tiles of 4 × 4). The last m mod 4 rows of a product or of the dot products, and the
+//   dot products' last columns, run in registers too. Each in an SSE2 and an AVX2 + FMA
+//   copy, the second where the CPU has it (see Sse2Rows below).
 //
 // A block is a pointer to its element (0, 0) and its leading dimension ld: element
 // (i, j) at a[i + j * ld]. Only the lower triangle of a symmetric or triangular block is
-// read or written. The column-by-column kernels skip zero multipliers (the blocks are
-// often sparse: unit vectors), which changes no finite result.
+// written, and read but for CholeskyLower's diagonal tiles (their upper entries go to
+// register lanes it drops, so whatever they hold, a NaN included, changes nothing). The
+// column-by-column kernels skip zero multipliers (the blocks are often sparse: unit
+// vectors), which changes no finite result.
 
 #include <cmath>
 #include <type_traits>

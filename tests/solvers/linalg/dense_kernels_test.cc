@@ -42,7 +42,8 @@ INSTANTIATE_TEST_SUITE_P(Copies, DenseKernelsTest,
                                info.param == DenseKernels::kAvx2 ? "Avx2Fma" : "Sse2");
                          });
 
-// Column lengths across the 4-row blocks and past CholeskyLower's 64-entry row buffer.
+// Column lengths across the 4 × 4 tiles, the blocks of 8 and 12 rows and the last tile
+// moved up over rows already stored (n mod 4 ≠ 0).
 TEST_P(DenseKernelsTest, CholeskyAndSolvesMatchEigenInsideALargerBlock) {
   std::srand(7);
   for (int n : {1, 2, 3, 7, 18, 36, 70}) {
@@ -92,6 +93,33 @@ TEST_P(DenseKernelsTest, CholeskyRefusesAMatrixThatIsNotPositiveDefinite) {
   EXPECT_FALSE(CholeskyLower(GetParam(), a.data(), 3, 3));
   a = Eigen::MatrixXd::Identity(3, 3);
   EXPECT_TRUE(CholeskyLower(GetParam(), a.data(), 3, 3));
+}
+
+// The tiled path: a pivot that is not positive inside a 4 × 4 diagonal tile and in the
+// last n mod 4 columns is refused; NaNs in the strict upper triangle (read into lanes
+// the factor drops) change no entry of the factor.
+TEST_P(DenseKernelsTest, CholeskyTilesRefuseBadPivotsAndIgnoreTheUpperTriangle) {
+  std::srand(5);
+  for (int n : {4, 9, 18, 22}) {
+    const Eigen::MatrixXd spd = RandomSpd(n);
+    for (int bad : {1, n - 1}) {
+      // Row and column `bad` of the Gram form made dependent on the first: pivot ≤ 0.
+      Eigen::MatrixXd a = spd;
+      a.row(bad) = a.row(0);
+      a.col(bad) = a.col(0);
+      a(bad, bad) = a(0, 0) - 1.0;  // Its Schur complement in [0, bad] is −1.
+      EXPECT_FALSE(CholeskyLower(GetParam(), a.data(), n, n)) << n << ", " << bad;
+    }
+    Eigen::MatrixXd clean = spd, dirty = spd;
+    for (int j = 1; j < n; ++j) {
+      for (int i = 0; i < j; ++i) dirty(i, j) = std::numeric_limits<double>::quiet_NaN();
+    }
+    ASSERT_TRUE(CholeskyLower(GetParam(), clean.data(), n, n));
+    ASSERT_TRUE(CholeskyLower(GetParam(), dirty.data(), n, n));
+    for (int j = 0; j < n; ++j) {
+      for (int i = j; i < n; ++i) EXPECT_EQ(dirty(i, j), clean(i, j)) << n << ": " << i;
+    }
+  }
 }
 
 TEST_P(DenseKernelsTest, DotAndAxpyMatchEigen) {
