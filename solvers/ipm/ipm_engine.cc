@@ -75,10 +75,40 @@ bool IpmClearlyDense(const IpmData& d, const IpmSettings& s) {
   return r <= d.n && static_cast<double>(d.P0.nonZeros()) >= 0.25 * n * n;
 }
 
+// One pass counting each column's nonzeros, one writing them: no copy of the stored
+// pattern (zeros included) first, as ToSparse and prune would make.
 SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
-  SparseMatrixd s = matrix.ToSparse();
-  s.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
-  s.makeCompressed();
+  const Eigen::Index rows = matrix.rows();
+  const Eigen::Index cols = matrix.cols();
+  SparseMatrixd s(rows, cols);
+  // Calls f(row, value) for column c's stored entries, in increasing row order.
+  const auto column = [&matrix, rows](Eigen::Index c, auto&& f) {
+    if (matrix.is_dense()) {
+      const double* v = matrix.dense().data() + c * rows;
+      for (Eigen::Index r = 0; r < rows; ++r) f(r, v[r]);
+    } else {
+      for (SparseMatrixd::InnerIterator it(matrix.sparse(), c); it; ++it)
+        f(it.index(), it.value());
+    }
+  };
+  int* outer = s.outerIndexPtr();
+  int nnz = 0;
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    outer[c] = nnz;
+    column(c, [&nnz](Eigen::Index, double v) { nnz += v != 0.0 ? 1 : 0; });
+  }
+  outer[cols] = nnz;
+  s.resizeNonZeros(nnz);
+  int* inner = s.innerIndexPtr();
+  double* values = s.valuePtr();
+  int k = 0;
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    column(c, [&](Eigen::Index r, double v) {
+      if (v == 0.0) return;
+      inner[k] = static_cast<int>(r);
+      values[k++] = v;
+    });
+  }
   return s;
 }
 

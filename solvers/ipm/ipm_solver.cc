@@ -130,7 +130,8 @@ struct IpmSolver::Workspace {
   // Work vectors.
   Eigen::VectorXd ax, px, yfull, aty, rd, rp, rl, ru, gl, gu, dzl, dzu, dsl, dsu, rcl,
       rcu, step_y, tmp_n, fallback_x, fallback_y;
-  IpmSettings opt;  // settings().ipm, as set up.
+  IpmSettings opt;         // settings().ipm, as set up.
+  int scaling_passes = 0;  // The Ruiz passes the set-up chose (the updates take as many).
   double rho = 0.0;
   double delta = 0.0;
   // δ of the equality rows: not below reg_min, where redundant equalities (QBEACONF)
@@ -178,10 +179,19 @@ struct IpmSolver::Workspace {
   void Finish(const QpSettings& s, Iteration* it, QpResult* result);
 };
 
-// Ruiz equilibration with cost scaling (RuizScaling) of P0, A0 into P, A.
+// Ruiz equilibration with cost scaling (RuizScaling) of P0, A0 into P, A. No pass is
+// the identity (D = 1, E = 1, c = 1: what Equilibrate gives for 0 passes), without the
+// sweep over the values that Equilibrate makes before its passes.
 void IpmSolver::Workspace::Scale(int iterations) {
+  profile.scaling_passes = iterations;
   d.P = d.P0;
   d.A = d.A0;
+  if (iterations == 0) {
+    d.D.setOnes(d.n);
+    d.E.setOnes(d.m);
+    d.c = 1.0;
+    return;
+  }
   ruiz.Equilibrate(&d.P, &d.A, d.q, iterations);
   d.D = ruiz.D();
   d.E = ruiz.E();
@@ -833,12 +843,16 @@ void IpmSolver::DoSetup() {
   {
     const IpmPhase phase(IpmProfile::kScaling);
     // kSpeed: a QP that goes to the dense engine at once (MPC-sized, full P) takes at
-    // most 5 Ruiz passes (the MPC benchmark set: the same iterations as with 10).
-    const bool fewer_passes = w.opt.mode == IpmMode::kSpeed &&
-                              engine == IpmEngine::kAuto && !stage_why.empty() &&
+    // most 5 Ruiz passes (the MPC benchmark set: the same iterations as with 10); one
+    // whose stages fit (the Riccati engine) takes none, as HPIPM scales nothing (the
+    // scaling family: the same iterations, objectives within 2e-10 relative).
+    const bool speed = w.opt.mode == IpmMode::kSpeed;
+    const bool fewer_passes = speed && engine == IpmEngine::kAuto && !stage_why.empty() &&
                               internal::IpmClearlyDense(d, w.opt);
-    w.Scale(fewer_passes ? std::min(w.opt.scaling_iterations, 5)
-                         : w.opt.scaling_iterations);
+    w.scaling_passes = speed && stage_why.empty() ? 0
+                       : fewer_passes             ? std::min(w.opt.scaling_iterations, 5)
+                                                  : w.opt.scaling_iterations;
+    w.Scale(w.scaling_passes);
     w.ScaleVectors(p);
   }
   w.Allocate();
@@ -891,7 +905,7 @@ void IpmSolver::DoUpdateMatrices() {
   const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   {
     const IpmPhase phase(IpmProfile::kScaling);
-    w.Scale(w.opt.scaling_iterations);
+    w.Scale(w.scaling_passes);  // As many passes as the set-up took.
     w.ScaleVectors(p);
   }
   w.engine->UpdateValues();

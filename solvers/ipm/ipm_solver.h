@@ -73,23 +73,23 @@
 /// UpdateMatrices with values of the same nonzero pattern keeps the symbolic analysis of
 /// the kKkt and kRiccati engines; the others set up again.
 ///
-/// Data are Ruiz equilibrated (settings().ipm.scaling_iterations passes) with cost
-/// scaling. Termination on the unscaled problem: primal and dual residuals (QpResiduals)
-/// ≤ eps_abs + eps_rel·(data norms), and duality gap ≤ eps_abs (absolute), or ≤
-/// 0.2·eps_abs·max(1, |f|) once that has held 5 iterations or stopped halving; the
-/// centring target σμ is floored (0.1·eps_abs, raised when the residuals stall). The dual
-/// regularization δ of inequality rows goes below its floor 1e-9 (a decade at a time, to
-/// 1e-12) when the primal residual stalls or the gap stalls at a feasible iterate. Primal
-/// infeasibility: the multiplier step δy satisfies ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and
-/// uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx satisfies
-/// ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u]
-/// (ε = 1e-6 relative; each must hold on 3 consecutive iterations while the
-/// corresponding residual exceeds its tolerance). Warm start (settings().warm_start):
-/// from the previous solution or WarmStart(x, y), the slacks and multipliers pushed
-/// into the interior by a margin 1e-3 (scaled). settings().time_limit_s bounds Solve.
-/// A P that the convexity test of ConvexityShift refuses is rejected at Setup.
-/// The numbers above (1e-9, 1e-12, 0.99, 1e-6, 3, 1e-3, 1000, …) are the defaults of
-/// settings().ipm (IpmSettings), where each is a documented field.
+/// Data are Ruiz equilibrated (settings().ipm.scaling_iterations passes; none in
+/// IpmMode::kSpeed on the Riccati engine) with cost scaling. Termination on the unscaled
+/// problem: primal and dual residuals (QpResiduals) ≤ eps_abs + eps_rel·(data norms), and
+/// duality gap ≤ eps_abs (absolute), or ≤ 0.2·eps_abs·max(1, |f|) once that has held 5
+/// iterations or stopped halving; the centring target σμ is floored (0.1·eps_abs, raised
+/// when the residuals stall). The dual regularization δ of inequality rows goes below its
+/// floor 1e-9 (a decade at a time, to 1e-12) when the primal residual stalls or the gap
+/// stalls at a feasible iterate. Primal infeasibility: the multiplier step δy satisfies
+/// ‖Aᵀδy‖∞ ≤ ε‖δy‖∞ and uᵀδy₊ + lᵀδy₋ < −ε‖δy‖∞; dual infeasibility: the primal step δx
+/// satisfies ‖Pδx‖∞ ≤ ε‖δx‖∞, qᵀδx < −ε‖δx‖∞ and Aδx in the recession cone of [l, u] (ε =
+/// 1e-6 relative; each must hold on 3 consecutive iterations while the corresponding
+/// residual exceeds its tolerance). Warm start (settings().warm_start): from the previous
+/// solution or WarmStart(x, y), the slacks and multipliers pushed into the interior by a
+/// margin 1e-3 (scaled). settings().time_limit_s bounds Solve. A P that the convexity
+/// test of ConvexityShift refuses is rejected at Setup. The numbers above (1e-9, 1e-12,
+/// 0.99, 1e-6, 3, 1e-3, 1000, …) are the defaults of settings().ipm (IpmSettings), where
+/// each is a documented field.
 
 #include <array>
 #include <memory>
@@ -130,6 +130,9 @@ struct IpmProfile {
   /// Residuals b − Kv computed to decide on refinement (the Riccati engine's; 0 in
   /// IpmMode::kSpeed, where it computes none).
   int residuals = 0;
+  /// Ruiz equilibration passes of the last Setup or matrix update (0 in IpmMode::kSpeed
+  /// on the Riccati engine, which scales nothing).
+  int scaling_passes = 0;
   /// The phase's name ("factorization").
   static std::string_view name(Phase phase);
 };

@@ -517,35 +517,47 @@ TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
   }
 }
 
-// Speed mode (IpmMode::kSpeed) drops the Riccati engine's iterative refinement and the
-// residual of K that decides it: no residual is computed, and the solutions are those of
-// robust mode (which computes at least one residual a factorization) to 1e-9.
-TEST(IpmRiccati, SpeedModeComputesNoResidualAndMatchesRobustMode) {
+// Speed mode (IpmMode::kSpeed) on the Riccati engine takes no Ruiz pass and drops the
+// engine's iterative refinement and the residual of K that decides it. Against robust
+// mode without scaling (the same scaled problem: none) the iterates are the same to
+// 1e-9, robust mode computing at least one residual a factorization; against robust
+// mode as set by default (10 passes) the solution is the same to the tolerance.
+TEST(IpmRiccati, SpeedModeScalesNothingComputesNoResidualAndMatchesRobustMode) {
   const RiccatiCase cases[] = {{2, 1, 5, 1},  {3, 2, 12, 2}, {4, 3, 20, 3},
                                {5, 1, 30, 4}, {6, 3, 8, 5},  {9, 2, 40, 7}};
   for (const RiccatiCase& c : cases) {
     SCOPED_TRACE("nx " + std::to_string(c.nx) + " nu " + std::to_string(c.nu) + " N " +
                  std::to_string(c.horizon) + " seed " + std::to_string(c.seed));
     const QpProblem p = RandomRiccatiQp(c).ToQpProblem();
-    QpResult r[2];
-    int residuals[2] = {0, 0};
-    for (int speed = 0; speed < 2; ++speed) {
+    // 0: robust, unscaled; 1: speed; 2: robust as by default.
+    QpResult r[3];
+    int residuals[3] = {0, 0, 0};
+    int passes[3] = {-1, -1, -1};
+    for (int run = 0; run < 3; ++run) {
       QpSettings s = Engine(IpmEngine::kRiccati);
-      s.ipm.mode = speed == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      s.ipm.mode = run == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      if (run == 0) s.ipm.scaling_iterations = 0;
       IpmSolver solver;
-      r[speed] = solver.Solve(p, s);
-      ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
+      r[run] = solver.Solve(p, s);
+      ASSERT_EQ(r[run].status, QpStatus::kSolved) << r[run].message;
       ASSERT_TRUE(solver.uses_riccati());
-      residuals[speed] = solver.profile().residuals;
+      residuals[run] = solver.profile().residuals;
+      passes[run] = solver.profile().scaling_passes;
     }
     EXPECT_GT(residuals[0], 0);
     EXPECT_EQ(residuals[1], 0);
+    EXPECT_EQ(passes[0], 0);
+    EXPECT_EQ(passes[1], 0);
+    EXPECT_EQ(passes[2], QpSettings{}.ipm.scaling_iterations);
     EXPECT_EQ(r[1].iterations, r[0].iterations);
     EXPECT_NEAR(r[1].objective, r[0].objective,
                 1e-9 * std::max(1.0, std::abs(r[0].objective)));
     EXPECT_LE((r[1].x - r[0].x).lpNorm<Eigen::Infinity>(), 1e-9);
     EXPECT_LE(r[1].primal_residual, 1e-8);
     EXPECT_LE(r[1].dual_residual, 1e-8);
+    EXPECT_NEAR(r[1].objective, r[2].objective,
+                1e-6 * std::max(1.0, std::abs(r[2].objective)));
+    EXPECT_LE(std::abs(r[1].iterations - r[2].iterations), 2);
   }
 }
 

@@ -155,7 +155,8 @@ TEST(MpcScalingCommand, BadOptionsExitTwoWithOneLine) {
 
 // The ipm backend's Riccati engine in speed mode (IpmMode::kSpeed) on the scaling
 // family at nx = 16 (the points of bench/ipm_engines_bench.cc's BM_IpmRiccatiModes,
-// p = 50): no residual of K computed, the iterations and objective of robust mode.
+// p = 50): no Ruiz pass and no residual of K computed, the iterations and objective
+// (to 1e-9 relative) of robust mode.
 TEST(MassChainMpc, RiccatiSpeedModeMatchesRobustModeOnTheScalingFamily) {
   for (int nu : {1, 2, 4}) {
     SCOPED_TRACE("nu " + std::to_string(nu));
@@ -165,6 +166,7 @@ TEST(MassChainMpc, RiccatiSpeedModeMatchesRobustModeOnTheScalingFamily) {
     builder->Setup(mc.problem, mc.data);
     QpResult r[2];
     int residuals[2] = {0, 0};
+    int passes[2] = {-1, -1};
     for (int speed = 0; speed < 2; ++speed) {
       QpSettings s;
       s.warm_start = false;
@@ -175,12 +177,19 @@ TEST(MassChainMpc, RiccatiSpeedModeMatchesRobustModeOnTheScalingFamily) {
       ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
       ASSERT_TRUE(ipm.uses_riccati());
       residuals[speed] = ipm.profile().residuals;
+      passes[speed] = ipm.profile().scaling_passes;
     }
     EXPECT_GT(residuals[0], 0);
     EXPECT_EQ(residuals[1], 0);
+    EXPECT_EQ(passes[0], QpSettings{}.ipm.scaling_iterations);
+    EXPECT_EQ(passes[1], 0);
     EXPECT_EQ(r[1].iterations, r[0].iterations);
     EXPECT_NEAR(r[1].objective, r[0].objective, 1e-9 * std::abs(r[0].objective));
-    EXPECT_LE((r[1].x - r[0].x).lpNorm<Eigen::Infinity>(), 1e-9);
+    // Unscaled, the iterates differ from robust mode's within the tolerance (x by up
+    // to 2e-4 at nu = 2), the objective by less than 1e-9 relative: speed mode's
+    // answer meets the tolerance on the QP itself.
+    EXPECT_LE(r[1].primal_residual, QpSettings{}.eps_abs);
+    EXPECT_LE(r[1].dual_residual, QpSettings{}.eps_abs);
   }
 }
 
