@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -132,6 +133,7 @@ struct IpmSolver::Workspace {
       rcu, step_y, tmp_n, fallback_x, fallback_y;
   IpmSettings opt;         // settings().ipm, as set up.
   int scaling_passes = 0;  // The Ruiz passes the set-up chose (the updates take as many).
+  bool unscaled = false;   // Whether the last Scale took no pass (D = 1, E = 1, c = 1).
   double rho = 0.0;
   double delta = 0.0;
   // δ of the equality rows: not below reg_min, where redundant equalities (QBEACONF)
@@ -148,7 +150,10 @@ struct IpmSolver::Workspace {
   void ScaleVectors(const QpProblem& p);
   bool Factor();  // With the current Θ, ρ, δ.
   void ComputeResiduals();
-  void Recover(const Eigen::VectorXd& rcl_, const Eigen::VectorXd& rcu_);
+  // dz, ds per side from dx, dyw (the engine's Solve) and the complementarity
+  // right-hand sides rcl, rcu, and in the same pass the longest steps from `limit`
+  // down that keep s ≥ 0 (*ap) and z ≥ 0 (*ad).
+  void RecoverWithSteps(double limit, double* ap, double* ad);
   void Allocate();
   void ZeroOffRows();
   void ColdStart();
@@ -184,6 +189,7 @@ struct IpmSolver::Workspace {
 // sweep over the values that Equilibrate makes before its passes.
 void IpmSolver::Workspace::Scale(int iterations) {
   profile.scaling_passes = iterations;
+  unscaled = iterations == 0;
   d.P = d.P0;
   d.A = d.A0;
   if (iterations == 0) {
@@ -267,25 +273,32 @@ void IpmSolver::Workspace::ZeroOffRows() {
   }
 }
 
-// From dx, dyw (the engine's Solve) and the complementarity right-hand sides: dz, ds
-// per side.
-void IpmSolver::Workspace::Recover(const Eigen::VectorXd& rcl_,
-                                   const Eigen::VectorXd& rcu_) {
+// The steps' minima are exact and s, z > 0, so taking them row by row over both sides
+// gives the value of one pass per vector and side.
+void IpmSolver::Workspace::RecoverWithSteps(double limit, double* ap, double* ad) {
   const IpmRows& rows = d.rows;
   const Eigen::VectorXd& adx = nt.adx;
+  double a_p = limit;
+  double a_d = limit;
   for (const IpmRows::RowRun& run : rows.ineq_runs) {
     for (int i = run.begin; i < run.end; ++i) {  // 0 on the other rows (ZeroOffRows).
       dzu[i] = dzl[i] = dsu[i] = dsl[i] = 0.0;
       if (rows.has_u[i]) {
-        dzu[i] = gu[i] * (adx[i] + ru[i] - rcu_[i] / zu[i]);
-        dsu[i] = (-rcu_[i] - su[i] * dzu[i]) / zu[i];
+        dzu[i] = gu[i] * (adx[i] + ru[i] - rcu[i] / zu[i]);
+        dsu[i] = (-rcu[i] - su[i] * dzu[i]) / zu[i];
+        if (dsu[i] < 0.0) a_p = std::min(a_p, -su[i] / dsu[i]);
+        if (dzu[i] < 0.0) a_d = std::min(a_d, -zu[i] / dzu[i]);
       }
       if (rows.has_l[i]) {
-        dzl[i] = gl[i] * (-adx[i] + rl[i] - rcl_[i] / zl[i]);
-        dsl[i] = (-rcl_[i] - sl[i] * dzl[i]) / zl[i];
+        dzl[i] = gl[i] * (-adx[i] + rl[i] - rcl[i] / zl[i]);
+        dsl[i] = (-rcl[i] - sl[i] * dzl[i]) / zl[i];
+        if (dsl[i] < 0.0) a_p = std::min(a_p, -sl[i] / dsl[i]);
+        if (dzl[i] < 0.0) a_d = std::min(a_d, -zl[i] / dzl[i]);
       }
     }
   }
+  *ap = a_p;
+  *ad = a_d;
 }
 
 void IpmSolver::Workspace::ColdStart() {
@@ -367,32 +380,48 @@ void IpmSolver::Workspace::WarmStartPoint(const Eigen::VectorXd& x_un,
 void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
                                    Iteration* it) const {
   const IpmRows& rows = d.rows;
-  // Unscaled residuals and gap.
+  // Unscaled residuals and gap, the support function and μ in one pass over the rows
+  // (each sum and maximum in the order of its own loop over the rows), one over the
+  // columns. Unscaled data (no Ruiz pass: D = 1, E = 1, c = 1) skip the divisions by
+  // the scaling, which are exact there.
   double prim = 0.0;
   double ax_norm = 0.0;
-  for (int i = 0; i < d.m; ++i) {
-    if (rows.kind[i] == kFreeRow) continue;
-    const double v = ax[i] / d.E[i];
-    ax_norm = std::max(ax_norm, std::abs(v));
-    double viol = 0.0;
-    if (p.u[i] < kQpInfinity) viol = std::max(viol, v - p.u[i]);
-    if (p.l[i] > -kQpInfinity) viol = std::max(viol, p.l[i] - v);
-    prim = std::max(prim, viol);
-  }
+  double support = 0.0;
+  double mu = 0.0;
   double dual = 0.0;
   double dnorm = 0.0;
-  for (int j = 0; j < d.n; ++j) {
-    dual = std::max(dual, std::abs(rd[j]) / d.D[j]);
-    dnorm = std::max({dnorm, std::abs(px[j]) / d.D[j], std::abs(d.q[j]) / d.D[j],
-                      std::abs(aty[j]) / d.D[j]});
-  }
-  dual /= d.c;
-  dnorm /= d.c;
-  double support = 0.0;
-  for (int i = 0; i < d.m; ++i) {
-    const double yi = yfull[i];
-    if (yi > 0.0 && d.u[i] < kInf) support += d.u[i] * yi;
-    if (yi < 0.0 && d.l[i] > -kInf) support += d.l[i] * yi;
+  const auto pass = [&](auto unscaled_tag) {
+    constexpr bool kUnscaled = decltype(unscaled_tag)::value;
+    for (int i = 0; i < d.m; ++i) {
+      const double yi = yfull[i];
+      if (yi > 0.0 && d.u[i] < kInf) support += d.u[i] * yi;
+      if (yi < 0.0 && d.l[i] > -kInf) support += d.l[i] * yi;
+      if (rows.kind[i] == kFreeRow) continue;
+      if (rows.IsInequality(i)) mu += su[i] * zu[i] + sl[i] * zl[i];
+      const double v = kUnscaled ? ax[i] : ax[i] / d.E[i];
+      ax_norm = std::max(ax_norm, std::abs(v));
+      double viol = 0.0;
+      if (p.u[i] < kQpInfinity) viol = std::max(viol, v - p.u[i]);
+      if (p.l[i] > -kQpInfinity) viol = std::max(viol, p.l[i] - v);
+      prim = std::max(prim, viol);
+    }
+    for (int j = 0; j < d.n; ++j) {
+      if constexpr (kUnscaled) {
+        dual = std::max(dual, std::abs(rd[j]));
+        dnorm = std::max({dnorm, std::abs(px[j]), std::abs(d.q[j]), std::abs(aty[j])});
+      } else {
+        dual = std::max(dual, std::abs(rd[j]) / d.D[j]);
+        dnorm = std::max({dnorm, std::abs(px[j]) / d.D[j], std::abs(d.q[j]) / d.D[j],
+                          std::abs(aty[j]) / d.D[j]});
+      }
+    }
+  };
+  if (unscaled) {
+    pass(std::true_type{});
+  } else {
+    pass(std::false_type{});
+    dual /= d.c;
+    dnorm /= d.c;
   }
   const double xpx = x.dot(px);
   const double qx = d.q.dot(x);
@@ -406,10 +435,6 @@ void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
   // be a few times the gap where many multipliers meet a small primal residual (LISWET2
   // was accepted at 0.9: gap 2.2e-5, |f − f*| = 6.6e-5 for eps·|f| = 2.5e-5).
   it->eps_g = 0.2 * std::max(s.eps_abs, s.eps_rel) * std::max(1.0, std::abs(objective));
-  double mu = 0.0;
-  for (const IpmRows::RowRun& run : rows.ineq_runs) {
-    for (int i = run.begin; i < run.end; ++i) mu += su[i] * zu[i] + sl[i] * zl[i];
-  }
   const int sides = rows.n_ineq_sides;
   it->mu = sides > 0 ? mu / sides : 0.0;
   if (s.verbose) {
@@ -534,41 +559,26 @@ bool IpmSolver::Workspace::ComputeStep(const Iteration& it, double* alpha_p,
   // Predictor (affine scaling): r_c = s∘z.
   nt.rhs_x = -rd;
   nt.rhs_e = -rp;
-  for (const IpmRows::RowRun& run : rows.ineq_runs) {
-    for (int i = run.begin; i < run.end; ++i) {
-      rcu[i] = su[i] * zu[i];
-      rcl[i] = sl[i] * zl[i];
-    }
-  }
-  const auto set_c = [&] {
-    for (const IpmRows::RowRun& run : rows.ineq_runs) {
-      for (int i = run.begin; i < run.end; ++i) {
-        const double eu = rows.has_u[i] ? gu[i] * (ru[i] - rcu[i] / zu[i]) : 0.0;
-        const double el = rows.has_l[i] ? gl[i] * (rl[i] - rcl[i] / zl[i]) : 0.0;
-        nt.cvec[i] = eu - el;
-      }
-    }
-  };
-  const auto max_step = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& dv,
-                            const std::vector<char>& has, double limit) {
-    double a = limit;
-    for (const IpmRows::RowRun& run : rows.ineq_runs) {
-      for (int i = run.begin; i < run.end; ++i) {
-        if (has[i] && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
-      }
-    }
-    return a;
+  // c of row i from rcu, rcl (written in the same pass).
+  const auto set_c = [&](int i) {
+    const double eu = rows.has_u[i] ? gu[i] * (ru[i] - rcu[i] / zu[i]) : 0.0;
+    const double el = rows.has_l[i] ? gl[i] * (rl[i] - rcl[i] / zl[i]) : 0.0;
+    nt.cvec[i] = eu - el;
   };
   *alpha_p = 1.0;
   *alpha_d = 1.0;
   if (sides > 0) {
-    set_c();
+    for (const IpmRows::RowRun& run : rows.ineq_runs) {
+      for (int i = run.begin; i < run.end; ++i) {
+        rcu[i] = su[i] * zu[i];
+        rcl[i] = sl[i] * zl[i];
+        set_c(i);
+      }
+    }
     engine->Solve(&nt);
-    Recover(rcl, rcu);
-    double ap = max_step(su, dsu, rows.has_u, 1.0);
-    ap = max_step(sl, dsl, rows.has_l, ap);
-    double ad = max_step(zu, dzu, rows.has_u, 1.0);
-    ad = max_step(zl, dzl, rows.has_l, ad);
+    double ap = 1.0;
+    double ad = 1.0;
+    RecoverWithSteps(1.0, &ap, &ad);
     double mu_aff = 0.0;
     for (const IpmRows::RowRun& run : rows.ineq_runs) {
       for (int i = run.begin; i < run.end; ++i) {
@@ -588,18 +598,19 @@ bool IpmSolver::Workspace::ComputeStep(const Iteration& it, double* alpha_p,
       for (int i = run.begin; i < run.end; ++i) {
         rcu[i] = rows.has_u[i] ? su[i] * zu[i] - target + dsu[i] * dzu[i] : 0.0;
         rcl[i] = rows.has_l[i] ? sl[i] * zl[i] - target + dsl[i] * dzl[i] : 0.0;
+        set_c(i);
       }
     }
   }
-  set_c();
   engine->Solve(&nt);
-  Recover(rcl, rcu);
+  // Fraction to the boundary: τ times the longest step, at most 1.
+  double ap = 1.0 / opt.tau;
+  double ad = 1.0 / opt.tau;
+  RecoverWithSteps(1.0 / opt.tau, &ap, &ad);
   if (!nt.dx.allFinite() || !nt.dyw.allFinite()) return false;
   if (sides > 0) {
-    *alpha_p = max_step(su, dsu, rows.has_u, 1.0 / opt.tau);
-    *alpha_p = std::min(1.0, opt.tau * max_step(sl, dsl, rows.has_l, *alpha_p));
-    *alpha_d = max_step(zu, dzu, rows.has_u, 1.0 / opt.tau);
-    *alpha_d = std::min(1.0, opt.tau * max_step(zl, dzl, rows.has_l, *alpha_d));
+    *alpha_p = std::min(1.0, opt.tau * ap);
+    *alpha_d = std::min(1.0, opt.tau * ad);
   }
   return true;
 }
@@ -609,9 +620,12 @@ void IpmSolver::Workspace::UpdateCertificates(Iteration* it) {
   const IpmRows& rows = d.rows;
   const int n = d.n;
   const int m = d.m;
+  // Each certificate needs its residual above the tolerance first: where it is not,
+  // the pass over the steps is skipped (its count is reset all the same).
   double ynorm = 0.0;
   double support = 0.0;
-  for (int i = 0; i < m; ++i) {
+  const bool primal_open = it->prim > it->eps_p;
+  for (int i = 0; i < m && primal_open; ++i) {
     double dy = 0.0;
     if (rows.kind[i] == kEqualityRow) {
       dy = nt.dyw[i];
@@ -625,7 +639,7 @@ void IpmSolver::Workspace::UpdateCertificates(Iteration* it) {
     if (dy > 0.0) support += dy * d.u[i];
     if (dy < 0.0) support += dy * d.l[i];
   }
-  bool cert = it->prim > it->eps_p && ynorm > 1e-30 && std::isfinite(support) &&
+  bool cert = primal_open && ynorm > 1e-30 && std::isfinite(support) &&
               support < -opt.eps_infeasible * ynorm;
   if (cert) {
     MultiplyTransposed(d.A, step_y, &tmp_n);
@@ -635,9 +649,10 @@ void IpmSolver::Workspace::UpdateCertificates(Iteration* it) {
   it->primal_inf = cert ? it->primal_inf + 1 : 0;
 
   double xnorm = 0.0;
-  for (int j = 0; j < n; ++j) xnorm = std::max(xnorm, std::abs(nt.dx[j]) * d.D[j]);
-  cert = it->dual > it->eps_d && xnorm > 1e-30 &&
-         d.q.dot(nt.dx) < -d.c * opt.eps_infeasible * xnorm;
+  const bool dual_open = it->dual > it->eps_d;
+  for (int j = 0; j < n && dual_open; ++j)
+    xnorm = std::max(xnorm, std::abs(nt.dx[j]) * d.D[j]);
+  cert = dual_open && xnorm > 1e-30 && d.q.dot(nt.dx) < -d.c * opt.eps_infeasible * xnorm;
   if (cert) {
     Multiply(d.P, nt.dx, &tmp_n);
     for (int j = 0; j < n && cert; ++j)
