@@ -82,13 +82,19 @@ SparseMatrixd IpmEngineMatrix(const QpMatrix& matrix) {
   const Eigen::Index cols = matrix.cols();
   SparseMatrixd s(rows, cols);
   // Calls f(row, value) for column c's stored entries, in increasing row order.
-  const auto column = [&matrix, rows](Eigen::Index c, auto&& f) {
-    if (matrix.is_dense()) {
+  const bool dense = matrix.is_dense();
+  const SparseMatrixd* sp = dense ? nullptr : &matrix.sparse();
+  const int* s_outer = dense ? nullptr : sp->outerIndexPtr();
+  const int* s_nnz = dense ? nullptr : sp->innerNonZeroPtr();  // Null when compressed.
+  const int* s_inner = dense ? nullptr : sp->innerIndexPtr();
+  const double* s_val = dense ? nullptr : sp->valuePtr();
+  const auto column = [&](Eigen::Index c, auto&& f) {
+    if (dense) {
       const double* v = matrix.dense().data() + c * rows;
       for (Eigen::Index r = 0; r < rows; ++r) f(r, v[r]);
     } else {
-      for (SparseMatrixd::InnerIterator it(matrix.sparse(), c); it; ++it)
-        f(it.index(), it.value());
+      const int end = s_nnz != nullptr ? s_outer[c] + s_nnz[c] : s_outer[c + 1];
+      for (int k = s_outer[c]; k < end; ++k) f(s_inner[k], s_val[k]);
     }
   };
   int* outer = s.outerIndexPtr();
@@ -199,12 +205,15 @@ void IpmKktRhs(const IpmData& data, const std::vector<int>& kidx, const IpmNewto
   Eigen::VectorXd& b = *bp;
   const IpmRows& rows = data.rows;
   b.head(data.n) = nt.rhs_x;  // − Σ_b a c over the bound rows: one nonzero each.
+  // One pass: a bound row writes b's head, an equality or general row its own entry
+  // past it (a bound row has none), so the order of the writes is that of two passes.
   for (int i = 0; i < data.m; ++i) {
-    if (rows.kind[i] == kBoundRow) b[rows.bound_col[i]] -= rows.bound_a[i] * nt.cvec[i];
-  }
-  for (int i = 0; i < data.m; ++i) {
-    if (kidx[i] < 0) continue;
-    b[kidx[i]] = rows.kind[i] == kEqualityRow ? nt.rhs_e[i] : -nt.cvec[i] / nt.theta[i];
+    const signed char kind = rows.kind[i];
+    if (kind == kBoundRow) {
+      b[rows.bound_col[i]] -= rows.bound_a[i] * nt.cvec[i];
+    } else if (kidx[i] >= 0) {
+      b[kidx[i]] = kind == kEqualityRow ? nt.rhs_e[i] : -nt.cvec[i] / nt.theta[i];
+    }
   }
 }
 

@@ -160,8 +160,9 @@ struct IpmSolver::Workspace {
   void WarmStartPoint(const Eigen::VectorXd& x_un, const Eigen::VectorXd* y_un);
 
   // The iteration's steps (DoSolve).
-  // The unscaled residuals, the gap, their tolerances and μ of the iterate.
-  void Measure(const QpSettings& s, const QpProblem& p, Iteration* it) const;
+  // The residuals rd, rp, ru, rl (scaled) from ComputeResiduals' products, and the
+  // unscaled residuals, the gap, their tolerances and μ of the iterate.
+  void Measure(const QpSettings& s, const QpProblem& p, Iteration* it);
   // Whether the iteration ends here: diverged or solved (with the relative gap's
   // fallback).
   bool Converged(const QpSettings& s, Iteration* it, QpResult* result);
@@ -237,7 +238,8 @@ bool IpmSolver::Workspace::Factor() {
 }
 
 // Residuals of the KKT conditions at the iterate (scaled): the proximal terms vanish
-// at their centres.
+// at their centres. Here the multipliers of every row and the products; Measure forms
+// the residuals from them in its passes.
 void IpmSolver::Workspace::ComputeResiduals() {
   const IpmRows& rows = d.rows;
   for (int i = 0; i < d.m; ++i) {
@@ -246,17 +248,7 @@ void IpmSolver::Workspace::ComputeResiduals() {
                                             : 0.0;
   }
   engine->Products(x, yfull, &ax, &px, &aty);
-  rd = px + d.q + aty;
-  for (const IpmRows::RowRun& run : rows.eq_runs) {
-    for (int i = run.begin; i < run.end; ++i)
-      rp[i] = ax[i] - d.u[i];  // 0 on the others (ZeroOffRows).
-  }
-  for (const IpmRows::RowRun& run : rows.ineq_runs) {
-    for (int i = run.begin; i < run.end; ++i) {
-      ru[i] = rows.has_u[i] ? ax[i] + su[i] - d.u[i] : 0.0;
-      rl[i] = rows.has_l[i] ? -ax[i] + sl[i] + d.l[i] : 0.0;
-    }
-  }
+  // rd, rp, ru and rl: Measure's passes, which read the same entries.
 }
 
 // The entries the iteration's loops over ineq_runs and eq_runs leave alone: 0, as the
@@ -378,7 +370,7 @@ void IpmSolver::Workspace::WarmStartPoint(const Eigen::VectorXd& x_un,
 }
 
 void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
-                                   Iteration* it) const {
+                                   Iteration* it) {
   const IpmRows& rows = d.rows;
   // Unscaled residuals and gap, the support function and μ in one pass over the rows
   // (each sum and maximum in the order of its own loop over the rows), one over the
@@ -396,8 +388,15 @@ void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
       const double yi = yfull[i];
       if (yi > 0.0 && d.u[i] < kInf) support += d.u[i] * yi;
       if (yi < 0.0 && d.l[i] > -kInf) support += d.l[i] * yi;
-      if (rows.kind[i] == kFreeRow) continue;
-      if (rows.IsInequality(i)) mu += su[i] * zu[i] + sl[i] * zl[i];
+      const signed char kind = rows.kind[i];
+      if (kind == kFreeRow) continue;
+      if (kind == kEqualityRow) {
+        rp[i] = ax[i] - d.u[i];  // 0 on the other rows (ZeroOffRows).
+      } else {
+        ru[i] = rows.has_u[i] ? ax[i] + su[i] - d.u[i] : 0.0;
+        rl[i] = rows.has_l[i] ? -ax[i] + sl[i] + d.l[i] : 0.0;
+        mu += su[i] * zu[i] + sl[i] * zl[i];
+      }
       const double v = kUnscaled ? ax[i] : ax[i] / d.E[i];
       ax_norm = std::max(ax_norm, std::abs(v));
       double viol = 0.0;
@@ -406,6 +405,7 @@ void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
       prim = std::max(prim, viol);
     }
     for (int j = 0; j < d.n; ++j) {
+      rd[j] = px[j] + d.q[j] + aty[j];
       if constexpr (kUnscaled) {
         dual = std::max(dual, std::abs(rd[j]));
         dnorm = std::max({dnorm, std::abs(px[j]), std::abs(d.q[j]), std::abs(aty[j])});
