@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 
@@ -144,7 +145,8 @@ namespace {
 constexpr Eigen::Index kDenseConvexityLimit = 2000;
 
 // max |P_ij − P_ji| and max(1, max |P_ij|), without temporaries. Sparse storage: each
-// entry's mirror is read directly in a full column, else found by binary search.
+// entry's mirror is read directly in a full column or one of consecutive rows, else
+// found by binary search.
 bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
   double scale = 1.0;
   double diff = 0.0;
@@ -186,6 +188,13 @@ bool IsSymmetric(const QpMatrix& p, double* asymmetry) {
       const int* first = inner + outer[col];
       const int* last = inner + outer[col + 1];
       if (last - first == n) return first + row;  // A full column.
+      // Where the column's rows run consecutively from its first (the stage-wise
+      // builders' full blocks), row sits row − first row places in; the rows are
+      // strictly increasing, so a match there is lower_bound's answer.
+      if (first != last) {
+        const std::ptrdiff_t k = row - *first;
+        if (k >= 0 && k < last - first && first[k] == row) return first + k;
+      }
       return std::lower_bound(first, last, row);
     };
     long mirrored = 0;
