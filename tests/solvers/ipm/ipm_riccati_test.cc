@@ -391,6 +391,46 @@ TEST(IpmRiccati, ValuesOnlyMatrixUpdates) {
   }
 }
 
+// In speed mode a values-only matrix update scales as its set-up did (no Ruiz pass) and
+// gives the bytes of a fresh speed-mode set-up on the new values; robust mode's update
+// takes its passes again.
+TEST(IpmRiccati, SpeedModeMatrixUpdateTakesNoScalingPass) {
+  const RiccatiCase c{4, 2, 15, 13};
+  StageQp sqp = RandomRiccatiQp(c);
+  const QpProblem p = sqp.ToQpProblem();
+  for (IpmMode mode : {IpmMode::kSpeed, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(to_string(mode)));
+    QpSettings s = Engine(IpmEngine::kRiccati);
+    s.ipm.mode = mode;
+    s.warm_start = false;
+    const int passes = mode == IpmMode::kSpeed ? 0 : s.ipm.scaling_iterations;
+    IpmSolver ipm;
+    ASSERT_EQ(ipm.Setup(p, s), QpStatus::kNotSolved);
+    EXPECT_EQ(ipm.profile().scaling_passes, passes);
+    ASSERT_EQ(ipm.Solve().status, QpStatus::kSolved);
+    StageQp next = sqp;
+    for (int k = 0; k < next.horizon(); ++k) {
+      next.stages[k].A *= 0.95;
+      next.stages[k].Q *= 3.0;
+    }
+    QpProblem updated = p;
+    ASSERT_TRUE(next.WriteValues(&updated));
+    ipm.UpdateMatrices(updated.P, updated.A);
+    ASSERT_TRUE(ipm.uses_riccati());
+    EXPECT_EQ(ipm.profile().scaling_passes, passes);
+    ipm.UpdateVectors(updated.q, updated.l, updated.u);
+    const QpResult r = ipm.Solve();
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    IpmSolver fresh_solver;
+    const QpResult fresh = fresh_solver.Solve(updated, s);
+    ASSERT_EQ(fresh.status, QpStatus::kSolved);
+    // (The objectives differ by the constant r, which the updates do not carry.)
+    EXPECT_EQ(r.iterations, fresh.iterations);
+    EXPECT_EQ((r.x - fresh.x).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ((r.y - fresh.y).lpNorm<Eigen::Infinity>(), 0.0);
+  }
+}
+
 // ToQpProblem keeps every entry of every stage block in the pattern, zeros included; the
 // engines drop the stored zeros, so the same QP without them gives the same bytes. A row
 // of one nonzero among stored zeros (x_k's first entry in C_k's first row here, on the
