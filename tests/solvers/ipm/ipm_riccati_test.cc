@@ -391,6 +391,46 @@ TEST(IpmRiccati, ValuesOnlyMatrixUpdates) {
   }
 }
 
+// In speed mode a values-only matrix update scales as its set-up did (no Ruiz pass) and
+// gives the bytes of a fresh speed-mode set-up on the new values; robust mode's update
+// takes its passes again.
+TEST(IpmRiccati, SpeedModeMatrixUpdateTakesNoScalingPass) {
+  const RiccatiCase c{4, 2, 15, 13};
+  StageQp sqp = RandomRiccatiQp(c);
+  const QpProblem p = sqp.ToQpProblem();
+  for (IpmMode mode : {IpmMode::kSpeed, IpmMode::kRobust}) {
+    SCOPED_TRACE(std::string(to_string(mode)));
+    QpSettings s = Engine(IpmEngine::kRiccati);
+    s.ipm.mode = mode;
+    s.warm_start = false;
+    const int passes = mode == IpmMode::kSpeed ? 0 : s.ipm.scaling_iterations;
+    IpmSolver ipm;
+    ASSERT_EQ(ipm.Setup(p, s), QpStatus::kNotSolved);
+    EXPECT_EQ(ipm.profile().scaling_passes, passes);
+    ASSERT_EQ(ipm.Solve().status, QpStatus::kSolved);
+    StageQp next = sqp;
+    for (int k = 0; k < next.horizon(); ++k) {
+      next.stages[k].A *= 0.95;
+      next.stages[k].Q *= 3.0;
+    }
+    QpProblem updated = p;
+    ASSERT_TRUE(next.WriteValues(&updated));
+    ipm.UpdateMatrices(updated.P, updated.A);
+    ASSERT_TRUE(ipm.uses_riccati());
+    EXPECT_EQ(ipm.profile().scaling_passes, passes);
+    ipm.UpdateVectors(updated.q, updated.l, updated.u);
+    const QpResult r = ipm.Solve();
+    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
+    IpmSolver fresh_solver;
+    const QpResult fresh = fresh_solver.Solve(updated, s);
+    ASSERT_EQ(fresh.status, QpStatus::kSolved);
+    // (The objectives differ by the constant r, which the updates do not carry.)
+    EXPECT_EQ(r.iterations, fresh.iterations);
+    EXPECT_EQ((r.x - fresh.x).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ((r.y - fresh.y).lpNorm<Eigen::Infinity>(), 0.0);
+  }
+}
+
 // ToQpProblem keeps every entry of every stage block in the pattern, zeros included; the
 // engines drop the stored zeros, so the same QP without them gives the same bytes. A row
 // of one nonzero among stored zeros (x_k's first entry in C_k's first row here, on the
@@ -517,35 +557,47 @@ TEST(IpmEngines, NamesRoundTripAndBadNamesAreRefused) {
   }
 }
 
-// Speed mode (IpmMode::kSpeed) drops the Riccati engine's iterative refinement and the
-// residual of K that decides it: no residual is computed, and the solutions are those of
-// robust mode (which computes at least one residual a factorization) to 1e-9.
-TEST(IpmRiccati, SpeedModeComputesNoResidualAndMatchesRobustMode) {
+// Speed mode (IpmMode::kSpeed) on the Riccati engine takes no Ruiz pass and drops the
+// engine's iterative refinement and the residual of K that decides it. Against robust
+// mode without scaling (the same scaled problem: none) the iterates are the same to
+// 1e-9, robust mode computing at least one residual a factorization; against robust
+// mode as set by default (10 passes) the solution is the same to the tolerance.
+TEST(IpmRiccati, SpeedModeScalesNothingComputesNoResidualAndMatchesRobustMode) {
   const RiccatiCase cases[] = {{2, 1, 5, 1},  {3, 2, 12, 2}, {4, 3, 20, 3},
                                {5, 1, 30, 4}, {6, 3, 8, 5},  {9, 2, 40, 7}};
   for (const RiccatiCase& c : cases) {
     SCOPED_TRACE("nx " + std::to_string(c.nx) + " nu " + std::to_string(c.nu) + " N " +
                  std::to_string(c.horizon) + " seed " + std::to_string(c.seed));
     const QpProblem p = RandomRiccatiQp(c).ToQpProblem();
-    QpResult r[2];
-    int residuals[2] = {0, 0};
-    for (int speed = 0; speed < 2; ++speed) {
+    // 0: robust, unscaled; 1: speed; 2: robust as by default.
+    QpResult r[3];
+    int residuals[3] = {0, 0, 0};
+    int passes[3] = {-1, -1, -1};
+    for (int run = 0; run < 3; ++run) {
       QpSettings s = Engine(IpmEngine::kRiccati);
-      s.ipm.mode = speed == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      s.ipm.mode = run == 1 ? IpmMode::kSpeed : IpmMode::kRobust;
+      if (run == 0) s.ipm.scaling_iterations = 0;
       IpmSolver solver;
-      r[speed] = solver.Solve(p, s);
-      ASSERT_EQ(r[speed].status, QpStatus::kSolved) << r[speed].message;
+      r[run] = solver.Solve(p, s);
+      ASSERT_EQ(r[run].status, QpStatus::kSolved) << r[run].message;
       ASSERT_TRUE(solver.uses_riccati());
-      residuals[speed] = solver.profile().residuals;
+      residuals[run] = solver.profile().residuals;
+      passes[run] = solver.profile().scaling_passes;
     }
     EXPECT_GT(residuals[0], 0);
     EXPECT_EQ(residuals[1], 0);
+    EXPECT_EQ(passes[0], 0);
+    EXPECT_EQ(passes[1], 0);
+    EXPECT_EQ(passes[2], QpSettings{}.ipm.scaling_iterations);
     EXPECT_EQ(r[1].iterations, r[0].iterations);
     EXPECT_NEAR(r[1].objective, r[0].objective,
                 1e-9 * std::max(1.0, std::abs(r[0].objective)));
     EXPECT_LE((r[1].x - r[0].x).lpNorm<Eigen::Infinity>(), 1e-9);
     EXPECT_LE(r[1].primal_residual, 1e-8);
     EXPECT_LE(r[1].dual_residual, 1e-8);
+    EXPECT_NEAR(r[1].objective, r[2].objective,
+                1e-6 * std::max(1.0, std::abs(r[2].objective)));
+    EXPECT_LE(std::abs(r[1].iterations - r[2].iterations), 2);
   }
 }
 
