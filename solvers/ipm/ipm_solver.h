@@ -25,7 +25,11 @@
 /// separate primal and dual step lengths (fraction to the boundary 0.99); ρ and δ
 /// shrink with the barrier parameter μ down to 1e-9 (δ of inequality rows down to 1e-12
 /// while a feasible iterate's gap stalls) and grow again when a factorization
-/// loses the inertia (n positive, the rest negative pivots).
+/// loses the inertia (n positive, the rest negative pivots). When the dual residual of a
+/// primal-feasible iterate has not halved in settings().ipm.dual_stall_iterations, the
+/// Newton matrix takes the regularization of the problem with its cost unscaled (cρ and
+/// δ/c, c < 1 the cost scaling); at a further stall (at once when c ≥ 1) ρ's floor goes
+/// a decade lower.
 ///
 /// Engines (settings().ipm.engine; kAuto picks in this order):
 /// - kRiccati, for a QP with stages (QpProblem::stages, see stage_qp.h) that fit: P has
@@ -58,9 +62,12 @@
 ///   at start-up (the environment variable AMPC_DENSE_KERNELS=baseline selects the SSE2
 ///   copy on any CPU), or per solver by settings().ipm.dense_kernels.
 ///   Forced without fitting stages, Setup returns kUnsupported with the reason.
-/// - kDense: problems stored dense with n ≤ 1000: the bounds and inequalities eliminated
-///   into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A, factored by a dense
-///   Cholesky (Eigen LLT). Forced, sparse storage is converted (n > 1000: kUnsupported).
+/// - kDense: n ≤ settings().ipm.dense_max_n (1000) and either dense storage or, stored
+///   sparse, a P a quarter full or more with no equality rows and at most n general rows
+///   (IpmMode::kSpeed: also where its flops are under 3 × the KKT LDLᵀ's): the bounds and
+///   inequalities eliminated into the n × n normal matrix P + ρI + A_eᵀA_e/δ + Aᵀ Θ A,
+///   factored in place by a dense Cholesky (Eigen LLT). Forced, sparse storage is
+///   converted (n > dense_max_n: kUnsupported).
 /// - kKkt: K factored by a sparse LDLᵀ (SuiteSparse LDL, AMD ordering): the symbolic
 ///   analysis once per Setup, a numeric factorization per iteration, two solves
 ///   (predictor, corrector) each with iterative refinement.

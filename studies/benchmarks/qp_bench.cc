@@ -406,7 +406,9 @@ void WriteQpBenchJson(const QpBenchReport& report, std::ostream& out) {
       e["ipm_profile"] = {{"seconds", std::move(phases)},
                           {"factorizations", r.ipm_profile->factorizations},
                           {"solves", r.ipm_profile->solves},
-                          {"refinements", r.ipm_profile->refinements}};
+                          {"refinements", r.ipm_profile->refinements},
+                          {"residuals", r.ipm_profile->residuals},
+                          {"scaling_passes", r.ipm_profile->scaling_passes}};
     }
     results.push_back(std::move(e));
   }

@@ -256,6 +256,9 @@ TEST(QpBenchTest, IpmModeAndProfileArePassedOn) {
   const nlohmann::json j = nlohmann::json::parse(json.str());
   const nlohmann::json& p = j.at("results").at(0).at("ipm_profile");
   EXPECT_EQ(p.at("solves").get<int>(), b.ipm_profile->solves);
+  EXPECT_EQ(p.at("scaling_passes").get<int>(), b.ipm_profile->scaling_passes);
+  EXPECT_GT(p.at("scaling_passes").get<int>(), 0);  // KSIP: no stages, so it is scaled
+  EXPECT_EQ(p.at("residuals").get<int>(), 0);       // no Riccati engine
   EXPECT_GT(p.at("seconds").at("factorization").get<double>(), 0.0);
   EXPECT_FALSE(j.at("results").at(1).contains("ipm_profile"));
   std::stringstream md;
