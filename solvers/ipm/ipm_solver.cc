@@ -76,6 +76,28 @@ bool EngineValuesInto(const QpMatrix& m, SparseMatrixd* out) {
   return k == nnz;
 }
 
+// A stall rule's window on a residual: Stalled when the residual has not halved over
+// `limit` watched iterations; the window restarts at each halving, at a stall and
+// whenever the rule does not watch (Restart).
+struct IpmStallWindow {
+  double start = kInf;  // The residual when the count started.
+  int iterations = 0;
+
+  void Restart(double residual) {
+    start = residual;
+    iterations = 0;
+  }
+  bool Stalled(double residual, int limit) {
+    if (residual < 0.5 * start) {
+      Restart(residual);
+      return false;
+    }
+    if (++iterations < limit) return false;
+    Restart(residual);
+    return true;
+  }
+};
+
 // The state of one Solve's iteration besides the iterate: the measures of the last
 // iterate, the certificates' counts and what the stall rules keep.
 struct Iteration {
@@ -94,15 +116,13 @@ struct Iteration {
   double delta_floor = 0.0;  // Lower bound of δ now (reg_min, down to delta_min).
   int gap_stalled = 0;
   double gap_before = kInf;
-  double prim_window = kInf;  // The primal residual when its stall count started.
-  int prim_window_iterations = 0;
-  double mu_floor = 0.0;  // Centring floor (unscaled complementarity).
+  IpmStallWindow prim_window;  // Whether the primal residual stalls (δ's floor).
+  double mu_floor = 0.0;       // Centring floor (unscaled complementarity).
   int stalled = 0;
   double previous_worst = kInf;
-  double rho_floor = 0.0;     // Lower bound of ρ now (reg_min, down to delta_min).
-  double dual_window = kInf;  // The dual residual when its stall count started.
-  int dual_window_iterations = 0;
-  bool rebalance = false;  // A dual stall asks for reg_balance = c (DoSolve).
+  double rho_floor = 0.0;      // Lower bound of ρ now (reg_min, down to delta_min).
+  IpmStallWindow dual_window;  // Whether the dual residual stalls (ρ's balance, floor).
+  bool rebalance = false;      // A dual stall asks for reg_balance = c (DoSolve).
 };
 
 }  // namespace
@@ -511,17 +531,10 @@ void IpmSolver::Workspace::AdaptToStalls(Iteration* it) const {
   // hundreds to thousands of iterations at δ = 1e-9 while the gap grows).
   if (prim > 1e-2 * eps_p && delta <= it->delta_floor &&
       it->delta_floor > opt.delta_min) {
-    if (prim < 0.5 * it->prim_window) {
-      it->prim_window = prim;
-      it->prim_window_iterations = 0;
-    } else if (++it->prim_window_iterations >= opt.primal_stall_iterations) {
+    if (it->prim_window.Stalled(prim, opt.primal_stall_iterations))
       it->delta_floor = std::max(opt.delta_min, 1e-1 * it->delta_floor);
-      it->prim_window = prim;
-      it->prim_window_iterations = 0;
-    }
   } else {
-    it->prim_window = prim;
-    it->prim_window_iterations = 0;
+    it->prim_window.Restart(prim);
   }
   // The dual residual stalls (not halved in dual_stall_iterations) at an iterate
   // feasible to its tolerance: where neither P nor an active bound curves the
@@ -533,21 +546,15 @@ void IpmSolver::Workspace::AdaptToStalls(Iteration* it) const {
   // a further stall ρ's floor goes a decade lower, to delta_min.
   if (prim <= eps_p && dual > eps_d &&
       (it->rho_floor > opt.delta_min || (reg_balance == 1.0 && d.c < 1.0))) {
-    if (dual < 0.5 * it->dual_window) {
-      it->dual_window = dual;
-      it->dual_window_iterations = 0;
-    } else if (++it->dual_window_iterations >= opt.dual_stall_iterations) {
+    if (it->dual_window.Stalled(dual, opt.dual_stall_iterations)) {
       if (reg_balance == 1.0 && d.c < 1.0) {
         it->rebalance = true;
       } else {
         it->rho_floor = std::max(opt.delta_min, 1e-1 * it->rho_floor);
       }
-      it->dual_window = dual;
-      it->dual_window_iterations = 0;
     }
   } else {
-    it->dual_window = dual;
-    it->dual_window_iterations = 0;
+    it->dual_window.Restart(dual);
   }
   const int sides = d.rows.n_ineq_sides;
   if ((prim > eps_p || dual > eps_d) && it->mu * sides / d.c <= 10.0 * it->mu_floor) {
