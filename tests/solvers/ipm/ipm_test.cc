@@ -235,23 +235,31 @@ TEST_P(IpmModes, IterationLimitIsReported) {
   EXPECT_EQ(r.iterations, 2);
 }
 
-// LISWET11 (Maros–Meszaros: a least-squares fit under 10000 second-difference
-// constraints, n = 10002): once δ is at its floor the primal residual stalls near its
-// tolerance and the method of multipliers creeps (996 iterations before δ went lower on
-// a stalled primal residual, 128 after). f* is the suite's published optimum.
-TEST_P(IpmModes, StalledPrimalResidualLowersTheDualRegularization) {
+// Solves the Maros–Meszaros problem `name` within `max_iterations` in `mode` and checks
+// the runner's criterion: residuals ≤ 1e-6 and |f − f*| ≤ 1e-6·|f*|, f* the suite's
+// published optimum.
+void ExpectMarosMeszarosSolved(const std::string& name, double f_star, int max_iterations,
+                               IpmMode mode) {
   const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
-                                    "maros_meszaros" / "LISWET11.mat");
+                                    "maros_meszaros" / (name + ".mat"));
   QpSettings s;
   s.eps_abs = 1e-6;
-  s.max_iterations = 400;
-  s.ipm.mode = GetParam();
+  s.max_iterations = max_iterations;
+  s.ipm.mode = mode;
   const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
   ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
   const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
   EXPECT_LE(res.primal, 1e-6);
   EXPECT_LE(res.dual, 1e-6);
-  EXPECT_NEAR(r.objective, 49.523957, 1e-6 * 49.523957);  // The runner's criterion.
+  EXPECT_NEAR(r.objective, f_star, 1e-6 * std::abs(f_star));
+}
+
+// LISWET11 (Maros–Meszaros: a least-squares fit under 10000 second-difference
+// constraints, n = 10002): once δ is at its floor the primal residual stalls near its
+// tolerance and the method of multipliers creeps (996 iterations before δ went lower on
+// a stalled primal residual, 128 after). f* is the suite's published optimum.
+TEST_P(IpmModes, StalledPrimalResidualLowersTheDualRegularization) {
+  ExpectMarosMeszarosSolved("LISWET11", 49.523957, 400, GetParam());
 }
 
 // QSIERRA and QBEACONF (Maros–Meszaros; cost scalings c = 2e-5 and 9e-3): feasible
@@ -264,18 +272,7 @@ TEST_P(IpmModes, StalledDualResidualRebalancesTheRegularization) {
   for (const auto& [name, f_star] :
        {std::pair{"QSIERRA", 23750458.0}, std::pair{"QBEACONF", 164712.06}}) {
     SCOPED_TRACE(name);
-    const QpProblem p = ReadQpMatFile(std::filesystem::path(AMPC_DATA_DIR) /
-                                      "maros_meszaros" / (std::string(name) + ".mat"));
-    QpSettings s;
-    s.eps_abs = 1e-6;
-    s.max_iterations = 150;
-    s.ipm.mode = GetParam();
-    const QpResult r = MakeQpSolver("ipm")->Solve(p, s);
-    ASSERT_EQ(r.status, QpStatus::kSolved) << r.message;
-    const QpResiduals res = ComputeQpResiduals(p, r.x, r.y);
-    EXPECT_LE(res.primal, 1e-6);
-    EXPECT_LE(res.dual, 1e-6);
-    EXPECT_NEAR(r.objective, f_star, 1e-6 * f_star);  // The runner's criterion.
+    ExpectMarosMeszarosSolved(name, f_star, 150, GetParam());
   }
   QpSettings bad;
   bad.ipm.dual_stall_iterations = 0;
