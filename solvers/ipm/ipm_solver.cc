@@ -155,9 +155,9 @@ struct IpmSolver::Workspace {
   // Work vectors.
   Eigen::VectorXd ax, px, yfull, aty, rd, rp, rl, ru, gl, gu, dzl, dzu, dsl, dsu, rcl,
       rcu, step_y, tmp_n, fallback_x, fallback_y;
-  IpmSettings opt;         // settings().ipm, as set up.
-  int scaling_passes = 0;  // The Ruiz passes the set-up chose (the updates take as many).
-  bool unscaled = false;   // Whether the last Scale took no pass (D = 1, E = 1, c = 1).
+  IpmSettings opt;  // settings().ipm, as set up.
+  // The Ruiz passes the set-up chose (the updates take as many); 0: D = 1, E = 1, c = 1.
+  int scaling_passes = 0;
   double rho = 0.0;
   double delta = 0.0;
   // δ of the equality rows: not below reg_min, where redundant equalities (QBEACONF)
@@ -173,7 +173,7 @@ struct IpmSolver::Workspace {
   // c < 1): the regularization the problem with its cost unscaled would have, ρδ kept.
   double reg_balance = 1.0;
 
-  void Scale(int iterations);
+  void Scale();  // scaling_passes passes.
   void ScaleVectors(const QpProblem& p);
   bool Factor();  // With the current Θ, ρ, δ.
   void ComputeResiduals();
@@ -215,18 +215,17 @@ struct IpmSolver::Workspace {
 // Ruiz equilibration with cost scaling (RuizScaling) of P0, A0 into P, A. No pass is
 // the identity (D = 1, E = 1, c = 1: what Equilibrate gives for 0 passes), without the
 // sweep over the values that Equilibrate makes before its passes.
-void IpmSolver::Workspace::Scale(int iterations) {
-  profile.scaling_passes = iterations;
-  unscaled = iterations == 0;
+void IpmSolver::Workspace::Scale() {
+  profile.scaling_passes = scaling_passes;
   d.P = d.P0;
   d.A = d.A0;
-  if (iterations == 0) {
+  if (scaling_passes == 0) {
     d.D.setOnes(d.n);
     d.E.setOnes(d.m);
     d.c = 1.0;
     return;
   }
-  ruiz.Equilibrate(&d.P, &d.A, d.q, iterations);
+  ruiz.Equilibrate(&d.P, &d.A, d.q, scaling_passes);
   d.D = ruiz.D();
   d.E = ruiz.E();
   d.c = ruiz.c();
@@ -443,7 +442,7 @@ void IpmSolver::Workspace::Measure(const QpSettings& s, const QpProblem& p,
       }
     }
   };
-  if (unscaled) {
+  if (scaling_passes == 0) {
     pass(std::true_type{});
   } else {
     pass(std::false_type{});
@@ -907,7 +906,7 @@ void IpmSolver::DoSetup() {
     w.scaling_passes = speed && stage_why.empty() ? 0
                        : fewer_passes             ? std::min(w.opt.scaling_iterations, 5)
                                                   : w.opt.scaling_iterations;
-    w.Scale(w.scaling_passes);
+    w.Scale();
     w.ScaleVectors(p);
   }
   w.Allocate();
@@ -960,7 +959,7 @@ void IpmSolver::DoUpdateMatrices() {
   const internal::IpmProfileScope profile_scope(&w.profile, w.profiling);
   {
     const IpmPhase phase(IpmProfile::kScaling);
-    w.Scale(w.scaling_passes);  // As many passes as the set-up took.
+    w.Scale();  // As many passes as the set-up took.
     w.ScaleVectors(p);
   }
   w.engine->UpdateValues();
