@@ -158,27 +158,42 @@ inline void Apply(double* hij, double v) {
   }
 }
 
-// Rows a … a + 4B − 1 (B = 1 or 2 blocks of four rows) and columns b … b + 3 ≤ a + 3 of
-// h ± W Wᵀ, the sums kept in registers over the k columns of w: the whole block below
-// the diagonal, the lower part of a diagonal block (b == a). Each multiplier of w is read
-// once for the B blocks; a row's sums are in the same order for either B.
+// c[q][j] += Σ_{t<k} w(a + 4q … a + 4q + 3, t) w(b + j, t) (kSubtract: −=), q < B,
+// j = 0 … 3, w column-major with leading dimension ldw: B tiles of 4 × 4 of W Wᵀ, the
+// sums in registers, each multiplier w(b + j, t) read once for the B tiles.
 template <int B, bool kSubtract, class R>
-void AddGramRows(double* h, int ld, const double* w, int ldw, int k, int a, int b) {
-  R c[B][4], x[B];
-  for (auto& cq : c) {
-    for (R& cj : cq) SetZero(&cj);
-  }
+inline void AccumulateTiles(const double* w, int ldw, int k, int a, int b, R (*c)[4]) {
   for (int t = 0; t < k; ++t) {
     const double* wt = w + t * ldw;
+    R x[B];
 #pragma GCC unroll 4
     for (int q = 0; q < B; ++q) Load(wt + a + 4 * q, &x[q]);
 #pragma GCC unroll 4
     for (int j = 0; j < 4; ++j) {
       const double f = wt[b + j];
 #pragma GCC unroll 4
-      for (int q = 0; q < B; ++q) MulAdd(x[q], f, &c[q][j]);
+      for (int q = 0; q < B; ++q) {
+        if constexpr (kSubtract) {
+          MulSubtract(x[q], f, &c[q][j]);
+        } else {
+          MulAdd(x[q], f, &c[q][j]);
+        }
+      }
     }
   }
+}
+
+// Rows a … a + 4B − 1 (B = 1 or 2 blocks of four rows) and columns b … b + 3 ≤ a + 3 of
+// h ± W Wᵀ, the sums kept in registers over the k columns of w: the whole block below
+// the diagonal, the lower part of a diagonal block (b == a). Each multiplier of w is read
+// once for the B blocks; a row's sums are in the same order for either B.
+template <int B, bool kSubtract, class R>
+void AddGramRows(double* h, int ld, const double* w, int ldw, int k, int a, int b) {
+  R c[B][4];
+  for (auto& cq : c) {
+    for (R& cj : cq) SetZero(&cj);
+  }
+  AccumulateTiles<B, false>(w, ldw, k, a, b, c);
 #pragma GCC unroll 4
   for (int q = 0; q < B; ++q) {
     const int aq = a + 4 * q;
@@ -467,18 +482,7 @@ inline void CholeskyTiles(const double* a, int ld, int r, int j, R (*c)[4]) {
 #pragma GCC unroll 4
     for (int q = 0; q < 4; ++q) Load(a + r + 4 * p + (j + q) * ld, &c[p][q]);
   }
-  for (int t = 0; t < j; ++t) {
-    const double* at = a + t * ld;
-    R x[B];
-#pragma GCC unroll 4
-    for (int p = 0; p < B; ++p) Load(at + r + 4 * p, &x[p]);
-#pragma GCC unroll 4
-    for (int q = 0; q < 4; ++q) {
-      const double f = at[j + q];
-#pragma GCC unroll 4
-      for (int p = 0; p < B; ++p) MulSubtract(x[p], f, &c[p][q]);
-    }
-  }
+  AccumulateTiles<B, true>(a, ld, j, r, j, c);
 }
 
 // Rows r … r + 4B − 1 of column block j of the Cholesky factor: CholeskyTiles, then
